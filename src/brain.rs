@@ -1,0 +1,124 @@
+//! The controller: a single-layer perceptron, 8 inputs, 2 binary-step outputs, one bias each.
+//!
+//! Genome layout (18 genes): `w[j][i]` at `j * 8 + i` for output `j` (0, 1) and input `i` (0..8),
+//! then the biases `b_0` at 16 and `b_1` at 17.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sensors::NUM_SENSORS;
+use crate::sim::Action;
+
+pub const NUM_OUTPUTS: usize = 2;
+pub const GENOME_LEN: usize = NUM_OUTPUTS * NUM_SENSORS + NUM_OUTPUTS;
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Genome(pub [f32; GENOME_LEN]);
+
+impl Genome {
+    pub fn weight_index(output: usize, input: usize) -> usize {
+        output * NUM_SENSORS + input
+    }
+    pub fn bias_index(output: usize) -> usize {
+        NUM_OUTPUTS * NUM_SENSORS + output
+    }
+}
+
+/// A genome mapped to its net: the weights copied into a matrix, unused inputs frozen.
+#[derive(Debug, Clone)]
+pub struct Perceptron {
+    pub weights: [[f32; NUM_SENSORS]; NUM_OUTPUTS],
+    pub bias: [f32; NUM_OUTPUTS],
+    pub threshold: f32,
+    /// 1 for a used input, 0 for a frozen one: its weight is ignored.
+    pub mask: [f32; NUM_SENSORS],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    pub net: [f32; NUM_OUTPUTS],
+    pub outputs: [bool; NUM_OUTPUTS],
+    pub action: Action,
+}
+
+impl Perceptron {
+    pub fn new(genome: &Genome, used: &[usize], threshold: f32) -> Perceptron {
+        let mut mask = [0.0; NUM_SENSORS];
+        for &i in used {
+            mask[i] = 1.0;
+        }
+        let mut weights = [[0.0; NUM_SENSORS]; NUM_OUTPUTS];
+        let mut bias = [0.0; NUM_OUTPUTS];
+        for j in 0..NUM_OUTPUTS {
+            for i in 0..NUM_SENSORS {
+                weights[j][i] = genome.0[Genome::weight_index(j, i)] * mask[i];
+            }
+            bias[j] = genome.0[Genome::bias_index(j)];
+        }
+        Perceptron {
+            weights,
+            bias,
+            threshold,
+            mask,
+        }
+    }
+
+    /// `net_j = b_j + sum_i w_ij x_i`; `y_j = net_j >= theta`.
+    #[inline]
+    pub fn decide(&self, inputs: &[f32; NUM_SENSORS]) -> Decision {
+        let mut net = self.bias;
+        for (j, n) in net.iter_mut().enumerate() {
+            for i in 0..NUM_SENSORS {
+                *n += self.weights[j][i] * inputs[i];
+            }
+        }
+        let outputs = [net[0] >= self.threshold, net[1] >= self.threshold];
+        Decision {
+            net,
+            outputs,
+            action: Action::from_outputs(outputs[0], outputs[1]),
+        }
+    }
+
+    /// Lifetime learning: a reward-modulated Hebbian step on this copy of the weights (the genome
+    /// is untouched). Steps scoring above 0.5 strengthen what the net just did, others weaken it.
+    pub fn learn(&mut self, inputs: &[f32; NUM_SENSORS], d: &Decision, reward: f32, rate: f32) {
+        let r = reward - 0.5;
+        for j in 0..NUM_OUTPUTS {
+            let sign = if d.outputs[j] { 1.0 } else { -1.0 };
+            for i in 0..NUM_SENSORS {
+                self.weights[j][i] += rate * r * sign * inputs[i] * self.mask[i];
+            }
+            self.bias[j] += rate * r * sign;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nonnegative_weights_and_threshold_zero_turn_right() {
+        let g = Genome([0.005; GENOME_LEN]);
+        let p = Perceptron::new(&g, &[0, 1, 2, 3, 4, 5, 6, 7], 0.0);
+        assert_eq!(p.decide(&[0.0; 8]).action, Action::TurnRight);
+        assert_eq!(p.decide(&[1.0; 8]).action, Action::TurnRight);
+    }
+
+    #[test]
+    fn frozen_inputs_are_ignored() {
+        let mut g = Genome([0.0; GENOME_LEN]);
+        g.0[Genome::weight_index(0, 3)] = -10.0; // only input 3 could push y1 below theta
+        g.0[Genome::bias_index(0)] = 1.0;
+        g.0[Genome::bias_index(1)] = -1.0;
+        let x = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(
+            Perceptron::new(&g, &[0, 1, 2, 3], 0.0).decide(&x).action,
+            Action::Forward
+        );
+        assert_eq!(
+            Perceptron::new(&g, &[0, 1, 2], 0.0).decide(&x).action,
+            Action::Backward
+        );
+    }
+}

@@ -1,0 +1,106 @@
+//! Recombination: one-point crossover (Table 1) and extended intermediate recombination (EIR).
+
+use rand::Rng;
+
+use crate::brain::{GENOME_LEN, Genome};
+
+pub trait Crossover {
+    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome;
+}
+
+/// With probability `probability`, the child takes `x`'s genes before a uniform cut point in
+/// 1..18 and `y`'s from it on; otherwise it is a copy of `x`.
+pub struct OnePoint {
+    pub probability: f32,
+}
+
+impl Crossover for OnePoint {
+    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
+        if rng.random::<f32>() >= self.probability {
+            return *x;
+        }
+        let cut = rng.random_range(1..GENOME_LEN);
+        Genome(std::array::from_fn(
+            |i| if i < cut { x.0[i] } else { y.0[i] },
+        ))
+    }
+}
+
+/// Breeder GA's extended intermediate recombination: `z_i = x_i + a_i (y_i - x_i)` with each
+/// `a_i` uniform in `[-extension, 1 + extension]`.
+pub struct Eir {
+    pub probability: f32,
+    pub extension: f32,
+}
+
+impl Crossover for Eir {
+    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
+        if rng.random::<f32>() >= self.probability {
+            return *x;
+        }
+        let d = self.extension;
+        Genome(std::array::from_fn(|i| {
+            let a = -d + rng.random::<f32>() * (1.0 + 2.0 * d);
+            x.0[i] + a * (y.0[i] - x.0[i])
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Stream, stream};
+
+    fn parents() -> (Genome, Genome) {
+        (
+            Genome(std::array::from_fn(|i| i as f32)),
+            Genome(std::array::from_fn(|i| -(i as f32) - 100.0)),
+        )
+    }
+
+    #[test]
+    fn one_point_children_are_a_prefix_of_x_and_a_suffix_of_y() {
+        let (x, y) = parents();
+        let mut rng = stream(11, &[Stream::Test as u64]);
+        let mut cuts = [0usize; GENOME_LEN + 1];
+        for _ in 0..2000 {
+            let z = OnePoint { probability: 1.0 }.cross(&x, &y, &mut rng);
+            let cut = (0..GENOME_LEN)
+                .find(|&i| z.0[i] != x.0[i])
+                .unwrap_or(GENOME_LEN);
+            assert!(
+                (1..GENOME_LEN).contains(&cut),
+                "cut {cut}: both parents contribute"
+            );
+            assert!((cut..GENOME_LEN).all(|i| z.0[i] == y.0[i]));
+            cuts[cut] += 1;
+        }
+        assert!(
+            cuts[1..GENOME_LEN].iter().all(|c| *c > 60),
+            "every cut point is used: {cuts:?}"
+        );
+        let z = OnePoint { probability: 0.0 }.cross(&x, &y, &mut rng);
+        assert_eq!(z, x);
+    }
+
+    #[test]
+    fn eir_children_lie_on_the_extended_segment() {
+        let (x, y) = parents();
+        let mut rng = stream(12, &[Stream::Test as u64]);
+        let (mut below, mut above) = (false, false);
+        for _ in 0..2000 {
+            let z = Eir {
+                probability: 1.0,
+                extension: 0.25,
+            }
+            .cross(&x, &y, &mut rng);
+            for i in 0..GENOME_LEN {
+                let a = (z.0[i] - x.0[i]) / (y.0[i] - x.0[i]);
+                assert!((-0.25 - 1e-4..=1.25 + 1e-4).contains(&a), "{a}");
+                below |= a < 0.0;
+                above |= a > 1.0;
+            }
+        }
+        assert!(below && above, "the extension is used on both sides");
+    }
+}

@@ -1,0 +1,296 @@
+//! The generation loop: evaluate in parallel, rank, report, breed.
+
+use std::ops::ControlFlow;
+
+use rand::Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::crossover::{Crossover, Eir, OnePoint};
+use super::init::random_genome;
+use super::mutation::{Creep, Mutation, Reset};
+use super::selection::{Selection, Truncation};
+use crate::brain::Genome;
+use crate::rng::{SimRng, Stream, stream};
+use crate::settings::{CrossoverKind, GaSettings, MutationKind};
+use crate::sim::{LifeOutcome, Pose, Sim};
+
+/// One individual after its life.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Evaluated {
+    pub genome: Genome,
+    pub start: Pose,
+    pub outcome: LifeOutcome,
+    /// Its place in the population before ranking.
+    pub index: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenerationStats {
+    pub generation: usize,
+    pub best: f64,
+    pub mean: f64,
+    pub worst: f64,
+    pub best_individual: Evaluated,
+}
+
+/// What the loop tells its observer after each generation: the statistics and the whole ranked
+/// population (best first).
+pub struct GenerationReport<'a> {
+    pub stats: &'a GenerationStats,
+    pub ranked: &'a [Evaluated],
+}
+
+/// The seam between evolution and whatever consumes it (progress bar, files, the Rerun logger).
+pub trait Observer {
+    fn generation(&mut self, report: &GenerationReport<'_>) -> ControlFlow<()>;
+}
+
+pub struct Evolution {
+    pub history: Vec<GenerationStats>,
+    /// The ranked population of the last generation evaluated.
+    pub last: Vec<Evaluated>,
+    /// False when the observer stopped the run early.
+    pub completed: bool,
+}
+
+/// The evaluation generator of individual `index` in `generation`: its start pose and every draw of
+/// its life come from it, so results do not depend on which thread runs it.
+pub fn evaluation_rng(seed: u64, generation: usize, index: usize) -> SimRng {
+    stream(
+        seed,
+        &[Stream::Evaluate as u64, generation as u64, index as u64],
+    )
+}
+
+/// Lives one life from a random pose drawn from `rng`.
+pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
+    // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
+    let Some(start) = sim.random_pose(rng) else {
+        let outcome = LifeOutcome {
+            fitness: 0.0,
+            steps_lived: 0,
+            kill: None,
+            collisions: 0,
+        };
+        return Evaluated {
+            genome: *genome,
+            start: Pose {
+                x_mm: 0.0,
+                y_mm: 0.0,
+                heading_rad: 0.0,
+            },
+            outcome,
+            index,
+        };
+    };
+    let outcome = sim.live(genome, start, rng, |_| {});
+    Evaluated {
+        genome: *genome,
+        start,
+        outcome,
+        index,
+    }
+}
+
+pub fn initial_population(seed: u64, ga: &GaSettings) -> Vec<Genome> {
+    (0..ga.population)
+        .map(|i| {
+            random_genome(
+                ga.init_levels,
+                ga.init_divisor,
+                &mut stream(seed, &[Stream::Init as u64, i as u64]),
+            )
+        })
+        .collect()
+}
+
+pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
+    let seed = sim.settings.seed;
+    genomes
+        .par_iter()
+        .enumerate()
+        .map(|(i, g)| evaluate(sim, g, &mut evaluation_rng(seed, generation, i), i))
+        .collect()
+}
+
+/// Best first; ties keep population order.
+pub fn rank(mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
+    pop.sort_by(|a, b| {
+        b.outcome
+            .fitness
+            .total_cmp(&a.outcome.fitness)
+            .then(a.index.cmp(&b.index))
+    });
+    pop
+}
+
+pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
+    let n = ranked.len() as f64;
+    let sum: f64 = ranked.iter().map(|e| e.outcome.fitness).sum();
+    GenerationStats {
+        generation,
+        best: ranked[0].outcome.fitness,
+        mean: sum / n,
+        worst: ranked[ranked.len() - 1].outcome.fitness,
+        best_individual: ranked[0],
+    }
+}
+
+/// The next population: the elites unchanged, then children of truncation-selected parents.
+pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
+    let selection = Truncation {
+        fraction: ga.truncation,
+    };
+    let mut next: Vec<Genome> = ranked.iter().take(ga.elitism).map(|e| e.genome).collect();
+    for child in next.len()..ga.population {
+        let mut rng = stream(
+            seed,
+            &[Stream::Breed as u64, generation as u64, child as u64],
+        );
+        let x = &ranked[selection.select(ranked.len(), &mut rng)].genome;
+        let y = &ranked[selection.select(ranked.len(), &mut rng)].genome;
+        let mut z = match ga.crossover {
+            CrossoverKind::OnePoint => OnePoint {
+                probability: ga.crossover_probability,
+            }
+            .cross(x, y, &mut rng),
+            CrossoverKind::Eir => Eir {
+                probability: ga.crossover_probability,
+                extension: ga.eir_extension,
+            }
+            .cross(x, y, &mut rng),
+        };
+        mutate(ga, &mut z, &mut rng);
+        next.push(z);
+    }
+    next
+}
+
+fn mutate<R: Rng>(ga: &GaSettings, z: &mut Genome, rng: &mut R) {
+    match ga.mutation {
+        MutationKind::Reset => Reset {
+            probability: ga.mutation_probability,
+            min: ga.reset_min,
+            max: ga.reset_max,
+        }
+        .mutate(z, rng),
+        MutationKind::Creep => Creep {
+            probability: ga.mutation_probability,
+            step: ga.creep_step,
+        }
+        .mutate(z, rng),
+    }
+}
+
+/// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
+/// bred from the one before), reporting each to `observer`.
+pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
+    evolve_from(
+        sim,
+        initial_population(sim.settings.seed, &sim.settings.ga),
+        0,
+        Vec::new(),
+        observer,
+    )
+}
+
+/// Continues from `genomes` as generation `first` (a fresh run starts at 0 with the random population).
+pub fn evolve_from(
+    sim: &Sim,
+    mut genomes: Vec<Genome>,
+    first: usize,
+    mut history: Vec<GenerationStats>,
+    observer: &mut dyn Observer,
+) -> Evolution {
+    let ga = &sim.settings.ga;
+    let seed = sim.settings.seed;
+    let mut last = Vec::new();
+    for generation in first..=ga.generations {
+        let ranked = rank(evaluate_population(sim, &genomes, generation));
+        let stats = statistics(generation, &ranked);
+        let flow = observer.generation(&GenerationReport {
+            stats: &stats,
+            ranked: &ranked,
+        });
+        history.push(stats);
+        if flow.is_break() {
+            return Evolution {
+                history,
+                last: ranked,
+                completed: generation == ga.generations,
+            };
+        }
+        if generation < ga.generations {
+            genomes = breed(seed, generation, &ranked, ga);
+        }
+        last = ranked;
+    }
+    Evolution {
+        history,
+        last,
+        completed: true,
+    }
+}
+
+/// The final best of a run: the candidate with the best mean fitness over test lives.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Champion {
+    pub individual: Evaluated,
+    /// Its rank in the last generation (0 = best single life).
+    pub rank: usize,
+    pub test_mean_fitness: f64,
+    pub test_kills: usize,
+    pub test_collisions: usize,
+}
+
+/// One life drawn for testing a genome: test life `life` of a run, the same for every candidate so
+/// they are compared on the same start poses.
+pub fn test_rng(seed: u64, life: usize) -> SimRng {
+    stream(seed, &[Stream::FinalTest as u64, life as u64])
+}
+
+/// Re-evaluates the best `candidates` of the last generation over `lives` test lives each and
+/// returns the one with the best mean fitness (ties: the better ranked). One life per individual
+/// makes the best of a generation partly luck; this keeps what is good from every start.
+pub fn select_champion(
+    sim: &Sim,
+    ranked: &[Evaluated],
+    candidates: usize,
+    lives: usize,
+) -> Champion {
+    let seed = sim.settings.seed;
+    let tested: Vec<Champion> = ranked
+        .par_iter()
+        .take(candidates.max(1))
+        .enumerate()
+        .map(|(rank, e)| {
+            let (mut sum, mut kills, mut collisions) = (0.0, 0, 0);
+            for life in 0..lives {
+                let o = evaluate(sim, &e.genome, &mut test_rng(seed, life), e.index).outcome;
+                sum += o.fitness;
+                kills += usize::from(o.kill.is_some());
+                collisions += o.collisions;
+            }
+            let mean = if lives == 0 {
+                e.outcome.fitness
+            } else {
+                sum / lives as f64
+            };
+            Champion {
+                individual: *e,
+                rank,
+                test_mean_fitness: mean,
+                test_kills: kills,
+                test_collisions: collisions,
+            }
+        })
+        .collect();
+    let mut best = tested[0];
+    for c in &tested[1..] {
+        if c.test_mean_fitness > best.test_mean_fitness {
+            best = *c;
+        }
+    }
+    best
+}

@@ -1,0 +1,47 @@
+//! Parent selection.
+
+use rand::Rng;
+
+pub trait Selection {
+    /// A parent's rank (0 = best) among `population` ranked individuals.
+    fn select<R: Rng>(&self, population: usize, rng: &mut R) -> usize;
+}
+
+/// Truncation selection: parents drawn uniformly from the best `fraction` of the population.
+pub struct Truncation {
+    pub fraction: f32,
+}
+
+impl Truncation {
+    pub fn pool(&self, population: usize) -> usize {
+        ((population as f32 * self.fraction).round() as usize).clamp(1, population)
+    }
+}
+
+impl Selection for Truncation {
+    fn select<R: Rng>(&self, population: usize, rng: &mut R) -> usize {
+        rng.random_range(0..self.pool(population))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Stream, stream};
+
+    #[test]
+    fn draws_only_and_all_of_the_top_quarter() {
+        let mut rng = stream(3, &[Stream::Test as u64]);
+        let t = Truncation { fraction: 0.25 };
+        let mut counts = [0usize; 100];
+        for _ in 0..10_000 {
+            counts[t.select(100, &mut rng)] += 1;
+        }
+        assert!(counts[25..].iter().all(|c| *c == 0));
+        // Uniform over 25 ranks: 400 each expected.
+        assert!(
+            counts[..25].iter().all(|c| (300..500).contains(c)),
+            "{counts:?}"
+        );
+    }
+}

@@ -1,0 +1,51 @@
+//! Seeded random streams: every draw comes from a generator derived from (seed, purpose, ...), so
+//! results never depend on thread count or scheduling.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+pub type SimRng = ChaCha8Rng;
+
+/// What a stream is for: part of its derivation, so two purposes never share draws.
+#[repr(u64)]
+#[derive(Debug, Clone, Copy)]
+pub enum Stream {
+    Init = 1,
+    Evaluate = 2,
+    Breed = 3,
+    Check = 4,
+    Replay = 5,
+    Test = 6,
+    FinalTest = 7,
+}
+
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A generator for `seed` and a path of tags, e.g. `[Stream::Evaluate, generation, individual]`.
+pub fn stream(seed: u64, tags: &[u64]) -> SimRng {
+    let mut h = splitmix64(seed);
+    for t in tags {
+        h = splitmix64(h ^ splitmix64(*t));
+    }
+    ChaCha8Rng::seed_from_u64(h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn streams_differ_by_every_tag_and_repeat_exactly() {
+        let draw = |seed, tags: &[u64]| stream(seed, tags).random::<u64>();
+        assert_eq!(draw(1, &[2, 3]), draw(1, &[2, 3]));
+        assert_ne!(draw(1, &[2, 3]), draw(2, &[2, 3]));
+        assert_ne!(draw(1, &[2, 3]), draw(1, &[3, 2]));
+        assert_ne!(draw(1, &[2, 3]), draw(1, &[2, 4]));
+    }
+}

@@ -1,0 +1,233 @@
+//! Activation matrices ready for lookup: normalised to [0, 1], angles re-indexed counter-clockwise.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::sam::{RAW_MAX, SamTable};
+use crate::error::InputError;
+use crate::sim::TableKind;
+
+/// The robot has 8 IR (and 8 ambient light) sensors; every table must give 8 columns.
+pub const NUM_SENSORS: usize = 8;
+
+/// How a file's angle index maps to the simulator's counter-clockwise angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleIndex {
+    /// Evorobot* files: index runs clockwise, so ccw bin `a` is file row `nangles - 1 - a`.
+    Clockwise,
+    CounterClockwise,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistanceLookup {
+    /// The nearest sampled distance; past the last sample by half an interval, zero.
+    Nearest,
+    /// Linear between samples, fading to zero one interval past the last sample.
+    Linear,
+}
+
+/// One activation matrix: rows of 8 activations, `[distance][ccw angle bin]`.
+#[derive(Debug, Clone)]
+pub struct ActivationMatrix {
+    pub nangles: usize,
+    pub ndistances: usize,
+    pub init_dist_mm: f32,
+    pub interval_mm: f32,
+    rows: Vec<[f32; NUM_SENSORS]>,
+    bins_per_radian: f32,
+    /// Gap beyond which nothing is sensed.
+    pub range_mm: f32,
+    lookup: DistanceLookup,
+}
+
+const ZERO_ROW: [f32; NUM_SENSORS] = [0.0; NUM_SENSORS];
+
+impl ActivationMatrix {
+    pub fn from_sam(
+        t: &SamTable,
+        order: AngleIndex,
+        lookup: DistanceLookup,
+        origin: &str,
+    ) -> Result<Self, InputError> {
+        if t.nsensors != NUM_SENSORS {
+            return Err(InputError::Line {
+                file: origin.into(),
+                line: 1,
+                message: format!(
+                    "header gives {} sensors: expected {NUM_SENSORS}, one per Khepera sensor",
+                    t.nsensors
+                ),
+            });
+        }
+        let mut rows = Vec::with_capacity(t.ndistances * t.nangles);
+        for k in 0..t.ndistances {
+            for a in 0..t.nangles {
+                let file_a = match order {
+                    AngleIndex::Clockwise => t.nangles - 1 - a,
+                    AngleIndex::CounterClockwise => a,
+                };
+                let mut row = ZERO_ROW;
+                for (s, v) in row.iter_mut().enumerate() {
+                    *v = f32::from(t.get(k, file_a, s)) / f32::from(RAW_MAX);
+                }
+                rows.push(row);
+            }
+        }
+        let last = t.init_dist_mm + (t.ndistances - 1) as f32 * t.interval_mm;
+        let range_mm = match lookup {
+            DistanceLookup::Nearest => last + 0.5 * t.interval_mm,
+            DistanceLookup::Linear => last + t.interval_mm,
+        };
+        Ok(Self {
+            nangles: t.nangles,
+            ndistances: t.ndistances,
+            init_dist_mm: t.init_dist_mm,
+            interval_mm: t.interval_mm,
+            rows,
+            bins_per_radian: t.nangles as f32 / std::f32::consts::TAU,
+            range_mm,
+            lookup,
+        })
+    }
+
+    pub fn load(
+        path: &Path,
+        order: AngleIndex,
+        lookup: DistanceLookup,
+    ) -> Result<Self, InputError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
+            path: path.into(),
+            reason: e.to_string(),
+        })?;
+        let table = SamTable::parse(&text, &origin)?;
+        for w in &table.warnings {
+            eprintln!("neurogen: warning: {w}");
+        }
+        Self::from_sam(&table, order, lookup, &origin)
+    }
+
+    /// The ccw angle bin of a relative angle in radians (any range).
+    #[inline]
+    pub fn angle_bin(&self, angle_rad: f32) -> usize {
+        let b = (angle_rad * self.bins_per_radian).floor() as i64;
+        b.rem_euclid(self.nangles as i64) as usize
+    }
+
+    #[inline]
+    pub fn row(&self, distance: usize, angle_bin: usize) -> &[f32; NUM_SENSORS] {
+        &self.rows[distance * self.nangles + angle_bin]
+    }
+
+    /// Adds this object's row for (gap, angle) into `acc`; false when the object is out of range.
+    #[inline]
+    pub fn accumulate(&self, gap_mm: f32, angle_rad: f32, acc: &mut [f32; NUM_SENSORS]) -> bool {
+        if gap_mm >= self.range_mm {
+            return false;
+        }
+        let a = self.angle_bin(angle_rad);
+        let x = ((gap_mm - self.init_dist_mm) / self.interval_mm).max(0.0);
+        match self.lookup {
+            DistanceLookup::Nearest => {
+                let k = ((x + 0.5) as usize).min(self.ndistances - 1);
+                let row = self.row(k, a);
+                for s in 0..NUM_SENSORS {
+                    acc[s] += row[s];
+                }
+            }
+            DistanceLookup::Linear => {
+                let k = x as usize;
+                let t = x - k as f32;
+                let lo = self.row(k.min(self.ndistances - 1), a);
+                let hi = if k + 1 < self.ndistances {
+                    self.row(k + 1, a)
+                } else {
+                    &ZERO_ROW
+                };
+                for s in 0..NUM_SENSORS {
+                    acc[s] += lo[s] + t * (hi[s] - lo[s]);
+                }
+            }
+        }
+        true
+    }
+}
+
+/// The four tables the simulator senses through.
+#[derive(Debug, Clone)]
+pub struct SensorTables {
+    pub wall: ActivationMatrix,
+    pub round: ActivationMatrix,
+    pub small: ActivationMatrix,
+    pub light: ActivationMatrix,
+}
+
+pub const BUILTIN_TABLES: [(&str, &str); 4] = [
+    ("wall", include_str!("../../assets/sensors/wall.sam")),
+    ("round", include_str!("../../assets/sensors/round.sam")),
+    ("small", include_str!("../../assets/sensors/small.sam")),
+    ("light", include_str!("../../assets/sensors/light.sam")),
+];
+
+impl SensorTables {
+    pub fn builtin(lookup: DistanceLookup) -> Result<Self, InputError> {
+        let get = |name: &str| -> Result<ActivationMatrix, InputError> {
+            let (_, text) = BUILTIN_TABLES
+                .iter()
+                .find(|(n, _)| *n == name)
+                .ok_or_else(|| InputError::Syntax {
+                    file: format!("<builtin {name}.sam>"),
+                    message: "missing".into(),
+                })?;
+            let origin = format!("<builtin {name}.sam>");
+            // The project's own tables are written in the Evorobot* (clockwise) order too.
+            ActivationMatrix::from_sam(
+                &SamTable::parse(text, &origin)?,
+                AngleIndex::Clockwise,
+                lookup,
+                &origin,
+            )
+        };
+        Ok(Self {
+            wall: get("wall")?,
+            round: get("round")?,
+            small: get("small")?,
+            light: get("light")?,
+        })
+    }
+
+    /// `wall.sam`, `round.sam`, `small.sam` and `light.sam` from a folder.
+    pub fn from_dir(
+        dir: &Path,
+        order: AngleIndex,
+        lookup: DistanceLookup,
+    ) -> Result<Self, InputError> {
+        let get =
+            |name: &str| ActivationMatrix::load(&dir.join(format!("{name}.sam")), order, lookup);
+        Ok(Self {
+            wall: get("wall")?,
+            round: get("round")?,
+            small: get("small")?,
+            light: get("light")?,
+        })
+    }
+
+    pub fn ir(&self, kind: TableKind) -> &ActivationMatrix {
+        match kind {
+            TableKind::Wall => &self.wall,
+            TableKind::Round => &self.round,
+            TableKind::Small => &self.small,
+        }
+    }
+
+    /// The largest gap any IR table senses.
+    pub fn ir_range_mm(&self) -> f32 {
+        self.wall
+            .range_mm
+            .max(self.round.range_mm)
+            .max(self.small.range_mm)
+    }
+}

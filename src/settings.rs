@@ -1,0 +1,434 @@
+//! Experiment settings: the embedded defaults (`assets/experiments/default.toml`) with a user's file
+//! and flags merged over them, checked once, then read-only.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::InputError;
+use crate::sensors::{AngleIndex, DistanceLookup, NUM_SENSORS};
+use crate::sim::EnvironmentSpec;
+
+pub const DEFAULT_SETTINGS: &str = include_str!("../assets/experiments/default.toml");
+
+/// Where the environment comes from: a built-in name or path, or the whole file inline (what a
+/// resolved settings file holds, so that it reruns the same experiment).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum EnvironmentSource {
+    Named(String),
+    Inline(EnvironmentSpec),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    pub name: String,
+    pub seed: u64,
+    pub environment: EnvironmentSource,
+    /// "builtin" or a folder with wall.sam, round.sam, small.sam, light.sam.
+    pub tables: String,
+    pub robot: RobotSettings,
+    pub sensors: SensorSettings,
+    pub controller: ControllerSettings,
+    pub fitness: FitnessSettings,
+    pub kill: KillSettings,
+    pub ga: GaSettings,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSettings {
+    pub radius_mm: f32,
+    pub wheel_base_mm: f32,
+    pub v_max_mm_per_s: f32,
+    pub step_secs: f32,
+    pub sensor_angles_deg: [f32; NUM_SENSORS],
+    pub sensor_range_mm: f32,
+    pub blocked_move: BlockedMove,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BlockedMove {
+    /// The robot stays where it was, heading unchanged.
+    Block,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Noise {
+    None,
+    Uniform,
+    Gaussian,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSettings {
+    pub used: Vec<usize>,
+    pub distance_lookup: DistanceLookup,
+    pub angle_index: AngleIndex,
+    pub noise: Noise,
+    pub noise_amplitude: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSettings {
+    pub threshold: f32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedDifference {
+    /// `|vL - vR| / 2vmax`, the text's "algebraic difference between the signed speeds".
+    SignedDifference,
+    /// `|vL + vR| / 2vmax`, as equation 4 is printed.
+    PrintedSum,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActivationTerm {
+    Sensed,
+    AfterMove,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BlockedSpeeds {
+    Commanded,
+    Zero,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitnessSettings {
+    pub speed_difference: SpeedDifference,
+    pub activation_term: ActivationTerm,
+    pub blocked_speeds: BlockedSpeeds,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OneCellRule {
+    /// Any window spent in one cell kills (SPEC's literal reading).
+    Always,
+    /// A window in one cell kills when every step turned (spinning) or none did (stuck); a robot
+    /// that both turned and moved is manoeuvring, not spinning or standing still.
+    Pure,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KillSettings {
+    pub enabled: bool,
+    pub one_cell: OneCellRule,
+    pub window_steps: usize,
+    pub cell_size_mm: f32,
+    pub oscillation_min_switches: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrossoverKind {
+    OnePoint,
+    Eir,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MutationKind {
+    Reset,
+    Creep,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaSettings {
+    pub population: usize,
+    pub generations: usize,
+    pub life_steps: usize,
+    pub init_levels: u32,
+    pub init_divisor: f32,
+    pub elitism: usize,
+    pub truncation: f32,
+    pub crossover: CrossoverKind,
+    pub crossover_probability: f32,
+    pub eir_extension: f32,
+    pub mutation: MutationKind,
+    pub mutation_probability: f32,
+    pub reset_min: f32,
+    pub reset_max: f32,
+    pub creep_step: f32,
+    pub lifetime_learning: bool,
+    pub learning_rate: f32,
+    pub final_candidates: usize,
+    pub final_test_lives: usize,
+    pub start_pose_attempts: usize,
+    pub start_clearance_mm: f32,
+}
+
+/// Deep merge: tables merge key by key, anything else in `over` replaces `base`.
+pub fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" => {
+                merge(b, o)
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+impl Settings {
+    /// The defaults with `overlays` merged over them in order, each `(origin, toml text)`.
+    pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
+        let mut table: toml::Table = toml::from_str(DEFAULT_SETTINGS)
+            .map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
+        let mut origin = "<builtin default.toml>".to_string();
+        for (o, layer) in overlays {
+            merge(&mut table, layer.clone());
+            origin = o.clone();
+        }
+        let settings: Settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
+            file: origin.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        settings.validate(&origin)?;
+        Ok(settings)
+    }
+
+    pub fn defaults() -> Result<Settings, InputError> {
+        Self::from_layers(&[])
+    }
+
+    pub fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, InputError> {
+        toml::from_str(text).map_err(|e| InputError::toml(origin, &e))
+    }
+
+    /// Every range serde cannot check.
+    pub fn validate(&self, origin: &str) -> Result<(), InputError> {
+        let field = |name: &str, expected: &str| InputError::Field {
+            file: origin.into(),
+            field: name.into(),
+            expected: expected.into(),
+        };
+        let positive = |name: &str, v: f32, max: f32| -> Result<(), InputError> {
+            if v.is_finite() && v > 0.0 && v <= max {
+                Ok(())
+            } else {
+                Err(field(
+                    name,
+                    &format!("a finite number above 0 and at most {max}, not {v}"),
+                ))
+            }
+        };
+        let prob = |name: &str, v: f32| -> Result<(), InputError> {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(field(name, &format!("a probability in 0..1, not {v}")))
+            }
+        };
+        let r = &self.robot;
+        positive("robot.radius_mm", r.radius_mm, 1.0e4)?;
+        positive("robot.wheel_base_mm", r.wheel_base_mm, 1.0e4)?;
+        positive("robot.v_max_mm_per_s", r.v_max_mm_per_s, 1.0e5)?;
+        positive("robot.step_secs", r.step_secs, 100.0)?;
+        positive("robot.sensor_range_mm", r.sensor_range_mm, 1.0e4)?;
+        if r.v_max_mm_per_s * r.step_secs >= r.radius_mm {
+            return Err(field(
+                "robot.v_max_mm_per_s",
+                "a speed that moves the robot less than its radius per step (so it cannot pass through walls)",
+            ));
+        }
+        if r.sensor_angles_deg.iter().any(|a| !a.is_finite()) {
+            return Err(field(
+                "robot.sensor_angles_deg",
+                "8 finite angles in degrees",
+            ));
+        }
+        let s = &self.sensors;
+        if s.used.is_empty()
+            || s.used.iter().any(|&i| i >= NUM_SENSORS)
+            || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))
+        {
+            return Err(field(
+                "sensors.used",
+                "a list of distinct sensor numbers 0..7, at least one",
+            ));
+        }
+        if !(s.noise_amplitude.is_finite() && (0.0..=1.0).contains(&s.noise_amplitude)) {
+            return Err(field("sensors.noise_amplitude", "a number in 0..1"));
+        }
+        if !self.controller.threshold.is_finite() {
+            return Err(field("controller.threshold", "a finite number"));
+        }
+        let k = &self.kill;
+        if !(1..=10_000).contains(&k.window_steps) {
+            return Err(field("kill.window_steps", "a number of steps 1..10000"));
+        }
+        positive("kill.cell_size_mm", k.cell_size_mm, 1.0e5)?;
+        if k.oscillation_min_switches >= k.window_steps {
+            return Err(field(
+                "kill.oscillation_min_switches",
+                "fewer switches than kill.window_steps",
+            ));
+        }
+        let g = &self.ga;
+        if !(1..=100_000).contains(&g.population) {
+            return Err(field("ga.population", "a population size 1..100000"));
+        }
+        if g.generations > 1_000_000 {
+            return Err(field(
+                "ga.generations",
+                "a number of generations 0..1000000",
+            ));
+        }
+        if !(1..=1_000_000).contains(&g.life_steps) {
+            return Err(field("ga.life_steps", "a number of steps 1..1000000"));
+        }
+        if g.init_levels == 0 {
+            return Err(field("ga.init_levels", "an integer above 0"));
+        }
+        positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
+        if g.elitism >= g.population {
+            return Err(field("ga.elitism", "fewer elites than the population size"));
+        }
+        if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
+            return Err(field(
+                "ga.truncation",
+                &format!("a fraction in (0, 1], not {}", g.truncation),
+            ));
+        }
+        prob("ga.crossover_probability", g.crossover_probability)?;
+        prob("ga.mutation_probability", g.mutation_probability)?;
+        if !(g.eir_extension.is_finite() && (0.0..=10.0).contains(&g.eir_extension)) {
+            return Err(field("ga.eir_extension", "a number in 0..10"));
+        }
+        if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
+            return Err(field(
+                "ga.reset_min",
+                "finite bounds with ga.reset_min < ga.reset_max",
+            ));
+        }
+        positive("ga.creep_step", g.creep_step, 1.0e6)?;
+        if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
+            return Err(field("ga.learning_rate", "a finite rate, 0 or more"));
+        }
+        if !(1..=g.population).contains(&g.final_candidates) {
+            return Err(field(
+                "ga.final_candidates",
+                "a number of candidates from 1 to ga.population",
+            ));
+        }
+        if g.final_test_lives > 100_000 {
+            return Err(field("ga.final_test_lives", "a number of lives 0..100000"));
+        }
+        if !(1..=100_000_000).contains(&g.start_pose_attempts) {
+            return Err(field("ga.start_pose_attempts", "a number 1..100000000"));
+        }
+        if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
+            return Err(field(
+                "ga.start_clearance_mm",
+                "a finite clearance, 0 or more",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The environment these settings name, loaded and checked.
+    pub fn environment_spec(&self) -> Result<EnvironmentSpec, InputError> {
+        match &self.environment {
+            EnvironmentSource::Named(n) => EnvironmentSpec::load(n),
+            EnvironmentSource::Inline(spec) => {
+                spec.validate("settings [environment]")?;
+                Ok(spec.clone())
+            }
+        }
+    }
+
+    /// The settings as TOML. Every float in them is an f32: each is written in its shortest form
+    /// (0.1, not 0.10000000149011612), which reads back to the same f32.
+    pub fn to_toml(&self) -> String {
+        fn shorten(v: &mut toml::Value) {
+            match v {
+                toml::Value::Float(f) => {
+                    if let Ok(short) = format!("{}", *f as f32).parse::<f64>() {
+                        *f = short;
+                    }
+                }
+                toml::Value::Array(a) => a.iter_mut().for_each(shorten),
+                toml::Value::Table(t) => t.iter_mut().for_each(|(_, v)| shorten(v)),
+                _ => {}
+            }
+        }
+        match toml::Value::try_from(self) {
+            Ok(mut v) => {
+                shorten(&mut v);
+                toml::to_string(&v)
+                    .unwrap_or_else(|e| format!("# settings could not be written: {e}\n"))
+            }
+            Err(e) => format!("# settings could not be written: {e}\n"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_1() {
+        let s = Settings::defaults().unwrap();
+        assert_eq!(s.ga.population, 100);
+        assert_eq!(s.ga.generations, 100);
+        assert_eq!(s.ga.life_steps, 500);
+        assert_eq!(s.ga.elitism, 1);
+        assert_eq!(s.ga.truncation, 0.25);
+        assert_eq!(s.ga.crossover, CrossoverKind::OnePoint);
+        assert_eq!(s.ga.mutation, MutationKind::Reset);
+        assert_eq!(s.controller.threshold, 0.0);
+        assert_eq!(s.sensors.used.len(), 8);
+    }
+
+    #[test]
+    fn resolved_settings_read_back_identically() {
+        let mut s = Settings::defaults().unwrap();
+        s.environment = EnvironmentSource::Inline(s.environment_spec().unwrap());
+        let text = s.to_toml();
+        let back = Settings::from_layers(&[(
+            "x.toml".into(),
+            Settings::parse_layer(&text, "x.toml").unwrap(),
+        )])
+        .unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        for (text, field) in [
+            ("[ga]\npopulation = 0", "ga.population"),
+            ("[ga]\ntruncation = 1.5", "ga.truncation"),
+            (
+                "[ga]\nmutation_probability = -0.1",
+                "ga.mutation_probability",
+            ),
+            ("[sensors]\nused = [0, 9]", "sensors.used"),
+            ("[ga]\nelitism = 100", "ga.elitism"),
+        ] {
+            let layer = Settings::parse_layer(text, "bad.toml").unwrap();
+            let e = Settings::from_layers(&[("bad.toml".into(), layer)])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("bad.toml") && e.contains(field), "{e}");
+        }
+        let layer = Settings::parse_layer("[ga]\npopulaton = 5", "typo.toml").unwrap();
+        let e = Settings::from_layers(&[("typo.toml".into(), layer)])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("popul"), "{e}");
+    }
+}

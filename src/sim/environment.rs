@@ -1,0 +1,264 @@
+//! Environment files: the arena, its obstacles, the lamp and the charging area, as data.
+
+use parry2d::na::{Point2, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::error::InputError;
+
+/// Which activation matrix an object is sensed through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TableKind {
+    Wall,
+    Round,
+    Small,
+}
+
+impl TableKind {
+    pub const ALL: [TableKind; 3] = [TableKind::Wall, TableKind::Round, TableKind::Small];
+
+    pub fn file_stem(self) -> &'static str {
+        match self {
+            TableKind::Wall => "wall",
+            TableKind::Round => "round",
+            TableKind::Small => "small",
+        }
+    }
+}
+
+/// One obstacle as an environment file describes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleSpec {
+    Circle {
+        center_mm: [f32; 2],
+        radius_mm: f32,
+        #[serde(default = "default_round")]
+        table: TableKind,
+    },
+    /// A convex polygon, vertices in counter-clockwise or clockwise order.
+    Polygon {
+        points_mm: Vec<[f32; 2]>,
+        #[serde(default = "default_wall")]
+        table: TableKind,
+    },
+}
+
+fn default_round() -> TableKind {
+    TableKind::Round
+}
+fn default_wall() -> TableKind {
+    TableKind::Wall
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaSpec {
+    pub width_mm: f32,
+    pub height_mm: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LampSpec {
+    pub position_mm: [f32; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChargingAreaSpec {
+    pub center_mm: [f32; 2],
+    pub radius_mm: f32,
+}
+
+/// An environment file (TOML): arena from (0, 0) to (width, height), y up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub arena: ArenaSpec,
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    #[serde(default)]
+    pub lamp: Option<LampSpec>,
+    #[serde(default)]
+    pub charging_area: Option<ChargingAreaSpec>,
+}
+
+pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 3] = [
+    ("env1", include_str!("../../assets/environments/env1.toml")),
+    ("env2", include_str!("../../assets/environments/env2.toml")),
+    ("env3", include_str!("../../assets/environments/env3.toml")),
+];
+
+impl EnvironmentSpec {
+    /// A built-in environment by name, or an environment file by path.
+    pub fn load(name_or_path: &str) -> Result<Self, InputError> {
+        if let Some((_, text)) = BUILTIN_ENVIRONMENTS
+            .iter()
+            .find(|(n, _)| *n == name_or_path)
+        {
+            return Self::parse(text, &format!("<builtin {name_or_path}>"));
+        }
+        let text = std::fs::read_to_string(name_or_path).map_err(|e| InputError::Read {
+            path: name_or_path.into(),
+            reason: format!(
+                "{e} (built-in environments are {})",
+                BUILTIN_ENVIRONMENTS.map(|(n, _)| n).join(", ")
+            ),
+        })?;
+        Self::parse(&text, name_or_path)
+    }
+
+    pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
+        let spec: EnvironmentSpec =
+            toml::from_str(text).map_err(|e| InputError::toml(origin, &e))?;
+        spec.validate(origin)?;
+        Ok(spec)
+    }
+
+    /// Checks what serde cannot: finite positive sizes, obstacles inside the arena, convex polygons.
+    pub fn validate(&self, origin: &str) -> Result<(), InputError> {
+        let bad = |field: String, expected: &str| InputError::Field {
+            file: origin.into(),
+            field,
+            expected: expected.into(),
+        };
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        for (name, v) in [("arena.width_mm", w), ("arena.height_mm", h)] {
+            if !(v.is_finite() && v > 0.0 && v <= 1.0e6) {
+                return Err(bad(
+                    name.into(),
+                    "a finite size in mm, above 0 and at most 1e6",
+                ));
+            }
+        }
+        let inside = |p: [f32; 2]| {
+            p[0].is_finite()
+                && p[1].is_finite()
+                && (0.0..=w).contains(&p[0])
+                && (0.0..=h).contains(&p[1])
+        };
+        for (i, o) in self.obstacles.iter().enumerate() {
+            match o {
+                ObstacleSpec::Circle {
+                    center_mm,
+                    radius_mm,
+                    ..
+                } => {
+                    if !inside(*center_mm) {
+                        return Err(bad(
+                            format!("obstacles[{i}].center_mm"),
+                            &format!("a point inside the arena (0..{w}, 0..{h})"),
+                        ));
+                    }
+                    if !(radius_mm.is_finite() && *radius_mm > 0.0 && *radius_mm <= w.max(h)) {
+                        return Err(bad(
+                            format!("obstacles[{i}].radius_mm"),
+                            "a finite radius above 0",
+                        ));
+                    }
+                }
+                ObstacleSpec::Polygon { points_mm, .. } => {
+                    if points_mm.len() < 3 || points_mm.len() > 1024 {
+                        return Err(bad(
+                            format!("obstacles[{i}].points_mm"),
+                            "3 to 1024 vertices",
+                        ));
+                    }
+                    if let Some(j) = points_mm.iter().position(|p| !inside(*p)) {
+                        return Err(bad(
+                            format!("obstacles[{i}].points_mm[{j}]"),
+                            &format!("a point inside the arena (0..{w}, 0..{h})"),
+                        ));
+                    }
+                    if !is_convex(points_mm) {
+                        return Err(bad(
+                            format!("obstacles[{i}].points_mm"),
+                            "the vertices of a convex polygon with non-zero area, in order",
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(l) = &self.lamp {
+            if !inside(l.position_mm) {
+                return Err(bad("lamp.position_mm".into(), "a point inside the arena"));
+            }
+        }
+        if let Some(c) = &self.charging_area {
+            if !inside(c.center_mm) {
+                return Err(bad(
+                    "charging_area.center_mm".into(),
+                    "a point inside the arena",
+                ));
+            }
+            if !(c.radius_mm.is_finite() && c.radius_mm > 0.0) {
+                return Err(bad(
+                    "charging_area.radius_mm".into(),
+                    "a finite radius above 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn lamp_position(&self) -> Option<Point2<f32>> {
+        self.lamp
+            .as_ref()
+            .map(|l| Point2::new(l.position_mm[0], l.position_mm[1]))
+    }
+}
+
+fn is_convex(points: &[[f32; 2]]) -> bool {
+    let n = points.len();
+    let mut sign = 0.0f32;
+    let mut area2 = 0.0f32;
+    for i in 0..n {
+        let a = Vector2::from(points[i]);
+        let b = Vector2::from(points[(i + 1) % n]);
+        let c = Vector2::from(points[(i + 2) % n]);
+        let cross = (b - a).perp(&(c - b));
+        area2 += a.perp(&b);
+        if cross.abs() > 1e-6 {
+            if sign == 0.0 {
+                sign = cross.signum();
+            } else if cross.signum() != sign {
+                return false;
+            }
+        }
+    }
+    area2.abs() > 1e-3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_environments_parse_and_validate() {
+        for (name, _) in BUILTIN_ENVIRONMENTS {
+            let env = EnvironmentSpec::load(name).unwrap();
+            assert_eq!(env.name, name);
+        }
+        assert_eq!(EnvironmentSpec::load("env2").unwrap().obstacles.len(), 7);
+        assert_eq!(EnvironmentSpec::load("env3").unwrap().obstacles.len(), 6);
+        assert!(EnvironmentSpec::load("env1").unwrap().lamp.is_some());
+    }
+
+    #[test]
+    fn rejects_obstacle_outside_and_concave_polygon() {
+        let outside = "name='x'\n[arena]\nwidth_mm=100.0\nheight_mm=100.0\n[[obstacles]]\nshape='circle'\ncenter_mm=[150.0,50.0]\nradius_mm=5.0\n";
+        let e = EnvironmentSpec::parse(outside, "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("obstacles[0].center_mm"), "{e}");
+        let concave = "name='x'\n[arena]\nwidth_mm=100.0\nheight_mm=100.0\n[[obstacles]]\nshape='polygon'\npoints_mm=[[10.0,10.0],[50.0,10.0],[30.0,20.0],[50.0,50.0],[10.0,50.0]]\n";
+        let e = EnvironmentSpec::parse(concave, "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("convex"), "{e}");
+    }
+}

@@ -1,0 +1,391 @@
+//! One robot life, stepped in the paper's order: sense, think, act, move, score, kill check.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::robot::{Action, Motion, Pose};
+use super::world::{Contact, World};
+use crate::brain::{Decision, Genome, Perceptron};
+use crate::error::InputError;
+use crate::sensors::{NUM_SENSORS, SensorTables};
+use crate::settings::{
+    ActivationTerm, BlockedSpeeds, Noise, OneCellRule, Settings, SpeedDifference,
+};
+use crate::sim::EnvironmentSpec;
+
+/// Why a life was ended early.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KillCause {
+    /// One cell for the whole window, turning (every step, under the `pure` one-cell rule).
+    Spinning,
+    /// One cell for the whole window without turning (e.g. pushing a wall).
+    Stuck,
+    /// Two cells for the whole window, going back and forth between them.
+    Oscillating,
+}
+
+impl KillCause {
+    pub fn name(self) -> &'static str {
+        match self {
+            KillCause::Spinning => "spinning",
+            KillCause::Stuck => "stuck",
+            KillCause::Oscillating => "oscillating",
+        }
+    }
+}
+
+/// Everything a life needs that does not change during it: shared by every thread.
+pub struct Sim {
+    pub settings: Settings,
+    pub environment: EnvironmentSpec,
+    pub world: World,
+    pub tables: SensorTables,
+    motions: [Motion; 4],
+    /// `V * sqrt(1 - dv)` of each action's commanded wheel speeds.
+    speed_score: [f32; 4],
+}
+
+/// What one step did: enough to replay, plot and check it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepRecord {
+    /// 1 for the first step.
+    pub step: usize,
+    pub pose_before: Pose,
+    pub pose: Pose,
+    /// The net's inputs: used sensors' activations, frozen ones 0.
+    pub inputs: [f32; NUM_SENSORS],
+    pub decision: Decision,
+    pub blocked: bool,
+    pub increment: f32,
+    pub cumulative: f64,
+    pub kill: Option<KillCause>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LifeOutcome {
+    pub fitness: f64,
+    pub steps_lived: usize,
+    pub kill: Option<KillCause>,
+    pub collisions: usize,
+}
+
+impl Sim {
+    pub fn new(
+        settings: Settings,
+        environment: EnvironmentSpec,
+        tables: SensorTables,
+    ) -> Result<Sim, InputError> {
+        let r = &settings.robot;
+        let max_step_mm = r.v_max_mm_per_s * r.step_secs;
+        let reach = r.radius_mm + tables.ir_range_mm().max(0.0) + max_step_mm + 1.0;
+        let world = World::new(&environment, reach, reach.max(10.0));
+        let motions = Action::ALL.map(|a| Motion::of_action(a, r));
+        let speed_score = motions.map(|m| {
+            let vmax2 = 2.0 * r.v_max_mm_per_s;
+            let v = (m.v_left_mm_per_s.abs() + m.v_right_mm_per_s.abs()) / vmax2;
+            let dv = match settings.fitness.speed_difference {
+                SpeedDifference::SignedDifference => {
+                    (m.v_left_mm_per_s - m.v_right_mm_per_s).abs() / vmax2
+                }
+                SpeedDifference::PrintedSum => {
+                    (m.v_left_mm_per_s + m.v_right_mm_per_s).abs() / vmax2
+                }
+            };
+            v * (1.0 - dv.min(1.0)).sqrt()
+        });
+        let sim = Sim {
+            settings,
+            environment,
+            world,
+            tables,
+            motions,
+            speed_score,
+        };
+        sim.check_free_pose_exists()?;
+        Ok(sim)
+    }
+
+    pub fn speed_score(&self, a: Action) -> f32 {
+        self.speed_score[a.index()]
+    }
+
+    /// A random collision-free start pose, by rejection.
+    pub fn random_pose<R: Rng>(&self, rng: &mut R) -> Option<Pose> {
+        let r = self.settings.robot.radius_mm;
+        let clearance = self.settings.ga.start_clearance_mm;
+        let (w, h) = (self.world.width_mm, self.world.height_mm);
+        for _ in 0..self.settings.ga.start_pose_attempts {
+            let x = r + rng.random::<f32>() * (w - 2.0 * r).max(0.0);
+            let y = r + rng.random::<f32>() * (h - 2.0 * r).max(0.0);
+            let heading = (rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
+            let pose = Pose {
+                x_mm: x,
+                y_mm: y,
+                heading_rad: heading,
+            };
+            if self.world.is_free(&pose.position(), r, clearance) {
+                return Some(pose);
+            }
+        }
+        None
+    }
+
+    fn check_free_pose_exists(&self) -> Result<(), InputError> {
+        let mut rng = crate::rng::stream(0, &[crate::rng::Stream::Check as u64]);
+        match self.random_pose(&mut rng) {
+            Some(_) => Ok(()),
+            None => Err(InputError::Field {
+                file: format!("environment `{}`", self.environment.name),
+                field: "obstacles".into(),
+                expected: format!(
+                    "room for the robot (radius {} mm, clearance {} mm) somewhere in the arena: no free start pose \
+                     was found in {} attempts; move or shrink obstacles, or lower ga.start_clearance_mm",
+                    self.settings.robot.radius_mm,
+                    self.settings.ga.start_clearance_mm,
+                    self.settings.ga.start_pose_attempts
+                ),
+            }),
+        }
+    }
+
+    /// Lives one whole life, calling `observe` after every step.
+    pub fn live<R: Rng>(
+        &self,
+        genome: &Genome,
+        start: Pose,
+        rng: &mut R,
+        mut observe: impl FnMut(&StepRecord),
+    ) -> LifeOutcome {
+        let mut life = Life::new(self, genome, start);
+        while !life.finished() {
+            let rec = life.step(rng);
+            observe(&rec);
+        }
+        life.outcome()
+    }
+}
+
+pub struct Life<'a> {
+    sim: &'a Sim,
+    net: Perceptron,
+    pose: Pose,
+    step: usize,
+    sum: f64,
+    collisions: usize,
+    kill: Option<KillCause>,
+    /// Contacts at the current pose, and at the candidate pose of a move.
+    contacts: Vec<Contact>,
+    candidate: Vec<Contact>,
+    /// The sensed inputs at the current pose, when already known (after_move scoring).
+    sensed: Option<[f32; NUM_SENSORS]>,
+    cells: Vec<(i32, i32)>,
+    turned: Vec<bool>,
+}
+
+impl<'a> Life<'a> {
+    pub fn new(sim: &'a Sim, genome: &Genome, start: Pose) -> Life<'a> {
+        let s = &sim.settings;
+        let net = Perceptron::new(genome, &s.sensors.used, s.controller.threshold);
+        let mut contacts = Vec::with_capacity(16);
+        sim.world
+            .contacts(&start.position(), s.robot.radius_mm, &mut contacts);
+        let w = s.kill.window_steps;
+        Life {
+            sim,
+            net,
+            pose: start,
+            step: 0,
+            sum: 0.0,
+            collisions: 0,
+            kill: None,
+            contacts,
+            candidate: Vec::with_capacity(16),
+            sensed: None,
+            cells: Vec::with_capacity(w),
+            turned: Vec::with_capacity(w),
+        }
+    }
+
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    pub fn finished(&self) -> bool {
+        self.kill.is_some() || self.step >= self.sim.settings.ga.life_steps
+    }
+
+    pub fn outcome(&self) -> LifeOutcome {
+        LifeOutcome {
+            // (f / steps) * (steps / max_life), Algorithm 1 step 5 with equation 6.
+            fitness: self.sum / self.sim.settings.ga.life_steps as f64,
+            steps_lived: self.step,
+            kill: self.kill,
+            collisions: self.collisions,
+        }
+    }
+
+    /// The IR activations at the current pose: AM rows summed, clipped to 1, noise, frozen inputs 0.
+    fn sense<R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> [f32; NUM_SENSORS] {
+        let mut acc = [0.0f32; NUM_SENSORS];
+        for c in contacts {
+            let table = self.sim.tables.ir(self.sim.world.objects[c.object].table);
+            table.accumulate(c.gap_mm, c.bearing_rad - heading, &mut acc);
+        }
+        let s = &self.sim.settings.sensors;
+        for (v, m) in acc.iter_mut().zip(&self.net.mask) {
+            *v = v.min(1.0);
+            match s.noise {
+                Noise::None => {}
+                Noise::Uniform => {
+                    *v =
+                        (*v + (rng.random::<f32>() * 2.0 - 1.0) * s.noise_amplitude).clamp(0.0, 1.0)
+                }
+                Noise::Gaussian => *v = (*v + gaussian(rng) * s.noise_amplitude).clamp(0.0, 1.0),
+            }
+            *v *= m;
+        }
+        acc
+    }
+
+    /// One step with the action the net chooses.
+    pub fn step<R: Rng>(&mut self, rng: &mut R) -> StepRecord {
+        self.step_with(rng, |_, d| d.action)
+    }
+
+    /// One step whose action is `choose(inputs, the net's decision)`: how a fixed behaviour (the
+    /// light follower, a test's scripted robot) takes over from the net.
+    pub fn step_with<R: Rng>(
+        &mut self,
+        rng: &mut R,
+        choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
+    ) -> StepRecord {
+        let sim = self.sim;
+        let settings = &sim.settings;
+        let radius = settings.robot.radius_mm;
+        let pose_before = self.pose;
+
+        // Sense.
+        let inputs = match self.sensed.take() {
+            Some(x) => x,
+            None => self.sense(&self.contacts, self.pose.heading_rad, rng),
+        };
+        // Think.
+        let mut decision = self.net.decide(&inputs);
+        decision.action = choose(&inputs, &decision);
+        // Act and move: the move is made only if the new pose overlaps nothing.
+        let motion = &sim.motions[decision.action.index()];
+        let target = motion.apply(&self.pose);
+        sim.world
+            .contacts(&target.position(), radius, &mut self.candidate);
+        let blocked = self.candidate.iter().any(|c| c.gap_mm < 0.0);
+        if blocked {
+            self.collisions += 1;
+        } else {
+            self.pose = target;
+            std::mem::swap(&mut self.contacts, &mut self.candidate);
+        }
+        self.step += 1;
+
+        // Score.
+        let activation_source = match settings.fitness.activation_term {
+            ActivationTerm::Sensed => inputs,
+            ActivationTerm::AfterMove => {
+                let after = self.sense(&self.contacts, self.pose.heading_rad, rng);
+                self.sensed = Some(after);
+                after
+            }
+        };
+        let highest = activation_source.iter().copied().fold(0.0f32, f32::max);
+        let speed = if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero {
+            0.0
+        } else {
+            sim.speed_score[decision.action.index()]
+        };
+        let increment = speed * (1.0 - highest);
+        self.sum += f64::from(increment);
+        if settings.ga.lifetime_learning {
+            self.net
+                .learn(&inputs, &decision, increment, settings.ga.learning_rate);
+        }
+
+        // Kill check.
+        if settings.kill.enabled {
+            self.kill = self.kill_check(decision.action);
+        }
+
+        StepRecord {
+            step: self.step,
+            pose_before,
+            pose: self.pose,
+            inputs,
+            decision,
+            blocked,
+            increment,
+            cumulative: self.sum,
+            kill: self.kill,
+        }
+    }
+
+    /// The window rule: the cells occupied after each of the last `window_steps` steps.
+    fn kill_check(&mut self, action: Action) -> Option<KillCause> {
+        let k = &self.sim.settings.kill;
+        let cell = (
+            (self.pose.x_mm / k.cell_size_mm).floor() as i32,
+            (self.pose.y_mm / k.cell_size_mm).floor() as i32,
+        );
+        let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
+        let w = k.window_steps;
+        if self.cells.len() == w {
+            let i = (self.step - 1) % w;
+            self.cells[i] = cell;
+            self.turned[i] = turned;
+        } else {
+            self.cells.push(cell);
+            self.turned.push(turned);
+        }
+        if self.cells.len() < w {
+            return None;
+        }
+        // Chronological from the oldest entry, which follows the newest in the ring.
+        let oldest = self.step % w;
+        let first = self.cells[oldest];
+        let mut other: Option<(i32, i32)> = None;
+        let mut switches = 0;
+        let mut prev = first;
+        for j in 1..w {
+            let c = self.cells[(oldest + j) % w];
+            if c != first && other.is_some_and(|o| o != c) {
+                return None; // three cells: it is going somewhere
+            }
+            if c != first {
+                other = Some(c);
+            }
+            if c != prev {
+                switches += 1;
+            }
+            prev = c;
+        }
+        match other {
+            None => {
+                let turns = self.turned.iter().filter(|t| **t).count();
+                match k.one_cell {
+                    OneCellRule::Always if turns > 0 => Some(KillCause::Spinning),
+                    OneCellRule::Always => Some(KillCause::Stuck),
+                    OneCellRule::Pure if turns == w => Some(KillCause::Spinning),
+                    OneCellRule::Pure if turns == 0 => Some(KillCause::Stuck),
+                    OneCellRule::Pure => None,
+                }
+            }
+            Some(_) if switches >= k.oscillation_min_switches => Some(KillCause::Oscillating),
+            Some(_) => None,
+        }
+    }
+}
+
+/// A standard normal draw (Box-Muller), from the life's own generator.
+fn gaussian<R: Rng>(rng: &mut R) -> f32 {
+    let u1 = rng.random::<f32>().max(f32::MIN_POSITIVE);
+    let u2 = rng.random::<f32>();
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}

@@ -1,0 +1,233 @@
+//! The compiled world: shapes ready for distance queries, and a grid broad phase over the arena.
+
+use parry2d::na::{Isometry2, Point2, Vector2};
+use parry2d::query::PointQuery;
+use parry2d::shape::ConvexPolygon;
+
+use super::environment::{EnvironmentSpec, ObstacleSpec, TableKind};
+
+/// An object's geometry. Circles and wall segments get closed forms; any other convex shape goes
+/// through parry2d.
+#[derive(Clone)]
+pub enum Geometry {
+    Circle { center: Point2<f32>, radius: f32 },
+    Segment { a: Point2<f32>, b: Point2<f32> },
+    Convex(ConvexPolygon),
+}
+
+impl Geometry {
+    /// The point of the object nearest to `p` (or `p` itself when inside).
+    #[inline]
+    pub fn nearest_point(&self, p: &Point2<f32>) -> (Point2<f32>, bool) {
+        match self {
+            Geometry::Circle { center, radius } => {
+                let d = p - center;
+                let n = d.norm();
+                if n <= *radius {
+                    (*p, true)
+                } else {
+                    (center + d * (*radius / n), false)
+                }
+            }
+            Geometry::Segment { a, b } => {
+                let ab = b - a;
+                let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+                (a + ab * t, false)
+            }
+            Geometry::Convex(poly) => {
+                let proj = poly.project_point(&Isometry2::identity(), p, true);
+                (proj.point, proj.is_inside)
+            }
+        }
+    }
+
+    /// Axis-aligned bounds `(min, max)`.
+    pub fn bounds(&self) -> (Point2<f32>, Point2<f32>) {
+        match self {
+            Geometry::Circle { center, radius } => (
+                center - Vector2::repeat(*radius),
+                center + Vector2::repeat(*radius),
+            ),
+            Geometry::Segment { a, b } => (a.inf(b), a.sup(b)),
+            Geometry::Convex(poly) => {
+                let pts = poly.points();
+                let mut lo = pts[0];
+                let mut hi = pts[0];
+                for q in pts {
+                    lo = lo.inf(q);
+                    hi = hi.sup(q);
+                }
+                (lo, hi)
+            }
+        }
+    }
+}
+
+#[derive(Clone)]
+pub struct Object {
+    pub geometry: Geometry,
+    pub table: TableKind,
+}
+
+/// What one object looks like from a robot centre: the gap to the body surface and the direction.
+#[derive(Debug, Clone, Copy)]
+pub struct Contact {
+    pub gap_mm: f32,
+    /// World-frame direction from the robot centre to the nearest point, radians ccw.
+    pub bearing_rad: f32,
+    pub object: usize,
+}
+
+pub struct World {
+    pub width_mm: f32,
+    pub height_mm: f32,
+    pub objects: Vec<Object>,
+    grid: Grid,
+}
+
+/// A uniform grid: each cell lists the objects that a robot centred anywhere in it could sense or
+/// touch, so a step looks only at those.
+struct Grid {
+    /// 1 / cell width, 1 / cell height.
+    inv: (f32, f32),
+    cols: usize,
+    rows: usize,
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl World {
+    /// `reach_mm`: the largest distance from a robot centre at which an object matters (body radius,
+    /// plus sensor range, plus one step's motion).
+    pub fn new(spec: &EnvironmentSpec, reach_mm: f32, cell_mm: f32) -> World {
+        let (w, h) = (spec.arena.width_mm, spec.arena.height_mm);
+        let corners = [
+            Point2::new(0.0, 0.0),
+            Point2::new(w, 0.0),
+            Point2::new(w, h),
+            Point2::new(0.0, h),
+        ];
+        let mut objects: Vec<Object> = (0..4)
+            .map(|i| Object {
+                geometry: Geometry::Segment {
+                    a: corners[i],
+                    b: corners[(i + 1) % 4],
+                },
+                table: TableKind::Wall,
+            })
+            .collect();
+        for o in &spec.obstacles {
+            let object = match o {
+                ObstacleSpec::Circle {
+                    center_mm,
+                    radius_mm,
+                    table,
+                } => Object {
+                    geometry: Geometry::Circle {
+                        center: Point2::from(*center_mm),
+                        radius: *radius_mm,
+                    },
+                    table: *table,
+                },
+                ObstacleSpec::Polygon { points_mm, table } => {
+                    let pts: Vec<Point2<f32>> =
+                        points_mm.iter().map(|p| Point2::from(*p)).collect();
+                    match ConvexPolygon::from_convex_hull(&pts) {
+                        Some(poly) => Object {
+                            geometry: Geometry::Convex(poly),
+                            table: *table,
+                        },
+                        None => continue,
+                    }
+                }
+            };
+            objects.push(object);
+        }
+        let grid = Grid::build(&objects, w, h, reach_mm, cell_mm);
+        World {
+            width_mm: w,
+            height_mm: h,
+            objects,
+            grid,
+        }
+    }
+
+    /// Objects near a point (a superset of those within `reach_mm`).
+    #[inline]
+    pub fn candidates(&self, p: &Point2<f32>) -> &[u32] {
+        self.grid.cell(p)
+    }
+
+    /// The contact with every candidate object from centre `p` for a body of `radius_mm`.
+    #[inline]
+    pub fn contacts(&self, p: &Point2<f32>, radius_mm: f32, out: &mut Vec<Contact>) {
+        out.clear();
+        for &i in self.candidates(p) {
+            let (q, inside) = self.objects[i as usize].geometry.nearest_point(p);
+            let d = q - p;
+            let dist = d.norm();
+            let gap_mm = if inside { -radius_mm } else { dist - radius_mm };
+            out.push(Contact {
+                gap_mm,
+                bearing_rad: d.y.atan2(d.x),
+                object: i as usize,
+            });
+        }
+    }
+
+    /// True when a body of `radius_mm` at `p` overlaps nothing and lies inside the arena.
+    pub fn is_free(&self, p: &Point2<f32>, radius_mm: f32, clearance_mm: f32) -> bool {
+        if p.x < radius_mm
+            || p.y < radius_mm
+            || p.x > self.width_mm - radius_mm
+            || p.y > self.height_mm - radius_mm
+        {
+            return false;
+        }
+        self.objects.iter().all(|o| {
+            let (q, inside) = o.geometry.nearest_point(p);
+            !inside && (q - p).norm() - radius_mm >= clearance_mm
+        })
+    }
+}
+
+impl Grid {
+    fn build(objects: &[Object], w: f32, h: f32, reach_mm: f32, cell_mm: f32) -> Grid {
+        let cols = ((w / cell_mm).ceil() as usize).clamp(1, 4096);
+        let rows = ((h / cell_mm).ceil() as usize).clamp(1, 4096);
+        let (cw, ch) = (w / cols as f32, h / rows as f32);
+        let mut offsets = Vec::with_capacity(cols * rows + 1);
+        let mut items = Vec::new();
+        offsets.push(0);
+        for r in 0..rows {
+            for c in 0..cols {
+                let lo = Point2::new(c as f32 * cw, r as f32 * ch);
+                let hi = Point2::new(lo.x + cw, lo.y + ch);
+                for (i, o) in objects.iter().enumerate() {
+                    let (olo, ohi) = o.geometry.bounds();
+                    let dx = (olo.x - hi.x).max(lo.x - ohi.x).max(0.0);
+                    let dy = (olo.y - hi.y).max(lo.y - ohi.y).max(0.0);
+                    if dx * dx + dy * dy <= reach_mm * reach_mm {
+                        items.push(i as u32);
+                    }
+                }
+                offsets.push(items.len() as u32);
+            }
+        }
+        Grid {
+            inv: (1.0 / cw, 1.0 / ch),
+            cols,
+            rows,
+            offsets,
+            items,
+        }
+    }
+
+    #[inline]
+    fn cell(&self, p: &Point2<f32>) -> &[u32] {
+        let c = ((p.x * self.inv.0) as usize).min(self.cols - 1);
+        let r = ((p.y * self.inv.1) as usize).min(self.rows - 1);
+        let i = r * self.cols + c;
+        &self.items[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+}

@@ -1,0 +1,49 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use neurogen::app::build_sim;
+use neurogen::brain::{GENOME_LEN, Genome};
+use neurogen::settings::{EnvironmentSource, Settings};
+use neurogen::sim::{EnvironmentSpec, Sim};
+
+/// An empty square arena of `size_mm`.
+pub fn empty_arena(size_mm: f32) -> EnvironmentSpec {
+    EnvironmentSpec::parse(
+        &format!("name = 'empty'\n[arena]\nwidth_mm = {size_mm}\nheight_mm = {size_mm}\n"),
+        "test",
+    )
+    .unwrap()
+}
+
+pub fn sim_in(env: EnvironmentSpec, edit: impl FnOnce(&mut Settings)) -> Sim {
+    let mut s = Settings::defaults().unwrap();
+    s.environment = EnvironmentSource::Inline(env);
+    edit(&mut s);
+    build_sim(s).unwrap()
+}
+
+/// Biases only: `(b0 >= 0, b1 >= 0)` is the action whatever the sensors say.
+pub fn constant_genome(b0: f32, b1: f32) -> Genome {
+    let mut g = [0.0; GENOME_LEN];
+    g[Genome::bias_index(0)] = b0;
+    g[Genome::bias_index(1)] = b1;
+    Genome(g)
+}
+
+pub fn avoider() -> Genome {
+    let file: neurogen::output::GenomeFile =
+        serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
+    file.genome("avoider").unwrap()
+}
+
+/// A fresh temporary folder under the target directory.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn neurogen() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_neurogen"))
+}
