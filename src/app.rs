@@ -34,7 +34,11 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let set = |t: &mut toml::Table, k: &str, v: toml::Value| {
         t.insert(k.to_string(), v);
     };
-    if let Some(v) = &args.name {
+    // The experiment is named after its environment unless named explicitly.
+    let env_name = args.env.as_ref().map(|e| {
+        Path::new(e).file_stem().map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
+    });
+    if let Some(v) = args.name.as_ref().or(env_name.as_ref()) {
         set(&mut flags, "name", v.clone().into());
     }
     if let Some(v) = &args.env {
