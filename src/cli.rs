@@ -20,8 +20,31 @@ pub enum Command {
         #[command(subcommand)]
         command: TablesCommand,
     },
+    /// Replay one individual step by step into a recording: from a run folder by generation and
+    /// rank, or from a genome file; in any environment, from a given or random pose.
+    Replay(ReplayArgs),
     /// Print robot-steps per second per core and evaluations per second for env1-3.
     Bench(BenchArgs),
+    /// A gRPC server that accepts a recording and discards it: the tests' stand-in for a viewer.
+    #[command(hide = true, name = "viewer-standin")]
+    ViewerStandin {
+        #[arg(long)]
+        port: u16,
+    },
+}
+
+/// Where a recording goes. Any combination; `evolve` saves to recordings/<name>.rrd when none is given.
+#[derive(Args, Debug, Default, Clone)]
+pub struct RecordArgs {
+    /// Save the recording to this .rrd file.
+    #[arg(long, value_name = "PATH.rrd")]
+    pub save: Option<PathBuf>,
+    /// Start a Rerun viewer (`rerun` on PATH) and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Stream to a running viewer (default URL rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
+    pub connect: Option<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -96,6 +119,59 @@ pub struct EvolveArgs {
     /// Output folder (default: runs/<name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub record: RecordArgs,
+    /// Record nothing (no default recordings/<name>.rrd).
+    #[arg(long, conflicts_with_all = ["save", "spawn", "connect", "replay_every"])]
+    pub no_recording: bool,
+    /// Also replay the best of every Nth generation into the recording.
+    #[arg(long, value_name = "N")]
+    pub replay_every: Option<usize>,
+}
+
+#[derive(Args, Debug)]
+pub struct ReplayArgs {
+    /// A run's output folder (from `evolve`): replays one of its individuals.
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with = "genome",
+        required_unless_present = "genome"
+    )]
+    pub run: Option<PathBuf>,
+    /// With --run: the generation (default: the last).
+    #[arg(long, requires = "run")]
+    pub generation: Option<usize>,
+    /// With --run: the rank in that generation, 0 = best (default 0).
+    #[arg(long, requires = "run", default_value_t = 0)]
+    pub rank: usize,
+    /// A genome file (JSON with 18 `genes`, as best.json).
+    #[arg(long, value_name = "FILE")]
+    pub genome: Option<PathBuf>,
+    /// Settings for a --genome replay (default: the built-in defaults); a --run replay uses the run's.
+    #[arg(long, value_name = "FILE", conflicts_with = "run")]
+    pub config: Option<PathBuf>,
+    /// Environment: env1, env2, env3 or a file (default: the run's, or the settings').
+    #[arg(long, value_name = "NAME|FILE")]
+    pub env: Option<String>,
+    /// Start pose `x_mm,y_mm,heading_deg` (default: the individual's own start in its generation
+    /// for --run, else a random collision-free pose from --seed).
+    #[arg(
+        long,
+        value_name = "X,Y,DEG",
+        value_delimiter = ',',
+        num_args = 3,
+        allow_negative_numbers = true
+    )]
+    pub pose: Option<Vec<f32>>,
+    /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Life steps (default: the settings' life_steps).
+    #[arg(long)]
+    pub steps: Option<usize>,
+    #[command(flatten)]
+    pub record: RecordArgs,
 }
 
 #[derive(Args, Debug)]

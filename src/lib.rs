@@ -6,6 +6,7 @@ pub mod brain;
 pub mod cli;
 pub mod error;
 pub mod ga;
+pub mod log;
 pub mod output;
 pub mod rng;
 pub mod sensors;

@@ -8,7 +8,9 @@ use anyhow::Context as _;
 use serde::{Deserialize, Serialize};
 
 use crate::brain::{GENOME_LEN, Genome};
-use crate::ga::{Champion, GenerationStats};
+use crate::error::InputError;
+use crate::ga::{Champion, Evaluated, GenerationStats};
+use crate::sim::Pose;
 
 pub const SETTINGS_FILE: &str = "settings.toml";
 pub const STATS_FILE: &str = "stats.csv";
@@ -88,8 +90,8 @@ pub struct GenomeFile {
 }
 
 impl GenomeFile {
-    pub fn genome(&self, origin: &str) -> Result<Genome, crate::error::InputError> {
-        let field = |expected: String| crate::error::InputError::Field {
+    pub fn genome(&self, origin: &str) -> Result<Genome, InputError> {
+        let field = |expected: String| InputError::Field {
             file: origin.into(),
             field: "genes".into(),
             expected,
@@ -134,5 +136,126 @@ impl RunFolder {
 
     pub fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
         write_atomic(&self.dir.join(name), text.as_bytes())
+    }
+}
+
+pub const POPULATION_FILE: &str = "population.csv";
+
+/// Every individual of every generation, ranked: what `replay --run DIR --generation G --rank R`
+/// reads back.
+pub fn population_csv(generations: &[(usize, Vec<Evaluated>)]) -> String {
+    let mut s = String::from(
+        "generation,rank,index,fitness,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad",
+    );
+    for i in 0..GENOME_LEN {
+        let _ = write!(s, ",g{i}");
+    }
+    s.push('\n');
+    for (generation, ranked) in generations {
+        for (rank, e) in ranked.iter().enumerate() {
+            let _ = write!(
+                s,
+                "{generation},{rank},{},{},{},{},{},{},{},{}",
+                e.index,
+                e.outcome.fitness,
+                e.outcome.steps_lived,
+                e.outcome.kill.map_or("", |k| k.name()),
+                e.outcome.collisions,
+                e.start.x_mm,
+                e.start.y_mm,
+                e.start.heading_rad
+            );
+            for v in e.genome.0 {
+                let _ = write!(s, ",{v}");
+            }
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// One row of `population.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PopulationRow {
+    pub generation: usize,
+    pub rank: usize,
+    pub index: usize,
+    pub fitness: f64,
+    pub start: Pose,
+    pub genome: Genome,
+}
+
+/// Finds the row of `generation` (None: the last) and `rank` in a `population.csv`.
+pub fn find_population_row(
+    text: &str,
+    origin: &str,
+    generation: Option<usize>,
+    rank: usize,
+) -> Result<PopulationRow, InputError> {
+    let mut rows = Vec::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let bad = |what: &str| InputError::Line {
+            file: origin.into(),
+            line: n + 1,
+            message: format!("expected {what}"),
+        };
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 10 + GENOME_LEN {
+            return Err(bad(&format!("{} comma-separated fields", 10 + GENOME_LEN)));
+        }
+        let int = |i: usize| {
+            f[i].parse::<usize>()
+                .map_err(|_| bad("whole numbers in the first three fields"))
+        };
+        let num = |i: usize| {
+            f[i].parse::<f32>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad("finite numbers"))
+        };
+        let (g, r) = (int(0)?, int(1)?);
+        if generation.is_none_or(|want| want == g) && r == rank {
+            let mut genes = [0.0; GENOME_LEN];
+            for (i, v) in genes.iter_mut().enumerate() {
+                *v = num(10 + i)?;
+            }
+            rows.push(PopulationRow {
+                generation: g,
+                rank: r,
+                index: int(2)?,
+                fitness: f[3].parse().map_err(|_| bad("a fitness in field 4"))?,
+                start: Pose {
+                    x_mm: num(7)?,
+                    y_mm: num(8)?,
+                    heading_rad: num(9)?,
+                },
+                genome: Genome(genes),
+            });
+        }
+    }
+    rows.pop().ok_or_else(|| InputError::Field {
+        file: origin.into(),
+        field: "generation/rank".into(),
+        expected: match generation {
+            Some(g) => {
+                format!("a generation and rank the run has: no rank {rank} in generation {g}")
+            }
+            None => format!("a rank the run has: no rank {rank}"),
+        },
+    })
+}
+
+impl GenomeFile {
+    pub fn load(path: &Path) -> Result<Genome, InputError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
+            path: path.into(),
+            reason: e.to_string(),
+        })?;
+        let file: GenomeFile = serde_json::from_str(&text).map_err(|e| InputError::Syntax {
+            file: origin.clone(),
+            message: format!("{e}: expected a JSON object with `genes`, 18 numbers"),
+        })?;
+        file.genome(&origin)
     }
 }

@@ -47,3 +47,5 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
 pub fn neurogen() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_neurogen"))
 }
+
+pub mod rrd;

@@ -1,0 +1,137 @@
+//! `neurogen bench`: robot-steps per second per core and evaluations per second.
+
+use std::ops::ControlFlow;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use super::{AVOIDER_GENOME, build_sim, thread_pool};
+use crate::cli::BenchArgs;
+use crate::ga::{self, GenerationReport, Observer};
+use crate::output::GenomeFile;
+use crate::settings::{EnvironmentSource, Settings};
+use crate::sim::Sim;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    println!(
+        "neurogen bench: {cores} cores; median of {} runs of {:.1} s each",
+        args.repeats, args.seconds
+    );
+    let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
+    let avoider = avoider.genome("<builtin avoider.json>")?;
+    for env in ["env1", "env2", "env3"] {
+        let mut settings = Settings::defaults()?;
+        settings.environment = EnvironmentSource::Named(env.into());
+        let sim = build_sim(settings)?;
+        // Robot-steps per second on one core: whole lives of the hand-made avoider, which lives all
+        // 500 steps, so every stage of the step (kill check included) is timed.
+        let mut steps_per_sec = Vec::new();
+        for rep in 0..args.repeats.max(1) {
+            let started = Instant::now();
+            let mut steps = 0usize;
+            let mut i = 0u64;
+            while started.elapsed().as_secs_f64() < args.seconds {
+                let mut rng = crate::rng::stream(rep as u64, &[crate::rng::Stream::Test as u64, i]);
+                steps += ga::evaluate(&sim, &avoider, &mut rng, 0)
+                    .outcome
+                    .steps_lived;
+                i += 1;
+            }
+            steps_per_sec.push(steps as f64 / started.elapsed().as_secs_f64());
+        }
+        // Evaluations per second: a Table 1 population bred for a few generations, on every core.
+        let pool = thread_pool(0)?;
+        let genomes = evolved_population(&sim, &pool);
+        let mut evals_per_sec = Vec::new();
+        let (mut lived, mut lives) = (0usize, 0usize);
+        for rep in 0..args.repeats.max(1) {
+            let started = Instant::now();
+            let mut evals = 0usize;
+            let mut g = 0;
+            while started.elapsed().as_secs_f64() < args.seconds {
+                let pop =
+                    pool.install(|| ga::evaluate_population(&sim, &genomes, 1000 + rep * 1000 + g));
+                evals += pop.len();
+                lived += pop.iter().map(|e| e.outcome.steps_lived).sum::<usize>();
+                lives += pop.len();
+                g += 1;
+            }
+            evals_per_sec.push(evals as f64 / started.elapsed().as_secs_f64());
+        }
+        println!(
+            "{env}: {:>6.2} M robot-steps/s per core (8 IR sensors, avoider genome, 500-step lives); \
+             {:>7.0} evaluations/s on {cores} threads (a generation-10 population, {:.0} steps a life on average)",
+            median(steps_per_sec) / 1e6,
+            median(evals_per_sec),
+            lived as f64 / lives.max(1) as f64
+        );
+    }
+    recording_cost(&args)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The wall time of a whole `neurogen evolve` (Table 1, env2) with `--save` against
+/// `--no-recording`, alternating runs of this same binary, and the size of the recording.
+fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
+    let exe = std::env::current_exe()?;
+    let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let rrd = dir.join("bench.rrd");
+    let time = |extra: &[&std::ffi::OsStr]| -> anyhow::Result<f64> {
+        let started = Instant::now();
+        let status = std::process::Command::new(&exe)
+            .args(["evolve", "--env", "env2", "--out"])
+            .arg(dir.join("run"))
+            .args(extra)
+            .stderr(std::process::Stdio::null())
+            .status()?;
+        anyhow::ensure!(status.success(), "neurogen evolve failed in the benchmark");
+        Ok(started.elapsed().as_secs_f64())
+    };
+    let (mut without, mut with) = (Vec::new(), Vec::new());
+    for _ in 0..args.repeats.max(1) {
+        without.push(time(&["--no-recording".as_ref()])?);
+        with.push(time(&["--save".as_ref(), rrd.as_os_str()])?);
+    }
+    let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
+    let (a, b) = (median(without), median(with));
+    println!(
+        "recording: evolve env2 (100 generations, Table 1) {a:.3} s without, {b:.3} s with --save: ratio {:.3} ({:+.1} %); the .rrd is {:.2} MB",
+        b / a,
+        100.0 * (b / a - 1.0),
+        size as f64 / 1e6
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+/// The population after 10 generations of Table 1 evolution: a realistic mix of lives.
+fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::Genome> {
+    struct Quiet;
+    impl Observer for Quiet {
+        fn generation(&mut self, _: &GenerationReport<'_>) -> ControlFlow<()> {
+            ControlFlow::Continue(())
+        }
+    }
+    let mut short = Sim::new(
+        Settings {
+            ga: crate::settings::GaSettings {
+                generations: 10,
+                ..sim.settings.ga.clone()
+            },
+            ..sim.settings.clone()
+        },
+        sim.environment.clone(),
+        sim.tables.clone(),
+    );
+    let evolution = match &mut short {
+        Ok(s) => pool.install(|| ga::evolve(s, &mut Quiet)),
+        Err(_) => return ga::initial_population(sim.settings.seed, &sim.settings.ga),
+    };
+    evolution.last.iter().map(|e| e.genome).collect()
+}

@@ -1,0 +1,167 @@
+//! The subcommands, each taking its arguments, validating them once, and running; and what they
+//! share: settings from flags, the simulator, threads, progress.
+
+mod bench;
+mod evolve;
+mod replay;
+mod standin;
+mod tables;
+
+pub use bench::run as bench;
+pub use evolve::run as evolve;
+pub use replay::run as replay;
+pub use standin::run as viewer_standin;
+pub use tables::run as tables;
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::cli::{CrossoverArg, ExperimentArgs, MutationArg};
+use crate::error::InputError;
+use crate::sensors::SensorTables;
+use crate::settings::{EnvironmentSource, Settings};
+use crate::sim::Sim;
+
+pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json");
+
+/// The settings an experiment's flags describe: defaults, then `--config`, then the flags.
+pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
+    let mut layers = Vec::new();
+    if let Some(path) = &args.config {
+        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
+            path: path.clone(),
+            reason: e.to_string(),
+        })?;
+        let origin = path.display().to_string();
+        layers.push((origin.clone(), Settings::parse_layer(&text, &origin)?));
+    }
+    let mut flags = toml::Table::new();
+    let mut ga = toml::Table::new();
+    let set = |t: &mut toml::Table, k: &str, v: toml::Value| {
+        t.insert(k.to_string(), v);
+    };
+    // The experiment is named after its environment unless named explicitly.
+    let env_name = args.env.as_ref().map(|e| {
+        Path::new(e)
+            .file_stem()
+            .map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
+    });
+    if let Some(v) = args.name.as_ref().or(env_name.as_ref()) {
+        set(&mut flags, "name", v.clone().into());
+    }
+    if let Some(v) = &args.env {
+        set(&mut flags, "environment", v.clone().into());
+    }
+    if let Some(v) = &args.tables {
+        let abs = std::fs::canonicalize(v).unwrap_or_else(|_| v.clone());
+        set(&mut flags, "tables", abs.display().to_string().into());
+    }
+    if let Some(v) = args.seed {
+        set(&mut flags, "seed", toml::Value::Integer(v as i64));
+    }
+    for (k, v) in [
+        ("population", args.population),
+        ("generations", args.generations),
+        ("life_steps", args.life_steps),
+    ] {
+        if let Some(v) = v {
+            if v < 0 {
+                return Err(flag_error(
+                    &format!("--{}", k.replace('_', "-")),
+                    "a number 0 or more",
+                ));
+            }
+            set(&mut ga, k, toml::Value::Integer(v));
+        }
+    }
+    if let Some(c) = args.crossover {
+        let name = match c {
+            CrossoverArg::OnePoint => "one_point",
+            CrossoverArg::Eir => "eir",
+        };
+        set(&mut ga, "crossover", name.into());
+    }
+    if let Some(m) = args.mutation {
+        let name = match m {
+            MutationArg::Reset => "reset",
+            MutationArg::Creep => "creep",
+        };
+        set(&mut ga, "mutation", name.into());
+    }
+    if let Some(p) = args.crossover_probability {
+        set(&mut ga, "crossover_probability", toml::Value::Float(p));
+    }
+    if let Some(p) = args.mutation_probability {
+        set(&mut ga, "mutation_probability", toml::Value::Float(p));
+    }
+    if !ga.is_empty() {
+        flags.insert("ga".into(), ga.into());
+    }
+    if let Some(list) = &args.sensors {
+        if list.iter().any(|v| *v < 0) {
+            return Err(flag_error("--sensors", "sensor numbers 0..7"));
+        }
+        let mut sensors = toml::Table::new();
+        sensors.insert(
+            "used".into(),
+            toml::Value::Array(list.iter().map(|v| toml::Value::Integer(*v)).collect()),
+        );
+        flags.insert("sensors".into(), sensors.into());
+    }
+    if !flags.is_empty() {
+        layers.push(("command-line flags".to_string(), flags));
+    }
+    Settings::from_layers(&layers)
+}
+
+fn flag_error(flag: &str, expected: &str) -> InputError {
+    InputError::Field {
+        file: "command line".into(),
+        field: flag.into(),
+        expected: expected.into(),
+    }
+}
+
+/// The sensor tables the settings name.
+pub fn load_tables(settings: &Settings) -> Result<SensorTables, InputError> {
+    let s = &settings.sensors;
+    if settings.tables == "builtin" {
+        SensorTables::builtin(s.distance_lookup)
+    } else {
+        SensorTables::from_dir(
+            Path::new(&settings.tables),
+            s.angle_index,
+            s.distance_lookup,
+        )
+    }
+}
+
+/// The simulator the settings describe, with the environment written inline into the settings so
+/// that they are a complete record of the experiment.
+pub fn build_sim(mut settings: Settings) -> Result<Sim, InputError> {
+    let env = settings.environment_spec()?;
+    let tables = load_tables(&settings)?;
+    settings.environment = EnvironmentSource::Inline(env.clone());
+    Sim::new(settings, env, tables)
+}
+
+pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg} ({elapsed})")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(prefix.to_string());
+    bar
+}
+
+pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("evaluate-{i}"))
+        .build()
+        .context("cannot start the evaluation threads")
+}

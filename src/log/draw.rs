@@ -1,0 +1,582 @@
+//! Turning model state into Rerun archetypes. The model is y-up; Rerun's 2D view is y-down, so
+//! every point is flipped here, at the logging boundary, and nowhere else.
+
+use rerun::{
+    AnnotationContext, Arrows2D, BarChart, Color, Ellipses2D, LineStrips2D, Points2D,
+    RecordingStream, Scalars, SeriesLines, TextLog,
+};
+
+use rerun::datatypes::Rgba32;
+
+use super::messages::Replay;
+use crate::ga::GenerationStats;
+use crate::settings::RobotSettings;
+use crate::sim::{EnvironmentSpec, ObstacleSpec, Pose};
+
+/// Class ids of the annotation context: the legend of the world view.
+pub mod class {
+    pub const WALL: u16 = 1;
+    pub const OBSTACLE: u16 = 2;
+    pub const LAMP: u16 = 3;
+    pub const CHARGER: u16 = 4;
+    pub const ROBOT: u16 = 5;
+    pub const TRAIL: u16 = 6;
+    pub const SENSOR: u16 = 7;
+}
+
+const WALL_COLOR: Color = Color(Rgba32(0xC8C8C8FF));
+const OBSTACLE_COLOR: Color = Color(Rgba32(0x78788CFF));
+const LAMP_COLOR: Color = Color(Rgba32(0xFFDC3CFF));
+const CHARGER_COLOR: Color = Color(Rgba32(0x50C8785A));
+const ROBOT_COLOR: Color = Color(Rgba32(0x50A0FFFF));
+const TRAIL_COLOR: Color = Color(Rgba32(0xFF963CFF));
+const BEST_COLOR: Color = Color(Rgba32(0xE6503CFF));
+const MEAN_COLOR: Color = Color(Rgba32(0x4682E6FF));
+const WORST_COLOR: Color = Color(Rgba32(0x969696FF));
+
+/// Segments of a cone's far edge: enough to read as a wedge, few enough to keep recordings small.
+const CONE_ARC_SEGMENTS: usize = 2;
+/// Half the angular width of a drawn sensor cone.
+const CONE_HALF_ANGLE_RAD: f32 = 0.26;
+
+/// Model (y up) to view (y down) coordinates.
+#[derive(Clone, Copy)]
+pub struct Flip {
+    pub height_mm: f32,
+}
+
+impl Flip {
+    pub fn point(&self, x: f32, y: f32) -> [f32; 2] {
+        [x, self.height_mm - y]
+    }
+    pub fn vector(&self, dx: f32, dy: f32) -> [f32; 2] {
+        [dx, -dy]
+    }
+}
+
+pub fn log_legend(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
+    rec.log_static(
+        "/",
+        &AnnotationContext::new([
+            (class::WALL, "wall", WALL_COLOR.0),
+            (class::OBSTACLE, "obstacle", OBSTACLE_COLOR.0),
+            (class::LAMP, "lamp", LAMP_COLOR.0),
+            (class::CHARGER, "charging area", CHARGER_COLOR.0),
+            (class::ROBOT, "robot", ROBOT_COLOR.0),
+            (class::TRAIL, "trail", TRAIL_COLOR.0),
+            (class::SENSOR, "IR sensor cone", Rgba32(0xFF3C3CFF)),
+        ]),
+    )
+}
+
+pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::RecordingStreamResult<()> {
+    let f = Flip {
+        height_mm: env.arena.height_mm,
+    };
+    let (w, h) = (env.arena.width_mm, env.arena.height_mm);
+    let border = vec![
+        f.point(0.0, 0.0),
+        f.point(w, 0.0),
+        f.point(w, h),
+        f.point(0.0, h),
+        f.point(0.0, 0.0),
+    ];
+    rec.log_static(
+        "world/walls",
+        &LineStrips2D::new([border])
+            .with_radii([3.0])
+            .with_class_ids([class::WALL])
+            .with_colors([WALL_COLOR])
+            .with_show_labels(false),
+    )?;
+    let mut centers = Vec::new();
+    let mut radii = Vec::new();
+    let mut polygons = Vec::new();
+    for o in &env.obstacles {
+        match o {
+            ObstacleSpec::Circle {
+                center_mm,
+                radius_mm,
+                ..
+            } => {
+                centers.push(f.point(center_mm[0], center_mm[1]));
+                radii.push(*radius_mm);
+            }
+            ObstacleSpec::Polygon { points_mm, .. } => {
+                let mut strip: Vec<[f32; 2]> =
+                    points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
+                strip.push(strip[0]);
+                polygons.push(strip);
+            }
+        }
+    }
+    if !centers.is_empty() {
+        rec.log_static(
+            "world/obstacles/circles",
+            &Points2D::new(centers)
+                .with_radii(radii)
+                .with_class_ids([class::OBSTACLE])
+                .with_colors([OBSTACLE_COLOR])
+                .with_show_labels(false),
+        )?;
+    }
+    if !polygons.is_empty() {
+        rec.log_static(
+            "world/obstacles/polygons",
+            &LineStrips2D::new(polygons)
+                .with_radii([2.0])
+                .with_class_ids([class::OBSTACLE])
+                .with_colors([OBSTACLE_COLOR])
+                .with_show_labels(false),
+        )?;
+    }
+    if let Some(c) = &env.charging_area {
+        rec.log_static(
+            "world/charging_area",
+            &Points2D::new([f.point(c.center_mm[0], c.center_mm[1])])
+                .with_radii([c.radius_mm])
+                .with_class_ids([class::CHARGER])
+                .with_colors([CHARGER_COLOR])
+                .with_show_labels(false)
+                .with_draw_order(-10.0),
+        )?;
+    }
+    if let Some(l) = &env.lamp {
+        rec.log_static(
+            "world/lamp",
+            &Points2D::new([f.point(l.position_mm[0], l.position_mm[1])])
+                .with_radii([14.0])
+                .with_class_ids([class::LAMP])
+                .with_colors([LAMP_COLOR])
+                .with_labels(["lamp"]),
+        )?;
+    }
+    Ok(())
+}
+
+/// Series styles, once: names and colours of the fitness curves.
+pub fn log_series_styles(rec: &RecordingStream, prefix: &str) -> rerun::RecordingStreamResult<()> {
+    for (name, color) in [
+        ("best", BEST_COLOR),
+        ("mean", MEAN_COLOR),
+        ("worst", WORST_COLOR),
+    ] {
+        rec.log_static(
+            format!("{prefix}/{name}"),
+            &SeriesLines::new()
+                .with_names([name])
+                .with_colors([color])
+                .with_widths([2.0]),
+        )?;
+    }
+    Ok(())
+}
+
+pub fn log_generation(
+    rec: &RecordingStream,
+    prefix: &str,
+    g: &GenerationStats,
+) -> rerun::RecordingStreamResult<()> {
+    rec.log(format!("{prefix}/best"), &Scalars::single(g.best))?;
+    rec.log(format!("{prefix}/mean"), &Scalars::single(g.mean))?;
+    rec.log(format!("{prefix}/worst"), &Scalars::single(g.worst))?;
+    Ok(())
+}
+
+/// A replay's series colour: "before" grey-blue, "after" red, others by a hash of the label.
+fn series_color(label: &str) -> Color {
+    match label {
+        "before" => MEAN_COLOR,
+        "after" | "replay" => BEST_COLOR,
+        _ => {
+            let h = label
+                .bytes()
+                .fold(7u32, |h, b| h.wrapping_mul(31).wrapping_add(u32::from(b)));
+            Color::from_rgb(
+                80 + (h % 170) as u8,
+                80 + ((h / 170) % 170) as u8,
+                80 + ((h / 28900) % 170) as u8,
+            )
+        }
+    }
+}
+
+/// The activation colour of a sensor cone: dim grey at 0, bright red at 1.
+fn activation_color(a: f32) -> Color {
+    let a = a.clamp(0.0, 1.0);
+    let lerp = |x: f32, y: f32| (x + (y - x) * a).round() as u8;
+    Color::from_rgb(lerp(90.0, 255.0), lerp(90.0, 40.0), lerp(100.0, 40.0))
+}
+
+fn cone(f: Flip, pose: &Pose, robot: &RobotSettings, angle_deg: f32) -> Vec<[f32; 2]> {
+    let dir = pose.heading_rad + angle_deg.to_radians();
+    let apex = (
+        pose.x_mm + robot.radius_mm * dir.cos(),
+        pose.y_mm + robot.radius_mm * dir.sin(),
+    );
+    let mut strip = vec![f.point(apex.0, apex.1)];
+    for k in 0..=CONE_ARC_SEGMENTS {
+        let a = dir - CONE_HALF_ANGLE_RAD
+            + (2.0 * CONE_HALF_ANGLE_RAD) * k as f32 / CONE_ARC_SEGMENTS as f32;
+        strip.push(f.point(
+            apex.0 + robot.sensor_range_mm * a.cos(),
+            apex.1 + robot.sensor_range_mm * a.sin(),
+        ));
+    }
+    strip.push(f.point(apex.0, apex.1));
+    strip
+}
+
+/// How many past positions the moving trail shows; the whole path is drawn once, static and faint.
+const RECENT_TRAIL_STEPS: usize = 20;
+
+/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
+/// start pose at step 0, then one row per step lived.
+pub fn log_replay(
+    rec: &RecordingStream,
+    env: &EnvironmentSpec,
+    robot: &RobotSettings,
+    r: &Replay,
+) -> rerun::RecordingStreamResult<()> {
+    let f = Flip {
+        height_mm: env.arena.height_mm,
+    };
+    let base = r.label.as_str();
+    let e = |what: &str| format!("{base}/{what}");
+    let poses: Vec<Pose> = std::iter::once(r.start)
+        .chain(r.steps.iter().map(|s| s.pose))
+        .collect();
+    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8])
+        .chain(r.steps.iter().map(|s| s.inputs))
+        .collect();
+    let n = poses.len();
+    let all_steps = rerun::TimeColumn::new_sequence("step", 0..n as i64);
+    let lived_steps =
+        || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
+    let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
+
+    // What does not change over the life, once.
+    rec.log_static(
+        e("robot/body"),
+        &Ellipses2D::update_fields()
+            .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
+            .with_line_radii([2.5])
+            .with_colors([ROBOT_COLOR])
+            .with_class_ids([class::ROBOT]),
+    )?;
+    rec.log_static(
+        e("robot/heading"),
+        &Arrows2D::update_fields()
+            .with_colors([ROBOT_COLOR])
+            .with_radii([1.5]),
+    )?;
+    rec.log_static(
+        e("robot/trail"),
+        &LineStrips2D::update_fields()
+            .with_radii([1.5])
+            .with_colors([TRAIL_COLOR])
+            .with_show_labels(false),
+    )?;
+    rec.log_static(
+        e("robot/path"),
+        &LineStrips2D::new([centers.clone()])
+            .with_radii([0.8])
+            .with_colors([Color::from_unmultiplied_rgba(255, 150, 60, 70)])
+            .with_show_labels(false)
+            .with_draw_order(-5.0),
+    )?;
+    rec.log_static(
+        e("robot/sensors"),
+        &LineStrips2D::update_fields()
+            .with_class_ids([class::SENSOR])
+            .with_show_labels(false),
+    )?;
+    rec.log_static(
+        e("fitness/cumulative"),
+        &SeriesLines::new()
+            .with_names([format!("{base}: cumulative fitness")])
+            .with_colors([series_color(base)])
+            .with_widths([2.0]),
+    )?;
+
+    // The robot at every step.
+    let labels: Vec<String> = std::iter::once("start".to_string())
+        .chain(r.steps.iter().map(|s| s.decision.action.name().to_string()))
+        .collect();
+    rec.send_columns(
+        e("robot/body"),
+        [all_steps.clone()],
+        Ellipses2D::update_fields()
+            .with_centers(centers.clone())
+            .with_labels(labels)
+            .columns_of_unit_batches()?,
+    )?;
+    let headings: Vec<[f32; 2]> = poses
+        .iter()
+        .map(|p| {
+            let (s, c) = p.heading_rad.sin_cos();
+            f.vector(robot.radius_mm * c, robot.radius_mm * s)
+        })
+        .collect();
+    rec.send_columns(
+        e("robot/heading"),
+        [all_steps.clone()],
+        Arrows2D::update_fields()
+            .with_origins(centers.clone())
+            .with_vectors(headings)
+            .columns_of_unit_batches()?,
+    )?;
+    let trails: Vec<Vec<[f32; 2]>> = (0..n)
+        .map(|i| centers[i.saturating_sub(RECENT_TRAIL_STEPS)..=i].to_vec())
+        .collect();
+    rec.send_columns(
+        e("robot/trail"),
+        [all_steps.clone()],
+        LineStrips2D::update_fields()
+            .with_strips(trails)
+            .columns_of_unit_batches()?,
+    )?;
+    let mut cones = Vec::with_capacity(8 * n);
+    let mut colors = Vec::with_capacity(8 * n);
+    let mut radii = Vec::with_capacity(8 * n);
+    for (pose, x) in poses.iter().zip(&inputs) {
+        for (angle, a) in robot.sensor_angles_deg.iter().zip(x) {
+            cones.push(cone(f, pose, robot, *angle));
+            colors.push(activation_color(*a));
+            radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
+        }
+    }
+    rec.send_columns(
+        e("robot/sensors"),
+        [all_steps.clone()],
+        LineStrips2D::update_fields()
+            .with_strips(cones)
+            .with_colors(colors)
+            .with_radii(radii)
+            .columns(std::iter::repeat_n(8, n))?,
+    )?;
+    rec.send_columns(
+        e("inputs"),
+        [all_steps.clone()],
+        BarChart::update_fields()
+            .with_many_values(inputs.iter().map(|x| {
+                rerun::components::TensorData::from(rerun::datatypes::TensorData::from(x.to_vec()))
+            }))
+            .columns_of_unit_batches()?,
+    )?;
+
+    // The net and the score, one row per step lived.
+    let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
+        rec.send_columns(
+            e(name),
+            [lived_steps()],
+            Scalars::new(values).columns_of_unit_batches()?,
+        )
+    };
+    series(
+        "net/net_1",
+        r.steps
+            .iter()
+            .map(|s| f64::from(s.decision.net[0]))
+            .collect(),
+    )?;
+    series(
+        "net/net_2",
+        r.steps
+            .iter()
+            .map(|s| f64::from(s.decision.net[1]))
+            .collect(),
+    )?;
+    series(
+        "net/y_1",
+        r.steps
+            .iter()
+            .map(|s| f64::from(u8::from(s.decision.outputs[0])))
+            .collect(),
+    )?;
+    series(
+        "net/y_2",
+        r.steps
+            .iter()
+            .map(|s| f64::from(u8::from(s.decision.outputs[1])))
+            .collect(),
+    )?;
+    series(
+        "action",
+        r.steps
+            .iter()
+            .map(|s| s.decision.action.index() as f64)
+            .collect(),
+    )?;
+    series(
+        "fitness/increment",
+        r.steps.iter().map(|s| f64::from(s.increment)).collect(),
+    )?;
+    let max_life = r.life_steps.max(1) as f64;
+    rec.send_columns(
+        e("fitness/cumulative"),
+        [all_steps],
+        Scalars::new(std::iter::once(0.0).chain(r.steps.iter().map(|s| s.cumulative / max_life)))
+            .columns_of_unit_batches()?,
+    )?;
+
+    // Events: the start, a kill, the end.
+    rec.reset_time();
+    rec.set_time_sequence("step", 0);
+    rec.log(
+        e("events"),
+        &TextLog::new(format!(
+            "{}: start at ({:.0}, {:.0}) mm, heading {:.0} deg",
+            r.title,
+            r.start.x_mm,
+            r.start.y_mm,
+            r.start.heading_rad.to_degrees()
+        )),
+    )?;
+    if let Some(last) = r.steps.last() {
+        rec.set_time_sequence("step", last.step as i64);
+        if let Some(k) = last.kill {
+            rec.log(
+                e("events"),
+                &TextLog::new(format!(
+                    "{}: killed at step {} ({})",
+                    r.title,
+                    last.step,
+                    k.name()
+                ))
+                .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
+    }
+    rec.log(
+        e("events"),
+        &TextLog::new(format!(
+            "{}: lived {} steps, fitness {:.4}, {} blocked moves{}",
+            r.title,
+            r.outcome.steps_lived,
+            r.outcome.fitness,
+            r.outcome.collisions,
+            r.outcome
+                .kill
+                .map_or(String::new(), |k| format!(", killed ({})", k.name()))
+        )),
+    )?;
+    rec.reset_time();
+    Ok(())
+}
+
+/// Figure (a) drawn as static geometry, so that it shows whatever timeline the time panel is on:
+/// best and mean fitness per generation of every run, with axes and tick labels.
+#[derive(Default)]
+pub struct FitnessFigure {
+    /// Per run (None: the only run): (generation, best, mean).
+    series: Vec<(Option<String>, Vec<(usize, f64, f64)>)>,
+}
+
+const FIG_W: f32 = 700.0;
+const FIG_H: f32 = 600.0;
+
+impl FitnessFigure {
+    pub fn push(&mut self, run: Option<&str>, g: &GenerationStats) {
+        let key = run.map(str::to_string);
+        match self.series.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, points)) => points.push((g.generation, g.best, g.mean)),
+            None => self
+                .series
+                .push((key, vec![(g.generation, g.best, g.mean)])),
+        }
+    }
+
+    pub fn log(&self, rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
+        if self.series.is_empty() {
+            return Ok(());
+        }
+        let max_gen = self
+            .series
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| q.0))
+            .max()
+            .unwrap_or(0)
+            .max(1) as f32;
+        let x = |g: usize| g as f32 / max_gen * FIG_W;
+        let y = |f: f64| (1.0 - f as f32) * FIG_H;
+        let many = self.series.len() > 1;
+        for (i, (run, points)) in self.series.iter().enumerate() {
+            let base = match run {
+                Some(r) => format!("figure/{r}"),
+                None => "figure".to_string(),
+            };
+            let fade = if many {
+                0.55 + 0.45 * (i as f32 / self.series.len() as f32)
+            } else {
+                1.0
+            };
+            let dim = |c: Color| {
+                let [r, g, b, _] = c.to_array();
+                Color::from_rgb(
+                    (f32::from(r) * fade) as u8,
+                    (f32::from(g) * fade) as u8,
+                    (f32::from(b) * fade) as u8,
+                )
+            };
+            let name = |what: &str| match run {
+                Some(r) => format!("{what} ({r})"),
+                None => what.to_string(),
+            };
+            let best: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.1)]).collect();
+            let mean: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.2)]).collect();
+            rec.log_static(
+                format!("{base}/best"),
+                &LineStrips2D::new([best])
+                    .with_colors([dim(BEST_COLOR)])
+                    .with_radii([2.5])
+                    .with_labels([name("best")]),
+            )?;
+            rec.log_static(
+                format!("{base}/mean"),
+                &LineStrips2D::new([mean])
+                    .with_colors([dim(MEAN_COLOR)])
+                    .with_radii([2.5])
+                    .with_labels([name("average")]),
+            )?;
+        }
+        let axes = vec![[0.0, 0.0], [0.0, FIG_H], [FIG_W, FIG_H]];
+        let grid: Vec<Vec<[f32; 2]>> = [0.25, 0.5, 0.75, 1.0]
+            .iter()
+            .map(|f| vec![[0.0, y(*f)], [FIG_W, y(*f)]])
+            .collect();
+        rec.log_static(
+            "figure/axes",
+            &LineStrips2D::new([axes])
+                .with_colors([WALL_COLOR])
+                .with_radii([1.5]),
+        )?;
+        rec.log_static(
+            "figure/grid",
+            &LineStrips2D::new(grid)
+                .with_colors([Color::from_unmultiplied_rgba(200, 200, 200, 60)])
+                .with_radii([0.8]),
+        )?;
+        let mut ticks = vec![];
+        let mut labels = vec![];
+        for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
+            ticks.push([-45.0, y(f)]);
+            labels.push(format!("{f:.2}"));
+        }
+        for k in 0..=4 {
+            let g = (max_gen * k as f32 / 4.0).round() as usize;
+            ticks.push([x(g), FIG_H + 30.0]);
+            labels.push(format!("gen {g}"));
+        }
+        ticks.push([FIG_W / 2.0, -40.0]);
+        labels.push("fitness: best (red) and average (blue) per generation".to_string());
+        rec.log_static(
+            "figure/labels",
+            &Points2D::new(ticks)
+                .with_radii([0.5])
+                .with_colors([WALL_COLOR])
+                .with_labels(labels),
+        )?;
+        Ok(())
+    }
+}

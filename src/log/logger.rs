@@ -1,0 +1,314 @@
+//! The logging thread: it owns the `RecordingStream`, receives messages over a bounded channel, and
+//! writes them to every sink. Dropping the sender ends it; joining it drops the stream, which
+//! writes the `.rrd` footer.
+
+use std::path::{Path, PathBuf};
+use std::thread::JoinHandle;
+
+use anyhow::Context as _;
+use crossbeam_channel::{Receiver, Sender, bounded};
+use rerun::RecordingStream;
+use rerun::sink::LogSink;
+
+use super::draw;
+use super::messages::LogMsg;
+use crate::error::InputError;
+use crate::settings::RobotSettings;
+use crate::sim::EnvironmentSpec;
+
+pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
+const VIEWER_INSTALL_HINT: &str = "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
+/// How often (in generations) the static fitness figure is redrawn while a run goes on.
+const FIGURE_EVERY: usize = 10;
+/// Messages in flight: a replay is one message, so this bounds memory, not throughput.
+const CHANNEL_CAPACITY: usize = 256;
+
+/// Where a recording goes: any of a file, a spawned viewer, a running viewer.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sinks {
+    pub save: Option<PathBuf>,
+    pub spawn: bool,
+    pub connect: Option<String>,
+}
+
+impl Sinks {
+    pub fn is_empty(&self) -> bool {
+        self.save.is_none() && !self.spawn && self.connect.is_none()
+    }
+
+    /// Checks what can be checked before the run: the URL's form, the viewer on PATH.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if let Some(url) = &self.connect {
+            if url.parse::<rerun::external::re_uri::ProxyUri>().is_err() {
+                return Err(InputError::Field {
+                    file: "command line".into(),
+                    field: "--connect".into(),
+                    expected: format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`"),
+                });
+            }
+        }
+        if let Some(path) = &self.save {
+            if path.extension().is_none_or(|e| e != "rrd") {
+                return Err(InputError::Field {
+                    file: "command line".into(),
+                    field: "--save".into(),
+                    expected: format!("a path ending in .rrd, not `{}`", path.display()),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn on_path(exe: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(exe).is_file()))
+}
+
+/// Starts a viewer from PATH and waits until it listens.
+fn spawn_viewer() -> anyhow::Result<String> {
+    if !on_path("rerun") {
+        anyhow::bail!("--spawn: no `rerun` viewer on PATH; {VIEWER_INSTALL_HINT}");
+    }
+    let opts = rerun::SpawnOptions {
+        wait_for_bind: true,
+        hide_welcome_screen: true,
+        ..Default::default()
+    };
+    let info =
+        rerun::spawn(&opts).map_err(|e| anyhow::anyhow!("--spawn: {e}; {VIEWER_INSTALL_HINT}"))?;
+    // spawn() returning Ok does not prove a viewer is up: check that something listens.
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], info.port));
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(15);
+    while std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(500))
+        .is_err()
+    {
+        if std::time::Instant::now() > deadline {
+            anyhow::bail!(
+                "--spawn: the viewer started but is not listening on {addr} after 15 s; {VIEWER_INSTALL_HINT}"
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+    Ok(format!("rerun+http://{addr}/proxy"))
+}
+
+pub struct Logger {
+    tx: Option<Sender<LogMsg>>,
+    thread: Option<JoinHandle<anyhow::Result<()>>>,
+    pub saved_to: Option<PathBuf>,
+}
+
+impl Logger {
+    /// Opens every sink (creating the file's folder), sends the blueprint, and starts the thread.
+    pub fn start(
+        sinks: &Sinks,
+        recording_name: &str,
+        blueprint: rerun::blueprint::Blueprint,
+        environment: EnvironmentSpec,
+        robot: RobotSettings,
+    ) -> anyhow::Result<Logger> {
+        let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
+        if let Some(path) = &sinks.save {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            let sink = rerun::sink::FileSink::new(path)
+                .with_context(|| format!("cannot write the recording {}", path.display()))?;
+            boxed.push(Box::new(sink));
+        }
+        let mut urls = Vec::new();
+        if sinks.spawn {
+            urls.push(spawn_viewer()?);
+        }
+        if let Some(url) = &sinks.connect {
+            urls.push(url.clone());
+        }
+        for url in urls {
+            let uri = url
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
+            boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
+        }
+        let rec = rerun::RecordingStreamBuilder::new("neurogen")
+            .recording_name(recording_name)
+            .with_blueprint(blueprint)
+            .set_sinks(boxed)
+            .context("cannot start the recording")?;
+        let (tx, rx) = bounded(CHANNEL_CAPACITY);
+        let thread = std::thread::Builder::new()
+            .name("rerun-logger".into())
+            .spawn(move || run(rec, rx, environment, robot))
+            .context("cannot start the logging thread")?;
+        Ok(Logger {
+            tx: Some(tx),
+            thread: Some(thread),
+            saved_to: sinks.save.clone(),
+        })
+    }
+
+    /// A logger that records nothing: messages are dropped at once, and replays are not computed.
+    pub fn disabled() -> Logger {
+        Logger {
+            tx: None,
+            thread: None,
+            saved_to: None,
+        }
+    }
+
+    pub fn is_enabled(&self) -> bool {
+        self.tx.is_some()
+    }
+
+    /// Queues a message; blocks only while the logging thread is `CHANNEL_CAPACITY` behind.
+    pub fn send(&self, msg: LogMsg) {
+        if let Some(tx) = &self.tx {
+            // A logging thread that died has reported its error through join; drop the message.
+            let _ = tx.send(msg);
+        }
+    }
+
+    /// Ends the recording: every queued message logged, the stream dropped (the footer written).
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        self.shutdown()
+    }
+
+    fn shutdown(&mut self) -> anyhow::Result<()> {
+        drop(self.tx.take());
+        match self.thread.take() {
+            Some(t) => t
+                .join()
+                .map_err(|_| anyhow::anyhow!("the logging thread panicked"))?,
+            None => Ok(()),
+        }
+    }
+
+    pub fn saved_to(&self) -> Option<&Path> {
+        self.saved_to.as_deref()
+    }
+}
+
+impl Drop for Logger {
+    fn drop(&mut self) {
+        if let Err(e) = self.shutdown() {
+            eprintln!("neurogen: recording: {e:#}");
+        }
+    }
+}
+
+/// What the logging thread keeps between messages.
+struct State {
+    rec: RecordingStream,
+    env: EnvironmentSpec,
+    robot: RobotSettings,
+    styled: Vec<String>,
+    curves: draw::FitnessFigure,
+}
+
+fn run(
+    rec: RecordingStream,
+    rx: Receiver<LogMsg>,
+    env: EnvironmentSpec,
+    robot: RobotSettings,
+) -> anyhow::Result<()> {
+    draw::log_legend(&rec)?;
+    let mut state = State {
+        rec,
+        env,
+        robot,
+        styled: Vec::new(),
+        curves: draw::FitnessFigure::default(),
+    };
+    let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
+    let mut busy = std::time::Duration::ZERO;
+    for msg in rx {
+        let started = std::time::Instant::now();
+        state.handle(msg)?;
+        busy += started.elapsed();
+    }
+    let started = std::time::Instant::now();
+    state.rec.reset_time();
+    state.curves.log(&state.rec)?;
+    // Dropping the last clone of the stream flushes every sink and writes the .rrd footer.
+    drop(state);
+    if profile {
+        eprintln!(
+            "logger: {busy:?} handling messages, {:?} closing the recording",
+            started.elapsed()
+        );
+    }
+    Ok(())
+}
+
+impl State {
+    fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
+        let rec = &self.rec;
+        match msg {
+            LogMsg::World { environment, robot } => {
+                rec.reset_time();
+                draw::log_world(rec, &environment)?;
+                self.env = environment;
+                self.robot = robot;
+            }
+            LogMsg::Generation {
+                series,
+                stats,
+                killed,
+            } => {
+                let prefix = match &series {
+                    Some(s) => format!("fitness/{s}"),
+                    None => "fitness".to_string(),
+                };
+                if !self.styled.contains(&prefix) {
+                    draw::log_series_styles(rec, &prefix)?;
+                    self.styled.push(prefix.clone());
+                }
+                rec.reset_time();
+                rec.set_time_sequence("generation", stats.generation as i64);
+                draw::log_generation(rec, &prefix, &stats)?;
+                rec.log(
+                    "events",
+                    &rerun::TextLog::new(format!(
+                        "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",
+                        series.as_ref().map_or(String::new(), |s| format!("{s} ")),
+                        stats.generation,
+                        stats.best,
+                        stats.mean,
+                        stats.worst,
+                        stats.best_individual.outcome.steps_lived,
+                        stats.best_individual.outcome.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
+                    )),
+                )?;
+                self.curves.push(series.as_deref(), &stats);
+                // The static figure is redrawn whole: every few generations while a run goes on, and at the end.
+                if stats.generation % FIGURE_EVERY == 0 {
+                    rec.reset_time();
+                    self.curves.log(rec)?;
+                }
+            }
+            LogMsg::MeanCurve {
+                generation,
+                best,
+                mean,
+            } => {
+                rec.reset_time();
+                rec.set_time_sequence("generation", generation as i64);
+                rec.log("fitness/mean_of_runs/best", &rerun::Scalars::single(best))?;
+                rec.log("fitness/mean_of_runs/mean", &rerun::Scalars::single(mean))?;
+            }
+            LogMsg::Replay(r) => draw::log_replay(rec, &self.env, &self.robot, &r)?,
+            LogMsg::Event { generation, text } => {
+                rec.reset_time();
+                match generation {
+                    Some(g) => {
+                        rec.set_time_sequence("generation", g as i64);
+                        rec.log("events", &rerun::TextLog::new(text))?;
+                    }
+                    None => rec.log_static("events/run", &rerun::TextLog::new(text))?,
+                }
+            }
+        }
+        Ok(())
+    }
+}

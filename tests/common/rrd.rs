@@ -1,0 +1,130 @@
+//! Reads back the `.rrd` files the program writes, with Rerun's own decoder.
+#![allow(dead_code)]
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use rerun::ComponentIdentifier;
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+pub struct Rrd {
+    /// The recording's chunks (the blueprint's are kept apart).
+    pub chunks: Vec<Chunk>,
+    pub blueprint_chunks: Vec<Chunk>,
+}
+
+impl Rrd {
+    pub fn read(path: &Path) -> Rrd {
+        let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut chunks = Vec::new();
+        let mut blueprint_chunks = Vec::new();
+        for msg in DecoderApp::decode_eager(std::io::BufReader::new(file)).expect("an rrd file") {
+            let msg = msg.unwrap_or_else(|e| panic!("{}: decoding failed: {e}", path.display()));
+            if let LogMsg::ArrowMsg(store, arrow) = msg {
+                let chunk = Chunk::from_arrow_msg(&arrow).expect("a chunk");
+                if store.is_blueprint() {
+                    blueprint_chunks.push(chunk);
+                } else {
+                    chunks.push(chunk);
+                }
+            }
+        }
+        Rrd {
+            chunks,
+            blueprint_chunks,
+        }
+    }
+
+    pub fn entity_paths(&self) -> BTreeSet<String> {
+        self.chunks
+            .iter()
+            .map(|c| c.entity_path().to_string())
+            .collect()
+    }
+
+    pub fn timelines(&self) -> BTreeSet<String> {
+        self.chunks
+            .iter()
+            .flat_map(|c| c.timelines().keys().map(|t| t.to_string()))
+            .collect()
+    }
+
+    fn of(&self, entity: &str) -> impl Iterator<Item = &Chunk> {
+        let entity = entity.to_string();
+        self.chunks
+            .iter()
+            .filter(move |c| c.entity_path().to_string() == entity)
+    }
+
+    /// `(time, values)` of a component at an entity on a timeline, sorted by time.
+    pub fn rows<C: rerun::Component + Clone>(
+        &self,
+        entity: &str,
+        timeline: &'static str,
+        component: ComponentIdentifier,
+    ) -> Vec<(i64, Vec<C>)> {
+        let mut rows = Vec::new();
+        let timeline_name: rerun::TimelineName = timeline.into();
+        for chunk in self.of(entity) {
+            let times: Vec<i64> = chunk
+                .iter_component_indices(timeline_name, component)
+                .map(|(t, _)| t.as_i64())
+                .collect();
+            let values: Vec<Vec<C>> = chunk
+                .iter_component::<C>(component)
+                .map(|v| v.to_vec())
+                .collect();
+            assert_eq!(
+                times.len(),
+                values.len(),
+                "{entity}: one time per row on {timeline}"
+            );
+            rows.extend(times.into_iter().zip(values));
+        }
+        rows.sort_by_key(|r| r.0);
+        rows
+    }
+
+    pub fn scalars(&self, entity: &str, timeline: &'static str) -> Vec<(i64, f64)> {
+        self.rows::<rerun::components::Scalar>(
+            entity,
+            timeline,
+            rerun::Scalars::descriptor_scalars().component,
+        )
+        .into_iter()
+        .map(|(t, v)| (t, v[0].0.0))
+        .collect()
+    }
+
+    /// Centres of a replay's robot body (Ellipses2D) per step, in view coordinates (y down).
+    pub fn body_centers(&self, entity: &str) -> Vec<(i64, [f32; 2])> {
+        self.rows::<rerun::components::Position2D>(
+            entity,
+            "step",
+            rerun::Ellipses2D::descriptor_centers().component,
+        )
+        .into_iter()
+        .map(|(t, v)| (t, v[0].0.0))
+        .collect()
+    }
+
+    pub fn texts(&self, entity: &str, timeline: &'static str) -> Vec<(i64, String)> {
+        self.rows::<rerun::components::Text>(
+            entity,
+            timeline,
+            rerun::TextLog::descriptor_text().component,
+        )
+        .into_iter()
+        .map(|(t, v)| (t, v[0].0.to_string()))
+        .collect()
+    }
+}
+
+/// A recording the tests made, copied where `.ci/run` verifies it with the real viewer's
+/// `rerun rrd verify`.
+pub fn keep_for_ci(path: &Path, name: &str) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("recordings-to-verify");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(path, dir.join(format!("{name}.rrd"))).unwrap();
+}

@@ -1,0 +1,347 @@
+//! The recordings: decoded with Rerun's own decoder and checked against the run's own outputs and
+//! the simulator.
+
+mod common;
+
+use std::path::Path;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use common::rrd::{Rrd, keep_for_ci};
+use common::{neurogen, temp_dir};
+
+fn evolve(out: &Path, rrd: &Path, extra: &[&str]) -> std::process::Output {
+    let o = neurogen()
+        .args([
+            "evolve",
+            "--env",
+            "env2",
+            "--seed",
+            "3",
+            "--population",
+            "40",
+            "--generations",
+            "12",
+            "--out",
+        ])
+        .arg(out)
+        .arg("--save")
+        .arg(rrd)
+        .args(extra)
+        .output()
+        .expect("run neurogen");
+    assert!(
+        o.status.success(),
+        "evolve failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn csv_column(text: &str, name: &str) -> Vec<f64> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
+    let dir = temp_dir("recording-evolve");
+    let rrd_path = dir.join("env2.rrd");
+    evolve(&dir.join("run"), &rrd_path, &["--replay-every", "5"]);
+    keep_for_ci(&rrd_path, "evolve-env2");
+    let rrd = Rrd::read(&rrd_path);
+
+    let paths = rrd.entity_paths();
+    for p in [
+        "/world/walls",
+        "/world/obstacles/circles",
+        "/fitness/best",
+        "/fitness/mean",
+        "/fitness/worst",
+        "/events",
+        "/figure/best",
+        "/before/robot/body",
+        "/before/robot/heading",
+        "/before/robot/trail",
+        "/before/robot/sensors",
+        "/before/inputs",
+        "/before/net/net_1",
+        "/before/net/y_2",
+        "/before/action",
+        "/before/fitness/cumulative",
+        "/before/events",
+        "/after/robot/body",
+        "/after/fitness/cumulative",
+        "/generation_005/robot/body",
+        "/generation_010/robot/body",
+    ] {
+        assert!(paths.contains(p), "missing {p}; have {paths:?}");
+    }
+    let timelines = rrd.timelines();
+    assert!(
+        timelines.contains("generation") && timelines.contains("step"),
+        "{timelines:?}"
+    );
+    assert!(
+        !rrd.blueprint_chunks.is_empty(),
+        "a blueprint is sent with the recording"
+    );
+
+    // The fitness series: one row per generation, the statistics CSV's values.
+    let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
+    for series in ["best", "mean", "worst"] {
+        let logged = rrd.scalars(&format!("/fitness/{series}"), "generation");
+        let csv = csv_column(&stats, series);
+        assert_eq!(logged.len(), csv.len(), "{series}: one row per generation");
+        for (g, ((t, v), c)) in logged.iter().zip(&csv).enumerate() {
+            assert_eq!(*t, g as i64);
+            assert_eq!(v, c, "{series} at generation {g}");
+        }
+    }
+
+    // The "after" replay: as many steps as the final best lived, ending at its fitness.
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run/best.json")).unwrap()).unwrap();
+    let cumulative = rrd.scalars("/after/fitness/cumulative", "step");
+    let fitness = best["fitness"].as_f64().unwrap();
+    assert!(
+        (cumulative.last().unwrap().1 - fitness).abs() < 1e-9,
+        "{:?} vs {fitness}",
+        cumulative.last()
+    );
+    let steps = rrd.body_centers("/after/robot/body");
+    assert_eq!(
+        steps.len() as i64 - 1,
+        steps.last().unwrap().0,
+        "step 0 (the start) and one row per step"
+    );
+
+    // "before" is the best of generation 0: every first-generation net spins and is killed.
+    let before = rrd.body_centers("/before/robot/body");
+    let stats_steps = csv_column(&stats, "best_steps");
+    assert_eq!(
+        before.len() - 1,
+        stats_steps[0] as usize,
+        "the steps it lived in generation 0"
+    );
+    let kills = rrd.texts("/before/events", "step");
+    assert!(
+        kills.iter().any(|(_, t)| t.contains("killed at step")),
+        "{kills:?}"
+    );
+}
+
+#[test]
+fn a_replay_logs_the_simulators_trajectory_step_by_step() {
+    use neurogen::rng::{Stream, stream};
+    let dir = temp_dir("recording-replay");
+    let genome = dir.join("avoider.json");
+    std::fs::write(&genome, neurogen::app::AVOIDER_GENOME).unwrap();
+    let rrd_path = dir.join("replay.rrd");
+    let run = |path: &Path| {
+        let o = neurogen()
+            .args(["replay", "--genome"])
+            .arg(&genome)
+            .args(["--env", "env3", "--seed", "5", "--steps", "300", "--save"])
+            .arg(path)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&rrd_path);
+    keep_for_ci(&rrd_path, "replay-env3");
+    let rrd = Rrd::read(&rrd_path);
+
+    // The same life in the simulator: defaults, env3, 300 steps, the pose drawn from seed 5.
+    let sim = common::sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |s| {
+        s.ga.life_steps = 300
+    });
+    let mut rng = stream(5, &[Stream::Replay as u64]);
+    let start = sim.random_pose(&mut rng).unwrap();
+    let mut trajectory = vec![start];
+    let outcome = sim.live(&common::avoider(), start, &mut rng, |r| {
+        trajectory.push(r.pose)
+    });
+
+    let logged = rrd.body_centers("/replay/robot/body");
+    assert_eq!(
+        logged.len(),
+        outcome.steps_lived + 1,
+        "the start and every step lived"
+    );
+    for ((step, c), p) in logged.iter().zip(&trajectory) {
+        // Model y up, view y down: the recording flips y at the logging boundary.
+        assert_eq!(*c, [p.x_mm, 1000.0 - p.y_mm], "step {step}");
+    }
+    // The same genome, pose and seed give the same recording.
+    let again = dir.join("again.rrd");
+    run(&again);
+    assert_eq!(Rrd::read(&again).body_centers("/replay/robot/body"), logged);
+    assert_eq!(
+        Rrd::read(&again).scalars("/replay/fitness/cumulative", "step"),
+        rrd.scalars("/replay/fitness/cumulative", "step")
+    );
+}
+
+#[test]
+fn a_replay_from_a_run_folder_relives_the_evaluated_life() {
+    let dir = temp_dir("recording-replay-run");
+    let out = dir.join("run");
+    evolve(&out, &dir.join("evolve.rrd"), &[]);
+    let rrd_path = dir.join("g12r0.rrd");
+    let o = neurogen()
+        .args(["replay", "--run"])
+        .arg(&out)
+        .args(["--generation", "12", "--rank", "0", "--save"])
+        .arg(&rrd_path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rrd = Rrd::read(&rrd_path);
+    let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    let best = csv_column(&stats, "best")[12];
+    let steps = csv_column(&stats, "best_steps")[12] as usize;
+    let cumulative = rrd.scalars("/replay/fitness/cumulative", "step");
+    assert_eq!(cumulative.len(), steps + 1);
+    assert_eq!(
+        cumulative.last().unwrap().1,
+        best,
+        "the same fitness as in evolution"
+    );
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn a_viewer_that_disappears_mid_run_costs_nothing() {
+    let dir = temp_dir("recording-viewer-gone");
+    let port = free_port();
+    let mut viewer = neurogen()
+        .args(["viewer-standin", "--port", &port.to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < deadline, "the stand-in never listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let rrd_path = dir.join("streamed.rrd");
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let mut run = neurogen()
+        .args([
+            "evolve",
+            "--env",
+            "env2",
+            "--seed",
+            "4",
+            "--generations",
+            "300",
+            "--replay-every",
+            "1",
+            "--out",
+        ])
+        .arg(dir.join("run"))
+        .arg("--save")
+        .arg(&rrd_path)
+        .args(["--connect", &url])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Let the run stream for a while, then take the viewer away.
+    std::thread::sleep(Duration::from_millis(700));
+    assert!(
+        run.try_wait().unwrap().is_none(),
+        "the run should still be going when the viewer goes"
+    );
+    viewer.kill().unwrap();
+    viewer.wait().unwrap();
+    let started = Instant::now();
+    let out = run.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    eprintln!(
+        "the run finished {:.1} s after the viewer went away",
+        started.elapsed().as_secs_f64()
+    );
+    keep_for_ci(&rrd_path, "viewer-gone");
+    let rrd = Rrd::read(&rrd_path);
+    assert_eq!(
+        rrd.scalars("/fitness/best", "generation").len(),
+        301,
+        "every generation in the file"
+    );
+    assert!(
+        rrd.entity_paths().contains("/after/robot/body"),
+        "the final replay too"
+    );
+    let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
+    assert_eq!(stats.lines().count(), 302);
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_run_cleanly_with_a_complete_recording() {
+    let dir = temp_dir("recording-ctrl-c");
+    let rrd_path = dir.join("interrupted.rrd");
+    let child = neurogen()
+        .args([
+            "evolve",
+            "--env",
+            "env2",
+            "--seed",
+            "5",
+            "--generations",
+            "100000",
+            "--population",
+            "30",
+            "--out",
+        ])
+        .arg(dir.join("run"))
+        .arg("--save")
+        .arg(&rrd_path)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("interrupted.rrd"),
+        "{stderr}"
+    );
+    keep_for_ci(&rrd_path, "interrupted");
+    let rrd = Rrd::read(&rrd_path);
+    let logged = rrd.scalars("/fitness/best", "generation");
+    let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
+    assert!(logged.len() > 1, "some generations ran");
+    assert_eq!(
+        logged.len() + 1,
+        stats.lines().count(),
+        "the recording and stats.csv hold the same generations"
+    );
+    assert!(
+        rrd.entity_paths().contains("/after/robot/body"),
+        "the best so far is replayed"
+    );
+}
