@@ -54,12 +54,7 @@ impl Perceptron {
             }
             bias[j] = genome.0[Genome::bias_index(j)];
         }
-        Perceptron {
-            weights,
-            bias,
-            threshold,
-            mask,
-        }
+        Perceptron { weights, bias, threshold, mask }
     }
 
     /// `net_j = b_j + sum_i w_ij x_i`; `y_j = net_j >= theta`.
@@ -72,11 +67,7 @@ impl Perceptron {
             }
         }
         let outputs = [net[0] >= self.threshold, net[1] >= self.threshold];
-        Decision {
-            net,
-            outputs,
-            action: Action::from_outputs(outputs[0], outputs[1]),
-        }
+        Decision { net, outputs, action: Action::from_outputs(outputs[0], outputs[1]) }
     }
 
     /// Lifetime learning: a reward-modulated Hebbian step on this copy of the weights (the genome
@@ -112,13 +103,7 @@ mod tests {
         g.0[Genome::bias_index(0)] = 1.0;
         g.0[Genome::bias_index(1)] = -1.0;
         let x = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(
-            Perceptron::new(&g, &[0, 1, 2, 3], 0.0).decide(&x).action,
-            Action::Forward
-        );
-        assert_eq!(
-            Perceptron::new(&g, &[0, 1, 2], 0.0).decide(&x).action,
-            Action::Backward
-        );
+        assert_eq!(Perceptron::new(&g, &[0, 1, 2, 3], 0.0).decide(&x).action, Action::Forward);
+        assert_eq!(Perceptron::new(&g, &[0, 1, 2], 0.0).decide(&x).action, Action::Backward);
     }
 }

@@ -60,6 +60,14 @@ pub enum TablesCommand {
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    /// Set 1: the evolved net drives the whole life.
+    ObstacleAvoidance,
+    /// Set 2: a battery; homing to the charger under the lamp when it is low.
+    Modular,
+}
+
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum CrossoverArg {
     OnePoint,
     Eir,
@@ -83,6 +91,9 @@ pub struct ExperimentArgs {
     /// Environment: env1, env2, env3, or a path to an environment file.
     #[arg(long, value_name = "NAME|FILE")]
     pub env: Option<String>,
+    /// obstacle-avoidance (Set 1) or modular (Set 2; needs a lamp and a charging area, as env1).
+    #[arg(long, value_enum)]
+    pub mode: Option<ModeArg>,
     /// Folder with wall.sam, round.sam, small.sam and light.sam (default: the built-in tables).
     #[arg(long, value_name = "DIR")]
     pub tables: Option<PathBuf>,
@@ -132,12 +143,7 @@ pub struct EvolveArgs {
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
     /// A run's output folder (from `evolve`): replays one of its individuals.
-    #[arg(
-        long,
-        value_name = "DIR",
-        conflicts_with = "genome",
-        required_unless_present = "genome"
-    )]
+    #[arg(long, value_name = "DIR", conflicts_with = "genome", required_unless_present = "genome")]
     pub run: Option<PathBuf>,
     /// With --run: the generation (default: the last).
     #[arg(long, requires = "run")]
@@ -156,13 +162,7 @@ pub struct ReplayArgs {
     pub env: Option<String>,
     /// Start pose `x_mm,y_mm,heading_deg` (default: the individual's own start in its generation
     /// for --run, else a random collision-free pose from --seed).
-    #[arg(
-        long,
-        value_name = "X,Y,DEG",
-        value_delimiter = ',',
-        num_args = 3,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, value_name = "X,Y,DEG", value_delimiter = ',', num_args = 3, allow_negative_numbers = true)]
     pub pose: Option<Vec<f32>>,
     /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
     #[arg(long)]

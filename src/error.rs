@@ -9,24 +9,13 @@ pub enum InputError {
     #[error("{file}: {message}")]
     Syntax { file: String, message: String },
     #[error("{file}: field `{field}`: expected {expected}")]
-    Field {
-        file: String,
-        field: String,
-        expected: String,
-    },
+    Field { file: String, field: String, expected: String },
     #[error("{file}, line {line}: {message}")]
-    Line {
-        file: String,
-        line: usize,
-        message: String,
-    },
+    Line { file: String, line: usize, message: String },
 }
 
 impl InputError {
     pub fn toml(file: &str, e: &toml::de::Error) -> Self {
-        InputError::Syntax {
-            file: file.into(),
-            message: e.to_string().trim_end().to_string(),
-        }
+        InputError::Syntax { file: file.into(), message: e.to_string().trim_end().to_string() }
     }
 }

@@ -18,23 +18,13 @@ pub const BEST_FILE: &str = "best.json";
 
 /// Writes `bytes` to `path` atomically: a reader sees the old file or the new one, never a part.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| {
         let _ = std::fs::remove_file(&tmp);
-        format!(
-            "cannot move {} into place as {}",
-            tmp.display(),
-            path.display()
-        )
+        format!("cannot move {} into place as {}", tmp.display(), path.display())
     })
 }
 
@@ -91,16 +81,10 @@ pub struct GenomeFile {
 
 impl GenomeFile {
     pub fn genome(&self, origin: &str) -> Result<Genome, InputError> {
-        let field = |expected: String| InputError::Field {
-            file: origin.into(),
-            field: "genes".into(),
-            expected,
-        };
+        let field =
+            |expected: String| InputError::Field { file: origin.into(), field: "genes".into(), expected };
         let genes: [f32; GENOME_LEN] = self.genes.clone().try_into().map_err(|g: Vec<f32>| {
-            field(format!(
-                "{GENOME_LEN} numbers (16 weights, 2 biases), not {}",
-                g.len()
-            ))
+            field(format!("{GENOME_LEN} numbers (16 weights, 2 biases), not {}", g.len()))
         })?;
         if let Some(i) = genes.iter().position(|v| !v.is_finite()) {
             return Err(field(format!("finite numbers: gene {i} is not")));
@@ -129,9 +113,7 @@ impl RunFolder {
     pub fn create(dir: &Path) -> anyhow::Result<RunFolder> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-        Ok(RunFolder {
-            dir: dir.to_path_buf(),
-        })
+        Ok(RunFolder { dir: dir.to_path_buf() })
     }
 
     pub fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
@@ -203,15 +185,10 @@ pub fn find_population_row(
         if f.len() != 10 + GENOME_LEN {
             return Err(bad(&format!("{} comma-separated fields", 10 + GENOME_LEN)));
         }
-        let int = |i: usize| {
-            f[i].parse::<usize>()
-                .map_err(|_| bad("whole numbers in the first three fields"))
-        };
+        let int =
+            |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers in the first three fields"));
         let num = |i: usize| {
-            f[i].parse::<f32>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| bad("finite numbers"))
+            f[i].parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| bad("finite numbers"))
         };
         let (g, r) = (int(0)?, int(1)?);
         if generation.is_none_or(|want| want == g) && r == rank {
@@ -224,11 +201,7 @@ pub fn find_population_row(
                 rank: r,
                 index: int(2)?,
                 fitness: f[3].parse().map_err(|_| bad("a fitness in field 4"))?,
-                start: Pose {
-                    x_mm: num(7)?,
-                    y_mm: num(8)?,
-                    heading_rad: num(9)?,
-                },
+                start: Pose { x_mm: num(7)?, y_mm: num(8)?, heading_rad: num(9)? },
                 genome: Genome(genes),
             });
         }
@@ -248,10 +221,8 @@ pub fn find_population_row(
 impl GenomeFile {
     pub fn load(path: &Path) -> Result<Genome, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
-            path: path.into(),
-            reason: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::Read { path: path.into(), reason: e.to_string() })?;
         let file: GenomeFile = serde_json::from_str(&text).map_err(|e| InputError::Syntax {
             file: origin.clone(),
             message: format!("{e}: expected a JSON object with `genes`, 18 numbers"),

@@ -32,6 +32,29 @@ pub struct Settings {
     pub fitness: FitnessSettings,
     pub kill: KillSettings,
     pub ga: GaSettings,
+    pub mode: Mode,
+    pub modular: ModularSettings,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Set 1: the net drives the whole life.
+    ObstacleAvoidance,
+    /// Set 2: a battery, and homing to the charger under the lamp when it is low.
+    Modular,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModularSettings {
+    pub battery_steps: usize,
+    pub low_fraction: f32,
+    pub obstacle_threshold: f32,
+    pub light_threshold: f32,
+    pub follow_dead_zone_deg: f32,
+    pub avoid_persistence_steps: usize,
+    pub charge_while_avoiding: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -172,9 +195,7 @@ pub struct GaSettings {
 pub fn merge(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" => {
-                merge(b, o)
-            }
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" => merge(b, o),
             (_, v) => {
                 base.insert(k, v);
             }
@@ -185,8 +206,8 @@ pub fn merge(base: &mut toml::Table, over: toml::Table) {
 impl Settings {
     /// The defaults with `overlays` merged over them in order, each `(origin, toml text)`.
     pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
-        let mut table: toml::Table = toml::from_str(DEFAULT_SETTINGS)
-            .map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
+        let mut table: toml::Table =
+            toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
         let mut origin = "<builtin default.toml>".to_string();
         for (o, layer) in overlays {
             merge(&mut table, layer.clone());
@@ -219,10 +240,7 @@ impl Settings {
             if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
             } else {
-                Err(field(
-                    name,
-                    &format!("a finite number above 0 and at most {max}, not {v}"),
-                ))
+                Err(field(name, &format!("a finite number above 0 and at most {max}, not {v}")))
             }
         };
         let prob = |name: &str, v: f32| -> Result<(), InputError> {
@@ -245,20 +263,14 @@ impl Settings {
             ));
         }
         if r.sensor_angles_deg.iter().any(|a| !a.is_finite()) {
-            return Err(field(
-                "robot.sensor_angles_deg",
-                "8 finite angles in degrees",
-            ));
+            return Err(field("robot.sensor_angles_deg", "8 finite angles in degrees"));
         }
         let s = &self.sensors;
         if s.used.is_empty()
             || s.used.iter().any(|&i| i >= NUM_SENSORS)
             || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))
         {
-            return Err(field(
-                "sensors.used",
-                "a list of distinct sensor numbers 0..7, at least one",
-            ));
+            return Err(field("sensors.used", "a list of distinct sensor numbers 0..7, at least one"));
         }
         if !(s.noise_amplitude.is_finite() && (0.0..=1.0).contains(&s.noise_amplitude)) {
             return Err(field("sensors.noise_amplitude", "a number in 0..1"));
@@ -272,20 +284,14 @@ impl Settings {
         }
         positive("kill.cell_size_mm", k.cell_size_mm, 1.0e5)?;
         if k.oscillation_min_switches >= k.window_steps {
-            return Err(field(
-                "kill.oscillation_min_switches",
-                "fewer switches than kill.window_steps",
-            ));
+            return Err(field("kill.oscillation_min_switches", "fewer switches than kill.window_steps"));
         }
         let g = &self.ga;
         if !(1..=100_000).contains(&g.population) {
             return Err(field("ga.population", "a population size 1..100000"));
         }
         if g.generations > 1_000_000 {
-            return Err(field(
-                "ga.generations",
-                "a number of generations 0..1000000",
-            ));
+            return Err(field("ga.generations", "a number of generations 0..1000000"));
         }
         if !(1..=1_000_000).contains(&g.life_steps) {
             return Err(field("ga.life_steps", "a number of steps 1..1000000"));
@@ -298,10 +304,7 @@ impl Settings {
             return Err(field("ga.elitism", "fewer elites than the population size"));
         }
         if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
-            return Err(field(
-                "ga.truncation",
-                &format!("a fraction in (0, 1], not {}", g.truncation),
-            ));
+            return Err(field("ga.truncation", &format!("a fraction in (0, 1], not {}", g.truncation)));
         }
         prob("ga.crossover_probability", g.crossover_probability)?;
         prob("ga.mutation_probability", g.mutation_probability)?;
@@ -309,20 +312,14 @@ impl Settings {
             return Err(field("ga.eir_extension", "a number in 0..10"));
         }
         if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
-            return Err(field(
-                "ga.reset_min",
-                "finite bounds with ga.reset_min < ga.reset_max",
-            ));
+            return Err(field("ga.reset_min", "finite bounds with ga.reset_min < ga.reset_max"));
         }
         positive("ga.creep_step", g.creep_step, 1.0e6)?;
         if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
             return Err(field("ga.learning_rate", "a finite rate, 0 or more"));
         }
         if !(1..=g.population).contains(&g.final_candidates) {
-            return Err(field(
-                "ga.final_candidates",
-                "a number of candidates from 1 to ga.population",
-            ));
+            return Err(field("ga.final_candidates", "a number of candidates from 1 to ga.population"));
         }
         if g.final_test_lives > 100_000 {
             return Err(field("ga.final_test_lives", "a number of lives 0..100000"));
@@ -331,12 +328,34 @@ impl Settings {
             return Err(field("ga.start_pose_attempts", "a number 1..100000000"));
         }
         if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
-            return Err(field(
-                "ga.start_clearance_mm",
-                "a finite clearance, 0 or more",
-            ));
+            return Err(field("ga.start_clearance_mm", "a finite clearance, 0 or more"));
+        }
+        let m = &self.modular;
+        if !(1..=1_000_000).contains(&m.battery_steps) {
+            return Err(field("modular.battery_steps", "a battery of 1..1000000 steps"));
+        }
+        if !(m.low_fraction.is_finite() && (0.0..1.0).contains(&m.low_fraction)) {
+            return Err(field("modular.low_fraction", "a fraction of the battery in [0, 1)"));
+        }
+        for (name, v) in [
+            ("modular.obstacle_threshold", m.obstacle_threshold),
+            ("modular.light_threshold", m.light_threshold),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err(field(name, "an activation in 0..1"));
+            }
+        }
+        if !(m.follow_dead_zone_deg.is_finite() && (0.0..=180.0).contains(&m.follow_dead_zone_deg)) {
+            return Err(field("modular.follow_dead_zone_deg", "an angle in 0..180 degrees"));
+        }
+        if m.avoid_persistence_steps > 10_000 {
+            return Err(field("modular.avoid_persistence_steps", "a number of steps 0..10000"));
         }
         Ok(())
+    }
+
+    pub fn is_modular(&self) -> bool {
+        self.mode == Mode::Modular
     }
 
     /// The environment these settings name, loaded and checked.
@@ -368,8 +387,7 @@ impl Settings {
         match toml::Value::try_from(self) {
             Ok(mut v) => {
                 shorten(&mut v);
-                toml::to_string(&v)
-                    .unwrap_or_else(|e| format!("# settings could not be written: {e}\n"))
+                toml::to_string(&v).unwrap_or_else(|e| format!("# settings could not be written: {e}\n"))
             }
             Err(e) => format!("# settings could not be written: {e}\n"),
         }
@@ -399,11 +417,9 @@ mod tests {
         let mut s = Settings::defaults().unwrap();
         s.environment = EnvironmentSource::Inline(s.environment_spec().unwrap());
         let text = s.to_toml();
-        let back = Settings::from_layers(&[(
-            "x.toml".into(),
-            Settings::parse_layer(&text, "x.toml").unwrap(),
-        )])
-        .unwrap();
+        let back =
+            Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&text, "x.toml").unwrap())])
+                .unwrap();
         assert_eq!(back, s);
     }
 
@@ -412,23 +428,16 @@ mod tests {
         for (text, field) in [
             ("[ga]\npopulation = 0", "ga.population"),
             ("[ga]\ntruncation = 1.5", "ga.truncation"),
-            (
-                "[ga]\nmutation_probability = -0.1",
-                "ga.mutation_probability",
-            ),
+            ("[ga]\nmutation_probability = -0.1", "ga.mutation_probability"),
             ("[sensors]\nused = [0, 9]", "sensors.used"),
             ("[ga]\nelitism = 100", "ga.elitism"),
         ] {
             let layer = Settings::parse_layer(text, "bad.toml").unwrap();
-            let e = Settings::from_layers(&[("bad.toml".into(), layer)])
-                .unwrap_err()
-                .to_string();
+            let e = Settings::from_layers(&[("bad.toml".into(), layer)]).unwrap_err().to_string();
             assert!(e.contains("bad.toml") && e.contains(field), "{e}");
         }
         let layer = Settings::parse_layer("[ga]\npopulaton = 5", "typo.toml").unwrap();
-        let e = Settings::from_layers(&[("typo.toml".into(), layer)])
-            .unwrap_err()
-            .to_string();
+        let e = Settings::from_layers(&[("typo.toml".into(), layer)]).unwrap_err().to_string();
         assert!(e.contains("popul"), "{e}");
     }
 }

@@ -12,12 +12,7 @@ use neurogen::rng::{Stream, stream};
 use neurogen::sim::EnvironmentSpec;
 
 fn run(out: &Path, args: &[&str]) {
-    let status = neurogen()
-        .args(["evolve", "--out"])
-        .arg(out)
-        .args(args)
-        .status()
-        .expect("run neurogen");
+    let status = neurogen().args(["evolve", "--out"]).arg(out).args(args).status().expect("run neurogen");
     assert!(status.success(), "neurogen evolve {args:?} failed");
 }
 
@@ -25,16 +20,7 @@ fn read(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-const SMALL: [&str; 8] = [
-    "--env",
-    "env2",
-    "--seed",
-    "7",
-    "--population",
-    "30",
-    "--generations",
-    "6",
-];
+const SMALL: [&str; 8] = ["--env", "env2", "--seed", "7", "--population", "30", "--generations", "6"];
 
 #[test]
 fn same_seed_gives_identical_files_whatever_the_thread_count() {
@@ -105,20 +91,11 @@ fn evolution_in_env2_improves_and_the_best_avoids_obstacles() {
             "best rises: {} -> {late_best}",
             first.best
         );
-        assert!(
-            late_mean > first.mean + 0.3,
-            "mean rises: {} -> {late_mean}",
-            first.mean
-        );
+        assert!(late_mean > first.mean + 0.3, "mean rises: {} -> {late_mean}", first.mean);
 
         // The final best, replayed from 10 fresh random poses for 500 steps.
         let ga = &sim.settings.ga;
-        let champion = ga::select_champion(
-            &sim,
-            &evolution.last,
-            ga.final_candidates,
-            ga.final_test_lives,
-        );
+        let champion = ga::select_champion(&sim, &evolution.last, ga.final_candidates, ga.final_test_lives);
         let (mut kills, mut collisions) = (0, 0);
         for i in 0..10 {
             let mut rng = stream(99, &[Stream::Test as u64, i]);
@@ -132,20 +109,12 @@ fn evolution_in_env2_improves_and_the_best_avoids_obstacles() {
             champion.rank
         );
         assert!(kills <= 1, "seed {seed}: killed in {kills} of 10 replays");
-        assert!(
-            collisions <= 25,
-            "seed {seed}: {collisions} blocked moves in 5000 steps"
-        );
+        assert!(collisions <= 25, "seed {seed}: {collisions} blocked moves in 5000 steps");
         killed += kills;
 
         // Evaluations are reproducible from the generator of (seed, generation, index).
         let e = &evolution.last[0];
-        let again = ga::evaluate(
-            &sim,
-            &e.genome,
-            &mut evaluation_rng(seed, 30, e.index),
-            e.index,
-        );
+        let again = ga::evaluate(&sim, &e.genome, &mut evaluation_rng(seed, 30, e.index), e.index);
         assert_eq!(again.outcome, e.outcome);
     }
     assert!(killed <= 2, "{killed} of 30 replays killed");

@@ -7,22 +7,14 @@ use neurogen::rng::{Stream, stream};
 use neurogen::sim::{Action, KillCause, Life, Pose};
 
 fn pose(x: f32, y: f32, heading_deg: f32) -> Pose {
-    Pose {
-        x_mm: x,
-        y_mm: y,
-        heading_rad: heading_deg.to_radians(),
-    }
+    Pose { x_mm: x, y_mm: y, heading_rad: heading_deg.to_radians() }
 }
 
 #[test]
 fn straight_forward_near_nothing_scores_one_per_step() {
     let sim = sim_in(empty_arena(4000.0), |_| {});
     let mut rng = stream(1, &[Stream::Test as u64]);
-    let mut life = Life::new(
-        &sim,
-        &constant_genome(-1.0, -1.0),
-        pose(1000.0, 2000.0, 0.0),
-    );
+    let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(1000.0, 2000.0, 0.0));
     for step in 1..=100 {
         let r = life.step(&mut rng);
         assert_eq!(r.decision.action, Action::Forward);
@@ -42,11 +34,7 @@ fn spinning_on_the_spot_scores_zero_and_dies_at_the_window() {
         let r = life.step(&mut rng);
         assert_eq!(r.decision.action, Action::TurnRight);
         assert_eq!(r.increment, 0.0);
-        let expected = if step == window {
-            Some(KillCause::Spinning)
-        } else {
-            None
-        };
+        let expected = if step == window { Some(KillCause::Spinning) } else { None };
         assert_eq!(r.kill, expected, "step {step}");
     }
     assert!(life.finished());
@@ -62,12 +50,7 @@ fn a_saturated_sensor_scores_zero() {
     let x = 1000.0 - sim.settings.robot.radius_mm - 1.0;
     let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(x, 500.0, 0.0));
     let r = life.step(&mut rng);
-    assert_eq!(
-        r.inputs.iter().copied().fold(0.0, f32::max),
-        1.0,
-        "{:?}",
-        r.inputs
-    );
+    assert_eq!(r.inputs.iter().copied().fold(0.0, f32::max), 1.0, "{:?}", r.inputs);
     assert!(r.blocked);
     assert_eq!(r.increment, 0.0);
 }
@@ -95,25 +78,14 @@ fn an_oscillator_between_two_cells_dies_at_the_window() {
     let cell = sim.settings.kill.cell_size_mm;
     let mut rng = stream(5, &[Stream::Test as u64]);
     // Just short of a cell boundary: forward crosses it, backward comes back.
-    let mut life = Life::new(
-        &sim,
-        &constant_genome(-1.0, -1.0),
-        pose(cell * 30.0 - 4.0, 1000.0 + cell / 2.0, 0.0),
-    );
+    let mut life =
+        Life::new(&sim, &constant_genome(-1.0, -1.0), pose(cell * 30.0 - 4.0, 1000.0 + cell / 2.0, 0.0));
     let window = sim.settings.kill.window_steps;
     for step in 1..=window {
-        let a = if step % 2 == 1 {
-            Action::Forward
-        } else {
-            Action::Backward
-        };
+        let a = if step % 2 == 1 { Action::Forward } else { Action::Backward };
         let r = life.step_with(&mut rng, |_, _| a);
         assert!(r.increment > 0.99, "forward and backward both score");
-        let expected = if step == window {
-            Some(KillCause::Oscillating)
-        } else {
-            None
-        };
+        let expected = if step == window { Some(KillCause::Oscillating) } else { None };
         assert_eq!(r.kill, expected, "step {step}");
     }
 }
@@ -122,73 +94,42 @@ fn an_oscillator_between_two_cells_dies_at_the_window() {
 fn a_large_circle_is_not_killed() {
     let sim = sim_in(empty_arena(3000.0), |_| {});
     let mut rng = stream(6, &[Stream::Test as u64]);
-    let mut life = Life::new(
-        &sim,
-        &constant_genome(-1.0, -1.0),
-        pose(1500.0, 1300.0, 0.0),
-    );
+    let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(1500.0, 1300.0, 0.0));
     let (mut min_x, mut max_x) = (f32::MAX, f32::MIN);
     while !life.finished() {
         let step = life.outcome().steps_lived;
         // Three steps forward, one turn left: a circle of about 80 mm radius.
-        let r = life.step_with(&mut rng, |_, _| {
-            if step % 4 == 3 {
-                Action::TurnLeft
-            } else {
-                Action::Forward
-            }
-        });
+        let r =
+            life.step_with(&mut rng, |_, _| if step % 4 == 3 { Action::TurnLeft } else { Action::Forward });
         min_x = min_x.min(r.pose.x_mm);
         max_x = max_x.max(r.pose.x_mm);
         assert_eq!(r.kill, None);
     }
     assert_eq!(life.outcome().steps_lived, sim.settings.ga.life_steps);
     let diameter = max_x - min_x;
-    assert!(
-        (120.0..200.0).contains(&diameter),
-        "it drove a circle: {diameter} mm across"
-    );
+    assert!((120.0..200.0).contains(&diameter), "it drove a circle: {diameter} mm across");
 }
 
 #[test]
 fn fitness_is_normalised_by_the_maximum_life() {
     let sim = sim_in(empty_arena(2000.0), |_| {});
     let mut rng = stream(7, &[Stream::Test as u64]);
-    let mut life = Life::new(
-        &sim,
-        &constant_genome(-1.0, -1.0),
-        pose(1000.0, 1000.0, 0.0),
-    );
+    let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(1000.0, 1000.0, 0.0));
     let mut step = 0;
     while !life.finished() {
         step += 1;
-        life.step_with(&mut rng, |_, _| {
-            if step <= 5 {
-                Action::Forward
-            } else {
-                Action::TurnLeft
-            }
-        });
+        life.step_with(&mut rng, |_, _| if step <= 5 { Action::Forward } else { Action::TurnLeft });
     }
     let o = life.outcome();
     // 5 steps scoring 1, then turning on the spot: killed once 10 steps were all turns in one cell.
     assert_eq!(o.steps_lived, 15);
     assert_eq!(o.kill, Some(KillCause::Spinning));
     let expected = 5.0 / sim.settings.ga.life_steps as f64;
-    assert!(
-        (o.fitness - expected).abs() < 1e-12,
-        "{} vs {expected}",
-        o.fitness
-    );
+    assert!((o.fitness - expected).abs() < 1e-12, "{} vs {expected}", o.fitness);
 
     // A whole life of straight driving scores exactly 1.
     let big = sim_in(empty_arena(9000.0), |_| {});
-    let o = big.live(
-        &constant_genome(-1.0, -1.0),
-        pose(500.0, 4500.0, 0.0),
-        &mut rng,
-        |_| {},
-    );
+    let o = big.live(&constant_genome(-1.0, -1.0), pose(500.0, 4500.0, 0.0), &mut rng, |_| {});
     assert_eq!(o.fitness, 1.0);
 }
 
@@ -217,17 +158,11 @@ fn blocked_moves_keep_the_pose() {
 
 #[test]
 fn random_start_poses_are_collision_free() {
-    let sim = sim_in(
-        neurogen::sim::EnvironmentSpec::load("env3").unwrap(),
-        |_| {},
-    );
+    let sim = sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |_| {});
     let mut rng = stream(9, &[Stream::Test as u64]);
     for _ in 0..500 {
         let p = sim.random_pose(&mut rng).unwrap();
-        assert!(
-            sim.world
-                .is_free(&p.position(), sim.settings.robot.radius_mm, 0.0)
-        );
+        assert!(sim.world.is_free(&p.position(), sim.settings.robot.radius_mm, 0.0));
     }
 }
 
@@ -236,18 +171,11 @@ fn a_turn_and_go_manoeuvre_in_one_cell_is_killed_only_under_the_always_rule() {
     use neurogen::settings::OneCellRule;
     // Seven turns then three steps forward (24 mm), all inside one 27.5 mm cell.
     let script = |step: usize| {
-        if step <= 7 {
-            Action::TurnLeft
-        } else {
-            Action::Forward
-        }
+        if step <= 7 { Action::TurnLeft } else { Action::Forward }
     };
     let cell = 27.5f32;
     let start = pose(cell * 41.0 - 2.0, cell * 41.0 - 2.0, 90.0);
-    for (rule, expected) in [
-        (OneCellRule::Pure, None),
-        (OneCellRule::Always, Some(KillCause::Spinning)),
-    ] {
+    for (rule, expected) in [(OneCellRule::Pure, None), (OneCellRule::Always, Some(KillCause::Spinning))] {
         let sim = sim_in(empty_arena(3000.0), |s| s.kill.one_cell = rule);
         let mut rng = stream(10, &[Stream::Test as u64]);
         let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), start);

@@ -30,11 +30,7 @@ fn evolve(out: &Path, rrd: &Path, extra: &[&str]) -> std::process::Output {
         .args(extra)
         .output()
         .expect("run neurogen");
-    assert!(
-        o.status.success(),
-        "evolve failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert!(o.status.success(), "evolve failed: {}", String::from_utf8_lossy(&o.stderr));
     o
 }
 
@@ -42,9 +38,7 @@ fn csv_column(text: &str, name: &str) -> Vec<f64> {
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let i = header.iter().position(|h| *h == name).unwrap();
-    lines
-        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
-        .collect()
+    lines.map(|l| l.split(',').nth(i).unwrap().parse().unwrap()).collect()
 }
 
 #[test]
@@ -82,14 +76,8 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         assert!(paths.contains(p), "missing {p}; have {paths:?}");
     }
     let timelines = rrd.timelines();
-    assert!(
-        timelines.contains("generation") && timelines.contains("step"),
-        "{timelines:?}"
-    );
-    assert!(
-        !rrd.blueprint_chunks.is_empty(),
-        "a blueprint is sent with the recording"
-    );
+    assert!(timelines.contains("generation") && timelines.contains("step"), "{timelines:?}");
+    assert!(!rrd.blueprint_chunks.is_empty(), "a blueprint is sent with the recording");
 
     // The fitness series: one row per generation, the statistics CSV's values.
     let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
@@ -108,31 +96,16 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("run/best.json")).unwrap()).unwrap();
     let cumulative = rrd.scalars("/after/fitness/cumulative", "step");
     let fitness = best["fitness"].as_f64().unwrap();
-    assert!(
-        (cumulative.last().unwrap().1 - fitness).abs() < 1e-9,
-        "{:?} vs {fitness}",
-        cumulative.last()
-    );
+    assert!((cumulative.last().unwrap().1 - fitness).abs() < 1e-9, "{:?} vs {fitness}", cumulative.last());
     let steps = rrd.body_centers("/after/robot/body");
-    assert_eq!(
-        steps.len() as i64 - 1,
-        steps.last().unwrap().0,
-        "step 0 (the start) and one row per step"
-    );
+    assert_eq!(steps.len() as i64 - 1, steps.last().unwrap().0, "step 0 (the start) and one row per step");
 
     // "before" is the best of generation 0: every first-generation net spins and is killed.
     let before = rrd.body_centers("/before/robot/body");
     let stats_steps = csv_column(&stats, "best_steps");
-    assert_eq!(
-        before.len() - 1,
-        stats_steps[0] as usize,
-        "the steps it lived in generation 0"
-    );
+    assert_eq!(before.len() - 1, stats_steps[0] as usize, "the steps it lived in generation 0");
     let kills = rrd.texts("/before/events", "step");
-    assert!(
-        kills.iter().any(|(_, t)| t.contains("killed at step")),
-        "{kills:?}"
-    );
+    assert!(kills.iter().any(|(_, t)| t.contains("killed at step")), "{kills:?}");
 }
 
 #[test]
@@ -157,22 +130,15 @@ fn a_replay_logs_the_simulators_trajectory_step_by_step() {
     let rrd = Rrd::read(&rrd_path);
 
     // The same life in the simulator: defaults, env3, 300 steps, the pose drawn from seed 5.
-    let sim = common::sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |s| {
-        s.ga.life_steps = 300
-    });
+    let sim =
+        common::sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |s| s.ga.life_steps = 300);
     let mut rng = stream(5, &[Stream::Replay as u64]);
     let start = sim.random_pose(&mut rng).unwrap();
     let mut trajectory = vec![start];
-    let outcome = sim.live(&common::avoider(), start, &mut rng, |r| {
-        trajectory.push(r.pose)
-    });
+    let outcome = sim.live(&common::avoider(), start, &mut rng, |r| trajectory.push(r.pose));
 
     let logged = rrd.body_centers("/replay/robot/body");
-    assert_eq!(
-        logged.len(),
-        outcome.steps_lived + 1,
-        "the start and every step lived"
-    );
+    assert_eq!(logged.len(), outcome.steps_lived + 1, "the start and every step lived");
     for ((step, c), p) in logged.iter().zip(&trajectory) {
         // Model y up, view y down: the recording flips y at the logging boundary.
         assert_eq!(*c, [p.x_mm, 1000.0 - p.y_mm], "step {step}");
@@ -207,19 +173,11 @@ fn a_replay_from_a_run_folder_relives_the_evaluated_life() {
     let steps = csv_column(&stats, "best_steps")[12] as usize;
     let cumulative = rrd.scalars("/replay/fitness/cumulative", "step");
     assert_eq!(cumulative.len(), steps + 1);
-    assert_eq!(
-        cumulative.last().unwrap().1,
-        best,
-        "the same fitness as in evolution"
-    );
+    assert_eq!(cumulative.last().unwrap().1, best, "the same fitness as in evolution");
 }
 
 fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
 #[test]
@@ -261,34 +219,17 @@ fn a_viewer_that_disappears_mid_run_costs_nothing() {
         .unwrap();
     // Let the run stream for a while, then take the viewer away.
     std::thread::sleep(Duration::from_millis(700));
-    assert!(
-        run.try_wait().unwrap().is_none(),
-        "the run should still be going when the viewer goes"
-    );
+    assert!(run.try_wait().unwrap().is_none(), "the run should still be going when the viewer goes");
     viewer.kill().unwrap();
     viewer.wait().unwrap();
     let started = Instant::now();
     let out = run.wait_with_output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    eprintln!(
-        "the run finished {:.1} s after the viewer went away",
-        started.elapsed().as_secs_f64()
-    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    eprintln!("the run finished {:.1} s after the viewer went away", started.elapsed().as_secs_f64());
     keep_for_ci(&rrd_path, "viewer-gone");
     let rrd = Rrd::read(&rrd_path);
-    assert_eq!(
-        rrd.scalars("/fitness/best", "generation").len(),
-        301,
-        "every generation in the file"
-    );
-    assert!(
-        rrd.entity_paths().contains("/after/robot/body"),
-        "the final replay too"
-    );
+    assert_eq!(rrd.scalars("/fitness/best", "generation").len(), 301, "every generation in the file");
+    assert!(rrd.entity_paths().contains("/after/robot/body"), "the final replay too");
     let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
     assert_eq!(stats.lines().count(), 302);
 }
@@ -318,18 +259,12 @@ fn ctrl_c_stops_the_run_cleanly_with_a_complete_recording() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
+    let status = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
-    assert!(
-        stderr.contains("interrupted") && stderr.contains("interrupted.rrd"),
-        "{stderr}"
-    );
+    assert!(stderr.contains("interrupted") && stderr.contains("interrupted.rrd"), "{stderr}");
     keep_for_ci(&rrd_path, "interrupted");
     let rrd = Rrd::read(&rrd_path);
     let logged = rrd.scalars("/fitness/best", "generation");
@@ -340,8 +275,44 @@ fn ctrl_c_stops_the_run_cleanly_with_a_complete_recording() {
         stats.lines().count(),
         "the recording and stats.csv hold the same generations"
     );
-    assert!(
-        rrd.entity_paths().contains("/after/robot/body"),
-        "the best so far is replayed"
-    );
+    assert!(rrd.entity_paths().contains("/after/robot/body"), "the best so far is replayed");
+}
+
+#[test]
+fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
+    let dir = temp_dir("recording-modular");
+    let rrd_path = dir.join("modular.rrd");
+    let o = neurogen()
+        .args(["evolve", "--env", "env1", "--mode", "modular", "--seed", "1", "--generations", "40", "--out"])
+        .arg(dir.join("run"))
+        .arg("--save")
+        .arg(&rrd_path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    keep_for_ci(&rrd_path, "modular-env1");
+    let rrd = Rrd::read(&rrd_path);
+    let paths = rrd.entity_paths();
+    for p in [
+        "/world/lamp",
+        "/world/charging_area",
+        "/after/battery/level",
+        "/after/battery/homing",
+        "/after/light",
+        "/after/floor",
+    ] {
+        assert!(paths.contains(p), "missing {p}");
+    }
+    let level = rrd.scalars("/after/battery/level", "step");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run/best.json")).unwrap()).unwrap();
+    assert_eq!(level.len() as f64, rrd.body_centers("/after/robot/body").len() as f64 - 1.0);
+    // Every rise of the battery is a recharge, and each is in the event log.
+    let rises = level.windows(2).filter(|w| w[1].1 > w[0].1).count();
+    let recharges =
+        rrd.texts("/after/events", "step").iter().filter(|(_, t)| t.contains("recharged")).count();
+    assert_eq!(rises, recharges);
+    assert!(rises >= 1, "the final best of a 40-generation modular run recharges at least once ({best})");
+    let homing = rrd.scalars("/after/battery/homing", "step");
+    assert!(homing.iter().any(|(_, v)| *v == 1.0) && homing.iter().any(|(_, v)| *v == 0.0));
 }

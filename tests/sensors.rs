@@ -14,8 +14,7 @@ const REAL: &str = "NEUROGEN_REAL_TABLES";
 
 fn real_dir() -> PathBuf {
     PathBuf::from(
-        std::env::var(REAL)
-            .expect("set NEUROGEN_REAL_TABLES to the folder of the real .sam tables"),
+        std::env::var(REAL).expect("set NEUROGEN_REAL_TABLES to the folder of the real .sam tables"),
     )
 }
 
@@ -25,11 +24,7 @@ fn reading(sim: &neurogen::sim::Sim, gap_mm: f32, heading_deg: f32) -> [f32; 8] 
     let mut life = Life::new(
         sim,
         &constant_genome(-1.0, -1.0),
-        Pose {
-            x_mm: x,
-            y_mm: 500.0,
-            heading_rad: heading_deg.to_radians(),
-        },
+        Pose { x_mm: x, y_mm: 500.0, heading_rad: heading_deg.to_radians() },
     );
     life.step(&mut stream(1, &[Stream::Test as u64])).inputs
 }
@@ -46,23 +41,12 @@ fn default_tables_fall_from_saturation_to_zero_past_45_mm() {
     let mut last = 1.0;
     for gap in (1..60).map(|g| g as f32) {
         let v = front(gap);
-        assert!(
-            v <= last + 1e-6,
-            "falls monotonically: {v} at {gap} mm after {last}"
-        );
+        assert!(v <= last + 1e-6, "falls monotonically: {v} at {gap} mm after {last}");
         last = v;
     }
-    assert!(
-        front(25.0) > 0.05 && front(25.0) < 0.9,
-        "a steep fall in between: {}",
-        front(25.0)
-    );
+    assert!(front(25.0) > 0.05 && front(25.0) < 0.9, "a steep fall in between: {}", front(25.0));
     for gap in [45.0, 50.0, 100.0] {
-        assert_eq!(
-            reading(&sim, gap, 0.0),
-            [0.0; 8],
-            "nothing past the range, at {gap} mm"
-        );
+        assert_eq!(reading(&sim, gap, 0.0), [0.0; 8], "nothing past the range, at {gap} mm");
     }
 }
 
@@ -90,14 +74,8 @@ fn fewer_sensors_freeze_the_rest_at_zero() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
 fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
     let dir = real_dir();
-    let wall = SamTable::parse(
-        &std::fs::read_to_string(dir.join("wall.sam")).unwrap(),
-        "wall.sam",
-    )
-    .unwrap();
-    let sim = sim_in(empty_arena(1000.0), |s| {
-        s.tables = dir.display().to_string()
-    });
+    let wall = SamTable::parse(&std::fs::read_to_string(dir.join("wall.sam")).unwrap(), "wall.sam").unwrap();
+    let sim = sim_in(empty_arena(1000.0), |s| s.tables = dir.display().to_string());
     let r = reading(&sim, 10.0, 0.0);
     // 10 mm is bin 2.5 of 5..43 mm in 2 mm steps: the nearest lookup takes bin 3 (11 mm); angle 0
     // is the file's last row once mirrored (index nangles - 1 - 0).
@@ -112,61 +90,33 @@ fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
 fn real_tables_give_sensible_readings_on_each_side() {
     let dir = real_dir();
-    let sim = sim_in(empty_arena(1000.0), |s| {
-        s.tables = dir.display().to_string()
-    });
+    let sim = sim_in(empty_arena(1000.0), |s| s.tables = dir.display().to_string());
     // The mirrored angle index puts a wall on the right into sensors 4-5, on the left into 0-1.
     let right = reading(&sim, 10.0, 90.0);
-    assert!(
-        right[4] + right[5] > 1.0 && right[0] + right[1] < 0.1,
-        "{right:?}"
-    );
+    assert!(right[4] + right[5] > 1.0 && right[0] + right[1] < 0.1, "{right:?}");
     let left = reading(&sim, 10.0, -90.0);
-    assert!(
-        left[0] + left[1] > 1.0 && left[4] + left[5] < 0.1,
-        "{left:?}"
-    );
+    assert!(left[0] + left[1] > 1.0 && left[4] + left[5] < 0.1, "{left:?}");
     // And they fall off like the README of the samples says: saturated near, nothing past 35 mm.
     let front = |gap| {
         let r = reading(&sim, gap, 0.0);
         r[2].max(r[3])
     };
-    assert!(
-        front(9.0) > 0.99 && front(39.0) < 0.02,
-        "{} {}",
-        front(9.0),
-        front(39.0)
-    );
+    assert!(front(9.0) > 0.99 && front(39.0) < 0.02, "{} {}", front(9.0), front(39.0));
 }
 
 #[test]
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
 fn the_default_tables_model_fits_the_real_ones() {
     let dir = real_dir();
-    for (name, limit) in [
-        ("wall", 70.0),
-        ("round", 70.0),
-        ("small", 70.0),
-        ("light", 70.0),
-    ] {
-        let real = SamTable::parse(
-            &std::fs::read_to_string(dir.join(format!("{name}.sam"))).unwrap(),
-            name,
-        )
-        .unwrap();
+    for (name, limit) in [("wall", 70.0), ("round", 70.0), ("small", 70.0), ("light", 70.0)] {
+        let real = SamTable::parse(&std::fs::read_to_string(dir.join(format!("{name}.sam"))).unwrap(), name)
+            .unwrap();
         let ours = SamTable::parse(
-            neurogen::sensors::BUILTIN_TABLES
-                .iter()
-                .find(|(n, _)| *n == name)
-                .unwrap()
-                .1,
+            neurogen::sensors::BUILTIN_TABLES.iter().find(|(n, _)| *n == name).unwrap().1,
             name,
         )
         .unwrap();
-        assert_eq!(
-            (ours.nangles, ours.ndistances),
-            (real.nangles, real.ndistances)
-        );
+        assert_eq!((ours.nangles, ours.ndistances), (real.nangles, real.ndistances));
         let rms = (ours
             .raw
             .iter()
@@ -175,9 +125,6 @@ fn the_default_tables_model_fits_the_real_ones() {
             .sum::<f64>()
             / real.raw.len() as f64)
             .sqrt();
-        assert!(
-            rms < limit,
-            "{name}: default table is {rms:.1} of 1023 from the real one"
-        );
+        assert!(rms < limit, "{name}: default table is {rms:.1} of 1023 from the real one");
     }
 }

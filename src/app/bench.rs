@@ -18,10 +18,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    println!(
-        "neurogen bench: {cores} cores; median of {} runs of {:.1} s each",
-        args.repeats, args.seconds
-    );
+    println!("neurogen bench: {cores} cores; median of {} runs of {:.1} s each", args.repeats, args.seconds);
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let avoider = avoider.genome("<builtin avoider.json>")?;
     for env in ["env1", "env2", "env3"] {
@@ -37,9 +34,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             let mut i = 0u64;
             while started.elapsed().as_secs_f64() < args.seconds {
                 let mut rng = crate::rng::stream(rep as u64, &[crate::rng::Stream::Test as u64, i]);
-                steps += ga::evaluate(&sim, &avoider, &mut rng, 0)
-                    .outcome
-                    .steps_lived;
+                steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
                 i += 1;
             }
             steps_per_sec.push(steps as f64 / started.elapsed().as_secs_f64());
@@ -54,8 +49,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             let mut evals = 0usize;
             let mut g = 0;
             while started.elapsed().as_secs_f64() < args.seconds {
-                let pop =
-                    pool.install(|| ga::evaluate_population(&sim, &genomes, 1000 + rep * 1000 + g));
+                let pop = pool.install(|| ga::evaluate_population(&sim, &genomes, 1000 + rep * 1000 + g));
                 evals += pop.len();
                 lived += pop.iter().map(|e| e.outcome.steps_lived).sum::<usize>();
                 lives += pop.len();
@@ -120,10 +114,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::
     }
     let mut short = Sim::new(
         Settings {
-            ga: crate::settings::GaSettings {
-                generations: 10,
-                ..sim.settings.ga.clone()
-            },
+            ga: crate::settings::GaSettings { generations: 10, ..sim.settings.ga.clone() },
             ..sim.settings.clone()
         },
         sim.environment.clone(),

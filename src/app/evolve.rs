@@ -27,7 +27,9 @@ pub fn catch_interrupt() {
         if let Err(e) = ctrlc::set_handler(|| {
             // Never exit from here: the recording's footer is written when the stream is dropped.
             if !INTERRUPTED.swap(true, Ordering::SeqCst) {
-                eprintln!("\nneurogen: interrupted: finishing the generation under way and closing the recording");
+                eprintln!(
+                    "\nneurogen: interrupted: finishing the generation under way and closing the recording"
+                );
             }
         }) {
             eprintln!("neurogen: warning: Ctrl-C will not be caught ({e})");
@@ -37,11 +39,7 @@ pub fn catch_interrupt() {
 
 /// The sinks the flags name; `default_save` when they name none.
 pub fn sinks_from(args: &RecordArgs, default_save: PathBuf) -> anyhow::Result<Sinks> {
-    let mut sinks = Sinks {
-        save: args.save.clone(),
-        spawn: args.spawn,
-        connect: args.connect.clone(),
-    };
+    let mut sinks = Sinks { save: args.save.clone(), spawn: args.spawn, connect: args.connect.clone() };
     if sinks.is_empty() {
         sinks.save = Some(default_save);
     }
@@ -74,25 +72,11 @@ pub fn replay(
 }
 
 /// The replay of an individual's own life in `generation`, exactly as it was evaluated.
-fn replay_evaluated(
-    sim: &Sim,
-    e: &Evaluated,
-    generation: usize,
-    label: &str,
-    title: String,
-) -> Replay {
+fn replay_evaluated(sim: &Sim, e: &Evaluated, generation: usize, label: &str, title: String) -> Replay {
     let mut rng = ga::evaluation_rng(sim.settings.seed, generation, e.index);
     // The evaluation drew the start pose first; draw it again to stand at the same place in the stream.
     let start = sim.random_pose(&mut rng).unwrap_or(e.start);
-    replay(
-        sim,
-        &e.genome,
-        start,
-        &mut rng,
-        label,
-        title,
-        Some(generation),
-    )
+    replay(sim, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
 pub fn every_nth_label(generation: usize) -> String {
@@ -112,10 +96,7 @@ struct Watcher<'a> {
 impl Observer for Watcher<'_> {
     fn generation(&mut self, r: &GenerationReport<'_>) -> ControlFlow<()> {
         let g = r.stats.generation;
-        self.bar.set_message(format!(
-            "best {:.3}  mean {:.3}",
-            r.stats.best, r.stats.mean
-        ));
+        self.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
         self.bar.inc(1);
         self.populations.push((g, r.ranked.to_vec()));
         let stop = if INTERRUPTED.load(Ordering::SeqCst) {
@@ -127,11 +108,7 @@ impl Observer for Watcher<'_> {
             return stop;
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
-        self.logger.send(LogMsg::Generation {
-            series: None,
-            stats: r.stats.clone(),
-            killed,
-        });
+        self.logger.send(LogMsg::Generation { series: None, stats: r.stats.clone(), killed });
         if g == 0 {
             let title = "best before evolution (generation 0)".to_string();
             self.logger.send(LogMsg::Replay(Box::new(replay_evaluated(
@@ -161,17 +138,11 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let settings = settings_from(&args.experiment)?;
     let sim = build_sim(settings)?;
     let name = sim.settings.name.clone();
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
     let sinks = if args.no_recording {
         None
     } else {
-        Some(sinks_from(
-            &args.record,
-            PathBuf::from("recordings").join(format!("{name}.rrd")),
-        )?)
+        Some(sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?)
     };
     if args.replay_every == Some(0) {
         return Err(crate::error::InputError::Field {
@@ -199,16 +170,13 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         Some(sinks) => Logger::start(
             sinks,
             &name,
-            log::evolution_blueprint(&extra),
+            log::evolution_blueprint(&extra, sim.settings.is_modular()),
             sim.environment.clone(),
             sim.settings.robot.clone(),
         )?,
         None => Logger::disabled(),
     };
-    logger.send(LogMsg::World {
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
+    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
     logger.send(LogMsg::Event {
         generation: None,
         text: format!(
@@ -236,31 +204,17 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     drop(watcher);
 
     folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
-    folder.write(
-        output::POPULATION_FILE,
-        &output::population_csv(&populations),
-    )?;
+    folder.write(output::POPULATION_FILE, &output::population_csv(&populations))?;
     let Some(last) = evolution.history.last() else {
         logger.finish()?;
         return Ok(ExitCode::SUCCESS);
     };
     let champion = pool.install(|| {
-        ga::select_champion(
-            &sim,
-            &evolution.last,
-            ga_settings.final_candidates,
-            ga_settings.final_test_lives,
-        )
+        ga::select_champion(&sim, &evolution.last, ga_settings.final_candidates, ga_settings.final_test_lives)
     });
-    folder.write(
-        output::BEST_FILE,
-        &output::best_json(&champion, last.generation, &name),
-    )?;
+    folder.write(output::BEST_FILE, &output::best_json(&champion, last.generation, &name))?;
     if logger.is_enabled() {
-        let title = format!(
-            "best after evolution (generation {}, rank {})",
-            last.generation, champion.rank
-        );
+        let title = format!("best after evolution (generation {}, rank {})", last.generation, champion.rank);
         logger.send(LogMsg::Replay(Box::new(replay_evaluated(
             &sim,
             &champion.individual,
@@ -280,10 +234,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         ga_settings.final_test_lives,
         champion.test_kills,
     );
-    logger.send(LogMsg::Event {
-        generation: Some(last.generation),
-        text: summary.clone(),
-    });
+    logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
     let interrupted = !evolution.completed;
     if interrupted {
         logger.send(LogMsg::Event {
@@ -294,11 +245,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let saved = logger.saved_to().map(|p| p.display().to_string());
     logger.finish()?;
     eprintln!("{summary}");
-    eprintln!(
-        "outputs in {}{}",
-        out.display(),
-        saved.map_or(String::new(), |p| format!("; recording {p}"))
-    );
+    eprintln!("outputs in {}{}", out.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
     if interrupted {
         eprintln!(
             "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it",

@@ -18,7 +18,7 @@ use std::path::Path;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CrossoverArg, ExperimentArgs, MutationArg};
+use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg};
 use crate::error::InputError;
 use crate::sensors::SensorTables;
 use crate::settings::{EnvironmentSource, Settings};
@@ -30,10 +30,8 @@ pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json
 pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut layers = Vec::new();
     if let Some(path) = &args.config {
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
-            path: path.clone(),
-            reason: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::Read { path: path.clone(), reason: e.to_string() })?;
         let origin = path.display().to_string();
         layers.push((origin.clone(), Settings::parse_layer(&text, &origin)?));
     }
@@ -42,17 +40,18 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let set = |t: &mut toml::Table, k: &str, v: toml::Value| {
         t.insert(k.to_string(), v);
     };
-    // The experiment is named after its environment unless named explicitly.
-    let env_name = args.env.as_ref().map(|e| {
-        Path::new(e)
-            .file_stem()
-            .map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
-    });
-    if let Some(v) = args.name.as_ref().or(env_name.as_ref()) {
+    if let Some(v) = &args.name {
         set(&mut flags, "name", v.clone().into());
     }
     if let Some(v) = &args.env {
         set(&mut flags, "environment", v.clone().into());
+    }
+    if let Some(m) = args.mode {
+        let name = match m {
+            ModeArg::ObstacleAvoidance => "obstacle_avoidance",
+            ModeArg::Modular => "modular",
+        };
+        set(&mut flags, "mode", name.into());
     }
     if let Some(v) = &args.tables {
         let abs = std::fs::canonicalize(v).unwrap_or_else(|_| v.clone());
@@ -61,17 +60,12 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     if let Some(v) = args.seed {
         set(&mut flags, "seed", toml::Value::Integer(v as i64));
     }
-    for (k, v) in [
-        ("population", args.population),
-        ("generations", args.generations),
-        ("life_steps", args.life_steps),
-    ] {
+    for (k, v) in
+        [("population", args.population), ("generations", args.generations), ("life_steps", args.life_steps)]
+    {
         if let Some(v) = v {
             if v < 0 {
-                return Err(flag_error(
-                    &format!("--{}", k.replace('_', "-")),
-                    "a number 0 or more",
-                ));
+                return Err(flag_error(&format!("--{}", k.replace('_', "-")), "a number 0 or more"));
             }
             set(&mut ga, k, toml::Value::Integer(v));
         }
@@ -113,15 +107,22 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     if !flags.is_empty() {
         layers.push(("command-line flags".to_string(), flags));
     }
-    Settings::from_layers(&layers)
+    let mut settings = Settings::from_layers(&layers)?;
+    // Named after its environment (and mode) when those come from flags and no name does.
+    if args.name.is_none() && (args.env.is_some() || args.mode.is_some()) {
+        let env = match &settings.environment {
+            EnvironmentSource::Named(e) => {
+                Path::new(e).file_stem().map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
+            }
+            EnvironmentSource::Inline(spec) => spec.name.clone(),
+        };
+        settings.name = if settings.is_modular() { format!("{env}-modular") } else { env };
+    }
+    Ok(settings)
 }
 
 fn flag_error(flag: &str, expected: &str) -> InputError {
-    InputError::Field {
-        file: "command line".into(),
-        field: flag.into(),
-        expected: expected.into(),
-    }
+    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
 /// The sensor tables the settings name.
@@ -130,11 +131,7 @@ pub fn load_tables(settings: &Settings) -> Result<SensorTables, InputError> {
     if settings.tables == "builtin" {
         SensorTables::builtin(s.distance_lookup)
     } else {
-        SensorTables::from_dir(
-            Path::new(&settings.tables),
-            s.angle_index,
-            s.distance_lookup,
-        )
+        SensorTables::from_dir(Path::new(&settings.tables), s.angle_index, s.distance_lookup)
     }
 }
 
@@ -149,9 +146,7 @@ pub fn build_sim(mut settings: Settings) -> Result<Sim, InputError> {
 
 pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
-    if let Ok(style) =
-        ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg} ({elapsed})")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg} ({elapsed})") {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.set_prefix(prefix.to_string());

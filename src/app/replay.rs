@@ -18,32 +18,22 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let (mut settings, genome, own_life, what) = match (&args.run, &args.genome) {
         (Some(dir), _) => {
             let config = dir.join(output::SETTINGS_FILE);
-            let settings = settings_from(&ExperimentArgs {
-                config: Some(config),
-                ..Default::default()
-            })?;
+            let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
             let pop_path = dir.join(output::POPULATION_FILE);
-            let text = std::fs::read_to_string(&pop_path).map_err(|e| InputError::Read {
-                path: pop_path.clone(),
-                reason: e.to_string(),
-            })?;
+            let text = std::fs::read_to_string(&pop_path)
+                .map_err(|e| InputError::Read { path: pop_path.clone(), reason: e.to_string() })?;
             let row = output::find_population_row(
                 &text,
                 &pop_path.display().to_string(),
                 args.generation,
                 args.rank,
             )?;
-            let what = format!(
-                "{} generation {} rank {}",
-                settings.name, row.generation, row.rank
-            );
+            let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);
             (settings, row.genome, Some(row), what)
         }
         (None, Some(path)) => {
-            let settings = settings_from(&ExperimentArgs {
-                config: args.config.clone(),
-                ..Default::default()
-            })?;
+            let settings =
+                settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
             let genome = GenomeFile::load(path)?;
             (settings, genome, None, format!("genome {}", path.display()))
         }
@@ -72,15 +62,9 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
             let mut rng = stream(seed.unwrap_or(1), &[Stream::Replay as u64]);
             let start = match pose {
                 Some(p) => {
-                    let pose = Pose {
-                        x_mm: p[0],
-                        y_mm: p[1],
-                        heading_rad: p[2].to_radians(),
-                    };
+                    let pose = Pose { x_mm: p[0], y_mm: p[1], heading_rad: p[2].to_radians() };
                     if !p.iter().all(|v| v.is_finite())
-                        || !sim
-                            .world
-                            .is_free(&pose.position(), sim.settings.robot.radius_mm, 0.0)
+                        || !sim.world.is_free(&pose.position(), sim.settings.robot.radius_mm, 0.0)
                     {
                         return Err(field(
                             "--pose",
@@ -102,22 +86,16 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     };
 
     let name = format!("replay-{}", sanitize(&what));
-    let sinks = sinks_from(
-        &args.record,
-        PathBuf::from("recordings").join(format!("{name}.rrd")),
-    )?;
+    let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
     let title = format!("{what} in {}", sim.environment.name);
     let logger = Logger::start(
         &sinks,
         &name,
-        log::replay_blueprint("replay", &title),
+        log::replay_blueprint("replay", &title, sim.settings.is_modular()),
         sim.environment.clone(),
         sim.settings.robot.clone(),
     )?;
-    logger.send(LogMsg::World {
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
+    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
     let r = replay(
         &sim,
         &genome,
@@ -136,9 +114,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         sim.settings.ga.life_steps,
         r.outcome.fitness,
         r.outcome.collisions,
-        r.outcome
-            .kill
-            .map_or(String::new(), |k| format!(", killed ({})", k.name()))
+        r.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
     );
     logger.send(LogMsg::Replay(Box::new(r)));
     let saved = logger.saved_to().map(Path::to_path_buf);
@@ -151,24 +127,12 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn field(flag: &str, expected: &str) -> InputError {
-    InputError::Field {
-        file: "command line".into(),
-        field: flag.into(),
-        expected: expected.into(),
-    }
+    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
 fn sanitize(s: &str) -> String {
-    let mut out: String = s
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '-'
-            }
-        })
-        .collect();
+    let mut out: String =
+        s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect();
     while out.contains("--") {
         out = out.replace("--", "-");
     }

@@ -15,10 +15,8 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
         TablesCommand::Fit { real, out } => {
             let load = |name: &str| -> Result<SamTable, InputError> {
                 let path = real.join(format!("{name}.sam"));
-                let text = std::fs::read_to_string(&path).map_err(|e| InputError::Read {
-                    path: path.clone(),
-                    reason: e.to_string(),
-                })?;
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| InputError::Read { path: path.clone(), reason: e.to_string() })?;
                 let t = SamTable::parse(&text, &path.display().to_string())?;
                 for w in &t.warnings {
                     eprintln!("neurogen: warning: {w}");
@@ -52,28 +50,17 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
                 );
                 fitted.push(model);
             }
-            let [wall, round, small, light]: [KindModel; 4] = fitted
-                .try_into()
-                .map_err(|_| anyhow::anyhow!("four models expected"))?;
-            let model = SensorModel {
-                wall,
-                round,
-                small,
-                light,
-            };
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
+            let [wall, round, small, light]: [KindModel; 4] =
+                fitted.try_into().map_err(|_| anyhow::anyhow!("four models expected"))?;
+            let model = SensorModel { wall, round, small, light };
+            std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
             let header = "# The analytic sensor model fitted to real Khepera tables by `neurogen tables fit`;\n\
                           # the .sam files beside it are what it predicts. See docs/model.md.\n";
             output::write_atomic(
                 &out.join("model.toml"),
                 (header.to_string() + &toml::to_string(&model)?).as_bytes(),
             )?;
-            for (name, m) in
-                names
-                    .iter()
-                    .zip([&model.wall, &model.round, &model.small, &model.light])
-            {
+            for (name, m) in names.iter().zip([&model.wall, &model.round, &model.small, &model.light]) {
                 output::write_atomic(
                     &out.join(format!("{name}.sam")),
                     m.to_table().to_sam_string().as_bytes(),

@@ -20,9 +20,7 @@ impl Crossover for OnePoint {
             return *x;
         }
         let cut = rng.random_range(1..GENOME_LEN);
-        Genome(std::array::from_fn(
-            |i| if i < cut { x.0[i] } else { y.0[i] },
-        ))
+        Genome(std::array::from_fn(|i| if i < cut { x.0[i] } else { y.0[i] }))
     }
 }
 
@@ -52,10 +50,7 @@ mod tests {
     use crate::rng::{Stream, stream};
 
     fn parents() -> (Genome, Genome) {
-        (
-            Genome(std::array::from_fn(|i| i as f32)),
-            Genome(std::array::from_fn(|i| -(i as f32) - 100.0)),
-        )
+        (Genome(std::array::from_fn(|i| i as f32)), Genome(std::array::from_fn(|i| -(i as f32) - 100.0)))
     }
 
     #[test]
@@ -65,20 +60,12 @@ mod tests {
         let mut cuts = [0usize; GENOME_LEN + 1];
         for _ in 0..2000 {
             let z = OnePoint { probability: 1.0 }.cross(&x, &y, &mut rng);
-            let cut = (0..GENOME_LEN)
-                .find(|&i| z.0[i] != x.0[i])
-                .unwrap_or(GENOME_LEN);
-            assert!(
-                (1..GENOME_LEN).contains(&cut),
-                "cut {cut}: both parents contribute"
-            );
+            let cut = (0..GENOME_LEN).find(|&i| z.0[i] != x.0[i]).unwrap_or(GENOME_LEN);
+            assert!((1..GENOME_LEN).contains(&cut), "cut {cut}: both parents contribute");
             assert!((cut..GENOME_LEN).all(|i| z.0[i] == y.0[i]));
             cuts[cut] += 1;
         }
-        assert!(
-            cuts[1..GENOME_LEN].iter().all(|c| *c > 60),
-            "every cut point is used: {cuts:?}"
-        );
+        assert!(cuts[1..GENOME_LEN].iter().all(|c| *c > 60), "every cut point is used: {cuts:?}");
         let z = OnePoint { probability: 0.0 }.cross(&x, &y, &mut rng);
         assert_eq!(z, x);
     }
@@ -89,11 +76,7 @@ mod tests {
         let mut rng = stream(12, &[Stream::Test as u64]);
         let (mut below, mut above) = (false, false);
         for _ in 0..2000 {
-            let z = Eir {
-                probability: 1.0,
-                extension: 0.25,
-            }
-            .cross(&x, &y, &mut rng);
+            let z = Eir { probability: 1.0, extension: 0.25 }.cross(&x, &y, &mut rng);
             for i in 0..GENOME_LEN {
                 let a = (z.0[i] - x.0[i]) / (y.0[i] - x.0[i]);
                 assert!((-0.25 - 1e-4..=1.25 + 1e-4).contains(&a), "{a}");

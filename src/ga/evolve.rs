@@ -57,40 +57,23 @@ pub struct Evolution {
 /// The evaluation generator of individual `index` in `generation`: its start pose and every draw of
 /// its life come from it, so results do not depend on which thread runs it.
 pub fn evaluation_rng(seed: u64, generation: usize, index: usize) -> SimRng {
-    stream(
-        seed,
-        &[Stream::Evaluate as u64, generation as u64, index as u64],
-    )
+    stream(seed, &[Stream::Evaluate as u64, generation as u64, index as u64])
 }
 
 /// Lives one life from a random pose drawn from `rng`.
 pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
     // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
     let Some(start) = sim.random_pose(rng) else {
-        let outcome = LifeOutcome {
-            fitness: 0.0,
-            steps_lived: 0,
-            kill: None,
-            collisions: 0,
-        };
+        let outcome = LifeOutcome { fitness: 0.0, steps_lived: 0, kill: None, collisions: 0, charges: 0 };
         return Evaluated {
             genome: *genome,
-            start: Pose {
-                x_mm: 0.0,
-                y_mm: 0.0,
-                heading_rad: 0.0,
-            },
+            start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
             outcome,
             index,
         };
     };
     let outcome = sim.live(genome, start, rng, |_| {});
-    Evaluated {
-        genome: *genome,
-        start,
-        outcome,
-        index,
-    }
+    Evaluated { genome: *genome, start, outcome, index }
 }
 
 pub fn initial_population(seed: u64, ga: &GaSettings) -> Vec<Genome> {
@@ -116,12 +99,7 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
 
 /// Best first; ties keep population order.
 pub fn rank(mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
-    pop.sort_by(|a, b| {
-        b.outcome
-            .fitness
-            .total_cmp(&a.outcome.fitness)
-            .then(a.index.cmp(&b.index))
-    });
+    pop.sort_by(|a, b| b.outcome.fitness.total_cmp(&a.outcome.fitness).then(a.index.cmp(&b.index)));
     pop
 }
 
@@ -139,27 +117,18 @@ pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
 
 /// The next population: the elites unchanged, then children of truncation-selected parents.
 pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
-    let selection = Truncation {
-        fraction: ga.truncation,
-    };
+    let selection = Truncation { fraction: ga.truncation };
     let mut next: Vec<Genome> = ranked.iter().take(ga.elitism).map(|e| e.genome).collect();
     for child in next.len()..ga.population {
-        let mut rng = stream(
-            seed,
-            &[Stream::Breed as u64, generation as u64, child as u64],
-        );
+        let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
         let x = &ranked[selection.select(ranked.len(), &mut rng)].genome;
         let y = &ranked[selection.select(ranked.len(), &mut rng)].genome;
         let mut z = match ga.crossover {
-            CrossoverKind::OnePoint => OnePoint {
-                probability: ga.crossover_probability,
+            CrossoverKind::OnePoint => {
+                OnePoint { probability: ga.crossover_probability }.cross(x, y, &mut rng)
             }
-            .cross(x, y, &mut rng),
-            CrossoverKind::Eir => Eir {
-                probability: ga.crossover_probability,
-                extension: ga.eir_extension,
-            }
-            .cross(x, y, &mut rng),
+            CrossoverKind::Eir => Eir { probability: ga.crossover_probability, extension: ga.eir_extension }
+                .cross(x, y, &mut rng),
         };
         mutate(ga, &mut z, &mut rng);
         next.push(z);
@@ -169,30 +138,20 @@ pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings
 
 fn mutate<R: Rng>(ga: &GaSettings, z: &mut Genome, rng: &mut R) {
     match ga.mutation {
-        MutationKind::Reset => Reset {
-            probability: ga.mutation_probability,
-            min: ga.reset_min,
-            max: ga.reset_max,
+        MutationKind::Reset => {
+            Reset { probability: ga.mutation_probability, min: ga.reset_min, max: ga.reset_max }
+                .mutate(z, rng)
         }
-        .mutate(z, rng),
-        MutationKind::Creep => Creep {
-            probability: ga.mutation_probability,
-            step: ga.creep_step,
+        MutationKind::Creep => {
+            Creep { probability: ga.mutation_probability, step: ga.creep_step }.mutate(z, rng)
         }
-        .mutate(z, rng),
     }
 }
 
 /// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
 /// bred from the one before), reporting each to `observer`.
 pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
-    evolve_from(
-        sim,
-        initial_population(sim.settings.seed, &sim.settings.ga),
-        0,
-        Vec::new(),
-        observer,
-    )
+    evolve_from(sim, initial_population(sim.settings.seed, &sim.settings.ga), 0, Vec::new(), observer)
 }
 
 /// Continues from `genomes` as generation `first` (a fresh run starts at 0 with the random population).
@@ -209,28 +168,17 @@ pub fn evolve_from(
     for generation in first..=ga.generations {
         let ranked = rank(evaluate_population(sim, &genomes, generation));
         let stats = statistics(generation, &ranked);
-        let flow = observer.generation(&GenerationReport {
-            stats: &stats,
-            ranked: &ranked,
-        });
+        let flow = observer.generation(&GenerationReport { stats: &stats, ranked: &ranked });
         history.push(stats);
         if flow.is_break() {
-            return Evolution {
-                history,
-                last: ranked,
-                completed: generation == ga.generations,
-            };
+            return Evolution { history, last: ranked, completed: generation == ga.generations };
         }
         if generation < ga.generations {
             genomes = breed(seed, generation, &ranked, ga);
         }
         last = ranked;
     }
-    Evolution {
-        history,
-        last,
-        completed: true,
-    }
+    Evolution { history, last, completed: true }
 }
 
 /// The final best of a run: the candidate with the best mean fitness over test lives.
@@ -253,12 +201,7 @@ pub fn test_rng(seed: u64, life: usize) -> SimRng {
 /// Re-evaluates the best `candidates` of the last generation over `lives` test lives each and
 /// returns the one with the best mean fitness (ties: the better ranked). One life per individual
 /// makes the best of a generation partly luck; this keeps what is good from every start.
-pub fn select_champion(
-    sim: &Sim,
-    ranked: &[Evaluated],
-    candidates: usize,
-    lives: usize,
-) -> Champion {
+pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
     let seed = sim.settings.seed;
     let tested: Vec<Champion> = ranked
         .par_iter()
@@ -272,11 +215,7 @@ pub fn select_champion(
                 kills += usize::from(o.kill.is_some());
                 collisions += o.collisions;
             }
-            let mean = if lives == 0 {
-                e.outcome.fitness
-            } else {
-                sum / lives as f64
-            };
+            let mean = if lives == 0 { e.outcome.fitness } else { sum / lives as f64 };
             Champion {
                 individual: *e,
                 rank,

@@ -5,9 +5,7 @@ use rand::Rng;
 use crate::brain::Genome;
 
 pub fn random_genome<R: Rng>(levels: u32, divisor: f32, rng: &mut R) -> Genome {
-    Genome(std::array::from_fn(|_| {
-        rng.random_range(0..levels) as f32 / divisor
-    }))
+    Genome(std::array::from_fn(|_| rng.random_range(0..levels) as f32 / divisor))
 }
 
 #[cfg(test)]
@@ -22,17 +20,11 @@ mod tests {
         for _ in 0..200 {
             for g in random_genome(100, 10000.0, &mut rng).0 {
                 let k = (g * 10000.0).round();
-                assert!(
-                    (0.0..100.0).contains(&k) && (g * 10000.0 - k).abs() < 1e-3,
-                    "{g}"
-                );
+                assert!((0.0..100.0).contains(&k) && (g * 10000.0 - k).abs() < 1e-3, "{g}");
                 seen[k as usize] = true;
             }
         }
-        assert!(
-            seen.iter().all(|s| *s),
-            "every level 0..99 drawn in 3600 genes"
-        );
+        assert!(seen.iter().all(|s| *s), "every level 0..99 drawn in 3600 genes");
         assert_eq!(crate::brain::GENOME_LEN, 18);
     }
 }

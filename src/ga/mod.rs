@@ -9,8 +9,8 @@ mod selection;
 pub use crossover::{Crossover, Eir, OnePoint};
 pub use evolve::{
     Champion, Evaluated, Evolution, GenerationReport, GenerationStats, Observer, breed, evaluate,
-    evaluate_population, evaluation_rng, evolve, evolve_from, initial_population, rank,
-    select_champion, statistics, test_rng,
+    evaluate_population, evaluation_rng, evolve, evolve_from, initial_population, rank, select_champion,
+    statistics, test_rng,
 };
 pub use init::random_genome;
 pub use mutation::{Creep, Mutation, Reset};

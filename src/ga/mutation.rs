@@ -50,11 +50,7 @@ mod tests {
     #[test]
     fn reset_changes_about_p_of_the_genes_to_values_in_range() {
         let mut rng = stream(21, &[Stream::Test as u64]);
-        let m = Reset {
-            probability: 0.1,
-            min: -1.0,
-            max: 1.0,
-        };
+        let m = Reset { probability: 0.1, min: -1.0, max: 1.0 };
         let (mut changed, mut negative) = (0, 0);
         for _ in 0..1000 {
             let mut g = Genome([5.0; GENOME_LEN]);
@@ -69,19 +65,13 @@ mod tests {
         }
         // 18000 genes at p = 0.1: 1800 expected.
         assert!((1600..2000).contains(&changed), "{changed}");
-        assert!(
-            negative > changed / 3,
-            "the reset range reaches negative weights"
-        );
+        assert!(negative > changed / 3, "the reset range reaches negative weights");
     }
 
     #[test]
     fn creep_moves_genes_by_at_most_one_step() {
         let mut rng = stream(22, &[Stream::Test as u64]);
-        let m = Creep {
-            probability: 0.5,
-            step: 0.1,
-        };
+        let m = Creep { probability: 0.5, step: 0.1 };
         let mut changed = 0;
         for _ in 0..1000 {
             let mut g = Genome([0.3; GENOME_LEN]);

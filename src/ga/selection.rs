@@ -39,9 +39,6 @@ mod tests {
         }
         assert!(counts[25..].iter().all(|c| *c == 0));
         // Uniform over 25 ranks: 400 each expected.
-        assert!(
-            counts[..25].iter().all(|c| (300..500).contains(c)),
-            "{counts:?}"
-        );
+        assert!(counts[..25].iter().all(|c| (300..500).contains(c)), "{counts:?}");
     }
 }

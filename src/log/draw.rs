@@ -2,8 +2,8 @@
 //! every point is flipped here, at the logging boundary, and nowhere else.
 
 use rerun::{
-    AnnotationContext, Arrows2D, BarChart, Color, Ellipses2D, LineStrips2D, Points2D,
-    RecordingStream, Scalars, SeriesLines, TextLog,
+    AnnotationContext, Arrows2D, BarChart, Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream,
+    Scalars, SeriesLines, TextLog,
 };
 
 use rerun::datatypes::Rgba32;
@@ -11,7 +11,7 @@ use rerun::datatypes::Rgba32;
 use super::messages::Replay;
 use crate::ga::GenerationStats;
 use crate::settings::RobotSettings;
-use crate::sim::{EnvironmentSpec, ObstacleSpec, Pose};
+use crate::sim::{Behaviour, EnvironmentSpec, ObstacleSpec, Pose};
 
 /// Class ids of the annotation context: the legend of the world view.
 pub mod class {
@@ -70,17 +70,9 @@ pub fn log_legend(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
 }
 
 pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::RecordingStreamResult<()> {
-    let f = Flip {
-        height_mm: env.arena.height_mm,
-    };
+    let f = Flip { height_mm: env.arena.height_mm };
     let (w, h) = (env.arena.width_mm, env.arena.height_mm);
-    let border = vec![
-        f.point(0.0, 0.0),
-        f.point(w, 0.0),
-        f.point(w, h),
-        f.point(0.0, h),
-        f.point(0.0, 0.0),
-    ];
+    let border = vec![f.point(0.0, 0.0), f.point(w, 0.0), f.point(w, h), f.point(0.0, h), f.point(0.0, 0.0)];
     rec.log_static(
         "world/walls",
         &LineStrips2D::new([border])
@@ -94,17 +86,12 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
     let mut polygons = Vec::new();
     for o in &env.obstacles {
         match o {
-            ObstacleSpec::Circle {
-                center_mm,
-                radius_mm,
-                ..
-            } => {
+            ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
                 centers.push(f.point(center_mm[0], center_mm[1]));
                 radii.push(*radius_mm);
             }
             ObstacleSpec::Polygon { points_mm, .. } => {
-                let mut strip: Vec<[f32; 2]> =
-                    points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
+                let mut strip: Vec<[f32; 2]> = points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
                 strip.push(strip[0]);
                 polygons.push(strip);
             }
@@ -156,17 +143,10 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
 
 /// Series styles, once: names and colours of the fitness curves.
 pub fn log_series_styles(rec: &RecordingStream, prefix: &str) -> rerun::RecordingStreamResult<()> {
-    for (name, color) in [
-        ("best", BEST_COLOR),
-        ("mean", MEAN_COLOR),
-        ("worst", WORST_COLOR),
-    ] {
+    for (name, color) in [("best", BEST_COLOR), ("mean", MEAN_COLOR), ("worst", WORST_COLOR)] {
         rec.log_static(
             format!("{prefix}/{name}"),
-            &SeriesLines::new()
-                .with_names([name])
-                .with_colors([color])
-                .with_widths([2.0]),
+            &SeriesLines::new().with_names([name]).with_colors([color]).with_widths([2.0]),
         )?;
     }
     Ok(())
@@ -189,9 +169,7 @@ fn series_color(label: &str) -> Color {
         "before" => MEAN_COLOR,
         "after" | "replay" => BEST_COLOR,
         _ => {
-            let h = label
-                .bytes()
-                .fold(7u32, |h, b| h.wrapping_mul(31).wrapping_add(u32::from(b)));
+            let h = label.bytes().fold(7u32, |h, b| h.wrapping_mul(31).wrapping_add(u32::from(b)));
             Color::from_rgb(
                 80 + (h % 170) as u8,
                 80 + ((h / 170) % 170) as u8,
@@ -210,18 +188,13 @@ fn activation_color(a: f32) -> Color {
 
 fn cone(f: Flip, pose: &Pose, robot: &RobotSettings, angle_deg: f32) -> Vec<[f32; 2]> {
     let dir = pose.heading_rad + angle_deg.to_radians();
-    let apex = (
-        pose.x_mm + robot.radius_mm * dir.cos(),
-        pose.y_mm + robot.radius_mm * dir.sin(),
-    );
+    let apex = (pose.x_mm + robot.radius_mm * dir.cos(), pose.y_mm + robot.radius_mm * dir.sin());
     let mut strip = vec![f.point(apex.0, apex.1)];
     for k in 0..=CONE_ARC_SEGMENTS {
-        let a = dir - CONE_HALF_ANGLE_RAD
-            + (2.0 * CONE_HALF_ANGLE_RAD) * k as f32 / CONE_ARC_SEGMENTS as f32;
-        strip.push(f.point(
-            apex.0 + robot.sensor_range_mm * a.cos(),
-            apex.1 + robot.sensor_range_mm * a.sin(),
-        ));
+        let a = dir - CONE_HALF_ANGLE_RAD + (2.0 * CONE_HALF_ANGLE_RAD) * k as f32 / CONE_ARC_SEGMENTS as f32;
+        strip.push(
+            f.point(apex.0 + robot.sensor_range_mm * a.cos(), apex.1 + robot.sensor_range_mm * a.sin()),
+        );
     }
     strip.push(f.point(apex.0, apex.1));
     strip
@@ -238,21 +211,14 @@ pub fn log_replay(
     robot: &RobotSettings,
     r: &Replay,
 ) -> rerun::RecordingStreamResult<()> {
-    let f = Flip {
-        height_mm: env.arena.height_mm,
-    };
+    let f = Flip { height_mm: env.arena.height_mm };
     let base = r.label.as_str();
     let e = |what: &str| format!("{base}/{what}");
-    let poses: Vec<Pose> = std::iter::once(r.start)
-        .chain(r.steps.iter().map(|s| s.pose))
-        .collect();
-    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8])
-        .chain(r.steps.iter().map(|s| s.inputs))
-        .collect();
+    let poses: Vec<Pose> = std::iter::once(r.start).chain(r.steps.iter().map(|s| s.pose)).collect();
+    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(r.steps.iter().map(|s| s.inputs)).collect();
     let n = poses.len();
     let all_steps = rerun::TimeColumn::new_sequence("step", 0..n as i64);
-    let lived_steps =
-        || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
+    let lived_steps = || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
     let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
 
     // What does not change over the life, once.
@@ -266,16 +232,11 @@ pub fn log_replay(
     )?;
     rec.log_static(
         e("robot/heading"),
-        &Arrows2D::update_fields()
-            .with_colors([ROBOT_COLOR])
-            .with_radii([1.5]),
+        &Arrows2D::update_fields().with_colors([ROBOT_COLOR]).with_radii([1.5]),
     )?;
     rec.log_static(
         e("robot/trail"),
-        &LineStrips2D::update_fields()
-            .with_radii([1.5])
-            .with_colors([TRAIL_COLOR])
-            .with_show_labels(false),
+        &LineStrips2D::update_fields().with_radii([1.5]).with_colors([TRAIL_COLOR]).with_show_labels(false),
     )?;
     rec.log_static(
         e("robot/path"),
@@ -287,9 +248,7 @@ pub fn log_replay(
     )?;
     rec.log_static(
         e("robot/sensors"),
-        &LineStrips2D::update_fields()
-            .with_class_ids([class::SENSOR])
-            .with_show_labels(false),
+        &LineStrips2D::update_fields().with_class_ids([class::SENSOR]).with_show_labels(false),
     )?;
     rec.log_static(
         e("fitness/cumulative"),
@@ -326,15 +285,12 @@ pub fn log_replay(
             .with_vectors(headings)
             .columns_of_unit_batches()?,
     )?;
-    let trails: Vec<Vec<[f32; 2]>> = (0..n)
-        .map(|i| centers[i.saturating_sub(RECENT_TRAIL_STEPS)..=i].to_vec())
-        .collect();
+    let trails: Vec<Vec<[f32; 2]>> =
+        (0..n).map(|i| centers[i.saturating_sub(RECENT_TRAIL_STEPS)..=i].to_vec()).collect();
     rec.send_columns(
         e("robot/trail"),
         [all_steps.clone()],
-        LineStrips2D::update_fields()
-            .with_strips(trails)
-            .columns_of_unit_batches()?,
+        LineStrips2D::update_fields().with_strips(trails).columns_of_unit_batches()?,
     )?;
     let mut cones = Vec::with_capacity(8 * n);
     let mut colors = Vec::with_capacity(8 * n);
@@ -359,59 +315,24 @@ pub fn log_replay(
         e("inputs"),
         [all_steps.clone()],
         BarChart::update_fields()
-            .with_many_values(inputs.iter().map(|x| {
-                rerun::components::TensorData::from(rerun::datatypes::TensorData::from(x.to_vec()))
-            }))
+            .with_many_values(
+                inputs.iter().map(|x| {
+                    rerun::components::TensorData::from(rerun::datatypes::TensorData::from(x.to_vec()))
+                }),
+            )
             .columns_of_unit_batches()?,
     )?;
 
     // The net and the score, one row per step lived.
     let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
-        rec.send_columns(
-            e(name),
-            [lived_steps()],
-            Scalars::new(values).columns_of_unit_batches()?,
-        )
+        rec.send_columns(e(name), [lived_steps()], Scalars::new(values).columns_of_unit_batches()?)
     };
-    series(
-        "net/net_1",
-        r.steps
-            .iter()
-            .map(|s| f64::from(s.decision.net[0]))
-            .collect(),
-    )?;
-    series(
-        "net/net_2",
-        r.steps
-            .iter()
-            .map(|s| f64::from(s.decision.net[1]))
-            .collect(),
-    )?;
-    series(
-        "net/y_1",
-        r.steps
-            .iter()
-            .map(|s| f64::from(u8::from(s.decision.outputs[0])))
-            .collect(),
-    )?;
-    series(
-        "net/y_2",
-        r.steps
-            .iter()
-            .map(|s| f64::from(u8::from(s.decision.outputs[1])))
-            .collect(),
-    )?;
-    series(
-        "action",
-        r.steps
-            .iter()
-            .map(|s| s.decision.action.index() as f64)
-            .collect(),
-    )?;
-    series(
-        "fitness/increment",
-        r.steps.iter().map(|s| f64::from(s.increment)).collect(),
-    )?;
+    series("net/net_1", r.steps.iter().map(|s| f64::from(s.decision.net[0])).collect())?;
+    series("net/net_2", r.steps.iter().map(|s| f64::from(s.decision.net[1])).collect())?;
+    series("net/y_1", r.steps.iter().map(|s| f64::from(u8::from(s.decision.outputs[0]))).collect())?;
+    series("net/y_2", r.steps.iter().map(|s| f64::from(u8::from(s.decision.outputs[1]))).collect())?;
+    series("action", r.steps.iter().map(|s| s.decision.action.index() as f64).collect())?;
+    series("fitness/increment", r.steps.iter().map(|s| f64::from(s.increment)).collect())?;
     let max_life = r.life_steps.max(1) as f64;
     rec.send_columns(
         e("fitness/cumulative"),
@@ -419,6 +340,55 @@ pub fn log_replay(
         Scalars::new(std::iter::once(0.0).chain(r.steps.iter().map(|s| s.cumulative / max_life)))
             .columns_of_unit_batches()?,
     )?;
+
+    // Modular mode: battery, behaviour, ambient light, floor sensor, and each recharge.
+    if r.steps.first().is_some_and(|s| s.battery.is_some()) {
+        let capacity = r.steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
+        rec.log_static(
+            e("battery/level"),
+            &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
+        )?;
+        rec.log_static(
+            e("battery/homing"),
+            &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
+        )?;
+        let level: Vec<f64> = r.steps.iter().map(|s| s.battery.map_or(0.0, |b| b.level as f64)).collect();
+        let homing: Vec<f64> = r
+            .steps
+            .iter()
+            .map(|s| s.battery.map_or(0.0, |b| f64::from(u8::from(b.behaviour == Behaviour::Home))))
+            .collect();
+        series("battery/level", level)?;
+        series("battery/homing", homing)?;
+        series(
+            "battery/followed_light",
+            r.steps
+                .iter()
+                .map(|s| s.battery.map_or(0.0, |b| f64::from(u8::from(b.followed_light))))
+                .collect(),
+        )?;
+        series("floor", r.steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        rec.send_columns(
+            e("light"),
+            [lived_steps()],
+            BarChart::update_fields()
+                .with_many_values(r.steps.iter().map(|s| {
+                    rerun::components::TensorData::from(rerun::datatypes::TensorData::from(s.light.to_vec()))
+                }))
+                .columns_of_unit_batches()?,
+        )?;
+        for s in r.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
+            rec.reset_time();
+            rec.set_time_sequence("step", s.step as i64);
+            rec.log(
+                e("events"),
+                &TextLog::new(format!(
+                    "{}: recharged at step {} at ({:.0}, {:.0}) mm: battery full ({capacity} steps)",
+                    r.title, s.step, s.pose.x_mm, s.pose.y_mm
+                )),
+            )?;
+        }
+    }
 
     // Events: the start, a kill, the end.
     rec.reset_time();
@@ -438,27 +408,21 @@ pub fn log_replay(
         if let Some(k) = last.kill {
             rec.log(
                 e("events"),
-                &TextLog::new(format!(
-                    "{}: killed at step {} ({})",
-                    r.title,
-                    last.step,
-                    k.name()
-                ))
-                .with_level(rerun::TextLogLevel::WARN),
+                &TextLog::new(format!("{}: killed at step {} ({})", r.title, last.step, k.name()))
+                    .with_level(rerun::TextLogLevel::WARN),
             )?;
         }
     }
     rec.log(
         e("events"),
         &TextLog::new(format!(
-            "{}: lived {} steps, fitness {:.4}, {} blocked moves{}",
+            "{}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
             r.title,
             r.outcome.steps_lived,
             r.outcome.fitness,
             r.outcome.collisions,
-            r.outcome
-                .kill
-                .map_or(String::new(), |k| format!(", killed ({})", k.name()))
+            r.outcome.charges,
+            r.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
         )),
     )?;
     rec.reset_time();
@@ -481,9 +445,7 @@ impl FitnessFigure {
         let key = run.map(str::to_string);
         match self.series.iter_mut().find(|(k, _)| *k == key) {
             Some((_, points)) => points.push((g.generation, g.best, g.mean)),
-            None => self
-                .series
-                .push((key, vec![(g.generation, g.best, g.mean)])),
+            None => self.series.push((key, vec![(g.generation, g.best, g.mean)])),
         }
     }
 
@@ -491,13 +453,8 @@ impl FitnessFigure {
         if self.series.is_empty() {
             return Ok(());
         }
-        let max_gen = self
-            .series
-            .iter()
-            .flat_map(|(_, p)| p.iter().map(|q| q.0))
-            .max()
-            .unwrap_or(0)
-            .max(1) as f32;
+        let max_gen =
+            self.series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).max().unwrap_or(0).max(1) as f32;
         let x = |g: usize| g as f32 / max_gen * FIG_W;
         let y = |f: f64| (1.0 - f as f32) * FIG_H;
         let many = self.series.len() > 1;
@@ -506,11 +463,7 @@ impl FitnessFigure {
                 Some(r) => format!("figure/{r}"),
                 None => "figure".to_string(),
             };
-            let fade = if many {
-                0.55 + 0.45 * (i as f32 / self.series.len() as f32)
-            } else {
-                1.0
-            };
+            let fade = if many { 0.55 + 0.45 * (i as f32 / self.series.len() as f32) } else { 1.0 };
             let dim = |c: Color| {
                 let [r, g, b, _] = c.to_array();
                 Color::from_rgb(
@@ -541,15 +494,11 @@ impl FitnessFigure {
             )?;
         }
         let axes = vec![[0.0, 0.0], [0.0, FIG_H], [FIG_W, FIG_H]];
-        let grid: Vec<Vec<[f32; 2]>> = [0.25, 0.5, 0.75, 1.0]
-            .iter()
-            .map(|f| vec![[0.0, y(*f)], [FIG_W, y(*f)]])
-            .collect();
+        let grid: Vec<Vec<[f32; 2]>> =
+            [0.25, 0.5, 0.75, 1.0].iter().map(|f| vec![[0.0, y(*f)], [FIG_W, y(*f)]]).collect();
         rec.log_static(
             "figure/axes",
-            &LineStrips2D::new([axes])
-                .with_colors([WALL_COLOR])
-                .with_radii([1.5]),
+            &LineStrips2D::new([axes]).with_colors([WALL_COLOR]).with_radii([1.5]),
         )?;
         rec.log_static(
             "figure/grid",
@@ -572,10 +521,7 @@ impl FitnessFigure {
         labels.push("fitness: best (red) and average (blue) per generation".to_string());
         rec.log_static(
             "figure/labels",
-            &Points2D::new(ticks)
-                .with_radii([0.5])
-                .with_colors([WALL_COLOR])
-                .with_labels(labels),
+            &Points2D::new(ticks).with_radii([0.5]).with_colors([WALL_COLOR]).with_labels(labels),
         )?;
         Ok(())
     }

@@ -17,7 +17,8 @@ use crate::settings::RobotSettings;
 use crate::sim::EnvironmentSpec;
 
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
-const VIEWER_INSTALL_HINT: &str = "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
+const VIEWER_INSTALL_HINT: &str =
+    "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
 /// How often (in generations) the static fitness figure is redrawn while a run goes on.
 const FIGURE_EVERY: usize = 10;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
@@ -70,19 +71,12 @@ fn spawn_viewer() -> anyhow::Result<String> {
     if !on_path("rerun") {
         anyhow::bail!("--spawn: no `rerun` viewer on PATH; {VIEWER_INSTALL_HINT}");
     }
-    let opts = rerun::SpawnOptions {
-        wait_for_bind: true,
-        hide_welcome_screen: true,
-        ..Default::default()
-    };
-    let info =
-        rerun::spawn(&opts).map_err(|e| anyhow::anyhow!("--spawn: {e}; {VIEWER_INSTALL_HINT}"))?;
+    let opts = rerun::SpawnOptions { wait_for_bind: true, hide_welcome_screen: true, ..Default::default() };
+    let info = rerun::spawn(&opts).map_err(|e| anyhow::anyhow!("--spawn: {e}; {VIEWER_INSTALL_HINT}"))?;
     // spawn() returning Ok does not prove a viewer is up: check that something listens.
     let addr = std::net::SocketAddr::from(([127, 0, 0, 1], info.port));
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(15);
-    while std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(500))
-        .is_err()
-    {
+    while std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(500)).is_err() {
         if std::time::Instant::now() > deadline {
             anyhow::bail!(
                 "--spawn: the viewer started but is not listening on {addr} after 15 s; {VIEWER_INSTALL_HINT}"
@@ -111,8 +105,7 @@ impl Logger {
         let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
         if let Some(path) = &sinks.save {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("cannot create {}", dir.display()))?;
+                std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
             }
             let sink = rerun::sink::FileSink::new(path)
                 .with_context(|| format!("cannot write the recording {}", path.display()))?;
@@ -126,9 +119,7 @@ impl Logger {
             urls.push(url.clone());
         }
         for url in urls {
-            let uri = url
-                .parse()
-                .map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
+            let uri = url.parse().map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
             boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
         }
         let rec = rerun::RecordingStreamBuilder::new("neurogen")
@@ -141,20 +132,12 @@ impl Logger {
             .name("rerun-logger".into())
             .spawn(move || run(rec, rx, environment, robot))
             .context("cannot start the logging thread")?;
-        Ok(Logger {
-            tx: Some(tx),
-            thread: Some(thread),
-            saved_to: sinks.save.clone(),
-        })
+        Ok(Logger { tx: Some(tx), thread: Some(thread), saved_to: sinks.save.clone() })
     }
 
     /// A logger that records nothing: messages are dropped at once, and replays are not computed.
     pub fn disabled() -> Logger {
-        Logger {
-            tx: None,
-            thread: None,
-            saved_to: None,
-        }
+        Logger { tx: None, thread: None, saved_to: None }
     }
 
     pub fn is_enabled(&self) -> bool {
@@ -177,9 +160,7 @@ impl Logger {
     fn shutdown(&mut self) -> anyhow::Result<()> {
         drop(self.tx.take());
         match self.thread.take() {
-            Some(t) => t
-                .join()
-                .map_err(|_| anyhow::anyhow!("the logging thread panicked"))?,
+            Some(t) => t.join().map_err(|_| anyhow::anyhow!("the logging thread panicked"))?,
             None => Ok(()),
         }
     }
@@ -213,13 +194,7 @@ fn run(
     robot: RobotSettings,
 ) -> anyhow::Result<()> {
     draw::log_legend(&rec)?;
-    let mut state = State {
-        rec,
-        env,
-        robot,
-        styled: Vec::new(),
-        curves: draw::FitnessFigure::default(),
-    };
+    let mut state = State { rec, env, robot, styled: Vec::new(), curves: draw::FitnessFigure::default() };
     let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
     let mut busy = std::time::Duration::ZERO;
     for msg in rx {
@@ -233,10 +208,7 @@ fn run(
     // Dropping the last clone of the stream flushes every sink and writes the .rrd footer.
     drop(state);
     if profile {
-        eprintln!(
-            "logger: {busy:?} handling messages, {:?} closing the recording",
-            started.elapsed()
-        );
+        eprintln!("logger: {busy:?} handling messages, {:?} closing the recording", started.elapsed());
     }
     Ok(())
 }
@@ -251,11 +223,7 @@ impl State {
                 self.env = environment;
                 self.robot = robot;
             }
-            LogMsg::Generation {
-                series,
-                stats,
-                killed,
-            } => {
+            LogMsg::Generation { series, stats, killed } => {
                 let prefix = match &series {
                     Some(s) => format!("fitness/{s}"),
                     None => "fitness".to_string(),
@@ -287,11 +255,7 @@ impl State {
                     self.curves.log(rec)?;
                 }
             }
-            LogMsg::MeanCurve {
-                generation,
-                best,
-                mean,
-            } => {
+            LogMsg::MeanCurve { generation, best, mean } => {
                 rec.reset_time();
                 rec.set_time_sequence("generation", generation as i64);
                 rec.log("fitness/mean_of_runs/best", &rerun::Scalars::single(best))?;

@@ -93,16 +93,10 @@ impl ActivationMatrix {
         })
     }
 
-    pub fn load(
-        path: &Path,
-        order: AngleIndex,
-        lookup: DistanceLookup,
-    ) -> Result<Self, InputError> {
+    pub fn load(path: &Path, order: AngleIndex, lookup: DistanceLookup) -> Result<Self, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::Read {
-            path: path.into(),
-            reason: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::Read { path: path.into(), reason: e.to_string() })?;
         let table = SamTable::parse(&text, &origin)?;
         for w in &table.warnings {
             eprintln!("neurogen: warning: {w}");
@@ -142,11 +136,7 @@ impl ActivationMatrix {
                 let k = x as usize;
                 let t = x - k as f32;
                 let lo = self.row(k.min(self.ndistances - 1), a);
-                let hi = if k + 1 < self.ndistances {
-                    self.row(k + 1, a)
-                } else {
-                    &ZERO_ROW
-                };
+                let hi = if k + 1 < self.ndistances { self.row(k + 1, a) } else { &ZERO_ROW };
                 for s in 0..NUM_SENSORS {
                     acc[s] += lo[s] + t * (hi[s] - lo[s]);
                 }
@@ -175,13 +165,9 @@ pub const BUILTIN_TABLES: [(&str, &str); 4] = [
 impl SensorTables {
     pub fn builtin(lookup: DistanceLookup) -> Result<Self, InputError> {
         let get = |name: &str| -> Result<ActivationMatrix, InputError> {
-            let (_, text) = BUILTIN_TABLES
-                .iter()
-                .find(|(n, _)| *n == name)
-                .ok_or_else(|| InputError::Syntax {
-                    file: format!("<builtin {name}.sam>"),
-                    message: "missing".into(),
-                })?;
+            let (_, text) = BUILTIN_TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+                InputError::Syntax { file: format!("<builtin {name}.sam>"), message: "missing".into() }
+            })?;
             let origin = format!("<builtin {name}.sam>");
             // The project's own tables are written in the Evorobot* (clockwise) order too.
             ActivationMatrix::from_sam(
@@ -191,28 +177,13 @@ impl SensorTables {
                 &origin,
             )
         };
-        Ok(Self {
-            wall: get("wall")?,
-            round: get("round")?,
-            small: get("small")?,
-            light: get("light")?,
-        })
+        Ok(Self { wall: get("wall")?, round: get("round")?, small: get("small")?, light: get("light")? })
     }
 
     /// `wall.sam`, `round.sam`, `small.sam` and `light.sam` from a folder.
-    pub fn from_dir(
-        dir: &Path,
-        order: AngleIndex,
-        lookup: DistanceLookup,
-    ) -> Result<Self, InputError> {
-        let get =
-            |name: &str| ActivationMatrix::load(&dir.join(format!("{name}.sam")), order, lookup);
-        Ok(Self {
-            wall: get("wall")?,
-            round: get("round")?,
-            small: get("small")?,
-            light: get("light")?,
-        })
+    pub fn from_dir(dir: &Path, order: AngleIndex, lookup: DistanceLookup) -> Result<Self, InputError> {
+        let get = |name: &str| ActivationMatrix::load(&dir.join(format!("{name}.sam")), order, lookup);
+        Ok(Self { wall: get("wall")?, round: get("round")?, small: get("small")?, light: get("light")? })
     }
 
     pub fn ir(&self, kind: TableKind) -> &ActivationMatrix {
@@ -225,9 +196,6 @@ impl SensorTables {
 
     /// The largest gap any IR table senses.
     pub fn ir_range_mm(&self) -> f32 {
-        self.wall
-            .range_mm
-            .max(self.round.range_mm)
-            .max(self.small.range_mm)
+        self.wall.range_mm.max(self.round.range_mm).max(self.small.range_mm)
     }
 }

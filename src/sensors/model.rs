@@ -48,8 +48,7 @@ impl KindModel {
             for a in 0..self.nangles {
                 let file_a = self.nangles - 1 - a;
                 for s in 0..NUM_SENSORS {
-                    let v = (self.activation(s, gap, self.bin_angle_deg(a)) * f64::from(RAW_MAX))
-                        .round();
+                    let v = (self.activation(s, gap, self.bin_angle_deg(a)) * f64::from(RAW_MAX)).round();
                     raw[(k * self.nangles + file_a) * NUM_SENSORS + s] = v as u16;
                 }
             }
@@ -68,12 +67,8 @@ impl KindModel {
     /// Root-mean-square error against a real table, in raw units (0..1023).
     pub fn rms_error(&self, real: &SamTable) -> f64 {
         let predicted = self.to_table();
-        let sum: f64 = predicted
-            .raw
-            .iter()
-            .zip(&real.raw)
-            .map(|(p, r)| (f64::from(*p) - f64::from(*r)).powi(2))
-            .sum();
+        let sum: f64 =
+            predicted.raw.iter().zip(&real.raw).map(|(p, r)| (f64::from(*p) - f64::from(*r)).powi(2)).sum();
         (sum / real.raw.len() as f64).sqrt()
     }
 
@@ -201,15 +196,10 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], max_evals: usize) -> Ve
         if (worst - best).abs() <= 1e-12 * (1.0 + best.abs()) {
             break;
         }
-        let centroid: Vec<f64> = (0..n)
-            .map(|j| simplex[..n].iter().map(|(x, _)| x[j]).sum::<f64>() / n as f64)
-            .collect();
+        let centroid: Vec<f64> =
+            (0..n).map(|j| simplex[..n].iter().map(|(x, _)| x[j]).sum::<f64>() / n as f64).collect();
         let along = |t: f64| -> Vec<f64> {
-            centroid
-                .iter()
-                .zip(&simplex[n].0)
-                .map(|(c, w)| c + t * (w - c))
-                .collect()
+            centroid.iter().zip(&simplex[n].0).map(|(c, w)| c + t * (w - c)).collect()
         };
         let xr = along(-1.0);
         let fr = f(&xr);
@@ -277,10 +267,7 @@ mod tests {
         let err = fitted.rms_error(&table);
         assert!(err < 8.0, "rms error {err} of 1023");
         for s in 0..NUM_SENSORS {
-            assert!(
-                wrap_deg(fitted.direction_deg[s] - truth.direction_deg[s]).abs() < 6.0,
-                "sensor {s}"
-            );
+            assert!(wrap_deg(fitted.direction_deg[s] - truth.direction_deg[s]).abs() < 6.0, "sensor {s}");
         }
     }
 }

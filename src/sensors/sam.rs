@@ -32,11 +32,7 @@ impl SamTable {
     }
 
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
-        let err = |line: usize, message: String| InputError::Line {
-            file: origin.into(),
-            line,
-            message,
-        };
+        let err = |line: usize, message: String| InputError::Line { file: origin.into(), line, message };
         let total_lines = text.lines().count();
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
         let mut next_nonempty = |what: &str| -> Result<(usize, &str), InputError> {
@@ -52,8 +48,7 @@ impl SamTable {
             })
         };
 
-        let (n, header) =
-            next_nonempty("the header `nsensors nangles ndistances initdist interval`")?;
+        let (n, header) = next_nonempty("the header `nsensors nangles ndistances initdist interval`")?;
         let fields: Vec<&str> = header.split_whitespace().collect();
         if fields.len() != 5 {
             return Err(err(
@@ -65,15 +60,9 @@ impl SamTable {
             ));
         }
         let int = |s: &str, name: &str| -> Result<usize, InputError> {
-            s.parse::<usize>()
-                .ok()
-                .filter(|v| (1..=MAX_DIM).contains(v))
-                .ok_or_else(|| {
-                    err(
-                        n,
-                        format!("header field {name} is `{s}`: expected an integer 1..{MAX_DIM}"),
-                    )
-                })
+            s.parse::<usize>().ok().filter(|v| (1..=MAX_DIM).contains(v)).ok_or_else(|| {
+                err(n, format!("header field {name} is `{s}`: expected an integer 1..{MAX_DIM}"))
+            })
         };
         let nsensors = int(fields[0], "nsensors")?;
         let nangles = int(fields[1], "nangles")?;
@@ -98,10 +87,7 @@ impl SamTable {
             .and_then(|c| c.checked_mul(ndistances))
             .filter(|c| *c <= MAX_CELLS)
             .ok_or_else(|| {
-                err(
-                    n,
-                    format!("a table of {nsensors}x{nangles}x{ndistances} values is too large"),
-                )
+                err(n, format!("a table of {nsensors}x{nangles}x{ndistances} values is too large"))
             })?;
 
         let mut raw = Vec::with_capacity(cells);
@@ -125,7 +111,12 @@ impl SamTable {
                 let before = raw.len();
                 for v in row.split_whitespace() {
                     let value = v.parse::<u16>().ok().filter(|v| *v <= RAW_MAX).ok_or_else(|| {
-                        err(n, format!("value `{v}` in TURN {k}, angle row {a}: expected an integer 0..{RAW_MAX}"))
+                        err(
+                            n,
+                            format!(
+                                "value `{v}` in TURN {k}, angle row {a}: expected an integer 0..{RAW_MAX}"
+                            ),
+                        )
                     })?;
                     raw.push(value);
                 }
@@ -142,26 +133,12 @@ impl SamTable {
         }
         let (n, end) = next_nonempty("`END`")?;
         if end != "END" {
-            return Err(err(
-                n,
-                format!("found `{end}`: expected `END` after {ndistances} TURN blocks"),
-            ));
+            return Err(err(n, format!("found `{end}`: expected `END` after {ndistances} TURN blocks")));
         }
         if let Ok((n, extra)) = next_nonempty("") {
-            return Err(err(
-                n,
-                format!("found `{extra}` after `END`: expected the end of the file"),
-            ));
+            return Err(err(n, format!("found `{extra}` after `END`: expected the end of the file")));
         }
-        Ok(SamTable {
-            nsensors,
-            nangles,
-            ndistances,
-            init_dist_mm,
-            interval_mm,
-            raw,
-            warnings,
-        })
+        Ok(SamTable { nsensors, nangles, ndistances, init_dist_mm, interval_mm, raw, warnings })
     }
 
     pub fn to_sam_string(&self) -> String {
@@ -225,42 +202,19 @@ mod tests {
     fn reader_names_the_line_of_each_fault() {
         let good = tiny().to_sam_string();
         let cases = [
-            (
-                good.replacen("2 3 2 5 2", "2 3 2 5", 1),
-                "line 1",
-                "expected 5",
-            ),
-            (
-                good.replacen("TURN 1", "TURN x", 1),
-                "line 6",
-                "expected `TURN 1`",
-            ),
-            (
-                good.replacen("TURN 1", "TURNS 1", 1),
-                "line 6",
-                "expected `TURN 1`",
-            ),
+            (good.replacen("2 3 2 5 2", "2 3 2 5", 1), "line 1", "expected 5"),
+            (good.replacen("TURN 1", "TURN x", 1), "line 6", "expected `TURN 1`"),
+            (good.replacen("TURN 1", "TURNS 1", 1), "line 6", "expected `TURN 1`"),
             (good.replacen("1023 7", "1024 7", 1), "line 7", "0..1023"),
             (good.replacen("4 5 \n", "4 \n", 1), "line 5", "expected 2"),
             (good.replacen("END\n", "", 1), "", "expected `END`"),
-            (
-                good.replacen("END\n", "END\n1 2\n", 1),
-                "line 11",
-                "after `END`",
-            ),
+            (good.replacen("END\n", "END\n1 2\n", 1), "line 11", "after `END`"),
             (good.replacen("0 1 \n", "0 x \n", 1), "line 3", "`x`"),
-            (
-                good.replacen("2 3 2 5 2", "2 3 2 5 0", 1),
-                "line 1",
-                "interval",
-            ),
+            (good.replacen("2 3 2 5 2", "2 3 2 5 0", 1), "line 1", "interval"),
         ];
         for (text, line, what) in cases {
             let e = SamTable::parse(&text, "t.sam").unwrap_err().to_string();
-            assert!(
-                e.contains("t.sam") && e.contains(line) && e.contains(what),
-                "{e}"
-            );
+            assert!(e.contains("t.sam") && e.contains(line) && e.contains(what), "{e}");
         }
     }
 }

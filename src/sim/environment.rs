@@ -96,10 +96,7 @@ pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 3] = [
 impl EnvironmentSpec {
     /// A built-in environment by name, or an environment file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
-        if let Some((_, text)) = BUILTIN_ENVIRONMENTS
-            .iter()
-            .find(|(n, _)| *n == name_or_path)
-        {
+        if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {
             return Self::parse(text, &format!("<builtin {name_or_path}>"));
         }
         let text = std::fs::read_to_string(name_or_path).map_err(|e| InputError::Read {
@@ -113,8 +110,7 @@ impl EnvironmentSpec {
     }
 
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
-        let spec: EnvironmentSpec =
-            toml::from_str(text).map_err(|e| InputError::toml(origin, &e))?;
+        let spec: EnvironmentSpec = toml::from_str(text).map_err(|e| InputError::toml(origin, &e))?;
         spec.validate(origin)?;
         Ok(spec)
     }
@@ -129,25 +125,15 @@ impl EnvironmentSpec {
         let (w, h) = (self.arena.width_mm, self.arena.height_mm);
         for (name, v) in [("arena.width_mm", w), ("arena.height_mm", h)] {
             if !(v.is_finite() && v > 0.0 && v <= 1.0e6) {
-                return Err(bad(
-                    name.into(),
-                    "a finite size in mm, above 0 and at most 1e6",
-                ));
+                return Err(bad(name.into(), "a finite size in mm, above 0 and at most 1e6"));
             }
         }
         let inside = |p: [f32; 2]| {
-            p[0].is_finite()
-                && p[1].is_finite()
-                && (0.0..=w).contains(&p[0])
-                && (0.0..=h).contains(&p[1])
+            p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1])
         };
         for (i, o) in self.obstacles.iter().enumerate() {
             match o {
-                ObstacleSpec::Circle {
-                    center_mm,
-                    radius_mm,
-                    ..
-                } => {
+                ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
                     if !inside(*center_mm) {
                         return Err(bad(
                             format!("obstacles[{i}].center_mm"),
@@ -155,18 +141,12 @@ impl EnvironmentSpec {
                         ));
                     }
                     if !(radius_mm.is_finite() && *radius_mm > 0.0 && *radius_mm <= w.max(h)) {
-                        return Err(bad(
-                            format!("obstacles[{i}].radius_mm"),
-                            "a finite radius above 0",
-                        ));
+                        return Err(bad(format!("obstacles[{i}].radius_mm"), "a finite radius above 0"));
                     }
                 }
                 ObstacleSpec::Polygon { points_mm, .. } => {
                     if points_mm.len() < 3 || points_mm.len() > 1024 {
-                        return Err(bad(
-                            format!("obstacles[{i}].points_mm"),
-                            "3 to 1024 vertices",
-                        ));
+                        return Err(bad(format!("obstacles[{i}].points_mm"), "3 to 1024 vertices"));
                     }
                     if let Some(j) = points_mm.iter().position(|p| !inside(*p)) {
                         return Err(bad(
@@ -190,25 +170,17 @@ impl EnvironmentSpec {
         }
         if let Some(c) = &self.charging_area {
             if !inside(c.center_mm) {
-                return Err(bad(
-                    "charging_area.center_mm".into(),
-                    "a point inside the arena",
-                ));
+                return Err(bad("charging_area.center_mm".into(), "a point inside the arena"));
             }
             if !(c.radius_mm.is_finite() && c.radius_mm > 0.0) {
-                return Err(bad(
-                    "charging_area.radius_mm".into(),
-                    "a finite radius above 0",
-                ));
+                return Err(bad("charging_area.radius_mm".into(), "a finite radius above 0"));
             }
         }
         Ok(())
     }
 
     pub fn lamp_position(&self) -> Option<Point2<f32>> {
-        self.lamp
-            .as_ref()
-            .map(|l| Point2::new(l.position_mm[0], l.position_mm[1]))
+        self.lamp.as_ref().map(|l| Point2::new(l.position_mm[0], l.position_mm[1]))
     }
 }
 
@@ -251,14 +223,10 @@ mod tests {
     #[test]
     fn rejects_obstacle_outside_and_concave_polygon() {
         let outside = "name='x'\n[arena]\nwidth_mm=100.0\nheight_mm=100.0\n[[obstacles]]\nshape='circle'\ncenter_mm=[150.0,50.0]\nradius_mm=5.0\n";
-        let e = EnvironmentSpec::parse(outside, "f.toml")
-            .unwrap_err()
-            .to_string();
+        let e = EnvironmentSpec::parse(outside, "f.toml").unwrap_err().to_string();
         assert!(e.contains("obstacles[0].center_mm"), "{e}");
         let concave = "name='x'\n[arena]\nwidth_mm=100.0\nheight_mm=100.0\n[[obstacles]]\nshape='polygon'\npoints_mm=[[10.0,10.0],[50.0,10.0],[30.0,20.0],[50.0,50.0],[10.0,50.0]]\n";
-        let e = EnvironmentSpec::parse(concave, "f.toml")
-            .unwrap_err()
-            .to_string();
+        let e = EnvironmentSpec::parse(concave, "f.toml").unwrap_err().to_string();
         assert!(e.contains("convex"), "{e}");
     }
 }

@@ -3,14 +3,13 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 use super::robot::{Action, Motion, Pose};
 use super::world::{Contact, World};
 use crate::brain::{Decision, Genome, Perceptron};
 use crate::error::InputError;
 use crate::sensors::{NUM_SENSORS, SensorTables};
-use crate::settings::{
-    ActivationTerm, BlockedSpeeds, Noise, OneCellRule, Settings, SpeedDifference,
-};
+use crate::settings::{ActivationTerm, BlockedSpeeds, Noise, OneCellRule, Settings, SpeedDifference};
 use crate::sim::EnvironmentSpec;
 
 /// Why a life was ended early.
@@ -23,6 +22,8 @@ pub enum KillCause {
     Stuck,
     /// Two cells for the whole window, going back and forth between them.
     Oscillating,
+    /// Modular mode: the battery ran out.
+    BatteryEmpty,
 }
 
 impl KillCause {
@@ -31,6 +32,7 @@ impl KillCause {
             KillCause::Spinning => "spinning",
             KillCause::Stuck => "stuck",
             KillCause::Oscillating => "oscillating",
+            KillCause::BatteryEmpty => "battery empty",
         }
     }
 }
@@ -44,6 +46,7 @@ pub struct Sim {
     motions: [Motion; 4],
     /// `V * sqrt(1 - dv)` of each action's commanded wheel speeds.
     speed_score: [f32; 4],
+    sensor_directions_rad: [f32; NUM_SENSORS],
 }
 
 /// What one step did: enough to replay, plot and check it.
@@ -60,6 +63,11 @@ pub struct StepRecord {
     pub increment: f32,
     pub cumulative: f64,
     pub kill: Option<KillCause>,
+    /// Modular mode: the ambient light sensors, the floor sensor (1 on the charging area) and the
+    /// battery after this step.
+    pub light: [f32; NUM_SENSORS],
+    pub floor: f32,
+    pub battery: Option<BatteryState>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -68,6 +76,9 @@ pub struct LifeOutcome {
     pub steps_lived: usize,
     pub kill: Option<KillCause>,
     pub collisions: usize,
+    /// Modular mode: how often the battery was refilled.
+    #[serde(default)]
+    pub charges: usize,
 }
 
 impl Sim {
@@ -85,23 +96,20 @@ impl Sim {
             let vmax2 = 2.0 * r.v_max_mm_per_s;
             let v = (m.v_left_mm_per_s.abs() + m.v_right_mm_per_s.abs()) / vmax2;
             let dv = match settings.fitness.speed_difference {
-                SpeedDifference::SignedDifference => {
-                    (m.v_left_mm_per_s - m.v_right_mm_per_s).abs() / vmax2
-                }
-                SpeedDifference::PrintedSum => {
-                    (m.v_left_mm_per_s + m.v_right_mm_per_s).abs() / vmax2
-                }
+                SpeedDifference::SignedDifference => (m.v_left_mm_per_s - m.v_right_mm_per_s).abs() / vmax2,
+                SpeedDifference::PrintedSum => (m.v_left_mm_per_s + m.v_right_mm_per_s).abs() / vmax2,
             };
             v * (1.0 - dv.min(1.0)).sqrt()
         });
-        let sim = Sim {
-            settings,
-            environment,
-            world,
-            tables,
-            motions,
-            speed_score,
-        };
+        let sensor_directions_rad = settings.robot.sensor_angles_deg.map(f32::to_radians);
+        if settings.is_modular() && (environment.lamp.is_none() || environment.charging_area.is_none()) {
+            return Err(InputError::Field {
+                file: format!("environment `{}`", environment.name),
+                field: "lamp, charging_area".into(),
+                expected: "a [lamp] and a [charging_area] for the modular mode (env1 has both)".into(),
+            });
+        }
+        let sim = Sim { settings, environment, world, tables, motions, speed_score, sensor_directions_rad };
         sim.check_free_pose_exists()?;
         Ok(sim)
     }
@@ -119,11 +127,7 @@ impl Sim {
             let x = r + rng.random::<f32>() * (w - 2.0 * r).max(0.0);
             let y = r + rng.random::<f32>() * (h - 2.0 * r).max(0.0);
             let heading = (rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
-            let pose = Pose {
-                x_mm: x,
-                y_mm: y,
-                heading_rad: heading,
-            };
+            let pose = Pose { x_mm: x, y_mm: y, heading_rad: heading };
             if self.world.is_free(&pose.position(), r, clearance) {
                 return Some(pose);
             }
@@ -179,8 +183,11 @@ pub struct Life<'a> {
     candidate: Vec<Contact>,
     /// The sensed inputs at the current pose, when already known (after_move scoring).
     sensed: Option<[f32; NUM_SENSORS]>,
+    /// The kill window: a ring of the last cells and whether each step turned.
     cells: Vec<(i32, i32)>,
     turned: Vec<bool>,
+    window_pushed: usize,
+    battery: Option<Battery>,
 }
 
 impl<'a> Life<'a> {
@@ -188,8 +195,7 @@ impl<'a> Life<'a> {
         let s = &sim.settings;
         let net = Perceptron::new(genome, &s.sensors.used, s.controller.threshold);
         let mut contacts = Vec::with_capacity(16);
-        sim.world
-            .contacts(&start.position(), s.robot.radius_mm, &mut contacts);
+        sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
         let w = s.kill.window_steps;
         Life {
             sim,
@@ -204,6 +210,8 @@ impl<'a> Life<'a> {
             sensed: None,
             cells: Vec::with_capacity(w),
             turned: Vec::with_capacity(w),
+            window_pushed: 0,
+            battery: s.is_modular().then(|| Battery::new(&s.modular)),
         }
     }
 
@@ -222,7 +230,35 @@ impl<'a> Life<'a> {
             steps_lived: self.step,
             kill: self.kill,
             collisions: self.collisions,
+            charges: self.battery.as_ref().map_or(0, |b| b.charges),
         }
+    }
+
+    pub fn battery(&self) -> Option<&Battery> {
+        self.battery.as_ref()
+    }
+
+    /// The ambient light sensors: the lamp through the light table, clipped, with the IR noise.
+    fn sense_light<R: Rng>(&self, rng: &mut R) -> [f32; NUM_SENSORS] {
+        let mut acc = [0.0f32; NUM_SENSORS];
+        if let Some(lamp) = self.sim.environment.lamp_position() {
+            let d = lamp - self.pose.position();
+            let gap = d.norm() - self.sim.settings.robot.radius_mm;
+            self.sim.tables.light.accumulate(gap, d.y.atan2(d.x) - self.pose.heading_rad, &mut acc);
+        }
+        let s = &self.sim.settings.sensors;
+        for v in &mut acc {
+            *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng);
+        }
+        acc
+    }
+
+    /// The floor sensor: 1 over the charging area (the robot's centre inside it), else 0.
+    pub fn on_charger(&self) -> bool {
+        self.sim.environment.charging_area.as_ref().is_some_and(|c| {
+            let (dx, dy) = (self.pose.x_mm - c.center_mm[0], self.pose.y_mm - c.center_mm[1]);
+            dx * dx + dy * dy <= c.radius_mm * c.radius_mm
+        })
     }
 
     /// The IR activations at the current pose: AM rows summed, clipped to 1, noise, frozen inputs 0.
@@ -234,16 +270,7 @@ impl<'a> Life<'a> {
         }
         let s = &self.sim.settings.sensors;
         for (v, m) in acc.iter_mut().zip(&self.net.mask) {
-            *v = v.min(1.0);
-            match s.noise {
-                Noise::None => {}
-                Noise::Uniform => {
-                    *v =
-                        (*v + (rng.random::<f32>() * 2.0 - 1.0) * s.noise_amplitude).clamp(0.0, 1.0)
-                }
-                Noise::Gaussian => *v = (*v + gaussian(rng) * s.noise_amplitude).clamp(0.0, 1.0),
-            }
-            *v *= m;
+            *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
         }
         acc
     }
@@ -270,14 +297,27 @@ impl<'a> Life<'a> {
             Some(x) => x,
             None => self.sense(&self.contacts, self.pose.heading_rad, rng),
         };
-        // Think.
+        let light = if self.battery.is_some() { self.sense_light(rng) } else { [0.0; NUM_SENSORS] };
+        // Think: the net, or in homing mode the light follower when no obstacle is near.
         let mut decision = self.net.decide(&inputs);
+        let mut followed_light = false;
+        if let Some(battery) = &mut self.battery {
+            let m = &settings.modular;
+            let highest_ir = inputs.iter().copied().fold(0.0f32, f32::max);
+            if battery.select() == Behaviour::Home
+                && battery.clear_of_obstacles(highest_ir, m)
+                && light_contrast(&light) > m.light_threshold
+            {
+                decision.action =
+                    follow_light(&light, &sim.sensor_directions_rad, m.follow_dead_zone_deg.to_radians());
+                followed_light = true;
+            }
+        }
         decision.action = choose(&inputs, &decision);
         // Act and move: the move is made only if the new pose overlaps nothing.
         let motion = &sim.motions[decision.action.index()];
         let target = motion.apply(&self.pose);
-        sim.world
-            .contacts(&target.position(), radius, &mut self.candidate);
+        sim.world.contacts(&target.position(), radius, &mut self.candidate);
         let blocked = self.candidate.iter().any(|c| c.gap_mm < 0.0);
         if blocked {
             self.collisions += 1;
@@ -305,14 +345,31 @@ impl<'a> Life<'a> {
         let increment = speed * (1.0 - highest);
         self.sum += f64::from(increment);
         if settings.ga.lifetime_learning {
-            self.net
-                .learn(&inputs, &decision, increment, settings.ga.learning_rate);
+            self.net.learn(&inputs, &decision, increment, settings.ga.learning_rate);
         }
 
-        // Kill check.
-        if settings.kill.enabled {
+        // Kill check. The rule judges the evolved net: a step steered by the fixed light follower
+        // (turning toward the lamp can take more steps than the window) starts the window afresh.
+        if followed_light {
+            self.cells.clear();
+            self.turned.clear();
+            self.window_pushed = 0;
+        } else if settings.kill.enabled {
             self.kill = self.kill_check(decision.action);
         }
+
+        // Modular mode: the battery drains; the floor sensor refills it on the charging area.
+        let floor = self.on_charger();
+        let battery = match &mut self.battery {
+            Some(b) => {
+                let charged = b.after_step(floor, settings.modular.charge_while_avoiding);
+                if b.is_empty() && self.kill.is_none() {
+                    self.kill = Some(KillCause::BatteryEmpty);
+                }
+                Some(BatteryState { level: b.level, behaviour: b.behaviour, charged, followed_light })
+            }
+            None => None,
+        };
 
         StepRecord {
             step: self.step,
@@ -324,6 +381,9 @@ impl<'a> Life<'a> {
             increment,
             cumulative: self.sum,
             kill: self.kill,
+            light,
+            floor: f32::from(u8::from(floor)),
+            battery,
         }
     }
 
@@ -336,19 +396,20 @@ impl<'a> Life<'a> {
         );
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
         let w = k.window_steps;
+        let i = self.window_pushed % w;
         if self.cells.len() == w {
-            let i = (self.step - 1) % w;
             self.cells[i] = cell;
             self.turned[i] = turned;
         } else {
             self.cells.push(cell);
             self.turned.push(turned);
         }
+        self.window_pushed += 1;
         if self.cells.len() < w {
             return None;
         }
         // Chronological from the oldest entry, which follows the newest in the ring.
-        let oldest = self.step % w;
+        let oldest = self.window_pushed % w;
         let first = self.cells[oldest];
         let mut other: Option<(i32, i32)> = None;
         let mut switches = 0;
@@ -380,6 +441,16 @@ impl<'a> Life<'a> {
             Some(_) if switches >= k.oscillation_min_switches => Some(KillCause::Oscillating),
             Some(_) => None,
         }
+    }
+}
+
+/// Optional sensor noise after clipping, clipped again to [0, 1].
+#[inline]
+fn add_noise<R: Rng>(v: f32, noise: Noise, amplitude: f32, rng: &mut R) -> f32 {
+    match noise {
+        Noise::None => v,
+        Noise::Uniform => (v + (rng.random::<f32>() * 2.0 - 1.0) * amplitude).clamp(0.0, 1.0),
+        Noise::Gaussian => (v + gaussian(rng) * amplitude).clamp(0.0, 1.0),
     }
 }
 

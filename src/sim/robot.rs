@@ -30,12 +30,7 @@ pub enum Action {
 }
 
 impl Action {
-    pub const ALL: [Action; 4] = [
-        Action::Forward,
-        Action::Backward,
-        Action::TurnLeft,
-        Action::TurnRight,
-    ];
+    pub const ALL: [Action; 4] = [Action::Forward, Action::Backward, Action::TurnLeft, Action::TurnRight];
 
     /// The paper's table: (0,0) forward, (1,0) backward, (0,1) turn left, (1,1) turn right.
     #[inline]
@@ -105,12 +100,7 @@ impl Motion {
 
     pub fn of_action(a: Action, robot: &RobotSettings) -> Motion {
         let (l, r) = a.wheel_factors();
-        Motion::arc(
-            l * robot.v_max_mm_per_s,
-            r * robot.v_max_mm_per_s,
-            robot.wheel_base_mm,
-            robot.step_secs,
-        )
+        Motion::arc(l * robot.v_max_mm_per_s, r * robot.v_max_mm_per_s, robot.wheel_base_mm, robot.step_secs)
     }
 
     #[inline]
@@ -134,11 +124,7 @@ pub fn wrap_angle(a: f32) -> f32 {
     } else if a <= -PI {
         a += TAU;
     }
-    if a > PI || a <= -PI {
-        (a + PI).rem_euclid(TAU) - PI
-    } else {
-        a
-    }
+    if a > PI || a <= -PI { (a + PI).rem_euclid(TAU) - PI } else { a }
 }
 
 #[cfg(test)]
@@ -157,9 +143,7 @@ mod tests {
     fn arcs_move_as_a_differential_drive() {
         let straight = Motion::arc(80.0, 80.0, 53.0, 0.1);
         assert!(
-            (straight.forward_mm - 8.0).abs() < 1e-6
-                && straight.left_mm == 0.0
-                && straight.turn_rad == 0.0
+            (straight.forward_mm - 8.0).abs() < 1e-6 && straight.left_mm == 0.0 && straight.turn_rad == 0.0
         );
         let spin = Motion::arc(-80.0, 80.0, 53.0, 0.1);
         assert!(spin.forward_mm.abs() < 1e-6 && spin.left_mm.abs() < 1e-6);
@@ -167,15 +151,8 @@ mod tests {
         // A quarter circle of radius 100 mm: left wheel on radius 73.5, right on 126.5.
         let quarter = std::f32::consts::FRAC_PI_2;
         let arc = Motion::arc(73.5 * quarter, 126.5 * quarter, 53.0, 1.0);
-        assert!(
-            (arc.forward_mm - 100.0).abs() < 1e-3 && (arc.left_mm - 100.0).abs() < 1e-3,
-            "{arc:?}"
-        );
-        let p = arc.apply(&Pose {
-            x_mm: 0.0,
-            y_mm: 0.0,
-            heading_rad: quarter,
-        });
+        assert!((arc.forward_mm - 100.0).abs() < 1e-3 && (arc.left_mm - 100.0).abs() < 1e-3, "{arc:?}");
+        let p = arc.apply(&Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: quarter });
         assert!((p.x_mm + 100.0).abs() < 1e-3 && (p.y_mm - 100.0).abs() < 1e-3);
         assert!((wrap_angle(p.heading_rad) - std::f32::consts::PI).abs() < 1e-5);
     }

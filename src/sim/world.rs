@@ -23,11 +23,7 @@ impl Geometry {
             Geometry::Circle { center, radius } => {
                 let d = p - center;
                 let n = d.norm();
-                if n <= *radius {
-                    (*p, true)
-                } else {
-                    (center + d * (*radius / n), false)
-                }
+                if n <= *radius { (*p, true) } else { (center + d * (*radius / n), false) }
             }
             Geometry::Segment { a, b } => {
                 let ab = b - a;
@@ -44,10 +40,9 @@ impl Geometry {
     /// Axis-aligned bounds `(min, max)`.
     pub fn bounds(&self) -> (Point2<f32>, Point2<f32>) {
         match self {
-            Geometry::Circle { center, radius } => (
-                center - Vector2::repeat(*radius),
-                center + Vector2::repeat(*radius),
-            ),
+            Geometry::Circle { center, radius } => {
+                (center - Vector2::repeat(*radius), center + Vector2::repeat(*radius))
+            }
             Geometry::Segment { a, b } => (a.inf(b), a.sup(b)),
             Geometry::Convex(poly) => {
                 let pts = poly.points();
@@ -101,42 +96,23 @@ impl World {
     /// plus sensor range, plus one step's motion).
     pub fn new(spec: &EnvironmentSpec, reach_mm: f32, cell_mm: f32) -> World {
         let (w, h) = (spec.arena.width_mm, spec.arena.height_mm);
-        let corners = [
-            Point2::new(0.0, 0.0),
-            Point2::new(w, 0.0),
-            Point2::new(w, h),
-            Point2::new(0.0, h),
-        ];
+        let corners = [Point2::new(0.0, 0.0), Point2::new(w, 0.0), Point2::new(w, h), Point2::new(0.0, h)];
         let mut objects: Vec<Object> = (0..4)
             .map(|i| Object {
-                geometry: Geometry::Segment {
-                    a: corners[i],
-                    b: corners[(i + 1) % 4],
-                },
+                geometry: Geometry::Segment { a: corners[i], b: corners[(i + 1) % 4] },
                 table: TableKind::Wall,
             })
             .collect();
         for o in &spec.obstacles {
             let object = match o {
-                ObstacleSpec::Circle {
-                    center_mm,
-                    radius_mm,
-                    table,
-                } => Object {
-                    geometry: Geometry::Circle {
-                        center: Point2::from(*center_mm),
-                        radius: *radius_mm,
-                    },
+                ObstacleSpec::Circle { center_mm, radius_mm, table } => Object {
+                    geometry: Geometry::Circle { center: Point2::from(*center_mm), radius: *radius_mm },
                     table: *table,
                 },
                 ObstacleSpec::Polygon { points_mm, table } => {
-                    let pts: Vec<Point2<f32>> =
-                        points_mm.iter().map(|p| Point2::from(*p)).collect();
+                    let pts: Vec<Point2<f32>> = points_mm.iter().map(|p| Point2::from(*p)).collect();
                     match ConvexPolygon::from_convex_hull(&pts) {
-                        Some(poly) => Object {
-                            geometry: Geometry::Convex(poly),
-                            table: *table,
-                        },
+                        Some(poly) => Object { geometry: Geometry::Convex(poly), table: *table },
                         None => continue,
                     }
                 }
@@ -144,12 +120,7 @@ impl World {
             objects.push(object);
         }
         let grid = Grid::build(&objects, w, h, reach_mm, cell_mm);
-        World {
-            width_mm: w,
-            height_mm: h,
-            objects,
-            grid,
-        }
+        World { width_mm: w, height_mm: h, objects, grid }
     }
 
     /// Objects near a point (a superset of those within `reach_mm`).
@@ -167,11 +138,7 @@ impl World {
             let d = q - p;
             let dist = d.norm();
             let gap_mm = if inside { -radius_mm } else { dist - radius_mm };
-            out.push(Contact {
-                gap_mm,
-                bearing_rad: d.y.atan2(d.x),
-                object: i as usize,
-            });
+            out.push(Contact { gap_mm, bearing_rad: d.y.atan2(d.x), object: i as usize });
         }
     }
 
@@ -214,13 +181,7 @@ impl Grid {
                 offsets.push(items.len() as u32);
             }
         }
-        Grid {
-            inv: (1.0 / cw, 1.0 / ch),
-            cols,
-            rows,
-            offsets,
-            items,
-        }
+        Grid { inv: (1.0 / cw, 1.0 / ch), cols, rows, offsets, items }
     }
 
     #[inline]

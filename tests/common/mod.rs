@@ -31,8 +31,7 @@ pub fn constant_genome(b0: f32, b1: f32) -> Genome {
 }
 
 pub fn avoider() -> Genome {
-    let file: neurogen::output::GenomeFile =
-        serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
+    let file: neurogen::output::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
     file.genome("avoider").unwrap()
 }
 

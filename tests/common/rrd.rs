@@ -30,31 +30,20 @@ impl Rrd {
                 }
             }
         }
-        Rrd {
-            chunks,
-            blueprint_chunks,
-        }
+        Rrd { chunks, blueprint_chunks }
     }
 
     pub fn entity_paths(&self) -> BTreeSet<String> {
-        self.chunks
-            .iter()
-            .map(|c| c.entity_path().to_string())
-            .collect()
+        self.chunks.iter().map(|c| c.entity_path().to_string()).collect()
     }
 
     pub fn timelines(&self) -> BTreeSet<String> {
-        self.chunks
-            .iter()
-            .flat_map(|c| c.timelines().keys().map(|t| t.to_string()))
-            .collect()
+        self.chunks.iter().flat_map(|c| c.timelines().keys().map(|t| t.to_string())).collect()
     }
 
     fn of(&self, entity: &str) -> impl Iterator<Item = &Chunk> {
         let entity = entity.to_string();
-        self.chunks
-            .iter()
-            .filter(move |c| c.entity_path().to_string() == entity)
+        self.chunks.iter().filter(move |c| c.entity_path().to_string() == entity)
     }
 
     /// `(time, values)` of a component at an entity on a timeline, sorted by time.
@@ -67,19 +56,10 @@ impl Rrd {
         let mut rows = Vec::new();
         let timeline_name: rerun::TimelineName = timeline.into();
         for chunk in self.of(entity) {
-            let times: Vec<i64> = chunk
-                .iter_component_indices(timeline_name, component)
-                .map(|(t, _)| t.as_i64())
-                .collect();
-            let values: Vec<Vec<C>> = chunk
-                .iter_component::<C>(component)
-                .map(|v| v.to_vec())
-                .collect();
-            assert_eq!(
-                times.len(),
-                values.len(),
-                "{entity}: one time per row on {timeline}"
-            );
+            let times: Vec<i64> =
+                chunk.iter_component_indices(timeline_name, component).map(|(t, _)| t.as_i64()).collect();
+            let values: Vec<Vec<C>> = chunk.iter_component::<C>(component).map(|v| v.to_vec()).collect();
+            assert_eq!(times.len(), values.len(), "{entity}: one time per row on {timeline}");
             rows.extend(times.into_iter().zip(values));
         }
         rows.sort_by_key(|r| r.0);
@@ -110,14 +90,10 @@ impl Rrd {
     }
 
     pub fn texts(&self, entity: &str, timeline: &'static str) -> Vec<(i64, String)> {
-        self.rows::<rerun::components::Text>(
-            entity,
-            timeline,
-            rerun::TextLog::descriptor_text().component,
-        )
-        .into_iter()
-        .map(|(t, v)| (t, v[0].0.to_string()))
-        .collect()
+        self.rows::<rerun::components::Text>(entity, timeline, rerun::TextLog::descriptor_text().component)
+            .into_iter()
+            .map(|(t, v)| (t, v[0].0.to_string()))
+            .collect()
     }
 }
 
