@@ -20,6 +20,9 @@ pub enum Command {
         #[command(subcommand)]
         command: TablesCommand,
     },
+    /// Reproduce the paper's Table 2: every experiment, its replications, recordings, a report
+    /// (report.md, report.csv) and figures (SVG and PNG).
+    Reproduce(ReproduceArgs),
     /// Replay one individual step by step into a recording: from a run folder by generation and
     /// rank, or from a genome file; in any environment, from a given or random pose.
     Replay(ReplayArgs),
@@ -162,7 +165,7 @@ pub struct ReplayArgs {
     pub env: Option<String>,
     /// Start pose `x_mm,y_mm,heading_deg` (default: the individual's own start in its generation
     /// for --run, else a random collision-free pose from --seed).
-    #[arg(long, value_name = "X,Y,DEG", value_delimiter = ',', num_args = 3, allow_negative_numbers = true)]
+    #[arg(long, value_name = "X,Y,DEG", value_delimiter = ',', allow_negative_numbers = true)]
     pub pose: Option<Vec<f32>>,
     /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
     #[arg(long)]
@@ -182,4 +185,40 @@ pub struct BenchArgs {
     /// Repetitions; the median is printed.
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    /// A reproduction file (default: the built-in assets/experiments/table2.toml).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Only these experiments, by name (e.g. set1-env2,set2-env1-modular).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub experiments: Option<Vec<String>>,
+    #[arg(long)]
+    pub replications: Option<usize>,
+    /// Seed of the first replication (replication r uses seed + r).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// For a quicker look: generations per run (the report's generations past it are left out).
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// For a quicker look: individuals per generation.
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Output folder: per-run outputs, report.md, report.csv, figures/.
+    #[arg(long, value_name = "DIR", default_value = "reproduction")]
+    pub out: PathBuf,
+    /// Where the recordings go, one per experiment.
+    #[arg(long, value_name = "DIR", default_value = "recordings")]
+    pub recordings: PathBuf,
+    /// Worker threads for evaluation (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Also start a viewer and stream every experiment to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Also stream every experiment to a running viewer.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
+    pub connect: Option<String>,
 }

@@ -5,6 +5,7 @@ pub mod app;
 pub mod brain;
 pub mod cli;
 pub mod error;
+pub mod figures;
 pub mod ga;
 pub mod log;
 pub mod output;

@@ -9,6 +9,7 @@ fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Evolve(args) => neurogen::app::evolve(args),
         Command::Tables { command } => neurogen::app::tables(command),
+        Command::Reproduce(args) => neurogen::app::reproduce(args),
         Command::Replay(args) => neurogen::app::replay(args),
         Command::Bench(args) => neurogen::app::bench(args),
         Command::ViewerStandin { port } => neurogen::app::viewer_standin(port),

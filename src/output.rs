@@ -123,17 +123,43 @@ impl RunFolder {
 
 pub const POPULATION_FILE: &str = "population.csv";
 
-/// Every individual of every generation, ranked: what `replay --run DIR --generation G --rank R`
-/// reads back.
-pub fn population_csv(generations: &[(usize, Vec<Evaluated>)]) -> String {
-    let mut s = String::from(
-        "generation,rank,index,fitness,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad",
-    );
-    for i in 0..GENOME_LEN {
-        let _ = write!(s, ",g{i}");
+const POPULATION_HEADER: &str =
+    "generation,rank,index,fitness,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad";
+
+/// Every individual of every generation, ranked, appended generation by generation to a partial
+/// file that becomes `population.csv` when the run ends: what
+/// `replay --run DIR --generation G --rank R` reads back.
+pub struct PopulationWriter {
+    file: std::io::BufWriter<std::fs::File>,
+    partial: PathBuf,
+    path: PathBuf,
+}
+
+impl PopulationWriter {
+    pub fn create(dir: &Path) -> anyhow::Result<PopulationWriter> {
+        let path = dir.join(POPULATION_FILE);
+        let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+        let file =
+            std::fs::File::create(&partial).with_context(|| format!("cannot write {}", partial.display()))?;
+        let mut w = PopulationWriter { file: std::io::BufWriter::new(file), partial, path };
+        let mut header = String::from(POPULATION_HEADER);
+        for i in 0..GENOME_LEN {
+            let _ = write!(header, ",g{i}");
+        }
+        header.push('\n');
+        w.write(&header)?;
+        Ok(w)
     }
-    s.push('\n');
-    for (generation, ranked) in generations {
+
+    fn write(&mut self, text: &str) -> anyhow::Result<()> {
+        use std::io::Write as _;
+        self.file
+            .write_all(text.as_bytes())
+            .with_context(|| format!("cannot write {}", self.partial.display()))
+    }
+
+    pub fn append(&mut self, generation: usize, ranked: &[Evaluated]) -> anyhow::Result<()> {
+        let mut s = String::with_capacity(ranked.len() * 200);
         for (rank, e) in ranked.iter().enumerate() {
             let _ = write!(
                 s,
@@ -152,8 +178,16 @@ pub fn population_csv(generations: &[(usize, Vec<Evaluated>)]) -> String {
             }
             s.push('\n');
         }
+        self.write(&s)
     }
-    s
+
+    /// Flushes and moves the file into place.
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        use std::io::Write as _;
+        self.file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
+        std::fs::rename(&self.partial, &self.path)
+            .with_context(|| format!("cannot move {} into place", self.path.display()))
+    }
 }
 
 /// One row of `population.csv`.

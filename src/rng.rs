@@ -17,6 +17,7 @@ pub enum Stream {
     Replay = 5,
     Test = 6,
     FinalTest = 7,
+    Report = 8,
 }
 
 fn splitmix64(mut z: u64) -> u64 {

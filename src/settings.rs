@@ -318,8 +318,11 @@ impl Settings {
         if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
             return Err(field("ga.learning_rate", "a finite rate, 0 or more"));
         }
-        if !(1..=g.population).contains(&g.final_candidates) {
-            return Err(field("ga.final_candidates", "a number of candidates from 1 to ga.population"));
+        if !(1..=100_000).contains(&g.final_candidates) {
+            return Err(field(
+                "ga.final_candidates",
+                "a number of candidates 1..100000 (at most the population are tested)",
+            ));
         }
         if g.final_test_lives > 100_000 {
             return Err(field("ga.final_test_lives", "a number of lives 0..100000"));

@@ -83,35 +83,57 @@ pub fn every_nth_label(generation: usize) -> String {
     format!("generation_{generation:03}")
 }
 
-/// What watches the evolution: the progress bar, the recording, Ctrl-C, and the populations kept
-/// for `population.csv`.
+/// How one run is watched and recorded.
+pub struct RunPlan<'a> {
+    pub logger: &'a Logger,
+    /// The series the fitness curves go under (`run_1` ...); None for a lone run.
+    pub series: Option<String>,
+    /// Replay the best of generation 0 as "before" (a lone run does; a reproduction chooses later).
+    pub replay_before: bool,
+    pub replay_every: Option<usize>,
+    pub bar: ProgressBar,
+}
+
+/// What one run leaves besides its files.
+pub struct RunOutcome {
+    pub history: Vec<crate::ga::GenerationStats>,
+    pub champion: Option<crate::ga::Champion>,
+    pub completed: bool,
+    pub wall_secs: f64,
+}
+
+/// What watches the evolution: the progress bar, the recording, Ctrl-C, and `population.csv`.
 struct Watcher<'a> {
     sim: &'a Sim,
-    bar: ProgressBar,
-    logger: &'a Logger,
-    replay_every: Option<usize>,
-    populations: Vec<(usize, Vec<Evaluated>)>,
+    plan: &'a RunPlan<'a>,
+    population: output::PopulationWriter,
+    error: Option<anyhow::Error>,
 }
 
 impl Observer for Watcher<'_> {
     fn generation(&mut self, r: &GenerationReport<'_>) -> ControlFlow<()> {
         let g = r.stats.generation;
-        self.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
-        self.bar.inc(1);
-        self.populations.push((g, r.ranked.to_vec()));
+        let plan = self.plan;
+        plan.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
+        plan.bar.inc(1);
+        if let Err(e) = self.population.append(g, r.ranked) {
+            self.error = Some(e);
+            return ControlFlow::Break(());
+        }
         let stop = if INTERRUPTED.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())
         };
-        if !self.logger.is_enabled() {
+        let logger = plan.logger;
+        if !logger.is_enabled() {
             return stop;
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
-        self.logger.send(LogMsg::Generation { series: None, stats: r.stats.clone(), killed });
-        if g == 0 {
+        logger.send(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
+        if g == 0 && plan.replay_before {
             let title = "best before evolution (generation 0)".to_string();
-            self.logger.send(LogMsg::Replay(Box::new(replay_evaluated(
+            logger.send(LogMsg::Replay(Box::new(replay_evaluated(
                 self.sim,
                 &r.ranked[0],
                 0,
@@ -119,19 +141,75 @@ impl Observer for Watcher<'_> {
                 title,
             ))));
         }
-        if self.replay_every.is_some_and(|n| n > 0 && g % n == 0) {
+        if plan.replay_every.is_some_and(|n| n > 0 && g % n == 0) {
             let title = format!("best of generation {g}");
             let label = every_nth_label(g);
-            self.logger.send(LogMsg::Replay(Box::new(replay_evaluated(
-                self.sim,
-                &r.ranked[0],
-                g,
-                &label,
-                title,
-            ))));
+            logger.send(LogMsg::Replay(Box::new(replay_evaluated(self.sim, &r.ranked[0], g, &label, title))));
         }
         stop
     }
+}
+
+/// Evolves one run into `folder` (settings.toml, stats.csv, population.csv, best.json), logging
+/// as `plan` says. Stops early, with complete files, on Ctrl-C.
+pub fn run_one(
+    sim: &Sim,
+    pool: &rayon::ThreadPool,
+    folder: &RunFolder,
+    plan: &RunPlan<'_>,
+) -> anyhow::Result<RunOutcome> {
+    folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
+    let started = Instant::now();
+    let mut watcher =
+        Watcher { sim, plan, population: output::PopulationWriter::create(&folder.dir)?, error: None };
+    let evolution = pool.install(|| ga::evolve(sim, &mut watcher));
+    if let Some(e) = watcher.error.take() {
+        return Err(e);
+    }
+    watcher.population.finish()?;
+    folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
+    let ga_settings = &sim.settings.ga;
+    let champion = match evolution.history.last() {
+        Some(last) => {
+            let champion = pool.install(|| {
+                ga::select_champion(
+                    sim,
+                    &evolution.last,
+                    ga_settings.final_candidates,
+                    ga_settings.final_test_lives,
+                )
+            });
+            folder.write(
+                output::BEST_FILE,
+                &output::best_json(&champion, last.generation, &sim.settings.name),
+            )?;
+            Some(champion)
+        }
+        None => None,
+    };
+    Ok(RunOutcome {
+        history: evolution.history,
+        champion,
+        completed: evolution.completed,
+        wall_secs: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The "after" replay of a run's final best: its own life in the last generation.
+pub fn replay_after(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    let (champion, last) = (outcome.champion.as_ref()?, outcome.history.last()?);
+    let title = format!(
+        "{title_prefix}best after evolution (generation {}, rank {})",
+        last.generation, champion.rank
+    );
+    Some(replay_evaluated(sim, &champion.individual, last.generation, "after", title))
+}
+
+/// The "before" replay: the best of generation 0, its own life.
+pub fn replay_before(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    let first = outcome.history.first()?;
+    let title = format!("{title_prefix}best before evolution (generation 0)");
+    Some(replay_evaluated(sim, &first.best_individual, 0, "before", title))
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
@@ -154,8 +232,6 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     }
     let pool = thread_pool(args.threads)?;
     let folder = RunFolder::create(&out)?;
-    folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
-
     let ga_settings = &sim.settings.ga;
     let extra: Vec<(String, String)> = args
         .replay_every
@@ -177,56 +253,31 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         None => Logger::disabled(),
     };
     logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
-    logger.send(LogMsg::Event {
-        generation: None,
-        text: format!(
-            "{name}: seed {}, population {}, {} generations, {} life steps, sensors {:?}",
-            sim.settings.seed,
-            ga_settings.population,
-            ga_settings.generations,
-            ga_settings.life_steps,
-            sim.settings.sensors.used
-        ),
-    });
+    logger.send(LogMsg::Event { generation: None, text: describe(&sim) });
     catch_interrupt();
 
-    let started = Instant::now();
-    let mut watcher = Watcher {
-        sim: &sim,
-        bar: progress_bar(ga_settings.generations as u64 + 1, &name),
+    let plan = RunPlan {
         logger: &logger,
+        series: None,
+        replay_before: true,
         replay_every: args.replay_every,
-        populations: Vec::new(),
+        bar: progress_bar(ga_settings.generations as u64 + 1, &name),
     };
-    let evolution = pool.install(|| ga::evolve(&sim, &mut watcher));
-    watcher.bar.finish();
-    let populations = std::mem::take(&mut watcher.populations);
-    drop(watcher);
-
-    folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
-    folder.write(output::POPULATION_FILE, &output::population_csv(&populations))?;
-    let Some(last) = evolution.history.last() else {
+    let outcome = run_one(&sim, &pool, &folder, &plan)?;
+    plan.bar.finish();
+    let (Some(last), Some(champion)) = (outcome.history.last(), outcome.champion.as_ref()) else {
         logger.finish()?;
         return Ok(ExitCode::SUCCESS);
     };
-    let champion = pool.install(|| {
-        ga::select_champion(&sim, &evolution.last, ga_settings.final_candidates, ga_settings.final_test_lives)
-    });
-    folder.write(output::BEST_FILE, &output::best_json(&champion, last.generation, &name))?;
     if logger.is_enabled() {
-        let title = format!("best after evolution (generation {}, rank {})", last.generation, champion.rank);
-        logger.send(LogMsg::Replay(Box::new(replay_evaluated(
-            &sim,
-            &champion.individual,
-            last.generation,
-            "after",
-            title,
-        ))));
+        if let Some(r) = replay_after(&sim, &outcome, "") {
+            logger.send(LogMsg::Replay(Box::new(r)));
+        }
     }
     let summary = format!(
         "{name}: {} generations in {:.1} s; last generation best {:.4}, mean {:.4}; final best (rank {}) {:.4} over {} test lives, {} killed",
-        evolution.history.len(),
-        started.elapsed().as_secs_f64(),
+        outcome.history.len(),
+        outcome.wall_secs,
         last.best,
         last.mean,
         champion.rank,
@@ -235,7 +286,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         champion.test_kills,
     );
     logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
-    let interrupted = !evolution.completed;
+    let interrupted = !outcome.completed;
     if interrupted {
         logger.send(LogMsg::Event {
             generation: Some(last.generation),
@@ -254,4 +305,20 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(130));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The run's settings in one line, for the event log.
+pub fn describe(sim: &Sim) -> String {
+    let s = &sim.settings;
+    format!(
+        "{}: {} mode in {}, seed {}, population {}, {} generations, {} life steps, sensors {:?}",
+        s.name,
+        if s.is_modular() { "modular" } else { "obstacle avoidance" },
+        sim.environment.name,
+        s.seed,
+        s.ga.population,
+        s.ga.generations,
+        s.ga.life_steps,
+        s.sensors.used
+    )
 }

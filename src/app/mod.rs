@@ -4,12 +4,14 @@
 mod bench;
 mod evolve;
 mod replay;
+mod reproduce;
 mod standin;
 mod tables;
 
 pub use bench::run as bench;
 pub use evolve::run as evolve;
 pub use replay::run as replay;
+pub use reproduce::run as reproduce;
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;
 

@@ -61,6 +61,9 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         (pose, seed, _) => {
             let mut rng = stream(seed.unwrap_or(1), &[Stream::Replay as u64]);
             let start = match pose {
+                Some(p) if p.len() != 3 => {
+                    return Err(field("--pose", "three numbers: x_mm,y_mm,heading_deg").into());
+                }
                 Some(p) => {
                     let pose = Pose { x_mm: p[0], y_mm: p[1], heading_rad: p[2].to_radians() };
                     if !p.iter().all(|v| v.is_finite())

@@ -472,26 +472,44 @@ impl FitnessFigure {
                     (f32::from(b) * fade) as u8,
                 )
             };
-            let name = |what: &str| match run {
-                Some(r) => format!("{what} ({r})"),
-                None => what.to_string(),
-            };
             let best: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.1)]).collect();
             let mean: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.2)]).collect();
-            rec.log_static(
-                format!("{base}/best"),
-                &LineStrips2D::new([best])
-                    .with_colors([dim(BEST_COLOR)])
-                    .with_radii([2.5])
-                    .with_labels([name("best")]),
-            )?;
-            rec.log_static(
-                format!("{base}/mean"),
-                &LineStrips2D::new([mean])
-                    .with_colors([dim(MEAN_COLOR)])
-                    .with_radii([2.5])
-                    .with_labels([name("average")]),
-            )?;
+            // One run: labelled bold curves. Several: thin unlabelled ones under their mean.
+            let (radius, labels) = if many { (1.0, None) } else { (2.5, Some(["best", "average"])) };
+            for (what, strip, color, label) in [
+                ("best", best, BEST_COLOR, labels.map(|l| l[0])),
+                ("mean", mean, MEAN_COLOR, labels.map(|l| l[1])),
+            ] {
+                let mut strips = LineStrips2D::new([strip]).with_colors([dim(color)]).with_radii([radius]);
+                strips = match label {
+                    Some(l) => strips.with_labels([l]),
+                    None => strips.with_show_labels(false),
+                };
+                rec.log_static(format!("{base}/{what}"), &strips)?;
+            }
+        }
+        if many {
+            let generations = self.series.iter().map(|(_, p)| p.len()).min().unwrap_or(0);
+            let n = self.series.len() as f64;
+            let mean_of = |pick: fn(&(usize, f64, f64)) -> f64| -> Vec<[f32; 2]> {
+                (0..generations)
+                    .map(|i| {
+                        let v = self.series.iter().map(|(_, p)| pick(&p[i])).sum::<f64>() / n;
+                        [x(self.series[0].1[i].0), y(v)]
+                    })
+                    .collect()
+            };
+            for (what, strip, color) in
+                [("best", mean_of(|p| p.1), BEST_COLOR), ("average", mean_of(|p| p.2), MEAN_COLOR)]
+            {
+                rec.log_static(
+                    format!("figure/mean_of_runs/{what}"),
+                    &LineStrips2D::new([strip])
+                        .with_colors([color])
+                        .with_radii([3.0])
+                        .with_labels([format!("{what} (mean of {} runs)", self.series.len())]),
+                )?;
+            }
         }
         let axes = vec![[0.0, 0.0], [0.0, FIG_H], [FIG_W, FIG_H]];
         let grid: Vec<Vec<[f32; 2]>> =

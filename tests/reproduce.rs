@@ -1,0 +1,137 @@
+//! `neurogen reproduce`, reduced: every output exists and agrees with the runs' own statistics.
+
+mod common;
+
+use std::path::Path;
+
+use common::rrd::{Rrd, keep_for_ci};
+use common::{neurogen, temp_dir};
+
+fn column(csv: &str, name: &str) -> Vec<String> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i =
+        header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines.map(|l| l.split(',').nth(i).unwrap().to_string()).collect()
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap()
+}
+
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{} is a PNG", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn a_reduced_reproduction_leaves_consistent_outputs() {
+    let dir = temp_dir("reproduce");
+    let (out, recordings) = (dir.join("out"), dir.join("recordings"));
+    let experiments = ["set1-env2", "set2-env1-modular"];
+    let o = neurogen()
+        .args([
+            "reproduce",
+            "--experiments",
+            &experiments.join(","),
+            "--replications",
+            "2",
+            "--generations",
+            "25",
+        ])
+        .args(["--population", "24", "--seed", "11", "--out"])
+        .arg(&out)
+        .arg("--recordings")
+        .arg(&recordings)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report_md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let report = std::fs::read_to_string(out.join("report.csv")).unwrap();
+    assert_eq!(column(&report, "experiment"), experiments);
+
+    for (row, name) in experiments.iter().enumerate() {
+        // Per-run outputs, as `evolve` writes them.
+        let runs: Vec<String> = (1..=2)
+            .map(|r| {
+                let run = out.join(name).join(format!("run_{r}"));
+                for f in ["settings.toml", "stats.csv", "population.csv", "best.json"] {
+                    assert!(run.join(f).is_file(), "{}/{f}", run.display());
+                }
+                std::fs::read_to_string(run.join("stats.csv")).unwrap()
+            })
+            .collect();
+        // The report's numbers are the runs' numbers: mean and sample sd over the 2 runs.
+        for g in [0usize, 25] {
+            for (what, col) in [("best", "best"), ("average", "mean")] {
+                let v: Vec<f64> = runs.iter().map(|csv| num(&column(csv, col)[g])).collect();
+                let mean = (v[0] + v[1]) / 2.0;
+                let sd = ((v[0] - mean).powi(2) + (v[1] - mean).powi(2)).sqrt();
+                let reported = num(&column(&report, &format!("{what}_mean_g{g}"))[row]);
+                let reported_sd = num(&column(&report, &format!("{what}_sd_g{g}"))[row]);
+                assert!((reported - mean).abs() < 1e-12, "{name} {what} at {g}: {reported} vs {mean}");
+                assert!((reported_sd - sd).abs() < 1e-12, "{name} {what} sd at {g}");
+                assert!(
+                    report_md.contains(&format!("{mean:.3} ± {sd:.3}")),
+                    "report.md shows {mean:.3} ± {sd:.3}"
+                );
+            }
+        }
+        assert_eq!(column(&report, "test_lives")[row], "10");
+        assert!(num(&column(&report, "wall_secs")[row]) > 0.0);
+
+        // Figures: SVG and PNG of (a), (b), (c).
+        for part in ["a-fitness", "b-before", "c-after"] {
+            let base = out.join("figures").join(format!("{name}-{part}"));
+            let svg = std::fs::read_to_string(base.with_extension("svg")).unwrap();
+            assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"), "{part}.svg");
+            let (w, h) = png_size(&base.with_extension("png"));
+            assert!(w >= 600 && h >= 400, "{part}.png is {w}x{h}");
+            if part == "a-fitness" {
+                // Best and average of each of the 2 runs, and their means, with a legend.
+                assert!(svg.matches("<polyline").count() >= 6, "{name}: series in (a)");
+                assert!(svg.contains("best (mean of 2 runs)") && svg.contains("average (mean of 2 runs)"));
+            } else {
+                assert!(
+                    svg.contains("path, ") && svg.contains("start"),
+                    "{name} {part}: the path and its start"
+                );
+            }
+        }
+
+        // One recording per experiment: every run's curves, their mean, before and after.
+        let rrd_path = recordings.join(format!("{name}.rrd"));
+        keep_for_ci(&rrd_path, &format!("reproduce-{name}"));
+        let rrd = Rrd::read(&rrd_path);
+        for r in 1..=2 {
+            let logged = rrd.scalars(&format!("/fitness/run_{r}/best"), "generation");
+            let csv: Vec<f64> = column(&runs[r - 1], "best").iter().map(|s| num(s)).collect();
+            assert_eq!(logged.iter().map(|x| x.1).collect::<Vec<_>>(), csv, "{name} run {r}");
+        }
+        let mean = rrd.scalars("/fitness/mean_of_runs/best", "generation");
+        assert_eq!(mean.len(), 26);
+        let paths = rrd.entity_paths();
+        assert!(paths.contains("/before/robot/body") && paths.contains("/after/robot/body"));
+    }
+}
+
+#[test]
+fn a_reproduction_file_is_checked_before_anything_runs() {
+    let dir = temp_dir("reproduce-bad");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "seed = 1\nreplications = 0\ntest_lives = 10\nreport_generations = [0]\n[[experiments]]\nname = \"x\"\n").unwrap();
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml") && err.contains("replications"), "{err}");
+    assert!(!dir.join("out").exists(), "nothing written");
+}
