@@ -185,6 +185,10 @@ pub struct BenchArgs {
     /// Repetitions; the median is printed.
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
+    /// Only live this many whole lives of the avoider in env2 on one thread and print the steps:
+    /// the workload for `valgrind --tool=callgrind` instruction counts per robot-step.
+    #[arg(long, value_name = "N")]
+    pub profile_lives: Option<usize>,
 }
 
 #[derive(Args, Debug)]

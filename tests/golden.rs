@@ -7,7 +7,9 @@ use common::{neurogen, temp_dir};
 
 /// FNV-1a, 64 bits: enough to notice any change in a file.
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
+    bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 fn digest_of(args: &[&str]) -> (u64, u64) {
@@ -41,7 +43,10 @@ fn fixed_seed_runs_keep_their_statistics_bit_for_bit() {
     for (args, expected) in cases {
         let got = digest_of(args);
         if got != expected {
-            wrong.push(format!("{args:?}: got ({:#018x}, {:#018x}), expected ({:#018x}, {:#018x})", got.0, got.1, expected.0, expected.1));
+            wrong.push(format!(
+                "{args:?}: got ({:#018x}, {:#018x}), expected ({:#018x}, {:#018x})",
+                got.0, got.1, expected.0, expected.1
+            ));
         }
     }
     assert!(wrong.is_empty(), "statistics changed:\n{}", wrong.join("\n"));

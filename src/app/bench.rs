@@ -11,12 +11,31 @@ use crate::output::GenomeFile;
 use crate::settings::{EnvironmentSource, Settings};
 use crate::sim::Sim;
 
+/// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
+fn profile(lives: usize) -> anyhow::Result<ExitCode> {
+    let mut settings = Settings::defaults()?;
+    settings.environment = EnvironmentSource::Named("env2".into());
+    let sim = build_sim(settings)?;
+    let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
+    let avoider = avoider.genome("<builtin avoider.json>")?;
+    let mut steps = 0;
+    for i in 0..lives as u64 {
+        let mut rng = crate::rng::stream(0, &[crate::rng::Stream::Test as u64, i]);
+        steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
+    }
+    println!("{steps} robot-steps in {lives} lives");
+    Ok(ExitCode::SUCCESS)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if let Some(lives) = args.profile_lives {
+        return profile(lives);
+    }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("neurogen bench: {cores} cores; median of {} runs of {:.1} s each", args.repeats, args.seconds);
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
@@ -65,8 +84,75 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             lived as f64 / lives.max(1) as f64
         );
     }
+    thread_scaling(&args)?;
     recording_cost(&args)?;
+    reproduction_cost()?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// One Table 1 generation (100 individuals, 500-step lives: the hand-made avoider from 100 poses,
+/// so every life is whole) on 1 thread and on every core.
+fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
+    let mut settings = Settings::defaults()?;
+    settings.environment = EnvironmentSource::Named("env2".into());
+    let sim = build_sim(settings)?;
+    let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
+    let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut per = Vec::new();
+    for threads in [1, cores] {
+        let pool = thread_pool(threads)?;
+        let mut times = Vec::new();
+        // Generations take milliseconds: many of them, so that the median is steady.
+        for rep in 0..args.repeats.max(25) {
+            let started = Instant::now();
+            let pop = pool.install(|| ga::evaluate_population(&sim, &genomes, 5000 + rep));
+            std::hint::black_box(&pop);
+            times.push(started.elapsed().as_secs_f64());
+            std::hint::black_box(pop);
+        }
+        per.push(median(times));
+    }
+    println!(
+        "parallel: one generation (100 x 500 steps, env2) {:.1} ms on 1 thread, {:.1} ms on {cores}: speed-up {:.2}",
+        per[0] * 1e3,
+        per[1] * 1e3,
+        per[0] / per[1]
+    );
+    Ok(())
+}
+
+/// The whole default `neurogen reproduce` (Table 2 with recordings and figures), in this process:
+/// wall time and the process's peak resident memory.
+fn reproduction_cost() -> anyhow::Result<()> {
+    let dir = std::env::temp_dir().join(format!("neurogen-bench-reproduce-{}", std::process::id()));
+    let args = crate::cli::ReproduceArgs {
+        config: None,
+        experiments: None,
+        replications: None,
+        seed: None,
+        generations: None,
+        population: None,
+        out: dir.join("out"),
+        recordings: dir.join("recordings"),
+        threads: 0,
+        spawn: false,
+        connect: None,
+    };
+    let started = Instant::now();
+    super::reproduce(args)?;
+    let wall = started.elapsed().as_secs_f64();
+    let peak = std::fs::read_to_string("/proc/self/status").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("VmHWM:"))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+    });
+    println!(
+        "reproduce: the default Table 2 (16 runs, recordings, figures) in {wall:.2} s wall; peak memory {}",
+        peak.map_or("n/a".to_string(), |kb| format!("{:.0} MB", kb / 1024.0))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
 }
 
 /// The wall time of a whole `neurogen evolve` (Table 1, env2) with `--save` against

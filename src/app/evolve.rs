@@ -242,6 +242,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
                 .collect()
         })
         .unwrap_or_default();
+    let t_logger = Instant::now();
     let logger = match &sinks {
         Some(sinks) => Logger::start(
             sinks,
@@ -252,6 +253,9 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         )?,
         None => Logger::disabled(),
     };
+    if std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some() {
+        eprintln!("logger: started in {:?}", t_logger.elapsed());
+    }
     logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
     logger.send(LogMsg::Event { generation: None, text: describe(&sim) });
     catch_interrupt();

@@ -152,17 +152,6 @@ pub fn log_series_styles(rec: &RecordingStream, prefix: &str) -> rerun::Recordin
     Ok(())
 }
 
-pub fn log_generation(
-    rec: &RecordingStream,
-    prefix: &str,
-    g: &GenerationStats,
-) -> rerun::RecordingStreamResult<()> {
-    rec.log(format!("{prefix}/best"), &Scalars::single(g.best))?;
-    rec.log(format!("{prefix}/mean"), &Scalars::single(g.mean))?;
-    rec.log(format!("{prefix}/worst"), &Scalars::single(g.worst))?;
-    Ok(())
-}
-
 /// A replay's series colour: "before" grey-blue, "after" red, others by a hash of the label.
 fn series_color(label: &str) -> Color {
     match label {

@@ -19,8 +19,10 @@ use crate::sim::EnvironmentSpec;
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 const VIEWER_INSTALL_HINT: &str =
     "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
-/// How often (in generations) the static fitness figure is redrawn while a run goes on.
+/// How often (in generations) the static fitness figure is redrawn while a viewer watches.
 const FIGURE_EVERY: usize = 10;
+/// Without a viewer, the generations' series go to the file in batches of this many.
+const FILE_BATCH_GENERATIONS: usize = 25;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
 const CHANNEL_CAPACITY: usize = 256;
 
@@ -127,10 +129,11 @@ impl Logger {
             .with_blueprint(blueprint)
             .set_sinks(boxed)
             .context("cannot start the recording")?;
+        let live = sinks.spawn || sinks.connect.is_some();
         let (tx, rx) = bounded(CHANNEL_CAPACITY);
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
-            .spawn(move || run(rec, rx, environment, robot))
+            .spawn(move || run(rec, rx, environment, robot, live))
             .context("cannot start the logging thread")?;
         Ok(Logger { tx: Some(tx), thread: Some(thread), saved_to: sinks.save.clone() })
     }
@@ -185,6 +188,17 @@ struct State {
     robot: RobotSettings,
     styled: Vec<String>,
     curves: draw::FitnessFigure,
+    /// A viewer is being streamed to (else only files).
+    live: bool,
+    pending: Vec<PendingGeneration>,
+}
+
+/// One generation's series values and summary, waiting to be sent as columns.
+struct PendingGeneration {
+    prefix: String,
+    generation: i64,
+    values: [f64; 3],
+    text: String,
 }
 
 fn run(
@@ -192,9 +206,18 @@ fn run(
     rx: Receiver<LogMsg>,
     env: EnvironmentSpec,
     robot: RobotSettings,
+    live: bool,
 ) -> anyhow::Result<()> {
     draw::log_legend(&rec)?;
-    let mut state = State { rec, env, robot, styled: Vec::new(), curves: draw::FitnessFigure::default() };
+    let mut state = State {
+        rec,
+        env,
+        robot,
+        styled: Vec::new(),
+        curves: draw::FitnessFigure::default(),
+        live,
+        pending: Vec::new(),
+    };
     let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
     let mut busy = std::time::Duration::ZERO;
     for msg in rx {
@@ -203,6 +226,7 @@ fn run(
         busy += started.elapsed();
     }
     let started = std::time::Instant::now();
+    state.flush_generations()?;
     state.rec.reset_time();
     state.curves.log(&state.rec)?;
     // Dropping the last clone of the stream flushes every sink and writes the .rrd footer.
@@ -214,6 +238,33 @@ fn run(
 }
 
 impl State {
+    /// Sends the pending generations: per series, one column chunk each for best, mean, worst and
+    /// the event log, on the `generation` timeline.
+    fn flush_generations(&mut self) -> anyhow::Result<()> {
+        let pending = std::mem::take(&mut self.pending);
+        let mut prefixes: Vec<&str> = pending.iter().map(|p| p.prefix.as_str()).collect();
+        prefixes.dedup();
+        for prefix in prefixes {
+            let rows: Vec<&PendingGeneration> = pending.iter().filter(|p| p.prefix == prefix).collect();
+            let times = || rerun::TimeColumn::new_sequence("generation", rows.iter().map(|p| p.generation));
+            for (i, name) in ["best", "mean", "worst"].iter().enumerate() {
+                self.rec.send_columns(
+                    format!("{prefix}/{name}"),
+                    [times()],
+                    rerun::Scalars::new(rows.iter().map(|p| p.values[i])).columns_of_unit_batches()?,
+                )?;
+            }
+            self.rec.send_columns(
+                "events",
+                [times()],
+                rerun::TextLog::update_fields()
+                    .with_many_text(rows.iter().map(|p| p.text.clone()))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        Ok(())
+    }
+
     fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
         let rec = &self.rec;
         match msg {
@@ -232,27 +283,35 @@ impl State {
                     draw::log_series_styles(rec, &prefix)?;
                     self.styled.push(prefix.clone());
                 }
-                rec.reset_time();
-                rec.set_time_sequence("generation", stats.generation as i64);
-                draw::log_generation(rec, &prefix, &stats)?;
-                rec.log(
-                    "events",
-                    &rerun::TextLog::new(format!(
-                        "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",
-                        series.as_ref().map_or(String::new(), |s| format!("{s} ")),
-                        stats.generation,
-                        stats.best,
-                        stats.mean,
-                        stats.worst,
-                        stats.best_individual.outcome.steps_lived,
-                        stats.best_individual.outcome.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
-                    )),
-                )?;
+                let text = format!(
+                    "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",
+                    series.as_ref().map_or(String::new(), |s| format!("{s} ")),
+                    stats.generation,
+                    stats.best,
+                    stats.mean,
+                    stats.worst,
+                    stats.best_individual.outcome.steps_lived,
+                    stats
+                        .best_individual
+                        .outcome
+                        .kill
+                        .map_or(String::new(), |k| format!(" (killed: {})", k.name()))
+                );
                 self.curves.push(series.as_deref(), &stats);
-                // The static figure is redrawn whole: every few generations while a run goes on, and at the end.
-                if stats.generation % FIGURE_EVERY == 0 {
-                    rec.reset_time();
-                    self.curves.log(rec)?;
+                self.pending.push(PendingGeneration {
+                    prefix,
+                    generation: stats.generation as i64,
+                    values: [stats.best, stats.mean, stats.worst],
+                    text,
+                });
+                // A viewer watching gets every generation as it comes; a file gets them in batches.
+                if self.live || self.pending.len() >= FILE_BATCH_GENERATIONS {
+                    self.flush_generations()?;
+                }
+                // The static figure is redrawn whole: every few generations for a viewer, and at the end.
+                if self.live && stats.generation % FIGURE_EVERY == 0 {
+                    self.rec.reset_time();
+                    self.curves.log(&self.rec)?;
                 }
             }
             LogMsg::MeanCurve { generation, best, mean } => {

@@ -107,8 +107,17 @@ impl ActivationMatrix {
     /// The ccw angle bin of a relative angle in radians (any range).
     #[inline]
     pub fn angle_bin(&self, angle_rad: f32) -> usize {
-        let b = (angle_rad * self.bins_per_radian).floor() as i64;
-        b.rem_euclid(self.nangles as i64) as usize
+        let b = floor_i64(angle_rad * self.bins_per_radian);
+        let n = self.nangles as i64;
+        // Relative angles lie within one turn either way: two comparisons instead of a division.
+        let b = if b < 0 {
+            b + n
+        } else if b >= n {
+            b - n
+        } else {
+            b
+        };
+        if (0..n).contains(&b) { b as usize } else { b.rem_euclid(n) as usize }
     }
 
     #[inline]
@@ -119,10 +128,21 @@ impl ActivationMatrix {
     /// Adds this object's row for (gap, angle) into `acc`; false when the object is out of range.
     #[inline]
     pub fn accumulate(&self, gap_mm: f32, angle_rad: f32, acc: &mut [f32; NUM_SENSORS]) -> bool {
+        self.accumulate_with(gap_mm, || angle_rad, acc)
+    }
+
+    /// As `accumulate`, with the angle computed only when the object is in range.
+    #[inline]
+    pub fn accumulate_with(
+        &self,
+        gap_mm: f32,
+        angle_rad: impl FnOnce() -> f32,
+        acc: &mut [f32; NUM_SENSORS],
+    ) -> bool {
         if gap_mm >= self.range_mm {
             return false;
         }
-        let a = self.angle_bin(angle_rad);
+        let a = self.angle_bin(angle_rad());
         let x = ((gap_mm - self.init_dist_mm) / self.interval_mm).max(0.0);
         match self.lookup {
             DistanceLookup::Nearest => {
@@ -144,6 +164,28 @@ impl ActivationMatrix {
         }
         true
     }
+}
+
+/// The embedded tables, parsed once per process (a reproduction builds a simulator per run).
+fn builtin_table(name: &str, text: &'static str) -> Result<SamTable, InputError> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static PARSED: OnceLock<Mutex<HashMap<String, SamTable>>> = OnceLock::new();
+    let cache = PARSED.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut cache = cache.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(t) = cache.get(name) {
+        return Ok(t.clone());
+    }
+    let t = SamTable::parse(text, &format!("<builtin {name}.sam>"))?;
+    cache.insert(name.to_string(), t.clone());
+    Ok(t)
+}
+
+/// `v.floor() as i64`, without a libm call.
+#[inline]
+fn floor_i64(v: f32) -> i64 {
+    let t = v as i64;
+    if (t as f32) > v { t - 1 } else { t }
 }
 
 /// The four tables the simulator senses through.
@@ -170,12 +212,7 @@ impl SensorTables {
             })?;
             let origin = format!("<builtin {name}.sam>");
             // The project's own tables are written in the Evorobot* (clockwise) order too.
-            ActivationMatrix::from_sam(
-                &SamTable::parse(text, &origin)?,
-                AngleIndex::Clockwise,
-                lookup,
-                &origin,
-            )
+            ActivationMatrix::from_sam(&builtin_table(name, text)?, AngleIndex::Clockwise, lookup, &origin)
         };
         Ok(Self { wall: get("wall")?, round: get("round")?, small: get("small")?, light: get("light")? })
     }

@@ -187,6 +187,9 @@ pub struct Life<'a> {
     cells: Vec<(i32, i32)>,
     turned: Vec<bool>,
     window_pushed: usize,
+    streak: Streak,
+    /// `(sin, cos)` of the current heading, recomputed only when it turns.
+    heading_sin_cos: (f32, f32),
     battery: Option<Battery>,
 }
 
@@ -211,6 +214,8 @@ impl<'a> Life<'a> {
             cells: Vec::with_capacity(w),
             turned: Vec::with_capacity(w),
             window_pushed: 0,
+            streak: Streak::default(),
+            heading_sin_cos: start.heading_rad.sin_cos(),
             battery: s.is_modular().then(|| Battery::new(&s.modular)),
         }
     }
@@ -266,11 +271,17 @@ impl<'a> Life<'a> {
         let mut acc = [0.0f32; NUM_SENSORS];
         for c in contacts {
             let table = self.sim.tables.ir(self.sim.world.objects[c.object].table);
-            table.accumulate(c.gap_mm, c.bearing_rad - heading, &mut acc);
+            table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
         }
         let s = &self.sim.settings.sensors;
-        for (v, m) in acc.iter_mut().zip(&self.net.mask) {
-            *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
+        if s.noise == Noise::None {
+            for (v, m) in acc.iter_mut().zip(&self.net.mask) {
+                *v = v.min(1.0) * m;
+            }
+        } else {
+            for (v, m) in acc.iter_mut().zip(&self.net.mask) {
+                *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
+            }
         }
         acc
     }
@@ -303,7 +314,7 @@ impl<'a> Life<'a> {
         let mut followed_light = false;
         if let Some(battery) = &mut self.battery {
             let m = &settings.modular;
-            let highest_ir = inputs.iter().copied().fold(0.0f32, f32::max);
+            let highest_ir = highest(&inputs);
             if battery.select() == Behaviour::Home
                 && battery.clear_of_obstacles(highest_ir, m)
                 && light_contrast(&light) > m.light_threshold
@@ -316,12 +327,18 @@ impl<'a> Life<'a> {
         decision.action = choose(&inputs, &decision);
         // Act and move: the move is made only if the new pose overlaps nothing.
         let motion = &sim.motions[decision.action.index()];
-        let target = motion.apply(&self.pose);
+        let target = motion.apply_with(&self.pose, self.heading_sin_cos);
         sim.world.contacts(&target.position(), radius, &mut self.candidate);
-        let blocked = self.candidate.iter().any(|c| c.gap_mm < 0.0);
+        let mut blocked = false;
+        for c in &self.candidate {
+            blocked |= c.gap_mm < 0.0;
+        }
         if blocked {
             self.collisions += 1;
         } else {
+            if target.heading_rad != self.pose.heading_rad {
+                self.heading_sin_cos = target.heading_rad.sin_cos();
+            }
             self.pose = target;
             std::mem::swap(&mut self.contacts, &mut self.candidate);
         }
@@ -336,7 +353,7 @@ impl<'a> Life<'a> {
                 after
             }
         };
-        let highest = activation_source.iter().copied().fold(0.0f32, f32::max);
+        let highest = highest(&activation_source);
         let speed = if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero {
             0.0
         } else {
@@ -354,6 +371,7 @@ impl<'a> Life<'a> {
             self.cells.clear();
             self.turned.clear();
             self.window_pushed = 0;
+            self.streak = Streak::default();
         } else if settings.kill.enabled {
             self.kill = self.kill_check(decision.action);
         }
@@ -390,12 +408,10 @@ impl<'a> Life<'a> {
     /// The window rule: the cells occupied after each of the last `window_steps` steps.
     fn kill_check(&mut self, action: Action) -> Option<KillCause> {
         let k = &self.sim.settings.kill;
-        let cell = (
-            (self.pose.x_mm / k.cell_size_mm).floor() as i32,
-            (self.pose.y_mm / k.cell_size_mm).floor() as i32,
-        );
+        let cell = (cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
         let w = k.window_steps;
+        let two_cell_streak = self.streak.push(cell);
         let i = self.window_pushed % w;
         if self.cells.len() == w {
             self.cells[i] = cell;
@@ -405,7 +421,8 @@ impl<'a> Life<'a> {
             self.turned.push(turned);
         }
         self.window_pushed += 1;
-        if self.cells.len() < w {
+        // Only a window spent in at most two cells can kill: skip the scan while it cannot be.
+        if self.cells.len() < w || two_cell_streak < w {
             return None;
         }
         // Chronological from the oldest entry, which follows the newest in the ring.
@@ -441,6 +458,57 @@ impl<'a> Life<'a> {
             Some(_) if switches >= k.oscillation_min_switches => Some(KillCause::Oscillating),
             Some(_) => None,
         }
+    }
+}
+
+/// The highest of the activations (all finite, 0 or more).
+#[inline]
+fn highest(x: &[f32; NUM_SENSORS]) -> f32 {
+    let mut m = 0.0f32;
+    for &v in x {
+        if v > m {
+            m = v;
+        }
+    }
+    m
+}
+
+/// The kill grid's cell of a coordinate: `floor(v / cell)`, without a libm call for the positive
+/// coordinates a robot inside the arena has.
+#[inline]
+fn cell_index(v: f32, cell: f32) -> i32 {
+    let q = v / cell;
+    let t = q as i32;
+    if (t as f32) > q { t - 1 } else { t }
+}
+
+/// How many of the latest positions lie in the last two distinct cells visited.
+#[derive(Debug, Default, Clone, Copy)]
+struct Streak {
+    cur: Option<(i32, i32)>,
+    prev: Option<(i32, i32)>,
+    /// The length of the run of `cur` at the end.
+    cur_run: usize,
+    len: usize,
+}
+
+impl Streak {
+    fn push(&mut self, c: (i32, i32)) -> usize {
+        if self.cur == Some(c) {
+            self.cur_run += 1;
+            self.len += 1;
+        } else if self.prev == Some(c) {
+            self.prev = self.cur;
+            self.cur = Some(c);
+            self.cur_run = 1;
+            self.len += 1;
+        } else {
+            self.prev = self.cur;
+            self.len = self.cur_run + 1;
+            self.cur = Some(c);
+            self.cur_run = 1;
+        }
+        self.len
     }
 }
 

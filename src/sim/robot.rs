@@ -105,7 +105,12 @@ impl Motion {
 
     #[inline]
     pub fn apply(&self, p: &Pose) -> Pose {
-        let (s, c) = p.heading_rad.sin_cos();
+        self.apply_with(p, p.heading_rad.sin_cos())
+    }
+
+    /// As `apply`, with the heading's `(sin, cos)` already known (a life keeps them until it turns).
+    #[inline]
+    pub fn apply_with(&self, p: &Pose, (s, c): (f32, f32)) -> Pose {
         Pose {
             x_mm: p.x_mm + self.forward_mm * c - self.left_mm * s,
             y_mm: p.y_mm + self.forward_mm * s + self.left_mm * c,

@@ -17,7 +17,7 @@ pub enum Geometry {
 
 impl Geometry {
     /// The point of the object nearest to `p` (or `p` itself when inside).
-    #[inline]
+    #[inline(always)]
     pub fn nearest_point(&self, p: &Point2<f32>) -> (Point2<f32>, bool) {
         match self {
             Geometry::Circle { center, radius } => {
@@ -68,9 +68,19 @@ pub struct Object {
 #[derive(Debug, Clone, Copy)]
 pub struct Contact {
     pub gap_mm: f32,
-    /// World-frame direction from the robot centre to the nearest point, radians ccw.
-    pub bearing_rad: f32,
+    /// From the robot centre to the object's nearest point, world frame.
+    pub dx_mm: f32,
+    pub dy_mm: f32,
     pub object: usize,
+}
+
+impl Contact {
+    /// World-frame direction from the robot centre to the nearest point, radians ccw. Computed
+    /// only for the objects a sensor can see, not for every one a step looks at.
+    #[inline]
+    pub fn bearing_rad(&self) -> f32 {
+        self.dy_mm.atan2(self.dx_mm)
+    }
 }
 
 pub struct World {
@@ -130,7 +140,7 @@ impl World {
     }
 
     /// The contact with every candidate object from centre `p` for a body of `radius_mm`.
-    #[inline]
+    #[inline(always)]
     pub fn contacts(&self, p: &Point2<f32>, radius_mm: f32, out: &mut Vec<Contact>) {
         out.clear();
         for &i in self.candidates(p) {
@@ -138,7 +148,7 @@ impl World {
             let d = q - p;
             let dist = d.norm();
             let gap_mm = if inside { -radius_mm } else { dist - radius_mm };
-            out.push(Contact { gap_mm, bearing_rad: d.y.atan2(d.x), object: i as usize });
+            out.push(Contact { gap_mm, dx_mm: d.x, dy_mm: d.y, object: i as usize });
         }
     }
 
