@@ -37,27 +37,29 @@ pub fn stats_csv(history: &[GenerationStats]) -> String {
     }
     s.push('\n');
     for g in history {
-        let b = &g.best_individual;
-        let _ = write!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{}",
-            g.generation,
-            g.best,
-            g.mean,
-            g.worst,
-            b.outcome.steps_lived,
-            b.outcome.kill.map_or("", |k| k.name()),
-            b.outcome.collisions,
-            b.start.x_mm,
-            b.start.y_mm,
-            b.start.heading_rad
-        );
-        for v in b.genome.0 {
-            let _ = write!(s, ",{v}");
-        }
-        s.push('\n');
+        let _ = write!(s, "{},{},{},{},", g.generation, g.best, g.mean, g.worst);
+        write_life(&mut s, &g.best_individual);
     }
     s
+}
+
+/// `steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad,g0..g17` and a newline: the
+/// columns `stats.csv` and `population.csv` share.
+fn write_life(s: &mut String, e: &Evaluated) {
+    let _ = write!(
+        s,
+        "{},{},{},{},{},{}",
+        e.outcome.steps_lived,
+        e.outcome.kill.map_or("", |k| k.name()),
+        e.outcome.collisions,
+        e.start.x_mm,
+        e.start.y_mm,
+        e.start.heading_rad
+    );
+    for v in e.genome.0 {
+        let _ = write!(s, ",{v}");
+    }
+    s.push('\n');
 }
 
 /// A genome file: what `best.json` holds and `replay --genome` reads.
@@ -161,22 +163,8 @@ impl PopulationWriter {
     pub fn append(&mut self, generation: usize, ranked: &[Evaluated]) -> anyhow::Result<()> {
         let mut s = String::with_capacity(ranked.len() * 200);
         for (rank, e) in ranked.iter().enumerate() {
-            let _ = write!(
-                s,
-                "{generation},{rank},{},{},{},{},{},{},{},{}",
-                e.index,
-                e.outcome.fitness,
-                e.outcome.steps_lived,
-                e.outcome.kill.map_or("", |k| k.name()),
-                e.outcome.collisions,
-                e.start.x_mm,
-                e.start.y_mm,
-                e.start.heading_rad
-            );
-            for v in e.genome.0 {
-                let _ = write!(s, ",{v}");
-            }
-            s.push('\n');
+            let _ = write!(s, "{generation},{rank},{},{},", e.index, e.outcome.fitness);
+            write_life(&mut s, e);
         }
         self.write(&s)
     }
