@@ -102,24 +102,24 @@ pub struct ExperimentArgs {
     pub tables: Option<PathBuf>,
     #[arg(long)]
     pub seed: Option<u64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub population: Option<i64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub generations: Option<i64>,
-    #[arg(long = "life-steps")]
+    #[arg(long = "life-steps", allow_negative_numbers = true)]
     pub life_steps: Option<i64>,
     /// The sensors that feed the net, e.g. 0,1,2,3,4,5 (the others are frozen).
-    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    #[arg(long, value_delimiter = ',', value_name = "LIST", allow_negative_numbers = true)]
     pub sensors: Option<Vec<i64>>,
     #[arg(long, value_enum)]
     pub crossover: Option<CrossoverArg>,
     #[arg(long, value_enum)]
     pub mutation: Option<MutationArg>,
     /// Crossover probability.
-    #[arg(long = "pc", value_name = "P")]
+    #[arg(long = "pc", value_name = "P", allow_negative_numbers = true)]
     pub crossover_probability: Option<f64>,
     /// Mutation probability per gene.
-    #[arg(long = "pm", value_name = "P")]
+    #[arg(long = "pm", value_name = "P", allow_negative_numbers = true)]
     pub mutation_probability: Option<f64>,
 }
 
