@@ -133,6 +133,10 @@ pub struct EvolveArgs {
     /// Output folder (default: runs/<name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Continue a run that was stopped (killed, or Ctrl-C) from its folder's last checkpoint: the
+    /// results are those the uninterrupted run would have had.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "env", "seed", "population", "generations", "out"])]
+    pub resume: Option<PathBuf>,
     #[command(flatten)]
     pub record: RecordArgs,
     /// Record nothing (no default recordings/<name>.rrd).

@@ -138,6 +138,32 @@ pub struct PopulationWriter {
 }
 
 impl PopulationWriter {
+    /// Continues a killed run's partial file from the length its last checkpoint recorded.
+    pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<PopulationWriter> {
+        let path = dir.join(POPULATION_FILE);
+        let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+        let file = std::fs::OpenOptions::new().write(true).open(&partial).with_context(|| {
+            format!("cannot resume {}: the run's partial population file", partial.display())
+        })?;
+        let len = file.metadata()?.len();
+        anyhow::ensure!(
+            len >= bytes,
+            "{} is shorter ({len} bytes) than its checkpoint says ({bytes})",
+            partial.display()
+        );
+        file.set_len(bytes)?;
+        let mut file = file;
+        std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+        Ok(PopulationWriter { file: std::io::BufWriter::new(file), partial, path })
+    }
+
+    /// Everything appended so far, on disk; returns the file's length.
+    pub fn sync(&mut self) -> anyhow::Result<u64> {
+        use std::io::Write as _;
+        self.file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
+        Ok(self.file.get_ref().metadata()?.len())
+    }
+
     pub fn create(dir: &Path) -> anyhow::Result<PopulationWriter> {
         let path = dir.join(POPULATION_FILE);
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
@@ -250,5 +276,33 @@ impl GenomeFile {
             message: format!("{e}: expected a JSON object with `genes`, 18 numbers"),
         })?;
         file.genome(&origin)
+    }
+}
+
+pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+
+/// A run's state after breeding a generation: enough for `evolve --resume` to go on exactly as the
+/// uninterrupted run would have. Written atomically each generation, removed when the run ends.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    pub next_generation: usize,
+    pub genomes: Vec<Genome>,
+    pub history: Vec<GenerationStats>,
+    /// The length of the partial population.csv that goes with it.
+    pub population_bytes: u64,
+}
+
+impl Checkpoint {
+    pub fn load(dir: &Path) -> Result<Checkpoint, InputError> {
+        let path = dir.join(CHECKPOINT_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| InputError::Read {
+            path: path.clone(),
+            reason: format!(
+                "{e} (a run can be resumed while it has a checkpoint: it was stopped before its end)"
+            ),
+        })?;
+        serde_json::from_str(&text)
+            .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
     }
 }

@@ -40,56 +40,275 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
         // Each bad table as the wall table of an otherwise complete set of real-format tables.
         let mut files = vec![("tables/wall.sam".to_string(), text.clone())];
         for other in ["round", "small", "light"] {
-            files.push((format!("tables/{other}.sam"), neurogen::sensors::BUILTIN_TABLES.iter().find(|(n, _)| *n == other).unwrap().1.to_string()));
+            files.push((
+                format!("tables/{other}.sam"),
+                neurogen::sensors::BUILTIN_TABLES.iter().find(|(n, _)| *n == other).unwrap().1.to_string(),
+            ));
         }
         let expect_line = if *name == "sam-sensors" { "expected 8" } else { "line" };
         cases.push((
             format!("table {name}"),
             files,
-            vec!["evolve".into(), "--tables".into(), "{dir}/tables".into(), "--generations".into(), "1".into()],
+            vec![
+                "evolve".into(),
+                "--tables".into(),
+                "{dir}/tables".into(),
+                "--generations".into(),
+                "1".into(),
+            ],
             vec!["wall.sam".into(), expect_line.into()],
         ));
     }
     let fixed: &[Case] = &[
-        Case { what: "population 0", files: &[], args: &["evolve", "--population", "0"], expect: &["ga.population"] },
-        Case { what: "negative population", files: &[], args: &["evolve", "--population", "-5"], expect: &["--population"] },
-        Case { what: "pm negative", files: &[], args: &["evolve", "--pm", "-0.1"], expect: &["ga.mutation_probability"] },
-        Case { what: "pc above 1", files: &[], args: &["evolve", "--pc", "1.5"], expect: &["ga.crossover_probability"] },
-        Case { what: "pm NaN", files: &[], args: &["evolve", "--pm", "NaN"], expect: &["ga.mutation_probability"] },
-        Case { what: "sensor 9", files: &[], args: &["evolve", "--sensors", "0,9"], expect: &["sensors.used"] },
-        Case { what: "sensor repeated", files: &[], args: &["evolve", "--sensors", "1,1"], expect: &["sensors.used"] },
-        Case { what: "life steps 0", files: &[], args: &["evolve", "--life-steps", "0"], expect: &["ga.life_steps"] },
-        Case { what: "unknown env", files: &[], args: &["evolve", "--env", "env9"], expect: &["env9", "env1, env2, env3"] },
-        Case { what: "missing config", files: &[], args: &["evolve", "--config", "{dir}/nope.toml"], expect: &["nope.toml"] },
-        Case { what: "config syntax", files: &[("c.toml", "[ga\npopulation = 3")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml"] },
-        Case { what: "config unknown field", files: &[("c.toml", "[ga]\npopulaton = 3\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "popul"] },
-        Case { what: "config tau above 1", files: &[("c.toml", "[ga]\ntruncation = 1.5\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "ga.truncation"] },
-        Case { what: "config inf radius", files: &[("c.toml", "[robot]\nradius_mm = inf\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "robot.radius_mm"] },
-        Case { what: "config elitism", files: &[("c.toml", "[ga]\nelitism = 100\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "ga.elitism"] },
-        Case { what: "config wrong type", files: &[("c.toml", "seed = 'one'\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "seed"] },
-        Case { what: "config huge population", files: &[("c.toml", "[ga]\npopulation = 100000000\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "ga.population"] },
-        Case { what: "config kill window 0", files: &[("c.toml", "[kill]\nwindow_steps = 0\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "kill.window_steps"] },
-        Case { what: "config battery 0", files: &[("c.toml", "[modular]\nbattery_steps = 0\n")], args: &["evolve", "--config", "{dir}/c.toml"], expect: &["c.toml", "modular.battery_steps"] },
-        Case { what: "env syntax", files: &[("e.toml", "name = 'x'\n[arena\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml"] },
-        Case { what: "env no arena", files: &[("e.toml", "name = 'x'\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "arena"] },
-        Case { what: "env negative width", files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = -5.0\nheight_mm = 500.0\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "arena.width_mm"] },
-        Case { what: "env obstacle outside", files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [900.0, 10.0]\nradius_mm = 20.0\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "obstacles[0].center_mm"] },
-        Case { what: "env NaN radius", files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [100.0, 10.0]\nradius_mm = nan\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "obstacles[0].radius_mm"] },
-        Case { what: "env unknown shape", files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'star'\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "star"] },
-        Case { what: "env concave polygon", files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'polygon'\npoints_mm = [[10.0,10.0],[50.0,10.0],[30.0,20.0],[50.0,50.0],[10.0,50.0]]\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["e.toml", "convex"] },
-        Case { what: "env with no free pose", files: &[("e.toml", "name = 'full'\n[arena]\nwidth_mm = 200.0\nheight_mm = 200.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [100.0, 100.0]\nradius_mm = 100.0\n")], args: &["evolve", "--env", "{dir}/e.toml"], expect: &["full", "no free start pose"] },
-        Case { what: "modular without lamp", files: &[("e.toml", ENV_OK)], args: &["evolve", "--env", "{dir}/e.toml", "--mode", "modular"], expect: &["lamp", "charging_area"] },
-        Case { what: "genome wrong length", files: &[("g.json", "{\"genes\": [1, 2, 3]}")], args: &["replay", "--genome", "{dir}/g.json"], expect: &["g.json", "genes", "18"] },
-        Case { what: "genome not json", files: &[("g.json", "genes = 1")], args: &["replay", "--genome", "{dir}/g.json"], expect: &["g.json"] },
-        Case { what: "genome missing", files: &[], args: &["replay", "--genome", "{dir}/none.json"], expect: &["none.json"] },
-        Case { what: "pose outside", files: &[("g.json", "{\"genes\": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-1,-1]}")], args: &["replay", "--genome", "{dir}/g.json", "--pose", "5000,10,0"], expect: &["--pose"] },
-        Case { what: "pose two numbers", files: &[("g.json", "{\"genes\": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-1,-1]}")], args: &["replay", "--genome", "{dir}/g.json", "--pose", "5,10"], expect: &["--pose", "three"] },
-        Case { what: "replay run without population", files: &[("run/settings.toml", "")], args: &["replay", "--run", "{dir}/run"], expect: &["population.csv"] },
-        Case { what: "save not rrd", files: &[], args: &["evolve", "--save", "{dir}/x.txt", "--generations", "1"], expect: &["--save", ".rrd"] },
-        Case { what: "connect bad url", files: &[], args: &["evolve", "--connect", "ftp://nowhere", "--generations", "1"], expect: &["--connect"] },
-        Case { what: "reproduce unknown experiment", files: &[], args: &["reproduce", "--experiments", "set9"], expect: &["--experiments", "set1-env1"] },
-        Case { what: "reproduce 0 replications", files: &[], args: &["reproduce", "--replications", "0"], expect: &["--replications"] },
-        Case { what: "replay every 0", files: &[], args: &["evolve", "--replay-every", "0", "--generations", "1"], expect: &["--replay-every"] },
+        Case {
+            what: "population 0",
+            files: &[],
+            args: &["evolve", "--population", "0"],
+            expect: &["ga.population"],
+        },
+        Case {
+            what: "negative population",
+            files: &[],
+            args: &["evolve", "--population", "-5"],
+            expect: &["--population"],
+        },
+        Case {
+            what: "pm negative",
+            files: &[],
+            args: &["evolve", "--pm", "-0.1"],
+            expect: &["ga.mutation_probability"],
+        },
+        Case {
+            what: "pc above 1",
+            files: &[],
+            args: &["evolve", "--pc", "1.5"],
+            expect: &["ga.crossover_probability"],
+        },
+        Case {
+            what: "pm NaN",
+            files: &[],
+            args: &["evolve", "--pm", "NaN"],
+            expect: &["ga.mutation_probability"],
+        },
+        Case {
+            what: "sensor 9",
+            files: &[],
+            args: &["evolve", "--sensors", "0,9"],
+            expect: &["sensors.used"],
+        },
+        Case {
+            what: "sensor repeated",
+            files: &[],
+            args: &["evolve", "--sensors", "1,1"],
+            expect: &["sensors.used"],
+        },
+        Case {
+            what: "life steps 0",
+            files: &[],
+            args: &["evolve", "--life-steps", "0"],
+            expect: &["ga.life_steps"],
+        },
+        Case {
+            what: "unknown env",
+            files: &[],
+            args: &["evolve", "--env", "env9"],
+            expect: &["env9", "env1, env2, env3"],
+        },
+        Case {
+            what: "missing config",
+            files: &[],
+            args: &["evolve", "--config", "{dir}/nope.toml"],
+            expect: &["nope.toml"],
+        },
+        Case {
+            what: "config syntax",
+            files: &[("c.toml", "[ga\npopulation = 3")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml"],
+        },
+        Case {
+            what: "config unknown field",
+            files: &[("c.toml", "[ga]\npopulaton = 3\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "popul"],
+        },
+        Case {
+            what: "config tau above 1",
+            files: &[("c.toml", "[ga]\ntruncation = 1.5\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.truncation"],
+        },
+        Case {
+            what: "config inf radius",
+            files: &[("c.toml", "[robot]\nradius_mm = inf\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "robot.radius_mm"],
+        },
+        Case {
+            what: "config elitism",
+            files: &[("c.toml", "[ga]\nelitism = 100\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.elitism"],
+        },
+        Case {
+            what: "config wrong type",
+            files: &[("c.toml", "seed = 'one'\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "seed"],
+        },
+        Case {
+            what: "config huge population",
+            files: &[("c.toml", "[ga]\npopulation = 100000000\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.population"],
+        },
+        Case {
+            what: "config kill window 0",
+            files: &[("c.toml", "[kill]\nwindow_steps = 0\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "kill.window_steps"],
+        },
+        Case {
+            what: "config battery 0",
+            files: &[("c.toml", "[modular]\nbattery_steps = 0\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "modular.battery_steps"],
+        },
+        Case {
+            what: "env syntax",
+            files: &[("e.toml", "name = 'x'\n[arena\n")],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml"],
+        },
+        Case {
+            what: "env no arena",
+            files: &[("e.toml", "name = 'x'\n")],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "arena"],
+        },
+        Case {
+            what: "env negative width",
+            files: &[("e.toml", "name = 'x'\n[arena]\nwidth_mm = -5.0\nheight_mm = 500.0\n")],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "arena.width_mm"],
+        },
+        Case {
+            what: "env obstacle outside",
+            files: &[(
+                "e.toml",
+                "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [900.0, 10.0]\nradius_mm = 20.0\n",
+            )],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "obstacles[0].center_mm"],
+        },
+        Case {
+            what: "env NaN radius",
+            files: &[(
+                "e.toml",
+                "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [100.0, 10.0]\nradius_mm = nan\n",
+            )],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "obstacles[0].radius_mm"],
+        },
+        Case {
+            what: "env unknown shape",
+            files: &[(
+                "e.toml",
+                "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'star'\n",
+            )],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "star"],
+        },
+        Case {
+            what: "env concave polygon",
+            files: &[(
+                "e.toml",
+                "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[[obstacles]]\nshape = 'polygon'\npoints_mm = [[10.0,10.0],[50.0,10.0],[30.0,20.0],[50.0,50.0],[10.0,50.0]]\n",
+            )],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["e.toml", "convex"],
+        },
+        Case {
+            what: "env with no free pose",
+            files: &[(
+                "e.toml",
+                "name = 'full'\n[arena]\nwidth_mm = 200.0\nheight_mm = 200.0\n[[obstacles]]\nshape = 'circle'\ncenter_mm = [100.0, 100.0]\nradius_mm = 100.0\n",
+            )],
+            args: &["evolve", "--env", "{dir}/e.toml"],
+            expect: &["full", "no free start pose"],
+        },
+        Case {
+            what: "modular without lamp",
+            files: &[("e.toml", ENV_OK)],
+            args: &["evolve", "--env", "{dir}/e.toml", "--mode", "modular"],
+            expect: &["lamp", "charging_area"],
+        },
+        Case {
+            what: "genome wrong length",
+            files: &[("g.json", "{\"genes\": [1, 2, 3]}")],
+            args: &["replay", "--genome", "{dir}/g.json"],
+            expect: &["g.json", "genes", "18"],
+        },
+        Case {
+            what: "genome not json",
+            files: &[("g.json", "genes = 1")],
+            args: &["replay", "--genome", "{dir}/g.json"],
+            expect: &["g.json"],
+        },
+        Case {
+            what: "genome missing",
+            files: &[],
+            args: &["replay", "--genome", "{dir}/none.json"],
+            expect: &["none.json"],
+        },
+        Case {
+            what: "pose outside",
+            files: &[("g.json", "{\"genes\": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-1,-1]}")],
+            args: &["replay", "--genome", "{dir}/g.json", "--pose", "5000,10,0"],
+            expect: &["--pose"],
+        },
+        Case {
+            what: "pose two numbers",
+            files: &[("g.json", "{\"genes\": [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,-1,-1]}")],
+            args: &["replay", "--genome", "{dir}/g.json", "--pose", "5,10"],
+            expect: &["--pose", "three"],
+        },
+        Case {
+            what: "replay run without population",
+            files: &[("run/settings.toml", "")],
+            args: &["replay", "--run", "{dir}/run"],
+            expect: &["population.csv"],
+        },
+        Case {
+            what: "save not rrd",
+            files: &[],
+            args: &["evolve", "--save", "{dir}/x.txt", "--generations", "1"],
+            expect: &["--save", ".rrd"],
+        },
+        Case {
+            what: "connect bad url",
+            files: &[],
+            args: &["evolve", "--connect", "ftp://nowhere", "--generations", "1"],
+            expect: &["--connect"],
+        },
+        Case {
+            what: "reproduce unknown experiment",
+            files: &[],
+            args: &["reproduce", "--experiments", "set9"],
+            expect: &["--experiments", "set1-env1"],
+        },
+        Case {
+            what: "reproduce 0 replications",
+            files: &[],
+            args: &["reproduce", "--replications", "0"],
+            expect: &["--replications"],
+        },
+        Case {
+            what: "replay every 0",
+            files: &[],
+            args: &["evolve", "--replay-every", "0", "--generations", "1"],
+            expect: &["--replay-every"],
+        },
     ];
     for c in fixed {
         cases.push((
@@ -138,5 +357,11 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             failures.push(format!("{what}: wrote {written:?}"));
         }
     }
-    assert!(failures.is_empty(), "{} of {} bad inputs mishandled:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {} bad inputs mishandled:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }

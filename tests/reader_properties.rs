@@ -8,8 +8,31 @@ use neurogen::sim::EnvironmentSpec;
 use rand::Rng;
 
 const TOKENS: &[&str] = &[
-    "", " ", "\n", "0", "-1", "1023", "1024", "nan", "inf", "-inf", "1e309", "TURN", "END", "[", "]", "=", "'",
-    "\"", ",", "18446744073709551616", "0.5", "[[obstacles]]", "shape = 'polygon'", "\u{0}", "é",
+    "",
+    " ",
+    "\n",
+    "0",
+    "-1",
+    "1023",
+    "1024",
+    "nan",
+    "inf",
+    "-inf",
+    "1e309",
+    "TURN",
+    "END",
+    "[",
+    "]",
+    "=",
+    "'",
+    "\"",
+    ",",
+    "18446744073709551616",
+    "0.5",
+    "[[obstacles]]",
+    "shape = 'polygon'",
+    "\u{0}",
+    "é",
 ];
 
 /// A copy of `text` with a few random edits: deleted, inserted, duplicated or swapped pieces.

@@ -106,11 +106,37 @@ pub struct RunOutcome {
 struct Watcher<'a> {
     sim: &'a Sim,
     plan: &'a RunPlan<'a>,
+    folder: &'a RunFolder,
     population: output::PopulationWriter,
+    /// The statistics so far, for the checkpoint.
+    history: Vec<crate::ga::GenerationStats>,
     error: Option<anyhow::Error>,
 }
 
+impl Watcher<'_> {
+    fn checkpoint(&mut self, next_generation: usize, genomes: &[crate::brain::Genome]) -> anyhow::Result<()> {
+        let population_bytes = self.population.sync()?;
+        let cp = output::Checkpoint {
+            next_generation,
+            genomes: genomes.to_vec(),
+            history: self.history.clone(),
+            population_bytes,
+        };
+        self.folder.write(output::CHECKPOINT_FILE, &serde_json::to_string(&cp)?)
+    }
+}
+
 impl Observer for Watcher<'_> {
+    fn bred(&mut self, next_generation: usize, genomes: &[crate::brain::Genome]) -> ControlFlow<()> {
+        match self.checkpoint(next_generation, genomes) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.error = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    }
+
     fn generation(&mut self, r: &GenerationReport<'_>) -> ControlFlow<()> {
         let g = r.stats.generation;
         let plan = self.plan;
@@ -120,6 +146,7 @@ impl Observer for Watcher<'_> {
             self.error = Some(e);
             return ControlFlow::Break(());
         }
+        self.history.push(r.stats.clone());
         let stop = if INTERRUPTED.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
@@ -157,17 +184,37 @@ pub fn run_one(
     pool: &rayon::ThreadPool,
     folder: &RunFolder,
     plan: &RunPlan<'_>,
+    resume: Option<output::Checkpoint>,
 ) -> anyhow::Result<RunOutcome> {
-    folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
     let started = Instant::now();
-    let mut watcher =
-        Watcher { sim, plan, population: output::PopulationWriter::create(&folder.dir)?, error: None };
-    let evolution = pool.install(|| ga::evolve(sim, &mut watcher));
+    let (evolution, mut watcher) = match resume {
+        None => {
+            folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
+            let population = output::PopulationWriter::create(&folder.dir)?;
+            let mut watcher = Watcher { sim, plan, folder, population, history: Vec::new(), error: None };
+            let evolution = pool.install(|| ga::evolve(sim, &mut watcher));
+            (evolution, watcher)
+        }
+        Some(cp) => {
+            let population = output::PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
+            let mut watcher =
+                Watcher { sim, plan, folder, population, history: cp.history.clone(), error: None };
+            let evolution = pool
+                .install(|| ga::evolve_from(sim, cp.genomes, cp.next_generation, cp.history, &mut watcher));
+            (evolution, watcher)
+        }
+    };
     if let Some(e) = watcher.error.take() {
         return Err(e);
     }
-    watcher.population.finish()?;
     folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
+    if !evolution.completed {
+        // Stopped early: stats.csv has what ran, the checkpoint and partial population stay for --resume.
+        watcher.population.sync()?;
+    } else {
+        watcher.population.finish()?;
+        let _ = std::fs::remove_file(folder.dir.join(output::CHECKPOINT_FILE));
+    }
     let ga_settings = &sim.settings.ga;
     let champion = match evolution.history.last() {
         Some(last) => {
@@ -213,10 +260,21 @@ pub fn replay_before(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Opt
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
-    let settings = settings_from(&args.experiment)?;
+    let (settings, resume) = match &args.resume {
+        Some(dir) => {
+            let config = dir.join(output::SETTINGS_FILE);
+            let settings =
+                settings_from(&crate::cli::ExperimentArgs { config: Some(config), ..Default::default() })?;
+            (settings, Some(output::Checkpoint::load(dir)?))
+        }
+        None => (settings_from(&args.experiment)?, None),
+    };
     let sim = build_sim(settings)?;
     let name = sim.settings.name.clone();
-    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    let out = match &args.resume {
+        Some(dir) => dir.clone(),
+        None => args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name)),
+    };
     let sinks = if args.no_recording {
         None
     } else {
@@ -263,11 +321,15 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let plan = RunPlan {
         logger: &logger,
         series: None,
-        replay_before: true,
+        replay_before: resume.is_none(),
         replay_every: args.replay_every,
         bar: progress_bar(ga_settings.generations as u64 + 1, &name),
     };
-    let outcome = run_one(&sim, &pool, &folder, &plan)?;
+    if let Some(cp) = &resume {
+        eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, out.display());
+        plan.bar.set_position(cp.next_generation as u64);
+    }
+    let outcome = run_one(&sim, &pool, &folder, &plan, resume)?;
     plan.bar.finish();
     let (Some(last), Some(champion)) = (outcome.history.last(), outcome.champion.as_ref()) else {
         logger.finish()?;

@@ -275,7 +275,7 @@ fn experiment(
             replay_every: None,
             bar: bar.clone(),
         };
-        let outcome = run_one(sim, pool, &folder, &plan)?;
+        let outcome = run_one(sim, pool, &folder, &plan, None)?;
         stopped = !outcome.completed;
         outcomes.push(outcome);
         if stopped {

@@ -44,6 +44,11 @@ pub struct GenerationReport<'a> {
 /// The seam between evolution and whatever consumes it (progress bar, files, the Rerun logger).
 pub trait Observer {
     fn generation(&mut self, report: &GenerationReport<'_>) -> ControlFlow<()>;
+
+    /// The population bred for `next_generation`, before it is evaluated: what a checkpoint saves.
+    fn bred(&mut self, _next_generation: usize, _genomes: &[Genome]) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
 }
 
 pub struct Evolution {
@@ -175,6 +180,9 @@ pub fn evolve_from(
         }
         if generation < ga.generations {
             genomes = breed(seed, generation, &ranked, ga);
+            if observer.bred(generation + 1, &genomes).is_break() {
+                return Evolution { history, last: ranked, completed: false };
+            }
         }
         last = ranked;
     }
