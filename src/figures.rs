@@ -136,12 +136,14 @@ pub fn path(
     base: &Path,
     title: &str,
     env: &EnvironmentSpec,
+    robot_radius_mm: f32,
     replay: &Replay,
 ) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
         title: &str,
         env: &EnvironmentSpec,
+        robot_radius_mm: f32,
         replay: &Replay,
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
@@ -223,7 +225,7 @@ pub fn path(
             .map_err(draw_err)?
             .label(format!("path, {} steps", replay.steps.len()))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], RGBColor(230, 110, 20).stroke_width(2)));
-        let body = scale(27.5);
+        let body = scale(robot_radius_mm);
         if let (Some(first), Some(last)) = (path.first(), path.last()) {
             chart
                 .draw_series([Circle::new(*first, body, BLUE.stroke_width(2))])
@@ -258,5 +260,10 @@ pub fn path(
     }
     let aspect = env.arena.height_mm / env.arena.width_mm;
     let size = (PATH_PX, ((PATH_PX as f32 - 60.0) * aspect + 100.0).round().clamp(200.0, 2000.0) as u32);
-    both(base, size, |root| draw(root, title, env, replay), |root| draw(root, title, env, replay))
+    both(
+        base,
+        size,
+        |root| draw(root, title, env, robot_radius_mm, replay),
+        |root| draw(root, title, env, robot_radius_mm, replay),
+    )
 }

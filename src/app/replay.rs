@@ -37,7 +37,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
             let genome = GenomeFile::load(path)?;
             (settings, genome, None, format!("genome {}", path.display()))
         }
-        (None, None) => unreachable!("clap requires --run or --genome"),
+        (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
     };
     let same_env = args.env.is_none();
     if let Some(env) = &args.env {

@@ -313,6 +313,7 @@ fn experiment(
                 &figures.join(format!("{name}-b-before")),
                 &format!("{name}: (b) best before evolution"),
                 &sim.environment,
+                sim.settings.robot.radius_mm,
                 &before,
             )?;
             logger.send(LogMsg::Replay(Box::new(before)));
@@ -322,6 +323,7 @@ fn experiment(
                 &figures.join(format!("{name}-c-after")),
                 &format!("{name}: (c) best after evolution"),
                 &sim.environment,
+                sim.settings.robot.radius_mm,
                 &after,
             )?;
             logger.send(LogMsg::Replay(Box::new(after)));
