@@ -365,3 +365,19 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
         failures.join("\n")
     );
 }
+
+#[test]
+fn spawn_without_a_viewer_on_path_names_the_install() {
+    let dir = temp_dir("bad-input-spawn");
+    // An empty PATH: no `rerun` to be found, whatever this machine has installed.
+    let o = neurogen()
+        .env("PATH", "")
+        .args(["evolve", "--spawn", "--generations", "1", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--spawn") && err.contains("pip install rerun-sdk==0.36.3"), "{err}");
+    assert!(!dir.join("out").exists(), "nothing written");
+}

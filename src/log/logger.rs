@@ -41,6 +41,13 @@ impl Sinks {
 
     /// Checks what can be checked before the run: the URL's form, the viewer on PATH.
     pub fn validate(&self) -> Result<(), InputError> {
+        if self.spawn && !on_path("rerun") {
+            return Err(InputError::Field {
+                file: "command line".into(),
+                field: "--spawn".into(),
+                expected: format!("a `rerun` viewer on PATH: {VIEWER_INSTALL_HINT}"),
+            });
+        }
         if let Some(url) = &self.connect {
             if url.parse::<rerun::external::re_uri::ProxyUri>().is_err() {
                 return Err(InputError::Field {
