@@ -288,9 +288,58 @@ pub const CHECKPOINT_FILE: &str = "checkpoint.json";
 pub struct Checkpoint {
     pub next_generation: usize,
     pub genomes: Vec<Genome>,
-    pub history: Vec<GenerationStats>,
-    /// The length of the partial population.csv that goes with it.
+    /// The lengths of the partial population.csv and of the statistics log that go with it.
     pub population_bytes: u64,
+    pub history_bytes: u64,
+}
+
+pub const HISTORY_FILE: &str = ".history.jsonl";
+
+/// The statistics of every generation so far, one JSON line each, appended as the run goes (a
+/// checkpoint records its length, so writing it costs one line a generation, not the whole history).
+pub struct HistoryLog {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl HistoryLog {
+    pub fn create(dir: &Path) -> anyhow::Result<HistoryLog> {
+        let path = dir.join(HISTORY_FILE);
+        let file =
+            std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(HistoryLog { file, path })
+    }
+
+    /// The history a checkpoint saw, and the log opened to go on from it.
+    pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<(HistoryLog, Vec<GenerationStats>)> {
+        let path = dir.join(HISTORY_FILE);
+        let text = std::fs::read(&path).with_context(|| format!("cannot resume from {}", path.display()))?;
+        let kept = text
+            .get(..bytes as usize)
+            .with_context(|| format!("{} is shorter than its checkpoint says", path.display()))?;
+        let history = std::str::from_utf8(kept)?
+            .lines()
+            .map(serde_json::from_str)
+            .collect::<Result<Vec<GenerationStats>, _>>()
+            .with_context(|| format!("{} is damaged", path.display()))?;
+        let mut file = std::fs::OpenOptions::new().write(true).open(&path)?;
+        file.set_len(bytes)?;
+        std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+        Ok((HistoryLog { file, path }, history))
+    }
+
+    pub fn append(&mut self, stats: &GenerationStats) -> anyhow::Result<u64> {
+        use std::io::Write as _;
+        let line = serde_json::to_string(stats)? + "\n";
+        self.file
+            .write_all(line.as_bytes())
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
+        Ok(self.file.metadata()?.len())
+    }
+
+    pub fn remove(self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
 }
 
 impl Checkpoint {

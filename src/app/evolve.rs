@@ -108,8 +108,9 @@ struct Watcher<'a> {
     plan: &'a RunPlan<'a>,
     folder: &'a RunFolder,
     population: output::PopulationWriter,
-    /// The statistics so far, for the checkpoint.
-    history: Vec<crate::ga::GenerationStats>,
+    /// The statistics so far, for the checkpoint, and the length of that log.
+    history: output::HistoryLog,
+    history_bytes: u64,
     error: Option<anyhow::Error>,
 }
 
@@ -119,8 +120,8 @@ impl Watcher<'_> {
         let cp = output::Checkpoint {
             next_generation,
             genomes: genomes.to_vec(),
-            history: self.history.clone(),
             population_bytes,
+            history_bytes: self.history_bytes,
         };
         self.folder.write(output::CHECKPOINT_FILE, &serde_json::to_string(&cp)?)
     }
@@ -146,7 +147,13 @@ impl Observer for Watcher<'_> {
             self.error = Some(e);
             return ControlFlow::Break(());
         }
-        self.history.push(r.stats.clone());
+        match self.history.append(r.stats) {
+            Ok(bytes) => self.history_bytes = bytes,
+            Err(e) => {
+                self.error = Some(e);
+                return ControlFlow::Break(());
+            }
+        }
         let stop = if INTERRUPTED.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
@@ -191,16 +198,26 @@ pub fn run_one(
         None => {
             folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
             let population = output::PopulationWriter::create(&folder.dir)?;
-            let mut watcher = Watcher { sim, plan, folder, population, history: Vec::new(), error: None };
+            let history = output::HistoryLog::create(&folder.dir)?;
+            let mut watcher =
+                Watcher { sim, plan, folder, population, history, history_bytes: 0, error: None };
             let evolution = pool.install(|| ga::evolve(sim, &mut watcher));
             (evolution, watcher)
         }
         Some(cp) => {
             let population = output::PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
-            let mut watcher =
-                Watcher { sim, plan, folder, population, history: cp.history.clone(), error: None };
-            let evolution = pool
-                .install(|| ga::evolve_from(sim, cp.genomes, cp.next_generation, cp.history, &mut watcher));
+            let (history, so_far) = output::HistoryLog::resume(&folder.dir, cp.history_bytes)?;
+            let mut watcher = Watcher {
+                sim,
+                plan,
+                folder,
+                population,
+                history,
+                history_bytes: cp.history_bytes,
+                error: None,
+            };
+            let evolution =
+                pool.install(|| ga::evolve_from(sim, cp.genomes, cp.next_generation, so_far, &mut watcher));
             (evolution, watcher)
         }
     };
@@ -213,6 +230,7 @@ pub fn run_one(
         watcher.population.sync()?;
     } else {
         watcher.population.finish()?;
+        watcher.history.remove();
         let _ = std::fs::remove_file(folder.dir.join(output::CHECKPOINT_FILE));
     }
     let ga_settings = &sim.settings.ga;
