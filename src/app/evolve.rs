@@ -106,36 +106,90 @@ pub struct RunOutcome {
 struct Watcher<'a> {
     sim: &'a Sim,
     plan: &'a RunPlan<'a>,
-    folder: &'a RunFolder,
-    population: output::PopulationWriter,
-    /// The statistics so far, for the checkpoint, and the length of that log.
-    history: output::HistoryLog,
-    history_bytes: u64,
-    error: Option<anyhow::Error>,
+    persist: &'a Persister,
 }
 
-impl Watcher<'_> {
-    fn checkpoint(&mut self, next_generation: usize, genomes: &[crate::brain::Genome]) -> anyhow::Result<()> {
-        let population_bytes = self.population.sync()?;
-        let cp = output::Checkpoint {
-            next_generation,
-            genomes: genomes.to_vec(),
-            population_bytes,
-            history_bytes: self.history_bytes,
-        };
-        self.folder.write(output::CHECKPOINT_FILE, &serde_json::to_string(&cp)?)
+/// What the persistence thread is told, in order.
+enum Persist {
+    Generation(Vec<Evaluated>, crate::ga::GenerationStats),
+    Bred(usize, Vec<crate::brain::Genome>),
+    Finish { completed: bool },
+}
+
+/// The run's files that grow every generation (population.csv, the statistics log, the
+/// checkpoint) written on a thread of their own, so the evolution never waits for formatting or
+/// disks. Messages are handled in order: a checkpoint always matches the rows before it.
+struct Persister {
+    tx: Option<crossbeam_channel::Sender<Persist>>,
+    thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
+}
+
+impl Persister {
+    fn start(
+        dir: PathBuf,
+        mut population: output::PopulationWriter,
+        mut history: output::HistoryLog,
+        mut history_bytes: u64,
+    ) -> anyhow::Result<Persister> {
+        let (tx, rx) = crossbeam_channel::bounded::<Persist>(4);
+        let thread = std::thread::Builder::new().name("run-files".into()).spawn(move || {
+            for msg in rx {
+                match msg {
+                    Persist::Generation(ranked, stats) => {
+                        population.append(stats.generation, &ranked)?;
+                        history_bytes = history.append(&stats)?;
+                    }
+                    Persist::Bred(next_generation, genomes) => {
+                        let cp = output::Checkpoint {
+                            next_generation,
+                            genomes,
+                            population_bytes: population.sync()?,
+                            history_bytes,
+                        };
+                        output::write_atomic(
+                            &dir.join(output::CHECKPOINT_FILE),
+                            serde_json::to_string(&cp)?.as_bytes(),
+                        )?;
+                    }
+                    Persist::Finish { completed } => {
+                        if completed {
+                            population.finish()?;
+                            history.remove();
+                            let _ = std::fs::remove_file(dir.join(output::CHECKPOINT_FILE));
+                        } else {
+                            // Stopped early: the partial files and the checkpoint stay for --resume.
+                            population.sync()?;
+                        }
+                        break;
+                    }
+                }
+            }
+            Ok(())
+        })?;
+        Ok(Persister { tx: Some(tx), thread: Some(thread) })
+    }
+
+    fn send(&self, msg: Persist) {
+        if let Some(tx) = &self.tx {
+            // A thread that stopped on an error reports it from finish().
+            let _ = tx.send(msg);
+        }
+    }
+
+    fn finish(mut self, completed: bool) -> anyhow::Result<()> {
+        self.send(Persist::Finish { completed });
+        drop(self.tx.take());
+        match self.thread.take() {
+            Some(t) => t.join().map_err(|_| anyhow::anyhow!("the run-files thread panicked"))?,
+            None => Ok(()),
+        }
     }
 }
 
 impl Observer for Watcher<'_> {
     fn bred(&mut self, next_generation: usize, genomes: &[crate::brain::Genome]) -> ControlFlow<()> {
-        match self.checkpoint(next_generation, genomes) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                self.error = Some(e);
-                ControlFlow::Break(())
-            }
-        }
+        self.persist.send(Persist::Bred(next_generation, genomes.to_vec()));
+        ControlFlow::Continue(())
     }
 
     fn generation(&mut self, r: &GenerationReport<'_>) -> ControlFlow<()> {
@@ -143,17 +197,7 @@ impl Observer for Watcher<'_> {
         let plan = self.plan;
         plan.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
         plan.bar.inc(1);
-        if let Err(e) = self.population.append(g, r.ranked) {
-            self.error = Some(e);
-            return ControlFlow::Break(());
-        }
-        match self.history.append(r.stats) {
-            Ok(bytes) => self.history_bytes = bytes,
-            Err(e) => {
-                self.error = Some(e);
-                return ControlFlow::Break(());
-            }
-        }
+        self.persist.send(Persist::Generation(r.ranked.to_vec(), r.stats.clone()));
         let stop = if INTERRUPTED.load(Ordering::SeqCst) {
             ControlFlow::Break(())
         } else {
@@ -194,45 +238,28 @@ pub fn run_one(
     resume: Option<output::Checkpoint>,
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
-    let (evolution, mut watcher) = match resume {
+    let (evolution, persist) = match resume {
         None => {
             folder.write(output::SETTINGS_FILE, &sim.settings.to_toml())?;
             let population = output::PopulationWriter::create(&folder.dir)?;
             let history = output::HistoryLog::create(&folder.dir)?;
-            let mut watcher =
-                Watcher { sim, plan, folder, population, history, history_bytes: 0, error: None };
+            let persist = Persister::start(folder.dir.clone(), population, history, 0)?;
+            let mut watcher = Watcher { sim, plan, persist: &persist };
             let evolution = pool.install(|| ga::evolve(sim, &mut watcher));
-            (evolution, watcher)
+            (evolution, persist)
         }
         Some(cp) => {
             let population = output::PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
             let (history, so_far) = output::HistoryLog::resume(&folder.dir, cp.history_bytes)?;
-            let mut watcher = Watcher {
-                sim,
-                plan,
-                folder,
-                population,
-                history,
-                history_bytes: cp.history_bytes,
-                error: None,
-            };
+            let persist = Persister::start(folder.dir.clone(), population, history, cp.history_bytes)?;
+            let mut watcher = Watcher { sim, plan, persist: &persist };
             let evolution =
                 pool.install(|| ga::evolve_from(sim, cp.genomes, cp.next_generation, so_far, &mut watcher));
-            (evolution, watcher)
+            (evolution, persist)
         }
     };
-    if let Some(e) = watcher.error.take() {
-        return Err(e);
-    }
+    persist.finish(evolution.completed)?;
     folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
-    if !evolution.completed {
-        // Stopped early: stats.csv has what ran, the checkpoint and partial population stay for --resume.
-        watcher.population.sync()?;
-    } else {
-        watcher.population.finish()?;
-        watcher.history.remove();
-        let _ = std::fs::remove_file(folder.dir.join(output::CHECKPOINT_FILE));
-    }
     let ga_settings = &sim.settings.ga;
     let champion = match evolution.history.last() {
         Some(last) => {
