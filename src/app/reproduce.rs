@@ -191,7 +191,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         planned.push(Planned { entry: e.clone(), sims });
     }
     let connect = args.connect.clone();
-    Sinks { save: None, spawn: false, connect: connect.clone() }.validate()?;
+    Sinks { save: None, spawn: args.spawn, connect: connect.clone() }.validate()?;
 
     let pool = thread_pool(args.threads)?;
     std::fs::create_dir_all(&args.out)?;
