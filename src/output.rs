@@ -142,18 +142,7 @@ impl PopulationWriter {
     pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<PopulationWriter> {
         let path = dir.join(POPULATION_FILE);
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
-        let file = std::fs::OpenOptions::new().write(true).open(&partial).with_context(|| {
-            format!("cannot resume {}: the run's partial population file", partial.display())
-        })?;
-        let len = file.metadata()?.len();
-        anyhow::ensure!(
-            len >= bytes,
-            "{} is shorter ({len} bytes) than its checkpoint says ({bytes})",
-            partial.display()
-        );
-        file.set_len(bytes)?;
-        let mut file = file;
-        std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+        let file = reopen_at(&partial, bytes)?;
         Ok(PopulationWriter { file: std::io::BufWriter::new(file), partial, path })
     }
 
@@ -279,6 +268,24 @@ impl GenomeFile {
     }
 }
 
+/// Opens a killed run's growing file to go on writing at the length its checkpoint recorded:
+/// whatever was written after that checkpoint is cut off.
+fn reopen_at(path: &Path, bytes: u64) -> anyhow::Result<std::fs::File> {
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .with_context(|| format!("cannot resume: {} is missing", path.display()))?;
+    let len = file.metadata()?.len();
+    anyhow::ensure!(
+        len >= bytes,
+        "{} is shorter ({len} bytes) than its checkpoint says ({bytes})",
+        path.display()
+    );
+    file.set_len(bytes)?;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+    Ok(file)
+}
+
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
 
 /// A run's state after breeding a generation: enough for `evolve --resume` to go on exactly as the
@@ -322,9 +329,7 @@ impl HistoryLog {
             .map(serde_json::from_str)
             .collect::<Result<Vec<GenerationStats>, _>>()
             .with_context(|| format!("{} is damaged", path.display()))?;
-        let mut file = std::fs::OpenOptions::new().write(true).open(&path)?;
-        file.set_len(bytes)?;
-        std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+        let file = reopen_at(&path, bytes)?;
         Ok((HistoryLog { file, path }, history))
     }
 
