@@ -183,11 +183,7 @@ pub struct Life<'a> {
     candidate: Vec<Contact>,
     /// The sensed inputs at the current pose, when already known (after_move scoring).
     sensed: Option<[f32; NUM_SENSORS]>,
-    /// The kill window: a ring of the last cells and whether each step turned.
-    cells: Vec<(i32, i32)>,
-    turned: Vec<bool>,
-    window_pushed: usize,
-    streak: Streak,
+    window: KillWindow,
     /// `(sin, cos)` of the current heading, recomputed only when it turns.
     heading_sin_cos: (f32, f32),
     battery: Option<Battery>,
@@ -199,7 +195,6 @@ impl<'a> Life<'a> {
         let net = Perceptron::new(genome, &s.sensors.used, s.controller.threshold);
         let mut contacts = Vec::with_capacity(16);
         sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
-        let w = s.kill.window_steps;
         Life {
             sim,
             net,
@@ -211,10 +206,7 @@ impl<'a> Life<'a> {
             contacts,
             candidate: Vec::with_capacity(16),
             sensed: None,
-            cells: Vec::with_capacity(w),
-            turned: Vec::with_capacity(w),
-            window_pushed: 0,
-            streak: Streak::default(),
+            window: KillWindow::new(s.kill.window_steps),
             heading_sin_cos: start.heading_rad.sin_cos(),
             battery: s.is_modular().then(|| Battery::new(&s.modular)),
         }
@@ -368,10 +360,7 @@ impl<'a> Life<'a> {
         // Kill check. The rule judges the evolved net: a step steered by the fixed light follower
         // (turning toward the lamp can take more steps than the window) starts the window afresh.
         if followed_light {
-            self.cells.clear();
-            self.turned.clear();
-            self.window_pushed = 0;
-            self.streak = Streak::default();
+            self.window.clear();
         } else if settings.kill.enabled {
             self.kill = self.kill_check(decision.action);
         }
@@ -410,54 +399,23 @@ impl<'a> Life<'a> {
         let k = &self.sim.settings.kill;
         let cell = (cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
-        let w = k.window_steps;
-        let two_cell_streak = self.streak.push(cell);
-        let i = self.window_pushed % w;
-        if self.cells.len() == w {
-            self.cells[i] = cell;
-            self.turned[i] = turned;
-        } else {
-            self.cells.push(cell);
-            self.turned.push(turned);
-        }
-        self.window_pushed += 1;
-        // Only a window spent in at most two cells can kill: skip the scan while it cannot be.
-        if self.cells.len() < w || two_cell_streak < w {
+        let w = &mut self.window;
+        w.push(cell, turned);
+        // Only a full window spent in at most two cells can kill.
+        if !w.full || w.streak.len < w.len() {
             return None;
         }
-        // Chronological from the oldest entry, which follows the newest in the ring.
-        let oldest = self.window_pushed % w;
-        let first = self.cells[oldest];
-        let mut other: Option<(i32, i32)> = None;
-        let mut switches = 0;
-        let mut prev = first;
-        for j in 1..w {
-            let c = self.cells[(oldest + j) % w];
-            if c != first && other.is_some_and(|o| o != c) {
-                return None; // three cells: it is going somewhere
-            }
-            if c != first {
-                other = Some(c);
-            }
-            if c != prev {
-                switches += 1;
-            }
-            prev = c;
+        if w.streak.cur_run >= w.len() {
+            let turns = w.turns;
+            return match k.one_cell {
+                OneCellRule::Always if turns > 0 => Some(KillCause::Spinning),
+                OneCellRule::Always => Some(KillCause::Stuck),
+                OneCellRule::Pure if turns == w.len() => Some(KillCause::Spinning),
+                OneCellRule::Pure if turns == 0 => Some(KillCause::Stuck),
+                OneCellRule::Pure => None,
+            };
         }
-        match other {
-            None => {
-                let turns = self.turned.iter().filter(|t| **t).count();
-                match k.one_cell {
-                    OneCellRule::Always if turns > 0 => Some(KillCause::Spinning),
-                    OneCellRule::Always => Some(KillCause::Stuck),
-                    OneCellRule::Pure if turns == w => Some(KillCause::Spinning),
-                    OneCellRule::Pure if turns == 0 => Some(KillCause::Stuck),
-                    OneCellRule::Pure => None,
-                }
-            }
-            Some(_) if switches >= k.oscillation_min_switches => Some(KillCause::Oscillating),
-            Some(_) => None,
-        }
+        (w.switches_in_window() >= k.oscillation_min_switches).then_some(KillCause::Oscillating)
     }
 }
 
@@ -480,6 +438,74 @@ fn cell_index(v: f32, cell: f32) -> i32 {
     let q = v / cell;
     let t = q as i32;
     if (t as f32) > q { t - 1 } else { t }
+}
+
+/// The kill rule's memory of the last `window_steps` steps as running counts, so that a step costs
+/// the same few instructions whatever the window's length: a ring of per-step flags (turned; left
+/// the previous step's cell), their sums, and the streak of the last two cells.
+#[derive(Debug, Clone)]
+struct KillWindow {
+    flags: Vec<u8>,
+    /// The slot the next step writes: once the ring is full, the oldest step's.
+    head: usize,
+    full: bool,
+    turns: usize,
+    /// Switch flags in the ring, the oldest step's included (its switch came from outside).
+    switches: usize,
+    last_cell: Option<(i32, i32)>,
+    streak: Streak,
+}
+
+const TURNED: u8 = 1;
+const SWITCHED: u8 = 2;
+
+impl KillWindow {
+    fn new(window_steps: usize) -> KillWindow {
+        KillWindow {
+            flags: vec![0; window_steps.max(1)],
+            head: 0,
+            full: false,
+            turns: 0,
+            switches: 0,
+            last_cell: None,
+            streak: Streak::default(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.flags.len()
+    }
+
+    fn clear(&mut self) {
+        *self = KillWindow::new(self.len());
+    }
+
+    #[inline]
+    fn push(&mut self, cell: (i32, i32), turned: bool) {
+        self.streak.push(cell);
+        let switched = self.last_cell.is_some_and(|c| c != cell);
+        self.last_cell = Some(cell);
+        if self.full {
+            let old = self.flags[self.head];
+            self.turns -= usize::from(old & TURNED);
+            self.switches -= usize::from(old >> 1);
+        }
+        let new = u8::from(turned) | (u8::from(switched) << 1);
+        self.flags[self.head] = new;
+        self.turns += usize::from(turned);
+        self.switches += usize::from(switched);
+        self.head += 1;
+        if self.head == self.flags.len() {
+            self.head = 0;
+            self.full = true;
+        }
+    }
+
+    /// Cell changes between consecutive steps of a full window (the oldest step's own switch, from
+    /// a step outside the window, not counted).
+    fn switches_in_window(&self) -> usize {
+        self.switches - usize::from(self.flags[self.head] & SWITCHED != 0)
+    }
 }
 
 /// How many of the latest positions lie in the last two distinct cells visited.
