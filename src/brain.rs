@@ -26,11 +26,14 @@ impl Genome {
 /// A genome mapped to its net: the weights copied into a matrix, unused inputs frozen.
 #[derive(Debug, Clone)]
 pub struct Perceptron {
-    pub weights: [[f32; NUM_SENSORS]; NUM_OUTPUTS],
-    pub bias: [f32; NUM_OUTPUTS],
+    weights: [[f32; NUM_SENSORS]; NUM_OUTPUTS],
+    bias: [f32; NUM_OUTPUTS],
     pub threshold: f32,
     /// 1 for a used input, 0 for a frozen one: its weight is ignored.
     pub mask: [f32; NUM_SENSORS],
+    /// The decision for all-zero inputs (a robot sensing nothing, most steps of a life), computed
+    /// by the same sums so that it is the same to the bit, signed zeros included.
+    idle: Decision,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,19 +57,33 @@ impl Perceptron {
             }
             bias[j] = genome.0[Genome::bias_index(j)];
         }
-        Perceptron { weights, bias, threshold, mask }
+        let idle = Self::sums(&weights, &bias, threshold, &[0.0; NUM_SENSORS]);
+        Perceptron { weights, bias, threshold, mask, idle }
     }
 
     /// `net_j = b_j + sum_i w_ij x_i`; `y_j = net_j >= theta`.
     #[inline]
     pub fn decide(&self, inputs: &[f32; NUM_SENSORS]) -> Decision {
-        let mut net = self.bias;
+        if inputs.iter().all(|&x| x.to_bits() == 0) {
+            return self.idle;
+        }
+        Self::sums(&self.weights, &self.bias, self.threshold, inputs)
+    }
+
+    #[inline(always)]
+    fn sums(
+        weights: &[[f32; NUM_SENSORS]; NUM_OUTPUTS],
+        bias: &[f32; NUM_OUTPUTS],
+        threshold: f32,
+        inputs: &[f32; NUM_SENSORS],
+    ) -> Decision {
+        let mut net = *bias;
         for (j, n) in net.iter_mut().enumerate() {
             for i in 0..NUM_SENSORS {
-                *n += self.weights[j][i] * inputs[i];
+                *n += weights[j][i] * inputs[i];
             }
         }
-        let outputs = [net[0] >= self.threshold, net[1] >= self.threshold];
+        let outputs = [net[0] >= threshold, net[1] >= threshold];
         Decision { net, outputs, action: Action::from_outputs(outputs[0], outputs[1]) }
     }
 
@@ -81,6 +98,7 @@ impl Perceptron {
             }
             self.bias[j] += rate * r * sign;
         }
+        self.idle = Self::sums(&self.weights, &self.bias, self.threshold, &[0.0; NUM_SENSORS]);
     }
 }
 
@@ -105,5 +123,30 @@ mod tests {
         let x = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
         assert_eq!(Perceptron::new(&g, &[0, 1, 2, 3], 0.0).decide(&x).action, Action::Forward);
         assert_eq!(Perceptron::new(&g, &[0, 1, 2], 0.0).decide(&x).action, Action::Backward);
+    }
+
+    #[test]
+    fn the_idle_shortcut_is_the_full_sum_to_the_bit() {
+        // Signed zeros: -0 biases with weights of either sign, and a -0 input (not all-zero bits).
+        let mut g = Genome([0.0; GENOME_LEN]);
+        for (i, v) in g.0.iter_mut().enumerate() {
+            *v = if i % 3 == 0 { -0.0 } else if i % 3 == 1 { -0.25 } else { 0.5 };
+        }
+        g.0[Genome::bias_index(0)] = -0.0;
+        let mut p = Perceptron::new(&g, &[0, 1, 2, 3, 4, 5, 6, 7], 0.0);
+        for x in [[0.0; 8], [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]] {
+            let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &x);
+            let fast = p.decide(&x);
+            assert_eq!(full.net.map(f32::to_bits), fast.net.map(f32::to_bits));
+            assert_eq!(full.action, fast.action);
+        }
+        // Learning changes the weights: the shortcut follows.
+        let before = p.decide(&[0.0; 8]);
+        let d = p.decide(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        p.learn(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0], &d, 1.0, 0.5);
+        let after = p.decide(&[0.0; 8]);
+        assert_ne!(before.net, after.net);
+        let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &[0.0; 8]);
+        assert_eq!(full.net.map(f32::to_bits), after.net.map(f32::to_bits));
     }
 }

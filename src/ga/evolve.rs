@@ -13,7 +13,7 @@ use super::selection::{Selection, Truncation};
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::settings::{CrossoverKind, GaSettings, MutationKind};
-use crate::sim::{LifeOutcome, Pose, Sim};
+use crate::sim::{Life, LifeOutcome, Pose, Sim};
 
 /// One individual after its life.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,7 +77,9 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
             index,
         };
     };
-    let outcome = sim.live(genome, start, rng, |_| {});
+    let mut life = Life::new(sim, genome, start);
+    life.run_to_end(rng);
+    let outcome = life.outcome();
     Evaluated { genome: *genome, start, outcome, index }
 }
 

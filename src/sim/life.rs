@@ -88,9 +88,11 @@ impl Sim {
         tables: SensorTables,
     ) -> Result<Sim, InputError> {
         let r = &settings.robot;
-        let max_step_mm = r.v_max_mm_per_s * r.step_secs;
-        let reach = r.radius_mm + tables.ir_range_mm().max(0.0) + max_step_mm + 1.0;
-        let world = World::new(&environment, reach, reach.max(10.0));
+        // Every query is at the robot's own centre (its pose, or the pose a move would reach), so the
+        // broad phase needs the objects within body radius plus sensor range (plus 1 mm for rounding).
+        // Cells of a quarter of that list few objects a robot there cannot sense.
+        let reach = r.radius_mm + tables.ir_range_mm().max(0.0) + 1.0;
+        let world = World::new(&environment, reach, (reach / 4.0).max(5.0));
         let motions = Action::ALL.map(|a| Motion::of_action(a, r));
         let speed_score = motions.map(|m| {
             let vmax2 = 2.0 * r.v_max_mm_per_s;
@@ -168,6 +170,17 @@ impl Sim {
         }
         life.outcome()
     }
+}
+
+/// What a step did beyond the life's own state.
+struct Stepped {
+    inputs: [f32; NUM_SENSORS],
+    decision: Decision,
+    blocked: bool,
+    increment: f32,
+    light: [f32; NUM_SENSORS],
+    floor: bool,
+    battery: Option<BatteryState>,
 }
 
 pub struct Life<'a> {
@@ -290,10 +303,42 @@ impl<'a> Life<'a> {
         rng: &mut R,
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> StepRecord {
+        let pose_before = self.pose;
+        let s = self.advance(rng, choose);
+        StepRecord {
+            step: self.step,
+            pose_before,
+            pose: self.pose,
+            inputs: s.inputs,
+            decision: s.decision,
+            blocked: s.blocked,
+            increment: s.increment,
+            cumulative: self.sum,
+            kill: self.kill,
+            light: s.light,
+            floor: f32::from(u8::from(s.floor)),
+            battery: s.battery,
+        }
+    }
+
+    /// Lives the rest of the life with the net's actions, unobserved: evaluation's path, where no
+    /// step's record is built.
+    pub fn run_to_end<R: Rng>(&mut self, rng: &mut R) {
+        while !self.finished() {
+            self.advance(rng, |_, d| d.action);
+        }
+    }
+
+    /// The step itself, in the paper's order; what a record needs beyond the life's own state.
+    #[inline(always)]
+    fn advance<R: Rng>(
+        &mut self,
+        rng: &mut R,
+        choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
+    ) -> Stepped {
         let sim = self.sim;
         let settings = &sim.settings;
         let radius = settings.robot.radius_mm;
-        let pose_before = self.pose;
 
         // Sense.
         let inputs = match self.sensed.take() {
@@ -378,20 +423,7 @@ impl<'a> Life<'a> {
             None => None,
         };
 
-        StepRecord {
-            step: self.step,
-            pose_before,
-            pose: self.pose,
-            inputs,
-            decision,
-            blocked,
-            increment,
-            cumulative: self.sum,
-            kill: self.kill,
-            light,
-            floor: f32::from(u8::from(floor)),
-            battery,
-        }
+        Stepped { inputs, decision, blocked, increment, light, floor, battery }
     }
 
     /// The window rule: the cells occupied after each of the last `window_steps` steps.
