@@ -189,10 +189,26 @@ pub struct BenchArgs {
     /// Repetitions; the median is printed.
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
+    /// Only these figures (default: all).
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    pub only: Option<Vec<BenchPart>>,
     /// Only live this many whole lives of the avoider in env2 on one thread and print the steps:
     /// the workload for `valgrind --tool=callgrind` instruction counts per robot-step.
     #[arg(long, value_name = "N")]
     pub profile_lives: Option<usize>,
+}
+
+/// The figures `neurogen bench` prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BenchPart {
+    /// Robot-steps per second on one core and evaluations per second, env1-3.
+    Steps,
+    /// One generation on 1 thread against every core.
+    Parallel,
+    /// A whole `evolve` with `--save` against `--no-recording`.
+    Recording,
+    /// The whole default `reproduce`: wall time and peak memory.
+    Reproduce,
 }
 
 #[derive(Args, Debug)]

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use super::{AVOIDER_GENOME, build_sim, thread_pool};
-use crate::cli::BenchArgs;
+use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
 use crate::output::GenomeFile;
 use crate::settings::{EnvironmentSource, Settings};
@@ -38,6 +38,24 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("neurogen bench: {cores} cores; median of {} runs of {:.1} s each", args.repeats, args.seconds);
+    let wanted = |part: BenchPart| args.only.as_ref().is_none_or(|only| only.contains(&part));
+    if wanted(BenchPart::Steps) {
+        steps(&args, cores)?;
+    }
+    if wanted(BenchPart::Parallel) {
+        thread_scaling(&args)?;
+    }
+    if wanted(BenchPart::Recording) {
+        recording_cost(&args)?;
+    }
+    if wanted(BenchPart::Reproduce) {
+        reproduction_cost()?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Robot-steps per second on one core and evaluations per second on every core, env1-3.
+fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let avoider = avoider.genome("<builtin avoider.json>")?;
     for env in ["env1", "env2", "env3"] {
@@ -84,10 +102,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             lived as f64 / lives.max(1) as f64
         );
     }
-    thread_scaling(&args)?;
-    recording_cost(&args)?;
-    reproduction_cost()?;
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 /// One Table 1 generation (100 individuals, 500-step lives: the hand-made avoider from 100 poses,

@@ -105,7 +105,7 @@ impl ActivationMatrix {
     }
 
     /// The ccw angle bin of a relative angle in radians (any range).
-    #[inline]
+    #[inline(always)]
     pub fn angle_bin(&self, angle_rad: f32) -> usize {
         let b = floor_i64(angle_rad * self.bins_per_radian);
         let n = self.nangles as i64;
@@ -132,7 +132,7 @@ impl ActivationMatrix {
     }
 
     /// As `accumulate`, with the angle computed only when the object is in range.
-    #[inline]
+    #[inline(always)]
     pub fn accumulate_with(
         &self,
         gap_mm: f32,

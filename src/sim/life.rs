@@ -272,6 +272,7 @@ impl<'a> Life<'a> {
     }
 
     /// The IR activations at the current pose: AM rows summed, clipped to 1, noise, frozen inputs 0.
+    #[inline(always)]
     fn sense<R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> [f32; NUM_SENSORS] {
         let mut acc = [0.0f32; NUM_SENSORS];
         for c in contacts {
@@ -280,8 +281,10 @@ impl<'a> Life<'a> {
         }
         let s = &self.sim.settings.sensors;
         if s.noise == Noise::None {
+            // Sums of table rows are finite: a plain select clips as `min` would, without its NaN
+            // handling, and vectorises.
             for (v, m) in acc.iter_mut().zip(&self.net.mask) {
-                *v = v.min(1.0) * m;
+                *v = if *v > 1.0 { 1.0 } else { *v } * m;
             }
         } else {
             for (v, m) in acc.iter_mut().zip(&self.net.mask) {
@@ -427,17 +430,18 @@ impl<'a> Life<'a> {
     }
 
     /// The window rule: the cells occupied after each of the last `window_steps` steps.
+    #[inline(always)]
     fn kill_check(&mut self, action: Action) -> Option<KillCause> {
         let k = &self.sim.settings.kill;
-        let cell = (cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
+        let cell = cell_key(cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
         let w = &mut self.window;
         w.push(cell, turned);
         // Only a full window spent in at most two cells can kill.
-        if !w.full || w.streak.len < w.len() {
+        if !w.full || w.streak < w.len() {
             return None;
         }
-        if w.streak.cur_run >= w.len() {
+        if w.cur_run >= w.len() {
             let turns = w.turns;
             return match k.one_cell {
                 OneCellRule::Always if turns > 0 => Some(KillCause::Spinning),
@@ -463,6 +467,12 @@ fn highest(x: &[f32; NUM_SENSORS]) -> f32 {
     m
 }
 
+/// A cell's two indices as one comparable word.
+#[inline]
+fn cell_key(x: i32, y: i32) -> u64 {
+    (u64::from(x as u32) << 32) | u64::from(y as u32)
+}
+
 /// The kill grid's cell of a coordinate: `floor(v / cell)`, without a libm call for the positive
 /// coordinates a robot inside the arena has.
 #[inline]
@@ -474,7 +484,7 @@ fn cell_index(v: f32, cell: f32) -> i32 {
 
 /// The kill rule's memory of the last `window_steps` steps as running counts, so that a step costs
 /// the same few instructions whatever the window's length: a ring of per-step flags (turned; left
-/// the previous step's cell), their sums, and the streak of the last two cells.
+/// the previous step's cell), their sums, and the streak of steps spent in the last two cells.
 #[derive(Debug, Clone)]
 struct KillWindow {
     flags: Vec<u8>,
@@ -484,8 +494,13 @@ struct KillWindow {
     turns: usize,
     /// Switch flags in the ring, the oldest step's included (its switch came from outside).
     switches: usize,
-    last_cell: Option<(i32, i32)>,
-    streak: Streak,
+    /// The last two distinct cells visited, `cur` the latest (both the first cell until a second).
+    cur: u64,
+    prev: u64,
+    /// The length of the run of `cur` at the end.
+    cur_run: usize,
+    /// How many of the latest steps lie in `cur` or `prev`; 0 before the first step.
+    streak: usize,
 }
 
 const TURNED: u8 = 1;
@@ -499,8 +514,10 @@ impl KillWindow {
             full: false,
             turns: 0,
             switches: 0,
-            last_cell: None,
-            streak: Streak::default(),
+            cur: 0,
+            prev: 0,
+            cur_run: 0,
+            streak: 0,
         }
     }
 
@@ -512,18 +529,27 @@ impl KillWindow {
         *self = KillWindow::new(self.len());
     }
 
-    #[inline]
-    fn push(&mut self, cell: (i32, i32), turned: bool) {
-        self.streak.push(cell);
-        let switched = self.last_cell.is_some_and(|c| c != cell);
-        self.last_cell = Some(cell);
+    #[inline(always)]
+    fn push(&mut self, cell: u64, turned: bool) {
+        let switched = self.streak > 0 && cell != self.cur;
+        if self.streak == 0 {
+            (self.cur, self.prev, self.cur_run, self.streak) = (cell, cell, 1, 1);
+        } else if !switched {
+            self.cur_run += 1;
+            self.streak += 1;
+        } else if cell == self.prev {
+            (self.prev, self.cur, self.cur_run) = (self.cur, cell, 1);
+            self.streak += 1;
+        } else {
+            self.streak = self.cur_run + 1;
+            (self.prev, self.cur, self.cur_run) = (self.cur, cell, 1);
+        }
         if self.full {
             let old = self.flags[self.head];
             self.turns -= usize::from(old & TURNED);
             self.switches -= usize::from(old >> 1);
         }
-        let new = u8::from(turned) | (u8::from(switched) << 1);
-        self.flags[self.head] = new;
+        self.flags[self.head] = u8::from(turned) | (u8::from(switched) << 1);
         self.turns += usize::from(turned);
         self.switches += usize::from(switched);
         self.head += 1;
@@ -537,36 +563,6 @@ impl KillWindow {
     /// a step outside the window, not counted).
     fn switches_in_window(&self) -> usize {
         self.switches - usize::from(self.flags[self.head] & SWITCHED != 0)
-    }
-}
-
-/// How many of the latest positions lie in the last two distinct cells visited.
-#[derive(Debug, Default, Clone, Copy)]
-struct Streak {
-    cur: Option<(i32, i32)>,
-    prev: Option<(i32, i32)>,
-    /// The length of the run of `cur` at the end.
-    cur_run: usize,
-    len: usize,
-}
-
-impl Streak {
-    fn push(&mut self, c: (i32, i32)) -> usize {
-        if self.cur == Some(c) {
-            self.cur_run += 1;
-            self.len += 1;
-        } else if self.prev == Some(c) {
-            self.prev = self.cur;
-            self.cur = Some(c);
-            self.cur_run = 1;
-            self.len += 1;
-        } else {
-            self.prev = self.cur;
-            self.len = self.cur_run + 1;
-            self.cur = Some(c);
-            self.cur_run = 1;
-        }
-        self.len
     }
 }
 

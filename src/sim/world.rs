@@ -134,7 +134,7 @@ impl World {
     }
 
     /// Objects near a point (a superset of those within `reach_mm`).
-    #[inline]
+    #[inline(always)]
     pub fn candidates(&self, p: &Point2<f32>) -> &[u32] {
         self.grid.cell(p)
     }
@@ -194,10 +194,12 @@ impl Grid {
         Grid { inv: (1.0 / cw, 1.0 / ch), cols, rows, offsets, items }
     }
 
-    #[inline]
+    #[inline(always)]
     fn cell(&self, p: &Point2<f32>) -> &[u32] {
-        let c = ((p.x * self.inv.0) as usize).min(self.cols - 1);
-        let r = ((p.y * self.inv.1) as usize).min(self.rows - 1);
+        // 32-bit conversions (one instruction each on x86-64, unlike f32 to u64); at most 4096
+        // columns and rows, so the clamps are exact.
+        let c = ((p.x * self.inv.0) as i32).clamp(0, self.cols as i32 - 1) as usize;
+        let r = ((p.y * self.inv.1) as i32).clamp(0, self.rows as i32 - 1) as usize;
         let i = r * self.cols + c;
         &self.items[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
