@@ -70,6 +70,12 @@ impl Perceptron {
         Self::sums(&self.weights, &self.bias, self.threshold, inputs)
     }
 
+    /// The decision for all-zero inputs.
+    #[inline(always)]
+    pub fn idle(&self) -> Decision {
+        self.idle
+    }
+
     #[inline(always)]
     fn sums(
         weights: &[[f32; NUM_SENSORS]; NUM_OUTPUTS],

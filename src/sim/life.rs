@@ -172,6 +172,21 @@ impl Sim {
     }
 }
 
+/// The IR inputs of a step; `nonzero` false when nothing was in range (every value +0), so that
+/// thinking and scoring skip their sums, to the same result.
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    values: [f32; NUM_SENSORS],
+    nonzero: bool,
+}
+
+impl Reading {
+    #[inline(always)]
+    fn highest(&self) -> f32 {
+        if self.nonzero { highest(&self.values) } else { 0.0 }
+    }
+}
+
 /// What a step did beyond the life's own state.
 struct Stepped {
     inputs: [f32; NUM_SENSORS],
@@ -195,7 +210,7 @@ pub struct Life<'a> {
     contacts: Vec<Contact>,
     candidate: Vec<Contact>,
     /// The sensed inputs at the current pose, when already known (after_move scoring).
-    sensed: Option<[f32; NUM_SENSORS]>,
+    sensed: Option<Reading>,
     window: KillWindow,
     /// `(sin, cos)` of the current heading, recomputed only when it turns.
     heading_sin_cos: (f32, f32),
@@ -273,14 +288,19 @@ impl<'a> Life<'a> {
 
     /// The IR activations at the current pose: AM rows summed, clipped to 1, noise, frozen inputs 0.
     #[inline(always)]
-    fn sense<R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> [f32; NUM_SENSORS] {
+    fn sense<R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> Reading {
         let mut acc = [0.0f32; NUM_SENSORS];
+        let mut any = false;
         for c in contacts {
             let table = self.sim.tables.ir(self.sim.world.objects[c.object].table);
-            table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
+            any |= table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
         }
         let s = &self.sim.settings.sensors;
         if s.noise == Noise::None {
+            if !any {
+                // Nothing in range: the clipped, masked sums would be +0 everywhere.
+                return Reading { values: acc, nonzero: false };
+            }
             // Sums of table rows are finite: a plain select clips as `min` would, without its NaN
             // handling, and vectorises.
             for (v, m) in acc.iter_mut().zip(&self.net.mask) {
@@ -291,7 +311,7 @@ impl<'a> Life<'a> {
                 *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
             }
         }
-        acc
+        Reading { values: acc, nonzero: true }
     }
 
     /// One step with the action the net chooses.
@@ -344,17 +364,18 @@ impl<'a> Life<'a> {
         let radius = settings.robot.radius_mm;
 
         // Sense.
-        let inputs = match self.sensed.take() {
+        let reading = match self.sensed.take() {
             Some(x) => x,
             None => self.sense(&self.contacts, self.pose.heading_rad, rng),
         };
+        let inputs = reading.values;
         let light = if self.battery.is_some() { self.sense_light(rng) } else { [0.0; NUM_SENSORS] };
         // Think: the net, or in homing mode the light follower when no obstacle is near.
-        let mut decision = self.net.decide(&inputs);
+        let mut decision = if reading.nonzero { self.net.decide(&inputs) } else { self.net.idle() };
         let mut followed_light = false;
         if let Some(battery) = &mut self.battery {
             let m = &settings.modular;
-            let highest_ir = highest(&inputs);
+            let highest_ir = reading.highest();
             if battery.select() == Behaviour::Home
                 && battery.clear_of_obstacles(highest_ir, m)
                 && light_contrast(&light) > m.light_threshold
@@ -385,15 +406,14 @@ impl<'a> Life<'a> {
         self.step += 1;
 
         // Score.
-        let activation_source = match settings.fitness.activation_term {
-            ActivationTerm::Sensed => inputs,
+        let highest = match settings.fitness.activation_term {
+            ActivationTerm::Sensed => reading.highest(),
             ActivationTerm::AfterMove => {
                 let after = self.sense(&self.contacts, self.pose.heading_rad, rng);
                 self.sensed = Some(after);
-                after
+                after.highest()
             }
         };
-        let highest = highest(&activation_source);
         let speed = if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero {
             0.0
         } else {

@@ -96,8 +96,11 @@ struct Grid {
     /// 1 / cell width, 1 / cell height.
     inv: (f32, f32),
     cols: usize,
-    rows: usize,
-    offsets: Vec<u32>,
+    /// The last column and row, for clamping.
+    max_col: i32,
+    max_row: i32,
+    /// Per cell, its range of `items`.
+    spans: Vec<[u32; 2]>,
     items: Vec<u32>,
 }
 
@@ -173,13 +176,13 @@ impl Grid {
         let cols = ((w / cell_mm).ceil() as usize).clamp(1, 4096);
         let rows = ((h / cell_mm).ceil() as usize).clamp(1, 4096);
         let (cw, ch) = (w / cols as f32, h / rows as f32);
-        let mut offsets = Vec::with_capacity(cols * rows + 1);
+        let mut spans = Vec::with_capacity(cols * rows);
         let mut items = Vec::new();
-        offsets.push(0);
         for r in 0..rows {
             for c in 0..cols {
                 let lo = Point2::new(c as f32 * cw, r as f32 * ch);
                 let hi = Point2::new(lo.x + cw, lo.y + ch);
+                let start = items.len() as u32;
                 for (i, o) in objects.iter().enumerate() {
                     let (olo, ohi) = o.geometry.bounds();
                     let dx = (olo.x - hi.x).max(lo.x - ohi.x).max(0.0);
@@ -188,19 +191,26 @@ impl Grid {
                         items.push(i as u32);
                     }
                 }
-                offsets.push(items.len() as u32);
+                spans.push([start, items.len() as u32]);
             }
         }
-        Grid { inv: (1.0 / cw, 1.0 / ch), cols, rows, offsets, items }
+        Grid {
+            inv: (1.0 / cw, 1.0 / ch),
+            cols,
+            max_col: cols as i32 - 1,
+            max_row: rows as i32 - 1,
+            spans,
+            items,
+        }
     }
 
     #[inline(always)]
     fn cell(&self, p: &Point2<f32>) -> &[u32] {
         // 32-bit conversions (one instruction each on x86-64, unlike f32 to u64); at most 4096
         // columns and rows, so the clamps are exact.
-        let c = ((p.x * self.inv.0) as i32).clamp(0, self.cols as i32 - 1) as usize;
-        let r = ((p.y * self.inv.1) as i32).clamp(0, self.rows as i32 - 1) as usize;
-        let i = r * self.cols + c;
-        &self.items[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let c = ((p.x * self.inv.0) as i32).clamp(0, self.max_col) as usize;
+        let r = ((p.y * self.inv.1) as i32).clamp(0, self.max_row) as usize;
+        let [start, end] = self.spans[r * self.cols + c];
+        &self.items[start as usize..end as usize]
     }
 }
