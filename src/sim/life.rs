@@ -292,7 +292,7 @@ impl<'a> Life<'a> {
         let mut acc = [0.0f32; NUM_SENSORS];
         let mut any = false;
         for c in contacts {
-            let table = self.sim.tables.ir(self.sim.world.objects[c.object].table);
+            let table = self.sim.tables.ir(c.table);
             any |= table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
         }
         let s = &self.sim.settings.sensors;
@@ -389,11 +389,7 @@ impl<'a> Life<'a> {
         // Act and move: the move is made only if the new pose overlaps nothing.
         let motion = &sim.motions[decision.action.index()];
         let target = motion.apply_with(&self.pose, self.heading_sin_cos);
-        sim.world.contacts(&target.position(), radius, &mut self.candidate);
-        let mut blocked = false;
-        for c in &self.candidate {
-            blocked |= c.gap_mm < 0.0;
-        }
+        let blocked = sim.world.contacts(&target.position(), radius, &mut self.candidate);
         if blocked {
             self.collisions += 1;
         } else {

@@ -71,7 +71,9 @@ pub struct Contact {
     /// From the robot centre to the object's nearest point, world frame.
     pub dx_mm: f32,
     pub dy_mm: f32,
-    pub object: usize,
+    /// The table the object is sensed through (copied here: sensing reads no object).
+    pub table: TableKind,
+    pub object: u32,
 }
 
 impl Contact {
@@ -142,17 +144,22 @@ impl World {
         self.grid.cell(p)
     }
 
-    /// The contact with every candidate object from centre `p` for a body of `radius_mm`.
+    /// The contact with every candidate object from centre `p` for a body of `radius_mm`; true
+    /// when the body overlaps one of them.
     #[inline(always)]
-    pub fn contacts(&self, p: &Point2<f32>, radius_mm: f32, out: &mut Vec<Contact>) {
+    pub fn contacts(&self, p: &Point2<f32>, radius_mm: f32, out: &mut Vec<Contact>) -> bool {
         out.clear();
+        let mut overlaps = false;
         for &i in self.candidates(p) {
-            let (q, inside) = self.objects[i as usize].geometry.nearest_point(p);
+            let object = &self.objects[i as usize];
+            let (q, inside) = object.geometry.nearest_point(p);
             let d = q - p;
             let dist = d.norm();
             let gap_mm = if inside { -radius_mm } else { dist - radius_mm };
-            out.push(Contact { gap_mm, dx_mm: d.x, dy_mm: d.y, object: i as usize });
+            overlaps |= gap_mm < 0.0;
+            out.push(Contact { gap_mm, dx_mm: d.x, dy_mm: d.y, table: object.table, object: i });
         }
+        overlaps
     }
 
     /// True when a body of `radius_mm` at `p` overlaps nothing and lies inside the arena.
