@@ -106,33 +106,52 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
 }
 
 /// One Table 1 generation (100 individuals, 500-step lives: the hand-made avoider from 100 poses,
-/// so every life is whole) on 1 thread and on every core.
+/// so every life is whole) on 1 thread and on every core. As in `evolve`, the generations run
+/// inside the pool (the evolution loop is one of its tasks). The two pools are timed in alternating
+/// blocks of generations, the same generations on each, so that a machine whose speed drifts
+/// (these do, by a third from one minute to the next) affects both alike; the speed-up is the
+/// median of the blocks' ratios.
 fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
+    const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
     settings.environment = EnvironmentSource::Named("env2".into());
     let sim = build_sim(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let mut per = Vec::new();
-    for threads in [1, cores] {
-        let pool = thread_pool(threads)?;
-        let mut times = Vec::new();
-        // Generations take milliseconds: many of them, so that the median is steady.
-        for rep in 0..args.repeats.max(25) {
-            let started = Instant::now();
-            let pop = pool.install(|| ga::evaluate_population(&sim, &genomes, 5000 + rep));
-            std::hint::black_box(&pop);
-            times.push(started.elapsed().as_secs_f64());
-            std::hint::black_box(pop);
-        }
-        per.push(median(times));
+    let one = thread_pool(1)?;
+    let all = thread_pool(cores)?;
+    // The median generation time of a block, measured inside the pool.
+    let block = |pool: &rayon::ThreadPool, first: usize| {
+        pool.install(|| {
+            let times = (first..first + BLOCK)
+                .map(|generation| {
+                    let started = Instant::now();
+                    let pop = ga::evaluate_population(&sim, &genomes, generation);
+                    let secs = started.elapsed().as_secs_f64();
+                    std::hint::black_box(pop);
+                    secs
+                })
+                .collect();
+            median(times)
+        })
+    };
+    block(&one, 4000);
+    block(&all, 4000);
+    let blocks = args.repeats.max(1) * 4;
+    let (mut t1, mut tn, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for b in 0..blocks {
+        let a = block(&one, 5000 + b * BLOCK);
+        let c = block(&all, 5000 + b * BLOCK);
+        t1.push(a);
+        tn.push(c);
+        ratios.push(a / c);
     }
     println!(
-        "parallel: one generation (100 x 500 steps, env2) {:.1} ms on 1 thread, {:.1} ms on {cores}: speed-up {:.2}",
-        per[0] * 1e3,
-        per[1] * 1e3,
-        per[0] / per[1]
+        "parallel: one generation (100 x 500 steps, env2) {:.2} ms on 1 thread, {:.2} ms on {cores}: speed-up {:.2} (median of {blocks} alternating blocks of {BLOCK} generations)",
+        median(t1) * 1e3,
+        median(tn) * 1e3,
+        median(ratios),
     );
     Ok(())
 }

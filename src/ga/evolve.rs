@@ -100,6 +100,9 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
     genomes
         .par_iter()
         .enumerate()
+        // Lives differ in length (a killed one is short): pieces of at most two let the threads
+        // share out the last of them and finish together.
+        .with_max_len(2)
         .map(|(i, g)| evaluate(sim, g, &mut evaluation_rng(seed, generation, i), i))
         .collect()
 }
