@@ -316,3 +316,35 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
     let homing = rrd.scalars("/after/battery/homing", "step");
     assert!(homing.iter().any(|(_, v)| *v == 1.0) && homing.iter().any(|(_, v)| *v == 0.0));
 }
+
+#[test]
+fn a_recording_appears_under_its_name_only_when_whole() {
+    let dir = temp_dir("recording-whole");
+    let rrd = dir.join("whole.rrd");
+    let part = dir.join("whole.rrd.part");
+    evolve(&dir.join("run"), &rrd, &[]);
+    assert!(rrd.is_file() && !part.exists(), "a finished run leaves the .rrd and no .part");
+    Rrd::read(&rrd);
+
+    // A run killed outright leaves only the part, never a footerless file under the final name.
+    let killed = dir.join("killed.rrd");
+    let mut child = neurogen()
+        .args(["evolve", "--env", "env2", "--generations", "100000", "--out"])
+        .arg(dir.join("run-killed"))
+        .arg("--save")
+        .arg(&killed)
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("run neurogen");
+    let killed_part = dir.join("killed.rrd.part");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !killed_part.exists() {
+        assert!(Instant::now() < deadline, "no .part file appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    child.kill().expect("kill");
+    child.wait().expect("wait");
+    assert!(killed_part.is_file(), "the killed run's part is kept");
+    assert!(!killed.exists(), "no recording under the final name for a killed run");
+}

@@ -405,7 +405,11 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         });
     }
     let saved = logger.saved_to().map(|p| p.display().to_string());
+    let t_finish = Instant::now();
     logger.finish()?;
+    if std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some() {
+        eprintln!("main: evolution {:.1} ms, waited {:?} for the logger", outcome.wall_secs * 1e3, t_finish.elapsed());
+    }
     eprintln!("{summary}");
     eprintln!("outputs in {}{}", out.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
     if interrupted {

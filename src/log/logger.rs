@@ -96,6 +96,13 @@ fn spawn_viewer() -> anyhow::Result<String> {
     Ok(format!("rerun+http://{addr}/proxy"))
 }
 
+/// Where a recording is written until it is whole.
+fn part_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".part");
+    PathBuf::from(name)
+}
+
 pub struct Logger {
     tx: Option<Sender<LogMsg>>,
     thread: Option<JoinHandle<anyhow::Result<()>>>,
@@ -103,7 +110,10 @@ pub struct Logger {
 }
 
 impl Logger {
-    /// Opens every sink (creating the file's folder), sends the blueprint, and starts the thread.
+    /// Opens every sink (creating the file's folder) and starts the thread, which builds the stream
+    /// and sends the blueprint while the caller goes on. The file is written as `NAME.rrd.part`
+    /// and renamed to `NAME.rrd` once its footer is written: a recording under its own name is
+    /// whole.
     pub fn start(
         sinks: &Sinks,
         recording_name: &str,
@@ -116,7 +126,7 @@ impl Logger {
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
             }
-            let sink = rerun::sink::FileSink::new(path)
+            let sink = rerun::sink::FileSink::new(part_path(path))
                 .with_context(|| format!("cannot write the recording {}", path.display()))?;
             boxed.push(Box::new(sink));
         }
@@ -131,16 +141,26 @@ impl Logger {
             let uri = url.parse().map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
             boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
         }
-        let rec = rerun::RecordingStreamBuilder::new("neurogen")
-            .recording_name(recording_name)
-            .with_blueprint(blueprint)
-            .set_sinks(boxed)
-            .context("cannot start the recording")?;
         let live = sinks.spawn || sinks.connect.is_some();
         let (tx, rx) = bounded(CHANNEL_CAPACITY);
+        let recording_name = recording_name.to_string();
+        let save = sinks.save.clone();
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
-            .spawn(move || run(rec, rx, environment, robot, live))
+            .spawn(move || {
+                let rec = rerun::RecordingStreamBuilder::new("neurogen")
+                    .recording_name(recording_name)
+                    .with_blueprint(blueprint)
+                    .set_sinks(boxed)
+                    .context("cannot start the recording")?;
+                run(rec, rx, environment, robot, live)?;
+                // The stream is dropped: the footer is written, the file closed.
+                if let Some(path) = save {
+                    std::fs::rename(part_path(&path), &path)
+                        .with_context(|| format!("cannot move the finished recording to {}", path.display()))?;
+                }
+                Ok(())
+            })
             .context("cannot start the logging thread")?;
         Ok(Logger { tx: Some(tx), thread: Some(thread), saved_to: sinks.save.clone() })
     }
