@@ -136,11 +136,19 @@ mod tests {
         // Signed zeros: -0 biases with weights of either sign, and a -0 input (not all-zero bits).
         let mut g = Genome([0.0; GENOME_LEN]);
         for (i, v) in g.0.iter_mut().enumerate() {
-            *v = if i % 3 == 0 { -0.0 } else if i % 3 == 1 { -0.25 } else { 0.5 };
+            *v = if i % 3 == 0 {
+                -0.0
+            } else if i % 3 == 1 {
+                -0.25
+            } else {
+                0.5
+            };
         }
         g.0[Genome::bias_index(0)] = -0.0;
         let mut p = Perceptron::new(&g, &[0, 1, 2, 3, 4, 5, 6, 7], 0.0);
-        for x in [[0.0; 8], [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]] {
+        for x in
+            [[0.0; 8], [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]]
+        {
             let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &x);
             let fast = p.decide(&x);
             assert_eq!(full.net.map(f32::to_bits), fast.net.map(f32::to_bits));

@@ -142,6 +142,11 @@ impl PopulationWriter {
     pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<PopulationWriter> {
         let path = dir.join(POPULATION_FILE);
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+        // Killed after the file was moved into place but before the run's last files were written.
+        if !partial.exists() && path.exists() {
+            std::fs::rename(&path, &partial)
+                .with_context(|| format!("cannot resume from {}", path.display()))?;
+        }
         let file = reopen_at(&partial, bytes)?;
         Ok(PopulationWriter { file: std::io::BufWriter::new(file), partial, path })
     }
@@ -342,8 +347,9 @@ impl HistoryLog {
         Ok(self.file.metadata()?.len())
     }
 
-    pub fn remove(self) {
-        let _ = std::fs::remove_file(&self.path);
+    /// Deletes a finished run's log.
+    pub fn remove_from(dir: &Path) {
+        let _ = std::fs::remove_file(dir.join(HISTORY_FILE));
     }
 }
 

@@ -78,3 +78,48 @@ fn an_output_folder_that_cannot_be_written_is_a_clear_error() {
     assert!(err.contains("cannot create output folder") && err.contains("a-file"), "{err}");
     assert!(!err.contains("panicked"));
 }
+
+/// What a checkpoint and the statistics log keep must read back to the bit: a last-digit slip in
+/// one mean made a resumed run's stats.csv differ now and then.
+#[test]
+fn checkpointed_numbers_read_back_to_the_bit() {
+    use neurogen::rng::{Stream, stream};
+    use rand::Rng;
+    let mut rng = stream(7, &[Stream::Test as u64, 900]);
+    for _ in 0..20_000 {
+        let x: f64 = rng.random::<f64>() * 10f64.powi(rng.random_range(-3..3));
+        let y: f32 = rng.random::<f32>() * 2.0 - 1.0;
+        let text = serde_json::to_string(&(x, y)).unwrap();
+        let (x2, y2): (f64, f32) = serde_json::from_str(&text).unwrap();
+        assert_eq!((x.to_bits(), y.to_bits()), (x2.to_bits(), y2.to_bits()), "{text}");
+    }
+}
+
+/// Killed after the last generation but before stats.csv and best.json: the checkpoint is still
+/// there, and the resumed run ends with the very files of an uninterrupted one.
+#[test]
+fn a_run_killed_between_its_last_generation_and_its_last_files_resumes() {
+    let dir = temp_dir("resume-late");
+    let (whole, killed) = (dir.join("whole"), dir.join("killed"));
+    let status = neurogen().args(["evolve", "--out"]).arg(&whole).args(RUN).arg("2").status().unwrap();
+    assert!(status.success());
+    let o = neurogen()
+        .args(["evolve", "--out"])
+        .arg(&killed)
+        .args(RUN)
+        .arg("2")
+        .env("NEUROGEN_FAILPOINT_AFTER_EVOLUTION", "1")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(!killed.join("best.json").exists() && killed.join("checkpoint.json").exists());
+    let o = neurogen().args(["evolve", "--resume"]).arg(&killed).args(["--no-recording"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["stats.csv", "best.json", "population.csv", "settings.toml"] {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(killed.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    assert!(!killed.join("checkpoint.json").exists() && !killed.join(".history.jsonl").exists());
+}

@@ -153,9 +153,10 @@ impl Persister {
                     }
                     Persist::Finish { completed } => {
                         if completed {
+                            // The checkpoint and the log stay until stats.csv and best.json are
+                            // written: a run killed before then resumes at its last generation.
                             population.finish()?;
-                            history.remove();
-                            let _ = std::fs::remove_file(dir.join(output::CHECKPOINT_FILE));
+                            drop(history);
                         } else {
                             // Stopped early: the partial files and the checkpoint stay for --resume.
                             population.sync()?;
@@ -259,6 +260,11 @@ pub fn run_one(
         }
     };
     persist.finish(evolution.completed)?;
+    // For the resume tests: die as a kill would, in the window between the end of the evolution
+    // and the run's last files.
+    if std::env::var_os("NEUROGEN_FAILPOINT_AFTER_EVOLUTION").is_some() {
+        std::process::abort();
+    }
     folder.write(output::STATS_FILE, &output::stats_csv(&evolution.history))?;
     let ga_settings = &sim.settings.ga;
     let champion = match evolution.history.last() {
@@ -275,6 +281,10 @@ pub fn run_one(
                 output::BEST_FILE,
                 &output::best_json(&champion, last.generation, &sim.settings.name),
             )?;
+            if evolution.completed {
+                output::HistoryLog::remove_from(&folder.dir);
+                let _ = std::fs::remove_file(folder.dir.join(output::CHECKPOINT_FILE));
+            }
             Some(champion)
         }
         None => None,
@@ -408,7 +418,11 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let t_finish = Instant::now();
     logger.finish()?;
     if std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some() {
-        eprintln!("main: evolution {:.1} ms, waited {:?} for the logger", outcome.wall_secs * 1e3, t_finish.elapsed());
+        eprintln!(
+            "main: evolution {:.1} ms, waited {:?} for the logger",
+            outcome.wall_secs * 1e3,
+            t_finish.elapsed()
+        );
     }
     eprintln!("{summary}");
     eprintln!("outputs in {}{}", out.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));

@@ -156,8 +156,9 @@ impl Logger {
                 run(rec, rx, environment, robot, live)?;
                 // The stream is dropped: the footer is written, the file closed.
                 if let Some(path) = save {
-                    std::fs::rename(part_path(&path), &path)
-                        .with_context(|| format!("cannot move the finished recording to {}", path.display()))?;
+                    std::fs::rename(part_path(&path), &path).with_context(|| {
+                        format!("cannot move the finished recording to {}", path.display())
+                    })?;
                 }
                 Ok(())
             })

@@ -449,7 +449,8 @@ impl<'a> Life<'a> {
     #[inline(always)]
     fn kill_check(&mut self, action: Action) -> Option<KillCause> {
         let k = &self.sim.settings.kill;
-        let cell = cell_key(cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
+        let cell =
+            cell_key(cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
         let w = &mut self.window;
         w.push(cell, turned);
