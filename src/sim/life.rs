@@ -542,8 +542,11 @@ impl KillWindow {
         self.flags.len()
     }
 
+    /// Empties the window in place (a light-following step does, every step of homing).
     fn clear(&mut self) {
-        *self = KillWindow::new(self.len());
+        self.flags.fill(0);
+        (self.head, self.full, self.turns, self.switches) = (0, false, 0, 0);
+        (self.cur, self.prev, self.cur_run, self.streak) = (0, 0, 0, 0);
     }
 
     #[inline(always)]
@@ -563,8 +566,8 @@ impl KillWindow {
         }
         if self.full {
             let old = self.flags[self.head];
-            self.turns -= usize::from(old & TURNED);
-            self.switches -= usize::from(old >> 1);
+            self.turns -= usize::from(old & TURNED != 0);
+            self.switches -= usize::from(old & SWITCHED != 0);
         }
         self.flags[self.head] = u8::from(turned) | (u8::from(switched) << 1);
         self.turns += usize::from(turned);
