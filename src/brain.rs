@@ -64,13 +64,10 @@ impl Perceptron {
     /// `net_j = b_j + sum_i w_ij x_i`; `y_j = net_j >= theta`.
     #[inline]
     pub fn decide(&self, inputs: &[f32; NUM_SENSORS]) -> Decision {
-        if inputs.iter().all(|&x| x.to_bits() == 0) {
-            return self.idle;
-        }
         Self::sums(&self.weights, &self.bias, self.threshold, inputs)
     }
 
-    /// The decision for all-zero inputs.
+    /// The decision for all-zero inputs (+0 each), without the sums: `decide(&[0.0; 8])` to the bit.
     #[inline(always)]
     pub fn idle(&self) -> Decision {
         self.idle
@@ -150,15 +147,15 @@ mod tests {
             [[0.0; 8], [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]]
         {
             let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &x);
-            let fast = p.decide(&x);
+            let fast = if x.iter().all(|v| v.to_bits() == 0) { p.idle() } else { p.decide(&x) };
             assert_eq!(full.net.map(f32::to_bits), fast.net.map(f32::to_bits));
             assert_eq!(full.action, fast.action);
         }
         // Learning changes the weights: the shortcut follows.
-        let before = p.decide(&[0.0; 8]);
+        let before = p.idle();
         let d = p.decide(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
         p.learn(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0], &d, 1.0, 0.5);
-        let after = p.decide(&[0.0; 8]);
+        let after = p.idle();
         assert_ne!(before.net, after.net);
         let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &[0.0; 8]);
         assert_eq!(full.net.map(f32::to_bits), after.net.map(f32::to_bits));

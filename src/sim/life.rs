@@ -215,6 +215,9 @@ pub struct Life<'a> {
     /// `(sin, cos)` of the current heading, recomputed only when it turns.
     heading_sin_cos: (f32, f32),
     battery: Option<Battery>,
+    /// No battery, no noise, no lifetime learning, the activation term as sensed: the stages of
+    /// most experiments' lives, stepped by a loop compiled for them alone.
+    plain: bool,
 }
 
 impl<'a> Life<'a> {
@@ -237,6 +240,10 @@ impl<'a> Life<'a> {
             window: KillWindow::new(s.kill.window_steps),
             heading_sin_cos: start.heading_rad.sin_cos(),
             battery: s.is_modular().then(|| Battery::new(&s.modular)),
+            plain: !s.is_modular()
+                && s.sensors.noise == Noise::None
+                && !s.ga.lifetime_learning
+                && s.fitness.activation_term == ActivationTerm::Sensed,
         }
     }
 
@@ -288,7 +295,7 @@ impl<'a> Life<'a> {
 
     /// The IR activations at the current pose: AM rows summed, clipped to 1, noise, frozen inputs 0.
     #[inline(always)]
-    fn sense<R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> Reading {
+    fn sense<const PLAIN: bool, R: Rng>(&self, contacts: &[Contact], heading: f32, rng: &mut R) -> Reading {
         let mut acc = [0.0f32; NUM_SENSORS];
         let mut any = false;
         for c in contacts {
@@ -296,7 +303,7 @@ impl<'a> Life<'a> {
             any |= table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
         }
         let s = &self.sim.settings.sensors;
-        if s.noise == Noise::None {
+        if PLAIN || s.noise == Noise::None {
             if !any {
                 // Nothing in range: the clipped, masked sums would be +0 everywhere.
                 return Reading { values: acc, nonzero: false };
@@ -327,7 +334,7 @@ impl<'a> Life<'a> {
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> StepRecord {
         let pose_before = self.pose;
-        let s = self.advance(rng, choose);
+        let s = self.advance::<false, R>(rng, choose);
         StepRecord {
             step: self.step,
             pose_before,
@@ -347,14 +354,22 @@ impl<'a> Life<'a> {
     /// Lives the rest of the life with the net's actions, unobserved: evaluation's path, where no
     /// step's record is built.
     pub fn run_to_end<R: Rng>(&mut self, rng: &mut R) {
-        while !self.finished() {
-            self.advance(rng, |_, d| d.action);
+        if self.plain {
+            while !self.finished() {
+                self.advance::<true, R>(rng, |_, d| d.action);
+            }
+        } else {
+            while !self.finished() {
+                self.advance::<false, R>(rng, |_, d| d.action);
+            }
         }
     }
 
     /// The step itself, in the paper's order; what a record needs beyond the life's own state.
+    /// `PLAIN` (see [`Life::plain`]) compiles the step without the stages such a life never takes,
+    /// a loop small enough to keep its state in registers; any life may take `PLAIN = false`.
     #[inline(always)]
-    fn advance<R: Rng>(
+    fn advance<const PLAIN: bool, R: Rng>(
         &mut self,
         rng: &mut R,
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
@@ -366,14 +381,14 @@ impl<'a> Life<'a> {
         // Sense.
         let reading = match self.sensed.take() {
             Some(x) => x,
-            None => self.sense(&self.contacts, self.pose.heading_rad, rng),
+            None => self.sense::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng),
         };
         let inputs = reading.values;
-        let light = if self.battery.is_some() { self.sense_light(rng) } else { [0.0; NUM_SENSORS] };
+        let light = if !PLAIN && self.battery.is_some() { self.sense_light(rng) } else { [0.0; NUM_SENSORS] };
         // Think: the net, or in homing mode the light follower when no obstacle is near.
         let mut decision = if reading.nonzero { self.net.decide(&inputs) } else { self.net.idle() };
         let mut followed_light = false;
-        if let Some(battery) = &mut self.battery {
+        if let Some(battery) = self.battery.as_mut().filter(|_| !PLAIN) {
             let m = &settings.modular;
             let highest_ir = reading.highest();
             if battery.select() == Behaviour::Home
@@ -403,9 +418,10 @@ impl<'a> Life<'a> {
 
         // Score.
         let highest = match settings.fitness.activation_term {
+            _ if PLAIN => reading.highest(),
             ActivationTerm::Sensed => reading.highest(),
             ActivationTerm::AfterMove => {
-                let after = self.sense(&self.contacts, self.pose.heading_rad, rng);
+                let after = self.sense::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng);
                 self.sensed = Some(after);
                 after.highest()
             }
@@ -417,21 +433,21 @@ impl<'a> Life<'a> {
         };
         let increment = speed * (1.0 - highest);
         self.sum += f64::from(increment);
-        if settings.ga.lifetime_learning {
+        if !PLAIN && settings.ga.lifetime_learning {
             self.net.learn(&inputs, &decision, increment, settings.ga.learning_rate);
         }
 
         // Kill check. The rule judges the evolved net: a step steered by the fixed light follower
         // (turning toward the lamp can take more steps than the window) starts the window afresh.
-        if followed_light {
+        if !PLAIN && followed_light {
             self.window.clear();
         } else if settings.kill.enabled {
             self.kill = self.kill_check(decision.action);
         }
 
         // Modular mode: the battery drains; the floor sensor refills it on the charging area.
-        let floor = self.on_charger();
-        let battery = match &mut self.battery {
+        let floor = !PLAIN && self.on_charger();
+        let battery = match self.battery.as_mut().filter(|_| !PLAIN) {
             Some(b) => {
                 let charged = b.after_step(floor, settings.modular.charge_while_avoiding);
                 if b.is_empty() && self.kill.is_none() {

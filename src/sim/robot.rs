@@ -128,6 +128,8 @@ pub fn wrap_angle(a: f32) -> f32 {
         a -= TAU;
     } else if a <= -PI {
         a += TAU;
+    } else {
+        return a;
     }
     if a > PI || a <= -PI { (a + PI).rem_euclid(TAU) - PI } else { a }
 }
