@@ -234,6 +234,80 @@ fn a_viewer_that_disappears_mid_run_costs_nothing() {
     assert_eq!(stats.lines().count(), 302);
 }
 
+/// `evolve --connect URL --save`, 300 generations (`extra`: `--replay-every 1` makes far more
+/// messages than a lagging viewer's queue holds); the run's stderr, or a failure if it has not
+/// ended in 60 s.
+fn stream_to(url: &str, dir: &Path, extra: &[&str]) -> String {
+    let mut run = neurogen()
+        .args(["evolve", "--env", "env2", "--seed", "6", "--generations", "300", "--out"])
+        .arg(dir.join("run"))
+        .args(extra)
+        .arg("--save")
+        .arg(dir.join("streamed.rrd"))
+        .args(["--connect", url])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while run.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            run.kill().unwrap();
+            panic!("the run was held up by the viewer at {url}: still going after 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = run.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stderr}");
+    // The file has everything, whatever the viewer missed.
+    let rrd = Rrd::read(&dir.join("streamed.rrd"));
+    assert_eq!(rrd.scalars("/fitness/best", "generation").len(), 301, "every generation in the file");
+    assert!(rrd.entity_paths().contains("/after/robot/body"), "the final replay too");
+    stderr
+}
+
+#[test]
+fn a_viewer_that_takes_nothing_does_not_hold_up_the_run() {
+    // It accepts the connection and never reads from it: a frozen viewer.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!("rerun+http://{}/proxy", listener.local_addr().unwrap());
+    std::thread::spawn(move || {
+        let held: Vec<_> = listener.incoming().collect();
+        drop(held);
+    });
+    let stderr = stream_to(&url, &temp_dir("recording-viewer-frozen"), &["--replay-every", "1"]);
+    assert!(stderr.contains("did not keep up") && stderr.contains("messages were not sent"), "{stderr}");
+    assert!(stderr.contains("stopped taking data"), "{stderr}");
+}
+
+#[test]
+fn a_viewer_that_was_never_there_does_not_hold_up_the_run() {
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", free_port());
+    let stderr = stream_to(&url, &temp_dir("recording-viewer-absent"), &[]);
+    assert!(stderr.contains("stopped taking data (or was never there)"), "{stderr}");
+}
+
+#[test]
+fn a_viewer_that_keeps_up_gets_every_message() {
+    let port = free_port();
+    let mut viewer = neurogen()
+        .args(["viewer-standin", "--port", &port.to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < deadline, "the stand-in never listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let stderr = stream_to(&url, &temp_dir("recording-viewer-live"), &["--replay-every", "50"]);
+    viewer.kill().unwrap();
+    viewer.wait().unwrap();
+    assert!(!stderr.contains("warning"), "no message dropped, no viewer given up on: {stderr}");
+}
+
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_the_run_cleanly_with_a_complete_recording() {

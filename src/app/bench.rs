@@ -51,6 +51,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if wanted(BenchPart::Reproduce) {
         reproduction_cost()?;
     }
+    if wanted(BenchPart::Viewer) {
+        frozen_viewer_cost(&args)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -219,6 +222,58 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
         b / a,
         100.0 * (b / a - 1.0),
         size as f64 / 1e6
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+/// A whole `neurogen evolve` (Table 1, env2) of this same binary with `extra` arguments: its wall
+/// time, and the evolution's own (generation 0 to the last files, as `evolve` reports it).
+fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<(f64, f64)> {
+    let started = Instant::now();
+    let out = std::process::Command::new(std::env::current_exe()?)
+        .args(["evolve", "--env", "env2", "--out"])
+        .arg(dir.join("run"))
+        .args(extra)
+        .env("NEUROGEN_PROFILE_LOGGER", "1")
+        .stdout(std::process::Stdio::null())
+        .output()?;
+    let wall = started.elapsed().as_secs_f64();
+    anyhow::ensure!(out.status.success(), "neurogen evolve failed in the benchmark");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let evolution_ms = stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("main: evolution ")?.split(' ').next()?.parse::<f64>().ok())
+        .ok_or_else(|| anyhow::anyhow!("neurogen evolve did not report its evolution time"))?;
+    Ok((wall, evolution_ms / 1e3))
+}
+
+/// `evolve` streaming to a viewer that accepts the connection and never reads (a frozen one),
+/// against `--no-recording`, alternating: the evolution's time, and the whole command's (which
+/// waits for the viewer a bounded time at the end).
+fn frozen_viewer_cost(args: &BenchArgs) -> anyhow::Result<()> {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0")?;
+    let url = format!("rerun+http://{}/proxy", listener.local_addr()?);
+    std::thread::spawn(move || {
+        let held: Vec<_> = listener.incoming().collect();
+        drop(held);
+    });
+    let dir = std::env::temp_dir().join(format!("neurogen-bench-viewer-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let (mut without, mut with, mut walls) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..args.repeats.max(1) {
+        without.push(timed_evolve(&dir, &["--no-recording".as_ref()])?.1);
+        let (wall, evolution) = timed_evolve(&dir, &["--connect".as_ref(), url.as_ref()])?;
+        with.push(evolution);
+        walls.push(wall);
+    }
+    let (a, b) = (median(without), median(with));
+    println!(
+        "viewer: evolve env2 (100 generations) streaming to a viewer that takes nothing: evolution {a:.3} s \
+         without recording, {b:.3} s streaming ({:+.1} %); the whole command {:.2} s (it gives up on the viewer \
+         half a second after the viewer stops taking data)",
+        100.0 * (b / a - 1.0),
+        median(walls)
     );
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())

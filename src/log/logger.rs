@@ -11,6 +11,7 @@ use rerun::RecordingStream;
 use rerun::sink::LogSink;
 
 use super::draw;
+use super::live::{LiveSink, LiveStats};
 use super::messages::LogMsg;
 use crate::error::InputError;
 use crate::settings::RobotSettings;
@@ -137,9 +138,14 @@ impl Logger {
         if let Some(url) = &sinks.connect {
             urls.push(url.clone());
         }
+        // Viewers get what they can take: a lagging one misses messages rather than holding up
+        // the run, and one that takes nothing at the end is given up on.
+        let mut viewers: Vec<(String, std::sync::Arc<LiveStats>)> = Vec::new();
         for url in urls {
             let uri = url.parse().map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
-            boxed.push(Box::new(rerun::sink::GrpcSink::new(uri)));
+            let (sink, stats) = LiveSink::new(uri).context("cannot start the viewer connection")?;
+            boxed.push(Box::new(sink));
+            viewers.push((url, stats));
         }
         let live = sinks.spawn || sinks.connect.is_some();
         let (tx, rx) = bounded(CHANNEL_CAPACITY);
@@ -154,6 +160,7 @@ impl Logger {
                     .set_sinks(boxed)
                     .context("cannot start the recording")?;
                 run(rec, rx, environment, robot, live)?;
+                report_viewers(&viewers);
                 // The stream is dropped: the footer is written, the file closed.
                 if let Some(path) = save {
                     std::fs::rename(part_path(&path), &path).with_context(|| {
@@ -205,6 +212,26 @@ impl Drop for Logger {
     fn drop(&mut self) {
         if let Err(e) = self.shutdown() {
             eprintln!("neurogen: recording: {e:#}");
+        }
+    }
+}
+
+/// Warns about a viewer that missed messages or was given up on at the end.
+fn report_viewers(viewers: &[(String, std::sync::Arc<LiveStats>)]) {
+    use std::sync::atomic::Ordering;
+    for (url, stats) in viewers {
+        let dropped = stats.dropped.load(Ordering::Relaxed);
+        if dropped > 0 {
+            eprintln!(
+                "neurogen: warning: the viewer at {url} did not keep up: {dropped} messages were not sent to it; \
+                 save with --save FILE.rrd to keep everything"
+            );
+        }
+        if stats.abandoned.load(Ordering::SeqCst) {
+            eprintln!(
+                "neurogen: warning: the viewer at {url} stopped taking data (or was never there): gave up on it \
+                 at the end; the run's files and any --save recording are complete"
+            );
         }
     }
 }

@@ -3,6 +3,7 @@
 
 mod blueprint;
 mod draw;
+mod live;
 mod logger;
 mod messages;
 
