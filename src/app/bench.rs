@@ -270,8 +270,8 @@ fn frozen_viewer_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let (a, b) = (median(without), median(with));
     println!(
         "viewer: evolve env2 (100 generations) streaming to a viewer that takes nothing: evolution {a:.3} s \
-         without recording, {b:.3} s streaming ({:+.1} %); the whole command {:.2} s (it gives up on the viewer \
-         half a second after the viewer stops taking data)",
+         without recording, {b:.3} s streaming ({:+.1} %); the whole command {:.2} s (at the end it waits for the \
+         viewer up to half a second without progress and one more second for the last messages)",
         100.0 * (b / a - 1.0),
         median(walls)
     );

@@ -16,8 +16,9 @@ use rerun::sink::{GrpcSink, LogSink, SinkFlushError};
 const QUEUE_MESSAGES: usize = 512;
 /// At the end: how long the viewer may go without taking a message before it is given up on.
 const CLOSE_STALL: Duration = Duration::from_millis(500);
-/// At the end, with every message handed over: how long the last ones may take to leave.
-const CLOSE_FLUSH: Duration = Duration::from_secs(2);
+/// At the end, with every message handed over: how long the last ones may take to leave (a
+/// viewer on this machine takes them in milliseconds).
+const CLOSE_FLUSH: Duration = Duration::from_secs(1);
 
 /// What became of the messages sent to a viewer, readable after the stream is gone.
 #[derive(Debug, Default)]

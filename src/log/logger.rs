@@ -20,8 +20,11 @@ use crate::sim::EnvironmentSpec;
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 const VIEWER_INSTALL_HINT: &str =
     "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
-/// How often (in generations) the static fitness figure is redrawn while a viewer watches.
-const FIGURE_EVERY: usize = 10;
+/// While a viewer watches, the generations' series (and the static fitness figure, redrawn whole)
+/// go out at most this often: ten updates a second look live, and a fast run's hundreds of
+/// generations a second would otherwise be hundreds of chunks, each costing the pipeline its fixed
+/// share (`docs/performance.md`).
+const LIVE_UPDATE_EVERY: std::time::Duration = std::time::Duration::from_millis(100);
 /// Without a viewer, the generations' series go to the file in batches of this many.
 const FILE_BATCH_GENERATIONS: usize = 25;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
@@ -246,6 +249,8 @@ struct State {
     /// A viewer is being streamed to (else only files).
     live: bool,
     pending: Vec<PendingGeneration>,
+    /// When a watching viewer was last sent the series and the figure.
+    last_live_update: std::time::Instant,
 }
 
 /// One generation's series values and summary, waiting to be sent as columns.
@@ -272,6 +277,7 @@ fn run(
         curves: draw::FitnessFigure::default(),
         live,
         pending: Vec::new(),
+        last_live_update: std::time::Instant::now(),
     };
     let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
     let mut busy = std::time::Duration::ZERO;
@@ -359,14 +365,15 @@ impl State {
                     values: [stats.best, stats.mean, stats.worst],
                     text,
                 });
-                // A viewer watching gets every generation as it comes; a file gets them in batches.
-                if self.live || self.pending.len() >= FILE_BATCH_GENERATIONS {
+                // A viewer watching gets the generations ten times a second with the figure redrawn
+                // whole; a file gets them in batches, and the figure at the end.
+                if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
                     self.flush_generations()?;
-                }
-                // The static figure is redrawn whole: every few generations for a viewer, and at the end.
-                if self.live && stats.generation % FIGURE_EVERY == 0 {
                     self.rec.reset_time();
                     self.curves.log(&self.rec)?;
+                    self.last_live_update = std::time::Instant::now();
+                } else if self.pending.len() >= FILE_BATCH_GENERATIONS {
+                    self.flush_generations()?;
                 }
             }
             LogMsg::MeanCurve { generation, best, mean } => {
