@@ -180,11 +180,9 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
-#[test]
-fn a_viewer_that_disappears_mid_run_costs_nothing() {
-    let dir = temp_dir("recording-viewer-gone");
-    let port = free_port();
-    let mut viewer = neurogen()
+/// The viewer stand-in (`neurogen viewer-standin`) on `port`, once it listens.
+fn start_standin(port: u16) -> std::process::Child {
+    let viewer = neurogen()
         .args(["viewer-standin", "--port", &port.to_string()])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -195,6 +193,14 @@ fn a_viewer_that_disappears_mid_run_costs_nothing() {
         assert!(Instant::now() < deadline, "the stand-in never listened");
         std::thread::sleep(Duration::from_millis(50));
     }
+    viewer
+}
+
+#[test]
+fn a_viewer_that_disappears_mid_run_costs_nothing() {
+    let dir = temp_dir("recording-viewer-gone");
+    let port = free_port();
+    let mut viewer = start_standin(port);
     let rrd_path = dir.join("streamed.rrd");
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let mut run = neurogen()
@@ -290,17 +296,7 @@ fn a_viewer_that_was_never_there_does_not_hold_up_the_run() {
 #[test]
 fn a_viewer_that_keeps_up_gets_every_message() {
     let port = free_port();
-    let mut viewer = neurogen()
-        .args(["viewer-standin", "--port", &port.to_string()])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(Instant::now() < deadline, "the stand-in never listened");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let mut viewer = start_standin(port);
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
     let stderr = stream_to(&url, &temp_dir("recording-viewer-live"), &["--replay-every", "50"]);
     viewer.kill().unwrap();
