@@ -195,25 +195,13 @@ fn reproduction_cost() -> anyhow::Result<()> {
 /// The wall time of a whole `neurogen evolve` (Table 1, env2) with `--save` against
 /// `--no-recording`, alternating runs of this same binary, and the size of the recording.
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
-    let exe = std::env::current_exe()?;
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    let time = |extra: &[&std::ffi::OsStr]| -> anyhow::Result<f64> {
-        let started = Instant::now();
-        let status = std::process::Command::new(&exe)
-            .args(["evolve", "--env", "env2", "--out"])
-            .arg(dir.join("run"))
-            .args(extra)
-            .stderr(std::process::Stdio::null())
-            .status()?;
-        anyhow::ensure!(status.success(), "neurogen evolve failed in the benchmark");
-        Ok(started.elapsed().as_secs_f64())
-    };
     let (mut without, mut with) = (Vec::new(), Vec::new());
     for _ in 0..args.repeats.max(1) {
-        without.push(time(&["--no-recording".as_ref()])?);
-        with.push(time(&["--save".as_ref(), rrd.as_os_str()])?);
+        without.push(timed_evolve(&dir, &["--no-recording".as_ref()])?.0);
+        with.push(timed_evolve(&dir, &["--save".as_ref(), rrd.as_os_str()])?.0);
     }
     let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
     let (a, b) = (median(without), median(with));
@@ -228,7 +216,8 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
 }
 
 /// A whole `neurogen evolve` (Table 1, env2) of this same binary with `extra` arguments: its wall
-/// time, and the evolution's own (generation 0 to the last files, as `evolve` reports it).
+/// time, and the evolution's own (generation 0 to the last files, as `evolve` reports it under
+/// `NEUROGEN_PROFILE_LOGGER`, which adds a few clock reads).
 fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<(f64, f64)> {
     let started = Instant::now();
     let out = std::process::Command::new(std::env::current_exe()?)

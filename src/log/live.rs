@@ -116,7 +116,8 @@ impl Drop for LiveSink {
                 Ok(()) | Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {
                     let now = self.stats.delivered.load(Ordering::Relaxed);
-                    if now == delivered && !self.closing.load(Ordering::SeqCst) || wait > CLOSE_STALL {
+                    let stalled = now == delivered && !self.closing.load(Ordering::SeqCst);
+                    if stalled || wait > CLOSE_STALL {
                         self.stats.abandoned.store(true, Ordering::SeqCst);
                         return;
                     }

@@ -366,8 +366,8 @@ impl<'a> Life<'a> {
     }
 
     /// The step itself, in the paper's order; what a record needs beyond the life's own state.
-    /// `PLAIN` (see [`Life::plain`]) compiles the step without the stages such a life never takes,
-    /// a loop small enough to keep its state in registers; any life may take `PLAIN = false`.
+    /// `PLAIN` (see [`Life::plain`]) compiles the step without the stages such a life never takes
+    /// and their branches and copies; any life may take `PLAIN = false`.
     #[inline(always)]
     fn advance<const PLAIN: bool, R: Rng>(
         &mut self,
