@@ -192,3 +192,35 @@ fn a_turn_and_go_manoeuvre_in_one_cell_is_killed_only_under_the_always_rule() {
         assert_eq!(last, expected, "{rule:?}");
     }
 }
+
+/// Evaluation's unobserved loop (`run_to_end`: compiled apart for plain lives, and for this CPU's
+/// instruction set where it has one) lives exactly the life that stepping with records lives:
+/// the same outcome to the bit, for random nets, with and without the modular mode's stages.
+#[test]
+fn unobserved_lives_are_the_observed_lives_to_the_bit() {
+    use neurogen::settings::{EnvironmentSource, Mode, Settings};
+    for (env, mode) in
+        [("env2", Mode::ObstacleAvoidance), ("env3", Mode::ObstacleAvoidance), ("env1", Mode::Modular)]
+    {
+        let mut s = Settings::defaults().unwrap();
+        s.environment = EnvironmentSource::Named(env.into());
+        s.mode = mode;
+        let sim = neurogen::app::build_sim(s).unwrap();
+        let genomes = neurogen::ga::initial_population(7, &sim.settings.ga);
+        let mut differing_lives = 0;
+        for (i, genome) in genomes.iter().chain([&common::avoider()]).enumerate() {
+            let mut rng = stream(11, &[Stream::Test as u64, i as u64]);
+            let start = sim.random_pose(&mut rng).unwrap();
+            let (mut observed_rng, mut unobserved_rng) = (rng.clone(), rng);
+            let observed = sim.live(genome, start, &mut observed_rng, |_| {});
+            let mut life = Life::new(&sim, genome, start);
+            life.run_to_end(&mut unobserved_rng);
+            let unobserved = life.outcome();
+            assert_eq!(observed.fitness.to_bits(), unobserved.fitness.to_bits(), "{env}, net {i}");
+            assert_eq!(observed, unobserved, "{env}, net {i}");
+            differing_lives += usize::from(observed.steps_lived != sim.settings.ga.life_steps);
+        }
+        // The nets are random: some die early, so the kill check's paths are compared too.
+        assert!(differing_lives > 0, "{env}: every life ran its whole length");
+    }
+}

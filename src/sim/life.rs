@@ -354,6 +354,18 @@ impl<'a> Life<'a> {
     /// Lives the rest of the life with the net's actions, unobserved: evaluation's path, where no
     /// step's record is built.
     pub fn run_to_end<R: Rng>(&mut self, rng: &mut R) {
+        #[cfg(target_arch = "x86_64")]
+        if x86_64_v3() {
+            // SAFETY: the CPU was found at run time to have every feature `run_v3` enables.
+            unsafe { self.run_v3(rng) };
+            return;
+        }
+        self.run(rng);
+    }
+
+    /// The rest of the life, by the loop compiled for its stages.
+    #[inline(always)]
+    fn run<R: Rng>(&mut self, rng: &mut R) {
         if self.plain {
             while !self.finished() {
                 self.advance::<true, R>(rng, |_, d| d.action);
@@ -363,6 +375,15 @@ impl<'a> Life<'a> {
                 self.advance::<false, R>(rng, |_, d| d.action);
             }
         }
+    }
+
+    /// [`Life::run`] compiled for x86-64-v3 CPUs (AVX2, BMI, SSE4 and the rest, but not FMA):
+    /// the same IEEE operations in the same order in fewer instructions, so the same bits
+    /// (`tests/golden.rs`), about 9 % fewer instructions a step (`docs/performance.md`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "sse3,ssse3,sse4.1,sse4.2,popcnt,avx,avx2,bmi1,bmi2,lzcnt,movbe")]
+    fn run_v3<R: Rng>(&mut self, rng: &mut R) {
+        self.run(rng);
     }
 
     /// The step itself, in the paper's order; what a record needs beyond the life's own state.
@@ -486,6 +507,24 @@ impl<'a> Life<'a> {
         }
         (w.switches_in_window() >= k.oscillation_min_switches).then_some(KillCause::Oscillating)
     }
+}
+
+/// Whether this CPU has every feature [`Life::run_v3`] is compiled with (std caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn x86_64_v3() -> bool {
+    use std::arch::is_x86_feature_detected as has;
+    has!("sse3")
+        && has!("ssse3")
+        && has!("sse4.1")
+        && has!("sse4.2")
+        && has!("popcnt")
+        && has!("avx")
+        && has!("avx2")
+        && has!("bmi1")
+        && has!("bmi2")
+        && has!("lzcnt")
+        && has!("movbe")
 }
 
 /// The highest of the activations (all finite, 0 or more).
