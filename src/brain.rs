@@ -26,7 +26,9 @@ impl Genome {
 /// A genome mapped to its net: the weights copied into a matrix, unused inputs frozen.
 #[derive(Debug, Clone)]
 pub struct Perceptron {
-    weights: [[f32; NUM_SENSORS]; NUM_OUTPUTS],
+    /// `weights[i][j]`: input `i` to output `j`, so that one input's two products are one pair
+    /// (the two sums run side by side, each in the genome's order).
+    weights: [[f32; NUM_OUTPUTS]; NUM_SENSORS],
     bias: [f32; NUM_OUTPUTS],
     pub threshold: f32,
     /// 1 for a used input, 0 for a frozen one: its weight is ignored.
@@ -49,11 +51,11 @@ impl Perceptron {
         for &i in used {
             mask[i] = 1.0;
         }
-        let mut weights = [[0.0; NUM_SENSORS]; NUM_OUTPUTS];
+        let mut weights = [[0.0; NUM_OUTPUTS]; NUM_SENSORS];
         let mut bias = [0.0; NUM_OUTPUTS];
         for j in 0..NUM_OUTPUTS {
             for i in 0..NUM_SENSORS {
-                weights[j][i] = genome.0[Genome::weight_index(j, i)] * mask[i];
+                weights[i][j] = genome.0[Genome::weight_index(j, i)] * mask[i];
             }
             bias[j] = genome.0[Genome::bias_index(j)];
         }
@@ -75,15 +77,16 @@ impl Perceptron {
 
     #[inline(always)]
     fn sums(
-        weights: &[[f32; NUM_SENSORS]; NUM_OUTPUTS],
+        weights: &[[f32; NUM_OUTPUTS]; NUM_SENSORS],
         bias: &[f32; NUM_OUTPUTS],
         threshold: f32,
         inputs: &[f32; NUM_SENSORS],
     ) -> Decision {
+        // Each sum adds its products in input order, as `b_j + w_j0 x_0 + w_j1 x_1 + ...` reads.
         let mut net = *bias;
-        for (j, n) in net.iter_mut().enumerate() {
-            for i in 0..NUM_SENSORS {
-                *n += weights[j][i] * inputs[i];
+        for (w, x) in weights.iter().zip(inputs) {
+            for (n, w) in net.iter_mut().zip(w) {
+                *n += w * x;
             }
         }
         let outputs = [net[0] >= threshold, net[1] >= threshold];
@@ -97,7 +100,7 @@ impl Perceptron {
         for j in 0..NUM_OUTPUTS {
             let sign = if d.outputs[j] { 1.0 } else { -1.0 };
             for i in 0..NUM_SENSORS {
-                self.weights[j][i] += rate * r * sign * inputs[i] * self.mask[i];
+                self.weights[i][j] += rate * r * sign * inputs[i] * self.mask[i];
             }
             self.bias[j] += rate * r * sign;
         }

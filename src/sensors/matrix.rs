@@ -146,7 +146,9 @@ impl ActivationMatrix {
         let x = ((gap_mm - self.init_dist_mm) / self.interval_mm).max(0.0);
         match self.lookup {
             DistanceLookup::Nearest => {
-                let k = ((x + 0.5) as usize).min(self.ndistances - 1);
+                // x >= 0 (or NaN, which `max` made 0): a 32-bit conversion saturates to the same
+                // clamped row as a 64-bit one would, in fewer instructions.
+                let k = ((x + 0.5) as u32 as usize).min(self.ndistances - 1);
                 let row = self.row(k, a);
                 for s in 0..NUM_SENSORS {
                     acc[s] += row[s];

@@ -334,7 +334,7 @@ impl<'a> Life<'a> {
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> StepRecord {
         let pose_before = self.pose;
-        let s = self.advance::<false, R>(rng, choose);
+        let s = self.advance::<false, false, R>(rng, choose);
         StepRecord {
             step: self.step,
             pose_before,
@@ -360,19 +360,19 @@ impl<'a> Life<'a> {
             unsafe { self.run_v3(rng) };
             return;
         }
-        self.run(rng);
+        self.run::<false, R>(rng);
     }
 
-    /// The rest of the life, by the loop compiled for its stages.
+    /// The rest of the life, by the loop compiled for its stages (`SSE41`: see [`Life::advance`]).
     #[inline(always)]
-    fn run<R: Rng>(&mut self, rng: &mut R) {
+    fn run<const SSE41: bool, R: Rng>(&mut self, rng: &mut R) {
         if self.plain {
             while !self.finished() {
-                self.advance::<true, R>(rng, |_, d| d.action);
+                self.advance::<true, SSE41, R>(rng, |_, d| d.action);
             }
         } else {
             while !self.finished() {
-                self.advance::<false, R>(rng, |_, d| d.action);
+                self.advance::<false, SSE41, R>(rng, |_, d| d.action);
             }
         }
     }
@@ -383,14 +383,15 @@ impl<'a> Life<'a> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "sse3,ssse3,sse4.1,sse4.2,popcnt,avx,avx2,bmi1,bmi2,lzcnt,movbe")]
     fn run_v3<R: Rng>(&mut self, rng: &mut R) {
-        self.run(rng);
+        self.run::<true, R>(rng);
     }
 
     /// The step itself, in the paper's order; what a record needs beyond the life's own state.
     /// `PLAIN` (see [`Life::plain`]) compiles the step without the stages such a life never takes
-    /// and their branches and copies; any life may take `PLAIN = false`.
+    /// and their branches and copies; any life may take `PLAIN = false`. `SSE41` only where the
+    /// caller is compiled with SSE4.1 ([`Life::run_v3`]), for its one-instruction floor.
     #[inline(always)]
-    fn advance<const PLAIN: bool, R: Rng>(
+    fn advance<const PLAIN: bool, const SSE41: bool, R: Rng>(
         &mut self,
         rng: &mut R,
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
@@ -400,7 +401,8 @@ impl<'a> Life<'a> {
         let radius = settings.robot.radius_mm;
 
         // Sense.
-        let reading = match self.sensed.take() {
+        // (A plain life scores the activation as sensed: it never keeps a reading for later.)
+        let reading = match if PLAIN { None } else { self.sensed.take() } {
             Some(x) => x,
             None => self.sense::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng),
         };
@@ -463,7 +465,7 @@ impl<'a> Life<'a> {
         if !PLAIN && followed_light {
             self.window.clear();
         } else if settings.kill.enabled {
-            self.kill = self.kill_check(decision.action);
+            self.kill = self.kill_check::<SSE41>(decision.action);
         }
 
         // Modular mode: the battery drains; the floor sensor refills it on the charging area.
@@ -484,19 +486,21 @@ impl<'a> Life<'a> {
 
     /// The window rule: the cells occupied after each of the last `window_steps` steps.
     #[inline(always)]
-    fn kill_check(&mut self, action: Action) -> Option<KillCause> {
+    fn kill_check<const SSE41: bool>(&mut self, action: Action) -> Option<KillCause> {
         let k = &self.sim.settings.kill;
-        let cell =
-            cell_key(cell_index(self.pose.x_mm, k.cell_size_mm), cell_index(self.pose.y_mm, k.cell_size_mm));
+        let cell = cell_key(
+            cell_index::<SSE41>(self.pose.x_mm, k.cell_size_mm),
+            cell_index::<SSE41>(self.pose.y_mm, k.cell_size_mm),
+        );
         let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
         let w = &mut self.window;
         w.push(cell, turned);
         // Only a full window spent in at most two cells can kill.
-        if !w.full || w.streak < w.len() {
+        if !w.full() || w.streak < w.len() {
             return None;
         }
         if w.cur_run >= w.len() {
-            let turns = w.turns;
+            let turns = w.turns();
             return match k.one_cell {
                 OneCellRule::Always if turns > 0 => Some(KillCause::Spinning),
                 OneCellRule::Always => Some(KillCause::Stuck),
@@ -545,27 +549,28 @@ fn cell_key(x: i32, y: i32) -> u64 {
     (u64::from(x as u32) << 32) | u64::from(y as u32)
 }
 
-/// The kill grid's cell of a coordinate: `floor(v / cell)`, without a libm call for the positive
-/// coordinates a robot inside the arena has.
-#[inline]
-fn cell_index(v: f32, cell: f32) -> i32 {
+/// The kill grid's cell of a coordinate: `floor(v / cell)`. `SSE41`: compiled for a CPU that
+/// rounds in one instruction (the caller has SSE4.1 enabled); else without a libm call, by
+/// truncation and a correction: the same integer either way.
+#[inline(always)]
+fn cell_index<const SSE41: bool>(v: f32, cell: f32) -> i32 {
     let q = v / cell;
+    if SSE41 {
+        return q.floor() as i32;
+    }
     let t = q as i32;
     if (t as f32) > q { t - 1 } else { t }
 }
 
-/// The kill rule's memory of the last `window_steps` steps as running counts, so that a step costs
-/// the same few instructions whatever the window's length: a ring of per-step flags (turned; left
-/// the previous step's cell), their sums, and the streak of steps spent in the last two cells.
+/// The kill rule's memory of the last `window_steps` steps, kept so that a step costs the same few
+/// instructions whatever the window's length: per-step flags (turned; left the previous step's
+/// cell), and the streak of steps spent in the last two cells.
 #[derive(Debug, Clone)]
 struct KillWindow {
-    flags: Vec<u8>,
-    /// The slot the next step writes: once the ring is full, the oldest step's.
-    head: usize,
-    full: bool,
-    turns: usize,
-    /// Switch flags in the ring, the oldest step's included (its switch came from outside).
-    switches: usize,
+    len: usize,
+    /// Steps pushed since the window was last emptied, at most `len`: it is full at `len`.
+    filled: usize,
+    flags: StepFlags,
     /// The last two distinct cells visited, `cur` the latest (both the first cell until a second).
     cur: u64,
     prev: u64,
@@ -575,32 +580,49 @@ struct KillWindow {
     streak: usize,
 }
 
+/// The window's per-step flags.
+#[derive(Debug, Clone)]
+enum StepFlags {
+    /// A window of at most 64 steps (the paper's is 10): one bit a step, bit 0 the latest and bit
+    /// `len - 1` the oldest, so a push is two shifts and a count is one `popcnt`.
+    Bits { turned: u64, switched: u64, mask: u64 },
+    /// A longer window: a ring with running counts. `head` is the slot the next step writes (once
+    /// full, the oldest step's); `switches` counts the oldest step's switch too.
+    Ring { flags: Vec<u8>, head: usize, turns: usize, switches: usize },
+}
+
 const TURNED: u8 = 1;
 const SWITCHED: u8 = 2;
 
 impl KillWindow {
     fn new(window_steps: usize) -> KillWindow {
-        KillWindow {
-            flags: vec![0; window_steps.max(1)],
-            head: 0,
-            full: false,
-            turns: 0,
-            switches: 0,
-            cur: 0,
-            prev: 0,
-            cur_run: 0,
-            streak: 0,
-        }
+        let len = window_steps.max(1);
+        let flags = if len <= 64 {
+            StepFlags::Bits { turned: 0, switched: 0, mask: u64::MAX >> (64 - len) }
+        } else {
+            StepFlags::Ring { flags: vec![0; len], head: 0, turns: 0, switches: 0 }
+        };
+        KillWindow { len, filled: 0, flags, cur: 0, prev: 0, cur_run: 0, streak: 0 }
     }
 
     fn len(&self) -> usize {
-        self.flags.len()
+        self.len
+    }
+
+    fn full(&self) -> bool {
+        self.filled == self.len
     }
 
     /// Empties the window in place (a light-following step does, every step of homing).
     fn clear(&mut self) {
-        self.flags.fill(0);
-        (self.head, self.full, self.turns, self.switches) = (0, false, 0, 0);
+        match &mut self.flags {
+            StepFlags::Bits { turned, switched, .. } => (*turned, *switched) = (0, 0),
+            StepFlags::Ring { flags, head, turns, switches } => {
+                flags.fill(0);
+                (*head, *turns, *switches) = (0, 0, 0);
+            }
+        }
+        self.filled = 0;
         (self.cur, self.prev, self.cur_run, self.streak) = (0, 0, 0, 0);
     }
 
@@ -619,25 +641,47 @@ impl KillWindow {
             self.streak = self.cur_run + 1;
             (self.prev, self.cur, self.cur_run) = (self.cur, cell, 1);
         }
-        if self.full {
-            let old = self.flags[self.head];
-            self.turns -= usize::from(old & TURNED != 0);
-            self.switches -= usize::from(old & SWITCHED != 0);
+        let was_full = self.full();
+        self.filled += usize::from(!was_full);
+        match &mut self.flags {
+            StepFlags::Bits { turned: t, switched: s, mask } => {
+                *t = ((*t << 1) | u64::from(turned)) & *mask;
+                *s = ((*s << 1) | u64::from(switched)) & *mask;
+            }
+            StepFlags::Ring { flags, head, turns, switches } => {
+                if was_full {
+                    let old = flags[*head];
+                    *turns -= usize::from(old & TURNED != 0);
+                    *switches -= usize::from(old & SWITCHED != 0);
+                }
+                flags[*head] = u8::from(turned) | (u8::from(switched) << 1);
+                *turns += usize::from(turned);
+                *switches += usize::from(switched);
+                *head += 1;
+                if *head == flags.len() {
+                    *head = 0;
+                }
+            }
         }
-        self.flags[self.head] = u8::from(turned) | (u8::from(switched) << 1);
-        self.turns += usize::from(turned);
-        self.switches += usize::from(switched);
-        self.head += 1;
-        if self.head == self.flags.len() {
-            self.head = 0;
-            self.full = true;
+    }
+
+    /// Turning steps in the window.
+    fn turns(&self) -> usize {
+        match &self.flags {
+            StepFlags::Bits { turned, .. } => turned.count_ones() as usize,
+            StepFlags::Ring { turns, .. } => *turns,
         }
     }
 
     /// Cell changes between consecutive steps of a full window (the oldest step's own switch, from
     /// a step outside the window, not counted).
     fn switches_in_window(&self) -> usize {
-        self.switches - usize::from(self.flags[self.head] & SWITCHED != 0)
+        match &self.flags {
+            StepFlags::Bits { switched, mask, .. } => (switched & (mask >> 1)).count_ones() as usize,
+            StepFlags::Ring { flags, head, switches, .. } => {
+                switches - usize::from(flags[*head] & SWITCHED != 0)
+            }
+        }
     }
 }
 
@@ -656,4 +700,52 @@ fn gaussian<R: Rng>(rng: &mut R) -> f32 {
     let u1 = rng.random::<f32>().max(f32::MIN_POSITIVE);
     let u2 = rng.random::<f32>();
     (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The window as a ring, whatever its length (the representation of windows over 64 steps).
+    fn ring_window(len: usize) -> KillWindow {
+        let mut w = KillWindow::new(len);
+        w.flags = StepFlags::Ring { flags: vec![0; len], head: 0, turns: 0, switches: 0 };
+        w
+    }
+
+    /// Both representations of the step flags count the same turns and switches after every step,
+    /// for walks that stay in few cells (so full windows in one or two cells happen), with clears.
+    #[test]
+    fn bit_and_ring_windows_count_alike() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for len in [1, 2, 3, 10, 63, 64] {
+            let (mut bits, mut ring) = (KillWindow::new(len), ring_window(len));
+            assert!(matches!(bits.flags, StepFlags::Bits { .. }));
+            let mut full_checks = 0;
+            for step in 0..20_000 {
+                if step % 5_000 == 4_999 {
+                    bits.clear();
+                    ring.clear();
+                }
+                let cell = rng.random_range(0..3u64);
+                let turned = rng.random_bool(0.5);
+                bits.push(cell, turned);
+                ring.push(cell, turned);
+                assert_eq!(bits.full(), ring.full(), "len {len}, step {step}");
+                assert_eq!((bits.streak, bits.cur_run), (ring.streak, ring.cur_run));
+                if bits.full() {
+                    assert_eq!(bits.turns(), ring.turns(), "len {len}, step {step}");
+                    assert_eq!(
+                        bits.switches_in_window(),
+                        ring.switches_in_window(),
+                        "len {len}, step {step}"
+                    );
+                    full_checks += 1;
+                }
+            }
+            assert!(full_checks > 10_000, "len {len}");
+        }
+        assert!(matches!(KillWindow::new(65).flags, StepFlags::Ring { .. }));
+    }
 }

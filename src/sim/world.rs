@@ -99,8 +99,8 @@ struct Grid {
     inv: (f32, f32),
     cols: usize,
     /// The last column and row, for clamping.
-    max_col: i32,
-    max_row: i32,
+    max_col: f32,
+    max_row: f32,
     /// Per cell, its range of `items`.
     spans: Vec<[u32; 2]>,
     items: Vec<u32>,
@@ -204,8 +204,8 @@ impl Grid {
         Grid {
             inv: (1.0 / cw, 1.0 / ch),
             cols,
-            max_col: cols as i32 - 1,
-            max_row: rows as i32 - 1,
+            max_col: (cols - 1) as f32,
+            max_row: (rows - 1) as f32,
             spans,
             items,
         }
@@ -213,10 +213,13 @@ impl Grid {
 
     #[inline(always)]
     fn cell(&self, p: &Point2<f32>) -> &[u32] {
-        // 32-bit conversions (one instruction each on x86-64, unlike f32 to u64); at most 4096
-        // columns and rows, so the clamps are exact.
-        let c = ((p.x * self.inv.0) as i32).clamp(0, self.max_col) as usize;
-        let r = ((p.y * self.inv.1) as i32).clamp(0, self.max_row) as usize;
+        // The clamps come first, in floats (`max` takes NaN to 0), so that the conversion needs no
+        // saturation: the same cell as `(v as i32).clamp(0, max)` for every input, in three
+        // instructions a coordinate instead of ten.
+        let c = (p.x * self.inv.0).max(0.0).min(self.max_col);
+        let r = (p.y * self.inv.1).max(0.0).min(self.max_row);
+        // SAFETY: `c` and `r` are finite, in [0, 4095] (at most 4096 columns and rows).
+        let (c, r) = unsafe { (c.to_int_unchecked::<u32>() as usize, r.to_int_unchecked::<u32>() as usize) };
         let [start, end] = self.spans[r * self.cols + c];
         &self.items[start as usize..end as usize]
     }
