@@ -642,7 +642,7 @@ impl KillWindow {
             (self.prev, self.cur, self.cur_run) = (self.cur, cell, 1);
         }
         let was_full = self.full();
-        self.filled += usize::from(!was_full);
+        self.filled = (self.filled + 1).min(self.len);
         match &mut self.flags {
             StepFlags::Bits { turned: t, switched: s, mask } => {
                 *t = ((*t << 1) | u64::from(turned)) & *mask;
