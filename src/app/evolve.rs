@@ -92,6 +92,8 @@ pub struct RunPlan<'a> {
     pub replay_before: bool,
     pub replay_every: Option<usize>,
     pub bar: ProgressBar,
+    /// The recording's last run: its fitness figure is whole once its generations are.
+    pub last_run: bool,
 }
 
 /// What one run leaves besides its files.
@@ -259,6 +261,7 @@ pub fn run_one(
             (evolution, persist)
         }
     };
+    plan.logger.send(LogMsg::GenerationsDone { figure: plan.last_run });
     persist.finish(evolution.completed)?;
     // For the resume tests: die as a kill would, in the window between the end of the evolution
     // and the run's last files.
@@ -379,6 +382,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         replay_before: resume.is_none(),
         replay_every: args.replay_every,
         bar: progress_bar(ga_settings.generations as u64 + 1, &name),
+        last_run: true,
     };
     if let Some(cp) = &resume {
         eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, out.display());

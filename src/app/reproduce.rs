@@ -274,6 +274,7 @@ fn experiment(
             replay_before: false,
             replay_every: None,
             bar: bar.clone(),
+            last_run: r + 1 == p.sims.len(),
         };
         let outcome = run_one(sim, pool, &folder, &plan, None)?;
         stopped = !outcome.completed;

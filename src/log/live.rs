@@ -88,7 +88,10 @@ impl LogSink for LiveSink {
         }
     }
 
+    /// Waits at most `CLOSE_FLUSH` whatever the caller asks: a flush must not hold the stream's
+    /// pipeline (and the file's sink with it) for a viewer that takes nothing.
     fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        let timeout = timeout.min(CLOSE_FLUSH);
         let Some(tx) = &self.tx else { return Ok(()) };
         let (reply, answer) = bounded(1);
         tx.try_send(Cmd::Flush(reply, timeout)).map_err(|_| SinkFlushError::Timeout)?;

@@ -251,6 +251,8 @@ struct State {
     pending: Vec<PendingGeneration>,
     /// When a watching viewer was last sent the series and the figure.
     last_live_update: std::time::Instant,
+    /// The figure in the recording shows every generation received.
+    figure_current: bool,
 }
 
 /// One generation's series values and summary, waiting to be sent as columns.
@@ -278,6 +280,7 @@ fn run(
         live,
         pending: Vec::new(),
         last_live_update: std::time::Instant::now(),
+        figure_current: true,
     };
     let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
     let mut busy = std::time::Duration::ZERO;
@@ -288,8 +291,9 @@ fn run(
     }
     let started = std::time::Instant::now();
     state.flush_generations()?;
-    state.rec.reset_time();
-    state.curves.log(&state.rec)?;
+    if !state.figure_current {
+        state.log_figure()?;
+    }
     // Dropping the last clone of the stream flushes every sink and writes the .rrd footer.
     drop(state);
     if profile {
@@ -299,6 +303,13 @@ fn run(
 }
 
 impl State {
+    fn log_figure(&mut self) -> anyhow::Result<()> {
+        self.rec.reset_time();
+        self.curves.log(&self.rec)?;
+        self.figure_current = true;
+        Ok(())
+    }
+
     /// Sends the pending generations: per series, one column chunk each for best, mean, worst and
     /// the event log, on the `generation` timeline.
     fn flush_generations(&mut self) -> anyhow::Result<()> {
@@ -359,6 +370,7 @@ impl State {
                         .map_or(String::new(), |k| format!(" (killed: {})", k.name()))
                 );
                 self.curves.push(series.as_deref(), &stats);
+                self.figure_current = false;
                 self.pending.push(PendingGeneration {
                     prefix,
                     generation: stats.generation as i64,
@@ -369,8 +381,7 @@ impl State {
                 // whole; a file gets them in batches, and the figure at the end.
                 if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
                     self.flush_generations()?;
-                    self.rec.reset_time();
-                    self.curves.log(&self.rec)?;
+                    self.log_figure()?;
                     self.last_live_update = std::time::Instant::now();
                 } else if self.pending.len() >= FILE_BATCH_GENERATIONS {
                     self.flush_generations()?;
@@ -383,6 +394,17 @@ impl State {
                 rec.log("fitness/mean_of_runs/mean", &rerun::Scalars::single(mean))?;
             }
             LogMsg::Replay(r) => draw::log_replay(rec, &self.env, &self.robot, &r)?,
+            LogMsg::GenerationsDone { figure } => {
+                self.flush_generations()?;
+                if figure {
+                    self.log_figure()?;
+                }
+                // Into the file now, not at the end: it is encoded while the final tests run. (A
+                // viewer's batcher sends at once anyway, and a flush would wait for the viewer.)
+                if !self.live {
+                    self.rec.flush_async()?;
+                }
+            }
             LogMsg::Event { generation, text } => {
                 rec.reset_time();
                 match generation {

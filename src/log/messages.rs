@@ -41,6 +41,12 @@ pub enum LogMsg {
         mean: f64,
     },
     Replay(Box<Replay>),
+    /// A run's generations are all sent: what waits for them goes out now, while the run's final
+    /// tests are evaluated, rather than at the end (the series, and with `figure` the fitness
+    /// figure: the recording's last run says so).
+    GenerationsDone {
+        figure: bool,
+    },
     /// A line for the event log, at a generation (or static when None).
     Event {
         generation: Option<usize>,
