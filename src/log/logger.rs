@@ -26,7 +26,7 @@ const VIEWER_INSTALL_HINT: &str =
 /// share (`docs/performance.md`).
 const LIVE_UPDATE_EVERY: std::time::Duration = std::time::Duration::from_millis(100);
 /// Without a viewer, the generations' series go to the file in batches of this many.
-const FILE_BATCH_GENERATIONS: usize = 25;
+const FILE_BATCH_GENERATIONS: usize = 250;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
 const CHANNEL_CAPACITY: usize = 256;
 
