@@ -193,24 +193,29 @@ fn reproduction_cost() -> anyhow::Result<()> {
 }
 
 /// The wall time of a whole `neurogen evolve` (Table 1, env2) with `--save` against
-/// `--no-recording`, alternating runs of this same binary, and the size of the recording.
+/// `--no-recording`, alternating runs of this same binary, and the size of the recording: for the
+/// default 100 generations, and for 1000 (most of a recording's cost is the same for any length:
+/// the stream, the blueprint, the final replay and the footer).
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    let (mut without, mut with) = (Vec::new(), Vec::new());
-    for _ in 0..args.repeats.max(1) {
-        without.push(timed_evolve(&dir, &["--no-recording".as_ref()])?.0);
-        with.push(timed_evolve(&dir, &["--save".as_ref(), rrd.as_os_str()])?.0);
+    for generations in ["100", "1000"] {
+        let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
+        let (mut without, mut with) = (Vec::new(), Vec::new());
+        for _ in 0..args.repeats.max(1) {
+            without.push(timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat())?.0);
+            with.push(timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat())?.0);
+        }
+        let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
+        let (a, b) = (median(without), median(with));
+        println!(
+            "recording: evolve env2 ({generations} generations, Table 1) {a:.3} s without, {b:.3} s with --save: ratio {:.3} ({:+.1} %); the .rrd is {:.2} MB",
+            b / a,
+            100.0 * (b / a - 1.0),
+            size as f64 / 1e6
+        );
     }
-    let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
-    let (a, b) = (median(without), median(with));
-    println!(
-        "recording: evolve env2 (100 generations, Table 1) {a:.3} s without, {b:.3} s with --save: ratio {:.3} ({:+.1} %); the .rrd is {:.2} MB",
-        b / a,
-        100.0 * (b / a - 1.0),
-        size as f64 / 1e6
-    );
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
 }
