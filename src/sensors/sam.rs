@@ -33,9 +33,10 @@ impl SamTable {
 
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
         let err = |line: usize, message: String| InputError::Line { file: origin.into(), line, message };
-        let total_lines = text.lines().count();
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
-        let mut next_nonempty = |what: &str| -> Result<(usize, &str), InputError> {
+        // What was expected is only put into words when it is missing (a table has thousands of
+        // rows, and every process reads the built-in ones).
+        let mut next_nonempty = |what: &dyn Fn() -> String| -> Result<(usize, &str), InputError> {
             for (n, l) in lines.by_ref() {
                 if !l.is_empty() {
                     return Ok((n, l));
@@ -43,12 +44,13 @@ impl SamTable {
             }
             Err(InputError::Line {
                 file: origin.into(),
-                line: total_lines,
-                message: format!("file ends early: expected {what}"),
+                line: text.lines().count(),
+                message: format!("file ends early: expected {}", what()),
             })
         };
 
-        let (n, header) = next_nonempty("the header `nsensors nangles ndistances initdist interval`")?;
+        let (n, header) =
+            next_nonempty(&|| "the header `nsensors nangles ndistances initdist interval`".to_string())?;
         let fields: Vec<&str> = header.split_whitespace().collect();
         if fields.len() != 5 {
             return Err(err(
@@ -93,7 +95,7 @@ impl SamTable {
         let mut raw = Vec::with_capacity(cells);
         let mut warnings = Vec::new();
         for k in 0..ndistances {
-            let (n, turn) = next_nonempty(&format!("`TURN {k}`"))?;
+            let (n, turn) = next_nonempty(&|| format!("`TURN {k}`"))?;
             let parts: Vec<&str> = turn.split_whitespace().collect();
             let label = match parts[..] {
                 ["TURN", label] => label.parse::<usize>().ok(),
@@ -107,9 +109,9 @@ impl SamTable {
                 None => return Err(err(n, format!("found `{turn}`: expected `TURN {k}`"))),
             }
             for a in 0..nangles {
-                let (n, row) = next_nonempty(&format!("angle row {a} of TURN {k}"))?;
+                let (n, row) = next_nonempty(&|| format!("angle row {a} of TURN {k}"))?;
                 let before = raw.len();
-                for v in row.split_whitespace() {
+                for v in row.split_ascii_whitespace() {
                     let value = v.parse::<u16>().ok().filter(|v| *v <= RAW_MAX).ok_or_else(|| {
                         err(
                             n,
@@ -131,11 +133,11 @@ impl SamTable {
                 }
             }
         }
-        let (n, end) = next_nonempty("`END`")?;
+        let (n, end) = next_nonempty(&|| "`END`".to_string())?;
         if end != "END" {
             return Err(err(n, format!("found `{end}`: expected `END` after {ndistances} TURN blocks")));
         }
-        if let Ok((n, extra)) = next_nonempty("") {
+        if let Ok((n, extra)) = next_nonempty(&String::new) {
             return Err(err(n, format!("found `{extra}` after `END`: expected the end of the file")));
         }
         Ok(SamTable { nsensors, nangles, ndistances, init_dist_mm, interval_mm, raw, warnings })
