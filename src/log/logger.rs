@@ -378,7 +378,8 @@ impl State {
                     text,
                 });
                 // A viewer watching gets the generations ten times a second with the figure redrawn
-                // whole; a file gets them in batches, and the figure at the end.
+                // whole; a file gets them in batches, and the figure once the run's generations are
+                // done (`GenerationsDone`) or at the end.
                 if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
                     self.flush_generations()?;
                     self.log_figure()?;
