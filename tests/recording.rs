@@ -58,6 +58,7 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         "/figure/curves",
         "/figure/frame",
         "/before/robot",
+        "/before/robot/sensors",
         "/before/robot/trail",
         "/before/robot/path",
         "/before/inputs",
@@ -117,13 +118,29 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         assert!(v[2..4].iter().all(|y| *y == 0.0 || *y == 1.0), "outputs at step {step}: {v:?}");
         assert_eq!(v[4], v[2] + 2.0 * v[3], "the action the outputs choose at step {step}: {v:?}");
     }
-    let cones = rrd.rows::<rerun::components::LineStrip2D>(
-        "/after/robot",
-        "step",
+    // The heading and the eight cones are drawn once in the robot's frame; at each step their
+    // transform puts them on the body, and each has its colour.
+    let shapes = rrd.static_values::<rerun::components::LineStrip2D>(
+        "/after/robot/sensors",
         rerun::LineStrips2D::descriptor_strips().component,
     );
-    assert_eq!(cones.len(), steps.len());
-    assert!(cones.iter().all(|(_, c)| c.len() == 8), "eight cones a step");
+    assert_eq!(shapes.len(), 9, "the heading and eight cones");
+    let colors = rrd.rows::<rerun::components::Color>(
+        "/after/robot/sensors",
+        "step",
+        rerun::LineStrips2D::descriptor_colors().component,
+    );
+    assert_eq!(colors.len(), steps.len());
+    assert!(colors.iter().all(|(_, c)| c.len() == 9), "a colour a shape a step");
+    let moved = rrd.rows::<rerun::components::Translation3D>(
+        "/after/robot/sensors",
+        "step",
+        rerun::Transform3D::descriptor_translation().component,
+    );
+    assert_eq!(moved.len(), steps.len());
+    for ((step, at), (_, center)) in moved.iter().zip(&steps) {
+        assert_eq!([at[0].0.0[0], at[0].0.0[1]], *center, "the cones on the body at step {step}");
+    }
 }
 
 #[test]

@@ -2,12 +2,12 @@
 //! every point is flipped here, at the logging boundary, and nowhere else.
 
 use rerun::{
-    AnnotationContext, Arrows2D, BarChart, Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream,
-    Scalars, SeriesLines, TextLog,
+    AnnotationContext, BarChart, Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars,
+    SeriesLines, TextLog, Transform3D,
 };
 
 use rerun::components::LineStrip2D;
-use rerun::datatypes::{Rgba32, Vec2D};
+use rerun::datatypes::{Angle, Rgba32, RotationAxisAngle, Vec2D};
 
 use super::messages::Replay;
 use crate::ga::GenerationStats;
@@ -50,9 +50,6 @@ impl Flip {
     pub fn point(&self, x: f32, y: f32) -> [f32; 2] {
         [x, self.height_mm - y]
     }
-    pub fn vector(&self, dx: f32, dy: f32) -> [f32; 2] {
-        [dx, -dy]
-    }
 }
 
 pub fn log_legend(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
@@ -76,11 +73,7 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
     let border = vec![f.point(0.0, 0.0), f.point(w, 0.0), f.point(w, h), f.point(0.0, h), f.point(0.0, 0.0)];
     rec.log_static(
         "world/walls",
-        &LineStrips2D::new([border])
-            .with_radii([3.0])
-            .with_class_ids([class::WALL])
-            .with_colors([WALL_COLOR])
-            .with_show_labels(false),
+        &LineStrips2D::new([border]).with_radii([3.0]).with_class_ids([class::WALL]).with_show_labels(false),
     )?;
     let mut centers = Vec::new();
     let mut radii = Vec::new();
@@ -104,7 +97,6 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
             &Points2D::new(centers)
                 .with_radii(radii)
                 .with_class_ids([class::OBSTACLE])
-                .with_colors([OBSTACLE_COLOR])
                 .with_show_labels(false),
         )?;
     }
@@ -114,7 +106,6 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
             &LineStrips2D::new(polygons)
                 .with_radii([2.0])
                 .with_class_ids([class::OBSTACLE])
-                .with_colors([OBSTACLE_COLOR])
                 .with_show_labels(false),
         )?;
     }
@@ -124,7 +115,6 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
             &Points2D::new([f.point(c.center_mm[0], c.center_mm[1])])
                 .with_radii([c.radius_mm])
                 .with_class_ids([class::CHARGER])
-                .with_colors([CHARGER_COLOR])
                 .with_show_labels(false)
                 .with_draw_order(-10.0),
         )?;
@@ -135,7 +125,6 @@ pub fn log_world(rec: &RecordingStream, env: &EnvironmentSpec) -> rerun::Recordi
             &Points2D::new([f.point(l.position_mm[0], l.position_mm[1])])
                 .with_radii([14.0])
                 .with_class_ids([class::LAMP])
-                .with_colors([LAMP_COLOR])
                 .with_labels(["lamp"]),
         )?;
     }
@@ -199,10 +188,12 @@ fn activation_color(a: f32) -> Color {
     Color::from_rgb(lerp(90.0, 255.0), lerp(90.0, 40.0), lerp(100.0, 40.0))
 }
 
-/// A sensor cone as a closed strip, built as Rerun's own type (one allocation per cone).
-fn cone(f: Flip, pose: &Pose, robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
-    let dir = pose.heading_rad + angle_deg.to_radians();
-    let (x, y) = (pose.x_mm + robot.radius_mm * dir.cos(), pose.y_mm + robot.radius_mm * dir.sin());
+/// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's), drawn
+/// once: the body's transform carries it with the robot.
+fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
+    let f = Flip { height_mm: 0.0 };
+    let dir = angle_deg.to_radians();
+    let (x, y) = (robot.radius_mm * dir.cos(), robot.radius_mm * dir.sin());
     let apex = Vec2D(f.point(x, y));
     let mut strip = Vec::with_capacity(CONE_ARC_SEGMENTS + 3);
     strip.push(apex);
@@ -235,30 +226,33 @@ pub fn log_replay(
     let lived_steps = || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
     let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
 
-    // What does not change over the life, once: the robot's style (its body, heading and sensor
-    // cones are one entity), the trail's, the whole path (faint), the series' names.
+    let sensors = robot.sensor_angles_deg.len().min(8);
+    // What does not change over the life, once: the body's outline, the heading (a line from the
+    // centre to the rim) and the sensor cones in the robot's own frame, the trail's style, the whole
+    // path (faint), the series' names.
     rec.log_static(
         e("robot"),
-        &[
-            &Ellipses2D::update_fields()
-                .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
-                .with_line_radii([2.5])
-                .with_colors([ROBOT_COLOR])
-                .with_class_ids([class::ROBOT]) as &dyn rerun::AsComponents,
-            &Arrows2D::update_fields().with_colors([ROBOT_COLOR]).with_radii([1.5]),
-            &LineStrips2D::update_fields().with_class_ids([class::SENSOR]).with_show_labels(false),
-        ],
+        &Ellipses2D::update_fields()
+            .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
+            .with_line_radii([2.5])
+            .with_class_ids([class::ROBOT]),
+    )?;
+    rec.log_static(
+        e("robot/sensors"),
+        &LineStrips2D::new(
+            std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])]))
+                .chain(robot.sensor_angles_deg.iter().take(sensors).map(|a| cone(robot, *a))),
+        ),
     )?;
     rec.log_static(
         e("robot/trail"),
-        &LineStrips2D::update_fields().with_radii([1.5]).with_colors([TRAIL_COLOR]).with_show_labels(false),
+        &LineStrips2D::update_fields().with_radii([1.5]).with_colors([TRAIL_COLOR]),
     )?;
     rec.log_static(
         e("robot/path"),
         &LineStrips2D::new([centers.clone()])
             .with_radii([0.8])
             .with_colors([Color::from_unmultiplied_rgba(255, 150, 60, 70)])
-            .with_show_labels(false)
             .with_draw_order(-5.0),
     )?;
     let net_names = ["net_1", "net_2", "y_1", "y_2", "action"];
@@ -271,48 +265,47 @@ pub fn log_replay(
             .with_widths([2.0]),
     )?;
 
-    // The robot at every step, one chunk (Rerun's cost is mostly per chunk, and a style column
-    // per row costs more than the static chunk it saves: measured): its body labelled with the
-    // action it chose, its heading and its sensor cones.
+    // At every step, one chunk per entity (Rerun's cost is mostly per column, then per byte): the
+    // body where it is, labelled with the action it chose (in the world's frame: the viewer puts
+    // the labels of a transformed entity at its frame's origin); the heading and the cones moved
+    // onto the robot by a transform (the view is y-down, so a model heading h is a turn of -h),
+    // each cone coloured and widened by its sensor's activation.
     let labels: Vec<String> = std::iter::once("start".to_string())
         .chain(r.steps.iter().map(|s| s.decision.action.name().to_string()))
         .collect();
-    let headings: Vec<[f32; 2]> = poses
-        .iter()
-        .map(|p| {
-            let (s, c) = p.heading_rad.sin_cos();
-            f.vector(robot.radius_mm * c, robot.radius_mm * s)
-        })
-        .collect();
-    let mut cones = Vec::with_capacity(8 * n);
+    rec.send_columns(
+        e("robot"),
+        [all_steps.clone()],
+        Ellipses2D::update_fields()
+            .with_centers(centers.clone())
+            .with_labels(labels)
+            .columns_of_unit_batches()?,
+    )?;
     let mut colors = Vec::with_capacity(8 * n);
     let mut radii = Vec::with_capacity(8 * n);
-    for (pose, x) in poses.iter().zip(&inputs) {
-        for (angle, a) in robot.sensor_angles_deg.iter().zip(x) {
-            cones.push(cone(f, pose, robot, *angle));
+    for x in &inputs {
+        colors.push(ROBOT_COLOR);
+        radii.push(1.5);
+        for a in x.iter().take(sensors) {
             colors.push(activation_color(*a));
             radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
         }
     }
-    let sensors = robot.sensor_angles_deg.len().min(8);
-    let robot_columns = Ellipses2D::update_fields()
-        .with_centers(centers.clone())
-        .with_labels(labels)
+    let sensor_columns = Transform3D::update_fields()
+        .with_many_translation(centers.iter().map(|c| [c[0], c[1], 0.0]))
+        .with_many_rotation_axis_angle(
+            poses
+                .iter()
+                .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
+        )
         .columns_of_unit_batches()?
         .chain(
-            Arrows2D::update_fields()
-                .with_origins(centers.clone())
-                .with_vectors(headings)
-                .columns_of_unit_batches()?,
-        )
-        .chain(
             LineStrips2D::update_fields()
-                .with_strips(cones)
                 .with_colors(colors)
                 .with_radii(radii)
-                .columns(std::iter::repeat_n(sensors, n))?,
+                .columns(std::iter::repeat_n(sensors + 1, n))?,
         );
-    rec.send_columns(e("robot"), [all_steps.clone()], robot_columns)?;
+    rec.send_columns(e("robot/sensors"), [all_steps.clone()], sensor_columns)?;
     // The recent trail.
     let trails: Vec<LineStrip2D> = (0..n)
         .map(|i| {
@@ -512,7 +505,7 @@ impl FitnessFigure {
             let mean: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.2)]).collect();
             let strips = LineStrips2D::new([best, mean]).with_colors([dim(BEST_COLOR), dim(MEAN_COLOR)]);
             let strips = if many {
-                strips.with_radii([1.0, 1.0]).with_show_labels(false)
+                strips.with_radii([1.0, 1.0])
             } else {
                 strips.with_radii([2.5, 2.5]).with_labels(["best", "average"])
             };
@@ -562,8 +555,7 @@ impl FitnessFigure {
             &[
                 &LineStrips2D::new(frame)
                     .with_colors([WALL_COLOR, grid_color, grid_color, grid_color, grid_color])
-                    .with_radii([1.5, 0.8, 0.8, 0.8, 0.8])
-                    .with_show_labels(false) as &dyn rerun::AsComponents,
+                    .with_radii([1.5, 0.8, 0.8, 0.8, 0.8]) as &dyn rerun::AsComponents,
                 &Points2D::new(ticks).with_radii([0.5]).with_colors([WALL_COLOR]).with_labels(labels),
             ],
         )?;

@@ -66,6 +66,18 @@ impl Rrd {
         rows
     }
 
+    /// The values of a component logged static at an entity.
+    pub fn static_values<C: rerun::Component + Clone>(
+        &self,
+        entity: &str,
+        component: ComponentIdentifier,
+    ) -> Vec<C> {
+        self.of(entity)
+            .filter(|c| c.is_static())
+            .flat_map(|c| c.iter_component::<C>(component).flat_map(|v| v.to_vec()).collect::<Vec<C>>())
+            .collect()
+    }
+
     pub fn scalars(&self, entity: &str, timeline: &'static str) -> Vec<(i64, f64)> {
         self.series(entity, timeline, 0)
     }
