@@ -173,6 +173,9 @@ impl Logger {
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
             .spawn(move || {
+                if !live {
+                    yield_to_the_evolution();
+                }
                 let rec = rerun::RecordingStreamBuilder::new("neurogen")
                     .recording_name(recording_name)
                     .with_blueprint(blueprint)
@@ -303,6 +306,20 @@ impl Drop for Logger {
         if let Err(e) = self.shutdown() {
             eprintln!("neurogen: recording: {e:#}");
         }
+    }
+}
+
+/// A file's recording takes only the CPU the evolution leaves: this thread, and Rerun's batcher
+/// and forwarder which it starts (threads inherit the policy), run at Linux's idle priority. The
+/// bounded channel keeps it from falling far behind. A viewer's stream keeps normal priority, to
+/// stay live.
+fn yield_to_the_evolution() {
+    #[cfg(target_os = "linux")]
+    {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: a plain system call on the calling thread (pid 0) with a valid parameter.
+        // Best effort: if it fails the recording runs at normal priority.
+        let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
     }
 }
 
