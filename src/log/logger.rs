@@ -309,10 +309,12 @@ impl Drop for Logger {
     }
 }
 
-/// A file's recording takes only the CPU the evolution leaves: this thread, and Rerun's batcher
-/// and forwarder which it starts (threads inherit the policy), run at Linux's idle priority. The
-/// bounded channel keeps it from falling far behind. A viewer's stream keeps normal priority, to
-/// stay live.
+/// A file's recording takes only the CPU the evolution leaves (the gaps between generations and
+/// lives): this thread, and Rerun's batcher and forwarder which it starts (threads inherit the
+/// policy), run at Linux's idle priority, so they never pre-empt an evaluation thread in
+/// mid-generation; the bounded channel keeps them from falling far behind. A viewer's stream keeps
+/// normal priority: it is sent ten times a second, and at idle priority the evolution waited on
+/// the full channel (measured, `docs/performance.md`).
 fn yield_to_the_evolution() {
     #[cfg(target_os = "linux")]
     {
