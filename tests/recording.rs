@@ -138,7 +138,8 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         rerun::Transform3D::descriptor_translation().component,
     );
     assert_eq!(moved.len(), steps.len());
-    for ((step, at), (_, center)) in moved.iter().zip(&steps) {
+    for ((step, at), (body_step, center)) in moved.iter().zip(&steps) {
+        assert_eq!(step, body_step);
         assert_eq!([at[0].0.0[0], at[0].0.0[1]], *center, "the cones on the body at step {step}");
     }
 }
