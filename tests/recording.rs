@@ -427,9 +427,19 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
 fn a_recording_appears_under_its_name_only_when_whole() {
     let dir = temp_dir("recording-whole");
     let rrd = dir.join("whole.rrd");
-    let part = dir.join("whole.rrd.part");
     evolve(&dir.join("run"), &rrd, &[]);
-    assert!(rrd.is_file() && !part.exists(), "a finished run leaves the .rrd and no .part");
+    let parts = || -> Vec<_> {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".part"))
+            .collect()
+    };
+    assert!(
+        rrd.is_file() && parts().is_empty(),
+        "a finished run leaves the .rrd and no .part: {:?}",
+        parts()
+    );
     Rrd::read(&rrd);
 
     // A run killed outright leaves only the part, never a footerless file under the final name.
@@ -442,7 +452,7 @@ fn a_recording_appears_under_its_name_only_when_whole() {
         .stderr(Stdio::null())
         .spawn()
         .expect("run neurogen");
-    let killed_part = dir.join("killed.rrd.part");
+    let killed_part = dir.join(format!("killed.rrd.{}.part", child.id()));
     let deadline = Instant::now() + Duration::from_secs(60);
     while !killed_part.exists() {
         assert!(Instant::now() < deadline, "no .part file appeared");
@@ -453,4 +463,34 @@ fn a_recording_appears_under_its_name_only_when_whole() {
     child.wait().expect("wait");
     assert!(killed_part.is_file(), "the killed run's part is kept");
     assert!(!killed.exists(), "no recording under the final name for a killed run");
+}
+
+#[test]
+fn runs_saving_to_the_same_name_at_once_each_write_their_own_file() {
+    let dir = temp_dir("recording-same-name");
+    let rrd = dir.join("same.rrd");
+    let start = |seed: &str, out: &str| {
+        neurogen()
+            .args(["evolve", "--env", "env2", "--generations", "20", "--seed", seed, "--out"])
+            .arg(dir.join(out))
+            .arg("--save")
+            .arg(&rrd)
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("run neurogen")
+    };
+    let runs = [start("1", "a"), start("2", "b"), start("3", "c")];
+    for run in runs {
+        let o = run.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    // The last to finish left a whole recording under the name, and no run's part is left over.
+    let whole = Rrd::read(&rrd);
+    assert!(whole.entity_paths().contains("/after/robot"), "a whole recording");
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".part"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }

@@ -102,10 +102,12 @@ fn spawn_viewer() -> anyhow::Result<String> {
     Ok(format!("rerun+http://{addr}/proxy"))
 }
 
-/// Where a recording is written until it is whole.
+/// Where a recording is written until it is whole: `NAME.rrd.PID.part`, this process's own, so
+/// that runs saving to the same name at once (two seeds started side by side) never write into
+/// one file; the last to finish leaves its recording under the name.
 fn part_path(path: &Path) -> PathBuf {
     let mut name = path.as_os_str().to_owned();
-    name.push(".part");
+    name.push(format!(".{}.part", std::process::id()));
     PathBuf::from(name)
 }
 
@@ -212,7 +214,7 @@ impl Logger {
     }
 
     /// Opens every sink: starts or connects the viewers, then creates the file's folder and the
-    /// file (written as `NAME.rrd.part`, renamed to `NAME.rrd` once its footer is written: a
+    /// file (written as `NAME.rrd.PID.part`, renamed to `NAME.rrd` once its footer is written: a
     /// recording under its own name is whole), and hands them what was logged so far.
     pub fn open(&mut self) -> anyhow::Result<()> {
         if self.opened {
