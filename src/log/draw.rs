@@ -21,8 +21,6 @@ pub mod class {
     pub const LAMP: u16 = 3;
     pub const CHARGER: u16 = 4;
     pub const ROBOT: u16 = 5;
-    pub const TRAIL: u16 = 6;
-    pub const SENSOR: u16 = 7;
 }
 
 const WALL_COLOR: Color = Color(Rgba32(0xC8C8C8FF));
@@ -61,8 +59,6 @@ pub fn log_legend(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
             (class::LAMP, "lamp", LAMP_COLOR.0),
             (class::CHARGER, "charging area", CHARGER_COLOR.0),
             (class::ROBOT, "robot", ROBOT_COLOR.0),
-            (class::TRAIL, "trail", TRAIL_COLOR.0),
-            (class::SENSOR, "IR sensor cone", Rgba32(0xFF3C3CFF)),
         ]),
     )
 }
@@ -281,9 +277,10 @@ pub fn log_replay(
             .with_labels(labels)
             .columns_of_unit_batches()?,
     )?;
-    let mut colors = Vec::with_capacity(8 * n);
-    let mut radii = Vec::with_capacity(8 * n);
+    let mut colors = Vec::with_capacity((sensors + 1) * n);
+    let mut radii = Vec::with_capacity((sensors + 1) * n);
     for x in &inputs {
+        // The heading's style, then each cone's: a strip's colour and width are per instance.
         colors.push(ROBOT_COLOR);
         radii.push(1.5);
         for a in x.iter().take(sensors) {
