@@ -32,6 +32,28 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Times of pairs of runs one after the other, without and with a recording: a pair's two runs see
+/// the same machine, so the cost is the median of the pairs' ratios.
+#[derive(Default)]
+struct Pairs {
+    without: Vec<f64>,
+    with: Vec<f64>,
+    ratios: Vec<f64>,
+}
+
+impl Pairs {
+    fn push(&mut self, without: f64, with: f64) {
+        self.without.push(without);
+        self.with.push(with);
+        self.ratios.push(with / without);
+    }
+
+    /// The median time without, the median time with, and the median ratio.
+    fn medians(self) -> (f64, f64, f64) {
+        (median(self.without), median(self.with), median(self.ratios))
+    }
+}
+
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if let Some(lives) = args.profile_lives {
         return profile(lives);
@@ -205,20 +227,16 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let rrd = dir.join("bench.rrd");
     for (generations, pairs) in [("100", 5 * args.repeats.max(1)), ("1000", args.repeats.max(1))] {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
-        let (mut without, mut with, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+        let mut times = Pairs::default();
         for _ in 0..pairs {
             let a = timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat())?.0;
             let b = timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat())?.0;
-            without.push(a);
-            with.push(b);
-            ratios.push(b / a);
+            times.push(a, b);
         }
         let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
-        let ratio = median(ratios);
+        let (without, with, ratio) = times.medians();
         println!(
-            "recording: evolve env2 ({generations} generations, Table 1) {:.3} s without, {:.3} s with --save: ratio {ratio:.3} ({:+.1} %, median of {pairs} pairs); the .rrd is {:.2} MB",
-            median(without),
-            median(with),
+            "recording: evolve env2 ({generations} generations, Table 1) {without:.3} s without, {with:.3} s with --save: ratio {ratio:.3} ({:+.1} %, median of {pairs} pairs); the .rrd is {:.2} MB",
             100.0 * (ratio - 1.0),
             size as f64 / 1e6
         );
@@ -262,24 +280,21 @@ fn frozen_viewer_cost(args: &BenchArgs) -> anyhow::Result<()> {
     });
     let dir = std::env::temp_dir().join(format!("neurogen-bench-viewer-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
-    let (mut without, mut with, mut walls, mut ratios) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut times, mut walls) = (Pairs::default(), Vec::new());
     // Pairs of runs one after the other, as for the recording's cost; three times as many.
     let pairs = 3 * args.repeats.max(1);
     for _ in 0..pairs {
         let a = timed_evolve(&dir, &["--no-recording".as_ref()])?.1;
         let (wall, b) = timed_evolve(&dir, &["--connect".as_ref(), url.as_ref()])?;
-        without.push(a);
-        with.push(b);
+        times.push(a, b);
         walls.push(wall);
-        ratios.push(b / a);
     }
+    let (without, with, ratio) = times.medians();
     println!(
-        "viewer: evolve env2 (100 generations) streaming to a viewer that takes nothing: evolution {:.3} s \
-         without recording, {:.3} s streaming ({:+.1} %, median of {pairs} pairs); the whole command {:.2} s (at the \
+        "viewer: evolve env2 (100 generations) streaming to a viewer that takes nothing: evolution {without:.3} s \
+         without recording, {with:.3} s streaming ({:+.1} %, median of {pairs} pairs); the whole command {:.2} s (at the \
          end it waits for the viewer up to half a second without progress and one more second for the last messages)",
-        median(without),
-        median(with),
-        100.0 * (median(ratios) - 1.0),
+        100.0 * (ratio - 1.0),
         median(walls)
     );
     let _ = std::fs::remove_dir_all(&dir);
