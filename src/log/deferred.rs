@@ -2,9 +2,10 @@
 //! process until they are opened. The recording's stream and blueprint are then made while the
 //! sensor tables are parsed, on a core that would be idle, and bad input still writes nothing.
 //!
-//! - [`RrdFile`]: Rerun's own `.rrd` encoder (stream header, compressed chunks, footer with the
-//!   chunk manifest), run on the stream's forwarding thread, into memory until opened, then into
-//!   the file. Unlike Rerun's `FileSink`, a write error is kept and reported at the end.
+//! - [`RrdFile`]: Rerun's own `.rrd` encoder (stream header, compressed chunks) and the footer
+//!   with the chunk manifests (`footer.rs`), run on the stream's forwarding thread, into memory
+//!   until opened, then into the file. Unlike Rerun's `FileSink`, a write error is kept and
+//!   reported at the end.
 //! - [`Gate`]: holds messages for viewers that are connected only once opened.
 
 use std::fs::File;
@@ -14,9 +15,11 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
 use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_encoding::{Encoder, EncodingOptions};
+use rerun::external::re_log_encoding::{Encoder, EncodingOptions, ToTransport as _};
 use rerun::log::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
+
+use super::footer::{Footer, Placement};
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
@@ -30,9 +33,15 @@ enum Destination {
     Failed(String),
 }
 
+/// The destination and how many bytes the stream has so far (the footer records offsets).
+struct Output {
+    dest: Destination,
+    written: u64,
+}
+
 /// The encoder's writer: shared, so that the destination can change under it.
 #[derive(Clone)]
-struct Shared(Arc<Mutex<Destination>>);
+struct Shared(Arc<Mutex<Output>>);
 
 impl Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
@@ -41,8 +50,8 @@ impl Write for Shared {
     }
 
     fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        let mut dest = lock(&self.0);
-        let result = match &mut *dest {
+        let mut out = lock(&self.0);
+        let result = match &mut out.dest {
             Destination::Memory(bytes) => {
                 bytes.extend_from_slice(buf);
                 Ok(())
@@ -50,14 +59,18 @@ impl Write for Shared {
             Destination::File(file) => file.write_all(buf),
             Destination::Failed(e) => Err(std::io::Error::other(e.clone())),
         };
-        if let (Err(e), Destination::File(_)) = (&result, &*dest) {
-            *dest = Destination::Failed(e.to_string());
+        match &result {
+            Ok(()) => out.written += buf.len() as u64,
+            Err(e) if matches!(out.dest, Destination::File(_)) => {
+                out.dest = Destination::Failed(e.to_string())
+            }
+            Err(_) => {}
         }
         result
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        match &mut *lock(&self.0) {
+        match &mut lock(&self.0).dest {
             Destination::File(file) => file.flush(),
             Destination::Memory(_) => Ok(()),
             Destination::Failed(e) => Err(std::io::Error::other(e.clone())),
@@ -65,9 +78,28 @@ impl Write for Shared {
     }
 }
 
+/// The compression of every message: Rerun's default for files.
+const OPTIONS: EncodingOptions = EncodingOptions::PROTOBUF_COMPRESSED;
+
+/// Rerun's encoder, writing the messages, and the footer they will end with.
+struct Writer {
+    encoder: Encoder<Shared>,
+    footer: Footer,
+}
+
+impl Writer {
+    fn append(&mut self, msg: &LogMsg) -> anyhow::Result<()> {
+        let transport = msg.to_transport(OPTIONS.compression)?;
+        // SAFETY: the message is encoded with the encoder's own options (`OPTIONS`), the one
+        // requirement; the footer the encoder then leaves out is `self.footer`'s.
+        let (span, uncompressed_bytes) = unsafe { self.encoder.append_transport_without_footer(&transport)? };
+        self.footer.note(msg, Placement { span, uncompressed_bytes })
+    }
+}
+
 /// An `.rrd` file written by Rerun's encoder, held in memory until [`RrdFileHandle::open`].
 pub struct RrdFile {
-    encoder: Mutex<Option<Encoder<Shared>>>,
+    writer: Mutex<Option<Writer>>,
     out: Shared,
 }
 
@@ -78,16 +110,17 @@ pub struct RrdFileHandle(Shared);
 impl RrdFile {
     /// A file in memory, as the stream's sink and the logger's handle.
     pub fn split() -> Result<(RrdFile, RrdFileHandle), rerun::external::re_log_encoding::EncodeError> {
-        let out = Shared(Arc::new(Mutex::new(Destination::Memory(Vec::new()))));
-        let encoder =
-            Encoder::new_eager(CrateVersion::LOCAL, EncodingOptions::PROTOBUF_COMPRESSED, out.clone())?;
-        Ok((RrdFile { encoder: Mutex::new(Some(encoder)), out: out.clone() }, RrdFileHandle(out)))
+        let out = Shared(Arc::new(Mutex::new(Output { dest: Destination::Memory(Vec::new()), written: 0 })));
+        let mut encoder = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, out.clone())?;
+        encoder.do_not_emit_footer();
+        let writer = Writer { encoder, footer: Footer::default() };
+        Ok((RrdFile { writer: Mutex::new(Some(writer)), out: out.clone() }, RrdFileHandle(out)))
     }
 
     fn fail(&self, e: impl std::fmt::Display) {
-        let mut dest = lock(&self.out.0);
-        if !matches!(*dest, Destination::Failed(_)) {
-            *dest = Destination::Failed(e.to_string());
+        let mut out = lock(&self.out.0);
+        if !matches!(out.dest, Destination::Failed(_)) {
+            out.dest = Destination::Failed(e.to_string());
         }
     }
 }
@@ -95,22 +128,22 @@ impl RrdFile {
 impl RrdFileHandle {
     /// Creates the file and writes everything encoded so far; from now on it is written as it comes.
     pub fn open(&self, path: &Path) -> std::io::Result<()> {
-        let mut dest = lock(&self.0.0);
-        if let Destination::Memory(bytes) = &*dest {
+        let mut out = lock(&self.0.0);
+        if let Destination::Memory(bytes) = &out.dest {
             let mut file = BufWriter::new(File::create(path)?);
             file.write_all(bytes)?;
-            *dest = Destination::File(file);
+            out.dest = Destination::File(file);
         }
         Ok(())
     }
 
     pub fn is_open(&self) -> bool {
-        !matches!(*lock(&self.0.0), Destination::Memory(_))
+        !matches!(lock(&self.0.0).dest, Destination::Memory(_))
     }
 
     /// The first write error, if any.
     pub fn error(&self) -> Option<String> {
-        match &*lock(&self.0.0) {
+        match &lock(&self.0.0).dest {
             Destination::Failed(e) => Some(e.clone()),
             _ => None,
         }
@@ -119,14 +152,14 @@ impl RrdFileHandle {
 
 impl LogSink for RrdFile {
     fn send(&self, msg: LogMsg) {
-        if let Some(Err(e)) = lock(&self.encoder).as_mut().map(|encoder| encoder.append(&msg)) {
-            self.fail(e);
+        if let Some(Err(e)) = lock(&self.writer).as_mut().map(|writer| writer.append(&msg)) {
+            self.fail(format!("{e:#}"));
         }
     }
 
     fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
-        if let Some(encoder) = lock(&self.encoder).as_mut() {
-            encoder.flush_blocking().map_err(|e| SinkFlushError::Failed { message: e.to_string() })?;
+        if let Some(writer) = lock(&self.writer).as_mut() {
+            writer.encoder.flush_blocking().map_err(|e| SinkFlushError::Failed { message: e.to_string() })?;
         }
         Ok(())
     }
@@ -137,18 +170,23 @@ impl LogSink for RrdFile {
 }
 
 impl Drop for RrdFile {
-    /// Writes the footer (the chunk manifest) and the end of the stream, and flushes the file;
+    /// Writes the footer (the chunk manifests) and the end of the stream, and flushes the file;
     /// a recording never opened is dropped from memory.
     fn drop(&mut self) {
-        let encoder = lock(&self.encoder).take();
-        if let Some(mut encoder) = encoder {
-            if matches!(*lock(&self.out.0), Destination::Memory(_)) {
-                encoder.do_not_emit_footer();
-                return;
-            }
-            if let Err(e) = encoder.finish().and_then(|()| encoder.flush_blocking()) {
-                self.fail(e);
-            }
+        let Some(Writer { mut encoder, footer }) = lock(&self.writer).take() else {
+            return;
+        };
+        let (opened, written) = {
+            let out = lock(&self.out.0);
+            (!matches!(out.dest, Destination::Memory(_)), out.written)
+        };
+        if !opened {
+            return;
+        }
+        let mut out = self.out.clone();
+        let result = footer.write(written, &mut out).and_then(|()| Ok(encoder.flush_blocking()?));
+        if let Err(e) = result {
+            self.fail(format!("{e:#}"));
         }
     }
 }
@@ -226,5 +264,89 @@ impl Drop for GateSink {
     fn drop(&mut self) {
         let state = std::mem::replace(&mut *lock(&self.0.state), GateState::Holding(Vec::new()));
         drop(state);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use re_protos::external::prost::Message as _;
+    use rerun::external::re_log_encoding::{
+        Decodable as _, MessageHeader, RrdFooter, StreamFooter, ToApplication as _,
+    };
+
+    /// A blueprint and a little of everything a recording has, as the stream sends them.
+    fn messages() -> Vec<LogMsg> {
+        let blueprint = crate::log::evolution_blueprint(&[], false);
+        let (rec, storage) =
+            rerun::RecordingStreamBuilder::new("neurogen-test").with_blueprint(blueprint).memory().unwrap();
+        rec.log_static("world", &rerun::Points2D::new([[1.0, 2.0]]).with_radii([3.0])).unwrap();
+        for step in 0..5 {
+            rec.set_time_sequence("step", step);
+            rec.log(
+                "robot",
+                &rerun::Ellipses2D::from_centers_and_half_sizes([[step as f32, 0.0]], [[2.0, 2.0]]),
+            )
+            .unwrap();
+        }
+        rec.send_columns(
+            "fitness",
+            [rerun::TimeColumn::new_sequence("generation", 0..3)],
+            rerun::Scalars::new([0.1, 0.2, 0.3]).columns_of_unit_batches().unwrap(),
+        )
+        .unwrap();
+        rec.flush_blocking().unwrap();
+        storage.take()
+    }
+
+    /// The stream's messages and its footer, decoded.
+    fn split(bytes: &[u8]) -> (&[u8], RrdFooter) {
+        let end =
+            StreamFooter::from_rrd_bytes(&bytes[bytes.len() - StreamFooter::ENCODED_SIZE_BYTES..]).unwrap();
+        let span = end.entries[0].rrd_footer_byte_span_from_start_excluding_header;
+        let (start, len) = (span.start as usize, span.len as usize);
+        let footer = re_protos::log_msg::v1alpha1::RrdFooter::decode(&bytes[start..start + len]).unwrap();
+        (&bytes[..start - MessageHeader::ENCODED_SIZE_BYTES], footer.to_application(()).unwrap())
+    }
+
+    #[test]
+    fn the_file_is_the_one_rerun_s_own_encoder_writes() {
+        let msgs = messages();
+        let mut encoder = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, Vec::new()).unwrap();
+        for msg in &msgs {
+            encoder.append(msg).unwrap();
+        }
+        encoder.finish().unwrap();
+        let theirs = encoder.into_inner().unwrap();
+
+        let path = std::env::temp_dir().join(format!("neurogen-footer-test-{}.rrd", std::process::id()));
+        let (sink, handle) = RrdFile::split().unwrap();
+        handle.open(&path).unwrap();
+        for msg in msgs {
+            sink.send(msg);
+        }
+        drop(sink);
+        assert_eq!(handle.error(), None);
+        let ours = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+
+        let (their_messages, their_footer) = split(&theirs);
+        let (our_messages, our_footer) = split(&ours);
+        assert_eq!(our_messages, their_messages);
+        // A manifest for the recording and one for the blueprint, as Rerun's.
+        assert_eq!(their_footer.manifests.len(), 2);
+        assert_eq!(our_footer.manifests.len(), 2);
+        for (store, theirs) in &their_footer.manifests {
+            let ours = &our_footer.manifests[store];
+            // The schema's field order is a hash map's, different from one build to the next.
+            let fields = |m: &rerun::external::re_log_encoding::RawRrdManifest| {
+                let mut fields: Vec<_> = m.sorbet_schema.fields().iter().cloned().collect();
+                fields.sort_by(|a, b| a.name().cmp(b.name()));
+                fields
+            };
+            assert_eq!(fields(ours), fields(theirs), "{store:?}");
+            assert_eq!(ours.sorbet_schema_sha256, theirs.sorbet_schema_sha256, "{store:?}");
+            assert_eq!(ours.data, theirs.data, "{store:?}");
+        }
     }
 }

@@ -4,6 +4,7 @@
 mod blueprint;
 mod deferred;
 mod draw;
+mod footer;
 mod live;
 mod logger;
 mod messages;
