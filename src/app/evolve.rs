@@ -400,7 +400,13 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             t_logger.elapsed()
         );
     }
-    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
+    let replays = if resume.is_none() { vec!["before".into(), "after".into()] } else { vec!["after".into()] };
+    logger.send(LogMsg::World {
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+        replays,
+        generations: Some(ga_settings.generations),
+    });
     logger.send(LogMsg::Event { generation: None, text: describe(&sim) });
     catch_interrupt();
 

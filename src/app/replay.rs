@@ -93,7 +93,12 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let title = format!("{what} in {}", sim.environment.name);
     let logger =
         Logger::start(&sinks, &name, log::replay_blueprint("replay", &title, sim.settings.is_modular()))?;
-    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
+    logger.send(LogMsg::World {
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+        replays: vec!["replay".into()],
+        generations: None,
+    });
     let r = replay(
         &sim,
         &genome,

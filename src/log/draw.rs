@@ -204,28 +204,17 @@ fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
 /// How many past positions the moving trail shows; the whole path is drawn once, static and faint.
 const RECENT_TRAIL_STEPS: usize = 20;
 
-/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
-/// start pose at step 0, then one row per step lived.
-pub fn log_replay(
+/// What does not change over a replay's life, for the replay under `label`: the body's outline,
+/// the heading (a line from the centre to the rim) and the sensor cones in the robot's own frame,
+/// the trail's style, the series' names. Logged when the world is, before the run: the replay's
+/// own chunks are then all that is left for the end of the run (`docs/performance.md`).
+pub fn log_replay_styles(
     rec: &RecordingStream,
-    env: &EnvironmentSpec,
     robot: &RobotSettings,
-    r: &Replay,
+    label: &str,
 ) -> rerun::RecordingStreamResult<()> {
-    let f = Flip { height_mm: env.arena.height_mm };
-    let base = r.label.as_str();
-    let e = |what: &str| format!("{base}/{what}");
-    let poses: Vec<Pose> = std::iter::once(r.start).chain(r.steps.iter().map(|s| s.pose)).collect();
-    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(r.steps.iter().map(|s| s.inputs)).collect();
-    let n = poses.len();
-    let all_steps = rerun::TimeColumn::new_sequence("step", 0..n as i64);
-    let lived_steps = || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
-    let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
-
+    let e = |what: &str| format!("{label}/{what}");
     let sensors = robot.sensor_angles_deg.len().min(8);
-    // What does not change over the life, once: the body's outline, the heading (a line from the
-    // centre to the rim) and the sensor cones in the robot's own frame, the trail's style, the whole
-    // path (faint), the series' names.
     rec.log_static(
         e("robot"),
         &Ellipses2D::update_fields()
@@ -244,21 +233,49 @@ pub fn log_replay(
         e("robot/trail"),
         &LineStrips2D::update_fields().with_radii([1.5]).with_colors([TRAIL_COLOR]),
     )?;
+    rec.log_static(e("net"), &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{label}: {n}"))))?;
+    rec.log_static(
+        e("fitness/cumulative"),
+        &SeriesLines::new()
+            .with_names([format!("{label}: cumulative fitness")])
+            .with_colors([series_color(label)])
+            .with_widths([2.0]),
+    )
+}
+
+/// The net's series: its two sums, its two outputs and the action they choose.
+const NET_SERIES: [&str; 5] = ["net_1", "net_2", "y_1", "y_2", "action"];
+
+/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
+/// start pose at step 0, then one row per step lived; its styles too unless `styled` (see
+/// [`log_replay_styles`]), and its whole path, faint and static.
+pub fn log_replay(
+    rec: &RecordingStream,
+    env: &EnvironmentSpec,
+    robot: &RobotSettings,
+    r: &Replay,
+    styled: bool,
+) -> rerun::RecordingStreamResult<()> {
+    let f = Flip { height_mm: env.arena.height_mm };
+    let base = r.label.as_str();
+    let e = |what: &str| format!("{base}/{what}");
+    let poses: Vec<Pose> = std::iter::once(r.start).chain(r.steps.iter().map(|s| s.pose)).collect();
+    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(r.steps.iter().map(|s| s.inputs)).collect();
+    let n = poses.len();
+    let all_steps = rerun::TimeColumn::new_sequence("step", 0..n as i64);
+    let lived_steps = || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
+    let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
+
+    let sensors = robot.sensor_angles_deg.len().min(8);
+    if !styled {
+        log_replay_styles(rec, robot, base)?;
+    }
     rec.log_static(
         e("robot/path"),
         &LineStrips2D::new([centers.clone()])
             .with_radii([0.8])
             .with_colors([Color::from_unmultiplied_rgba(255, 150, 60, 70)])
             .with_draw_order(-5.0),
-    )?;
-    let net_names = ["net_1", "net_2", "y_1", "y_2", "action"];
-    rec.log_static(e("net"), &SeriesLines::new().with_names(net_names.map(|n| format!("{base}: {n}"))))?;
-    rec.log_static(
-        e("fitness/cumulative"),
-        &SeriesLines::new()
-            .with_names([format!("{base}: cumulative fitness")])
-            .with_colors([series_color(base)])
-            .with_widths([2.0]),
     )?;
 
     // At every step, one chunk per entity (Rerun's cost is mostly per column, then per byte): the
@@ -345,7 +362,7 @@ pub fn log_replay(
     rec.send_columns(
         e("net"),
         [lived_steps()],
-        Scalars::new(net).columns(std::iter::repeat_n(net_names.len(), r.steps.len()))?,
+        Scalars::new(net).columns(std::iter::repeat_n(NET_SERIES.len(), r.steps.len()))?,
     )?;
     let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
         rec.send_columns(e(name), [lived_steps()], Scalars::new(values).columns_of_unit_batches()?)
@@ -459,6 +476,8 @@ pub fn log_replay(
 pub struct FitnessFigure {
     /// Per run (None: the only run): (generation, best, mean).
     series: Vec<(Option<String>, Vec<(usize, f64, f64)>)>,
+    /// The last generation the logged frame's axis ends at.
+    framed: Option<usize>,
 }
 
 const FIG_W: f32 = 700.0;
@@ -473,13 +492,12 @@ impl FitnessFigure {
         }
     }
 
-    pub fn log(&self, rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
+    pub fn log(&mut self, rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
         if self.series.is_empty() {
             return Ok(());
         }
-        let max_gen =
-            self.series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).max().unwrap_or(0).max(1) as f32;
-        let x = |g: usize| g as f32 / max_gen * FIG_W;
+        let max_gen = self.series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).max().unwrap_or(0).max(1);
+        let x = |g: usize| g as f32 / max_gen as f32 * FIG_W;
         let y = |f: f64| (1.0 - f as f32) * FIG_H;
         let many = self.series.len() > 1;
         // One run: labelled bold curves. Several: thin unlabelled ones under their mean. Each
@@ -530,7 +548,18 @@ impl FitnessFigure {
                     ),
             )?;
         }
-        // The frame: axes, grid lines and tick labels, one entity.
+        if self.framed != Some(max_gen) {
+            self.log_frame(rec, max_gen)?;
+        }
+        Ok(())
+    }
+
+    /// The frame: axes, grid lines and tick labels up to generation `max_gen`, one entity. Drawn
+    /// with the world for the run's planned generations, and again only if the run ends elsewhere.
+    pub fn log_frame(&mut self, rec: &RecordingStream, max_gen: usize) -> rerun::RecordingStreamResult<()> {
+        let max_gen = max_gen.max(1);
+        let x = |g: usize| g as f32 / max_gen as f32 * FIG_W;
+        let y = |f: f64| (1.0 - f as f32) * FIG_H;
         let mut frame = vec![vec![[0.0, 0.0], [0.0, FIG_H], [FIG_W, FIG_H]]];
         frame.extend([0.25, 0.5, 0.75, 1.0].iter().map(|f| vec![[0.0, y(*f)], [FIG_W, y(*f)]]));
         let grid_color = Color::from_unmultiplied_rgba(200, 200, 200, 60);
@@ -541,7 +570,7 @@ impl FitnessFigure {
             labels.push(format!("{f:.2}"));
         }
         for k in 0..=4 {
-            let g = (max_gen * k as f32 / 4.0).round() as usize;
+            let g = (max_gen as f32 * k as f32 / 4.0).round() as usize;
             ticks.push([x(g), FIG_H + 30.0]);
             labels.push(format!("gen {g}"));
         }
@@ -556,6 +585,7 @@ impl FitnessFigure {
                 &Points2D::new(ticks).with_radii([0.5]).with_colors([WALL_COLOR]).with_labels(labels),
             ],
         )?;
+        self.framed = Some(max_gen);
         Ok(())
     }
 }

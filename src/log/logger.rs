@@ -356,7 +356,10 @@ struct State {
     rec: RecordingStream,
     /// The arena and the robot the replays happen in, from `LogMsg::World`.
     world: Option<(EnvironmentSpec, RobotSettings)>,
+    /// The series whose styles are logged.
     styled: Vec<String>,
+    /// The replays whose styles were logged with the world.
+    styled_replays: Vec<String>,
     curves: draw::FitnessFigure,
     /// A viewer is being streamed to (else only files).
     live: bool,
@@ -381,6 +384,7 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result
         rec,
         world: None,
         styled: Vec::new(),
+        styled_replays: Vec::new(),
         curves: draw::FitnessFigure::default(),
         live,
         pending: Vec::new(),
@@ -408,6 +412,17 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result
 }
 
 impl State {
+    /// Into the file now what was logged row by row (the statics): the batcher would hold it for
+    /// 200 ms, longer than a default run, and it would all be encoded at the end, where the
+    /// command waits for it. (A viewer's batcher sends at once anyway, and a flush would wait for
+    /// the viewer.)
+    fn encode_now(&self) -> anyhow::Result<()> {
+        if !self.live {
+            self.rec.flush_async()?;
+        }
+        Ok(())
+    }
+
     fn log_figure(&mut self) -> anyhow::Result<()> {
         self.rec.reset_time();
         self.curves.log(&self.rec)?;
@@ -444,10 +459,18 @@ impl State {
     fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
         let rec = &self.rec;
         match msg {
-            LogMsg::World { environment, robot } => {
+            LogMsg::World { environment, robot, replays, generations } => {
                 rec.reset_time();
                 draw::log_world(rec, &environment)?;
+                for label in replays {
+                    draw::log_replay_styles(rec, &robot, &label)?;
+                    self.styled_replays.push(label);
+                }
+                if let Some(generations) = generations {
+                    self.curves.log_frame(rec, generations)?;
+                }
                 self.world = Some((environment, robot));
+                self.encode_now()?;
             }
             LogMsg::Generation { series, stats, killed } => {
                 let prefix = match &series {
@@ -504,18 +527,16 @@ impl State {
             LogMsg::Replay(r) => {
                 let (env, robot) =
                     self.world.as_ref().context("a replay was sent before the world it happens in")?;
-                draw::log_replay(rec, env, robot, &r)?;
+                let styled = self.styled_replays.contains(&r.label);
+                draw::log_replay(rec, env, robot, &r, styled)?;
+                self.encode_now()?;
             }
             LogMsg::GenerationsDone { figure } => {
                 self.flush_generations()?;
                 if figure {
                     self.log_figure()?;
                 }
-                // Into the file now, not at the end: it is encoded while the final tests run. (A
-                // viewer's batcher sends at once anyway, and a flush would wait for the viewer.)
-                if !self.live {
-                    self.rec.flush_async()?;
-                }
+                self.encode_now()?;
             }
             LogMsg::Event { generation, text } => {
                 rec.reset_time();
