@@ -1,8 +1,9 @@
 //! The `.rrd` footer (one chunk manifest per store), built as Rerun's own encoder builds it, with
-//! one difference in timing: a blueprint's manifest is built and encoded as soon as the blueprint
-//! is whole (its activation command, sent at start-up while the sensor tables are parsed), not
-//! after the run's last chunk. The blueprint's half of the footer's cost then leaves the end of
-//! the run, where the command waits for it (`docs/performance.md`, "Recording, round 7").
+//! one difference in timing: a blueprint's manifest is built at the end on a thread of its own,
+//! beside the recording's, instead of one after the other on the stream's forwarding thread. The
+//! blueprint's chunks, sent at start-up, are only kept until then, so that its half of the
+//! footer's cost is spent neither in the run nor on the run's critical end (`docs/performance.md`,
+//! "Recording, round 7").
 
 use std::io::Write;
 
@@ -10,6 +11,7 @@ use anyhow::Context as _;
 use re_protos::external::prost::Message as _;
 use re_protos::log_msg::v1alpha1 as proto;
 use re_sorbet::ChunkBatch;
+use rerun::external::arrow::array::RecordBatch;
 use rerun::external::re_log_encoding::{
     Encodable as _, MessageHeader, MessageKind, RrdManifestBuilder, StreamFooter, ToTransport as _,
 };
@@ -25,11 +27,11 @@ pub struct Placement {
 }
 
 enum Manifest {
-    /// A recording's: a row per chunk as it is written, built at the end.
+    /// A recording's: a row per chunk as it is written.
     Recording(RrdManifestBuilder),
-    /// A blueprint's: its chunks kept (a blueprint is a few dozen small ones) and its manifest
-    /// encoded once the blueprint is whole; built again at the end if chunks came after that.
-    Blueprint { chunks: Vec<(ChunkBatch, Placement)>, encoded: Option<proto::RrdManifest> },
+    /// A blueprint's: its chunks as written (a blueprint is a few dozen small ones), indexed at
+    /// the end.
+    Blueprint(Vec<(RecordBatch, Placement)>),
 }
 
 /// The manifests of every store that has chunks, in the order the stores first sent one.
@@ -41,26 +43,14 @@ pub struct Footer {
 impl Footer {
     /// Takes note of a message just written at `placement`.
     pub fn note(&mut self, msg: &LogMsg, placement: Placement) -> anyhow::Result<()> {
-        match msg {
-            LogMsg::ArrowMsg(store_id, arrow) => {
-                let chunk = ChunkBatch::try_from(&arrow.batch).context("a chunk Rerun cannot index")?;
-                match self.manifest(store_id) {
-                    Manifest::Recording(builder) => {
-                        builder.append(&chunk, placement.span, placement.uncompressed_bytes)?
-                    }
-                    Manifest::Blueprint { chunks, encoded } => {
-                        chunks.push((chunk, placement));
-                        *encoded = None;
-                    }
+        if let LogMsg::ArrowMsg(store_id, arrow) = msg {
+            match self.manifest(store_id) {
+                Manifest::Recording(builder) => {
+                    let chunk = ChunkBatch::try_from(&arrow.batch).context("a chunk Rerun cannot index")?;
+                    builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
                 }
+                Manifest::Blueprint(chunks) => chunks.push((arrow.batch.clone(), placement)),
             }
-            LogMsg::BlueprintActivationCommand(cmd) => {
-                let store = self.stores.iter_mut().find(|(id, _)| *id == cmd.blueprint_id);
-                if let Some((id, Manifest::Blueprint { chunks, encoded: encoded @ None })) = store {
-                    *encoded = Some(encode_blueprint(id, chunks)?);
-                }
-            }
-            LogMsg::SetStoreInfo(_) => {}
         }
         Ok(())
     }
@@ -70,7 +60,7 @@ impl Footer {
             Some(i) => i,
             None => {
                 let manifest = if store_id.is_blueprint() {
-                    Manifest::Blueprint { chunks: Vec::new(), encoded: None }
+                    Manifest::Blueprint(Vec::new())
                 } else {
                     Manifest::Recording(RrdManifestBuilder::default())
                 };
@@ -84,15 +74,34 @@ impl Footer {
     /// Writes the end of the stream: the `End` message carrying the footer, then the stream
     /// footer that points at it. `written` is the stream's length so far, in bytes.
     pub fn write(self, written: u64, out: &mut impl Write) -> anyhow::Result<()> {
-        let mut manifests = Vec::with_capacity(self.stores.len());
+        let mut recordings = Vec::new();
+        let mut blueprints = Vec::new();
         for (id, manifest) in self.stores {
-            manifests.push(match manifest {
-                Manifest::Recording(builder) => builder.build(id)?.to_transport(())?,
-                Manifest::Blueprint { encoded: Some(encoded), .. } => encoded,
-                Manifest::Blueprint { chunks, encoded: None } => encode_blueprint(&id, &chunks)?,
-            });
+            match manifest {
+                Manifest::Recording(builder) => recordings.push((id, builder)),
+                Manifest::Blueprint(chunks) => blueprints.push((id, chunks)),
+            }
         }
-        let footer = proto::RrdFooter { manifests };
+        let encode_blueprints =
+            || blueprints.iter().map(|(id, chunks)| encode_blueprint(id, chunks)).collect::<Vec<_>>();
+        let (mut manifests, blueprint_manifests) = std::thread::scope(|scope| {
+            let helper =
+                std::thread::Builder::new().name("rrd-footer".into()).spawn_scoped(scope, encode_blueprints);
+            let recording_manifests: Vec<_> = recordings
+                .into_iter()
+                .map(|(id, builder)| Ok(builder.build(id)?.to_transport(())?))
+                .collect();
+            let blueprint_manifests = match helper {
+                Ok(helper) => helper
+                    .join()
+                    .unwrap_or_else(|_| vec![Err(anyhow::anyhow!("the footer's thread panicked"))]),
+                // No thread to be had: here, after the recording's.
+                Err(_) => encode_blueprints(),
+            };
+            (recording_manifests, blueprint_manifests)
+        });
+        manifests.extend(blueprint_manifests);
+        let footer = proto::RrdFooter { manifests: manifests.into_iter().collect::<anyhow::Result<_>>()? };
         let mut bytes = Vec::new();
         MessageHeader { kind: MessageKind::End, len: footer.encoded_len() as u64 }
             .to_rrd_bytes(&mut bytes)?;
@@ -106,10 +115,12 @@ impl Footer {
     }
 }
 
-fn encode_blueprint(id: &StoreId, chunks: &[(ChunkBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
+/// A blueprint's manifest, encoded for the footer.
+fn encode_blueprint(id: &StoreId, chunks: &[(RecordBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
     let mut builder = RrdManifestBuilder::default();
-    for (chunk, placement) in chunks {
-        builder.append(chunk, placement.span, placement.uncompressed_bytes)?;
+    for (batch, placement) in chunks {
+        let chunk = ChunkBatch::try_from(batch).context("a blueprint chunk Rerun cannot index")?;
+        builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
     }
     Ok(builder.build(id.clone())?.to_transport(())?)
 }
