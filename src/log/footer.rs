@@ -28,7 +28,7 @@ pub struct Placement {
 
 enum Manifest {
     /// A recording's: a row per chunk as it is written.
-    Recording(RrdManifestBuilder),
+    Recording(Box<RrdManifestBuilder>),
     /// A blueprint's: its chunks as written (a blueprint is a few dozen small ones), indexed at
     /// the end.
     Blueprint(Vec<(RecordBatch, Placement)>),
@@ -62,7 +62,7 @@ impl Footer {
                 let manifest = if store_id.is_blueprint() {
                     Manifest::Blueprint(Vec::new())
                 } else {
-                    Manifest::Recording(RrdManifestBuilder::default())
+                    Manifest::Recording(Box::default())
                 };
                 self.stores.push((store_id.clone(), manifest));
                 self.stores.len() - 1
