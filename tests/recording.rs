@@ -466,6 +466,22 @@ fn a_recording_appears_under_its_name_only_when_whole() {
 }
 
 #[test]
+fn a_recording_replaces_the_one_under_its_name() {
+    let dir = temp_dir("recording-replaced");
+    let rrd = dir.join("old.rrd");
+    std::fs::write(&rrd, b"an old recording").unwrap();
+    let o = neurogen()
+        .args(["evolve", "--env", "env2", "--generations", "2", "--out"])
+        .arg(dir.join("run"))
+        .arg("--save")
+        .arg(&rrd)
+        .output()
+        .expect("run neurogen");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(Rrd::read(&rrd).entity_paths().contains("/after/robot"), "the new recording, whole");
+}
+
+#[test]
 fn runs_saving_to_the_same_name_at_once_each_write_their_own_file() {
     let dir = temp_dir("recording-same-name");
     let rrd = dir.join("same.rrd");

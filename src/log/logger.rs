@@ -192,6 +192,11 @@ impl Logger {
                         anyhow::bail!("cannot write the recording {}: {e}", part_path(&path).display());
                     }
                     if file.is_open() {
+                        // Renamed over an old recording, the new one would be written out by
+                        // ext4 before the rename returns (its `auto_da_alloc`): 1-3 ms at the very
+                        // end of the run. The old one goes first; the kernel writes the new one
+                        // in its own time, and a recording under the name is still whole.
+                        let _ = std::fs::remove_file(&path);
                         std::fs::rename(part_path(&path), &path).with_context(|| {
                             format!("cannot move the finished recording to {}", path.display())
                         })?;
