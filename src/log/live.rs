@@ -55,6 +55,8 @@ impl LiveSink {
         let (thread_stats, thread_closing) = (stats.clone(), closing.clone());
         std::thread::Builder::new().name("viewer-sender".into()).spawn(move || {
             let _done = done_tx;
+            // Before the gRPC client starts its runtime, whose threads inherit the priority.
+            super::logger::yield_to_the_evolution();
             let grpc = GrpcSink::new(uri);
             for cmd in rx {
                 match cmd {

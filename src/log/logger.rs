@@ -175,9 +175,7 @@ impl Logger {
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
             .spawn(move || {
-                if !live {
-                    yield_to_the_evolution();
-                }
+                yield_to_the_evolution();
                 let rec = rerun::RecordingStreamBuilder::new("neurogen")
                     .recording_name(recording_name)
                     .with_blueprint(blueprint)
@@ -316,13 +314,13 @@ impl Drop for Logger {
     }
 }
 
-/// A file's recording takes only the CPU the evolution leaves (the gaps between generations and
-/// lives): this thread, and Rerun's batcher and forwarder which it starts (threads inherit the
-/// policy), run at Linux's idle priority, so they never pre-empt an evaluation thread in
-/// mid-generation; the bounded channel keeps them from falling far behind. A viewer's stream keeps
-/// normal priority: it is sent ten times a second, and at idle priority the evolution waited on
-/// the full channel (measured, `docs/performance.md`).
-fn yield_to_the_evolution() {
+/// The recording takes only the CPU the evolution leaves (the gaps between generations and
+/// lives): this thread, Rerun's batcher and forwarder which it starts (threads inherit the
+/// policy), and a viewer's sending thread with its gRPC runtime run at Linux's idle priority, so
+/// they never pre-empt an evaluation thread in mid-generation; the bounded channel keeps them from
+/// falling far behind. (With the viewer's threads left at normal priority, as in round 6, a frozen
+/// viewer cost the evolution +4.7 % against +2.3 %: `docs/performance.md`, round 7.)
+pub(super) fn yield_to_the_evolution() {
     #[cfg(target_os = "linux")]
     {
         let param = libc::sched_param { sched_priority: 0 };
