@@ -483,6 +483,17 @@ pub struct FitnessFigure {
 const FIG_W: f32 = 700.0;
 const FIG_H: f32 = 600.0;
 
+/// Where generation `g` is on the figure's axis, which ends at `max_gen`: the curves and the
+/// frame (drawn apart) agree.
+fn figure_x(g: usize, max_gen: usize) -> f32 {
+    g as f32 / max_gen as f32 * FIG_W
+}
+
+/// Where fitness `f` is on the figure (y-down: 1 at the top).
+fn figure_y(f: f64) -> f32 {
+    (1.0 - f as f32) * FIG_H
+}
+
 impl FitnessFigure {
     pub fn push(&mut self, run: Option<&str>, g: &GenerationStats) {
         let key = run.map(str::to_string);
@@ -497,8 +508,8 @@ impl FitnessFigure {
             return Ok(());
         }
         let max_gen = self.series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)).max().unwrap_or(0).max(1);
-        let x = |g: usize| g as f32 / max_gen as f32 * FIG_W;
-        let y = |f: f64| (1.0 - f as f32) * FIG_H;
+        let x = |g: usize| figure_x(g, max_gen);
+        let y = figure_y;
         let many = self.series.len() > 1;
         // One run: labelled bold curves. Several: thin unlabelled ones under their mean. Each
         // run's best and average are one entity.
@@ -558,8 +569,8 @@ impl FitnessFigure {
     /// with the world for the run's planned generations, and again only if the run ends elsewhere.
     pub fn log_frame(&mut self, rec: &RecordingStream, max_gen: usize) -> rerun::RecordingStreamResult<()> {
         let max_gen = max_gen.max(1);
-        let x = |g: usize| g as f32 / max_gen as f32 * FIG_W;
-        let y = |f: f64| (1.0 - f as f32) * FIG_H;
+        let x = |g: usize| figure_x(g, max_gen);
+        let y = figure_y;
         let mut frame = vec![vec![[0.0, 0.0], [0.0, FIG_H], [FIG_W, FIG_H]]];
         frame.extend([0.25, 0.5, 0.75, 1.0].iter().map(|f| vec![[0.0, y(*f)], [FIG_W, y(*f)]]));
         let grid_color = Color::from_unmultiplied_rgba(200, 200, 200, 60);
