@@ -45,10 +45,7 @@ impl Footer {
     pub fn note(&mut self, msg: &LogMsg, placement: Placement) -> anyhow::Result<()> {
         if let LogMsg::ArrowMsg(store_id, arrow) = msg {
             match self.manifest(store_id) {
-                Manifest::Recording(builder) => {
-                    let chunk = ChunkBatch::try_from(&arrow.batch).context("a chunk Rerun cannot index")?;
-                    builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
-                }
+                Manifest::Recording(builder) => add_row(builder, &arrow.batch, placement)?,
                 Manifest::Blueprint(chunks) => chunks.push((arrow.batch.clone(), placement)),
             }
         }
@@ -119,8 +116,18 @@ impl Footer {
 fn encode_blueprint(id: &StoreId, chunks: &[(RecordBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
     let mut builder = RrdManifestBuilder::default();
     for (batch, placement) in chunks {
-        let chunk = ChunkBatch::try_from(batch).context("a blueprint chunk Rerun cannot index")?;
-        builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
+        add_row(&mut builder, batch, *placement)?;
     }
     Ok(builder.build(id.clone())?.to_transport(())?)
+}
+
+/// A chunk's row in its store's manifest: the chunk parsed as Rerun's encoder parses it.
+fn add_row(
+    builder: &mut RrdManifestBuilder,
+    batch: &RecordBatch,
+    placement: Placement,
+) -> anyhow::Result<()> {
+    let chunk = ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")?;
+    builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
+    Ok(())
 }
