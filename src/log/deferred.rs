@@ -14,8 +14,12 @@ use std::path::Path;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
+use anyhow::Context as _;
+use re_protos::log_msg::v1alpha1 as proto;
+use re_sorbet::ChunkBatch;
+use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_encoding::{Encoder, EncodingOptions, ToTransport as _};
+use rerun::external::re_log_encoding::{Compression, Encoder, EncodingOptions, ToTransport as _};
 use rerun::log::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
 
@@ -89,12 +93,47 @@ struct Writer {
 
 impl Writer {
     fn append(&mut self, msg: &LogMsg) -> anyhow::Result<()> {
-        let transport = msg.to_transport(OPTIONS.compression)?;
+        let (transport, chunk) = match msg {
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                let chunk = ChunkBatch::try_from(&arrow.batch).context("a chunk Rerun cannot index")?;
+                (encode_chunk(store_id, arrow, &chunk)?, Some(chunk))
+            }
+            _ => (msg.to_transport(OPTIONS.compression)?, None),
+        };
         // SAFETY: the message is encoded with the encoder's own options (`OPTIONS`), the one
         // requirement; the footer the encoder then leaves out is `self.footer`'s.
         let (span, uncompressed_bytes) = unsafe { self.encoder.append_transport_without_footer(&transport)? };
-        self.footer.note(msg, Placement { span, uncompressed_bytes })
+        self.footer.note(msg, chunk.as_ref(), Placement { span, uncompressed_bytes })
     }
+}
+
+/// A chunk's message as Rerun's `to_transport` encodes it (Arrow IPC, compressed as `OPTIONS`
+/// say), from the chunk parsed once for it and for the footer: Rerun's parses it again only to
+/// tell whether it is static, a fifth of a chunk's cost.
+fn encode_chunk(
+    store_id: &rerun::external::re_log_types::StoreId,
+    arrow: &rerun::external::re_log_types::ArrowMsg,
+    chunk: &ChunkBatch,
+) -> anyhow::Result<proto::log_msg::Msg> {
+    let mut ipc = Vec::new();
+    let mut writer = StreamWriter::try_new(&mut ipc, arrow.batch.schema_ref().as_ref())?;
+    writer.write(&arrow.batch)?;
+    writer.finish()?;
+    drop(writer);
+    let uncompressed_size = ipc.len() as u64;
+    let payload = match OPTIONS.compression {
+        Compression::Off => ipc,
+        Compression::LZ4 => lz4_flex::block::compress(&ipc),
+    };
+    Ok(proto::log_msg::Msg::ArrowMsg(proto::ArrowMsg {
+        store_id: Some(store_id.clone().into()),
+        chunk_id: Some(arrow.chunk_id.into()),
+        compression: re_protos::common::v1alpha1::Compression::from(OPTIONS.compression) as i32,
+        uncompressed_size,
+        encoding: proto::Encoding::ArrowIpc as i32,
+        payload: payload.into(),
+        is_static: Some(chunk.is_static()),
+    }))
 }
 
 /// An `.rrd` file written by Rerun's encoder, held in memory until [`RrdFileHandle::open`].

@@ -1,19 +1,23 @@
 //! The `.rrd` footer (one chunk manifest per store), built as Rerun's own encoder builds it, with
-//! one difference in timing: a blueprint's manifest is built at the end on a thread of its own,
-//! beside the recording's, instead of one after the other on the stream's forwarding thread. The
-//! blueprint's chunks, sent at start-up, are only kept until then, so that its half of the
-//! footer's cost is spent neither in the run nor on the run's critical end (`docs/performance.md`,
-//! "Recording, round 7").
+//! different timing: the run's end waits for as little as can be. A blueprint's manifest is built
+//! as soon as the blueprint is complete (its activation command), on a thread of its own; a
+//! recording's rows are added as its chunks are written, and at the end its two halves (the
+//! schema of every column with its hash, and the rows) are finished on two threads at once
+//! (`docs/performance.md`, "Recording, round 8").
 
 use std::io::Write;
+use std::sync::{Mutex, PoisonError};
+use std::thread::JoinHandle;
 
 use anyhow::Context as _;
+use re_protos::common::v1alpha1 as common;
 use re_protos::external::prost::Message as _;
 use re_protos::log_msg::v1alpha1 as proto;
-use re_sorbet::ChunkBatch;
+use re_sorbet::{ChunkBatch, SchemaBuilder};
 use rerun::external::arrow::array::RecordBatch;
+use rerun::external::arrow::datatypes::Schema;
 use rerun::external::re_log_encoding::{
-    Encodable as _, MessageHeader, MessageKind, RrdManifestBuilder, StreamFooter, ToTransport as _,
+    Encodable as _, MessageHeader, MessageKind, RawRrdManifest, RrdManifestBuilder, StreamFooter,
 };
 use rerun::external::re_log_types::StoreId;
 use rerun::log::LogMsg;
@@ -26,12 +30,74 @@ pub struct Placement {
     pub uncompressed_bytes: u64,
 }
 
+/// A store's manifest so far: the rows, one per chunk, and the schema of every column the chunks
+/// have. Rerun's builder keeps the schema too, but can only finish both on one thread.
+#[derive(Default)]
+struct Rows {
+    rows: RrdManifestBuilder,
+    schema: SchemaBuilder,
+}
+
+impl Rows {
+    /// A chunk's row: the chunk parsed as Rerun's encoder parses it.
+    fn add(&mut self, chunk: &ChunkBatch, placement: Placement) -> anyhow::Result<()> {
+        self.rows.append(chunk, placement.span, placement.uncompressed_bytes)?;
+        self.schema.add_chunk(chunk);
+        Ok(())
+    }
+
+    fn add_batch(&mut self, batch: &RecordBatch, placement: Placement) -> anyhow::Result<()> {
+        self.add(&ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")?, placement)
+    }
+
+    /// The manifest, encoded for the footer: what `RrdManifestBuilder::build` and its
+    /// `to_transport` give, the schema half on a second thread (it falls back to this one).
+    fn finish(self, id: StoreId) -> anyhow::Result<proto::RrdManifest> {
+        let Rows { rows, schema } = self;
+        let schema = Mutex::new(Some(schema));
+        let schema_half = || encode_schema(schema.lock().unwrap_or_else(PoisonError::into_inner).take());
+        let (schema, data) = std::thread::scope(|scope| {
+            let helper =
+                std::thread::Builder::new().name("rrd-footer".into()).spawn_scoped(scope, schema_half);
+            let data = rows.into_record_batch().map(common::DataframePart::from);
+            let schema = match helper {
+                Ok(helper) => {
+                    helper.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the footer's thread panicked")))
+                }
+                Err(_) => schema_half(),
+            };
+            (schema, data)
+        });
+        let (schema, sha256) = schema?;
+        Ok(proto::RrdManifest {
+            store_id: Some(id.into()),
+            sorbet_schema: Some(schema),
+            sorbet_schema_sha256: Some(sha256.to_vec().into()),
+            data: Some(data?),
+        })
+    }
+}
+
+/// The schema half of a manifest: the store's schema and its hash, as `RrdManifestBuilder::build`
+/// makes them (without top-level metadata).
+fn encode_schema(schema: Option<SchemaBuilder>) -> anyhow::Result<(common::Schema, [u8; 32])> {
+    let schema = schema.context("the manifest's schema was taken twice")?;
+    let schema = Schema::new_with_metadata(schema.build(), Default::default());
+    let sha256 = RawRrdManifest::compute_sorbet_schema_sha256(&schema)?;
+    Ok((common::Schema::try_from(&schema)?, sha256))
+}
+
+/// A blueprint's manifest, built on its own thread from the chunks it has when complete.
+struct Early {
+    chunks: usize,
+    thread: JoinHandle<anyhow::Result<proto::RrdManifest>>,
+}
+
 enum Manifest {
     /// A recording's: a row per chunk as it is written.
-    Recording(Box<RrdManifestBuilder>),
-    /// A blueprint's: its chunks as written (a blueprint is a few dozen small ones), indexed at
-    /// the end.
-    Blueprint(Vec<(RecordBatch, Placement)>),
+    Recording(Box<Rows>),
+    /// A blueprint's: its chunks as written (a few dozen small ones), indexed once it is complete.
+    Blueprint { chunks: Vec<(RecordBatch, Placement)>, early: Option<Early> },
 }
 
 /// The manifests of every store that has chunks, in the order the stores first sent one.
@@ -41,13 +107,23 @@ pub struct Footer {
 }
 
 impl Footer {
-    /// Takes note of a message just written at `placement`.
-    pub fn note(&mut self, msg: &LogMsg, placement: Placement) -> anyhow::Result<()> {
-        if let LogMsg::ArrowMsg(store_id, arrow) = msg {
-            match self.manifest(store_id) {
-                Manifest::Recording(builder) => add_row(builder, &arrow.batch, placement)?,
-                Manifest::Blueprint(chunks) => chunks.push((arrow.batch.clone(), placement)),
-            }
+    /// Takes note of a message just written at `placement`; `chunk` is its chunk, parsed.
+    pub fn note(
+        &mut self,
+        msg: &LogMsg,
+        chunk: Option<&ChunkBatch>,
+        placement: Placement,
+    ) -> anyhow::Result<()> {
+        match msg {
+            LogMsg::ArrowMsg(store_id, arrow) => match self.manifest(store_id) {
+                Manifest::Recording(rows) => match chunk {
+                    Some(chunk) => rows.add(chunk, placement)?,
+                    None => rows.add_batch(&arrow.batch, placement)?,
+                },
+                Manifest::Blueprint { chunks, .. } => chunks.push((arrow.batch.clone(), placement)),
+            },
+            LogMsg::BlueprintActivationCommand(command) => self.index_early(&command.blueprint_id),
+            LogMsg::SetStoreInfo(_) => {}
         }
         Ok(())
     }
@@ -57,7 +133,7 @@ impl Footer {
             Some(i) => i,
             None => {
                 let manifest = if store_id.is_blueprint() {
-                    Manifest::Blueprint(Vec::new())
+                    Manifest::Blueprint { chunks: Vec::new(), early: None }
                 } else {
                     Manifest::Recording(Box::default())
                 };
@@ -68,6 +144,23 @@ impl Footer {
         &mut self.stores[i].1
     }
 
+    /// A blueprint is complete: its manifest is built now, on a thread that takes only idle CPU
+    /// (it inherits the logger's priority), rather than at the run's end.
+    fn index_early(&mut self, blueprint_id: &StoreId) {
+        let Some((_, Manifest::Blueprint { chunks, early })) =
+            self.stores.iter_mut().find(|(id, _)| id == blueprint_id)
+        else {
+            return;
+        };
+        let (id, snapshot) = (blueprint_id.clone(), chunks.clone());
+        let count = snapshot.len();
+        let thread = std::thread::Builder::new()
+            .name("rrd-blueprint-footer".into())
+            .spawn(move || encode_blueprint(id, &snapshot));
+        // No thread to be had: it is built at the end.
+        *early = thread.ok().map(|thread| Early { chunks: count, thread });
+    }
+
     /// Writes the end of the stream: the `End` message carrying the footer, then the stream
     /// footer that points at it. `written` is the stream's length so far, in bytes.
     pub fn write(self, written: u64, out: &mut impl Write) -> anyhow::Result<()> {
@@ -75,30 +168,19 @@ impl Footer {
         let mut blueprints = Vec::new();
         for (id, manifest) in self.stores {
             match manifest {
-                Manifest::Recording(builder) => recordings.push((id, builder)),
-                Manifest::Blueprint(chunks) => blueprints.push((id, chunks)),
+                Manifest::Recording(rows) => recordings.push(rows.finish(id)),
+                Manifest::Blueprint { chunks, early } => blueprints.push((id, chunks, early)),
             }
         }
-        let encode_blueprints =
-            || blueprints.iter().map(|(id, chunks)| encode_blueprint(id, chunks)).collect::<Vec<_>>();
-        let (mut manifests, blueprint_manifests) = std::thread::scope(|scope| {
-            let helper =
-                std::thread::Builder::new().name("rrd-footer".into()).spawn_scoped(scope, encode_blueprints);
-            let recording_manifests: Vec<_> = recordings
-                .into_iter()
-                .map(|(id, builder)| Ok(builder.build(id)?.to_transport(())?))
-                .collect();
-            let blueprint_manifests = match helper {
-                Ok(helper) => helper
-                    .join()
-                    .unwrap_or_else(|_| vec![Err(anyhow::anyhow!("the footer's thread panicked"))]),
-                // No thread to be had: here, after the recording's.
-                Err(_) => encode_blueprints(),
-            };
-            (recording_manifests, blueprint_manifests)
-        });
-        manifests.extend(blueprint_manifests);
-        let footer = proto::RrdFooter { manifests: manifests.into_iter().collect::<anyhow::Result<_>>()? };
+        for (id, chunks, early) in blueprints {
+            let early = early.map(|e| (e.chunks, e.thread.join()));
+            recordings.push(match early {
+                Some((count, Ok(manifest))) if count == chunks.len() => manifest,
+                // Chunks came after the activation, or the thread panicked: built again, whole.
+                _ => encode_blueprint(id, &chunks),
+            });
+        }
+        let footer = proto::RrdFooter { manifests: recordings.into_iter().collect::<anyhow::Result<_>>()? };
         let mut bytes = Vec::new();
         MessageHeader { kind: MessageKind::End, len: footer.encoded_len() as u64 }
             .to_rrd_bytes(&mut bytes)?;
@@ -113,21 +195,10 @@ impl Footer {
 }
 
 /// A blueprint's manifest, encoded for the footer.
-fn encode_blueprint(id: &StoreId, chunks: &[(RecordBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
-    let mut builder = RrdManifestBuilder::default();
+fn encode_blueprint(id: StoreId, chunks: &[(RecordBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
+    let mut rows = Rows::default();
     for (batch, placement) in chunks {
-        add_row(&mut builder, batch, *placement)?;
+        rows.add_batch(batch, *placement)?;
     }
-    Ok(builder.build(id.clone())?.to_transport(())?)
-}
-
-/// A chunk's row in its store's manifest: the chunk parsed as Rerun's encoder parses it.
-fn add_row(
-    builder: &mut RrdManifestBuilder,
-    batch: &RecordBatch,
-    placement: Placement,
-) -> anyhow::Result<()> {
-    let chunk = ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")?;
-    builder.append(&chunk, placement.span, placement.uncompressed_bytes)?;
-    Ok(())
+    rows.finish(id)
 }
