@@ -220,12 +220,12 @@ fn reproduction_cost() -> anyhow::Result<()> {
 /// same for any length: the final replay and the footer). The cost is the median of the pairs'
 /// ratios: a pair's two runs see the same machine, which drifts by a third from one minute to the
 /// next. A 100-generation run takes a fifth of a second, so it is timed in five times as many
-/// pairs.
+/// pairs; a 1000-generation run in twice as many (one pair's ratio moves by a few percent).
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    for (generations, pairs) in [("100", 5 * args.repeats.max(1)), ("1000", args.repeats.max(1))] {
+    for (generations, pairs) in [("100", 5 * args.repeats.max(1)), ("1000", 2 * args.repeats.max(1))] {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
         let mut times = Pairs::default();
         for _ in 0..pairs {
