@@ -2,8 +2,9 @@
 //! process until they are opened. The recording's stream and blueprint are then made while the
 //! sensor tables are parsed, on a core that would be idle, and bad input still writes nothing.
 //!
-//! - [`RrdFile`]: Rerun's own `.rrd` encoder (stream header, compressed chunks) and the footer
-//!   with the chunk manifests (`footer.rs`), run on the stream's forwarding thread, into memory
+//! - [`RrdFile`]: Rerun's own `.rrd` encoder (stream header, message frames), each chunk encoded
+//!   as its `to_transport` encodes it (compressed), and the footer with the chunk manifests
+//!   (`footer.rs`), run on the stream's forwarding thread, into memory
 //!   until opened, then into the file. Unlike Rerun's `FileSink`, a write error is kept and
 //!   reported at the end.
 //! - [`Gate`]: holds messages for viewers that are connected only once opened.

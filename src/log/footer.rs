@@ -164,23 +164,23 @@ impl Footer {
     /// Writes the end of the stream: the `End` message carrying the footer, then the stream
     /// footer that points at it. `written` is the stream's length so far, in bytes.
     pub fn write(self, written: u64, out: &mut impl Write) -> anyhow::Result<()> {
-        let mut recordings = Vec::new();
+        let mut manifests = Vec::new();
         let mut blueprints = Vec::new();
         for (id, manifest) in self.stores {
             match manifest {
-                Manifest::Recording(rows) => recordings.push(rows.finish(id)),
+                Manifest::Recording(rows) => manifests.push(rows.finish(id)),
                 Manifest::Blueprint { chunks, early } => blueprints.push((id, chunks, early)),
             }
         }
         for (id, chunks, early) in blueprints {
             let early = early.map(|e| (e.chunks, e.thread.join()));
-            recordings.push(match early {
+            manifests.push(match early {
                 Some((count, Ok(manifest))) if count == chunks.len() => manifest,
                 // Chunks came after the activation, or the thread panicked: built again, whole.
                 _ => encode_blueprint(id, &chunks),
             });
         }
-        let footer = proto::RrdFooter { manifests: recordings.into_iter().collect::<anyhow::Result<_>>()? };
+        let footer = proto::RrdFooter { manifests: manifests.into_iter().collect::<anyhow::Result<_>>()? };
         let mut bytes = Vec::new();
         MessageHeader { kind: MessageKind::End, len: footer.encoded_len() as u64 }
             .to_rrd_bytes(&mut bytes)?;
