@@ -218,7 +218,7 @@ impl Observer for Watcher<'_> {
             return stop;
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
-        logger.send(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
+        logger.send_soon(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
         if g == 0 && plan.replay_before {
             let title = "best before evolution (generation 0)".to_string();
             logger.send(LogMsg::Replay(Box::new(replay_evaluated(

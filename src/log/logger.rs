@@ -27,6 +27,11 @@ const VIEWER_INSTALL_HINT: &str =
 /// generations a second would otherwise be hundreds of chunks, each costing the pipeline its fixed
 /// share (`docs/performance.md`).
 const LIVE_UPDATE_EVERY: std::time::Duration = std::time::Duration::from_millis(100);
+/// Messages sent with [`Logger::send_soon`] (one a generation) are held on the sender's side and go
+/// out together at most this often: the logging thread is woken once for them, not once a
+/// generation (each wake-up cost it about 10 µs of CPU, 9 ms in a 1000-generation run), and a
+/// viewer's updates only go out every `LIVE_UPDATE_EVERY` anyway.
+const SEND_HELD_EVERY: std::time::Duration = std::time::Duration::from_millis(50);
 /// Without a viewer, the generations' series go to the file in batches of this many.
 const FILE_BATCH_GENERATIONS: usize = 250;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
@@ -111,12 +116,25 @@ fn part_path(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// Messages waiting on the sender's side (see [`SEND_HELD_EVERY`]), and when messages last went.
+struct Held {
+    msgs: Vec<LogMsg>,
+    since: std::time::Instant,
+}
+
+impl Held {
+    fn new() -> Mutex<Held> {
+        Mutex::new(Held { msgs: Vec::new(), since: std::time::Instant::now() })
+    }
+}
+
 /// A viewer's URL and what became of the messages sent to it.
 type ViewerStats = (String, std::sync::Arc<LiveStats>);
 
 pub struct Logger {
     /// None once closed: the logging thread then finishes the recording on its own.
     tx: Mutex<Option<Sender<LogMsg>>>,
+    held: Mutex<Held>,
     enabled: bool,
     thread: Option<JoinHandle<anyhow::Result<()>>>,
     sinks: Sinks,
@@ -205,6 +223,7 @@ impl Logger {
             .context("cannot start the logging thread")?;
         Ok(Logger {
             tx: Mutex::new(Some(tx)),
+            held: Held::new(),
             enabled: true,
             thread: Some(thread),
             sinks: sinks.clone(),
@@ -258,6 +277,7 @@ impl Logger {
     pub fn disabled() -> Logger {
         Logger {
             tx: Mutex::new(None),
+            held: Held::new(),
             enabled: false,
             thread: None,
             sinks: Sinks::default(),
@@ -274,18 +294,49 @@ impl Logger {
     }
 
     /// Queues a message; blocks only while the logging thread is `CHANNEL_CAPACITY` behind. A
-    /// message after [`Logger::close`] is dropped.
+    /// message after [`Logger::close`] is dropped. Messages held by [`Logger::send_soon`] go
+    /// first: the logging thread sees every message in the order sent.
     pub fn send(&self, msg: LogMsg) {
-        if let Some(tx) = lock(&self.tx).as_ref() {
+        let mut held = lock(&self.held);
+        let tx = lock(&self.tx);
+        if let Some(tx) = tx.as_ref() {
             // A logging thread that died has reported its error through join; drop the message.
+            for earlier in held.msgs.drain(..) {
+                let _ = tx.send(earlier);
+            }
             let _ = tx.send(msg);
         }
+        held.since = std::time::Instant::now();
     }
 
-    /// Sends nothing more: the logging thread logs what is queued and finishes the recording (its
-    /// footer, the file's rename) while the caller goes on. [`Logger::finish`] waits for it.
+    /// Queues a message that may wait: it goes out with the next [`Logger::send`], with the
+    /// others held once `SEND_HELD_EVERY` has passed since messages last went, or at
+    /// [`Logger::close`].
+    pub fn send_soon(&self, msg: LogMsg) {
+        if !self.enabled {
+            return;
+        }
+        let mut held = lock(&self.held);
+        if held.since.elapsed() < SEND_HELD_EVERY {
+            held.msgs.push(msg);
+            return;
+        }
+        drop(held);
+        self.send(msg);
+    }
+
+    /// Sends nothing more: the logging thread logs what is queued (held messages too) and
+    /// finishes the recording (its footer, the file's rename) while the caller goes on.
+    /// [`Logger::finish`] waits for it.
     pub fn close(&self) {
-        drop(lock(&self.tx).take());
+        let mut held = lock(&self.held);
+        let mut tx = lock(&self.tx);
+        if let Some(tx) = tx.as_ref() {
+            for earlier in held.msgs.drain(..) {
+                let _ = tx.send(earlier);
+            }
+        }
+        drop(tx.take());
     }
 
     /// Ends the recording: every queued message logged, the stream dropped (the footer written).
