@@ -219,15 +219,10 @@ impl Observer for Watcher<'_> {
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
         logger.send_soon(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
-        if g == 0 && plan.replay_before {
-            let title = "best before evolution (generation 0)".to_string();
-            logger.send(LogMsg::Replay(Box::new(replay_evaluated(
-                self.sim,
-                &r.ranked[0],
-                0,
-                "before",
-                title,
-            ))));
+        // A viewer watching sees the "before" replay as soon as there is one; a file alone gets
+        // it at the end (`run_one`), where drawing it costs the evolution least.
+        if g == 0 && plan.replay_before && logger.is_live() {
+            logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
         }
         if plan.replay_every.is_some_and(|n| n > 0 && g % n == 0) {
             let title = format!("best of generation {g}");
@@ -287,6 +282,12 @@ pub fn run_one(
             let logger = plan.logger;
             if logger.is_enabled() {
                 logger.send(LogMsg::Replay(Box::new(after_replay(sim, &champion, last.generation, ""))));
+                if plan.replay_before
+                    && !logger.is_live()
+                    && let Some(first) = evolution.history.first()
+                {
+                    logger.send(LogMsg::Replay(Box::new(before_replay(sim, &first.best_individual, ""))));
+                }
             }
             logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
             if !evolution.completed {
@@ -338,9 +339,12 @@ fn after_replay(sim: &Sim, champion: &ga::Champion, last_generation: usize, titl
 
 /// The "before" replay: the best of generation 0, its own life.
 pub fn replay_before(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
-    let first = outcome.history.first()?;
+    Some(before_replay(sim, &outcome.history.first()?.best_individual, title_prefix))
+}
+
+fn before_replay(sim: &Sim, best_of_generation_0: &Evaluated, title_prefix: &str) -> Replay {
     let title = format!("{title_prefix}best before evolution (generation 0)");
-    Some(replay_evaluated(sim, &first.best_individual, 0, "before", title))
+    replay_evaluated(sim, best_of_generation_0, 0, "before", title)
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {

@@ -293,6 +293,11 @@ impl Logger {
         self.enabled
     }
 
+    /// A viewer watches (it was spawned or connected to), so messages are seen as they come.
+    pub fn is_live(&self) -> bool {
+        self.viewers.is_some()
+    }
+
     /// Queues a message; blocks only while the logging thread is `CHANNEL_CAPACITY` behind. A
     /// message after [`Logger::close`] is dropped. Messages held by [`Logger::send_soon`] go
     /// first: the logging thread sees every message in the order sent.
