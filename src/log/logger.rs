@@ -126,6 +126,14 @@ impl Held {
     fn new() -> Mutex<Held> {
         Mutex::new(Held { msgs: Vec::new(), since: std::time::Instant::now() })
     }
+
+    /// Hands every held message to the logging thread, in order.
+    fn release(&mut self, tx: &Sender<LogMsg>) {
+        for msg in self.msgs.drain(..) {
+            // A logging thread that died has reported its error through join; drop the message.
+            let _ = tx.send(msg);
+        }
+    }
 }
 
 /// A viewer's URL and what became of the messages sent to it.
@@ -305,10 +313,7 @@ impl Logger {
         let mut held = lock(&self.held);
         let tx = lock(&self.tx);
         if let Some(tx) = tx.as_ref() {
-            // A logging thread that died has reported its error through join; drop the message.
-            for earlier in held.msgs.drain(..) {
-                let _ = tx.send(earlier);
-            }
+            held.release(tx);
             let _ = tx.send(msg);
         }
         held.since = std::time::Instant::now();
@@ -337,9 +342,7 @@ impl Logger {
         let mut held = lock(&self.held);
         let mut tx = lock(&self.tx);
         if let Some(tx) = tx.as_ref() {
-            for earlier in held.msgs.drain(..) {
-                let _ = tx.send(earlier);
-            }
+            held.release(tx);
         }
         drop(tx.take());
     }
