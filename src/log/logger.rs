@@ -373,12 +373,14 @@ impl Drop for Logger {
     }
 }
 
-/// The recording takes only the CPU the evolution leaves (the gaps between generations and
-/// lives): this thread, Rerun's batcher and forwarder which it starts (threads inherit the
-/// policy), and a viewer's sending thread with its gRPC runtime run at Linux's idle priority, so
-/// they never pre-empt an evaluation thread in mid-generation; the bounded channel keeps them from
-/// falling far behind. (With the viewer's threads left at normal priority, as in round 6, a frozen
-/// viewer cost the evolution +4.7 % against +2.3 %: `docs/performance.md`, round 7.)
+/// The recording runs in the CPU the evolution leaves (the gaps between generations and lives):
+/// this thread, Rerun's batcher and forwarder which it starts (threads inherit the policy), and a
+/// viewer's sending thread with its gRPC runtime run at Linux's idle priority, so they never
+/// pre-empt an evaluation thread in mid-generation; the bounded channel keeps them from falling
+/// far behind. (With the viewer's threads left at normal priority, as in round 6, a frozen viewer
+/// cost the evolution +4.7 % against +2.3 %: `docs/performance.md`, round 7.) The gaps are not
+/// free on these virtual machines: a busy loop at this priority still slowed `evolve` by 14-18 %
+/// (round 8), so what the recording costs is its CPU time.
 pub(super) fn yield_to_the_evolution() {
     #[cfg(target_os = "linux")]
     {
