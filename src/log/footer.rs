@@ -47,7 +47,7 @@ impl Rows {
     }
 
     fn add_batch(&mut self, batch: &RecordBatch, placement: Placement) -> anyhow::Result<()> {
-        self.add(&ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")?, placement)
+        self.add(&parse(batch)?, placement)
     }
 
     /// The manifest, encoded for the footer: what `RrdManifestBuilder::build` and its
@@ -96,8 +96,9 @@ struct Early {
 enum Manifest {
     /// A recording's: a row per chunk as it is written.
     Recording(Box<Rows>),
-    /// A blueprint's: its chunks as written (a few dozen small ones), indexed once it is complete.
-    Blueprint { chunks: Vec<(RecordBatch, Placement)>, early: Option<Early> },
+    /// A blueprint's: its chunks as written and parsed (a few dozen small ones), indexed once it
+    /// is complete.
+    Blueprint { chunks: Vec<(ChunkBatch, Placement)>, early: Option<Early> },
 }
 
 /// The manifests of every store that has chunks, in the order the stores first sent one.
@@ -120,7 +121,13 @@ impl Footer {
                     Some(chunk) => rows.add(chunk, placement)?,
                     None => rows.add_batch(&arrow.batch, placement)?,
                 },
-                Manifest::Blueprint { chunks, .. } => chunks.push((arrow.batch.clone(), placement)),
+                Manifest::Blueprint { chunks, .. } => {
+                    let chunk = match chunk {
+                        Some(chunk) => chunk.clone(),
+                        None => parse(&arrow.batch)?,
+                    };
+                    chunks.push((chunk, placement));
+                }
             },
             LogMsg::BlueprintActivationCommand(command) => self.index_early(&command.blueprint_id),
             LogMsg::SetStoreInfo(_) => {}
@@ -195,10 +202,14 @@ impl Footer {
 }
 
 /// A blueprint's manifest, encoded for the footer.
-fn encode_blueprint(id: StoreId, chunks: &[(RecordBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
+fn encode_blueprint(id: StoreId, chunks: &[(ChunkBatch, Placement)]) -> anyhow::Result<proto::RrdManifest> {
     let mut rows = Rows::default();
-    for (batch, placement) in chunks {
-        rows.add_batch(batch, *placement)?;
+    for (chunk, placement) in chunks {
+        rows.add(chunk, *placement)?;
     }
     rows.finish(id)
+}
+
+fn parse(batch: &RecordBatch) -> anyhow::Result<ChunkBatch> {
+    ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")
 }
