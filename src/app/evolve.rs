@@ -220,7 +220,7 @@ impl Observer for Watcher<'_> {
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
         logger.send_soon(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
         // A viewer watching sees the "before" replay as soon as there is one; a file alone gets
-        // it at the end (`run_one`), where drawing it costs the evolution least.
+        // it when the generations are done (`run_one`), where drawing it costs the evolution least.
         if g == 0 && plan.replay_before && logger.is_live() {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
         }
@@ -263,7 +263,18 @@ pub fn run_one(
             (evolution, persist)
         }
     };
-    plan.logger.send(LogMsg::GenerationsDone { figure: plan.last_run });
+    let logger = plan.logger;
+    logger.send(LogMsg::GenerationsDone { figure: plan.last_run });
+    // A file alone gets the "before" replay now: drawn and encoded while the final tests run, it
+    // costs the run least (a viewer watching got it at generation 0).
+    if plan.finish_recording
+        && plan.replay_before
+        && logger.is_enabled()
+        && !logger.is_live()
+        && let Some(first) = evolution.history.first()
+    {
+        logger.send(LogMsg::Replay(Box::new(before_replay(sim, &first.best_individual, ""))));
+    }
     // The final tests run while the run-files thread finishes its files. A lone run's recording
     // is finished as soon as its champion is known (the "after" replay, the summary, the footer)
     // while the files are.
@@ -279,15 +290,8 @@ pub fn run_one(
         });
         let summary = run_summary(sim, &evolution.history, &champion, started.elapsed().as_secs_f64());
         if plan.finish_recording {
-            let logger = plan.logger;
             if logger.is_enabled() {
                 logger.send(LogMsg::Replay(Box::new(after_replay(sim, &champion, last.generation, ""))));
-                if plan.replay_before
-                    && !logger.is_live()
-                    && let Some(first) = evolution.history.first()
-                {
-                    logger.send(LogMsg::Replay(Box::new(before_replay(sim, &first.best_individual, ""))));
-                }
             }
             logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
             if !evolution.completed {
