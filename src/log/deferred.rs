@@ -2,11 +2,11 @@
 //! process until they are opened. The recording's stream and blueprint are then made while the
 //! sensor tables are parsed, on a core that would be idle, and bad input still writes nothing.
 //!
-//! - [`RrdFile`]: Rerun's own `.rrd` encoder (stream header, message frames), each chunk encoded
-//!   as its `to_transport` encodes it (compressed), and the footer with the chunk manifests
-//!   (`footer.rs`), run on the stream's forwarding thread, into memory
-//!   until opened, then into the file. Unlike Rerun's `FileSink`, a write error is kept and
-//!   reported at the end.
+//! - [`RrdFile`]: an `.rrd` file as Rerun's own encoder writes it (stream header, message frames),
+//!   each chunk encoded as its `to_transport` encodes it (compressed), and the footer with the
+//!   chunk manifests (`footer.rs`), run on the stream's forwarding thread, into memory until
+//!   opened, then into the file. It can start with a precomputed blueprint's messages
+//!   (`precomputed.rs`). Unlike Rerun's `FileSink`, a write error is kept and reported at the end.
 //! - [`Gate`]: holds messages for viewers that are connected only once opened.
 
 use std::fs::File;
@@ -20,11 +20,14 @@ use re_protos::log_msg::v1alpha1 as proto;
 use re_sorbet::ChunkBatch;
 use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_build_info::CrateVersion;
-use rerun::external::re_log_encoding::{Compression, Encoder, EncodingOptions, ToTransport as _};
+use rerun::external::re_log_encoding::{
+    Compression, Encodable as _, EncodingOptions, MessageHeader, RRD_FOURCC, StreamHeader, ToTransport as _,
+};
 use rerun::log::LogMsg;
 use rerun::sink::{LogSink, SinkFlushError};
 
 use super::footer::{Footer, Placement};
+use super::precomputed::PrecomputedBlueprint;
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
@@ -44,9 +47,15 @@ struct Output {
     written: u64,
 }
 
-/// The encoder's writer: shared, so that the destination can change under it.
+/// The writer: shared, so that the destination can change under it.
 #[derive(Clone)]
 struct Shared(Arc<Mutex<Output>>);
+
+impl Shared {
+    fn written(&self) -> u64 {
+        lock(&self.0).written
+    }
+}
 
 impl Write for Shared {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
@@ -86,9 +95,12 @@ impl Write for Shared {
 /// The compression of every message: Rerun's default for files.
 const OPTIONS: EncodingOptions = EncodingOptions::PROTOBUF_COMPRESSED;
 
-/// Rerun's encoder, writing the messages, and the footer they will end with.
+/// The messages framed as Rerun's `Encoder` frames them (each behind its `MessageHeader`, after
+/// the stream's header), and the footer they will end with. Rerun's encoder counts the bytes it
+/// wrote itself, so it could not start after a precomputed blueprint's.
 struct Writer {
-    encoder: Encoder<Shared>,
+    out: Shared,
+    frame: Vec<u8>,
     footer: Footer,
 }
 
@@ -101,10 +113,17 @@ impl Writer {
             }
             _ => (msg.to_transport(OPTIONS.compression)?, None),
         };
-        // SAFETY: the message is encoded with the encoder's own options (`OPTIONS`), the one
-        // requirement; the footer the encoder then leaves out is `self.footer`'s.
-        let (span, uncompressed_bytes) = unsafe { self.encoder.append_transport_without_footer(&transport)? };
-        self.footer.note(msg, chunk.as_ref(), Placement { span, uncompressed_bytes })
+        self.frame.clear();
+        transport.to_rrd_bytes(&mut self.frame)?;
+        let header_bytes = MessageHeader::ENCODED_SIZE_BYTES as u64;
+        let start = self.out.written() + header_bytes;
+        self.out.write_all(&self.frame)?;
+        let span = re_span::Span::from_start_len(start, self.frame.len() as u64 - header_bytes);
+        self.footer.note(
+            msg,
+            chunk.as_ref(),
+            Placement { span, uncompressed_bytes: transport.byte_size_uncompressed() },
+        )
     }
 }
 
@@ -148,13 +167,27 @@ pub struct RrdFile {
 pub struct RrdFileHandle(Shared);
 
 impl RrdFile {
-    /// A file in memory, as the stream's sink and the logger's handle.
-    pub fn split() -> Result<(RrdFile, RrdFileHandle), rerun::external::re_log_encoding::EncodeError> {
-        let out = Shared(Arc::new(Mutex::new(Output { dest: Destination::Memory(Vec::new()), written: 0 })));
-        let mut encoder = Encoder::new_eager(CrateVersion::LOCAL, OPTIONS, out.clone())?;
-        encoder.do_not_emit_footer();
-        let writer = Writer { encoder, footer: Footer::default() };
+    /// A file in memory, as the stream's sink and the logger's handle; with `blueprint`, its
+    /// messages first (the stream then has no blueprint of its own).
+    pub fn split(blueprint: Option<PrecomputedBlueprint>) -> anyhow::Result<(RrdFile, RrdFileHandle)> {
+        let mut out =
+            Shared(Arc::new(Mutex::new(Output { dest: Destination::Memory(Vec::new()), written: 0 })));
+        out.write_all(&Self::stream_header()?)?;
+        let mut footer = Footer::default();
+        if let Some(blueprint) = blueprint {
+            out.write_all(blueprint.messages)?;
+            footer.add_complete(blueprint.manifest);
+        }
+        let writer = Writer { out: out.clone(), frame: Vec::new(), footer };
         Ok((RrdFile { writer: Mutex::new(Some(writer)), out: out.clone() }, RrdFileHandle(out)))
+    }
+
+    /// The stream header this build writes first.
+    pub fn stream_header() -> anyhow::Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        StreamHeader { fourcc: RRD_FOURCC, version: CrateVersion::LOCAL.to_bytes(), options: OPTIONS }
+            .to_rrd_bytes(&mut bytes)?;
+        Ok(bytes)
     }
 
     fn fail(&self, e: impl std::fmt::Display) {
@@ -199,7 +232,7 @@ impl LogSink for RrdFile {
 
     fn flush_blocking(&self, _timeout: Duration) -> Result<(), SinkFlushError> {
         if let Some(writer) = lock(&self.writer).as_mut() {
-            writer.encoder.flush_blocking().map_err(|e| SinkFlushError::Failed { message: e.to_string() })?;
+            writer.out.flush().map_err(|e| SinkFlushError::Failed { message: e.to_string() })?;
         }
         Ok(())
     }
@@ -213,7 +246,7 @@ impl Drop for RrdFile {
     /// Writes the footer (the chunk manifests) and the end of the stream, and flushes the file;
     /// a recording never opened is dropped from memory.
     fn drop(&mut self) {
-        let Some(Writer { mut encoder, footer }) = lock(&self.writer).take() else {
+        let Some(Writer { out: mut writer, footer, .. }) = lock(&self.writer).take() else {
             return;
         };
         let (opened, written) = {
@@ -223,8 +256,7 @@ impl Drop for RrdFile {
         if !opened {
             return;
         }
-        let mut out = self.out.clone();
-        let result = footer.write(written, &mut out).and_then(|()| Ok(encoder.flush_blocking()?));
+        let result = footer.write(written, &mut writer).and_then(|()| Ok(writer.flush()?));
         if let Err(e) = result {
             self.fail(format!("{e:#}"));
         }
@@ -312,7 +344,7 @@ mod tests {
     use super::*;
     use re_protos::external::prost::Message as _;
     use rerun::external::re_log_encoding::{
-        Decodable as _, MessageHeader, RrdFooter, StreamFooter, ToApplication as _,
+        Decodable as _, Encoder, RrdFooter, StreamFooter, ToApplication as _,
     };
 
     /// A blueprint and a little of everything a recording has, as the stream sends them.
@@ -360,7 +392,7 @@ mod tests {
         let theirs = encoder.into_inner().unwrap();
 
         let path = std::env::temp_dir().join(format!("neurogen-footer-test-{}.rrd", std::process::id()));
-        let (sink, handle) = RrdFile::split().unwrap();
+        let (sink, handle) = RrdFile::split(None).unwrap();
         handle.open(&path).unwrap();
         for msg in msgs {
             sink.send(msg);

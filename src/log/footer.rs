@@ -101,13 +101,20 @@ enum Manifest {
     Blueprint { chunks: Vec<(ChunkBatch, Placement)>, early: Option<Early> },
 }
 
-/// The manifests of every store that has chunks, in the order the stores first sent one.
+/// The manifests of every store that has chunks, in the order the stores first sent one, after
+/// those given complete.
 #[derive(Default)]
 pub struct Footer {
+    complete: Vec<proto::RrdManifest>,
     stores: Vec<(StoreId, Manifest)>,
 }
 
 impl Footer {
+    /// A store's manifest as it will be written: a precomputed blueprint's.
+    pub fn add_complete(&mut self, manifest: proto::RrdManifest) {
+        self.complete.push(manifest);
+    }
+
     /// Takes note of a message just written at `placement`; `chunk` is its chunk, parsed.
     pub fn note(
         &mut self,
@@ -171,7 +178,8 @@ impl Footer {
     /// Writes the end of the stream: the `End` message carrying the footer, then the stream
     /// footer that points at it. `written` is the stream's length so far, in bytes.
     pub fn write(self, written: u64, out: &mut impl Write) -> anyhow::Result<()> {
-        let mut manifests = Vec::new();
+        let mut manifests: Vec<anyhow::Result<proto::RrdManifest>> =
+            self.complete.into_iter().map(Ok).collect();
         let mut blueprints = Vec::new();
         for (id, manifest) in self.stores {
             match manifest {

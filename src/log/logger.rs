@@ -15,11 +15,14 @@ use super::deferred::{Gate, GateHandle, RrdFile, RrdFileHandle};
 use super::draw;
 use super::live::{LiveSink, LiveStats};
 use super::messages::LogMsg;
+use super::precomputed;
 use crate::error::InputError;
 use crate::settings::RobotSettings;
 use crate::sim::EnvironmentSpec;
 
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
+/// The recordings' application: blueprints are the viewer's per application.
+pub const APPLICATION_ID: &str = "neurogen";
 const VIEWER_INSTALL_HINT: &str =
     "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
 /// While a viewer watches, the generations' series (and the static fitness figure, redrawn whole)
@@ -177,16 +180,22 @@ impl Logger {
         blueprint: rerun::blueprint::Blueprint,
     ) -> anyhow::Result<Logger> {
         let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
+        let live = sinks.spawn || sinks.connect.is_some();
+        // A file alone with a default blueprint gets it from the assets; the stream has none.
+        let mut blueprint = Some(blueprint);
         let file = match &sinks.save {
             Some(path) => {
-                let (sink, handle) = RrdFile::split()
+                let precomputed = if live { None } else { blueprint.as_ref().and_then(precomputed::lookup) };
+                if precomputed.is_some() {
+                    blueprint = None;
+                }
+                let (sink, handle) = RrdFile::split(precomputed)
                     .with_context(|| format!("cannot start the recording {}", path.display()))?;
                 boxed.push(Box::new(sink));
                 Some(handle)
             }
             None => None,
         };
-        let live = sinks.spawn || sinks.connect.is_some();
         let viewers = if live {
             let (sink, handle) = Gate::split();
             boxed.push(Box::new(sink));
@@ -202,11 +211,12 @@ impl Logger {
             .name("rerun-logger".into())
             .spawn(move || {
                 yield_to_the_evolution();
-                let rec = rerun::RecordingStreamBuilder::new("neurogen")
-                    .recording_name(recording_name)
-                    .with_blueprint(blueprint)
-                    .set_sinks(boxed)
-                    .context("cannot start the recording")?;
+                let mut builder =
+                    rerun::RecordingStreamBuilder::new(APPLICATION_ID).recording_name(recording_name);
+                if let Some(blueprint) = blueprint {
+                    builder = builder.with_blueprint(blueprint);
+                }
+                let rec = builder.set_sinks(boxed).context("cannot start the recording")?;
                 rec.set_log_time_enabled(false);
                 run(rec, rx, live)?;
                 report_viewers(&lock(&thread_stats));
