@@ -33,7 +33,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Times of pairs of runs one after the other, without and with a recording: a pair's two runs see
-/// the same machine, so the cost is the median of the pairs' ratios.
+/// the same machine, so the cost is the median of the pairs' ratios. The order within a pair
+/// alternates ([`Pairs::time`]), so that neither kind of run is always the one after the other.
 #[derive(Default)]
 struct Pairs {
     without: Vec<f64>,
@@ -46,6 +47,23 @@ impl Pairs {
         self.without.push(without);
         self.with.push(with);
         self.ratios.push(with / without);
+    }
+
+    /// Times one more pair: `without` then `with`, or the other way round every other pair.
+    fn time(
+        &mut self,
+        mut without: impl FnMut() -> anyhow::Result<f64>,
+        mut with: impl FnMut() -> anyhow::Result<f64>,
+    ) -> anyhow::Result<()> {
+        let (a, b) = if self.ratios.len() % 2 == 0 {
+            let a = without()?;
+            (a, with()?)
+        } else {
+            let b = with()?;
+            (without()?, b)
+        };
+        self.push(a, b);
+        Ok(())
     }
 
     /// The median time without, the median time with, and the median ratio.
@@ -219,19 +237,21 @@ fn reproduction_cost() -> anyhow::Result<()> {
 /// recording: for the default 100 generations, and for 1000 (most of a recording's cost is the
 /// same for any length: the final replay and the footer). The cost is the median of the pairs'
 /// ratios: a pair's two runs see the same machine, which drifts by a third from one minute to the
-/// next. A 100-generation run takes a fifth of a second, so it is timed in five times as many
-/// pairs; a 1000-generation run in twice as many (one pair's ratio moves by a few percent).
+/// next. A 100-generation run takes a sixth of a second and one pair's ratio moves by 8 % (its
+/// standard deviation on these machines), so it is timed in ten times as many pairs, which puts
+/// the median within about 1 % (one standard error); a 1000-generation run in twice as many.
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    for (generations, pairs) in [("100", 5 * args.repeats.max(1)), ("1000", 2 * args.repeats.max(1))] {
+    for (generations, pairs) in [("100", 10 * args.repeats.max(1)), ("1000", 2 * args.repeats.max(1))] {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
         let mut times = Pairs::default();
         for _ in 0..pairs {
-            let a = timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat())?.0;
-            let b = timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat())?.0;
-            times.push(a, b);
+            times.time(
+                || Ok(timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat())?.0),
+                || Ok(timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat())?.0),
+            )?;
         }
         let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
         let (without, with, ratio) = times.medians();
@@ -284,10 +304,14 @@ fn frozen_viewer_cost(args: &BenchArgs) -> anyhow::Result<()> {
     // Pairs of runs one after the other, as for the recording's cost; three times as many.
     let pairs = 3 * args.repeats.max(1);
     for _ in 0..pairs {
-        let a = timed_evolve(&dir, &["--no-recording".as_ref()])?.1;
-        let (wall, b) = timed_evolve(&dir, &["--connect".as_ref(), url.as_ref()])?;
-        times.push(a, b);
-        walls.push(wall);
+        times.time(
+            || Ok(timed_evolve(&dir, &["--no-recording".as_ref()])?.1),
+            || {
+                let (wall, evolution) = timed_evolve(&dir, &["--connect".as_ref(), url.as_ref()])?;
+                walls.push(wall);
+                Ok(evolution)
+            },
+        )?;
     }
     let (without, with, ratio) = times.medians();
     println!(
