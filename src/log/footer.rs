@@ -16,8 +16,9 @@ use re_protos::log_msg::v1alpha1 as proto;
 use re_sorbet::{ChunkBatch, SchemaBuilder};
 use rerun::external::arrow::array::RecordBatch;
 use rerun::external::arrow::datatypes::Schema;
+use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_log_encoding::{
-    Encodable as _, MessageHeader, MessageKind, RawRrdManifest, RrdManifestBuilder, StreamFooter,
+    Encodable as _, MessageHeader, MessageKind, RrdManifestBuilder, StreamFooter,
 };
 use rerun::external::re_log_types::StoreId;
 use rerun::log::LogMsg;
@@ -79,12 +80,21 @@ impl Rows {
 }
 
 /// The schema half of a manifest: the store's schema and its hash, as `RrdManifestBuilder::build`
-/// makes them (without top-level metadata).
+/// makes them (without top-level metadata), with the fields in the order the hash takes them
+/// (`RawRrdManifest::compute_sorbet_schema_sha256`: sorted, the schema's IPC message alone), so
+/// that the schema is encoded once for both.
 fn encode_schema(schema: Option<SchemaBuilder>) -> anyhow::Result<(common::Schema, [u8; 32])> {
-    let schema = schema.context("the manifest's schema was taken twice")?;
-    let schema = Schema::new_with_metadata(schema.build(), Default::default());
-    let sha256 = RawRrdManifest::compute_sorbet_schema_sha256(&schema)?;
-    Ok((common::Schema::try_from(&schema)?, sha256))
+    use sha2::Digest as _;
+
+    let mut fields = schema.context("the manifest's schema was taken twice")?.build();
+    fields.sort();
+    let schema = Schema::new_with_metadata(fields, Default::default());
+    let mut ipc = Vec::new();
+    let mut writer = StreamWriter::try_new(&mut ipc, &schema)?;
+    let sha256: [u8; 32] = sha2::Sha256::digest(writer.get_ref().as_slice()).into();
+    writer.finish()?;
+    drop(writer);
+    Ok((common::Schema { arrow_schema: Some(ipc.into()) }, sha256))
 }
 
 /// A blueprint's manifest, built on its own thread from the chunks it has when complete.
