@@ -55,7 +55,7 @@ impl Pairs {
         mut without: impl FnMut() -> anyhow::Result<f64>,
         mut with: impl FnMut() -> anyhow::Result<f64>,
     ) -> anyhow::Result<()> {
-        let (a, b) = if self.ratios.len() % 2 == 0 {
+        let (a, b) = if self.ratios.len().is_multiple_of(2) {
             let a = without()?;
             (a, with()?)
         } else {
