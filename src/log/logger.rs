@@ -181,14 +181,11 @@ impl Logger {
     ) -> anyhow::Result<Logger> {
         let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
         let live = sinks.spawn || sinks.connect.is_some();
-        // A file alone with a default blueprint gets it from the assets; the stream has none.
-        let mut blueprint = Some(blueprint);
+        // A file alone with a default blueprint gets it from the assets; the stream then sends none.
+        let precomputed = if sinks.save.is_some() && !live { precomputed::lookup(&blueprint) } else { None };
+        let blueprint = precomputed.is_none().then_some(blueprint);
         let file = match &sinks.save {
             Some(path) => {
-                let precomputed = if live { None } else { blueprint.as_ref().and_then(precomputed::lookup) };
-                if precomputed.is_some() {
-                    blueprint = None;
-                }
                 let (sink, handle) = RrdFile::split(precomputed)
                     .with_context(|| format!("cannot start the recording {}", path.display()))?;
                 boxed.push(Box::new(sink));

@@ -11,5 +11,5 @@ mod messages;
 mod precomputed;
 
 pub use blueprint::{evolution_blueprint, replay_blueprint};
-pub use logger::{APPLICATION_ID, DEFAULT_CONNECT_URL, Logger, Sinks};
+pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
 pub use messages::{LogMsg, Replay};

@@ -118,7 +118,7 @@ mod tests {
     /// Writes `blueprint` as a Rerun blueprint file at `path`: its store's messages alone, as a
     /// recording with this blueprint would have them.
     fn write_file(blueprint: Blueprint, path: &Path) -> anyhow::Result<()> {
-        let (rec, storage) = rerun::RecordingStreamBuilder::new(crate::log::APPLICATION_ID)
+        let (rec, storage) = rerun::RecordingStreamBuilder::new(crate::log::logger::APPLICATION_ID)
             .with_blueprint(blueprint)
             .memory()?;
         rec.flush_blocking()?;
@@ -191,7 +191,8 @@ mod tests {
         let path = std::env::temp_dir().join(format!("neurogen-precomputed-{}.rrd", std::process::id()));
         let (sink, handle) = RrdFile::split(Some(blueprint)).unwrap();
         handle.open(&path).unwrap();
-        let (rec, storage) = rerun::RecordingStreamBuilder::new(crate::log::APPLICATION_ID).memory().unwrap();
+        let (rec, storage) =
+            rerun::RecordingStreamBuilder::new(crate::log::logger::APPLICATION_ID).memory().unwrap();
         rec.log_static("world", &rerun::Points2D::new([[1.0, 2.0]])).unwrap();
         rec.set_time_sequence("step", 3);
         rec.log("robot", &rerun::Points2D::new([[3.0, 4.0]])).unwrap();
