@@ -14,7 +14,6 @@ use re_protos::common::v1alpha1 as common;
 use re_protos::external::prost::Message as _;
 use re_protos::log_msg::v1alpha1 as proto;
 use re_sorbet::{ChunkBatch, SchemaBuilder};
-use rerun::external::arrow::array::RecordBatch;
 use rerun::external::arrow::datatypes::Schema;
 use rerun::external::arrow::ipc::writer::StreamWriter;
 use rerun::external::re_log_encoding::{
@@ -45,10 +44,6 @@ impl Rows {
         self.rows.append(chunk, placement.span, placement.uncompressed_bytes)?;
         self.schema.add_chunk(chunk);
         Ok(())
-    }
-
-    fn add_batch(&mut self, batch: &RecordBatch, placement: Placement) -> anyhow::Result<()> {
-        self.add(&parse(batch)?, placement)
     }
 
     /// The manifest, encoded for the footer: what `RrdManifestBuilder::build` and its
@@ -133,19 +128,20 @@ impl Footer {
         placement: Placement,
     ) -> anyhow::Result<()> {
         match msg {
-            LogMsg::ArrowMsg(store_id, arrow) => match self.manifest(store_id) {
-                Manifest::Recording(rows) => match chunk {
-                    Some(chunk) => rows.add(chunk, placement)?,
-                    None => rows.add_batch(&arrow.batch, placement)?,
-                },
-                Manifest::Blueprint { chunks, .. } => {
-                    let chunk = match chunk {
-                        Some(chunk) => chunk.clone(),
-                        None => parse(&arrow.batch)?,
-                    };
-                    chunks.push((chunk, placement));
+            LogMsg::ArrowMsg(store_id, arrow) => {
+                let parsed;
+                let chunk = match chunk {
+                    Some(chunk) => chunk,
+                    None => {
+                        parsed = ChunkBatch::try_from(&arrow.batch).context("a chunk Rerun cannot index")?;
+                        &parsed
+                    }
+                };
+                match self.manifest(store_id) {
+                    Manifest::Recording(rows) => rows.add(chunk, placement)?,
+                    Manifest::Blueprint { chunks, .. } => chunks.push((chunk.clone(), placement)),
                 }
-            },
+            }
             LogMsg::BlueprintActivationCommand(command) => self.index_early(&command.blueprint_id),
             LogMsg::SetStoreInfo(_) => {}
         }
@@ -226,8 +222,4 @@ fn encode_blueprint(id: StoreId, chunks: &[(ChunkBatch, Placement)]) -> anyhow::
         rows.add(chunk, *placement)?;
     }
     rows.finish(id)
-}
-
-fn parse(batch: &RecordBatch) -> anyhow::Result<ChunkBatch> {
-    ChunkBatch::try_from(batch).context("a chunk Rerun cannot index")
 }

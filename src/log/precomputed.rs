@@ -77,8 +77,8 @@ pub fn lookup(blueprint: &Blueprint) -> Option<PrecomputedBlueprint> {
     parse(file).ok()
 }
 
-/// The messages and the manifest of a blueprint file written by [`write_file`], checked against
-/// this build's stream header.
+/// The messages and the manifest of a blueprint file as the tests write it (`write_file`), checked
+/// against this build's stream header.
 fn parse(file: &'static [u8]) -> anyhow::Result<PrecomputedBlueprint> {
     let header = RrdFile::stream_header()?;
     anyhow::ensure!(
