@@ -4,6 +4,8 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use anyhow::Context as _;
+
 use super::{AVOIDER_GENOME, build_sim, thread_pool};
 use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
@@ -150,10 +152,16 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
 
 /// One Table 1 generation (100 individuals, 500-step lives: the hand-made avoider from 100 poses,
 /// so every life is whole) on 1 thread and on every core. As in `evolve`, the generations run
-/// inside the pool (the evolution loop is one of its tasks). The two pools are timed in alternating
+/// inside the pool (the evolution loop is one of its tasks). The pools are timed in alternating
 /// blocks of generations, the same generations on each, so that a machine whose speed drifts
-/// (these do, by a third from one minute to the next) affects both alike; the speed-up is the
+/// (these do, by a third from one minute to the next) affects all alike; the speed-up is the
 /// median of the blocks' ratios.
+///
+/// The one thread runs on each core in turn (a pool pinned to it): the cores of these virtual
+/// machines are not alike (one was 5-20 % slower than the other over whole benchmark runs), and a
+/// single thread left to the kernel stays on one of them, so the speed-up also read the cores'
+/// difference. Also printed, the machine's own ceiling: the same generations on one thread per
+/// core at once, against each alone, which no parallel code beats.
 fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
@@ -162,7 +170,13 @@ fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let one = thread_pool(1)?;
+    // One single-thread pool per core (those this process may use; the first `cores` of them).
+    let mut cpus = super::affinity::allowed_cpus();
+    if cpus.len() < cores {
+        cpus = (0..cores).collect();
+    }
+    let pinned: Vec<rayon::ThreadPool> =
+        cpus.into_iter().take(cores).map(pinned_pool).collect::<anyhow::Result<_>>()?;
     let all = thread_pool(cores)?;
     // The median generation time of a block, measured inside the pool.
     let block = |pool: &rayon::ThreadPool, first: usize| {
@@ -179,24 +193,57 @@ fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
             median(times)
         })
     };
-    block(&one, 4000);
-    block(&all, 4000);
-    let blocks = args.repeats.max(1) * 4;
-    let (mut t1, mut tn, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for pool in pinned.iter().chain([&all]) {
+        block(pool, 4000);
+    }
+    let blocks = args.repeats.max(1) * 4 * cores;
+    let mut one_on: Vec<Vec<f64>> = vec![Vec::new(); cores];
+    let (mut tn, mut ratios, mut ceilings) = (Vec::new(), Vec::new(), Vec::new());
     for b in 0..blocks {
-        let a = block(&one, 5000 + b * BLOCK);
-        let c = block(&all, 5000 + b * BLOCK);
-        t1.push(a);
+        let first = 5000 + b * BLOCK;
+        let core = b % cores;
+        let (a, c) = if b % (2 * cores) < cores {
+            let a = block(&pinned[core], first);
+            (a, block(&all, first))
+        } else {
+            let c = block(&all, first);
+            (block(&pinned[core], first), c)
+        };
+        one_on[core].push(a);
         tn.push(c);
         ratios.push(a / c);
+        // The ceiling: every pinned pool at once, each against its own time alone just measured.
+        if core == cores - 1 {
+            let together: Vec<f64> = std::thread::scope(|s| {
+                let running: Vec<_> = pinned.iter().map(|pool| s.spawn(|| block(pool, first))).collect();
+                running.into_iter().map(|r| r.join().unwrap_or(f64::NAN)).collect()
+            });
+            let alone: Vec<f64> = one_on.iter().map(|t| t.last().copied().unwrap_or(f64::NAN)).collect();
+            // Generations per second on all cores at once, against one core's (their mean) alone.
+            let rate_together: f64 = together.iter().map(|t| 1.0 / t).sum();
+            let rate_alone = alone.iter().map(|a| 1.0 / a).sum::<f64>() / cores as f64;
+            ceilings.push(rate_together / rate_alone);
+        }
     }
+    let per_core: Vec<String> = one_on.into_iter().map(|t| format!("{:.2}", median(t) * 1e3)).collect();
     println!(
-        "parallel: one generation (100 x 500 steps, env2) {:.2} ms on 1 thread, {:.2} ms on {cores}: speed-up {:.2} (median of {blocks} alternating blocks of {BLOCK} generations)",
-        median(t1) * 1e3,
+        "parallel: one generation (100 x 500 steps, env2) {} ms on 1 thread (pinned to each core in turn), {:.2} ms on {cores}: speed-up {:.2} (median of {blocks} alternating blocks of {BLOCK} generations); the machine's ceiling {:.2} (one thread per core at once against each alone)",
+        per_core.join(" / "),
         median(tn) * 1e3,
         median(ratios),
+        median(ceilings),
     );
     Ok(())
+}
+
+/// A pool of one thread that runs on `cpu` only (where the system can pin threads).
+fn pinned_pool(cpu: usize) -> anyhow::Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .thread_name(move |_| format!("evaluate-on-{cpu}"))
+        .start_handler(move |_| super::affinity::pin_current_thread(cpu))
+        .build()
+        .context("cannot start the evaluation threads")
 }
 
 /// The whole default `neurogen reproduce` (Table 2 with recordings and figures), in this process:
