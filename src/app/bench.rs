@@ -286,12 +286,14 @@ fn reproduction_cost() -> anyhow::Result<()> {
 /// ratios: a pair's two runs see the same machine, which drifts by a third from one minute to the
 /// next. A 100-generation run takes a sixth of a second and one pair's ratio moves by 8 % (its
 /// standard deviation on these machines), so it is timed in ten times as many pairs, which puts
-/// the median within about 1 % (one standard error); a 1000-generation run in twice as many.
+/// the median within about 1 % (one standard error). A 1000-generation run's ratio moves by 10-12 %
+/// (consecutive runs of the same command differ that much), so it is timed in six times as many
+/// pairs: about 1.7 % (18 pairs, as until round 10, read +8.4 % once for a cost of about 1 %).
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    for (generations, pairs) in [("100", 10 * args.repeats.max(1)), ("1000", 2 * args.repeats.max(1))] {
+    for (generations, pairs) in [("100", 10 * args.repeats.max(1)), ("1000", 6 * args.repeats.max(1))] {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
         let mut times = Pairs::default();
         for _ in 0..pairs {
