@@ -158,10 +158,10 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
 /// median of the blocks' ratios.
 ///
 /// The one thread runs on each core in turn (a pool pinned to it): the cores of these virtual
-/// machines are not alike (one was up to 20 % slower than the other over whole benchmark runs), and a
-/// single thread left to the kernel stays on one of them, so the speed-up also read the cores'
-/// difference. Also printed, the machine's own ceiling: the same generations on one thread per
-/// core at once, against each alone, which no parallel code beats.
+/// machines are not alike (one was up to 20 % slower than the other over whole benchmark runs),
+/// and a single thread left to the kernel stays on one of them, so the speed-up also read the
+/// cores' difference. Also printed, the machine's own ceiling: the same generations on one thread
+/// per core at once, against each alone, which no parallel code beats.
 fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;

@@ -158,7 +158,7 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
 
 /// The evaluation threads: `threads` of them, or one per core for 0. A pool with a thread for
 /// every core the process may use has each thread pinned to its own core: left to the kernel, a
-/// 2-thread generation on these 2-core machines took 3-9 % longer (`docs/performance.md`,
+/// 2-thread generation on these 2-core machines took 2-10 % longer (`docs/performance.md`,
 /// "Parallel evaluation, round 10"). A smaller pool (runs side by side, `--threads 1`) is left to
 /// the kernel, which spreads the runs.
 pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
