@@ -11,8 +11,17 @@ use neurogen::output::GenomeFile;
 use neurogen::rng::{Stream, stream};
 use neurogen::sim::EnvironmentSpec;
 
+/// Runs `evolve` in `out`'s parent folder, where its default recording goes
+/// (`recordings/<experiment>.rrd`), not in the checkout.
 fn run(out: &Path, args: &[&str]) {
-    let status = neurogen().args(["evolve", "--out"]).arg(out).args(args).status().expect("run neurogen");
+    let dir = out.parent().expect("an output folder inside a test folder");
+    let status = neurogen()
+        .current_dir(dir)
+        .args(["evolve", "--out"])
+        .arg(out)
+        .args(args)
+        .status()
+        .expect("run neurogen");
     assert!(status.success(), "neurogen evolve {args:?} failed");
 }
 
@@ -35,6 +44,8 @@ fn same_seed_gives_identical_files_whatever_the_thread_count() {
     }
     let stats = String::from_utf8(read(&a.join("stats.csv"))).unwrap();
     assert_eq!(stats.lines().count(), 1 + 7, "header and generations 0..=6");
+    // Named no sink, a run records to recordings/<experiment>.rrd where it was started.
+    assert!(dir.join("recordings/env2.rrd").is_file(), "the default recording");
 
     // Another seed gives other results.
     let d = dir.join("d");
