@@ -48,18 +48,42 @@ pub fn stats_csv(history: &[GenerationStats]) -> String {
 fn write_life(s: &mut String, e: &Evaluated) {
     let _ = write!(
         s,
-        "{},{},{},{},{},{}",
+        "{},{},{},",
         e.outcome.steps_lived,
         e.outcome.kill.map_or("", |k| k.name()),
-        e.outcome.collisions,
-        e.start.x_mm,
-        e.start.y_mm,
-        e.start.heading_rad
+        e.outcome.collisions
     );
+    push_float(s, e.start.x_mm);
+    s.push(',');
+    push_float(s, e.start.y_mm);
+    s.push(',');
+    push_float(s, e.start.heading_rad);
     for v in e.genome.0 {
-        let _ = write!(s, ",{v}");
+        s.push(',');
+        push_float(s, v);
     }
     s.push('\n');
+}
+
+/// Writes `v` exactly as `{v}` does: the shortest digits that read back as `v`, never an
+/// exponent. zmij (Schubfach) finds the same digits several times faster than std, except where
+/// two shortest decimals are equally near `v`: zmij then takes the even one, std the one further
+/// from zero (`0.00024414062` against `0.00024414063` for 2^-12). Such a tie needs an exact
+/// decimal of at most 10 digits, which a `v` below 2^24 with more than 14 bits after the binary
+/// point never has: those go to zmij (unless it would write an exponent), the rest to std.
+/// Checked against std for every f32 (`docs/performance.md`, round 10).
+/// `population.csv` is 22 numbers a row and 10,100 rows a default run, and std's formatting was
+/// most of the run-files thread's CPU.
+fn push_float(s: &mut String, v: f32) {
+    if v.is_finite() && v.abs() < 16_777_216.0 && (f64::from(v) * 16_384.0).fract() != 0.0 {
+        let mut buffer = zmij::Buffer::new();
+        let digits = buffer.format_finite(v);
+        if !digits.contains('e') {
+            s.push_str(digits);
+            return;
+        }
+    }
+    let _ = write!(s, "{v}");
 }
 
 /// A genome file: what `best.json` holds and `replay --genome` reads.
@@ -364,5 +388,58 @@ impl Checkpoint {
         })?;
         serde_json::from_str(&text)
             .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_float;
+
+    fn both(v: f32) -> (String, String) {
+        let mut fast = String::new();
+        push_float(&mut fast, v);
+        (fast, format!("{v}"))
+    }
+
+    /// The numbers of `population.csv` read as std writes them: genome-like values, ties (where
+    /// zmij alone would differ), edges, and a million f32s of every magnitude.
+    #[test]
+    fn floats_are_written_as_std_writes_them() {
+        let mut values: Vec<f32> = (-30_000..=30_000).map(|k| k as f32 / 10_000.0).collect();
+        values.extend([
+            0.0,
+            -0.0,
+            2f32.powi(-12),
+            -0.016601562,
+            0.1,
+            1e-5,
+            1e-7,
+            123.456,
+            16_777_215.5,
+            16_777_216.0,
+            3e9,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ]);
+        // Every exponent, with mantissas from a fixed generator.
+        let mut x = 0x9E37_79B9_u32;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            values.push(f32::from_bits(x));
+        }
+        let wrong: Vec<(u32, String, String)> = values
+            .iter()
+            .map(|&v| (v.to_bits(), both(v)))
+            .filter(|(_, (fast, std))| fast != std)
+            .map(|(bits, (fast, std))| (bits, fast, std))
+            .take(5)
+            .collect();
+        assert!(wrong.is_empty(), "written unlike std (bits, ours, std's): {wrong:?}");
     }
 }
