@@ -209,8 +209,6 @@ pub enum BenchPart {
     Recording,
     /// The whole default `reproduce`: wall time and peak memory.
     Reproduce,
-    /// A whole `evolve` streaming to a viewer that takes nothing, against `--no-recording`.
-    Viewer,
 }
 
 #[derive(Args, Debug)]

@@ -17,14 +17,6 @@ fn run() -> anyhow::Result<ExitCode> {
 }
 
 fn main() -> ExitCode {
-    // A recording's data is on its own timelines (`generation`, `step`); Rerun's wall-clock
-    // `log_time` would add one that means nothing here, and a column per component to each
-    // file's footer (the blueprint's too, which Rerun builds on a stream of its own, from this
-    // variable). A value the user set is kept.
-    if std::env::var_os("RERUN_LOG_TIME").is_none() {
-        // SAFETY: the first statement of `main`: no other thread exists to read the environment.
-        unsafe { std::env::set_var("RERUN_LOG_TIME", "false") };
-    }
     match run() {
         Ok(code) => code,
         Err(err) => {

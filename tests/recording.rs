@@ -510,25 +510,3 @@ fn runs_saving_to_the_same_name_at_once_each_write_their_own_file() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
-
-#[test]
-fn messages_held_back_on_the_senders_side_all_reach_the_file() {
-    use neurogen::log::{LogMsg, Logger, Sinks, evolution_blueprint};
-    let path = temp_dir("recording-held").join("held.rrd");
-    let sinks = Sinks { save: Some(path.clone()), ..Default::default() };
-    let logger = Logger::start(&sinks, "held", evolution_blueprint(&[], false)).unwrap();
-    // Sent within moments of each other, they wait on the sender's side: the first five until the
-    // next plain send, the last three until the recording is closed.
-    let event = |g: usize| LogMsg::Event { generation: Some(g), text: format!("generation {g}") };
-    for g in 0..5 {
-        logger.send_soon(event(g));
-    }
-    logger.send(event(5));
-    for g in 6..9 {
-        logger.send_soon(event(g));
-    }
-    logger.finish().unwrap();
-    let texts = Rrd::read(&path).texts("/events", "generation");
-    let generations: Vec<i64> = texts.iter().map(|(g, _)| *g).collect();
-    assert_eq!(generations, (0..9).collect::<Vec<i64>>(), "every message, in the order sent");
-}

@@ -4,8 +4,6 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::Context as _;
-
 use super::{AVOIDER_GENOME, build_sim, thread_pool};
 use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
@@ -85,16 +83,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         steps(&args, cores)?;
     }
     if wanted(BenchPart::Parallel) {
-        thread_scaling(&args)?;
+        thread_scaling(&args, cores)?;
     }
     if wanted(BenchPart::Recording) {
         recording_cost(&args)?;
     }
     if wanted(BenchPart::Reproduce) {
         reproduction_cost()?;
-    }
-    if wanted(BenchPart::Viewer) {
-        frozen_viewer_cost(&args)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -152,98 +147,54 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
 
 /// One Table 1 generation (100 individuals, 500-step lives: the hand-made avoider from 100 poses,
 /// so every life is whole) on 1 thread and on every core. As in `evolve`, the generations run
-/// inside the pool (the evolution loop is one of its tasks). The pools are timed in alternating
-/// blocks of generations, the same generations on each, so that a machine whose speed drifts
-/// (these do, by a third from one minute to the next) affects all alike; the speed-up is the
-/// median of the blocks' ratios.
-///
-/// The one thread runs on each core in turn (a pool pinned to it): the cores of these virtual
-/// machines are not alike (one was up to 20 % slower than the other over whole benchmark runs),
-/// and a single thread left to the kernel stays on one of them, so the speed-up also read the
-/// cores' difference. Also printed, the machine's own ceiling: the same generations on one thread
-/// per core at once, against each alone, which no parallel code beats.
-fn thread_scaling(args: &BenchArgs) -> anyhow::Result<()> {
+/// inside the pool. The two pools are timed in alternating blocks of the same generations, so
+/// that a machine whose speed drifts affects both alike; the speed-up is the median of the
+/// blocks' ratios.
+fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
     settings.environment = EnvironmentSource::Named("env2".into());
     let sim = build_sim(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    // One single-thread pool per core (those this process may use; the first `cores` of them).
-    let mut cpus = super::affinity::allowed_cpus();
-    if cpus.len() < cores {
-        cpus = (0..cores).collect();
-    }
-    let pinned: Vec<rayon::ThreadPool> =
-        cpus.into_iter().take(cores).map(pinned_pool).collect::<anyhow::Result<_>>()?;
-    let all = thread_pool(cores)?;
+    let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
     // The median generation time of a block, measured inside the pool.
     let block = |pool: &rayon::ThreadPool, first: usize| {
         pool.install(|| {
             let times = (first..first + BLOCK)
                 .map(|generation| {
                     let started = Instant::now();
-                    let pop = ga::evaluate_population(&sim, &genomes, generation);
-                    let secs = started.elapsed().as_secs_f64();
-                    std::hint::black_box(pop);
-                    secs
+                    std::hint::black_box(ga::evaluate_population(&sim, &genomes, generation));
+                    started.elapsed().as_secs_f64()
                 })
                 .collect();
             median(times)
         })
     };
-    for pool in pinned.iter().chain([&all]) {
-        block(pool, 4000);
-    }
-    let blocks = args.repeats.max(1) * 4 * cores;
-    let mut one_on: Vec<Vec<f64>> = vec![Vec::new(); cores];
-    let (mut tn, mut ratios, mut ceilings) = (Vec::new(), Vec::new(), Vec::new());
+    block(&one, 4000);
+    block(&all, 4000);
+    let blocks = args.repeats.max(1) * 4;
+    let (mut t1, mut tn, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for b in 0..blocks {
         let first = 5000 + b * BLOCK;
-        let core = b % cores;
-        let (a, c) = if b % (2 * cores) < cores {
-            let a = block(&pinned[core], first);
+        let (a, c) = if b % 2 == 0 {
+            let a = block(&one, first);
             (a, block(&all, first))
         } else {
             let c = block(&all, first);
-            (block(&pinned[core], first), c)
+            (block(&one, first), c)
         };
-        one_on[core].push(a);
+        t1.push(a);
         tn.push(c);
         ratios.push(a / c);
-        // The ceiling: every pinned pool at once, each against its own time alone just measured.
-        if core == cores - 1 {
-            let together: Vec<f64> = std::thread::scope(|s| {
-                let running: Vec<_> = pinned.iter().map(|pool| s.spawn(|| block(pool, first))).collect();
-                running.into_iter().map(|r| r.join().unwrap_or(f64::NAN)).collect()
-            });
-            let alone: Vec<f64> = one_on.iter().map(|t| t.last().copied().unwrap_or(f64::NAN)).collect();
-            // Generations per second on all cores at once, against one core's (their mean) alone.
-            let rate_together: f64 = together.iter().map(|t| 1.0 / t).sum();
-            let rate_alone = alone.iter().map(|a| 1.0 / a).sum::<f64>() / cores as f64;
-            ceilings.push(rate_together / rate_alone);
-        }
     }
-    let per_core: Vec<String> = one_on.into_iter().map(|t| format!("{:.2}", median(t) * 1e3)).collect();
     println!(
-        "parallel: one generation (100 x 500 steps, env2) {} ms on 1 thread (pinned to each core in turn), {:.2} ms on {cores}: speed-up {:.2} (median of {blocks} alternating blocks of {BLOCK} generations); the machine's ceiling {:.2} (one thread per core at once against each alone)",
-        per_core.join(" / "),
+        "parallel: one generation (100 x 500 steps, env2) {:.2} ms on 1 thread, {:.2} ms on {cores}: speed-up {:.2} (median of {blocks} alternating blocks of {BLOCK} generations)",
+        median(t1) * 1e3,
         median(tn) * 1e3,
         median(ratios),
-        median(ceilings),
     );
     Ok(())
-}
-
-/// A pool of one thread that runs on `cpu` only (where the system can pin threads).
-fn pinned_pool(cpu: usize) -> anyhow::Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .thread_name(move |_| format!("evaluate-on-{cpu}"))
-        .start_handler(move |_| super::affinity::pin_current_thread(cpu))
-        .build()
-        .context("cannot start the evaluation threads")
 }
 
 /// The whole default `neurogen reproduce` (Table 2 with recordings and figures), in this process:
@@ -281,14 +232,9 @@ fn reproduction_cost() -> anyhow::Result<()> {
 
 /// The wall time of a whole `neurogen evolve` (Table 1, env2) with `--save` against
 /// `--no-recording`, in pairs of runs of this same binary one after the other, and the size of the
-/// recording: for the default 100 generations, and for 1000 (most of a recording's cost is the
-/// same for any length: the final replay and the footer). The cost is the median of the pairs'
-/// ratios: a pair's two runs see the same machine, which drifts by a third from one minute to the
-/// next. A 100-generation run takes a sixth of a second and one pair's ratio moves by 8 % (its
-/// standard deviation on these machines), so it is timed in ten times as many pairs, which puts
-/// the median within about 1 % (one standard error). A 1000-generation run's ratio moves by 10-12 %
-/// (consecutive runs of the same command differ that much), so it is timed in six times as many
-/// pairs: about 1.7 % (18 pairs, as until round 10, read +8.4 % once for a cost of about 1 %).
+/// recording, for the default 100 generations and for 1000. The cost is the median of the pairs'
+/// ratios: a pair's two runs see the same machine, whose speed drifts from one minute to the next,
+/// and a short run's ratio moves by several per cent from pair to pair, so there are many pairs.
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
@@ -298,15 +244,14 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
         let mut times = Pairs::default();
         for _ in 0..pairs {
             times.time(
-                || Ok(timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat())?.0),
-                || Ok(timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat())?.0),
+                || timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat()),
+                || timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat()),
             )?;
         }
         let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
         let (without, with, ratio) = times.medians();
         println!(
-            "recording: evolve env2 ({generations} generations, Table 1) {without:.3} s without, {with:.3} s with --save: ratio {ratio:.3} ({:+.1} %, median of {pairs} pairs); the .rrd is {:.2} MB",
-            100.0 * (ratio - 1.0),
+            "recording: evolve env2 ({generations} generations, Table 1) {without:.3} s without, {with:.3} s with --save: ratio {ratio:.3} (median of {pairs} pairs); the .rrd is {:.2} MB",
             size as f64 / 1e6
         );
     }
@@ -314,64 +259,20 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A whole `neurogen evolve` (Table 1, env2) of this same binary with `extra` arguments: its wall
-/// time, and the evolution's own (generation 0 to the last files, as `evolve` reports it under
-/// `NEUROGEN_PROFILE_LOGGER`, which adds a few clock reads).
-fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<(f64, f64)> {
+/// The wall time of a whole `neurogen evolve` (Table 1, env2) of this same binary with `extra`
+/// arguments.
+fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<f64> {
     let started = Instant::now();
     let out = std::process::Command::new(std::env::current_exe()?)
         .args(["evolve", "--env", "env2", "--out"])
         .arg(dir.join("run"))
         .args(extra)
-        .env("NEUROGEN_PROFILE_LOGGER", "1")
         .stdout(std::process::Stdio::null())
-        .output()?;
+        .stderr(std::process::Stdio::null())
+        .status()?;
     let wall = started.elapsed().as_secs_f64();
-    anyhow::ensure!(out.status.success(), "neurogen evolve failed in the benchmark");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let evolution_ms = stderr
-        .lines()
-        .find_map(|l| l.strip_prefix("main: evolution ")?.split(' ').next()?.parse::<f64>().ok())
-        .ok_or_else(|| anyhow::anyhow!("neurogen evolve did not report its evolution time"))?;
-    Ok((wall, evolution_ms / 1e3))
-}
-
-/// `evolve` streaming to a viewer that accepts the connection and never reads (a frozen one),
-/// against `--no-recording`, in pairs of runs: the evolution's time (from its start to its final
-/// tests and files, the recording's last messages sent), and the whole command's (which waits for
-/// the viewer a bounded time at the end).
-fn frozen_viewer_cost(args: &BenchArgs) -> anyhow::Result<()> {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0")?;
-    let url = format!("rerun+http://{}/proxy", listener.local_addr()?);
-    std::thread::spawn(move || {
-        let held: Vec<_> = listener.incoming().collect();
-        drop(held);
-    });
-    let dir = std::env::temp_dir().join(format!("neurogen-bench-viewer-{}", std::process::id()));
-    std::fs::create_dir_all(&dir)?;
-    let (mut times, mut walls) = (Pairs::default(), Vec::new());
-    // Pairs of runs one after the other, as for the recording's cost; three times as many.
-    let pairs = 3 * args.repeats.max(1);
-    for _ in 0..pairs {
-        times.time(
-            || Ok(timed_evolve(&dir, &["--no-recording".as_ref()])?.1),
-            || {
-                let (wall, evolution) = timed_evolve(&dir, &["--connect".as_ref(), url.as_ref()])?;
-                walls.push(wall);
-                Ok(evolution)
-            },
-        )?;
-    }
-    let (without, with, ratio) = times.medians();
-    println!(
-        "viewer: evolve env2 (100 generations) streaming to a viewer that takes nothing: evolution {without:.3} s \
-         without recording, {with:.3} s streaming ({:+.1} %, median of {pairs} pairs); the whole command {:.2} s (at the \
-         end it waits for the viewer up to half a second without progress and one more second for the last messages)",
-        100.0 * (ratio - 1.0),
-        median(walls)
-    );
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(())
+    anyhow::ensure!(out.success(), "neurogen evolve failed in the benchmark");
+    Ok(wall)
 }
 
 /// The population after 10 generations of Table 1 evolution: a realistic mix of lives.

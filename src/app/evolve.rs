@@ -108,7 +108,6 @@ pub struct RunOutcome {
     /// The run in one line (`run_summary`), once it has a champion.
     pub summary: Option<String>,
     pub completed: bool,
-    pub wall_secs: f64,
 }
 
 /// What watches the evolution: the progress bar, the recording, Ctrl-C, and `population.csv`.
@@ -218,10 +217,8 @@ impl Observer for Watcher<'_> {
             return stop;
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
-        logger.send_soon(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
-        // A viewer watching sees the "before" replay as soon as there is one; a file alone gets
-        // it when the generations are done (`run_one`), where drawing it costs the evolution least.
-        if g == 0 && plan.replay_before && logger.is_live() {
+        logger.send(LogMsg::Generation { series: plan.series.clone(), stats: r.stats.clone(), killed });
+        if g == 0 && plan.replay_before {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
         }
         if plan.replay_every.is_some_and(|n| n > 0 && g % n == 0) {
@@ -265,16 +262,6 @@ pub fn run_one(
     };
     let logger = plan.logger;
     logger.send(LogMsg::GenerationsDone { figure: plan.last_run });
-    // A file alone gets the "before" replay now: drawn and encoded while the final tests run, it
-    // costs the run least (a viewer watching got it at generation 0).
-    if plan.finish_recording
-        && plan.replay_before
-        && logger.is_enabled()
-        && !logger.is_live()
-        && let Some(first) = evolution.history.first()
-    {
-        logger.send(LogMsg::Replay(Box::new(before_replay(sim, &first.best_individual, ""))));
-    }
     // The final tests run while the run-files thread finishes its files. A lone run's recording
     // is finished as soon as its champion is known (the "after" replay, the summary, the footer)
     // while the files are.
@@ -320,13 +307,7 @@ pub fn run_one(
         }
     }
     let (champion, summary) = champion.map(|(c, _, s)| (c, s)).unzip();
-    Ok(RunOutcome {
-        history: evolution.history,
-        champion,
-        summary,
-        completed: evolution.completed,
-        wall_secs: started.elapsed().as_secs_f64(),
-    })
+    Ok(RunOutcome { history: evolution.history, champion, summary, completed: evolution.completed })
 }
 
 /// The "after" replay of a run's final best: its own life in the last generation.
@@ -388,33 +369,18 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
                 .collect()
         })
         .unwrap_or_default();
-    // The recording's stream and blueprint are made while the sensor tables are parsed; nothing
-    // is written until the inputs are all good.
-    let t_logger = Instant::now();
-    let mut logger = match &sinks {
-        Some(sinks) => {
-            Logger::prepare(sinks, &name, log::evolution_blueprint(&extra, settings.is_modular()))?
-        }
-        None => Logger::disabled(),
-    };
     let sim = build_sim(settings)?;
     let pool = thread_pool(args.threads)?;
     let folder = RunFolder::create(&out)?;
     let ga_settings = &sim.settings.ga;
-    logger.open()?;
-    if std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some() {
-        eprintln!(
-            "logger: prepared, the simulator built and the recording opened in {:?}",
-            t_logger.elapsed()
-        );
-    }
-    let replays = if resume.is_none() { vec!["before".into(), "after".into()] } else { vec!["after".into()] };
-    logger.send(LogMsg::World {
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-        replays,
-        generations: Some(ga_settings.generations),
-    });
+    // The inputs are all good: the recording starts.
+    let logger = match &sinks {
+        Some(sinks) => {
+            Logger::start(sinks, &name, log::evolution_blueprint(&extra, sim.settings.is_modular()))?
+        }
+        None => Logger::disabled(),
+    };
+    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
     logger.send(LogMsg::Event { generation: None, text: describe(&sim) });
     catch_interrupt();
 
@@ -439,15 +405,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     };
     let interrupted = !outcome.completed;
     let saved = logger.saved_to().map(|p| p.display().to_string());
-    let t_finish = Instant::now();
     logger.finish()?;
-    if std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some() {
-        eprintln!(
-            "main: evolution {:.1} ms, waited {:?} for the logger",
-            outcome.wall_secs * 1e3,
-            t_finish.elapsed()
-        );
-    }
     eprintln!("{summary}");
     eprintln!("outputs in {}{}", out.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
     if interrupted {

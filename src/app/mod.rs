@@ -1,7 +1,6 @@
 //! The subcommands, each taking its arguments, validating them once, and running; and what they
 //! share: settings from flags, the simulator, threads, progress.
 
-mod affinity;
 mod bench;
 mod evolve;
 mod replay;
@@ -156,26 +155,12 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     bar
 }
 
-/// The evaluation threads: `threads` of them, or one per core for 0. A pool with a thread for
-/// every core the process may use has each thread pinned to its own core: left to the kernel, a
-/// 2-thread generation on these 2-core machines took 2-10 % longer (`docs/performance.md`,
-/// "Parallel evaluation, round 10"). A smaller pool (runs side by side, `--threads 1`) is left to
-/// the kernel, which spreads the runs.
+/// The evaluation threads: `threads` of them, or one per core for 0. Results never depend on how
+/// many there are.
 pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    let threads = match threads {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    };
-    let cpus = affinity::allowed_cpus();
-    let pinned = threads > 1 && cpus.len() == threads;
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .thread_name(|i| format!("evaluate-{i}"))
-        .start_handler(move |i| {
-            if pinned && let Some(&cpu) = cpus.get(i) {
-                affinity::pin_current_thread(cpu);
-            }
-        })
         .build()
         .context("cannot start the evaluation threads")
 }

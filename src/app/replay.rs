@@ -93,12 +93,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let title = format!("{what} in {}", sim.environment.name);
     let logger =
         Logger::start(&sinks, &name, log::replay_blueprint("replay", &title, sim.settings.is_modular()))?;
-    logger.send(LogMsg::World {
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-        replays: vec!["replay".into()],
-        generations: None,
-    });
+    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
     let r = replay(
         &sim,
         &genome,

@@ -250,12 +250,8 @@ fn experiment(
     let modular = first.settings.is_modular();
     let sinks = Sinks { save: Some(args.recordings.join(format!("{name}.rrd"))), spawn: args.spawn, connect };
     let logger = Logger::start(&sinks, name, log::evolution_blueprint(&[], modular))?;
-    logger.send(LogMsg::World {
-        environment: first.environment.clone(),
-        robot: first.settings.robot.clone(),
-        replays: vec!["before".into(), "after".into()],
-        generations: Some(first.settings.ga.generations),
-    });
+    logger
+        .send(LogMsg::World { environment: first.environment.clone(), robot: first.settings.robot.clone() });
     logger.send(LogMsg::Event {
         generation: None,
         text: format!("{}: {} replications; {}", p.entry.title, p.sims.len(), describe(first)),

@@ -206,9 +206,8 @@ const RECENT_TRAIL_STEPS: usize = 20;
 
 /// What does not change over a replay's life, for the replay under `label`: the body's outline,
 /// the heading (a line from the centre to the rim) and the sensor cones in the robot's own frame,
-/// the trail's style, the series' names. Logged when the world is, before the run: the replay's
-/// own chunks are then all that is left for the end of the run (`docs/performance.md`).
-pub fn log_replay_styles(
+/// the trail's style, the series' names.
+fn log_replay_styles(
     rec: &RecordingStream,
     robot: &RobotSettings,
     label: &str,
@@ -247,14 +246,13 @@ pub fn log_replay_styles(
 const NET_SERIES: [&str; 5] = ["net_1", "net_2", "y_1", "y_2", "action"];
 
 /// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
-/// start pose at step 0, then one row per step lived; its styles too unless `styled` (see
-/// [`log_replay_styles`]), and its whole path, faint and static.
+/// start pose at step 0, then one row per step lived; its styles (see [`log_replay_styles`]), and
+/// its whole path, faint and static.
 pub fn log_replay(
     rec: &RecordingStream,
     env: &EnvironmentSpec,
     robot: &RobotSettings,
     r: &Replay,
-    styled: bool,
 ) -> rerun::RecordingStreamResult<()> {
     let f = Flip { height_mm: env.arena.height_mm };
     let base = r.label.as_str();
@@ -267,9 +265,7 @@ pub fn log_replay(
     let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
 
     let sensors = robot.sensor_angles_deg.len().min(8);
-    if !styled {
-        log_replay_styles(rec, robot, base)?;
-    }
+    log_replay_styles(rec, robot, base)?;
     rec.log_static(
         e("robot/path"),
         &LineStrips2D::new([centers.clone()])
@@ -565,9 +561,9 @@ impl FitnessFigure {
         Ok(())
     }
 
-    /// The frame: axes, grid lines and tick labels up to generation `max_gen`, one entity. Drawn
-    /// with the world for the run's planned generations, and again only if the run ends elsewhere.
-    pub fn log_frame(&mut self, rec: &RecordingStream, max_gen: usize) -> rerun::RecordingStreamResult<()> {
+    /// The frame: axes, grid lines and tick labels up to generation `max_gen`, one entity, drawn
+    /// again only when the last generation changes.
+    fn log_frame(&mut self, rec: &RecordingStream, max_gen: usize) -> rerun::RecordingStreamResult<()> {
         let max_gen = max_gen.max(1);
         let x = |g: usize| figure_x(g, max_gen);
         let y = figure_y;

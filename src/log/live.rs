@@ -37,6 +37,12 @@ enum Cmd {
     Flush(Sender<Result<(), SinkFlushError>>, Duration),
 }
 
+/// A viewer's URL, parsed. `GrpcSink::new` takes Rerun's `ProxyUri`, which the SDK re-exports only
+/// under `rerun::external::re_uri`: its public signature forces this one use.
+pub fn proxy_uri(url: &str) -> Result<rerun::external::re_uri::ProxyUri, impl std::fmt::Display> {
+    url.parse::<rerun::external::re_uri::ProxyUri>()
+}
+
 pub struct LiveSink {
     tx: Option<Sender<Cmd>>,
     stats: Arc<LiveStats>,
@@ -55,8 +61,6 @@ impl LiveSink {
         let (thread_stats, thread_closing) = (stats.clone(), closing.clone());
         std::thread::Builder::new().name("viewer-sender".into()).spawn(move || {
             let _done = done_tx;
-            // Before the gRPC client starts its runtime, whose threads inherit the priority.
-            super::logger::yield_to_the_evolution();
             let grpc = GrpcSink::new(uri);
             for cmd in rx {
                 match cmd {
@@ -91,16 +95,16 @@ impl LogSink for LiveSink {
     }
 
     /// Waits at most `CLOSE_FLUSH` whatever the caller asks: a flush must not hold the stream's
-    /// pipeline (and the file's sink with it) for a viewer that takes nothing.
+    /// pipeline (and the file's sink with it) for a viewer that takes nothing. Never fails: what a
+    /// viewer missed is in its [`LiveStats`], and a failed flush is the file's.
     fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
         let timeout = timeout.min(CLOSE_FLUSH);
         let Some(tx) = &self.tx else { return Ok(()) };
         let (reply, answer) = bounded(1);
-        tx.try_send(Cmd::Flush(reply, timeout)).map_err(|_| SinkFlushError::Timeout)?;
-        match answer.recv_timeout(timeout) {
-            Ok(result) => result,
-            Err(_) => Err(SinkFlushError::Timeout),
+        if tx.try_send(Cmd::Flush(reply, timeout)).is_ok() {
+            let _ = answer.recv_timeout(timeout);
         }
+        Ok(())
     }
 
     fn default_batcher_config(&self) -> rerun::log::ChunkBatcherConfig {

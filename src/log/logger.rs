@@ -1,21 +1,20 @@
-//! The logging thread: it owns the `RecordingStream`, receives messages over a bounded channel, and
-//! writes them to every sink. Dropping the sender ends it; joining it drops the stream, which
-//! writes the `.rrd` footer.
+//! The logging thread: it owns the `RecordingStream`, receives messages over a bounded channel and
+//! draws them into the stream, which writes to Rerun's own sinks. Dropping the sender ends it; its
+//! end drops the stream, which writes the `.rrd` footer.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::sync::{Mutex, PoisonError};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use crossbeam_channel::{Receiver, Sender, bounded};
 use rerun::RecordingStream;
-use rerun::sink::LogSink;
+use rerun::sink::{FileSink, LogSink};
 
-use super::deferred::{Gate, GateHandle, RrdFile, RrdFileHandle};
 use super::draw;
-use super::live::{LiveSink, LiveStats};
+use super::live::{LiveSink, LiveStats, proxy_uri};
 use super::messages::LogMsg;
-use super::precomputed;
 use crate::error::InputError;
 use crate::settings::RobotSettings;
 use crate::sim::EnvironmentSpec;
@@ -25,17 +24,12 @@ pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 pub const APPLICATION_ID: &str = "neurogen";
 const VIEWER_INSTALL_HINT: &str =
     "install the viewer with `pip install rerun-sdk==0.36.3`, or save with --save FILE.rrd and open it later";
-/// While a viewer watches, the generations' series (and the static fitness figure, redrawn whole)
-/// go out at most this often: ten updates a second look live, and a fast run's hundreds of
-/// generations a second would otherwise be hundreds of chunks, each costing the pipeline its fixed
-/// share (`docs/performance.md`).
-const LIVE_UPDATE_EVERY: std::time::Duration = std::time::Duration::from_millis(100);
-/// Messages sent with [`Logger::send_soon`] (one a generation) are held on the sender's side and go
-/// out together at most this often: the logging thread is woken once for them, not once a
-/// generation (each wake-up cost it about 10 µs of CPU, 9 ms in a 1000-generation run), and a
-/// viewer's updates only go out every `LIVE_UPDATE_EVERY` anyway.
-const SEND_HELD_EVERY: std::time::Duration = std::time::Duration::from_millis(50);
-/// Without a viewer, the generations' series go to the file in batches of this many.
+/// While a viewer watches, the generations' series (and the fitness figure, redrawn whole) go out
+/// at most this often: ten updates a second look live, and a fast run's hundreds of generations a
+/// second would otherwise be hundreds of chunks.
+const LIVE_UPDATE_EVERY: Duration = Duration::from_millis(100);
+/// Without a viewer, the generations' series go to the file in batches of this many: one chunk
+/// per batch rather than one per generation.
 const FILE_BATCH_GENERATIONS: usize = 250;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
 const CHANNEL_CAPACITY: usize = 256;
@@ -55,30 +49,23 @@ impl Sinks {
 
     /// Checks what can be checked before the run: the URL's form, the viewer on PATH.
     pub fn validate(&self) -> Result<(), InputError> {
+        let flag = |field: &str, expected: String| InputError::Field {
+            file: "command line".into(),
+            field: field.into(),
+            expected,
+        };
         if self.spawn && !on_path("rerun") {
-            return Err(InputError::Field {
-                file: "command line".into(),
-                field: "--spawn".into(),
-                expected: format!("a `rerun` viewer on PATH: {VIEWER_INSTALL_HINT}"),
-            });
+            return Err(flag("--spawn", format!("a `rerun` viewer on PATH: {VIEWER_INSTALL_HINT}")));
         }
-        if let Some(url) = &self.connect {
-            if url.parse::<rerun::external::re_uri::ProxyUri>().is_err() {
-                return Err(InputError::Field {
-                    file: "command line".into(),
-                    field: "--connect".into(),
-                    expected: format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`"),
-                });
-            }
+        if let Some(url) = &self.connect
+            && proxy_uri(url).is_err()
+        {
+            return Err(flag("--connect", format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`")));
         }
-        if let Some(path) = &self.save {
-            if path.extension().is_none_or(|e| e != "rrd") {
-                return Err(InputError::Field {
-                    file: "command line".into(),
-                    field: "--save".into(),
-                    expected: format!("a path ending in .rrd, not `{}`", path.display()),
-                });
-            }
+        if let Some(path) = &self.save
+            && path.extension().is_none_or(|e| e != "rrd")
+        {
+            return Err(flag("--save", format!("a path ending in .rrd, not `{}`", path.display())));
         }
         Ok(())
     }
@@ -89,23 +76,22 @@ fn on_path(exe: &str) -> bool {
         .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(exe).is_file()))
 }
 
-/// Starts a viewer from PATH and waits until it listens.
+/// Starts a viewer from PATH and waits until it listens: `spawn()` returning Ok does not prove it.
 fn spawn_viewer() -> anyhow::Result<String> {
     if !on_path("rerun") {
         anyhow::bail!("--spawn: no `rerun` viewer on PATH; {VIEWER_INSTALL_HINT}");
     }
     let opts = rerun::SpawnOptions { wait_for_bind: true, hide_welcome_screen: true, ..Default::default() };
     let info = rerun::spawn(&opts).map_err(|e| anyhow::anyhow!("--spawn: {e}; {VIEWER_INSTALL_HINT}"))?;
-    // spawn() returning Ok does not prove a viewer is up: check that something listens.
     let addr = std::net::SocketAddr::from(([127, 0, 0, 1], info.port));
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(15);
-    while std::net::TcpStream::connect_timeout(&addr, std::time::Duration::from_millis(500)).is_err() {
-        if std::time::Instant::now() > deadline {
+    let deadline = Instant::now() + Duration::from_secs(15);
+    while std::net::TcpStream::connect_timeout(&addr, Duration::from_millis(500)).is_err() {
+        if Instant::now() > deadline {
             anyhow::bail!(
                 "--spawn: the viewer started but is not listening on {addr} after 15 s; {VIEWER_INSTALL_HINT}"
             );
         }
-        std::thread::sleep(std::time::Duration::from_millis(200));
+        std::thread::sleep(Duration::from_millis(200));
     }
     Ok(format!("rerun+http://{addr}/proxy"))
 }
@@ -119,239 +105,107 @@ fn part_path(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
-/// Messages waiting on the sender's side (see [`SEND_HELD_EVERY`]), and when messages last went.
-struct Held {
-    msgs: Vec<LogMsg>,
-    since: std::time::Instant,
-}
-
-impl Held {
-    fn new() -> Mutex<Held> {
-        Mutex::new(Held { msgs: Vec::new(), since: std::time::Instant::now() })
-    }
-
-    /// Hands every held message to the logging thread, in order.
-    fn release(&mut self, tx: &Sender<LogMsg>) {
-        for msg in self.msgs.drain(..) {
-            // A logging thread that died has reported its error through join; drop the message.
-            let _ = tx.send(msg);
-        }
-    }
-}
-
 /// A viewer's URL and what became of the messages sent to it.
 type ViewerStats = (String, std::sync::Arc<LiveStats>);
 
 pub struct Logger {
-    /// None once closed: the logging thread then finishes the recording on its own.
+    /// None once closed (or for a disabled logger): the logging thread then finishes on its own.
     tx: Mutex<Option<Sender<LogMsg>>>,
-    held: Mutex<Held>,
-    enabled: bool,
     thread: Option<JoinHandle<anyhow::Result<()>>>,
-    sinks: Sinks,
-    file: Option<RrdFileHandle>,
-    viewers: Option<GateHandle>,
-    /// The viewers' delivery counts, reported at the end.
-    viewer_stats: std::sync::Arc<Mutex<Vec<ViewerStats>>>,
-    opened: bool,
-    pub saved_to: Option<PathBuf>,
+    live: bool,
+    saved_to: Option<PathBuf>,
 }
 
 impl Logger {
-    /// Starts the logging thread, which builds the stream and sends the blueprint while the caller
-    /// goes on, and opens every sink. See [`Logger::prepare`] and [`Logger::open`].
+    /// Opens every sink (the viewers first: one that cannot be started leaves no file behind),
+    /// builds the stream with its default blueprint, and starts the logging thread. The file is
+    /// written as `NAME.rrd.PID.part` and renamed to `NAME.rrd` once its footer is written.
     pub fn start(
         sinks: &Sinks,
         recording_name: &str,
         blueprint: rerun::blueprint::Blueprint,
     ) -> anyhow::Result<Logger> {
-        let mut logger = Logger::prepare(sinks, recording_name, blueprint)?;
-        logger.open()?;
-        Ok(logger)
-    }
-
-    /// Starts the logging thread, which builds the stream and sends the blueprint, with nothing
-    /// written outside the process: the file's bytes are kept in memory and the viewers' messages
-    /// held until [`Logger::open`]. A logger dropped unopened leaves no trace, so a command can
-    /// prepare its recording before it has checked its inputs.
-    pub fn prepare(
-        sinks: &Sinks,
-        recording_name: &str,
-        blueprint: rerun::blueprint::Blueprint,
-    ) -> anyhow::Result<Logger> {
+        let mut urls = Vec::new();
+        if sinks.spawn {
+            urls.push(spawn_viewer()?);
+        }
+        urls.extend(sinks.connect.clone());
         let mut boxed: Vec<Box<dyn LogSink>> = Vec::new();
-        let live = sinks.spawn || sinks.connect.is_some();
-        // A file alone with a default blueprint gets it from the assets; the stream then sends none.
-        let precomputed = if sinks.save.is_some() && !live { precomputed::lookup(&blueprint) } else { None };
-        let blueprint = precomputed.is_none().then_some(blueprint);
+        let mut viewers: Vec<ViewerStats> = Vec::new();
+        for url in urls {
+            let uri = proxy_uri(&url).map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
+            let (sink, stats) = LiveSink::new(uri).context("cannot start the viewer connection")?;
+            boxed.push(Box::new(sink));
+            viewers.push((url, stats));
+        }
+        let live = !viewers.is_empty();
         let file = match &sinks.save {
             Some(path) => {
-                let (sink, handle) = RrdFile::split(precomputed)
-                    .with_context(|| format!("cannot start the recording {}", path.display()))?;
+                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir)
+                        .with_context(|| format!("cannot create {}", dir.display()))?;
+                }
+                let part = part_path(path);
+                let sink = FileSink::new(&part)
+                    .with_context(|| format!("cannot write the recording {}", path.display()))?;
                 boxed.push(Box::new(sink));
-                Some(handle)
+                Some((part, path.clone()))
             }
             None => None,
         };
-        let viewers = if live {
-            let (sink, handle) = Gate::split();
-            boxed.push(Box::new(sink));
-            Some(handle)
-        } else {
-            None
-        };
-        let viewer_stats = std::sync::Arc::new(Mutex::new(Vec::new()));
+        let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+            .recording_name(recording_name)
+            .with_blueprint(blueprint)
+            .set_sinks(boxed)
+            .context("cannot start the recording")?;
+        // The data lives on its own timelines (`generation`, `step`): a wall-clock one would mean
+        // nothing here.
+        rec.set_log_time_enabled(false);
         let (tx, rx) = bounded(CHANNEL_CAPACITY);
-        let recording_name = recording_name.to_string();
-        let (save, thread_file, thread_stats) = (sinks.save.clone(), file.clone(), viewer_stats.clone());
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
             .spawn(move || {
-                yield_to_the_evolution();
-                let mut builder =
-                    rerun::RecordingStreamBuilder::new(APPLICATION_ID).recording_name(recording_name);
-                if let Some(blueprint) = blueprint {
-                    builder = builder.with_blueprint(blueprint);
-                }
-                let rec = builder.set_sinks(boxed).context("cannot start the recording")?;
-                rec.set_log_time_enabled(false);
-                run(rec, rx, live)?;
-                report_viewers(&lock(&thread_stats));
-                // The stream is dropped: the footer is written, the file closed.
-                if let (Some(path), Some(file)) = (save, thread_file) {
-                    if let Some(e) = file.error() {
-                        anyhow::bail!("cannot write the recording {}: {e}", part_path(&path).display());
-                    }
-                    if file.is_open() {
-                        // Renamed over an old recording, the new one would be written out by
-                        // ext4 before the rename returns (its `auto_da_alloc`): 1-3 ms at the very
-                        // end of the run. The old one goes first; the kernel writes the new one
-                        // in its own time, and a recording under the name is still whole.
-                        let _ = std::fs::remove_file(&path);
-                        std::fs::rename(part_path(&path), &path).with_context(|| {
-                            format!("cannot move the finished recording to {}", path.display())
-                        })?;
-                    }
+                let written = run(rec, rx, live);
+                report_viewers(&viewers);
+                written?;
+                if let Some((part, path)) = file {
+                    std::fs::rename(&part, &path).with_context(|| {
+                        format!("cannot move the finished recording {} to {}", part.display(), path.display())
+                    })?;
                 }
                 Ok(())
             })
             .context("cannot start the logging thread")?;
-        Ok(Logger {
-            tx: Mutex::new(Some(tx)),
-            held: Held::new(),
-            enabled: true,
-            thread: Some(thread),
-            sinks: sinks.clone(),
-            file,
-            viewers,
-            viewer_stats,
-            opened: false,
-            saved_to: sinks.save.clone(),
-        })
-    }
-
-    /// Opens every sink: starts or connects the viewers, then creates the file's folder and the
-    /// file (written as `NAME.rrd.PID.part`, renamed to `NAME.rrd` once its footer is written: a
-    /// recording under its own name is whole), and hands them what was logged so far.
-    pub fn open(&mut self) -> anyhow::Result<()> {
-        if self.opened {
-            return Ok(());
-        }
-        self.opened = true;
-        if let Some(gate) = &self.viewers {
-            let mut urls = Vec::new();
-            if self.sinks.spawn {
-                urls.push(spawn_viewer()?);
-            }
-            if let Some(url) = &self.sinks.connect {
-                urls.push(url.clone());
-            }
-            // Viewers get what they can take: a lagging one misses messages rather than holding
-            // up the run, and one that takes nothing at the end is given up on.
-            let mut sinks: Vec<Box<dyn LogSink>> = Vec::new();
-            for url in urls {
-                let uri = url.parse().map_err(|e| anyhow::anyhow!("--connect {url}: {e}"))?;
-                let (sink, stats) = LiveSink::new(uri).context("cannot start the viewer connection")?;
-                sinks.push(Box::new(sink));
-                lock(&self.viewer_stats).push((url, stats));
-            }
-            gate.open(sinks);
-        }
-        // The file last: a viewer that could not be started leaves no recording behind.
-        if let (Some(path), Some(file)) = (&self.sinks.save, &self.file) {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-            }
-            file.open(&part_path(path))
-                .with_context(|| format!("cannot write the recording {}", path.display()))?;
-        }
-        Ok(())
+        Ok(Logger { tx: Mutex::new(Some(tx)), thread: Some(thread), live, saved_to: sinks.save.clone() })
     }
 
     /// A logger that records nothing: messages are dropped at once, and replays are not computed.
     pub fn disabled() -> Logger {
-        Logger {
-            tx: Mutex::new(None),
-            held: Held::new(),
-            enabled: false,
-            thread: None,
-            sinks: Sinks::default(),
-            file: None,
-            viewers: None,
-            viewer_stats: Default::default(),
-            opened: true,
-            saved_to: None,
-        }
+        Logger { tx: Mutex::new(None), thread: None, live: false, saved_to: None }
     }
 
     pub fn is_enabled(&self) -> bool {
-        self.enabled
+        self.thread.is_some()
     }
 
     /// A viewer watches (it was spawned or connected to), so messages are seen as they come.
     pub fn is_live(&self) -> bool {
-        self.viewers.is_some()
+        self.live
     }
 
     /// Queues a message; blocks only while the logging thread is `CHANNEL_CAPACITY` behind. A
-    /// message after [`Logger::close`] is dropped. Messages held by [`Logger::send_soon`] go
-    /// first: the logging thread sees every message in the order sent.
+    /// message after [`Logger::close`] is dropped.
     pub fn send(&self, msg: LogMsg) {
-        let mut held = lock(&self.held);
-        let tx = lock(&self.tx);
-        if let Some(tx) = tx.as_ref() {
-            held.release(tx);
+        if let Some(tx) = self.tx.lock().unwrap_or_else(PoisonError::into_inner).as_ref() {
+            // A logging thread that died reports its error through `finish`: drop the message.
             let _ = tx.send(msg);
         }
-        held.since = std::time::Instant::now();
     }
 
-    /// Queues a message that may wait: it goes out with the next [`Logger::send`], with the
-    /// others held once `SEND_HELD_EVERY` has passed since messages last went, or at
-    /// [`Logger::close`].
-    pub fn send_soon(&self, msg: LogMsg) {
-        if !self.enabled {
-            return;
-        }
-        let mut held = lock(&self.held);
-        if held.since.elapsed() < SEND_HELD_EVERY {
-            held.msgs.push(msg);
-            return;
-        }
-        drop(held);
-        self.send(msg);
-    }
-
-    /// Sends nothing more: the logging thread logs what is queued (held messages too) and
-    /// finishes the recording (its footer, the file's rename) while the caller goes on.
-    /// [`Logger::finish`] waits for it.
+    /// Sends nothing more: the logging thread logs what is queued and finishes the recording (its
+    /// footer, the file's rename) while the caller goes on. [`Logger::finish`] waits for it.
     pub fn close(&self) {
-        let mut held = lock(&self.held);
-        let mut tx = lock(&self.tx);
-        if let Some(tx) = tx.as_ref() {
-            held.release(tx);
-        }
-        drop(tx.take());
+        drop(self.tx.lock().unwrap_or_else(PoisonError::into_inner).take());
     }
 
     /// Ends the recording: every queued message logged, the stream dropped (the footer written).
@@ -378,28 +232,6 @@ impl Drop for Logger {
             eprintln!("neurogen: recording: {e:#}");
         }
     }
-}
-
-/// The recording runs in the CPU the evolution leaves (the gaps between generations and lives):
-/// this thread, Rerun's batcher and forwarder which it starts (threads inherit the policy), and a
-/// viewer's sending thread with its gRPC runtime run at Linux's idle priority, so they never
-/// pre-empt an evaluation thread in mid-generation; the bounded channel keeps them from falling
-/// far behind. (With the viewer's threads left at normal priority, as in round 6, a frozen viewer
-/// cost the evolution +4.7 % against +2.3 %: `docs/performance.md`, round 7.) The gaps are not
-/// free on these virtual machines: a busy loop at this priority still slowed `evolve` by 14-18 %
-/// (round 8), so what the recording costs is its CPU time.
-pub(super) fn yield_to_the_evolution() {
-    #[cfg(target_os = "linux")]
-    {
-        let param = libc::sched_param { sched_priority: 0 };
-        // SAFETY: a plain system call on the calling thread (pid 0) with a valid parameter.
-        // Best effort: if it fails the recording runs at normal priority.
-        let _ = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
-    }
-}
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Warns about a viewer that missed messages or was given up on at the end.
@@ -429,14 +261,12 @@ struct State {
     world: Option<(EnvironmentSpec, RobotSettings)>,
     /// The series whose styles are logged.
     styled: Vec<String>,
-    /// The replays whose styles were logged with the world.
-    styled_replays: Vec<String>,
     curves: draw::FitnessFigure,
-    /// A viewer is being streamed to (else only files).
+    /// A viewer is being streamed to (else only a file).
     live: bool,
     pending: Vec<PendingGeneration>,
     /// When a watching viewer was last sent the series and the figure.
-    last_live_update: std::time::Instant,
+    last_live_update: Instant,
     /// The figure in the recording shows every generation received.
     figure_current: bool,
 }
@@ -449,51 +279,33 @@ struct PendingGeneration {
     text: String,
 }
 
+/// Logs every message, then what waits (the last generations, the figure), and flushes the
+/// stream: a file sink whose writes failed says so here. Dropping the stream writes the footer.
 fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result<()> {
     draw::log_legend(&rec)?;
     let mut state = State {
         rec,
         world: None,
         styled: Vec::new(),
-        styled_replays: Vec::new(),
         curves: draw::FitnessFigure::default(),
         live,
         pending: Vec::new(),
-        last_live_update: std::time::Instant::now(),
+        last_live_update: Instant::now(),
         figure_current: true,
     };
-    let profile = std::env::var_os("NEUROGEN_PROFILE_LOGGER").is_some();
-    let mut busy = std::time::Duration::ZERO;
     for msg in rx {
-        let started = std::time::Instant::now();
         state.handle(msg)?;
-        busy += started.elapsed();
     }
-    let started = std::time::Instant::now();
     state.flush_generations()?;
     if !state.figure_current {
         state.log_figure()?;
     }
-    // Dropping the last clone of the stream flushes every sink and writes the .rrd footer.
-    drop(state);
-    if profile {
-        eprintln!("logger: {busy:?} handling messages, {:?} closing the recording", started.elapsed());
-    }
+    // A viewer's sink never fails a flush (its trouble is in its stats): an error is the file's.
+    state.rec.flush_blocking().context("cannot write the recording")?;
     Ok(())
 }
 
 impl State {
-    /// Into the file now what was logged row by row (the statics): the batcher would hold it for
-    /// 200 ms, longer than a default run, and it would all be encoded at the end, where the
-    /// command waits for it. (A viewer's batcher sends at once anyway, and a flush would wait for
-    /// the viewer.)
-    fn encode_now(&self) -> anyhow::Result<()> {
-        if !self.live {
-            self.rec.flush_async()?;
-        }
-        Ok(())
-    }
-
     fn log_figure(&mut self) -> anyhow::Result<()> {
         self.rec.reset_time();
         self.curves.log(&self.rec)?;
@@ -530,18 +342,10 @@ impl State {
     fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
         let rec = &self.rec;
         match msg {
-            LogMsg::World { environment, robot, replays, generations } => {
+            LogMsg::World { environment, robot } => {
                 rec.reset_time();
                 draw::log_world(rec, &environment)?;
-                for label in replays {
-                    draw::log_replay_styles(rec, &robot, &label)?;
-                    self.styled_replays.push(label);
-                }
-                if let Some(generations) = generations {
-                    self.curves.log_frame(rec, generations)?;
-                }
                 self.world = Some((environment, robot));
-                self.encode_now()?;
             }
             LogMsg::Generation { series, stats, killed } => {
                 let prefix = match &series {
@@ -580,7 +384,7 @@ impl State {
                 if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
                     self.flush_generations()?;
                     self.log_figure()?;
-                    self.last_live_update = std::time::Instant::now();
+                    self.last_live_update = Instant::now();
                 } else if self.pending.len() >= FILE_BATCH_GENERATIONS {
                     self.flush_generations()?;
                 }
@@ -598,16 +402,13 @@ impl State {
             LogMsg::Replay(r) => {
                 let (env, robot) =
                     self.world.as_ref().context("a replay was sent before the world it happens in")?;
-                let styled = self.styled_replays.contains(&r.label);
-                draw::log_replay(rec, env, robot, &r, styled)?;
-                self.encode_now()?;
+                draw::log_replay(rec, env, robot, &r)?;
             }
             LogMsg::GenerationsDone { figure } => {
                 self.flush_generations()?;
                 if figure {
                     self.log_figure()?;
                 }
-                self.encode_now()?;
             }
             LogMsg::Event { generation, text } => {
                 rec.reset_time();

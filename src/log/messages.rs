@@ -22,14 +22,10 @@ pub struct Replay {
 
 #[derive(Debug, Clone)]
 pub enum LogMsg {
-    /// The static world and robot geometry, once at the start, with what can be drawn before the
-    /// run: the styles of the replays to come (their labels) and the fitness figure's frame (the
-    /// last generation planned, if there is a figure).
+    /// The static world and the robot the replays happen in, once at the start.
     World {
         environment: EnvironmentSpec,
         robot: RobotSettings,
-        replays: Vec<String>,
-        generations: Option<usize>,
     },
     /// One generation's statistics, on the `generation` timeline. `series` names the run when a
     /// recording holds several (e.g. `run_1`); None for a single run.

@@ -2,13 +2,10 @@
 //! the drawing of the world and the robot, and the default blueprints.
 
 mod blueprint;
-mod deferred;
 mod draw;
-mod footer;
 mod live;
 mod logger;
 mod messages;
-mod precomputed;
 
 pub use blueprint::{evolution_blueprint, replay_blueprint};
 pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
