@@ -71,9 +71,9 @@ fn write_life(s: &mut String, e: &Evaluated) {
 /// from zero (`0.00024414062` against `0.00024414063` for 2^-12). Such a tie needs an exact
 /// decimal of at most 10 digits, which a `v` below 2^24 with more than 14 bits after the binary
 /// point never has: those go to zmij (unless it would write an exponent), the rest to std.
-/// Checked against std for every f32 (`docs/performance.md`, round 10).
-/// `population.csv` is 22 numbers a row and 10,100 rows a default run, and std's formatting was
-/// most of the run-files thread's CPU.
+/// The unit test below compares the two on a million f32s of every magnitude. `population.csv`
+/// is 22 numbers a row and 10,100 rows a default run: std's formatting was most of the run-files
+/// thread's work.
 fn push_float(s: &mut String, v: f32) {
     if v.is_finite() && v.abs() < 16_777_216.0 && (f64::from(v) * 16_384.0).fract() != 0.0 {
         let mut buffer = zmij::Buffer::new();

@@ -101,7 +101,7 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
         .par_iter()
         .enumerate()
         // Lives differ in length (a killed one is short): handed out one at a time, so that the
-        // threads share out the last of them and finish together (a 500-step life is ~40 us).
+        // threads share out the last of them and finish together.
         .with_max_len(1)
         .map(|(i, g)| evaluate(sim, g, &mut evaluation_rng(seed, generation, i), i))
         .collect()

@@ -37,10 +37,13 @@ enum Cmd {
     Flush(Sender<Result<(), SinkFlushError>>, Duration),
 }
 
-/// A viewer's URL, parsed. `GrpcSink::new` takes Rerun's `ProxyUri`, which the SDK re-exports only
-/// under `rerun::external::re_uri`: its public signature forces this one use.
-pub fn proxy_uri(url: &str) -> Result<rerun::external::re_uri::ProxyUri, impl std::fmt::Display> {
-    url.parse::<rerun::external::re_uri::ProxyUri>()
+/// A viewer's address as `GrpcSink::new` takes it: the SDK's public signature names Rerun's
+/// `ProxyUri`, which it re-exports only under `external`, so this is its one use here.
+type ProxyUri = rerun::external::re_uri::ProxyUri;
+
+/// A viewer's URL, parsed.
+pub fn proxy_uri(url: &str) -> Result<ProxyUri, impl std::fmt::Display> {
+    url.parse::<ProxyUri>()
 }
 
 pub struct LiveSink {
@@ -53,7 +56,7 @@ pub struct LiveSink {
 }
 
 impl LiveSink {
-    pub fn new(uri: rerun::external::re_uri::ProxyUri) -> std::io::Result<(LiveSink, Arc<LiveStats>)> {
+    pub fn new(uri: ProxyUri) -> std::io::Result<(LiveSink, Arc<LiveStats>)> {
         let (tx, rx) = bounded::<Cmd>(QUEUE_MESSAGES);
         let (done_tx, done) = bounded::<()>(0);
         let stats = Arc::new(LiveStats::default());

@@ -379,7 +379,7 @@ impl<'a> Life<'a> {
 
     /// [`Life::run`] compiled for x86-64-v3 CPUs (AVX2, BMI, SSE4 and the rest, but not FMA):
     /// the same IEEE operations in the same order in fewer instructions, so the same bits
-    /// (`tests/golden.rs`, `tests/model.rs`); the instruction counts are in `docs/performance.md`.
+    /// (`tests/golden.rs`, `tests/model.rs`).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "sse3,ssse3,sse4.1,sse4.2,popcnt,avx,avx2,bmi1,bmi2,lzcnt,movbe")]
     fn run_v3<R: Rng>(&mut self, rng: &mut R) {
