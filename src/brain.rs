@@ -5,8 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sensors::NUM_SENSORS;
-use crate::sim::Action;
+use crate::spec::Action;
+use crate::spec::NUM_SENSORS;
 
 pub const NUM_OUTPUTS: usize = 2;
 pub const GENOME_LEN: usize = NUM_OUTPUTS * NUM_SENSORS + NUM_OUTPUTS;
@@ -99,8 +99,8 @@ impl Perceptron {
         let r = reward - 0.5;
         for j in 0..NUM_OUTPUTS {
             let sign = if d.outputs[j] { 1.0 } else { -1.0 };
-            for i in 0..NUM_SENSORS {
-                self.weights[i][j] += rate * r * sign * inputs[i] * self.mask[i];
+            for ((w, x), m) in self.weights.iter_mut().zip(inputs).zip(&self.mask) {
+                w[j] += rate * r * sign * x * m;
             }
             self.bias[j] += rate * r * sign;
         }

@@ -9,8 +9,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::ga::GenerationStats;
-use crate::log::Replay;
-use crate::sim::{EnvironmentSpec, ObstacleSpec};
+use crate::sim::Trajectory;
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
 
 const FONT: &str = "sans-serif";
 const FIGURE_PX: (u32, u32) = (900, 640);
@@ -137,14 +137,14 @@ pub fn path(
     title: &str,
     env: &EnvironmentSpec,
     robot_radius_mm: f32,
-    replay: &Replay,
+    replay: &Trajectory,
 ) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
         title: &str,
         env: &EnvironmentSpec,
         robot_radius_mm: f32,
-        replay: &Replay,
+        replay: &Trajectory,
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
         let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));

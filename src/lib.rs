@@ -12,8 +12,8 @@ pub mod figures;
 pub mod ga;
 #[cfg(feature = "viewer")]
 pub mod log;
-pub mod output;
 pub mod rng;
+pub mod run;
 pub mod sensors;
-pub mod settings;
 pub mod sim;
+pub mod spec;

@@ -6,8 +6,9 @@ use libfuzzer_sys::fuzz_target;
 use neurogen::brain::Genome;
 use neurogen::rng::{Stream, stream};
 use neurogen::sensors::SensorTables;
-use neurogen::settings::Settings;
-use neurogen::sim::{EnvironmentSpec, Life, Sim};
+use neurogen::spec::Settings;
+use neurogen::sim::{Life, Sim};
+use neurogen::spec::EnvironmentSpec;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };

@@ -3,7 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use neurogen::sensors::{ActivationMatrix, AngleIndex, DistanceLookup, NUM_SENSORS, SamTable};
+use neurogen::sensors::{ActivationMatrix, SamTable};
+use neurogen::spec::{AngleIndex, DistanceLookup, NUM_SENSORS};
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };

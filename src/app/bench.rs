@@ -4,18 +4,18 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::{AVOIDER_GENOME, build_sim, thread_pool};
+use super::{AVOIDER_GENOME, thread_pool};
 use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
-use crate::output::GenomeFile;
-use crate::settings::{EnvironmentSource, Settings};
+use crate::run::GenomeFile;
 use crate::sim::Sim;
+use crate::spec::{EnvironmentSource, Settings};
 
 /// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
 fn profile(lives: usize) -> anyhow::Result<ExitCode> {
     let mut settings = Settings::defaults()?;
     settings.environment = EnvironmentSource::Named("env2".into());
-    let sim = build_sim(settings)?;
+    let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let avoider = avoider.genome("<builtin avoider.json>")?;
     let mut steps = 0;
@@ -101,7 +101,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     for env in ["env1", "env2", "env3"] {
         let mut settings = Settings::defaults()?;
         settings.environment = EnvironmentSource::Named(env.into());
-        let sim = build_sim(settings)?;
+        let sim = Sim::from_settings(settings)?;
         // Robot-steps per second on one core: whole lives of the hand-made avoider, which lives all
         // 500 steps, so every stage of the step (kill check included) is timed.
         let mut steps_per_sec = Vec::new();
@@ -154,7 +154,7 @@ fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
     settings.environment = EnvironmentSource::Named("env2".into());
-    let sim = build_sim(settings)?;
+    let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
     let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
@@ -285,7 +285,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::
     }
     let mut short = Sim::new(
         Settings {
-            ga: crate::settings::GaSettings { generations: 10, ..sim.settings.ga.clone() },
+            ga: crate::spec::GaSettings { generations: 10, ..sim.settings.ga.clone() },
             ..sim.settings.clone()
         },
         sim.environment.clone(),

@@ -15,16 +15,15 @@ pub use reproduce::run as reproduce;
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg};
+use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs};
 use crate::error::InputError;
-use crate::sensors::SensorTables;
-use crate::settings::{EnvironmentSource, Settings};
-use crate::sim::Sim;
+use crate::log::Sinks;
+use crate::spec::{EnvironmentSource, Settings};
 
 pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json");
 
@@ -127,23 +126,14 @@ fn flag_error(flag: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
-/// The sensor tables the settings name.
-pub fn load_tables(settings: &Settings) -> Result<SensorTables, InputError> {
-    let s = &settings.sensors;
-    if settings.tables == "builtin" {
-        SensorTables::builtin(s.distance_lookup)
-    } else {
-        SensorTables::from_dir(Path::new(&settings.tables), s.angle_index, s.distance_lookup)
+/// The sinks the flags name; `default_save` when they name none.
+pub fn sinks_from(args: &RecordArgs, default_save: PathBuf) -> anyhow::Result<Sinks> {
+    let mut sinks = Sinks { save: args.save.clone(), spawn: args.spawn, connect: args.connect.clone() };
+    if sinks.is_empty() {
+        sinks.save = Some(default_save);
     }
-}
-
-/// The simulator the settings describe, with the environment written inline into the settings so
-/// that they are a complete record of the experiment.
-pub fn build_sim(mut settings: Settings) -> Result<Sim, InputError> {
-    let env = settings.environment_spec()?;
-    let tables = load_tables(&settings)?;
-    settings.environment = EnvironmentSource::Inline(env.clone());
-    Sim::new(settings, env, tables)
+    sinks.validate()?;
+    Ok(sinks)
 }
 
 pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {

@@ -3,31 +3,26 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::evolve::{replay, sinks_from};
-use super::{build_sim, settings_from};
+use super::{settings_from, sinks_from};
 use crate::cli::{ExperimentArgs, ReplayArgs};
 use crate::error::InputError;
 use crate::log::{self, LogMsg, Logger};
-use crate::output::{self, GenomeFile};
 use crate::rng::{Stream, stream};
-use crate::settings::EnvironmentSource;
-use crate::sim::Pose;
+use crate::run::{self, GenomeFile};
+use crate::sim::{Pose, Sim};
+use crate::spec::EnvironmentSource;
 
 pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     // What to replay, under which settings, and where it starts by default.
     let (mut settings, genome, own_life, what) = match (&args.run, &args.genome) {
         (Some(dir), _) => {
-            let config = dir.join(output::SETTINGS_FILE);
+            let config = dir.join(run::SETTINGS_FILE);
             let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
-            let pop_path = dir.join(output::POPULATION_FILE);
+            let pop_path = dir.join(run::POPULATION_FILE);
             let text = std::fs::read_to_string(&pop_path)
                 .map_err(|e| InputError::Read { path: pop_path.clone(), reason: e.to_string() })?;
-            let row = output::find_population_row(
-                &text,
-                &pop_path.display().to_string(),
-                args.generation,
-                args.rank,
-            )?;
+            let row =
+                run::find_population_row(&text, &pop_path.display().to_string(), args.generation, args.rank)?;
             let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);
             (settings, row.genome, Some(row), what)
         }
@@ -49,7 +44,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         }
         settings.ga.life_steps = steps;
     }
-    let sim = build_sim(settings)?;
+    let sim = Sim::from_settings(settings)?;
 
     // The individual's own evaluation when nothing was changed; else the given or a random pose.
     let (start, mut rng) = match (&args.pose, args.seed, &own_life) {
@@ -94,7 +89,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let logger =
         Logger::start(&sinks, &name, log::replay_blueprint("replay", &title, sim.settings.is_modular()))?;
     logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
-    let r = replay(
+    let r = run::replay(
         &sim,
         &genome,
         start,
@@ -108,11 +103,11 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         start.x_mm,
         start.y_mm,
         start.heading_rad.to_degrees(),
-        r.outcome.steps_lived,
+        r.life.outcome.steps_lived,
         sim.settings.ga.life_steps,
-        r.outcome.fitness,
-        r.outcome.collisions,
-        r.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+        r.life.outcome.fitness,
+        r.life.outcome.collisions,
+        r.life.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
     );
     logger.send(LogMsg::Replay(Box::new(r)));
     let saved = logger.saved_to().map(Path::to_path_buf);

@@ -8,16 +8,15 @@ use std::time::Instant;
 
 use serde::Deserialize;
 
-use super::evolve::{RunOutcome, RunPlan, catch_interrupt, describe, replay_after, replay_before, run_one};
-use super::{build_sim, progress_bar, thread_pool};
+use super::{progress_bar, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::InputError;
 use crate::ga::GenerationStats;
 use crate::log::{self, LogMsg, Logger, Sinks};
-use crate::output::{RunFolder, write_atomic};
 use crate::rng::{Stream, stream};
-use crate::settings::Settings;
-use crate::sim::Sim;
+use crate::run::{self, RunFolder, RunKind, RunOutcome, RunPlan, write_atomic};
+use crate::sim::{KillCause, Sim};
+use crate::spec::Settings;
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
 
@@ -186,7 +185,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
                 (format!("{origin} experiment `{}`", e.name), e.settings.clone()),
                 ("command-line flags".to_string(), flags),
             ];
-            sims.push(build_sim(Settings::from_layers(&layers)?)?);
+            sims.push(Sim::from_settings(Settings::from_layers(&layers)?)?);
         }
         planned.push(Planned { entry: e.clone(), sims });
     }
@@ -195,7 +194,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
 
     let pool = thread_pool(args.threads)?;
     std::fs::create_dir_all(&args.out)?;
-    catch_interrupt();
+    run::catch_interrupt();
     let started = Instant::now();
     let mut reports = Vec::new();
     let mut interrupted = false;
@@ -254,7 +253,7 @@ fn experiment(
         .send(LogMsg::World { environment: first.environment.clone(), robot: first.settings.robot.clone() });
     logger.send(LogMsg::Event {
         generation: None,
-        text: format!("{}: {} replications; {}", p.entry.title, p.sims.len(), describe(first)),
+        text: format!("{}: {} replications; {}", p.entry.title, p.sims.len(), run::describe(first)),
     });
     let generations = first.settings.ga.generations;
     let bar = progress_bar((p.sims.len() * (generations + 1)) as u64, name);
@@ -263,15 +262,13 @@ fn experiment(
     for (r, sim) in p.sims.iter().enumerate() {
         let folder = RunFolder::create(&args.out.join(name).join(format!("run_{}", r + 1)))?;
         let plan = RunPlan {
+            kind: RunKind::Replication { run: r + 1, of: p.sims.len() },
             logger: &logger,
-            series: Some(format!("run_{}", r + 1)),
-            replay_before: false,
             replay_every: None,
             bar: bar.clone(),
-            last_run: r + 1 == p.sims.len(),
-            finish_recording: false,
+            before_last_files: None,
         };
-        let outcome = run_one(sim, pool, &folder, &plan, None)?;
+        let outcome = run::run_one(sim, pool, &folder, &plan, None)?;
         stopped = !outcome.completed;
         outcomes.push(outcome);
         if stopped {
@@ -304,23 +301,23 @@ fn experiment(
     )?;
     let mut tested = (0.0, 0, 0, 0);
     if let Some(outcome) = outcomes.get(best_run) {
-        if let Some(before) = replay_before(sim, outcome, &prefix) {
+        if let Some(before) = run::replay_before(sim, outcome, &prefix) {
             crate::figures::path(
                 &figures.join(format!("{name}-b-before")),
                 &format!("{name}: (b) best before evolution"),
                 &sim.environment,
                 sim.settings.robot.radius_mm,
-                &before,
+                &before.life,
             )?;
             logger.send(LogMsg::Replay(Box::new(before)));
         }
-        if let Some(after) = replay_after(sim, outcome, &prefix) {
+        if let Some(after) = run::replay_after(sim, outcome, &prefix) {
             crate::figures::path(
                 &figures.join(format!("{name}-c-after")),
                 &format!("{name}: (c) best after evolution"),
                 &sim.environment,
                 sim.settings.robot.radius_mm,
-                &after,
+                &after.life,
             )?;
             logger.send(LogMsg::Replay(Box::new(after)));
         }
@@ -335,10 +332,7 @@ fn experiment(
             let n = lives.len().max(1) as f64;
             tested = (
                 lives.iter().map(|o| o.fitness).sum::<f64>() / n,
-                lives
-                    .iter()
-                    .filter(|o| o.kill.is_some_and(|k| k != crate::sim::KillCause::BatteryEmpty))
-                    .count(),
+                lives.iter().filter(|o| o.kill.is_some_and(|k| k != KillCause::BatteryEmpty)).count(),
                 lives.iter().map(|o| o.collisions).sum(),
                 lives.iter().map(|o| o.charges).sum(),
             );

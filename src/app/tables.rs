@@ -7,7 +7,7 @@ use anyhow::Context as _;
 
 use crate::cli::TablesCommand;
 use crate::error::InputError;
-use crate::output;
+use crate::run;
 use crate::sensors::{KindModel, SamTable, SensorModel};
 
 pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
@@ -21,7 +21,7 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
                 for w in &t.warnings {
                     eprintln!("neurogen: warning: {w}");
                 }
-                if t.nsensors != crate::sensors::NUM_SENSORS {
+                if t.nsensors != crate::spec::NUM_SENSORS {
                     return Err(InputError::Line {
                         file: path.display().to_string(),
                         line: 1,
@@ -56,15 +56,12 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
             std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
             let header = "# The analytic sensor model fitted to real Khepera tables by `neurogen tables fit`;\n\
                           # the .sam files beside it are what it predicts. See docs/model.md.\n";
-            output::write_atomic(
+            run::write_atomic(
                 &out.join("model.toml"),
                 (header.to_string() + &toml::to_string(&model)?).as_bytes(),
             )?;
             for (name, m) in names.iter().zip([&model.wall, &model.round, &model.small, &model.light]) {
-                output::write_atomic(
-                    &out.join(format!("{name}.sam")),
-                    m.to_table().to_sam_string().as_bytes(),
-                )?;
+                run::write_atomic(&out.join(format!("{name}.sam")), m.to_table().to_sam_string().as_bytes())?;
             }
             println!(
                 "wrote model.toml and {} to {}",

@@ -12,8 +12,8 @@ use super::mutation::{Creep, Mutation, Reset};
 use super::selection::{Selection, Truncation};
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
-use crate::settings::{CrossoverKind, GaSettings, MutationKind};
 use crate::sim::{Life, LifeOutcome, Pose, Sim};
+use crate::spec::{CrossoverKind, GaSettings, MutationKind};
 
 /// One individual after its life.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -11,8 +11,9 @@ use rerun::datatypes::{Angle, Rgba32, RotationAxisAngle, Vec2D};
 
 use super::messages::Replay;
 use crate::ga::GenerationStats;
-use crate::settings::RobotSettings;
-use crate::sim::{Behaviour, EnvironmentSpec, ObstacleSpec, Pose};
+use crate::sim::{Behaviour, Pose};
+use crate::spec::RobotSettings;
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
 
 /// Class ids of the annotation context: the legend of the world view.
 pub mod class {
@@ -257,11 +258,12 @@ pub fn log_replay(
     let f = Flip { height_mm: env.arena.height_mm };
     let base = r.label.as_str();
     let e = |what: &str| format!("{base}/{what}");
-    let poses: Vec<Pose> = std::iter::once(r.start).chain(r.steps.iter().map(|s| s.pose)).collect();
-    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(r.steps.iter().map(|s| s.inputs)).collect();
+    let poses: Vec<Pose> = std::iter::once(r.life.start).chain(r.life.steps.iter().map(|s| s.pose)).collect();
+    let inputs: Vec<[f32; 8]> =
+        std::iter::once([0.0; 8]).chain(r.life.steps.iter().map(|s| s.inputs)).collect();
     let n = poses.len();
     let all_steps = rerun::TimeColumn::new_sequence("step", 0..n as i64);
-    let lived_steps = || rerun::TimeColumn::new_sequence("step", r.steps.iter().map(|s| s.step as i64));
+    let lived_steps = || rerun::TimeColumn::new_sequence("step", r.life.steps.iter().map(|s| s.step as i64));
     let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
 
     let sensors = robot.sensor_angles_deg.len().min(8);
@@ -280,7 +282,7 @@ pub fn log_replay(
     // onto the robot by a transform (the view is y-down, so a model heading h is a turn of -h),
     // each cone coloured and widened by its sensor's activation.
     let labels: Vec<String> = std::iter::once("start".to_string())
-        .chain(r.steps.iter().map(|s| s.decision.action.name().to_string()))
+        .chain(r.life.steps.iter().map(|s| s.decision.action.name().to_string()))
         .collect();
     rec.send_columns(
         e("robot"),
@@ -342,6 +344,7 @@ pub fn log_replay(
     // The net (its two sums, its two outputs and the action they choose, one series each) and the
     // score, one row per step lived.
     let net: Vec<f64> = r
+        .life
         .steps
         .iter()
         .flat_map(|s| {
@@ -358,17 +361,17 @@ pub fn log_replay(
     rec.send_columns(
         e("net"),
         [lived_steps()],
-        Scalars::new(net).columns(std::iter::repeat_n(NET_SERIES.len(), r.steps.len()))?,
+        Scalars::new(net).columns(std::iter::repeat_n(NET_SERIES.len(), r.life.steps.len()))?,
     )?;
     let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
         rec.send_columns(e(name), [lived_steps()], Scalars::new(values).columns_of_unit_batches()?)
     };
-    series("fitness/increment", r.steps.iter().map(|s| f64::from(s.increment)).collect())?;
-    let max_life = r.life_steps.max(1) as f64;
+    series("fitness/increment", r.life.steps.iter().map(|s| f64::from(s.increment)).collect())?;
+    let max_life = r.life.life_steps.max(1) as f64;
     rec.send_columns(
         e("fitness/cumulative"),
         [all_steps],
-        Scalars::new(std::iter::once(0.0).chain(r.steps.iter().map(|s| s.cumulative / max_life)))
+        Scalars::new(std::iter::once(0.0).chain(r.life.steps.iter().map(|s| s.cumulative / max_life)))
             .columns_of_unit_batches()?,
     )?;
 
@@ -378,16 +381,16 @@ pub fn log_replay(
         format!(
             "{}: start at ({:.0}, {:.0}) mm, heading {:.0} deg",
             r.title,
-            r.start.x_mm,
-            r.start.y_mm,
-            r.start.heading_rad.to_degrees()
+            r.life.start.x_mm,
+            r.life.start.y_mm,
+            r.life.start.heading_rad.to_degrees()
         ),
         rerun::TextLogLevel::INFO,
     )];
 
     // Modular mode: battery, behaviour, ambient light, floor sensor, and each recharge.
-    if r.steps.first().is_some_and(|s| s.battery.is_some()) {
-        let capacity = r.steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
+    if r.life.steps.first().is_some_and(|s| s.battery.is_some()) {
+        let capacity = r.life.steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
         rec.log_static(
             e("battery/level"),
             &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
@@ -396,8 +399,10 @@ pub fn log_replay(
             e("battery/homing"),
             &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
         )?;
-        let level: Vec<f64> = r.steps.iter().map(|s| s.battery.map_or(0.0, |b| b.level as f64)).collect();
+        let level: Vec<f64> =
+            r.life.steps.iter().map(|s| s.battery.map_or(0.0, |b| b.level as f64)).collect();
         let homing: Vec<f64> = r
+            .life
             .steps
             .iter()
             .map(|s| s.battery.map_or(0.0, |b| f64::from(u8::from(b.behaviour == Behaviour::Home))))
@@ -406,22 +411,23 @@ pub fn log_replay(
         series("battery/homing", homing)?;
         series(
             "battery/followed_light",
-            r.steps
+            r.life
+                .steps
                 .iter()
                 .map(|s| s.battery.map_or(0.0, |b| f64::from(u8::from(b.followed_light))))
                 .collect(),
         )?;
-        series("floor", r.steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        series("floor", r.life.steps.iter().map(|s| f64::from(s.floor)).collect())?;
         rec.send_columns(
             e("light"),
             [lived_steps()],
             BarChart::update_fields()
-                .with_many_values(r.steps.iter().map(|s| {
+                .with_many_values(r.life.steps.iter().map(|s| {
                     rerun::components::TensorData::from(rerun::datatypes::TensorData::from(s.light.to_vec()))
                 }))
                 .columns_of_unit_batches()?,
         )?;
-        for s in r.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
+        for s in r.life.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
             events.push((
                 s.step as i64,
                 format!(
@@ -433,7 +439,7 @@ pub fn log_replay(
         }
     }
 
-    if let Some(last) = r.steps.last() {
+    if let Some(last) = r.life.steps.last() {
         if let Some(k) = last.kill {
             events.push((
                 last.step as i64,
@@ -446,11 +452,11 @@ pub fn log_replay(
             format!(
                 "{}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
                 r.title,
-                r.outcome.steps_lived,
-                r.outcome.fitness,
-                r.outcome.collisions,
-                r.outcome.charges,
-                r.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+                r.life.outcome.steps_lived,
+                r.life.outcome.fitness,
+                r.life.outcome.collisions,
+                r.life.outcome.charges,
+                r.life.outcome.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
             ),
             rerun::TextLogLevel::INFO,
         ));
@@ -470,11 +476,14 @@ pub fn log_replay(
 /// best and mean fitness per generation of every run, with axes and tick labels.
 #[derive(Default)]
 pub struct FitnessFigure {
-    /// Per run (None: the only run): (generation, best, mean).
-    series: Vec<(Option<String>, Vec<(usize, f64, f64)>)>,
+    /// Per run (None: the only run): its curves.
+    series: Vec<(Option<String>, Vec<CurvePoint>)>,
     /// The last generation the logged frame's axis ends at.
     framed: Option<usize>,
 }
+
+/// A generation's best and mean fitness: `(generation, best, mean)`.
+type CurvePoint = (usize, f64, f64);
 
 const FIG_W: f32 = 700.0;
 const FIG_H: f32 = 600.0;

@@ -1,8 +1,9 @@
 //! What the evolution thread tells the logging thread. Each message carries its own time.
 
 use crate::ga::GenerationStats;
-use crate::settings::RobotSettings;
-use crate::sim::{EnvironmentSpec, LifeOutcome, Pose, StepRecord};
+use crate::sim::Trajectory;
+use crate::spec::EnvironmentSpec;
+use crate::spec::RobotSettings;
 
 /// One life, step by step, to be logged under its own entity subtree on the `step` timeline.
 #[derive(Debug, Clone)]
@@ -12,12 +13,7 @@ pub struct Replay {
     /// A title for the text log, e.g. "best of generation 0".
     pub title: String,
     pub generation: Option<usize>,
-    pub start: Pose,
-    pub steps: Vec<StepRecord>,
-    pub outcome: LifeOutcome,
-    /// The maximum life: the cumulative fitness is logged normalised by it, so its last value is the
-    /// life's fitness.
-    pub life_steps: usize,
+    pub life: Trajectory,
 }
 
 #[derive(Debug, Clone)]

@@ -2,32 +2,9 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
 use super::sam::{RAW_MAX, SamTable};
 use crate::error::InputError;
-use crate::sim::TableKind;
-
-/// The robot has 8 IR (and 8 ambient light) sensors; every table must give 8 columns.
-pub const NUM_SENSORS: usize = 8;
-
-/// How a file's angle index maps to the simulator's counter-clockwise angle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AngleIndex {
-    /// Evorobot* files: index runs clockwise, so ccw bin `a` is file row `nangles - 1 - a`.
-    Clockwise,
-    CounterClockwise,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DistanceLookup {
-    /// The nearest sampled distance; past the last sample by half an interval, zero.
-    Nearest,
-    /// Linear between samples, fading to zero one interval past the last sample.
-    Linear,
-}
+use crate::spec::{AngleIndex, DistanceLookup, NUM_SENSORS, TableKind};
 
 /// One activation matrix: rows of 8 activations, `[distance][ccw angle bin]`.
 #[derive(Debug, Clone)]

@@ -4,6 +4,6 @@ mod matrix;
 mod model;
 mod sam;
 
-pub use matrix::{ActivationMatrix, AngleIndex, BUILTIN_TABLES, DistanceLookup, NUM_SENSORS, SensorTables};
+pub use matrix::{ActivationMatrix, BUILTIN_TABLES, SensorTables};
 pub use model::{KindModel, SensorModel};
 pub use sam::{RAW_MAX, SamTable};

@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::matrix::NUM_SENSORS;
 use super::sam::{RAW_MAX, SamTable};
+use crate::spec::NUM_SENSORS;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

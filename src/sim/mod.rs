@@ -1,15 +1,17 @@
-//! The simulated world: environments, the Khepera body and its motion, and the life stepper.
+//! The simulated world and the life stepper: the compiled arena and its broad phase, the Khepera
+//! body and its motion, the simulator shared by every life, one life stepped stage by stage, the
+//! kill rule, and the modular mode's battery and light follower.
 
-mod environment;
+mod kill;
 mod life;
 mod modular;
 mod robot;
+mod simulator;
 mod world;
 
-pub use environment::{
-    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleSpec, TableKind,
-};
-pub use life::{KillCause, Life, LifeOutcome, Sim, StepRecord};
+pub use kill::KillCause;
+pub use life::{Life, LifeOutcome, StepRecord, Trajectory};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
-pub use robot::{Action, Motion, Pose, wrap_angle};
+pub use robot::{Motion, Pose, wrap_angle};
+pub use simulator::Sim;
 pub use world::{Contact, Geometry, Object, World};

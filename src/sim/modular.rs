@@ -3,9 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::robot::Action;
-use crate::sensors::NUM_SENSORS;
-use crate::settings::ModularSettings;
+use crate::spec::Action;
+use crate::spec::ModularSettings;
+use crate::spec::NUM_SENSORS;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

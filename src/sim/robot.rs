@@ -1,9 +1,9 @@
-//! The Khepera body: pose, the four discrete actions and their exact differential-drive motion.
+//! The Khepera body: its pose, and the exact differential-drive motion of each action.
 
-use parry2d::na::Point2;
+use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
-use crate::settings::RobotSettings;
+use crate::spec::{Action, RobotSettings};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
@@ -16,54 +16,6 @@ pub struct Pose {
 impl Pose {
     pub fn position(&self) -> Point2<f32> {
         Point2::new(self.x_mm, self.y_mm)
-    }
-}
-
-/// The action chosen by the two binary outputs `(y1, y2)`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Action {
-    Forward,
-    Backward,
-    TurnLeft,
-    TurnRight,
-}
-
-impl Action {
-    pub const ALL: [Action; 4] = [Action::Forward, Action::Backward, Action::TurnLeft, Action::TurnRight];
-
-    /// The paper's table: (0,0) forward, (1,0) backward, (0,1) turn left, (1,1) turn right.
-    #[inline]
-    pub fn from_outputs(y1: bool, y2: bool) -> Action {
-        match (y1, y2) {
-            (false, false) => Action::Forward,
-            (true, false) => Action::Backward,
-            (false, true) => Action::TurnLeft,
-            (true, true) => Action::TurnRight,
-        }
-    }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Action::Forward => "forward",
-            Action::Backward => "backward",
-            Action::TurnLeft => "turn left",
-            Action::TurnRight => "turn right",
-        }
-    }
-
-    /// Wheel speeds `(left, right)` as multiples of `v_max`: turns are on the spot.
-    pub fn wheel_factors(self) -> (f32, f32) {
-        match self {
-            Action::Forward => (1.0, 1.0),
-            Action::Backward => (-1.0, -1.0),
-            Action::TurnLeft => (-1.0, 1.0),
-            Action::TurnRight => (1.0, -1.0),
-        }
     }
 }
 
@@ -137,14 +89,6 @@ pub fn wrap_angle(a: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn action_table_matches_the_paper() {
-        assert_eq!(Action::from_outputs(false, false), Action::Forward);
-        assert_eq!(Action::from_outputs(true, false), Action::Backward);
-        assert_eq!(Action::from_outputs(false, true), Action::TurnLeft);
-        assert_eq!(Action::from_outputs(true, true), Action::TurnRight);
-    }
 
     #[test]
     fn arcs_move_as_a_differential_drive() {

@@ -1,10 +1,10 @@
 //! The compiled world: shapes ready for distance queries, and a grid broad phase over the arena.
 
-use parry2d::na::{Isometry2, Point2, Vector2};
+use nalgebra::{Isometry2, Point2, Vector2};
 use parry2d::query::PointQuery;
 use parry2d::shape::ConvexPolygon;
 
-use super::environment::{EnvironmentSpec, ObstacleSpec, TableKind};
+use crate::spec::{EnvironmentSpec, ObstacleSpec, TableKind};
 
 /// An object's geometry. Circles and wall segments get closed forms; any other convex shape goes
 /// through parry2d.

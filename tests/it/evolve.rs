@@ -1,15 +1,13 @@
 //! `neurogen evolve` end to end: outputs, determinism across runs and thread counts, and that
 //! evolution works.
 
-mod common;
-
 use std::path::Path;
 
-use common::{neurogen, sim_in, temp_dir};
+use crate::common::{neurogen, sim_in, temp_dir};
 use neurogen::ga::{self, evaluation_rng};
-use neurogen::output::GenomeFile;
 use neurogen::rng::{Stream, stream};
-use neurogen::sim::EnvironmentSpec;
+use neurogen::run::GenomeFile;
+use neurogen::spec::EnvironmentSpec;
 
 /// Runs `evolve` in `out`'s parent folder, where its default recording goes
 /// (`recordings/<experiment>.rrd`), not in the checkout.

@@ -1,17 +1,16 @@
 //! The modular mode (SPEC 7): battery, charging, light sensors, the light follower.
 
-mod common;
-
-use common::{avoider, constant_genome, sim_in};
+use crate::common::{avoider, constant_genome, sim_in};
 use neurogen::rng::{Stream, stream};
-use neurogen::settings::Mode;
-use neurogen::sim::{Action, EnvironmentSpec, KillCause, Life, Pose};
+use neurogen::sim::{KillCause, Life, Pose};
+use neurogen::spec::Mode;
+use neurogen::spec::{Action, EnvironmentSpec};
 
 fn env1() -> EnvironmentSpec {
     EnvironmentSpec::load("env1").unwrap()
 }
 
-fn modular(edit: impl FnOnce(&mut neurogen::settings::Settings)) -> neurogen::sim::Sim {
+fn modular(edit: impl FnOnce(&mut neurogen::spec::Settings)) -> neurogen::sim::Sim {
     sim_in(env1(), |s| {
         s.mode = Mode::Modular;
         edit(s);
@@ -21,7 +20,7 @@ fn modular(edit: impl FnOnce(&mut neurogen::settings::Settings)) -> neurogen::si
 #[test]
 fn an_empty_battery_ends_the_life_at_its_last_step() {
     // A big arena with a charger far out of the way: drive a lap and never reach it.
-    let mut env = common::empty_arena(6000.0);
+    let mut env = crate::common::empty_arena(6000.0);
     env.lamp = env1().lamp;
     env.charging_area = env1().charging_area;
     let sim = sim_in(env, |s| s.mode = Mode::Modular);

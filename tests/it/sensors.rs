@@ -1,11 +1,9 @@
 //! Sensor readings: the project's default tables everywhere, the real Khepera tables when
 //! NEUROGEN_REAL_TABLES names their folder (`.ci/run` points it at ../shared/khepera-samples).
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::{constant_genome, empty_arena, sim_in};
+use crate::common::{constant_genome, empty_arena, sim_in};
 use neurogen::rng::{Stream, stream};
 use neurogen::sensors::SamTable;
 use neurogen::sim::{Life, Pose};
@@ -79,9 +77,9 @@ fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
     let r = reading(&sim, 10.0, 0.0);
     // 10 mm is bin 2.5 of 5..43 mm in 2 mm steps: the nearest lookup takes bin 3 (11 mm); angle 0
     // is the file's last row once mirrored (index nangles - 1 - 0).
-    for s in 0..8 {
+    for (s, read) in r.iter().enumerate() {
         let expected = f32::from(wall.get(3, wall.nangles - 1, s)) / 1023.0;
-        assert_eq!(r[s], expected, "sensor {s}");
+        assert_eq!(*read, expected, "sensor {s}");
     }
     assert!(r[2] > 0.9 && r[3] > 0.9, "the front sensors see it: {r:?}");
 }

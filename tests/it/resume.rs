@@ -1,10 +1,8 @@
 //! A run killed with SIGKILL and resumed ends with the very files an uninterrupted run writes.
 
-mod common;
-
 use std::time::{Duration, Instant};
 
-use common::{neurogen, temp_dir};
+use crate::common::{neurogen, temp_dir};
 
 const RUN: [&str; 8] =
     ["--env", "env3", "--seed", "21", "--generations", "60", "--no-recording", "--threads"];
@@ -96,23 +94,40 @@ fn checkpointed_numbers_read_back_to_the_bit() {
 }
 
 /// Killed after the last generation but before stats.csv and best.json: the checkpoint is still
-/// there, and the resumed run ends with the very files of an uninterrupted one.
+/// there, and the resumed run ends with the very files of an uninterrupted one. The run is stopped
+/// in-process at that moment by the engine's test hook, as a kill would stop it.
 #[test]
 fn a_run_killed_between_its_last_generation_and_its_last_files_resumes() {
+    use neurogen::run::{RunFolder, RunKind, RunPlan, run_one};
+    use neurogen::spec::Settings;
     let dir = temp_dir("resume-late");
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     let status = neurogen().args(["evolve", "--out"]).arg(&whole).args(RUN).arg("2").status().unwrap();
     assert!(status.success());
-    let o = neurogen()
-        .args(["evolve", "--out"])
-        .arg(&killed)
-        .args(RUN)
-        .arg("2")
-        .env("NEUROGEN_FAILPOINT_AFTER_EVOLUTION", "1")
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
+
+    // The same run (its resolved settings rerun it bit for bit), stopped where a kill would be.
+    let text = std::fs::read_to_string(whole.join("settings.toml")).unwrap();
+    let settings = Settings::from_layers(&[(
+        "settings.toml".into(),
+        Settings::parse_layer(&text, "settings.toml").unwrap(),
+    )])
+    .unwrap();
+    let sim = neurogen::sim::Sim::from_settings(settings).unwrap();
+    let pool = neurogen::app::thread_pool(2).unwrap();
+    let logger = neurogen::log::Logger::disabled();
+    let kill =
+        || -> anyhow::Result<()> { anyhow::bail!("killed between the last generation and the last files") };
+    let plan = RunPlan {
+        kind: RunKind::Single,
+        logger: &logger,
+        replay_every: None,
+        bar: indicatif::ProgressBar::hidden(),
+        before_last_files: Some(&kill),
+    };
+    let stopped = run_one(&sim, &pool, &RunFolder::create(&killed).unwrap(), &plan, None);
+    assert!(stopped.is_err_and(|e| e.to_string().contains("killed between")));
     assert!(!killed.join("best.json").exists() && killed.join("checkpoint.json").exists());
+
     let o = neurogen().args(["evolve", "--resume"]).arg(&killed).args(["--no-recording"]).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in ["stats.csv", "best.json", "population.csv", "settings.toml"] {

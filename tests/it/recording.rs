@@ -1,14 +1,12 @@
 //! The recordings: decoded with Rerun's own decoder and checked against the run's own outputs and
 //! the simulator.
 
-mod common;
-
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::rrd::{Rrd, keep_for_ci};
-use common::{neurogen, temp_dir};
+use crate::common::rrd::{Rrd, keep_for_ci};
+use crate::common::{neurogen, temp_dir};
 
 fn evolve(out: &Path, rrd: &Path, extra: &[&str]) -> std::process::Output {
     let o = neurogen()
@@ -166,12 +164,13 @@ fn a_replay_logs_the_simulators_trajectory_step_by_step() {
     let rrd = Rrd::read(&rrd_path);
 
     // The same life in the simulator: defaults, env3, 300 steps, the pose drawn from seed 5.
-    let sim =
-        common::sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |s| s.ga.life_steps = 300);
+    let sim = crate::common::sim_in(neurogen::spec::EnvironmentSpec::load("env3").unwrap(), |s| {
+        s.ga.life_steps = 300
+    });
     let mut rng = stream(5, &[Stream::Replay as u64]);
     let start = sim.random_pose(&mut rng).unwrap();
     let mut trajectory = vec![start];
-    let outcome = sim.live(&common::avoider(), start, &mut rng, |r| trajectory.push(r.pose));
+    let outcome = sim.live(&crate::common::avoider(), start, &mut rng, |r| trajectory.push(r.pose));
 
     let logged = rrd.body_centers("/replay/robot");
     assert_eq!(logged.len(), outcome.steps_lived + 1, "the start and every step lived");

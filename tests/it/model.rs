@@ -1,10 +1,9 @@
 //! The model of SPEC 1-4: fitness terms, actions, kills, normalisation.
 
-mod common;
-
-use common::{constant_genome, empty_arena, sim_in};
+use crate::common::{constant_genome, empty_arena, sim_in};
 use neurogen::rng::{Stream, stream};
-use neurogen::sim::{Action, KillCause, Life, Pose};
+use neurogen::sim::{KillCause, Life, Pose};
+use neurogen::spec::Action;
 
 fn pose(x: f32, y: f32, heading_deg: f32) -> Pose {
     Pose { x_mm: x, y_mm: y, heading_rad: heading_deg.to_radians() }
@@ -137,7 +136,7 @@ fn fitness_is_normalised_by_the_maximum_life() {
 fn the_printed_speed_difference_rewards_spinning() {
     // The reading matters: with |vL + vR| a spin scores 1 per step and forward 0.
     let sim = sim_in(empty_arena(2000.0), |s| {
-        s.fitness.speed_difference = neurogen::settings::SpeedDifference::PrintedSum;
+        s.fitness.speed_difference = neurogen::spec::SpeedDifference::PrintedSum;
         s.kill.enabled = false;
     });
     assert_eq!(sim.speed_score(Action::TurnLeft), 1.0);
@@ -158,7 +157,7 @@ fn blocked_moves_keep_the_pose() {
 
 #[test]
 fn random_start_poses_are_collision_free() {
-    let sim = sim_in(neurogen::sim::EnvironmentSpec::load("env3").unwrap(), |_| {});
+    let sim = sim_in(neurogen::spec::EnvironmentSpec::load("env3").unwrap(), |_| {});
     let mut rng = stream(9, &[Stream::Test as u64]);
     for _ in 0..500 {
         let p = sim.random_pose(&mut rng).unwrap();
@@ -168,7 +167,7 @@ fn random_start_poses_are_collision_free() {
 
 #[test]
 fn a_turn_and_go_manoeuvre_in_one_cell_is_killed_only_under_the_always_rule() {
-    use neurogen::settings::OneCellRule;
+    use neurogen::spec::OneCellRule;
     // Seven turns then three steps forward (24 mm), all inside one 27.5 mm cell.
     let script = |step: usize| {
         if step <= 7 { Action::TurnLeft } else { Action::Forward }
@@ -198,17 +197,17 @@ fn a_turn_and_go_manoeuvre_in_one_cell_is_killed_only_under_the_always_rule() {
 /// the same outcome to the bit, for random nets, with and without the modular mode's stages.
 #[test]
 fn unobserved_lives_are_the_observed_lives_to_the_bit() {
-    use neurogen::settings::{EnvironmentSource, Mode, Settings};
+    use neurogen::spec::{EnvironmentSource, Mode, Settings};
     for (env, mode) in
         [("env2", Mode::ObstacleAvoidance), ("env3", Mode::ObstacleAvoidance), ("env1", Mode::Modular)]
     {
         let mut s = Settings::defaults().unwrap();
         s.environment = EnvironmentSource::Named(env.into());
         s.mode = mode;
-        let sim = neurogen::app::build_sim(s).unwrap();
+        let sim = neurogen::sim::Sim::from_settings(s).unwrap();
         let genomes = neurogen::ga::initial_population(7, &sim.settings.ga);
         let mut differing_lives = 0;
-        for (i, genome) in genomes.iter().chain([&common::avoider()]).enumerate() {
+        for (i, genome) in genomes.iter().chain([&crate::common::avoider()]).enumerate() {
             let mut rng = stream(11, &[Stream::Test as u64, i as u64]);
             let start = sim.random_pose(&mut rng).unwrap();
             let (mut observed_rng, mut unobserved_rng) = (rng.clone(), rng);

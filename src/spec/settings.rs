@@ -3,11 +3,31 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::environment::EnvironmentSpec;
 use crate::error::InputError;
-use crate::sensors::{AngleIndex, DistanceLookup, NUM_SENSORS};
-use crate::sim::EnvironmentSpec;
 
-pub const DEFAULT_SETTINGS: &str = include_str!("../assets/experiments/default.toml");
+pub const DEFAULT_SETTINGS: &str = include_str!("../../assets/experiments/default.toml");
+
+/// The robot has 8 IR (and 8 ambient light) sensors; every table must give 8 columns.
+pub const NUM_SENSORS: usize = 8;
+
+/// How a file's angle index maps to the simulator's counter-clockwise angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleIndex {
+    /// Evorobot* files: index runs clockwise, so ccw bin `a` is file row `nangles - 1 - a`.
+    Clockwise,
+    CounterClockwise,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistanceLookup {
+    /// The nearest sampled distance; past the last sample by half an interval, zero.
+    Nearest,
+    /// Linear between samples, fading to zero one interval past the last sample.
+    Linear,
+}
 
 /// Where the environment comes from: a built-in name or path, or the whole file inline (what a
 /// resolved settings file holds, so that it reruns the same experiment).

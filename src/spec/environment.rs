@@ -1,6 +1,6 @@
 //! Environment files: the arena, its obstacles, the lamp and the charging area, as data.
 
-use parry2d::na::{Point2, Vector2};
+use nalgebra::{Point2, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
@@ -163,10 +163,10 @@ impl EnvironmentSpec {
                 }
             }
         }
-        if let Some(l) = &self.lamp {
-            if !inside(l.position_mm) {
-                return Err(bad("lamp.position_mm".into(), "a point inside the arena"));
-            }
+        if let Some(l) = &self.lamp
+            && !inside(l.position_mm)
+        {
+            return Err(bad("lamp.position_mm".into(), "a point inside the arena"));
         }
         if let Some(c) = &self.charging_area {
             if !inside(c.center_mm) {

@@ -3,8 +3,8 @@
 
 use neurogen::rng::{Stream, stream};
 use neurogen::sensors::SamTable;
-use neurogen::settings::Settings;
-use neurogen::sim::EnvironmentSpec;
+use neurogen::spec::EnvironmentSpec;
+use neurogen::spec::Settings;
 use rand::Rng;
 
 const TOKENS: &[&str] = &[
@@ -106,7 +106,7 @@ fn the_sam_reader_never_panics_and_names_the_file() {
 
 #[test]
 fn the_environment_reader_never_panics_and_names_the_file() {
-    let base = neurogen::sim::BUILTIN_ENVIRONMENTS[2].1;
+    let base = neurogen::spec::BUILTIN_ENVIRONMENTS[2].1;
     let mut rng = stream(2, &[Stream::Test as u64, 100]);
     let mut rejected = 0;
     for _ in 0..3000 {
@@ -128,7 +128,7 @@ fn the_environment_reader_never_panics_and_names_the_file() {
 
 #[test]
 fn the_settings_reader_never_panics_and_names_the_file() {
-    let base = neurogen::settings::DEFAULT_SETTINGS;
+    let base = neurogen::spec::DEFAULT_SETTINGS;
     let mut rng = stream(3, &[Stream::Test as u64, 100]);
     let mut rejected = 0;
     for _ in 0..3000 {
@@ -153,10 +153,10 @@ fn the_genome_reader_never_panics() {
     let mut rng = stream(4, &[Stream::Test as u64, 100]);
     for _ in 0..3000 {
         let text = mutate(base, &mut rng);
-        if let Ok(file) = serde_json::from_str::<neurogen::output::GenomeFile>(&text) {
-            if let Ok(g) = file.genome("g.json") {
-                assert!(g.0.iter().all(|v| v.is_finite()));
-            }
+        if let Ok(file) = serde_json::from_str::<neurogen::run::GenomeFile>(&text)
+            && let Ok(g) = file.genome("g.json")
+        {
+            assert!(g.0.iter().all(|v| v.is_finite()));
         }
     }
 }

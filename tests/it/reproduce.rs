@@ -1,11 +1,9 @@
 //! `neurogen reproduce`, reduced: every output exists and agrees with the runs' own statistics.
 
-mod common;
-
 use std::path::Path;
 
-use common::rrd::{Rrd, keep_for_ci};
-use common::{neurogen, temp_dir};
+use crate::common::rrd::{Rrd, keep_for_ci};
+use crate::common::{neurogen, temp_dir};
 
 fn column(csv: &str, name: &str) -> Vec<String> {
     let mut lines = csv.lines();

@@ -1,5 +1,4 @@
 //! Reads back the `.rrd` files the program writes, with Rerun's own decoder.
-#![allow(dead_code)]
 
 use std::collections::BTreeSet;
 use std::path::Path;

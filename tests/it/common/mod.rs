@@ -1,10 +1,9 @@
 //! Helpers shared by the integration tests.
-#![allow(dead_code)]
 
-use neurogen::app::build_sim;
 use neurogen::brain::{GENOME_LEN, Genome};
-use neurogen::settings::{EnvironmentSource, Settings};
-use neurogen::sim::{EnvironmentSpec, Sim};
+use neurogen::sim::Sim;
+use neurogen::spec::EnvironmentSpec;
+use neurogen::spec::{EnvironmentSource, Settings};
 
 /// An empty square arena of `size_mm`.
 pub fn empty_arena(size_mm: f32) -> EnvironmentSpec {
@@ -19,7 +18,7 @@ pub fn sim_in(env: EnvironmentSpec, edit: impl FnOnce(&mut Settings)) -> Sim {
     let mut s = Settings::defaults().unwrap();
     s.environment = EnvironmentSource::Inline(env);
     edit(&mut s);
-    build_sim(s).unwrap()
+    Sim::from_settings(s).unwrap()
 }
 
 /// Biases only: `(b0 >= 0, b1 >= 0)` is the action whatever the sensors say.
@@ -31,7 +30,7 @@ pub fn constant_genome(b0: f32, b1: f32) -> Genome {
 }
 
 pub fn avoider() -> Genome {
-    let file: neurogen::output::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
+    let file: neurogen::run::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
     file.genome("avoider").unwrap()
 }
 

@@ -1,9 +1,7 @@
 //! Golden digests: fixed-seed runs whose statistics must not change when the code is made faster.
 //! If a change to the model is intended, say so in its commit and update the digests here.
 
-mod common;
-
-use common::{neurogen, temp_dir};
+use crate::common::{neurogen, temp_dir};
 
 /// FNV-1a, 64 bits: enough to notice any change in a file.
 fn fnv1a(bytes: &[u8]) -> u64 {

@@ -1,9 +1,7 @@
 //! Bad input never crashes: each case gets exit code 2, a message naming the file or flag and the
 //! field, and nothing in the output folder.
 
-mod common;
-
-use common::{neurogen, temp_dir};
+use crate::common::{neurogen, temp_dir};
 
 struct Case {
     what: &'static str,
@@ -13,6 +11,14 @@ struct Case {
     args: &'static [&'static str],
     /// All must appear in the error message.
     expect: &'static [&'static str],
+}
+
+/// A case built at run time (the bad tables), or a [`Case`] made owned.
+struct OwnedCase {
+    what: String,
+    files: Vec<(String, String)>,
+    args: Vec<String>,
+    expect: Vec<String>,
 }
 
 const ENV_OK: &str = "name = 'x'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n";
@@ -35,7 +41,7 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
         ("sam-huge", "8 100000 100000 5 2\nTURN 0\n".to_string()),
         ("sam-sensors", "4 2 1 5 2\nTURN 0\n1 2 3 4\n1 2 3 4\nEND\n".to_string()),
     ];
-    let mut cases: Vec<(String, Vec<(String, String)>, Vec<String>, Vec<String>)> = Vec::new();
+    let mut cases: Vec<OwnedCase> = Vec::new();
     for (name, text) in &sams {
         // Each bad table as the wall table of an otherwise complete set of real-format tables.
         let mut files = vec![("tables/wall.sam".to_string(), text.clone())];
@@ -46,18 +52,12 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             ));
         }
         let expect_line = if *name == "sam-sensors" { "expected 8" } else { "line" };
-        cases.push((
-            format!("table {name}"),
+        cases.push(OwnedCase {
+            what: format!("table {name}"),
             files,
-            vec![
-                "evolve".into(),
-                "--tables".into(),
-                "{dir}/tables".into(),
-                "--generations".into(),
-                "1".into(),
-            ],
-            vec!["wall.sam".into(), expect_line.into()],
-        ));
+            args: ["evolve", "--tables", "{dir}/tables", "--generations", "1"].map(String::from).to_vec(),
+            expect: vec!["wall.sam".into(), expect_line.into()],
+        });
     }
     let fixed: &[Case] = &[
         Case {
@@ -311,17 +311,17 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
         },
     ];
     for c in fixed {
-        cases.push((
-            c.what.to_string(),
-            c.files.iter().map(|(n, t)| (n.to_string(), t.to_string())).collect(),
-            c.args.iter().map(|a| a.to_string()).collect(),
-            c.expect.iter().map(|e| e.to_string()).collect(),
-        ));
+        cases.push(OwnedCase {
+            what: c.what.to_string(),
+            files: c.files.iter().map(|(n, t)| (n.to_string(), t.to_string())).collect(),
+            args: c.args.iter().map(|a| a.to_string()).collect(),
+            expect: c.expect.iter().map(|e| e.to_string()).collect(),
+        });
     }
     assert!(cases.len() >= 30, "{} cases", cases.len());
 
     let mut failures = Vec::new();
-    for (i, (what, files, args, expect)) in cases.iter().enumerate() {
+    for (i, OwnedCase { what, files, args, expect }) in cases.iter().enumerate() {
         let dir = temp_dir(&format!("bad-input-{i}"));
         for (name, text) in files {
             let path = dir.join(name);

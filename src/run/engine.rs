@@ -1,0 +1,367 @@
+//! The run engine that `evolve`, `reproduce` and `replay` share: one run evolved into its folder
+//! (with a checkpoint every generation, resumable), watched by the progress bar, the recording and
+//! Ctrl-C; and the replays of its individuals' own lives.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+
+use super::files::{self, Checkpoint, HistoryLog, PopulationWriter, RunFolder};
+use crate::brain::Genome;
+use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
+use crate::log::{LogMsg, Logger, Replay};
+use crate::sim::{Pose, Sim};
+
+/// Set by Ctrl-C: the run stops after the generation under way and saves what it has.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler once per process.
+pub fn catch_interrupt() {
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        if let Err(e) = ctrlc::set_handler(|| {
+            // Never exit from here: the recording's footer is written when the stream is dropped.
+            if !INTERRUPTED.swap(true, Ordering::SeqCst) {
+                eprintln!(
+                    "\nneurogen: interrupted: finishing the generation under way and closing the recording"
+                );
+            }
+        }) {
+            eprintln!("neurogen: warning: Ctrl-C will not be caught ({e})");
+        }
+    });
+}
+
+/// What kind of run this is, which decides how it is recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunKind {
+    /// `evolve`: a recording of its own, with the best of generation 0 relived as "before", and
+    /// closed (the "after" replay, the summary, the footer) as soon as the champion is known.
+    Single,
+    /// `evolve --resume`: as `Single`, without the "before" replay (generation 0 is not relived).
+    Resumed,
+    /// Run `run` (from 1) of a reproduction's `of`: its series under `run_N` in the experiment's
+    /// recording, which the reproduction ends itself with the best of its runs.
+    Replication { run: usize, of: usize },
+}
+
+impl RunKind {
+    /// The series the fitness curves go under; None for a lone run.
+    fn series(self) -> Option<String> {
+        match self {
+            RunKind::Replication { run, .. } => Some(format!("run_{run}")),
+            RunKind::Single | RunKind::Resumed => None,
+        }
+    }
+
+    /// The recording's last run: its fitness figure is whole once its generations are.
+    fn last_in_recording(self) -> bool {
+        match self {
+            RunKind::Replication { run, of } => run == of,
+            RunKind::Single | RunKind::Resumed => true,
+        }
+    }
+
+    /// The recording ends with this run.
+    fn owns_recording(self) -> bool {
+        matches!(self, RunKind::Single | RunKind::Resumed)
+    }
+}
+
+/// How one run is watched and recorded.
+pub struct RunPlan<'a> {
+    pub kind: RunKind,
+    pub logger: &'a Logger,
+    /// Also replay the best of every Nth generation into the recording.
+    pub replay_every: Option<usize>,
+    pub bar: ProgressBar,
+    /// A test hook, called once the evolution's files are on disk and before `stats.csv` and
+    /// `best.json` are written: an error there stops the run as a kill would at that moment.
+    pub before_last_files: Option<&'a (dyn Fn() -> anyhow::Result<()> + Sync)>,
+}
+
+/// What one run leaves besides its files.
+pub struct RunOutcome {
+    pub history: Vec<GenerationStats>,
+    pub champion: Option<Champion>,
+    /// The run in one line (`run_summary`), once it has a champion.
+    pub summary: Option<String>,
+    pub completed: bool,
+}
+
+/// Evolves one run into `folder` (settings.toml, stats.csv, population.csv, best.json), from
+/// generation 0 or from a checkpoint, recording as `plan` says. Stops early, with complete files,
+/// on Ctrl-C.
+pub fn run_one(
+    sim: &Sim,
+    pool: &rayon::ThreadPool,
+    folder: &RunFolder,
+    plan: &RunPlan<'_>,
+    resume: Option<Checkpoint>,
+) -> anyhow::Result<RunOutcome> {
+    let started = Instant::now();
+    let (population, history, history_bytes, start) = match resume {
+        None => {
+            folder.write(files::SETTINGS_FILE, &sim.settings.to_toml())?;
+            (PopulationWriter::create(&folder.dir)?, HistoryLog::create(&folder.dir)?, 0, None)
+        }
+        Some(cp) => {
+            let population = PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
+            let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes)?;
+            (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
+        }
+    };
+    let persist = Persister::start(folder.dir.clone(), population, history, history_bytes)?;
+    let mut watcher = Watcher { sim, plan, persist: &persist };
+    let evolution = pool.install(|| match start {
+        None => ga::evolve(sim, &mut watcher),
+        Some((genomes, next, so_far)) => ga::evolve_from(sim, genomes, next, so_far, &mut watcher),
+    });
+    let logger = plan.logger;
+    logger.send(LogMsg::GenerationsDone { figure: plan.kind.last_in_recording() });
+    // The final tests run while the run-files thread finishes its files. A lone run's recording
+    // is finished as soon as its champion is known (the "after" replay, the summary, the footer)
+    // while the files are.
+    let ga_settings = &sim.settings.ga;
+    let champion = evolution.history.last().map(|last| {
+        let champion = pool.install(|| {
+            ga::select_champion(
+                sim,
+                &evolution.last,
+                ga_settings.final_candidates,
+                ga_settings.final_test_lives,
+            )
+        });
+        let summary = run_summary(sim, &evolution.history, &champion, started.elapsed().as_secs_f64());
+        if plan.kind.owns_recording() {
+            if logger.is_enabled() {
+                logger.send(LogMsg::Replay(Box::new(after_replay(sim, &champion, last.generation, ""))));
+            }
+            logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
+            if !evolution.completed {
+                logger.send(LogMsg::Event {
+                    generation: Some(last.generation),
+                    text: format!("interrupted after generation {}", last.generation),
+                });
+            }
+            logger.close();
+        }
+        (champion, last.generation, summary)
+    });
+    persist.finish(evolution.completed)?;
+    if let Some(hook) = plan.before_last_files {
+        hook()?;
+    }
+    folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
+    if let Some((champion, last_generation, _)) = &champion {
+        folder.write(files::BEST_FILE, &files::best_json(champion, *last_generation, &sim.settings.name))?;
+        if evolution.completed {
+            HistoryLog::remove_from(&folder.dir);
+            let _ = std::fs::remove_file(folder.dir.join(files::CHECKPOINT_FILE));
+        }
+    }
+    let (champion, summary) = champion.map(|(c, _, s)| (c, s)).unzip();
+    Ok(RunOutcome { history: evolution.history, champion, summary, completed: evolution.completed })
+}
+
+/// What watches the evolution: the progress bar, the recording, Ctrl-C, and the run's files.
+struct Watcher<'a> {
+    sim: &'a Sim,
+    plan: &'a RunPlan<'a>,
+    persist: &'a Persister,
+}
+
+impl Observer for Watcher<'_> {
+    fn bred(&mut self, next_generation: usize, genomes: &[Genome]) -> ControlFlow<()> {
+        self.persist.send(Persist::Bred(next_generation, genomes.to_vec()));
+        ControlFlow::Continue(())
+    }
+
+    fn generation(&mut self, r: &GenerationReport<'_>) -> ControlFlow<()> {
+        let g = r.stats.generation;
+        let plan = self.plan;
+        plan.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
+        plan.bar.inc(1);
+        self.persist.send(Persist::Generation(r.ranked.to_vec(), r.stats.clone()));
+        let stop = if INTERRUPTED.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        };
+        let logger = plan.logger;
+        if !logger.is_enabled() {
+            return stop;
+        }
+        let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
+        logger.send(LogMsg::Generation { series: plan.kind.series(), stats: r.stats.clone(), killed });
+        if g == 0 && plan.kind == RunKind::Single {
+            logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
+        }
+        if plan.replay_every.is_some_and(|n| n > 0 && g.is_multiple_of(n)) {
+            let title = format!("best of generation {g}");
+            let label = every_nth_label(g);
+            logger.send(LogMsg::Replay(Box::new(replay_evaluated(self.sim, &r.ranked[0], g, &label, title))));
+        }
+        stop
+    }
+}
+
+/// What the run-files thread is told, in order.
+enum Persist {
+    Generation(Vec<Evaluated>, GenerationStats),
+    Bred(usize, Vec<Genome>),
+    Finish { completed: bool },
+}
+
+/// The run's files that grow every generation (population.csv, the statistics log, the
+/// checkpoint) written on a thread of their own, so the evolution never waits for formatting or
+/// disks. Messages are handled in order: a checkpoint always matches the rows before it.
+struct Persister {
+    tx: Option<crossbeam_channel::Sender<Persist>>,
+    thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
+}
+
+impl Persister {
+    fn start(
+        dir: PathBuf,
+        mut population: PopulationWriter,
+        mut history: HistoryLog,
+        mut history_bytes: u64,
+    ) -> anyhow::Result<Persister> {
+        let (tx, rx) = crossbeam_channel::bounded::<Persist>(4);
+        let thread = std::thread::Builder::new().name("run-files".into()).spawn(move || {
+            for msg in rx {
+                match msg {
+                    Persist::Generation(ranked, stats) => {
+                        population.append(stats.generation, &ranked)?;
+                        history_bytes = history.append(&stats)?;
+                    }
+                    Persist::Bred(next_generation, genomes) => {
+                        let cp = Checkpoint {
+                            next_generation,
+                            genomes,
+                            population_bytes: population.sync()?,
+                            history_bytes,
+                        };
+                        files::write_atomic(
+                            &dir.join(files::CHECKPOINT_FILE),
+                            serde_json::to_string(&cp)?.as_bytes(),
+                        )?;
+                    }
+                    Persist::Finish { completed } => {
+                        if completed {
+                            // The checkpoint and the log stay until stats.csv and best.json are
+                            // written: a run killed before then resumes at its last generation.
+                            population.finish()?;
+                            drop(history);
+                        } else {
+                            // Stopped early: the partial files and the checkpoint stay for --resume.
+                            population.sync()?;
+                        }
+                        break;
+                    }
+                }
+            }
+            Ok(())
+        })?;
+        Ok(Persister { tx: Some(tx), thread: Some(thread) })
+    }
+
+    fn send(&self, msg: Persist) {
+        if let Some(tx) = &self.tx {
+            // A thread that stopped on an error reports it from finish().
+            let _ = tx.send(msg);
+        }
+    }
+
+    fn finish(mut self, completed: bool) -> anyhow::Result<()> {
+        self.send(Persist::Finish { completed });
+        drop(self.tx.take());
+        match self.thread.take() {
+            Some(t) => t.join().map_err(|_| anyhow::anyhow!("the run-files thread panicked"))?,
+            None => Ok(()),
+        }
+    }
+}
+
+/// A life lived again step by step, under `label` in a recording. The same genome, start and
+/// generator give the same life as in evolution.
+pub fn replay(
+    sim: &Sim,
+    genome: &Genome,
+    start: Pose,
+    rng: &mut crate::rng::SimRng,
+    label: &str,
+    title: String,
+    generation: Option<usize>,
+) -> Replay {
+    Replay { label: label.to_string(), title, generation, life: sim.trajectory(genome, start, rng) }
+}
+
+/// The replay of an individual's own life in `generation`, exactly as it was evaluated.
+pub fn replay_evaluated(sim: &Sim, e: &Evaluated, generation: usize, label: &str, title: String) -> Replay {
+    let mut rng = ga::evaluation_rng(sim.settings.seed, generation, e.index);
+    // The evaluation drew the start pose first; draw it again to stand at the same place in the stream.
+    let start = sim.random_pose(&mut rng).unwrap_or(e.start);
+    replay(sim, &e.genome, start, &mut rng, label, title, Some(generation))
+}
+
+pub fn every_nth_label(generation: usize) -> String {
+    format!("generation_{generation:03}")
+}
+
+/// The "after" replay of a run's final best: its own life in the last generation.
+pub fn replay_after(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    let (champion, last) = (outcome.champion.as_ref()?, outcome.history.last()?);
+    Some(after_replay(sim, champion, last.generation, title_prefix))
+}
+
+fn after_replay(sim: &Sim, champion: &Champion, last_generation: usize, title_prefix: &str) -> Replay {
+    let title =
+        format!("{title_prefix}best after evolution (generation {last_generation}, rank {})", champion.rank);
+    replay_evaluated(sim, &champion.individual, last_generation, "after", title)
+}
+
+/// The "before" replay: the best of generation 0, its own life.
+pub fn replay_before(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    Some(before_replay(sim, &outcome.history.first()?.best_individual, title_prefix))
+}
+
+fn before_replay(sim: &Sim, best_of_generation_0: &Evaluated, title_prefix: &str) -> Replay {
+    let title = format!("{title_prefix}best before evolution (generation 0)");
+    replay_evaluated(sim, best_of_generation_0, 0, "before", title)
+}
+
+/// A run in one line, for the event log and the terminal.
+fn run_summary(sim: &Sim, history: &[GenerationStats], champion: &Champion, secs: f64) -> String {
+    let (generations, last) = (history.len(), history.last());
+    format!(
+        "{}: {generations} generations in {secs:.1} s; last generation best {:.4}, mean {:.4}; final best (rank {}) {:.4} over {} test lives, {} killed",
+        sim.settings.name,
+        last.map_or(f64::NAN, |l| l.best),
+        last.map_or(f64::NAN, |l| l.mean),
+        champion.rank,
+        champion.test_mean_fitness,
+        sim.settings.ga.final_test_lives,
+        champion.test_kills,
+    )
+}
+
+/// The run's settings in one line, for the event log.
+pub fn describe(sim: &Sim) -> String {
+    let s = &sim.settings;
+    format!(
+        "{}: {} mode in {}, seed {}, population {}, {} generations, {} life steps, sensors {:?}",
+        s.name,
+        if s.is_modular() { "modular" } else { "obstacle avoidance" },
+        sim.environment.name,
+        s.seed,
+        s.ga.population,
+        s.ga.generations,
+        s.ga.life_steps,
+        s.sensors.used
+    )
+}

@@ -1,0 +1,17 @@
+//! A run: its files (settings, statistics, the whole population, the best genome, checkpoints),
+//! each written whole or not at all; and, in the program, the engine that evolves a run into them.
+
+#[cfg(feature = "viewer")]
+mod engine;
+mod files;
+
+#[cfg(feature = "viewer")]
+pub use engine::{
+    INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label, replay,
+    replay_after, replay_before, replay_evaluated, run_one,
+};
+pub use files::{
+    BEST_FILE, CHECKPOINT_FILE, Checkpoint, GenomeFile, HISTORY_FILE, HistoryLog, POPULATION_FILE,
+    PopulationRow, PopulationWriter, RunFolder, SETTINGS_FILE, STATS_FILE, best_json, find_population_row,
+    stats_csv, write_atomic,
+};

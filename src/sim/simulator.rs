@@ -1,0 +1,138 @@
+//! The simulator: everything a life needs that does not change during it (the settings, the
+//! compiled world, the sensor tables, each action's motion and speed score), shared by every
+//! thread. The stepper that changes is `Life`.
+
+use rand::Rng;
+
+use super::life::{Life, LifeOutcome, StepRecord, Trajectory};
+use super::robot::{Motion, Pose};
+use super::world::World;
+use crate::brain::Genome;
+use crate::error::InputError;
+use crate::sensors::SensorTables;
+use crate::spec::{Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, Settings, SpeedDifference};
+
+pub struct Sim {
+    pub settings: Settings,
+    pub environment: EnvironmentSpec,
+    pub world: World,
+    pub tables: SensorTables,
+    pub(super) motions: [Motion; 4],
+    /// `V * sqrt(1 - dv)` of each action's commanded wheel speeds.
+    pub(super) speed_score: [f32; 4],
+    pub(super) sensor_directions_rad: [f32; NUM_SENSORS],
+}
+
+impl Sim {
+    /// The simulator the settings describe: their environment and sensor tables loaded and
+    /// checked, the environment written inline into the settings so that they are a complete
+    /// record of the experiment.
+    pub fn from_settings(mut settings: Settings) -> Result<Sim, InputError> {
+        let environment = settings.environment_spec()?;
+        let s = &settings.sensors;
+        let tables = if settings.tables == "builtin" {
+            SensorTables::builtin(s.distance_lookup)?
+        } else {
+            SensorTables::from_dir(std::path::Path::new(&settings.tables), s.angle_index, s.distance_lookup)?
+        };
+        settings.environment = EnvironmentSource::Inline(environment.clone());
+        Sim::new(settings, environment, tables)
+    }
+
+    pub fn new(
+        settings: Settings,
+        environment: EnvironmentSpec,
+        tables: SensorTables,
+    ) -> Result<Sim, InputError> {
+        let r = &settings.robot;
+        // Every query is at the robot's own centre (its pose, or the pose a move would reach), so the
+        // broad phase needs the objects within body radius plus sensor range (plus 1 mm for rounding).
+        // Cells of a quarter of that list few objects a robot there cannot sense.
+        let reach = r.radius_mm + tables.ir_range_mm().max(0.0) + 1.0;
+        let world = World::new(&environment, reach, (reach / 4.0).max(5.0));
+        let motions = Action::ALL.map(|a| Motion::of_action(a, r));
+        let speed_score = motions.map(|m| {
+            let vmax2 = 2.0 * r.v_max_mm_per_s;
+            let v = (m.v_left_mm_per_s.abs() + m.v_right_mm_per_s.abs()) / vmax2;
+            let dv: f32 = match settings.fitness.speed_difference {
+                SpeedDifference::SignedDifference => (m.v_left_mm_per_s - m.v_right_mm_per_s).abs() / vmax2,
+                SpeedDifference::PrintedSum => (m.v_left_mm_per_s + m.v_right_mm_per_s).abs() / vmax2,
+            };
+            v * (1.0 - dv.min(1.0)).sqrt()
+        });
+        let sensor_directions_rad = settings.robot.sensor_angles_deg.map(f32::to_radians);
+        if settings.is_modular() && (environment.lamp.is_none() || environment.charging_area.is_none()) {
+            return Err(InputError::Field {
+                file: format!("environment `{}`", environment.name),
+                field: "lamp, charging_area".into(),
+                expected: "a [lamp] and a [charging_area] for the modular mode (env1 has both)".into(),
+            });
+        }
+        let sim = Sim { settings, environment, world, tables, motions, speed_score, sensor_directions_rad };
+        sim.check_free_pose_exists()?;
+        Ok(sim)
+    }
+
+    pub fn speed_score(&self, a: Action) -> f32 {
+        self.speed_score[a.index()]
+    }
+
+    /// A random collision-free start pose, by rejection.
+    pub fn random_pose<R: Rng>(&self, rng: &mut R) -> Option<Pose> {
+        let r = self.settings.robot.radius_mm;
+        let clearance = self.settings.ga.start_clearance_mm;
+        let (w, h) = (self.world.width_mm, self.world.height_mm);
+        for _ in 0..self.settings.ga.start_pose_attempts {
+            let x = r + rng.random::<f32>() * (w - 2.0 * r).max(0.0);
+            let y = r + rng.random::<f32>() * (h - 2.0 * r).max(0.0);
+            let heading = (rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
+            let pose = Pose { x_mm: x, y_mm: y, heading_rad: heading };
+            if self.world.is_free(&pose.position(), r, clearance) {
+                return Some(pose);
+            }
+        }
+        None
+    }
+
+    fn check_free_pose_exists(&self) -> Result<(), InputError> {
+        let mut rng = crate::rng::stream(0, &[crate::rng::Stream::Check as u64]);
+        match self.random_pose(&mut rng) {
+            Some(_) => Ok(()),
+            None => Err(InputError::Field {
+                file: format!("environment `{}`", self.environment.name),
+                field: "obstacles".into(),
+                expected: format!(
+                    "room for the robot (radius {} mm, clearance {} mm) somewhere in the arena: no free start pose \
+                     was found in {} attempts; move or shrink obstacles, or lower ga.start_clearance_mm",
+                    self.settings.robot.radius_mm,
+                    self.settings.ga.start_clearance_mm,
+                    self.settings.ga.start_pose_attempts
+                ),
+            }),
+        }
+    }
+
+    /// Lives one whole life, calling `observe` after every step.
+    pub fn live<R: Rng>(
+        &self,
+        genome: &Genome,
+        start: Pose,
+        rng: &mut R,
+        mut observe: impl FnMut(&StepRecord),
+    ) -> LifeOutcome {
+        let mut life = Life::new(self, genome, start);
+        while !life.finished() {
+            let rec = life.step(rng);
+            observe(&rec);
+        }
+        life.outcome()
+    }
+
+    /// Lives one whole life and keeps every step: the same life as evaluation's for the same
+    /// genome, start and generator.
+    pub fn trajectory<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> Trajectory {
+        let mut steps = Vec::with_capacity(self.settings.ga.life_steps);
+        let outcome = self.live(genome, start, rng, |r| steps.push(r.clone()));
+        Trajectory { start, steps, outcome, life_steps: self.settings.ga.life_steps }
+    }
+}

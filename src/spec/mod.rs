@@ -1,0 +1,18 @@
+//! The experiment as plain data, at the bottom of the house: the settings and their checks, the
+//! environments, and the words every layer above shares (the four actions, the sensor count, the
+//! kinds of sensor table). Nothing here imports another module of the crate but `error`.
+
+mod action;
+mod environment;
+mod settings;
+
+pub use action::Action;
+pub use environment::{
+    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleSpec, TableKind,
+};
+pub use settings::{
+    ActivationTerm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings, CrossoverKind,
+    DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings, KillSettings, Mode,
+    ModularSettings, MutationKind, NUM_SENSORS, Noise, OneCellRule, RobotSettings, SensorSettings, Settings,
+    SpeedDifference, merge,
+};

@@ -1,0 +1,17 @@
+//! The integration tests, in one binary: each module drives the library or the `neurogen`
+//! binary the way a user would and checks what comes out.
+// Tests fail by unwrapping, expecting and panicking, helpers included.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+mod bad_input;
+mod evolve;
+mod golden;
+mod model;
+mod modular;
+mod reader_properties;
+mod recording;
+mod reproduce;
+mod resume;
+mod sensors;
