@@ -5,8 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::spec::Action;
-use crate::spec::NUM_SENSORS;
+use crate::spec::{Action, NUM_SENSORS};
 
 pub const NUM_OUTPUTS: usize = 2;
 pub const GENOME_LEN: usize = NUM_OUTPUTS * NUM_SENSORS + NUM_OUTPUTS;

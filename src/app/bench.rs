@@ -4,7 +4,7 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::{AVOIDER_GENOME, thread_pool};
+use super::setup::{AVOIDER_GENOME, thread_pool};
 use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
 use crate::run::GenomeFile;
@@ -215,7 +215,7 @@ fn reproduction_cost() -> anyhow::Result<()> {
         connect: None,
     };
     let started = Instant::now();
-    super::reproduce(args)?;
+    super::reproduce::run(args)?;
     let wall = started.elapsed().as_secs_f64();
     let peak = std::fs::read_to_string("/proc/self/status").ok().and_then(|s| {
         s.lines()

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::{progress_bar, settings_from, sinks_from, thread_pool};
+use super::setup::{progress_bar, settings_from, sinks_from, thread_pool};
 use crate::cli::EvolveArgs;
 use crate::log::{self, LogMsg, Logger};
 use crate::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};

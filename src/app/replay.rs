@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::{settings_from, sinks_from};
+use super::setup::{settings_from, sinks_from};
 use crate::cli::{ExperimentArgs, ReplayArgs};
 use crate::error::InputError;
 use crate::log::{self, LogMsg, Logger};

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use serde::Deserialize;
 
-use super::{progress_bar, thread_pool};
+use super::setup::{progress_bar, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::InputError;
 use crate::ga::GenerationStats;

@@ -12,8 +12,7 @@ use rerun::datatypes::{Angle, Rgba32, RotationAxisAngle, Vec2D};
 use super::messages::Replay;
 use crate::ga::GenerationStats;
 use crate::sim::{Behaviour, Pose};
-use crate::spec::RobotSettings;
-use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::spec::{EnvironmentSpec, ObstacleSpec, RobotSettings};
 
 /// Class ids of the annotation context: the legend of the world view.
 pub mod class {

@@ -16,8 +16,7 @@ use super::draw;
 use super::live::{LiveSink, LiveStats, proxy_uri};
 use super::messages::LogMsg;
 use crate::error::InputError;
-use crate::spec::EnvironmentSpec;
-use crate::spec::RobotSettings;
+use crate::spec::{EnvironmentSpec, RobotSettings};
 
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 /// The recordings' application: blueprints are the viewer's per application.

@@ -2,8 +2,7 @@
 
 use crate::ga::GenerationStats;
 use crate::sim::Trajectory;
-use crate::spec::EnvironmentSpec;
-use crate::spec::RobotSettings;
+use crate::spec::{EnvironmentSpec, RobotSettings};
 
 /// One life, step by step, to be logged under its own entity subtree on the `step` timeline.
 #[derive(Debug, Clone)]

@@ -55,6 +55,32 @@ pub struct Trajectory {
     pub life_steps: usize,
 }
 
+impl Sim {
+    /// Lives one whole life, calling `observe` after every step.
+    pub fn live<R: Rng>(
+        &self,
+        genome: &Genome,
+        start: Pose,
+        rng: &mut R,
+        mut observe: impl FnMut(&StepRecord),
+    ) -> LifeOutcome {
+        let mut life = Life::new(self, genome, start);
+        while !life.finished() {
+            let rec = life.step(rng);
+            observe(&rec);
+        }
+        life.outcome()
+    }
+
+    /// Lives one whole life and keeps every step: the same life as evaluation's for the same
+    /// genome, start and generator.
+    pub fn trajectory<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> Trajectory {
+        let mut steps = Vec::with_capacity(self.settings.ga.life_steps);
+        let outcome = self.live(genome, start, rng, |r| steps.push(r.clone()));
+        Trajectory { start, steps, outcome, life_steps: self.settings.ga.life_steps }
+    }
+}
+
 /// The IR inputs of a step; `nonzero` false when nothing was in range (every value +0), so that
 /// thinking and scoring skip their sums, to the same result.
 #[derive(Debug, Clone, Copy)]

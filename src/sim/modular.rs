@@ -3,9 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::spec::Action;
-use crate::spec::ModularSettings;
-use crate::spec::NUM_SENSORS;
+use crate::spec::{Action, ModularSettings, NUM_SENSORS};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

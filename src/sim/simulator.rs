@@ -1,13 +1,11 @@
 //! The simulator: everything a life needs that does not change during it (the settings, the
 //! compiled world, the sensor tables, each action's motion and speed score), shared by every
-//! thread. The stepper that changes is `Life`.
+//! thread. The stepper that changes is `Life` (`life.rs`).
 
 use rand::Rng;
 
-use super::life::{Life, LifeOutcome, StepRecord, Trajectory};
 use super::robot::{Motion, Pose};
 use super::world::World;
-use crate::brain::Genome;
 use crate::error::InputError;
 use crate::sensors::SensorTables;
 use crate::spec::{Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, Settings, SpeedDifference};
@@ -110,29 +108,5 @@ impl Sim {
                 ),
             }),
         }
-    }
-
-    /// Lives one whole life, calling `observe` after every step.
-    pub fn live<R: Rng>(
-        &self,
-        genome: &Genome,
-        start: Pose,
-        rng: &mut R,
-        mut observe: impl FnMut(&StepRecord),
-    ) -> LifeOutcome {
-        let mut life = Life::new(self, genome, start);
-        while !life.finished() {
-            let rec = life.step(rng);
-            observe(&rec);
-        }
-        life.outcome()
-    }
-
-    /// Lives one whole life and keeps every step: the same life as evaluation's for the same
-    /// genome, start and generator.
-    pub fn trajectory<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> Trajectory {
-        let mut steps = Vec::with_capacity(self.settings.ga.life_steps);
-        let outcome = self.live(genome, start, rng, |r| steps.push(r.clone()));
-        Trajectory { start, steps, outcome, life_steps: self.settings.ga.life_steps }
     }
 }

@@ -8,6 +8,7 @@ mod common;
 mod bad_input;
 mod evolve;
 mod golden;
+mod layers;
 mod model;
 mod modular;
 mod reader_properties;
