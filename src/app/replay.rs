@@ -19,8 +19,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
             let config = dir.join(run::SETTINGS_FILE);
             let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
             let pop_path = dir.join(run::POPULATION_FILE);
-            let text = std::fs::read_to_string(&pop_path)
-                .map_err(|e| InputError::Read { path: pop_path.clone(), reason: e.to_string() })?;
+            let text = crate::error::read_text(&pop_path)?;
             let row =
                 run::find_population_row(&text, &pop_path.display().to_string(), args.generation, args.rank)?;
             let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);

@@ -71,11 +71,7 @@ fn field(file: &str, name: &str, expected: &str) -> InputError {
 impl Reproduction {
     pub fn load(path: Option<&Path>) -> Result<(Reproduction, String), InputError> {
         let (text, origin) = match path {
-            Some(p) => (
-                std::fs::read_to_string(p)
-                    .map_err(|e| InputError::Read { path: p.into(), reason: e.to_string() })?,
-                p.display().to_string(),
-            ),
+            Some(p) => (crate::error::read_text(p)?, p.display().to_string()),
             None => (TABLE2.to_string(), "<builtin table2.toml>".to_string()),
         };
         let r: Reproduction = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;

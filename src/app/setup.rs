@@ -17,8 +17,7 @@ pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json
 pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut layers = Vec::new();
     if let Some(path) = &args.config {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InputError::Read { path: path.clone(), reason: e.to_string() })?;
+        let text = crate::error::read_text(path)?;
         let origin = path.display().to_string();
         layers.push((origin.clone(), Settings::parse_layer(&text, &origin)?));
     }

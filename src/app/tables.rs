@@ -15,8 +15,7 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
         TablesCommand::Fit { real, out } => {
             let load = |name: &str| -> Result<SamTable, InputError> {
                 let path = real.join(format!("{name}.sam"));
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| InputError::Read { path: path.clone(), reason: e.to_string() })?;
+                let text = crate::error::read_text(&path)?;
                 let t = SamTable::parse(&text, &path.display().to_string())?;
                 for w in &t.warnings {
                     eprintln!("neurogen: warning: {w}");

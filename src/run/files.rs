@@ -287,8 +287,7 @@ pub fn find_population_row(
 impl GenomeFile {
     pub fn load(path: &Path) -> Result<Genome, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InputError::Read { path: path.into(), reason: e.to_string() })?;
+        let text = crate::error::read_text(path)?;
         let file: GenomeFile = serde_json::from_str(&text).map_err(|e| InputError::Syntax {
             file: origin.clone(),
             message: format!("{e}: expected a JSON object with `genes`, 18 numbers"),
@@ -380,11 +379,10 @@ impl HistoryLog {
 impl Checkpoint {
     pub fn load(dir: &Path) -> Result<Checkpoint, InputError> {
         let path = dir.join(CHECKPOINT_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| InputError::Read {
+        let text = std::fs::read_to_string(&path).map_err(|source| InputError::Read {
             path: path.clone(),
-            reason: format!(
-                "{e} (a run can be resumed while it has a checkpoint: it was stopped before its end)"
-            ),
+            hint: " (a run can be resumed while it has a checkpoint: one stopped before its end)".into(),
+            source,
         })?;
         serde_json::from_str(&text)
             .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })

@@ -72,8 +72,7 @@ impl ActivationMatrix {
 
     pub fn load(path: &Path, order: AngleIndex, lookup: DistanceLookup) -> Result<Self, InputError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InputError::Read { path: path.into(), reason: e.to_string() })?;
+        let text = crate::error::read_text(path)?;
         let table = SamTable::parse(&text, &origin)?;
         for w in &table.warnings {
             eprintln!("neurogen: warning: {w}");

@@ -99,12 +99,10 @@ impl EnvironmentSpec {
         if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {
             return Self::parse(text, &format!("<builtin {name_or_path}>"));
         }
-        let text = std::fs::read_to_string(name_or_path).map_err(|e| InputError::Read {
+        let text = std::fs::read_to_string(name_or_path).map_err(|source| InputError::Read {
             path: name_or_path.into(),
-            reason: format!(
-                "{e} (built-in environments are {})",
-                BUILTIN_ENVIRONMENTS.map(|(n, _)| n).join(", ")
-            ),
+            hint: format!(" (built-in environments are {})", BUILTIN_ENVIRONMENTS.map(|(n, _)| n).join(", ")),
+            source,
         })?;
         Self::parse(&text, name_or_path)
     }
