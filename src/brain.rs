@@ -37,6 +37,60 @@ pub struct Perceptron {
     idle: Decision,
 }
 
+/// A net's wiring, for drawing it: its inputs, then each layer of units with the weights from the
+/// layer below and a bias each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wiring {
+    pub inputs: Vec<WiredInput>,
+    pub layers: Vec<WiredLayer>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct WiredInput {
+    pub name: String,
+    /// Not used by the net (`sensors.used`): it reads 0 and its weights are ignored.
+    pub frozen: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct WiredLayer {
+    pub names: Vec<String>,
+    /// `weights[u][i]`: from unit `i` of the layer below (or input `i`) to unit `u`.
+    pub weights: Vec<Vec<f32>>,
+    pub bias: Vec<f32>,
+}
+
+impl Wiring {
+    /// The paper's perceptron of `genome`: the 8 IR inputs (those not `used` frozen), two outputs.
+    pub fn perceptron(genome: &Genome, used: &[usize]) -> Wiring {
+        let inputs = (0..NUM_SENSORS)
+            .map(|i| WiredInput { name: format!("IR {i}"), frozen: !used.contains(&i) })
+            .collect();
+        let weights = (0..NUM_OUTPUTS)
+            .map(|j| (0..NUM_SENSORS).map(|i| genome.0[Genome::weight_index(j, i)]).collect())
+            .collect();
+        let bias = (0..NUM_OUTPUTS).map(|j| genome.0[Genome::bias_index(j)]).collect();
+        Wiring { inputs, layers: vec![WiredLayer { names: vec!["y1".into(), "y2".into()], weights, bias }] }
+    }
+
+    /// The same wiring with the weights of `genome`, read in the genome's layout: layer by layer,
+    /// each unit's weights, then the layer's biases.
+    pub fn with_genome(&self, genome: &Genome) -> Wiring {
+        let mut genes = genome.0.iter().copied();
+        let mut next = || genes.next().unwrap_or(0.0);
+        let layers = self
+            .layers
+            .iter()
+            .map(|l| WiredLayer {
+                names: l.names.clone(),
+                weights: l.weights.iter().map(|unit| unit.iter().map(|_| next()).collect()).collect(),
+                bias: l.bias.iter().map(|_| next()).collect(),
+            })
+            .collect();
+        Wiring { inputs: self.inputs.clone(), layers }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decision {
     pub net: [f32; NUM_OUTPUTS],
@@ -90,6 +144,19 @@ impl Perceptron {
         }
         let outputs = [net[0] >= threshold, net[1] >= threshold];
         Decision { net, outputs, action: Action::from_outputs(outputs[0], outputs[1]) }
+    }
+
+    /// The weights as they are now (lifetime learning changes them), in the genome's layout;
+    /// frozen inputs' weights read 0.
+    pub fn weights(&self) -> Genome {
+        let mut g = Genome([0.0; GENOME_LEN]);
+        for j in 0..NUM_OUTPUTS {
+            for (i, w) in self.weights.iter().enumerate() {
+                g.0[Genome::weight_index(j, i)] = w[j];
+            }
+            g.0[Genome::bias_index(j)] = self.bias[j];
+        }
+        g
     }
 
     /// Lifetime learning: a reward-modulated Hebbian step on this copy of the weights (the genome

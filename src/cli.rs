@@ -26,6 +26,9 @@ pub enum Command {
     /// Replay one individual step by step into a recording: from a run folder by generation and
     /// rank, or from a genome file; in any environment, from a given or random pose.
     Replay(ReplayArgs),
+    /// Test genomes: each lives many lives in each environment from the same seeded random poses;
+    /// a table of fitness, kills, blocked moves and recharges (printed, and as CSV and Markdown).
+    Test(TestArgs),
     /// Print robot-steps per second per core and evaluations per second for env1-3.
     Bench(BenchArgs),
     /// A gRPC server that accepts a recording and discards it: the tests' stand-in for a viewer.
@@ -158,6 +161,13 @@ pub struct ReplayArgs {
     /// With --run: the rank in that generation, 0 = best (default 0).
     #[arg(long, requires = "run", default_value_t = 0)]
     pub rank: usize,
+    /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
+    #[arg(long, requires = "run", conflicts_with_all = ["rank", "ranks", "pose", "seed", "env", "steps"])]
+    pub all: bool,
+    /// With --run: the individuals ranked A to B (both included, 0 = best) of the generation, all in
+    /// one view, each exactly as evaluated.
+    #[arg(long, value_name = "A..B", requires = "run", conflicts_with_all = ["rank", "pose", "seed", "env", "steps"])]
+    pub ranks: Option<String>,
     /// A genome file (JSON with 18 `genes`, as best.json).
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
@@ -177,6 +187,40 @@ pub struct ReplayArgs {
     /// Life steps (default: the settings' life_steps).
     #[arg(long)]
     pub steps: Option<usize>,
+    #[command(flatten)]
+    pub record: RecordArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct TestArgs {
+    /// A genome file (JSON with `genes`, as best.json) to test; several compare side by side.
+    #[arg(long = "genome", value_name = "FILE")]
+    pub genomes: Vec<PathBuf>,
+    /// A run's output folder: its best.json, under the run's settings. Several may be given.
+    #[arg(long = "run", value_name = "DIR")]
+    pub runs: Vec<PathBuf>,
+    /// Environments: env1, env2, env3 or files, comma-separated (default: each genome's own).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub env: Option<Vec<String>>,
+    /// Lives per genome and environment.
+    #[arg(long, default_value_t = 20)]
+    pub lives: usize,
+    /// Seed of the start poses (and sensor noise): the same poses for every genome.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Settings for the --genome files (default: the built-in defaults); a --run uses its own.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Where test.md, test.csv and lives.csv go.
+    #[arg(long, value_name = "DIR", default_value = "test-results")]
+    pub out: PathBuf,
+    /// With a recording: only each genome's K worst lives in each environment.
+    #[arg(long, value_name = "K")]
+    pub worst: Option<usize>,
+    /// Worker threads (0: one per core). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Record the lives (nothing is recorded without one of these).
     #[command(flatten)]
     pub record: RecordArgs,
 }

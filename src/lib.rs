@@ -14,6 +14,8 @@ pub mod ga;
 pub mod log;
 pub mod rng;
 pub mod run;
+#[cfg(feature = "viewer")]
+pub mod scene;
 pub mod sensors;
 pub mod sim;
 pub mod spec;

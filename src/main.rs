@@ -11,6 +11,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Tables { command } => neurogen::app::tables(command),
         Command::Reproduce(args) => neurogen::app::reproduce(args),
         Command::Replay(args) => neurogen::app::replay(args),
+        Command::Test(args) => neurogen::app::test(args),
         Command::Bench(args) => neurogen::app::bench(args),
         Command::ViewerStandin { port } => neurogen::app::viewer_standin(port),
     }

@@ -18,6 +18,7 @@ pub enum Stream {
     Test = 6,
     FinalTest = 7,
     Report = 8,
+    Trial = 9,
 }
 
 fn splitmix64(mut z: u64) -> u64 {

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use super::setup::{progress_bar, settings_from, sinks_from, thread_pool};
 use crate::cli::EvolveArgs;
-use crate::log::{self, LogMsg, Logger};
+use crate::log::{LogMsg, Logger};
 use crate::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
 use crate::sim::Sim;
 
@@ -53,11 +53,15 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     // The inputs are all good: the recording starts.
     let logger = match &sinks {
         Some(sinks) => {
-            Logger::start(sinks, &name, log::evolution_blueprint(&extra, sim.settings.is_modular()))?
+            Logger::start(sinks, &name, crate::scene::evolution_blueprint(&extra, sim.settings.is_modular()))?
         }
         None => Logger::disabled(),
     };
-    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+    });
     logger.send(LogMsg::Event { generation: None, text: run::describe(&sim) });
     run::catch_interrupt();
 

@@ -8,6 +8,7 @@ mod reproduce;
 mod setup;
 mod standin;
 mod tables;
+mod trial;
 
 pub use bench::run as bench;
 pub use evolve::run as evolve;
@@ -16,3 +17,4 @@ pub use reproduce::run as reproduce;
 pub use setup::{AVOIDER_GENOME, settings_from, thread_pool};
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;
+pub use trial::run as test;

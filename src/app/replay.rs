@@ -6,13 +6,16 @@ use std::process::ExitCode;
 use super::setup::{settings_from, sinks_from};
 use crate::cli::{ExperimentArgs, ReplayArgs};
 use crate::error::InputError;
-use crate::log::{self, LogMsg, Logger};
+use crate::log::{LogMsg, Logger};
 use crate::rng::{Stream, stream};
 use crate::run::{self, GenomeFile};
 use crate::sim::{Pose, Sim};
 use crate::spec::EnvironmentSource;
 
 pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
+    if let (Some(dir), true) = (&args.run, args.all || args.ranks.is_some()) {
+        return generation(&args, dir);
+    }
     // What to replay, under which settings, and where it starts by default.
     let (mut settings, genome, own_life, what) = match (&args.run, &args.genome) {
         (Some(dir), _) => {
@@ -85,9 +88,16 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let name = format!("replay-{}", sanitize(&what));
     let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
     let title = format!("{what} in {}", sim.environment.name);
-    let logger =
-        Logger::start(&sinks, &name, log::replay_blueprint("replay", &title, sim.settings.is_modular()))?;
-    logger.send(LogMsg::World { environment: sim.environment.clone(), robot: sim.settings.robot.clone() });
+    let logger = Logger::start(
+        &sinks,
+        &name,
+        crate::scene::replay_blueprint("replay", &title, sim.settings.is_modular()),
+    )?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+    });
     let r = run::replay(
         &sim,
         &genome,
@@ -129,4 +139,108 @@ fn sanitize(s: &str) -> String {
         out = out.replace("--", "-");
     }
     out.trim_matches('-').chars().take(80).collect()
+}
+
+/// `--ranks A..B` as the ranks it names, both ends included.
+fn parse_ranks(text: &str) -> Result<std::ops::RangeInclusive<usize>, InputError> {
+    let bad = || field("--ranks", &format!("two ranks A..B with A <= B (0 = best), not `{text}`"));
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    let (a, b) =
+        (a.trim().parse::<usize>().map_err(|_| bad())?, b.trim().parse::<usize>().map_err(|_| bad())?);
+    if a > b {
+        return Err(bad());
+    }
+    Ok(a..=b)
+}
+
+/// `replay --run DIR --generation G --all` (or `--ranks A..B`): every chosen individual of the
+/// generation relived exactly as evaluated, all on one `step` timeline and in one world view,
+/// each under `generation_G/rank_R` in the colour of its rank.
+fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
+    let settings =
+        settings_from(&ExperimentArgs { config: Some(dir.join(run::SETTINGS_FILE)), ..Default::default() })?;
+    let pop_path = dir.join(run::POPULATION_FILE);
+    let origin = pop_path.display().to_string();
+    let text = crate::error::read_text(&pop_path)?;
+    let ranks = match &args.ranks {
+        Some(r) => parse_ranks(r)?,
+        None => 0..=usize::MAX,
+    };
+    let g = match args.generation.or_else(|| run::last_generation(&text)) {
+        Some(g) => g,
+        None => return Err(field("--run", &format!("a run folder whose {origin} has rows")).into()),
+    };
+    let rows =
+        run::population_rows(&text, &origin, |generation, rank| generation == g && ranks.contains(&rank))?;
+    if rows.is_empty() {
+        return Err(InputError::Field {
+            file: origin,
+            field: "generation/ranks".into(),
+            expected: format!("a generation and ranks the run has: none in generation {g} for {ranks:?}"),
+        }
+        .into());
+    }
+    let sim = Sim::from_settings(settings)?;
+    let population = sim.settings.ga.population;
+    let prefix = format!("generation_{g:03}");
+    let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
+    let name = sanitize(&format!("replay-{}-generation-{g}", sim.settings.name));
+    let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
+    let title = format!(
+        "{} generation {g}: {} individuals in {}",
+        sim.settings.name,
+        rows.len(),
+        sim.environment.name
+    );
+    let started = std::time::Instant::now();
+    let labels: Vec<String> = rows.iter().map(|r| label(r.rank)).collect();
+    let logger = Logger::start(&sinks, &name, crate::scene::generation_blueprint(&prefix, &title, &labels))?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+    });
+    let mut kills: Vec<&str> = Vec::new();
+    for row in &rows {
+        let e = crate::ga::Evaluated {
+            genome: row.genome,
+            start: row.start,
+            outcome: crate::sim::LifeOutcome {
+                fitness: row.fitness,
+                steps_lived: 0,
+                kill: None,
+                collisions: 0,
+                charges: 0,
+            },
+            index: row.index,
+        };
+        let mut r = run::replay_evaluated(&sim, &e, g, &label(row.rank), format!("rank {}", row.rank));
+        r.tint = Some(crate::scene::rank_color(row.rank, population));
+        r.trail_steps = crate::scene::TRAIL_STEPS / 2;
+        kills.extend(r.life.outcome.kill.map(|k| k.name()));
+        logger.send(LogMsg::Replay(Box::new(r)));
+    }
+    let saved = logger.saved_to().map(Path::to_path_buf);
+    logger.finish()?;
+    let mut causes: Vec<(&str, usize)> = Vec::new();
+    for k in kills {
+        match causes.iter_mut().find(|c| c.0 == k) {
+            Some(c) => c.1 += 1,
+            None => causes.push((k, 1)),
+        }
+    }
+    let killed: Vec<String> = causes.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    eprintln!(
+        "{title}: relived in {:.2} s; killed: {}",
+        started.elapsed().as_secs_f64(),
+        if killed.is_empty() { "none".to_string() } else { killed.join(", ") }
+    );
+    if let Some(p) = saved {
+        eprintln!(
+            "recording {} ({:.1} MB)",
+            p.display(),
+            std::fs::metadata(&p).map_or(0.0, |m| m.len() as f64 / 1e6)
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -12,7 +12,7 @@ use super::setup::{progress_bar, thread_pool};
 use crate::cli::ReproduceArgs;
 use crate::error::InputError;
 use crate::ga::GenerationStats;
-use crate::log::{self, LogMsg, Logger, Sinks};
+use crate::log::{LogMsg, Logger, Sinks};
 use crate::rng::{Stream, stream};
 use crate::run::{self, RunFolder, RunKind, RunOutcome, RunPlan, write_atomic};
 use crate::sim::{KillCause, Sim};
@@ -244,9 +244,12 @@ fn experiment(
     let first = &p.sims[0];
     let modular = first.settings.is_modular();
     let sinks = Sinks { save: Some(args.recordings.join(format!("{name}.rrd"))), spawn: args.spawn, connect };
-    let logger = Logger::start(&sinks, name, log::evolution_blueprint(&[], modular))?;
-    logger
-        .send(LogMsg::World { environment: first.environment.clone(), robot: first.settings.robot.clone() });
+    let logger = Logger::start(&sinks, name, crate::scene::evolution_blueprint(&[], modular))?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: first.environment.clone(),
+        robot: first.settings.robot.clone(),
+    });
     logger.send(LogMsg::Event {
         generation: None,
         text: format!("{}: {} replications; {}", p.entry.title, p.sims.len(), run::describe(first)),

@@ -1,7 +1,9 @@
-//! The genetic algorithm of Table 1: one module per operator, and the generation loop.
+//! The genetic algorithm of Table 1: one module per operator, the generation loop, and the
+//! population's gene statistics.
 
 mod crossover;
 mod evolve;
+mod genes;
 mod init;
 mod mutation;
 mod selection;
@@ -12,6 +14,7 @@ pub use evolve::{
     evaluate_population, evaluation_rng, evolve, evolve_from, initial_population, rank, select_champion,
     statistics, test_rng,
 };
+pub use genes::{GeneStats, gene_stats};
 pub use init::random_genome;
 pub use mutation::{Creep, Mutation, Reset};
 pub use selection::{Selection, Truncation};

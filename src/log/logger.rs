@@ -12,10 +12,11 @@ use crossbeam_channel::{Receiver, Sender, bounded};
 use rerun::RecordingStream;
 use rerun::sink::{FileSink, LogSink};
 
-use super::draw;
 use super::live::{LiveSink, LiveStats, proxy_uri};
 use super::messages::LogMsg;
 use crate::error::InputError;
+use crate::ga::GeneStats;
+use crate::scene::{self, FitnessFigure, GenomeHistory};
 use crate::spec::{EnvironmentSpec, RobotSettings};
 
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
@@ -256,11 +257,13 @@ fn report_viewers(viewers: &[ViewerStats]) {
 /// What the logging thread keeps between messages.
 struct State {
     rec: RecordingStream,
-    /// The arena and the robot the replays happen in, from `LogMsg::World`.
-    world: Option<(EnvironmentSpec, RobotSettings)>,
+    /// The worlds the replays happen in, by prefix, from `LogMsg::World`.
+    worlds: Vec<(String, EnvironmentSpec, RobotSettings)>,
     /// The series whose styles are logged.
     styled: Vec<String>,
-    curves: draw::FitnessFigure,
+    curves: FitnessFigure,
+    /// Per run, its genes over the generations.
+    genomes: Vec<GenomeHistory>,
     /// A viewer is being streamed to (else only a file).
     live: bool,
     pending: Vec<PendingGeneration>,
@@ -281,12 +284,13 @@ struct PendingGeneration {
 /// Logs every message, then what waits (the last generations, the figure), and flushes the
 /// stream: a file sink whose writes failed says so here. Dropping the stream writes the footer.
 fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result<()> {
-    draw::log_legend(&rec)?;
+    scene::log_legend(&rec)?;
     let mut state = State {
         rec,
-        world: None,
+        worlds: Vec::new(),
         styled: Vec::new(),
-        curves: draw::FitnessFigure::default(),
+        curves: FitnessFigure::default(),
+        genomes: Vec::new(),
         live,
         pending: Vec::new(),
         last_live_update: Instant::now(),
@@ -305,15 +309,19 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result
 }
 
 impl State {
+    /// The static views redrawn whole: the fitness figure and the genome heatmaps.
     fn log_figure(&mut self) -> anyhow::Result<()> {
         self.rec.reset_time();
         self.curves.log(&self.rec)?;
+        for g in &self.genomes {
+            g.log_heatmaps(&self.rec)?;
+        }
         self.figure_current = true;
         Ok(())
     }
 
-    /// Sends the pending generations: per series, one column chunk of best, mean and worst, and
-    /// one of the event log, on the `generation` timeline.
+    /// Sends the pending generations: per series, one column chunk of best, mean and worst, one
+    /// of the event log, and the genome's, on the `generation` timeline.
     fn flush_generations(&mut self) -> anyhow::Result<()> {
         let pending = std::mem::take(&mut self.pending);
         let mut prefixes: Vec<&str> = pending.iter().map(|p| p.prefix.as_str()).collect();
@@ -325,7 +333,7 @@ impl State {
                 prefix,
                 [times()],
                 rerun::Scalars::new(rows.iter().flat_map(|p| p.values))
-                    .columns(std::iter::repeat_n(draw::FITNESS_SERIES.len(), rows.len()))?,
+                    .columns(std::iter::repeat_n(scene::FITNESS_SERIES.len(), rows.len()))?,
             )?;
             self.rec.send_columns(
                 "events",
@@ -335,73 +343,52 @@ impl State {
                     .columns_of_unit_batches()?,
             )?;
         }
+        for g in &mut self.genomes {
+            g.send_new(&self.rec)?;
+        }
         Ok(())
     }
 
-    fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
-        let rec = &self.rec;
-        match msg {
-            LogMsg::World { environment, robot } => {
-                rec.reset_time();
-                draw::log_world(rec, &environment)?;
-                self.world = Some((environment, robot));
+    fn genome_history(&mut self, series: Option<&str>) -> &mut GenomeHistory {
+        let prefix = series.map_or("genome".to_string(), |s| format!("genome/{s}"));
+        match self.genomes.iter().position(|g| g.prefix == prefix) {
+            Some(i) => &mut self.genomes[i],
+            None => {
+                self.genomes.push(GenomeHistory::new(prefix));
+                let last = self.genomes.len() - 1;
+                &mut self.genomes[last]
             }
-            LogMsg::Generation { series, stats, killed } => {
-                let prefix = match &series {
-                    Some(s) => format!("fitness/{s}"),
-                    None => "fitness".to_string(),
-                };
-                if !self.styled.contains(&prefix) {
-                    draw::log_series_styles(rec, &prefix, series.as_deref())?;
-                    self.styled.push(prefix.clone());
-                }
-                let text = format!(
-                    "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",
-                    series.as_ref().map_or(String::new(), |s| format!("{s} ")),
-                    stats.generation,
-                    stats.best,
-                    stats.mean,
-                    stats.worst,
-                    stats.best_individual.outcome.steps_lived,
-                    stats
-                        .best_individual
-                        .outcome
-                        .kill
-                        .map_or(String::new(), |k| format!(" (killed: {})", k.name()))
-                );
-                self.curves.push(series.as_deref(), &stats);
-                self.figure_current = false;
-                self.pending.push(PendingGeneration {
-                    prefix,
-                    generation: stats.generation as i64,
-                    values: [stats.best, stats.mean, stats.worst],
-                    text,
-                });
-                // A viewer watching gets the generations ten times a second with the figure redrawn
-                // whole; a file gets them in batches, and the figure once the run's generations are
-                // done (`GenerationsDone`) or at the end.
-                if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
-                    self.flush_generations()?;
-                    self.log_figure()?;
-                    self.last_live_update = Instant::now();
-                } else if self.pending.len() >= FILE_BATCH_GENERATIONS {
-                    self.flush_generations()?;
-                }
+        }
+    }
+
+    fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
+        match msg {
+            LogMsg::World { prefix, environment, robot } => {
+                self.rec.reset_time();
+                scene::log_world(&self.rec, &prefix, &environment)?;
+                self.worlds.retain(|w| w.0 != prefix);
+                self.worlds.push((prefix, environment, robot));
+            }
+            LogMsg::Generation { series, stats, killed, genes } => {
+                self.generation(series, stats, killed, genes)?
             }
             LogMsg::MeanCurve { generation, best, mean } => {
                 const MEAN_OF_RUNS: &str = "fitness/mean_of_runs";
                 if !self.styled.iter().any(|s| s == MEAN_OF_RUNS) {
-                    draw::log_mean_curve_styles(rec, MEAN_OF_RUNS)?;
+                    scene::log_mean_curve_styles(&self.rec, MEAN_OF_RUNS)?;
                     self.styled.push(MEAN_OF_RUNS.to_string());
                 }
-                rec.reset_time();
-                rec.set_time_sequence("generation", generation as i64);
-                rec.log(MEAN_OF_RUNS, &rerun::Scalars::new([best, mean]))?;
+                self.rec.reset_time();
+                self.rec.set_time_sequence("generation", generation as i64);
+                self.rec.log(MEAN_OF_RUNS, &rerun::Scalars::new([best, mean]))?;
             }
             LogMsg::Replay(r) => {
-                let (env, robot) =
-                    self.world.as_ref().context("a replay was sent before the world it happens in")?;
-                draw::log_replay(rec, env, robot, &r)?;
+                let (_, env, robot) = self
+                    .worlds
+                    .iter()
+                    .find(|w| w.0 == r.world)
+                    .context("a replay was sent before the world it happens in")?;
+                scene::log_replay(&self.rec, env, robot, &r)?;
             }
             LogMsg::GenerationsDone { figure } => {
                 self.flush_generations()?;
@@ -410,15 +397,60 @@ impl State {
                 }
             }
             LogMsg::Event { generation, text } => {
-                rec.reset_time();
+                self.rec.reset_time();
                 match generation {
                     Some(g) => {
-                        rec.set_time_sequence("generation", g as i64);
-                        rec.log("events", &rerun::TextLog::new(text))?;
+                        self.rec.set_time_sequence("generation", g as i64);
+                        self.rec.log("events", &rerun::TextLog::new(text))?;
                     }
-                    None => rec.log_static("events/run", &rerun::TextLog::new(text))?,
+                    None => self.rec.log_static("events/run", &rerun::TextLog::new(text))?,
                 }
             }
+        }
+        Ok(())
+    }
+
+    fn generation(
+        &mut self,
+        series: Option<String>,
+        stats: crate::ga::GenerationStats,
+        killed: usize,
+        genes: GeneStats,
+    ) -> anyhow::Result<()> {
+        let prefix = series.as_ref().map_or("fitness".to_string(), |s| format!("fitness/{s}"));
+        if !self.styled.contains(&prefix) {
+            scene::log_series_styles(&self.rec, &prefix, series.as_deref())?;
+            self.styled.push(prefix.clone());
+        }
+        let best = &stats.best_individual.outcome;
+        let text = format!(
+            "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",
+            series.as_ref().map_or(String::new(), |s| format!("{s} ")),
+            stats.generation,
+            stats.best,
+            stats.mean,
+            stats.worst,
+            best.steps_lived,
+            best.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
+        );
+        self.curves.push(series.as_deref(), &stats);
+        self.genome_history(series.as_deref()).generations.push((stats.generation as i64, genes));
+        self.figure_current = false;
+        self.pending.push(PendingGeneration {
+            prefix,
+            generation: stats.generation as i64,
+            values: [stats.best, stats.mean, stats.worst],
+            text,
+        });
+        // A viewer watching gets the generations ten times a second with the figure redrawn
+        // whole; a file gets them in batches, and the figure once the run's generations are done
+        // (`GenerationsDone`) or at the end.
+        if self.live && self.last_live_update.elapsed() >= LIVE_UPDATE_EVERY {
+            self.flush_generations()?;
+            self.log_figure()?;
+            self.last_live_update = Instant::now();
+        } else if self.pending.len() >= FILE_BATCH_GENERATIONS {
+            self.flush_generations()?;
         }
         Ok(())
     }

@@ -1,12 +1,10 @@
-//! Rerun recordings: messages from the evolution thread, the logging thread that owns the stream,
-//! the drawing of the world and the robot, and the default blueprints.
+//! How a recording gets where it goes: the messages from the evolution thread, the logging thread
+//! that owns the `RecordingStream` and draws them (with `scene`), and the sinks (Rerun's file
+//! sink, and a viewer sink that never holds up a run).
 
-mod blueprint;
-mod draw;
 mod live;
 mod logger;
 mod messages;
 
-pub use blueprint::{evolution_blueprint, replay_blueprint};
 pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
-pub use messages::{LogMsg, Replay};
+pub use messages::LogMsg;

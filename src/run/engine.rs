@@ -11,8 +11,10 @@ use indicatif::ProgressBar;
 
 use super::files::{self, Checkpoint, HistoryLog, PopulationWriter, RunFolder};
 use crate::brain::Genome;
+use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
-use crate::log::{LogMsg, Logger, Replay};
+use crate::log::{LogMsg, Logger};
+use crate::scene::{Replay, TRAIL_STEPS};
 use crate::sim::{Pose, Sim};
 
 /// Set by Ctrl-C: the run stops after the generation under way and saves what it has.
@@ -196,7 +198,12 @@ impl Observer for Watcher<'_> {
             return stop;
         }
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
-        logger.send(LogMsg::Generation { series: plan.kind.series(), stats: r.stats.clone(), killed });
+        logger.send(LogMsg::Generation {
+            series: plan.kind.series(),
+            stats: r.stats.clone(),
+            killed,
+            genes: ga::gene_stats(r.ranked),
+        });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
         }
@@ -298,7 +305,16 @@ pub fn replay(
     title: String,
     generation: Option<usize>,
 ) -> Replay {
-    Replay { label: label.to_string(), title, generation, life: sim.trajectory(genome, start, rng) }
+    Replay {
+        label: label.to_string(),
+        world: String::new(),
+        title,
+        generation,
+        life: sim.trajectory(genome, start, rng),
+        wiring: Wiring::perceptron(genome, &sim.settings.sensors.used),
+        tint: None,
+        trail_steps: TRAIL_STEPS,
+    }
 }
 
 /// The replay of an individual's own life in `generation`, exactly as it was evaluated.

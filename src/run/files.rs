@@ -233,13 +233,13 @@ pub struct PopulationRow {
     pub genome: Genome,
 }
 
-/// Finds the row of `generation` (None: the last) and `rank` in a `population.csv`.
-pub fn find_population_row(
+/// The rows of `population.csv` (`text`) whose generation and rank `keep` accepts, in the
+/// file's order.
+pub fn population_rows(
     text: &str,
     origin: &str,
-    generation: Option<usize>,
-    rank: usize,
-) -> Result<PopulationRow, InputError> {
+    mut keep: impl FnMut(usize, usize) -> bool,
+) -> Result<Vec<PopulationRow>, InputError> {
     let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         let bad = |what: &str| InputError::Line {
@@ -257,7 +257,7 @@ pub fn find_population_row(
             f[i].parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| bad("finite numbers"))
         };
         let (g, r) = (int(0)?, int(1)?);
-        if generation.is_none_or(|want| want == g) && r == rank {
+        if keep(g, r) {
             let mut genes = [0.0; GENOME_LEN];
             for (i, v) in genes.iter_mut().enumerate() {
                 *v = num(10 + i)?;
@@ -272,13 +272,28 @@ pub fn find_population_row(
             });
         }
     }
+    Ok(rows)
+}
+
+/// The last generation in `population.csv`, if it has any row.
+pub fn last_generation(text: &str) -> Option<usize> {
+    text.lines().next_back().and_then(|l| l.split(',').next()?.parse().ok())
+}
+
+/// Finds the row of `generation` (None: the last) and `rank` in a `population.csv`.
+pub fn find_population_row(
+    text: &str,
+    origin: &str,
+    generation: Option<usize>,
+    rank: usize,
+) -> Result<PopulationRow, InputError> {
+    let mut rows =
+        population_rows(text, origin, |g, r| generation.is_none_or(|want| want == g) && r == rank)?;
     rows.pop().ok_or_else(|| InputError::Field {
         file: origin.into(),
         field: "generation/rank".into(),
         expected: match generation {
-            Some(g) => {
-                format!("a generation and rank the run has: no rank {rank} in generation {g}")
-            }
+            Some(g) => format!("a generation and rank the run has: no rank {rank} in generation {g}"),
             None => format!("a rank the run has: no rank {rank}"),
         },
     })

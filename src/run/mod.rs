@@ -13,5 +13,5 @@ pub use engine::{
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, Checkpoint, GenomeFile, HISTORY_FILE, HistoryLog, POPULATION_FILE,
     PopulationRow, PopulationWriter, RunFolder, SETTINGS_FILE, STATS_FILE, best_json, find_population_row,
-    stats_csv, write_atomic,
+    last_generation, population_rows, stats_csv, write_atomic,
 };

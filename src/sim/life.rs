@@ -53,6 +53,8 @@ pub struct Trajectory {
     pub outcome: LifeOutcome,
     /// The maximum life (`ga.life_steps`): the fitness is the score summed over it.
     pub life_steps: usize,
+    /// The net's weights after each step, when lifetime learning changes them; else empty.
+    pub weights: Vec<Genome>,
 }
 
 impl Sim {
@@ -75,9 +77,16 @@ impl Sim {
     /// Lives one whole life and keeps every step: the same life as evaluation's for the same
     /// genome, start and generator.
     pub fn trajectory<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> Trajectory {
-        let mut steps = Vec::with_capacity(self.settings.ga.life_steps);
-        let outcome = self.live(genome, start, rng, |r| steps.push(r.clone()));
-        Trajectory { start, steps, outcome, life_steps: self.settings.ga.life_steps }
+        let learning = self.settings.ga.lifetime_learning;
+        let (mut steps, mut weights) = (Vec::with_capacity(self.settings.ga.life_steps), Vec::new());
+        let mut life = Life::new(self, genome, start);
+        while !life.finished() {
+            steps.push(life.step(rng));
+            if learning {
+                weights.push(life.net.weights());
+            }
+        }
+        Trajectory { start, steps, outcome: life.outcome(), life_steps: self.settings.ga.life_steps, weights }
     }
 }
 

@@ -6,6 +6,7 @@
 mod common;
 
 mod bad_input;
+mod debugger;
 mod evolve;
 mod golden;
 mod layers;

@@ -120,3 +120,11 @@ pub fn keep_for_ci(path: &Path, name: &str) {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::copy(path, dir.join(format!("{name}.rrd"))).unwrap();
 }
+
+/// A float tensor's values, in row-major order.
+pub fn tensor_f32(t: &rerun::components::TensorData) -> Vec<f32> {
+    match &t.0.buffer {
+        rerun::datatypes::TensorBuffer::F32(values) => values.to_vec(),
+        other => panic!("an f32 tensor, not {other:?}"),
+    }
+}

@@ -1,0 +1,184 @@
+//! The default layouts sent with each recording: the paper's figure for an evolution run (fitness
+//! curves, behaviour before and after evolution side by side), one world view for a replay, every
+//! individual of a generation in one view, and a test's lives environment by environment.
+
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    BarChartView, Blueprint, BlueprintPanel, ContainerLike, GraphView, Horizontal, SelectionPanel,
+    Spatial2DView, Tabs, TensorView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+
+/// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
+fn with_panels(b: Blueprint) -> Blueprint {
+    b.with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(TimePanel::new().with_timeline("step"))
+        .with_auto_views(false)
+}
+
+/// One world view: the static world under `world` (`""`: the recording's only one) and the robots
+/// under `robots`.
+fn world_view(world: &str, robots: &str, title: &str) -> Spatial2DView {
+    let world = if world.is_empty() { "/world/**".to_string() } else { format!("/{world}/world/**") };
+    Spatial2DView::new(title).with_origin("/").with_contents([
+        format!("+ {world}"),
+        format!("+ /{robots}/**"),
+        format!("- /{robots}/**/controller"),
+    ])
+}
+
+fn controller(label: &str, title: &str) -> GraphView {
+    GraphView::new(title).with_origin(format!("/{label}/controller"))
+}
+
+/// The genome over generations: the heatmaps (gene by generation) and, on the `generation`
+/// timeline, the best's genes and the summary series.
+fn genome_tabs(prefix: &str) -> [ContainerLike; 2] {
+    let heatmap =
+        |what: &str, title: &str| TensorView::new(title).with_origin(format!("/{prefix}/heatmap/{what}"));
+    [
+        Vertical::new([
+            heatmap("best", "best individual's genes (gene by generation)").into(),
+            heatmap("mean", "population mean per gene").into(),
+            heatmap("spread", "population spread per gene").into(),
+        ])
+        .with_name("genome heatmaps")
+        .into(),
+        Vertical::new([
+            BarChartView::new("best individual's genes (generation timeline)")
+                .with_origin(format!("/{prefix}/best"))
+                .into(),
+            TimeSeriesView::new("diversity and spread (generation timeline)")
+                .with_origin(format!("/{prefix}/summary"))
+                .into(),
+        ])
+        .with_name("genome series")
+        .into(),
+    ]
+}
+
+/// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
+/// below, the step-by-step fitness, the controller, the sensor readings and the event log. `extra`
+/// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs.
+pub fn evolution_blueprint(extra: &[(String, String)], modular: bool) -> Blueprint {
+    let [heatmaps, genome_series] = genome_tabs("genome");
+    let curves: ContainerLike = Tabs::new([
+        Spatial2DView::new("(a) fitness per generation").with_origin("/figure").into(),
+        TimeSeriesView::new("fitness series (generation timeline)").with_origin("/fitness").into(),
+        heatmaps,
+        genome_series,
+    ])
+    .into();
+    let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
+    for (label, title) in extra {
+        after_tabs.push(world_view("", label, title).into());
+    }
+    let top = Horizontal::new([
+        curves,
+        world_view("", "before", "(b) best before evolution (generation 0)").into(),
+        Tabs::new(after_tabs).into(),
+    ]);
+    let mut bottom: Vec<ContainerLike> = vec![
+        TimeSeriesView::new("cumulative fitness per step")
+            .with_contents(["+ /before/fitness/cumulative", "+ /after/fitness/cumulative"])
+            .into(),
+        Tabs::new([
+            controller("after", "controller after evolution").into(),
+            controller("before", "controller before evolution").into(),
+        ])
+        .into(),
+    ];
+    if modular {
+        bottom.push(
+            TimeSeriesView::new("battery and behaviour after evolution")
+                .with_contents(["+ /after/battery/**", "+ /after/floor"])
+                .into(),
+        );
+        bottom.push(
+            Tabs::new([
+                BarChartView::new("ambient light after").with_origin("/after/light").into(),
+                BarChartView::new("IR inputs after").with_origin("/after/inputs").into(),
+            ])
+            .into(),
+        );
+    } else {
+        bottom.push(
+            Tabs::new([
+                BarChartView::new("IR inputs after").with_origin("/after/inputs").into(),
+                BarChartView::new("IR inputs before").with_origin("/before/inputs").into(),
+            ])
+            .into(),
+        );
+    }
+    bottom.push(TextLogView::new("events").with_contents(["+ /**"]).into());
+    let bottom = Horizontal::new(bottom);
+    with_panels(Blueprint::new(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 1.6])))
+}
+
+/// One replay: its world view, and beside it its controller, its net and fitness over the
+/// steps, its readings and events.
+pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
+    let mut views: Vec<ContainerLike> = vec![
+        controller(label, "controller").into(),
+        TimeSeriesView::new("net outputs").with_contents([format!("+ /{label}/net/**")]).into(),
+        TimeSeriesView::new("fitness").with_origin(format!("/{label}/fitness")).into(),
+    ];
+    let inputs = BarChartView::new("IR inputs").with_origin(format!("/{label}/inputs"));
+    if modular {
+        views.push(
+            TimeSeriesView::new("battery and behaviour")
+                .with_contents([format!("+ /{label}/battery/**"), format!("+ /{label}/floor")])
+                .into(),
+        );
+        let light = BarChartView::new("ambient light").with_origin(format!("/{label}/light"));
+        views.push(Tabs::new([inputs.into(), light.into()]).into());
+    } else {
+        views.push(inputs.into());
+    }
+    views.push(TextLogView::new("events").with_contents(["+ /**"]).into());
+    let right = Vertical::new(views).with_row_shares([2.0, 1.0, 1.0, 1.0, 1.0]);
+    with_panels(Blueprint::new(
+        Horizontal::new([world_view("", label, title).into(), right.into()]).with_column_shares([1.6, 1.0]),
+    ))
+}
+
+/// Every individual of a generation (`labels`, best first): all robots in one world view, without
+/// the bodies' action labels (a hundred would hide the arena); beside it every individual's
+/// cumulative fitness, the best's controller and inputs (any other's are one selection away in the
+/// tree), and the events (kills with their cause).
+pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blueprint {
+    let best = labels.first().map_or(prefix, String::as_str);
+    let right = Vertical::new([
+        TimeSeriesView::new("cumulative fitness, every individual")
+            .with_contents(labels.iter().map(|l| format!("+ /{l}/fitness/cumulative")))
+            .into(),
+        controller(best, "controller of the best").into(),
+        BarChartView::new("IR inputs of the best").with_origin(format!("/{best}/inputs")).into(),
+        TextLogView::new("events").with_contents(["+ /**"]).into(),
+    ])
+    .with_row_shares([1.2, 1.6, 0.8, 1.0]);
+    let world = world_view("", prefix, title)
+        .with_defaults(&rerun::Ellipses2D::update_fields().with_show_labels(false));
+    with_panels(Blueprint::new(Horizontal::new([world.into(), right.into()]).with_column_shares([1.6, 1.0])))
+}
+
+/// A test's lives: a tab per environment (its name, and the labels of the lives recorded in it)
+/// with its world and every recorded life in it, their cumulative fitness and the events.
+pub fn trials_blueprint(environments: &[(String, Vec<String>)]) -> Blueprint {
+    let tabs = environments.iter().map(|(env, lives)| {
+        Horizontal::new([
+            world_view(env, &format!("{env}/lives"), env).into(),
+            Vertical::new([
+                TimeSeriesView::new(format!("{env}: cumulative fitness"))
+                    .with_contents(lives.iter().map(|l| format!("+ /{l}/fitness/cumulative")))
+                    .into(),
+                TextLogView::new(format!("{env}: events")).with_contents([format!("+ /{env}/**")]).into(),
+            ])
+            .into(),
+        ])
+        .with_column_shares([1.6, 1.0])
+        .with_name(env.clone())
+        .into()
+    });
+    with_panels(Blueprint::new(Tabs::new(tabs.collect::<Vec<ContainerLike>>())))
+}

@@ -1,0 +1,19 @@
+//! What a recording shows: the model's state as Rerun archetypes (the world, lives step by step,
+//! the controller as a graph, the fitness figure, the genome over generations) and the default
+//! layouts. The model is y-up and Rerun's 2D view y-down: every point is flipped here, and nowhere
+//! else. The logging thread (`log`) calls these; they know nothing of threads or sinks.
+
+mod blueprint;
+mod figure;
+mod genome;
+mod net;
+mod replay;
+mod style;
+mod world;
+
+pub use blueprint::{evolution_blueprint, generation_blueprint, replay_blueprint, trials_blueprint};
+pub use figure::{FITNESS_SERIES, FitnessFigure, log_mean_curve_styles, log_series_styles};
+pub use genome::GenomeHistory;
+pub use replay::{Replay, TRAIL_STEPS, log_replay};
+pub use style::{log_legend, rank_color};
+pub use world::{log_world, under};

@@ -1,0 +1,301 @@
+//! A life, step by step on the `step` timeline, under its own entity subtree: the body and its
+//! sensor cones, the trail, the IR inputs, the net, the score, the events, where it was killed,
+//! and (modular mode) the battery and the light.
+
+use rerun::components::{LineStrip2D, TensorData};
+use rerun::datatypes::{Angle, RotationAxisAngle, Vec2D};
+use rerun::{
+    BarChart, Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextLog,
+    TextLogLevel, TimeColumn, Transform3D,
+};
+
+use super::net;
+use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
+use crate::brain::Wiring;
+use crate::sim::{Behaviour, Pose, Trajectory};
+use crate::spec::{EnvironmentSpec, RobotSettings};
+
+/// One life to be drawn.
+#[derive(Debug, Clone)]
+pub struct Replay {
+    /// The entity subtree: `before`, `after`, `generation_010`, `replay`, `generation_050/rank_007`.
+    pub label: String,
+    /// The world it happens in: the prefix of its `world/...` entities (`""`: the recording's only one).
+    pub world: String,
+    /// A title for the text log, e.g. "best of generation 0".
+    pub title: String,
+    pub generation: Option<usize>,
+    pub life: Trajectory,
+    /// The controller that lived it, drawn as a graph.
+    pub wiring: Wiring,
+    /// The body, trail and path in this colour (a rank's), instead of the default.
+    pub tint: Option<Color>,
+    /// How many past positions the moving trail shows; the whole path is drawn once, faint.
+    pub trail_steps: usize,
+}
+
+/// The trail of a lone replay: the last 20 positions.
+pub const TRAIL_STEPS: usize = 20;
+
+/// Segments of a cone's far edge: enough to read as a wedge, few enough to keep recordings small.
+const CONE_ARC_SEGMENTS: usize = 2;
+/// Half the angular width of a drawn sensor cone.
+const CONE_HALF_ANGLE_RAD: f32 = 0.26;
+/// The net's series: its two sums, its two outputs and the action they choose.
+const NET_SERIES: [&str; 5] = ["net_1", "net_2", "y_1", "y_2", "action"];
+
+/// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's), drawn
+/// once: the body's transform carries it with the robot.
+fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
+    let f = Flip { height_mm: 0.0 };
+    let dir = angle_deg.to_radians();
+    let (x, y) = (robot.radius_mm * dir.cos(), robot.radius_mm * dir.sin());
+    let apex = Vec2D(f.point(x, y));
+    let mut strip = vec![apex];
+    for k in 0..=CONE_ARC_SEGMENTS {
+        let a = dir - CONE_HALF_ANGLE_RAD + (2.0 * CONE_HALF_ANGLE_RAD) * k as f32 / CONE_ARC_SEGMENTS as f32;
+        strip.push(Vec2D(f.point(x + robot.sensor_range_mm * a.cos(), y + robot.sensor_range_mm * a.sin())));
+    }
+    strip.push(apex);
+    LineStrip2D(strip)
+}
+
+/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
+/// start pose at step 0, then one row per step lived; what does not change, static.
+pub fn log_replay(
+    rec: &RecordingStream,
+    env: &EnvironmentSpec,
+    robot: &RobotSettings,
+    r: &Replay,
+) -> rerun::RecordingStreamResult<()> {
+    let f = Flip { height_mm: env.arena.height_mm };
+    let base = r.label.as_str();
+    let e = |what: &str| format!("{base}/{what}");
+    let steps = &r.life.steps;
+    let poses: Vec<Pose> = std::iter::once(r.life.start).chain(steps.iter().map(|s| s.pose)).collect();
+    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(steps.iter().map(|s| s.inputs)).collect();
+    let n = poses.len();
+    let all_steps = TimeColumn::new_sequence("step", 0..n as i64);
+    let lived_steps = || TimeColumn::new_sequence("step", steps.iter().map(|s| s.step as i64));
+    let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
+    let sensors = robot.sensor_angles_deg.len().min(8);
+
+    // What stays: the body's outline, the heading and the cones in the robot's own frame, the
+    // trail's style, the series' names, the whole path.
+    let body = Ellipses2D::update_fields()
+        .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
+        .with_line_radii([2.5]);
+    rec.log_static(
+        e("robot"),
+        &match r.tint {
+            Some(c) => body.with_colors([c]),
+            None => body.with_class_ids([class::ROBOT]),
+        },
+    )?;
+    rec.log_static(
+        e("robot/sensors"),
+        &LineStrips2D::new(
+            std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])]))
+                .chain(robot.sensor_angles_deg.iter().take(sensors).map(|a| cone(robot, *a))),
+        ),
+    )?;
+    rec.log_static(
+        e("robot/trail"),
+        &LineStrips2D::update_fields().with_radii([1.5]).with_colors([r.tint.unwrap_or(TRAIL_COLOR)]),
+    )?;
+    let [red, green, blue, _] = r.tint.unwrap_or(TRAIL_COLOR).to_array();
+    rec.log_static(
+        e("robot/path"),
+        &LineStrips2D::new([centers.clone()])
+            .with_radii([0.8])
+            .with_colors([Color::from_unmultiplied_rgba(red, green, blue, 70)])
+            .with_draw_order(-5.0),
+    )?;
+    rec.log_static(e("net"), &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))))?;
+    rec.log_static(
+        e("fitness/cumulative"),
+        &SeriesLines::new()
+            .with_names([format!("{base}: cumulative fitness")])
+            .with_colors([r.tint.unwrap_or_else(|| series_color(base))])
+            .with_widths([2.0]),
+    )?;
+
+    // At every step: the body where it is, labelled with the action it chose (in the world's
+    // frame: the viewer puts the labels of a transformed entity at its frame's origin); the
+    // heading and the cones moved onto the robot by a transform (the view is y-down, so a model
+    // heading h is a turn of -h), each cone coloured and widened by its sensor's activation.
+    let labels: Vec<String> = std::iter::once("start".to_string())
+        .chain(steps.iter().map(|s| s.decision.action.name().to_string()))
+        .collect();
+    rec.send_columns(
+        e("robot"),
+        [all_steps.clone()],
+        Ellipses2D::update_fields()
+            .with_centers(centers.clone())
+            .with_labels(labels)
+            .columns_of_unit_batches()?,
+    )?;
+    let mut colors = Vec::with_capacity((sensors + 1) * n);
+    let mut radii = Vec::with_capacity((sensors + 1) * n);
+    for x in &inputs {
+        // The heading's style, then each cone's: a strip's colour and width are per instance.
+        colors.push(ROBOT_COLOR);
+        radii.push(1.5);
+        for a in x.iter().take(sensors) {
+            colors.push(activation_color(*a));
+            radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
+        }
+    }
+    let sensor_columns = Transform3D::update_fields()
+        .with_many_translation(centers.iter().map(|c| [c[0], c[1], 0.0]))
+        .with_many_rotation_axis_angle(
+            poses
+                .iter()
+                .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
+        )
+        .columns_of_unit_batches()?
+        .chain(
+            LineStrips2D::update_fields()
+                .with_colors(colors)
+                .with_radii(radii)
+                .columns(std::iter::repeat_n(sensors + 1, n))?,
+        );
+    rec.send_columns(e("robot/sensors"), [all_steps.clone()], sensor_columns)?;
+    let trails = (0..n).map(|i| {
+        LineStrip2D(centers[i.saturating_sub(r.trail_steps)..=i].iter().map(|p| Vec2D(*p)).collect())
+    });
+    rec.send_columns(
+        e("robot/trail"),
+        [all_steps.clone()],
+        LineStrips2D::update_fields().with_strips(trails).columns_of_unit_batches()?,
+    )?;
+    let bars = |values: Vec<Vec<f32>>| {
+        BarChart::update_fields()
+            .with_many_values(
+                values.into_iter().map(|v| TensorData::from(rerun::datatypes::TensorData::from(v))),
+            )
+            .columns_of_unit_batches()
+    };
+    rec.send_columns(e("inputs"), [all_steps.clone()], bars(inputs.iter().map(|x| x.to_vec()).collect())?)?;
+
+    // The net (its two sums, its two outputs and the action they choose, one series each), its
+    // graph, and the score, one row per step lived.
+    let net: Vec<f64> = steps
+        .iter()
+        .flat_map(|s| {
+            let d = &s.decision;
+            let y = d.outputs.map(|o| f64::from(u8::from(o)));
+            [f64::from(d.net[0]), f64::from(d.net[1]), y[0], y[1], d.action.index() as f64]
+        })
+        .collect();
+    rec.send_columns(
+        e("net"),
+        [lived_steps()],
+        Scalars::new(net).columns(std::iter::repeat_n(5, steps.len()))?,
+    )?;
+    net::log_controller(rec, &e("controller"), &r.wiring, &r.life)?;
+    let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
+        rec.send_columns(e(name), [lived_steps()], Scalars::new(values).columns_of_unit_batches()?)
+    };
+    series("fitness/increment", steps.iter().map(|s| f64::from(s.increment)).collect())?;
+    let max_life = r.life.life_steps.max(1) as f64;
+    rec.send_columns(
+        e("fitness/cumulative"),
+        [all_steps],
+        Scalars::new(std::iter::once(0.0).chain(steps.iter().map(|s| s.cumulative / max_life)))
+            .columns_of_unit_batches()?,
+    )?;
+
+    // Events, one chunk at the end: the start, each recharge, a kill, the end.
+    let start = r.life.start;
+    let mut events: Vec<(i64, String, &str)> = vec![(
+        0,
+        format!(
+            "{}: start at ({:.0}, {:.0}) mm, heading {:.0} deg",
+            r.title,
+            start.x_mm,
+            start.y_mm,
+            start.heading_rad.to_degrees()
+        ),
+        TextLogLevel::INFO,
+    )];
+
+    // Modular mode: battery, behaviour, ambient light, floor sensor, and each recharge.
+    if steps.first().is_some_and(|s| s.battery.is_some()) {
+        let capacity = steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
+        rec.log_static(
+            e("battery/level"),
+            &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
+        )?;
+        rec.log_static(
+            e("battery/homing"),
+            &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
+        )?;
+        let of_battery = |pick: fn(&crate::sim::BatteryState) -> f64| -> Vec<f64> {
+            steps.iter().map(|s| s.battery.as_ref().map_or(0.0, pick)).collect()
+        };
+        series("battery/level", of_battery(|b| b.level as f64))?;
+        series("battery/homing", of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
+        series("battery/followed_light", of_battery(|b| f64::from(u8::from(b.followed_light))))?;
+        series("floor", steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        rec.send_columns(
+            e("light"),
+            [lived_steps()],
+            bars(steps.iter().map(|s| s.light.to_vec()).collect())?,
+        )?;
+        for s in steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
+            events.push((
+                s.step as i64,
+                format!(
+                    "{}: recharged at step {} at ({:.0}, {:.0}) mm: battery full ({capacity} steps)",
+                    r.title, s.step, s.pose.x_mm, s.pose.y_mm
+                ),
+                TextLogLevel::INFO,
+            ));
+        }
+    }
+
+    if let Some(last) = steps.last() {
+        if let Some(k) = last.kill {
+            events.push((
+                last.step as i64,
+                format!("{}: killed at step {} ({})", r.title, last.step, k.name()),
+                TextLogLevel::WARN,
+            ));
+            // Where it was killed, from that step on: a mark with the cause.
+            rec.send_columns(
+                e("killed"),
+                [TimeColumn::new_sequence("step", [last.step as i64])],
+                Points2D::update_fields()
+                    .with_positions([f.point(last.pose.x_mm, last.pose.y_mm)])
+                    .with_radii([robot.radius_mm * 0.6])
+                    .with_colors([KILL_COLOR])
+                    .with_labels([format!("killed: {}", k.name())])
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        let o = &r.life.outcome;
+        events.push((
+            last.step as i64,
+            format!(
+                "{}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
+                r.title,
+                o.steps_lived,
+                o.fitness,
+                o.collisions,
+                o.charges,
+                o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+            ),
+            TextLogLevel::INFO,
+        ));
+    }
+    rec.send_columns(
+        e("events"),
+        [TimeColumn::new_sequence("step", events.iter().map(|ev| ev.0))],
+        TextLog::update_fields()
+            .with_many_text(events.iter().map(|ev| ev.1.clone()))
+            .with_many_level(events.iter().map(|ev| ev.2))
+            .columns_of_unit_batches()?,
+    )?;
+    Ok(())
+}

@@ -1,0 +1,81 @@
+//! The arena, drawn static to scale: walls, obstacles, the lamp and the charging area.
+
+use rerun::{LineStrips2D, Points2D, RecordingStream};
+
+use super::style::{Flip, class};
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
+
+/// The entity path of `what` under a world's `prefix` (`""`: the recording's only world).
+pub fn under(prefix: &str, what: &str) -> String {
+    if prefix.is_empty() { what.to_string() } else { format!("{prefix}/{what}") }
+}
+
+/// The world of `env` under `prefix`/world.
+pub fn log_world(
+    rec: &RecordingStream,
+    prefix: &str,
+    env: &EnvironmentSpec,
+) -> rerun::RecordingStreamResult<()> {
+    let e = |what: &str| under(prefix, &format!("world/{what}"));
+    let f = Flip { height_mm: env.arena.height_mm };
+    let (w, h) = (env.arena.width_mm, env.arena.height_mm);
+    let border = vec![f.point(0.0, 0.0), f.point(w, 0.0), f.point(w, h), f.point(0.0, h), f.point(0.0, 0.0)];
+    rec.log_static(
+        e("walls"),
+        &LineStrips2D::new([border]).with_radii([3.0]).with_class_ids([class::WALL]).with_show_labels(false),
+    )?;
+    let mut centers = Vec::new();
+    let mut radii = Vec::new();
+    let mut polygons = Vec::new();
+    for o in &env.obstacles {
+        match o {
+            ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
+                centers.push(f.point(center_mm[0], center_mm[1]));
+                radii.push(*radius_mm);
+            }
+            ObstacleSpec::Polygon { points_mm, .. } => {
+                let mut strip: Vec<[f32; 2]> = points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
+                strip.push(strip[0]);
+                polygons.push(strip);
+            }
+        }
+    }
+    if !centers.is_empty() {
+        rec.log_static(
+            e("obstacles/circles"),
+            &Points2D::new(centers)
+                .with_radii(radii)
+                .with_class_ids([class::OBSTACLE])
+                .with_show_labels(false),
+        )?;
+    }
+    if !polygons.is_empty() {
+        rec.log_static(
+            e("obstacles/polygons"),
+            &LineStrips2D::new(polygons)
+                .with_radii([2.0])
+                .with_class_ids([class::OBSTACLE])
+                .with_show_labels(false),
+        )?;
+    }
+    if let Some(c) = &env.charging_area {
+        rec.log_static(
+            e("charging_area"),
+            &Points2D::new([f.point(c.center_mm[0], c.center_mm[1])])
+                .with_radii([c.radius_mm])
+                .with_class_ids([class::CHARGER])
+                .with_show_labels(false)
+                .with_draw_order(-10.0),
+        )?;
+    }
+    if let Some(l) = &env.lamp {
+        rec.log_static(
+            e("lamp"),
+            &Points2D::new([f.point(l.position_mm[0], l.position_mm[1])])
+                .with_radii([14.0])
+                .with_class_ids([class::LAMP])
+                .with_labels(["lamp"]),
+        )?;
+    }
+    Ok(())
+}
