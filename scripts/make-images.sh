@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Regenerates the README's pictures in docs/images/: a Table 2 recording (set1-env2) as the real
+# Rerun viewer shows it, and the report's figure (a) of the same experiment, both made small.
+#
+#   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
+#
+# The viewer picture is rendered off-screen by rrd-shot (Rerun 0.36.3 under Xvfb: ../shared/tools);
+# the resizing uses Pillow, installed once into a virtual environment under ~/.cache.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+shot=${RRD_SHOT:-../shared/tools/rrd-shot}
+venv=${NEUROGEN_IMAGES_VENV:-$HOME/.cache/neurogen-images}
+if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import PIL" 2>/dev/null; then
+  python3 -m venv "$venv" && "$venv/bin/pip" install -q pillow
+fi
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cargo run --release -- reproduce --experiments set1-env2 --out "$tmp/reproduction" --recordings "$tmp/recordings"
+"$shot" "$tmp/recordings/set1-env2.rrd" "$tmp/viewer.png" 1600x1000
+"$venv/bin/python" - "$tmp" <<'PY'
+import sys
+from PIL import Image
+tmp = sys.argv[1]
+def small(src, dst, width):
+    im = Image.open(src).convert("RGB")
+    im = im.resize((width, round(im.height * width / im.width)), Image.LANCZOS)
+    # A palette of 256 colours keeps the viewer's dark UI and the plots' lines, at a third the size.
+    im.quantize(256).save(dst, optimize=True)
+small(f"{tmp}/viewer.png", "docs/images/table2-recording.png", 1200)
+small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
+PY
+ls -l docs/images
