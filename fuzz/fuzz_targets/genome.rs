@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use neurogen::run::GenomeFile;
+use neurogen::brain::GenomeFile;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(file) = serde_json::from_slice::<GenomeFile>(data) else { return };

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use super::setup::{AVOIDER_GENOME, thread_pool};
+use crate::brain::GenomeFile;
 use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer};
-use crate::run::GenomeFile;
 use crate::sim::Sim;
 use crate::spec::{EnvironmentSource, Settings};
 
@@ -293,7 +293,9 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::
     );
     let evolution = match &mut short {
         Ok(s) => pool.install(|| ga::evolve(s, &mut Quiet)),
-        Err(_) => return ga::initial_population(sim.settings.seed, &sim.settings.ga),
+        Err(_) => {
+            return ga::initial_population(sim.settings.seed, &sim.settings.ga, crate::brain::GENOME_LEN);
+        }
     };
-    evolution.last.iter().map(|e| e.genome).collect()
+    evolution.last.into_iter().map(|e| e.genome).collect()
 }

@@ -4,11 +4,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::setup::{settings_from, sinks_from};
+use crate::brain::GenomeFile;
 use crate::cli::{ExperimentArgs, ReplayArgs};
 use crate::error::InputError;
 use crate::log::{LogMsg, Logger};
 use crate::rng::{Stream, stream};
-use crate::run::{self, GenomeFile};
+use crate::run;
 use crate::sim::{Pose, Sim};
 use crate::spec::EnvironmentSource;
 
@@ -26,12 +27,13 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
             let row =
                 run::find_population_row(&text, &pop_path.display().to_string(), args.generation, args.rank)?;
             let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);
-            (settings, row.genome, Some(row), what)
+            (settings, row.genome.clone(), Some(row), what)
         }
         (None, Some(path)) => {
             let settings =
                 settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
-            let genome = GenomeFile::load(path)?;
+            let genome =
+                GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
             (settings, genome, None, format!("genome {}", path.display()))
         }
         (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
@@ -203,7 +205,7 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     let mut kills: Vec<&str> = Vec::new();
     for row in &rows {
         let e = crate::ga::Evaluated {
-            genome: row.genome,
+            genome: row.genome.clone(),
             start: row.start,
             outcome: crate::sim::LifeOutcome {
                 fitness: row.fitness,

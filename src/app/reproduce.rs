@@ -285,7 +285,7 @@ fn experiment(
     let best_run = (0..outcomes.len())
         .filter(|i| outcomes[*i].champion.is_some())
         .max_by(|a, b| {
-            let f = |i: &usize| outcomes[*i].champion.map_or(f64::MIN, |c| c.test_mean_fitness);
+            let f = |i: &usize| outcomes[*i].champion.as_ref().map_or(f64::MIN, |c| c.test_mean_fitness);
             f(a).total_cmp(&f(b)).then(b.cmp(a))
         })
         .unwrap_or(0);
@@ -320,7 +320,7 @@ fn experiment(
             )?;
             logger.send(LogMsg::Replay(Box::new(after)));
         }
-        if let Some(champion) = outcome.champion {
+        if let Some(champion) = &outcome.champion {
             let lives: Vec<_> = (0..repro.test_lives)
                 .map(|life| {
                     let mut rng = stream(repro.seed, &[Stream::Report as u64, index as u64, life as u64]);

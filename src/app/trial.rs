@@ -10,12 +10,13 @@ use rayon::prelude::*;
 
 use super::setup::{settings_from, thread_pool};
 use crate::brain::Genome;
+use crate::brain::GenomeFile;
 use crate::cli::{ExperimentArgs, TestArgs};
 use crate::error::InputError;
 use crate::ga::evaluate;
 use crate::log::{LogMsg, Logger, Sinks};
 use crate::rng::{SimRng, Stream, stream};
-use crate::run::{self, GenomeFile, write_atomic};
+use crate::run::{self, write_atomic};
 use crate::scene;
 use crate::sim::{KillCause, LifeOutcome, Pose, Sim};
 use crate::spec::{EnvironmentSource, Settings};
@@ -69,13 +70,17 @@ fn candidates(args: &TestArgs) -> Result<Vec<Candidate>, InputError> {
     for path in &args.genomes {
         let settings = settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
         let label = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
-        add(label, GenomeFile::load(path)?, settings);
+        let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
+        add(label, genome, settings);
     }
     for dir in &args.runs {
         let config = dir.join(run::SETTINGS_FILE);
         let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
         let label = dir.file_name().map_or("run".into(), |s| s.to_string_lossy().into_owned());
-        add(label, GenomeFile::load(&dir.join(run::BEST_FILE))?, settings);
+        let best = dir.join(run::BEST_FILE);
+        let genome =
+            GenomeFile::load(&best)?.genome_for(&best.display().to_string(), &settings.controller)?;
+        add(label, genome, settings);
     }
     if out.is_empty() {
         return Err(field("--genome, --run", "at least one genome to test: --genome FILE or --run DIR"));

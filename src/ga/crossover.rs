@@ -2,14 +2,14 @@
 
 use rand::Rng;
 
-use crate::brain::{GENOME_LEN, Genome};
+use crate::brain::Genome;
 
 pub trait Crossover {
     fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome;
 }
 
 /// With probability `probability`, the child takes `x`'s genes before a uniform cut point in
-/// 1..18 and `y`'s from it on; otherwise it is a copy of `x`.
+/// `1..len` (1..18 for the paper's perceptron) and `y`'s from it on; otherwise it is a copy of `x`.
 pub struct OnePoint {
     pub probability: f32,
 }
@@ -17,10 +17,10 @@ pub struct OnePoint {
 impl Crossover for OnePoint {
     fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
         if rng.random::<f32>() >= self.probability {
-            return *x;
+            return x.clone();
         }
-        let cut = rng.random_range(1..GENOME_LEN);
-        Genome(std::array::from_fn(|i| if i < cut { x.0[i] } else { y.0[i] }))
+        let cut = rng.random_range(1..x.0.len());
+        Genome(x.0.iter().zip(&y.0).enumerate().map(|(i, (a, b))| if i < cut { *a } else { *b }).collect())
     }
 }
 
@@ -34,23 +34,32 @@ pub struct Eir {
 impl Crossover for Eir {
     fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
         if rng.random::<f32>() >= self.probability {
-            return *x;
+            return x.clone();
         }
         let d = self.extension;
-        Genome(std::array::from_fn(|i| {
-            let a = -d + rng.random::<f32>() * (1.0 + 2.0 * d);
-            x.0[i] + a * (y.0[i] - x.0[i])
-        }))
+        Genome(
+            x.0.iter()
+                .zip(&y.0)
+                .map(|(x, y)| {
+                    let a = -d + rng.random::<f32>() * (1.0 + 2.0 * d);
+                    x + a * (y - x)
+                })
+                .collect(),
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::brain::GENOME_LEN;
     use crate::rng::{Stream, stream};
 
     fn parents() -> (Genome, Genome) {
-        (Genome(std::array::from_fn(|i| i as f32)), Genome(std::array::from_fn(|i| -(i as f32) - 100.0)))
+        (
+            Genome((0..GENOME_LEN).map(|i| i as f32).collect()),
+            Genome((0..GENOME_LEN).map(|i| -(i as f32) - 100.0).collect()),
+        )
     }
 
     #[test]

@@ -16,7 +16,7 @@ use crate::sim::{Life, LifeOutcome, Pose, Sim};
 use crate::spec::{CrossoverKind, GaSettings, MutationKind};
 
 /// One individual after its life.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluated {
     pub genome: Genome,
     pub start: Pose,
@@ -71,7 +71,7 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
     let Some(start) = sim.random_pose(rng) else {
         let outcome = LifeOutcome { fitness: 0.0, steps_lived: 0, kill: None, collisions: 0, charges: 0 };
         return Evaluated {
-            genome: *genome,
+            genome: genome.clone(),
             start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
             outcome,
             index,
@@ -80,13 +80,14 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
     let mut life = Life::new(sim, genome, start);
     life.run_to_end(rng);
     let outcome = life.outcome();
-    Evaluated { genome: *genome, start, outcome, index }
+    Evaluated { genome: genome.clone(), start, outcome, index }
 }
 
-pub fn initial_population(seed: u64, ga: &GaSettings) -> Vec<Genome> {
+pub fn initial_population(seed: u64, ga: &GaSettings, genome_len: usize) -> Vec<Genome> {
     (0..ga.population)
         .map(|i| {
             random_genome(
+                genome_len,
                 ga.init_levels,
                 ga.init_divisor,
                 &mut stream(seed, &[Stream::Init as u64, i as u64]),
@@ -121,14 +122,14 @@ pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
         best: ranked[0].outcome.fitness,
         mean: sum / n,
         worst: ranked[ranked.len() - 1].outcome.fitness,
-        best_individual: ranked[0],
+        best_individual: ranked[0].clone(),
     }
 }
 
 /// The next population: the elites unchanged, then children of truncation-selected parents.
 pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
     let selection = Truncation { fraction: ga.truncation };
-    let mut next: Vec<Genome> = ranked.iter().take(ga.elitism).map(|e| e.genome).collect();
+    let mut next: Vec<Genome> = ranked.iter().take(ga.elitism).map(|e| e.genome.clone()).collect();
     for child in next.len()..ga.population {
         let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
         let x = &ranked[selection.select(ranked.len(), &mut rng)].genome;
@@ -161,7 +162,8 @@ fn mutate<R: Rng>(ga: &GaSettings, z: &mut Genome, rng: &mut R) {
 /// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
 /// bred from the one before), reporting each to `observer`.
 pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
-    evolve_from(sim, initial_population(sim.settings.seed, &sim.settings.ga), 0, Vec::new(), observer)
+    let s = &sim.settings;
+    evolve_from(sim, initial_population(s.seed, &s.ga, s.controller.genome_len()), 0, Vec::new(), observer)
 }
 
 /// Continues from `genomes` as generation `first` (a fresh run starts at 0 with the random population).
@@ -195,7 +197,7 @@ pub fn evolve_from(
 }
 
 /// The final best of a run: the candidate with the best mean fitness over test lives.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Champion {
     pub individual: Evaluated,
     /// Its rank in the last generation (0 = best single life).
@@ -216,7 +218,7 @@ pub fn test_rng(seed: u64, life: usize) -> SimRng {
 /// makes the best of a generation partly luck; this keeps what is good from every start.
 pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
     let seed = sim.settings.seed;
-    let tested: Vec<Champion> = ranked
+    let mut tested: Vec<Champion> = ranked
         .par_iter()
         .take(candidates.max(1))
         .enumerate()
@@ -230,7 +232,7 @@ pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives
             }
             let mean = if lives == 0 { e.outcome.fitness } else { sum / lives as f64 };
             Champion {
-                individual: *e,
+                individual: e.clone(),
                 rank,
                 test_mean_fitness: mean,
                 test_kills: kills,
@@ -238,11 +240,11 @@ pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives
             }
         })
         .collect();
-    let mut best = tested[0];
-    for c in &tested[1..] {
-        if c.test_mean_fitness > best.test_mean_fitness {
-            best = *c;
+    let mut best = 0;
+    for (i, c) in tested.iter().enumerate().skip(1) {
+        if c.test_mean_fitness > tested[best].test_mean_fitness {
+            best = i;
         }
     }
-    best
+    tested.swap_remove(best)
 }

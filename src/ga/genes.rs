@@ -36,7 +36,7 @@ pub fn gene_stats(ranked: &[Evaluated]) -> GeneStats {
     let diversity =
         if ranked.len() > 1 { (2.0 * n / (n - 1.0) * var.iter().sum::<f64>()).sqrt() } else { 0.0 };
     GeneStats {
-        best: first.genome.0.to_vec(),
+        best: first.genome.0.clone(),
         mean: mean.iter().map(|m| *m as f32).collect(),
         sd: var.iter().map(|v| v.sqrt() as f32).collect(),
         diversity,
@@ -49,7 +49,7 @@ mod tests {
     use crate::brain::{GENOME_LEN, Genome};
     use crate::sim::{LifeOutcome, Pose};
 
-    fn individual(genes: [f32; GENOME_LEN], index: usize) -> Evaluated {
+    fn individual(genes: Vec<f32>, index: usize) -> Evaluated {
         let outcome = LifeOutcome { fitness: 0.0, steps_lived: 0, kill: None, collisions: 0, charges: 0 };
         Evaluated {
             genome: Genome(genes),
@@ -63,7 +63,9 @@ mod tests {
     #[test]
     fn diversity_is_the_rms_distance_between_two_genomes() {
         let pop: Vec<Evaluated> = (0..5)
-            .map(|i| individual(std::array::from_fn(|g| ((i * 7 + g * 3) % 11) as f32 / 10.0 - 0.4), i))
+            .map(|i| {
+                individual((0..GENOME_LEN).map(|g| ((i * 7 + g * 3) % 11) as f32 / 10.0 - 0.4).collect(), i)
+            })
             .collect();
         let stats = gene_stats(&pop);
         let mut pairs = (0.0, 0);
@@ -82,7 +84,7 @@ mod tests {
         let mean0 = pop.iter().map(|e| e.genome.0[0]).sum::<f32>() / 5.0;
         assert!((stats.mean[0] - mean0).abs() < 1e-6);
         // A population of one genome, copied: no spread, no diversity.
-        let same = vec![individual([0.25; GENOME_LEN], 0), individual([0.25; GENOME_LEN], 1)];
+        let same = vec![individual(vec![0.25; GENOME_LEN], 0), individual(vec![0.25; GENOME_LEN], 1)];
         let s = gene_stats(&same);
         assert_eq!(s.diversity, 0.0);
         assert!(s.sd.iter().all(|v| *v == 0.0));

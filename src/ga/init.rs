@@ -4,8 +4,9 @@ use rand::Rng;
 
 use crate::brain::Genome;
 
-pub fn random_genome<R: Rng>(levels: u32, divisor: f32, rng: &mut R) -> Genome {
-    Genome(std::array::from_fn(|_| rng.random_range(0..levels) as f32 / divisor))
+/// A genome of `len` genes, each `random(levels) / divisor`.
+pub fn random_genome<R: Rng>(len: usize, levels: u32, divisor: f32, rng: &mut R) -> Genome {
+    Genome((0..len).map(|_| rng.random_range(0..levels) as f32 / divisor).collect())
 }
 
 #[cfg(test)]
@@ -18,7 +19,7 @@ mod tests {
         let mut rng = stream(7, &[Stream::Test as u64]);
         let mut seen = [false; 100];
         for _ in 0..200 {
-            for g in random_genome(100, 10000.0, &mut rng).0 {
+            for g in random_genome(18, 100, 10000.0, &mut rng).0 {
                 let k = (g * 10000.0).round();
                 assert!((0.0..100.0).contains(&k) && (g * 10000.0 - k).abs() < 1e-3, "{g}");
                 seen[k as usize] = true;

@@ -53,7 +53,7 @@ mod tests {
         let m = Reset { probability: 0.1, min: -1.0, max: 1.0 };
         let (mut changed, mut negative) = (0, 0);
         for _ in 0..1000 {
-            let mut g = Genome([5.0; GENOME_LEN]);
+            let mut g = Genome(vec![5.0; GENOME_LEN]);
             m.mutate(&mut g, &mut rng);
             for v in g.0 {
                 if v != 5.0 {
@@ -74,7 +74,7 @@ mod tests {
         let m = Creep { probability: 0.5, step: 0.1 };
         let mut changed = 0;
         for _ in 0..1000 {
-            let mut g = Genome([0.3; GENOME_LEN]);
+            let mut g = Genome(vec![0.3; GENOME_LEN]);
             m.mutate(&mut g, &mut rng);
             for v in g.0 {
                 assert!((v - 0.3).abs() <= 0.1 + 1e-6);

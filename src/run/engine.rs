@@ -108,7 +108,12 @@ pub fn run_one(
     let (population, history, history_bytes, start) = match resume {
         None => {
             folder.write(files::SETTINGS_FILE, &sim.settings.to_toml())?;
-            (PopulationWriter::create(&folder.dir)?, HistoryLog::create(&folder.dir)?, 0, None)
+            (
+                PopulationWriter::create(&folder.dir, sim.settings.controller.genome_len())?,
+                HistoryLog::create(&folder.dir)?,
+                0,
+                None,
+            )
         }
         Some(cp) => {
             let population = PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
@@ -159,7 +164,10 @@ pub fn run_one(
     }
     folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
     if let Some((champion, last_generation, _)) = &champion {
-        folder.write(files::BEST_FILE, &files::best_json(champion, *last_generation, &sim.settings.name))?;
+        folder.write(
+            files::BEST_FILE,
+            &files::best_json(champion, &sim.settings.controller, *last_generation, &sim.settings.name),
+        )?;
         if evolution.completed {
             HistoryLog::remove_from(&folder.dir);
             let _ = std::fs::remove_file(folder.dir.join(files::CHECKPOINT_FILE));
@@ -311,7 +319,7 @@ pub fn replay(
         title,
         generation,
         life: sim.trajectory(genome, start, rng),
-        wiring: Wiring::perceptron(genome, &sim.settings.sensors.used),
+        wiring: Wiring::new(genome, &sim.settings.controller, &sim.settings.sensors.used),
         tint: None,
         trail_steps: TRAIL_STEPS,
     }

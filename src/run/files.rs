@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use serde::{Deserialize, Serialize};
 
-use crate::brain::{GENOME_LEN, Genome};
+use crate::brain::{GENOME_LEN, Genome, GenomeFile};
 use crate::error::InputError;
 use crate::ga::{Champion, Evaluated, GenerationStats};
 use crate::sim::Pose;
+use crate::spec::ControllerSettings;
 
 pub const SETTINGS_FILE: &str = "settings.toml";
 pub const STATS_FILE: &str = "stats.csv";
@@ -32,7 +33,7 @@ pub fn stats_csv(history: &[GenerationStats]) -> String {
     let mut s = String::from(
         "generation,best,mean,worst,best_steps,best_kill,best_collisions,best_start_x_mm,best_start_y_mm,best_start_heading_rad",
     );
-    for i in 0..GENOME_LEN {
+    for i in 0..history.first().map_or(GENOME_LEN, |g| g.best_individual.genome.0.len()) {
         let _ = write!(s, ",g{i}");
     }
     s.push('\n');
@@ -58,7 +59,7 @@ fn write_life(s: &mut String, e: &Evaluated) {
     push_float(s, e.start.y_mm);
     s.push(',');
     push_float(s, e.start.heading_rad);
-    for v in e.genome.0 {
+    for &v in &e.genome.0 {
         s.push(',');
         push_float(s, v);
     }
@@ -86,42 +87,16 @@ fn push_float(s: &mut String, v: f32) {
     let _ = write!(s, "{v}");
 }
 
-/// A genome file: what `best.json` holds and `replay --genome` reads.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GenomeFile {
-    /// `w[j][i]` at `j * 8 + i`, then `b_0`, `b_1`.
-    pub genes: Vec<f32>,
-    #[serde(default)]
-    pub generation: Option<usize>,
-    #[serde(default)]
-    pub fitness: Option<f64>,
-    #[serde(default)]
-    pub experiment: Option<String>,
-    /// Mean fitness over the final test lives, when this is a run's final best.
-    #[serde(default)]
-    pub test_mean_fitness: Option<f64>,
-    #[serde(default)]
-    pub test_kills: Option<usize>,
-}
-
-impl GenomeFile {
-    pub fn genome(&self, origin: &str) -> Result<Genome, InputError> {
-        let field =
-            |expected: String| InputError::Field { file: origin.into(), field: "genes".into(), expected };
-        let genes: [f32; GENOME_LEN] = self.genes.clone().try_into().map_err(|g: Vec<f32>| {
-            field(format!("{GENOME_LEN} numbers (16 weights, 2 biases), not {}", g.len()))
-        })?;
-        if let Some(i) = genes.iter().position(|v| !v.is_finite()) {
-            return Err(field(format!("finite numbers: gene {i} is not")));
-        }
-        Ok(Genome(genes))
-    }
-}
-
-pub fn best_json(champion: &Champion, generation: usize, experiment: &str) -> String {
+/// `best.json`: the champion's genes, the controller they are for, and how it did.
+pub fn best_json(
+    champion: &Champion,
+    controller: &ControllerSettings,
+    generation: usize,
+    experiment: &str,
+) -> String {
     let file = GenomeFile {
-        genes: champion.individual.genome.0.to_vec(),
+        genes: champion.individual.genome.0.clone(),
+        controller: Some(controller.clone()),
         generation: Some(generation),
         fitness: Some(champion.individual.outcome.fitness),
         experiment: Some(experiment.to_string()),
@@ -182,14 +157,15 @@ impl PopulationWriter {
         Ok(self.file.get_ref().metadata()?.len())
     }
 
-    pub fn create(dir: &Path) -> anyhow::Result<PopulationWriter> {
+    /// A new `population.csv` (partial until the run ends) for genomes of `genome_len` genes.
+    pub fn create(dir: &Path, genome_len: usize) -> anyhow::Result<PopulationWriter> {
         let path = dir.join(POPULATION_FILE);
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
         let file =
             std::fs::File::create(&partial).with_context(|| format!("cannot write {}", partial.display()))?;
         let mut w = PopulationWriter { file: std::io::BufWriter::new(file), partial, path };
         let mut header = String::from(POPULATION_HEADER);
-        for i in 0..GENOME_LEN {
+        for i in 0..genome_len {
             let _ = write!(header, ",g{i}");
         }
         header.push('\n');
@@ -241,6 +217,8 @@ pub fn population_rows(
     mut keep: impl FnMut(usize, usize) -> bool,
 ) -> Result<Vec<PopulationRow>, InputError> {
     let mut rows = Vec::new();
+    // The header gives the genome's length: ten columns, then g0, g1, ...
+    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
     for (n, line) in text.lines().enumerate().skip(1) {
         let bad = |what: &str| InputError::Line {
             file: origin.into(),
@@ -248,8 +226,8 @@ pub fn population_rows(
             message: format!("expected {what}"),
         };
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 10 + GENOME_LEN {
-            return Err(bad(&format!("{} comma-separated fields", 10 + GENOME_LEN)));
+        if f.len() != fields {
+            return Err(bad(&format!("{fields} comma-separated fields, as the header has")));
         }
         let int =
             |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers in the first three fields"));
@@ -258,10 +236,7 @@ pub fn population_rows(
         };
         let (g, r) = (int(0)?, int(1)?);
         if keep(g, r) {
-            let mut genes = [0.0; GENOME_LEN];
-            for (i, v) in genes.iter_mut().enumerate() {
-                *v = num(10 + i)?;
-            }
+            let genes = (10..fields).map(num).collect::<Result<Vec<f32>, _>>()?;
             rows.push(PopulationRow {
                 generation: g,
                 rank: r,
@@ -297,18 +272,6 @@ pub fn find_population_row(
             None => format!("a rank the run has: no rank {rank}"),
         },
     })
-}
-
-impl GenomeFile {
-    pub fn load(path: &Path) -> Result<Genome, InputError> {
-        let origin = path.display().to_string();
-        let text = crate::error::read_text(path)?;
-        let file: GenomeFile = serde_json::from_str(&text).map_err(|e| InputError::Syntax {
-            file: origin.clone(),
-            message: format!("{e}: expected a JSON object with `genes`, 18 numbers"),
-        })?;
-        file.genome(&origin)
-    }
 }
 
 /// Opens a killed run's growing file to go on writing at the length its checkpoint recorded:

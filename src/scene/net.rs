@@ -73,7 +73,8 @@ fn layout(w: &Wiring) -> Layout {
 type Look = (String, rerun::Color);
 
 /// Every node's look, in the layout's order, for a step's values (None: the start, before any
-/// step). Only the last layer's sums and outputs are recorded per step (the decision's).
+/// step): the IR inputs and any context the net read, the hidden units' activations, the
+/// outputs' sums and values.
 fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
     let mut looks = Vec::new();
     let max = w
@@ -89,20 +90,35 @@ fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
         looks.push(if input.frozen {
             (format!("{} frozen", input.name), FROZEN_COLOR)
         } else {
-            let x = step.and_then(|s| s.inputs.get(i)).copied().unwrap_or(0.0);
-            (format!("{} {x:.2}", input.name), activation_color(x))
+            let read = |s: &StepRecord| {
+                s.inputs.get(i).or_else(|| s.thought.context.get(i - s.inputs.len())).copied()
+            };
+            let x = step.and_then(read).unwrap_or(0.0);
+            (format!("{} {x:.2}", input.name), activation_color(x.abs()))
         });
     }
     for (k, layer) in w.layers.iter().enumerate() {
-        let decided = step.filter(|_| k + 1 == w.layers.len()).map(|s| &s.decision);
+        let last = k + 1 == w.layers.len();
         for (u, name) in layer.names.iter().enumerate() {
-            looks.push(match decided {
-                Some(d) => {
-                    let (net, on) = (d.net.get(u).copied().unwrap_or(0.0), d.outputs.get(u) == Some(&true));
-                    (
-                        format!("{name} = {} (net {net:+.2})", u8::from(on)),
-                        activation_color(f32::from(u8::from(on))),
-                    )
+            looks.push(match step {
+                Some(s) if last => {
+                    let d = &s.decision;
+                    let net = d.net.get(u).copied().unwrap_or(0.0);
+                    match d.wheels {
+                        Some(wheels) => {
+                            let v = wheels.get(u).copied().unwrap_or(0.0);
+                            (format!("{name} = {v:+.2} (net {net:+.2})"), activation_color(v.abs()))
+                        }
+                        None => {
+                            let on = d.outputs.get(u) == Some(&true);
+                            let y = f32::from(u8::from(on));
+                            (format!("{name} = {} (net {net:+.2})", u8::from(on)), activation_color(y))
+                        }
+                    }
+                }
+                Some(s) => {
+                    let h = s.thought.hidden.get(u).copied().unwrap_or(0.0);
+                    (format!("{name} = {h:+.2}"), activation_color(h.abs()))
                 }
                 None => (name.clone(), activation_color(0.0)),
             });
@@ -113,8 +129,14 @@ fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
             }
         }
     }
-    let action = step.map_or("start", |s| s.decision.action.name());
-    looks.push((action.to_string(), ROBOT_COLOR));
+    let action = match step {
+        None => "start".to_string(),
+        Some(s) => match s.decision.wheels {
+            Some([l, r]) => format!("wheels {l:+.2} {r:+.2}"),
+            None => s.decision.action.name().to_string(),
+        },
+    };
+    looks.push((action, ROBOT_COLOR));
     looks
 }
 

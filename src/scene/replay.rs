@@ -125,7 +125,10 @@ pub fn log_replay(
     // heading and the cones moved onto the robot by a transform (the view is y-down, so a model
     // heading h is a turn of -h), each cone coloured and widened by its sensor's activation.
     let labels: Vec<String> = std::iter::once("start".to_string())
-        .chain(steps.iter().map(|s| s.decision.action.name().to_string()))
+        .chain(steps.iter().map(|s| match s.decision.wheels {
+            Some([l, r]) => format!("{l:+.2} {r:+.2}"),
+            None => s.decision.action.name().to_string(),
+        }))
         .collect();
     rec.send_columns(
         e("robot"),

@@ -6,10 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use super::kill::{KillCause, KillWindow};
 use super::modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
-use super::robot::Pose;
+use super::robot::{Motion, Pose};
 use super::simulator::Sim;
 use super::world::Contact;
-use crate::brain::{Decision, Genome, Perceptron};
+use crate::brain::{Decision, Genome, Net, Perceptron, Thought};
 use crate::spec::{Action, ActivationTerm, BlockedSpeeds, NUM_SENSORS, Noise};
 
 /// What one step did: enough to replay, plot and check it.
@@ -31,6 +31,8 @@ pub struct StepRecord {
     pub light: [f32; NUM_SENSORS],
     pub floor: f32,
     pub battery: Option<BatteryState>,
+    /// A net beyond the perceptron: the context it read, and its hidden units' activations.
+    pub thought: Thought,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -116,9 +118,18 @@ struct Stepped {
     battery: Option<BatteryState>,
 }
 
+/// A step turned (for the kill rule) when its heading changed by more than this: an action's turn,
+/// or an arc of the wheels (continuous motors).
+const TURN_RAD: f32 = std::f32::consts::PI / 180.0;
+
 pub struct Life<'a> {
     sim: &'a Sim,
+    /// The paper's perceptron; for any other controller, its sensor mask alone (no weights).
     net: Perceptron,
+    /// Any other controller: a net with a hidden layer, a context or wheel outputs.
+    general: Option<Net>,
+    /// What the general net did this step, for the step's record.
+    thought: Thought,
     pose: Pose,
     step: usize,
     sum: f64,
@@ -141,12 +152,19 @@ pub struct Life<'a> {
 impl<'a> Life<'a> {
     pub fn new(sim: &'a Sim, genome: &Genome, start: Pose) -> Life<'a> {
         let s = &sim.settings;
-        let net = Perceptron::new(genome, &s.sensors.used, s.controller.threshold);
+        let perceptron = s.controller.is_perceptron();
+        let net = if perceptron {
+            Perceptron::new(genome, &s.sensors.used, s.controller.threshold)
+        } else {
+            Perceptron::new(&Genome(Vec::new()), &s.sensors.used, s.controller.threshold)
+        };
         let mut contacts = Vec::with_capacity(16);
         sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
         Life {
             sim,
             net,
+            general: (!perceptron).then(|| Net::new(genome, &s.controller)),
+            thought: Thought::default(),
             pose: start,
             step: 0,
             sum: 0.0,
@@ -158,7 +176,8 @@ impl<'a> Life<'a> {
             window: KillWindow::new(s.kill.window_steps),
             heading_sin_cos: start.heading_rad.sin_cos(),
             battery: s.is_modular().then(|| Battery::new(&s.modular)),
-            plain: !s.is_modular()
+            plain: perceptron
+                && !s.is_modular()
                 && s.sensors.noise == Noise::None
                 && !s.ga.lifetime_learning
                 && s.fitness.activation_term == ActivationTerm::Sensed,
@@ -223,6 +242,7 @@ impl<'a> Life<'a> {
             light: s.light,
             floor: f32::from(u8::from(s.floor)),
             battery: s.battery,
+            thought: std::mem::take(&mut self.thought),
         }
     }
 
@@ -278,11 +298,11 @@ impl<'a> Life<'a> {
     ) -> Stepped {
         let (reading, light) = self.sense::<PLAIN, R>(rng);
         let (decision, followed_light) = self.think::<PLAIN>(&reading, &light, choose);
-        let target = self.act(decision.action);
+        let (target, turned) = self.act::<PLAIN>(&decision);
         let blocked = self.move_to(target);
-        let increment = self.score::<PLAIN, R>(&reading, decision.action, blocked, rng);
+        let increment = self.score::<PLAIN, R>(&reading, &decision, blocked, rng);
         self.learn::<PLAIN>(&reading.values, &decision, increment);
-        self.check_kill::<PLAIN, SSE41>(decision.action, followed_light);
+        self.check_kill::<PLAIN, SSE41>(turned, followed_light);
         let (floor, battery) = self.drain_battery::<PLAIN>(followed_light);
         Stepped { inputs: reading.values, decision, blocked, increment, light, floor, battery }
     }
@@ -309,7 +329,15 @@ impl<'a> Life<'a> {
         light: &[f32; NUM_SENSORS],
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> (Decision, bool) {
-        let mut decision = if reading.nonzero { self.net.decide(&reading.values) } else { self.net.idle() };
+        let mut decision = match self.general.as_mut().filter(|_| !PLAIN) {
+            Some(net) => {
+                let (decision, thought) = net.decide(&reading.values);
+                self.thought = thought;
+                decision
+            }
+            None if reading.nonzero => self.net.decide(&reading.values),
+            None => self.net.idle(),
+        };
         let mut followed_light = false;
         if let Some(battery) = self.battery.as_mut().filter(|_| !PLAIN) {
             let m = &self.sim.settings.modular;
@@ -319,17 +347,36 @@ impl<'a> Life<'a> {
             {
                 decision.action =
                     follow_light(light, &self.sim.sensor_directions_rad, m.follow_dead_zone_deg.to_radians());
+                decision.wheels = None;
                 followed_light = true;
             }
         }
-        decision.action = choose(&reading.values, &decision);
+        let chosen = choose(&reading.values, &decision);
+        if chosen != decision.action {
+            // Another behaviour took over: it drives by its action.
+            decision.wheels = None;
+        }
+        decision.action = chosen;
         (decision, followed_light)
     }
 
-    /// Act: the motors turn the wheels at the action's speeds for one step; the pose it reaches.
+    /// Act: the motors turn the wheels for one step, at the action's speeds or the net's own (for
+    /// continuous motors); the pose it reaches, and whether it turns.
     #[inline(always)]
-    fn act(&self, action: Action) -> Pose {
-        self.sim.motions[action.index()].apply_with(&self.pose, self.heading_sin_cos)
+    fn act<const PLAIN: bool>(&self, decision: &Decision) -> (Pose, bool) {
+        match decision.wheels.filter(|_| !PLAIN) {
+            None => {
+                let target =
+                    self.sim.motions[decision.action.index()].apply_with(&self.pose, self.heading_sin_cos);
+                (target, matches!(decision.action, Action::TurnLeft | Action::TurnRight))
+            }
+            Some([left, right]) => {
+                let r = &self.sim.settings.robot;
+                let v = r.v_max_mm_per_s;
+                let motion = Motion::arc(left * v, right * v, r.wheel_base_mm, r.step_secs);
+                (motion.apply_with(&self.pose, self.heading_sin_cos), motion.turn_rad.abs() > TURN_RAD)
+            }
+        }
     }
 
     /// Move: the body goes to `target` unless it would overlap an object or a wall, in which case
@@ -357,7 +404,7 @@ impl<'a> Life<'a> {
     fn score<const PLAIN: bool, R: Rng>(
         &mut self,
         reading: &Reading,
-        action: Action,
+        decision: &Decision,
         blocked: bool,
         rng: &mut R,
     ) -> f32 {
@@ -373,8 +420,10 @@ impl<'a> Life<'a> {
         };
         let speed = if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero {
             0.0
+        } else if let Some(wheels) = decision.wheels.filter(|_| !PLAIN) {
+            self.sim.wheel_score(wheels)
         } else {
-            self.sim.speed_score[action.index()]
+            self.sim.speed_score[decision.action.index()]
         };
         let increment = speed * (1.0 - highest);
         self.sum += f64::from(increment);
@@ -395,12 +444,11 @@ impl<'a> Life<'a> {
     /// a step steered by the fixed light follower (turning toward the lamp can take more steps
     /// than the window) starts the window afresh.
     #[inline(always)]
-    fn check_kill<const PLAIN: bool, const SSE41: bool>(&mut self, action: Action, followed_light: bool) {
+    fn check_kill<const PLAIN: bool, const SSE41: bool>(&mut self, turned: bool, followed_light: bool) {
         let k = &self.sim.settings.kill;
         if !PLAIN && followed_light {
             self.window.clear();
         } else if k.enabled {
-            let turned = matches!(action, Action::TurnLeft | Action::TurnRight);
             self.kill = self.window.judge::<SSE41>(k, self.pose.x_mm, self.pose.y_mm, turned);
         }
     }
@@ -538,7 +586,9 @@ mod tests {
             let sim = Sim::from_settings(settings).unwrap();
             for i in 0..40u64 {
                 let mut genes = stream(11, &[Stream::Test as u64, i]);
-                let genome = Genome(std::array::from_fn(|_| genes.random::<f32>() * 2.0 - 1.0));
+                let genome = Genome(
+                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
+                );
                 let mut draws = stream(12, &[Stream::Test as u64, i]);
                 let Some(start) = sim.random_pose(&mut draws) else { continue };
                 let (mut chosen, mut portable) =

@@ -75,6 +75,17 @@ impl Sim {
         self.speed_score[a.index()]
     }
 
+    /// `V * sqrt(1 - dv)` of wheel speeds given as fractions of `v_max` (continuous motors), as
+    /// the actions' scores are of theirs.
+    pub fn wheel_score(&self, [left, right]: [f32; 2]) -> f32 {
+        let v = (left.abs() + right.abs()) / 2.0;
+        let dv: f32 = match self.settings.fitness.speed_difference {
+            SpeedDifference::SignedDifference => (left - right).abs() / 2.0,
+            SpeedDifference::PrintedSum => (left + right).abs() / 2.0,
+        };
+        v * (1.0 - dv.min(1.0)).sqrt()
+    }
+
     /// A random collision-free start pose, by rejection.
     pub fn random_pose<R: Rng>(&self, rng: &mut R) -> Option<Pose> {
         let r = self.settings.robot.radius_mm;

@@ -11,8 +11,8 @@ pub use environment::{
     ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleSpec, TableKind,
 };
 pub use settings::{
-    ActivationTerm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings, CrossoverKind,
+    Activation, ActivationTerm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings, CrossoverKind,
     DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings, KillSettings, Mode,
-    ModularSettings, MutationKind, NUM_SENSORS, Noise, OneCellRule, RobotSettings, SensorSettings, Settings,
-    SpeedDifference, merge,
+    ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, OneCellRule, Recurrence, RobotSettings,
+    SensorSettings, Settings, SpeedDifference, merge,
 };

@@ -4,9 +4,9 @@
 use std::path::Path;
 
 use crate::common::{neurogen, sim_in, temp_dir};
+use neurogen::brain::GenomeFile;
 use neurogen::ga::{self, evaluation_rng};
 use neurogen::rng::{Stream, stream};
-use neurogen::run::GenomeFile;
 use neurogen::spec::EnvironmentSpec;
 
 /// Runs `evolve` in `out`'s parent folder, where its default recording goes

@@ -205,7 +205,7 @@ fn unobserved_lives_are_the_observed_lives_to_the_bit() {
         s.environment = EnvironmentSource::Named(env.into());
         s.mode = mode;
         let sim = neurogen::sim::Sim::from_settings(s).unwrap();
-        let genomes = neurogen::ga::initial_population(7, &sim.settings.ga);
+        let genomes = neurogen::ga::initial_population(7, &sim.settings.ga, neurogen::brain::GENOME_LEN);
         let mut differing_lives = 0;
         for (i, genome) in genomes.iter().chain([&crate::common::avoider()]).enumerate() {
             let mut rng = stream(11, &[Stream::Test as u64, i as u64]);

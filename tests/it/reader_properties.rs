@@ -153,7 +153,7 @@ fn the_genome_reader_never_panics() {
     let mut rng = stream(4, &[Stream::Test as u64, 100]);
     for _ in 0..3000 {
         let text = mutate(base, &mut rng);
-        if let Ok(file) = serde_json::from_str::<neurogen::run::GenomeFile>(&text)
+        if let Ok(file) = serde_json::from_str::<neurogen::brain::GenomeFile>(&text)
             && let Ok(g) = file.genome("g.json")
         {
             assert!(g.0.iter().all(|v| v.is_finite()));

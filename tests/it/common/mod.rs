@@ -23,14 +23,14 @@ pub fn sim_in(env: EnvironmentSpec, edit: impl FnOnce(&mut Settings)) -> Sim {
 
 /// Biases only: `(b0 >= 0, b1 >= 0)` is the action whatever the sensors say.
 pub fn constant_genome(b0: f32, b1: f32) -> Genome {
-    let mut g = [0.0; GENOME_LEN];
+    let mut g = vec![0.0; GENOME_LEN];
     g[Genome::bias_index(0)] = b0;
     g[Genome::bias_index(1)] = b1;
     Genome(g)
 }
 
 pub fn avoider() -> Genome {
-    let file: neurogen::run::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
+    let file: neurogen::brain::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
     file.genome("avoider").unwrap()
 }
 

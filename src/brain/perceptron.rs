@@ -1,26 +1,10 @@
-//! The controller: a single-layer perceptron, 8 inputs, 2 binary-step outputs, one bias each.
-//!
-//! Genome layout (18 genes): `w[j][i]` at `j * 8 + i` for output `j` (0, 1) and input `i` (0..8),
-//! then the biases `b_0` at 16 and `b_1` at 17.
+//! The paper's controller: a single-layer perceptron, 8 inputs, 2 binary-step outputs, one bias
+//! each, compiled for the step's fast loop.
 
-use serde::{Deserialize, Serialize};
-
+use super::genome::{GENOME_LEN, Genome};
 use crate::spec::{Action, NUM_SENSORS};
 
 pub const NUM_OUTPUTS: usize = 2;
-pub const GENOME_LEN: usize = NUM_OUTPUTS * NUM_SENSORS + NUM_OUTPUTS;
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Genome(pub [f32; GENOME_LEN]);
-
-impl Genome {
-    pub fn weight_index(output: usize, input: usize) -> usize {
-        output * NUM_SENSORS + input
-    }
-    pub fn bias_index(output: usize) -> usize {
-        NUM_OUTPUTS * NUM_SENSORS + output
-    }
-}
 
 /// A genome mapped to its net: the weights copied into a matrix, unused inputs frozen.
 #[derive(Debug, Clone)]
@@ -37,65 +21,15 @@ pub struct Perceptron {
     idle: Decision,
 }
 
-/// A net's wiring, for drawing it: its inputs, then each layer of units with the weights from the
-/// layer below and a bias each.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Wiring {
-    pub inputs: Vec<WiredInput>,
-    pub layers: Vec<WiredLayer>,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct WiredInput {
-    pub name: String,
-    /// Not used by the net (`sensors.used`): it reads 0 and its weights are ignored.
-    pub frozen: bool,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct WiredLayer {
-    pub names: Vec<String>,
-    /// `weights[u][i]`: from unit `i` of the layer below (or input `i`) to unit `u`.
-    pub weights: Vec<Vec<f32>>,
-    pub bias: Vec<f32>,
-}
-
-impl Wiring {
-    /// The paper's perceptron of `genome`: the 8 IR inputs (those not `used` frozen), two outputs.
-    pub fn perceptron(genome: &Genome, used: &[usize]) -> Wiring {
-        let inputs = (0..NUM_SENSORS)
-            .map(|i| WiredInput { name: format!("IR {i}"), frozen: !used.contains(&i) })
-            .collect();
-        let weights = (0..NUM_OUTPUTS)
-            .map(|j| (0..NUM_SENSORS).map(|i| genome.0[Genome::weight_index(j, i)]).collect())
-            .collect();
-        let bias = (0..NUM_OUTPUTS).map(|j| genome.0[Genome::bias_index(j)]).collect();
-        Wiring { inputs, layers: vec![WiredLayer { names: vec!["y1".into(), "y2".into()], weights, bias }] }
-    }
-
-    /// The same wiring with the weights of `genome`, read in the genome's layout: layer by layer,
-    /// each unit's weights, then the layer's biases.
-    pub fn with_genome(&self, genome: &Genome) -> Wiring {
-        let mut genes = genome.0.iter().copied();
-        let mut next = || genes.next().unwrap_or(0.0);
-        let layers = self
-            .layers
-            .iter()
-            .map(|l| WiredLayer {
-                names: l.names.clone(),
-                weights: l.weights.iter().map(|unit| unit.iter().map(|_| next()).collect()).collect(),
-                bias: l.bias.iter().map(|_| next()).collect(),
-            })
-            .collect();
-        Wiring { inputs: self.inputs.clone(), layers }
-    }
-}
-
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decision {
     pub net: [f32; NUM_OUTPUTS],
     pub outputs: [bool; NUM_OUTPUTS],
     pub action: Action,
+    /// Continuous motors (`controller.motors = "wheels"`): the left and right wheel speeds as
+    /// fractions of `v_max`, which drive the body instead of `action` (then only the speeds'
+    /// signs as an action, for display).
+    pub wheels: Option<[f32; NUM_OUTPUTS]>,
 }
 
 impl Perceptron {
@@ -106,11 +40,14 @@ impl Perceptron {
         }
         let mut weights = [[0.0; NUM_OUTPUTS]; NUM_SENSORS];
         let mut bias = [0.0; NUM_OUTPUTS];
+        // A genome of another length never reaches a perceptron (its file and the settings are
+        // checked): missing genes would read 0.
+        let gene = |i: usize| genome.0.get(i).copied().unwrap_or(0.0);
         for j in 0..NUM_OUTPUTS {
             for i in 0..NUM_SENSORS {
-                weights[i][j] = genome.0[Genome::weight_index(j, i)] * mask[i];
+                weights[i][j] = gene(Genome::weight_index(j, i)) * mask[i];
             }
-            bias[j] = genome.0[Genome::bias_index(j)];
+            bias[j] = gene(Genome::bias_index(j));
         }
         let idle = Self::sums(&weights, &bias, threshold, &[0.0; NUM_SENSORS]);
         Perceptron { weights, bias, threshold, mask, idle }
@@ -143,13 +80,13 @@ impl Perceptron {
             }
         }
         let outputs = [net[0] >= threshold, net[1] >= threshold];
-        Decision { net, outputs, action: Action::from_outputs(outputs[0], outputs[1]) }
+        Decision { net, outputs, action: Action::from_outputs(outputs[0], outputs[1]), wheels: None }
     }
 
     /// The weights as they are now (lifetime learning changes them), in the genome's layout;
     /// frozen inputs' weights read 0.
     pub fn weights(&self) -> Genome {
-        let mut g = Genome([0.0; GENOME_LEN]);
+        let mut g = Genome(vec![0.0; GENOME_LEN]);
         for j in 0..NUM_OUTPUTS {
             for (i, w) in self.weights.iter().enumerate() {
                 g.0[Genome::weight_index(j, i)] = w[j];
@@ -180,7 +117,7 @@ mod tests {
 
     #[test]
     fn nonnegative_weights_and_threshold_zero_turn_right() {
-        let g = Genome([0.005; GENOME_LEN]);
+        let g = Genome(vec![0.005; GENOME_LEN]);
         let p = Perceptron::new(&g, &[0, 1, 2, 3, 4, 5, 6, 7], 0.0);
         assert_eq!(p.decide(&[0.0; 8]).action, Action::TurnRight);
         assert_eq!(p.decide(&[1.0; 8]).action, Action::TurnRight);
@@ -188,7 +125,7 @@ mod tests {
 
     #[test]
     fn frozen_inputs_are_ignored() {
-        let mut g = Genome([0.0; GENOME_LEN]);
+        let mut g = Genome(vec![0.0; GENOME_LEN]);
         g.0[Genome::weight_index(0, 3)] = -10.0; // only input 3 could push y1 below theta
         g.0[Genome::bias_index(0)] = 1.0;
         g.0[Genome::bias_index(1)] = -1.0;
@@ -200,7 +137,7 @@ mod tests {
     #[test]
     fn the_idle_shortcut_is_the_full_sum_to_the_bit() {
         // Signed zeros: -0 biases with weights of either sign, and a -0 input (not all-zero bits).
-        let mut g = Genome([0.0; GENOME_LEN]);
+        let mut g = Genome(vec![0.0; GENOME_LEN]);
         for (i, v) in g.0.iter_mut().enumerate() {
             *v = if i % 3 == 0 {
                 -0.0

@@ -1,0 +1,117 @@
+//! The genome: a controller's weights and biases, layer by layer (each unit's weights, then the
+//! layer's biases); and the genome file (`best.json`), which says which controller it is for.
+//!
+//! The paper's perceptron (18 genes): `w[j][i]` at `j * 8 + i` for output `j` (0, 1) and input
+//! `i` (0..8), then the biases `b_0` at 16 and `b_1` at 17.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::InputError;
+use crate::spec::{ControllerSettings, NUM_SENSORS};
+
+/// The length of the paper's perceptron's genome.
+pub const GENOME_LEN: usize = 2 * NUM_SENSORS + 2;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Genome(pub Vec<f32>);
+
+impl Genome {
+    /// The perceptron's weight from input `input` to output `output`.
+    pub fn weight_index(output: usize, input: usize) -> usize {
+        output * NUM_SENSORS + input
+    }
+
+    /// The perceptron's bias of output `output`.
+    pub fn bias_index(output: usize) -> usize {
+        2 * NUM_SENSORS + output
+    }
+}
+
+/// A genome file: what `best.json` holds and `replay --genome` and `test` read.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenomeFile {
+    /// Layer by layer: each unit's weights, then the layer's biases (the paper's perceptron:
+    /// `w[j][i]` at `j * 8 + i`, then `b_0`, `b_1`).
+    pub genes: Vec<f32>,
+    /// The controller the genes are for; a file without one is for the paper's perceptron.
+    #[serde(default)]
+    pub controller: Option<ControllerSettings>,
+    #[serde(default)]
+    pub generation: Option<usize>,
+    #[serde(default)]
+    pub fitness: Option<f64>,
+    #[serde(default)]
+    pub experiment: Option<String>,
+    /// Mean fitness over the final test lives, when this is a run's final best.
+    #[serde(default)]
+    pub test_mean_fitness: Option<f64>,
+    #[serde(default)]
+    pub test_kills: Option<usize>,
+}
+
+/// A controller's structure in words, for the errors that compare two.
+fn structure(c: &ControllerSettings) -> String {
+    format!(
+        "{} hidden units ({:?}), recurrent {:?}, motors {:?}",
+        c.hidden_units, c.activation, c.recurrent, c.motors
+    )
+    .to_lowercase()
+}
+
+impl GenomeFile {
+    pub fn load(path: &Path) -> Result<GenomeFile, InputError> {
+        let text = crate::error::read_text(path)?;
+        serde_json::from_str(&text).map_err(|e| InputError::Syntax {
+            file: path.display().to_string(),
+            message: format!(
+                "{e}: expected a JSON object with `genes` (18 numbers for the paper's perceptron)"
+            ),
+        })
+    }
+
+    /// The genome, checked against the controller it is to drive: the same structure as the file
+    /// says it was evolved for, the length that structure takes, finite genes.
+    pub fn genome_for(&self, origin: &str, controller: &ControllerSettings) -> Result<Genome, InputError> {
+        let field = |name: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: name.into(),
+            expected,
+        };
+        if let Some(own) = &self.controller
+            && !own.same_structure(controller)
+        {
+            return Err(field(
+                "controller",
+                format!(
+                    "a genome for the settings' controller ({}), not for {}: give the settings it was \
+                     evolved with (its run's settings.toml as --config)",
+                    structure(controller),
+                    structure(own)
+                ),
+            ));
+        }
+        let len = controller.genome_len();
+        if self.genes.len() != len {
+            return Err(field(
+                "genes",
+                format!(
+                    "{len} numbers for a controller of {}, not {}",
+                    structure(controller),
+                    self.genes.len()
+                ),
+            ));
+        }
+        if let Some(i) = self.genes.iter().position(|v| !v.is_finite()) {
+            return Err(field("genes", format!("finite numbers: gene {i} is not")));
+        }
+        Ok(Genome(self.genes.clone()))
+    }
+
+    /// The genome of the paper's perceptron (18 genes).
+    pub fn genome(&self, origin: &str) -> Result<Genome, InputError> {
+        self.genome_for(origin, &ControllerSettings::perceptron())
+    }
+}

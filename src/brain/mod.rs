@@ -1,0 +1,13 @@
+//! The controllers: the genome and its file; the paper's perceptron (8 IR inputs, 2 binary
+//! outputs, one bias each), compiled for the fast loop; general nets beyond it (a hidden layer, a
+//! context, wheel outputs); and their wiring, for drawing.
+
+mod genome;
+mod net;
+mod perceptron;
+mod wiring;
+
+pub use genome::{GENOME_LEN, Genome, GenomeFile};
+pub use net::{Net, Thought};
+pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};
+pub use wiring::{WiredInput, WiredLayer, Wiring};
