@@ -10,7 +10,7 @@ use plotters::prelude::*;
 
 use crate::ga::GenerationStats;
 use crate::sim::Trajectory;
-use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::spec::{EnvironmentSpec, ObstacleMotion, ObstacleSpec};
 
 const FONT: &str = "sans-serif";
 const FIGURE_PX: (u32, u32) = (900, 640);
@@ -186,13 +186,43 @@ pub fn path(
         }
         for o in &env.obstacles {
             match o {
-                ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
+                ObstacleSpec::Circle { center_mm, radius_mm, motion, .. } => {
+                    // A moving circle is drawn where it starts, paler, over its track.
+                    let color = if motion.is_some() {
+                        RGBColor(110, 110, 125).mix(0.45)
+                    } else {
+                        RGBColor(110, 110, 125).into()
+                    };
+                    if let Some(m) = motion {
+                        let track: Vec<(f64, f64)> = (0..=64)
+                            .map(|k| {
+                                let length = match m {
+                                    ObstacleMotion::Segment { to_mm, .. } => {
+                                        2.0 * ((to_mm[0] - center_mm[0]).powi(2)
+                                            + (to_mm[1] - center_mm[1]).powi(2))
+                                        .sqrt()
+                                    }
+                                    ObstacleMotion::Orbit { around_mm, .. } => {
+                                        std::f32::consts::TAU
+                                            * ((around_mm[0] - center_mm[0]).powi(2)
+                                                + (around_mm[1] - center_mm[1]).powi(2))
+                                            .sqrt()
+                                    }
+                                };
+                                let p = m.position(*center_mm, length * k as f32 / 64.0);
+                                (f64::from(p[0]), f64::from(p[1]))
+                            })
+                            .collect();
+                        chart
+                            .draw_series([PathElement::new(track, RGBColor(110, 110, 125).mix(0.5))])
+                            .map_err(draw_err)?;
+                    }
                     let r = scale(*radius_mm);
                     chart
                         .draw_series([Circle::new(
                             (f64::from(center_mm[0]), f64::from(center_mm[1])),
                             r,
-                            RGBColor(110, 110, 125).filled(),
+                            color.filled(),
                         )])
                         .map_err(draw_err)?;
                 }

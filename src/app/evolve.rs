@@ -15,7 +15,17 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             let config = dir.join(run::SETTINGS_FILE);
             let settings =
                 settings_from(&crate::cli::ExperimentArgs { config: Some(config), ..Default::default() })?;
-            (settings, Some(Checkpoint::load(dir)?))
+            let cp = Checkpoint::load(dir)?;
+            let len = settings.controller.genome_len();
+            if cp.genomes.is_empty() || cp.genomes.iter().any(|g| g.0.len() != len) {
+                return Err(crate::error::InputError::Field {
+                    file: dir.join(run::CHECKPOINT_FILE).display().to_string(),
+                    field: "genomes".into(),
+                    expected: format!("genomes of {len} genes, as the run's settings.toml's controller has"),
+                }
+                .into());
+            }
+            (settings, Some(cp))
         }
         None => (settings_from(&args.experiment)?, None),
     };

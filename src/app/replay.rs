@@ -207,13 +207,7 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
         let e = crate::ga::Evaluated {
             genome: row.genome.clone(),
             start: row.start,
-            outcome: crate::sim::LifeOutcome {
-                fitness: row.fitness,
-                steps_lived: 0,
-                kill: None,
-                collisions: 0,
-                charges: 0,
-            },
+            outcome: crate::sim::LifeOutcome { fitness: row.fitness, ..Default::default() },
             index: row.index,
         };
         let mut r = run::replay_evaluated(&sim, &e, g, &label(row.rank), format!("rank {}", row.rank));

@@ -9,11 +9,12 @@ use serde::{Deserialize, Serialize};
 use super::crossover::{Crossover, Eir, OnePoint};
 use super::init::random_genome;
 use super::mutation::{Creep, Mutation, Reset};
+use super::nsga2;
 use super::selection::{Selection, Truncation};
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{Life, LifeOutcome, Pose, Sim};
-use crate::spec::{CrossoverKind, GaSettings, MutationKind};
+use crate::spec::{Algorithm, CrossoverKind, GaSettings, MutationKind, Objective, SeedGenome};
 
 /// One individual after its life.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -69,7 +70,7 @@ pub fn evaluation_rng(seed: u64, generation: usize, index: usize) -> SimRng {
 pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
     // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
     let Some(start) = sim.random_pose(rng) else {
-        let outcome = LifeOutcome { fitness: 0.0, steps_lived: 0, kill: None, collisions: 0, charges: 0 };
+        let outcome = LifeOutcome::default();
         return Evaluated {
             genome: genome.clone(),
             start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
@@ -83,15 +84,22 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
     Evaluated { genome: genome.clone(), start, outcome, index }
 }
 
+/// Generation 0: random genes (Table 1), or, with `ga.seed_genome`, that genome once and copies of
+/// it whose genes are each mutated with `ga.seed_mutation_probability`.
 pub fn initial_population(seed: u64, ga: &GaSettings, genome_len: usize) -> Vec<Genome> {
     (0..ga.population)
         .map(|i| {
-            random_genome(
-                genome_len,
-                ga.init_levels,
-                ga.init_divisor,
-                &mut stream(seed, &[Stream::Init as u64, i as u64]),
-            )
+            let mut rng = stream(seed, &[Stream::Init as u64, i as u64]);
+            match &ga.seed_genome {
+                Some(SeedGenome::Genes(genes)) => {
+                    let mut g = Genome(genes.clone());
+                    if i > 0 {
+                        mutate_with(ga, ga.seed_mutation_probability, &mut g, &mut rng);
+                    }
+                    g
+                }
+                _ => random_genome(genome_len, ga.init_levels, ga.init_divisor, &mut rng),
+            }
         })
         .collect()
 }
@@ -114,15 +122,85 @@ pub fn rank(mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
     pop
 }
 
+/// The generation's fitness: best (the first in rank order to have it), mean and worst. Ranked by
+/// fitness (the paper's GA), the best is the first and the worst the last.
 pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
     let n = ranked.len() as f64;
     let sum: f64 = ranked.iter().map(|e| e.outcome.fitness).sum();
+    let mut best = &ranked[0];
+    let mut worst = ranked[0].outcome.fitness;
+    for e in &ranked[1..] {
+        if e.outcome.fitness.total_cmp(&best.outcome.fitness).is_gt() {
+            best = e;
+        }
+        if e.outcome.fitness.total_cmp(&worst).is_lt() {
+            worst = e.outcome.fitness;
+        }
+    }
     GenerationStats {
         generation,
-        best: ranked[0].outcome.fitness,
+        best: best.outcome.fitness,
         mean: sum / n,
-        worst: ranked[ranked.len() - 1].outcome.fitness,
-        best_individual: ranked[0].clone(),
+        worst,
+        best_individual: best.clone(),
+    }
+}
+
+/// The objectives NSGA-II compares of an individual: those `ga.objectives` names.
+fn objective_values(ga: &GaSettings, e: &Evaluated) -> Vec<f64> {
+    let all = e.outcome.objectives.unwrap_or_default();
+    ga.objectives
+        .iter()
+        .map(|o| {
+            f64::from(match o {
+                Objective::Navigation => all[0],
+                Objective::Clearance => all[1],
+                Objective::Energy => all[2],
+                Objective::Coverage => all[3],
+            })
+        })
+        .collect()
+}
+
+/// NSGA-II's order: by front, then by crowding distance.
+fn rank_nsga2(ga: &GaSettings, pop: Vec<Evaluated>) -> Vec<Evaluated> {
+    let points: Vec<Vec<f64>> = pop.iter().map(|e| objective_values(ga, e)).collect();
+    let (order, _) = nsga2::order(&points);
+    let mut slots: Vec<Option<Evaluated>> = pop.into_iter().map(Some).collect();
+    order.into_iter().filter_map(|i| slots[i].take()).collect()
+}
+
+/// How many of the ranked population are in NSGA-II's first front.
+pub fn first_front(ga: &GaSettings, ranked: &[Evaluated]) -> usize {
+    let points: Vec<Vec<f64>> = ranked.iter().map(|e| objective_values(ga, e)).collect();
+    nsga2::fronts(&points).first().map_or(0, Vec::len)
+}
+
+/// NSGA-II's next population: the best `population` of this one survive, and as many children are
+/// bred from them, each parent the better of two drawn at random (binary tournament on the order).
+fn breed_nsga2(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
+    let survivors = &ranked[..ga.population.min(ranked.len())];
+    let mut next: Vec<Genome> = survivors.iter().map(|e| e.genome.clone()).collect();
+    for child in 0..ga.population {
+        let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
+        let parent = |rng: &mut SimRng| {
+            let (a, b) = (rng.random_range(0..survivors.len()), rng.random_range(0..survivors.len()));
+            &survivors[a.min(b)].genome
+        };
+        let (x, y) = (parent(&mut rng), parent(&mut rng));
+        let mut z = cross(ga, x, y, &mut rng);
+        mutate(ga, &mut z, &mut rng);
+        next.push(z);
+    }
+    next
+}
+
+fn cross<R: Rng>(ga: &GaSettings, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
+    match ga.crossover {
+        CrossoverKind::OnePoint => OnePoint { probability: ga.crossover_probability }.cross(x, y, rng),
+        CrossoverKind::Eir => {
+            Eir { probability: ga.crossover_probability, extension: ga.eir_extension }.cross(x, y, rng)
+        }
     }
 }
 
@@ -134,13 +212,7 @@ pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings
         let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
         let x = &ranked[selection.select(ranked.len(), &mut rng)].genome;
         let y = &ranked[selection.select(ranked.len(), &mut rng)].genome;
-        let mut z = match ga.crossover {
-            CrossoverKind::OnePoint => {
-                OnePoint { probability: ga.crossover_probability }.cross(x, y, &mut rng)
-            }
-            CrossoverKind::Eir => Eir { probability: ga.crossover_probability, extension: ga.eir_extension }
-                .cross(x, y, &mut rng),
-        };
+        let mut z = cross(ga, x, y, &mut rng);
         mutate(ga, &mut z, &mut rng);
         next.push(z);
     }
@@ -148,14 +220,14 @@ pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings
 }
 
 fn mutate<R: Rng>(ga: &GaSettings, z: &mut Genome, rng: &mut R) {
+    mutate_with(ga, ga.mutation_probability, z, rng);
+}
+
+/// The run's mutation operator at a probability of its own.
+fn mutate_with<R: Rng>(ga: &GaSettings, probability: f32, z: &mut Genome, rng: &mut R) {
     match ga.mutation {
-        MutationKind::Reset => {
-            Reset { probability: ga.mutation_probability, min: ga.reset_min, max: ga.reset_max }
-                .mutate(z, rng)
-        }
-        MutationKind::Creep => {
-            Creep { probability: ga.mutation_probability, step: ga.creep_step }.mutate(z, rng)
-        }
+        MutationKind::Reset => Reset { probability, min: ga.reset_min, max: ga.reset_max }.mutate(z, rng),
+        MutationKind::Creep => Creep { probability, step: ga.creep_step }.mutate(z, rng),
     }
 }
 
@@ -178,7 +250,11 @@ pub fn evolve_from(
     let seed = sim.settings.seed;
     let mut last = Vec::new();
     for generation in first..=ga.generations {
-        let ranked = rank(evaluate_population(sim, &genomes, generation));
+        let evaluated = evaluate_population(sim, &genomes, generation);
+        let ranked = match ga.algorithm {
+            Algorithm::Paper => rank(evaluated),
+            Algorithm::Nsga2 => rank_nsga2(ga, evaluated),
+        };
         let stats = statistics(generation, &ranked);
         let flow = observer.generation(&GenerationReport { stats: &stats, ranked: &ranked });
         history.push(stats);
@@ -186,7 +262,10 @@ pub fn evolve_from(
             return Evolution { history, last: ranked, completed: generation == ga.generations };
         }
         if generation < ga.generations {
-            genomes = breed(seed, generation, &ranked, ga);
+            genomes = match ga.algorithm {
+                Algorithm::Paper => breed(seed, generation, &ranked, ga),
+                Algorithm::Nsga2 => breed_nsga2(seed, generation, &ranked, ga),
+            };
             if observer.bred(generation + 1, &genomes).is_break() {
                 return Evolution { history, last: ranked, completed: false };
             }
@@ -218,6 +297,11 @@ pub fn test_rng(seed: u64, life: usize) -> SimRng {
 /// makes the best of a generation partly luck; this keeps what is good from every start.
 pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
     let seed = sim.settings.seed;
+    // NSGA-II's candidates are its first front (the best of it, at most `candidates`).
+    let candidates = match sim.settings.ga.algorithm {
+        Algorithm::Paper => candidates,
+        Algorithm::Nsga2 => candidates.min(first_front(&sim.settings.ga, ranked).max(1)),
+    };
     let mut tested: Vec<Champion> = ranked
         .par_iter()
         .take(candidates.max(1))

@@ -50,7 +50,7 @@ mod tests {
     use crate::sim::{LifeOutcome, Pose};
 
     fn individual(genes: Vec<f32>, index: usize) -> Evaluated {
-        let outcome = LifeOutcome { fitness: 0.0, steps_lived: 0, kill: None, collisions: 0, charges: 0 };
+        let outcome = LifeOutcome::default();
         Evaluated {
             genome: Genome(genes),
             start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },

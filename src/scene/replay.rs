@@ -13,7 +13,7 @@ use super::net;
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
 use crate::brain::Wiring;
 use crate::sim::{Behaviour, Pose, Trajectory};
-use crate::spec::{EnvironmentSpec, RobotSettings};
+use crate::spec::{EnvironmentSpec, ObstacleSpec, RobotSettings};
 
 /// One life to be drawn.
 #[derive(Debug, Clone)]
@@ -204,10 +204,42 @@ pub fn log_replay(
     let max_life = r.life.life_steps.max(1) as f64;
     rec.send_columns(
         e("fitness/cumulative"),
-        [all_steps],
+        [all_steps.clone()],
         Scalars::new(std::iter::once(0.0).chain(steps.iter().map(|s| s.cumulative / max_life)))
             .columns_of_unit_batches()?,
     )?;
+
+    // Moving obstacles, where they are at each step (they wait for the robot, so each life has
+    // its own).
+    let movers: Vec<(f32, [f32; 2])> = env
+        .obstacles
+        .iter()
+        .filter_map(|o| match o {
+            ObstacleSpec::Circle { center_mm, radius_mm, motion: Some(_), .. } => {
+                Some((*radius_mm, *center_mm))
+            }
+            _ => None,
+        })
+        .collect();
+    if !movers.is_empty() {
+        let at = std::iter::once(movers.iter().map(|m| m.1).collect::<Vec<_>>())
+            .chain(steps.iter().map(|s| s.movers.clone()));
+        let positions: Vec<[f32; 2]> =
+            at.flat_map(|row| row.into_iter().map(|p| f.point(p[0], p[1]))).collect();
+        rec.log_static(
+            e("movers"),
+            &Points2D::update_fields()
+                .with_radii(movers.iter().map(|m| m.0))
+                .with_class_ids([class::OBSTACLE]),
+        )?;
+        rec.send_columns(
+            e("movers"),
+            [all_steps],
+            Points2D::update_fields()
+                .with_positions(positions)
+                .columns(std::iter::repeat_n(movers.len(), n))?,
+        )?;
+    }
 
     // Events, one chunk at the end: the start, each recharge, a kill, the end.
     let start = r.life.start;

@@ -3,7 +3,7 @@
 use rerun::{LineStrips2D, Points2D, RecordingStream};
 
 use super::style::{Flip, class};
-use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::spec::{EnvironmentSpec, ObstacleMotion, ObstacleSpec};
 
 /// The entity path of `what` under a world's `prefix` (`""`: the recording's only world).
 pub fn under(prefix: &str, what: &str) -> String {
@@ -27,8 +27,24 @@ pub fn log_world(
     let mut centers = Vec::new();
     let mut radii = Vec::new();
     let mut polygons = Vec::new();
+    // A moving circle's track, faint: the circle itself is drawn where it is, by each replay.
+    let mut tracks = Vec::new();
     for o in &env.obstacles {
         match o {
+            ObstacleSpec::Circle { center_mm, motion: Some(m), .. } => {
+                let points: Vec<[f32; 2]> = match m {
+                    ObstacleMotion::Segment { to_mm, .. } => vec![*center_mm, *to_mm],
+                    ObstacleMotion::Orbit { around_mm, .. } => {
+                        let r = ((center_mm[0] - around_mm[0]).powi(2)
+                            + (center_mm[1] - around_mm[1]).powi(2))
+                        .sqrt();
+                        (0..=48)
+                            .map(|k| m.position(*center_mm, r * std::f32::consts::TAU * k as f32 / 48.0))
+                            .collect()
+                    }
+                };
+                tracks.push(points.into_iter().map(|p| f.point(p[0], p[1])).collect::<Vec<_>>());
+            }
             ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
                 centers.push(f.point(center_mm[0], center_mm[1]));
                 radii.push(*radius_mm);
@@ -56,6 +72,15 @@ pub fn log_world(
                 .with_radii([2.0])
                 .with_class_ids([class::OBSTACLE])
                 .with_show_labels(false),
+        )?;
+    }
+    if !tracks.is_empty() {
+        rec.log_static(
+            e("obstacles/tracks"),
+            &LineStrips2D::new(tracks)
+                .with_radii([1.0])
+                .with_colors([rerun::Color::from_unmultiplied_rgba(120, 120, 140, 90)])
+                .with_draw_order(-8.0),
         )?;
     }
     if let Some(c) = &env.charging_area {

@@ -10,7 +10,7 @@ use super::robot::{Motion, Pose};
 use super::simulator::Sim;
 use super::world::Contact;
 use crate::brain::{Decision, Genome, Net, Perceptron, Thought};
-use crate::spec::{Action, ActivationTerm, BlockedSpeeds, NUM_SENSORS, Noise};
+use crate::spec::{Action, ActivationTerm, Algorithm, BlockedSpeeds, NUM_SENSORS, Noise};
 
 /// What one step did: enough to replay, plot and check it.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,11 +31,13 @@ pub struct StepRecord {
     pub light: [f32; NUM_SENSORS],
     pub floor: f32,
     pub battery: Option<BatteryState>,
+    /// The moving obstacles' centres after this step, in the world's order.
+    pub movers: Vec<[f32; 2]>,
     /// A net beyond the perceptron: the context it read, and its hidden units' activations.
     pub thought: Thought,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct LifeOutcome {
     pub fitness: f64,
     pub steps_lived: usize,
@@ -44,6 +46,56 @@ pub struct LifeOutcome {
     /// Modular mode: how often the battery was refilled.
     #[serde(default)]
     pub charges: usize,
+    /// For NSGA-II (`ga.algorithm = "nsga2"`): navigation, clearance, energy saved and coverage,
+    /// each over the life's maximum steps (docs/model.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objectives: Option<[f32; 4]>,
+}
+
+/// What a life adds up for the objectives of NSGA-II, step by step.
+#[derive(Debug, Clone)]
+struct Measures {
+    navigation: f64,
+    clearance: f64,
+    energy_saved: f64,
+    /// A bit per kill-grid cell of the arena, set once visited.
+    visited: Vec<u64>,
+    columns: usize,
+    cells: usize,
+}
+
+impl Measures {
+    fn new(sim: &Sim) -> Measures {
+        let cell = sim.settings.kill.cell_size_mm;
+        let columns = (sim.world.width_mm / cell).ceil().max(1.0) as usize;
+        let rows = (sim.world.height_mm / cell).ceil().max(1.0) as usize;
+        let cells = columns * rows;
+        Measures {
+            navigation: 0.0,
+            clearance: 0.0,
+            energy_saved: 0.0,
+            visited: vec![0; cells.div_ceil(64)],
+            columns,
+            cells,
+        }
+    }
+
+    fn visit(&mut self, pose: &Pose, cell_mm: f32) {
+        let (c, r) = ((pose.x_mm / cell_mm).max(0.0) as usize, (pose.y_mm / cell_mm).max(0.0) as usize);
+        let i = (r * self.columns + c.min(self.columns - 1)).min(self.cells - 1);
+        self.visited[i / 64] |= 1 << (i % 64);
+    }
+
+    fn objectives(&self, life_steps: usize) -> [f32; 4] {
+        let n = life_steps.max(1) as f64;
+        let visited: u32 = self.visited.iter().map(|w| w.count_ones()).sum();
+        [
+            (self.navigation / n) as f32,
+            (self.clearance / n) as f32,
+            (self.energy_saved / n) as f32,
+            visited as f32 / self.cells as f32,
+        ]
+    }
 }
 
 /// A whole life with every step kept ([`Sim::trajectory`]): what replays, recordings and figures
@@ -130,6 +182,13 @@ pub struct Life<'a> {
     general: Option<Net>,
     /// What the general net did this step, for the step's record.
     thought: Thought,
+    /// How far each moving obstacle has travelled along its track.
+    travelled: Vec<f32>,
+    /// NSGA-II's objectives, added up as the life goes.
+    measures: Option<Measures>,
+    /// The static contacts with the moving obstacles' added: what the sensors read when there
+    /// are moving obstacles.
+    with_movers: Vec<Contact>,
     pose: Pose,
     step: usize,
     sum: f64,
@@ -165,6 +224,9 @@ impl<'a> Life<'a> {
             net,
             general: (!perceptron).then(|| Net::new(genome, &s.controller)),
             thought: Thought::default(),
+            travelled: vec![0.0; sim.world.movers.len()],
+            with_movers: Vec::new(),
+            measures: (s.ga.algorithm == Algorithm::Nsga2).then(|| Measures::new(sim)),
             pose: start,
             step: 0,
             sum: 0.0,
@@ -177,6 +239,8 @@ impl<'a> Life<'a> {
             heading_sin_cos: start.heading_rad.sin_cos(),
             battery: s.is_modular().then(|| Battery::new(&s.modular)),
             plain: perceptron
+                && sim.world.movers.is_empty()
+                && s.ga.algorithm == Algorithm::Paper
                 && !s.is_modular()
                 && s.sensors.noise == Noise::None
                 && !s.ga.lifetime_learning
@@ -200,6 +264,7 @@ impl<'a> Life<'a> {
             kill: self.kill,
             collisions: self.collisions,
             charges: self.battery.as_ref().map_or(0, |b| b.charges),
+            objectives: self.measures.as_ref().map(|m| m.objectives(self.sim.settings.ga.life_steps)),
         }
     }
 
@@ -242,6 +307,14 @@ impl<'a> Life<'a> {
             light: s.light,
             floor: f32::from(u8::from(s.floor)),
             battery: s.battery,
+            movers: self
+                .sim
+                .world
+                .movers
+                .iter()
+                .zip(&self.travelled)
+                .map(|(m, t)| m.center(*t).into())
+                .collect(),
             thought: std::mem::take(&mut self.thought),
         }
     }
@@ -299,7 +372,7 @@ impl<'a> Life<'a> {
         let (reading, light) = self.sense::<PLAIN, R>(rng);
         let (decision, followed_light) = self.think::<PLAIN>(&reading, &light, choose);
         let (target, turned) = self.act::<PLAIN>(&decision);
-        let blocked = self.move_to(target);
+        let blocked = self.move_to::<PLAIN>(target);
         let increment = self.score::<PLAIN, R>(&reading, &decision, blocked, rng);
         self.learn::<PLAIN>(&reading.values, &decision, increment);
         self.check_kill::<PLAIN, SSE41>(turned, followed_light);
@@ -314,6 +387,10 @@ impl<'a> Life<'a> {
         // A plain life scores the activation as sensed: it never keeps a reading for later.
         let reading = match if PLAIN { None } else { self.sensed.take() } {
             Some(x) => x,
+            None if !PLAIN && !self.travelled.is_empty() => {
+                self.gather_movers();
+                self.read_ir::<PLAIN, R>(&self.with_movers, self.pose.heading_rad, rng)
+            }
             None => self.read_ir::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng),
         };
         let light = if !PLAIN && self.battery.is_some() { self.read_light(rng) } else { [0.0; NUM_SENSORS] };
@@ -380,12 +457,16 @@ impl<'a> Life<'a> {
     }
 
     /// Move: the body goes to `target` unless it would overlap an object or a wall, in which case
-    /// it stays (a blocked move). True when blocked.
+    /// it stays (a blocked move); then the moving obstacles move. True when blocked.
     #[inline(always)]
-    fn move_to(&mut self, target: Pose) -> bool {
+    fn move_to<const PLAIN: bool>(&mut self, target: Pose) -> bool {
         let sim = self.sim;
-        let blocked =
-            sim.world.contacts(&target.position(), sim.settings.robot.radius_mm, &mut self.candidate);
+        let radius = sim.settings.robot.radius_mm;
+        let mut blocked = sim.world.contacts(&target.position(), radius, &mut self.candidate);
+        if !PLAIN && !self.travelled.is_empty() {
+            let mut near = Vec::with_capacity(self.travelled.len());
+            blocked |= sim.world.mover_contacts(&target.position(), radius, &self.travelled, &mut near);
+        }
         if blocked {
             self.collisions += 1;
         } else {
@@ -395,8 +476,32 @@ impl<'a> Life<'a> {
             self.pose = target;
             std::mem::swap(&mut self.contacts, &mut self.candidate);
         }
+        if !PLAIN && !self.travelled.is_empty() {
+            self.move_obstacles();
+        }
         self.step += 1;
         blocked
+    }
+
+    /// The moving obstacles each travel a step along their track, unless the new position would
+    /// overlap the robot's body: then that one waits (an obstacle never pushes into the robot).
+    fn move_obstacles(&mut self) {
+        let sim = self.sim;
+        let (p, radius, dt) =
+            (self.pose.position(), sim.settings.robot.radius_mm, sim.settings.robot.step_secs);
+        for (m, travelled) in sim.world.movers.iter().zip(self.travelled.iter_mut()) {
+            let next = *travelled + m.motion.speed_mm_per_s() * dt;
+            if (m.center(next) - p).norm() >= m.radius_mm + radius {
+                *travelled = next;
+            }
+        }
+    }
+
+    /// The contacts at the current pose with the moving obstacles' added, into `with_movers`.
+    fn gather_movers(&mut self) {
+        self.with_movers.clone_from(&self.contacts);
+        let radius = self.sim.settings.robot.radius_mm;
+        self.sim.world.mover_contacts(&self.pose.position(), radius, &self.travelled, &mut self.with_movers);
     }
 
     /// Score: `V * sqrt(1 - dv) * (1 - i)` added to the life's sum; the step's increment.
@@ -412,6 +517,12 @@ impl<'a> Life<'a> {
         let highest = match settings.fitness.activation_term {
             _ if PLAIN => reading.highest(),
             ActivationTerm::Sensed => reading.highest(),
+            ActivationTerm::AfterMove if !self.travelled.is_empty() => {
+                self.gather_movers();
+                let after = self.read_ir::<PLAIN, R>(&self.with_movers, self.pose.heading_rad, rng);
+                self.sensed = Some(after);
+                after.highest()
+            }
             ActivationTerm::AfterMove => {
                 let after = self.read_ir::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng);
                 self.sensed = Some(after);
@@ -427,6 +538,18 @@ impl<'a> Life<'a> {
         };
         let increment = speed * (1.0 - highest);
         self.sum += f64::from(increment);
+        if let Some(m) = self.measures.as_mut().filter(|_| !PLAIN) {
+            // The wheels' mean speed as a fraction of v_max: the four actions drive at full speed.
+            let effort = match decision.wheels {
+                _ if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero => 0.0,
+                Some([left, right]) => (left.abs() + right.abs()) / 2.0,
+                None => 1.0,
+            };
+            m.navigation += f64::from(speed);
+            m.clearance += f64::from(1.0 - highest);
+            m.energy_saved += f64::from(1.0 - effort);
+            m.visit(&self.pose, settings.kill.cell_size_mm);
+        }
         increment
     }
 

@@ -6,9 +6,12 @@ use rand::Rng;
 
 use super::robot::{Motion, Pose};
 use super::world::World;
+use crate::brain::GenomeFile;
 use crate::error::InputError;
 use crate::sensors::SensorTables;
-use crate::spec::{Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, Settings, SpeedDifference};
+use crate::spec::{
+    Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, SeedGenome, Settings, SpeedDifference,
+};
 
 pub struct Sim {
     pub settings: Settings,
@@ -27,6 +30,13 @@ impl Sim {
     /// record of the experiment.
     pub fn from_settings(mut settings: Settings) -> Result<Sim, InputError> {
         let environment = settings.environment_spec()?;
+        // A seed genome's file is read now, its genes written into the settings (like the
+        // environment), checked against the controller they are to drive.
+        if let Some(SeedGenome::File(path)) = &settings.ga.seed_genome {
+            let file = GenomeFile::load(std::path::Path::new(path))?;
+            let genome = file.genome_for(path, &settings.controller)?;
+            settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0));
+        }
         let s = &settings.sensors;
         let tables = if settings.tables == "builtin" {
             SensorTables::builtin(s.distance_lookup)?

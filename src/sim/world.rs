@@ -4,7 +4,7 @@ use nalgebra::{Isometry2, Point2, Vector2};
 use parry2d::query::PointQuery;
 use parry2d::shape::ConvexPolygon;
 
-use crate::spec::{EnvironmentSpec, ObstacleSpec, TableKind};
+use crate::spec::{EnvironmentSpec, ObstacleMotion, ObstacleSpec, TableKind};
 
 /// An object's geometry. Circles and wall segments get closed forms; any other convex shape goes
 /// through parry2d.
@@ -89,7 +89,24 @@ pub struct World {
     pub width_mm: f32,
     pub height_mm: f32,
     pub objects: Vec<Object>,
+    /// Moving circles: not in the grid; each life keeps how far each has travelled.
+    pub movers: Vec<Mover>,
     grid: Grid,
+}
+
+/// A moving circle, at `motion.position(start_mm, travelled)`.
+#[derive(Debug, Clone)]
+pub struct Mover {
+    pub start_mm: [f32; 2],
+    pub radius_mm: f32,
+    pub table: TableKind,
+    pub motion: ObstacleMotion,
+}
+
+impl Mover {
+    pub fn center(&self, travelled_mm: f32) -> Point2<f32> {
+        Point2::from(self.motion.position(self.start_mm, travelled_mm))
+    }
 }
 
 /// A uniform grid: each cell lists the objects that a robot centred anywhere in it could sense or
@@ -118,9 +135,19 @@ impl World {
                 table: TableKind::Wall,
             })
             .collect();
+        let mut movers = Vec::new();
         for o in &spec.obstacles {
             let object = match o {
-                ObstacleSpec::Circle { center_mm, radius_mm, table } => Object {
+                ObstacleSpec::Circle { center_mm, radius_mm, table, motion: Some(motion) } => {
+                    movers.push(Mover {
+                        start_mm: *center_mm,
+                        radius_mm: *radius_mm,
+                        table: *table,
+                        motion: *motion,
+                    });
+                    continue;
+                }
+                ObstacleSpec::Circle { center_mm, radius_mm, table, motion: None } => Object {
                     geometry: Geometry::Circle { center: Point2::from(*center_mm), radius: *radius_mm },
                     table: *table,
                 },
@@ -135,7 +162,32 @@ impl World {
             objects.push(object);
         }
         let grid = Grid::build(&objects, w, h, reach_mm, cell_mm);
-        World { width_mm: w, height_mm: h, objects, grid }
+        World { width_mm: w, height_mm: h, objects, movers, grid }
+    }
+
+    /// Adds the contact with every moving circle (each `travelled[k]` along its track) from centre
+    /// `p` for a body of `radius_mm`; true when the body overlaps one of them.
+    pub fn mover_contacts(
+        &self,
+        p: &Point2<f32>,
+        radius_mm: f32,
+        travelled: &[f32],
+        out: &mut Vec<Contact>,
+    ) -> bool {
+        let mut overlaps = false;
+        for (k, (m, s)) in self.movers.iter().zip(travelled).enumerate() {
+            // The nearest point of the circle, as `Geometry::Circle` finds it.
+            let d = m.center(*s) - p;
+            let dist = d.norm();
+            let surface = dist - m.radius_mm;
+            let gap_mm = if surface <= 0.0 { -radius_mm } else { surface - radius_mm };
+            overlaps |= gap_mm < 0.0;
+            let (dx_mm, dy_mm) =
+                if surface > 0.0 { (d.x * surface / dist, d.y * surface / dist) } else { (0.0, 0.0) };
+            let object = (self.objects.len() + k) as u32;
+            out.push(Contact { gap_mm, dx_mm, dy_mm, table: m.table, object });
+        }
+        overlaps
     }
 
     /// Objects near a point (a superset of those within `reach_mm`).
@@ -174,7 +226,7 @@ impl World {
         self.objects.iter().all(|o| {
             let (q, inside) = o.geometry.nearest_point(p);
             !inside && (q - p).norm() - radius_mm >= clearance_mm
-        })
+        }) && self.movers.iter().all(|m| (m.center(0.0) - p).norm() - m.radius_mm - radius_mm >= clearance_mm)
     }
 }
 

@@ -35,6 +35,9 @@ pub enum ObstacleSpec {
         radius_mm: f32,
         #[serde(default = "default_round")]
         table: TableKind,
+        /// A moving cylinder: how it moves from `center_mm`, where it starts.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<ObstacleMotion>,
     },
     /// A convex polygon, vertices in counter-clockwise or clockwise order.
     Polygon {
@@ -42,6 +45,52 @@ pub enum ObstacleSpec {
         #[serde(default = "default_wall")]
         table: TableKind,
     },
+}
+
+/// How a moving circle moves, at a constant speed along its track. It never pushes into the robot:
+/// a move that would overlap the robot's body is not made that step (the obstacle waits).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObstacleMotion {
+    /// Back and forth along the segment from its `center_mm` to `to_mm`.
+    Segment { to_mm: [f32; 2], speed_mm_per_s: f32 },
+    /// Around `around_mm`, counter-clockwise, at the distance its `center_mm` starts from it.
+    Orbit { around_mm: [f32; 2], speed_mm_per_s: f32 },
+}
+
+impl ObstacleMotion {
+    /// The centre after travelling `travelled_mm` along the track from `start`.
+    pub fn position(&self, start: [f32; 2], travelled_mm: f32) -> [f32; 2] {
+        match *self {
+            ObstacleMotion::Segment { to_mm, .. } => {
+                let (dx, dy) = (to_mm[0] - start[0], to_mm[1] - start[1]);
+                let length = (dx * dx + dy * dy).sqrt();
+                if length <= 0.0 {
+                    return start;
+                }
+                let u = travelled_mm.rem_euclid(2.0 * length);
+                let along = if u <= length { u } else { 2.0 * length - u } / length;
+                [start[0] + dx * along, start[1] + dy * along]
+            }
+            ObstacleMotion::Orbit { around_mm, .. } => {
+                let (dx, dy) = (start[0] - around_mm[0], start[1] - around_mm[1]);
+                let r = (dx * dx + dy * dy).sqrt();
+                if r <= 0.0 {
+                    return start;
+                }
+                let angle = dy.atan2(dx) + travelled_mm / r;
+                [around_mm[0] + r * angle.cos(), around_mm[1] + r * angle.sin()]
+            }
+        }
+    }
+
+    pub fn speed_mm_per_s(&self) -> f32 {
+        match *self {
+            ObstacleMotion::Segment { speed_mm_per_s, .. } | ObstacleMotion::Orbit { speed_mm_per_s, .. } => {
+                speed_mm_per_s
+            }
+        }
+    }
 }
 
 fn default_round() -> TableKind {
@@ -87,10 +136,11 @@ pub struct EnvironmentSpec {
     pub charging_area: Option<ChargingAreaSpec>,
 }
 
-pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 3] = [
+pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 4] = [
     ("env1", include_str!("../../assets/environments/env1.toml")),
     ("env2", include_str!("../../assets/environments/env2.toml")),
     ("env3", include_str!("../../assets/environments/env3.toml")),
+    ("env4", include_str!("../../assets/environments/env4.toml")),
 ];
 
 impl EnvironmentSpec {
@@ -131,7 +181,7 @@ impl EnvironmentSpec {
         };
         for (i, o) in self.obstacles.iter().enumerate() {
             match o {
-                ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
+                ObstacleSpec::Circle { center_mm, radius_mm, motion, .. } => {
                     if !inside(*center_mm) {
                         return Err(bad(
                             format!("obstacles[{i}].center_mm"),
@@ -140,6 +190,27 @@ impl EnvironmentSpec {
                     }
                     if !(radius_mm.is_finite() && *radius_mm > 0.0 && *radius_mm <= w.max(h)) {
                         return Err(bad(format!("obstacles[{i}].radius_mm"), "a finite radius above 0"));
+                    }
+                    if let Some(m) = motion {
+                        let speed = m.speed_mm_per_s();
+                        if !(speed.is_finite() && speed > 0.0 && speed <= 10_000.0) {
+                            return Err(bad(
+                                format!("obstacles[{i}].motion.speed_mm_per_s"),
+                                "a speed above 0 and at most 10000 mm/s",
+                            ));
+                        }
+                        let point = match m {
+                            ObstacleMotion::Segment { to_mm, .. } => ("to_mm", *to_mm),
+                            ObstacleMotion::Orbit { around_mm, .. } => ("around_mm", *around_mm),
+                        };
+                        if !inside(point.1) || point.1 == *center_mm {
+                            return Err(bad(
+                                format!("obstacles[{i}].motion.{}", point.0),
+                                &format!(
+                                    "a point inside the arena (0..{w}, 0..{h}), not the circle's centre"
+                                ),
+                            ));
+                        }
                     }
                 }
                 ObstacleSpec::Polygon { points_mm, .. } => {

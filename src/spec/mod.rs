@@ -8,11 +8,12 @@ mod settings;
 
 pub use action::Action;
 pub use environment::{
-    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleSpec, TableKind,
+    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleMotion,
+    ObstacleSpec, TableKind,
 };
 pub use settings::{
-    Activation, ActivationTerm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings, CrossoverKind,
-    DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings, KillSettings, Mode,
-    ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, OneCellRule, Recurrence, RobotSettings,
-    SensorSettings, Settings, SpeedDifference, merge,
+    Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings,
+    CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings,
+    KillSettings, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule,
+    Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference, merge,
 };

@@ -289,6 +289,60 @@ pub struct GaSettings {
     pub final_test_lives: usize,
     pub start_pose_attempts: usize,
     pub start_clearance_mm: f32,
+    /// Start from a genome instead of random genes: its file, or (in a run's resolved settings)
+    /// its genes. Absent: random (the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed_genome: Option<SeedGenome>,
+    /// Each gene of a seeded population's copies is mutated with this probability.
+    pub seed_mutation_probability: f32,
+    /// The paper's GA, or NSGA-II over `objectives`.
+    pub algorithm: Algorithm,
+    /// What NSGA-II maximises (docs/model.md).
+    pub objectives: Vec<Objective>,
+}
+
+/// Where a seeded population's genome comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SeedGenome {
+    /// A genome file (best.json), read when the run starts.
+    File(String),
+    /// The genes themselves: what a run's settings.toml holds, so that it reruns alone.
+    Genes(Vec<f32>),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// Table 1: truncation selection, elitism, one scalar fitness.
+    Paper,
+    /// NSGA-II: non-dominated sorting and crowding distance over several objectives.
+    Nsga2,
+}
+
+/// The objectives NSGA-II can maximise, each a mean over the life's maximum steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Speed and straightness: `V * sqrt(1 - dv)` a step.
+    Navigation,
+    /// Staying clear of obstacles: `1 - i` a step (`i` the highest IR activation).
+    Clearance,
+    /// Energy saved: `1 - V` a step (`V` the wheels' mean speed over `v_max`).
+    Energy,
+    /// The area covered: the kill grid's cells visited, over the life's maximum steps.
+    Coverage,
+}
+
+impl Objective {
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Navigation => "navigation",
+            Objective::Clearance => "clearance",
+            Objective::Energy => "energy",
+            Objective::Coverage => "coverage",
+        }
+    }
 }
 
 /// Deep merge: tables merge key by key, anything else in `over` replaces `base`.
@@ -449,6 +503,25 @@ impl Settings {
         }
         if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
             return Err(field("ga.start_clearance_mm", "a finite clearance, 0 or more"));
+        }
+        prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
+        if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
+            let len = self.controller.genome_len();
+            if genes.len() != len || genes.iter().any(|v| !v.is_finite()) {
+                return Err(field(
+                    "ga.seed_genome",
+                    &format!("{len} finite genes for the controller, or a genome file's path"),
+                ));
+            }
+        }
+        if g.algorithm == Algorithm::Nsga2
+            && (!(2..=4).contains(&g.objectives.len())
+                || (1..g.objectives.len()).any(|i| g.objectives[..i].contains(&g.objectives[i])))
+        {
+            return Err(field(
+                "ga.objectives",
+                "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
+            ));
         }
         let m = &self.modular;
         if !(1..=1_000_000).contains(&m.battery_steps) {

@@ -1,0 +1,121 @@
+//! NSGA-II (Deb et al. 2002), over objectives to maximise: fast non-dominated sorting into fronts,
+//! crowding distance within a front, and the order they give (front first, then the more isolated
+//! first), which its survival and its binary tournament both use.
+
+/// `a` dominates `b`: at least as good in every objective, better in one.
+pub fn dominates(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x >= y) && a.iter().zip(b).any(|(x, y)| x > y)
+}
+
+/// The fronts, best first: indices of `points`, each front in index order.
+pub fn fronts(points: &[Vec<f64>]) -> Vec<Vec<usize>> {
+    let n = points.len();
+    let mut dominated_by: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut count = vec![0usize; n];
+    for i in 0..n {
+        for j in 0..n {
+            if dominates(&points[i], &points[j]) {
+                dominated_by[i].push(j);
+            } else if dominates(&points[j], &points[i]) {
+                count[i] += 1;
+            }
+        }
+    }
+    let mut fronts = Vec::new();
+    let mut current: Vec<usize> = (0..n).filter(|i| count[*i] == 0).collect();
+    while !current.is_empty() {
+        let mut next = Vec::new();
+        for &i in &current {
+            for &j in &dominated_by[i] {
+                count[j] -= 1;
+                if count[j] == 0 {
+                    next.push(j);
+                }
+            }
+        }
+        next.sort_unstable();
+        fronts.push(current);
+        current = next;
+    }
+    fronts
+}
+
+/// The crowding distance of each member of `front` (in its order): the sum over objectives of the
+/// normalised gap between its neighbours; the extremes of each objective get infinity.
+pub fn crowding(points: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
+    let mut distance = vec![0.0; front.len()];
+    let objectives = front.first().map_or(0, |&i| points[i].len());
+    #[expect(clippy::needless_range_loop, reason = "m picks one objective of every point")]
+    for m in 0..objectives {
+        let mut order: Vec<usize> = (0..front.len()).collect();
+        order.sort_by(|&a, &b| points[front[a]][m].total_cmp(&points[front[b]][m]).then(a.cmp(&b)));
+        let (Some(&lo), Some(&hi)) = (order.first(), order.last()) else { continue };
+        let span = points[front[hi]][m] - points[front[lo]][m];
+        distance[lo] = f64::INFINITY;
+        distance[hi] = f64::INFINITY;
+        if span > 0.0 {
+            for w in order.windows(3) {
+                distance[w[1]] += (points[front[w[2]]][m] - points[front[w[0]]][m]) / span;
+            }
+        }
+    }
+    distance
+}
+
+/// Every point's place, best first: by front, then by crowding distance (larger first), then by
+/// index. With it, each point's front number.
+pub fn order(points: &[Vec<f64>]) -> (Vec<usize>, Vec<usize>) {
+    let mut front_of = vec![0; points.len()];
+    let mut order = Vec::with_capacity(points.len());
+    for (k, front) in fronts(points).into_iter().enumerate() {
+        let d = crowding(points, &front);
+        let mut members: Vec<(usize, f64)> = front.into_iter().zip(d).collect();
+        members.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        for (i, _) in members {
+            front_of[i] = k;
+            order.push(i);
+        }
+    }
+    (order, front_of)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(p: &[[f64; 2]]) -> Vec<Vec<f64>> {
+        p.iter().map(|x| x.to_vec()).collect()
+    }
+
+    /// A hand-made set of seven points in two objectives, with its fronts worked out on paper.
+    #[test]
+    fn fronts_of_a_small_hand_made_set() {
+        let p = pts(&[
+            [1.0, 5.0], // 0: front 0
+            [2.0, 4.0], // 1: front 0
+            [4.0, 1.0], // 2: front 0
+            [1.0, 3.0], // 3: dominated by 1 -> front 1
+            [3.0, 1.0], // 4: dominated by 2 -> front 1
+            [0.5, 0.5], // 5: dominated by everything but 6 -> front 2
+            [2.0, 4.0], // 6: equal to 1: neither dominates -> front 0
+        ]);
+        assert_eq!(fronts(&p), vec![vec![0, 1, 2, 6], vec![3, 4], vec![5]]);
+        assert!(dominates(&p[1], &p[3]) && !dominates(&p[1], &p[6]) && !dominates(&p[0], &p[2]));
+    }
+
+    /// Crowding: the extremes infinite; inside, the normalised gap between the neighbours.
+    #[test]
+    fn crowding_distances_of_a_front() {
+        let p = pts(&[[0.0, 4.0], [1.0, 3.0], [3.0, 1.0], [4.0, 0.0]]);
+        let d = crowding(&p, &[0, 1, 2, 3]);
+        assert_eq!(d[0], f64::INFINITY);
+        assert_eq!(d[3], f64::INFINITY);
+        // Point 1: (3 - 0) / 4 in each objective; point 2: (4 - 1) / 4 in each.
+        assert!((d[1] - 1.5).abs() < 1e-12 && (d[2] - 1.5).abs() < 1e-12, "{d:?}");
+        let (order, front_of) = order(&pts(&[[1.0, 1.0], [0.0, 4.0], [2.0, 2.0], [4.0, 0.0], [1.0, 3.0]]));
+        // Front 0: 1, 2, 3, 4 (the extremes 1 and 3 first); front 1: 0.
+        assert_eq!(front_of, vec![1, 0, 0, 0, 0]);
+        assert_eq!(&order[..2], &[1, 3]);
+        assert_eq!(order[4], 0);
+    }
+}
