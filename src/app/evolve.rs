@@ -62,9 +62,15 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let ga_settings = &sim.settings.ga;
     // The inputs are all good: the recording starts.
     let logger = match &sinks {
-        Some(sinks) => {
-            Logger::start(sinks, &name, crate::scene::evolution_blueprint(&extra, sim.settings.is_modular()))?
-        }
+        Some(sinks) => Logger::start(
+            sinks,
+            &name,
+            crate::scene::evolution_blueprint(
+                &extra,
+                sim.settings.is_modular(),
+                sim.settings.ga.algorithm == crate::spec::Algorithm::Nsga2,
+            ),
+        )?,
         None => Logger::disabled(),
     };
     logger.send(LogMsg::World {

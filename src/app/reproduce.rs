@@ -9,20 +9,24 @@ use std::time::Instant;
 use serde::Deserialize;
 
 use super::setup::{progress_bar, thread_pool};
+use crate::brain::Genome;
 use crate::cli::ReproduceArgs;
 use crate::error::InputError;
-use crate::ga::GenerationStats;
+use crate::ga::{GenerationStats, Pareto};
 use crate::log::{LogMsg, Logger, Sinks};
 use crate::rng::{Stream, stream};
 use crate::run::{self, RunFolder, RunKind, RunOutcome, RunPlan, write_atomic};
 use crate::sim::{KillCause, Sim};
-use crate::spec::Settings;
+use crate::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Reproduction {
+    /// The report's title.
+    #[serde(default = "table2_title")]
+    pub title: String,
     pub seed: u64,
     pub replications: usize,
     pub test_lives: usize,
@@ -40,6 +44,14 @@ pub struct ExperimentEntry {
     pub title: String,
     #[serde(default)]
     pub settings: toml::Table,
+    /// Seed this experiment's populations from the best individual of an earlier experiment
+    /// (Algorithm 1: the modular mode starts from "the neuro-controller that can avoid obstacles").
+    #[serde(default)]
+    pub seed_from: Option<String>,
+}
+
+fn table2_title() -> String {
+    "Reproduction of Table 2".into()
 }
 
 /// An experiment ready to run: its settings per replication, checked.
@@ -62,6 +74,12 @@ pub struct ExperimentReport {
     pub test_collisions: usize,
     pub test_recharges: usize,
     pub wall_secs: f64,
+    /// The best individual's genes (what a later experiment may seed from).
+    pub best_genome: Option<Genome>,
+    /// The experiment it was seeded from.
+    pub seeded_from: Option<String>,
+    /// With NSGA-II: the best run's last generation in objective space.
+    pub pareto: Option<Pareto>,
 }
 
 fn field(file: &str, name: &str, expected: &str) -> InputError {
@@ -100,6 +118,15 @@ impl Reproduction {
                     &origin,
                     &format!("experiments[{i}].name"),
                     "a name no other experiment has",
+                ));
+            }
+            if let Some(from) = &e.seed_from
+                && !r.experiments[..i].iter().any(|o| &o.name == from)
+            {
+                return Err(field(
+                    &origin,
+                    &format!("experiments[{i}].seed_from"),
+                    &format!("the name of an experiment listed before `{}`, not `{from}`", e.name),
                 ));
             }
         }
@@ -156,6 +183,20 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             }
         }
         repro.experiments.retain(|e| names.contains(&e.name));
+        if let Some(e) =
+            repro.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
+        {
+            return Err(field(
+                "command line",
+                "--experiments",
+                &format!(
+                    "`{}` too: `{}` is seeded from its best individual",
+                    e.seed_from.as_deref().unwrap_or_default(),
+                    e.name
+                ),
+            )
+            .into());
+        }
     }
 
     // Every experiment's settings, checked before anything is written.
@@ -183,6 +224,17 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             ];
             sims.push(Sim::from_settings(Settings::from_layers(&layers)?)?);
         }
+        // A seeded experiment's genomes must fit the controller of the one it is seeded from.
+        if let Some(from) = planned.iter().find(|p: &&Planned| e.seed_from.as_ref() == Some(&p.entry.name))
+            && !from.sims[0].settings.controller.same_structure(&sims[0].settings.controller)
+        {
+            return Err(field(
+                &origin,
+                &format!("experiment `{}` seed_from", e.name),
+                &format!("an experiment with the same controller as `{}`'s", e.name),
+            )
+            .into());
+        }
         planned.push(Planned { entry: e.clone(), sims });
     }
     let connect = args.connect.clone();
@@ -194,7 +246,25 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let mut reports = Vec::new();
     let mut interrupted = false;
-    for (index, p) in planned.iter().enumerate() {
+    for (index, p) in planned.iter_mut().enumerate() {
+        // A seeded experiment starts from the best individual of the one it names, run before it.
+        if let Some(from) = &p.entry.seed_from
+            && let Some(genome) = reports
+                .iter()
+                .find(|r: &&ExperimentReport| &r.name == from)
+                .and_then(|r| r.best_genome.clone())
+        {
+            let seeded = p
+                .sims
+                .iter()
+                .map(|sim| {
+                    let mut settings = sim.settings.clone();
+                    settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0.clone()));
+                    Sim::from_settings(settings)
+                })
+                .collect::<Result<Vec<Sim>, _>>()?;
+            p.sims = seeded;
+        }
         let (report, stopped) = experiment(&args, &repro, index, p, &pool, connect.clone())?;
         reports.push(report);
         if stopped {
@@ -244,7 +314,15 @@ fn experiment(
     let first = &p.sims[0];
     let modular = first.settings.is_modular();
     let sinks = Sinks { save: Some(args.recordings.join(format!("{name}.rrd"))), spawn: args.spawn, connect };
-    let logger = Logger::start(&sinks, name, crate::scene::evolution_blueprint(&[], modular))?;
+    let logger = Logger::start(
+        &sinks,
+        name,
+        crate::scene::evolution_blueprint(
+            &[],
+            modular,
+            first.settings.ga.algorithm == crate::spec::Algorithm::Nsga2,
+        ),
+    )?;
     logger.send(LogMsg::World {
         prefix: String::new(),
         environment: first.environment.clone(),
@@ -299,6 +377,14 @@ fn experiment(
         &histories,
     )?;
     let mut tested = (0.0, 0, 0, 0);
+    let pareto = outcomes.get(best_run).and_then(|o| crate::ga::pareto(&sim.settings.ga, &o.last));
+    if let Some(p) = &pareto {
+        crate::figures::pareto(
+            &figures.join(format!("{name}-d-pareto")),
+            &format!("{name}: (d) the last generation"),
+            p,
+        )?;
+    }
     if let Some(outcome) = outcomes.get(best_run) {
         if let Some(before) = run::replay_before(sim, outcome, &prefix) {
             crate::figures::path(
@@ -363,6 +449,12 @@ fn experiment(
             test_collisions: tested.2,
             test_recharges: tested.3,
             wall_secs: started.elapsed().as_secs_f64(),
+            best_genome: outcomes
+                .get(best_run)
+                .and_then(|o| o.champion.as_ref())
+                .map(|c| c.individual.genome.clone()),
+            seeded_from: p.entry.seed_from.clone(),
+            pareto,
         },
         stopped,
     ))
@@ -374,7 +466,7 @@ fn report_md(
     total_secs: f64,
     interrupted: bool,
 ) -> String {
-    let mut s = String::from("# Reproduction of Table 2\n\n");
+    let mut s = format!("# {}\n\n", repro.title);
     let _ = writeln!(
         s,
         "{} replications per experiment (seeds {} to {}), Table 1's settings. Fitness at each generation: \
@@ -414,12 +506,41 @@ fn report_md(
     }
     let _ = writeln!(s, "\nTotal wall time: {total_secs:.1} s.\n\n## Experiments\n");
     for r in reports {
+        let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
+            format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
+        });
         let _ = writeln!(
             s,
-            "### {}\n\n{}. Best individual from run {}. Recording: `recordings/{}.rrd`.\n\n\
+            "### {}\n\n{}.{seeded} Best individual from run {}. Recording: `recordings/{}.rrd`.\n\n\
              ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n",
             r.name, r.title, r.best_run, r.name, r.name, r.name, r.name
         );
+        if let Some(p) = &r.pareto {
+            let _ = writeln!(
+                s,
+                "NSGA-II over {}: the best run's last generation has {} individuals in its first front \
+                 (the \"after\" individual is the one of them with the best mean fitness over the test lives). \
+                 Its extremes:\n\n| {} |\n|{}",
+                p.names.join(", "),
+                p.front,
+                p.names.join(" | "),
+                "---|".repeat(p.names.len())
+            );
+            let front = &p.points[..p.front.min(p.points.len())];
+            let mut shown: Vec<&Vec<f32>> = Vec::new();
+            for k in 0..p.names.len() {
+                if let Some(best) = front.iter().max_by(|a, b| a[k].total_cmp(&b[k]))
+                    && !shown.contains(&best)
+                {
+                    shown.push(best);
+                }
+            }
+            for q in shown {
+                let cells: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
+                let _ = writeln!(s, "| {} |", cells.join(" | "));
+            }
+            let _ = writeln!(s, "\n![(d) Pareto front](figures/{}-d-pareto.png)\n", r.name);
+        }
     }
     s
 }

@@ -147,7 +147,7 @@ pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
 }
 
 /// The objectives NSGA-II compares of an individual: those `ga.objectives` names.
-fn objective_values(ga: &GaSettings, e: &Evaluated) -> Vec<f64> {
+pub fn objective_values(ga: &GaSettings, e: &Evaluated) -> Vec<f64> {
     let all = e.outcome.objectives.unwrap_or_default();
     ga.objectives
         .iter()
@@ -168,6 +168,29 @@ fn rank_nsga2(ga: &GaSettings, pop: Vec<Evaluated>) -> Vec<Evaluated> {
     let (order, _) = nsga2::order(&points);
     let mut slots: Vec<Option<Evaluated>> = pop.into_iter().map(Some).collect();
     order.into_iter().filter_map(|i| slots[i].take()).collect()
+}
+
+/// A generation's individuals in objective space.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pareto {
+    /// The objectives' names, in the points' order.
+    pub names: Vec<String>,
+    /// Each individual's objectives, in NSGA-II's order: the first front first.
+    pub points: Vec<Vec<f32>>,
+    /// How many of `points` are the first front.
+    pub front: usize,
+}
+
+/// With NSGA-II, a generation in objective space: every individual's objectives in its order.
+pub fn pareto(ga: &GaSettings, ranked: &[Evaluated]) -> Option<Pareto> {
+    (ga.algorithm == Algorithm::Nsga2).then(|| Pareto {
+        names: ga.objectives.iter().map(|o| o.name().to_string()).collect(),
+        points: ranked
+            .iter()
+            .map(|e| objective_values(ga, e).into_iter().map(|v| v as f32).collect())
+            .collect(),
+        front: first_front(ga, ranked),
+    })
 }
 
 /// How many of the ranked population are in NSGA-II's first front.

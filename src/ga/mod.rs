@@ -11,9 +11,9 @@ mod selection;
 
 pub use crossover::{Crossover, Eir, OnePoint};
 pub use evolve::{
-    Champion, Evaluated, Evolution, GenerationReport, GenerationStats, Observer, breed, evaluate,
-    evaluate_population, evaluation_rng, evolve, evolve_from, first_front, initial_population, rank,
-    select_champion, statistics, test_rng,
+    Champion, Evaluated, Evolution, GenerationReport, GenerationStats, Observer, Pareto, breed, evaluate,
+    evaluate_population, evaluation_rng, evolve, evolve_from, first_front, initial_population,
+    objective_values, pareto, rank, select_champion, statistics, test_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use init::random_genome;

@@ -369,7 +369,15 @@ impl State {
                 self.worlds.retain(|w| w.0 != prefix);
                 self.worlds.push((prefix, environment, robot));
             }
-            LogMsg::Generation { series, stats, killed, genes } => {
+            LogMsg::Generation { series, stats, killed, genes, pareto } => {
+                if let Some(p) = &pareto {
+                    let prefix = series.as_ref().map_or("pareto".to_string(), |s| format!("pareto/{s}"));
+                    if !self.styled.contains(&prefix) {
+                        scene::log_pareto_axes(&self.rec, &prefix, &p.names)?;
+                        self.styled.push(prefix.clone());
+                    }
+                    scene::log_pareto(&self.rec, &prefix, stats.generation as i64, p)?;
+                }
                 self.generation(series, stats, killed, genes)?
             }
             LogMsg::MeanCurve { generation, best, mean } => {

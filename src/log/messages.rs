@@ -1,6 +1,6 @@
 //! What the evolution thread tells the logging thread. Each message carries its own time.
 
-use crate::ga::{GeneStats, GenerationStats};
+use crate::ga::{GeneStats, GenerationStats, Pareto};
 use crate::scene::Replay;
 use crate::spec::{EnvironmentSpec, RobotSettings};
 
@@ -13,13 +13,15 @@ pub enum LogMsg {
         environment: EnvironmentSpec,
         robot: RobotSettings,
     },
-    /// One generation's statistics and genes, on the `generation` timeline. `series` names the run
-    /// when a recording holds several (e.g. `run_1`); None for a single run.
+    /// One generation's statistics and genes (with NSGA-II, its objectives too), on the
+    /// `generation` timeline. `series` names the run when a recording holds several (e.g.
+    /// `run_1`); None for a single run.
     Generation {
         series: Option<String>,
         stats: GenerationStats,
         killed: usize,
         genes: GeneStats,
+        pareto: Option<Pareto>,
     },
     /// A mean curve over several runs, on the `generation` timeline.
     MeanCurve {

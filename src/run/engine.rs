@@ -92,6 +92,8 @@ pub struct RunOutcome {
     /// The run in one line (`run_summary`), once it has a champion.
     pub summary: Option<String>,
     pub completed: bool,
+    /// The last generation evaluated, ranked.
+    pub last: Vec<Evaluated>,
 }
 
 /// Evolves one run into `folder` (settings.toml, stats.csv, population.csv, best.json), from
@@ -174,7 +176,13 @@ pub fn run_one(
         }
     }
     let (champion, summary) = champion.map(|(c, _, s)| (c, s)).unzip();
-    Ok(RunOutcome { history: evolution.history, champion, summary, completed: evolution.completed })
+    Ok(RunOutcome {
+        history: evolution.history,
+        champion,
+        summary,
+        completed: evolution.completed,
+        last: evolution.last,
+    })
 }
 
 /// What watches the evolution: the progress bar, the recording, Ctrl-C, and the run's files.
@@ -211,6 +219,7 @@ impl Observer for Watcher<'_> {
             stats: r.stats.clone(),
             killed,
             genes: ga::gene_stats(r.ranked),
+            pareto: ga::pareto(&self.sim.settings.ga, r.ranked),
         });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));

@@ -59,16 +59,21 @@ fn genome_tabs(prefix: &str) -> [ContainerLike; 2] {
 
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
 /// below, the step-by-step fitness, the controller, the sensor readings and the event log. `extra`
-/// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs.
-pub fn evolution_blueprint(extra: &[(String, String)], modular: bool) -> Blueprint {
+/// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
+/// `pareto` adds NSGA-II's population in objective space.
+pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bool) -> Blueprint {
     let [heatmaps, genome_series] = genome_tabs("genome");
-    let curves: ContainerLike = Tabs::new([
+    let mut curve_tabs: Vec<ContainerLike> = vec![
         Spatial2DView::new("(a) fitness per generation").with_origin("/figure").into(),
         TimeSeriesView::new("fitness series (generation timeline)").with_origin("/fitness").into(),
         heatmaps,
         genome_series,
-    ])
-    .into();
+    ];
+    if pareto {
+        curve_tabs
+            .push(Spatial2DView::new("Pareto front (generation timeline)").with_origin("/pareto").into());
+    }
+    let curves: ContainerLike = Tabs::new(curve_tabs).into();
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
     for (label, title) in extra {
         after_tabs.push(world_view("", label, title).into());

@@ -6,6 +6,7 @@
 mod common;
 
 mod bad_input;
+mod beyond;
 mod debugger;
 mod evolve;
 mod golden;
