@@ -23,7 +23,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
             let config = dir.join(run::SETTINGS_FILE);
             let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
             let pop_path = dir.join(run::POPULATION_FILE);
-            let text = crate::error::read_text(&pop_path)?;
+            let text = population_of(dir)?;
             let row =
                 run::find_population_row(&text, &pop_path.display().to_string(), args.generation, args.rank)?;
             let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);
@@ -130,6 +130,20 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// A run's population, however it was kept; a run that kept none says how to replay anyway.
+fn population_of(dir: &Path) -> Result<String, InputError> {
+    run::read_population(dir)?.ok_or_else(|| InputError::Field {
+        file: dir.join(run::SETTINGS_FILE).display().to_string(),
+        field: "output.population".into(),
+        expected: format!(
+            "a run that kept its population (this one has no {} or {}): replay its best with --genome {}",
+            run::POPULATION_FILE,
+            run::POPULATION_GZ_FILE,
+            dir.join(run::BEST_FILE).display()
+        ),
+    })
+}
+
 fn field(flag: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
@@ -161,9 +175,8 @@ fn parse_ranks(text: &str) -> Result<std::ops::RangeInclusive<usize>, InputError
 fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     let settings =
         settings_from(&ExperimentArgs { config: Some(dir.join(run::SETTINGS_FILE)), ..Default::default() })?;
-    let pop_path = dir.join(run::POPULATION_FILE);
-    let origin = pop_path.display().to_string();
-    let text = crate::error::read_text(&pop_path)?;
+    let origin = dir.join(run::POPULATION_FILE).display().to_string();
+    let text = population_of(dir)?;
     let ranks = match &args.ranks {
         Some(r) => parse_ranks(r)?,
         None => 0..=usize::MAX,

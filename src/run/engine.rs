@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use indicatif::ProgressBar;
 
-use super::files::{self, Checkpoint, HistoryLog, PopulationWriter, RunFolder};
+use super::files::{self, ChampionRecord, Checkpoint, HistoryLog, PopulationWriter, RunFolder, RunRecord};
 use crate::brain::Genome;
 use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
@@ -111,14 +111,19 @@ pub fn run_one(
         None => {
             folder.write(files::SETTINGS_FILE, &sim.settings.to_toml())?;
             (
-                PopulationWriter::create(&folder.dir, sim.settings.controller.genome_len())?,
+                PopulationWriter::create(
+                    &folder.dir,
+                    sim.settings.controller.genome_len(),
+                    sim.settings.output.population,
+                )?,
                 HistoryLog::create(&folder.dir)?,
                 0,
                 None,
             )
         }
         Some(cp) => {
-            let population = PopulationWriter::resume(&folder.dir, cp.population_bytes)?;
+            let population =
+                PopulationWriter::resume(&folder.dir, cp.population_bytes, sim.settings.output.population)?;
             let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes)?;
             (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
         }
@@ -165,11 +170,25 @@ pub fn run_one(
         hook()?;
     }
     folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
+    let record = RunRecord {
+        wall_secs: started.elapsed().as_secs_f64(),
+        completed: evolution.completed,
+        first_best_index: evolution.history.first().map_or(0, |g| g.best_individual.index),
+        champion: champion.as_ref().map(|(c, generation, _)| ChampionRecord {
+            generation: *generation,
+            index: c.individual.index,
+            rank: c.rank,
+            test_mean_fitness: c.test_mean_fitness,
+            test_kills: c.test_kills,
+            test_collisions: c.test_collisions,
+        }),
+    };
     if let Some((champion, last_generation, _)) = &champion {
         folder.write(
             files::BEST_FILE,
             &files::best_json(champion, &sim.settings.controller, *last_generation, &sim.settings.name),
         )?;
+        folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
         if evolution.completed {
             HistoryLog::remove_from(&folder.dir);
             let _ = std::fs::remove_file(folder.dir.join(files::CHECKPOINT_FILE));

@@ -10,10 +10,11 @@ use serde::{Deserialize, Serialize};
 use crate::brain::{GENOME_LEN, Genome, GenomeFile};
 use crate::error::InputError;
 use crate::ga::{Champion, Evaluated, GenerationStats};
-use crate::sim::Pose;
-use crate::spec::ControllerSettings;
+use crate::sim::{KillCause, LifeOutcome, Pose};
+use crate::spec::{ControllerSettings, PopulationFile};
 
 pub const SETTINGS_FILE: &str = "settings.toml";
+pub const RUN_FILE: &str = "run.json";
 pub const STATS_FILE: &str = "stats.csv";
 pub const BEST_FILE: &str = "best.json";
 
@@ -87,6 +88,76 @@ fn push_float(s: &mut String, v: f32) {
     let _ = write!(s, "{v}");
 }
 
+/// `run.json`: how a run went, beyond its results: how long it took, and which individuals a report
+/// relives (the best of generation 0 and the final best, by their place in their generations).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    pub wall_secs: f64,
+    pub completed: bool,
+    pub first_best_index: usize,
+    pub champion: Option<ChampionRecord>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChampionRecord {
+    /// The generation it was evaluated in (the last), its index there and its rank.
+    pub generation: usize,
+    pub index: usize,
+    pub rank: usize,
+    pub test_mean_fitness: f64,
+    pub test_kills: usize,
+    pub test_collisions: usize,
+}
+
+/// A run's `stats.csv` read back: each generation's statistics and its best individual (its index
+/// in the generation is not kept there: 0).
+pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, InputError> {
+    let mut out = Vec::new();
+    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let bad = |what: &str| InputError::Line {
+            file: origin.into(),
+            line: n + 1,
+            message: format!("expected {what}"),
+        };
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != fields {
+            return Err(bad(&format!("{fields} comma-separated fields, as the header has")));
+        }
+        let float = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
+        let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
+        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
+        let kill = match f[5] {
+            "" => None,
+            name => {
+                Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in best_kill"))?)
+            }
+        };
+        let genes = (10..fields).map(single).collect::<Result<Vec<f32>, _>>()?;
+        out.push(GenerationStats {
+            generation: whole(0)?,
+            best: float(1)?,
+            mean: float(2)?,
+            worst: float(3)?,
+            best_individual: Evaluated {
+                genome: Genome(genes),
+                start: Pose { x_mm: single(7)?, y_mm: single(8)?, heading_rad: single(9)? },
+                outcome: LifeOutcome {
+                    fitness: float(1)?,
+                    steps_lived: whole(4)?,
+                    kill,
+                    collisions: whole(6)?,
+                    ..Default::default()
+                },
+                index: 0,
+            },
+        });
+    }
+    Ok(out)
+}
+
 /// `best.json`: the champion's genes, the controller they are for, and how it did.
 pub fn best_json(
     champion: &Champion,
@@ -123,47 +194,68 @@ impl RunFolder {
 }
 
 pub const POPULATION_FILE: &str = "population.csv";
+pub const POPULATION_GZ_FILE: &str = "population.csv.gz";
 
 const POPULATION_HEADER: &str =
     "generation,rank,index,fitness,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad";
 
 /// Every individual of every generation, ranked, appended generation by generation to a partial
-/// file that becomes `population.csv` when the run ends: what
-/// `replay --run DIR --generation G --rank R` reads back.
+/// file that becomes `population.csv` (or `population.csv.gz`) when the run ends: what
+/// `replay --run DIR --generation G --rank R` reads back. With `output.population = "none"`
+/// nothing is kept.
 pub struct PopulationWriter {
-    file: std::io::BufWriter<std::fs::File>,
+    /// None when the population is not kept.
+    file: Option<std::io::BufWriter<std::fs::File>>,
     partial: PathBuf,
-    path: PathBuf,
+    dir: PathBuf,
+    kind: PopulationFile,
 }
 
 impl PopulationWriter {
     /// Continues a killed run's partial file from the length its last checkpoint recorded.
-    pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<PopulationWriter> {
-        let path = dir.join(POPULATION_FILE);
+    pub fn resume(dir: &Path, bytes: u64, kind: PopulationFile) -> anyhow::Result<PopulationWriter> {
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+        if kind == PopulationFile::None {
+            return Ok(PopulationWriter { file: None, partial, dir: dir.to_path_buf(), kind });
+        }
         // Killed after the file was moved into place but before the run's last files were written.
-        if !partial.exists() && path.exists() {
-            std::fs::rename(&path, &partial)
-                .with_context(|| format!("cannot resume from {}", path.display()))?;
+        let (plain, gzipped) = (dir.join(POPULATION_FILE), dir.join(POPULATION_GZ_FILE));
+        if !partial.exists() && plain.exists() {
+            std::fs::rename(&plain, &partial)
+                .with_context(|| format!("cannot resume from {}", plain.display()))?;
+        } else if !partial.exists() && gzipped.exists() {
+            let text = read_population(dir)?.unwrap_or_default();
+            std::fs::write(&partial, text)
+                .with_context(|| format!("cannot resume from {}", gzipped.display()))?;
         }
         let file = reopen_at(&partial, bytes)?;
-        Ok(PopulationWriter { file: std::io::BufWriter::new(file), partial, path })
+        Ok(PopulationWriter {
+            file: Some(std::io::BufWriter::new(file)),
+            partial,
+            dir: dir.to_path_buf(),
+            kind,
+        })
     }
 
     /// Everything appended so far, on disk; returns the file's length.
     pub fn sync(&mut self) -> anyhow::Result<u64> {
         use std::io::Write as _;
-        self.file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
-        Ok(self.file.get_ref().metadata()?.len())
+        let Some(file) = self.file.as_mut() else { return Ok(0) };
+        file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
+        Ok(file.get_ref().metadata()?.len())
     }
 
     /// A new `population.csv` (partial until the run ends) for genomes of `genome_len` genes.
-    pub fn create(dir: &Path, genome_len: usize) -> anyhow::Result<PopulationWriter> {
-        let path = dir.join(POPULATION_FILE);
+    pub fn create(dir: &Path, genome_len: usize, kind: PopulationFile) -> anyhow::Result<PopulationWriter> {
         let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
-        let file =
-            std::fs::File::create(&partial).with_context(|| format!("cannot write {}", partial.display()))?;
-        let mut w = PopulationWriter { file: std::io::BufWriter::new(file), partial, path };
+        let file = match kind {
+            PopulationFile::None => None,
+            _ => Some(std::io::BufWriter::new(
+                std::fs::File::create(&partial)
+                    .with_context(|| format!("cannot write {}", partial.display()))?,
+            )),
+        };
+        let mut w = PopulationWriter { file, partial, dir: dir.to_path_buf(), kind };
         let mut header = String::from(POPULATION_HEADER);
         for i in 0..genome_len {
             let _ = write!(header, ",g{i}");
@@ -175,12 +267,14 @@ impl PopulationWriter {
 
     fn write(&mut self, text: &str) -> anyhow::Result<()> {
         use std::io::Write as _;
-        self.file
-            .write_all(text.as_bytes())
-            .with_context(|| format!("cannot write {}", self.partial.display()))
+        let Some(file) = self.file.as_mut() else { return Ok(()) };
+        file.write_all(text.as_bytes()).with_context(|| format!("cannot write {}", self.partial.display()))
     }
 
     pub fn append(&mut self, generation: usize, ranked: &[Evaluated]) -> anyhow::Result<()> {
+        if self.file.is_none() {
+            return Ok(());
+        }
         let mut s = String::with_capacity(ranked.len() * 200);
         for (rank, e) in ranked.iter().enumerate() {
             let _ = write!(s, "{generation},{rank},{},{},", e.index, e.outcome.fitness);
@@ -189,13 +283,54 @@ impl PopulationWriter {
         self.write(&s)
     }
 
-    /// Flushes and moves the file into place.
+    /// Flushes and moves the file into place (compressed, for `population = "gzip"`).
     pub fn finish(mut self) -> anyhow::Result<()> {
         use std::io::Write as _;
-        self.file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
-        std::fs::rename(&self.partial, &self.path)
-            .with_context(|| format!("cannot move {} into place", self.path.display()))
+        let Some(mut file) = self.file.take() else { return Ok(()) };
+        file.flush().with_context(|| format!("cannot write {}", self.partial.display()))?;
+        drop(file);
+        match self.kind {
+            PopulationFile::Gzip => {
+                let text = std::fs::read(&self.partial)
+                    .with_context(|| format!("cannot read {}", self.partial.display()))?;
+                let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+                gz.write_all(&text)?;
+                write_atomic(&self.dir.join(POPULATION_GZ_FILE), &gz.finish()?)?;
+                std::fs::remove_file(&self.partial)
+                    .with_context(|| format!("cannot remove {}", self.partial.display()))
+            }
+            _ => {
+                let path = self.dir.join(POPULATION_FILE);
+                std::fs::rename(&self.partial, &path)
+                    .with_context(|| format!("cannot move {} into place", path.display()))
+            }
+        }
     }
+}
+
+/// A run's `population.csv` (or its `.gz`), or None when the run kept none.
+pub fn read_population(dir: &Path) -> Result<Option<String>, InputError> {
+    let plain = dir.join(POPULATION_FILE);
+    if plain.exists() {
+        return crate::error::read_text(&plain).map(Some);
+    }
+    let gzipped = dir.join(POPULATION_GZ_FILE);
+    if !gzipped.exists() {
+        return Ok(None);
+    }
+    use std::io::Read as _;
+    let file = std::fs::File::open(&gzipped).map_err(|source| InputError::Read {
+        path: gzipped.clone(),
+        hint: String::new(),
+        source,
+    })?;
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(file).read_to_string(&mut text).map_err(|source| InputError::Read {
+        path: gzipped.clone(),
+        hint: " (a gzipped population.csv)".into(),
+        source,
+    })?;
+    Ok(Some(text))
 }
 
 /// One row of `population.csv`.

@@ -11,7 +11,8 @@ pub use engine::{
     replay_after, replay_before, replay_evaluated, run_one,
 };
 pub use files::{
-    BEST_FILE, CHECKPOINT_FILE, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE, PopulationRow,
-    PopulationWriter, RunFolder, SETTINGS_FILE, STATS_FILE, best_json, find_population_row, last_generation,
-    population_rows, stats_csv, write_atomic,
+    BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,
+    POPULATION_GZ_FILE, PopulationRow, PopulationWriter, RUN_FILE, RunFolder, RunRecord, SETTINGS_FILE,
+    STATS_FILE, best_json, find_population_row, last_generation, parse_stats, population_rows,
+    read_population, stats_csv, write_atomic,
 };

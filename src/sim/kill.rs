@@ -20,6 +20,14 @@ pub enum KillCause {
 }
 
 impl KillCause {
+    pub const ALL: [KillCause; 4] =
+        [KillCause::Spinning, KillCause::Stuck, KillCause::Oscillating, KillCause::BatteryEmpty];
+
+    /// The cause `name` names.
+    pub fn from_name(name: &str) -> Option<KillCause> {
+        KillCause::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             KillCause::Spinning => "spinning",

@@ -15,5 +15,6 @@ pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings,
     CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings,
     KillSettings, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule,
-    Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference, merge,
+    OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings,
+    SpeedDifference, merge,
 };

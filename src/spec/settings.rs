@@ -54,6 +54,25 @@ pub struct Settings {
     pub ga: GaSettings,
     pub mode: Mode,
     pub modular: ModularSettings,
+    pub output: OutputSettings,
+}
+
+/// What a run keeps on disk beyond its results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSettings {
+    /// Every individual of every generation (`population.csv`), the largest file of a run.
+    pub population: PopulationFile,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PopulationFile {
+    Csv,
+    /// `population.csv.gz`.
+    Gzip,
+    /// None: `replay --run` then has only `best.json` and `stats.csv` to go on.
+    None,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
