@@ -23,6 +23,9 @@ pub enum Command {
     /// Reproduce the paper's Table 2: every experiment, its replications, recordings, a report
     /// (report.md, report.csv) and figures (SVG and PNG).
     Reproduce(ReproduceArgs),
+    /// The report of a study (report.md, report.csv, figures, recordings) from its run folders,
+    /// wherever they were run (`reproduce --shard`): checked to belong to the study.
+    Report(ReportArgs),
     /// Replay one individual step by step into a recording: from a run folder by generation and
     /// rank, or from a genome file; in any environment, from a given or random pose.
     Replay(ReplayArgs),
@@ -289,4 +292,49 @@ pub struct ReproduceArgs {
     /// Also stream every experiment to a running viewer.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
+    /// Print the study's runs, one a line: index, experiment, replication, folder; run nothing.
+    #[arg(long, conflicts_with_all = ["shard", "run_index", "report_only"])]
+    pub list: bool,
+    /// Run only shard I of N (1 <= I <= N): the runs whose index is I - 1 modulo N, each into its
+    /// folder, with neither recording nor report.
+    #[arg(long, value_name = "I/N", conflicts_with_all = ["run_index", "report_only"])]
+    pub shard: Option<String>,
+    /// Run only run K (its index from --list).
+    #[arg(long, value_name = "K", conflicts_with = "report_only")]
+    pub run_index: Option<usize>,
+    /// Build the report, figures and recordings from the run folders under --out; run nothing.
+    #[arg(long)]
+    pub report_only: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// The study's file, as given to `reproduce` (default: the built-in Table 2).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// The folders that hold the study's run folders (`EXPERIMENT/run_R/`), e.g. one per machine
+    /// (default: reproduction). A run is taken from the first that has it.
+    #[arg(value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The same --experiments as the runs were given.
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub experiments: Option<Vec<String>>,
+    /// The same --replications as the runs were given.
+    #[arg(long)]
+    pub replications: Option<usize>,
+    /// The same --seed as the runs were given.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The same --generations as the runs were given.
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// The same --population as the runs were given.
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Where report.md, report.csv and figures/ go (default: the first DIR).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Where the recordings go, one per experiment.
+    #[arg(long, value_name = "DIR", default_value = "recordings")]
+    pub recordings: PathBuf,
 }

@@ -10,6 +10,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Evolve(args) => neurogen::app::evolve(args),
         Command::Tables { command } => neurogen::app::tables(command),
         Command::Reproduce(args) => neurogen::app::reproduce(args),
+        Command::Report(args) => neurogen::app::report(args),
         Command::Replay(args) => neurogen::app::replay(args),
         Command::Test(args) => neurogen::app::test(args),
         Command::Bench(args) => neurogen::app::bench(args),

@@ -213,6 +213,10 @@ fn reproduction_cost() -> anyhow::Result<()> {
         threads: 0,
         spawn: false,
         connect: None,
+        list: false,
+        shard: None,
+        run_index: None,
+        report_only: false,
     };
     let started = Instant::now();
     super::reproduce::run(args)?;

@@ -4,16 +4,18 @@
 mod bench;
 mod evolve;
 mod replay;
+mod report;
 mod reproduce;
 mod setup;
 mod standin;
+mod study;
 mod tables;
 mod trial;
 
 pub use bench::run as bench;
 pub use evolve::run as evolve;
 pub use replay::run as replay;
-pub use reproduce::run as reproduce;
+pub use reproduce::{report_command as report, run as reproduce};
 pub use setup::{AVOIDER_GENOME, settings_from, thread_pool};
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;

@@ -341,6 +341,7 @@ pub struct PopulationRow {
     pub index: usize,
     pub fitness: f64,
     pub start: Pose,
+    pub kill: Option<KillCause>,
     pub genome: Genome,
 }
 
@@ -378,6 +379,13 @@ pub fn population_rows(
                 index: int(2)?,
                 fitness: f[3].parse().map_err(|_| bad("a fitness in field 4"))?,
                 start: Pose { x_mm: num(7)?, y_mm: num(8)?, heading_rad: num(9)? },
+                kill: match f[5] {
+                    "" => None,
+                    name => Some(
+                        KillCause::from_name(name)
+                            .ok_or_else(|| bad("a kill cause or nothing in field 6"))?,
+                    ),
+                },
                 genome: Genome(genes),
             });
         }

@@ -18,3 +18,4 @@ mod recording;
 mod reproduce;
 mod resume;
 mod sensors;
+mod studies;

@@ -1,0 +1,393 @@
+//! A study: the reproduction file (experiments, settings, replications) and, optionally, a grid of
+//! settings to cross with every experiment, expanded into numbered runs. A run's number is stable:
+//! experiment by experiment in the file's order, each grid cell in turn, each replication, so that
+//! a job scheduler's array index names the same run on every machine.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::brain::Genome;
+use crate::cli::ReproduceArgs;
+use crate::error::InputError;
+use crate::spec::{SeedGenome, Settings};
+
+pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// The report's title.
+    #[serde(default = "table2_title")]
+    pub title: String,
+    pub seed: u64,
+    pub replications: usize,
+    pub test_lives: usize,
+    pub report_generations: Vec<usize>,
+    #[serde(default)]
+    pub settings: toml::Table,
+    /// Settings to cross with every experiment: each key a setting's dotted path, each value the
+    /// list of its values. Every combination (keys in alphabetical order) is a cell.
+    #[serde(default)]
+    pub grid: toml::Table,
+    pub experiments: Vec<ExperimentEntry>,
+}
+
+fn table2_title() -> String {
+    "Reproduction of Table 2".into()
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentEntry {
+    pub name: String,
+    #[serde(default)]
+    pub title: String,
+    #[serde(default)]
+    pub settings: toml::Table,
+    /// Seed this experiment's populations from the best individual of an earlier experiment
+    /// (Algorithm 1: the modular mode starts from "the neuro-controller that can avoid obstacles").
+    #[serde(default)]
+    pub seed_from: Option<String>,
+}
+
+/// An experiment in one grid cell: what the report has a row for.
+#[derive(Debug, Clone)]
+pub struct Unit {
+    /// Its place among the study's units (the report's test lives are drawn from it).
+    pub index: usize,
+    /// The experiment's name, with the cell's number when there is a grid (`set1-env2-g03`): it
+    /// names the unit's folder and recording.
+    pub name: String,
+    pub title: String,
+    pub experiment: ExperimentEntry,
+    /// The grid cell's settings: (dotted path, value).
+    pub cell: Vec<(String, toml::Value)>,
+    /// The unit it is seeded from (the experiment `seed_from` names, in the same cell).
+    pub seed_from: Option<usize>,
+}
+
+/// One run of a study.
+#[derive(Debug, Clone, Copy)]
+pub struct RunSpec {
+    pub index: usize,
+    pub unit: usize,
+    /// From 0; the run's folder is `run_{replication + 1}` and its seed `seed + replication`.
+    pub replication: usize,
+}
+
+/// The flags that change what a study's runs are: they must be the same for every shard of it
+/// and for its report.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    pub replications: Option<usize>,
+    pub seed: Option<u64>,
+    pub experiments: Option<Vec<String>>,
+    pub generations: Option<usize>,
+    pub population: Option<usize>,
+}
+
+impl From<&ReproduceArgs> for Overrides {
+    fn from(a: &ReproduceArgs) -> Overrides {
+        Overrides {
+            replications: a.replications,
+            seed: a.seed,
+            experiments: a.experiments.clone(),
+            generations: a.generations,
+            population: a.population,
+        }
+    }
+}
+
+pub struct Study {
+    pub file: StudyFile,
+    /// Where the file came from, for errors.
+    pub origin: String,
+    pub units: Vec<Unit>,
+    pub runs: Vec<RunSpec>,
+    overrides: Overrides,
+}
+
+fn field(file: &str, name: &str, expected: &str) -> InputError {
+    InputError::Field { file: file.into(), field: name.into(), expected: expected.into() }
+}
+
+/// `value` at the dotted `path`, as a settings layer.
+fn layer_at(path: &str, value: &toml::Value) -> toml::Table {
+    let mut keys: Vec<&str> = path.split('.').collect();
+    let last = keys.pop().unwrap_or_default();
+    let mut table = toml::Table::new();
+    table.insert(last.to_string(), value.clone());
+    for key in keys.into_iter().rev() {
+        let mut outer = toml::Table::new();
+        outer.insert(key.to_string(), toml::Value::Table(table));
+        table = outer;
+    }
+    table
+}
+
+/// A grid value in a few words, for titles and the report.
+pub fn show(value: &toml::Value) -> String {
+    match value {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl Study {
+    /// The study in `path` (default: the built-in Table 2), with the command line's overrides,
+    /// checked: every run's settings are valid before any is run.
+    pub fn load(path: Option<&Path>, overrides: Overrides) -> Result<Study, InputError> {
+        let (text, origin) = match path {
+            Some(p) => (crate::error::read_text(p)?, p.display().to_string()),
+            None => (TABLE2.to_string(), "<builtin table2.toml>".to_string()),
+        };
+        let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
+        if let Some(n) = overrides.replications {
+            if !(1..=1000).contains(&n) {
+                return Err(field("command line", "--replications", "a number of runs 1..1000"));
+            }
+            file.replications = n;
+        }
+        if let Some(seed) = overrides.seed {
+            file.seed = seed;
+        }
+        Self::check(&file, &origin)?;
+        if let Some(names) = &overrides.experiments {
+            for n in names {
+                if !file.experiments.iter().any(|e| &e.name == n) {
+                    let known: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).collect();
+                    return Err(field(
+                        "command line",
+                        "--experiments",
+                        &format!("names among {}", known.join(", ")),
+                    ));
+                }
+            }
+            file.experiments.retain(|e| names.contains(&e.name));
+            if let Some(e) =
+                file.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
+            {
+                return Err(field(
+                    "command line",
+                    "--experiments",
+                    &format!(
+                        "`{}` too: `{}` is seeded from its best individual",
+                        e.seed_from.as_deref().unwrap_or_default(),
+                        e.name
+                    ),
+                ));
+            }
+        }
+        // The grid's cells: every combination of its values, keys in alphabetical order.
+        let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+        for (key, values) in &file.grid {
+            let values = match values {
+                toml::Value::Array(v) if !v.is_empty() => v,
+                _ => {
+                    return Err(field(
+                        &origin,
+                        &format!("grid.{key}"),
+                        "a list of at least one value for the setting",
+                    ));
+                }
+            };
+            cells = cells
+                .into_iter()
+                .flat_map(|cell| {
+                    values.iter().map(move |v| {
+                        let mut c = cell.clone();
+                        c.push((key.clone(), v.clone()));
+                        c
+                    })
+                })
+                .collect();
+        }
+        let gridded = !file.grid.is_empty();
+        let mut units = Vec::new();
+        for e in &file.experiments {
+            for (k, cell) in cells.iter().enumerate() {
+                let name = if gridded { format!("{}-g{:02}", e.name, k + 1) } else { e.name.clone() };
+                let base = if e.title.is_empty() { e.name.clone() } else { e.title.clone() };
+                let title = if gridded {
+                    let values: Vec<String> =
+                        cell.iter().map(|(key, v)| format!("{key} = {}", show(v))).collect();
+                    format!("{base} ({})", values.join(", "))
+                } else {
+                    base
+                };
+                let seed_from = e.seed_from.as_ref().and_then(|from| {
+                    units.iter().position(|u: &Unit| &u.experiment.name == from && u.cell == *cell)
+                });
+                units.push(Unit {
+                    index: units.len(),
+                    name,
+                    title,
+                    experiment: e.clone(),
+                    cell: cell.clone(),
+                    seed_from,
+                });
+            }
+        }
+        let runs = (0..units.len())
+            .flat_map(|unit| (0..file.replications).map(move |replication| (unit, replication)))
+            .enumerate()
+            .map(|(index, (unit, replication))| RunSpec { index, unit, replication })
+            .collect();
+        let study = Study { file, origin, units, runs, overrides };
+        // Every run's settings are checked now (a seeded one's without its seed, which comes later).
+        for run in &study.runs {
+            let settings = study.settings(run, None)?;
+            if let Some(from) = study.units[run.unit].seed_from {
+                let source = study.settings(&study.runs[from * study.file.replications], None)?;
+                if !source.controller.same_structure(&settings.controller) {
+                    return Err(field(
+                        &study.origin,
+                        &format!("experiment `{}` seed_from", study.units[run.unit].experiment.name),
+                        "an experiment with the same controller as its own",
+                    ));
+                }
+            }
+        }
+        Ok(study)
+    }
+
+    fn check(r: &StudyFile, origin: &str) -> Result<(), InputError> {
+        if !(1..=1000).contains(&r.replications) {
+            return Err(field(origin, "replications", "a number of runs 1..1000"));
+        }
+        if r.test_lives > 100_000 {
+            return Err(field(origin, "test_lives", "a number of lives 0..100000"));
+        }
+        if r.experiments.is_empty() {
+            return Err(field(origin, "experiments", "at least one [[experiments]] entry"));
+        }
+        for (i, e) in r.experiments.iter().enumerate() {
+            let ok = !e.name.is_empty()
+                && e.name.len() <= 64
+                && e.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            if !ok {
+                return Err(field(
+                    origin,
+                    &format!("experiments[{i}].name"),
+                    "a name of 1-64 letters, digits, '-' or '_' (it names files)",
+                ));
+            }
+            if r.experiments[..i].iter().any(|o| o.name == e.name) {
+                return Err(field(
+                    origin,
+                    &format!("experiments[{i}].name"),
+                    "a name no other experiment has",
+                ));
+            }
+            if let Some(from) = &e.seed_from
+                && !r.experiments[..i].iter().any(|o| &o.name == from)
+            {
+                return Err(field(
+                    origin,
+                    &format!("experiments[{i}].seed_from"),
+                    &format!("the name of an experiment listed before `{}`, not `{from}`", e.name),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A run's settings: the defaults, the study's `[settings]`, the experiment's, the grid cell's,
+    /// then the run's name and seed and the command line's overrides; seeded from `seed` when the
+    /// unit is seeded.
+    pub fn settings(&self, run: &RunSpec, seed: Option<&Genome>) -> Result<Settings, InputError> {
+        let unit = &self.units[run.unit];
+        let mut flags = toml::Table::new();
+        flags.insert("name".into(), unit.name.clone().into());
+        flags.insert("seed".into(), toml::Value::Integer((self.file.seed + run.replication as u64) as i64));
+        let mut ga = toml::Table::new();
+        if let Some(g) = self.overrides.generations {
+            ga.insert("generations".into(), toml::Value::Integer(g as i64));
+        }
+        if let Some(p) = self.overrides.population {
+            ga.insert("population".into(), toml::Value::Integer(p as i64));
+        }
+        if !ga.is_empty() {
+            flags.insert("ga".into(), ga.into());
+        }
+        let mut layers = vec![
+            (format!("{} [settings]", self.origin), self.file.settings.clone()),
+            (
+                format!("{} experiment `{}`", self.origin, unit.experiment.name),
+                unit.experiment.settings.clone(),
+            ),
+        ];
+        for (key, value) in &unit.cell {
+            layers.push((format!("{} grid.{key}", self.origin), layer_at(key, value)));
+        }
+        layers.push(("command-line flags".to_string(), flags));
+        let mut settings = Settings::from_layers(&layers)?;
+        if let Some(genome) = seed.filter(|_| unit.seed_from.is_some()) {
+            settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0.clone()));
+        }
+        Ok(settings)
+    }
+
+    /// A run's folder under `out`: `UNIT/run_R`.
+    pub fn folder(&self, out: &Path, run: &RunSpec) -> PathBuf {
+        out.join(&self.units[run.unit].name).join(format!("run_{}", run.replication + 1))
+    }
+
+    /// The runs of a unit, in order.
+    pub fn runs_of(&self, unit: usize) -> impl Iterator<Item = &RunSpec> {
+        self.runs.iter().filter(move |r| r.unit == unit)
+    }
+}
+
+/// `--shard I/N`: the shard's number (from 1) and the shard count.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
+    let bad =
+        || field("command line", "--shard", &format!("I/N with 1 <= I <= N (shard I of N), not `{text}`"));
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n) =
+        (i.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
+    if n == 0 || i == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_are_checked() {
+        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+        for bad in ["0/0", "4/3", "0/3", "1", "a/b", "1/0"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_grid_crosses_every_experiment_with_every_cell() {
+        let text = "seed = 5\nreplications = 2\ntest_lives = 1\nreport_generations = [0]\n\
+                    [grid]\n\"ga.mutation\" = [\"reset\", \"creep\"]\n\"sensors.used\" = [[0, 1, 2], [3, 4]]\n\
+                    [[experiments]]\nname = \"a\"\nsettings = { environment = \"env2\" }\n\
+                    [[experiments]]\nname = \"b\"\nsettings = { environment = \"env3\" }\n";
+        let dir = std::env::temp_dir().join(format!("neurogen-study-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("study.toml");
+        std::fs::write(&path, text).unwrap();
+        let study = Study::load(Some(&path), Overrides::default()).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(study.units.len(), 2 * 4);
+        assert_eq!(study.runs.len(), 2 * 4 * 2);
+        let names: Vec<&str> = study.units.iter().map(|u| u.name.as_str()).collect();
+        assert_eq!(names[..4], ["a-g01", "a-g02", "a-g03", "a-g04"]);
+        // Cell 3 of `b`: the second mutation with the first sensor list, replication 2: run 13.
+        let run = study.runs[13];
+        assert_eq!((run.unit, run.replication), (6, 1));
+        let s = study.settings(&run, None).unwrap();
+        assert_eq!(s.ga.mutation, crate::spec::MutationKind::Creep);
+        assert_eq!(s.sensors.used, vec![0, 1, 2]);
+        assert_eq!(s.seed, 6);
+        assert_eq!(s.name, "b-g03");
+    }
+}
