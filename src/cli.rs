@@ -292,7 +292,8 @@ pub struct ReproduceArgs {
     /// Also stream every experiment to a running viewer.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
-    /// Print the study's runs, one a line: index, experiment, replication, folder; run nothing.
+    /// Print the study's runs, one a line (tab-separated): index, experiment, replication, folder,
+    /// title with the grid cell; run nothing.
     #[arg(long, conflicts_with_all = ["shard", "run_index", "report_only"])]
     pub list: bool,
     /// Run only shard I of N (1 <= I <= N): the runs whose index is I - 1 modulo N, each into its

@@ -52,7 +52,7 @@ fn mismatch(file: &Path, expected: String) -> InputError {
 }
 
 /// The first line where two settings files differ, for the error that names it.
-fn first_difference(found: &str, expected: &str) -> String {
+pub fn first_difference(found: &str, expected: &str) -> String {
     let (mut f, mut e) = (found.lines(), expected.lines());
     loop {
         match (f.next(), e.next()) {
@@ -331,17 +331,35 @@ pub fn seed_of(study: &Study, unit: &Unit, dirs: &[PathBuf]) -> Result<Option<Ge
     let Some(from) = unit.seed_from else { return Ok(None) };
     let source = &study.units[from];
     let seed = seed_of(study, source, dirs)?;
-    let runs = read_unit(study, source, dirs, seed.as_ref(), true)?;
+    let runs = read_unit(study, source, dirs, seed.as_ref(), true).map_err(|e| match e {
+        InputError::Field { file, field, expected } => InputError::Field {
+            file,
+            field,
+            expected: format!(
+                "{expected} (`{}` starts from the best of `{}`'s runs: run them first)",
+                unit.name, source.name
+            ),
+        },
+        other => other,
+    })?;
     Ok(runs.get(best_run(&runs)).and_then(|r| r.champion.clone()))
 }
 
 /// `report.md` and `report.csv` of the units reported so far.
-pub fn write_report(study: &Study, reports: &[ExperimentReport], out: &Path) -> anyhow::Result<()> {
+pub fn write_report(
+    study: &Study,
+    reports: &[ExperimentReport],
+    out: &Path,
+    recordings: Option<&Path>,
+) -> anyhow::Result<()> {
     let interrupted =
         reports.len() < study.units.len() || reports.iter().any(|r| r.runs < study.file.replications);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     std::fs::create_dir_all(out)?;
-    write_atomic(&out.join("report.md"), report_md(&study.file, reports, total, interrupted).as_bytes())?;
+    write_atomic(
+        &out.join("report.md"),
+        report_md(&study.file, reports, total, interrupted, recordings).as_bytes(),
+    )?;
     write_atomic(&out.join("report.csv"), report_csv(reports).as_bytes())
 }
 
@@ -364,7 +382,7 @@ pub fn build(
     for (unit, runs) in study.units.iter().zip(&all) {
         reports.push(experiment_report(study, unit, runs, &out.join("figures"))?);
     }
-    write_report(study, &reports, out)?;
+    write_report(study, &reports, out, recordings)?;
     if let Some(dir) = recordings {
         for ((unit, runs), report) in study.units.iter().zip(&all).zip(&reports) {
             record(unit, runs, report, &dir.join(format!("{}.rrd", unit.name)))?;
@@ -449,11 +467,33 @@ pub fn tested_text(r: &ExperimentReport) -> String {
     )
 }
 
-fn report_md(repro: &StudyFile, reports: &[ExperimentReport], total_secs: f64, interrupted: bool) -> String {
+/// Whether every experiment of the study runs Table 1's settings, only in its own environment and
+/// mode (as the paper's Table 2 does).
+fn table1_settings(repro: &StudyFile) -> bool {
+    repro.settings.is_empty()
+        && repro.grid.is_empty()
+        && repro
+            .experiments
+            .iter()
+            .all(|e| e.seed_from.is_none() && e.settings.keys().all(|k| k == "environment" || k == "mode"))
+}
+
+fn report_md(
+    repro: &StudyFile,
+    reports: &[ExperimentReport],
+    total_secs: f64,
+    interrupted: bool,
+    recordings: Option<&Path>,
+) -> String {
     let mut s = format!("# {}\n\n", repro.title);
+    let settings = if table1_settings(repro) {
+        "Table 1's settings"
+    } else {
+        "Table 1's settings with the study's changes (each run folder's `settings.toml` holds them all)"
+    };
     let _ = writeln!(
         s,
-        "{} replications per experiment (seeds {} to {}), Table 1's settings. Fitness at each generation: \
+        "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
          mean ± standard deviation over the replications (sample standard deviation). The best individual \
          of each experiment (the best of its runs' final bests) is tested over {} lives from random poses: \
          its mean fitness, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
@@ -474,7 +514,7 @@ fn report_md(repro: &StudyFile, reports: &[ExperimentReport], total_secs: f64, i
         let _ = write!(header, " best @{g} | average @{g} |");
         rule.push_str("---|---|");
     }
-    header.push_str(" tested: fitness | killed | blocked moves | recharges | wall time |");
+    header.push_str(" tested: fitness | killed | blocked moves | recharges | run time |");
     rule.push_str("---|---|---|---|---|");
     let _ = writeln!(s, "{header}\n{rule}");
     for r in reports {
@@ -488,16 +528,20 @@ fn report_md(repro: &StudyFile, reports: &[ExperimentReport], total_secs: f64, i
             r.test_mean_fitness, r.test_kills, r.test_lives, r.test_collisions, r.test_recharges, r.wall_secs
         );
     }
-    let _ = writeln!(s, "\nTotal wall time: {total_secs:.1} s.\n\n## Experiments\n");
+    let _ =
+        writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
     for r in reports {
         let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
             format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
         });
+        let recording = recordings.map_or(String::new(), |dir| {
+            format!(" Recording: `{}`.", dir.join(format!("{}.rrd", r.name)).display())
+        });
         let _ = writeln!(
             s,
-            "### {}\n\n{}.{seeded} Best individual from run {}. Recording: `recordings/{}.rrd`.\n\n\
+            "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
              ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n",
-            r.name, r.title, r.best_run, r.name, r.name, r.name, r.name
+            r.name, r.title, r.best_run, r.name, r.name, r.name
         );
         if let Some(p) = &r.pareto {
             let _ = writeln!(

@@ -19,20 +19,34 @@ fn field(name: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: name.into(), expected: expected.into() }
 }
 
+/// The study's runs, one a line: index, unit, replication, folder, title (with the grid cell). A
+/// reader that stops early (`| head`) is not an error.
+fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    for run in &study.runs {
+        let unit = &study.units[run.unit];
+        let line = writeln!(
+            stdout,
+            "{}\t{}\t{}\t{}\t{}",
+            run.index,
+            unit.name,
+            run.replication + 1,
+            study.folder(out, run).display(),
+            unit.title
+        );
+        match line {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(ExitCode::SUCCESS),
+            other => other?,
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(args.config.as_deref(), Overrides::from(&args))?;
     if args.list {
-        for run in &study.runs {
-            let unit = &study.units[run.unit];
-            println!(
-                "{}\t{}\t{}\t{}",
-                run.index,
-                unit.name,
-                run.replication + 1,
-                study.folder(&args.out, run).display()
-            );
-        }
-        return Ok(ExitCode::SUCCESS);
+        return list(&study, &args.out);
     }
     if args.report_only {
         return report_from(&study, std::slice::from_ref(&args.out), &args.out, &args.recordings);
@@ -97,9 +111,59 @@ fn report_from(
     Ok(ExitCode::SUCCESS)
 }
 
+/// Where a run of a share stands in its folder.
+enum Progress {
+    Fresh,
+    /// Stopped before its end (Ctrl-C, a scheduler's SIGTERM or SIGKILL): it goes on from its
+    /// checkpoint, to the files it would have written in one go.
+    Resume(run::Checkpoint),
+    Done,
+}
+
+/// What `dir` holds of a run the study gives `expected`'s settings: a folder with other settings
+/// is not overwritten (it is another study's, or was run with other flags).
+fn progress(dir: &std::path::Path, expected: &crate::sim::Sim) -> Result<Progress, InputError> {
+    let settings_path = dir.join(run::SETTINGS_FILE);
+    if !settings_path.is_file() {
+        return Ok(Progress::Fresh);
+    }
+    let (found, want) = (crate::error::read_text(&settings_path)?, expected.settings.to_toml());
+    if found != want {
+        return Err(InputError::Field {
+            file: settings_path.display().to_string(),
+            field: "settings".into(),
+            expected: format!(
+                "the settings the study gives this run: {} (the folder belongs to another study or was run \
+                 with other flags; give another --out, or remove the folder)",
+                report::first_difference(&found, &want)
+            ),
+        });
+    }
+    let record_path = dir.join(run::RUN_FILE);
+    if record_path.is_file() {
+        let record: run::RunRecord =
+            serde_json::from_str(&crate::error::read_text(&record_path)?).map_err(|e| {
+                InputError::Syntax { file: record_path.display().to_string(), message: e.to_string() }
+            })?;
+        if record.completed {
+            return Ok(Progress::Done);
+        }
+    }
+    if dir.join(run::CHECKPOINT_FILE).is_file() {
+        let cp = run::Checkpoint::load(dir)?;
+        let len = expected.settings.controller.genome_len();
+        if !cp.genomes.is_empty() && cp.genomes.iter().all(|g| g.0.len() == len) {
+            return Ok(Progress::Resume(cp));
+        }
+    }
+    Ok(Progress::Fresh)
+}
+
 /// A share of the study's runs, each into its own folder, with neither recording nor report: the
 /// jobs of a scheduler's array share nothing but the file system, where each writes only its runs'
-/// folders. A seeded run reads the best of the runs it is seeded from, which must be done.
+/// folders. A seeded run reads the best of the runs it is seeded from, which must be done. A run
+/// already done is kept and one stopped early goes on, so a job run again (requeued after a time
+/// limit, or a second wave) redoes nothing.
 fn run_share(
     study: &Study,
     runs: &[RunSpec],
@@ -107,17 +171,34 @@ fn run_share(
     pool: &rayon::ThreadPool,
 ) -> anyhow::Result<ExitCode> {
     let dirs = [args.out.clone()];
-    // Every input is checked before any run starts: a seeded run's source must be there.
+    // Every input is checked before any run starts: a seeded run's source must be there, and no
+    // folder of another study is in the way.
     let mut planned = Vec::new();
+    let mut done = 0;
     for spec in runs {
         let unit = &study.units[spec.unit];
         let seed = report::seed_of(study, unit, &dirs)?;
-        planned.push((spec, report::expected_sim(study, spec, seed.as_ref())?));
+        let sim = report::expected_sim(study, spec, seed.as_ref())?;
+        match progress(&study.folder(&args.out, spec), &sim)? {
+            Progress::Done => done += 1,
+            Progress::Fresh => planned.push((spec, sim, None)),
+            Progress::Resume(cp) => planned.push((spec, sim, Some(cp))),
+        }
+    }
+    if done > 0 {
+        eprintln!(
+            "{done} of the {} runs are done already and kept (remove a run's folder to run it again)",
+            runs.len()
+        );
     }
     let logger = Logger::disabled();
-    for (spec, sim) in &planned {
+    let ran = planned.len();
+    for (spec, sim, resume) in planned {
         let folder = RunFolder::create(&study.folder(&args.out, spec))?;
         let name = format!("run {} ({} #{})", spec.index, study.units[spec.unit].name, spec.replication + 1);
+        if let Some(cp) = &resume {
+            eprintln!("{name}: resuming at generation {}", cp.next_generation);
+        }
         let plan = RunPlan {
             kind: RunKind::Replication { run: spec.replication + 1, of: study.file.replications },
             logger: &logger,
@@ -125,10 +206,10 @@ fn run_share(
             bar: progress_bar(sim.settings.ga.generations as u64 + 1, &name),
             before_last_files: None,
         };
-        let outcome = run::run_one(sim, pool, &folder, &plan, None)?;
+        let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
         plan.bar.finish();
         if !outcome.completed {
-            eprintln!("neurogen: interrupted during {name}: its folder resumes with `evolve --resume`");
+            eprintln!("neurogen: interrupted during {name}: the same command goes on from where it stopped");
             return Ok(ExitCode::from(130));
         }
         if let Some(summary) = outcome.summary {
@@ -136,8 +217,7 @@ fn run_share(
         }
     }
     eprintln!(
-        "{} runs into {}; the report: `neurogen report` with the same --config and flags",
-        planned.len(),
+        "{ran} runs into {}; the report: `neurogen report` with the same --config and flags",
         args.out.display()
     );
     Ok(ExitCode::SUCCESS)
@@ -151,6 +231,7 @@ fn run_all(
     pool: &rayon::ThreadPool,
     connect: Option<String>,
 ) -> anyhow::Result<ExitCode> {
+    let started = std::time::Instant::now();
     let dirs = [args.out.clone()];
     std::fs::create_dir_all(&args.out)?;
     let mut reports: Vec<ExperimentReport> = Vec::new();
@@ -224,11 +305,12 @@ fn run_all(
             break;
         }
     }
-    report::write_report(study, &reports, &args.out)?;
+    report::write_report(study, &reports, &args.out, Some(&args.recordings))?;
     print_summary(&reports);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     eprintln!(
-        "reproduction in {total:.1} s of runs: {} and report.csv, figures in {}, recordings in {}",
+        "reproduction in {:.1} s ({total:.1} s of runs): {} and report.csv, figures in {}, recordings in {}",
+        started.elapsed().as_secs_f64(),
         args.out.join("report.md").display(),
         args.out.join("figures").display(),
         args.recordings.display()
@@ -240,7 +322,7 @@ fn print_summary(reports: &[ExperimentReport]) {
     for r in reports {
         let last = r.at.last();
         eprintln!(
-            "{}: best {} average {} at generation {}; tested best: {:.3} over {} lives, {} killed, {} blocked moves ({:.1} s)",
+            "{}: best {} average {} at generation {}; tested best: {:.3} over {} lives, {} killed, {} blocked moves ({:.1} s of runs)",
             r.name,
             last.map_or("-".into(), |a| format!("{:.3}±{:.3}", a.1, a.2)),
             last.map_or("-".into(), |a| format!("{:.3}±{:.3}", a.3, a.4)),

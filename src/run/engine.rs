@@ -28,7 +28,7 @@ pub fn catch_interrupt() {
             // Never exit from here: the recording's footer is written when the stream is dropped.
             if !INTERRUPTED.swap(true, Ordering::SeqCst) {
                 eprintln!(
-                    "\nneurogen: interrupted: finishing the generation under way and closing the recording"
+                    "\nneurogen: interrupted: finishing the generation under way, then closing the files and the recording"
                 );
             }
         }) {

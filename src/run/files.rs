@@ -293,7 +293,7 @@ impl PopulationWriter {
             PopulationFile::Gzip => {
                 let text = std::fs::read(&self.partial)
                     .with_context(|| format!("cannot read {}", self.partial.display()))?;
-                let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+                let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
                 gz.write_all(&text)?;
                 write_atomic(&self.dir.join(POPULATION_GZ_FILE), &gz.finish()?)?;
                 std::fs::remove_file(&self.partial)

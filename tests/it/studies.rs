@@ -46,13 +46,13 @@ fn without_times(path: &Path) -> String {
     let mut out = String::new();
     for line in text.lines() {
         let line = line.to_string();
-        // The markdown's "| 1.2 s |" cells and "Total wall time: 3.4 s."; the CSV's last column.
+        // The markdown's "| 1.2 s |" cells and "Run time, ...: 3.4 s."; the CSV's last column.
         let line = match line.rfind(" s |") {
             Some(end) => {
                 let start = line[..end].rfind("| ").map_or(0, |i| i + 2);
                 format!("{}T{}", &line[..start], &line[end..])
             }
-            None if line.starts_with("Total wall time") => "Total wall time: T".to_string(),
+            None if line.starts_with("Run time") => "Run time: T".to_string(),
             None if path.extension().is_some_and(|e| e == "csv") => match line.rfind(',') {
                 Some(i) => line[..i].to_string(),
                 None => line,
@@ -108,16 +108,18 @@ fn a_study_in_shards_reports_as_one_reproduce_does() {
         .arg(&config)
         .arg(dir.join("shared"))
         .arg("--recordings")
-        .arg(dir.join("recordings-shards"))
+        .arg(dir.join("recordings"))
         .output()
         .unwrap());
+    let rrd = crate::common::rrd::Rrd::read(&dir.join("recordings/env2-g02.rrd"));
+    assert!(rrd.entity_paths().contains("/after/robot") && rrd.entity_paths().contains("/fitness/run_2"));
     ok(neurogen()
         .args(["reproduce", "--config"])
         .arg(&config)
         .arg("--out")
         .arg(dir.join("one"))
         .arg("--recordings")
-        .arg(dir.join("recordings-one"))
+        .arg(dir.join("recordings"))
         .output()
         .unwrap());
     for f in ["report.md", "report.csv"] {
@@ -138,8 +140,6 @@ fn a_study_in_shards_reports_as_one_reproduce_does() {
     for f in ["env2-g01-a-fitness.png", "env3-g02-c-after.png"] {
         assert!(dir.join("shared/figures").join(f).is_file(), "{f}");
     }
-    let rrd = crate::common::rrd::Rrd::read(&dir.join("recordings-shards/env2-g02.rrd"));
-    assert!(rrd.entity_paths().contains("/after/robot") && rrd.entity_paths().contains("/fitness/run_2"));
 }
 
 #[test]
@@ -179,6 +179,14 @@ fn shards_and_reports_refuse_bad_input() {
             .unwrap()
     };
     ok(half("1/2", "3"));
+    // The same shard with another seed does not overwrite the first one's folders.
+    let settings = dir.join("mixed/env2-g01/run_1/settings.toml");
+    let before = std::fs::read(&settings).unwrap();
+    let o = half("1/2", "4");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("settings.toml") && stderr.contains("seed"), "{stderr}");
+    assert_eq!(std::fs::read(&settings).unwrap(), before, "the first study's folder is kept");
     ok(half("2/2", "4"));
     let report = |dirs: &[PathBuf]| {
         neurogen()
@@ -225,4 +233,164 @@ fn shards_and_reports_refuse_bad_input() {
         .unwrap());
     ok(report(&[dir.join("whole"), dir.join("elsewhere")]));
     assert!(dir.join("report/report.md").is_file());
+}
+
+/// A study of two slower runs, to stop one of them part way.
+const SLOWER: &str = r#"
+title = "Two runs"
+seed = 21
+replications = 2
+test_lives = 3
+report_generations = [0, 200]
+
+[settings]
+environment = "env3"
+ga = { generations = 200, population = 300 }
+
+[[experiments]]
+name = "env3"
+"#;
+
+/// A job stopped by its scheduler (SIGTERM at a time limit) and started again goes on where it
+/// stopped: the run under way from its checkpoint, to the files it would have written in one go,
+/// and the runs done already kept; run once more, it does nothing.
+#[cfg(unix)]
+#[test]
+fn a_stopped_shard_started_again_goes_on_where_it_stopped() {
+    use std::time::{Duration, Instant};
+    let dir = temp_dir("studies-requeue");
+    let config = dir.join("slower.toml");
+    std::fs::write(&config, SLOWER).unwrap();
+    let shard = |out: &str, threads: &str| {
+        let mut c = neurogen();
+        c.args(["reproduce", "--config"]).arg(&config).args([
+            "--shard",
+            "1/1",
+            "--threads",
+            threads,
+            "--out",
+        ]);
+        c.arg(dir.join(out));
+        c
+    };
+    ok(shard("whole", "2").output().unwrap());
+
+    let mut child = shard("stopped", "1").stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let checkpoint = dir.join("stopped/env3/run_2/checkpoint.json");
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let next = std::fs::read_to_string(&checkpoint)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["next_generation"].as_u64());
+        if next.is_some_and(|n| n >= 5) {
+            break;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the shard ended before it could be stopped");
+        assert!(Instant::now() < deadline, "no checkpoint past generation 5 in run 2");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let term = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(term.success());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted during run 1"), "{stderr}");
+
+    let again = shard("stopped", "2").output().unwrap();
+    let stderr = ok_stderr(again);
+    assert!(stderr.contains("1 of the 2 runs are done already"), "{stderr}");
+    assert!(stderr.contains("resuming at generation"), "{stderr}");
+    for run in ["run_1", "run_2"] {
+        for f in ["settings.toml", "stats.csv", "population.csv", "best.json"] {
+            assert!(
+                std::fs::read(dir.join("whole/env3").join(run).join(f)).unwrap()
+                    == std::fs::read(dir.join("stopped/env3").join(run).join(f)).unwrap(),
+                "{run}/{f}: stopped and started again, as run in one go"
+            );
+        }
+    }
+    assert!(!checkpoint.exists(), "a finished run leaves no checkpoint");
+    let stderr = ok_stderr(shard("stopped", "2").output().unwrap());
+    assert!(stderr.contains("2 of the 2 runs are done already") && stderr.contains("0 runs"), "{stderr}");
+}
+
+fn ok_stderr(o: std::process::Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A study with a seeded experiment: the source first.
+const SEEDED: &str = r#"
+title = "Seeded"
+seed = 5
+replications = 2
+test_lives = 3
+report_generations = [0, 4]
+
+[settings]
+ga = { population = 16, generations = 4, final_candidates = 4, final_test_lives = 3 }
+
+[[experiments]]
+name = "avoid"
+settings = { environment = "env1" }
+
+[[experiments]]
+name = "home"
+settings = { environment = "env1", mode = "modular" }
+seed_from = "avoid"
+"#;
+
+/// Seeded experiments in two waves, as docs/studies.md runs them: a shard that reaches a seeded run
+/// before its source is done stops before running anything; the sources, then the whole study
+/// (keeping what is done), report as one `reproduce` does.
+#[test]
+fn a_seeded_study_runs_in_two_waves() {
+    let dir = temp_dir("studies-waves");
+    let config = dir.join("seeded.toml");
+    std::fs::write(&config, SEEDED).unwrap();
+    let shard = |extra: &[&str]| {
+        neurogen()
+            .args(["reproduce", "--config"])
+            .arg(&config)
+            .args(["--shard", "1/1", "--out"])
+            .arg(dir.join("waves"))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = shard(&[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`home` starts from the best of `avoid`'s runs"), "{stderr}");
+    assert!(!dir.join("waves").exists(), "nothing run, nothing written");
+
+    ok_stderr(shard(&["--experiments", "avoid"]));
+    let stderr = ok_stderr(shard(&[]));
+    assert!(stderr.contains("2 of the 4 runs are done already"), "{stderr}");
+    let recordings = dir.join("recordings");
+    ok(neurogen()
+        .args(["report", "--config"])
+        .arg(&config)
+        .arg(dir.join("waves"))
+        .arg("--recordings")
+        .arg(&recordings)
+        .output()
+        .unwrap());
+    ok(neurogen()
+        .args(["reproduce", "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(dir.join("one"))
+        .arg("--recordings")
+        .arg(&recordings)
+        .output()
+        .unwrap());
+    for f in ["report.md", "report.csv"] {
+        let (a, b) = (without_times(&dir.join("waves").join(f)), without_times(&dir.join("one").join(f)));
+        assert_eq!(a, b, "{f}: two waves report as one reproduce does");
+    }
+    assert!(
+        without_times(&dir.join("waves/report.md")).contains("start from the best individual of `avoid`")
+    );
 }
