@@ -258,14 +258,17 @@ pub enum BenchPart {
     Reproduce,
 }
 
-#[derive(Args, Debug)]
-pub struct ReproduceArgs {
-    /// A reproduction file (default: the built-in assets/experiments/table2.toml).
+/// A study: its file and the flags that change its runs. Every share of a study (`--shard`,
+/// `--run-index`) and its report take the same.
+#[derive(Args, Debug, Clone, Default)]
+pub struct StudyArgs {
+    /// A study file (default: the built-in assets/experiments/table2.toml, the paper's Table 2).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Only these experiments, by name (e.g. set1-env2,set2-env1-modular).
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub experiments: Option<Vec<String>>,
+    /// Replications per experiment.
     #[arg(long)]
     pub replications: Option<usize>,
     /// Seed of the first replication (replication r uses seed + r).
@@ -277,6 +280,12 @@ pub struct ReproduceArgs {
     /// For a quicker look: individuals per generation.
     #[arg(long)]
     pub population: Option<usize>,
+}
+
+#[derive(Args, Debug)]
+pub struct ReproduceArgs {
+    #[command(flatten)]
+    pub study: StudyArgs,
     /// Output folder: per-run outputs, report.md, report.csv, figures/.
     #[arg(long, value_name = "DIR", default_value = "reproduction")]
     pub out: PathBuf,
@@ -310,28 +319,13 @@ pub struct ReproduceArgs {
 
 #[derive(Args, Debug)]
 pub struct ReportArgs {
-    /// The study's file, as given to `reproduce` (default: the built-in Table 2).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
+    /// The study's file and flags, as its runs were given them (`--experiments` reports only those).
+    #[command(flatten)]
+    pub study: StudyArgs,
     /// The folders that hold the study's run folders (`EXPERIMENT/run_R/`), e.g. one per machine
     /// (default: reproduction). A run is taken from the first that has it.
     #[arg(value_name = "DIR")]
     pub dirs: Vec<PathBuf>,
-    /// The same --experiments as the runs were given.
-    #[arg(long, value_delimiter = ',', value_name = "LIST")]
-    pub experiments: Option<Vec<String>>,
-    /// The same --replications as the runs were given.
-    #[arg(long)]
-    pub replications: Option<usize>,
-    /// The same --seed as the runs were given.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// The same --generations as the runs were given.
-    #[arg(long)]
-    pub generations: Option<usize>,
-    /// The same --population as the runs were given.
-    #[arg(long)]
-    pub population: Option<usize>,
     /// Where report.md, report.csv and figures/ go (default: the first DIR).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,

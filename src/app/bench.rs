@@ -202,12 +202,7 @@ fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
 fn reproduction_cost() -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-reproduce-{}", std::process::id()));
     let args = crate::cli::ReproduceArgs {
-        config: None,
-        experiments: None,
-        replications: None,
-        seed: None,
-        generations: None,
-        population: None,
+        study: crate::cli::StudyArgs::default(),
         out: dir.join("out"),
         recordings: dir.join("recordings"),
         threads: 0,

@@ -44,7 +44,7 @@ fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
 }
 
 pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
-    let study = Study::load(args.config.as_deref(), Overrides::from(&args))?;
+    let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     if args.list {
         return list(&study, &args.out);
     }
@@ -80,14 +80,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
 
 /// `neurogen report`: the report of a study from its run folders, wherever they were run.
 pub fn report_command(args: ReportArgs) -> anyhow::Result<ExitCode> {
-    let overrides = Overrides {
-        replications: args.replications,
-        seed: args.seed,
-        experiments: args.experiments.clone(),
-        generations: args.generations,
-        population: args.population,
-    };
-    let study = Study::load(args.config.as_deref(), overrides)?;
+    let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     let dirs = if args.dirs.is_empty() { vec![PathBuf::from("reproduction")] } else { args.dirs.clone() };
     let out = args.out.clone().unwrap_or_else(|| dirs[0].clone());
     report_from(&study, &dirs, &out, &args.recordings)

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::brain::Genome;
-use crate::cli::ReproduceArgs;
+use crate::cli::StudyArgs;
 use crate::error::InputError;
 use crate::spec::{SeedGenome, Settings};
 
@@ -87,8 +87,8 @@ pub struct Overrides {
     pub population: Option<usize>,
 }
 
-impl From<&ReproduceArgs> for Overrides {
-    fn from(a: &ReproduceArgs) -> Overrides {
+impl From<&StudyArgs> for Overrides {
+    fn from(a: &StudyArgs) -> Overrides {
         Overrides {
             replications: a.replications,
             seed: a.seed,
