@@ -111,21 +111,35 @@ pub struct ChampionRecord {
     pub test_collisions: usize,
 }
 
+/// The data rows of `stats.csv` or `population.csv`, whose header gives the number of fields (ten,
+/// then the genes g0, g1, ...): each row's line number and fields, or the error that names a row
+/// with another number.
+fn csv_rows<'a>(
+    text: &'a str,
+    origin: &'a str,
+) -> impl Iterator<Item = Result<(usize, Vec<&'a str>), InputError>> + 'a {
+    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
+    text.lines().enumerate().skip(1).map(move |(n, line)| {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() == fields {
+            Ok((n + 1, f))
+        } else {
+            Err(line_error(origin, n + 1, &format!("{fields} comma-separated fields, as the header has")))
+        }
+    })
+}
+
+fn line_error(origin: &str, line: usize, what: &str) -> InputError {
+    InputError::Line { file: origin.into(), line, message: format!("expected {what}") }
+}
+
 /// A run's `stats.csv` read back: each generation's statistics and its best individual (its index
 /// in the generation is not kept there: 0).
 pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, InputError> {
     let mut out = Vec::new();
-    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
-    for (n, line) in text.lines().enumerate().skip(1) {
-        let bad = |what: &str| InputError::Line {
-            file: origin.into(),
-            line: n + 1,
-            message: format!("expected {what}"),
-        };
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != fields {
-            return Err(bad(&format!("{fields} comma-separated fields, as the header has")));
-        }
+    for row in csv_rows(text, origin) {
+        let (line, f) = row?;
+        let bad = |what: &str| line_error(origin, line, what);
         let float = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
         let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
         let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
@@ -135,7 +149,7 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
                 Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in best_kill"))?)
             }
         };
-        let genes = (10..fields).map(single).collect::<Result<Vec<f32>, _>>()?;
+        let genes = (10..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
         out.push(GenerationStats {
             generation: whole(0)?,
             best: float(1)?,
@@ -353,18 +367,9 @@ pub fn population_rows(
     mut keep: impl FnMut(usize, usize) -> bool,
 ) -> Result<Vec<PopulationRow>, InputError> {
     let mut rows = Vec::new();
-    // The header gives the genome's length: ten columns, then g0, g1, ...
-    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
-    for (n, line) in text.lines().enumerate().skip(1) {
-        let bad = |what: &str| InputError::Line {
-            file: origin.into(),
-            line: n + 1,
-            message: format!("expected {what}"),
-        };
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != fields {
-            return Err(bad(&format!("{fields} comma-separated fields, as the header has")));
-        }
+    for row in csv_rows(text, origin) {
+        let (line, f) = row?;
+        let bad = |what: &str| line_error(origin, line, what);
         let int =
             |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers in the first three fields"));
         let num = |i: usize| {
@@ -372,7 +377,7 @@ pub fn population_rows(
         };
         let (g, r) = (int(0)?, int(1)?);
         if keep(g, r) {
-            let genes = (10..fields).map(num).collect::<Result<Vec<f32>, _>>()?;
+            let genes = (10..f.len()).map(num).collect::<Result<Vec<f32>, _>>()?;
             rows.push(PopulationRow {
                 generation: g,
                 rank: r,
