@@ -36,6 +36,22 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 
 /// Draws a figure to `<base>.svg` and `<base>.png` (the same drawing code through both
 /// backends); returns both paths.
+/// The series' labels in a box, in every figure's style.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, font_px))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(draw_err)
+}
+
 fn both(
     base: &Path,
     size: (u32, u32),
@@ -118,14 +134,7 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
             .map_err(draw_err)?
             .label(label("average"))
             .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], AVERAGE.stroke_width(3)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(draw_err)?;
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
         Ok(())
     }
     both(base, FIGURE_PX, |root| draw(root, title, runs), |root| draw(root, title, runs))
@@ -178,16 +187,12 @@ pub fn pareto(base: &Path, title: &str, p: &Pareto) -> anyhow::Result<[PathBuf; 
         chart
             .draw_series(front.iter().map(|q| Circle::new(xy(q), 5, BEST.filled())))
             .map_err(draw_err)?
-            .label(format!("first front ({} individuals)", front.len()))
+            .label(match front.len() {
+                1 => "first front (1 individual)".to_string(),
+                n => format!("first front ({n} individuals)"),
+            })
             .legend(|(x, y)| Circle::new((x + 10, y), 5, BEST.filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font((FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(draw_err)?;
+        legend(&mut chart, SeriesLabelPosition::LowerLeft, 16)?;
         Ok(())
     }
     both(base, (640, 640), |root| draw(root, title, p), |root| draw(root, title, p))
@@ -340,14 +345,7 @@ pub fn path(
                 BLACK.stroke_width(3),
             )])
             .map_err(draw_err)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(draw_err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
         Ok(())
     }
     let aspect = env.arena.height_mm / env.arena.width_mm;
