@@ -6,9 +6,9 @@ use libfuzzer_sys::fuzz_target;
 use neurogen::brain::Genome;
 use neurogen::rng::{Stream, stream};
 use neurogen::sensors::SensorTables;
-use neurogen::spec::Settings;
 use neurogen::sim::{Life, Sim};
 use neurogen::spec::EnvironmentSpec;
+use neurogen::spec::Settings;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
@@ -16,10 +16,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut settings) = Settings::defaults() else { return };
     settings.ga.start_pose_attempts = settings.ga.start_pose_attempts.min(200);
     let Ok(tables) = SensorTables::builtin(settings.sensors.distance_lookup) else { return };
+    let genome = Genome(vec![1.0; settings.controller.genome_len()]);
     let Ok(sim) = Sim::new(settings, env, tables) else { return };
     let mut rng = stream(1, &[Stream::Test as u64]);
     let Some(start) = sim.random_pose(&mut rng) else { return };
-    let genome = Genome([1.0; neurogen::brain::GENOME_LEN]);
     let mut life = Life::new(&sim, &genome, start);
     for _ in 0..50 {
         let record = life.step(&mut rng);
