@@ -3,6 +3,7 @@
 //! single `reproduce` makes; and the bad input of each.
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use crate::common::{neurogen, temp_dir};
 
@@ -35,9 +36,23 @@ fn study(dir: &Path) -> PathBuf {
     path
 }
 
-fn ok(o: std::process::Output) -> String {
+/// `neurogen SUBCOMMAND --config CONFIG`, for the caller to add the rest.
+fn with_config(subcommand: &str, config: &Path) -> Command {
+    let mut c = neurogen();
+    c.args([subcommand, "--config"]).arg(config);
+    c
+}
+
+/// The stdout of a command that must succeed.
+fn ok(o: Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The stderr (where the progress goes) of a command that must succeed.
+fn ok_stderr(o: Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A report with its wall times (the one thing that differs from run to run) blanked.
@@ -69,9 +84,8 @@ fn without_times(path: &Path) -> String {
 fn a_study_in_shards_reports_as_one_reproduce_does() {
     let dir = temp_dir("studies-shards");
     let config = study(&dir);
-    let listed = ok(neurogen()
-        .args(["reproduce", "--list", "--config"])
-        .arg(&config)
+    let listed = ok(with_config("reproduce", &config)
+        .arg("--list")
         .arg("--out")
         .arg(dir.join("shared"))
         .output()
@@ -90,9 +104,7 @@ fn a_study_in_shards_reports_as_one_reproduce_does() {
     // Three shards at once into one folder, as three jobs of an array on a shared file system.
     let shards: Vec<_> = (1..=3)
         .map(|i| {
-            neurogen()
-                .args(["reproduce", "--config"])
-                .arg(&config)
+            with_config("reproduce", &config)
                 .args(["--shard", &format!("{i}/3"), "--threads", "1", "--out"])
                 .arg(dir.join("shared"))
                 .output()
@@ -103,9 +115,7 @@ fn a_study_in_shards_reports_as_one_reproduce_does() {
         ok(o);
     }
     assert!(!dir.join("shared/report.md").exists(), "a shard writes no report");
-    ok(neurogen()
-        .args(["report", "--config"])
-        .arg(&config)
+    ok(with_config("report", &config)
         .arg(dir.join("shared"))
         .arg("--recordings")
         .arg(dir.join("recordings"))
@@ -113,9 +123,7 @@ fn a_study_in_shards_reports_as_one_reproduce_does() {
         .unwrap());
     let rrd = crate::common::rrd::Rrd::read(&dir.join("recordings/env2-g02.rrd"));
     assert!(rrd.entity_paths().contains("/after/robot") && rrd.entity_paths().contains("/fitness/run_2"));
-    ok(neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&config)
+    ok(with_config("reproduce", &config)
         .arg("--out")
         .arg(dir.join("one"))
         .arg("--recordings")
@@ -148,20 +156,13 @@ fn shards_and_reports_refuse_bad_input() {
     let config = study(&dir);
     for shard in ["0/0", "4/3", "0/2", "x"] {
         let out = dir.join(format!("shard-{}", shard.replace('/', "-")));
-        let o = neurogen()
-            .args(["reproduce", "--config"])
-            .arg(&config)
-            .args(["--shard", shard, "--out"])
-            .arg(&out)
-            .output()
-            .unwrap();
+        let o =
+            with_config("reproduce", &config).args(["--shard", shard, "--out"]).arg(&out).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "--shard {shard}: {}", String::from_utf8_lossy(&o.stderr));
         assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
         assert!(!out.exists(), "--shard {shard} wrote nothing");
     }
-    let o = neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&config)
+    let o = with_config("reproduce", &config)
         .args(["--run-index", "8", "--out"])
         .arg(dir.join("ri"))
         .output()
@@ -170,9 +171,7 @@ fn shards_and_reports_refuse_bad_input() {
 
     // A study run in two halves, one with another seed: not one study.
     let half = |i: &str, seed: &str| {
-        neurogen()
-            .args(["reproduce", "--config"])
-            .arg(&config)
+        with_config("reproduce", &config)
             .args(["--shard", i, "--seed", seed, "--out"])
             .arg(dir.join("mixed"))
             .output()
@@ -189,9 +188,7 @@ fn shards_and_reports_refuse_bad_input() {
     assert_eq!(std::fs::read(&settings).unwrap(), before, "the first study's folder is kept");
     ok(half("2/2", "4"));
     let report = |dirs: &[PathBuf]| {
-        neurogen()
-            .args(["report", "--config"])
-            .arg(&config)
+        with_config("report", &config)
             .args(dirs)
             .arg("--out")
             .arg(dir.join("report"))
@@ -210,9 +207,7 @@ fn shards_and_reports_refuse_bad_input() {
     assert!(!dir.join("report").exists(), "nothing written");
 
     // A missing run is named, with the command that runs it.
-    ok(neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&config)
+    ok(with_config("reproduce", &config)
         .args(["--shard", "1/1", "--out"])
         .arg(dir.join("whole"))
         .output()
@@ -224,9 +219,7 @@ fn shards_and_reports_refuse_bad_input() {
     assert!(stderr.contains("run 5") && stderr.contains("--run-index 5"), "{stderr}");
     assert!(!dir.join("report").exists() && !dir.join("report-recordings").exists(), "nothing written");
     // Found in a second folder (another machine's copy), the report is whole again.
-    ok(neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&config)
+    ok(with_config("reproduce", &config)
         .args(["--run-index", "5", "--out"])
         .arg(dir.join("elsewhere"))
         .output()
@@ -262,15 +255,8 @@ fn a_stopped_shard_started_again_goes_on_where_it_stopped() {
     let config = dir.join("slower.toml");
     std::fs::write(&config, SLOWER).unwrap();
     let shard = |out: &str, threads: &str| {
-        let mut c = neurogen();
-        c.args(["reproduce", "--config"]).arg(&config).args([
-            "--shard",
-            "1/1",
-            "--threads",
-            threads,
-            "--out",
-        ]);
-        c.arg(dir.join(out));
+        let mut c = with_config("reproduce", &config);
+        c.args(["--shard", "1/1", "--threads", threads, "--out"]).arg(dir.join(out));
         c
     };
     ok(shard("whole", "2").output().unwrap());
@@ -290,7 +276,7 @@ fn a_stopped_shard_started_again_goes_on_where_it_stopped() {
         assert!(Instant::now() < deadline, "no checkpoint past generation 5 in run 2");
         std::thread::sleep(Duration::from_millis(5));
     }
-    let term = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    let term = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(term.success());
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -313,11 +299,6 @@ fn a_stopped_shard_started_again_goes_on_where_it_stopped() {
     assert!(!checkpoint.exists(), "a finished run leaves no checkpoint");
     let stderr = ok_stderr(shard("stopped", "2").output().unwrap());
     assert!(stderr.contains("2 of the 2 runs are done already") && stderr.contains("0 runs"), "{stderr}");
-}
-
-fn ok_stderr(o: std::process::Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// A study with a seeded experiment: the source first.
@@ -350,9 +331,7 @@ fn a_seeded_study_runs_in_two_waves() {
     let config = dir.join("seeded.toml");
     std::fs::write(&config, SEEDED).unwrap();
     let shard = |extra: &[&str]| {
-        neurogen()
-            .args(["reproduce", "--config"])
-            .arg(&config)
+        with_config("reproduce", &config)
             .args(["--shard", "1/1", "--out"])
             .arg(dir.join("waves"))
             .args(extra)
@@ -369,17 +348,13 @@ fn a_seeded_study_runs_in_two_waves() {
     let stderr = ok_stderr(shard(&[]));
     assert!(stderr.contains("2 of the 4 runs are done already"), "{stderr}");
     let recordings = dir.join("recordings");
-    ok(neurogen()
-        .args(["report", "--config"])
-        .arg(&config)
+    ok(with_config("report", &config)
         .arg(dir.join("waves"))
         .arg("--recordings")
         .arg(&recordings)
         .output()
         .unwrap());
-    ok(neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&config)
+    ok(with_config("reproduce", &config)
         .arg("--out")
         .arg(dir.join("one"))
         .arg("--recordings")
