@@ -106,7 +106,8 @@ pub struct ExperimentArgs {
     /// Folder with wall.sam, round.sam, small.sam and light.sam (default: the built-in tables).
     #[arg(long, value_name = "DIR")]
     pub tables: Option<PathBuf>,
-    #[arg(long)]
+    /// Seed of every random draw of the run (0 to 2^63 - 1).
+    #[arg(long, value_parser = seed_value)]
     pub seed: Option<u64>,
     #[arg(long, allow_negative_numbers = true)]
     pub population: Option<i64>,
@@ -133,24 +134,29 @@ pub struct ExperimentArgs {
 pub struct EvolveArgs {
     #[command(flatten)]
     pub experiment: ExperimentArgs,
-    /// Worker threads for evaluation (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads for evaluation (0: one per core; at most 1024). Results do not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = threads_value)]
     pub threads: usize,
     /// Output folder (default: runs/<name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Continue a run that was stopped (killed, or Ctrl-C) from its folder's last checkpoint: the
-    /// results are those the uninterrupted run would have had.
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "env", "seed", "population", "generations", "out"])]
+    /// results are those the uninterrupted run would have had. Its settings are the folder's own,
+    /// so no experiment flag goes with it.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["ExperimentArgs", "out", "replace"])]
     pub resume: Option<PathBuf>,
+    /// Overwrite a run of other settings in the output folder (without it, such a folder is
+    /// refused).
+    #[arg(long)]
+    pub replace: bool,
     #[command(flatten)]
     pub record: RecordArgs,
     /// Record nothing (no default recordings/<name>.rrd).
     #[arg(long, conflicts_with_all = ["save", "spawn", "connect", "replay_every"])]
     pub no_recording: bool,
     /// Also replay the best of every Nth generation into the recording.
-    #[arg(long, value_name = "N")]
-    pub replay_every: Option<usize>,
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub replay_every: Option<u64>,
 }
 
 #[derive(Args, Debug)]
@@ -185,11 +191,11 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "X,Y,DEG", value_delimiter = ',', allow_negative_numbers = true)]
     pub pose: Option<Vec<f32>>,
     /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
-    #[arg(long)]
+    #[arg(long, value_parser = seed_value)]
     pub seed: Option<u64>,
-    /// Life steps (default: the settings' life_steps).
-    #[arg(long)]
-    pub steps: Option<usize>,
+    /// Life steps (default: the settings' life_steps; 1 to 1000000).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub steps: Option<u64>,
     #[command(flatten)]
     pub record: RecordArgs,
 }
@@ -205,11 +211,11 @@ pub struct TestArgs {
     /// Environments: env1, env2, env3 or files, comma-separated (default: each genome's own).
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub env: Option<Vec<String>>,
-    /// Lives per genome and environment.
-    #[arg(long, default_value_t = 20)]
-    pub lives: usize,
+    /// Lives per genome and environment (1 to 100000).
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub lives: u64,
     /// Seed of the start poses (and sensor noise): the same poses for every genome.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = seed_value)]
     pub seed: u64,
     /// Settings for the --genome files (default: the built-in defaults); a --run uses its own.
     #[arg(long, value_name = "FILE")]
@@ -218,10 +224,10 @@ pub struct TestArgs {
     #[arg(long, value_name = "DIR", default_value = "test-results")]
     pub out: PathBuf,
     /// With a recording: only each genome's K worst lives in each environment.
-    #[arg(long, value_name = "K")]
-    pub worst: Option<usize>,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    pub worst: Option<u64>,
+    /// Worker threads (0: one per core; at most 1024). Results do not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = threads_value)]
     pub threads: usize,
     /// Record the lives (nothing is recorded without one of these).
     #[command(flatten)]
@@ -230,12 +236,12 @@ pub struct TestArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Seconds to measure each figure for.
-    #[arg(long, default_value_t = 1.0)]
+    /// Seconds to measure each figure for (above 0, at most 3600).
+    #[arg(long, default_value_t = 1.0, value_parser = seconds_value)]
     pub seconds: f64,
-    /// Repetitions; the median is printed.
-    #[arg(long, default_value_t = 5)]
-    pub repeats: usize,
+    /// Repetitions; the median is printed (1 to 1000).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub repeats: u64,
     /// Only these figures (default: all).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
     pub only: Option<Vec<BenchPart>>,
@@ -268,11 +274,11 @@ pub struct StudyArgs {
     /// Only these experiments, by name (e.g. set1-env2,set2-env1-modular).
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub experiments: Option<Vec<String>>,
-    /// Replications per experiment.
-    #[arg(long)]
-    pub replications: Option<usize>,
+    /// Replications per experiment (1 to 1000).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub replications: Option<u64>,
     /// Seed of the first replication (replication r uses seed + r).
-    #[arg(long)]
+    #[arg(long, value_parser = seed_value)]
     pub seed: Option<u64>,
     /// For a quicker look: generations per run (the report's generations past it are left out).
     #[arg(long)]
@@ -289,12 +295,17 @@ pub struct ReproduceArgs {
     /// Output folder: per-run outputs, report.md, report.csv, figures/.
     #[arg(long, value_name = "DIR", default_value = "reproduction")]
     pub out: PathBuf,
-    /// Where the recordings go, one per experiment.
-    #[arg(long, value_name = "DIR", default_value = "recordings")]
-    pub recordings: PathBuf,
-    /// Worker threads for evaluation (0: one per core).
-    #[arg(long, default_value_t = 0)]
+    /// Where the recordings go, one per experiment (default: OUT/recordings, where the report
+    /// links them).
+    #[arg(long, value_name = "DIR")]
+    pub recordings: Option<PathBuf>,
+    /// Worker threads for evaluation (0: one per core; at most 1024).
+    #[arg(long, default_value_t = 0, value_parser = threads_value)]
     pub threads: usize,
+    /// Run over run folders of other settings, replacing them (without it, such folders are
+    /// refused before any run).
+    #[arg(long, conflicts_with_all = ["list", "report_only"])]
+    pub replace: bool,
     /// Also start a viewer and stream every experiment to it.
     #[arg(long)]
     pub spawn: bool,
@@ -329,7 +340,35 @@ pub struct ReportArgs {
     /// Where report.md, report.csv and figures/ go (default: the first DIR).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Where the recordings go, one per experiment.
-    #[arg(long, value_name = "DIR", default_value = "recordings")]
-    pub recordings: PathBuf,
+    /// Where the recordings go, one per experiment (default: OUT/recordings, where the report
+    /// links them).
+    #[arg(long, value_name = "DIR")]
+    pub recordings: Option<PathBuf>,
+}
+
+/// The largest seed: settings files are TOML, whose integers are signed 64-bit.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+/// The most evaluation threads a run may start.
+pub const MAX_THREADS: usize = 1024;
+
+fn seed_value(text: &str) -> Result<u64, String> {
+    match text.trim().parse::<u64>() {
+        Ok(v) if v <= MAX_SEED => Ok(v),
+        Ok(v) => Err(format!("a seed from 0 to {MAX_SEED} (2^63 - 1), not {v}")),
+        Err(_) => Err(format!("a whole number from 0 to {MAX_SEED}, not `{text}`")),
+    }
+}
+
+fn threads_value(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(v) if v <= MAX_THREADS => Ok(v),
+        _ => Err(format!("a number of threads from 0 (one per core) to {MAX_THREADS}, not `{text}`")),
+    }
+}
+
+fn seconds_value(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
+        _ => Err(format!("a number of seconds above 0 and at most 3600, not `{text}`")),
+    }
 }

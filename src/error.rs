@@ -19,6 +19,22 @@ pub enum InputError {
     Field { file: String, field: String, expected: String },
     #[error("{file}, line {line}: {message}")]
     Line { file: String, line: usize, message: String },
+    /// A file or folder that is whole and well-formed but cannot be used for what was asked (a
+    /// run that is not finished, a checkpoint of another run): what it is, and what to run.
+    #[error("{file}: {message}")]
+    Refused { file: String, message: String },
+    /// Another process writes into the folder.
+    #[error(
+        "{} is in use by another neurogen process ({}): one process writes into a folder at a time; wait \
+         for it to end or stop it, or give another output folder",
+        dir.display(),
+        if holder.is_empty() { "which has not said which yet" } else { holder.as_str() }
+    )]
+    InUse { dir: PathBuf, holder: String },
+    /// An error inside a larger input (a study's experiment or grid cell): where, then what.
+    /// Not a `#[source]`: the message already holds the inner one's, cause included.
+    #[error("{context}: {}", chain(inner))]
+    Within { context: String, inner: Box<InputError> },
 }
 
 /// A text file read whole, or the error naming it with the OS's reason.
@@ -31,7 +47,63 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
 }
 
 impl InputError {
+    /// This error as part of `context` (e.g. `study.toml, experiment `set1-env2``).
+    pub fn within(self, context: impl Into<String>) -> InputError {
+        InputError::Within { context: context.into(), inner: Box::new(self) }
+    }
+
+    pub fn refused(file: impl Into<String>, message: impl Into<String>) -> InputError {
+        InputError::Refused { file: file.into(), message: message.into() }
+    }
+
     pub fn toml(file: &str, e: &toml::de::Error) -> Self {
         InputError::Syntax { file: file.into(), message: e.to_string().trim_end().to_string() }
+    }
+}
+
+/// An error and its causes in one line, as `{:#}` of anyhow prints them.
+fn chain(e: &InputError) -> String {
+    let mut text = e.to_string();
+    let mut cause = std::error::Error::source(e);
+    while let Some(c) = cause {
+        text.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    text
+}
+
+/// Checks, before any work, that `path` can be an output folder: not a file, and under no file.
+/// `flag` names where the path came from.
+pub fn check_output_dir(flag: &str, path: &Path) -> Result<(), InputError> {
+    if path.exists() && !path.is_dir() {
+        return Err(output_error(flag, path, "a folder (or a path to create one), not a file"));
+    }
+    check_parents(flag, path)
+}
+
+/// Checks, before any work, that `path` can be an output file: not a folder, and under no file.
+pub fn check_output_file(flag: &str, path: &Path) -> Result<(), InputError> {
+    if path.is_dir() {
+        return Err(output_error(flag, path, "a file's path, not a folder"));
+    }
+    check_parents(flag, path)
+}
+
+fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
+    match path.ancestors().skip(1).find(|a| !a.as_os_str().is_empty() && a.exists()) {
+        Some(a) if !a.is_dir() => Err(output_error(
+            flag,
+            path,
+            &format!("a path whose folders can be made: {} is a file", a.display()),
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn output_error(flag: &str, path: &Path, expected: &str) -> InputError {
+    InputError::Field {
+        file: "command line".into(),
+        field: flag.into(),
+        expected: format!("{expected} (`{}`)", path.display()),
     }
 }

@@ -30,8 +30,9 @@ fn register_font() {
     });
 }
 
-fn draw_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow::anyhow!("drawing a figure: {e:?}")
+/// A plotting backend's error as a sentence (the figure's path is added by [`both`]).
+fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("{e}")
 }
 
 /// Draws a figure to `<base>.svg` and `<base>.png` (the same drawing code through both
@@ -64,17 +65,41 @@ fn both(
     if let Some(dir) = base.parent() {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        svg_draw(&root)?;
-        root.present().map_err(draw_err)?;
-    }
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        png_draw(&root)?;
-        root.present().map_err(draw_err)?;
+    // Each drawn to a name of this process's own (keeping its extension, which picks the PNG
+    // encoder), then renamed: a figure is whole or not there.
+    let (svg_tmp, png_tmp) = (temporary(&svg), temporary(&png));
+    let drawn = (|| {
+        {
+            let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+            svg_draw(&root)?;
+            root.present().map_err(draw_err)?;
+        }
+        {
+            let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
+            png_draw(&root)?;
+            root.present().map_err(draw_err)?;
+        }
+        for (tmp, path) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
+            std::fs::rename(tmp, path)?;
+        }
+        anyhow::Ok(())
+    })();
+    if let Err(e) = drawn {
+        for tmp in [&svg_tmp, &png_tmp] {
+            let _ = std::fs::remove_file(tmp);
+        }
+        return Err(
+            e.context(format!("cannot write the figure {}", png.with_extension("{svg,png}").display()))
+        );
     }
     Ok([svg, png])
+}
+
+/// `dir/.NAME.PID.tmp.EXT` for `dir/NAME.EXT`.
+fn temporary(path: &Path) -> PathBuf {
+    let stem = path.file_stem().map_or("figure".into(), |s| s.to_string_lossy().into_owned());
+    let ext = path.extension().map_or("tmp".into(), |s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
 }
 
 /// (a): best and average fitness per generation of every run (thin) and their mean (bold).

@@ -105,7 +105,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
         // Robot-steps per second on one core: whole lives of the hand-made avoider, which lives all
         // 500 steps, so every stage of the step (kill check included) is timed.
         let mut steps_per_sec = Vec::new();
-        for rep in 0..args.repeats.max(1) {
+        for rep in 0..(args.repeats as usize) {
             let started = Instant::now();
             let mut steps = 0usize;
             let mut i = 0u64;
@@ -121,7 +121,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
         let genomes = evolved_population(&sim, &pool);
         let mut evals_per_sec = Vec::new();
         let (mut lived, mut lives) = (0usize, 0usize);
-        for rep in 0..args.repeats.max(1) {
+        for rep in 0..(args.repeats as usize) {
             let started = Instant::now();
             let mut evals = 0usize;
             let mut g = 0;
@@ -173,7 +173,7 @@ fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     };
     block(&one, 4000);
     block(&all, 4000);
-    let blocks = args.repeats.max(1) * 4;
+    let blocks = (args.repeats as usize) * 4;
     let (mut t1, mut tn, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for b in 0..blocks {
         let first = 5000 + b * BLOCK;
@@ -204,8 +204,9 @@ fn reproduction_cost() -> anyhow::Result<()> {
     let args = crate::cli::ReproduceArgs {
         study: crate::cli::StudyArgs::default(),
         out: dir.join("out"),
-        recordings: dir.join("recordings"),
+        recordings: Some(dir.join("recordings")),
         threads: 0,
+        replace: false,
         spawn: false,
         connect: None,
         list: false,
@@ -238,7 +239,8 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
     let rrd = dir.join("bench.rrd");
-    for (generations, pairs) in [("100", 10 * args.repeats.max(1)), ("1000", 6 * args.repeats.max(1))] {
+    for (generations, pairs) in [("100", 10 * (args.repeats as usize)), ("1000", 6 * (args.repeats as usize))]
+    {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
         let mut times = Pairs::default();
         for _ in 0..pairs {

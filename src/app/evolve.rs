@@ -5,60 +5,41 @@ use std::process::ExitCode;
 
 use super::setup::{progress_bar, settings_from, sinks_from, thread_pool};
 use crate::cli::EvolveArgs;
+use crate::error::{InputError, check_output_dir};
 use crate::log::{LogMsg, Logger};
-use crate::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
+use crate::run::{self, Checkpoint, FolderState, RunFolder, RunKind, RunPlan};
 use crate::sim::Sim;
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
-    let (settings, resume) = match &args.resume {
+    // A resumed run's folder is held before its checkpoint is read: no other process changes it
+    // between the check and the run.
+    let (sim, folder, resume, sinks) = match &args.resume {
         Some(dir) => {
-            let config = dir.join(run::SETTINGS_FILE);
-            let settings =
-                settings_from(&crate::cli::ExperimentArgs { config: Some(config), ..Default::default() })?;
-            let cp = Checkpoint::load(dir)?;
-            let len = settings.controller.genome_len();
-            if cp.genomes.is_empty() || cp.genomes.iter().any(|g| g.0.len() != len) {
-                return Err(crate::error::InputError::Field {
-                    file: dir.join(run::CHECKPOINT_FILE).display().to_string(),
-                    field: "genomes".into(),
-                    expected: format!("genomes of {len} genes, as the run's settings.toml's controller has"),
-                }
-                .into());
-            }
-            (settings, Some(cp))
+            let (sim, folder, cp) = resumed(dir)?;
+            let sinks = sinks(&args, &sim.settings.name)?;
+            (sim, folder, Some(cp), sinks)
         }
-        None => (settings_from(&args.experiment)?, None),
-    };
-    let name = settings.name.clone();
-    let out = match &args.resume {
-        Some(dir) => dir.clone(),
-        None => args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name)),
-    };
-    let sinks = if args.no_recording {
-        None
-    } else {
-        Some(sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?)
-    };
-    if args.replay_every == Some(0) {
-        return Err(crate::error::InputError::Field {
-            file: "command line".into(),
-            field: "--replay-every".into(),
-            expected: "a number of generations above 0".into(),
+        None => {
+            let settings = settings_from(&args.experiment)?;
+            let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
+            check_output_dir("--out", &out)?;
+            let sim = Sim::from_settings(settings)?;
+            let sinks = sinks(&args, &sim.settings.name)?;
+            let folder = fresh(&out, &sim, args.replace)?;
+            (sim, folder, None, sinks)
         }
-        .into());
-    }
+    };
+    let name = sim.settings.name.clone();
     let extra: Vec<(String, String)> = args
         .replay_every
         .map(|n| {
-            (0..=settings.ga.generations)
-                .step_by(n.max(1))
+            (0..=sim.settings.ga.generations)
+                .step_by(n as usize)
                 .map(|g| (run::every_nth_label(g), format!("best of generation {g}")))
                 .collect()
         })
         .unwrap_or_default();
-    let sim = Sim::from_settings(settings)?;
     let pool = thread_pool(args.threads)?;
-    let folder = RunFolder::create(&out)?;
     let ga_settings = &sim.settings.ga;
     // The inputs are all good: the recording starts.
     let logger = match &sinks {
@@ -84,12 +65,12 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let plan = RunPlan {
         kind: if resume.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
-        replay_every: args.replay_every,
+        replay_every: args.replay_every.map(|n| n as usize),
         bar: progress_bar(ga_settings.generations as u64 + 1, &name),
         before_last_files: None,
     };
     if let Some(cp) = &resume {
-        eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, out.display());
+        eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, folder.dir.display());
         plan.bar.set_position(cp.next_generation as u64);
     }
     let outcome = run::run_one(&sim, &pool, &folder, &plan, resume)?;
@@ -102,13 +83,66 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let saved = logger.saved_to().map(|p| p.display().to_string());
     logger.finish()?;
     eprintln!("{summary}");
-    eprintln!("outputs in {}{}", out.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
+    eprintln!(
+        "outputs in {}{}",
+        folder.dir.display(),
+        saved.map_or(String::new(), |p| format!("; recording {p}"))
+    );
     if interrupted {
         eprintln!(
-            "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it",
-            last.generation
+            "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; \
+             `neurogen evolve --resume {}` goes on from there",
+            last.generation,
+            folder.dir.display()
         );
         return Ok(ExitCode::from(130));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Where the recording goes (`recordings/NAME.rrd` by default), checked; None with
+/// `--no-recording`.
+fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<crate::log::Sinks>> {
+    if args.no_recording {
+        return Ok(None);
+    }
+    Ok(Some(sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?))
+}
+
+/// The stopped run in `dir`, held, with its checkpoint checked against the folder's settings.
+fn resumed(dir: &std::path::Path) -> anyhow::Result<(Sim, RunFolder, Checkpoint)> {
+    let settings_path = dir.join(run::SETTINGS_FILE);
+    if !settings_path.is_file() {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!("not a run's folder (no {}): nothing to resume", run::SETTINGS_FILE),
+        )
+        .into());
+    }
+    let folder = RunFolder::create(dir)?;
+    let config = crate::cli::ExperimentArgs { config: Some(settings_path), ..Default::default() };
+    let sim = Sim::from_settings(settings_from(&config)?)?;
+    let cp = run::checked_checkpoint(dir, &sim.settings)?;
+    Ok((sim, folder, cp))
+}
+
+/// `out`, held for a fresh run of `sim`: refused when it holds a run of other settings, unless
+/// `replace`.
+fn fresh(out: &std::path::Path, sim: &Sim, replace: bool) -> anyhow::Result<RunFolder> {
+    let folder = RunFolder::create(out)?;
+    match FolderState::of(out, &sim.settings)? {
+        FolderState::Other { difference } if !replace => {
+            Err(FolderState::refusal(out, &difference, "--replace").into())
+        }
+        FolderState::Same { finished: false, checkpoint: true } => {
+            eprintln!(
+                "{}: holds a stopped run of the same settings; starting it again (`neurogen evolve --resume {}` \
+                 would go on from its checkpoint)",
+                out.display(),
+                out.display()
+            );
+            Ok(folder)
+        }
+        _ => Ok(folder),
+    }
 }

@@ -20,13 +20,17 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     // What to replay, under which settings, and where it starts by default.
     let (mut settings, genome, own_life, what) = match (&args.run, &args.genome) {
         (Some(dir), _) => {
-            let config = dir.join(run::SETTINGS_FILE);
-            let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
+            let settings = run_settings(dir)?;
             let pop_path = dir.join(run::POPULATION_FILE);
             let text = population_of(dir)?;
-            let row =
-                run::find_population_row(&text, &pop_path.display().to_string(), args.generation, args.rank)?;
-            let what = format!("{} generation {} rank {}", settings.name, row.generation, row.rank);
+            let generation = reached(dir, &settings, &text, args.generation)?;
+            let row = run::find_population_row(
+                &text,
+                &pop_path.display().to_string(),
+                Some(generation),
+                args.rank,
+            )?;
+            let what = format!("{}-g{}-r{}", settings.name, row.generation, row.rank);
             (settings, row.genome.clone(), Some(row), what)
         }
         (None, Some(path)) => {
@@ -34,7 +38,8 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
                 settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
             let genome =
                 GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
-            (settings, genome, None, format!("genome {}", path.display()))
+            let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
+            (settings, genome, None, stem)
         }
         (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
     };
@@ -43,10 +48,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         settings.environment = EnvironmentSource::Named(env.clone());
     }
     if let Some(steps) = args.steps {
-        if steps == 0 || steps > 1_000_000 {
-            return Err(field("--steps", "a number of steps 1..1000000").into());
-        }
-        settings.ga.life_steps = steps;
+        settings.ga.life_steps = steps as usize;
     }
     let sim = Sim::from_settings(settings)?;
 
@@ -87,9 +89,24 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
         }
     };
 
-    let name = format!("replay-{}", sanitize(&what));
+    let name = replay_name(
+        &what,
+        &sim,
+        own_life.is_some() && same_env && args.pose.is_none() && args.seed.is_none(),
+        &args,
+    );
     let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
-    let title = format!("{what} in {}", sim.environment.name);
+    let title = match &own_life {
+        Some(row) => format!(
+            "{} generation {} rank {} in {}",
+            sim.settings.name, row.generation, row.rank, sim.environment.name
+        ),
+        None => format!(
+            "genome {} in {}",
+            args.genome.as_deref().map_or(what.clone(), |p| p.display().to_string()),
+            sim.environment.name
+        ),
+    };
     let logger = Logger::start(
         &sinks,
         &name,
@@ -130,9 +147,39 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A run's population, however it was kept; a run that kept none says how to replay anyway.
+/// A run folder's settings, or the error that says the folder is not a run's.
+fn run_settings(dir: &Path) -> Result<crate::spec::Settings, InputError> {
+    let config = dir.join(run::SETTINGS_FILE);
+    if !config.is_file() {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!(
+                "not a run's folder (no {}): --run takes the folder `neurogen evolve` wrote",
+                run::SETTINGS_FILE
+            ),
+        ));
+    }
+    settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })
+}
+
+/// A run's population, however it was kept; a run that kept none, or has not written it yet,
+/// says what to do.
 fn population_of(dir: &Path) -> Result<String, InputError> {
-    run::read_population(dir)?.ok_or_else(|| InputError::Field {
+    if let Some(text) = run::read_population(dir)? {
+        return Ok(text);
+    }
+    if run::partial_population_path(dir).is_file() {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!(
+                "the run has not finished: it is still running, or was killed before it could write {} \
+                 (a run stopped by Ctrl-C writes it); `neurogen evolve --resume {}` goes on with a killed one",
+                run::POPULATION_FILE,
+                dir.display()
+            ),
+        ));
+    }
+    Err(InputError::Field {
         file: dir.join(run::SETTINGS_FILE).display().to_string(),
         field: "output.population".into(),
         expected: format!(
@@ -144,17 +191,52 @@ fn population_of(dir: &Path) -> Result<String, InputError> {
     })
 }
 
-fn field(flag: &str, expected: &str) -> InputError {
-    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
+/// The generation to replay (`--generation`, default the last in the population), one the run
+/// reached: a generation past the run's settings, or past where a stopped run stopped, is named
+/// as what it is.
+fn reached(
+    dir: &Path,
+    settings: &crate::spec::Settings,
+    population: &str,
+    generation: Option<usize>,
+) -> Result<usize, InputError> {
+    let last = run::last_generation(population).unwrap_or(0);
+    let Some(g) = generation else { return Ok(last) };
+    let planned = settings.ga.generations;
+    if g > planned {
+        return Err(field("--generation", &format!("a generation of the run, 0 to {planned}, not {g}")));
+    }
+    if g > last {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!(
+                "the run stopped after generation {last} of {planned}, before generation {g}: `neurogen evolve \
+                 --resume {}` runs the rest",
+                dir.display()
+            ),
+        ));
+    }
+    Ok(g)
 }
 
-fn sanitize(s: &str) -> String {
-    let mut out: String =
-        s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect();
-    while out.contains("--") {
-        out = out.replace("--", "-");
+/// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
+/// or the genome file's name, then, unless it is the individual's own life, the environment and
+/// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
+fn replay_name(what: &str, sim: &Sim, own_life: bool, args: &ReplayArgs) -> String {
+    let mut name = format!("replay-{what}");
+    if !own_life {
+        name.push_str(&format!("-{}", sim.environment.name));
+        match &args.pose {
+            Some(p) => name
+                .push_str(&format!("-pose{}", p.iter().map(|v| v.to_string()).collect::<Vec<_>>().join("_"))),
+            None => name.push_str(&format!("-seed{}", args.seed.unwrap_or(1))),
+        }
     }
-    out.trim_matches('-').chars().take(80).collect()
+    super::setup::file_name(&name)
+}
+
+fn field(flag: &str, expected: &str) -> InputError {
+    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
 /// `--ranks A..B` as the ranks it names, both ends included.
@@ -173,18 +255,17 @@ fn parse_ranks(text: &str) -> Result<std::ops::RangeInclusive<usize>, InputError
 /// generation relived exactly as evaluated, all on one `step` timeline and in one world view,
 /// each under `generation_G/rank_R` in the colour of its rank.
 fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
-    let settings =
-        settings_from(&ExperimentArgs { config: Some(dir.join(run::SETTINGS_FILE)), ..Default::default() })?;
+    let settings = run_settings(dir)?;
     let origin = dir.join(run::POPULATION_FILE).display().to_string();
     let text = population_of(dir)?;
     let ranks = match &args.ranks {
         Some(r) => parse_ranks(r)?,
         None => 0..=usize::MAX,
     };
-    let g = match args.generation.or_else(|| run::last_generation(&text)) {
-        Some(g) => g,
-        None => return Err(field("--run", &format!("a run folder whose {origin} has rows")).into()),
-    };
+    if run::last_generation(&text).is_none() {
+        return Err(field("--run", &format!("a run folder whose {origin} has rows")).into());
+    }
+    let g = reached(dir, &settings, &text, args.generation)?;
     let rows =
         run::population_rows(&text, &origin, |generation, rank| generation == g && ranks.contains(&rank))?;
     if rows.is_empty() {
@@ -199,7 +280,11 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     let population = sim.settings.ga.population;
     let prefix = format!("generation_{g:03}");
     let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
-    let name = sanitize(&format!("replay-{}-generation-{g}", sim.settings.name));
+    let which = match &args.ranks {
+        Some(_) => format!("ranks{}-{}", ranks.start(), ranks.end()),
+        None => "all".into(),
+    };
+    let name = super::setup::file_name(&format!("replay-{}-g{g}-{which}", sim.settings.name));
     let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
     let title = format!(
         "{} generation {g}: {} individuals in {}",

@@ -12,7 +12,7 @@ use crate::error::InputError;
 use crate::ga::{self, Evaluated, GenerationStats, Pareto};
 use crate::log::{LogMsg, Logger, Sinks};
 use crate::rng::{Stream, stream};
-use crate::run::{self, RunRecord, write_atomic};
+use crate::run::{self, ChampionRecord, RunRecord, write_atomic};
 use crate::sim::{KillCause, LifeOutcome, Sim};
 
 /// What the report says of one unit (an experiment in one grid cell).
@@ -51,21 +51,10 @@ fn mismatch(file: &Path, expected: String) -> InputError {
     InputError::Field { file: file.display().to_string(), field: "settings".into(), expected }
 }
 
-/// The first line where two settings files differ, for the error that names it.
-pub fn first_difference(found: &str, expected: &str) -> String {
-    let (mut f, mut e) = (found.lines(), expected.lines());
-    loop {
-        match (f.next(), e.next()) {
-            (Some(a), Some(b)) if a == b => continue,
-            (a, b) => {
-                return format!("`{}` where the study has `{}`", a.unwrap_or("(end)"), b.unwrap_or("(end)"));
-            }
-        }
-    }
-}
-
-/// Run `spec`'s folder, found under the first of `dirs` that has it, checked against the
-/// settings the study gives it (`expected`, resolved); None when no folder has it.
+/// Run `spec`'s folder, found under the first of `dirs` that has it (a `run.json`), checked
+/// against the settings the study gives it (`expected`, resolved) and checked whole: finished,
+/// its statistics every generation's, its `run.json` and `best.json` of the same run. None when no
+/// folder has it.
 pub fn read_run(
     study: &Study,
     spec: &RunSpec,
@@ -88,26 +77,101 @@ pub fn read_run(
                 spec.index,
                 study.units[spec.unit].name,
                 spec.replication + 1,
-                first_difference(&found, &want)
+                run::first_difference(&found, &want)
             ),
         ));
+    }
+    let rerun = |file: &Path, what: &str| {
+        InputError::refused(
+            file.display().to_string(),
+            format!(
+                "{what}; a report is made from finished, whole runs only: {}",
+                study.run_command(spec.index, dir.parent().and_then(Path::parent).unwrap_or(Path::new(".")))
+            ),
+        )
+    };
+    let record_path = dir.join(run::RUN_FILE);
+    let record = RunRecord::load(&record_path)?;
+    if !record.completed {
+        return Err(rerun(&record_path, "the run is not finished (it was stopped); this goes on with it"));
     }
     let stats_path = dir.join(run::STATS_FILE);
     let history =
         run::parse_stats(&crate::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
-    let record_path = dir.join(run::RUN_FILE);
-    let record: RunRecord = serde_json::from_str(&crate::error::read_text(&record_path)?).map_err(|e| {
-        InputError::Syntax { file: record_path.display().to_string(), message: e.to_string() }
-    })?;
+    check_history(&history, expected.settings.ga.generations)
+        .map_err(|what| rerun(&stats_path, &format!("{what}; remove the folder and run it again")))?;
     let best_path = dir.join(run::BEST_FILE);
-    let champion = match record.champion {
-        Some(_) => Some(
-            GenomeFile::load(&best_path)?
-                .genome_for(&best_path.display().to_string(), &expected.settings.controller)?,
-        ),
-        None => None,
+    let again = |what: String| rerun(&best_path, &format!("{what}; remove the folder and run it again"));
+    let Some(champion) = &record.champion else {
+        return Err(rerun(&record_path, "a finished run's run.json names its final best; this one does not"));
     };
-    Ok(Some(RunFiles { dir, sim: expected, history, record, champion }))
+    let best = GenomeFile::load(&best_path)?;
+    let genome = best.genome_for(&best_path.display().to_string(), &expected.settings.controller)?;
+    check_champion(&best, champion, &expected, &record).map_err(again)?;
+    if let Some(text) = run::read_population(&dir)? {
+        let origin = dir.join(run::POPULATION_FILE).display().to_string();
+        let row = run::population_rows(&text, &origin, |g, _| g == champion.generation)?
+            .into_iter()
+            .find(|r| r.index == champion.index);
+        if row.is_none_or(|r| r.genome != genome) {
+            return Err(again(format!(
+                "its genes are not those of individual {} of generation {} in {origin}",
+                champion.index, champion.generation
+            )));
+        }
+    }
+    Ok(Some(RunFiles { dir, sim: expected, history, record, champion: Some(genome) }))
+}
+
+/// A finished run's statistics: generations 0 to `generations`, each once and in turn, with
+/// finite fitness.
+fn check_history(history: &[GenerationStats], generations: usize) -> Result<(), String> {
+    if history.len() != generations + 1 {
+        return Err(format!(
+            "it has {} generations where the run's settings have {} (0 to {generations})",
+            history.len(),
+            generations + 1
+        ));
+    }
+    if let Some((i, g)) = history.iter().enumerate().find(|(i, g)| g.generation != *i) {
+        return Err(format!(
+            "its row {} is of generation {} where generation {i} belongs",
+            i + 1,
+            g.generation
+        ));
+    }
+    if let Some(g) = history.iter().find(|g| ![g.best, g.mean, g.worst].iter().all(|v| v.is_finite())) {
+        return Err(format!("generation {} has a fitness that is not a number", g.generation));
+    }
+    Ok(())
+}
+
+/// `best.json` and `run.json` tell of one final best, of the last generation, from this run.
+fn check_champion(
+    best: &GenomeFile,
+    c: &ChampionRecord,
+    sim: &Sim,
+    record: &RunRecord,
+) -> Result<(), String> {
+    let ga = &sim.settings.ga;
+    let evaluated = if ga.generations == 0 { ga.population } else { ga.bred_len() };
+    if c.generation != ga.generations || c.index >= evaluated || record.first_best_index >= ga.population {
+        return Err(format!(
+            "run.json's final best (generation {}, individual {}) is not one of the last generation's",
+            c.generation, c.index
+        ));
+    }
+    let same = best.generation == Some(c.generation)
+        && best.experiment.as_deref() == Some(sim.settings.name.as_str())
+        && best.test_mean_fitness.map(f64::to_bits) == Some(c.test_mean_fitness.to_bits())
+        && best.test_kills == Some(c.test_kills);
+    if !same {
+        return Err(format!(
+            "best.json is not the final best run.json names (experiment `{}`, generation {}, tested {})",
+            sim.settings.name, c.generation, c.test_mean_fitness
+        ));
+    }
+    Ok(())
 }
 
 /// The resolved settings of a run as the study gives them, ready to run or to check a folder by.
@@ -302,6 +366,9 @@ pub fn read_unit(
 ) -> Result<Vec<RunFiles>, InputError> {
     let mut runs = Vec::new();
     for spec in study.runs_of(unit.index) {
+        if !complete && !finished_anywhere(study, spec, dirs) {
+            break;
+        }
         match read_run(study, spec, dirs, expected_sim(study, spec, seed)?)? {
             Some(r) => runs.push(r),
             None if complete => {
@@ -324,6 +391,14 @@ pub fn read_unit(
         }
     }
     Ok(runs)
+}
+
+/// Whether the first folder of `dirs` to have run `spec` says it finished.
+fn finished_anywhere(study: &Study, spec: &RunSpec, dirs: &[PathBuf]) -> bool {
+    dirs.iter()
+        .map(|d| study.folder(d, spec).join(run::RUN_FILE))
+        .find(|p| p.is_file())
+        .is_some_and(|p| RunRecord::load(&p).is_ok_and(|r| r.completed))
 }
 
 /// The best genome of the unit a seeded unit starts from, from its finished runs in `dirs`.
@@ -356,9 +431,12 @@ pub fn write_report(
         reports.len() < study.units.len() || reports.iter().any(|r| r.runs < study.file.replications);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     std::fs::create_dir_all(out)?;
+    // The report links the recordings from where it is, when they are under its folder.
+    let linked =
+        recordings.map(|dir| dir.strip_prefix(out).map_or_else(|_| dir.to_path_buf(), Path::to_path_buf));
     write_atomic(
         &out.join("report.md"),
-        report_md(&study.file, reports, total, interrupted, recordings).as_bytes(),
+        report_md(&study.file, reports, total, interrupted, linked.as_deref()).as_bytes(),
     )?;
     write_atomic(&out.join("report.csv"), report_csv(reports).as_bytes())
 }
@@ -535,7 +613,8 @@ fn report_md(
             format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
         });
         let recording = recordings.map_or(String::new(), |dir| {
-            format!(" Recording: `{}`.", dir.join(format!("{}.rrd", r.name)).display())
+            let path = dir.join(format!("{}.rrd", r.name)).display().to_string();
+            format!(" Recording: [{path}]({path}).")
         });
         let _ = writeln!(
             s,

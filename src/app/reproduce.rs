@@ -10,10 +10,10 @@ use super::report::{self, ExperimentReport};
 use super::setup::{progress_bar, thread_pool};
 use super::study::{Overrides, RunSpec, Study, parse_shard};
 use crate::cli::{ReportArgs, ReproduceArgs};
-use crate::error::InputError;
+use crate::error::{InputError, check_output_dir};
 use crate::ga::GenerationStats;
 use crate::log::{LogMsg, Logger, Sinks};
-use crate::run::{self, RunFolder, RunKind, RunPlan};
+use crate::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
 fn field(name: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: name.into(), expected: expected.into() }
@@ -48,8 +48,11 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     if args.list {
         return list(&study, &args.out);
     }
+    check_output_dir("--out", &args.out)?;
+    let recordings = args.recordings.clone().unwrap_or_else(|| args.out.join("recordings"));
+    check_output_dir("--recordings", &recordings)?;
     if args.report_only {
-        return report_from(&study, std::slice::from_ref(&args.out), &args.out, &args.recordings);
+        return report_from(&study, std::slice::from_ref(&args.out), &args.out, &recordings);
     }
     let share: Option<Vec<RunSpec>> = match (&args.shard, args.run_index) {
         (Some(shard), None) => {
@@ -61,7 +64,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             None => {
                 return Err(field(
                     "--run-index",
-                    &format!("a run of the study: 0 to {}", study.runs.len() - 1),
+                    &format!("a run of the study: 0 to {}, not {k}", study.runs.len() - 1),
                 )
                 .into());
             }
@@ -74,7 +77,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     run::catch_interrupt();
     match share {
         Some(runs) => run_share(&study, &runs, &args, &pool),
-        None => run_all(&study, &args, &pool, connect),
+        None => run_all(&study, &args, &recordings, &pool, connect),
     }
 }
 
@@ -83,7 +86,10 @@ pub fn report_command(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     let dirs = if args.dirs.is_empty() { vec![PathBuf::from("reproduction")] } else { args.dirs.clone() };
     let out = args.out.clone().unwrap_or_else(|| dirs[0].clone());
-    report_from(&study, &dirs, &out, &args.recordings)
+    check_output_dir("--out", &out)?;
+    let recordings = args.recordings.clone().unwrap_or_else(|| out.join("recordings"));
+    check_output_dir("--recordings", &recordings)?;
+    report_from(&study, &dirs, &out, &recordings)
 }
 
 fn report_from(
@@ -92,6 +98,7 @@ fn report_from(
     out: &std::path::Path,
     recordings: &std::path::Path,
 ) -> anyhow::Result<ExitCode> {
+    let _held = FolderLock::acquire(out)?;
     let reports = report::build(study, dirs, out, Some(recordings))?;
     print_summary(&reports);
     eprintln!(
@@ -104,52 +111,55 @@ fn report_from(
     Ok(ExitCode::SUCCESS)
 }
 
-/// Where a run of a share stands in its folder.
-enum Progress {
-    Fresh,
-    /// Stopped before its end (Ctrl-C, a scheduler's SIGTERM or SIGKILL): it goes on from its
-    /// checkpoint, to the files it would have written in one go.
-    Resume(run::Checkpoint),
-    Done,
+/// Folders held for a study's runs, let go of last-held first: folders made for them and left
+/// empty (a refusal before any run) are then removed whole.
+struct Held<T>(Vec<T>);
+
+impl<T> Drop for Held<T> {
+    fn drop(&mut self) {
+        while self.0.pop().is_some() {}
+    }
 }
 
-/// What `dir` holds of a run the study gives `expected`'s settings: a folder with other settings
-/// is not overwritten (it is another study's, or was run with other flags).
-fn progress(dir: &std::path::Path, expected: &crate::sim::Sim) -> Result<Progress, InputError> {
-    let settings_path = dir.join(run::SETTINGS_FILE);
-    if !settings_path.is_file() {
-        return Ok(Progress::Fresh);
+/// A run of a share or a reproduction, its folder held for this process.
+struct Planned<'a> {
+    spec: &'a RunSpec,
+    folder: RunFolder,
+    /// Stopped before its end (Ctrl-C, a scheduler's SIGTERM or SIGKILL): it goes on from its
+    /// checkpoint, to the files it would have written in one go.
+    resume: Option<run::Checkpoint>,
+}
+
+/// Holds a run's folder and judges what it holds against `sim` (the run's settings): refused when
+/// it holds a run of other settings, unless `replace`. With `keep_done` (a share), a run done
+/// already is kept (None) and a stopped one goes on from its checkpoint.
+fn hold<'a>(
+    study: &Study,
+    spec: &'a RunSpec,
+    out: &std::path::Path,
+    sim: &crate::sim::Sim,
+    replace: bool,
+    keep_done: bool,
+) -> Result<Option<Planned<'a>>, InputError> {
+    let dir = study.folder(out, spec);
+    let folder = RunFolder::create(&dir)?;
+    let mut expected = sim.settings.clone();
+    if study.units[spec.unit].seed_from.is_some() && expected.ga.seed_genome.is_none() {
+        // Judged before its source has run: the genome it was seeded from is the folder's own.
+        expected.ga.seed_genome = run::seed_genome_in(&dir);
     }
-    let (found, want) = (crate::error::read_text(&settings_path)?, expected.settings.to_toml());
-    if found != want {
-        return Err(InputError::Field {
-            file: settings_path.display().to_string(),
-            field: "settings".into(),
-            expected: format!(
-                "the settings the study gives this run: {} (the folder belongs to another study or was run \
-                 with other flags; give another --out, or remove the folder)",
-                report::first_difference(&found, &want)
-            ),
-        });
-    }
-    let record_path = dir.join(run::RUN_FILE);
-    if record_path.is_file() {
-        let record: run::RunRecord =
-            serde_json::from_str(&crate::error::read_text(&record_path)?).map_err(|e| {
-                InputError::Syntax { file: record_path.display().to_string(), message: e.to_string() }
-            })?;
-        if record.completed {
-            return Ok(Progress::Done);
+    let resume = match FolderState::of(&dir, &expected)? {
+        FolderState::Other { .. } if replace => None,
+        FolderState::Other { difference } => {
+            return Err(FolderState::refusal(&dir, &difference, "add --replace"));
         }
-    }
-    if dir.join(run::CHECKPOINT_FILE).is_file() {
-        let cp = run::Checkpoint::load(dir)?;
-        let len = expected.settings.controller.genome_len();
-        if !cp.genomes.is_empty() && cp.genomes.iter().all(|g| g.0.len() == len) {
-            return Ok(Progress::Resume(cp));
+        FolderState::Same { finished: true, .. } if keep_done => return Ok(None),
+        FolderState::Same { finished: false, checkpoint: true } if keep_done => {
+            Some(run::checked_checkpoint(&dir, &sim.settings)?)
         }
-    }
-    Ok(Progress::Fresh)
+        _ => None,
+    };
+    Ok(Some(Planned { spec, folder, resume }))
 }
 
 /// A share of the study's runs, each into its own folder, with neither recording nor report: the
@@ -164,18 +174,19 @@ fn run_share(
     pool: &rayon::ThreadPool,
 ) -> anyhow::Result<ExitCode> {
     let dirs = [args.out.clone()];
-    // Every input is checked before any run starts: a seeded run's source must be there, and no
-    // folder of another study is in the way.
-    let mut planned = Vec::new();
-    let mut done = 0;
+    // Every input is checked and every folder held before any run starts: a seeded run's source
+    // must be there, and no folder of another study or of another process is in the way.
+    let mut sims = Vec::new();
     for spec in runs {
-        let unit = &study.units[spec.unit];
-        let seed = report::seed_of(study, unit, &dirs)?;
-        let sim = report::expected_sim(study, spec, seed.as_ref())?;
-        match progress(&study.folder(&args.out, spec), &sim)? {
-            Progress::Done => done += 1,
-            Progress::Fresh => planned.push((spec, sim, None)),
-            Progress::Resume(cp) => planned.push((spec, sim, Some(cp))),
+        let seed = report::seed_of(study, &study.units[spec.unit], &dirs)?;
+        sims.push(report::expected_sim(study, spec, seed.as_ref())?);
+    }
+    let mut planned = Held(Vec::new());
+    let mut done = 0;
+    for (spec, sim) in runs.iter().zip(sims) {
+        match hold(study, spec, &args.out, &sim, args.replace, true)? {
+            None => done += 1,
+            Some(p) => planned.0.push((p, sim)),
         }
     }
     if done > 0 {
@@ -185,9 +196,8 @@ fn run_share(
         );
     }
     let logger = Logger::disabled();
-    let ran = planned.len();
-    for (spec, sim, resume) in planned {
-        let folder = RunFolder::create(&study.folder(&args.out, spec))?;
+    let ran = planned.0.len();
+    for (Planned { spec, folder, resume }, sim) in std::mem::take(&mut planned.0) {
         let name = format!("run {} ({} #{})", spec.index, study.units[spec.unit].name, spec.replication + 1);
         if let Some(cp) = &resume {
             eprintln!("{name}: resuming at generation {}", cp.next_generation);
@@ -217,16 +227,25 @@ fn run_share(
 }
 
 /// Every run of the study, unit by unit, each unit's recording live as it runs; then the report,
-/// from the runs' folders as `neurogen report` makes it.
+/// from the runs' folders as `neurogen report` makes it. Every run's folder is held, and checked
+/// not to hold a run of other settings, before the first run starts.
 fn run_all(
     study: &Study,
     args: &ReproduceArgs,
+    recordings: &std::path::Path,
     pool: &rayon::ThreadPool,
     connect: Option<String>,
 ) -> anyhow::Result<ExitCode> {
     let started = std::time::Instant::now();
     let dirs = [args.out.clone()];
-    std::fs::create_dir_all(&args.out)?;
+    let _report_folder = FolderLock::acquire(&args.out)?;
+    let mut held: Held<Option<RunFolder>> = Held(Vec::new());
+    for spec in &study.runs {
+        // A seeded run's genome is known once its source has run: its folder is judged without.
+        let sim = report::expected_sim(study, spec, None)?;
+        let planned = hold(study, spec, &args.out, &sim, args.replace, false)?;
+        held.0.push(planned.map(|p| p.folder));
+    }
     let mut reports: Vec<ExperimentReport> = Vec::new();
     let mut interrupted = false;
     for unit in &study.units {
@@ -239,7 +258,7 @@ fn run_all(
         let first = &sims[0];
         let nsga2 = first.settings.ga.algorithm == crate::spec::Algorithm::Nsga2;
         let sinks = Sinks {
-            save: Some(args.recordings.join(format!("{}.rrd", unit.name))),
+            save: Some(recordings.join(format!("{}.rrd", unit.name))),
             spawn: args.spawn,
             connect: connect.clone(),
         };
@@ -261,7 +280,9 @@ fn run_all(
         let bar = progress_bar((sims.len() * (generations + 1)) as u64, &unit.name);
         let mut histories: Vec<Vec<GenerationStats>> = Vec::new();
         for (spec, sim) in specs.iter().zip(&sims) {
-            let folder = RunFolder::create(&study.folder(&args.out, spec))?;
+            let Some(folder) = held.0[spec.index].take() else {
+                anyhow::bail!("run {} is not held", spec.index)
+            };
             let plan = RunPlan {
                 kind: RunKind::Replication { run: spec.replication + 1, of: sims.len() },
                 logger: &logger,
@@ -281,9 +302,11 @@ fn run_all(
         for (g, best, _, mean, _) in report::at_generations(&histories, &all) {
             logger.send(LogMsg::MeanCurve { generation: g, best, mean });
         }
-        // The report's numbers, figures and replays come from the runs' folders, as `report` reads them.
+        // The report's numbers, figures and replays come from the runs' folders, as `report` reads
+        // them: its finished runs only.
         let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), false)?;
         if runs.is_empty() {
+            logger.finish()?;
             break;
         }
         let r = report::experiment_report(study, unit, &runs, &args.out.join("figures"))?;
@@ -298,7 +321,7 @@ fn run_all(
             break;
         }
     }
-    report::write_report(study, &reports, &args.out, Some(&args.recordings))?;
+    report::write_report(study, &reports, &args.out, Some(recordings))?;
     print_summary(&reports);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     eprintln!(
@@ -306,7 +329,7 @@ fn run_all(
         started.elapsed().as_secs_f64(),
         args.out.join("report.md").display(),
         args.out.join("figures").display(),
-        args.recordings.display()
+        recordings.display()
     );
     Ok(if interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
 }

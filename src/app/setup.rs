@@ -9,18 +9,67 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs};
 use crate::error::InputError;
 use crate::log::Sinks;
-use crate::spec::{EnvironmentSource, Settings};
+use crate::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
 
 pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json");
 
-/// The settings an experiment's flags describe: defaults, then `--config`, then the flags.
+/// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
+/// the flags do not name is named after what it is ([`derived_name`]).
 pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut layers = Vec::new();
+    let mut config = None;
     if let Some(path) = &args.config {
         let text = crate::error::read_text(path)?;
         let origin = path.display().to_string();
-        layers.push((origin.clone(), Settings::parse_layer(&text, &origin)?));
+        let layer = Settings::parse_layer(&text, &origin)?;
+        config = Some(layer.clone());
+        layers.push((origin, layer));
     }
+    let flags = flags_layer(args)?;
+    if !flags.is_empty() {
+        layers.push((FLAGS_ORIGIN.to_string(), flags));
+    }
+    let mut settings = Settings::from_layers(&layers).map_err(name_the_flag)?;
+    let config_names = config.as_ref().is_some_and(|c| c.contains_key("name"));
+    if args.name.is_none() && !config_names {
+        settings.name = derived_name(args, config.as_ref(), &settings);
+    }
+    Ok(settings)
+}
+
+/// The settings each experiment flag sets, by its dotted path.
+const FLAG_OF_SETTING: [(&str, &str); 13] = [
+    ("name", "--name"),
+    ("environment", "--env"),
+    ("mode", "--mode"),
+    ("tables", "--tables"),
+    ("seed", "--seed"),
+    ("ga.population", "--population"),
+    ("ga.generations", "--generations"),
+    ("ga.life_steps", "--life-steps"),
+    ("sensors.used", "--sensors"),
+    ("ga.crossover", "--crossover"),
+    ("ga.mutation", "--mutation"),
+    ("ga.crossover_probability", "--pc"),
+    ("ga.mutation_probability", "--pm"),
+];
+
+/// An error in the flags' layer, told as the flag's: `command line: field `--population`: ...`.
+pub fn name_the_flag(e: InputError) -> InputError {
+    match e {
+        InputError::Field { file, field, expected } if file == FLAGS_ORIGIN => {
+            let flag = FLAG_OF_SETTING.iter().find(|(path, _)| *path == field).map(|(_, f)| f.to_string());
+            InputError::Field { file: "command line".into(), field: flag.unwrap_or(field), expected }
+        }
+        InputError::Syntax { file, message } if file == FLAGS_ORIGIN => {
+            InputError::Syntax { file: "command line".into(), message }
+        }
+        other => other,
+    }
+}
+
+/// The experiment flags as a settings layer.
+fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
     let mut flags = toml::Table::new();
     let mut ga = toml::Table::new();
     let set = |t: &mut toml::Table, k: &str, v: toml::Value| {
@@ -33,17 +82,14 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
         set(&mut flags, "environment", v.clone().into());
     }
     if let Some(m) = args.mode {
-        let name = match m {
-            ModeArg::ObstacleAvoidance => "obstacle_avoidance",
-            ModeArg::Modular => "modular",
-        };
-        set(&mut flags, "mode", name.into());
+        set(&mut flags, "mode", mode_name(m).into());
     }
     if let Some(v) = &args.tables {
         let abs = std::fs::canonicalize(v).unwrap_or_else(|_| v.clone());
         set(&mut flags, "tables", abs.display().to_string().into());
     }
     if let Some(v) = args.seed {
+        // At most 2^63 - 1 (the flag's parser): a TOML integer.
         set(&mut flags, "seed", toml::Value::Integer(v as i64));
     }
     for (k, v) in
@@ -51,24 +97,19 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     {
         if let Some(v) = v {
             if v < 0 {
-                return Err(flag_error(&format!("--{}", k.replace('_', "-")), "a number 0 or more"));
+                return Err(flag_error(
+                    &format!("--{}", k.replace('_', "-")),
+                    &format!("a number 0 or more, not {v}"),
+                ));
             }
             set(&mut ga, k, toml::Value::Integer(v));
         }
     }
     if let Some(c) = args.crossover {
-        let name = match c {
-            CrossoverArg::OnePoint => "one_point",
-            CrossoverArg::Eir => "eir",
-        };
-        set(&mut ga, "crossover", name.into());
+        set(&mut ga, "crossover", crossover_name(c).into());
     }
     if let Some(m) = args.mutation {
-        let name = match m {
-            MutationArg::Reset => "reset",
-            MutationArg::Creep => "creep",
-        };
-        set(&mut ga, "mutation", name.into());
+        set(&mut ga, "mutation", mutation_name(m).into());
     }
     if let Some(p) = args.crossover_probability {
         set(&mut ga, "crossover_probability", toml::Value::Float(p));
@@ -80,8 +121,8 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
         flags.insert("ga".into(), ga.into());
     }
     if let Some(list) = &args.sensors {
-        if list.iter().any(|v| *v < 0) {
-            return Err(flag_error("--sensors", "sensor numbers 0..7"));
+        if let Some(v) = list.iter().find(|v| **v < 0) {
+            return Err(flag_error("--sensors", &format!("sensor numbers 0..7, not {v}")));
         }
         let mut sensors = toml::Table::new();
         sensors.insert(
@@ -90,21 +131,87 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
         );
         flags.insert("sensors".into(), sensors.into());
     }
-    if !flags.is_empty() {
-        layers.push(("command-line flags".to_string(), flags));
+    Ok(flags)
+}
+
+fn mode_name(m: ModeArg) -> &'static str {
+    match m {
+        ModeArg::ObstacleAvoidance => "obstacle_avoidance",
+        ModeArg::Modular => "modular",
     }
-    let mut settings = Settings::from_layers(&layers)?;
-    // Named after its environment (and mode) when those come from flags and no name does.
-    if args.name.is_none() && (args.env.is_some() || args.mode.is_some()) {
+}
+
+fn crossover_name(c: CrossoverArg) -> &'static str {
+    match c {
+        CrossoverArg::OnePoint => "one_point",
+        CrossoverArg::Eir => "eir",
+    }
+}
+
+fn mutation_name(m: MutationArg) -> &'static str {
+    match m {
+        MutationArg::Reset => "reset",
+        MutationArg::Creep => "creep",
+    }
+}
+
+/// The name of a run that neither `--name` nor its `--config` names: what it is, so that runs of
+/// other settings get folders and recordings of their own. The environment (and `-modular`), or
+/// the config file's name when it sets more than those; then one word for each flag that changes
+/// the run: `env3`, `env1-modular`, `hidden-env3`, `env2-seed5-pop50`, `env2-tables-khepera`.
+pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, settings: &Settings) -> String {
+    let mut parts = Vec::new();
+    let config_sets_more =
+        config.is_some_and(|c| c.keys().any(|k| !matches!(k.as_str(), "environment" | "mode")));
+    let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
+    if config_sets_more && let Some(name) = args.config.as_deref().and_then(stem) {
+        parts.push(name);
+    }
+    if parts.is_empty() || args.env.is_some() || args.mode.is_some() {
         let env = match &settings.environment {
-            EnvironmentSource::Named(e) => {
-                Path::new(e).file_stem().map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
-            }
+            EnvironmentSource::Named(e) => stem(Path::new(e)).unwrap_or_else(|| e.clone()),
             EnvironmentSource::Inline(spec) => spec.name.clone(),
         };
-        settings.name = if settings.is_modular() { format!("{env}-modular") } else { env };
+        parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
     }
-    Ok(settings)
+    let number = |prefix: &str, v: Option<i64>| v.map(|v| format!("{prefix}{v}"));
+    parts.extend(
+        [
+            number("seed", args.seed.map(|v| v as i64)),
+            number("pop", args.population),
+            number("gen", args.generations),
+            number("life", args.life_steps),
+        ]
+        .into_iter()
+        .flatten(),
+    );
+    if let Some(list) = &args.sensors {
+        parts.push(format!("sensors{}", list.iter().map(i64::to_string).collect::<Vec<_>>().join("")));
+    }
+    parts.extend(args.crossover.map(|c| crossover_name(c).replace('_', "-")));
+    parts.extend(args.mutation.map(|m| mutation_name(m).to_string()));
+    parts.extend(args.crossover_probability.map(|p| format!("pc{p}")));
+    parts.extend(args.mutation_probability.map(|p| format!("pm{p}")));
+    if let Some(dir) = &args.tables {
+        let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
+        parts.push(format!("tables-{}", dir.file_name().map_or("dir".into(), |n| n.to_string_lossy())));
+    }
+    file_name(&parts.join("-"))
+}
+
+/// `text` as a name that can name a folder and a file ([`crate::spec::is_valid_name`]): other
+/// characters become `-`, runs of them one, at most 64 characters.
+pub fn file_name(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        let c = if c.is_ascii_alphanumeric() || matches!(c, '.' | '_') { c } else { '-' };
+        if !(c == '-' && out.ends_with('-')) {
+            out.push(c);
+        }
+    }
+    let out: String = out.trim_matches(|c| c == '-' || c == '.').chars().take(64).collect();
+    let out = out.trim_end_matches(['-', '.']).to_string();
+    if out.is_empty() { "run".into() } else { out }
 }
 
 fn flag_error(flag: &str, expected: &str) -> InputError {
@@ -133,6 +240,12 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
 /// The evaluation threads: `threads` of them, or one per core for 0. Results never depend on how
 /// many there are.
 pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
+    // The flags' parser bounds it; the library's callers are held to the same bound.
+    anyhow::ensure!(
+        threads <= crate::cli::MAX_THREADS,
+        "at most {} threads, not {threads}",
+        crate::cli::MAX_THREADS
+    );
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .thread_name(|i| format!("evaluate-{i}"))

@@ -13,6 +13,7 @@ use crate::error::InputError;
 use crate::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
+const TABLE2_ORIGIN: &str = "<builtin table2.toml>";
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -63,6 +64,8 @@ pub struct Unit {
     pub experiment: ExperimentEntry,
     /// The grid cell's settings: (dotted path, value).
     pub cell: Vec<(String, toml::Value)>,
+    /// The cell's number (from 1) when the study has a grid.
+    pub cell_number: Option<usize>,
     /// The unit it is seeded from (the experiment `seed_from` names, in the same cell).
     pub seed_from: Option<usize>,
 }
@@ -80,7 +83,7 @@ pub struct RunSpec {
 /// and for its report.
 #[derive(Debug, Clone, Default)]
 pub struct Overrides {
-    pub replications: Option<usize>,
+    pub replications: Option<u64>,
     pub seed: Option<u64>,
     pub experiments: Option<Vec<String>>,
     pub generations: Option<usize>,
@@ -107,6 +110,12 @@ pub struct Study {
     pub runs: Vec<RunSpec>,
     overrides: Overrides,
 }
+
+/// The settings a study gives every run itself, and why.
+const STUDY_SET: [(&str, &str); 2] = [
+    ("seed", "each run's seed is the study's `seed` plus its replication"),
+    ("name", "each run is named after its experiment (and grid cell)"),
+];
 
 fn field(file: &str, name: &str, expected: &str) -> InputError {
     InputError::Field { file: file.into(), field: name.into(), expected: expected.into() }
@@ -140,19 +149,39 @@ impl Study {
     pub fn load(path: Option<&Path>, overrides: Overrides) -> Result<Study, InputError> {
         let (text, origin) = match path {
             Some(p) => (crate::error::read_text(p)?, p.display().to_string()),
-            None => (TABLE2.to_string(), "<builtin table2.toml>".to_string()),
+            None => (TABLE2.to_string(), TABLE2_ORIGIN.to_string()),
         };
         let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
         if let Some(n) = overrides.replications {
             if !(1..=1000).contains(&n) {
-                return Err(field("command line", "--replications", "a number of runs 1..1000"));
+                return Err(field(
+                    "command line",
+                    "--replications",
+                    &format!("a number of runs 1..1000, not {n}"),
+                ));
             }
-            file.replications = n;
+            file.replications = n as usize;
         }
         if let Some(seed) = overrides.seed {
             file.seed = seed;
         }
         Self::check(&file, &origin)?;
+        let last_seed =
+            file.seed.checked_add(file.replications as u64 - 1).filter(|s| *s <= crate::cli::MAX_SEED);
+        if last_seed.is_none() {
+            let (file_name, key) =
+                if overrides.seed.is_some() { ("command line", "--seed") } else { (origin.as_str(), "seed") };
+            return Err(field(
+                file_name,
+                key,
+                &format!(
+                    "a seed whose {} replications' seeds (seed + r) stay at most {}: {} is too large",
+                    file.replications,
+                    crate::cli::MAX_SEED,
+                    file.seed
+                ),
+            ));
+        }
         if let Some(names) = &overrides.experiments {
             for n in names {
                 if !file.experiments.iter().any(|e| &e.name == n) {
@@ -182,6 +211,13 @@ impl Study {
         // The grid's cells: every combination of its values, keys in alphabetical order.
         let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
         for (key, values) in &file.grid {
+            if let Some(why) = STUDY_SET.iter().find(|(k, _)| k == key).map(|(_, why)| why) {
+                return Err(field(
+                    &origin,
+                    &format!("grid.{key}"),
+                    &format!("a setting a grid can vary: {why}, so it cannot vary by cell"),
+                ));
+            }
             let values = match values {
                 toml::Value::Array(v) if !v.is_empty() => v,
                 _ => {
@@ -225,6 +261,7 @@ impl Study {
                     title,
                     experiment: e.clone(),
                     cell: cell.clone(),
+                    cell_number: gridded.then_some(k + 1),
                     seed_from,
                 });
             }
@@ -235,9 +272,14 @@ impl Study {
             .map(|(index, (unit, replication))| RunSpec { index, unit, replication })
             .collect();
         let study = Study { file, origin, units, runs, overrides };
-        // Every run's settings are checked now (a seeded one's without its seed, which comes later).
+        // Every run's settings are checked now (a seeded one's without its seed, which comes later),
+        // and every unit's world, tables and seed genome loaded: nothing runs before all are good.
         for run in &study.runs {
             let settings = study.settings(run, None)?;
+            if run.replication == 0 {
+                crate::sim::Sim::from_settings(settings.clone())
+                    .map_err(|e| e.within(study.place(&study.units[run.unit])))?;
+            }
             if let Some(from) = study.units[run.unit].seed_from {
                 let source = study.settings(&study.runs[from * study.file.replications], None)?;
                 if !source.controller.same_structure(&settings.controller) {
@@ -253,6 +295,17 @@ impl Study {
     }
 
     fn check(r: &StudyFile, origin: &str) -> Result<(), InputError> {
+        let tables = std::iter::once(("settings".to_string(), &r.settings)).chain(
+            r.experiments
+                .iter()
+                .enumerate()
+                .map(|(i, e)| (format!("experiments[{i}].settings"), &e.settings)),
+        );
+        for (place, table) in tables {
+            if let Some((key, why)) = STUDY_SET.iter().find(|(k, _)| table.contains_key(*k)) {
+                return Err(field(origin, &format!("{place}.{key}"), &format!("nothing here: {why}")));
+            }
+        }
         if !(1..=1000).contains(&r.replications) {
             return Err(field(origin, "replications", "a number of runs 1..1000"));
         }
@@ -319,14 +372,49 @@ impl Study {
             ),
         ];
         for (key, value) in &unit.cell {
-            layers.push((format!("{} grid.{key}", self.origin), layer_at(key, value)));
+            layers.push((format!("{} grid.{key} = {}", self.origin, show(value)), layer_at(key, value)));
         }
-        layers.push(("command-line flags".to_string(), flags));
-        let mut settings = Settings::from_layers(&layers)?;
+        layers.push((crate::spec::FLAGS_ORIGIN.to_string(), flags));
+        let mut settings = Settings::from_layers(&layers).map_err(super::setup::name_the_flag)?;
         if let Some(genome) = seed.filter(|_| unit.seed_from.is_some()) {
             settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0.clone()));
         }
         Ok(settings)
+    }
+
+    /// Where a unit is in the study file, for errors: `study.toml, experiment `set1-env2`, grid
+    /// cell 3 (ga.mutation = creep)`.
+    pub fn place(&self, unit: &Unit) -> String {
+        let cell: Vec<String> = unit.cell.iter().map(|(k, v)| format!("{k} = {}", show(v))).collect();
+        let mut place = format!("{}, experiment `{}`", self.origin, unit.experiment.name);
+        if let Some(k) = unit.cell_number {
+            place.push_str(&format!(", grid cell {k} ({})", cell.join(", ")));
+        }
+        place
+    }
+
+    /// The command that runs (or, when stopped, goes on with) run `index` of this study into
+    /// `out`, with the flags that made the study: what an error tells a user to run.
+    pub fn run_command(&self, index: usize, out: &Path) -> String {
+        let mut cmd = String::from("neurogen reproduce");
+        if self.origin != TABLE2_ORIGIN {
+            cmd.push_str(&format!(" --config {}", self.origin));
+        }
+        let o = &self.overrides;
+        if let Some(e) = &o.experiments {
+            cmd.push_str(&format!(" --experiments {}", e.join(",")));
+        }
+        for (flag, v) in [
+            ("--replications", o.replications),
+            ("--seed", o.seed),
+            ("--generations", o.generations.map(|v| v as u64)),
+            ("--population", o.population.map(|v| v as u64)),
+        ] {
+            if let Some(v) = v {
+                cmd.push_str(&format!(" {flag} {v}"));
+            }
+        }
+        format!("{cmd} --run-index {index} --out {}", out.display())
     }
 
     /// A run's folder under `out`: `UNIT/run_R`.

@@ -13,6 +13,7 @@ use crate::sensors::{KindModel, SamTable, SensorModel};
 pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
     match command {
         TablesCommand::Fit { real, out } => {
+            crate::error::check_output_dir("--out", &out)?;
             let load = |name: &str| -> Result<SamTable, InputError> {
                 let path = real.join(format!("{name}.sam"));
                 let text = crate::error::read_text(&path)?;

@@ -98,6 +98,9 @@ fn mean_sd(values: &[f64]) -> (f64, f64) {
     (mean, (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
 }
 
+/// The most lives one test lives (every one is kept for `lives.csv`).
+const MAX_LIVES: usize = 10_000_000;
+
 const CAUSES: [KillCause; 4] =
     [KillCause::Spinning, KillCause::Stuck, KillCause::Oscillating, KillCause::BatteryEmpty];
 
@@ -130,9 +133,7 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
 
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     // Everything is checked before anything is written.
-    if !(1..=100_000).contains(&args.lives) {
-        return Err(field("--lives", "a number of lives 1..100000").into());
-    }
+    crate::error::check_output_dir("--out", &args.out)?;
     let record = &args.record;
     let sinks = if record.save.is_none() && !record.spawn && record.connect.is_none() {
         None
@@ -141,16 +142,25 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
         sinks.validate()?;
         Some(sinks)
     };
-    match (args.worst, &sinks) {
-        (Some(0), _) => return Err(field("--worst", "a number of lives above 0").into()),
-        (Some(_), None) => {
-            return Err(
-                field("--worst", "a recording to pick the lives for: --save, --spawn or --connect").into()
-            );
-        }
-        _ => {}
+    if args.worst.is_some() && sinks.is_none() {
+        return Err(
+            field("--worst", "a recording to pick the lives for: --save, --spawn or --connect").into()
+        );
     }
     let candidates = candidates(&args)?;
+    let envs = args.env.as_ref().map_or(1, |e| e.len().max(1));
+    let lives = (args.lives as usize).saturating_mul(envs).saturating_mul(candidates.len());
+    if lives > MAX_LIVES {
+        return Err(field(
+            "--lives",
+            &format!(
+                "at most {MAX_LIVES} lives in all (lives x environments x genomes): {} x {envs} x {} is {lives}",
+                args.lives,
+                candidates.len()
+            ),
+        )
+        .into());
+    }
     // Each genome in each environment: the --env list, or each genome's own environment.
     let env_names: Option<&Vec<String>> = args.env.as_ref().filter(|e| !e.is_empty());
     let mut sims: Vec<Vec<Sim>> = Vec::new();
@@ -177,7 +187,9 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
 
     let pool = thread_pool(args.threads)?;
     let jobs: Vec<(usize, usize, usize)> = (0..candidates.len())
-        .flat_map(|c| (0..environments.len()).flat_map(move |e| (0..args.lives).map(move |l| (c, e, l))))
+        .flat_map(|c| {
+            (0..environments.len()).flat_map(move |e| (0..args.lives as usize).map(move |l| (c, e, l)))
+        })
         .collect();
     let lived: Vec<Lived> = pool.install(|| {
         jobs.par_iter()
@@ -230,7 +242,7 @@ fn record_lives(
                 lives.sort_by(|a, b| {
                     a.outcome.fitness.total_cmp(&b.outcome.fitness).then(a.life.cmp(&b.life))
                 });
-                lives.truncate(k);
+                lives.truncate(k as usize);
             }
             per_env.extend(lives.into_iter().map(|l| (c, l)));
         }

@@ -62,10 +62,11 @@ impl Sinks {
         {
             return Err(flag("--connect", format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`")));
         }
-        if let Some(path) = &self.save
-            && path.extension().is_none_or(|e| e != "rrd")
-        {
-            return Err(flag("--save", format!("a path ending in .rrd, not `{}`", path.display())));
+        if let Some(path) = &self.save {
+            if path.extension().is_none_or(|e| e != "rrd") {
+                return Err(flag("--save", format!("a path ending in .rrd, not `{}`", path.display())));
+            }
+            crate::error::check_output_file("--save", path)?;
         }
         Ok(())
     }

@@ -9,7 +9,8 @@ use std::time::Instant;
 
 use indicatif::ProgressBar;
 
-use super::files::{self, ChampionRecord, Checkpoint, HistoryLog, PopulationWriter, RunFolder, RunRecord};
+use super::files::{self, ChampionRecord, Checkpoint, HistoryLog, PopulationWriter, RunRecord};
+use super::folder::RunFolder;
 use crate::brain::Genome;
 use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
@@ -107,9 +108,11 @@ pub fn run_one(
     resume: Option<Checkpoint>,
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
+    let settings_toml = sim.settings.to_toml();
     let (population, history, history_bytes, start) = match resume {
         None => {
-            folder.write(files::SETTINGS_FILE, &sim.settings.to_toml())?;
+            folder.clear()?;
+            folder.write(files::SETTINGS_FILE, &settings_toml)?;
             (
                 PopulationWriter::create(
                     &folder.dir,
@@ -122,13 +125,18 @@ pub fn run_one(
             )
         }
         Some(cp) => {
-            let population =
-                PopulationWriter::resume(&folder.dir, cp.population_bytes, sim.settings.output.population)?;
-            let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes)?;
+            let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes, cp.next_generation)?;
+            let population = PopulationWriter::resume(
+                &folder.dir,
+                cp.population_bytes,
+                sim.settings.output.population,
+                cp.next_generation - 1,
+            )?;
             (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
         }
     };
-    let persist = Persister::start(folder.dir.clone(), population, history, history_bytes)?;
+    let digest = files::settings_digest(&settings_toml);
+    let persist = Persister::start(folder.dir.clone(), population, history, history_bytes, digest)?;
     let mut watcher = Watcher { sim, plan, persist: &persist };
     let evolution = pool.install(|| match start {
         None => ga::evolve(sim, &mut watcher),
@@ -273,6 +281,7 @@ impl Persister {
         mut population: PopulationWriter,
         mut history: HistoryLog,
         mut history_bytes: u64,
+        settings_digest: String,
     ) -> anyhow::Result<Persister> {
         let (tx, rx) = crossbeam_channel::bounded::<Persist>(4);
         let thread = std::thread::Builder::new().name("run-files".into()).spawn(move || {
@@ -288,6 +297,7 @@ impl Persister {
                             genomes,
                             population_bytes: population.sync()?,
                             history_bytes,
+                            settings_digest: Some(settings_digest.clone()),
                         };
                         files::write_atomic(
                             &dir.join(files::CHECKPOINT_FILE),
@@ -301,8 +311,9 @@ impl Persister {
                             population.finish()?;
                             drop(history);
                         } else {
-                            // Stopped early: the partial files and the checkpoint stay for --resume.
-                            population.sync()?;
+                            // Stopped early: population.csv holds every generation done, and the
+                            // partial files and the checkpoint stay for --resume.
+                            population.publish()?;
                         }
                         break;
                     }

@@ -11,7 +11,7 @@ use crate::brain::{GENOME_LEN, Genome, GenomeFile};
 use crate::error::InputError;
 use crate::ga::{Champion, Evaluated, GenerationStats};
 use crate::sim::{KillCause, LifeOutcome, Pose};
-use crate::spec::{ControllerSettings, PopulationFile};
+use crate::spec::{ControllerSettings, PopulationFile, Settings};
 
 pub const SETTINGS_FILE: &str = "settings.toml";
 pub const RUN_FILE: &str = "run.json";
@@ -191,22 +191,6 @@ pub fn best_json(
     serde_json::to_string_pretty(&file).unwrap_or_default() + "\n"
 }
 
-pub struct RunFolder {
-    pub dir: PathBuf,
-}
-
-impl RunFolder {
-    pub fn create(dir: &Path) -> anyhow::Result<RunFolder> {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-        Ok(RunFolder { dir: dir.to_path_buf() })
-    }
-
-    pub fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
-        write_atomic(&self.dir.join(name), text.as_bytes())
-    }
-}
-
 pub const POPULATION_FILE: &str = "population.csv";
 pub const POPULATION_GZ_FILE: &str = "population.csv.gz";
 
@@ -225,10 +209,21 @@ pub struct PopulationWriter {
     kind: PopulationFile,
 }
 
+/// Where `population.csv` grows until its run ends.
+pub fn partial_population_path(dir: &Path) -> PathBuf {
+    dir.join(format!(".{POPULATION_FILE}.partial"))
+}
+
 impl PopulationWriter {
-    /// Continues a killed run's partial file from the length its last checkpoint recorded.
-    pub fn resume(dir: &Path, bytes: u64, kind: PopulationFile) -> anyhow::Result<PopulationWriter> {
-        let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+    /// Continues a killed run's partial file from the length its last checkpoint recorded, which
+    /// must end with the rows of generation `last` (the one before the checkpoint's next).
+    pub fn resume(
+        dir: &Path,
+        bytes: u64,
+        kind: PopulationFile,
+        last: usize,
+    ) -> anyhow::Result<PopulationWriter> {
+        let partial = partial_population_path(dir);
         if kind == PopulationFile::None {
             return Ok(PopulationWriter { file: None, partial, dir: dir.to_path_buf(), kind });
         }
@@ -243,6 +238,7 @@ impl PopulationWriter {
                 .with_context(|| format!("cannot resume from {}", gzipped.display()))?;
         }
         let file = reopen_at(&partial, bytes)?;
+        check_last_generation(&partial, bytes, last)?;
         Ok(PopulationWriter {
             file: Some(std::io::BufWriter::new(file)),
             partial,
@@ -261,7 +257,7 @@ impl PopulationWriter {
 
     /// A new `population.csv` (partial until the run ends) for genomes of `genome_len` genes.
     pub fn create(dir: &Path, genome_len: usize, kind: PopulationFile) -> anyhow::Result<PopulationWriter> {
-        let partial = dir.join(format!(".{POPULATION_FILE}.partial"));
+        let partial = partial_population_path(dir);
         let file = match kind {
             PopulationFile::None => None,
             _ => Some(std::io::BufWriter::new(
@@ -297,6 +293,30 @@ impl PopulationWriter {
         self.write(&s)
     }
 
+    /// A run stopped early: `population.csv` (or its `.gz`) written whole with every generation
+    /// done, the partial file kept for `--resume` to go on with.
+    pub fn publish(&mut self) -> anyhow::Result<()> {
+        self.sync()?;
+        match self.kind {
+            PopulationFile::None => Ok(()),
+            PopulationFile::Gzip => write_atomic(&self.dir.join(POPULATION_GZ_FILE), &self.gzipped()?),
+            PopulationFile::Csv => {
+                let text = std::fs::read(&self.partial)
+                    .with_context(|| format!("cannot read {}", self.partial.display()))?;
+                write_atomic(&self.dir.join(POPULATION_FILE), &text)
+            }
+        }
+    }
+
+    fn gzipped(&self) -> anyhow::Result<Vec<u8>> {
+        use std::io::Write as _;
+        let text = std::fs::read(&self.partial)
+            .with_context(|| format!("cannot read {}", self.partial.display()))?;
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        gz.write_all(&text)?;
+        Ok(gz.finish()?)
+    }
+
     /// Flushes and moves the file into place (compressed, for `population = "gzip"`).
     pub fn finish(mut self) -> anyhow::Result<()> {
         use std::io::Write as _;
@@ -305,11 +325,7 @@ impl PopulationWriter {
         drop(file);
         match self.kind {
             PopulationFile::Gzip => {
-                let text = std::fs::read(&self.partial)
-                    .with_context(|| format!("cannot read {}", self.partial.display()))?;
-                let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
-                gz.write_all(&text)?;
-                write_atomic(&self.dir.join(POPULATION_GZ_FILE), &gz.finish()?)?;
+                write_atomic(&self.dir.join(POPULATION_GZ_FILE), &self.gzipped()?)?;
                 std::fs::remove_file(&self.partial)
                     .with_context(|| format!("cannot remove {}", self.partial.display()))
             }
@@ -424,20 +440,47 @@ pub fn find_population_row(
 
 /// Opens a killed run's growing file to go on writing at the length its checkpoint recorded:
 /// whatever was written after that checkpoint is cut off.
-fn reopen_at(path: &Path, bytes: u64) -> anyhow::Result<std::fs::File> {
-    let mut file = std::fs::OpenOptions::new()
-        .write(true)
-        .open(path)
-        .with_context(|| format!("cannot resume: {} is missing", path.display()))?;
-    let len = file.metadata()?.len();
-    anyhow::ensure!(
-        len >= bytes,
-        "{} is shorter ({len} bytes) than its checkpoint says ({bytes})",
-        path.display()
-    );
-    file.set_len(bytes)?;
-    std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes))?;
+fn reopen_at(path: &Path, bytes: u64) -> Result<std::fs::File, InputError> {
+    let io = |source| InputError::Read { path: path.into(), hint: " (resuming a run)".into(), source };
+    let mut file = std::fs::OpenOptions::new().write(true).open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    if len < bytes {
+        return Err(damaged(path, &format!("{len} bytes, shorter than its checkpoint says ({bytes})")));
+    }
+    file.set_len(bytes).map_err(io)?;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(bytes)).map_err(io)?;
     Ok(file)
+}
+
+/// A run's growing file that does not go with its checkpoint: the folder was changed (or mixed
+/// with another run's files) after the run stopped.
+fn damaged(path: &Path, what: &str) -> InputError {
+    InputError::refused(
+        path.display().to_string(),
+        format!(
+            "{what}: it does not go with the run's checkpoint, so the run cannot be resumed; remove the \
+             folder and run it again"
+        ),
+    )
+}
+
+/// The rows a checkpoint kept of the partial `population.csv` end with generation `last`.
+fn check_last_generation(path: &Path, bytes: u64, last: usize) -> Result<(), InputError> {
+    use std::io::{Read as _, Seek as _};
+    let io = |source| InputError::Read { path: path.into(), hint: " (resuming a run)".into(), source };
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let from = bytes.saturating_sub(64 * 1024);
+    file.seek(std::io::SeekFrom::Start(from)).map_err(io)?;
+    let mut tail = Vec::new();
+    file.take(bytes - from).read_to_end(&mut tail).map_err(io)?;
+    let text = String::from_utf8_lossy(&tail);
+    let found =
+        text.trim_end_matches('\n').rsplit('\n').next().and_then(|l| l.split(',').next()?.parse().ok());
+    if text.ends_with('\n') && found == Some(last) {
+        Ok(())
+    } else {
+        Err(damaged(path, &format!("its last kept row is not of generation {last}")))
+    }
 }
 
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -452,6 +495,17 @@ pub struct Checkpoint {
     /// The lengths of the partial population.csv and of the statistics log that go with it.
     pub population_bytes: u64,
     pub history_bytes: u64,
+    /// [`settings_digest`] of the run's `settings.toml`: a checkpoint goes with one run only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings_digest: Option<String>,
+}
+
+/// A digest of a run's resolved settings (`settings.toml`): 64-bit FNV-1a, in hex.
+pub fn settings_digest(settings_toml: &str) -> String {
+    let hash = settings_toml
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{hash:016x}")
 }
 
 pub const HISTORY_FILE: &str = ".history.jsonl";
@@ -471,18 +525,34 @@ impl HistoryLog {
         Ok(HistoryLog { file, path })
     }
 
-    /// The history a checkpoint saw, and the log opened to go on from it.
-    pub fn resume(dir: &Path, bytes: u64) -> anyhow::Result<(HistoryLog, Vec<GenerationStats>)> {
+    /// The history a checkpoint saw (generations `0..next_generation`, each in turn), and the
+    /// log opened to go on from it.
+    pub fn resume(
+        dir: &Path,
+        bytes: u64,
+        next_generation: usize,
+    ) -> Result<(HistoryLog, Vec<GenerationStats>), InputError> {
         let path = dir.join(HISTORY_FILE);
-        let text = std::fs::read(&path).with_context(|| format!("cannot resume from {}", path.display()))?;
-        let kept = text
-            .get(..bytes as usize)
-            .with_context(|| format!("{} is shorter than its checkpoint says", path.display()))?;
-        let history = std::str::from_utf8(kept)?
-            .lines()
-            .map(serde_json::from_str)
-            .collect::<Result<Vec<GenerationStats>, _>>()
-            .with_context(|| format!("{} is damaged", path.display()))?;
+        let text = std::fs::read(&path).map_err(|source| InputError::Read {
+            path: path.clone(),
+            hint: " (resuming a run)".into(),
+            source,
+        })?;
+        let kept = text.get(..bytes as usize).ok_or_else(|| {
+            damaged(&path, &format!("{} bytes, shorter than its checkpoint says ({bytes})", text.len()))
+        })?;
+        let history = std::str::from_utf8(kept)
+            .ok()
+            .and_then(|t| {
+                t.lines().map(serde_json::from_str).collect::<Result<Vec<GenerationStats>, _>>().ok()
+            })
+            .ok_or_else(|| damaged(&path, "not a statistics log"))?;
+        if history.len() != next_generation || history.iter().enumerate().any(|(i, g)| g.generation != i) {
+            return Err(damaged(
+                &path,
+                &format!("it does not hold generations 0 to {} in turn", next_generation.saturating_sub(1)),
+            ));
+        }
         let file = reopen_at(&path, bytes)?;
         Ok((HistoryLog { file, path }, history))
     }
@@ -511,6 +581,60 @@ impl Checkpoint {
             source,
         })?;
         serde_json::from_str(&text)
+            .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
+    }
+
+    /// Refuses a checkpoint that is not one of the run `settings` describe: of other settings, at a
+    /// generation the run does not have, or with a population of another size or controller.
+    pub fn check(&self, origin: &str, settings: &Settings) -> Result<(), InputError> {
+        let field = |name: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: name.into(),
+            expected,
+        };
+        if let Some(digest) = &self.settings_digest
+            && *digest != settings_digest(&settings.to_toml())
+        {
+            return Err(field(
+                "settings_digest",
+                "the digest of the run's settings.toml: the checkpoint is of another run (or settings.toml \
+                 was edited since); remove the folder and run it again"
+                    .into(),
+            ));
+        }
+        let generations = settings.ga.generations;
+        if !(1..=generations).contains(&self.next_generation) {
+            return Err(field(
+                "next_generation",
+                format!("a generation of the run, 1 to {generations}, not {}", self.next_generation),
+            ));
+        }
+        let (count, len) = (settings.ga.bred_len(), settings.controller.genome_len());
+        if self.genomes.len() != count {
+            return Err(field(
+                "genomes",
+                format!(
+                    "{count} genomes, the population the run's settings breed, not {}",
+                    self.genomes.len()
+                ),
+            ));
+        }
+        if let Some((i, g)) = self.genomes.iter().enumerate().find(|(_, g)| g.0.len() != len) {
+            return Err(field(
+                &format!("genomes[{i}]"),
+                format!("{len} genes, as the run's controller has, not {}", g.0.len()),
+            ));
+        }
+        if let Some(i) = self.genomes.iter().position(|g| g.0.iter().any(|v| !v.is_finite())) {
+            return Err(field(&format!("genomes[{i}]"), "finite genes".into()));
+        }
+        Ok(())
+    }
+}
+
+impl RunRecord {
+    pub fn load(path: &Path) -> Result<RunRecord, InputError> {
+        serde_json::from_str(&crate::error::read_text(path)?)
             .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
     }
 }

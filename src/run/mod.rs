@@ -4,6 +4,8 @@
 #[cfg(feature = "viewer")]
 mod engine;
 mod files;
+mod folder;
+mod lock;
 
 #[cfg(feature = "viewer")]
 pub use engine::{
@@ -12,7 +14,9 @@ pub use engine::{
 };
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,
-    POPULATION_GZ_FILE, PopulationRow, PopulationWriter, RUN_FILE, RunFolder, RunRecord, SETTINGS_FILE,
-    STATS_FILE, best_json, find_population_row, last_generation, parse_stats, population_rows,
-    read_population, stats_csv, write_atomic,
+    POPULATION_GZ_FILE, PopulationRow, PopulationWriter, RUN_FILE, RunRecord, SETTINGS_FILE, STATS_FILE,
+    best_json, find_population_row, last_generation, parse_stats, partial_population_path, population_rows,
+    read_population, settings_digest, stats_csv, write_atomic,
 };
+pub use folder::{FolderState, RunFolder, checked_checkpoint, first_difference, seed_genome_in};
+pub use lock::{FolderLock, LOCK_FILE};

@@ -76,6 +76,7 @@ impl Sim {
                 expected: "a [lamp] and a [charging_area] for the modular mode (env1 has both)".into(),
             });
         }
+        check_cells(&settings, &environment)?;
         let sim = Sim { settings, environment, world, tables, motions, speed_score, sensor_directions_rad };
         sim.check_free_pose_exists()?;
         Ok(sim)
@@ -130,4 +131,35 @@ impl Sim {
             }),
         }
     }
+}
+
+/// The most kill-grid cells along a side of the arena: positions stay exact cell numbers.
+pub const MAX_CELLS_PER_SIDE: f32 = 1.0e6;
+/// The most cells NSGA-II's coverage keeps a bit for, in every life.
+pub const MAX_COVERAGE_CELLS: f32 = 4_194_304.0;
+
+/// The kill grid's cells over the arena: few enough along a side to number exactly, and under
+/// NSGA-II (whose coverage marks each cell visited, every life) few enough in all.
+fn check_cells(settings: &Settings, environment: &EnvironmentSpec) -> Result<(), InputError> {
+    let cell = settings.kill.cell_size_mm;
+    let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
+    let coverage = settings.ga.algorithm == crate::spec::Algorithm::Nsga2;
+    let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
+        format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
+    } else if coverage && w.ceil() * h.ceil() > MAX_COVERAGE_CELLS {
+        format!("cells large enough that NSGA-II's coverage has at most {MAX_COVERAGE_CELLS} of them")
+    } else {
+        return Ok(());
+    };
+    Err(InputError::Field {
+        file: format!("settings with environment `{}`", environment.name),
+        field: "kill.cell_size_mm".into(),
+        expected: format!(
+            "{expected}: {cell} mm cells over a {} x {} mm arena are {:.0} x {:.0}",
+            environment.arena.width_mm,
+            environment.arena.height_mm,
+            w.ceil(),
+            h.ceil()
+        ),
+    })
 }

@@ -232,8 +232,12 @@ impl World {
 
 impl Grid {
     fn build(objects: &[Object], w: f32, h: f32, reach_mm: f32, cell_mm: f32) -> Grid {
-        let cols = ((w / cell_mm).ceil() as usize).clamp(1, 4096);
-        let rows = ((h / cell_mm).ceil() as usize).clamp(1, 4096);
+        // The build looks at every object from every cell: at most `MAX_WORK` looks, in larger
+        // cells where an arena is huge and crowded (each still lists every object it may sense).
+        const MAX_WORK: usize = 1 << 26;
+        let side = ((MAX_WORK / objects.len().max(1)) as f64).sqrt().clamp(1.0, 4096.0) as usize;
+        let cols = ((w / cell_mm).ceil() as usize).clamp(1, side);
+        let rows = ((h / cell_mm).ceil() as usize).clamp(1, side);
         let (cw, ch) = (w / cols as f32, h / rows as f32);
         let mut spans = Vec::with_capacity(cols * rows);
         let mut items = Vec::new();

@@ -5,7 +5,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
 
+/// The most obstacles an environment may have: each is looked at by the broad phase's build and,
+/// when it moves, by every step.
+pub const MAX_OBSTACLES: usize = 10_000;
+
 /// Which activation matrix an object is sensed through.
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TableKind {
@@ -175,6 +180,12 @@ impl EnvironmentSpec {
             if !(v.is_finite() && v > 0.0 && v <= 1.0e6) {
                 return Err(bad(name.into(), "a finite size in mm, above 0 and at most 1e6"));
             }
+        }
+        if self.obstacles.len() > MAX_OBSTACLES {
+            return Err(bad(
+                "obstacles".into(),
+                &format!("at most {MAX_OBSTACLES} obstacles, not {}", self.obstacles.len()),
+            ));
         }
         let inside = |p: [f32; 2]| {
             p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1])

@@ -8,13 +8,14 @@ mod settings;
 
 pub use action::Action;
 pub use environment::{
-    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, ObstacleMotion,
-    ObstacleSpec, TableKind,
+    ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, MAX_OBSTACLES,
+    ObstacleMotion, ObstacleSpec, TableKind,
 };
 pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings,
-    CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FitnessSettings, GaSettings,
-    KillSettings, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule,
-    OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings,
-    SpeedDifference, merge,
+    CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FLAGS_ORIGIN, FitnessSettings,
+    GaSettings, KillSettings, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, Mode,
+    ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule, OutputSettings,
+    PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
+    is_valid_name, merge,
 };

@@ -320,6 +320,17 @@ pub struct GaSettings {
     pub objectives: Vec<Objective>,
 }
 
+impl GaSettings {
+    /// How many genomes a generation breeds for the next: the population, or under NSGA-II its
+    /// survivors and as many children.
+    pub fn bred_len(&self) -> usize {
+        match self.algorithm {
+            Algorithm::Paper => self.population,
+            Algorithm::Nsga2 => self.population.saturating_mul(2),
+        }
+    }
+}
+
 /// Where a seeded population's genome comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -376,21 +387,86 @@ pub fn merge(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
-impl Settings {
-    /// The defaults with `overlays` merged over them in order, each `(origin, toml text)`.
-    pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
-        let mut table: toml::Table =
-            toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
-        let mut origin = "<builtin default.toml>".to_string();
-        for (o, layer) in overlays {
-            merge(&mut table, layer.clone());
-            origin = o.clone();
+/// The largest population's genes in all (`ga.population`, twice that under NSGA-II, times the
+/// genome's length): about 80 MB a copy, which breeding keeps two of.
+pub const MAX_POPULATION_GENES: usize = 20_000_000;
+/// NSGA-II sorts its 2 x population individuals by comparing every pair.
+pub const MAX_NSGA2_POPULATION: usize = 2_000;
+pub const MAX_TEST_LIVES: usize = 10_000;
+
+/// A name that can name a folder and a file on every system: 1 to 64 of `A-Z a-z 0-9 . - _`, not
+/// starting with `.` or `-` (no hidden file, no flag, no `..`).
+pub fn is_valid_name(name: &str) -> bool {
+    (1..=64).contains(&name.len())
+        && !name.starts_with(['.', '-'])
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_'))
+}
+
+/// The origin of the layer that a program's command-line flags make: an error there names the flag.
+pub const FLAGS_ORIGIN: &str = "command-line flags";
+
+/// Whether `table` sets the dotted `path` (`ga.population`; an index such as `genomes[3]` ends it).
+fn sets(table: &toml::Table, path: &str) -> bool {
+    let mut keys = path.split('.').map(|k| k.split('[').next().unwrap_or(k));
+    let mut at = table;
+    loop {
+        let Some(key) = keys.next() else { return true };
+        match at.get(key) {
+            Some(toml::Value::Table(t)) => at = t,
+            Some(_) => return true,
+            None => return false,
         }
-        let settings: Settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
-            file: origin.clone(),
+    }
+}
+
+impl Settings {
+    /// The defaults with `overlays` merged over them in order, each `(origin, table)`, checked. A
+    /// bad value is blamed on the layer it came from: the last that sets the field, or else the
+    /// first after which the settings no longer hold.
+    pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
+        let defaults: toml::Table =
+            toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
+        let merged = |layers: &[(String, toml::Table)]| {
+            let mut table = defaults.clone();
+            for (_, layer) in layers {
+                merge(&mut table, layer.clone());
+            }
+            table
+        };
+        let origin_of =
+            |k: usize| overlays.get(k).map_or("<builtin default.toml>", |l| l.0.as_str()).to_string();
+        let last = overlays.len().checked_sub(1);
+        let settings = match Self::resolve(merged(overlays), &last.map_or(origin_of(0), origin_of)) {
+            Ok(settings) => settings,
+            Err(e) => {
+                if let InputError::Field { field, expected, .. } = &e
+                    && let Some(k) = overlays.iter().rposition(|(_, t)| sets(t, field))
+                {
+                    return Err(InputError::Field {
+                        file: origin_of(k),
+                        field: field.clone(),
+                        expected: expected.clone(),
+                    });
+                }
+                // The first layer after which the settings fail takes the blame.
+                let first_bad = (1..=overlays.len())
+                    .find_map(|k| Self::resolve(merged(&overlays[..k]), &origin_of(k - 1)).err());
+                return Err(first_bad.unwrap_or(e));
+            }
+        };
+        if let EnvironmentSource::Inline(spec) = &settings.environment {
+            let k = overlays.iter().rposition(|(_, t)| t.contains_key("environment"));
+            spec.validate(&format!("{} [environment]", k.map_or(origin_of(0), origin_of)))?;
+        }
+        Ok(settings)
+    }
+
+    fn resolve(table: toml::Table, origin: &str) -> Result<Settings, InputError> {
+        let settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
+            file: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        settings.validate(&origin)?;
+        settings.validate(origin)?;
         Ok(settings)
     }
 
@@ -423,6 +499,16 @@ impl Settings {
                 Err(field(name, &format!("a probability in 0..1, not {v}")))
             }
         };
+        if !is_valid_name(&self.name) {
+            return Err(field(
+                "name",
+                &format!(
+                    "a name of 1 to 64 letters, digits, '.', '-' or '_' that does not start with '.' or '-' (it \
+                     names the output folder and the recording), not `{}`",
+                    self.name
+                ),
+            ));
+        }
         let r = &self.robot;
         positive("robot.radius_mm", r.radius_mm, 1.0e4)?;
         positive("robot.wheel_base_mm", r.wheel_base_mm, 1.0e4)?;
@@ -436,24 +522,36 @@ impl Settings {
             ));
         }
         if r.sensor_angles_deg.iter().any(|a| !a.is_finite()) {
-            return Err(field("robot.sensor_angles_deg", "8 finite angles in degrees"));
+            return Err(field(
+                "robot.sensor_angles_deg",
+                &format!("8 finite angles in degrees, not {:?}", r.sensor_angles_deg),
+            ));
         }
         let s = &self.sensors;
         if s.used.is_empty()
             || s.used.iter().any(|&i| i >= NUM_SENSORS)
             || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))
         {
-            return Err(field("sensors.used", "a list of distinct sensor numbers 0..7, at least one"));
+            return Err(field(
+                "sensors.used",
+                &format!("a list of distinct sensor numbers 0..7, at least one, not {:?}", s.used),
+            ));
         }
         if !(s.noise_amplitude.is_finite() && (0.0..=1.0).contains(&s.noise_amplitude)) {
-            return Err(field("sensors.noise_amplitude", "a number in 0..1"));
+            return Err(field(
+                "sensors.noise_amplitude",
+                &format!("a number in 0..1, not {}", s.noise_amplitude),
+            ));
         }
         let c = &self.controller;
         if !c.threshold.is_finite() {
-            return Err(field("controller.threshold", "a finite number"));
+            return Err(field("controller.threshold", &format!("a finite number, not {}", c.threshold)));
         }
         if c.hidden_units > 64 {
-            return Err(field("controller.hidden_units", "a number of hidden units 0..64"));
+            return Err(field(
+                "controller.hidden_units",
+                &format!("a number of hidden units 0..64, not {}", c.hidden_units),
+            ));
         }
         if c.recurrent == Recurrence::Hidden && c.hidden_units == 0 {
             return Err(field(
@@ -470,28 +568,49 @@ impl Settings {
         }
         let k = &self.kill;
         if !(1..=10_000).contains(&k.window_steps) {
-            return Err(field("kill.window_steps", "a number of steps 1..10000"));
+            return Err(field(
+                "kill.window_steps",
+                &format!("a number of steps 1..10000, not {}", k.window_steps),
+            ));
         }
         positive("kill.cell_size_mm", k.cell_size_mm, 1.0e5)?;
         if k.oscillation_min_switches >= k.window_steps {
-            return Err(field("kill.oscillation_min_switches", "fewer switches than kill.window_steps"));
+            return Err(field(
+                "kill.oscillation_min_switches",
+                &format!(
+                    "fewer switches than kill.window_steps ({}), not {}",
+                    k.window_steps, k.oscillation_min_switches
+                ),
+            ));
         }
         let g = &self.ga;
         if !(1..=100_000).contains(&g.population) {
-            return Err(field("ga.population", "a population size 1..100000"));
+            return Err(field(
+                "ga.population",
+                &format!("a population size 1..100000, not {}", g.population),
+            ));
         }
         if g.generations > 1_000_000 {
-            return Err(field("ga.generations", "a number of generations 0..1000000"));
+            return Err(field(
+                "ga.generations",
+                &format!("a number of generations 0..1000000, not {}", g.generations),
+            ));
         }
         if !(1..=1_000_000).contains(&g.life_steps) {
-            return Err(field("ga.life_steps", "a number of steps 1..1000000"));
+            return Err(field(
+                "ga.life_steps",
+                &format!("a number of steps 1..1000000, not {}", g.life_steps),
+            ));
         }
         if g.init_levels == 0 {
             return Err(field("ga.init_levels", "an integer above 0"));
         }
         positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
         if g.elitism >= g.population {
-            return Err(field("ga.elitism", "fewer elites than the population size"));
+            return Err(field(
+                "ga.elitism",
+                &format!("fewer elites than the population size ({}), not {}", g.population, g.elitism),
+            ));
         }
         if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
             return Err(field("ga.truncation", &format!("a fraction in (0, 1], not {}", g.truncation)));
@@ -499,14 +618,23 @@ impl Settings {
         prob("ga.crossover_probability", g.crossover_probability)?;
         prob("ga.mutation_probability", g.mutation_probability)?;
         if !(g.eir_extension.is_finite() && (0.0..=10.0).contains(&g.eir_extension)) {
-            return Err(field("ga.eir_extension", "a number in 0..10"));
+            return Err(field("ga.eir_extension", &format!("a number in 0..10, not {}", g.eir_extension)));
         }
         if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
-            return Err(field("ga.reset_min", "finite bounds with ga.reset_min < ga.reset_max"));
+            return Err(field(
+                "ga.reset_min",
+                &format!(
+                    "finite bounds with ga.reset_min < ga.reset_max, not {} and {}",
+                    g.reset_min, g.reset_max
+                ),
+            ));
         }
         positive("ga.creep_step", g.creep_step, 1.0e6)?;
         if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
-            return Err(field("ga.learning_rate", "a finite rate, 0 or more"));
+            return Err(field(
+                "ga.learning_rate",
+                &format!("a finite rate, 0 or more, not {}", g.learning_rate),
+            ));
         }
         if !(1..=100_000).contains(&g.final_candidates) {
             return Err(field(
@@ -514,14 +642,45 @@ impl Settings {
                 "a number of candidates 1..100000 (at most the population are tested)",
             ));
         }
-        if g.final_test_lives > 100_000 {
-            return Err(field("ga.final_test_lives", "a number of lives 0..100000"));
+        if g.final_test_lives > MAX_TEST_LIVES {
+            return Err(field(
+                "ga.final_test_lives",
+                &format!("a number of lives 0..{MAX_TEST_LIVES}, not {}", g.final_test_lives),
+            ));
+        }
+        let genes = g.bred_len().saturating_mul(self.controller.genome_len());
+        if genes > MAX_POPULATION_GENES {
+            return Err(field(
+                "ga.population",
+                &format!(
+                    "a population whose genomes hold at most {MAX_POPULATION_GENES} genes in all: {} genomes of {} \
+                     genes is {genes}",
+                    g.bred_len(),
+                    self.controller.genome_len()
+                ),
+            ));
+        }
+        if g.algorithm == Algorithm::Nsga2 && g.population > MAX_NSGA2_POPULATION {
+            return Err(field(
+                "ga.population",
+                &format!(
+                    "at most {MAX_NSGA2_POPULATION} under NSGA-II, whose sorting compares every pair of its \
+                     2 x population individuals, not {}",
+                    g.population
+                ),
+            ));
         }
         if !(1..=100_000_000).contains(&g.start_pose_attempts) {
-            return Err(field("ga.start_pose_attempts", "a number 1..100000000"));
+            return Err(field(
+                "ga.start_pose_attempts",
+                &format!("a number 1..100000000, not {}", g.start_pose_attempts),
+            ));
         }
         if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
-            return Err(field("ga.start_clearance_mm", "a finite clearance, 0 or more"));
+            return Err(field(
+                "ga.start_clearance_mm",
+                &format!("a finite clearance, 0 or more, not {}", g.start_clearance_mm),
+            ));
         }
         prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
         if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
@@ -544,24 +703,36 @@ impl Settings {
         }
         let m = &self.modular;
         if !(1..=1_000_000).contains(&m.battery_steps) {
-            return Err(field("modular.battery_steps", "a battery of 1..1000000 steps"));
+            return Err(field(
+                "modular.battery_steps",
+                &format!("a battery of 1..1000000 steps, not {}", m.battery_steps),
+            ));
         }
         if !(m.low_fraction.is_finite() && (0.0..1.0).contains(&m.low_fraction)) {
-            return Err(field("modular.low_fraction", "a fraction of the battery in [0, 1)"));
+            return Err(field(
+                "modular.low_fraction",
+                &format!("a fraction of the battery in [0, 1), not {}", m.low_fraction),
+            ));
         }
         for (name, v) in [
             ("modular.obstacle_threshold", m.obstacle_threshold),
             ("modular.light_threshold", m.light_threshold),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(field(name, "an activation in 0..1"));
+                return Err(field(name, &format!("an activation in 0..1, not {v}")));
             }
         }
         if !(m.follow_dead_zone_deg.is_finite() && (0.0..=180.0).contains(&m.follow_dead_zone_deg)) {
-            return Err(field("modular.follow_dead_zone_deg", "an angle in 0..180 degrees"));
+            return Err(field(
+                "modular.follow_dead_zone_deg",
+                &format!("an angle in 0..180 degrees, not {}", m.follow_dead_zone_deg),
+            ));
         }
         if m.avoid_persistence_steps > 10_000 {
-            return Err(field("modular.avoid_persistence_steps", "a number of steps 0..10000"));
+            return Err(field(
+                "modular.avoid_persistence_steps",
+                &format!("a number of steps 0..10000, not {}", m.avoid_persistence_steps),
+            ));
         }
         Ok(())
     }

@@ -19,3 +19,4 @@ mod reproduce;
 mod resume;
 mod sensors;
 mod studies;
+mod trust;

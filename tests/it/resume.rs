@@ -71,9 +71,9 @@ fn an_output_folder_that_cannot_be_written_is_a_clear_error() {
         .arg(dir.join("a-file").join("run"))
         .output()
         .unwrap();
-    assert!(!o.status.success());
+    assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("cannot create output folder") && err.contains("a-file"), "{err}");
+    assert!(err.contains("--out") && err.contains("a-file is a file"), "{err}");
     assert!(!err.contains("panicked"));
 }
 

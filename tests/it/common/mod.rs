@@ -42,8 +42,11 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     dir
 }
 
+/// The binary under test: this build's, or `NEUROGEN_TEST_BIN` (another build, to show that a
+/// test fails there).
 pub fn neurogen() -> std::process::Command {
-    std::process::Command::new(env!("CARGO_BIN_EXE_neurogen"))
+    let bin = std::env::var_os("NEUROGEN_TEST_BIN").unwrap_or_else(|| env!("CARGO_BIN_EXE_neurogen").into());
+    std::process::Command::new(bin)
 }
 
 pub mod rrd;

@@ -1,0 +1,124 @@
+//! A run's folder: held by one process at a time ([`FolderLock`]), judged against the settings a
+//! run would give it before anything is written there, and cleared of an earlier run's files
+//! before a fresh run starts, so that it never mixes two runs.
+
+use std::path::{Path, PathBuf};
+
+use super::files::{
+    BEST_FILE, CHECKPOINT_FILE, Checkpoint, HISTORY_FILE, POPULATION_FILE, POPULATION_GZ_FILE, RUN_FILE,
+    RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path, write_atomic,
+};
+use super::lock::FolderLock;
+use crate::error::{InputError, read_text};
+use crate::spec::Settings;
+
+/// Every file a run writes into its folder (the lock file aside).
+const RUN_FILES: [&str; 8] = [
+    SETTINGS_FILE,
+    STATS_FILE,
+    BEST_FILE,
+    RUN_FILE,
+    POPULATION_FILE,
+    POPULATION_GZ_FILE,
+    CHECKPOINT_FILE,
+    HISTORY_FILE,
+];
+
+/// A run's output folder, held by this process while it lives.
+pub struct RunFolder {
+    pub dir: PathBuf,
+    _lock: FolderLock,
+}
+
+impl RunFolder {
+    /// Takes `dir` (creating it) for this process; refused when another process writes there.
+    pub fn create(dir: &Path) -> Result<RunFolder, InputError> {
+        Ok(RunFolder { dir: dir.to_path_buf(), _lock: FolderLock::acquire(dir)? })
+    }
+
+    pub fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
+        write_atomic(&self.dir.join(name), text.as_bytes())
+    }
+
+    /// Removes every file an earlier run left here: a fresh run starts from an empty folder, so
+    /// that no file of another run (an old `run.json`, a `population.csv.gz` beside a new
+    /// `population.csv`) is ever read as this one's.
+    pub fn clear(&self) -> anyhow::Result<()> {
+        let partial = partial_population_path(&self.dir);
+        for path in RUN_FILES.iter().map(|f| self.dir.join(f)).chain([partial]) {
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(anyhow::Error::new(e).context(format!("cannot remove {}", path.display())));
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a folder holds, against the settings a run there would have.
+#[derive(Debug)]
+pub enum FolderState {
+    /// No run (no `settings.toml`).
+    Empty,
+    /// A run of these very settings: finished, or stopped (with its checkpoint, when it has one).
+    Same { finished: bool, checkpoint: bool },
+    /// A run of other settings, with the first line where they differ.
+    Other { difference: String },
+}
+
+impl FolderState {
+    /// What `dir` holds, judged against `settings` (resolved, as a run writes them).
+    pub fn of(dir: &Path, settings: &Settings) -> Result<FolderState, InputError> {
+        let settings_path = dir.join(SETTINGS_FILE);
+        if !settings_path.is_file() {
+            return Ok(FolderState::Empty);
+        }
+        let (found, want) = (read_text(&settings_path)?, settings.to_toml());
+        if found != want {
+            return Ok(FolderState::Other { difference: first_difference(&found, &want) });
+        }
+        let record_path = dir.join(RUN_FILE);
+        let finished = record_path.is_file() && RunRecord::load(&record_path)?.completed;
+        Ok(FolderState::Same { finished, checkpoint: dir.join(CHECKPOINT_FILE).is_file() })
+    }
+
+    /// The error for a folder of other settings that is not to be replaced.
+    pub fn refusal(dir: &Path, difference: &str, replace_flag: &str) -> InputError {
+        InputError::refused(
+            dir.join(SETTINGS_FILE).display().to_string(),
+            format!(
+                "the folder holds a run of other settings ({difference}); it is not overwritten: give \
+                 another output folder, or {replace_flag} to replace that run"
+            ),
+        )
+    }
+}
+
+/// The seed genome a folder's run was started from, if its settings say.
+pub fn seed_genome_in(dir: &Path) -> Option<crate::spec::SeedGenome> {
+    let text = std::fs::read_to_string(dir.join(SETTINGS_FILE)).ok()?;
+    let layer = Settings::parse_layer(&text, "").ok()?;
+    Settings::from_layers(&[(String::new(), layer)]).ok()?.ga.seed_genome
+}
+
+/// The first line where two settings files differ, for the errors that name it.
+pub fn first_difference(found: &str, expected: &str) -> String {
+    let (mut f, mut e) = (found.lines(), expected.lines());
+    loop {
+        match (f.next(), e.next()) {
+            (Some(a), Some(b)) if a == b => continue,
+            (a, b) => {
+                return format!("`{}` where this run has `{}`", a.unwrap_or("(end)"), b.unwrap_or("(end)"));
+            }
+        }
+    }
+}
+
+/// The checkpoint in `dir`, checked to be one of the run `settings` describe.
+pub fn checked_checkpoint(dir: &Path, settings: &Settings) -> Result<Checkpoint, InputError> {
+    let cp = Checkpoint::load(dir)?;
+    cp.check(&dir.join(CHECKPOINT_FILE).display().to_string(), settings)?;
+    Ok(cp)
+}
