@@ -52,7 +52,7 @@ pub struct RecordArgs {
     #[arg(long)]
     pub spawn: bool,
     /// Stream to a running viewer (default URL rerun+http://127.0.0.1:9876/proxy).
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
 }
 
@@ -310,7 +310,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub spawn: bool,
     /// Also stream every experiment to a running viewer.
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
     /// Print the study's runs, one a line (tab-separated): index, experiment, replication, folder,
     /// title with the grid cell; run nothing.
@@ -346,10 +346,8 @@ pub struct ReportArgs {
     pub recordings: Option<PathBuf>,
 }
 
-/// The largest seed: settings files are TOML, whose integers are signed 64-bit.
-pub const MAX_SEED: u64 = i64::MAX as u64;
-/// The most evaluation threads a run may start.
-pub const MAX_THREADS: usize = 1024;
+use neurogen::ga::MAX_THREADS;
+use neurogen::spec::MAX_SEED;
 
 fn seed_value(text: &str) -> Result<u64, String> {
     match text.trim().parse::<u64>() {

@@ -13,6 +13,14 @@ pub enum InputError {
         #[source]
         source: std::io::Error,
     },
+    /// The OS error is the source.
+    #[error("cannot write {}{hint}", path.display())]
+    Write {
+        path: PathBuf,
+        hint: String,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("{file}: {message}")]
     Syntax { file: String, message: String },
     #[error("{file}: field `{field}`: expected {expected}")]
@@ -44,6 +52,11 @@ pub fn read_text(path: &Path) -> Result<String, InputError> {
         hint: String::new(),
         source,
     })
+}
+
+/// A file read whole as bytes, or the error naming it with the OS's reason.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, InputError> {
+    std::fs::read(path).map_err(|source| InputError::Read { path: path.into(), hint: String::new(), source })
 }
 
 impl InputError {
@@ -89,14 +102,34 @@ pub fn check_output_file(flag: &str, path: &Path) -> Result<(), InputError> {
     check_parents(flag, path)
 }
 
+/// The nearest folder of `path` that exists is a folder this process can write into (a file
+/// made there and removed at once says so).
 fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
-    match path.ancestors().skip(1).find(|a| !a.as_os_str().is_empty() && a.exists()) {
-        Some(a) if !a.is_dir() => Err(output_error(
+    let existing = path.ancestors().skip(1).find(|a| a.as_os_str().is_empty() || a.exists());
+    let dir = match existing {
+        Some(a) if a.as_os_str().is_empty() => Path::new("."),
+        Some(a) => a,
+        None => return Ok(()),
+    };
+    if !dir.is_dir() {
+        return Err(output_error(
             flag,
             path,
-            &format!("a path whose folders can be made: {} is a file", a.display()),
-        )),
-        _ => Ok(()),
+            &format!("a path whose folders can be made: {} is a file", dir.display()),
+        ));
+    }
+    let dir = if path.is_dir() { path } else { dir };
+    let probe = dir.join(format!(".neurogen-probe-{}", std::process::id()));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(source) => Err(InputError::Write {
+            path: dir.to_path_buf(),
+            hint: format!(" (for {flag} `{}`)", path.display()),
+            source,
+        }),
     }
 }
 

@@ -382,3 +382,40 @@ pub fn path(
         |root| draw(root, title, env, robot_radius_mm, replay),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure that cannot be written is an error that names it in a sentence, and leaves no
+    /// temporary file behind.
+    #[test]
+    fn a_figure_that_cannot_be_written_says_so_in_a_sentence() {
+        let dir = std::env::temp_dir().join(format!("neurogen-figures-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("f-a-fitness.png")).unwrap();
+        let stats = GenerationStats {
+            generation: 0,
+            best: 0.5,
+            mean: 0.25,
+            worst: 0.0,
+            best_individual: crate::ga::Evaluated {
+                genome: crate::brain::Genome(vec![0.0; 18]),
+                start: crate::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
+                outcome: crate::sim::LifeOutcome::default(),
+                index: 0,
+            },
+        };
+        let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]]).unwrap_err();
+        let text = format!("{e:#}");
+        assert!(text.contains("cannot write the figure") && text.contains("f-a-fitness"), "{text}");
+        assert!(!text.contains("Error(") && !text.contains("{ "), "no debug dump: {text}");
+        let left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(left.is_empty(), "{left:?}");
+    }
+}

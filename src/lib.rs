@@ -1,11 +1,7 @@
 //! neurogen: evolves neural controllers for a simulated Khepera robot with a genetic algorithm
 //! (the paper's model, `../shared/SPEC.md`), recording every run for the Rerun viewer.
 
-#[cfg(feature = "viewer")]
-pub mod app;
 pub mod brain;
-#[cfg(feature = "viewer")]
-pub mod cli;
 pub mod error;
 #[cfg(feature = "viewer")]
 pub mod figures;

@@ -1,20 +1,26 @@
+//! The `neurogen` program: its command line (`cli`) turned into one checked configuration per
+//! subcommand and run (`app`), on the library's model, runs and recordings.
+
+mod app;
+mod cli;
+
 use std::process::ExitCode;
 
 use clap::Parser;
-use neurogen::cli::{Cli, Command};
 use neurogen::error::InputError;
 
+use crate::cli::{Cli, Command};
+
 fn run() -> anyhow::Result<ExitCode> {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Evolve(args) => neurogen::app::evolve(args),
-        Command::Tables { command } => neurogen::app::tables(command),
-        Command::Reproduce(args) => neurogen::app::reproduce(args),
-        Command::Report(args) => neurogen::app::report(args),
-        Command::Replay(args) => neurogen::app::replay(args),
-        Command::Test(args) => neurogen::app::test(args),
-        Command::Bench(args) => neurogen::app::bench(args),
-        Command::ViewerStandin { port } => neurogen::app::viewer_standin(port),
+    match Cli::parse().command {
+        Command::Evolve(args) => app::evolve(args),
+        Command::Tables { command } => app::tables(command),
+        Command::Reproduce(args) => app::reproduce(args),
+        Command::Report(args) => app::report(args),
+        Command::Replay(args) => app::replay(args),
+        Command::Test(args) => app::test(args),
+        Command::Bench(args) => app::bench(args),
+        Command::ViewerStandin { port } => app::viewer_standin(port),
     }
 }
 

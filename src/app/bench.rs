@@ -4,12 +4,11 @@ use std::ops::ControlFlow;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::setup::{AVOIDER_GENOME, thread_pool};
-use crate::brain::GenomeFile;
 use crate::cli::{BenchArgs, BenchPart};
-use crate::ga::{self, GenerationReport, Observer};
-use crate::sim::Sim;
-use crate::spec::{EnvironmentSource, Settings};
+use neurogen::brain::{AVOIDER_GENOME, GenomeFile};
+use neurogen::ga::{self, GenerationReport, Observer, thread_pool};
+use neurogen::sim::Sim;
+use neurogen::spec::{EnvironmentSource, Settings};
 
 /// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
 fn profile(lives: usize) -> anyhow::Result<ExitCode> {
@@ -20,7 +19,7 @@ fn profile(lives: usize) -> anyhow::Result<ExitCode> {
     let avoider = avoider.genome("<builtin avoider.json>")?;
     let mut steps = 0;
     for i in 0..lives as u64 {
-        let mut rng = crate::rng::stream(0, &[crate::rng::Stream::Test as u64, i]);
+        let mut rng = neurogen::rng::stream(0, &[neurogen::rng::Stream::Test as u64, i]);
         steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
     }
     println!("{steps} robot-steps in {lives} lives");
@@ -110,7 +109,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
             let mut steps = 0usize;
             let mut i = 0u64;
             while started.elapsed().as_secs_f64() < args.seconds {
-                let mut rng = crate::rng::stream(rep as u64, &[crate::rng::Stream::Test as u64, i]);
+                let mut rng = neurogen::rng::stream(rep as u64, &[neurogen::rng::Stream::Test as u64, i]);
                 steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
                 i += 1;
             }
@@ -277,7 +276,7 @@ fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Re
 }
 
 /// The population after 10 generations of Table 1 evolution: a realistic mix of lives.
-fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::Genome> {
+fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<neurogen::brain::Genome> {
     struct Quiet;
     impl Observer for Quiet {
         fn generation(&mut self, _: &GenerationReport<'_>) -> ControlFlow<()> {
@@ -286,7 +285,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::
     }
     let mut short = Sim::new(
         Settings {
-            ga: crate::spec::GaSettings { generations: 10, ..sim.settings.ga.clone() },
+            ga: neurogen::spec::GaSettings { generations: 10, ..sim.settings.ga.clone() },
             ..sim.settings.clone()
         },
         sim.environment.clone(),
@@ -295,7 +294,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::
     let evolution = match &mut short {
         Ok(s) => pool.install(|| ga::evolve(s, &mut Quiet)),
         Err(_) => {
-            return ga::initial_population(sim.settings.seed, &sim.settings.ga, crate::brain::GENOME_LEN);
+            return ga::initial_population(sim.settings.seed, &sim.settings.ga, neurogen::brain::GENOME_LEN);
         }
     };
     evolution.last.into_iter().map(|e| e.genome).collect()

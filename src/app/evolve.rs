@@ -3,12 +3,13 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::setup::{progress_bar, settings_from, sinks_from, thread_pool};
+use super::setup::{progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
-use crate::error::{InputError, check_output_dir};
-use crate::log::{LogMsg, Logger};
-use crate::run::{self, Checkpoint, FolderState, RunFolder, RunKind, RunPlan};
-use crate::sim::Sim;
+use neurogen::error::{InputError, check_output_dir};
+use neurogen::ga::thread_pool;
+use neurogen::log::{LogMsg, Logger};
+use neurogen::run::{self, Checkpoint, FolderState, RunFolder, RunKind, RunPlan};
+use neurogen::sim::Sim;
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     // A resumed run's folder is held before its checkpoint is read: no other process changes it
@@ -16,7 +17,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let (sim, folder, resume, sinks) = match &args.resume {
         Some(dir) => {
             let (sim, folder, cp) = resumed(dir)?;
-            let sinks = sinks(&args, &sim.settings.name)?;
+            let sinks = sinks(&args, &recording_name(&sim.settings.name, dir))?;
             (sim, folder, Some(cp), sinks)
         }
         None => {
@@ -24,7 +25,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
             check_output_dir("--out", &out)?;
             let sim = Sim::from_settings(settings)?;
-            let sinks = sinks(&args, &sim.settings.name)?;
+            let sinks = sinks(&args, &recording_name(&sim.settings.name, &out))?;
             let folder = fresh(&out, &sim, args.replace)?;
             (sim, folder, None, sinks)
         }
@@ -46,10 +47,10 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         Some(sinks) => Logger::start(
             sinks,
             &name,
-            crate::scene::evolution_blueprint(
+            neurogen::scene::evolution_blueprint(
                 &extra,
                 sim.settings.is_modular(),
-                sim.settings.ga.algorithm == crate::spec::Algorithm::Nsga2,
+                sim.settings.ga.algorithm.is_multi_objective(),
             ),
         )?,
         None => Logger::disabled(),
@@ -100,9 +101,18 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The default recording's name: the run's, and its folder's where that is another (two runs of
+/// one name in two folders never share a recording).
+pub fn recording_name(name: &str, folder: &std::path::Path) -> String {
+    match folder.file_name().map(|f| f.to_string_lossy().into_owned()) {
+        Some(leaf) if leaf != name => super::setup::file_name(&format!("{name}-{leaf}")),
+        _ => name.to_string(),
+    }
+}
+
 /// Where the recording goes (`recordings/NAME.rrd` by default), checked; None with
 /// `--no-recording`.
-fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<crate::log::Sinks>> {
+fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<neurogen::log::Sinks>> {
     if args.no_recording {
         return Ok(None);
     }
@@ -111,17 +121,14 @@ fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<crate::log::Sin
 
 /// The stopped run in `dir`, held, with its checkpoint checked against the folder's settings.
 fn resumed(dir: &std::path::Path) -> anyhow::Result<(Sim, RunFolder, Checkpoint)> {
-    let settings_path = dir.join(run::SETTINGS_FILE);
-    if !settings_path.is_file() {
-        return Err(InputError::refused(
-            dir.display().to_string(),
-            format!("not a run's folder (no {}): nothing to resume", run::SETTINGS_FILE),
-        )
-        .into());
+    if !dir.is_dir() {
+        return Err(
+            InputError::refused(dir.display().to_string(), "no such folder: nothing to resume").into()
+        );
     }
+    // Held first: a folder another process is writing is refused as in use, whatever it holds yet.
     let folder = RunFolder::create(dir)?;
-    let config = crate::cli::ExperimentArgs { config: Some(settings_path), ..Default::default() };
-    let sim = Sim::from_settings(settings_from(&config)?)?;
+    let sim = Sim::from_settings(run::settings_of(dir)?)?;
     let cp = run::checked_checkpoint(dir, &sim.settings)?;
     Ok((sim, folder, cp))
 }
@@ -131,6 +138,7 @@ fn resumed(dir: &std::path::Path) -> anyhow::Result<(Sim, RunFolder, Checkpoint)
 fn fresh(out: &std::path::Path, sim: &Sim, replace: bool) -> anyhow::Result<RunFolder> {
     let folder = RunFolder::create(out)?;
     match FolderState::of(out, &sim.settings)? {
+        FolderState::Foreign { example } => Err(FolderState::foreign(out, &example).into()),
         FolderState::Other { difference } if !replace => {
             Err(FolderState::refusal(out, &difference, "--replace").into())
         }

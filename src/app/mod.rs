@@ -8,6 +8,7 @@ mod report;
 mod reproduce;
 mod setup;
 mod standin;
+mod stats;
 mod study;
 mod tables;
 mod trial;
@@ -16,7 +17,7 @@ pub use bench::run as bench;
 pub use evolve::run as evolve;
 pub use replay::run as replay;
 pub use reproduce::{report_command as report, run as reproduce};
-pub use setup::{AVOIDER_GENOME, settings_from, thread_pool};
+
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;
 pub use trial::run as test;

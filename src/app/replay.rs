@@ -4,14 +4,14 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use super::setup::{settings_from, sinks_from};
-use crate::brain::GenomeFile;
 use crate::cli::{ExperimentArgs, ReplayArgs};
-use crate::error::InputError;
-use crate::log::{LogMsg, Logger};
-use crate::rng::{Stream, stream};
-use crate::run;
-use crate::sim::{Pose, Sim};
-use crate::spec::EnvironmentSource;
+use neurogen::brain::GenomeFile;
+use neurogen::error::InputError;
+use neurogen::log::{LogMsg, Logger};
+use neurogen::rng::{Stream, stream};
+use neurogen::run;
+use neurogen::sim::{Pose, Sim};
+use neurogen::spec::EnvironmentSource;
 
 pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     if let (Some(dir), true) = (&args.run, args.all || args.ranks.is_some()) {
@@ -20,7 +20,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     // What to replay, under which settings, and where it starts by default.
     let (mut settings, genome, own_life, what) = match (&args.run, &args.genome) {
         (Some(dir), _) => {
-            let settings = run_settings(dir)?;
+            let settings = run::settings_of(dir)?;
             let pop_path = dir.join(run::POPULATION_FILE);
             let text = population_of(dir)?;
             let generation = reached(dir, &settings, &text, args.generation)?;
@@ -55,7 +55,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     // The individual's own evaluation when nothing was changed; else the given or a random pose.
     let (start, mut rng) = match (&args.pose, args.seed, &own_life) {
         (None, None, Some(row)) if same_env => {
-            let mut rng = crate::ga::evaluation_rng(sim.settings.seed, row.generation, row.index);
+            let mut rng = neurogen::ga::evaluation_rng(sim.settings.seed, row.generation, row.index);
             let start = sim.random_pose(&mut rng).unwrap_or(row.start);
             (start, rng)
         }
@@ -110,7 +110,7 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     let logger = Logger::start(
         &sinks,
         &name,
-        crate::scene::replay_blueprint("replay", &title, sim.settings.is_modular()),
+        neurogen::scene::replay_blueprint("replay", &title, sim.settings.is_modular()),
     )?;
     logger.send(LogMsg::World {
         prefix: String::new(),
@@ -147,21 +147,6 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A run folder's settings, or the error that says the folder is not a run's.
-fn run_settings(dir: &Path) -> Result<crate::spec::Settings, InputError> {
-    let config = dir.join(run::SETTINGS_FILE);
-    if !config.is_file() {
-        return Err(InputError::refused(
-            dir.display().to_string(),
-            format!(
-                "not a run's folder (no {}): --run takes the folder `neurogen evolve` wrote",
-                run::SETTINGS_FILE
-            ),
-        ));
-    }
-    settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })
-}
-
 /// A run's population, however it was kept; a run that kept none, or has not written it yet,
 /// says what to do.
 fn population_of(dir: &Path) -> Result<String, InputError> {
@@ -196,7 +181,7 @@ fn population_of(dir: &Path) -> Result<String, InputError> {
 /// as what it is.
 fn reached(
     dir: &Path,
-    settings: &crate::spec::Settings,
+    settings: &neurogen::spec::Settings,
     population: &str,
     generation: Option<usize>,
 ) -> Result<usize, InputError> {
@@ -255,7 +240,7 @@ fn parse_ranks(text: &str) -> Result<std::ops::RangeInclusive<usize>, InputError
 /// generation relived exactly as evaluated, all on one `step` timeline and in one world view,
 /// each under `generation_G/rank_R` in the colour of its rank.
 fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
-    let settings = run_settings(dir)?;
+    let settings = run::settings_of(dir)?;
     let origin = dir.join(run::POPULATION_FILE).display().to_string();
     let text = population_of(dir)?;
     let ranks = match &args.ranks {
@@ -280,8 +265,11 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     let population = sim.settings.ga.population;
     let prefix = format!("generation_{g:03}");
     let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
+    // The ranks the generation has, of those asked for.
+    let (first, last) =
+        (rows.iter().map(|r| r.rank).min().unwrap_or(0), rows.iter().map(|r| r.rank).max().unwrap_or(0));
     let which = match &args.ranks {
-        Some(_) => format!("ranks{}-{}", ranks.start(), ranks.end()),
+        Some(_) => format!("ranks{first}-{last}"),
         None => "all".into(),
     };
     let name = super::setup::file_name(&format!("replay-{}-g{g}-{which}", sim.settings.name));
@@ -294,7 +282,8 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     );
     let started = std::time::Instant::now();
     let labels: Vec<String> = rows.iter().map(|r| label(r.rank)).collect();
-    let logger = Logger::start(&sinks, &name, crate::scene::generation_blueprint(&prefix, &title, &labels))?;
+    let logger =
+        Logger::start(&sinks, &name, neurogen::scene::generation_blueprint(&prefix, &title, &labels))?;
     logger.send(LogMsg::World {
         prefix: String::new(),
         environment: sim.environment.clone(),
@@ -302,15 +291,15 @@ fn generation(args: &ReplayArgs, dir: &Path) -> anyhow::Result<ExitCode> {
     });
     let mut kills: Vec<&str> = Vec::new();
     for row in &rows {
-        let e = crate::ga::Evaluated {
+        let e = neurogen::ga::Evaluated {
             genome: row.genome.clone(),
             start: row.start,
-            outcome: crate::sim::LifeOutcome { fitness: row.fitness, ..Default::default() },
+            outcome: neurogen::sim::LifeOutcome { fitness: row.fitness, ..Default::default() },
             index: row.index,
         };
         let mut r = run::replay_evaluated(&sim, &e, g, &label(row.rank), format!("rank {}", row.rank));
-        r.tint = Some(crate::scene::rank_color(row.rank, population));
-        r.trail_steps = crate::scene::TRAIL_STEPS / 2;
+        r.tint = Some(neurogen::scene::rank_color(row.rank, population));
+        r.trail_steps = neurogen::scene::TRAIL_STEPS / 2;
         kills.extend(r.life.outcome.kill.map(|k| k.name()));
         logger.send(LogMsg::Replay(Box::new(r)));
     }

@@ -7,13 +7,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::report::{self, ExperimentReport};
-use super::setup::{progress_bar, thread_pool};
-use super::study::{Overrides, RunSpec, Study, parse_shard};
+use super::setup::progress_bar;
+use super::study::{Overrides, RunSpec, Study, Unit, parse_shard};
 use crate::cli::{ReportArgs, ReproduceArgs};
-use crate::error::{InputError, check_output_dir};
-use crate::ga::GenerationStats;
-use crate::log::{LogMsg, Logger, Sinks};
-use crate::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
+use neurogen::error::{InputError, check_output_dir};
+use neurogen::ga::{GenerationStats, thread_pool};
+use neurogen::log::{Logger, Sinks};
+use neurogen::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
 fn field(name: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: name.into(), expected: expected.into() }
@@ -51,6 +51,9 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     check_output_dir("--out", &args.out)?;
     let recordings = args.recordings.clone().unwrap_or_else(|| args.out.join("recordings"));
     check_output_dir("--recordings", &recordings)?;
+    if args.shard.is_none() && args.run_index.is_none() {
+        report::check_outputs(&study, &args.out, Some(&recordings))?;
+    }
     if args.report_only {
         return report_from(&study, std::slice::from_ref(&args.out), &args.out, &recordings);
     }
@@ -85,10 +88,16 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
 pub fn report_command(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     let dirs = if args.dirs.is_empty() { vec![PathBuf::from("reproduction")] } else { args.dirs.clone() };
+    if let Some(d) = dirs.iter().find(|d| !d.is_dir()) {
+        return Err(field(
+            "DIR",
+            &format!("folders of the study's run folders, not `{}` (no such folder)", d.display()),
+        )
+        .into());
+    }
     let out = args.out.clone().unwrap_or_else(|| dirs[0].clone());
-    check_output_dir("--out", &out)?;
     let recordings = args.recordings.clone().unwrap_or_else(|| out.join("recordings"));
-    check_output_dir("--recordings", &recordings)?;
+    report::check_outputs(&study, &out, Some(&recordings))?;
     report_from(&study, &dirs, &out, &recordings)
 }
 
@@ -137,7 +146,7 @@ fn hold<'a>(
     study: &Study,
     spec: &'a RunSpec,
     out: &std::path::Path,
-    sim: &crate::sim::Sim,
+    sim: &neurogen::sim::Sim,
     replace: bool,
     keep_done: bool,
 ) -> Result<Option<Planned<'a>>, InputError> {
@@ -149,6 +158,7 @@ fn hold<'a>(
         expected.ga.seed_genome = run::seed_genome_in(&dir);
     }
     let resume = match FolderState::of(&dir, &expected)? {
+        FolderState::Foreign { example } => return Err(FolderState::foreign(&dir, &example)),
         FolderState::Other { .. } if replace => None,
         FolderState::Other { difference } => {
             return Err(FolderState::refusal(&dir, &difference, "add --replace"));
@@ -228,7 +238,9 @@ fn run_share(
 
 /// Every run of the study, unit by unit, each unit's recording live as it runs; then the report,
 /// from the runs' folders as `neurogen report` makes it. Every run's folder is held, and checked
-/// not to hold a run of other settings, before the first run starts.
+/// not to hold a run of other settings, before the first run starts; a run done already is kept
+/// (its series come from its files) and one stopped goes on from its checkpoint. Stopped, it
+/// writes no report (nor the stopped unit's recording): the same command goes on and writes them.
 fn run_all(
     study: &Study,
     args: &ReproduceArgs,
@@ -237,88 +249,35 @@ fn run_all(
     connect: Option<String>,
 ) -> anyhow::Result<ExitCode> {
     let started = std::time::Instant::now();
-    let dirs = [args.out.clone()];
     let _report_folder = FolderLock::acquire(&args.out)?;
-    let mut held: Held<Option<RunFolder>> = Held(Vec::new());
+    let mut held: Held<Option<Planned>> = Held(Vec::new());
     for spec in &study.runs {
         // A seeded run's genome is known once its source has run: its folder is judged without.
         let sim = report::expected_sim(study, spec, None)?;
-        let planned = hold(study, spec, &args.out, &sim, args.replace, false)?;
-        held.0.push(planned.map(|p| p.folder));
+        held.0.push(hold(study, spec, &args.out, &sim, args.replace, true)?);
+    }
+    // A report of other runs is not left beside these while they run.
+    for stale in ["report.md", "report.csv"] {
+        remove_if_there(&args.out.join(stale))?;
     }
     let mut reports: Vec<ExperimentReport> = Vec::new();
-    let mut interrupted = false;
     for unit in &study.units {
-        let seed = unit.seed_from.and_then(|u| reports.get(u)).and_then(|r| r.best_genome.clone());
-        let specs: Vec<&RunSpec> = study.runs_of(unit.index).collect();
-        let sims = specs
-            .iter()
-            .map(|spec| report::expected_sim(study, spec, seed.as_ref()))
-            .collect::<Result<Vec<_>, _>>()?;
-        let first = &sims[0];
-        let nsga2 = first.settings.ga.algorithm == crate::spec::Algorithm::Nsga2;
         let sinks = Sinks {
             save: Some(recordings.join(format!("{}.rrd", unit.name))),
             spawn: args.spawn,
             connect: connect.clone(),
         };
-        let logger = Logger::start(
-            &sinks,
-            &unit.name,
-            crate::scene::evolution_blueprint(&[], first.settings.is_modular(), nsga2),
-        )?;
-        logger.send(LogMsg::World {
-            prefix: String::new(),
-            environment: first.environment.clone(),
-            robot: first.settings.robot.clone(),
-        });
-        logger.send(LogMsg::Event {
-            generation: None,
-            text: format!("{}: {} replications; {}", unit.title, sims.len(), run::describe(first)),
-        });
-        let generations = first.settings.ga.generations;
-        let bar = progress_bar((sims.len() * (generations + 1)) as u64, &unit.name);
-        let mut histories: Vec<Vec<GenerationStats>> = Vec::new();
-        for (spec, sim) in specs.iter().zip(&sims) {
-            let Some(folder) = held.0[spec.index].take() else {
-                anyhow::bail!("run {} is not held", spec.index)
-            };
-            let plan = RunPlan {
-                kind: RunKind::Replication { run: spec.replication + 1, of: sims.len() },
-                logger: &logger,
-                replay_every: None,
-                bar: bar.clone(),
-                before_last_files: None,
-            };
-            let outcome = run::run_one(sim, pool, &folder, &plan, None)?;
-            histories.push(outcome.history);
-            if !outcome.completed {
-                interrupted = true;
-                break;
+        match run_unit(study, unit, &mut held, &reports, &sinks, args, pool)? {
+            Some(r) => reports.push(r),
+            None => {
+                let done = study.runs.iter().filter(|s| held.0[s.index].is_none()).count();
+                eprintln!(
+                    "neurogen: interrupted: {done} of {} runs done; the same command goes on from there, then writes \
+                     the report",
+                    study.runs.len()
+                );
+                return Ok(ExitCode::from(130));
             }
-        }
-        bar.finish();
-        let all: Vec<usize> = (0..=generations).collect();
-        for (g, best, _, mean, _) in report::at_generations(&histories, &all) {
-            logger.send(LogMsg::MeanCurve { generation: g, best, mean });
-        }
-        // The report's numbers, figures and replays come from the runs' folders, as `report` reads
-        // them: its finished runs only.
-        let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), false)?;
-        if runs.is_empty() {
-            logger.finish()?;
-            break;
-        }
-        let r = report::experiment_report(study, unit, &runs, &args.out.join("figures"))?;
-        let (before, after) = report::replays(&runs[r.best_run - 1], &format!("run {}: ", r.best_run));
-        for replay in [before, after].into_iter().flatten() {
-            logger.send(LogMsg::Replay(Box::new(replay)));
-        }
-        logger.send(LogMsg::Event { generation: Some(generations), text: report::tested_text(&r) });
-        logger.finish()?;
-        reports.push(r);
-        if interrupted {
-            break;
         }
     }
     report::write_report(study, &reports, &args.out, Some(recordings))?;
@@ -331,7 +290,72 @@ fn run_all(
         args.out.join("figures").display(),
         recordings.display()
     );
-    Ok(if interrupted { ExitCode::from(130) } else { ExitCode::SUCCESS })
+    Ok(ExitCode::SUCCESS)
+}
+
+fn remove_if_there(path: &std::path::Path) -> anyhow::Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(anyhow::Error::new(e).context(format!("cannot remove {}", path.display())))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// One unit's runs, into its recording: those done from their files, the others run (or gone
+/// on with); then its report and figures. None when stopped (its recording not kept).
+fn run_unit(
+    study: &Study,
+    unit: &Unit,
+    held: &mut Held<Option<Planned>>,
+    reports: &[ExperimentReport],
+    sinks: &Sinks,
+    args: &ReproduceArgs,
+    pool: &rayon::ThreadPool,
+) -> anyhow::Result<Option<ExperimentReport>> {
+    let dirs = [args.out.clone()];
+    let seed = unit.seed_from.and_then(|u| reports.get(u)).and_then(|r| r.best_genome.clone());
+    let specs: Vec<&RunSpec> = study.runs_of(unit.index).collect();
+    let sims = specs
+        .iter()
+        .map(|spec| report::expected_sim(study, spec, seed.as_ref()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let logger = report::open_recording(sinks, unit, sims.len(), &sims[0])?;
+    let generations = sims[0].settings.ga.generations;
+    let bar = progress_bar((sims.len() * (generations + 1)) as u64, &unit.name);
+    for (k, (spec, sim)) in specs.iter().zip(sims).enumerate() {
+        let last = k + 1 == specs.len();
+        let Some(Planned { folder, resume, .. }) = held.0[spec.index].take() else {
+            let done = report::read_run(study, spec, &dirs, sim)?;
+            let done = done.ok_or_else(|| anyhow::anyhow!("run {} is neither done nor held", spec.index))?;
+            report::send_run(&logger, k, &done, last)?;
+            bar.inc(generations as u64 + 1);
+            continue;
+        };
+        if let Some(cp) = &resume {
+            eprintln!("{} run {}: resuming at generation {}", unit.name, k + 1, cp.next_generation);
+        }
+        let plan = RunPlan {
+            kind: RunKind::Replication { run: k + 1, of: specs.len() },
+            logger: &logger,
+            replay_every: None,
+            bar: bar.clone(),
+            before_last_files: None,
+        };
+        let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
+        if !outcome.completed {
+            bar.abandon();
+            logger.abandon()?;
+            return Ok(None);
+        }
+    }
+    bar.finish();
+    // The report's numbers, figures and replays come from the runs' folders, as `report` reads them.
+    let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), true)?;
+    let r = report::experiment_report(study, unit, &runs, &args.out.join("figures"))?;
+    let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
+    report::close_recording(logger, &histories, &r, runs.get(r.best_run - 1), generations)?;
+    Ok(Some(r))
 }
 
 fn print_summary(reports: &[ExperimentReport]) {

@@ -3,15 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs};
-use crate::error::InputError;
-use crate::log::Sinks;
-use crate::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
-
-pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json");
+use neurogen::error::InputError;
+use neurogen::log::Sinks;
+use neurogen::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
 
 /// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
 /// the flags do not name is named after what it is ([`derived_name`]).
@@ -19,7 +16,7 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut layers = Vec::new();
     let mut config = None;
     if let Some(path) = &args.config {
-        let text = crate::error::read_text(path)?;
+        let text = neurogen::error::read_text(path)?;
         let origin = path.display().to_string();
         let layer = Settings::parse_layer(&text, &origin)?;
         config = Some(layer.clone());
@@ -199,7 +196,7 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
     file_name(&parts.join("-"))
 }
 
-/// `text` as a name that can name a folder and a file ([`crate::spec::is_valid_name`]): other
+/// `text` as a name that can name a folder and a file ([`neurogen::spec::is_valid_name`]): other
 /// characters become `-`, runs of them one, at most 64 characters.
 pub fn file_name(text: &str) -> String {
     let mut out = String::new();
@@ -235,20 +232,4 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     }
     bar.set_prefix(prefix.to_string());
     bar
-}
-
-/// The evaluation threads: `threads` of them, or one per core for 0. Results never depend on how
-/// many there are.
-pub fn thread_pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    // The flags' parser bounds it; the library's callers are held to the same bound.
-    anyhow::ensure!(
-        threads <= crate::cli::MAX_THREADS,
-        "at most {} threads, not {threads}",
-        crate::cli::MAX_THREADS
-    );
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("evaluate-{i}"))
-        .build()
-        .context("cannot start the evaluation threads")
 }

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::brain::Genome;
 use crate::cli::StudyArgs;
-use crate::error::InputError;
-use crate::spec::{SeedGenome, Settings};
+use neurogen::brain::Genome;
+use neurogen::error::InputError;
+use neurogen::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
 const TABLE2_ORIGIN: &str = "<builtin table2.toml>";
@@ -143,155 +143,70 @@ pub fn show(value: &toml::Value) -> String {
     }
 }
 
+/// Experiment names a study's output folder keeps for its report.
+const RESERVED_NAMES: [&str; 2] = ["figures", "recordings"];
+
 impl Study {
     /// The study in `path` (default: the built-in Table 2), with the command line's overrides,
-    /// checked: every run's settings are valid before any is run.
+    /// checked whole: every run's settings, and every unit's environment, tables and seed genome,
+    /// before any is run.
     pub fn load(path: Option<&Path>, overrides: Overrides) -> Result<Study, InputError> {
         let (text, origin) = match path {
-            Some(p) => (crate::error::read_text(p)?, p.display().to_string()),
+            Some(p) => (neurogen::error::read_text(p)?, p.display().to_string()),
             None => (TABLE2.to_string(), TABLE2_ORIGIN.to_string()),
         };
         let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
-        if let Some(n) = overrides.replications {
-            if !(1..=1000).contains(&n) {
-                return Err(field(
-                    "command line",
-                    "--replications",
-                    &format!("a number of runs 1..1000, not {n}"),
-                ));
-            }
-            file.replications = n as usize;
-        }
-        if let Some(seed) = overrides.seed {
-            file.seed = seed;
-        }
+        apply_overrides(&mut file, &overrides, &origin)?;
         Self::check(&file, &origin)?;
-        let last_seed =
-            file.seed.checked_add(file.replications as u64 - 1).filter(|s| *s <= crate::cli::MAX_SEED);
-        if last_seed.is_none() {
-            let (file_name, key) =
-                if overrides.seed.is_some() { ("command line", "--seed") } else { (origin.as_str(), "seed") };
-            return Err(field(
-                file_name,
-                key,
-                &format!(
-                    "a seed whose {} replications' seeds (seed + r) stay at most {}: {} is too large",
-                    file.replications,
-                    crate::cli::MAX_SEED,
-                    file.seed
-                ),
-            ));
-        }
         if let Some(names) = &overrides.experiments {
-            for n in names {
-                if !file.experiments.iter().any(|e| &e.name == n) {
-                    let known: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).collect();
-                    return Err(field(
-                        "command line",
-                        "--experiments",
-                        &format!("names among {}", known.join(", ")),
-                    ));
-                }
-            }
-            file.experiments.retain(|e| names.contains(&e.name));
-            if let Some(e) =
-                file.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
-            {
-                return Err(field(
-                    "command line",
-                    "--experiments",
-                    &format!(
-                        "`{}` too: `{}` is seeded from its best individual",
-                        e.seed_from.as_deref().unwrap_or_default(),
-                        e.name
-                    ),
-                ));
-            }
+            select_experiments(&mut file, names)?;
         }
-        // The grid's cells: every combination of its values, keys in alphabetical order.
-        let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
-        for (key, values) in &file.grid {
-            if let Some(why) = STUDY_SET.iter().find(|(k, _)| k == key).map(|(_, why)| why) {
-                return Err(field(
-                    &origin,
-                    &format!("grid.{key}"),
-                    &format!("a setting a grid can vary: {why}, so it cannot vary by cell"),
-                ));
-            }
-            let values = match values {
-                toml::Value::Array(v) if !v.is_empty() => v,
-                _ => {
-                    return Err(field(
-                        &origin,
-                        &format!("grid.{key}"),
-                        "a list of at least one value for the setting",
-                    ));
-                }
-            };
-            cells = cells
-                .into_iter()
-                .flat_map(|cell| {
-                    values.iter().map(move |v| {
-                        let mut c = cell.clone();
-                        c.push((key.clone(), v.clone()));
-                        c
-                    })
-                })
-                .collect();
-        }
-        let gridded = !file.grid.is_empty();
-        let mut units = Vec::new();
-        for e in &file.experiments {
-            for (k, cell) in cells.iter().enumerate() {
-                let name = if gridded { format!("{}-g{:02}", e.name, k + 1) } else { e.name.clone() };
-                let base = if e.title.is_empty() { e.name.clone() } else { e.title.clone() };
-                let title = if gridded {
-                    let values: Vec<String> =
-                        cell.iter().map(|(key, v)| format!("{key} = {}", show(v))).collect();
-                    format!("{base} ({})", values.join(", "))
-                } else {
-                    base
-                };
-                let seed_from = e.seed_from.as_ref().and_then(|from| {
-                    units.iter().position(|u: &Unit| &u.experiment.name == from && u.cell == *cell)
-                });
-                units.push(Unit {
-                    index: units.len(),
-                    name,
-                    title,
-                    experiment: e.clone(),
-                    cell: cell.clone(),
-                    cell_number: gridded.then_some(k + 1),
-                    seed_from,
-                });
-            }
-        }
+        let cells = grid_cells(&file.grid, &overrides, &origin)?;
+        let units = units(&file, &cells);
         let runs = (0..units.len())
             .flat_map(|unit| (0..file.replications).map(move |replication| (unit, replication)))
             .enumerate()
             .map(|(index, (unit, replication))| RunSpec { index, unit, replication })
             .collect();
         let study = Study { file, origin, units, runs, overrides };
-        // Every run's settings are checked now (a seeded one's without its seed, which comes later),
-        // and every unit's world, tables and seed genome loaded: nothing runs before all are good.
-        for run in &study.runs {
-            let settings = study.settings(run, None)?;
-            if run.replication == 0 {
-                crate::sim::Sim::from_settings(settings.clone())
-                    .map_err(|e| e.within(study.place(&study.units[run.unit])))?;
+        study.check_runs()?;
+        Ok(study)
+    }
+
+    /// Every run's settings (a seeded one's without its seed, which comes later); every unit's
+    /// simulator built (environment, tables, seed genome); a seed's source of the same controller;
+    /// the report's generations within each unit's.
+    fn check_runs(&self) -> Result<(), InputError> {
+        for run in &self.runs {
+            let unit = &self.units[run.unit];
+            let settings = self.settings(run, None).map_err(|e| e.within(self.place(unit)))?;
+            if run.replication > 0 {
+                continue;
             }
-            if let Some(from) = study.units[run.unit].seed_from {
-                let source = study.settings(&study.runs[from * study.file.replications], None)?;
+            neurogen::sim::Sim::from_settings(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
+            if let Some(from) = unit.seed_from {
+                let source = self.settings(&self.runs[from * self.file.replications], None)?;
                 if !source.controller.same_structure(&settings.controller) {
                     return Err(field(
-                        &study.origin,
-                        &format!("experiment `{}` seed_from", study.units[run.unit].experiment.name),
+                        &self.origin,
+                        &format!("experiment `{}` seed_from", unit.experiment.name),
                         "an experiment with the same controller as its own",
                     ));
                 }
             }
+            let past = self.file.report_generations.iter().find(|g| **g > settings.ga.generations);
+            if let (Some(g), None) = (past, self.overrides.generations) {
+                return Err(field(
+                    &self.origin,
+                    "report_generations",
+                    &format!(
+                        "generations each experiment has: {g} is past `{}`'s last ({})",
+                        unit.name, settings.ga.generations
+                    ),
+                ));
+            }
         }
-        Ok(study)
+        Ok(())
     }
 
     fn check(r: &StudyFile, origin: &str) -> Result<(), InputError> {
@@ -307,41 +222,32 @@ impl Study {
             }
         }
         if !(1..=1000).contains(&r.replications) {
-            return Err(field(origin, "replications", "a number of runs 1..1000"));
+            return Err(field(
+                origin,
+                "replications",
+                &format!("a number of runs 1..1000, not {}", r.replications),
+            ));
         }
-        if r.test_lives > 100_000 {
-            return Err(field(origin, "test_lives", "a number of lives 0..100000"));
+        let max_lives = neurogen::spec::MAX_TEST_LIVES;
+        if !(1..=max_lives).contains(&r.test_lives) {
+            return Err(field(
+                origin,
+                "test_lives",
+                &format!("a number of lives 1..{max_lives}, not {}", r.test_lives),
+            ));
+        }
+        if r.report_generations.is_empty() || r.report_generations.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(field(
+                origin,
+                "report_generations",
+                &format!("generations in increasing order, at least one, not {:?}", r.report_generations),
+            ));
         }
         if r.experiments.is_empty() {
             return Err(field(origin, "experiments", "at least one [[experiments]] entry"));
         }
         for (i, e) in r.experiments.iter().enumerate() {
-            let ok = !e.name.is_empty()
-                && e.name.len() <= 64
-                && e.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-            if !ok {
-                return Err(field(
-                    origin,
-                    &format!("experiments[{i}].name"),
-                    "a name of 1-64 letters, digits, '-' or '_' (it names files)",
-                ));
-            }
-            if r.experiments[..i].iter().any(|o| o.name == e.name) {
-                return Err(field(
-                    origin,
-                    &format!("experiments[{i}].name"),
-                    "a name no other experiment has",
-                ));
-            }
-            if let Some(from) = &e.seed_from
-                && !r.experiments[..i].iter().any(|o| &o.name == from)
-            {
-                return Err(field(
-                    origin,
-                    &format!("experiments[{i}].seed_from"),
-                    &format!("the name of an experiment listed before `{}`, not `{from}`", e.name),
-                ));
-            }
+            check_experiment(r, i, e, origin)?;
         }
         Ok(())
     }
@@ -374,7 +280,7 @@ impl Study {
         for (key, value) in &unit.cell {
             layers.push((format!("{} grid.{key} = {}", self.origin, show(value)), layer_at(key, value)));
         }
-        layers.push((crate::spec::FLAGS_ORIGIN.to_string(), flags));
+        layers.push((neurogen::spec::FLAGS_ORIGIN.to_string(), flags));
         let mut settings = Settings::from_layers(&layers).map_err(super::setup::name_the_flag)?;
         if let Some(genome) = seed.filter(|_| unit.seed_from.is_some()) {
             settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0.clone()));
@@ -428,6 +334,189 @@ impl Study {
     }
 }
 
+/// The command line's replications and seed, over the file's; every replication's seed in range.
+fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) -> Result<(), InputError> {
+    if let Some(n) = overrides.replications {
+        if !(1..=1000).contains(&n) {
+            return Err(field(
+                "command line",
+                "--replications",
+                &format!("a number of runs 1..1000, not {n}"),
+            ));
+        }
+        file.replications = n as usize;
+    }
+    if let Some(seed) = overrides.seed {
+        file.seed = seed;
+    }
+    let last_seed =
+        file.seed.checked_add(file.replications.max(1) as u64 - 1).filter(|s| *s <= neurogen::spec::MAX_SEED);
+    if last_seed.is_none() {
+        let (file_name, key) =
+            if overrides.seed.is_some() { ("command line", "--seed") } else { (origin, "seed") };
+        return Err(field(
+            file_name,
+            key,
+            &format!(
+                "a seed whose {} replications' seeds (seed + r) stay at most {}: {} is too large",
+                file.replications,
+                neurogen::spec::MAX_SEED,
+                file.seed
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Experiment `i`: a name that can name its folder and is its own (not one the report's folder
+/// keeps), seeded only from an experiment listed before it.
+fn check_experiment(r: &StudyFile, i: usize, e: &ExperimentEntry, origin: &str) -> Result<(), InputError> {
+    let ok = !e.name.is_empty()
+        && e.name.len() <= 64
+        && e.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if !ok {
+        return Err(field(
+            origin,
+            &format!("experiments[{i}].name"),
+            &format!("a name of 1-64 letters, digits, '-' or '_' (it names files), not `{}`", e.name),
+        ));
+    }
+    if RESERVED_NAMES.contains(&e.name.as_str()) {
+        return Err(field(
+            origin,
+            &format!("experiments[{i}].name"),
+            &format!("a name other than {} (the report's own folders)", RESERVED_NAMES.join(" and ")),
+        ));
+    }
+    if r.experiments[..i].iter().any(|o| o.name == e.name) {
+        return Err(field(origin, &format!("experiments[{i}].name"), "a name no other experiment has"));
+    }
+    if let Some(from) = &e.seed_from
+        && !r.experiments[..i].iter().any(|o| &o.name == from)
+    {
+        return Err(field(
+            origin,
+            &format!("experiments[{i}].seed_from"),
+            &format!("the name of an experiment listed before `{}`, not `{from}`", e.name),
+        ));
+    }
+    Ok(())
+}
+
+/// Only the experiments `names` lists, each of the study, with the experiments they are seeded from.
+fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), InputError> {
+    if let Some(n) = names.iter().find(|n| !file.experiments.iter().any(|e| &e.name == *n)) {
+        let known: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).collect();
+        return Err(field(
+            "command line",
+            "--experiments",
+            &format!("names among {}, not `{n}`", known.join(", ")),
+        ));
+    }
+    file.experiments.retain(|e| names.contains(&e.name));
+    if let Some(e) =
+        file.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
+    {
+        return Err(field(
+            "command line",
+            "--experiments",
+            &format!(
+                "`{}` too: `{}` is seeded from its best individual",
+                e.seed_from.as_deref().unwrap_or_default(),
+                e.name
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The grid's cells: every combination of its values, keys in alphabetical order. A key the study
+/// sets itself, or that a command-line flag would override in every cell, is refused.
+fn grid_cells(
+    grid: &toml::Table,
+    overrides: &Overrides,
+    origin: &str,
+) -> Result<Vec<Vec<(String, toml::Value)>>, InputError> {
+    let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for (key, values) in grid {
+        if let Some(why) = STUDY_SET.iter().find(|(k, _)| k == key).map(|(_, why)| why) {
+            return Err(field(
+                origin,
+                &format!("grid.{key}"),
+                &format!("a setting a grid can vary: {why}, so it cannot vary by cell"),
+            ));
+        }
+        let flag = match key.as_str() {
+            "ga.generations" if overrides.generations.is_some() => Some("--generations"),
+            "ga.population" if overrides.population.is_some() => Some("--population"),
+            _ => None,
+        };
+        if let Some(flag) = flag {
+            return Err(field(
+                "command line",
+                flag,
+                &format!(
+                    "no {flag} with this study: its grid varies `{key}` by cell, which {flag} would override in every cell"
+                ),
+            ));
+        }
+        let values = match values {
+            toml::Value::Array(v) if !v.is_empty() => v,
+            _ => {
+                return Err(field(
+                    origin,
+                    &format!("grid.{key}"),
+                    "a list of at least one value for the setting",
+                ));
+            }
+        };
+        cells = cells
+            .into_iter()
+            .flat_map(|cell| {
+                values.iter().map(move |v| {
+                    let mut c = cell.clone();
+                    c.push((key.clone(), v.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    Ok(cells)
+}
+
+/// Every experiment in every cell, in the file's order, each cell in turn.
+fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>]) -> Vec<Unit> {
+    let gridded = !file.grid.is_empty();
+    let mut units: Vec<Unit> = Vec::new();
+    for e in &file.experiments {
+        for (k, cell) in cells.iter().enumerate() {
+            let name = if gridded { format!("{}-g{:02}", e.name, k + 1) } else { e.name.clone() };
+            let base = if e.title.is_empty() { e.name.clone() } else { e.title.clone() };
+            let title = if gridded {
+                let values: Vec<String> =
+                    cell.iter().map(|(key, v)| format!("{key} = {}", show(v))).collect();
+                format!("{base} ({})", values.join(", "))
+            } else {
+                base
+            };
+            let seed_from = e
+                .seed_from
+                .as_ref()
+                .and_then(|from| units.iter().position(|u| &u.experiment.name == from && u.cell == *cell));
+            units.push(Unit {
+                index: units.len(),
+                name,
+                title,
+                experiment: e.clone(),
+                cell: cell.clone(),
+                cell_number: gridded.then_some(k + 1),
+                seed_from,
+            });
+        }
+    }
+    units
+}
+
 /// `--shard I/N`: the shard's number (from 1) and the shard count.
 pub fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
     let bad =
@@ -473,7 +562,7 @@ mod tests {
         let run = study.runs[13];
         assert_eq!((run.unit, run.replication), (6, 1));
         let s = study.settings(&run, None).unwrap();
-        assert_eq!(s.ga.mutation, crate::spec::MutationKind::Creep);
+        assert_eq!(s.ga.mutation, neurogen::spec::MutationKind::Creep);
         assert_eq!(s.sensors.used, vec![0, 1, 2]);
         assert_eq!(s.seed, 6);
         assert_eq!(s.name, "b-g03");

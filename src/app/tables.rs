@@ -6,22 +6,22 @@ use std::time::Instant;
 use anyhow::Context as _;
 
 use crate::cli::TablesCommand;
-use crate::error::InputError;
-use crate::run;
-use crate::sensors::{KindModel, SamTable, SensorModel};
+use neurogen::error::InputError;
+use neurogen::run;
+use neurogen::sensors::{KindModel, SamTable, SensorModel};
 
 pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
     match command {
         TablesCommand::Fit { real, out } => {
-            crate::error::check_output_dir("--out", &out)?;
+            neurogen::error::check_output_dir("--out", &out)?;
             let load = |name: &str| -> Result<SamTable, InputError> {
                 let path = real.join(format!("{name}.sam"));
-                let text = crate::error::read_text(&path)?;
+                let text = neurogen::error::read_text(&path)?;
                 let t = SamTable::parse(&text, &path.display().to_string())?;
                 for w in &t.warnings {
                     eprintln!("neurogen: warning: {w}");
                 }
-                if t.nsensors != crate::spec::NUM_SENSORS {
+                if t.nsensors != neurogen::spec::NUM_SENSORS {
                     return Err(InputError::Line {
                         file: path.display().to_string(),
                         line: 1,

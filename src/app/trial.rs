@@ -8,18 +8,19 @@ use std::process::ExitCode;
 
 use rayon::prelude::*;
 
-use super::setup::{settings_from, thread_pool};
-use crate::brain::Genome;
-use crate::brain::GenomeFile;
+use super::setup::settings_from;
+use super::stats::mean_sd;
 use crate::cli::{ExperimentArgs, TestArgs};
-use crate::error::InputError;
-use crate::ga::evaluate;
-use crate::log::{LogMsg, Logger, Sinks};
-use crate::rng::{SimRng, Stream, stream};
-use crate::run::{self, write_atomic};
-use crate::scene;
-use crate::sim::{KillCause, LifeOutcome, Pose, Sim};
-use crate::spec::{EnvironmentSource, Settings};
+use neurogen::brain::Genome;
+use neurogen::brain::GenomeFile;
+use neurogen::error::InputError;
+use neurogen::ga::{evaluate, thread_pool};
+use neurogen::log::{LogMsg, Logger, Sinks};
+use neurogen::rng::{SimRng, Stream, stream};
+use neurogen::run::{self, write_atomic};
+use neurogen::scene;
+use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
+use neurogen::spec::{EnvironmentSource, Settings};
 
 fn field(flag: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
@@ -74,12 +75,8 @@ fn candidates(args: &TestArgs) -> Result<Vec<Candidate>, InputError> {
         add(label, genome, settings);
     }
     for dir in &args.runs {
-        let config = dir.join(run::SETTINGS_FILE);
-        let settings = settings_from(&ExperimentArgs { config: Some(config), ..Default::default() })?;
+        let (settings, genome) = run_best(dir)?;
         let label = dir.file_name().map_or("run".into(), |s| s.to_string_lossy().into_owned());
-        let best = dir.join(run::BEST_FILE);
-        let genome =
-            GenomeFile::load(&best)?.genome_for(&best.display().to_string(), &settings.controller)?;
         add(label, genome, settings);
     }
     if out.is_empty() {
@@ -88,14 +85,31 @@ fn candidates(args: &TestArgs) -> Result<Vec<Candidate>, InputError> {
     Ok(out)
 }
 
-/// Mean and sample standard deviation.
-fn mean_sd(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n.max(1.0);
-    if values.len() < 2 {
-        return (mean, 0.0);
+/// A run folder's best genome and settings. A run that stopped early is said to have (its best is
+/// its last generation's); one with no best yet is refused with why.
+fn run_best(dir: &Path) -> Result<(Settings, Genome), InputError> {
+    let settings = run::settings_of(dir)?;
+    let best = dir.join(run::BEST_FILE);
+    if !best.is_file() {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!(
+                "the run has no {} yet: it is still running, or was stopped before its first generation",
+                run::BEST_FILE
+            ),
+        ));
     }
-    (mean, (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+    let genome = GenomeFile::load(&best)?.genome_for(&best.display().to_string(), &settings.controller)?;
+    let record = run::RunRecord::load(&dir.join(run::RUN_FILE)).ok();
+    if let Some(r) = record.filter(|r| !r.completed) {
+        let at = r.champion.map_or(0, |c| c.generation);
+        eprintln!(
+            "neurogen: note: {} stopped at generation {at} of {}: its best.json is that generation's best",
+            dir.display(),
+            settings.ga.generations
+        );
+    }
+    Ok((settings, genome))
 }
 
 /// The most lives one test lives (every one is kept for `lives.csv`).
@@ -133,7 +147,7 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
 
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     // Everything is checked before anything is written.
-    crate::error::check_output_dir("--out", &args.out)?;
+    neurogen::error::check_output_dir("--out", &args.out)?;
     let record = &args.record;
     let sinks = if record.save.is_none() && !record.spawn && record.connect.is_none() {
         None

@@ -11,6 +11,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::InputError;
 use crate::spec::{ControllerSettings, NUM_SENSORS};
 
+/// The hand-made avoider (`assets/genomes/avoider.json`): a perceptron that lives its 500 steps in
+/// every built-in environment, the benchmark's workload and the tests' reference.
+pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json");
+
 /// The length of the paper's perceptron's genome.
 pub const GENOME_LEN: usize = 2 * NUM_SENSORS + 2;
 

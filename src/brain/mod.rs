@@ -2,12 +2,14 @@
 //! outputs, one bias each), compiled for the fast loop; general nets beyond it (a hidden layer, a
 //! context, wheel outputs); and their wiring, for drawing.
 
+mod controller;
 mod genome;
 mod net;
 mod perceptron;
 mod wiring;
 
-pub use genome::{GENOME_LEN, Genome, GenomeFile};
+pub use controller::Controller;
+pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile};
 pub use net::{Net, Thought};
 pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};
 pub use wiring::{WiredInput, WiredLayer, Wiring};

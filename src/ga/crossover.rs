@@ -3,9 +3,21 @@
 use rand::Rng;
 
 use crate::brain::Genome;
+use crate::rng::SimRng;
+use crate::spec::{CrossoverKind, GaSettings};
 
-pub trait Crossover {
-    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome;
+/// Recombines two parents into a child, drawing from the child's own stream.
+pub trait Crossover: Send + Sync {
+    fn cross(&self, x: &Genome, y: &Genome, rng: &mut SimRng) -> Genome;
+}
+
+/// The crossover the settings name.
+pub fn crossover(ga: &GaSettings) -> Box<dyn Crossover> {
+    let probability = ga.crossover_probability;
+    match ga.crossover {
+        CrossoverKind::OnePoint => Box::new(OnePoint { probability }),
+        CrossoverKind::Eir => Box::new(Eir { probability, extension: ga.eir_extension }),
+    }
 }
 
 /// With probability `probability`, the child takes `x`'s genes before a uniform cut point in
@@ -15,7 +27,7 @@ pub struct OnePoint {
 }
 
 impl Crossover for OnePoint {
-    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
+    fn cross(&self, x: &Genome, y: &Genome, rng: &mut SimRng) -> Genome {
         if rng.random::<f32>() >= self.probability {
             return x.clone();
         }
@@ -32,7 +44,7 @@ pub struct Eir {
 }
 
 impl Crossover for Eir {
-    fn cross<R: Rng>(&self, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
+    fn cross(&self, x: &Genome, y: &Genome, rng: &mut SimRng) -> Genome {
         if rng.random::<f32>() >= self.probability {
             return x.clone();
         }

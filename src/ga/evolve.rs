@@ -1,39 +1,18 @@
-//! The generation loop: evaluate in parallel, rank, report, breed.
+//! The generation loop: evaluate in parallel, rank, report, breed, by the run's algorithm
+//! ([`Strategy`]); and the final best, tested over fresh lives.
 
 use std::ops::ControlFlow;
 
-use rand::Rng;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use super::crossover::{Crossover, Eir, OnePoint};
+use super::algorithm::strategy;
+use super::individual::{Champion, Evaluated, GenerationStats, statistics};
 use super::init::random_genome;
-use super::mutation::{Creep, Mutation, Reset};
-use super::nsga2;
-use super::selection::{Selection, Truncation};
+use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{Life, LifeOutcome, Pose, Sim};
-use crate::spec::{Algorithm, CrossoverKind, GaSettings, MutationKind, Objective, SeedGenome};
-
-/// One individual after its life.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Evaluated {
-    pub genome: Genome,
-    pub start: Pose,
-    pub outcome: LifeOutcome,
-    /// Its place in the population before ranking.
-    pub index: usize,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GenerationStats {
-    pub generation: usize,
-    pub best: f64,
-    pub mean: f64,
-    pub worst: f64,
-    pub best_individual: Evaluated,
-}
+use crate::spec::{GaSettings, SeedGenome};
 
 /// What the loop tells its observer after each generation: the statistics and the whole ranked
 /// population (best first).
@@ -48,6 +27,15 @@ pub trait Observer {
 
     /// The population bred for `next_generation`, before it is evaluated: what a checkpoint saves.
     fn bred(&mut self, _next_generation: usize, _genomes: &[Genome]) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+}
+
+/// An observer that watches nothing: evolution on its own.
+pub struct Unobserved;
+
+impl Observer for Unobserved {
+    fn generation(&mut self, _: &GenerationReport<'_>) -> ControlFlow<()> {
         ControlFlow::Continue(())
     }
 }
@@ -87,21 +75,22 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
 /// Generation 0: random genes (Table 1), or, with `ga.seed_genome`, that genome once and copies of
 /// it whose genes are each mutated with `ga.seed_mutation_probability`.
 pub fn initial_population(seed: u64, ga: &GaSettings, genome_len: usize) -> Vec<Genome> {
-    (0..ga.population)
-        .map(|i| {
-            let mut rng = stream(seed, &[Stream::Init as u64, i as u64]);
-            match &ga.seed_genome {
-                Some(SeedGenome::Genes(genes)) => {
-                    let mut g = Genome(genes.clone());
-                    if i > 0 {
-                        mutate_with(ga, ga.seed_mutation_probability, &mut g, &mut rng);
-                    }
-                    g
-                }
-                _ => random_genome(genome_len, ga.init_levels, ga.init_divisor, &mut rng),
+    (0..ga.population).map(|i| initial_genome(seed, ga, genome_len, i)).collect()
+}
+
+/// Individual `i` of generation 0, from its own stream: each can be drawn alone.
+pub fn initial_genome(seed: u64, ga: &GaSettings, genome_len: usize, i: usize) -> Genome {
+    let mut rng = stream(seed, &[Stream::Init as u64, i as u64]);
+    match &ga.seed_genome {
+        Some(SeedGenome::Genes(genes)) => {
+            let mut g = Genome(genes.clone());
+            if i > 0 {
+                mutation(ga, ga.seed_mutation_probability).mutate(&mut g, &mut rng);
             }
-        })
-        .collect()
+            g
+        }
+        _ => random_genome(genome_len, ga.init_levels, ga.init_divisor, &mut rng),
+    }
 }
 
 pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
@@ -114,144 +103,6 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
         .with_max_len(1)
         .map(|(i, g)| evaluate(sim, g, &mut evaluation_rng(seed, generation, i), i))
         .collect()
-}
-
-/// Best first; ties keep population order.
-pub fn rank(mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
-    pop.sort_by(|a, b| b.outcome.fitness.total_cmp(&a.outcome.fitness).then(a.index.cmp(&b.index)));
-    pop
-}
-
-/// The generation's fitness: best (the first in rank order to have it), mean and worst. Ranked by
-/// fitness (the paper's GA), the best is the first and the worst the last.
-pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
-    let n = ranked.len() as f64;
-    let sum: f64 = ranked.iter().map(|e| e.outcome.fitness).sum();
-    let mut best = &ranked[0];
-    let mut worst = ranked[0].outcome.fitness;
-    for e in &ranked[1..] {
-        if e.outcome.fitness.total_cmp(&best.outcome.fitness).is_gt() {
-            best = e;
-        }
-        if e.outcome.fitness.total_cmp(&worst).is_lt() {
-            worst = e.outcome.fitness;
-        }
-    }
-    GenerationStats {
-        generation,
-        best: best.outcome.fitness,
-        mean: sum / n,
-        worst,
-        best_individual: best.clone(),
-    }
-}
-
-/// The objectives NSGA-II compares of an individual: those `ga.objectives` names.
-pub fn objective_values(ga: &GaSettings, e: &Evaluated) -> Vec<f64> {
-    let all = e.outcome.objectives.unwrap_or_default();
-    ga.objectives
-        .iter()
-        .map(|o| {
-            f64::from(match o {
-                Objective::Navigation => all[0],
-                Objective::Clearance => all[1],
-                Objective::Energy => all[2],
-                Objective::Coverage => all[3],
-            })
-        })
-        .collect()
-}
-
-/// NSGA-II's order: by front, then by crowding distance.
-fn rank_nsga2(ga: &GaSettings, pop: Vec<Evaluated>) -> Vec<Evaluated> {
-    let points: Vec<Vec<f64>> = pop.iter().map(|e| objective_values(ga, e)).collect();
-    let (order, _) = nsga2::order(&points);
-    let mut slots: Vec<Option<Evaluated>> = pop.into_iter().map(Some).collect();
-    order.into_iter().filter_map(|i| slots[i].take()).collect()
-}
-
-/// A generation's individuals in objective space.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Pareto {
-    /// The objectives' names, in the points' order.
-    pub names: Vec<String>,
-    /// Each individual's objectives, in NSGA-II's order: the first front first.
-    pub points: Vec<Vec<f32>>,
-    /// How many of `points` are the first front.
-    pub front: usize,
-}
-
-/// With NSGA-II, a generation in objective space: every individual's objectives in its order.
-pub fn pareto(ga: &GaSettings, ranked: &[Evaluated]) -> Option<Pareto> {
-    (ga.algorithm == Algorithm::Nsga2).then(|| Pareto {
-        names: ga.objectives.iter().map(|o| o.name().to_string()).collect(),
-        points: ranked
-            .iter()
-            .map(|e| objective_values(ga, e).into_iter().map(|v| v as f32).collect())
-            .collect(),
-        front: first_front(ga, ranked),
-    })
-}
-
-/// How many of the ranked population are in NSGA-II's first front.
-pub fn first_front(ga: &GaSettings, ranked: &[Evaluated]) -> usize {
-    let points: Vec<Vec<f64>> = ranked.iter().map(|e| objective_values(ga, e)).collect();
-    nsga2::fronts(&points).first().map_or(0, Vec::len)
-}
-
-/// NSGA-II's next population: the best `population` of this one survive, and as many children are
-/// bred from them, each parent the better of two drawn at random (binary tournament on the order).
-fn breed_nsga2(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
-    let survivors = &ranked[..ga.population.min(ranked.len())];
-    let mut next: Vec<Genome> = survivors.iter().map(|e| e.genome.clone()).collect();
-    for child in 0..ga.population {
-        let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
-        let parent = |rng: &mut SimRng| {
-            let (a, b) = (rng.random_range(0..survivors.len()), rng.random_range(0..survivors.len()));
-            &survivors[a.min(b)].genome
-        };
-        let (x, y) = (parent(&mut rng), parent(&mut rng));
-        let mut z = cross(ga, x, y, &mut rng);
-        mutate(ga, &mut z, &mut rng);
-        next.push(z);
-    }
-    next
-}
-
-fn cross<R: Rng>(ga: &GaSettings, x: &Genome, y: &Genome, rng: &mut R) -> Genome {
-    match ga.crossover {
-        CrossoverKind::OnePoint => OnePoint { probability: ga.crossover_probability }.cross(x, y, rng),
-        CrossoverKind::Eir => {
-            Eir { probability: ga.crossover_probability, extension: ga.eir_extension }.cross(x, y, rng)
-        }
-    }
-}
-
-/// The next population: the elites unchanged, then children of truncation-selected parents.
-pub fn breed(seed: u64, generation: usize, ranked: &[Evaluated], ga: &GaSettings) -> Vec<Genome> {
-    let selection = Truncation { fraction: ga.truncation };
-    let mut next: Vec<Genome> = ranked.iter().take(ga.elitism).map(|e| e.genome.clone()).collect();
-    for child in next.len()..ga.population {
-        let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
-        let x = &ranked[selection.select(ranked.len(), &mut rng)].genome;
-        let y = &ranked[selection.select(ranked.len(), &mut rng)].genome;
-        let mut z = cross(ga, x, y, &mut rng);
-        mutate(ga, &mut z, &mut rng);
-        next.push(z);
-    }
-    next
-}
-
-fn mutate<R: Rng>(ga: &GaSettings, z: &mut Genome, rng: &mut R) {
-    mutate_with(ga, ga.mutation_probability, z, rng);
-}
-
-/// The run's mutation operator at a probability of its own.
-fn mutate_with<R: Rng>(ga: &GaSettings, probability: f32, z: &mut Genome, rng: &mut R) {
-    match ga.mutation {
-        MutationKind::Reset => Reset { probability, min: ga.reset_min, max: ga.reset_max }.mutate(z, rng),
-        MutationKind::Creep => Creep { probability, step: ga.creep_step }.mutate(z, rng),
-    }
 }
 
 /// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
@@ -269,26 +120,19 @@ pub fn evolve_from(
     mut history: Vec<GenerationStats>,
     observer: &mut dyn Observer,
 ) -> Evolution {
-    let ga = &sim.settings.ga;
-    let seed = sim.settings.seed;
+    let (generations, seed) = (sim.settings.ga.generations, sim.settings.seed);
+    let algorithm = strategy(&sim.settings.ga);
     let mut last = Vec::new();
-    for generation in first..=ga.generations {
-        let evaluated = evaluate_population(sim, &genomes, generation);
-        let ranked = match ga.algorithm {
-            Algorithm::Paper => rank(evaluated),
-            Algorithm::Nsga2 => rank_nsga2(ga, evaluated),
-        };
+    for generation in first..=generations {
+        let ranked = algorithm.rank(evaluate_population(sim, &genomes, generation));
         let stats = statistics(generation, &ranked);
         let flow = observer.generation(&GenerationReport { stats: &stats, ranked: &ranked });
         history.push(stats);
         if flow.is_break() {
-            return Evolution { history, last: ranked, completed: generation == ga.generations };
+            return Evolution { history, last: ranked, completed: generation == generations };
         }
-        if generation < ga.generations {
-            genomes = match ga.algorithm {
-                Algorithm::Paper => breed(seed, generation, &ranked, ga),
-                Algorithm::Nsga2 => breed_nsga2(seed, generation, &ranked, ga),
-            };
+        if generation < generations {
+            genomes = algorithm.breed(seed, generation, &ranked);
             if observer.bred(generation + 1, &genomes).is_break() {
                 return Evolution { history, last: ranked, completed: false };
             }
@@ -298,52 +142,52 @@ pub fn evolve_from(
     Evolution { history, last, completed: true }
 }
 
-/// The final best of a run: the candidate with the best mean fitness over test lives.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Champion {
-    pub individual: Evaluated,
-    /// Its rank in the last generation (0 = best single life).
-    pub rank: usize,
-    pub test_mean_fitness: f64,
-    pub test_kills: usize,
-    pub test_collisions: usize,
-}
-
 /// One life drawn for testing a genome: test life `life` of a run, the same for every candidate so
 /// they are compared on the same start poses.
 pub fn test_rng(seed: u64, life: usize) -> SimRng {
     stream(seed, &[Stream::FinalTest as u64, life as u64])
 }
 
-/// Re-evaluates the best `candidates` of the last generation over `lives` test lives each and
-/// returns the one with the best mean fitness (ties: the better ranked). One life per individual
-/// makes the best of a generation partly luck; this keeps what is good from every start.
-pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
+/// How a genome did over a run's final test lives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FinalTest {
+    pub mean_fitness: f64,
+    pub kills: usize,
+    pub collisions: usize,
+}
+
+/// `genome` (individual `index` of the last generation) over the run's `lives` final test lives,
+/// the same poses for every candidate: what picks the final best, and what a report checks it by.
+pub fn final_test(sim: &Sim, genome: &Genome, index: usize, lives: usize) -> FinalTest {
     let seed = sim.settings.seed;
-    // NSGA-II's candidates are its first front (the best of it, at most `candidates`).
-    let candidates = match sim.settings.ga.algorithm {
-        Algorithm::Paper => candidates,
-        Algorithm::Nsga2 => candidates.min(first_front(&sim.settings.ga, ranked).max(1)),
-    };
+    let (mut sum, mut kills, mut collisions) = (0.0, 0, 0);
+    for life in 0..lives {
+        let o = evaluate(sim, genome, &mut test_rng(seed, life), index).outcome;
+        sum += o.fitness;
+        kills += usize::from(o.kill.is_some());
+        collisions += o.collisions;
+    }
+    FinalTest { mean_fitness: sum / lives.max(1) as f64, kills, collisions }
+}
+
+/// Re-evaluates the best candidates of the last generation (`candidates`, or as many as the
+/// algorithm allows) over `lives` test lives each and returns the one with the best mean fitness
+/// (ties: the better ranked). One life per individual makes the best of a generation partly luck;
+/// this keeps what is good from every start.
+pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
+    let candidates = strategy(&sim.settings.ga).final_candidates(ranked, candidates);
     let mut tested: Vec<Champion> = ranked
         .par_iter()
         .take(candidates.max(1))
         .enumerate()
         .map(|(rank, e)| {
-            let (mut sum, mut kills, mut collisions) = (0.0, 0, 0);
-            for life in 0..lives {
-                let o = evaluate(sim, &e.genome, &mut test_rng(seed, life), e.index).outcome;
-                sum += o.fitness;
-                kills += usize::from(o.kill.is_some());
-                collisions += o.collisions;
-            }
-            let mean = if lives == 0 { e.outcome.fitness } else { sum / lives as f64 };
+            let test = final_test(sim, &e.genome, e.index, lives);
             Champion {
                 individual: e.clone(),
                 rank,
-                test_mean_fitness: mean,
-                test_kills: kills,
-                test_collisions: collisions,
+                test_mean_fitness: if lives == 0 { e.outcome.fitness } else { test.mean_fitness },
+                test_kills: test.kills,
+                test_collisions: test.collisions,
             }
         })
         .collect();

@@ -1,7 +1,7 @@
 //! The population's genes at one generation: the best individual's, each gene's mean and spread,
 //! and how far apart the genomes are. What the recording shows of the genome over a run.
 
-use super::evolve::Evaluated;
+use super::individual::Evaluated;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneStats {

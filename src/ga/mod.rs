@@ -1,22 +1,35 @@
-//! The genetic algorithm of Table 1: one module per operator, the generation loop, and the
-//! population's gene statistics.
+//! Evolution: the generation loop, one interface for an algorithm ([`Strategy`]) with the paper's
+//! GA and NSGA-II behind it, one module per operator (initial genes, elitism, selection,
+//! crossover, mutation), the population's gene statistics and the evaluation threads.
 
+mod algorithm;
 mod crossover;
+mod elitism;
 mod evolve;
 mod genes;
+mod individual;
 mod init;
 mod mutation;
 mod nsga2;
+mod paper;
 mod selection;
+mod strategy;
+mod threads;
 
-pub use crossover::{Crossover, Eir, OnePoint};
+pub use algorithm::strategy;
+pub use crossover::{Crossover, Eir, OnePoint, crossover};
+pub use elitism::Elitism;
 pub use evolve::{
-    Champion, Evaluated, Evolution, GenerationReport, GenerationStats, Observer, Pareto, breed, evaluate,
-    evaluate_population, evaluation_rng, evolve, evolve_from, first_front, initial_population,
-    objective_values, pareto, rank, select_champion, statistics, test_rng,
+    Evolution, FinalTest, GenerationReport, Observer, Unobserved, evaluate, evaluate_population,
+    evaluation_rng, evolve, evolve_from, final_test, initial_genome, initial_population, select_champion,
+    test_rng,
 };
 pub use genes::{GeneStats, gene_stats};
+pub use individual::{Champion, Evaluated, GenerationStats, Pareto, statistics};
 pub use init::random_genome;
-pub use mutation::{Creep, Mutation, Reset};
-pub use nsga2::{crowding, dominates, fronts};
-pub use selection::{Selection, Truncation};
+pub use mutation::{Creep, Mutation, Reset, mutation};
+pub use nsga2::{Nsga2, Objectives, crowding, dominates, fronts};
+pub use paper::PaperGa;
+pub use selection::{Selection, Tournament, Truncation};
+pub use strategy::{Breeder, Strategy};
+pub use threads::{MAX_THREADS, thread_pool};

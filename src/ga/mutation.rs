@@ -3,9 +3,21 @@
 use rand::Rng;
 
 use crate::brain::Genome;
+use crate::rng::SimRng;
+use crate::spec::{GaSettings, MutationKind};
 
-pub trait Mutation {
-    fn mutate<R: Rng>(&self, g: &mut Genome, rng: &mut R);
+/// Changes a child's genes in place, drawing from the child's own stream.
+pub trait Mutation: Send + Sync {
+    fn mutate(&self, g: &mut Genome, rng: &mut SimRng);
+}
+
+/// The mutation the settings name, at `probability` per gene (the run's, or a seeded
+/// population's own).
+pub fn mutation(ga: &GaSettings, probability: f32) -> Box<dyn Mutation> {
+    match ga.mutation {
+        MutationKind::Reset => Box::new(Reset { probability, min: ga.reset_min, max: ga.reset_max }),
+        MutationKind::Creep => Box::new(Creep { probability, step: ga.creep_step }),
+    }
 }
 
 /// Each gene, with probability `probability`, is replaced by a uniform draw in `[min, max)`.
@@ -16,7 +28,7 @@ pub struct Reset {
 }
 
 impl Mutation for Reset {
-    fn mutate<R: Rng>(&self, g: &mut Genome, rng: &mut R) {
+    fn mutate(&self, g: &mut Genome, rng: &mut SimRng) {
         for v in &mut g.0 {
             if rng.random::<f32>() < self.probability {
                 *v = self.min + rng.random::<f32>() * (self.max - self.min);
@@ -32,7 +44,7 @@ pub struct Creep {
 }
 
 impl Mutation for Creep {
-    fn mutate<R: Rng>(&self, g: &mut Genome, rng: &mut R) {
+    fn mutate(&self, g: &mut Genome, rng: &mut SimRng) {
         for v in &mut g.0 {
             if rng.random::<f32>() < self.probability {
                 *v += (rng.random::<f32>() * 2.0 - 1.0) * self.step;

@@ -1,10 +1,13 @@
-//! Parent selection.
+//! Parent selection: truncation (Table 1), and the binary tournament NSGA-II breeds with.
 
 use rand::Rng;
 
-pub trait Selection {
+use crate::rng::SimRng;
+
+/// Picks a parent from a ranked population.
+pub trait Selection: Send + Sync {
     /// A parent's rank (0 = best) among `population` ranked individuals.
-    fn select<R: Rng>(&self, population: usize, rng: &mut R) -> usize;
+    fn select(&self, population: usize, rng: &mut SimRng) -> usize;
 }
 
 /// Truncation selection: parents drawn uniformly from the best `fraction` of the population.
@@ -19,8 +22,18 @@ impl Truncation {
 }
 
 impl Selection for Truncation {
-    fn select<R: Rng>(&self, population: usize, rng: &mut R) -> usize {
+    fn select(&self, population: usize, rng: &mut SimRng) -> usize {
         rng.random_range(0..self.pool(population))
+    }
+}
+
+/// A binary tournament on a ranked population: of two drawn at random, the better ranked.
+pub struct Tournament;
+
+impl Selection for Tournament {
+    fn select(&self, population: usize, rng: &mut SimRng) -> usize {
+        let (a, b) = (rng.random_range(0..population), rng.random_range(0..population));
+        a.min(b)
     }
 }
 

@@ -115,6 +115,8 @@ pub struct Logger {
     thread: Option<JoinHandle<anyhow::Result<()>>>,
     live: bool,
     saved_to: Option<PathBuf>,
+    /// Set by [`Logger::abandon`]: the file is not moved into place, but removed.
+    abandoned: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Logger {
@@ -163,26 +165,51 @@ impl Logger {
         // nothing here.
         rec.set_log_time_enabled(false);
         let (tx, rx) = bounded(CHANNEL_CAPACITY);
+        let abandoned = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let abandon = abandoned.clone();
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
             .spawn(move || {
                 let written = run(rec, rx, live);
                 report_viewers(&viewers);
                 written?;
-                if let Some((part, path)) = file {
-                    std::fs::rename(&part, &path).with_context(|| {
-                        format!("cannot move the finished recording {} to {}", part.display(), path.display())
-                    })?;
+                match file {
+                    Some((part, _)) if abandon.load(std::sync::atomic::Ordering::SeqCst) => {
+                        std::fs::remove_file(&part)
+                            .with_context(|| format!("cannot remove the recording {}", part.display()))?;
+                    }
+                    Some((part, path)) => {
+                        std::fs::rename(&part, &path).with_context(|| {
+                            format!(
+                                "cannot move the finished recording {} to {}",
+                                part.display(),
+                                path.display()
+                            )
+                        })?;
+                    }
+                    None => {}
                 }
                 Ok(())
             })
             .context("cannot start the logging thread")?;
-        Ok(Logger { tx: Mutex::new(Some(tx)), thread: Some(thread), live, saved_to: sinks.save.clone() })
+        Ok(Logger {
+            tx: Mutex::new(Some(tx)),
+            thread: Some(thread),
+            live,
+            saved_to: sinks.save.clone(),
+            abandoned,
+        })
     }
 
     /// A logger that records nothing: messages are dropped at once, and replays are not computed.
     pub fn disabled() -> Logger {
-        Logger { tx: Mutex::new(None), thread: None, live: false, saved_to: None }
+        Logger {
+            tx: Mutex::new(None),
+            thread: None,
+            live: false,
+            saved_to: None,
+            abandoned: Default::default(),
+        }
     }
 
     pub fn is_enabled(&self) -> bool {
@@ -211,6 +238,13 @@ impl Logger {
 
     /// Ends the recording: every queued message logged, the stream dropped (the footer written).
     pub fn finish(mut self) -> anyhow::Result<()> {
+        self.shutdown()
+    }
+
+    /// Ends a recording that would not be whole (its run was stopped): a viewer keeps what it was
+    /// sent, but no file is left under the recording's name, nor its partial file.
+    pub fn abandon(mut self) -> anyhow::Result<()> {
+        self.abandoned.store(true, std::sync::atomic::Ordering::SeqCst);
         self.shutdown()
     }
 

@@ -137,7 +137,7 @@ pub fn run_one(
     };
     let digest = files::settings_digest(&settings_toml);
     let persist = Persister::start(folder.dir.clone(), population, history, history_bytes, digest)?;
-    let mut watcher = Watcher { sim, plan, persist: &persist };
+    let mut watcher = Watcher { sim, plan, persist: &persist, algorithm: ga::strategy(&sim.settings.ga) };
     let evolution = pool.install(|| match start {
         None => ga::evolve(sim, &mut watcher),
         Some((genomes, next, so_far)) => ga::evolve_from(sim, genomes, next, so_far, &mut watcher),
@@ -217,6 +217,8 @@ struct Watcher<'a> {
     sim: &'a Sim,
     plan: &'a RunPlan<'a>,
     persist: &'a Persister,
+    /// The run's algorithm, for its view of each generation (NSGA-II's objective space).
+    algorithm: Box<dyn ga::Strategy>,
 }
 
 impl Observer for Watcher<'_> {
@@ -246,7 +248,7 @@ impl Observer for Watcher<'_> {
             stats: r.stats.clone(),
             killed,
             genes: ga::gene_stats(r.ranked),
-            pareto: ga::pareto(&self.sim.settings.ga, r.ranked),
+            pareto: self.algorithm.pareto(r.ranked),
         });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));

@@ -227,18 +227,21 @@ impl PopulationWriter {
         if kind == PopulationFile::None {
             return Ok(PopulationWriter { file: None, partial, dir: dir.to_path_buf(), kind });
         }
-        // Killed after the file was moved into place but before the run's last files were written.
+        // Killed after the file was moved into place but before the run's last files were written
+        // (or stopped, and the partial file lost): the rows go on from that file, checked first.
         let (plain, gzipped) = (dir.join(POPULATION_FILE), dir.join(POPULATION_GZ_FILE));
         if !partial.exists() && plain.exists() {
+            check_rows(&plain, &crate::error::read_bytes(&plain)?, bytes, last)?;
             std::fs::rename(&plain, &partial)
                 .with_context(|| format!("cannot resume from {}", plain.display()))?;
         } else if !partial.exists() && gzipped.exists() {
             let text = read_population(dir)?.unwrap_or_default();
+            check_rows(&gzipped, text.as_bytes(), bytes, last)?;
             std::fs::write(&partial, text)
                 .with_context(|| format!("cannot resume from {}", gzipped.display()))?;
         }
+        check_rows(&partial, &crate::error::read_bytes(&partial)?, bytes, last)?;
         let file = reopen_at(&partial, bytes)?;
-        check_last_generation(&partial, bytes, last)?;
         Ok(PopulationWriter {
             file: Some(std::io::BufWriter::new(file)),
             partial,
@@ -464,23 +467,66 @@ fn damaged(path: &Path, what: &str) -> InputError {
     )
 }
 
-/// The rows a checkpoint kept of the partial `population.csv` end with generation `last`.
-fn check_last_generation(path: &Path, bytes: u64, last: usize) -> Result<(), InputError> {
-    use std::io::{Read as _, Seek as _};
-    let io = |source| InputError::Read { path: path.into(), hint: " (resuming a run)".into(), source };
-    let mut file = std::fs::File::open(path).map_err(io)?;
-    let from = bytes.saturating_sub(64 * 1024);
-    file.seek(std::io::SeekFrom::Start(from)).map_err(io)?;
-    let mut tail = Vec::new();
-    file.take(bytes - from).read_to_end(&mut tail).map_err(io)?;
-    let text = String::from_utf8_lossy(&tail);
+/// The rows a checkpoint kept of a run's growing `population.csv` (`text`, read from `path`):
+/// `bytes` of them, ending with generation `last`.
+fn check_rows(path: &Path, text: &[u8], bytes: u64, last: usize) -> Result<(), InputError> {
+    let Some(kept) = text.get(..bytes as usize) else {
+        return Err(damaged(
+            path,
+            &format!("{} bytes, shorter than its checkpoint says ({bytes})", text.len()),
+        ));
+    };
+    let tail = String::from_utf8_lossy(&kept[kept.len().saturating_sub(64 * 1024)..]);
     let found =
-        text.trim_end_matches('\n').rsplit('\n').next().and_then(|l| l.split(',').next()?.parse().ok());
-    if text.ends_with('\n') && found == Some(last) {
+        tail.trim_end_matches('\n').rsplit('\n').next().and_then(|l| l.split(',').next()?.parse().ok());
+    if tail.ends_with('\n') && found == Some(last) {
         Ok(())
     } else {
         Err(damaged(path, &format!("its last kept row is not of generation {last}")))
     }
+}
+
+/// Reads, without changing anything, what a stopped run's folder holds beside its checkpoint:
+/// the statistics log with generations `0..next_generation`, and (unless the run keeps none) the
+/// population's rows up to the checkpoint. A resume that would fail is refused before it starts.
+pub fn verify_resumable(dir: &Path, cp: &Checkpoint, kind: PopulationFile) -> Result<(), InputError> {
+    read_history(dir, cp.history_bytes, cp.next_generation)?;
+    if kind == PopulationFile::None {
+        return Ok(());
+    }
+    let last = cp.next_generation - 1;
+    let (partial, plain) = (partial_population_path(dir), dir.join(POPULATION_FILE));
+    let gzipped = dir.join(POPULATION_GZ_FILE);
+    if partial.exists() {
+        check_rows(&partial, &crate::error::read_bytes(&partial)?, cp.population_bytes, last)
+    } else if plain.exists() {
+        check_rows(&plain, &crate::error::read_bytes(&plain)?, cp.population_bytes, last)
+    } else if gzipped.exists() {
+        let text = read_population(dir)?.unwrap_or_default();
+        check_rows(&gzipped, text.as_bytes(), cp.population_bytes, last)
+    } else {
+        Err(damaged(&partial, "missing"))
+    }
+}
+
+/// The statistics log's first `bytes`: generations `0..next_generation`, each in turn.
+fn read_history(dir: &Path, bytes: u64, next_generation: usize) -> Result<Vec<GenerationStats>, InputError> {
+    let path = dir.join(HISTORY_FILE);
+    let text = crate::error::read_bytes(&path)?;
+    let kept = text.get(..bytes as usize).ok_or_else(|| {
+        damaged(&path, &format!("{} bytes, shorter than its checkpoint says ({bytes})", text.len()))
+    })?;
+    let history = std::str::from_utf8(kept)
+        .ok()
+        .and_then(|t| t.lines().map(serde_json::from_str).collect::<Result<Vec<GenerationStats>, _>>().ok())
+        .ok_or_else(|| damaged(&path, "not a statistics log"))?;
+    if history.len() != next_generation || history.iter().enumerate().any(|(i, g)| g.generation != i) {
+        return Err(damaged(
+            &path,
+            &format!("it does not hold generations 0 to {} in turn", next_generation.saturating_sub(1)),
+        ));
+    }
+    Ok(history)
 }
 
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -532,27 +578,8 @@ impl HistoryLog {
         bytes: u64,
         next_generation: usize,
     ) -> Result<(HistoryLog, Vec<GenerationStats>), InputError> {
+        let history = read_history(dir, bytes, next_generation)?;
         let path = dir.join(HISTORY_FILE);
-        let text = std::fs::read(&path).map_err(|source| InputError::Read {
-            path: path.clone(),
-            hint: " (resuming a run)".into(),
-            source,
-        })?;
-        let kept = text.get(..bytes as usize).ok_or_else(|| {
-            damaged(&path, &format!("{} bytes, shorter than its checkpoint says ({bytes})", text.len()))
-        })?;
-        let history = std::str::from_utf8(kept)
-            .ok()
-            .and_then(|t| {
-                t.lines().map(serde_json::from_str).collect::<Result<Vec<GenerationStats>, _>>().ok()
-            })
-            .ok_or_else(|| damaged(&path, "not a statistics log"))?;
-        if history.len() != next_generation || history.iter().enumerate().any(|(i, g)| g.generation != i) {
-            return Err(damaged(
-                &path,
-                &format!("it does not hold generations 0 to {} in turn", next_generation.saturating_sub(1)),
-            ));
-        }
         let file = reopen_at(&path, bytes)?;
         Ok((HistoryLog { file, path }, history))
     }

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use super::files::{
     BEST_FILE, CHECKPOINT_FILE, Checkpoint, HISTORY_FILE, POPULATION_FILE, POPULATION_GZ_FILE, RUN_FILE,
-    RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path, write_atomic,
+    RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path, verify_resumable, write_atomic,
 };
-use super::lock::FolderLock;
+use super::lock::{FolderLock, LOCK_FILE};
 use crate::error::{InputError, read_text};
 use crate::spec::Settings;
 
@@ -60,8 +60,10 @@ impl RunFolder {
 /// What a folder holds, against the settings a run there would have.
 #[derive(Debug)]
 pub enum FolderState {
-    /// No run (no `settings.toml`).
+    /// Nothing there (the folder may not exist yet).
     Empty,
+    /// Files that are no run's (no `settings.toml`): a run is never started among them.
+    Foreign { example: String },
     /// A run of these very settings: finished, or stopped (with its checkpoint, when it has one).
     Same { finished: bool, checkpoint: bool },
     /// A run of other settings, with the first line where they differ.
@@ -73,7 +75,13 @@ impl FolderState {
     pub fn of(dir: &Path, settings: &Settings) -> Result<FolderState, InputError> {
         let settings_path = dir.join(SETTINGS_FILE);
         if !settings_path.is_file() {
-            return Ok(FolderState::Empty);
+            let other = std::fs::read_dir(dir)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .find(|n| n != LOCK_FILE);
+            return Ok(other.map_or(FolderState::Empty, |example| FolderState::Foreign { example }));
         }
         let (found, want) = (read_text(&settings_path)?, settings.to_toml());
         if found != want {
@@ -82,6 +90,17 @@ impl FolderState {
         let record_path = dir.join(RUN_FILE);
         let finished = record_path.is_file() && RunRecord::load(&record_path)?.completed;
         Ok(FolderState::Same { finished, checkpoint: dir.join(CHECKPOINT_FILE).is_file() })
+    }
+
+    /// The error for a folder that holds files of no run.
+    pub fn foreign(dir: &Path, example: &str) -> InputError {
+        InputError::refused(
+            dir.display().to_string(),
+            format!(
+                "the folder holds files that are no run's (`{example}`, and no {SETTINGS_FILE}); a run is not \
+                 started among them: give an empty or new output folder"
+            ),
+        )
     }
 
     /// The error for a folder of other settings that is not to be replaced.
@@ -94,6 +113,21 @@ impl FolderState {
             ),
         )
     }
+}
+
+/// A run folder's resolved settings (its `settings.toml`), or the error that says the folder is
+/// not a run's.
+pub fn settings_of(dir: &Path) -> Result<Settings, InputError> {
+    let path = dir.join(SETTINGS_FILE);
+    if !path.is_file() {
+        return Err(InputError::refused(
+            dir.display().to_string(),
+            format!("not a run's folder (no {SETTINGS_FILE}): give the folder `neurogen evolve` wrote"),
+        ));
+    }
+    let origin = path.display().to_string();
+    let layer = Settings::parse_layer(&read_text(&path)?, &origin)?;
+    Settings::from_layers(&[(origin, layer)])
 }
 
 /// The seed genome a folder's run was started from, if its settings say.
@@ -110,15 +144,22 @@ pub fn first_difference(found: &str, expected: &str) -> String {
         match (f.next(), e.next()) {
             (Some(a), Some(b)) if a == b => continue,
             (a, b) => {
-                return format!("`{}` where this run has `{}`", a.unwrap_or("(end)"), b.unwrap_or("(end)"));
+                return format!(
+                    "the folder's run has `{}`, this one `{}`",
+                    a.unwrap_or("(end)"),
+                    b.unwrap_or("(end)")
+                );
             }
         }
     }
 }
 
 /// The checkpoint in `dir`, checked to be one of the run `settings` describe.
+/// The checkpoint and the files it goes with are read, not changed: a resume that would fail is
+/// refused before it starts.
 pub fn checked_checkpoint(dir: &Path, settings: &Settings) -> Result<Checkpoint, InputError> {
     let cp = Checkpoint::load(dir)?;
     cp.check(&dir.join(CHECKPOINT_FILE).display().to_string(), settings)?;
+    verify_resumable(dir, &cp, settings.output.population)?;
     Ok(cp)
 }

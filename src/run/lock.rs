@@ -37,7 +37,7 @@ impl FolderLock {
             .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
             .map(Path::to_path_buf)
             .collect();
-        std::fs::create_dir_all(dir).map_err(|source| InputError::Read {
+        std::fs::create_dir_all(dir).map_err(|source| InputError::Write {
             path: dir.to_path_buf(),
             hint: " (the output folder cannot be created)".into(),
             source,

@@ -18,5 +18,5 @@ pub use files::{
     best_json, find_population_row, last_generation, parse_stats, partial_population_path, population_rows,
     read_population, settings_digest, stats_csv, write_atomic,
 };
-pub use folder::{FolderState, RunFolder, checked_checkpoint, first_difference, seed_genome_in};
+pub use folder::{FolderState, RunFolder, checked_checkpoint, first_difference, seed_genome_in, settings_of};
 pub use lock::{FolderLock, LOCK_FILE};

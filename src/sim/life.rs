@@ -9,8 +9,8 @@ use super::modular::{Battery, BatteryState, Behaviour, follow_light, light_contr
 use super::robot::{Motion, Pose};
 use super::simulator::Sim;
 use super::world::Contact;
-use crate::brain::{Decision, Genome, Net, Perceptron, Thought};
-use crate::spec::{Action, ActivationTerm, Algorithm, BlockedSpeeds, NUM_SENSORS, Noise};
+use crate::brain::{Controller, Decision, Genome, Thought};
+use crate::spec::{Action, ActivationTerm, BlockedSpeeds, NUM_SENSORS, Noise};
 
 /// What one step did: enough to replay, plot and check it.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,55 +46,58 @@ pub struct LifeOutcome {
     /// Modular mode: how often the battery was refilled.
     #[serde(default)]
     pub charges: usize,
-    /// For NSGA-II (`ga.algorithm = "nsga2"`): navigation, clearance, energy saved and coverage,
-    /// each over the life's maximum steps (docs/model.md).
+    /// What the life added up besides its fitness, when the settings' algorithm selects by it
+    /// (`Algorithm::keeps_tally`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub objectives: Option<[f32; 4]>,
+    pub tally: Option<LifeTally>,
 }
 
-/// What a life adds up for the objectives of NSGA-II, step by step.
+/// What a life adds up step by step besides its fitness: the sums from which selection over
+/// several objectives (`ga::Objectives`) is computed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LifeTally {
+    /// `V * sqrt(1 - dv)` a step: the fitness without its obstacle term.
+    pub speed: f64,
+    /// `1 - i` a step, `i` the highest IR activation.
+    pub clearance: f64,
+    /// `1 - V` a step, `V` the wheels' mean speed over `v_max`.
+    pub effort_saved: f64,
+    /// Kill-grid cells visited, of the arena's `cells`.
+    pub cells_visited: u32,
+    pub cells: u32,
+}
+
+/// The running tally of a life, with the cells it has visited (a bit each).
 #[derive(Debug, Clone)]
-struct Measures {
-    navigation: f64,
-    clearance: f64,
-    energy_saved: f64,
-    /// A bit per kill-grid cell of the arena, set once visited.
+struct Tally {
+    sums: LifeTally,
     visited: Vec<u64>,
     columns: usize,
-    cells: usize,
 }
 
-impl Measures {
-    fn new(sim: &Sim) -> Measures {
+impl Tally {
+    fn new(sim: &Sim) -> Tally {
         let cell = sim.settings.kill.cell_size_mm;
         let columns = (sim.world.width_mm / cell).ceil().max(1.0) as usize;
         let rows = (sim.world.height_mm / cell).ceil().max(1.0) as usize;
         let cells = columns * rows;
-        Measures {
-            navigation: 0.0,
-            clearance: 0.0,
-            energy_saved: 0.0,
+        Tally {
+            // At most `MAX_COVERAGE_CELLS` (checked when the simulator is built).
+            sums: LifeTally { cells: cells as u32, ..LifeTally::default() },
             visited: vec![0; cells.div_ceil(64)],
             columns,
-            cells,
         }
     }
 
     fn visit(&mut self, pose: &Pose, cell_mm: f32) {
+        let cells = self.sums.cells as usize;
         let (c, r) = ((pose.x_mm / cell_mm).max(0.0) as usize, (pose.y_mm / cell_mm).max(0.0) as usize);
-        let i = (r * self.columns + c.min(self.columns - 1)).min(self.cells - 1);
+        let i = (r * self.columns + c.min(self.columns - 1)).min(cells - 1);
         self.visited[i / 64] |= 1 << (i % 64);
     }
 
-    fn objectives(&self, life_steps: usize) -> [f32; 4] {
-        let n = life_steps.max(1) as f64;
-        let visited: u32 = self.visited.iter().map(|w| w.count_ones()).sum();
-        [
-            (self.navigation / n) as f32,
-            (self.clearance / n) as f32,
-            (self.energy_saved / n) as f32,
-            visited as f32 / self.cells as f32,
-        ]
+    fn sums(&self) -> LifeTally {
+        LifeTally { cells_visited: self.visited.iter().map(|w| w.count_ones()).sum(), ..self.sums }
     }
 }
 
@@ -136,8 +139,8 @@ impl Sim {
         let mut life = Life::new(self, genome, start);
         while !life.finished() {
             steps.push(life.step(rng));
-            if learning {
-                weights.push(life.net.weights());
+            if learning && let Some(w) = life.controller.weights() {
+                weights.push(w);
             }
         }
         Trajectory { start, steps, outcome: life.outcome(), life_steps: self.settings.ga.life_steps, weights }
@@ -174,97 +177,113 @@ struct Stepped {
 /// or an arc of the wheels (continuous motors).
 const TURN_RAD: f32 = std::f32::consts::PI / 180.0;
 
+/// One life, stepped: its controller and its own state, each stage's state apart, and the scratch
+/// buffers its steps reuse.
 pub struct Life<'a> {
     sim: &'a Sim,
-    /// The paper's perceptron; for any other controller, its sensor mask alone (no weights).
-    net: Perceptron,
-    /// Any other controller: a net with a hidden layer, a context or wheel outputs.
-    general: Option<Net>,
-    /// What the general net did this step, for the step's record.
-    thought: Thought,
-    /// How far each moving obstacle has travelled along its track.
-    travelled: Vec<f32>,
-    /// NSGA-II's objectives, added up as the life goes.
-    measures: Option<Measures>,
-    /// The static contacts with the moving obstacles' added: what the sensors read when there
-    /// are moving obstacles.
-    with_movers: Vec<Contact>,
+    controller: Controller,
+    body: Body,
+    score: Score,
+    window: KillWindow,
+    battery: Option<Battery>,
+    /// The moving obstacles, where this life has them.
+    movers: Movers,
+    /// The sums for selection over several objectives, when the settings' algorithm keeps them.
+    tally: Option<Tally>,
+    scratch: Scratch,
+    /// No battery, no noise, no lifetime learning, no tally, the activation term as sensed: the
+    /// stages of most experiments' lives, stepped by a loop compiled for them alone.
+    plain: bool,
+}
+
+/// Where the body is.
+struct Body {
     pose: Pose,
+    /// `(sin, cos)` of the heading, recomputed only when it turns.
+    heading_sin_cos: (f32, f32),
+    /// Steps lived.
     step: usize,
+}
+
+/// How the life is scoring.
+struct Score {
     sum: f64,
     collisions: usize,
     kill: Option<KillCause>,
-    /// Contacts at the current pose, and at the candidate pose of a move.
+}
+
+/// How far each moving obstacle has travelled along its track, and the contacts with them added
+/// to the still ones' (what the sensors read when there are moving obstacles).
+struct Movers {
+    travelled: Vec<f32>,
+    contacts: Vec<Contact>,
+}
+
+impl Movers {
+    fn any(&self) -> bool {
+        !self.travelled.is_empty()
+    }
+}
+
+/// What the steps reuse: the contacts at the current pose and at a move's candidate pose, a
+/// reading already taken at the current pose (`after_move` scoring), and what a general net
+/// thought this step.
+struct Scratch {
     contacts: Vec<Contact>,
     candidate: Vec<Contact>,
-    /// The sensed inputs at the current pose, when already known (after_move scoring).
     sensed: Option<Reading>,
-    window: KillWindow,
-    /// `(sin, cos)` of the current heading, recomputed only when it turns.
-    heading_sin_cos: (f32, f32),
-    battery: Option<Battery>,
-    /// No battery, no noise, no lifetime learning, the activation term as sensed: the stages of
-    /// most experiments' lives, stepped by a loop compiled for them alone.
-    plain: bool,
+    thought: Thought,
 }
 
 impl<'a> Life<'a> {
     pub fn new(sim: &'a Sim, genome: &Genome, start: Pose) -> Life<'a> {
         let s = &sim.settings;
-        let perceptron = s.controller.is_perceptron();
-        let net = if perceptron {
-            Perceptron::new(genome, &s.sensors.used, s.controller.threshold)
-        } else {
-            Perceptron::new(&Genome(Vec::new()), &s.sensors.used, s.controller.threshold)
-        };
         let mut contacts = Vec::with_capacity(16);
         sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
+        let tally = s.ga.algorithm.keeps_tally().then(|| Tally::new(sim));
+        let controller = Controller::new(genome, &s.controller, &s.sensors.used);
         Life {
             sim,
-            net,
-            general: (!perceptron).then(|| Net::new(genome, &s.controller)),
-            thought: Thought::default(),
-            travelled: vec![0.0; sim.world.movers.len()],
-            with_movers: Vec::new(),
-            measures: (s.ga.algorithm == Algorithm::Nsga2).then(|| Measures::new(sim)),
-            pose: start,
-            step: 0,
-            sum: 0.0,
-            collisions: 0,
-            kill: None,
-            contacts,
-            candidate: Vec::with_capacity(16),
-            sensed: None,
-            window: KillWindow::new(s.kill.window_steps),
-            heading_sin_cos: start.heading_rad.sin_cos(),
-            battery: s.is_modular().then(|| Battery::new(&s.modular)),
-            plain: perceptron
+            plain: matches!(controller, Controller::Perceptron(_))
                 && sim.world.movers.is_empty()
-                && s.ga.algorithm == Algorithm::Paper
+                && tally.is_none()
                 && !s.is_modular()
                 && s.sensors.noise == Noise::None
                 && !s.ga.lifetime_learning
                 && s.fitness.activation_term == ActivationTerm::Sensed,
+            controller,
+            body: Body { pose: start, heading_sin_cos: start.heading_rad.sin_cos(), step: 0 },
+            score: Score { sum: 0.0, collisions: 0, kill: None },
+            window: KillWindow::new(s.kill.window_steps),
+            battery: s.is_modular().then(|| Battery::new(&s.modular)),
+            movers: Movers { travelled: vec![0.0; sim.world.movers.len()], contacts: Vec::new() },
+            tally,
+            scratch: Scratch {
+                contacts,
+                candidate: Vec::with_capacity(16),
+                sensed: None,
+                thought: Thought::default(),
+            },
         }
     }
 
     pub fn pose(&self) -> Pose {
-        self.pose
+        self.body.pose
     }
 
     pub fn finished(&self) -> bool {
-        self.kill.is_some() || self.step >= self.sim.settings.ga.life_steps
+        self.score.kill.is_some() || self.body.step >= self.sim.settings.ga.life_steps
     }
 
     pub fn outcome(&self) -> LifeOutcome {
         LifeOutcome {
             // (f / steps) * (steps / max_life), Algorithm 1 step 5 with equation 6.
-            fitness: self.sum / self.sim.settings.ga.life_steps as f64,
-            steps_lived: self.step,
-            kill: self.kill,
-            collisions: self.collisions,
+            fitness: self.score.sum / self.sim.settings.ga.life_steps as f64,
+            steps_lived: self.body.step,
+            kill: self.score.kill,
+            collisions: self.score.collisions,
             charges: self.battery.as_ref().map_or(0, |b| b.charges),
-            objectives: self.measures.as_ref().map(|m| m.objectives(self.sim.settings.ga.life_steps)),
+            tally: self.tally.as_ref().map(Tally::sums),
         }
     }
 
@@ -275,7 +294,7 @@ impl<'a> Life<'a> {
     /// The floor sensor: 1 over the charging area (the robot's centre inside it), else 0.
     pub fn on_charger(&self) -> bool {
         self.sim.environment.charging_area.as_ref().is_some_and(|c| {
-            let (dx, dy) = (self.pose.x_mm - c.center_mm[0], self.pose.y_mm - c.center_mm[1]);
+            let (dx, dy) = (self.body.pose.x_mm - c.center_mm[0], self.body.pose.y_mm - c.center_mm[1]);
             dx * dx + dy * dy <= c.radius_mm * c.radius_mm
         })
     }
@@ -292,18 +311,18 @@ impl<'a> Life<'a> {
         rng: &mut R,
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> StepRecord {
-        let pose_before = self.pose;
+        let pose_before = self.body.pose;
         let s = self.advance::<false, false, R>(rng, choose);
         StepRecord {
-            step: self.step,
+            step: self.body.step,
             pose_before,
-            pose: self.pose,
+            pose: self.body.pose,
             inputs: s.inputs,
             decision: s.decision,
             blocked: s.blocked,
             increment: s.increment,
-            cumulative: self.sum,
-            kill: self.kill,
+            cumulative: self.score.sum,
+            kill: self.score.kill,
             light: s.light,
             floor: f32::from(u8::from(s.floor)),
             battery: s.battery,
@@ -312,10 +331,10 @@ impl<'a> Life<'a> {
                 .world
                 .movers
                 .iter()
-                .zip(&self.travelled)
+                .zip(&self.movers.travelled)
                 .map(|(m, t)| m.center(*t).into())
                 .collect(),
-            thought: std::mem::take(&mut self.thought),
+            thought: std::mem::take(&mut self.scratch.thought),
         }
     }
 
@@ -385,13 +404,14 @@ impl<'a> Life<'a> {
     #[inline(always)]
     fn sense<const PLAIN: bool, R: Rng>(&mut self, rng: &mut R) -> (Reading, [f32; NUM_SENSORS]) {
         // A plain life scores the activation as sensed: it never keeps a reading for later.
-        let reading = match if PLAIN { None } else { self.sensed.take() } {
+        let heading = self.body.pose.heading_rad;
+        let reading = match if PLAIN { None } else { self.scratch.sensed.take() } {
             Some(x) => x,
-            None if !PLAIN && !self.travelled.is_empty() => {
+            None if !PLAIN && self.movers.any() => {
                 self.gather_movers();
-                self.read_ir::<PLAIN, R>(&self.with_movers, self.pose.heading_rad, rng)
+                self.read_ir::<PLAIN, R>(&self.movers.contacts, heading, rng)
             }
-            None => self.read_ir::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng),
+            None => self.read_ir::<PLAIN, R>(&self.scratch.contacts, heading, rng),
         };
         let light = if !PLAIN && self.battery.is_some() { self.read_light(rng) } else { [0.0; NUM_SENSORS] };
         (reading, light)
@@ -406,15 +426,8 @@ impl<'a> Life<'a> {
         light: &[f32; NUM_SENSORS],
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> (Decision, bool) {
-        let mut decision = match self.general.as_mut().filter(|_| !PLAIN) {
-            Some(net) => {
-                let (decision, thought) = net.decide(&reading.values);
-                self.thought = thought;
-                decision
-            }
-            None if reading.nonzero => self.net.decide(&reading.values),
-            None => self.net.idle(),
-        };
+        let mut decision =
+            self.controller.decide(&reading.values, reading.nonzero, &mut self.scratch.thought);
         let mut followed_light = false;
         if let Some(battery) = self.battery.as_mut().filter(|_| !PLAIN) {
             let m = &self.sim.settings.modular;
@@ -443,15 +456,18 @@ impl<'a> Life<'a> {
     fn act<const PLAIN: bool>(&self, decision: &Decision) -> (Pose, bool) {
         match decision.wheels.filter(|_| !PLAIN) {
             None => {
-                let target =
-                    self.sim.motions[decision.action.index()].apply_with(&self.pose, self.heading_sin_cos);
+                let target = self.sim.motions[decision.action.index()]
+                    .apply_with(&self.body.pose, self.body.heading_sin_cos);
                 (target, matches!(decision.action, Action::TurnLeft | Action::TurnRight))
             }
             Some([left, right]) => {
                 let r = &self.sim.settings.robot;
                 let v = r.v_max_mm_per_s;
                 let motion = Motion::arc(left * v, right * v, r.wheel_base_mm, r.step_secs);
-                (motion.apply_with(&self.pose, self.heading_sin_cos), motion.turn_rad.abs() > TURN_RAD)
+                (
+                    motion.apply_with(&self.body.pose, self.body.heading_sin_cos),
+                    motion.turn_rad.abs() > TURN_RAD,
+                )
             }
         }
     }
@@ -462,24 +478,25 @@ impl<'a> Life<'a> {
     fn move_to<const PLAIN: bool>(&mut self, target: Pose) -> bool {
         let sim = self.sim;
         let radius = sim.settings.robot.radius_mm;
-        let mut blocked = sim.world.contacts(&target.position(), radius, &mut self.candidate);
-        if !PLAIN && !self.travelled.is_empty() {
-            let mut near = Vec::with_capacity(self.travelled.len());
-            blocked |= sim.world.mover_contacts(&target.position(), radius, &self.travelled, &mut near);
+        let mut blocked = sim.world.contacts(&target.position(), radius, &mut self.scratch.candidate);
+        if !PLAIN && self.movers.any() {
+            let mut near = Vec::with_capacity(self.movers.travelled.len());
+            blocked |=
+                sim.world.mover_contacts(&target.position(), radius, &self.movers.travelled, &mut near);
         }
         if blocked {
-            self.collisions += 1;
+            self.score.collisions += 1;
         } else {
-            if target.heading_rad != self.pose.heading_rad {
-                self.heading_sin_cos = target.heading_rad.sin_cos();
+            if target.heading_rad != self.body.pose.heading_rad {
+                self.body.heading_sin_cos = target.heading_rad.sin_cos();
             }
-            self.pose = target;
-            std::mem::swap(&mut self.contacts, &mut self.candidate);
+            self.body.pose = target;
+            std::mem::swap(&mut self.scratch.contacts, &mut self.scratch.candidate);
         }
-        if !PLAIN && !self.travelled.is_empty() {
+        if !PLAIN && self.movers.any() {
             self.move_obstacles();
         }
-        self.step += 1;
+        self.body.step += 1;
         blocked
     }
 
@@ -488,8 +505,8 @@ impl<'a> Life<'a> {
     fn move_obstacles(&mut self) {
         let sim = self.sim;
         let (p, radius, dt) =
-            (self.pose.position(), sim.settings.robot.radius_mm, sim.settings.robot.step_secs);
-        for (m, travelled) in sim.world.movers.iter().zip(self.travelled.iter_mut()) {
+            (self.body.pose.position(), sim.settings.robot.radius_mm, sim.settings.robot.step_secs);
+        for (m, travelled) in sim.world.movers.iter().zip(self.movers.travelled.iter_mut()) {
             let next = *travelled + m.motion.speed_mm_per_s() * dt;
             if (m.center(next) - p).norm() >= m.radius_mm + radius {
                 *travelled = next;
@@ -499,9 +516,10 @@ impl<'a> Life<'a> {
 
     /// The contacts at the current pose with the moving obstacles' added, into `with_movers`.
     fn gather_movers(&mut self) {
-        self.with_movers.clone_from(&self.contacts);
+        let Movers { travelled, contacts } = &mut self.movers;
+        contacts.clone_from(&self.scratch.contacts);
         let radius = self.sim.settings.robot.radius_mm;
-        self.sim.world.mover_contacts(&self.pose.position(), radius, &self.travelled, &mut self.with_movers);
+        self.sim.world.mover_contacts(&self.body.pose.position(), radius, travelled, contacts);
     }
 
     /// Score: `V * sqrt(1 - dv) * (1 - i)` added to the life's sum; the step's increment.
@@ -514,18 +532,19 @@ impl<'a> Life<'a> {
         rng: &mut R,
     ) -> f32 {
         let settings = &self.sim.settings;
+        let heading = self.body.pose.heading_rad;
         let highest = match settings.fitness.activation_term {
             _ if PLAIN => reading.highest(),
             ActivationTerm::Sensed => reading.highest(),
-            ActivationTerm::AfterMove if !self.travelled.is_empty() => {
+            ActivationTerm::AfterMove if self.movers.any() => {
                 self.gather_movers();
-                let after = self.read_ir::<PLAIN, R>(&self.with_movers, self.pose.heading_rad, rng);
-                self.sensed = Some(after);
+                let after = self.read_ir::<PLAIN, R>(&self.movers.contacts, heading, rng);
+                self.scratch.sensed = Some(after);
                 after.highest()
             }
             ActivationTerm::AfterMove => {
-                let after = self.read_ir::<PLAIN, R>(&self.contacts, self.pose.heading_rad, rng);
-                self.sensed = Some(after);
+                let after = self.read_ir::<PLAIN, R>(&self.scratch.contacts, heading, rng);
+                self.scratch.sensed = Some(after);
                 after.highest()
             }
         };
@@ -537,18 +556,18 @@ impl<'a> Life<'a> {
             self.sim.speed_score[decision.action.index()]
         };
         let increment = speed * (1.0 - highest);
-        self.sum += f64::from(increment);
-        if let Some(m) = self.measures.as_mut().filter(|_| !PLAIN) {
+        self.score.sum += f64::from(increment);
+        if let Some(t) = self.tally.as_mut().filter(|_| !PLAIN) {
             // The wheels' mean speed as a fraction of v_max: the four actions drive at full speed.
             let effort = match decision.wheels {
                 _ if blocked && settings.fitness.blocked_speeds == BlockedSpeeds::Zero => 0.0,
                 Some([left, right]) => (left.abs() + right.abs()) / 2.0,
                 None => 1.0,
             };
-            m.navigation += f64::from(speed);
-            m.clearance += f64::from(1.0 - highest);
-            m.energy_saved += f64::from(1.0 - effort);
-            m.visit(&self.pose, settings.kill.cell_size_mm);
+            t.sums.speed += f64::from(speed);
+            t.sums.clearance += f64::from(1.0 - highest);
+            t.sums.effort_saved += f64::from(1.0 - effort);
+            t.visit(&self.body.pose, settings.kill.cell_size_mm);
         }
         increment
     }
@@ -559,7 +578,7 @@ impl<'a> Life<'a> {
     fn learn<const PLAIN: bool>(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, increment: f32) {
         let ga = &self.sim.settings.ga;
         if !PLAIN && ga.lifetime_learning {
-            self.net.learn(inputs, decision, increment, ga.learning_rate);
+            self.controller.learn(inputs, decision, increment, ga.learning_rate);
         }
     }
 
@@ -572,7 +591,8 @@ impl<'a> Life<'a> {
         if !PLAIN && followed_light {
             self.window.clear();
         } else if k.enabled {
-            self.kill = self.window.judge::<SSE41>(k, self.pose.x_mm, self.pose.y_mm, turned);
+            let p = &self.body.pose;
+            self.score.kill = self.window.judge::<SSE41>(k, p.x_mm, p.y_mm, turned);
         }
     }
 
@@ -583,8 +603,8 @@ impl<'a> Life<'a> {
         let battery = match self.battery.as_mut().filter(|_| !PLAIN) {
             Some(b) => {
                 let charged = b.after_step(floor, self.sim.settings.modular.charge_while_avoiding);
-                if b.is_empty() && self.kill.is_none() {
-                    self.kill = Some(KillCause::BatteryEmpty);
+                if b.is_empty() && self.score.kill.is_none() {
+                    self.score.kill = Some(KillCause::BatteryEmpty);
                 }
                 Some(BatteryState { level: b.level, behaviour: b.behaviour, charged, followed_light })
             }
@@ -610,11 +630,11 @@ impl<'a> Life<'a> {
             }
             // Sums of table rows are finite: a plain select clips as `min` would, without its NaN
             // handling, and vectorises.
-            for (v, m) in acc.iter_mut().zip(&self.net.mask) {
+            for (v, m) in acc.iter_mut().zip(&self.sim.input_mask) {
                 *v = if *v > 1.0 { 1.0 } else { *v } * m;
             }
         } else {
-            for (v, m) in acc.iter_mut().zip(&self.net.mask) {
+            for (v, m) in acc.iter_mut().zip(&self.sim.input_mask) {
                 *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
             }
         }
@@ -625,9 +645,9 @@ impl<'a> Life<'a> {
     fn read_light<R: Rng>(&self, rng: &mut R) -> [f32; NUM_SENSORS] {
         let mut acc = [0.0f32; NUM_SENSORS];
         if let Some(lamp) = self.sim.environment.lamp_position() {
-            let d = lamp - self.pose.position();
+            let d = lamp - self.body.pose.position();
             let gap = d.norm() - self.sim.settings.robot.radius_mm;
-            self.sim.tables.light.accumulate(gap, d.y.atan2(d.x) - self.pose.heading_rad, &mut acc);
+            self.sim.tables.light.accumulate(gap, d.y.atan2(d.x) - self.body.pose.heading_rad, &mut acc);
         }
         let s = &self.sim.settings.sensors;
         for v in &mut acc {

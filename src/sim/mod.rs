@@ -10,7 +10,7 @@ mod simulator;
 mod world;
 
 pub use kill::KillCause;
-pub use life::{Life, LifeOutcome, StepRecord, Trajectory};
+pub use life::{Life, LifeOutcome, LifeTally, StepRecord, Trajectory};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 pub use robot::{Motion, Pose, wrap_angle};
 pub use simulator::Sim;

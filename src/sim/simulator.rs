@@ -22,6 +22,8 @@ pub struct Sim {
     /// `V * sqrt(1 - dv)` of each action's commanded wheel speeds.
     pub(super) speed_score: [f32; 4],
     pub(super) sensor_directions_rad: [f32; NUM_SENSORS],
+    /// 1 for a sensor that feeds the net, 0 for a frozen one (`sensors.used`).
+    pub(super) input_mask: [f32; NUM_SENSORS],
 }
 
 impl Sim {
@@ -69,6 +71,10 @@ impl Sim {
             v * (1.0 - dv.min(1.0)).sqrt()
         });
         let sensor_directions_rad = settings.robot.sensor_angles_deg.map(f32::to_radians);
+        let mut input_mask = [0.0; NUM_SENSORS];
+        for &i in &settings.sensors.used {
+            input_mask[i] = 1.0;
+        }
         if settings.is_modular() && (environment.lamp.is_none() || environment.charging_area.is_none()) {
             return Err(InputError::Field {
                 file: format!("environment `{}`", environment.name),
@@ -76,8 +82,18 @@ impl Sim {
                 expected: "a [lamp] and a [charging_area] for the modular mode (env1 has both)".into(),
             });
         }
-        check_cells(&settings, &environment)?;
-        let sim = Sim { settings, environment, world, tables, motions, speed_score, sensor_directions_rad };
+        settings
+            .check_environment(&environment, &format!("settings with environment `{}`", environment.name))?;
+        let sim = Sim {
+            settings,
+            environment,
+            world,
+            tables,
+            motions,
+            speed_score,
+            sensor_directions_rad,
+            input_mask,
+        };
         sim.check_free_pose_exists()?;
         Ok(sim)
     }
@@ -131,35 +147,4 @@ impl Sim {
             }),
         }
     }
-}
-
-/// The most kill-grid cells along a side of the arena: positions stay exact cell numbers.
-pub const MAX_CELLS_PER_SIDE: f32 = 1.0e6;
-/// The most cells NSGA-II's coverage keeps a bit for, in every life.
-pub const MAX_COVERAGE_CELLS: f32 = 4_194_304.0;
-
-/// The kill grid's cells over the arena: few enough along a side to number exactly, and under
-/// NSGA-II (whose coverage marks each cell visited, every life) few enough in all.
-fn check_cells(settings: &Settings, environment: &EnvironmentSpec) -> Result<(), InputError> {
-    let cell = settings.kill.cell_size_mm;
-    let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
-    let coverage = settings.ga.algorithm == crate::spec::Algorithm::Nsga2;
-    let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
-        format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
-    } else if coverage && w.ceil() * h.ceil() > MAX_COVERAGE_CELLS {
-        format!("cells large enough that NSGA-II's coverage has at most {MAX_COVERAGE_CELLS} of them")
-    } else {
-        return Ok(());
-    };
-    Err(InputError::Field {
-        file: format!("settings with environment `{}`", environment.name),
-        field: "kill.cell_size_mm".into(),
-        expected: format!(
-            "{expected}: {cell} mm cells over a {} x {} mm arena are {:.0} x {:.0}",
-            environment.arena.width_mm,
-            environment.arena.height_mm,
-            w.ceil(),
-            h.ceil()
-        ),
-    })
 }

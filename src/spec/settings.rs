@@ -364,6 +364,19 @@ pub enum Objective {
     Coverage,
 }
 
+impl Algorithm {
+    /// Whether it selects by what a life adds up besides its fitness (each life then keeps a
+    /// tally of it, `sim::LifeTally`).
+    pub fn keeps_tally(self) -> bool {
+        matches!(self, Algorithm::Nsga2)
+    }
+
+    /// Whether it selects over several objectives (its recording and report show them).
+    pub fn is_multi_objective(self) -> bool {
+        matches!(self, Algorithm::Nsga2)
+    }
+}
+
 impl Objective {
     pub fn name(self) -> &'static str {
         match self {
@@ -386,6 +399,14 @@ pub fn merge(base: &mut toml::Table, over: toml::Table) {
         }
     }
 }
+
+/// The most kill-grid cells along a side of the arena: positions stay exact cell numbers.
+pub const MAX_CELLS_PER_SIDE: f32 = 1.0e6;
+/// The most cells NSGA-II's coverage keeps a bit for, in every life.
+pub const MAX_COVERAGE_CELLS: f32 = 4_194_304.0;
+
+/// The largest seed: settings files are TOML, whose integers are signed 64-bit.
+pub const MAX_SEED: u64 = i64::MAX as u64;
 
 /// The largest population's genes in all (`ga.population`, twice that under NSGA-II, times the
 /// genome's length): about 80 MB a copy, which breeding keeps two of.
@@ -454,11 +475,79 @@ impl Settings {
                 return Err(first_bad.unwrap_or(e));
             }
         };
-        if let EnvironmentSource::Inline(spec) = &settings.environment {
-            let k = overlays.iter().rposition(|(_, t)| t.contains_key("environment"));
-            spec.validate(&format!("{} [environment]", k.map_or(origin_of(0), origin_of)))?;
-        }
+        // What the settings name outside themselves, checked now so that an error names the
+        // layer that named it: the environment (and the cells over its arena), the tables, the
+        // seed genome.
+        let set_by = |path: &str| {
+            overlays.iter().rposition(|(_, t)| sets(t, path)).map_or(origin_of(usize::MAX), origin_of)
+        };
+        let environment = match &settings.environment {
+            EnvironmentSource::Inline(spec) => {
+                spec.validate(&format!("{} [environment]", set_by("environment")))?;
+                spec.clone()
+            }
+            EnvironmentSource::Named(name) => EnvironmentSpec::load(name)
+                .map_err(|e| e.within(format!("{}: environment", set_by("environment"))))?,
+        };
+        let cells_origin = ["kill.cell_size_mm", "environment", "ga.algorithm"]
+            .iter()
+            .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
+            .map_or(origin_of(usize::MAX), origin_of);
+        settings.check_environment(&environment, &cells_origin)?;
+        settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
         Ok(settings)
+    }
+
+    /// The tables folder and the seed genome file the settings name are there.
+    fn check_paths(&self, tables_origin: &str, seed_origin: &str) -> Result<(), InputError> {
+        if self.tables != "builtin" && !std::path::Path::new(&self.tables).is_dir() {
+            return Err(InputError::Field {
+                file: tables_origin.into(),
+                field: "tables".into(),
+                expected: format!(
+                    "\"builtin\" or a folder holding wall.sam, round.sam, small.sam and light.sam, not `{}` (no such \
+                     folder)",
+                    self.tables
+                ),
+            });
+        }
+        if let Some(SeedGenome::File(path)) = &self.ga.seed_genome
+            && !std::path::Path::new(path).is_file()
+        {
+            return Err(InputError::Field {
+                file: seed_origin.into(),
+                field: "ga.seed_genome".into(),
+                expected: format!("a genome file (as best.json), not `{path}` (no such file)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// What the settings need of their environment: kill-grid cells few enough along a side to
+    /// number exactly, and under an algorithm that keeps a tally (whose coverage marks each cell
+    /// visited, every life) few enough in all.
+    pub fn check_environment(&self, environment: &EnvironmentSpec, origin: &str) -> Result<(), InputError> {
+        let cell = self.kill.cell_size_mm;
+        let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
+        let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
+            format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
+        } else if self.ga.algorithm.keeps_tally() && w.ceil() * h.ceil() > MAX_COVERAGE_CELLS {
+            format!("cells large enough that NSGA-II's coverage has at most {MAX_COVERAGE_CELLS} of them")
+        } else {
+            return Ok(());
+        };
+        Err(InputError::Field {
+            file: origin.into(),
+            field: "kill.cell_size_mm".into(),
+            expected: format!(
+                "{expected}: {cell} mm cells over `{}`'s {} x {} mm arena are {:.0} x {:.0}",
+                environment.name,
+                environment.arena.width_mm,
+                environment.arena.height_mm,
+                w.ceil(),
+                h.ceil()
+            ),
+        })
     }
 
     fn resolve(table: toml::Table, origin: &str) -> Result<Settings, InputError> {

@@ -86,7 +86,7 @@ fn a_moving_obstacle_is_where_its_track_puts_it_and_waits_for_the_robot() {
 #[test]
 fn a_seeded_population_starts_from_the_files_genome() {
     let dir = temp_dir("beyond-seeded");
-    let genome = write(&dir, "avoider.json", neurogen::app::AVOIDER_GENOME);
+    let genome = write(&dir, "avoider.json", neurogen::brain::AVOIDER_GENOME);
     let config = write(
         &dir,
         "seeded.toml",
@@ -127,7 +127,7 @@ fn a_seeded_population_starts_from_the_files_genome() {
 #[test]
 fn genomes_that_do_not_fit_their_controller_are_refused() {
     let dir = temp_dir("beyond-bad");
-    let avoider = write(&dir, "avoider.json", neurogen::app::AVOIDER_GENOME);
+    let avoider = write(&dir, "avoider.json", neurogen::brain::AVOIDER_GENOME);
     let hidden = write(&dir, "hidden.toml", "[controller]\nhidden_units = 4\nactivation = 'tanh'\n");
     // A hidden-layer run's best genome, to replay under the wrong settings.
     let o = neurogen()

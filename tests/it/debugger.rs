@@ -57,7 +57,7 @@ fn population(dir: &Path, generation: usize) -> Vec<(usize, f64, String, Vec<f32
 fn a_replay_draws_its_controller_as_a_graph_with_each_steps_values() {
     let dir = temp_dir("debugger-graph");
     let genome = dir.join("avoider.json");
-    std::fs::write(&genome, neurogen::app::AVOIDER_GENOME).unwrap();
+    std::fs::write(&genome, neurogen::brain::AVOIDER_GENOME).unwrap();
     let rrd_path = dir.join("replay.rrd");
     run_ok(
         neurogen()
@@ -276,7 +276,7 @@ fn lives(dir: &Path) -> Vec<(String, String, usize, f64, f64, f64)> {
 fn neurogen_test_compares_genomes_from_the_same_poses_deterministically() {
     let dir = temp_dir("debugger-test");
     let genome = dir.join("avoider.json");
-    std::fs::write(&genome, neurogen::app::AVOIDER_GENOME).unwrap();
+    std::fs::write(&genome, neurogen::brain::AVOIDER_GENOME).unwrap();
     let spinner = dir.join("spinner.json");
     std::fs::write(&spinner, format!("{{\"genes\": [{}]}}", ["0.5"; 18].join(", "))).unwrap();
     let test = |seed: &str, out: &str, threads: &str| {

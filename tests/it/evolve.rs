@@ -43,8 +43,9 @@ fn same_seed_gives_identical_files_whatever_the_thread_count() {
     let stats = String::from_utf8(read(&a.join("stats.csv"))).unwrap();
     assert_eq!(stats.lines().count(), 1 + 7, "header and generations 0..=6");
     // Named no sink, a run records to recordings/<experiment>.rrd where it was started, the
-    // experiment named after its environment and the flags that change it.
-    assert!(dir.join("recordings/env2-seed7-pop30-gen6.rrd").is_file(), "the default recording");
+    // experiment named after its environment and the flags that change it, and after its folder
+    // where that is another.
+    assert!(dir.join("recordings/env2-seed7-pop30-gen6-a.rrd").is_file(), "the default recording");
 
     // Another seed gives other results.
     let d = dir.join("d");

@@ -1,7 +1,7 @@
 //! The crate's imports point down only: a module uses modules of lower layers (the table below,
 //! drawn in `docs/architecture.md`), never one of its own layer or above, and inside a module the
 //! files' imports form no cycle. Read from the source text: `crate::x` and `super::x` paths (and
-//! `neurogen::x` in `main.rs`), comments left out. `cargo test --release layers` runs it.
+//! `neurogen::x` in the program's files), comments left out. `cargo test --release layers` runs it.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -20,6 +20,9 @@ const LAYERS: &[&[&str]] = &[
     &["app"],
     &["main"],
 ];
+
+/// The modules of the binary; the library is every other one.
+const PROGRAM: [&str; 3] = ["main", "cli", "app"];
 
 fn layer(module: &str) -> Option<usize> {
     LAYERS.iter().position(|l| l.contains(&module))
@@ -107,8 +110,12 @@ fn layers_only_point_down_and_no_module_imports_in_a_cycle() {
             wrong.push(format!("src/{}: module `{own}` has no layer in LAYERS", s.module.join("/")));
             continue;
         };
-        let prefix = if own == "main" { "neurogen::" } else { "crate::" };
-        for target in segments_after(&s.code, prefix) {
+        // The program (`main`, `cli`, `app`) is the binary crate: it reaches the library as
+        // `neurogen::` and its own modules as `crate::`.
+        let prefixes: &[&str] =
+            if PROGRAM.contains(&own) { &["crate::", "neurogen::"] } else { &["crate::"] };
+        let targets = prefixes.iter().flat_map(|p| segments_after(&s.code, p));
+        for target in targets {
             if target == own {
                 continue;
             }

@@ -147,7 +147,7 @@ fn a_replay_logs_the_simulators_trajectory_step_by_step() {
     use neurogen::rng::{Stream, stream};
     let dir = temp_dir("recording-replay");
     let genome = dir.join("avoider.json");
-    std::fs::write(&genome, neurogen::app::AVOIDER_GENOME).unwrap();
+    std::fs::write(&genome, neurogen::brain::AVOIDER_GENOME).unwrap();
     let rrd_path = dir.join("replay.rrd");
     let run = |path: &Path| {
         let o = neurogen()

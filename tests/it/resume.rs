@@ -113,7 +113,7 @@ fn a_run_killed_between_its_last_generation_and_its_last_files_resumes() {
     )])
     .unwrap();
     let sim = neurogen::sim::Sim::from_settings(settings).unwrap();
-    let pool = neurogen::app::thread_pool(2).unwrap();
+    let pool = neurogen::ga::thread_pool(2).unwrap();
     let logger = neurogen::log::Logger::disabled();
     let kill =
         || -> anyhow::Result<()> { anyhow::bail!("killed between the last generation and the last files") };

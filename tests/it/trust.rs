@@ -194,6 +194,38 @@ fn a_stopped_run_leaves_what_it_promises_and_replay_names_the_real_cause() {
     ok(&within(reached, 30));
 }
 
+/// A whole reproduction stopped by SIGTERM writes no report and no recording of the stopped
+/// experiment; the same command goes on from where it stopped and then writes them.
+#[cfg(unix)]
+#[test]
+fn a_stopped_reproduction_writes_no_report_and_goes_on() {
+    let dir = temp_dir("trust-stopped-study");
+    let study = write(&dir, "study.toml", &STUDY.replace("generations = 3,", "generations = 1500,"));
+    let out = dir.join("out");
+    let mut c = reproduce(&study);
+    c.arg("--out").arg(&out);
+    let mut child = c.stderr(Stdio::piped()).spawn().unwrap();
+    wait_for_checkpoint(&out.join("a/run_1"), 3, &mut child);
+    signal(&child, "TERM");
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the same command goes on"), "{}", stderr(&o));
+    assert!(
+        !out.join("report.md").exists() && !out.join("report.csv").exists(),
+        "no report of unfinished runs"
+    );
+    let recordings: Vec<_> = std::fs::read_dir(out.join("recordings"))
+        .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+        .unwrap_or_default();
+    assert!(recordings.is_empty(), "no recording of the stopped experiment: {recordings:?}");
+    let mut again = reproduce(&study);
+    again.arg("--out").arg(&out);
+    let o = within(again, 300);
+    ok(&o);
+    assert!(stderr(&o).contains("resuming at generation"), "{}", stderr(&o));
+    assert!(out.join("report.md").is_file() && out.join("recordings/b.rrd").is_file());
+}
+
 #[cfg(unix)]
 #[test]
 fn a_resumed_run_is_the_run_it_claims_to_be() {
@@ -226,7 +258,8 @@ fn a_resumed_run_is_the_run_it_claims_to_be() {
         copy
     };
     type Damage = Box<dyn Fn(&mut serde_json::Value)>;
-    let cases: Vec<(&str, Damage, Option<(&str, &str)>, &str)> = vec![
+    type Case<'a> = (&'a str, Damage, Option<(&'a str, &'a str)>, &'a str);
+    let cases: Vec<Case> = vec![
         ("past-the-end", Box::new(|v| v["next_generation"] = 9999.into()), None, "next_generation"),
         ("zero", Box::new(|v| v["next_generation"] = 0.into()), None, "next_generation"),
         ("population", Box::new(|v| v["genomes"].as_array_mut().unwrap().truncate(7)), None, "genomes"),
@@ -350,6 +383,54 @@ fn a_report_is_made_only_from_finished_whole_runs() {
             }),
             vec!["b/run_2/best.json"],
         ),
+        (
+            "other genes in best.json, with no population to compare",
+            Box::new(move |r: &Path| {
+                std::fs::remove_file(r.join("a/run_1/population.csv")).unwrap();
+                edit(r, "a/run_1/best.json", &|t| {
+                    let mut v: serde_json::Value = serde_json::from_str(&t).unwrap();
+                    v["genes"] = serde_json::json!(vec![0.5; 18]);
+                    v.to_string()
+                })
+            }),
+            vec!["a/run_1/best.json", "test lives"],
+        ),
+        (
+            "another run's stats.csv",
+            Box::new(|r: &Path| {
+                std::fs::copy(r.join("b/run_1/stats.csv"), r.join("b/run_2/stats.csv")).unwrap();
+            }),
+            vec!["b/run_2/stats.csv", "generation 0"],
+        ),
+        (
+            "an impossible fitness",
+            Box::new(move |r: &Path| {
+                edit(r, "a/run_2/stats.csv", &|t| {
+                    let mut lines: Vec<String> = t.lines().map(String::from).collect();
+                    let mut f: Vec<String> = lines[3].split(',').map(String::from).collect();
+                    f[1] = "1000000000".into();
+                    lines[3] = f.join(",");
+                    lines.join("\n") + "\n"
+                })
+            }),
+            vec!["a/run_2/stats.csv", "best 1000000000"],
+        ),
+        (
+            "a negative wall time",
+            Box::new(move |r: &Path| {
+                edit(r, "b/run_1/run.json", &|t| {
+                    let mut v: serde_json::Value = serde_json::from_str(&t).unwrap();
+                    v["wall_secs"] = (-5.0).into();
+                    v.to_string()
+                })
+            }),
+            vec!["b/run_1/run.json", "-5"],
+        ),
+        (
+            "a missing best.json",
+            Box::new(|r: &Path| std::fs::remove_file(r.join("a/run_2/best.json")).unwrap()),
+            vec!["a/run_2/best.json", "--run-index 1"],
+        ),
     ];
     for (what, damage, expect) in &cases {
         let copy = dir.join(what.replace(' ', "-"));
@@ -390,6 +471,26 @@ fn a_study_is_checked_whole_before_any_run() {
     c.current_dir(env!("CARGO_MANIFEST_DIR")).arg("--out").arg(dir.join("cell-out"));
     refused(&within(c, 60), &["bad-cell.toml", "grid cell 2", "no-such-genome.json"]);
     assert!(!dir.join("cell-out").exists());
+    // A flag that would override a grid's setting in every cell, and a study's other odd values.
+    let grid = STUDY.to_string() + "\n[grid]\n\"ga.population\" = [8, 200000]\n";
+    let study = write(&dir, "flag-over-grid.toml", &grid);
+    let mut c = reproduce(&study);
+    c.args(["--population", "10", "--list"]);
+    refused(&within(c, 30), &["--population", "ga.population"]);
+    for (text, key) in [
+        (
+            STUDY.replace("report_generations = [0, 3]", "report_generations = [2, 0, 0]"),
+            "report_generations",
+        ),
+        (STUDY.replace("report_generations = [0, 3]", "report_generations = [0, 9]"), "report_generations"),
+        (STUDY.replace("test_lives = 3", "test_lives = 0"), "test_lives"),
+        (STUDY.replace("name = \"b\"", "name = \"figures\""), "experiments[1].name"),
+    ] {
+        let study = write(&dir, "odd.toml", &text);
+        let mut c = reproduce(&study);
+        c.arg("--list");
+        refused(&within(c, 30), &["odd.toml", key]);
+    }
     // Keys a study sets itself.
     for (key, text) in [
         ("grid.seed", STUDY.to_string() + "\n[grid]\nseed = [1, 2]\n"),
@@ -426,6 +527,7 @@ fn outputs_are_checked_before_the_work_and_written_whole() {
     let dir = temp_dir("trust-outputs");
     let a_file = write(&dir, "a-file", "not a folder");
     std::fs::create_dir_all(dir.join("folder.rrd")).unwrap();
+    std::fs::create_dir_all(dir.join("runs-from-elsewhere")).unwrap();
     let study = write(&dir, "study.toml", STUDY);
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
@@ -477,12 +579,13 @@ fn outputs_are_checked_before_the_work_and_written_whole() {
                 "report".into(),
                 "--config".into(),
                 s(&study),
-                s(&dir.join("o")),
+                s(&dir.join("runs-from-elsewhere")),
                 "--out".into(),
                 s(&a_file),
             ],
             "--out",
         ),
+        (vec!["report".into(), "--config".into(), s(&study), s(&a_file)], "DIR"),
         (
             vec![
                 "tables".into(),
@@ -527,23 +630,14 @@ fn outputs_are_checked_before_the_work_and_written_whole() {
             assert!(!dir.join(made).exists(), "{args:?} wrote {made}");
         }
     }
-    // A figure that cannot be written: a sentence with its path, not a backend's debug dump, and
-    // no half-written figure under its name.
+    // A figure of the report that cannot be written (its name taken by a folder): refused before
+    // any run, not after them.
     let out = dir.join("figures-blocked");
     std::fs::create_dir_all(out.join("figures/a-a-fitness.png")).unwrap();
     let mut c = reproduce(&study);
     c.args(["--generations", "1", "--experiments", "a", "--out"]).arg(&out);
-    let o = within(c, 120);
-    let err = stderr(&o);
-    assert!(!o.status.success(), "{err}");
-    assert!(err.contains("cannot write the figure") && err.contains("a-a-fitness"), "{err}");
-    assert!(!err.contains("Error(") && !err.contains("{ "), "no debug dump: {err}");
-    let left: Vec<_> = std::fs::read_dir(out.join("figures"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp"))
-        .collect();
-    assert!(left.is_empty(), "no temporary figure left behind: {left:?}");
+    refused(&within(c, 120), &["--out", "figures/a-a-fitness.png"]);
+    assert!(!out.join("a").exists(), "nothing run");
 }
 
 fn s(p: &Path) -> String {
@@ -628,6 +722,16 @@ fn names_never_collide_silently() {
     let again = run(&[&["evolve", "--out", "runs/env3-pop8-gen1"][..], &quick].concat());
     refused(&again, &["runs/env3-pop8-gen1", "other settings", "--replace"]);
     ok(&run(&[&["evolve", "--replace", "--out", "runs/env3-pop8-gen1"][..], &quick].concat()));
+    // A folder of files that are no run's is never run into, with or without --replace.
+    write(&dir, "notes/mine.txt", "my notes");
+    for replace in [false, true] {
+        let mut args = vec!["evolve", "--out", "notes"];
+        if replace {
+            args.push("--replace");
+        }
+        refused(&run(&[&args[..], &quick].concat()), &["notes", "mine.txt", "no run's"]);
+    }
+    assert_eq!(std::fs::read_dir(dir.join("notes")).unwrap().count(), 1, "left as it was");
     // --name cannot leave the output folder.
     for name in ["../escaped", "/tmp/abs", ".hidden", "a/b"] {
         let o = run(&[&["evolve", "--name", name][..], &quick].concat());

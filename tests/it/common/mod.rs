@@ -30,7 +30,7 @@ pub fn constant_genome(b0: f32, b1: f32) -> Genome {
 }
 
 pub fn avoider() -> Genome {
-    let file: neurogen::brain::GenomeFile = serde_json::from_str(neurogen::app::AVOIDER_GENOME).unwrap();
+    let file: neurogen::brain::GenomeFile = serde_json::from_str(neurogen::brain::AVOIDER_GENOME).unwrap();
     file.genome("avoider").unwrap()
 }
 

@@ -1,0 +1,144 @@
+//! `report.md` and `report.csv`: the table of every unit, and a section per unit with its figures.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::unit::ExperimentReport;
+use crate::app::study::StudyFile;
+
+/// Whether every experiment of the study runs Table 1's settings, only in its own environment and
+/// mode (as the paper's Table 2 does).
+fn table1_settings(repro: &StudyFile) -> bool {
+    repro.settings.is_empty()
+        && repro.grid.is_empty()
+        && repro
+            .experiments
+            .iter()
+            .all(|e| e.seed_from.is_none() && e.settings.keys().all(|k| k == "environment" || k == "mode"))
+}
+
+pub fn report_md(
+    repro: &StudyFile,
+    reports: &[ExperimentReport],
+    total_secs: f64,
+    interrupted: bool,
+    recordings: Option<&Path>,
+) -> String {
+    let mut s = format!("# {}\n\n", repro.title);
+    let settings = if table1_settings(repro) {
+        "Table 1's settings"
+    } else {
+        "Table 1's settings with the study's changes (each run folder's `settings.toml` holds them all)"
+    };
+    let _ = writeln!(
+        s,
+        "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
+         mean ± standard deviation over the replications (sample standard deviation). The best individual \
+         of each experiment (the best of its runs' final bests) is tested over {} lives from random poses: \
+         its mean fitness, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
+         its blocked moves in all of them, and its recharges.\n",
+        repro.replications,
+        repro.seed,
+        repro.seed + repro.replications as u64 - 1,
+        repro.test_lives
+    );
+    if interrupted {
+        s.push_str("**Interrupted**: the last experiment below has fewer runs than planned, and later ones did not run.\n\n");
+    }
+    let generations: Vec<usize> =
+        reports.first().map(|r| r.at.iter().map(|a| a.0).collect()).unwrap_or_default();
+    let mut header = String::from("| experiment | runs |");
+    let mut rule = String::from("|---|---|");
+    for g in &generations {
+        let _ = write!(header, " best @{g} | average @{g} |");
+        rule.push_str("---|---|");
+    }
+    header.push_str(" tested: fitness | killed | blocked moves | recharges | run time |");
+    rule.push_str("---|---|---|---|---|");
+    let _ = writeln!(s, "{header}\n{rule}");
+    for r in reports {
+        let _ = write!(s, "| {} | {} |", r.name, r.runs);
+        for a in &r.at {
+            let _ = write!(s, " {:.3} ± {:.3} | {:.3} ± {:.3} |", a.1, a.2, a.3, a.4);
+        }
+        let _ = writeln!(
+            s,
+            " {:.3} | {} of {} | {} | {} | {:.1} s |",
+            r.test_mean_fitness, r.test_kills, r.test_lives, r.test_collisions, r.test_recharges, r.wall_secs
+        );
+    }
+    let _ =
+        writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
+    for r in reports {
+        let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
+            format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
+        });
+        let recording = recordings.map_or(String::new(), |dir| {
+            let path = dir.join(format!("{}.rrd", r.name)).display().to_string();
+            format!(" Recording: [{path}]({path}).")
+        });
+        let _ = writeln!(
+            s,
+            "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
+             ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n",
+            r.name, r.title, r.best_run, r.name, r.name, r.name
+        );
+        if let Some(p) = &r.pareto {
+            let _ = writeln!(
+                s,
+                "NSGA-II over {}: the best run's last generation has {} individuals in its first front \
+                 (the \"after\" individual is the one of them with the best mean fitness over the test lives). \
+                 Its extremes:\n\n| {} |\n|{}",
+                p.names.join(", "),
+                p.front,
+                p.names.join(" | "),
+                "---|".repeat(p.names.len())
+            );
+            let front = &p.points[..p.front.min(p.points.len())];
+            let mut shown: Vec<&Vec<f32>> = Vec::new();
+            for k in 0..p.names.len() {
+                if let Some(best) = front.iter().max_by(|a, b| a[k].total_cmp(&b[k]))
+                    && !shown.contains(&best)
+                {
+                    shown.push(best);
+                }
+            }
+            for q in shown {
+                let cells: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
+                let _ = writeln!(s, "| {} |", cells.join(" | "));
+            }
+            let _ = writeln!(s, "\n![(d) Pareto front](figures/{}-d-pareto.png)\n", r.name);
+        }
+    }
+    s
+}
+
+pub fn report_csv(reports: &[ExperimentReport]) -> String {
+    let mut s = String::from("experiment,runs");
+    let generations: Vec<usize> =
+        reports.first().map(|r| r.at.iter().map(|a| a.0).collect()).unwrap_or_default();
+    for g in &generations {
+        let _ = write!(s, ",best_mean_g{g},best_sd_g{g},average_mean_g{g},average_sd_g{g}");
+    }
+    s.push_str(
+        ",best_run,test_lives,test_mean_fitness,test_kills,test_collisions,test_recharges,wall_secs\n",
+    );
+    for r in reports {
+        let _ = write!(s, "{},{}", r.name, r.runs);
+        for a in &r.at {
+            let _ = write!(s, ",{},{},{},{}", a.1, a.2, a.3, a.4);
+        }
+        let _ = writeln!(
+            s,
+            ",{},{},{},{},{},{},{:.3}",
+            r.best_run,
+            r.test_lives,
+            r.test_mean_fitness,
+            r.test_kills,
+            r.test_collisions,
+            r.test_recharges,
+            r.wall_secs
+        );
+    }
+    s
+}

@@ -1,0 +1,116 @@
+//! A unit's recording, made from its runs' files (`report`) or as they run (`reproduce`), laid
+//! out one way: every run's fitness series and genes, their mean, the best run's "before" and
+//! "after", and what its test found.
+
+use super::runs::RunFiles;
+use super::unit::ExperimentReport;
+use super::unit::{at_generations, replays};
+use crate::app::study::Unit;
+use neurogen::error::InputError;
+use neurogen::ga::{self, Evaluated, GenerationStats};
+use neurogen::log::{LogMsg, Logger, Sinks};
+use neurogen::run;
+use neurogen::sim::{LifeOutcome, Sim};
+
+/// A unit's recording, opened: its world, and what it is.
+pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
+    let s = &sim.settings;
+    let blueprint =
+        neurogen::scene::evolution_blueprint(&[], s.is_modular(), s.ga.algorithm.is_multi_objective());
+    let logger = Logger::start(sinks, &unit.name, blueprint)?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: s.robot.clone(),
+    });
+    logger.send(LogMsg::Event {
+        generation: None,
+        text: format!("{}: {runs} replications; {}", unit.title, run::describe(sim)),
+    });
+    Ok(logger)
+}
+
+/// Run `k` (from 0)'s series, from its files: each generation's statistics and genes (the whole
+/// population's when the run kept it, else the best's). `last`: the recording's last run.
+pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(), InputError> {
+    let population = run::read_population(&r.dir)?;
+    let origin = r.dir.join(run::POPULATION_FILE).display().to_string();
+    let rows = match &population {
+        Some(text) => run::population_rows(text, &origin, |_, _| true)?,
+        None => Vec::new(),
+    };
+    for stats in &r.history {
+        let generation: Vec<Evaluated> = rows
+            .iter()
+            .filter(|row| row.generation == stats.generation)
+            .map(|row| Evaluated {
+                genome: row.genome.clone(),
+                start: row.start,
+                outcome: LifeOutcome { fitness: row.fitness, kill: row.kill, ..Default::default() },
+                index: row.index,
+            })
+            .collect();
+        let killed = generation.iter().filter(|e| e.outcome.kill.is_some()).count();
+        let genes = ga::gene_stats(if generation.is_empty() {
+            std::slice::from_ref(&stats.best_individual)
+        } else {
+            &generation
+        });
+        logger.send(LogMsg::Generation {
+            series: Some(format!("run_{}", k + 1)),
+            stats: stats.clone(),
+            killed,
+            genes,
+            pareto: None,
+        });
+    }
+    logger.send(LogMsg::GenerationsDone { figure: last });
+    Ok(())
+}
+
+/// The runs' mean, the best run's "before" and "after", what its test found; then the file.
+pub fn close(
+    logger: Logger,
+    histories: &[Vec<GenerationStats>],
+    report: &ExperimentReport,
+    best: Option<&RunFiles>,
+    generations: usize,
+) -> anyhow::Result<()> {
+    let all: Vec<usize> = (0..=generations).collect();
+    for (g, best, _, mean, _) in at_generations(histories, &all) {
+        logger.send(LogMsg::MeanCurve { generation: g, best, mean });
+    }
+    if let Some(best) = best {
+        let (before, after) = replays(best, &format!("run {}: ", report.best_run));
+        for r in [before, after].into_iter().flatten() {
+            logger.send(LogMsg::Replay(Box::new(r)));
+        }
+    }
+    logger.send(LogMsg::Event { generation: Some(generations), text: tested_text(report) });
+    logger.finish()
+}
+
+/// A unit's recording from its runs' files, written to `path`.
+pub fn record(
+    unit: &Unit,
+    runs: &[RunFiles],
+    report: &ExperimentReport,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
+    let Some(first) = runs.first() else { return Ok(()) };
+    let sinks = Sinks { save: Some(path.to_path_buf()), ..Default::default() };
+    let logger = open(&sinks, unit, runs.len(), &first.sim)?;
+    for (k, r) in runs.iter().enumerate() {
+        send_run(&logger, k, r, k + 1 == runs.len())?;
+    }
+    let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
+    close(logger, &histories, report, runs.get(report.best_run - 1), first.sim.settings.ga.generations)
+}
+
+/// The event that ends a unit's recording.
+pub fn tested_text(r: &ExperimentReport) -> String {
+    format!(
+        "{}: best individual from run {}; over {} test lives: mean fitness {:.4}, {} killed, {} blocked moves",
+        r.name, r.best_run, r.test_lives, r.test_mean_fitness, r.test_kills, r.test_collisions
+    )
+}

@@ -1,0 +1,84 @@
+//! The report written: its outputs checked before the work, `report.md` and `report.csv`, and
+//! the whole report (figures and recordings too) from the run folders.
+
+use std::path::{Path, PathBuf};
+
+use super::markdown;
+use super::recording;
+use super::runs::{read_unit, seed_of};
+use super::unit::{ExperimentReport, experiment_report};
+use crate::app::study::Study;
+use neurogen::error::{InputError, check_output_dir, check_output_file};
+use neurogen::run::write_atomic;
+
+/// Every file a report of `study` writes into `out` (and `recordings`) can be written: checked
+/// before the first run or the first figure.
+pub fn check_outputs(study: &Study, out: &Path, recordings: Option<&Path>) -> Result<(), InputError> {
+    check_output_dir("--out", out)?;
+    for file in ["report.md", "report.csv"] {
+        check_output_file("--out", &out.join(file))?;
+    }
+    let figures = out.join("figures");
+    check_output_dir("--out", &figures)?;
+    for unit in &study.units {
+        for figure in ["a-fitness", "b-before", "c-after", "d-pareto"] {
+            for ext in ["svg", "png"] {
+                check_output_file("--out", &figures.join(format!("{}-{figure}.{ext}", unit.name)))?;
+            }
+        }
+        if let Some(dir) = recordings {
+            check_output_dir("--recordings", dir)?;
+            check_output_file("--recordings", &dir.join(format!("{}.rrd", unit.name)))?;
+        }
+    }
+    Ok(())
+}
+
+/// `report.md` and `report.csv` of the units reported so far.
+pub fn write_report(
+    study: &Study,
+    reports: &[ExperimentReport],
+    out: &Path,
+    recordings: Option<&Path>,
+) -> anyhow::Result<()> {
+    let interrupted =
+        reports.len() < study.units.len() || reports.iter().any(|r| r.runs < study.file.replications);
+    let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
+    std::fs::create_dir_all(out)?;
+    // The report links the recordings from where it is, when they are under its folder.
+    let linked =
+        recordings.map(|dir| dir.strip_prefix(out).map_or_else(|_| dir.to_path_buf(), Path::to_path_buf));
+    write_atomic(
+        &out.join("report.md"),
+        markdown::report_md(&study.file, reports, total, interrupted, linked.as_deref()).as_bytes(),
+    )?;
+    write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())
+}
+
+/// The study's report from the run folders under `dirs`: `report.md`, `report.csv` and the
+/// figures into `out`, and with `recordings` one recording per unit. Every run must be there, with
+/// the settings the study gives it: what is missing or differs is named (exit 2) before anything
+/// is written.
+pub fn build(
+    study: &Study,
+    dirs: &[PathBuf],
+    out: &Path,
+    recordings: Option<&Path>,
+) -> anyhow::Result<Vec<ExperimentReport>> {
+    let mut all = Vec::new();
+    for unit in &study.units {
+        let seed = seed_of(study, unit, dirs)?;
+        all.push(read_unit(study, unit, dirs, seed.as_ref(), true)?);
+    }
+    let mut reports = Vec::new();
+    for (unit, runs) in study.units.iter().zip(&all) {
+        reports.push(experiment_report(study, unit, runs, &out.join("figures"))?);
+    }
+    write_report(study, &reports, out, recordings)?;
+    if let Some(dir) = recordings {
+        for ((unit, runs), report) in study.units.iter().zip(&all).zip(&reports) {
+            recording::record(unit, runs, report, &dir.join(format!("{}.rrd", unit.name)))?;
+        }
+    }
+    Ok(reports)
+}

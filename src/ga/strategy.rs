@@ -1,0 +1,59 @@
+//! One interface for an evolutionary algorithm: how it orders a generation, breeds the next, and
+//! which of the last are candidates for the final best. The paper's GA (`paper.rs`) and NSGA-II
+//! (`nsga2.rs`) are each one; a third algorithm is one more module and one line in
+//! `algorithm.rs`.
+
+use super::crossover::{Crossover, crossover};
+use super::individual::{Evaluated, Pareto};
+use super::mutation::{Mutation, mutation};
+use crate::brain::Genome;
+use crate::rng::{SimRng, Stream, stream};
+use crate::spec::GaSettings;
+
+pub trait Strategy: Send + Sync {
+    /// A generation's evaluated individuals in this algorithm's order, best first.
+    fn rank(&self, evaluated: Vec<Evaluated>) -> Vec<Evaluated>;
+
+    /// The genomes of generation `generation + 1`, bred from generation `generation` ranked.
+    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated]) -> Vec<Genome>;
+
+    /// How many of the ranked last generation (best first) are candidates for the final best,
+    /// when the settings ask for `wanted`.
+    fn final_candidates(&self, _ranked: &[Evaluated], wanted: usize) -> usize {
+        wanted
+    }
+
+    /// The ranked generation in objective space, for an algorithm that selects by several.
+    fn pareto(&self, _ranked: &[Evaluated]) -> Option<Pareto> {
+        None
+    }
+}
+
+/// What every algorithm here breeds a child with: the run's crossover and mutation, each child
+/// from its own stream `(seed, breed, generation, child)`.
+pub struct Breeder {
+    crossover: Box<dyn Crossover>,
+    mutation: Box<dyn Mutation>,
+}
+
+impl Breeder {
+    pub fn new(ga: &GaSettings) -> Breeder {
+        Breeder { crossover: crossover(ga), mutation: mutation(ga, ga.mutation_probability) }
+    }
+
+    /// Child `child` bred after `generation`: two parents picked by `parent` from its stream,
+    /// crossed, mutated.
+    pub fn child<'g>(
+        &self,
+        seed: u64,
+        generation: usize,
+        child: usize,
+        mut parent: impl FnMut(&mut SimRng) -> &'g Genome,
+    ) -> Genome {
+        let mut rng = stream(seed, &[Stream::Breed as u64, generation as u64, child as u64]);
+        let (x, y) = (parent(&mut rng), parent(&mut rng));
+        let mut z = self.crossover.cross(x, y, &mut rng);
+        self.mutation.mutate(&mut z, &mut rng);
+        z
+    }
+}
