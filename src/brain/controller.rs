@@ -1,12 +1,69 @@
-//! The controller a life drives with: the paper's perceptron, compiled for the fast loop, or a
-//! general net (a hidden layer, a context, wheel outputs). One type, so that a life holds one
-//! controller whichever it is.
+//! What a life drives with: a [`Brain`], the one interface of every controller (its decision, its
+//! lifetime learning, its weights as they are now), which the paper's perceptron (compiled for
+//! the fast loop) and the general net (a hidden layer, a context, wheel outputs) each are; and
+//! [`Controller`], either one, as the settings choose at run time.
 
 use super::genome::Genome;
 use super::net::{Net, Thought};
 use super::perceptron::{Decision, Perceptron};
 use crate::spec::{ControllerSettings, NUM_SENSORS};
 
+pub trait Brain {
+    /// A step's decision from the IR inputs (frozen ones 0; `any` false when every one is +0).
+    /// A general net also says what it read as context and its hidden activations, into
+    /// `thought`.
+    fn think(&mut self, inputs: &[f32; NUM_SENSORS], any: bool, thought: &mut Thought) -> Decision;
+
+    /// Lifetime learning on the life's copy of the weights (the genome is untouched).
+    fn learn(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, reward: f32, rate: f32);
+
+    /// The weights as they are now, where lifetime learning changes them.
+    fn weights(&self) -> Option<Genome>;
+
+    /// The paper's perceptron: a life with it may take the fast loop.
+    fn is_perceptron(&self) -> bool;
+}
+
+impl Brain for Perceptron {
+    /// With nothing in range, the decision for all-zero inputs without the sums, to the same bits.
+    #[inline(always)]
+    fn think(&mut self, inputs: &[f32; NUM_SENSORS], any: bool, _: &mut Thought) -> Decision {
+        if any { self.decide(inputs) } else { self.idle() }
+    }
+
+    fn learn(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, reward: f32, rate: f32) {
+        Perceptron::learn(self, inputs, decision, reward, rate);
+    }
+
+    fn weights(&self) -> Option<Genome> {
+        Some(Perceptron::weights(self))
+    }
+
+    fn is_perceptron(&self) -> bool {
+        true
+    }
+}
+
+impl Brain for Net {
+    fn think(&mut self, inputs: &[f32; NUM_SENSORS], _: bool, thought: &mut Thought) -> Decision {
+        let (decision, t) = self.decide(inputs);
+        *thought = t;
+        decision
+    }
+
+    /// The settings allow lifetime learning with the paper's perceptron only.
+    fn learn(&mut self, _: &[f32; NUM_SENSORS], _: &Decision, _: f32, _: f32) {}
+
+    fn weights(&self) -> Option<Genome> {
+        None
+    }
+
+    fn is_perceptron(&self) -> bool {
+        false
+    }
+}
+
+/// The controller the settings describe, chosen at run time.
 #[derive(Debug, Clone)]
 pub enum Controller {
     Perceptron(Perceptron),
@@ -22,36 +79,31 @@ impl Controller {
             Controller::Net(Net::new(genome, settings))
         }
     }
+}
 
-    /// A step's decision from the IR inputs (frozen ones 0; `any` false when every one is +0,
-    /// which the perceptron answers without its sums, to the same bits). A general net also says
-    /// what it read as context and its hidden activations, into `thought`.
-    #[inline(always)]
-    pub fn decide(&mut self, inputs: &[f32; NUM_SENSORS], any: bool, thought: &mut Thought) -> Decision {
+impl Brain for Controller {
+    fn think(&mut self, inputs: &[f32; NUM_SENSORS], any: bool, thought: &mut Thought) -> Decision {
         match self {
-            Controller::Perceptron(p) if any => p.decide(inputs),
-            Controller::Perceptron(p) => p.idle(),
-            Controller::Net(net) => {
-                let (decision, t) = net.decide(inputs);
-                *thought = t;
-                decision
-            }
+            Controller::Perceptron(p) => p.think(inputs, any, thought),
+            Controller::Net(n) => n.think(inputs, any, thought),
         }
     }
 
-    /// Lifetime learning on the life's copy of the weights: the paper's perceptron only (the
-    /// settings allow no other).
-    pub fn learn(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, reward: f32, rate: f32) {
-        if let Controller::Perceptron(p) = self {
-            p.learn(inputs, decision, reward, rate);
+    fn learn(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, reward: f32, rate: f32) {
+        match self {
+            Controller::Perceptron(p) => Brain::learn(p, inputs, decision, reward, rate),
+            Controller::Net(n) => n.learn(inputs, decision, reward, rate),
         }
     }
 
-    /// The perceptron's weights as they are now (lifetime learning changes them).
-    pub fn weights(&self) -> Option<Genome> {
+    fn weights(&self) -> Option<Genome> {
         match self {
-            Controller::Perceptron(p) => Some(p.weights()),
-            Controller::Net(_) => None,
+            Controller::Perceptron(p) => Brain::weights(p),
+            Controller::Net(n) => n.weights(),
         }
+    }
+
+    fn is_perceptron(&self) -> bool {
+        matches!(self, Controller::Perceptron(_))
     }
 }

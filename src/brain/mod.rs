@@ -8,7 +8,7 @@ mod net;
 mod perceptron;
 mod wiring;
 
-pub use controller::Controller;
+pub use controller::{Brain, Controller};
 pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile};
 pub use net::{Net, Thought};
 pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};

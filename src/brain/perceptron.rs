@@ -54,7 +54,7 @@ impl Perceptron {
     }
 
     /// `net_j = b_j + sum_i w_ij x_i`; `y_j = net_j >= theta`.
-    #[inline]
+    #[inline(always)]
     pub fn decide(&self, inputs: &[f32; NUM_SENSORS]) -> Decision {
         Self::sums(&self.weights, &self.bias, self.threshold, inputs)
     }

@@ -11,7 +11,7 @@ use super::init::random_genome;
 use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
-use crate::sim::{Life, LifeOutcome, Pose, Sim};
+use crate::sim::{LifeOutcome, Pose, Sim};
 use crate::spec::{GaSettings, SeedGenome};
 
 /// What the loop tells its observer after each generation: the statistics and the whole ranked
@@ -66,9 +66,7 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
             index,
         };
     };
-    let mut life = Life::new(sim, genome, start);
-    life.run_to_end(rng);
-    let outcome = life.outcome();
+    let outcome = sim.live_to_end(genome, start, rng);
     Evaluated { genome: genome.clone(), start, outcome, index }
 }
 

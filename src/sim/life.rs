@@ -9,7 +9,7 @@ use super::modular::{Battery, BatteryState, Behaviour, follow_light, light_contr
 use super::robot::{Motion, Pose};
 use super::simulator::Sim;
 use super::world::Contact;
-use crate::brain::{Controller, Decision, Genome, Thought};
+use crate::brain::{Brain, Controller, Decision, Genome, Thought};
 use crate::spec::{Action, ActivationTerm, BlockedSpeeds, NUM_SENSORS, Noise};
 
 /// What one step did: enough to replay, plot and check it.
@@ -139,7 +139,7 @@ impl Sim {
         let mut life = Life::new(self, genome, start);
         while !life.finished() {
             steps.push(life.step(rng));
-            if learning && let Some(w) = life.controller.weights() {
+            if learning && let Some(w) = life.brain.weights() {
                 weights.push(w);
             }
         }
@@ -178,10 +178,12 @@ struct Stepped {
 const TURN_RAD: f32 = std::f32::consts::PI / 180.0;
 
 /// One life, stepped: its controller and its own state, each stage's state apart, and the scratch
-/// buffers its steps reuse.
-pub struct Life<'a> {
+/// buffers its steps reuse. The controller is a type parameter so that the paper's perceptron
+/// (`Life<Perceptron>`) compiles into the step itself; `Life` (the [`Controller`] chosen at run
+/// time) steps any.
+pub struct Life<'a, B: Brain = Controller> {
     sim: &'a Sim,
-    controller: Controller,
+    brain: B,
     body: Body,
     score: Score,
     window: KillWindow,
@@ -226,9 +228,10 @@ impl Movers {
 }
 
 /// What the steps reuse: the contacts at the current pose and at a move's candidate pose, a
-/// reading already taken at the current pose (`after_move` scoring), and what a general net
-/// thought this step.
+/// reading already taken at the current pose (`after_move` scoring), what a general net thought
+/// this step, and the simulator's sensor mask, kept beside them for the sensing loop.
 struct Scratch {
+    mask: [f32; NUM_SENSORS],
     contacts: Vec<Contact>,
     candidate: Vec<Contact>,
     sensed: Option<Reading>,
@@ -236,22 +239,50 @@ struct Scratch {
 }
 
 impl<'a> Life<'a> {
+    /// A life of `genome` under the settings' controller, from `start`.
     pub fn new(sim: &'a Sim, genome: &Genome, start: Pose) -> Life<'a> {
+        let s = &sim.settings;
+        Life::with_brain(sim, Controller::new(genome, &s.controller, &s.sensors.used), start)
+    }
+}
+
+impl Sim {
+    /// One whole life of `genome` from `start`, unobserved: evaluation's path, the paper's
+    /// perceptron compiled into the step.
+    pub fn live_to_end<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> LifeOutcome {
+        let s = &self.settings;
+        match Controller::new(genome, &s.controller, &s.sensors.used) {
+            Controller::Perceptron(p) => {
+                let mut life = Life::with_brain(self, p, start);
+                life.run_to_end(rng);
+                life.outcome()
+            }
+            net => {
+                let mut life = Life::with_brain(self, net, start);
+                life.run_to_end(rng);
+                life.outcome()
+            }
+        }
+    }
+}
+
+impl<'a, B: Brain> Life<'a, B> {
+    /// A life driven by `brain`, from `start`.
+    pub fn with_brain(sim: &'a Sim, brain: B, start: Pose) -> Life<'a, B> {
         let s = &sim.settings;
         let mut contacts = Vec::with_capacity(16);
         sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
         let tally = s.ga.algorithm.keeps_tally().then(|| Tally::new(sim));
-        let controller = Controller::new(genome, &s.controller, &s.sensors.used);
         Life {
             sim,
-            plain: matches!(controller, Controller::Perceptron(_))
+            plain: brain.is_perceptron()
                 && sim.world.movers.is_empty()
                 && tally.is_none()
                 && !s.is_modular()
                 && s.sensors.noise == Noise::None
                 && !s.ga.lifetime_learning
                 && s.fitness.activation_term == ActivationTerm::Sensed,
-            controller,
+            brain,
             body: Body { pose: start, heading_sin_cos: start.heading_rad.sin_cos(), step: 0 },
             score: Score { sum: 0.0, collisions: 0, kill: None },
             window: KillWindow::new(s.kill.window_steps),
@@ -259,6 +290,7 @@ impl<'a> Life<'a> {
             movers: Movers { travelled: vec![0.0; sim.world.movers.len()], contacts: Vec::new() },
             tally,
             scratch: Scratch {
+                mask: sim.input_mask,
                 contacts,
                 candidate: Vec::with_capacity(16),
                 sensed: None,
@@ -426,8 +458,7 @@ impl<'a> Life<'a> {
         light: &[f32; NUM_SENSORS],
         choose: impl FnOnce(&[f32; NUM_SENSORS], &Decision) -> Action,
     ) -> (Decision, bool) {
-        let mut decision =
-            self.controller.decide(&reading.values, reading.nonzero, &mut self.scratch.thought);
+        let mut decision = self.brain.think(&reading.values, reading.nonzero, &mut self.scratch.thought);
         let mut followed_light = false;
         if let Some(battery) = self.battery.as_mut().filter(|_| !PLAIN) {
             let m = &self.sim.settings.modular;
@@ -578,7 +609,7 @@ impl<'a> Life<'a> {
     fn learn<const PLAIN: bool>(&mut self, inputs: &[f32; NUM_SENSORS], decision: &Decision, increment: f32) {
         let ga = &self.sim.settings.ga;
         if !PLAIN && ga.lifetime_learning {
-            self.controller.learn(inputs, decision, increment, ga.learning_rate);
+            self.brain.learn(inputs, decision, increment, ga.learning_rate);
         }
     }
 
@@ -630,11 +661,11 @@ impl<'a> Life<'a> {
             }
             // Sums of table rows are finite: a plain select clips as `min` would, without its NaN
             // handling, and vectorises.
-            for (v, m) in acc.iter_mut().zip(&self.sim.input_mask) {
+            for (v, m) in acc.iter_mut().zip(&self.scratch.mask) {
                 *v = if *v > 1.0 { 1.0 } else { *v } * m;
             }
         } else {
-            for (v, m) in acc.iter_mut().zip(&self.sim.input_mask) {
+            for (v, m) in acc.iter_mut().zip(&self.scratch.mask) {
                 *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
             }
         }
