@@ -165,18 +165,18 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "genome", required_unless_present = "genome")]
     pub run: Option<PathBuf>,
     /// With --run: the generation (default: the last).
-    #[arg(long, requires = "run")]
+    #[arg(long, requires = "run", conflicts_with = "genome")]
     pub generation: Option<usize>,
     /// With --run: the rank in that generation, 0 = best (default 0).
-    #[arg(long, requires = "run", default_value_t = 0)]
-    pub rank: usize,
+    #[arg(long, requires = "run", conflicts_with = "genome")]
+    pub rank: Option<usize>,
     /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
-    #[arg(long, requires = "run", conflicts_with_all = ["rank", "ranks", "pose", "seed", "env", "steps"])]
+    #[arg(long, requires = "run", conflicts_with_all = ["genome", "rank", "ranks", "pose", "seed", "env", "steps"])]
     pub all: bool,
     /// With --run: the individuals ranked A to B (both included, 0 = best) of the generation, all in
     /// one view, each exactly as evaluated.
-    #[arg(long, value_name = "A..B", requires = "run", conflicts_with_all = ["rank", "pose", "seed", "env", "steps"])]
-    pub ranks: Option<String>,
+    #[arg(long, value_name = "A..B", value_parser = ranks_value, requires = "run", conflicts_with_all = ["genome", "rank", "pose", "seed", "env", "steps"])]
+    pub ranks: Option<RanksArg>,
     /// A genome file (JSON with 18 `genes`, as best.json).
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
@@ -188,8 +188,8 @@ pub struct ReplayArgs {
     pub env: Option<String>,
     /// Start pose `x_mm,y_mm,heading_deg` (default: the individual's own start in its generation
     /// for --run, else a random collision-free pose from --seed).
-    #[arg(long, value_name = "X,Y,DEG", value_delimiter = ',', allow_negative_numbers = true)]
-    pub pose: Option<Vec<f32>>,
+    #[arg(long, value_name = "X,Y,DEG", value_parser = pose_value, allow_hyphen_values = true)]
+    pub pose: Option<PoseArg>,
     /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
     #[arg(long, value_parser = seed_value)]
     pub seed: Option<u64>,
@@ -318,8 +318,8 @@ pub struct ReproduceArgs {
     pub list: bool,
     /// Run only shard I of N (1 <= I <= N): the runs whose index is I - 1 modulo N, each into its
     /// folder, with neither recording nor report.
-    #[arg(long, value_name = "I/N", conflicts_with_all = ["run_index", "report_only"])]
-    pub shard: Option<String>,
+    #[arg(long, value_name = "I/N", value_parser = shard_value, conflicts_with_all = ["run_index", "report_only"])]
+    pub shard: Option<ShardArg>,
     /// Run only run K (its index from --list).
     #[arg(long, value_name = "K", conflicts_with = "report_only")]
     pub run_index: Option<usize>,
@@ -368,5 +368,75 @@ fn seconds_value(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 3600.0 => Ok(v),
         _ => Err(format!("a number of seconds above 0 and at most 3600, not `{text}`")),
+    }
+}
+
+/// `--pose x_mm,y_mm,heading_deg`: three finite numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseArg {
+    pub x_mm: f32,
+    pub y_mm: f32,
+    pub heading_deg: f32,
+}
+
+fn pose_value(text: &str) -> Result<PoseArg, String> {
+    let v: Vec<Option<f32>> =
+        text.split(',').map(|p| p.trim().parse::<f32>().ok().filter(|v| v.is_finite())).collect();
+    match v[..] {
+        [Some(x_mm), Some(y_mm), Some(heading_deg)] => Ok(PoseArg { x_mm, y_mm, heading_deg }),
+        _ => Err(format!("three finite numbers x_mm,y_mm,heading_deg, not `{text}`")),
+    }
+}
+
+/// `--ranks A..B`: ranks A to B, both included, A <= B.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RanksArg {
+    pub first: usize,
+    pub last: usize,
+}
+
+fn ranks_value(text: &str) -> Result<RanksArg, String> {
+    let bad = || format!("two ranks A..B with A <= B (0 = best), not `{text}`");
+    let (a, b) = text.split_once("..").ok_or_else(bad)?;
+    match (a.trim().parse::<usize>(), b.trim().parse::<usize>()) {
+        (Ok(first), Ok(last)) if first <= last => Ok(RanksArg { first, last }),
+        _ => Err(bad()),
+    }
+}
+
+/// `--shard I/N`: shard I (from 1) of N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShardArg {
+    pub index: usize,
+    pub count: usize,
+}
+
+fn shard_value(text: &str) -> Result<ShardArg, String> {
+    let bad = || format!("I/N with 1 <= I <= N (shard I of N), not `{text}`");
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    match (i.trim().parse::<usize>(), n.trim().parse::<usize>()) {
+        (Ok(index), Ok(count)) if index >= 1 && index <= count => Ok(ShardArg { index, count }),
+        _ => Err(bad()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_ranks_and_poses_are_parsed_and_checked() {
+        assert_eq!(shard_value("2/3"), Ok(ShardArg { index: 2, count: 3 }));
+        for bad in ["0/0", "4/3", "0/3", "1", "a/b", "1/0"] {
+            assert!(shard_value(bad).is_err(), "{bad}");
+        }
+        assert_eq!(ranks_value("3..7"), Ok(RanksArg { first: 3, last: 7 }));
+        for bad in ["7..3", "3", "a..b", "..4"] {
+            assert!(ranks_value(bad).is_err(), "{bad}");
+        }
+        assert_eq!(pose_value("500,-20.5,90"), Ok(PoseArg { x_mm: 500.0, y_mm: -20.5, heading_deg: 90.0 }));
+        for bad in ["5,10", "1,2,3,4", "1,nan,2", "1,inf,2", "a,b,c"] {
+            assert!(pose_value(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -7,98 +7,115 @@ use super::setup::{progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
 use neurogen::error::{InputError, check_output_dir};
 use neurogen::ga::thread_pool;
-use neurogen::log::{LogMsg, Logger};
+use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::run::{self, Checkpoint, FolderState, RunFolder, RunKind, RunPlan};
 use neurogen::sim::Sim;
 
-pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
-    // A resumed run's folder is held before its checkpoint is read: no other process changes it
-    // between the check and the run.
-    let (sim, folder, resume, sinks) = match &args.resume {
-        Some(dir) => {
-            let (sim, folder, cp) = resumed(dir)?;
-            let sinks = sinks(&args, &recording_name(&sim.settings.name, dir))?;
-            (sim, folder, Some(cp), sinks)
-        }
-        None => {
-            let settings = settings_from(&args.experiment)?;
-            let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
-            check_output_dir("--out", &out)?;
-            let sim = Sim::from_settings(settings)?;
-            let sinks = sinks(&args, &recording_name(&sim.settings.name, &out))?;
-            let folder = fresh(&out, &sim, args.replace)?;
-            (sim, folder, None, sinks)
-        }
-    };
-    let name = sim.settings.name.clone();
-    let extra: Vec<(String, String)> = args
-        .replay_every
-        .map(|n| {
-            (0..=sim.settings.ga.generations)
-                .step_by(n as usize)
-                .map(|g| (run::every_nth_label(g), format!("best of generation {g}")))
-                .collect()
-        })
-        .unwrap_or_default();
-    let pool = thread_pool(args.threads)?;
-    let ga_settings = &sim.settings.ga;
-    // The inputs are all good: the recording starts.
-    let logger = match &sinks {
-        Some(sinks) => Logger::start(
-            sinks,
-            &name,
-            neurogen::scene::evolution_blueprint(
-                &extra,
-                sim.settings.is_modular(),
-                sim.settings.ga.algorithm.is_multi_objective(),
-            ),
-        )?,
-        None => Logger::disabled(),
-    };
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
-    logger.send(LogMsg::Event { generation: None, text: run::describe(&sim) });
-    run::catch_interrupt();
+/// Everything `evolve` runs with, checked before any work: the simulator, the run's folder (held
+/// by this process), the checkpoint a resumed run goes on from, where the recording goes.
+struct Config {
+    sim: Sim,
+    folder: RunFolder,
+    resume: Option<Checkpoint>,
+    sinks: Option<Sinks>,
+    /// The best of every Nth generation replayed into the recording too.
+    replay_every: Option<usize>,
+    threads: usize,
+}
 
+impl Config {
+    /// A resumed run's folder is held before its checkpoint is read: no other process changes it
+    /// between the check and the run.
+    fn from_args(args: &EvolveArgs) -> anyhow::Result<Config> {
+        let (sim, folder, resume, sinks) = match &args.resume {
+            Some(dir) => {
+                let (sim, folder, cp) = resumed(dir)?;
+                let sinks = sinks(args, &recording_name(&sim.settings.name, dir))?;
+                (sim, folder, Some(cp), sinks)
+            }
+            None => {
+                let settings = settings_from(&args.experiment)?;
+                let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
+                check_output_dir("--out", &out)?;
+                let sim = Sim::from_settings(settings)?;
+                let sinks = sinks(args, &recording_name(&sim.settings.name, &out))?;
+                let folder = fresh(&out, &sim, args.replace)?;
+                (sim, folder, None, sinks)
+            }
+        };
+        let replay_every = args.replay_every.map(|n| n as usize);
+        Ok(Config { sim, folder, resume, sinks, replay_every, threads: args.threads })
+    }
+
+    /// The recording, started with the run's world and settings.
+    fn recording(&self) -> anyhow::Result<Logger> {
+        let Some(sinks) = &self.sinks else { return Ok(Logger::disabled()) };
+        let s = &self.sim.settings;
+        let extra: Vec<(String, String)> = self
+            .replay_every
+            .map(|n| {
+                (0..=s.ga.generations)
+                    .step_by(n)
+                    .map(|g| (run::every_nth_label(g), format!("best of generation {g}")))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let blueprint =
+            neurogen::scene::evolution_blueprint(&extra, s.is_modular(), s.ga.algorithm.is_multi_objective());
+        let logger = Logger::start(sinks, &s.name, blueprint)?;
+        logger.send(LogMsg::World {
+            prefix: String::new(),
+            environment: self.sim.environment.clone(),
+            robot: s.robot.clone(),
+        });
+        logger.send(LogMsg::Event { generation: None, text: run::describe(&self.sim) });
+        Ok(logger)
+    }
+}
+
+pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
+    let mut config = Config::from_args(&args)?;
+    let pool = thread_pool(config.threads)?;
+    let logger = config.recording()?;
+    run::catch_interrupt();
+    let resume = config.resume.take();
+    let (sim, folder) = (&config.sim, &config.folder);
+    let name = &sim.settings.name;
     let plan = RunPlan {
         kind: if resume.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
-        replay_every: args.replay_every.map(|n| n as usize),
-        bar: progress_bar(ga_settings.generations as u64 + 1, &name),
+        replay_every: config.replay_every,
+        bar: progress_bar(sim.settings.ga.generations as u64 + 1, name),
         before_last_files: None,
     };
     if let Some(cp) = &resume {
         eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, folder.dir.display());
         plan.bar.set_position(cp.next_generation as u64);
     }
-    let outcome = run::run_one(&sim, &pool, &folder, &plan, resume)?;
+    let outcome = run::run_one(sim, &pool, folder, &plan, resume)?;
     plan.bar.finish();
-    let (Some(last), Some(summary)) = (outcome.history.last(), outcome.summary.as_ref()) else {
-        logger.finish()?;
-        return Ok(ExitCode::SUCCESS);
-    };
-    let interrupted = !outcome.completed;
     let saved = logger.saved_to().map(|p| p.display().to_string());
     logger.finish()?;
+    Ok(said(&outcome, &folder.dir, saved))
+}
+
+/// What the run says at its end, and its exit code (130 when it was stopped).
+fn said(outcome: &run::RunOutcome, dir: &std::path::Path, saved: Option<String>) -> ExitCode {
+    let (Some(last), Some(summary)) = (outcome.history.last(), outcome.summary.as_ref()) else {
+        return ExitCode::SUCCESS;
+    };
     eprintln!("{summary}");
-    eprintln!(
-        "outputs in {}{}",
-        folder.dir.display(),
-        saved.map_or(String::new(), |p| format!("; recording {p}"))
-    );
-    if interrupted {
-        eprintln!(
-            "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; \
-             `neurogen evolve --resume {}` goes on from there",
-            last.generation,
-            folder.dir.display()
-        );
-        return Ok(ExitCode::from(130));
+    eprintln!("outputs in {}{}", dir.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
+    if outcome.completed {
+        return ExitCode::SUCCESS;
     }
-    Ok(ExitCode::SUCCESS)
+    eprintln!(
+        "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; \
+         `neurogen evolve --resume {}` goes on from there",
+        last.generation,
+        dir.display()
+    );
+    ExitCode::from(130)
 }
 
 /// The default recording's name: the run's, and its folder's where that is another (two runs of
@@ -112,7 +129,7 @@ pub fn recording_name(name: &str, folder: &std::path::Path) -> String {
 
 /// Where the recording goes (`recordings/NAME.rrd` by default), checked; None with
 /// `--no-recording`.
-fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<neurogen::log::Sinks>> {
+fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<Sinks>> {
     if args.no_recording {
         return Ok(None);
     }

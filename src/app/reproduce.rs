@@ -8,15 +8,15 @@ use std::process::ExitCode;
 
 use super::report::{self, ExperimentReport};
 use super::setup::progress_bar;
-use super::study::{Overrides, RunSpec, Study, Unit, parse_shard};
+use super::study::{Overrides, RunSpec, Study, Unit};
 use crate::cli::{ReportArgs, ReproduceArgs};
 use neurogen::error::{InputError, check_output_dir};
 use neurogen::ga::{GenerationStats, thread_pool};
 use neurogen::log::{Logger, Sinks};
 use neurogen::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
-fn field(name: &str, expected: &str) -> InputError {
-    InputError::Field { file: "command line".into(), field: name.into(), expected: expected.into() }
+fn field(flag: &str, expected: &str) -> InputError {
+    super::setup::flag_error(flag, expected)
 }
 
 /// The study's runs, one a line: index, unit, replication, folder, title (with the grid cell). A
@@ -43,44 +43,91 @@ fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
-    let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
-    if args.list {
-        return list(&study, &args.out);
-    }
-    check_output_dir("--out", &args.out)?;
-    let recordings = args.recordings.clone().unwrap_or_else(|| args.out.join("recordings"));
-    check_output_dir("--recordings", &recordings)?;
-    if args.shard.is_none() && args.run_index.is_none() {
-        report::check_outputs(&study, &args.out, Some(&recordings))?;
-    }
-    if args.report_only {
-        return report_from(&study, std::slice::from_ref(&args.out), &args.out, &recordings);
-    }
-    let share: Option<Vec<RunSpec>> = match (&args.shard, args.run_index) {
-        (Some(shard), None) => {
-            let (i, n) = parse_shard(shard)?;
-            Some(study.runs.iter().filter(|r| r.index % n == i - 1).copied().collect())
-        }
-        (None, Some(k)) => match study.runs.get(k) {
-            Some(run) => Some(vec![*run]),
-            None => {
-                return Err(field(
-                    "--run-index",
-                    &format!("a run of the study: 0 to {}, not {k}", study.runs.len() - 1),
-                )
-                .into());
+/// What a `reproduce` does.
+enum Action {
+    /// Print the study's runs.
+    List,
+    /// The report from the run folders under `--out`.
+    ReportOnly,
+    /// A share of the runs (`--shard`, `--run-index`), each into its folder.
+    Share(Vec<RunSpec>),
+    /// Every run, a recording per unit, the report.
+    All { spawn: bool, connect: Option<String> },
+}
+
+/// Everything `reproduce` runs with, checked before any work: the study (loaded whole), what to
+/// do, where its outputs go.
+struct Config {
+    study: Study,
+    action: Action,
+    out: PathBuf,
+    recordings: PathBuf,
+    threads: usize,
+    replace: bool,
+}
+
+impl Config {
+    fn from_args(args: &ReproduceArgs) -> anyhow::Result<Config> {
+        let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
+        let recordings = args.recordings.clone().unwrap_or_else(|| args.out.join("recordings"));
+        let action = match (args.list, args.report_only, args.shard, args.run_index) {
+            (true, ..) => Action::List,
+            (_, true, ..) => Action::ReportOnly,
+            (_, _, Some(shard), _) => Action::Share(
+                study.runs.iter().filter(|r| r.index % shard.count == shard.index - 1).copied().collect(),
+            ),
+            (_, _, _, Some(k)) => match study.runs.get(k) {
+                Some(run) => Action::Share(vec![*run]),
+                None => {
+                    let last = study.runs.len() - 1;
+                    return Err(
+                        field("--run-index", &format!("a run of the study: 0 to {last}, not {k}")).into()
+                    );
+                }
+            },
+            _ => {
+                Sinks { save: None, spawn: args.spawn, connect: args.connect.clone() }.validate()?;
+                Action::All { spawn: args.spawn, connect: args.connect.clone() }
             }
-        },
-        _ => None,
-    };
-    let connect = args.connect.clone();
-    Sinks { save: None, spawn: args.spawn, connect: connect.clone() }.validate()?;
-    let pool = thread_pool(args.threads)?;
-    run::catch_interrupt();
-    match share {
-        Some(runs) => run_share(&study, &runs, &args, &pool),
-        None => run_all(&study, &args, &recordings, &pool, connect),
+        };
+        if !matches!(action, Action::List) {
+            check_output_dir("--out", &args.out)?;
+            check_output_dir("--recordings", &recordings)?;
+        }
+        if matches!(action, Action::ReportOnly | Action::All { .. }) {
+            report::check_outputs(&study, &args.out, Some(&recordings))?;
+        }
+        Ok(Config {
+            study,
+            action,
+            out: args.out.clone(),
+            recordings,
+            threads: args.threads,
+            replace: args.replace,
+        })
+    }
+}
+
+pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
+    let c = Config::from_args(&args)?;
+    match &c.action {
+        Action::List => list(&c.study, &c.out),
+        Action::ReportOnly => report_from(&c.study, std::slice::from_ref(&c.out), &c.out, &c.recordings),
+        Action::Share(runs) => {
+            let pool = thread_pool(c.threads)?;
+            run::catch_interrupt();
+            run_share(&c, runs, &pool)
+        }
+        Action::All { spawn, connect } => {
+            let pool = thread_pool(c.threads)?;
+            run::catch_interrupt();
+            let sinks = |unit: &Unit| Sinks {
+                save: Some(c.recordings.join(format!("{}.rrd", unit.name))),
+                spawn: *spawn,
+                connect: connect.clone(),
+            };
+            run_all(&c, &sinks, &pool)
+        }
     }
 }
 
@@ -177,13 +224,8 @@ fn hold<'a>(
 /// folders. A seeded run reads the best of the runs it is seeded from, which must be done. A run
 /// already done is kept and one stopped early goes on, so a job run again (requeued after a time
 /// limit, or a second wave) redoes nothing.
-fn run_share(
-    study: &Study,
-    runs: &[RunSpec],
-    args: &ReproduceArgs,
-    pool: &rayon::ThreadPool,
-) -> anyhow::Result<ExitCode> {
-    let dirs = [args.out.clone()];
+fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::Result<ExitCode> {
+    let (study, dirs) = (&c.study, [c.out.clone()]);
     // Every input is checked and every folder held before any run starts: a seeded run's source
     // must be there, and no folder of another study or of another process is in the way.
     let mut sims = Vec::new();
@@ -194,7 +236,7 @@ fn run_share(
     let mut planned = Held(Vec::new());
     let mut done = 0;
     for (spec, sim) in runs.iter().zip(sims) {
-        match hold(study, spec, &args.out, &sim, args.replace, true)? {
+        match hold(study, spec, &c.out, &sim, c.replace, true)? {
             None => done += 1,
             Some(p) => planned.0.push((p, sim)),
         }
@@ -231,7 +273,7 @@ fn run_share(
     }
     eprintln!(
         "{ran} runs into {}; the report: `neurogen report` with the same --config and flags",
-        args.out.display()
+        c.out.display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -241,33 +283,23 @@ fn run_share(
 /// not to hold a run of other settings, before the first run starts; a run done already is kept
 /// (its series come from its files) and one stopped goes on from its checkpoint. Stopped, it
 /// writes no report (nor the stopped unit's recording): the same command goes on and writes them.
-fn run_all(
-    study: &Study,
-    args: &ReproduceArgs,
-    recordings: &std::path::Path,
-    pool: &rayon::ThreadPool,
-    connect: Option<String>,
-) -> anyhow::Result<ExitCode> {
+fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool) -> anyhow::Result<ExitCode> {
+    let (study, out) = (&c.study, &c.out);
     let started = std::time::Instant::now();
-    let _report_folder = FolderLock::acquire(&args.out)?;
+    let _report_folder = FolderLock::acquire(out)?;
     let mut held: Held<Option<Planned>> = Held(Vec::new());
     for spec in &study.runs {
         // A seeded run's genome is known once its source has run: its folder is judged without.
         let sim = report::expected_sim(study, spec, None)?;
-        held.0.push(hold(study, spec, &args.out, &sim, args.replace, true)?);
+        held.0.push(hold(study, spec, out, &sim, c.replace, true)?);
     }
     // A report of other runs is not left beside these while they run.
     for stale in ["report.md", "report.csv"] {
-        remove_if_there(&args.out.join(stale))?;
+        remove_if_there(&out.join(stale))?;
     }
     let mut reports: Vec<ExperimentReport> = Vec::new();
     for unit in &study.units {
-        let sinks = Sinks {
-            save: Some(recordings.join(format!("{}.rrd", unit.name))),
-            spawn: args.spawn,
-            connect: connect.clone(),
-        };
-        match run_unit(study, unit, &mut held, &reports, &sinks, args, pool)? {
+        match run_unit(c, unit, &mut held, &reports, &sinks(unit), pool)? {
             Some(r) => reports.push(r),
             None => {
                 let done = study.runs.iter().filter(|s| held.0[s.index].is_none()).count();
@@ -280,15 +312,15 @@ fn run_all(
             }
         }
     }
-    report::write_report(study, &reports, &args.out, Some(recordings))?;
+    report::write_report(study, &reports, out, Some(&c.recordings))?;
     print_summary(&reports);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     eprintln!(
         "reproduction in {:.1} s ({total:.1} s of runs): {} and report.csv, figures in {}, recordings in {}",
         started.elapsed().as_secs_f64(),
-        args.out.join("report.md").display(),
-        args.out.join("figures").display(),
-        recordings.display()
+        out.join("report.md").display(),
+        out.join("figures").display(),
+        c.recordings.display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -305,15 +337,14 @@ fn remove_if_there(path: &std::path::Path) -> anyhow::Result<()> {
 /// One unit's runs, into its recording: those done from their files, the others run (or gone
 /// on with); then its report and figures. None when stopped (its recording not kept).
 fn run_unit(
-    study: &Study,
+    c: &Config,
     unit: &Unit,
     held: &mut Held<Option<Planned>>,
     reports: &[ExperimentReport],
     sinks: &Sinks,
-    args: &ReproduceArgs,
     pool: &rayon::ThreadPool,
 ) -> anyhow::Result<Option<ExperimentReport>> {
-    let dirs = [args.out.clone()];
+    let (study, dirs) = (&c.study, [c.out.clone()]);
     let seed = unit.seed_from.and_then(|u| reports.get(u)).and_then(|r| r.best_genome.clone());
     let specs: Vec<&RunSpec> = study.runs_of(unit.index).collect();
     let sims = specs
@@ -352,7 +383,7 @@ fn run_unit(
     bar.finish();
     // The report's numbers, figures and replays come from the runs' folders, as `report` reads them.
     let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), true)?;
-    let r = report::experiment_report(study, unit, &runs, &args.out.join("figures"))?;
+    let r = report::experiment_report(study, unit, &runs, &c.out.join("figures"))?;
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
     report::close_recording(logger, &histories, &r, runs.get(r.best_run - 1), generations)?;
     Ok(Some(r))

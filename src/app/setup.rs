@@ -211,7 +211,8 @@ pub fn file_name(text: &str) -> String {
     if out.is_empty() { "run".into() } else { out }
 }
 
-fn flag_error(flag: &str, expected: &str) -> InputError {
+/// A bad flag's error: `command line: field `--x`: expected ...`.
+pub fn flag_error(flag: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 

@@ -517,30 +517,9 @@ fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>]) -> Vec<Unit> {
     units
 }
 
-/// `--shard I/N`: the shard's number (from 1) and the shard count.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), InputError> {
-    let bad =
-        || field("command line", "--shard", &format!("I/N with 1 <= I <= N (shard I of N), not `{text}`"));
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n) =
-        (i.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
-    if n == 0 || i == 0 || i > n {
-        return Err(bad());
-    }
-    Ok((i, n))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn shards_are_checked() {
-        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
-        for bad in ["0/0", "4/3", "0/3", "1", "a/b", "1/0"] {
-            assert!(parse_shard(bad).is_err(), "{bad}");
-        }
-    }
 
     #[test]
     fn a_grid_crosses_every_experiment_with_every_cell() {

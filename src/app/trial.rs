@@ -3,16 +3,15 @@
 //! life in `lives.csv`, and with a recording the lives themselves (all, or the worst of each).
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use rayon::prelude::*;
 
-use super::setup::settings_from;
+use super::setup::{file_name, settings_from};
 use super::stats::mean_sd;
 use crate::cli::{ExperimentArgs, TestArgs};
-use neurogen::brain::Genome;
-use neurogen::brain::GenomeFile;
+use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
 use neurogen::ga::{evaluate, thread_pool};
 use neurogen::log::{LogMsg, Logger, Sinks};
@@ -20,17 +19,31 @@ use neurogen::rng::{SimRng, Stream, stream};
 use neurogen::run::{self, write_atomic};
 use neurogen::scene;
 use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
-use neurogen::spec::{EnvironmentSource, Settings};
+use neurogen::spec::{EnvironmentSource, EnvironmentSpec, Settings};
 
 fn field(flag: &str, expected: &str) -> InputError {
-    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
+    super::setup::flag_error(flag, expected)
 }
 
-/// A genome under test and the settings it lives under.
+/// A genome under test, the settings it lives under, and its simulator in each environment it is
+/// tested in (indices into [`Config::environments`]).
 struct Candidate {
     label: String,
     genome: Genome,
-    settings: Settings,
+    sims: Vec<(usize, Sim)>,
+}
+
+/// Everything `test` runs with, checked before any life.
+struct Config {
+    candidates: Vec<Candidate>,
+    /// Every environment some genome is tested in, by the name its table and recording use.
+    environments: Vec<(String, EnvironmentSpec)>,
+    lives: usize,
+    seed: u64,
+    out: PathBuf,
+    sinks: Option<Sinks>,
+    worst: Option<usize>,
+    threads: usize,
 }
 
 /// One life: which genome, environment and life it was, where it started, how it went.
@@ -47,13 +60,6 @@ fn life_rng(seed: u64, environment: usize, life: usize) -> SimRng {
     stream(seed, &[Stream::Trial as u64, environment as u64, life as u64])
 }
 
-/// A name fit for an entity path and a file: letters, digits, `-` and `_`.
-fn slug(s: &str) -> String {
-    let out: String =
-        s.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
-    if out.is_empty() { "unnamed".into() } else { out }
-}
-
 /// `base`, or `base-2`, `base-3`... whichever `taken` does not hold yet.
 fn unique(base: String, taken: &[String]) -> String {
     (1..)
@@ -62,11 +68,54 @@ fn unique(base: String, taken: &[String]) -> String {
         .unwrap_or(base)
 }
 
-fn candidates(args: &TestArgs) -> Result<Vec<Candidate>, InputError> {
-    let mut out: Vec<Candidate> = Vec::new();
+impl Config {
+    fn from_args(args: &TestArgs) -> anyhow::Result<Config> {
+        neurogen::error::check_output_dir("--out", &args.out)?;
+        let record = &args.record;
+        let sinks = Sinks { save: record.save.clone(), spawn: record.spawn, connect: record.connect.clone() };
+        let sinks = if sinks.is_empty() { None } else { Some(sinks) };
+        if let Some(s) = &sinks {
+            s.validate()?;
+        }
+        if args.worst.is_some() && sinks.is_none() {
+            return Err(
+                field("--worst", "a recording to pick the lives for: --save, --spawn or --connect").into()
+            );
+        }
+        let genomes = genomes(args)?;
+        let envs = args.env.as_ref().map_or(1, |e| e.len().max(1));
+        let lives = (args.lives as usize).saturating_mul(envs).saturating_mul(genomes.len());
+        if lives > MAX_LIVES {
+            return Err(field(
+                "--lives",
+                &format!(
+                    "at most {MAX_LIVES} lives in all (lives x environments x genomes): {} x {envs} x {} is {lives}",
+                    args.lives,
+                    genomes.len()
+                ),
+            )
+            .into());
+        }
+        let (candidates, environments) = placed(genomes, args.env.as_deref().filter(|e| !e.is_empty()))?;
+        Ok(Config {
+            candidates,
+            environments,
+            lives: args.lives as usize,
+            seed: args.seed,
+            out: args.out.clone(),
+            sinks,
+            worst: args.worst.map(|k| k as usize),
+            threads: args.threads,
+        })
+    }
+}
+
+/// The genomes `--genome` and `--run` name, each with its settings and a label of its own.
+fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputError> {
+    let mut out: Vec<(String, Genome, Settings)> = Vec::new();
     let mut add = |label: String, genome: Genome, settings: Settings| {
-        let taken: Vec<String> = out.iter().map(|c| c.label.clone()).collect();
-        out.push(Candidate { label: unique(slug(&label), &taken), genome, settings });
+        let taken: Vec<String> = out.iter().map(|c| c.0.clone()).collect();
+        out.push((unique(file_name(&label), &taken), genome, settings));
     };
     for path in &args.genomes {
         let settings = settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
@@ -83,6 +132,46 @@ fn candidates(args: &TestArgs) -> Result<Vec<Candidate>, InputError> {
         return Err(field("--genome, --run", "at least one genome to test: --genome FILE or --run DIR"));
     }
     Ok(out)
+}
+
+/// The environments of a test, once each, by name (made unique), in the order they come.
+type Environments = Vec<(String, EnvironmentSpec)>;
+
+/// Each genome in each environment: the `--env` list, or (without one) each genome's own.
+fn placed(
+    genomes: Vec<(String, Genome, Settings)>,
+    list: Option<&[String]>,
+) -> Result<(Vec<Candidate>, Environments), InputError> {
+    let mut environments: Environments = Vec::new();
+    let mut candidates = Vec::new();
+    for (label, genome, settings) in genomes {
+        let mut sims = Vec::new();
+        let named: Vec<Option<&String>> = match list {
+            Some(names) => names.iter().map(Some).collect(),
+            None => vec![None],
+        };
+        for name in named {
+            let mut settings = settings.clone();
+            if let Some(name) = name {
+                settings.environment = EnvironmentSource::Named(name.clone());
+            }
+            let sim = Sim::from_settings(settings)?;
+            let e = match environments.iter().position(|(_, spec)| *spec == sim.environment) {
+                Some(e) => e,
+                None => {
+                    let taken: Vec<String> = environments.iter().map(|(n, _)| n.clone()).collect();
+                    environments
+                        .push((unique(file_name(&sim.environment.name), &taken), sim.environment.clone()));
+                    environments.len() - 1
+                }
+            };
+            if !sims.iter().any(|(i, _)| *i == e) {
+                sims.push((e, sim));
+            }
+        }
+        candidates.push(Candidate { label, genome, sims });
+    }
+    Ok((candidates, environments))
 }
 
 /// A run folder's best genome and settings. A run that stopped early is said to have (its best is
@@ -146,159 +235,101 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
 }
 
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
-    // Everything is checked before anything is written.
-    neurogen::error::check_output_dir("--out", &args.out)?;
-    let record = &args.record;
-    let sinks = if record.save.is_none() && !record.spawn && record.connect.is_none() {
-        None
-    } else {
-        let sinks = Sinks { save: record.save.clone(), spawn: record.spawn, connect: record.connect.clone() };
-        sinks.validate()?;
-        Some(sinks)
-    };
-    if args.worst.is_some() && sinks.is_none() {
-        return Err(
-            field("--worst", "a recording to pick the lives for: --save, --spawn or --connect").into()
-        );
-    }
-    let candidates = candidates(&args)?;
-    let envs = args.env.as_ref().map_or(1, |e| e.len().max(1));
-    let lives = (args.lives as usize).saturating_mul(envs).saturating_mul(candidates.len());
-    if lives > MAX_LIVES {
-        return Err(field(
-            "--lives",
-            &format!(
-                "at most {MAX_LIVES} lives in all (lives x environments x genomes): {} x {envs} x {} is {lives}",
-                args.lives,
-                candidates.len()
-            ),
-        )
-        .into());
-    }
-    // Each genome in each environment: the --env list, or each genome's own environment.
-    let env_names: Option<&Vec<String>> = args.env.as_ref().filter(|e| !e.is_empty());
-    let mut sims: Vec<Vec<Sim>> = Vec::new();
-    for c in &candidates {
-        let mut per_env = Vec::new();
-        match env_names {
-            Some(names) => {
-                for name in names {
-                    let mut settings = c.settings.clone();
-                    settings.environment = EnvironmentSource::Named(name.clone());
-                    per_env.push(Sim::from_settings(settings)?);
-                }
-            }
-            None => per_env.push(Sim::from_settings(c.settings.clone())?),
-        }
-        sims.push(per_env);
-    }
-    // The environments' names in the table and the recording, one per column of `sims`.
-    let mut environments: Vec<String> = Vec::new();
-    for sim in &sims[0] {
-        let name = unique(slug(&sim.environment.name), &environments);
-        environments.push(name);
-    }
-
-    let pool = thread_pool(args.threads)?;
-    let jobs: Vec<(usize, usize, usize)> = (0..candidates.len())
-        .flat_map(|c| {
-            (0..environments.len()).flat_map(move |e| (0..args.lives as usize).map(move |l| (c, e, l)))
-        })
+    let c = Config::from_args(&args)?;
+    let pool = thread_pool(c.threads)?;
+    let jobs: Vec<(usize, usize, usize)> = c
+        .candidates
+        .iter()
+        .enumerate()
+        .flat_map(|(k, cand)| (0..cand.sims.len()).flat_map(move |s| (0..c.lives).map(move |l| (k, s, l))))
         .collect();
     let lived: Vec<Lived> = pool.install(|| {
         jobs.par_iter()
-            .map(|&(c, e, l)| {
-                let tested = evaluate(&sims[c][e], &candidates[c].genome, &mut life_rng(args.seed, e, l), 0);
-                Lived { candidate: c, environment: e, life: l, start: tested.start, outcome: tested.outcome }
+            .map(|&(k, s, l)| {
+                let (e, sim) = &c.candidates[k].sims[s];
+                let tested = evaluate(sim, &c.candidates[k].genome, &mut life_rng(c.seed, *e, l), 0);
+                Lived { candidate: k, environment: *e, life: l, start: tested.start, outcome: tested.outcome }
             })
             .collect()
     });
     let mut summaries = Vec::new();
-    for (c, candidate) in candidates.iter().enumerate() {
-        for (e, environment) in environments.iter().enumerate() {
+    for (k, candidate) in c.candidates.iter().enumerate() {
+        for (e, _) in &candidate.sims {
             let lives: Vec<&Lived> =
-                lived.iter().filter(|l| l.candidate == c && l.environment == e).collect();
-            summaries.push(summarise(&candidate.label, environment, &lives));
+                lived.iter().filter(|l| l.candidate == k && l.environment == *e).collect();
+            summaries.push(summarise(&candidate.label, &c.environments[*e].0, &lives));
         }
     }
-
-    std::fs::create_dir_all(&args.out)?;
-    let described =
-        format!("{} lives per genome and environment from the poses of seed {}", args.lives, args.seed);
-    write_atomic(&args.out.join("test.md"), markdown(&summaries, &described).as_bytes())?;
-    write_atomic(&args.out.join("test.csv"), summary_csv(&summaries).as_bytes())?;
-    write_atomic(&args.out.join("lives.csv"), lives_csv(&lived, &candidates, &environments).as_bytes())?;
+    std::fs::create_dir_all(&c.out)?;
+    let described = format!("{} lives per genome and environment from the poses of seed {}", c.lives, c.seed);
+    write_atomic(&c.out.join("test.md"), markdown(&summaries, &described).as_bytes())?;
+    write_atomic(&c.out.join("test.csv"), summary_csv(&summaries).as_bytes())?;
+    write_atomic(&c.out.join("lives.csv"), lives_csv(&lived, &c).as_bytes())?;
     print!("{}", table(&summaries));
-    eprintln!("{described}; {} in {}", ["test.md", "test.csv", "lives.csv"].join(", "), args.out.display());
-
-    if let Some(sinks) = sinks {
-        record_lives(&sinks, &args, &candidates, &sims, &environments, &lived)?;
+    eprintln!("{described}; {} in {}", ["test.md", "test.csv", "lives.csv"].join(", "), c.out.display());
+    if let Some(sinks) = &c.sinks {
+        record_lives(sinks, &c, &lived)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
 /// The lives in a recording, a world per environment: all of them, or each genome's `--worst K`.
-fn record_lives(
-    sinks: &Sinks,
-    args: &TestArgs,
-    candidates: &[Candidate],
-    sims: &[Vec<Sim>],
-    environments: &[String],
-    lived: &[Lived],
-) -> anyhow::Result<()> {
+fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()> {
     // The lives to record, environment by environment, each genome's in turn.
-    let mut chosen: Vec<Vec<(usize, &Lived)>> = vec![Vec::new(); environments.len()];
-    for (c, _) in candidates.iter().enumerate() {
-        for (e, per_env) in chosen.iter_mut().enumerate() {
+    let mut chosen: Vec<Vec<&Lived>> = vec![Vec::new(); c.environments.len()];
+    for (k, candidate) in c.candidates.iter().enumerate() {
+        for (e, _) in &candidate.sims {
             let mut lives: Vec<&Lived> =
-                lived.iter().filter(|l| l.candidate == c && l.environment == e).collect();
-            if let Some(k) = args.worst {
+                lived.iter().filter(|l| l.candidate == k && l.environment == *e).collect();
+            if let Some(worst) = c.worst {
                 lives.sort_by(|a, b| {
                     a.outcome.fitness.total_cmp(&b.outcome.fitness).then(a.life.cmp(&b.life))
                 });
-                lives.truncate(k as usize);
+                lives.truncate(worst);
             }
-            per_env.extend(lives.into_iter().map(|l| (c, l)));
+            chosen[*e].extend(lives);
         }
     }
-    let label = |e: usize, c: usize, life: usize| {
-        format!("{}/lives/{}/life_{life:03}", environments[e], candidates[c].label)
+    let label = |l: &Lived| {
+        format!(
+            "{}/lives/{}/life_{:03}",
+            c.environments[l.environment].0, c.candidates[l.candidate].label, l.life
+        )
     };
     let layout: Vec<(String, Vec<String>)> = chosen
         .iter()
         .enumerate()
-        .map(|(e, lives)| {
-            (environments[e].clone(), lives.iter().map(|(c, l)| label(e, *c, l.life)).collect())
-        })
+        .map(|(e, lives)| (c.environments[e].0.clone(), lives.iter().map(|l| label(l)).collect()))
         .collect();
     let logger = Logger::start(sinks, "test", scene::trials_blueprint(&layout))?;
-    for (e, name) in environments.iter().enumerate() {
-        let sim = &sims[0][e];
+    for (e, (name, environment)) in c.environments.iter().enumerate() {
+        let Some(sim) = c.candidates.iter().flat_map(|k| &k.sims).find(|(i, _)| *i == e).map(|(_, s)| s)
+        else {
+            continue;
+        };
         logger.send(LogMsg::World {
             prefix: name.clone(),
-            environment: sim.environment.clone(),
+            environment: environment.clone(),
             robot: sim.settings.robot.clone(),
         });
     }
-    for (e, lives) in chosen.iter().enumerate() {
-        for (c, l) in lives {
-            let (candidate, sim) = (&candidates[*c], &sims[*c][e]);
-            let mut rng = life_rng(args.seed, e, l.life);
-            let start = sim.random_pose(&mut rng).unwrap_or(l.start);
-            let title = format!(
-                "{} in {}, life {}: fitness {:.3}{}",
-                candidate.label,
-                environments[e],
-                l.life,
-                l.outcome.fitness,
-                l.outcome.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
-            );
-            let mut r =
-                run::replay(sim, &candidate.genome, start, &mut rng, &label(e, *c, l.life), title, None);
-            r.world = environments[e].clone();
-            r.tint = (candidates.len() > 1).then(|| scene::rank_color(*c, candidates.len()));
-            logger.send(LogMsg::Replay(Box::new(r)));
-        }
+    for l in chosen.iter().flatten() {
+        let candidate = &c.candidates[l.candidate];
+        let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
+        let mut rng = life_rng(c.seed, l.environment, l.life);
+        let start = sim.random_pose(&mut rng).unwrap_or(l.start);
+        let env_name = &c.environments[l.environment].0;
+        let title = format!(
+            "{} in {env_name}, life {}: fitness {:.3}{}",
+            candidate.label,
+            l.life,
+            l.outcome.fitness,
+            l.outcome.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
+        );
+        let mut r = run::replay(sim, &candidate.genome, start, &mut rng, &label(l), title, None);
+        r.world = env_name.clone();
+        r.tint = (c.candidates.len() > 1).then(|| scene::rank_color(l.candidate, c.candidates.len()));
+        logger.send(LogMsg::Replay(Box::new(r)));
     }
     let saved = logger.saved_to().map(Path::to_path_buf);
     logger.finish()?;
@@ -388,7 +419,7 @@ fn summary_csv(summaries: &[Summary]) -> String {
     s
 }
 
-fn lives_csv(lived: &[Lived], candidates: &[Candidate], environments: &[String]) -> String {
+fn lives_csv(lived: &[Lived], c: &Config) -> String {
     let mut s = String::from(
         "genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps,kill,blocked_moves,recharges\n",
     );
@@ -397,8 +428,8 @@ fn lives_csv(lived: &[Lived], candidates: &[Candidate], environments: &[String])
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{}",
-            candidates[l.candidate].label,
-            environments[l.environment],
+            c.candidates[l.candidate].label,
+            c.environments[l.environment].0,
             l.life,
             l.start.x_mm,
             l.start.y_mm,

@@ -108,47 +108,16 @@ pub fn run_one(
     resume: Option<Checkpoint>,
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
-    let settings_toml = sim.settings.to_toml();
-    let (population, history, history_bytes, start) = match resume {
-        None => {
-            folder.clear()?;
-            folder.write(files::SETTINGS_FILE, &settings_toml)?;
-            (
-                PopulationWriter::create(
-                    &folder.dir,
-                    sim.settings.controller.genome_len(),
-                    sim.settings.output.population,
-                )?,
-                HistoryLog::create(&folder.dir)?,
-                0,
-                None,
-            )
-        }
-        Some(cp) => {
-            let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes, cp.next_generation)?;
-            let population = PopulationWriter::resume(
-                &folder.dir,
-                cp.population_bytes,
-                sim.settings.output.population,
-                cp.next_generation - 1,
-            )?;
-            (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
-        }
-    };
-    let digest = files::settings_digest(&settings_toml);
-    let persist = Persister::start(folder.dir.clone(), population, history, history_bytes, digest)?;
+    let (persist, start) = open_files(sim, folder, resume)?;
     let mut watcher = Watcher { sim, plan, persist: &persist, algorithm: ga::strategy(&sim.settings.ga) };
     let evolution = pool.install(|| match start {
         None => ga::evolve(sim, &mut watcher),
         Some((genomes, next, so_far)) => ga::evolve_from(sim, genomes, next, so_far, &mut watcher),
     });
-    let logger = plan.logger;
-    logger.send(LogMsg::GenerationsDone { figure: plan.kind.last_in_recording() });
-    // The final tests run while the run-files thread finishes its files. A lone run's recording
-    // is finished as soon as its champion is known (the "after" replay, the summary, the footer)
-    // while the files are.
-    let ga_settings = &sim.settings.ga;
+    plan.logger.send(LogMsg::GenerationsDone { figure: plan.kind.last_in_recording() });
+    // The final tests run while the run-files thread finishes its files.
     let champion = evolution.history.last().map(|last| {
+        let ga_settings = &sim.settings.ga;
         let champion = pool.install(|| {
             ga::select_champion(
                 sim,
@@ -158,50 +127,14 @@ pub fn run_one(
             )
         });
         let summary = run_summary(sim, &evolution.history, &champion, started.elapsed().as_secs_f64());
-        if plan.kind.owns_recording() {
-            if logger.is_enabled() {
-                logger.send(LogMsg::Replay(Box::new(after_replay(sim, &champion, last.generation, ""))));
-            }
-            logger.send(LogMsg::Event { generation: Some(last.generation), text: summary.clone() });
-            if !evolution.completed {
-                logger.send(LogMsg::Event {
-                    generation: Some(last.generation),
-                    text: format!("interrupted after generation {}", last.generation),
-                });
-            }
-            logger.close();
-        }
+        close_recording(sim, plan, &champion, last.generation, &summary, evolution.completed);
         (champion, last.generation, summary)
     });
     persist.finish(evolution.completed)?;
     if let Some(hook) = plan.before_last_files {
         hook()?;
     }
-    folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
-    let record = RunRecord {
-        wall_secs: started.elapsed().as_secs_f64(),
-        completed: evolution.completed,
-        first_best_index: evolution.history.first().map_or(0, |g| g.best_individual.index),
-        champion: champion.as_ref().map(|(c, generation, _)| ChampionRecord {
-            generation: *generation,
-            index: c.individual.index,
-            rank: c.rank,
-            test_mean_fitness: c.test_mean_fitness,
-            test_kills: c.test_kills,
-            test_collisions: c.test_collisions,
-        }),
-    };
-    if let Some((champion, last_generation, _)) = &champion {
-        folder.write(
-            files::BEST_FILE,
-            &files::best_json(champion, &sim.settings.controller, *last_generation, &sim.settings.name),
-        )?;
-        folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
-        if evolution.completed {
-            HistoryLog::remove_from(&folder.dir);
-            let _ = std::fs::remove_file(folder.dir.join(files::CHECKPOINT_FILE));
-        }
-    }
+    write_last_files(sim, folder, &evolution, champion.as_ref().map(|(c, g, _)| (c, *g)), started)?;
     let (champion, summary) = champion.map(|(c, _, s)| (c, s)).unzip();
     Ok(RunOutcome {
         history: evolution.history,
@@ -210,6 +143,98 @@ pub fn run_one(
         completed: evolution.completed,
         last: evolution.last,
     })
+}
+
+/// Where an evolution starts: its genomes, their generation, the history before it.
+type Start = Option<(Vec<Genome>, usize, Vec<GenerationStats>)>;
+
+/// The run's growing files, opened on their thread: new ones in a cleared folder (with the
+/// run's settings written first), or a stopped run's, gone on with from its checkpoint.
+fn open_files(
+    sim: &Sim,
+    folder: &RunFolder,
+    resume: Option<Checkpoint>,
+) -> anyhow::Result<(Persister, Start)> {
+    let settings_toml = sim.settings.to_toml();
+    let kind = sim.settings.output.population;
+    let (population, history, history_bytes, start) = match resume {
+        None => {
+            folder.clear()?;
+            folder.write(files::SETTINGS_FILE, &settings_toml)?;
+            let population =
+                PopulationWriter::create(&folder.dir, sim.settings.controller.genome_len(), kind)?;
+            (population, HistoryLog::create(&folder.dir)?, 0, None)
+        }
+        Some(cp) => {
+            let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes, cp.next_generation)?;
+            let population =
+                PopulationWriter::resume(&folder.dir, cp.population_bytes, kind, cp.next_generation - 1)?;
+            (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
+        }
+    };
+    let digest = files::settings_digest(&settings_toml);
+    Ok((Persister::start(folder.dir.clone(), population, history, history_bytes, digest)?, start))
+}
+
+/// A lone run's recording is finished as soon as its champion is known (the "after" replay, the
+/// summary, the footer) while the files are.
+fn close_recording(
+    sim: &Sim,
+    plan: &RunPlan<'_>,
+    champion: &Champion,
+    last: usize,
+    summary: &str,
+    completed: bool,
+) {
+    if !plan.kind.owns_recording() {
+        return;
+    }
+    let logger = plan.logger;
+    if logger.is_enabled() {
+        logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, last, ""))));
+    }
+    logger.send(LogMsg::Event { generation: Some(last), text: summary.to_string() });
+    if !completed {
+        logger.send(LogMsg::Event {
+            generation: Some(last),
+            text: format!("interrupted after generation {last}"),
+        });
+    }
+    logger.close();
+}
+
+/// `stats.csv`, `best.json` and `run.json` (last: it says whether the run finished); a finished
+/// run's checkpoint and log removed.
+fn write_last_files(
+    sim: &Sim,
+    folder: &RunFolder,
+    evolution: &ga::Evolution,
+    champion: Option<(&Champion, usize)>,
+    started: Instant,
+) -> anyhow::Result<()> {
+    folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
+    let Some((champion, last_generation)) = champion else { return Ok(()) };
+    let record = RunRecord {
+        wall_secs: started.elapsed().as_secs_f64(),
+        completed: evolution.completed,
+        first_best_index: evolution.history.first().map_or(0, |g| g.best_individual.index),
+        champion: Some(ChampionRecord {
+            generation: last_generation,
+            index: champion.individual.index,
+            rank: champion.rank,
+            test_mean_fitness: champion.test_mean_fitness,
+            test_kills: champion.test_kills,
+            test_collisions: champion.test_collisions,
+        }),
+    };
+    let s = &sim.settings;
+    folder.write(files::BEST_FILE, &files::best_json(champion, &s.controller, last_generation, &s.name))?;
+    folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
+    if evolution.completed {
+        HistoryLog::remove_from(&folder.dir);
+        let _ = std::fs::remove_file(folder.dir.join(files::CHECKPOINT_FILE));
+    }
+    Ok(())
 }
 
 /// What watches the evolution: the progress bar, the recording, Ctrl-C, and the run's files.

@@ -68,269 +68,375 @@ pub fn log_replay(
     robot: &RobotSettings,
     r: &Replay,
 ) -> rerun::RecordingStreamResult<()> {
-    let f = Flip { height_mm: env.arena.height_mm };
-    let base = r.label.as_str();
-    let e = |what: &str| format!("{base}/{what}");
-    let steps = &r.life.steps;
-    let poses: Vec<Pose> = std::iter::once(r.life.start).chain(steps.iter().map(|s| s.pose)).collect();
-    let inputs: Vec<[f32; 8]> = std::iter::once([0.0; 8]).chain(steps.iter().map(|s| s.inputs)).collect();
-    let n = poses.len();
-    let all_steps = TimeColumn::new_sequence("step", 0..n as i64);
-    let lived_steps = || TimeColumn::new_sequence("step", steps.iter().map(|s| s.step as i64));
-    let centers: Vec<[f32; 2]> = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
-    let sensors = robot.sensor_angles_deg.len().min(8);
+    let d = Drawn::new(rec, env, robot, r);
+    d.styles()?;
+    d.body()?;
+    d.sensors()?;
+    d.trail()?;
+    d.inputs()?;
+    d.net()?;
+    net::log_controller(rec, &d.e("controller"), &r.wiring, &r.life)?;
+    d.fitness()?;
+    d.movers()?;
+    let mut events = vec![d.start_event()];
+    events.extend(d.modular()?);
+    events.extend(d.end()?);
+    d.events(&events)
+}
 
-    // What stays: the body's outline, the heading and the cones in the robot's own frame, the
-    // trail's style, the series' names, the whole path.
-    let body = Ellipses2D::update_fields()
-        .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
-        .with_line_radii([2.5]);
-    rec.log_static(
-        e("robot"),
-        &match r.tint {
-            Some(c) => body.with_colors([c]),
-            None => body.with_class_ids([class::ROBOT]),
-        },
-    )?;
-    rec.log_static(
-        e("robot/sensors"),
-        &LineStrips2D::new(
-            std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])]))
-                .chain(robot.sensor_angles_deg.iter().take(sensors).map(|a| cone(robot, *a))),
-        ),
-    )?;
-    rec.log_static(
-        e("robot/trail"),
-        &LineStrips2D::update_fields().with_radii([1.5]).with_colors([r.tint.unwrap_or(TRAIL_COLOR)]),
-    )?;
-    let [red, green, blue, _] = r.tint.unwrap_or(TRAIL_COLOR).to_array();
-    rec.log_static(
-        e("robot/path"),
-        &LineStrips2D::new([centers.clone()])
-            .with_radii([0.8])
-            .with_colors([Color::from_unmultiplied_rgba(red, green, blue, 70)])
-            .with_draw_order(-5.0),
-    )?;
-    rec.log_static(e("net"), &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))))?;
-    rec.log_static(
-        e("fitness/cumulative"),
-        &SeriesLines::new()
-            .with_names([format!("{base}: cumulative fitness")])
-            .with_colors([r.tint.unwrap_or_else(|| series_color(base))])
-            .with_widths([2.0]),
-    )?;
+/// One replay being drawn: what its stages share.
+struct Drawn<'a> {
+    rec: &'a RecordingStream,
+    env: &'a EnvironmentSpec,
+    robot: &'a RobotSettings,
+    r: &'a Replay,
+    f: Flip,
+    /// The start pose, then each step's.
+    poses: Vec<Pose>,
+    /// The poses' centres in the view's frame.
+    centers: Vec<[f32; 2]>,
+    /// The sensors drawn (at most 8).
+    sensors: usize,
+}
 
-    // At every step: the body where it is, labelled with the action it chose (in the world's
-    // frame: the viewer puts the labels of a transformed entity at its frame's origin); the
-    // heading and the cones moved onto the robot by a transform (the view is y-down, so a model
-    // heading h is a turn of -h), each cone coloured and widened by its sensor's activation.
-    let labels: Vec<String> = std::iter::once("start".to_string())
-        .chain(steps.iter().map(|s| match s.decision.wheels {
-            Some([l, r]) => format!("{l:+.2} {r:+.2}"),
-            None => s.decision.action.name().to_string(),
-        }))
-        .collect();
-    rec.send_columns(
-        e("robot"),
-        [all_steps.clone()],
-        Ellipses2D::update_fields()
-            .with_centers(centers.clone())
-            .with_labels(labels)
-            .columns_of_unit_batches()?,
-    )?;
-    let mut colors = Vec::with_capacity((sensors + 1) * n);
-    let mut radii = Vec::with_capacity((sensors + 1) * n);
-    for x in &inputs {
-        // The heading's style, then each cone's: a strip's colour and width are per instance.
-        colors.push(ROBOT_COLOR);
-        radii.push(1.5);
-        for a in x.iter().take(sensors) {
-            colors.push(activation_color(*a));
-            radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
-        }
+/// An event of the replay's log: its step, its text, its level.
+type Event = (i64, String, &'static str);
+
+impl<'a> Drawn<'a> {
+    fn new(
+        rec: &'a RecordingStream,
+        env: &'a EnvironmentSpec,
+        robot: &'a RobotSettings,
+        r: &'a Replay,
+    ) -> Drawn<'a> {
+        let f = Flip { height_mm: env.arena.height_mm };
+        let poses: Vec<Pose> =
+            std::iter::once(r.life.start).chain(r.life.steps.iter().map(|s| s.pose)).collect();
+        let centers = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
+        Drawn { rec, env, robot, r, f, poses, centers, sensors: robot.sensor_angles_deg.len().min(8) }
     }
-    let sensor_columns = Transform3D::update_fields()
-        .with_many_translation(centers.iter().map(|c| [c[0], c[1], 0.0]))
-        .with_many_rotation_axis_angle(
-            poses
-                .iter()
-                .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
-        )
-        .columns_of_unit_batches()?
-        .chain(
-            LineStrips2D::update_fields()
-                .with_colors(colors)
-                .with_radii(radii)
-                .columns(std::iter::repeat_n(sensors + 1, n))?,
-        );
-    rec.send_columns(e("robot/sensors"), [all_steps.clone()], sensor_columns)?;
-    let trails = (0..n).map(|i| {
-        LineStrip2D(centers[i.saturating_sub(r.trail_steps)..=i].iter().map(|p| Vec2D(*p)).collect())
-    });
-    rec.send_columns(
-        e("robot/trail"),
-        [all_steps.clone()],
-        LineStrips2D::update_fields().with_strips(trails).columns_of_unit_batches()?,
-    )?;
-    let bars = |values: Vec<Vec<f32>>| {
-        BarChart::update_fields()
-            .with_many_values(
-                values.into_iter().map(|v| TensorData::from(rerun::datatypes::TensorData::from(v))),
-            )
-            .columns_of_unit_batches()
-    };
-    rec.send_columns(e("inputs"), [all_steps.clone()], bars(inputs.iter().map(|x| x.to_vec()).collect())?)?;
 
-    // The net (its two sums, its two outputs and the action they choose, one series each), its
-    // graph, and the score, one row per step lived.
-    let net: Vec<f64> = steps
-        .iter()
-        .flat_map(|s| {
-            let d = &s.decision;
-            let y = d.outputs.map(|o| f64::from(u8::from(o)));
-            [f64::from(d.net[0]), f64::from(d.net[1]), y[0], y[1], d.action.index() as f64]
-        })
-        .collect();
-    rec.send_columns(
-        e("net"),
-        [lived_steps()],
-        Scalars::new(net).columns(std::iter::repeat_n(5, steps.len()))?,
-    )?;
-    net::log_controller(rec, &e("controller"), &r.wiring, &r.life)?;
-    let series = |name: &str, values: Vec<f64>| -> rerun::RecordingStreamResult<()> {
-        rec.send_columns(e(name), [lived_steps()], Scalars::new(values).columns_of_unit_batches()?)
-    };
-    series("fitness/increment", steps.iter().map(|s| f64::from(s.increment)).collect())?;
-    let max_life = r.life.life_steps.max(1) as f64;
-    rec.send_columns(
-        e("fitness/cumulative"),
-        [all_steps.clone()],
-        Scalars::new(std::iter::once(0.0).chain(steps.iter().map(|s| s.cumulative / max_life)))
-            .columns_of_unit_batches()?,
-    )?;
+    /// The entity path of `what` under the replay's label.
+    fn e(&self, what: &str) -> String {
+        format!("{}/{what}", self.r.label)
+    }
 
-    // Moving obstacles, where they are at each step (they wait for the robot, so each life has
-    // its own).
-    let movers: Vec<(f32, [f32; 2])> = env
-        .obstacles
-        .iter()
-        .filter_map(|o| match o {
-            ObstacleSpec::Circle { center_mm, radius_mm, motion: Some(_), .. } => {
-                Some((*radius_mm, *center_mm))
-            }
-            _ => None,
-        })
-        .collect();
-    if !movers.is_empty() {
-        let at = std::iter::once(movers.iter().map(|m| m.1).collect::<Vec<_>>())
-            .chain(steps.iter().map(|s| s.movers.clone()));
-        let positions: Vec<[f32; 2]> =
-            at.flat_map(|row| row.into_iter().map(|p| f.point(p[0], p[1]))).collect();
+    /// Step 0 (the start) and every step lived.
+    fn all_steps(&self) -> TimeColumn {
+        TimeColumn::new_sequence("step", 0..self.poses.len() as i64)
+    }
+
+    /// Every step lived, from 1.
+    fn lived_steps(&self) -> TimeColumn {
+        TimeColumn::new_sequence("step", self.r.life.steps.iter().map(|s| s.step as i64))
+    }
+
+    /// What stays: the body's outline, the heading and the cones in the robot's own frame, the
+    /// trail's style, the series' names, the whole path.
+    fn styles(&self) -> rerun::RecordingStreamResult<()> {
+        let (rec, robot, r) = (self.rec, self.robot, self.r);
+        let body = Ellipses2D::update_fields()
+            .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
+            .with_line_radii([2.5]);
         rec.log_static(
-            e("movers"),
+            self.e("robot"),
+            &match r.tint {
+                Some(c) => body.with_colors([c]),
+                None => body.with_class_ids([class::ROBOT]),
+            },
+        )?;
+        rec.log_static(
+            self.e("robot/sensors"),
+            &LineStrips2D::new(
+                std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])]))
+                    .chain(robot.sensor_angles_deg.iter().take(self.sensors).map(|a| cone(robot, *a))),
+            ),
+        )?;
+        rec.log_static(
+            self.e("robot/trail"),
+            &LineStrips2D::update_fields().with_radii([1.5]).with_colors([r.tint.unwrap_or(TRAIL_COLOR)]),
+        )?;
+        let [red, green, blue, _] = r.tint.unwrap_or(TRAIL_COLOR).to_array();
+        rec.log_static(
+            self.e("robot/path"),
+            &LineStrips2D::new([self.centers.clone()])
+                .with_radii([0.8])
+                .with_colors([Color::from_unmultiplied_rgba(red, green, blue, 70)])
+                .with_draw_order(-5.0),
+        )?;
+        let base = r.label.as_str();
+        rec.log_static(
+            self.e("net"),
+            &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))),
+        )?;
+        rec.log_static(
+            self.e("fitness/cumulative"),
+            &SeriesLines::new()
+                .with_names([format!("{base}: cumulative fitness")])
+                .with_colors([r.tint.unwrap_or_else(|| series_color(base))])
+                .with_widths([2.0]),
+        )
+    }
+
+    /// At every step, the body where it is, labelled with the action it chose (in the world's
+    /// frame: the viewer puts the labels of a transformed entity at its frame's origin).
+    fn body(&self) -> rerun::RecordingStreamResult<()> {
+        let labels: Vec<String> = std::iter::once("start".to_string())
+            .chain(self.r.life.steps.iter().map(|s| match s.decision.wheels {
+                Some([l, r]) => format!("{l:+.2} {r:+.2}"),
+                None => s.decision.action.name().to_string(),
+            }))
+            .collect();
+        self.rec.send_columns(
+            self.e("robot"),
+            [self.all_steps()],
+            Ellipses2D::update_fields()
+                .with_centers(self.centers.clone())
+                .with_labels(labels)
+                .columns_of_unit_batches()?,
+        )
+    }
+
+    /// The heading and the cones moved onto the robot by a transform (the view is y-down, so a
+    /// model heading h is a turn of -h), each cone coloured and widened by its sensor's activation.
+    fn sensors(&self) -> rerun::RecordingStreamResult<()> {
+        let n = self.poses.len();
+        let mut colors = Vec::with_capacity((self.sensors + 1) * n);
+        let mut radii = Vec::with_capacity((self.sensors + 1) * n);
+        for x in self.inputs_per_step() {
+            // The heading's style, then each cone's: a strip's colour and width are per instance.
+            colors.push(ROBOT_COLOR);
+            radii.push(1.5);
+            for a in x.iter().take(self.sensors) {
+                colors.push(activation_color(*a));
+                radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
+            }
+        }
+        let columns = Transform3D::update_fields()
+            .with_many_translation(self.centers.iter().map(|c| [c[0], c[1], 0.0]))
+            .with_many_rotation_axis_angle(
+                self.poses
+                    .iter()
+                    .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
+            )
+            .columns_of_unit_batches()?
+            .chain(
+                LineStrips2D::update_fields()
+                    .with_colors(colors)
+                    .with_radii(radii)
+                    .columns(std::iter::repeat_n(self.sensors + 1, n))?,
+            );
+        self.rec.send_columns(self.e("robot/sensors"), [self.all_steps()], columns)
+    }
+
+    /// The IR inputs at every step (zero at the start).
+    fn inputs_per_step(&self) -> Vec<[f32; 8]> {
+        std::iter::once([0.0; 8]).chain(self.r.life.steps.iter().map(|s| s.inputs)).collect()
+    }
+
+    /// The last positions at every step.
+    fn trail(&self) -> rerun::RecordingStreamResult<()> {
+        let c = &self.centers;
+        let trails = (0..c.len()).map(|i| {
+            LineStrip2D(c[i.saturating_sub(self.r.trail_steps)..=i].iter().map(|p| Vec2D(*p)).collect())
+        });
+        self.rec.send_columns(
+            self.e("robot/trail"),
+            [self.all_steps()],
+            LineStrips2D::update_fields().with_strips(trails).columns_of_unit_batches()?,
+        )
+    }
+
+    /// The IR inputs as bars.
+    fn inputs(&self) -> rerun::RecordingStreamResult<()> {
+        let values = self.inputs_per_step().iter().map(|x| x.to_vec()).collect();
+        self.rec.send_columns(self.e("inputs"), [self.all_steps()], bars(values)?)
+    }
+
+    /// The net: its two sums, its two outputs and the action they choose, one series each, one
+    /// row per step lived.
+    fn net(&self) -> rerun::RecordingStreamResult<()> {
+        let steps = &self.r.life.steps;
+        let net: Vec<f64> = steps
+            .iter()
+            .flat_map(|s| {
+                let d = &s.decision;
+                let y = d.outputs.map(|o| f64::from(u8::from(o)));
+                [f64::from(d.net[0]), f64::from(d.net[1]), y[0], y[1], d.action.index() as f64]
+            })
+            .collect();
+        self.rec.send_columns(
+            self.e("net"),
+            [self.lived_steps()],
+            Scalars::new(net).columns(std::iter::repeat_n(5, steps.len()))?,
+        )
+    }
+
+    /// A series of one value per step lived.
+    fn series(&self, name: &str, values: Vec<f64>) -> rerun::RecordingStreamResult<()> {
+        self.rec.send_columns(
+            self.e(name),
+            [self.lived_steps()],
+            Scalars::new(values).columns_of_unit_batches()?,
+        )
+    }
+
+    /// The score: each step's increment, and the cumulative fitness (over the maximum life, so its
+    /// last value is the life's fitness).
+    fn fitness(&self) -> rerun::RecordingStreamResult<()> {
+        let steps = &self.r.life.steps;
+        self.series("fitness/increment", steps.iter().map(|s| f64::from(s.increment)).collect())?;
+        let max_life = self.r.life.life_steps.max(1) as f64;
+        self.rec.send_columns(
+            self.e("fitness/cumulative"),
+            [self.all_steps()],
+            Scalars::new(std::iter::once(0.0).chain(steps.iter().map(|s| s.cumulative / max_life)))
+                .columns_of_unit_batches()?,
+        )
+    }
+
+    /// Moving obstacles, where they are at each step (they wait for the robot, so each life has
+    /// its own).
+    fn movers(&self) -> rerun::RecordingStreamResult<()> {
+        let movers: Vec<(f32, [f32; 2])> = self
+            .env
+            .obstacles
+            .iter()
+            .filter_map(|o| match o {
+                ObstacleSpec::Circle { center_mm, radius_mm, motion: Some(_), .. } => {
+                    Some((*radius_mm, *center_mm))
+                }
+                _ => None,
+            })
+            .collect();
+        if movers.is_empty() {
+            return Ok(());
+        }
+        let at = std::iter::once(movers.iter().map(|m| m.1).collect::<Vec<_>>())
+            .chain(self.r.life.steps.iter().map(|s| s.movers.clone()));
+        let positions: Vec<[f32; 2]> =
+            at.flat_map(|row| row.into_iter().map(|p| self.f.point(p[0], p[1]))).collect();
+        self.rec.log_static(
+            self.e("movers"),
             &Points2D::update_fields()
                 .with_radii(movers.iter().map(|m| m.0))
                 .with_class_ids([class::OBSTACLE]),
         )?;
-        rec.send_columns(
-            e("movers"),
-            [all_steps],
+        self.rec.send_columns(
+            self.e("movers"),
+            [self.all_steps()],
             Points2D::update_fields()
                 .with_positions(positions)
-                .columns(std::iter::repeat_n(movers.len(), n))?,
-        )?;
+                .columns(std::iter::repeat_n(movers.len(), self.poses.len()))?,
+        )
     }
 
-    // Events, one chunk at the end: the start, each recharge, a kill, the end.
-    let start = r.life.start;
-    let mut events: Vec<(i64, String, &str)> = vec![(
-        0,
-        format!(
+    fn start_event(&self) -> Event {
+        let start = self.r.life.start;
+        let text = format!(
             "{}: start at ({:.0}, {:.0}) mm, heading {:.0} deg",
-            r.title,
+            self.r.title,
             start.x_mm,
             start.y_mm,
             start.heading_rad.to_degrees()
-        ),
-        TextLogLevel::INFO,
-    )];
+        );
+        (0, text, TextLogLevel::INFO)
+    }
 
-    // Modular mode: battery, behaviour, ambient light, floor sensor, and each recharge.
-    if steps.first().is_some_and(|s| s.battery.is_some()) {
+    /// Modular mode: battery, behaviour, ambient light, floor sensor; each recharge an event.
+    fn modular(&self) -> rerun::RecordingStreamResult<Vec<Event>> {
+        let steps = &self.r.life.steps;
+        if steps.first().is_none_or(|s| s.battery.is_none()) {
+            return Ok(Vec::new());
+        }
+        let base = self.r.label.as_str();
         let capacity = steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
-        rec.log_static(
-            e("battery/level"),
+        self.rec.log_static(
+            self.e("battery/level"),
             &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
         )?;
-        rec.log_static(
-            e("battery/homing"),
+        self.rec.log_static(
+            self.e("battery/homing"),
             &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
         )?;
         let of_battery = |pick: fn(&crate::sim::BatteryState) -> f64| -> Vec<f64> {
             steps.iter().map(|s| s.battery.as_ref().map_or(0.0, pick)).collect()
         };
-        series("battery/level", of_battery(|b| b.level as f64))?;
-        series("battery/homing", of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
-        series("battery/followed_light", of_battery(|b| f64::from(u8::from(b.followed_light))))?;
-        series("floor", steps.iter().map(|s| f64::from(s.floor)).collect())?;
-        rec.send_columns(
-            e("light"),
-            [lived_steps()],
+        self.series("battery/level", of_battery(|b| b.level as f64))?;
+        self.series("battery/homing", of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
+        self.series("battery/followed_light", of_battery(|b| f64::from(u8::from(b.followed_light))))?;
+        self.series("floor", steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        self.rec.send_columns(
+            self.e("light"),
+            [self.lived_steps()],
             bars(steps.iter().map(|s| s.light.to_vec()).collect())?,
         )?;
-        for s in steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
-            events.push((
-                s.step as i64,
-                format!(
+        Ok(steps
+            .iter()
+            .filter(|s| s.battery.is_some_and(|b| b.charged))
+            .map(|s| {
+                let text = format!(
                     "{}: recharged at step {} at ({:.0}, {:.0}) mm: battery full ({capacity} steps)",
-                    r.title, s.step, s.pose.x_mm, s.pose.y_mm
-                ),
-                TextLogLevel::INFO,
-            ));
-        }
+                    self.r.title, s.step, s.pose.x_mm, s.pose.y_mm
+                );
+                (s.step as i64, text, TextLogLevel::INFO)
+            })
+            .collect())
     }
 
-    if let Some(last) = steps.last() {
+    /// The end: where and why it was killed (a mark, from that step on), and how the life went.
+    fn end(&self) -> rerun::RecordingStreamResult<Vec<Event>> {
+        let Some(last) = self.r.life.steps.last() else { return Ok(Vec::new()) };
+        let mut events = Vec::new();
+        let title = &self.r.title;
         if let Some(k) = last.kill {
             events.push((
                 last.step as i64,
-                format!("{}: killed at step {} ({})", r.title, last.step, k.name()),
+                format!("{title}: killed at step {} ({})", last.step, k.name()),
                 TextLogLevel::WARN,
             ));
-            // Where it was killed, from that step on: a mark with the cause.
-            rec.send_columns(
-                e("killed"),
+            self.rec.send_columns(
+                self.e("killed"),
                 [TimeColumn::new_sequence("step", [last.step as i64])],
                 Points2D::update_fields()
-                    .with_positions([f.point(last.pose.x_mm, last.pose.y_mm)])
-                    .with_radii([robot.radius_mm * 0.6])
+                    .with_positions([self.f.point(last.pose.x_mm, last.pose.y_mm)])
+                    .with_radii([self.robot.radius_mm * 0.6])
                     .with_colors([KILL_COLOR])
                     .with_labels([format!("killed: {}", k.name())])
                     .columns_of_unit_batches()?,
             )?;
         }
-        let o = &r.life.outcome;
-        events.push((
-            last.step as i64,
-            format!(
-                "{}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
-                r.title,
-                o.steps_lived,
-                o.fitness,
-                o.collisions,
-                o.charges,
-                o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
-            ),
-            TextLogLevel::INFO,
-        ));
+        let o = &self.r.life.outcome;
+        let text = format!(
+            "{title}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
+            o.steps_lived,
+            o.fitness,
+            o.collisions,
+            o.charges,
+            o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+        );
+        events.push((last.step as i64, text, TextLogLevel::INFO));
+        Ok(events)
     }
-    rec.send_columns(
-        e("events"),
-        [TimeColumn::new_sequence("step", events.iter().map(|ev| ev.0))],
-        TextLog::update_fields()
-            .with_many_text(events.iter().map(|ev| ev.1.clone()))
-            .with_many_level(events.iter().map(|ev| ev.2))
-            .columns_of_unit_batches()?,
-    )?;
-    Ok(())
+
+    /// The events, one chunk: the start, each recharge, a kill, the end.
+    fn events(&self, events: &[Event]) -> rerun::RecordingStreamResult<()> {
+        self.rec.send_columns(
+            self.e("events"),
+            [TimeColumn::new_sequence("step", events.iter().map(|ev| ev.0))],
+            TextLog::update_fields()
+                .with_many_text(events.iter().map(|ev| ev.1.clone()))
+                .with_many_level(events.iter().map(|ev| ev.2))
+                .columns_of_unit_batches()?,
+        )
+    }
+}
+
+/// Per-step bar charts of a set of values each.
+fn bars(
+    values: Vec<Vec<f32>>,
+) -> rerun::RecordingStreamResult<impl Iterator<Item = rerun::SerializedComponentColumn>> {
+    Ok(BarChart::update_fields()
+        .with_many_values(values.into_iter().map(|v| TensorData::from(rerun::datatypes::TensorData::from(v))))
+        .columns_of_unit_batches()?)
 }

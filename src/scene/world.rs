@@ -3,7 +3,7 @@
 use rerun::{LineStrips2D, Points2D, RecordingStream};
 
 use super::style::{Flip, class};
-use crate::spec::{EnvironmentSpec, ObstacleMotion, ObstacleSpec};
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
 
 /// The entity path of `what` under a world's `prefix` (`""`: the recording's only world).
 pub fn under(prefix: &str, what: &str) -> String {
@@ -24,65 +24,7 @@ pub fn log_world(
         e("walls"),
         &LineStrips2D::new([border]).with_radii([3.0]).with_class_ids([class::WALL]).with_show_labels(false),
     )?;
-    let mut centers = Vec::new();
-    let mut radii = Vec::new();
-    let mut polygons = Vec::new();
-    // A moving circle's track, faint: the circle itself is drawn where it is, by each replay.
-    let mut tracks = Vec::new();
-    for o in &env.obstacles {
-        match o {
-            ObstacleSpec::Circle { center_mm, motion: Some(m), .. } => {
-                let points: Vec<[f32; 2]> = match m {
-                    ObstacleMotion::Segment { to_mm, .. } => vec![*center_mm, *to_mm],
-                    ObstacleMotion::Orbit { around_mm, .. } => {
-                        let r = ((center_mm[0] - around_mm[0]).powi(2)
-                            + (center_mm[1] - around_mm[1]).powi(2))
-                        .sqrt();
-                        (0..=48)
-                            .map(|k| m.position(*center_mm, r * std::f32::consts::TAU * k as f32 / 48.0))
-                            .collect()
-                    }
-                };
-                tracks.push(points.into_iter().map(|p| f.point(p[0], p[1])).collect::<Vec<_>>());
-            }
-            ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
-                centers.push(f.point(center_mm[0], center_mm[1]));
-                radii.push(*radius_mm);
-            }
-            ObstacleSpec::Polygon { points_mm, .. } => {
-                let mut strip: Vec<[f32; 2]> = points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
-                strip.push(strip[0]);
-                polygons.push(strip);
-            }
-        }
-    }
-    if !centers.is_empty() {
-        rec.log_static(
-            e("obstacles/circles"),
-            &Points2D::new(centers)
-                .with_radii(radii)
-                .with_class_ids([class::OBSTACLE])
-                .with_show_labels(false),
-        )?;
-    }
-    if !polygons.is_empty() {
-        rec.log_static(
-            e("obstacles/polygons"),
-            &LineStrips2D::new(polygons)
-                .with_radii([2.0])
-                .with_class_ids([class::OBSTACLE])
-                .with_show_labels(false),
-        )?;
-    }
-    if !tracks.is_empty() {
-        rec.log_static(
-            e("obstacles/tracks"),
-            &LineStrips2D::new(tracks)
-                .with_radii([1.0])
-                .with_colors([rerun::Color::from_unmultiplied_rgba(120, 120, 140, 90)])
-                .with_draw_order(-8.0),
-        )?;
-    }
+    Obstacles::of(env, f).log(rec, &e)?;
     if let Some(c) = &env.charging_area {
         rec.log_static(
             e("charging_area"),
@@ -103,4 +45,68 @@ pub fn log_world(
         )?;
     }
     Ok(())
+}
+
+/// An environment's obstacles in viewer coordinates, by how each is drawn.
+#[derive(Default)]
+struct Obstacles {
+    centers: Vec<[f32; 2]>,
+    radii: Vec<f32>,
+    polygons: Vec<Vec<[f32; 2]>>,
+    /// A moving circle's track, faint: the circle itself is drawn where it is, by each replay.
+    tracks: Vec<Vec<[f32; 2]>>,
+}
+
+impl Obstacles {
+    fn of(env: &EnvironmentSpec, f: Flip) -> Self {
+        let mut o = Obstacles::default();
+        for spec in &env.obstacles {
+            match spec {
+                ObstacleSpec::Circle { center_mm, motion: Some(m), .. } => {
+                    o.tracks.push(m.track(*center_mm, 48).into_iter().map(|p| f.point(p[0], p[1])).collect());
+                }
+                ObstacleSpec::Circle { center_mm, radius_mm, .. } => {
+                    o.centers.push(f.point(center_mm[0], center_mm[1]));
+                    o.radii.push(*radius_mm);
+                }
+                ObstacleSpec::Polygon { points_mm, .. } => {
+                    let mut strip: Vec<[f32; 2]> = points_mm.iter().map(|p| f.point(p[0], p[1])).collect();
+                    strip.push(strip[0]);
+                    o.polygons.push(strip);
+                }
+            }
+        }
+        o
+    }
+
+    fn log(self, rec: &RecordingStream, e: &dyn Fn(&str) -> String) -> rerun::RecordingStreamResult<()> {
+        if !self.centers.is_empty() {
+            rec.log_static(
+                e("obstacles/circles"),
+                &Points2D::new(self.centers)
+                    .with_radii(self.radii)
+                    .with_class_ids([class::OBSTACLE])
+                    .with_show_labels(false),
+            )?;
+        }
+        if !self.polygons.is_empty() {
+            rec.log_static(
+                e("obstacles/polygons"),
+                &LineStrips2D::new(self.polygons)
+                    .with_radii([2.0])
+                    .with_class_ids([class::OBSTACLE])
+                    .with_show_labels(false),
+            )?;
+        }
+        if !self.tracks.is_empty() {
+            rec.log_static(
+                e("obstacles/tracks"),
+                &LineStrips2D::new(self.tracks)
+                    .with_radii([1.0])
+                    .with_colors([rerun::Color::from_unmultiplied_rgba(120, 120, 140, 90)])
+                    .with_draw_order(-8.0),
+            )?;
+        }
+        Ok(())
+    }
 }

@@ -32,70 +32,14 @@ impl SamTable {
     }
 
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
-        let err = |line: usize, message: String| InputError::Line { file: origin.into(), line, message };
-        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
-        // What was expected is only put into words when it is missing (a table has thousands of
-        // rows, and every process reads the built-in ones).
-        let mut next_nonempty = |what: &dyn Fn() -> String| -> Result<(usize, &str), InputError> {
-            for (n, l) in lines.by_ref() {
-                if !l.is_empty() {
-                    return Ok((n, l));
-                }
-            }
-            Err(InputError::Line {
-                file: origin.into(),
-                line: text.lines().count(),
-                message: format!("file ends early: expected {}", what()),
-            })
-        };
-
-        let (n, header) =
-            next_nonempty(&|| "the header `nsensors nangles ndistances initdist interval`".to_string())?;
-        let fields: Vec<&str> = header.split_whitespace().collect();
-        if fields.len() != 5 {
-            return Err(err(
-                n,
-                format!(
-                    "header has {} fields: expected 5, `nsensors nangles ndistances initdist interval`",
-                    fields.len()
-                ),
-            ));
-        }
-        let int = |s: &str, name: &str| -> Result<usize, InputError> {
-            s.parse::<usize>().ok().filter(|v| (1..=MAX_DIM).contains(v)).ok_or_else(|| {
-                err(n, format!("header field {name} is `{s}`: expected an integer 1..{MAX_DIM}"))
-            })
-        };
-        let nsensors = int(fields[0], "nsensors")?;
-        let nangles = int(fields[1], "nangles")?;
-        let ndistances = int(fields[2], "ndistances")?;
-        let num = |s: &str, name: &str, positive: bool| -> Result<f32, InputError> {
-            s.parse::<f32>()
-                .ok()
-                .filter(|v| v.is_finite() && *v >= 0.0 && (!positive || *v > 0.0) && *v <= 1.0e6)
-                .ok_or_else(|| {
-                    let want = if positive {
-                        "a finite number of mm above 0"
-                    } else {
-                        "a finite number of mm, 0 or more"
-                    };
-                    err(n, format!("header field {name} is `{s}`: expected {want}"))
-                })
-        };
-        let init_dist_mm = num(fields[3], "initdist", false)?;
-        let interval_mm = num(fields[4], "interval", true)?;
-        let cells = nsensors
-            .checked_mul(nangles)
-            .and_then(|c| c.checked_mul(ndistances))
-            .filter(|c| *c <= MAX_CELLS)
-            .ok_or_else(|| {
-                err(n, format!("a table of {nsensors}x{nangles}x{ndistances} values is too large"))
-            })?;
-
-        let mut raw = Vec::with_capacity(cells);
+        let mut lines = Lines { lines: text.lines().enumerate(), origin, count: text.lines().count() };
+        let (n, header) = lines
+            .next_nonempty(&|| "the header `nsensors nangles ndistances initdist interval`".to_string())?;
+        let h = Header::parse(n, header, origin)?;
+        let mut raw = Vec::with_capacity(h.cells);
         let mut warnings = Vec::new();
-        for k in 0..ndistances {
-            let (n, turn) = next_nonempty(&|| format!("`TURN {k}`"))?;
+        for k in 0..h.ndistances {
+            let (n, turn) = lines.next_nonempty(&|| format!("`TURN {k}`"))?;
             let parts: Vec<&str> = turn.split_whitespace().collect();
             let label = match parts[..] {
                 ["TURN", label] => label.parse::<usize>().ok(),
@@ -106,40 +50,26 @@ impl SamTable {
                 Some(label) => warnings.push(format!(
                     "{origin}, line {n}: block {k} is labelled `TURN {label}`; read as TURN {k} by its position"
                 )),
-                None => return Err(err(n, format!("found `{turn}`: expected `TURN {k}`"))),
+                None => return Err(line_error(origin, n, format!("found `{turn}`: expected `TURN {k}`"))),
             }
-            for a in 0..nangles {
-                let (n, row) = next_nonempty(&|| format!("angle row {a} of TURN {k}"))?;
-                let before = raw.len();
-                for v in row.split_ascii_whitespace() {
-                    let value = v.parse::<u16>().ok().filter(|v| *v <= RAW_MAX).ok_or_else(|| {
-                        err(
-                            n,
-                            format!(
-                                "value `{v}` in TURN {k}, angle row {a}: expected an integer 0..{RAW_MAX}"
-                            ),
-                        )
-                    })?;
-                    raw.push(value);
-                }
-                if raw.len() - before != nsensors {
-                    return Err(err(
-                        n,
-                        format!(
-                            "TURN {k}, angle row {a} has {} values: expected {nsensors} (one per sensor)",
-                            raw.len() - before
-                        ),
-                    ));
-                }
+            for a in 0..h.nangles {
+                let (n, row) = lines.next_nonempty(&|| format!("angle row {a} of TURN {k}"))?;
+                read_row(row, n, origin, (k, a), h.nsensors, &mut raw)?;
             }
         }
-        let (n, end) = next_nonempty(&|| "`END`".to_string())?;
+        let (n, end) = lines.next_nonempty(&|| "`END`".to_string())?;
         if end != "END" {
-            return Err(err(n, format!("found `{end}`: expected `END` after {ndistances} TURN blocks")));
+            let message = format!("found `{end}`: expected `END` after {} TURN blocks", h.ndistances);
+            return Err(line_error(origin, n, message));
         }
-        if let Ok((n, extra)) = next_nonempty(&String::new) {
-            return Err(err(n, format!("found `{extra}` after `END`: expected the end of the file")));
+        if let Ok((n, extra)) = lines.next_nonempty(&String::new) {
+            return Err(line_error(
+                origin,
+                n,
+                format!("found `{extra}` after `END`: expected the end of the file"),
+            ));
         }
+        let Header { nsensors, nangles, ndistances, init_dist_mm, interval_mm, .. } = h;
         Ok(SamTable { nsensors, nangles, ndistances, init_dist_mm, interval_mm, raw, warnings })
     }
 
@@ -162,6 +92,121 @@ impl SamTable {
         s.push_str("END\n");
         s
     }
+}
+
+fn line_error(origin: &str, line: usize, message: String) -> InputError {
+    InputError::Line { file: origin.into(), line, message }
+}
+
+/// A `.sam` file's lines, numbered from 1 and trimmed, read past the empty ones.
+struct Lines<'a> {
+    lines: std::iter::Enumerate<std::str::Lines<'a>>,
+    origin: &'a str,
+    count: usize,
+}
+
+impl<'a> Lines<'a> {
+    /// The next line with something on it; what was expected is put into words only when it is
+    /// missing (a table has thousands of rows, and every process reads the built-in ones).
+    fn next_nonempty(&mut self, what: &dyn Fn() -> String) -> Result<(usize, &'a str), InputError> {
+        for (i, l) in self.lines.by_ref() {
+            let l = l.trim();
+            if !l.is_empty() {
+                return Ok((i + 1, l));
+            }
+        }
+        Err(line_error(self.origin, self.count, format!("file ends early: expected {}", what())))
+    }
+}
+
+/// A `.sam` file's header: `nsensors nangles ndistances initdist interval`.
+struct Header {
+    nsensors: usize,
+    nangles: usize,
+    ndistances: usize,
+    init_dist_mm: f32,
+    interval_mm: f32,
+    /// The values the table holds.
+    cells: usize,
+}
+
+impl Header {
+    fn parse(n: usize, header: &str, origin: &str) -> Result<Header, InputError> {
+        let err = |message: String| line_error(origin, n, message);
+        let fields: Vec<&str> = header.split_whitespace().collect();
+        if fields.len() != 5 {
+            return Err(err(format!(
+                "header has {} fields: expected 5, `nsensors nangles ndistances initdist interval`",
+                fields.len()
+            )));
+        }
+        let int = |s: &str, name: &str| -> Result<usize, InputError> {
+            s.parse::<usize>()
+                .ok()
+                .filter(|v| (1..=MAX_DIM).contains(v))
+                .ok_or_else(|| err(format!("header field {name} is `{s}`: expected an integer 1..{MAX_DIM}")))
+        };
+        let num = |s: &str, name: &str, positive: bool| -> Result<f32, InputError> {
+            s.parse::<f32>()
+                .ok()
+                .filter(|v| v.is_finite() && *v >= 0.0 && (!positive || *v > 0.0) && *v <= 1.0e6)
+                .ok_or_else(|| {
+                    let want = if positive {
+                        "a finite number of mm above 0"
+                    } else {
+                        "a finite number of mm, 0 or more"
+                    };
+                    err(format!("header field {name} is `{s}`: expected {want}"))
+                })
+        };
+        let (nsensors, nangles, ndistances) =
+            (int(fields[0], "nsensors")?, int(fields[1], "nangles")?, int(fields[2], "ndistances")?);
+        let cells = nsensors
+            .checked_mul(nangles)
+            .and_then(|c| c.checked_mul(ndistances))
+            .filter(|c| *c <= MAX_CELLS)
+            .ok_or_else(|| {
+                err(format!("a table of {nsensors}x{nangles}x{ndistances} values is too large"))
+            })?;
+        Ok(Header {
+            nsensors,
+            nangles,
+            ndistances,
+            init_dist_mm: num(fields[3], "initdist", false)?,
+            interval_mm: num(fields[4], "interval", true)?,
+            cells,
+        })
+    }
+}
+
+/// An angle row of block `k` (`at` = (k, angle)), line `n`: `nsensors` values 0..RAW_MAX, onto `raw`.
+fn read_row(
+    row: &str,
+    n: usize,
+    origin: &str,
+    (k, a): (usize, usize),
+    nsensors: usize,
+    raw: &mut Vec<u16>,
+) -> Result<(), InputError> {
+    let before = raw.len();
+    for v in row.split_ascii_whitespace() {
+        let value = v.parse::<u16>().ok().filter(|v| *v <= RAW_MAX).ok_or_else(|| {
+            line_error(
+                origin,
+                n,
+                format!("value `{v}` in TURN {k}, angle row {a}: expected an integer 0..{RAW_MAX}"),
+            )
+        })?;
+        raw.push(value);
+    }
+    if raw.len() - before != nsensors {
+        let message = format!(
+            "TURN {k}, angle row {a} has {} values: expected {nsensors} (one per sensor)",
+            raw.len() - before
+        );
+        return Err(line_error(origin, n, message));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -89,6 +89,23 @@ impl ObstacleMotion {
         }
     }
 
+    /// The length of one whole cycle of the track from `start`: there and back along a segment,
+    /// once round an orbit.
+    pub fn cycle_mm(&self, start: [f32; 2]) -> f32 {
+        let to = |p: [f32; 2]| ((p[0] - start[0]).powi(2) + (p[1] - start[1]).powi(2)).sqrt();
+        match *self {
+            ObstacleMotion::Segment { to_mm, .. } => 2.0 * to(to_mm),
+            ObstacleMotion::Orbit { around_mm, .. } => std::f32::consts::TAU * to(around_mm),
+        }
+    }
+
+    /// `points + 1` centres evenly along one cycle of the track from `start`, both ends included:
+    /// what the world views and the figures draw the track with.
+    pub fn track(&self, start: [f32; 2], points: usize) -> Vec<[f32; 2]> {
+        let cycle = self.cycle_mm(start);
+        (0..=points).map(|k| self.position(start, cycle * k as f32 / points.max(1) as f32)).collect()
+    }
+
     pub fn speed_mm_per_s(&self) -> f32 {
         match *self {
             ObstacleMotion::Segment { speed_mm_per_s, .. } | ObstacleMotion::Orbit { speed_mm_per_s, .. } => {
@@ -191,57 +208,7 @@ impl EnvironmentSpec {
             p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1])
         };
         for (i, o) in self.obstacles.iter().enumerate() {
-            match o {
-                ObstacleSpec::Circle { center_mm, radius_mm, motion, .. } => {
-                    if !inside(*center_mm) {
-                        return Err(bad(
-                            format!("obstacles[{i}].center_mm"),
-                            &format!("a point inside the arena (0..{w}, 0..{h})"),
-                        ));
-                    }
-                    if !(radius_mm.is_finite() && *radius_mm > 0.0 && *radius_mm <= w.max(h)) {
-                        return Err(bad(format!("obstacles[{i}].radius_mm"), "a finite radius above 0"));
-                    }
-                    if let Some(m) = motion {
-                        let speed = m.speed_mm_per_s();
-                        if !(speed.is_finite() && speed > 0.0 && speed <= 10_000.0) {
-                            return Err(bad(
-                                format!("obstacles[{i}].motion.speed_mm_per_s"),
-                                "a speed above 0 and at most 10000 mm/s",
-                            ));
-                        }
-                        let point = match m {
-                            ObstacleMotion::Segment { to_mm, .. } => ("to_mm", *to_mm),
-                            ObstacleMotion::Orbit { around_mm, .. } => ("around_mm", *around_mm),
-                        };
-                        if !inside(point.1) || point.1 == *center_mm {
-                            return Err(bad(
-                                format!("obstacles[{i}].motion.{}", point.0),
-                                &format!(
-                                    "a point inside the arena (0..{w}, 0..{h}), not the circle's centre"
-                                ),
-                            ));
-                        }
-                    }
-                }
-                ObstacleSpec::Polygon { points_mm, .. } => {
-                    if points_mm.len() < 3 || points_mm.len() > 1024 {
-                        return Err(bad(format!("obstacles[{i}].points_mm"), "3 to 1024 vertices"));
-                    }
-                    if let Some(j) = points_mm.iter().position(|p| !inside(*p)) {
-                        return Err(bad(
-                            format!("obstacles[{i}].points_mm[{j}]"),
-                            &format!("a point inside the arena (0..{w}, 0..{h})"),
-                        ));
-                    }
-                    if !is_convex(points_mm) {
-                        return Err(bad(
-                            format!("obstacles[{i}].points_mm"),
-                            "the vertices of a convex polygon with non-zero area, in order",
-                        ));
-                    }
-                }
-            }
+            self.check_obstacle(i, o, origin)?;
         }
         if let Some(l) = &self.lamp
             && !inside(l.position_mm)
@@ -257,6 +224,74 @@ impl EnvironmentSpec {
             }
         }
         Ok(())
+    }
+
+    /// Obstacle `i`: inside the arena; a circle of a finite radius, moving (if it moves) at a
+    /// sensible speed to a point inside the arena; a polygon convex and of 3 to 1024 vertices.
+    fn check_obstacle(&self, i: usize, o: &ObstacleSpec, origin: &str) -> Result<(), InputError> {
+        let bad = |field: String, expected: &str| InputError::Field {
+            file: origin.into(),
+            field,
+            expected: expected.into(),
+        };
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        let inside = |p: [f32; 2]| self.inside(p);
+        match o {
+            ObstacleSpec::Circle { center_mm, radius_mm, motion, .. } => {
+                if !inside(*center_mm) {
+                    return Err(bad(
+                        format!("obstacles[{i}].center_mm"),
+                        &format!("a point inside the arena (0..{w}, 0..{h})"),
+                    ));
+                }
+                if !(radius_mm.is_finite() && *radius_mm > 0.0 && *radius_mm <= w.max(h)) {
+                    return Err(bad(format!("obstacles[{i}].radius_mm"), "a finite radius above 0"));
+                }
+                if let Some(m) = motion {
+                    let speed = m.speed_mm_per_s();
+                    if !(speed.is_finite() && speed > 0.0 && speed <= 10_000.0) {
+                        return Err(bad(
+                            format!("obstacles[{i}].motion.speed_mm_per_s"),
+                            "a speed above 0 and at most 10000 mm/s",
+                        ));
+                    }
+                    let point = match m {
+                        ObstacleMotion::Segment { to_mm, .. } => ("to_mm", *to_mm),
+                        ObstacleMotion::Orbit { around_mm, .. } => ("around_mm", *around_mm),
+                    };
+                    if !inside(point.1) || point.1 == *center_mm {
+                        return Err(bad(
+                            format!("obstacles[{i}].motion.{}", point.0),
+                            &format!("a point inside the arena (0..{w}, 0..{h}), not the circle's centre"),
+                        ));
+                    }
+                }
+            }
+            ObstacleSpec::Polygon { points_mm, .. } => {
+                if points_mm.len() < 3 || points_mm.len() > 1024 {
+                    return Err(bad(format!("obstacles[{i}].points_mm"), "3 to 1024 vertices"));
+                }
+                if let Some(j) = points_mm.iter().position(|p| !inside(*p)) {
+                    return Err(bad(
+                        format!("obstacles[{i}].points_mm[{j}]"),
+                        &format!("a point inside the arena (0..{w}, 0..{h})"),
+                    ));
+                }
+                if !is_convex(points_mm) {
+                    return Err(bad(
+                        format!("obstacles[{i}].points_mm"),
+                        "the vertices of a convex polygon with non-zero area, in order",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A finite point within the arena, its walls included.
+    fn inside(&self, p: [f32; 2]) -> bool {
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1])
     }
 
     pub fn lamp_position(&self) -> Option<Point2<f32>> {

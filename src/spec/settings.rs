@@ -567,263 +567,17 @@ impl Settings {
         toml::from_str(text).map_err(|e| InputError::toml(origin, &e))
     }
 
-    /// Every range serde cannot check.
+    /// Every range serde cannot check, section by section; an error names `origin`.
     pub fn validate(&self, origin: &str) -> Result<(), InputError> {
-        let field = |name: &str, expected: &str| InputError::Field {
-            file: origin.into(),
-            field: name.into(),
-            expected: expected.into(),
-        };
-        let positive = |name: &str, v: f32, max: f32| -> Result<(), InputError> {
-            if v.is_finite() && v > 0.0 && v <= max {
-                Ok(())
-            } else {
-                Err(field(name, &format!("a finite number above 0 and at most {max}, not {v}")))
-            }
-        };
-        let prob = |name: &str, v: f32| -> Result<(), InputError> {
-            if (0.0..=1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(field(name, &format!("a probability in 0..1, not {v}")))
-            }
-        };
-        if !is_valid_name(&self.name) {
-            return Err(field(
-                "name",
-                &format!(
-                    "a name of 1 to 64 letters, digits, '.', '-' or '_' that does not start with '.' or '-' (it \
-                     names the output folder and the recording), not `{}`",
-                    self.name
-                ),
-            ));
-        }
-        let r = &self.robot;
-        positive("robot.radius_mm", r.radius_mm, 1.0e4)?;
-        positive("robot.wheel_base_mm", r.wheel_base_mm, 1.0e4)?;
-        positive("robot.v_max_mm_per_s", r.v_max_mm_per_s, 1.0e5)?;
-        positive("robot.step_secs", r.step_secs, 100.0)?;
-        positive("robot.sensor_range_mm", r.sensor_range_mm, 1.0e4)?;
-        if r.v_max_mm_per_s * r.step_secs >= r.radius_mm {
-            return Err(field(
-                "robot.v_max_mm_per_s",
-                "a speed that moves the robot less than its radius per step (so it cannot pass through walls)",
-            ));
-        }
-        if r.sensor_angles_deg.iter().any(|a| !a.is_finite()) {
-            return Err(field(
-                "robot.sensor_angles_deg",
-                &format!("8 finite angles in degrees, not {:?}", r.sensor_angles_deg),
-            ));
-        }
-        let s = &self.sensors;
-        if s.used.is_empty()
-            || s.used.iter().any(|&i| i >= NUM_SENSORS)
-            || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))
-        {
-            return Err(field(
-                "sensors.used",
-                &format!("a list of distinct sensor numbers 0..7, at least one, not {:?}", s.used),
-            ));
-        }
-        if !(s.noise_amplitude.is_finite() && (0.0..=1.0).contains(&s.noise_amplitude)) {
-            return Err(field(
-                "sensors.noise_amplitude",
-                &format!("a number in 0..1, not {}", s.noise_amplitude),
-            ));
-        }
-        let c = &self.controller;
-        if !c.threshold.is_finite() {
-            return Err(field("controller.threshold", &format!("a finite number, not {}", c.threshold)));
-        }
-        if c.hidden_units > 64 {
-            return Err(field(
-                "controller.hidden_units",
-                &format!("a number of hidden units 0..64, not {}", c.hidden_units),
-            ));
-        }
-        if c.recurrent == Recurrence::Hidden && c.hidden_units == 0 {
-            return Err(field(
-                "controller.recurrent",
-                "\"none\" or \"output\" without a hidden layer: \"hidden\" needs controller.hidden_units above 0",
-            ));
-        }
-        if self.ga.lifetime_learning && !c.is_perceptron() {
-            return Err(field(
-                "ga.lifetime_learning",
-                "false with this controller: lifetime learning changes the paper's perceptron only \
-                 (controller.hidden_units = 0, recurrent = \"none\", motors = \"actions\")",
-            ));
-        }
-        let k = &self.kill;
-        if !(1..=10_000).contains(&k.window_steps) {
-            return Err(field(
-                "kill.window_steps",
-                &format!("a number of steps 1..10000, not {}", k.window_steps),
-            ));
-        }
-        positive("kill.cell_size_mm", k.cell_size_mm, 1.0e5)?;
-        if k.oscillation_min_switches >= k.window_steps {
-            return Err(field(
-                "kill.oscillation_min_switches",
-                &format!(
-                    "fewer switches than kill.window_steps ({}), not {}",
-                    k.window_steps, k.oscillation_min_switches
-                ),
-            ));
-        }
-        let g = &self.ga;
-        if !(1..=100_000).contains(&g.population) {
-            return Err(field(
-                "ga.population",
-                &format!("a population size 1..100000, not {}", g.population),
-            ));
-        }
-        if g.generations > 1_000_000 {
-            return Err(field(
-                "ga.generations",
-                &format!("a number of generations 0..1000000, not {}", g.generations),
-            ));
-        }
-        if !(1..=1_000_000).contains(&g.life_steps) {
-            return Err(field(
-                "ga.life_steps",
-                &format!("a number of steps 1..1000000, not {}", g.life_steps),
-            ));
-        }
-        if g.init_levels == 0 {
-            return Err(field("ga.init_levels", "an integer above 0"));
-        }
-        positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
-        if g.elitism >= g.population {
-            return Err(field(
-                "ga.elitism",
-                &format!("fewer elites than the population size ({}), not {}", g.population, g.elitism),
-            ));
-        }
-        if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
-            return Err(field("ga.truncation", &format!("a fraction in (0, 1], not {}", g.truncation)));
-        }
-        prob("ga.crossover_probability", g.crossover_probability)?;
-        prob("ga.mutation_probability", g.mutation_probability)?;
-        if !(g.eir_extension.is_finite() && (0.0..=10.0).contains(&g.eir_extension)) {
-            return Err(field("ga.eir_extension", &format!("a number in 0..10, not {}", g.eir_extension)));
-        }
-        if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
-            return Err(field(
-                "ga.reset_min",
-                &format!(
-                    "finite bounds with ga.reset_min < ga.reset_max, not {} and {}",
-                    g.reset_min, g.reset_max
-                ),
-            ));
-        }
-        positive("ga.creep_step", g.creep_step, 1.0e6)?;
-        if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
-            return Err(field(
-                "ga.learning_rate",
-                &format!("a finite rate, 0 or more, not {}", g.learning_rate),
-            ));
-        }
-        if !(1..=100_000).contains(&g.final_candidates) {
-            return Err(field(
-                "ga.final_candidates",
-                "a number of candidates 1..100000 (at most the population are tested)",
-            ));
-        }
-        if g.final_test_lives > MAX_TEST_LIVES {
-            return Err(field(
-                "ga.final_test_lives",
-                &format!("a number of lives 0..{MAX_TEST_LIVES}, not {}", g.final_test_lives),
-            ));
-        }
-        let genes = g.bred_len().saturating_mul(self.controller.genome_len());
-        if genes > MAX_POPULATION_GENES {
-            return Err(field(
-                "ga.population",
-                &format!(
-                    "a population whose genomes hold at most {MAX_POPULATION_GENES} genes in all: {} genomes of {} \
-                     genes is {genes}",
-                    g.bred_len(),
-                    self.controller.genome_len()
-                ),
-            ));
-        }
-        if g.algorithm == Algorithm::Nsga2 && g.population > MAX_NSGA2_POPULATION {
-            return Err(field(
-                "ga.population",
-                &format!(
-                    "at most {MAX_NSGA2_POPULATION} under NSGA-II, whose sorting compares every pair of its \
-                     2 x population individuals, not {}",
-                    g.population
-                ),
-            ));
-        }
-        if !(1..=100_000_000).contains(&g.start_pose_attempts) {
-            return Err(field(
-                "ga.start_pose_attempts",
-                &format!("a number 1..100000000, not {}", g.start_pose_attempts),
-            ));
-        }
-        if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
-            return Err(field(
-                "ga.start_clearance_mm",
-                &format!("a finite clearance, 0 or more, not {}", g.start_clearance_mm),
-            ));
-        }
-        prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
-        if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
-            let len = self.controller.genome_len();
-            if genes.len() != len || genes.iter().any(|v| !v.is_finite()) {
-                return Err(field(
-                    "ga.seed_genome",
-                    &format!("{len} finite genes for the controller, or a genome file's path"),
-                ));
-            }
-        }
-        if g.algorithm == Algorithm::Nsga2
-            && (!(2..=4).contains(&g.objectives.len())
-                || (1..g.objectives.len()).any(|i| g.objectives[..i].contains(&g.objectives[i])))
-        {
-            return Err(field(
-                "ga.objectives",
-                "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
-            ));
-        }
-        let m = &self.modular;
-        if !(1..=1_000_000).contains(&m.battery_steps) {
-            return Err(field(
-                "modular.battery_steps",
-                &format!("a battery of 1..1000000 steps, not {}", m.battery_steps),
-            ));
-        }
-        if !(m.low_fraction.is_finite() && (0.0..1.0).contains(&m.low_fraction)) {
-            return Err(field(
-                "modular.low_fraction",
-                &format!("a fraction of the battery in [0, 1), not {}", m.low_fraction),
-            ));
-        }
-        for (name, v) in [
-            ("modular.obstacle_threshold", m.obstacle_threshold),
-            ("modular.light_threshold", m.light_threshold),
-        ] {
-            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err(field(name, &format!("an activation in 0..1, not {v}")));
-            }
-        }
-        if !(m.follow_dead_zone_deg.is_finite() && (0.0..=180.0).contains(&m.follow_dead_zone_deg)) {
-            return Err(field(
-                "modular.follow_dead_zone_deg",
-                &format!("an angle in 0..180 degrees, not {}", m.follow_dead_zone_deg),
-            ));
-        }
-        if m.avoid_persistence_steps > 10_000 {
-            return Err(field(
-                "modular.avoid_persistence_steps",
-                &format!("a number of steps 0..10000, not {}", m.avoid_persistence_steps),
-            ));
-        }
-        Ok(())
+        let ck = Check { origin };
+        check_name(&ck, self)?;
+        check_robot(&ck, self)?;
+        check_sensors(&ck, self)?;
+        check_controller(&ck, self)?;
+        check_kill(&ck, self)?;
+        check_ga(&ck, self)?;
+        check_ga_operators(&ck, self)?;
+        check_modular(&ck, self)
     }
 
     pub fn is_modular(&self) -> bool {
@@ -864,6 +618,298 @@ impl Settings {
             Err(e) => format!("# settings could not be written: {e}\n"),
         }
     }
+}
+
+/// What the checks of one settings layer share: where the settings came from, for the errors.
+struct Check<'a> {
+    origin: &'a str,
+}
+
+impl Check<'_> {
+    fn field(&self, name: &str, expected: &str) -> InputError {
+        InputError::Field { file: self.origin.into(), field: name.into(), expected: expected.into() }
+    }
+
+    fn positive(&self, name: &str, v: f32, max: f32) -> Result<(), InputError> {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(())
+        } else {
+            Err(self.field(name, &format!("a finite number above 0 and at most {max}, not {v}")))
+        }
+    }
+
+    fn prob(&self, name: &str, v: f32) -> Result<(), InputError> {
+        if (0.0..=1.0).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.field(name, &format!("a probability in 0..1, not {v}")))
+        }
+    }
+}
+
+/// The run's name can name its folder and its recording.
+fn check_name(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    if !is_valid_name(&settings.name) {
+        return Err(ck.field(
+            "name",
+            &format!(
+                "a name of 1 to 64 letters, digits, '.', '-' or '_' that does not start with '.' or '-' (it \
+                 names the output folder and the recording), not `{}`",
+                settings.name
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The body, its speed and its sensors' directions.
+fn check_robot(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let r = &settings.robot;
+    ck.positive("robot.radius_mm", r.radius_mm, 1.0e4)?;
+    ck.positive("robot.wheel_base_mm", r.wheel_base_mm, 1.0e4)?;
+    ck.positive("robot.v_max_mm_per_s", r.v_max_mm_per_s, 1.0e5)?;
+    ck.positive("robot.step_secs", r.step_secs, 100.0)?;
+    ck.positive("robot.sensor_range_mm", r.sensor_range_mm, 1.0e4)?;
+    if r.v_max_mm_per_s * r.step_secs >= r.radius_mm {
+        return Err(ck.field(
+            "robot.v_max_mm_per_s",
+            "a speed that moves the robot less than its radius per step (so it cannot pass through walls)",
+        ));
+    }
+    if r.sensor_angles_deg.iter().any(|a| !a.is_finite()) {
+        return Err(ck.field(
+            "robot.sensor_angles_deg",
+            &format!("8 finite angles in degrees, not {:?}", r.sensor_angles_deg),
+        ));
+    }
+    Ok(())
+}
+
+/// The sensors that feed the net, and their noise.
+fn check_sensors(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let s = &settings.sensors;
+    if s.used.is_empty()
+        || s.used.iter().any(|&i| i >= NUM_SENSORS)
+        || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))
+    {
+        return Err(ck.field(
+            "sensors.used",
+            &format!("a list of distinct sensor numbers 0..7, at least one, not {:?}", s.used),
+        ));
+    }
+    if !(s.noise_amplitude.is_finite() && (0.0..=1.0).contains(&s.noise_amplitude)) {
+        return Err(
+            ck.field("sensors.noise_amplitude", &format!("a number in 0..1, not {}", s.noise_amplitude))
+        );
+    }
+    Ok(())
+}
+
+/// The net's structure, and what may go with it.
+fn check_controller(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let c = &settings.controller;
+    if !c.threshold.is_finite() {
+        return Err(ck.field("controller.threshold", &format!("a finite number, not {}", c.threshold)));
+    }
+    if c.hidden_units > 64 {
+        return Err(ck.field(
+            "controller.hidden_units",
+            &format!("a number of hidden units 0..64, not {}", c.hidden_units),
+        ));
+    }
+    if c.recurrent == Recurrence::Hidden && c.hidden_units == 0 {
+        return Err(ck.field(
+            "controller.recurrent",
+            "\"none\" or \"output\" without a hidden layer: \"hidden\" needs controller.hidden_units above 0",
+        ));
+    }
+    if settings.ga.lifetime_learning && !c.is_perceptron() {
+        return Err(ck.field(
+            "ga.lifetime_learning",
+            "false with this controller: lifetime learning changes the paper's perceptron only \
+             (controller.hidden_units = 0, recurrent = \"none\", motors = \"actions\")",
+        ));
+    }
+    Ok(())
+}
+
+/// The kill rule's window and cells.
+fn check_kill(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let k = &settings.kill;
+    if !(1..=10_000).contains(&k.window_steps) {
+        return Err(
+            ck.field("kill.window_steps", &format!("a number of steps 1..10000, not {}", k.window_steps))
+        );
+    }
+    ck.positive("kill.cell_size_mm", k.cell_size_mm, 1.0e5)?;
+    if k.oscillation_min_switches >= k.window_steps {
+        return Err(ck.field(
+            "kill.oscillation_min_switches",
+            &format!(
+                "fewer switches than kill.window_steps ({}), not {}",
+                k.window_steps, k.oscillation_min_switches
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The genetic algorithm's sizes: population, generations, lives, elites, the final test.
+fn check_ga(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let g = &settings.ga;
+    if !(1..=100_000).contains(&g.population) {
+        return Err(ck.field("ga.population", &format!("a population size 1..100000, not {}", g.population)));
+    }
+    if g.generations > 1_000_000 {
+        return Err(
+            ck.field("ga.generations", &format!("a number of generations 0..1000000, not {}", g.generations))
+        );
+    }
+    if !(1..=1_000_000).contains(&g.life_steps) {
+        return Err(ck.field("ga.life_steps", &format!("a number of steps 1..1000000, not {}", g.life_steps)));
+    }
+    if g.init_levels == 0 {
+        return Err(ck.field("ga.init_levels", "an integer above 0"));
+    }
+    ck.positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
+    if g.elitism >= g.population {
+        return Err(ck.field(
+            "ga.elitism",
+            &format!("fewer elites than the population size ({}), not {}", g.population, g.elitism),
+        ));
+    }
+    if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
+        return Err(ck.field("ga.truncation", &format!("a fraction in (0, 1], not {}", g.truncation)));
+    }
+    if !(1..=100_000).contains(&g.final_candidates) {
+        return Err(ck.field(
+            "ga.final_candidates",
+            "a number of candidates 1..100000 (at most the population are tested)",
+        ));
+    }
+    if g.final_test_lives > MAX_TEST_LIVES {
+        return Err(ck.field(
+            "ga.final_test_lives",
+            &format!("a number of lives 0..{MAX_TEST_LIVES}, not {}", g.final_test_lives),
+        ));
+    }
+    let genes = g.bred_len().saturating_mul(settings.controller.genome_len());
+    if genes > MAX_POPULATION_GENES {
+        return Err(ck.field(
+            "ga.population",
+            &format!(
+                "a population whose genomes hold at most {MAX_POPULATION_GENES} genes in all: {} genomes of {} \
+                 genes is {genes}",
+                g.bred_len(),
+                settings.controller.genome_len()
+            ),
+        ));
+    }
+    if g.algorithm == Algorithm::Nsga2 && g.population > MAX_NSGA2_POPULATION {
+        return Err(ck.field(
+            "ga.population",
+            &format!(
+                "at most {MAX_NSGA2_POPULATION} under NSGA-II, whose sorting compares every pair of its \
+                 2 x population individuals, not {}",
+                g.population
+            ),
+        ));
+    }
+    if !(1..=100_000_000).contains(&g.start_pose_attempts) {
+        return Err(ck.field(
+            "ga.start_pose_attempts",
+            &format!("a number 1..100000000, not {}", g.start_pose_attempts),
+        ));
+    }
+    if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
+        return Err(ck.field(
+            "ga.start_clearance_mm",
+            &format!("a finite clearance, 0 or more, not {}", g.start_clearance_mm),
+        ));
+    }
+    Ok(())
+}
+
+/// The genetic algorithm's rates and its operators' ranges, the seed genome, the objectives.
+fn check_ga_operators(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let g = &settings.ga;
+    ck.prob("ga.crossover_probability", g.crossover_probability)?;
+    ck.prob("ga.mutation_probability", g.mutation_probability)?;
+    if !(g.eir_extension.is_finite() && (0.0..=10.0).contains(&g.eir_extension)) {
+        return Err(ck.field("ga.eir_extension", &format!("a number in 0..10, not {}", g.eir_extension)));
+    }
+    if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
+        return Err(ck.field(
+            "ga.reset_min",
+            &format!(
+                "finite bounds with ga.reset_min < ga.reset_max, not {} and {}",
+                g.reset_min, g.reset_max
+            ),
+        ));
+    }
+    ck.positive("ga.creep_step", g.creep_step, 1.0e6)?;
+    if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
+        return Err(
+            ck.field("ga.learning_rate", &format!("a finite rate, 0 or more, not {}", g.learning_rate))
+        );
+    }
+    ck.prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
+    if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
+        let len = settings.controller.genome_len();
+        if genes.len() != len || genes.iter().any(|v| !v.is_finite()) {
+            return Err(ck.field(
+                "ga.seed_genome",
+                &format!("{len} finite genes for the controller, or a genome file's path"),
+            ));
+        }
+    }
+    if g.algorithm == Algorithm::Nsga2
+        && (!(2..=4).contains(&g.objectives.len())
+            || (1..g.objectives.len()).any(|i| g.objectives[..i].contains(&g.objectives[i])))
+    {
+        return Err(ck.field(
+            "ga.objectives",
+            "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
+        ));
+    }
+    Ok(())
+}
+
+/// The modular mode's battery and light follower.
+fn check_modular(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let m = &settings.modular;
+    if !(1..=1_000_000).contains(&m.battery_steps) {
+        return Err(ck.field(
+            "modular.battery_steps",
+            &format!("a battery of 1..1000000 steps, not {}", m.battery_steps),
+        ));
+    }
+    if !(m.low_fraction.is_finite() && (0.0..1.0).contains(&m.low_fraction)) {
+        return Err(ck.field(
+            "modular.low_fraction",
+            &format!("a fraction of the battery in [0, 1), not {}", m.low_fraction),
+        ));
+    }
+    for (name, v) in
+        [("modular.obstacle_threshold", m.obstacle_threshold), ("modular.light_threshold", m.light_threshold)]
+    {
+        if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+            return Err(ck.field(name, &format!("an activation in 0..1, not {v}")));
+        }
+    }
+    if !(m.follow_dead_zone_deg.is_finite() && (0.0..=180.0).contains(&m.follow_dead_zone_deg)) {
+        return Err(ck.field(
+            "modular.follow_dead_zone_deg",
+            &format!("an angle in 0..180 degrees, not {}", m.follow_dead_zone_deg),
+        ));
+    }
+    if m.avoid_persistence_steps > 10_000 {
+        return Err(ck.field(
+            "modular.avoid_persistence_steps",
+            &format!("a number of steps 0..10000, not {}", m.avoid_persistence_steps),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

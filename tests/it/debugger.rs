@@ -365,3 +365,48 @@ fn neurogen_test_compares_genomes_from_the_same_poses_deterministically() {
     assert_eq!(robots.len(), 4, "{robots:?}");
     assert!(robots.contains(&format!("/env2/lives/avoider/life_{:03}/robot", worst[0].2)), "{robots:?}");
 }
+
+/// Without `--env`, each genome lives in its own environment: a run evolved in env1 and one in
+/// env3 are each tested, labelled and drawn in theirs (not both in the first one's).
+#[test]
+fn neurogen_test_without_env_tests_each_genome_in_its_own_environment() {
+    let dir = temp_dir("debugger-test-own-env");
+    for env in ["env1", "env3"] {
+        run_ok(
+            neurogen()
+                .args(["evolve", "--env", env, "--generations", "1", "--population", "6", "--no-recording"])
+                .arg("--out")
+                .arg(dir.join(env)),
+        );
+    }
+    let rrd_path = dir.join("own.rrd");
+    run_ok(
+        neurogen()
+            .args(["test", "--run"])
+            .arg(dir.join("env1"))
+            .arg("--run")
+            .arg(dir.join("env3"))
+            .args(["--lives", "3", "--out"])
+            .arg(dir.join("t"))
+            .arg("--save")
+            .arg(&rrd_path),
+    );
+    let text = std::fs::read_to_string(dir.join("t/test.csv")).unwrap();
+    let rows: Vec<(String, String)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_string(), f[1].to_string())
+        })
+        .collect();
+    assert_eq!(rows, [("env1".to_string(), "env1".to_string()), ("env3".to_string(), "env3".to_string())]);
+    let paths = Rrd::read(&rrd_path).entity_paths();
+    for env in ["env1", "env3"] {
+        assert!(paths.iter().any(|p| p.starts_with(&format!("/{env}/world"))), "{env}'s world: {paths:?}");
+        assert!(
+            paths.iter().any(|p| p.starts_with(&format!("/{env}/lives/{env}/life_000"))),
+            "{env}'s genome drawn in {env}: {paths:?}"
+        );
+    }
+}

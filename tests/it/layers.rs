@@ -85,7 +85,8 @@ fn segments_after(code: &str, prefix: &str) -> Vec<String> {
     while let Some(i) = rest.find(prefix) {
         let before = rest[..i].chars().last();
         rest = &rest[i + prefix.len()..];
-        if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+        // A segment inside a longer path (`std::path::`) is not the module of that name.
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == ':') {
             continue;
         }
         if let Some(group) = rest.strip_prefix('{') {

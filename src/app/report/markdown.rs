@@ -21,30 +21,40 @@ pub fn report_md(
     repro: &StudyFile,
     reports: &[ExperimentReport],
     total_secs: f64,
-    interrupted: bool,
     recordings: Option<&Path>,
 ) -> String {
-    let mut s = format!("# {}\n\n", repro.title);
+    let mut s = format!("# {}\n\n{}", repro.title, intro(repro));
+    s.push_str(&table(reports));
+    let _ =
+        writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
+    for r in reports {
+        s.push_str(&section(r, recordings));
+    }
+    s
+}
+
+/// What the study is and what its numbers mean.
+fn intro(repro: &StudyFile) -> String {
     let settings = if table1_settings(repro) {
         "Table 1's settings"
     } else {
         "Table 1's settings with the study's changes (each run folder's `settings.toml` holds them all)"
     };
-    let _ = writeln!(
-        s,
+    format!(
         "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
          mean ± standard deviation over the replications (sample standard deviation). The best individual \
          of each experiment (the best of its runs' final bests) is tested over {} lives from random poses: \
          its mean fitness, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
-         its blocked moves in all of them, and its recharges.\n",
+         its blocked moves in all of them, and its recharges.\n\n",
         repro.replications,
         repro.seed,
         repro.seed + repro.replications as u64 - 1,
         repro.test_lives
-    );
-    if interrupted {
-        s.push_str("**Interrupted**: the last experiment below has fewer runs than planned, and later ones did not run.\n\n");
-    }
+    )
+}
+
+/// A row per unit: fitness at the report's generations, the tested best, the run time.
+fn table(reports: &[ExperimentReport]) -> String {
     let generations: Vec<usize> =
         reports.first().map(|r| r.at.iter().map(|a| a.0).collect()).unwrap_or_default();
     let mut header = String::from("| experiment | runs |");
@@ -55,7 +65,7 @@ pub fn report_md(
     }
     header.push_str(" tested: fitness | killed | blocked moves | recharges | run time |");
     rule.push_str("---|---|---|---|---|");
-    let _ = writeln!(s, "{header}\n{rule}");
+    let mut s = format!("{header}\n{rule}\n");
     for r in reports {
         let _ = write!(s, "| {} | {} |", r.name, r.runs);
         for a in &r.at {
@@ -67,49 +77,54 @@ pub fn report_md(
             r.test_mean_fitness, r.test_kills, r.test_lives, r.test_collisions, r.test_recharges, r.wall_secs
         );
     }
-    let _ =
-        writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
-    for r in reports {
-        let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
-            format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
-        });
-        let recording = recordings.map_or(String::new(), |dir| {
-            let path = dir.join(format!("{}.rrd", r.name)).display().to_string();
-            format!(" Recording: [{path}]({path}).")
-        });
-        let _ = writeln!(
-            s,
-            "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
-             ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n",
-            r.name, r.title, r.best_run, r.name, r.name, r.name
-        );
-        if let Some(p) = &r.pareto {
-            let _ = writeln!(
-                s,
-                "NSGA-II over {}: the best run's last generation has {} individuals in its first front \
-                 (the \"after\" individual is the one of them with the best mean fitness over the test lives). \
-                 Its extremes:\n\n| {} |\n|{}",
-                p.names.join(", "),
-                p.front,
-                p.names.join(" | "),
-                "---|".repeat(p.names.len())
-            );
-            let front = &p.points[..p.front.min(p.points.len())];
-            let mut shown: Vec<&Vec<f32>> = Vec::new();
-            for k in 0..p.names.len() {
-                if let Some(best) = front.iter().max_by(|a, b| a[k].total_cmp(&b[k]))
-                    && !shown.contains(&best)
-                {
-                    shown.push(best);
-                }
-            }
-            for q in shown {
-                let cells: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
-                let _ = writeln!(s, "| {} |", cells.join(" | "));
-            }
-            let _ = writeln!(s, "\n![(d) Pareto front](figures/{}-d-pareto.png)\n", r.name);
+    s
+}
+
+/// A unit's section: what it is, its recording, its figures.
+fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
+    let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
+        format!(" Its populations start from the best individual of `{from}` (kept once, the rest mutated copies).")
+    });
+    let recording = recordings.map_or(String::new(), |dir| {
+        let path = dir.join(format!("{}.rrd", r.name)).display().to_string();
+        format!(" Recording: [{path}]({path}).")
+    });
+    let mut s = format!(
+        "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
+         ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n\n",
+        r.name, r.title, r.best_run, r.name, r.name, r.name
+    );
+    if let Some(p) = &r.pareto {
+        s.push_str(&pareto_section(p, &r.name));
+    }
+    s
+}
+
+/// NSGA-II's last generation: the size of its first front, its extremes, the figure.
+fn pareto_section(p: &neurogen::ga::Pareto, name: &str) -> String {
+    let mut s = format!(
+        "NSGA-II over {}: the best run's last generation has {} individuals in its first front \
+         (the \"after\" individual is the one of them with the best mean fitness over the test lives). \
+         Its extremes:\n\n| {} |\n|{}\n",
+        p.names.join(", "),
+        p.front,
+        p.names.join(" | "),
+        "---|".repeat(p.names.len())
+    );
+    let front = &p.points[..p.front.min(p.points.len())];
+    let mut shown: Vec<&Vec<f32>> = Vec::new();
+    for k in 0..p.names.len() {
+        if let Some(best) = front.iter().max_by(|a, b| a[k].total_cmp(&b[k]))
+            && !shown.contains(&best)
+        {
+            shown.push(best);
         }
     }
+    for q in shown {
+        let cells: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
+    }
+    let _ = writeln!(s, "\n![(d) Pareto front](figures/{name}-d-pareto.png)\n");
     s
 }
 

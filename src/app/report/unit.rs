@@ -67,82 +67,80 @@ pub fn experiment_report(
     runs: &[RunFiles],
     figures: &Path,
 ) -> anyhow::Result<ExperimentReport> {
-    let file = &study.file;
-    let name = &unit.name;
+    let (file, name) = (&study.file, &unit.name);
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
     // The best individual of the runs (the paper tests it).
     let best_run = best_run(runs);
-    neurogen::figures::fitness(
-        &figures.join(format!("{name}-a-fitness")),
-        &format!("{}: (a) fitness", unit.title),
-        &histories,
-    )?;
-    let mut tested = (0.0, 0, 0, 0);
-    let mut pareto = None;
-    let mut best_genome = None;
-    if let Some(best) = runs.get(best_run) {
-        let sim = &best.sim;
-        let prefix = format!("run {}: ", best_run + 1);
-        let (before, after) = replays(best, &prefix);
-        if let Some(before) = before {
-            neurogen::figures::path(
-                &figures.join(format!("{name}-b-before")),
-                &format!("{name}: (b) best before evolution"),
-                &sim.environment,
-                sim.settings.robot.radius_mm,
-                &before.life,
-            )?;
-        }
-        if let Some(after) = after {
-            neurogen::figures::path(
-                &figures.join(format!("{name}-c-after")),
-                &format!("{name}: (c) best after evolution"),
-                &sim.environment,
-                sim.settings.robot.radius_mm,
-                &after.life,
-            )?;
-        }
-        if let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) {
-            let lives: Vec<LifeOutcome> = (0..file.test_lives)
-                .map(|life| {
-                    let mut rng = stream(file.seed, &[Stream::Report as u64, unit.index as u64, life as u64]);
-                    ga::evaluate(sim, genome, &mut rng, champion.index).outcome
-                })
-                .collect();
-            let n = lives.len().max(1) as f64;
-            tested = (
-                lives.iter().map(|o| o.fitness).sum::<f64>() / n,
-                lives.iter().filter(|o| o.kill.is_some_and(|k| k != KillCause::BatteryEmpty)).count(),
-                lives.iter().map(|o| o.collisions).sum(),
-                lives.iter().map(|o| o.charges).sum(),
-            );
-            best_genome = Some(genome.clone());
-            pareto = last_generation_pareto(best, champion.generation)?;
-        }
-    }
-    if let Some(p) = &pareto {
-        neurogen::figures::pareto(
-            &figures.join(format!("{name}-d-pareto")),
-            &format!("{name}: (d) the last generation"),
-            p,
-        )?;
-    }
-    Ok(ExperimentReport {
+    let fitness_title = format!("{}: (a) fitness", unit.title);
+    neurogen::figures::fitness(&figures.join(format!("{name}-a-fitness")), &fitness_title, &histories)?;
+    let mut report = ExperimentReport {
         name: name.clone(),
         title: unit.title.clone(),
         runs: runs.len(),
         at: at_generations(&histories, &file.report_generations),
         best_run: best_run + 1,
         test_lives: file.test_lives,
-        test_mean_fitness: tested.0,
-        test_kills: tested.1,
-        test_collisions: tested.2,
-        test_recharges: tested.3,
+        test_mean_fitness: 0.0,
+        test_kills: 0,
+        test_collisions: 0,
+        test_recharges: 0,
         wall_secs: runs.iter().map(|r| r.record.wall_secs).sum(),
-        best_genome,
+        best_genome: None,
         seeded_from: unit.seed_from.map(|u| study.units[u].experiment.name.clone()),
-        pareto,
-    })
+        pareto: None,
+    };
+    if let Some(best) = runs.get(best_run) {
+        path_figures(best, best_run, name, figures)?;
+        test_best(&mut report, best, study, unit)?;
+    }
+    if let Some(p) = &report.pareto {
+        let title = format!("{name}: (d) the last generation");
+        neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
+    }
+    Ok(report)
+}
+
+/// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
+/// evaluated life.
+fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) -> anyhow::Result<()> {
+    let sim = &best.sim;
+    let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
+    let radius = sim.settings.robot.radius_mm;
+    for (replay, which, title) in
+        [(before, "b-before", "(b) best before evolution"), (after, "c-after", "(c) best after evolution")]
+    {
+        if let Some(r) = replay {
+            let base = figures.join(format!("{name}-{which}"));
+            neurogen::figures::path(&base, &format!("{name}: {title}"), &sim.environment, radius, &r.life)?;
+        }
+    }
+    Ok(())
+}
+
+/// The best individual of the unit's runs over the study's test lives (the same poses for every
+/// unit's, from the study's seed), and with NSGA-II its run's last generation in objective space.
+fn test_best(
+    report: &mut ExperimentReport,
+    best: &RunFiles,
+    study: &Study,
+    unit: &Unit,
+) -> Result<(), InputError> {
+    let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) else { return Ok(()) };
+    let file = &study.file;
+    let lives: Vec<LifeOutcome> = (0..file.test_lives)
+        .map(|life| {
+            let mut rng = stream(file.seed, &[Stream::Report as u64, unit.index as u64, life as u64]);
+            ga::evaluate(&best.sim, genome, &mut rng, champion.index).outcome
+        })
+        .collect();
+    let n = lives.len().max(1) as f64;
+    report.test_mean_fitness = lives.iter().map(|o| o.fitness).sum::<f64>() / n;
+    report.test_kills = lives.iter().filter(|o| o.kill.is_some_and(|k| k != KillCause::BatteryEmpty)).count();
+    report.test_collisions = lives.iter().map(|o| o.collisions).sum();
+    report.test_recharges = lives.iter().map(|o| o.charges).sum();
+    report.best_genome = Some(genome.clone());
+    report.pareto = last_generation_pareto(best, champion.generation)?;
+    Ok(())
 }
 
 /// The "before" and "after" replays of a run, from its files: the best of generation 0 and the

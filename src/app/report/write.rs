@@ -41,8 +41,6 @@ pub fn write_report(
     out: &Path,
     recordings: Option<&Path>,
 ) -> anyhow::Result<()> {
-    let interrupted =
-        reports.len() < study.units.len() || reports.iter().any(|r| r.runs < study.file.replications);
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     std::fs::create_dir_all(out)?;
     // The report links the recordings from where it is, when they are under its folder.
@@ -50,7 +48,7 @@ pub fn write_report(
         recordings.map(|dir| dir.strip_prefix(out).map_or_else(|_| dir.to_path_buf(), Path::to_path_buf));
     write_atomic(
         &out.join("report.md"),
-        markdown::report_md(&study.file, reports, total, interrupted, linked.as_deref()).as_bytes(),
+        markdown::report_md(&study.file, reports, total, linked.as_deref()).as_bytes(),
     )?;
     write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())
 }

@@ -1,0 +1,145 @@
+//! Report figures, as SVG and PNG, drawn with plotters like the paper's Figures 8-11: (a) best and
+//! average fitness per generation, (b) and (c) the path of the best individual before and after
+//! evolution in the environment, to scale; (d) NSGA-II's last generation. Each figure is a module;
+//! here what they share: the font, the colours, the legend, and the writing of both files.
+
+mod fitness;
+mod pareto;
+mod path;
+
+pub use fitness::fitness;
+pub use pareto::pareto;
+pub use path::path;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+pub(crate) const FONT: &str = "sans-serif";
+pub(crate) const FIGURE_PX: (u32, u32) = (900, 640);
+pub(crate) const PATH_PX: u32 = 700;
+pub(crate) const BEST: RGBColor = RGBColor(220, 60, 45);
+pub(crate) const AVERAGE: RGBColor = RGBColor(45, 100, 210);
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The project's own copy of DejaVu Sans: figures render the same on any machine.
+        let _ = plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            include_bytes!("../../assets/fonts/DejaVuSans.ttf"),
+        );
+    });
+}
+
+/// A plotting backend's error as a sentence (the figure's path is added by [`both`]).
+pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow::anyhow!("{e}")
+}
+
+/// The series' labels in a box, in every figure's style.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, font_px))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(draw_err)
+}
+
+/// Draws a figure to `<base>.svg` and `<base>.png` (the same drawing code through both
+/// backends); returns both paths.
+pub(crate) fn both(
+    base: &Path,
+    size: (u32, u32),
+    svg_draw: impl Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> anyhow::Result<()>,
+    png_draw: impl Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> anyhow::Result<()>,
+) -> anyhow::Result<[PathBuf; 2]> {
+    register_font();
+    let svg = base.with_extension("svg");
+    let png = base.with_extension("png");
+    if let Some(dir) = base.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    // Each drawn to a name of this process's own (keeping its extension, which picks the PNG
+    // encoder), then renamed: a figure is whole or not there.
+    let (svg_tmp, png_tmp) = (temporary(&svg), temporary(&png));
+    let drawn = (|| {
+        {
+            let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+            svg_draw(&root)?;
+            root.present().map_err(draw_err)?;
+        }
+        {
+            let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
+            png_draw(&root)?;
+            root.present().map_err(draw_err)?;
+        }
+        for (tmp, path) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
+            std::fs::rename(tmp, path)?;
+        }
+        anyhow::Ok(())
+    })();
+    if let Err(e) = drawn {
+        for tmp in [&svg_tmp, &png_tmp] {
+            let _ = std::fs::remove_file(tmp);
+        }
+        return Err(
+            e.context(format!("cannot write the figure {}", png.with_extension("{svg,png}").display()))
+        );
+    }
+    Ok([svg, png])
+}
+
+/// `dir/.NAME.PID.tmp.EXT` for `dir/NAME.EXT`.
+fn temporary(path: &Path) -> PathBuf {
+    let stem = path.file_stem().map_or("figure".into(), |s| s.to_string_lossy().into_owned());
+    let ext = path.extension().map_or("tmp".into(), |s| s.to_string_lossy().into_owned());
+    path.with_file_name(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure that cannot be written is an error that names it in a sentence, and leaves no
+    /// temporary file behind.
+    #[test]
+    fn a_figure_that_cannot_be_written_says_so_in_a_sentence() {
+        let dir = std::env::temp_dir().join(format!("neurogen-figures-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("f-a-fitness.png")).unwrap();
+        let stats = crate::ga::GenerationStats {
+            generation: 0,
+            best: 0.5,
+            mean: 0.25,
+            worst: 0.0,
+            best_individual: crate::ga::Evaluated {
+                genome: crate::brain::Genome(vec![0.0; 18]),
+                start: crate::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
+                outcome: crate::sim::LifeOutcome::default(),
+                index: 0,
+            },
+        };
+        let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]]).unwrap_err();
+        let text = format!("{e:#}");
+        assert!(text.contains("cannot write the figure") && text.contains("f-a-fitness"), "{text}");
+        assert!(!text.contains("Error(") && !text.contains("{ "), "no debug dump: {text}");
+        let left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(left.is_empty(), "{left:?}");
+    }
+}

@@ -1,0 +1,161 @@
+//! (b) and (c): a life's path in its environment, to scale.
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::{FONT, PATH_PX, both, draw_err, legend};
+use crate::sim::Trajectory;
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
+
+/// (b) or (c): the environment to scale and the path of one life, start and end marked.
+pub fn path(
+    base: &Path,
+    title: &str,
+    env: &EnvironmentSpec,
+    robot_radius_mm: f32,
+    replay: &Trajectory,
+) -> anyhow::Result<[PathBuf; 2]> {
+    fn draw<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+        title: &str,
+        env: &EnvironmentSpec,
+        robot_radius_mm: f32,
+        replay: &Trajectory,
+    ) -> anyhow::Result<()> {
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 18))
+            .margin(14)
+            .margin_right(26)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..w, 0.0..h)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(draw_err)?;
+        // Coordinates are the model's own (y up): plotters' charts are y-up too.
+        // A radius in mm as pixels of this chart.
+        let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+        let (x1, _) = chart.backend_coord(&(w, 0.0));
+        let px_per_mm = f64::from(x1 - x0) / w;
+        let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
+        draw_arena(&mut chart, env, &scale)?;
+        draw_life(&mut chart, replay, scale(robot_radius_mm))?;
+        // The arena's walls.
+        chart
+            .draw_series([PathElement::new(
+                [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+                BLACK.stroke_width(3),
+            )])
+            .map_err(draw_err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
+        Ok(())
+    }
+    let aspect = env.arena.height_mm / env.arena.width_mm;
+    let size = (PATH_PX, ((PATH_PX as f32 - 60.0) * aspect + 100.0).round().clamp(200.0, 2000.0) as u32);
+    both(
+        base,
+        size,
+        |root| draw(root, title, env, robot_radius_mm, replay),
+        |root| draw(root, title, env, robot_radius_mm, replay),
+    )
+}
+
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+const OBSTACLE: RGBColor = RGBColor(110, 110, 125);
+const CHARGER: RGBColor = RGBColor(120, 200, 140);
+const LAMP: RGBColor = RGBColor(250, 200, 30);
+const PATH: RGBColor = RGBColor(230, 110, 20);
+
+/// The charging area, the obstacles (a moving one where it starts, paler, over its track) and the
+/// lamp, to scale (`scale`: mm to pixels).
+fn draw_arena<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    env: &EnvironmentSpec,
+    scale: &dyn Fn(f32) -> i32,
+) -> anyhow::Result<()> {
+    let at = |p: [f32; 2]| (f64::from(p[0]), f64::from(p[1]));
+    if let Some(c) = &env.charging_area {
+        chart
+            .draw_series([Circle::new(at(c.center_mm), scale(c.radius_mm), CHARGER.mix(0.45).filled())])
+            .map_err(draw_err)?
+            .label("charging area")
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, CHARGER.filled()));
+    }
+    for o in &env.obstacles {
+        match o {
+            ObstacleSpec::Circle { center_mm, radius_mm, motion, .. } => {
+                let color = if motion.is_some() { OBSTACLE.mix(0.45) } else { OBSTACLE.into() };
+                if let Some(m) = motion {
+                    let track: Vec<(f64, f64)> = m.track(*center_mm, 64).into_iter().map(at).collect();
+                    chart.draw_series([PathElement::new(track, OBSTACLE.mix(0.5))]).map_err(draw_err)?;
+                }
+                chart
+                    .draw_series([Circle::new(at(*center_mm), scale(*radius_mm), color.filled())])
+                    .map_err(draw_err)?;
+            }
+            ObstacleSpec::Polygon { points_mm, .. } => {
+                let pts: Vec<(f64, f64)> = points_mm.iter().copied().map(at).collect();
+                chart.draw_series([Polygon::new(pts, OBSTACLE.filled())]).map_err(draw_err)?;
+            }
+        }
+    }
+    if let Some(l) = &env.lamp {
+        chart
+            .draw_series([Circle::new(at(l.position_mm), 9, LAMP.filled())])
+            .map_err(draw_err)?
+            .label("lamp")
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, LAMP.filled()));
+    }
+    Ok(())
+}
+
+/// The life's path, its start and its end (`body`: the robot's radius in pixels), with the cause
+/// of a kill.
+fn draw_life<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    replay: &Trajectory,
+    body: i32,
+) -> anyhow::Result<()> {
+    let path: Vec<(f64, f64)> = std::iter::once(replay.start)
+        .chain(replay.steps.iter().map(|s| s.pose))
+        .map(|p| (f64::from(p.x_mm), f64::from(p.y_mm)))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(path.clone(), PATH.stroke_width(2)))
+        .map_err(draw_err)?
+        .label(format!("path, {} steps", replay.steps.len()))
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], PATH.stroke_width(2)));
+    let (Some(first), Some(last)) = (path.first(), path.last()) else { return Ok(()) };
+    chart
+        .draw_series([Circle::new(*first, body, BLUE.stroke_width(2))])
+        .map_err(draw_err)?
+        .label("start")
+        .legend(|(x, y)| Circle::new((x + 10, y), 6, BLUE.stroke_width(2)));
+    let end = match replay.outcome.kill {
+        Some(k) => format!("end ({})", k.name()),
+        None => "end".to_string(),
+    };
+    chart
+        .draw_series([Circle::new(*last, body, BLACK.stroke_width(2))])
+        .map_err(draw_err)?
+        .label(end)
+        .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
+    Ok(())
+}
