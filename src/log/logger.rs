@@ -16,7 +16,7 @@ use super::live::{LiveSink, LiveStats, proxy_uri};
 use super::messages::LogMsg;
 use crate::error::InputError;
 use crate::ga::GeneStats;
-use crate::scene::{self, FitnessFigure, GenomeHistory};
+use crate::scene::{self, FitnessFigure, GenomeHistory, paths};
 use crate::spec::{EnvironmentSpec, RobotSettings};
 
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
@@ -363,7 +363,8 @@ impl State {
         prefixes.dedup();
         for prefix in prefixes {
             let rows: Vec<&PendingGeneration> = pending.iter().filter(|p| p.prefix == prefix).collect();
-            let times = || rerun::TimeColumn::new_sequence("generation", rows.iter().map(|p| p.generation));
+            let times =
+                || rerun::TimeColumn::new_sequence(paths::GENERATION, rows.iter().map(|p| p.generation));
             self.rec.send_columns(
                 prefix,
                 [times()],
@@ -385,7 +386,7 @@ impl State {
     }
 
     fn genome_history(&mut self, series: Option<&str>) -> &mut GenomeHistory {
-        let prefix = series.map_or("genome".to_string(), |s| format!("genome/{s}"));
+        let prefix = series.map_or(paths::GENOME.to_string(), |s| format!("{}/{s}", paths::GENOME));
         match self.genomes.iter().position(|g| g.prefix == prefix) {
             Some(i) => &mut self.genomes[i],
             None => {
@@ -406,7 +407,9 @@ impl State {
             }
             LogMsg::Generation { series, stats, killed, genes, pareto } => {
                 if let Some(p) = &pareto {
-                    let prefix = series.as_ref().map_or("pareto".to_string(), |s| format!("pareto/{s}"));
+                    let prefix = series
+                        .as_ref()
+                        .map_or(paths::PARETO.to_string(), |s| format!("{}/{s}", paths::PARETO));
                     if !self.styled.contains(&prefix) {
                         scene::log_pareto_axes(&self.rec, &prefix, &p.names)?;
                         self.styled.push(prefix.clone());
@@ -422,7 +425,7 @@ impl State {
                     self.styled.push(MEAN_OF_RUNS.to_string());
                 }
                 self.rec.reset_time();
-                self.rec.set_time_sequence("generation", generation as i64);
+                self.rec.set_time_sequence(paths::GENERATION, generation as i64);
                 self.rec.log(MEAN_OF_RUNS, &rerun::Scalars::new([best, mean]))?;
             }
             LogMsg::Replay(r) => {
@@ -443,7 +446,7 @@ impl State {
                 self.rec.reset_time();
                 match generation {
                     Some(g) => {
-                        self.rec.set_time_sequence("generation", g as i64);
+                        self.rec.set_time_sequence(paths::GENERATION, g as i64);
                         self.rec.log("events", &rerun::TextLog::new(text))?;
                     }
                     None => self.rec.log_static("events/run", &rerun::TextLog::new(text))?,
@@ -460,7 +463,8 @@ impl State {
         killed: usize,
         genes: GeneStats,
     ) -> anyhow::Result<()> {
-        let prefix = series.as_ref().map_or("fitness".to_string(), |s| format!("fitness/{s}"));
+        let prefix =
+            series.as_ref().map_or(paths::FITNESS.to_string(), |s| format!("{}/{s}", paths::FITNESS));
         if !self.styled.contains(&prefix) {
             scene::log_series_styles(&self.rec, &prefix, series.as_deref())?;
             self.styled.push(prefix.clone());

@@ -111,22 +111,45 @@ pub struct ChampionRecord {
     pub test_collisions: usize,
 }
 
-/// The data rows of `stats.csv` or `population.csv`, whose header gives the number of fields (ten,
-/// then the genes g0, g1, ...): each row's line number and fields, or the error that names a row
-/// with another number.
-fn csv_rows<'a>(
+/// A `stats.csv` or `population.csv` read by the names in its header: named fields, then the
+/// genes `g0`, `g1`, ... to the end of the row.
+struct Csv<'a> {
     text: &'a str,
     origin: &'a str,
-) -> impl Iterator<Item = Result<(usize, Vec<&'a str>), InputError>> + 'a {
-    let fields = text.lines().next().map_or(0, |h| h.split(',').count()).max(11);
-    text.lines().enumerate().skip(1).map(move |(n, line)| {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() == fields {
-            Ok((n + 1, f))
-        } else {
-            Err(line_error(origin, n + 1, &format!("{fields} comma-separated fields, as the header has")))
-        }
-    })
+    header: Vec<&'a str>,
+    /// Where the genes begin.
+    genes_from: usize,
+}
+
+impl<'a> Csv<'a> {
+    fn new(text: &'a str, origin: &'a str) -> Self {
+        let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+        let genes_from = header.iter().position(|h| *h == "g0").unwrap_or(header.len());
+        Csv { text, origin, header, genes_from }
+    }
+
+    /// The place of the column `name`, or an error naming the file and the column.
+    fn column(&self, name: &str) -> Result<usize, InputError> {
+        self.header[..self.genes_from].iter().position(|h| *h == name).ok_or_else(|| InputError::Line {
+            file: self.origin.into(),
+            line: 1,
+            message: format!("expected a header with a `{name}` column, as neurogen writes it"),
+        })
+    }
+
+    /// Each data row's line number and fields, or the error that names a row with another
+    /// number of fields than the header.
+    fn rows(&self) -> impl Iterator<Item = Result<(usize, Vec<&'a str>), InputError>> + 'a {
+        let (fields, origin) = (self.header.len(), self.origin);
+        self.text.lines().enumerate().skip(1).map(move |(n, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            if f.len() == fields {
+                Ok((n + 1, f))
+            } else {
+                Err(line_error(origin, n + 1, &format!("{fields} comma-separated fields, as the header has")))
+            }
+        })
+    }
 }
 
 fn line_error(origin: &str, line: usize, what: &str) -> InputError {
@@ -136,33 +159,50 @@ fn line_error(origin: &str, line: usize, what: &str) -> InputError {
 /// A run's `stats.csv` read back: each generation's statistics and its best individual (its index
 /// in the generation is not kept there: 0).
 pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, InputError> {
+    let csv = Csv::new(text, origin);
+    let col = |name: &str| csv.column(name);
+    let [generation, best, mean, worst, steps, kill, collisions, x, y, heading] = [
+        "generation",
+        "best",
+        "mean",
+        "worst",
+        "best_steps",
+        "best_kill",
+        "best_collisions",
+        "best_start_x_mm",
+        "best_start_y_mm",
+        "best_start_heading_rad",
+    ]
+    .map(col);
+    let [generation, best, mean, worst, steps, kill, collisions, x, y, heading] =
+        [generation?, best?, mean?, worst?, steps?, kill?, collisions?, x?, y?, heading?];
     let mut out = Vec::new();
-    for row in csv_rows(text, origin) {
+    for row in csv.rows() {
         let (line, f) = row?;
         let bad = |what: &str| line_error(origin, line, what);
         let float = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
         let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
         let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
-        let kill = match f[5] {
+        let kill = match f[kill] {
             "" => None,
             name => {
                 Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in best_kill"))?)
             }
         };
-        let genes = (10..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
+        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
         out.push(GenerationStats {
-            generation: whole(0)?,
-            best: float(1)?,
-            mean: float(2)?,
-            worst: float(3)?,
+            generation: whole(generation)?,
+            best: float(best)?,
+            mean: float(mean)?,
+            worst: float(worst)?,
             best_individual: Evaluated {
                 genome: Genome(genes),
-                start: Pose { x_mm: single(7)?, y_mm: single(8)?, heading_rad: single(9)? },
+                start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
                 outcome: LifeOutcome {
-                    fitness: float(1)?,
-                    steps_lived: whole(4)?,
+                    fitness: float(best)?,
+                    steps_lived: whole(steps)?,
                     kill,
-                    collisions: whole(6)?,
+                    collisions: whole(collisions)?,
                     ..Default::default()
                 },
                 index: 0,
@@ -385,29 +425,34 @@ pub fn population_rows(
     origin: &str,
     mut keep: impl FnMut(usize, usize) -> bool,
 ) -> Result<Vec<PopulationRow>, InputError> {
+    let csv = Csv::new(text, origin);
+    let [generation, rank, index, fitness, kill, x, y, heading] =
+        ["generation", "rank", "index", "fitness", "kill", "start_x_mm", "start_y_mm", "start_heading_rad"]
+            .map(|name| csv.column(name));
+    let [generation, rank, index, fitness, kill, x, y, heading] =
+        [generation?, rank?, index?, fitness?, kill?, x?, y?, heading?];
     let mut rows = Vec::new();
-    for row in csv_rows(text, origin) {
+    for row in csv.rows() {
         let (line, f) = row?;
         let bad = |what: &str| line_error(origin, line, what);
         let int =
-            |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers in the first three fields"));
+            |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers in generation, rank and index"));
         let num = |i: usize| {
             f[i].parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| bad("finite numbers"))
         };
-        let (g, r) = (int(0)?, int(1)?);
+        let (g, r) = (int(generation)?, int(rank)?);
         if keep(g, r) {
-            let genes = (10..f.len()).map(num).collect::<Result<Vec<f32>, _>>()?;
+            let genes = (csv.genes_from..f.len()).map(num).collect::<Result<Vec<f32>, _>>()?;
             rows.push(PopulationRow {
                 generation: g,
                 rank: r,
-                index: int(2)?,
-                fitness: f[3].parse().map_err(|_| bad("a fitness in field 4"))?,
-                start: Pose { x_mm: num(7)?, y_mm: num(8)?, heading_rad: num(9)? },
-                kill: match f[5] {
+                index: int(index)?,
+                fitness: f[fitness].parse().map_err(|_| bad("a number in fitness"))?,
+                start: Pose { x_mm: num(x)?, y_mm: num(y)?, heading_rad: num(heading)? },
+                kill: match f[kill] {
                     "" => None,
                     name => Some(
-                        KillCause::from_name(name)
-                            .ok_or_else(|| bad("a kill cause or nothing in field 6"))?,
+                        KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in kill"))?,
                     ),
                 },
                 genome: Genome(genes),
@@ -668,7 +713,22 @@ impl RunRecord {
 
 #[cfg(test)]
 mod tests {
-    use super::push_float;
+    use super::{population_rows, push_float};
+
+    /// Columns are found by their header's names, whatever their order; a missing one is named.
+    #[test]
+    fn population_rows_are_read_by_column_name() {
+        let text = "rank,generation,kill,index,fitness,steps,collisions,start_heading_rad,start_x_mm,start_y_mm,g0,g1\n\
+                    2,7,spinning,5,0.25,10,0,1.5,100,200,0.5,-0.5\n";
+        let rows = population_rows(text, "p.csv", |_, _| true).unwrap();
+        assert_eq!((rows[0].generation, rows[0].rank, rows[0].index), (7, 2, 5));
+        assert_eq!((rows[0].start.x_mm, rows[0].start.y_mm, rows[0].start.heading_rad), (100.0, 200.0, 1.5));
+        assert_eq!(rows[0].genome.0, vec![0.5, -0.5]);
+        assert_eq!(rows[0].kill.map(|k| k.name()), Some("spinning"));
+        let without = text.replacen("fitness", "fit", 1);
+        let err = population_rows(&without, "p.csv", |_, _| true).unwrap_err().to_string();
+        assert!(err.contains("p.csv") && err.contains("`fitness` column"), "{err}");
+    }
 
     fn both(v: f32) -> (String, String) {
         let mut fast = String::new();

@@ -8,11 +8,13 @@ use rerun::blueprint::{
     Spatial2DView, Tabs, TensorView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
+use super::paths::{self, life};
+
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
 fn with_panels(b: Blueprint) -> Blueprint {
     b.with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_timeline("step"))
+        .with_time_panel(TimePanel::new().with_timeline(paths::STEP))
         .with_auto_views(false)
 }
 
@@ -23,12 +25,22 @@ fn world_view(world: &str, robots: &str, title: &str) -> Spatial2DView {
     Spatial2DView::new(title).with_origin("/").with_contents([
         format!("+ {world}"),
         format!("+ /{robots}/**"),
-        format!("- /{robots}/**/controller"),
+        format!("- /{robots}/**/{}", life::CONTROLLER),
     ])
 }
 
+/// The absolute path of a life's `part`.
+fn at(label: &str, part: &str) -> String {
+    format!("/{}", paths::of(label, part))
+}
+
+/// The battery's series and the floor sensor of the life `label`.
+fn battery_and_behaviour(label: &str) -> [String; 2] {
+    [format!("+ {}/**", at(label, life::BATTERY)), format!("+ {}", at(label, life::FLOOR))]
+}
+
 fn controller(label: &str, title: &str) -> GraphView {
-    GraphView::new(title).with_origin(format!("/{label}/controller"))
+    GraphView::new(title).with_origin(at(label, life::CONTROLLER))
 }
 
 /// The genome over generations: the heatmaps (gene by generation) and, on the `generation`
@@ -62,16 +74,21 @@ fn genome_tabs(prefix: &str) -> [ContainerLike; 2] {
 /// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
 /// `pareto` adds NSGA-II's population in objective space.
 pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bool) -> Blueprint {
-    let [heatmaps, genome_series] = genome_tabs("genome");
+    let [heatmaps, genome_series] = genome_tabs(paths::GENOME);
     let mut curve_tabs: Vec<ContainerLike> = vec![
-        Spatial2DView::new("(a) fitness per generation").with_origin("/figure").into(),
-        TimeSeriesView::new("fitness series (generation timeline)").with_origin("/fitness").into(),
+        Spatial2DView::new("(a) fitness per generation").with_origin(format!("/{}", paths::FIGURE)).into(),
+        TimeSeriesView::new("fitness series (generation timeline)")
+            .with_origin(format!("/{}", paths::FITNESS))
+            .into(),
         heatmaps,
         genome_series,
     ];
     if pareto {
-        curve_tabs
-            .push(Spatial2DView::new("Pareto front (generation timeline)").with_origin("/pareto").into());
+        curve_tabs.push(
+            Spatial2DView::new("Pareto front (generation timeline)")
+                .with_origin(format!("/{}", paths::PARETO))
+                .into(),
+        );
     }
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
@@ -85,7 +102,7 @@ pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bo
     ]);
     let mut bottom: Vec<ContainerLike> = vec![
         TimeSeriesView::new("cumulative fitness per step")
-            .with_contents(["+ /before/fitness/cumulative", "+ /after/fitness/cumulative"])
+            .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
             .into(),
         Tabs::new([
             controller("after", "controller after evolution").into(),
@@ -96,21 +113,21 @@ pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bo
     if modular {
         bottom.push(
             TimeSeriesView::new("battery and behaviour after evolution")
-                .with_contents(["+ /after/battery/**", "+ /after/floor"])
+                .with_contents(battery_and_behaviour("after"))
                 .into(),
         );
         bottom.push(
             Tabs::new([
-                BarChartView::new("ambient light after").with_origin("/after/light").into(),
-                BarChartView::new("IR inputs after").with_origin("/after/inputs").into(),
+                BarChartView::new("ambient light after").with_origin(at("after", life::LIGHT)).into(),
+                BarChartView::new("IR inputs after").with_origin(at("after", life::INPUTS)).into(),
             ])
             .into(),
         );
     } else {
         bottom.push(
             Tabs::new([
-                BarChartView::new("IR inputs after").with_origin("/after/inputs").into(),
-                BarChartView::new("IR inputs before").with_origin("/before/inputs").into(),
+                BarChartView::new("IR inputs after").with_origin(at("after", life::INPUTS)).into(),
+                BarChartView::new("IR inputs before").with_origin(at("before", life::INPUTS)).into(),
             ])
             .into(),
         );
@@ -125,17 +142,15 @@ pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bo
 pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
     let mut views: Vec<ContainerLike> = vec![
         controller(label, "controller").into(),
-        TimeSeriesView::new("net outputs").with_contents([format!("+ /{label}/net/**")]).into(),
-        TimeSeriesView::new("fitness").with_origin(format!("/{label}/fitness")).into(),
+        TimeSeriesView::new("net outputs").with_contents([format!("+ {}/**", at(label, life::NET))]).into(),
+        TimeSeriesView::new("fitness").with_origin(at(label, life::FITNESS)).into(),
     ];
-    let inputs = BarChartView::new("IR inputs").with_origin(format!("/{label}/inputs"));
+    let inputs = BarChartView::new("IR inputs").with_origin(at(label, life::INPUTS));
     if modular {
         views.push(
-            TimeSeriesView::new("battery and behaviour")
-                .with_contents([format!("+ /{label}/battery/**"), format!("+ /{label}/floor")])
-                .into(),
+            TimeSeriesView::new("battery and behaviour").with_contents(battery_and_behaviour(label)).into(),
         );
-        let light = BarChartView::new("ambient light").with_origin(format!("/{label}/light"));
+        let light = BarChartView::new("ambient light").with_origin(at(label, life::LIGHT));
         views.push(Tabs::new([inputs.into(), light.into()]).into());
     } else {
         views.push(inputs.into());
@@ -155,10 +170,10 @@ pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blu
     let best = labels.first().map_or(prefix, String::as_str);
     let right = Vertical::new([
         TimeSeriesView::new("cumulative fitness, every individual")
-            .with_contents(labels.iter().map(|l| format!("+ /{l}/fitness/cumulative")))
+            .with_contents(labels.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
             .into(),
         controller(best, "controller of the best").into(),
-        BarChartView::new("IR inputs of the best").with_origin(format!("/{best}/inputs")).into(),
+        BarChartView::new("IR inputs of the best").with_origin(at(best, life::INPUTS)).into(),
         TextLogView::new("events").with_contents(["+ /**"]).into(),
     ])
     .with_row_shares([1.2, 1.6, 0.8, 1.0]);
@@ -175,7 +190,7 @@ pub fn trials_blueprint(environments: &[(String, Vec<String>)]) -> Blueprint {
             world_view(env, &format!("{env}/lives"), env).into(),
             Vertical::new([
                 TimeSeriesView::new(format!("{env}: cumulative fitness"))
-                    .with_contents(lives.iter().map(|l| format!("+ /{l}/fitness/cumulative")))
+                    .with_contents(lives.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
                     .into(),
                 TextLogView::new(format!("{env}: events")).with_contents([format!("+ /{env}/**")]).into(),
             ])

@@ -4,6 +4,7 @@
 
 use rerun::{Color, LineStrips2D, Points2D, RecordingStream, SeriesLines};
 
+use super::paths::FIGURE;
 use super::style::{BEST_COLOR, MEAN_COLOR, WALL_COLOR, WORST_COLOR};
 use crate::ga::GenerationStats;
 
@@ -89,8 +90,8 @@ impl FitnessFigure {
         // run's best and average are one entity.
         for (i, (run, points)) in self.series.iter().enumerate() {
             let entity = match run {
-                Some(r) => format!("figure/{r}"),
-                None => "figure/curves".to_string(),
+                Some(r) => format!("{FIGURE}/{r}"),
+                None => format!("{FIGURE}/curves"),
             };
             let fade = if many { 0.55 + 0.45 * (i as f32 / self.series.len() as f32) } else { 1.0 };
             let dim = |c: Color| {
@@ -123,7 +124,7 @@ impl FitnessFigure {
                     .collect()
             };
             rec.log_static(
-                "figure/mean_of_runs",
+                format!("{FIGURE}/mean_of_runs"),
                 &LineStrips2D::new([mean_of(|p| p.1), mean_of(|p| p.2)])
                     .with_colors([BEST_COLOR, MEAN_COLOR])
                     .with_radii([3.0, 3.0])
@@ -162,7 +163,7 @@ impl FitnessFigure {
         ticks.push([FIG_W / 2.0, -40.0]);
         labels.push("fitness: best (red) and average (blue) per generation".to_string());
         rec.log_static(
-            "figure/frame",
+            format!("{FIGURE}/frame"),
             &[
                 &LineStrips2D::new(frame)
                     .with_colors([WALL_COLOR, grid_color, grid_color, grid_color, grid_color])

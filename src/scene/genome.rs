@@ -39,7 +39,7 @@ impl GenomeHistory {
             rec.log_static(e("summary"), &SeriesLines::new().with_names(SUMMARY_SERIES))?;
             self.styled = true;
         }
-        let times = || TimeColumn::new_sequence("generation", new.iter().map(|(g, _)| *g));
+        let times = || TimeColumn::new_sequence(super::paths::GENERATION, new.iter().map(|(g, _)| *g));
         rec.send_columns(
             e("best"),
             [times()],

@@ -8,6 +8,7 @@ mod figure;
 mod genome;
 mod net;
 mod pareto;
+pub mod paths;
 mod replay;
 mod style;
 mod world;

@@ -173,7 +173,7 @@ pub fn log_controller(
     let rows = std::iter::repeat_n(l.ids.len(), times.len());
     rec.send_columns(
         entity,
-        [TimeColumn::new_sequence("step", times)],
+        [TimeColumn::new_sequence(super::paths::STEP, times)],
         GraphNodes::update_fields()
             .with_labels(looks.iter().map(|l| l.0.clone()))
             .with_colors(looks.iter().map(|l| l.1))

@@ -59,7 +59,7 @@ pub fn log_pareto(
     generation: i64,
     p: &Pareto,
 ) -> rerun::RecordingStreamResult<()> {
-    let time = || [TimeColumn::new_sequence("generation", [generation])];
+    let time = || [TimeColumn::new_sequence(super::paths::GENERATION, [generation])];
     let (front, rest) = p.points.split_at(p.front.min(p.points.len()));
     let radius = |q: &Vec<f32>| 3.0 + 6.0 * q.get(2).copied().unwrap_or(0.0).clamp(0.0, 1.0);
     rec.send_columns(

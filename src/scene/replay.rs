@@ -10,6 +10,7 @@ use rerun::{
 };
 
 use super::net;
+use super::paths::{self, life};
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
 use crate::brain::Wiring;
 use crate::sim::{Behaviour, Pose, Trajectory};
@@ -75,7 +76,7 @@ pub fn log_replay(
     d.trail()?;
     d.inputs()?;
     d.net()?;
-    net::log_controller(rec, &d.e("controller"), &r.wiring, &r.life)?;
+    net::log_controller(rec, &d.e(life::CONTROLLER), &r.wiring, &r.life)?;
     d.fitness()?;
     d.movers()?;
     let mut events = vec![d.start_event()];
@@ -118,17 +119,17 @@ impl<'a> Drawn<'a> {
 
     /// The entity path of `what` under the replay's label.
     fn e(&self, what: &str) -> String {
-        format!("{}/{what}", self.r.label)
+        paths::of(&self.r.label, what)
     }
 
     /// Step 0 (the start) and every step lived.
     fn all_steps(&self) -> TimeColumn {
-        TimeColumn::new_sequence("step", 0..self.poses.len() as i64)
+        TimeColumn::new_sequence(paths::STEP, 0..self.poses.len() as i64)
     }
 
     /// Every step lived, from 1.
     fn lived_steps(&self) -> TimeColumn {
-        TimeColumn::new_sequence("step", self.r.life.steps.iter().map(|s| s.step as i64))
+        TimeColumn::new_sequence(paths::STEP, self.r.life.steps.iter().map(|s| s.step as i64))
     }
 
     /// What stays: the body's outline, the heading and the cones in the robot's own frame, the
@@ -166,11 +167,11 @@ impl<'a> Drawn<'a> {
         )?;
         let base = r.label.as_str();
         rec.log_static(
-            self.e("net"),
+            self.e(life::NET),
             &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))),
         )?;
         rec.log_static(
-            self.e("fitness/cumulative"),
+            self.e(life::CUMULATIVE_FITNESS),
             &SeriesLines::new()
                 .with_names([format!("{base}: cumulative fitness")])
                 .with_colors([r.tint.unwrap_or_else(|| series_color(base))])
@@ -250,7 +251,7 @@ impl<'a> Drawn<'a> {
     /// The IR inputs as bars.
     fn inputs(&self) -> rerun::RecordingStreamResult<()> {
         let values = self.inputs_per_step().iter().map(|x| x.to_vec()).collect();
-        self.rec.send_columns(self.e("inputs"), [self.all_steps()], bars(values)?)
+        self.rec.send_columns(self.e(life::INPUTS), [self.all_steps()], bars(values)?)
     }
 
     /// The net: its two sums, its two outputs and the action they choose, one series each, one
@@ -266,7 +267,7 @@ impl<'a> Drawn<'a> {
             })
             .collect();
         self.rec.send_columns(
-            self.e("net"),
+            self.e(life::NET),
             [self.lived_steps()],
             Scalars::new(net).columns(std::iter::repeat_n(5, steps.len()))?,
         )
@@ -288,7 +289,7 @@ impl<'a> Drawn<'a> {
         self.series("fitness/increment", steps.iter().map(|s| f64::from(s.increment)).collect())?;
         let max_life = self.r.life.life_steps.max(1) as f64;
         self.rec.send_columns(
-            self.e("fitness/cumulative"),
+            self.e(life::CUMULATIVE_FITNESS),
             [self.all_steps()],
             Scalars::new(std::iter::once(0.0).chain(steps.iter().map(|s| s.cumulative / max_life)))
                 .columns_of_unit_batches()?,
@@ -352,11 +353,11 @@ impl<'a> Drawn<'a> {
         let base = self.r.label.as_str();
         let capacity = steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
         self.rec.log_static(
-            self.e("battery/level"),
+            self.e(life::BATTERY_LEVEL),
             &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
         )?;
         self.rec.log_static(
-            self.e("battery/homing"),
+            self.e(life::HOMING),
             &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
         )?;
         let of_battery = |pick: fn(&crate::sim::BatteryState) -> f64| -> Vec<f64> {
@@ -365,9 +366,9 @@ impl<'a> Drawn<'a> {
         self.series("battery/level", of_battery(|b| b.level as f64))?;
         self.series("battery/homing", of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
         self.series("battery/followed_light", of_battery(|b| f64::from(u8::from(b.followed_light))))?;
-        self.series("floor", steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        self.series(life::FLOOR, steps.iter().map(|s| f64::from(s.floor)).collect())?;
         self.rec.send_columns(
-            self.e("light"),
+            self.e(life::LIGHT),
             [self.lived_steps()],
             bars(steps.iter().map(|s| s.light.to_vec()).collect())?,
         )?;
@@ -397,7 +398,7 @@ impl<'a> Drawn<'a> {
             ));
             self.rec.send_columns(
                 self.e("killed"),
-                [TimeColumn::new_sequence("step", [last.step as i64])],
+                [TimeColumn::new_sequence(paths::STEP, [last.step as i64])],
                 Points2D::update_fields()
                     .with_positions([self.f.point(last.pose.x_mm, last.pose.y_mm)])
                     .with_radii([self.robot.radius_mm * 0.6])
@@ -423,7 +424,7 @@ impl<'a> Drawn<'a> {
     fn events(&self, events: &[Event]) -> rerun::RecordingStreamResult<()> {
         self.rec.send_columns(
             self.e("events"),
-            [TimeColumn::new_sequence("step", events.iter().map(|ev| ev.0))],
+            [TimeColumn::new_sequence(paths::STEP, events.iter().map(|ev| ev.0))],
             TextLog::update_fields()
                 .with_many_text(events.iter().map(|ev| ev.1.clone()))
                 .with_many_level(events.iter().map(|ev| ev.2))

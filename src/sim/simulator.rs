@@ -11,6 +11,7 @@ use crate::error::InputError;
 use crate::sensors::SensorTables;
 use crate::spec::{
     Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, SeedGenome, Settings, SpeedDifference,
+    TablesSource,
 };
 
 pub struct Sim {
@@ -40,10 +41,9 @@ impl Sim {
             settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0));
         }
         let s = &settings.sensors;
-        let tables = if settings.tables == "builtin" {
-            SensorTables::builtin(s.distance_lookup)?
-        } else {
-            SensorTables::from_dir(std::path::Path::new(&settings.tables), s.angle_index, s.distance_lookup)?
+        let tables = match &settings.tables {
+            TablesSource::Builtin => SensorTables::builtin(s.distance_lookup)?,
+            TablesSource::Folder(dir) => SensorTables::from_dir(dir, s.angle_index, s.distance_lookup)?,
         };
         settings.environment = EnvironmentSource::Inline(environment.clone());
         Sim::new(settings, environment, tables)

@@ -17,5 +17,5 @@ pub use settings::{
     GaSettings, KillSettings, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode,
     ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule, OutputSettings,
     PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
-    is_valid_name, merge,
+    TablesSource, is_valid_name, merge,
 };

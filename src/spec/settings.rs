@@ -38,14 +38,42 @@ pub enum EnvironmentSource {
     Inline(EnvironmentSpec),
 }
 
+/// Where the sensor tables come from. In a settings file: `"builtin"` or a folder's path.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum TablesSource {
+    /// The tables built into the program (`assets/tables`), fitted to the real ones.
+    Builtin,
+    /// A folder of real Evorobot* tables: wall.sam, round.sam, small.sam and light.sam.
+    Folder(std::path::PathBuf),
+}
+
+impl TablesSource {
+    const BUILTIN: &str = "builtin";
+}
+
+impl From<String> for TablesSource {
+    fn from(text: String) -> Self {
+        if text == Self::BUILTIN { Self::Builtin } else { Self::Folder(text.into()) }
+    }
+}
+
+impl From<TablesSource> for String {
+    fn from(source: TablesSource) -> Self {
+        match source {
+            TablesSource::Builtin => TablesSource::BUILTIN.to_string(),
+            TablesSource::Folder(dir) => dir.display().to_string(),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
     pub name: String,
     pub seed: u64,
     pub environment: EnvironmentSource,
-    /// "builtin" or a folder with wall.sam, round.sam, small.sam, light.sam.
-    pub tables: String,
+    pub tables: TablesSource,
     pub robot: RobotSettings,
     pub sensors: SensorSettings,
     pub controller: ControllerSettings,
@@ -500,14 +528,16 @@ impl Settings {
 
     /// The tables folder and the seed genome file the settings name are there.
     fn check_paths(&self, tables_origin: &str, seed_origin: &str) -> Result<(), InputError> {
-        if self.tables != "builtin" && !std::path::Path::new(&self.tables).is_dir() {
+        if let TablesSource::Folder(dir) = &self.tables
+            && !dir.is_dir()
+        {
             return Err(InputError::Field {
                 file: tables_origin.into(),
                 field: "tables".into(),
                 expected: format!(
                     "\"builtin\" or a folder holding wall.sam, round.sam, small.sam and light.sam, not `{}` (no such \
                      folder)",
-                    self.tables
+                    dir.display()
                 ),
             });
         }

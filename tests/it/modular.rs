@@ -215,7 +215,7 @@ fn an_evolved_modular_best_recharges_and_outlives_one_battery() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
 fn the_real_light_table_loads_and_reads_more_toward_the_lamp() {
     let dir = std::env::var("NEUROGEN_REAL_TABLES").expect("NEUROGEN_REAL_TABLES");
-    let sim = modular(|s| s.tables = dir);
+    let sim = modular(|s| s.tables = neurogen::spec::TablesSource::Folder(dir.into()));
     let lamp = sim.environment.lamp.clone().unwrap().position_mm;
     let (x, y) = (lamp[0] + 150.0, lamp[1] - 150.0);
     let toward = (lamp[1] - y).atan2(lamp[0] - x);

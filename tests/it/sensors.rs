@@ -73,7 +73,7 @@ fn fewer_sensors_freeze_the_rest_at_zero() {
 fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
     let dir = real_dir();
     let wall = SamTable::parse(&std::fs::read_to_string(dir.join("wall.sam")).unwrap(), "wall.sam").unwrap();
-    let sim = sim_in(empty_arena(1000.0), |s| s.tables = dir.display().to_string());
+    let sim = sim_in(empty_arena(1000.0), |s| s.tables = neurogen::spec::TablesSource::Folder(dir.clone()));
     let r = reading(&sim, 10.0, 0.0);
     // 10 mm is bin 2.5 of 5..43 mm in 2 mm steps: the nearest lookup takes bin 3 (11 mm); angle 0
     // is the file's last row once mirrored (index nangles - 1 - 0).
@@ -88,7 +88,7 @@ fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
 fn real_tables_give_sensible_readings_on_each_side() {
     let dir = real_dir();
-    let sim = sim_in(empty_arena(1000.0), |s| s.tables = dir.display().to_string());
+    let sim = sim_in(empty_arena(1000.0), |s| s.tables = neurogen::spec::TablesSource::Folder(dir.clone()));
     // The mirrored angle index puts a wall on the right into sensors 4-5, on the left into 0-1.
     let right = reading(&sim, 10.0, 90.0);
     assert!(right[4] + right[5] > 1.0 && right[0] + right[1] < 0.1, "{right:?}");
