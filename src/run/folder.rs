@@ -132,9 +132,7 @@ pub fn settings_of(dir: &Path) -> Result<Settings, InputError> {
 
 /// The seed genome a folder's run was started from, if its settings say.
 pub fn seed_genome_in(dir: &Path) -> Option<crate::spec::SeedGenome> {
-    let text = std::fs::read_to_string(dir.join(SETTINGS_FILE)).ok()?;
-    let layer = Settings::parse_layer(&text, "").ok()?;
-    Settings::from_layers(&[(String::new(), layer)]).ok()?.ga.seed_genome
+    settings_of(dir).ok()?.ga.seed_genome
 }
 
 /// The first line where two settings files differ, for the errors that name it.
