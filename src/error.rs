@@ -2,35 +2,68 @@
 
 use std::path::{Path, PathBuf};
 
+/// What is wrong with an input the user gave; its message names the file, the field and the fix.
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
     /// The OS error is the source: it is printed after the message (`{:#}` of the error chain).
     #[error("cannot read {}{hint}", path.display())]
     Read {
+        /// The file or folder that could not be read.
         path: PathBuf,
         /// What the user may have meant, e.g. ` (built-in environments are env1, env2, env3)`.
         hint: String,
+        /// The OS's reason.
         #[source]
         source: std::io::Error,
     },
     /// The OS error is the source.
     #[error("cannot write {}{hint}", path.display())]
     Write {
+        /// The file or folder that could not be written.
         path: PathBuf,
+        /// More about the failure, appended to the message, e.g. ` (for --out `runs/x`)`.
         hint: String,
+        /// The OS's reason.
         #[source]
         source: std::io::Error,
     },
+    /// Text that does not parse: a file, or the settings the flags make.
     #[error("{file}: {message}")]
-    Syntax { file: String, message: String },
+    Syntax {
+        /// Where the text came from (a path, `command line`, a built-in's name).
+        file: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A field (or a flag) whose value cannot be used.
     #[error("{file}: field `{field}`: expected {expected}")]
-    Field { file: String, field: String, expected: String },
+    Field {
+        /// Where the value came from: a file, the command line, an environment.
+        file: String,
+        /// The field's or flag's name.
+        field: String,
+        /// What it should be, in words.
+        expected: String,
+    },
+    /// A line of a text file (a `.sam` table, a CSV) that cannot be read.
     #[error("{file}, line {line}: {message}")]
-    Line { file: String, line: usize, message: String },
+    Line {
+        /// Where the text came from.
+        file: String,
+        /// The line's number, from 1.
+        line: usize,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A file or folder that is whole and well-formed but cannot be used for what was asked (a
     /// run that is not finished, a checkpoint of another run): what it is, and what to run.
     #[error("{file}: {message}")]
-    Refused { file: String, message: String },
+    Refused {
+        /// The file or folder.
+        file: String,
+        /// What it is, and what to run.
+        message: String,
+    },
     /// Another process writes into the folder.
     #[error(
         "{} is in use by another neurogen process ({}): one process writes into a folder at a time; wait \
@@ -38,11 +71,21 @@ pub enum InputError {
         dir.display(),
         if holder.is_empty() { "which has not said which yet" } else { holder.as_str() }
     )]
-    InUse { dir: PathBuf, holder: String },
+    InUse {
+        /// The folder.
+        dir: PathBuf,
+        /// Who holds it, in words (empty when the holder has not said yet).
+        holder: String,
+    },
     /// An error inside a larger input (a study's experiment or grid cell): where, then what.
     /// Not a `#[source]`: the message already holds the inner one's, cause included.
     #[error("{context}: {}", chain(inner))]
-    Within { context: String, inner: Box<InputError> },
+    Within {
+        /// Where in the larger input, e.g. `study.toml, experiment `set1-env2``.
+        context: String,
+        /// The error itself.
+        inner: Box<InputError>,
+    },
 }
 
 /// A text file read whole, or the error naming it with the OS's reason.
@@ -65,10 +108,12 @@ impl InputError {
         InputError::Within { context: context.into(), inner: Box::new(self) }
     }
 
+    /// A [`InputError::Refused`] for `file`, saying `message`.
     pub fn refused(file: impl Into<String>, message: impl Into<String>) -> InputError {
         InputError::Refused { file: file.into(), message: message.into() }
     }
 
+    /// A [`InputError::Syntax`] for `file` from a TOML parse error.
     pub fn toml(file: &str, e: &toml::de::Error) -> Self {
         InputError::Syntax { file: file.into(), message: e.to_string().trim_end().to_string() }
     }

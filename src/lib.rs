@@ -1,5 +1,27 @@
 //! neurogen: evolves neural controllers for a simulated Khepera robot with a genetic algorithm
-//! (the paper's model, `../shared/SPEC.md`), recording every run for the Rerun viewer.
+//! (the paper's model, every reading of it in `docs/model.md`), recording every run for the Rerun
+//! viewer. This library is the one model behind the `neurogen` program.
+//!
+//! From the bottom up: [`spec`] (settings and environments, as read from files), [`sensors`]
+//! (the sampled IR and light tables), [`brain`] (genomes and the nets they make), [`sim`] (a
+//! robot's life, step by step), [`ga`] (the algorithms that evolve genomes), [`run`] (a run and
+//! its folder); with the `viewer` feature, [`scene`], [`log`] and [`figures`] draw them.
+//!
+//! Evolve, then evaluate a genome (as `examples/evolve.rs` does):
+//!
+//! ```no_run
+//! # fn main() -> anyhow::Result<()> {
+//! let mut settings = neurogen::spec::Settings::defaults()?;
+//! settings.ga.generations = 15;
+//! let sim = neurogen::sim::Sim::from_settings(settings)?;
+//! let evolution = neurogen::ga::evolve(&sim, &mut neurogen::ga::Unobserved);
+//! let best = &evolution.last[0];
+//! let test = neurogen::ga::final_test(&sim, &best.genome, best.index, 10);
+//! println!("{:.3} over 10 test lives, {} killed", test.mean_fitness, test.kills);
+//! # Ok(())
+//! # }
+//! ```
+#![warn(missing_docs)]
 
 pub mod brain;
 pub mod error;

@@ -4,20 +4,30 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// The generator every random draw comes from: ChaCha8.
 pub type SimRng = ChaCha8Rng;
 
 /// What a stream is for: part of its derivation, so two purposes never share draws.
 #[repr(u64)]
 #[derive(Debug, Clone, Copy)]
 pub enum Stream {
+    /// Generation 0's genes: `(seed, init, individual)`.
     Init = 1,
+    /// A life in evolution: `(seed, evaluate, generation, individual)`.
     Evaluate = 2,
+    /// A child's breeding: `(seed, breed, generation, child)`.
     Breed = 3,
+    /// The check that an environment has a free start pose.
     Check = 4,
+    /// A replay's start pose and life (`replay`, from `--seed`).
     Replay = 5,
+    /// Tests and benchmarks.
     Test = 6,
+    /// The final test lives that pick a run's final best: `(seed, final test, life)`.
     FinalTest = 7,
+    /// A report's own test lives of an experiment's best.
     Report = 8,
+    /// The lives of `neurogen test`: `(seed, trial, environment, life)`.
     Trial = 9,
 }
 

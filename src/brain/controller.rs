@@ -8,6 +8,8 @@ use super::net::{Net, Thought};
 use super::perceptron::{Decision, Perceptron};
 use crate::spec::{ControllerSettings, NUM_SENSORS};
 
+/// A controller a life drives with: its decision each step, its lifetime learning, its current
+/// weights.
 pub trait Brain {
     /// A step's decision from the IR inputs (frozen ones 0; `any` false when every one is +0).
     /// A general net also says what it read as context and its hidden activations, into
@@ -66,7 +68,9 @@ impl Brain for Net {
 /// The controller the settings describe, chosen at run time.
 #[derive(Debug, Clone)]
 pub enum Controller {
+    /// The paper's perceptron.
     Perceptron(Perceptron),
+    /// A general net: a hidden layer, a context or wheel outputs.
     Net(Net),
 }
 

@@ -18,6 +18,7 @@ pub const AVOIDER_GENOME: &str = include_str!("../../assets/genomes/avoider.json
 /// The length of the paper's perceptron's genome.
 pub const GENOME_LEN: usize = 2 * NUM_SENSORS + 2;
 
+/// A controller's genes: its weights and biases, layer by layer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Genome(pub Vec<f32>);
 
@@ -43,15 +44,19 @@ pub struct GenomeFile {
     /// The controller the genes are for; a file without one is for the paper's perceptron.
     #[serde(default)]
     pub controller: Option<ControllerSettings>,
+    /// The generation the genome was taken from (a run's last).
     #[serde(default)]
     pub generation: Option<usize>,
+    /// Its fitness in that generation's life.
     #[serde(default)]
     pub fitness: Option<f64>,
+    /// The name of the run that evolved it.
     #[serde(default)]
     pub experiment: Option<String>,
     /// Mean fitness over the final test lives, when this is a run's final best.
     #[serde(default)]
     pub test_mean_fitness: Option<f64>,
+    /// How many of the final test lives were killed.
     #[serde(default)]
     pub test_kills: Option<usize>,
 }
@@ -66,6 +71,7 @@ fn structure(c: &ControllerSettings) -> String {
 }
 
 impl GenomeFile {
+    /// Reads a genome file (JSON).
     pub fn load(path: &Path) -> Result<GenomeFile, InputError> {
         let text = crate::error::read_text(path)?;
         serde_json::from_str(&text).map_err(|e| InputError::Syntax {

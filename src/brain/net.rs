@@ -52,11 +52,14 @@ pub struct Net {
 /// activations.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Thought {
+    /// The context the first layer read this step (last step's hidden activations or outputs).
     pub context: Vec<f32>,
+    /// The hidden units' activations this step (empty without a hidden layer).
     pub hidden: Vec<f32>,
 }
 
 impl Net {
+    /// The net `controller` describes, with `genome`'s weights (missing genes read 0).
     pub fn new(genome: &Genome, controller: &ControllerSettings) -> Net {
         let mut genes = genome.0.iter().copied();
         let first_inputs = NUM_SENSORS + controller.context_units();

@@ -4,6 +4,7 @@
 use super::genome::{GENOME_LEN, Genome};
 use crate::spec::{Action, NUM_SENSORS};
 
+/// The number of outputs of every controller: two.
 pub const NUM_OUTPUTS: usize = 2;
 
 /// A genome mapped to its net: the weights copied into a matrix, unused inputs frozen.
@@ -13,6 +14,7 @@ pub struct Perceptron {
     /// (the two sums run side by side, each in the genome's order).
     weights: [[f32; NUM_OUTPUTS]; NUM_SENSORS],
     bias: [f32; NUM_OUTPUTS],
+    /// `theta`: an output is 1 when its sum reaches it (`controller.threshold`).
     pub threshold: f32,
     /// 1 for a used input, 0 for a frozen one: its weight is ignored.
     pub mask: [f32; NUM_SENSORS],
@@ -21,10 +23,14 @@ pub struct Perceptron {
     idle: Decision,
 }
 
+/// A controller's decision in one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decision {
+    /// The outputs' sums, `net_j`.
     pub net: [f32; NUM_OUTPUTS],
+    /// The binary outputs `y_j` (with wheel outputs, whether each wheel turns forward).
     pub outputs: [bool; NUM_OUTPUTS],
+    /// The action the outputs choose.
     pub action: Action,
     /// Continuous motors (`controller.motors = "wheels"`): the left and right wheel speeds as
     /// fractions of `v_max`, which drive the body instead of `action` (then only the speeds'
@@ -33,6 +39,7 @@ pub struct Decision {
 }
 
 impl Perceptron {
+    /// The perceptron of `genome` (18 genes) with the inputs not in `used` frozen.
     pub fn new(genome: &Genome, used: &[usize], threshold: f32) -> Perceptron {
         let mut mask = [0.0; NUM_SENSORS];
         for &i in used {
@@ -134,36 +141,60 @@ mod tests {
         assert_eq!(Perceptron::new(&g, &[0, 1, 2], 0.0).decide(&x).action, Action::Backward);
     }
 
+    /// The paper's sums written out from the genome, apart from the model's matrix: `net_j = b_j
+    /// + w_j0 x_0 + w_j1 x_1 + ...` in input order, a frozen input's weight times 0.
+    fn by_hand(g: &Genome, used: &[usize], theta: f32, x: &[f32; 8]) -> ([u32; 2], Action) {
+        let mut net = [0.0f32; 2];
+        for (j, n) in net.iter_mut().enumerate() {
+            *n = g.0[Genome::bias_index(j)];
+            for (i, x) in x.iter().enumerate() {
+                let mask = if used.contains(&i) { 1.0 } else { 0.0 };
+                *n += g.0[Genome::weight_index(j, i)] * mask * x;
+            }
+        }
+        (net.map(f32::to_bits), Action::from_outputs(net[0] >= theta, net[1] >= theta))
+    }
+
     #[test]
-    fn the_idle_shortcut_is_the_full_sum_to_the_bit() {
+    fn decide_and_the_idle_shortcut_are_the_paper_sums_to_the_bit() {
         // Signed zeros: -0 biases with weights of either sign, and a -0 input (not all-zero bits).
         let mut g = Genome(vec![0.0; GENOME_LEN]);
         for (i, v) in g.0.iter_mut().enumerate() {
-            *v = if i % 3 == 0 {
-                -0.0
-            } else if i % 3 == 1 {
-                -0.25
-            } else {
-                0.5
-            };
+            *v = [-0.0, -0.25, 0.5, 0.125, -0.75][i % 5];
         }
         g.0[Genome::bias_index(0)] = -0.0;
-        let mut p = Perceptron::new(&g, &[0, 1, 2, 3, 4, 5, 6, 7], 0.0);
-        for x in
-            [[0.0; 8], [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]]
-        {
-            let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &x);
-            let fast = if x.iter().all(|v| v.to_bits() == 0) { p.idle() } else { p.decide(&x) };
-            assert_eq!(full.net.map(f32::to_bits), fast.net.map(f32::to_bits));
-            assert_eq!(full.action, fast.action);
+        let inputs = [
+            [0.0; 8],
+            [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0],
+            [0.9, 0.1, 0.3, 0.7, 0.0, 1.0, 0.2, 0.05],
+        ];
+        for used in [vec![0, 1, 2, 3, 4, 5, 6, 7], vec![1, 2, 5]] {
+            for theta in [0.0, 0.3] {
+                let p = Perceptron::new(&g, &used, theta);
+                for x in &inputs {
+                    let d = p.decide(x);
+                    assert_eq!((d.net.map(f32::to_bits), d.action), by_hand(&g, &used, theta, x), "{x:?}");
+                }
+                let idle = p.idle();
+                assert_eq!((idle.net.map(f32::to_bits), idle.action), by_hand(&g, &used, theta, &[0.0; 8]));
+            }
         }
-        // Learning changes the weights: the shortcut follows.
+        // Learning changes the weights: decide and the shortcut follow them.
+        let all = [0, 1, 2, 3, 4, 5, 6, 7];
+        let mut p = Perceptron::new(&g, &all, 0.0);
         let before = p.idle();
-        let d = p.decide(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-        p.learn(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0], &d, 1.0, 0.5);
-        let after = p.idle();
-        assert_ne!(before.net, after.net);
-        let full = Perceptron::sums(&p.weights, &p.bias, p.threshold, &[0.0; 8]);
-        assert_eq!(full.net.map(f32::to_bits), after.net.map(f32::to_bits));
+        let x = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let d = p.decide(&x);
+        p.learn(&x, &d, 1.0, 0.5);
+        assert_ne!(before.net, p.idle().net);
+        let learned = p.weights();
+        assert_ne!(learned, g);
+        for x in &inputs {
+            let d = p.decide(x);
+            assert_eq!((d.net.map(f32::to_bits), d.action), by_hand(&learned, &all, 0.0, x), "{x:?}");
+        }
+        let idle = p.idle();
+        assert_eq!((idle.net.map(f32::to_bits), idle.action), by_hand(&learned, &all, 0.0, &[0.0; 8]));
     }
 }

@@ -4,24 +4,32 @@
 use super::genome::Genome;
 use crate::spec::{ControllerSettings, Motors, NUM_SENSORS, Recurrence};
 
+/// A controller's structure and weights, for drawing it as a graph.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wiring {
+    /// The inputs: the eight IR sensors, then any context units.
     pub inputs: Vec<WiredInput>,
+    /// The layers above the inputs: the hidden layer if any, then the outputs.
     pub layers: Vec<WiredLayer>,
 }
 
+/// One input of a controller.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WiredInput {
+    /// Its label (`IR 0`, `h1 before`, ...).
     pub name: String,
     /// Not used by the net (`sensors.used`): it reads 0 and its weights are ignored.
     pub frozen: bool,
 }
 
+/// One layer of units, with the weights from the layer below.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WiredLayer {
+    /// The units' labels (`h1`, `y1`, `left`, ...).
     pub names: Vec<String>,
     /// `weights[u][i]`: from unit `i` of the layer below (or input `i`) to unit `u`.
     pub weights: Vec<Vec<f32>>,
+    /// Each unit's bias.
     pub bias: Vec<f32>,
 }
 

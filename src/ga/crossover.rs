@@ -8,6 +8,7 @@ use crate::spec::{CrossoverKind, GaSettings};
 
 /// Recombines two parents into a child, drawing from the child's own stream.
 pub trait Crossover: Send + Sync {
+    /// The child of `x` and `y`.
     fn cross(&self, x: &Genome, y: &Genome, rng: &mut SimRng) -> Genome;
 }
 
@@ -23,6 +24,8 @@ pub fn crossover(ga: &GaSettings) -> Box<dyn Crossover> {
 /// With probability `probability`, the child takes `x`'s genes before a uniform cut point in
 /// `1..len` (1..18 for the paper's perceptron) and `y`'s from it on; otherwise it is a copy of `x`.
 pub struct OnePoint {
+    /// The chance that a child is recombined rather than a copy of `x`
+    /// (`ga.crossover_probability`).
     pub probability: f32,
 }
 
@@ -39,7 +42,11 @@ impl Crossover for OnePoint {
 /// Breeder GA's extended intermediate recombination: `z_i = x_i + a_i (y_i - x_i)` with each
 /// `a_i` uniform in `[-extension, 1 + extension]`.
 pub struct Eir {
+    /// The chance that a child is recombined rather than a copy of `x`
+    /// (`ga.crossover_probability`).
     pub probability: f32,
+    /// How far past either parent a gene may go, as a fraction of their difference
+    /// (`ga.eir_extension`).
     pub extension: f32,
 }
 

@@ -5,10 +5,12 @@ use crate::brain::Genome;
 
 /// The best `count` of a ranked generation, carried over unchanged.
 pub struct Elitism {
+    /// How many are carried over (`ga.elitism`).
     pub count: usize,
 }
 
 impl Elitism {
+    /// The genomes of the first `count` of `ranked` (best first), unchanged.
     pub fn elites(&self, ranked: &[Evaluated]) -> Vec<Genome> {
         ranked.iter().take(self.count).map(|e| e.genome.clone()).collect()
     }

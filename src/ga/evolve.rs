@@ -17,12 +17,15 @@ use crate::spec::{GaSettings, SeedGenome};
 /// What the loop tells its observer after each generation: the statistics and the whole ranked
 /// population (best first).
 pub struct GenerationReport<'a> {
+    /// The generation's fitness statistics.
     pub stats: &'a GenerationStats,
+    /// The generation's individuals, ranked best first.
     pub ranked: &'a [Evaluated],
 }
 
 /// The seam between evolution and whatever consumes it (progress bar, files, the Rerun logger).
 pub trait Observer {
+    /// Called after each generation is evaluated and ranked; `Break` stops the run there.
     fn generation(&mut self, report: &GenerationReport<'_>) -> ControlFlow<()>;
 
     /// The population bred for `next_generation`, before it is evaluated: what a checkpoint saves.
@@ -40,7 +43,9 @@ impl Observer for Unobserved {
     }
 }
 
+/// What a run of evolution leaves: every generation's statistics and the last population.
 pub struct Evolution {
+    /// Each generation's statistics, in order.
     pub history: Vec<GenerationStats>,
     /// The ranked population of the last generation evaluated.
     pub last: Vec<Evaluated>,
@@ -91,6 +96,8 @@ pub fn initial_genome(seed: u64, ga: &GaSettings, genome_len: usize, i: usize) -
     }
 }
 
+/// Lives one life for each of `genomes` as `generation` of the run, in parallel, each from its own
+/// stream.
 pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
     let seed = sim.settings.seed;
     genomes
@@ -149,8 +156,11 @@ pub fn test_rng(seed: u64, life: usize) -> SimRng {
 /// How a genome did over a run's final test lives.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FinalTest {
+    /// The mean fitness over the test lives.
     pub mean_fitness: f64,
+    /// How many of the test lives were killed.
     pub kills: usize,
+    /// How many moves were blocked in all the test lives.
     pub collisions: usize,
 }
 

@@ -3,6 +3,7 @@
 
 use super::individual::Evaluated;
 
+/// The population's genes at one generation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneStats {
     /// The best-ranked individual's genes.

@@ -9,19 +9,28 @@ use crate::sim::{LifeOutcome, Pose};
 /// One individual after its life.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluated {
+    /// Its genes.
     pub genome: Genome,
+    /// The pose its life started from.
     pub start: Pose,
+    /// How its life went.
     pub outcome: LifeOutcome,
     /// Its place in the population before ranking.
     pub index: usize,
 }
 
+/// A generation's fitness: best, mean and worst, and the best individual.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GenerationStats {
+    /// The generation's number (0 = the random population).
     pub generation: usize,
+    /// The highest fitness.
     pub best: f64,
+    /// The mean fitness.
     pub mean: f64,
+    /// The lowest fitness.
     pub worst: f64,
+    /// The individual with the highest fitness (the first in rank order to have it).
     pub best_individual: Evaluated,
 }
 
@@ -39,11 +48,15 @@ pub struct Pareto {
 /// The final best of a run: the candidate with the best mean fitness over test lives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Champion {
+    /// The candidate, as evaluated in the last generation.
     pub individual: Evaluated,
     /// Its rank in the last generation (0 = best single life).
     pub rank: usize,
+    /// Its mean fitness over the test lives.
     pub test_mean_fitness: f64,
+    /// How many of its test lives were killed.
     pub test_kills: usize,
+    /// How many of its moves were blocked in all the test lives.
     pub test_collisions: usize,
 }
 

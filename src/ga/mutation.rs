@@ -8,6 +8,7 @@ use crate::spec::{GaSettings, MutationKind};
 
 /// Changes a child's genes in place, drawing from the child's own stream.
 pub trait Mutation: Send + Sync {
+    /// Mutates `g` in place.
     fn mutate(&self, g: &mut Genome, rng: &mut SimRng);
 }
 
@@ -22,8 +23,11 @@ pub fn mutation(ga: &GaSettings, probability: f32) -> Box<dyn Mutation> {
 
 /// Each gene, with probability `probability`, is replaced by a uniform draw in `[min, max)`.
 pub struct Reset {
+    /// The chance, per gene, that it is reset.
     pub probability: f32,
+    /// The lower end of the reset range (`ga.reset_min`).
     pub min: f32,
+    /// The upper end of the reset range, excluded (`ga.reset_max`).
     pub max: f32,
 }
 
@@ -39,7 +43,9 @@ impl Mutation for Reset {
 
 /// Each gene, with probability `probability`, moves by a uniform step in `[-step, step)`.
 pub struct Creep {
+    /// The chance, per gene, that it moves.
     pub probability: f32,
+    /// The largest move (`ga.creep_step`).
     pub step: f32,
 }
 

@@ -38,6 +38,7 @@ impl Objectives {
         }
     }
 
+    /// The value of `objective`.
     pub fn get(&self, objective: Objective) -> f64 {
         match objective {
             Objective::Navigation => self.navigation,
@@ -58,6 +59,7 @@ pub struct Nsga2 {
 }
 
 impl Nsga2 {
+    /// NSGA-II with the settings' objectives and population size, breeding with `breeder`.
     pub fn new(ga: &GaSettings, breeder: Breeder) -> Nsga2 {
         Nsga2 {
             objectives: ga.objectives.clone(),

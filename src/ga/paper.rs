@@ -9,6 +9,7 @@ use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
 use crate::spec::GaSettings;
 
+/// The paper's GA: fitness ranking, elitism and truncation selection.
 pub struct PaperGa {
     elitism: Elitism,
     selection: Truncation,
@@ -17,6 +18,8 @@ pub struct PaperGa {
 }
 
 impl PaperGa {
+    /// The paper's GA with the settings' elitism, truncation and population size, breeding with
+    /// `breeder`.
     pub fn new(ga: &GaSettings, breeder: Breeder) -> PaperGa {
         PaperGa {
             elitism: Elitism { count: ga.elitism },

@@ -12,10 +12,13 @@ pub trait Selection: Send + Sync {
 
 /// Truncation selection: parents drawn uniformly from the best `fraction` of the population.
 pub struct Truncation {
+    /// The share of the ranked population parents come from (`ga.truncation`).
     pub fraction: f32,
 }
 
 impl Truncation {
+    /// How many of `population` ranked individuals parents come from: `fraction` of them, rounded,
+    /// at least 1.
     pub fn pool(&self, population: usize) -> usize {
         ((population as f32 * self.fraction).round() as usize).clamp(1, population)
     }

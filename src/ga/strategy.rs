@@ -10,6 +10,7 @@ use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::spec::GaSettings;
 
+/// An evolutionary algorithm: how it ranks a generation and breeds the next.
 pub trait Strategy: Send + Sync {
     /// A generation's evaluated individuals in this algorithm's order, best first.
     fn rank(&self, evaluated: Vec<Evaluated>) -> Vec<Evaluated>;
@@ -37,6 +38,7 @@ pub struct Breeder {
 }
 
 impl Breeder {
+    /// The breeder of the settings' crossover and mutation (at `ga.mutation_probability`).
     pub fn new(ga: &GaSettings) -> Breeder {
         Breeder { crossover: crossover(ga), mutation: mutation(ga, ga.mutation_probability) }
     }

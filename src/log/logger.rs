@@ -19,6 +19,7 @@ use crate::ga::GeneStats;
 use crate::scene::{self, FitnessFigure, GenomeHistory, paths};
 use crate::spec::{EnvironmentSpec, RobotSettings};
 
+/// The viewer URL `--connect` goes to without one: Rerun's default.
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
 /// The recordings' application: blueprints are the viewer's per application.
 pub const APPLICATION_ID: &str = "neurogen";
@@ -37,12 +38,16 @@ const CHANNEL_CAPACITY: usize = 256;
 /// Where a recording goes: any of a file, a spawned viewer, a running viewer.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Sinks {
+    /// The `.rrd` file to write (`--save`).
     pub save: Option<PathBuf>,
+    /// Start a viewer from PATH and stream to it (`--spawn`).
     pub spawn: bool,
+    /// A running viewer's URL to stream to (`--connect`).
     pub connect: Option<String>,
 }
 
 impl Sinks {
+    /// No sink: nothing is recorded.
     pub fn is_empty(&self) -> bool {
         self.save.is_none() && !self.spawn && self.connect.is_none()
     }
@@ -109,11 +114,12 @@ fn part_path(path: &Path) -> PathBuf {
 /// A viewer's URL and what became of the messages sent to it.
 type ViewerStats = (String, std::sync::Arc<LiveStats>);
 
+/// The handle of a recording: sends messages to the logging thread, which draws them into the
+/// sinks.
 pub struct Logger {
     /// None once closed (or for a disabled logger): the logging thread then finishes on its own.
     tx: Mutex<Option<Sender<LogMsg>>>,
     thread: Option<JoinHandle<anyhow::Result<()>>>,
-    live: bool,
     saved_to: Option<PathBuf>,
     /// Set by [`Logger::abandon`]: the file is not moved into place, but removed.
     abandoned: std::sync::Arc<std::sync::atomic::AtomicBool>,
@@ -192,33 +198,17 @@ impl Logger {
                 Ok(())
             })
             .context("cannot start the logging thread")?;
-        Ok(Logger {
-            tx: Mutex::new(Some(tx)),
-            thread: Some(thread),
-            live,
-            saved_to: sinks.save.clone(),
-            abandoned,
-        })
+        Ok(Logger { tx: Mutex::new(Some(tx)), thread: Some(thread), saved_to: sinks.save.clone(), abandoned })
     }
 
     /// A logger that records nothing: messages are dropped at once, and replays are not computed.
     pub fn disabled() -> Logger {
-        Logger {
-            tx: Mutex::new(None),
-            thread: None,
-            live: false,
-            saved_to: None,
-            abandoned: Default::default(),
-        }
+        Logger { tx: Mutex::new(None), thread: None, saved_to: None, abandoned: Default::default() }
     }
 
+    /// False for a [`Logger::disabled`] one: callers may skip building messages.
     pub fn is_enabled(&self) -> bool {
         self.thread.is_some()
-    }
-
-    /// A viewer watches (it was spawned or connected to), so messages are seen as they come.
-    pub fn is_live(&self) -> bool {
-        self.live
     }
 
     /// Queues a message; blocks only while the logging thread is `CHANNEL_CAPACITY` behind. A
@@ -256,6 +246,7 @@ impl Logger {
         }
     }
 
+    /// The `.rrd` file the recording is written to, if any (the final name, written once whole).
     pub fn saved_to(&self) -> Option<&Path> {
         self.saved_to.as_deref()
     }

@@ -48,7 +48,12 @@ pub enum RunKind {
     Resumed,
     /// Run `run` (from 1) of a reproduction's `of`: its series under `run_N` in the experiment's
     /// recording, which the reproduction ends itself with the best of its runs.
-    Replication { run: usize, of: usize },
+    Replication {
+        /// This run's number, from 1.
+        run: usize,
+        /// How many runs the experiment has.
+        of: usize,
+    },
 }
 
 impl RunKind {
@@ -76,10 +81,13 @@ impl RunKind {
 
 /// How one run is watched and recorded.
 pub struct RunPlan<'a> {
+    /// What kind of run it is.
     pub kind: RunKind,
+    /// The recording's logger (a disabled one records nothing).
     pub logger: &'a Logger,
     /// Also replay the best of every Nth generation into the recording.
     pub replay_every: Option<usize>,
+    /// The progress bar, advanced a generation at a time.
     pub bar: ProgressBar,
     /// A test hook, called once the evolution's files are on disk and before `stats.csv` and
     /// `best.json` are written: an error there stops the run as a kill would at that moment.
@@ -88,10 +96,13 @@ pub struct RunPlan<'a> {
 
 /// What one run leaves besides its files.
 pub struct RunOutcome {
+    /// Every generation's statistics, in order.
     pub history: Vec<GenerationStats>,
+    /// The final best, tested over fresh lives (None when no generation was evaluated).
     pub champion: Option<Champion>,
     /// The run in one line (`run_summary`), once it has a champion.
     pub summary: Option<String>,
+    /// False when the run was stopped before its last generation.
     pub completed: bool,
     /// The last generation evaluated, ranked.
     pub last: Vec<Evaluated>,
@@ -399,6 +410,7 @@ pub fn replay_evaluated(sim: &Sim, e: &Evaluated, generation: usize, label: &str
     replay(sim, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
+/// The label of the replay of generation `generation`'s best: `generation_010`.
 pub fn every_nth_label(generation: usize) -> String {
     format!("generation_{generation:03}")
 }

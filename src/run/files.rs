@@ -13,9 +13,13 @@ use crate::ga::{Champion, Evaluated, GenerationStats};
 use crate::sim::{KillCause, LifeOutcome, Pose};
 use crate::spec::{ControllerSettings, PopulationFile, Settings};
 
+/// A run's resolved settings, the environment inline: rerunning it with `--config` repeats the run.
 pub const SETTINGS_FILE: &str = "settings.toml";
+/// How a run went: [`RunRecord`].
 pub const RUN_FILE: &str = "run.json";
+/// A row per generation: [`stats_csv`].
 pub const STATS_FILE: &str = "stats.csv";
+/// The final best genome: [`best_json`].
 pub const BEST_FILE: &str = "best.json";
 
 /// Writes `bytes` to `path` atomically: a reader sees the old file or the new one, never a part.
@@ -30,6 +34,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     })
 }
 
+/// `stats.csv`: a row per generation, its best, mean and worst fitness, then the best individual's
+/// life and genes.
 pub fn stats_csv(history: &[GenerationStats]) -> String {
     let mut s = String::from(
         "generation,best,mean,worst,best_steps,best_kill,best_collisions,best_start_x_mm,best_start_y_mm,best_start_heading_rad",
@@ -93,21 +99,31 @@ fn push_float(s: &mut String, v: f32) {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunRecord {
+    /// The run's wall-clock time, in seconds (a resumed run: since it was resumed).
     pub wall_secs: f64,
+    /// False when the run was stopped before its last generation.
     pub completed: bool,
+    /// The best of generation 0's place in its generation (its `index`).
     pub first_best_index: usize,
+    /// The final best, once the run has one.
     pub champion: Option<ChampionRecord>,
 }
 
+/// Where `run.json` finds a run's final best, and how it did over the test lives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChampionRecord {
     /// The generation it was evaluated in (the last), its index there and its rank.
     pub generation: usize,
+    /// Its place in that generation's population before ranking (`index`).
     pub index: usize,
+    /// Its rank there (0 = best single life).
     pub rank: usize,
+    /// Its mean fitness over the test lives.
     pub test_mean_fitness: f64,
+    /// How many of its test lives were killed.
     pub test_kills: usize,
+    /// How many of its moves were blocked in all the test lives.
     pub test_collisions: usize,
 }
 
@@ -231,7 +247,9 @@ pub fn best_json(
     serde_json::to_string_pretty(&file).unwrap_or_default() + "\n"
 }
 
+/// Every individual of every generation: [`PopulationWriter`].
 pub const POPULATION_FILE: &str = "population.csv";
+/// `population.csv` gzipped (`output.population = "gzip"`).
 pub const POPULATION_GZ_FILE: &str = "population.csv.gz";
 
 const POPULATION_HEADER: &str =
@@ -324,6 +342,7 @@ impl PopulationWriter {
         file.write_all(text.as_bytes()).with_context(|| format!("cannot write {}", self.partial.display()))
     }
 
+    /// Appends generation `generation`'s individuals, ranked best first, a row each.
     pub fn append(&mut self, generation: usize, ranked: &[Evaluated]) -> anyhow::Result<()> {
         if self.file.is_none() {
             return Ok(());
@@ -409,12 +428,19 @@ pub fn read_population(dir: &Path) -> Result<Option<String>, InputError> {
 /// One row of `population.csv`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PopulationRow {
+    /// The generation.
     pub generation: usize,
+    /// Its rank in the generation (0 = best).
     pub rank: usize,
+    /// Its place in the population before ranking.
     pub index: usize,
+    /// The fitness of its life.
     pub fitness: f64,
+    /// The pose its life started from.
     pub start: Pose,
+    /// Why its life was killed, if it was.
     pub kill: Option<KillCause>,
+    /// Its genes.
     pub genome: Genome,
 }
 
@@ -574,6 +600,7 @@ fn read_history(dir: &Path, bytes: u64, next_generation: usize) -> Result<Vec<Ge
     Ok(history)
 }
 
+/// A run's checkpoint: [`Checkpoint`].
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
 
 /// A run's state after breeding a generation: enough for `evolve --resume` to go on exactly as the
@@ -581,10 +608,13 @@ pub const CHECKPOINT_FILE: &str = "checkpoint.json";
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Checkpoint {
+    /// The generation the genomes are to be evaluated as.
     pub next_generation: usize,
+    /// The population bred for `next_generation`, not yet evaluated.
     pub genomes: Vec<Genome>,
     /// The lengths of the partial population.csv and of the statistics log that go with it.
     pub population_bytes: u64,
+    /// The length of the statistics log ([`HISTORY_FILE`]) in bytes.
     pub history_bytes: u64,
     /// [`settings_digest`] of the run's `settings.toml`: a checkpoint goes with one run only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -599,6 +629,7 @@ pub fn settings_digest(settings_toml: &str) -> String {
     format!("{hash:016x}")
 }
 
+/// The statistics log, one JSON line a generation: [`HistoryLog`].
 pub const HISTORY_FILE: &str = ".history.jsonl";
 
 /// The statistics of every generation so far, one JSON line each, appended as the run goes (a
@@ -609,6 +640,7 @@ pub struct HistoryLog {
 }
 
 impl HistoryLog {
+    /// A new, empty log in `dir`.
     pub fn create(dir: &Path) -> anyhow::Result<HistoryLog> {
         let path = dir.join(HISTORY_FILE);
         let file =
@@ -629,6 +661,7 @@ impl HistoryLog {
         Ok((HistoryLog { file, path }, history))
     }
 
+    /// Appends one generation's statistics; returns the log's length in bytes.
     pub fn append(&mut self, stats: &GenerationStats) -> anyhow::Result<u64> {
         use std::io::Write as _;
         let line = serde_json::to_string(stats)? + "\n";
@@ -645,6 +678,7 @@ impl HistoryLog {
 }
 
 impl Checkpoint {
+    /// Reads `dir`'s `checkpoint.json`.
     pub fn load(dir: &Path) -> Result<Checkpoint, InputError> {
         let path = dir.join(CHECKPOINT_FILE);
         let text = std::fs::read_to_string(&path).map_err(|source| InputError::Read {
@@ -705,6 +739,7 @@ impl Checkpoint {
 }
 
 impl RunRecord {
+    /// Reads a `run.json`.
     pub fn load(path: &Path) -> Result<RunRecord, InputError> {
         serde_json::from_str(&crate::error::read_text(path)?)
             .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })

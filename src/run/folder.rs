@@ -26,6 +26,7 @@ const RUN_FILES: [&str; 8] = [
 
 /// A run's output folder, held by this process while it lives.
 pub struct RunFolder {
+    /// The folder.
     pub dir: PathBuf,
     _lock: FolderLock,
 }
@@ -36,6 +37,7 @@ impl RunFolder {
         Ok(RunFolder { dir: dir.to_path_buf(), _lock: FolderLock::acquire(dir)? })
     }
 
+    /// Writes `text` to the file `name` in the folder, atomically.
     pub fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
         write_atomic(&self.dir.join(name), text.as_bytes())
     }
@@ -63,11 +65,22 @@ pub enum FolderState {
     /// Nothing there (the folder may not exist yet).
     Empty,
     /// Files that are no run's (no `settings.toml`): a run is never started among them.
-    Foreign { example: String },
+    Foreign {
+        /// One of the files' names.
+        example: String,
+    },
     /// A run of these very settings: finished, or stopped (with its checkpoint, when it has one).
-    Same { finished: bool, checkpoint: bool },
+    Same {
+        /// Its `run.json` says it completed.
+        finished: bool,
+        /// It has a `checkpoint.json`.
+        checkpoint: bool,
+    },
     /// A run of other settings, with the first line where they differ.
-    Other { difference: String },
+    Other {
+        /// Where the two settings first differ, in words: each one's line.
+        difference: String,
+    },
 }
 
 impl FolderState {

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::InputError;
 
+/// The lock file inside a held folder.
 pub const LOCK_FILE: &str = ".neurogen.lock";
 
 /// A folder held for this process alone; released (and its lock file removed) when dropped, with

@@ -70,6 +70,7 @@ fn figure_y(f: f64) -> f32 {
 }
 
 impl FitnessFigure {
+    /// Adds generation `g`'s best and mean fitness to the curves of `run` (None: the only run).
     pub fn push(&mut self, run: Option<&str>, g: &GenerationStats) {
         let key = run.map(str::to_string);
         match self.series.iter_mut().find(|(k, _)| *k == key) {
@@ -78,6 +79,8 @@ impl FitnessFigure {
         }
     }
 
+    /// Draws the figure again, whole, as static geometry: every run's curves (and their mean when
+    /// there are several), and the frame when its axis has changed.
     pub fn log(&mut self, rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
         if self.series.is_empty() {
             return Ok(());

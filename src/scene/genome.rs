@@ -17,6 +17,7 @@ const SUMMARY_SERIES: [&str; 3] =
 pub struct GenomeHistory {
     /// `genome` or `genome/run_N`.
     pub prefix: String,
+    /// Each generation's gene statistics, with its number on the `generation` timeline.
     pub generations: Vec<(i64, GeneStats)>,
     /// How many of `generations` are in the recording's series already.
     sent: usize,
@@ -24,6 +25,7 @@ pub struct GenomeHistory {
 }
 
 impl GenomeHistory {
+    /// An empty history under `prefix`.
     pub fn new(prefix: String) -> GenomeHistory {
         GenomeHistory { prefix, ..Default::default() }
     }

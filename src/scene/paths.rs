@@ -17,15 +17,25 @@ pub const GENOME: &str = "genome";
 
 /// The parts of one life's subtree, `/{label}/{part}`.
 pub mod life {
+    /// The controller as a graph.
     pub const CONTROLLER: &str = "controller";
+    /// The net's sums and outputs and the action they choose, per step.
     pub const NET: &str = "net";
+    /// The score: each step's increment and the cumulative fitness.
     pub const FITNESS: &str = "fitness";
+    /// The cumulative fitness over the maximum life (its last value is the life's fitness).
     pub const CUMULATIVE_FITNESS: &str = "fitness/cumulative";
+    /// The IR inputs as bars.
     pub const INPUTS: &str = "inputs";
+    /// Modular mode: the ambient light sensors as bars.
     pub const LIGHT: &str = "light";
+    /// Modular mode: the battery's series.
     pub const BATTERY: &str = "battery";
+    /// Modular mode: the battery's level, in steps left.
     pub const BATTERY_LEVEL: &str = "battery/level";
+    /// Modular mode: 1 while homing, 0 while avoiding.
     pub const HOMING: &str = "battery/homing";
+    /// Modular mode: the floor sensor (1 over the charging area).
     pub const FLOOR: &str = "floor";
 }
 

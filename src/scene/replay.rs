@@ -25,7 +25,9 @@ pub struct Replay {
     pub world: String,
     /// A title for the text log, e.g. "best of generation 0".
     pub title: String,
+    /// The generation whose life this is, if it is one of an evolution's.
     pub generation: Option<usize>,
+    /// The life, step by step.
     pub life: Trajectory,
     /// The controller that lived it, drawn as a graph.
     pub wiring: Wiring,

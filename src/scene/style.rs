@@ -36,6 +36,8 @@ impl Flip {
     }
 }
 
+/// Logs the legend: the names and colours of the world's classes (wall, obstacle, lamp, charging
+/// area, robot).
 pub fn log_legend(rec: &RecordingStream) -> rerun::RecordingStreamResult<()> {
     rec.log_static(
         "/",

@@ -9,9 +9,13 @@ use crate::spec::{AngleIndex, DistanceLookup, NUM_SENSORS, TableKind};
 /// One activation matrix: rows of 8 activations, `[distance][ccw angle bin]`.
 #[derive(Debug, Clone)]
 pub struct ActivationMatrix {
+    /// The number of angle bins in a turn.
     pub nangles: usize,
+    /// The number of sampled distances.
     pub ndistances: usize,
+    /// The first sampled gap between the body and the object.
     pub init_dist_mm: f32,
+    /// The gap between two sampled distances.
     pub interval_mm: f32,
     rows: Vec<[f32; NUM_SENSORS]>,
     bins_per_radian: f32,
@@ -23,6 +27,8 @@ pub struct ActivationMatrix {
 const ZERO_ROW: [f32; NUM_SENSORS] = [0.0; NUM_SENSORS];
 
 impl ActivationMatrix {
+    /// The matrix of a parsed table whose angle index runs in `order`, read by `lookup`; refused
+    /// unless it has 8 sensors.
     pub fn from_sam(
         t: &SamTable,
         order: AngleIndex,
@@ -70,6 +76,7 @@ impl ActivationMatrix {
         })
     }
 
+    /// Reads a `.sam` file into a matrix (its tolerated defects printed as warnings).
     pub fn load(path: &Path, order: AngleIndex, lookup: DistanceLookup) -> Result<Self, InputError> {
         let origin = path.display().to_string();
         let text = crate::error::read_text(path)?;
@@ -96,6 +103,7 @@ impl ActivationMatrix {
         if (0..n).contains(&b) { b as usize } else { b.rem_euclid(n) as usize }
     }
 
+    /// The 8 activations at sampled distance `distance` and ccw angle bin `angle_bin`.
     #[inline]
     pub fn row(&self, distance: usize, angle_bin: usize) -> &[f32; NUM_SENSORS] {
         &self.rows[distance * self.nangles + angle_bin]
@@ -169,12 +177,17 @@ fn floor_i64(v: f32) -> i64 {
 /// The four tables the simulator senses through.
 #[derive(Debug, Clone)]
 pub struct SensorTables {
+    /// Walls.
     pub wall: ActivationMatrix,
+    /// Large cylinders.
     pub round: ActivationMatrix,
+    /// Small cylinders.
     pub small: ActivationMatrix,
+    /// The lamp (the ambient light sensors, modular mode).
     pub light: ActivationMatrix,
 }
 
+/// The project's own tables (`assets/sensors`), embedded: `(name, .sam text)`.
 pub const BUILTIN_TABLES: [(&str, &str); 4] = [
     ("wall", include_str!("../../assets/sensors/wall.sam")),
     ("round", include_str!("../../assets/sensors/round.sam")),
@@ -183,6 +196,7 @@ pub const BUILTIN_TABLES: [(&str, &str); 4] = [
 ];
 
 impl SensorTables {
+    /// The embedded tables (Evorobot*'s clockwise angle order), read by `lookup`.
     pub fn builtin(lookup: DistanceLookup) -> Result<Self, InputError> {
         let get = |name: &str| -> Result<ActivationMatrix, InputError> {
             let (_, text) = BUILTIN_TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
@@ -201,6 +215,7 @@ impl SensorTables {
         Ok(Self { wall: get("wall")?, round: get("round")?, small: get("small")?, light: get("light")? })
     }
 
+    /// The IR table of objects of `kind`.
     pub fn ir(&self, kind: TableKind) -> &ActivationMatrix {
         match kind {
             TableKind::Wall => &self.wall,

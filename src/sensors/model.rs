@@ -10,20 +10,31 @@ use serde::{Deserialize, Serialize};
 use super::sam::{RAW_MAX, SamTable};
 use crate::spec::NUM_SENSORS;
 
+/// The sensor model of one object kind, with the dimensions of the table it predicts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KindModel {
+    /// The number of angle bins of its table.
     pub nangles: usize,
+    /// The number of sampled distances of its table.
     pub ndistances: usize,
+    /// `initdist`: the first sampled gap.
     pub init_dist_mm: f32,
+    /// The gap between two sampled distances.
     pub interval_mm: f32,
     /// Counter-clockwise from the heading.
     pub direction_deg: [f64; NUM_SENSORS],
+    /// `gain_s`, per sensor.
     pub gain: [f64; NUM_SENSORS],
+    /// `decay`: how fast the activation falls with the gap.
     pub decay_mm: f64,
+    /// `shape`: the exponent of the fall with the gap.
     pub shape: f64,
+    /// `lobe`: the width of a sensor's angular response.
     pub lobe_deg: f64,
+    /// Subtracted after the product: the tables' clean zero past their range.
     pub offset: f64,
+    /// The largest activation.
     pub ceiling: f64,
 }
 
@@ -237,9 +248,13 @@ fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, start: &[f64], max_evals: usize) -> Ve
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorModel {
+    /// Walls.
     pub wall: KindModel,
+    /// Large cylinders.
     pub round: KindModel,
+    /// Small cylinders.
     pub small: KindModel,
+    /// The lamp, as the ambient light sensors see it.
     pub light: KindModel,
 }
 

@@ -11,26 +11,35 @@ use crate::error::InputError;
 /// file's own (clockwise) angle order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SamTable {
+    /// The number of sensors a row holds.
     pub nsensors: usize,
+    /// The number of angle rows per distance.
     pub nangles: usize,
+    /// The number of distances (`TURN` blocks).
     pub ndistances: usize,
+    /// The first sampled gap between the body and the object.
     pub init_dist_mm: f32,
+    /// The gap between two sampled distances.
     pub interval_mm: f32,
+    /// The raw values, `(distance * nangles + angle) * nsensors + sensor`.
     pub raw: Vec<u16>,
     /// Tolerated defects, each naming its line: a `TURN` block labelled with another number than
     /// its position (the real `light.sam` has two `TURN 11`). Blocks are read by position.
     pub warnings: Vec<String>,
 }
 
+/// The largest raw activation: 1023 reads as 1.
 pub const RAW_MAX: u16 = 1023;
 const MAX_DIM: usize = 100_000;
 const MAX_CELLS: usize = 50_000_000;
 
 impl SamTable {
+    /// The raw value of `sensor` at `distance` and file angle row `angle`.
     pub fn get(&self, distance: usize, angle: usize, sensor: usize) -> u16 {
         self.raw[(distance * self.nangles + angle) * self.nsensors + sensor]
     }
 
+    /// Reads a `.sam` text strictly; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
         let mut lines = Lines { lines: text.lines().enumerate(), origin, count: text.lines().count() };
         let (n, header) = lines
@@ -73,6 +82,7 @@ impl SamTable {
         Ok(SamTable { nsensors, nangles, ndistances, init_dist_mm, interval_mm, raw, warnings })
     }
 
+    /// The table in the `.sam` format.
     pub fn to_sam_string(&self) -> String {
         let mut s = String::with_capacity(self.raw.len() * 5 + 64);
         let _ = writeln!(

@@ -20,6 +20,7 @@ pub enum KillCause {
 }
 
 impl KillCause {
+    /// Every cause, in the order above.
     pub const ALL: [KillCause; 4] =
         [KillCause::Spinning, KillCause::Stuck, KillCause::Oscillating, KillCause::BatteryEmpty];
 
@@ -28,6 +29,7 @@ impl KillCause {
         KillCause::ALL.into_iter().find(|k| k.name() == name)
     }
 
+    /// The cause as files and logs name it: `spinning`, `stuck`, `oscillating`, `battery empty`.
     pub fn name(self) -> &'static str {
         match self {
             KillCause::Spinning => "spinning",

@@ -17,19 +17,29 @@ use crate::spec::{Action, ActivationTerm, BlockedSpeeds, NUM_SENSORS, Noise};
 pub struct StepRecord {
     /// 1 for the first step.
     pub step: usize,
+    /// The pose at the start of the step.
     pub pose_before: Pose,
+    /// The pose after the move (the same when it was blocked).
     pub pose: Pose,
     /// The net's inputs: used sensors' activations, frozen ones 0.
     pub inputs: [f32; NUM_SENSORS],
+    /// The net's decision, its action replaced by the light follower's (or `choose`'s) when
+    /// another behaviour drove.
     pub decision: Decision,
+    /// The move would have overlapped an object or a wall, so it was not made.
     pub blocked: bool,
+    /// The step's fitness increment, `V * sqrt(1 - dv) * (1 - i)`.
     pub increment: f32,
+    /// The increments summed so far (over the maximum life, the fitness so far).
     pub cumulative: f64,
+    /// Why the life was killed, on the step that killed it (its last).
     pub kill: Option<KillCause>,
     /// Modular mode: the ambient light sensors, the floor sensor (1 on the charging area) and the
     /// battery after this step.
     pub light: [f32; NUM_SENSORS],
+    /// The floor sensor: 1 over the charging area, else 0.
     pub floor: f32,
+    /// The battery after this step; None outside the modular mode.
     pub battery: Option<BatteryState>,
     /// The moving obstacles' centres after this step, in the world's order.
     pub movers: Vec<[f32; 2]>,
@@ -37,11 +47,16 @@ pub struct StepRecord {
     pub thought: Thought,
 }
 
+/// How a life went.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct LifeOutcome {
+    /// The life's fitness: the summed increments over the maximum life, in [0, 1].
     pub fitness: f64,
+    /// Steps lived, the killing step included.
     pub steps_lived: usize,
+    /// Why the life was ended early, if it was.
     pub kill: Option<KillCause>,
+    /// How many moves were blocked.
     pub collisions: usize,
     /// Modular mode: how often the battery was refilled.
     #[serde(default)]
@@ -64,6 +79,7 @@ pub struct LifeTally {
     pub effort_saved: f64,
     /// Kill-grid cells visited, of the arena's `cells`.
     pub cells_visited: u32,
+    /// The arena's kill-grid cells.
     pub cells: u32,
 }
 
@@ -105,8 +121,11 @@ impl Tally {
 /// show.
 #[derive(Debug, Clone)]
 pub struct Trajectory {
+    /// The start pose.
     pub start: Pose,
+    /// Every step, in order.
     pub steps: Vec<StepRecord>,
+    /// How the life went.
     pub outcome: LifeOutcome,
     /// The maximum life (`ga.life_steps`): the fitness is the score summed over it.
     pub life_steps: usize,
@@ -299,14 +318,17 @@ impl<'a, B: Brain> Life<'a, B> {
         }
     }
 
+    /// The robot's pose now.
     pub fn pose(&self) -> Pose {
         self.body.pose
     }
 
+    /// The life is over: killed, or it has lived the maximum life.
     pub fn finished(&self) -> bool {
         self.score.kill.is_some() || self.body.step >= self.sim.settings.ga.life_steps
     }
 
+    /// How the life has gone so far (whole once it is finished).
     pub fn outcome(&self) -> LifeOutcome {
         LifeOutcome {
             // (f / steps) * (steps / max_life), Algorithm 1 step 5 with equation 6.
@@ -319,6 +341,7 @@ impl<'a, B: Brain> Life<'a, B> {
         }
     }
 
+    /// The battery, in the modular mode.
     pub fn battery(&self) -> Option<&Battery> {
         self.battery.as_ref()
     }

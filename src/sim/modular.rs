@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::spec::{Action, ModularSettings, NUM_SENSORS};
 
+/// Which of the two behaviours of the modular mode drives the robot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Behaviour {
@@ -15,6 +16,7 @@ pub enum Behaviour {
 }
 
 impl Behaviour {
+    /// The behaviour as logs name it: `avoid` or `home`.
     pub fn name(self) -> &'static str {
         match self {
             Behaviour::Avoid => "avoid",
@@ -28,6 +30,7 @@ impl Behaviour {
 pub struct BatteryState {
     /// Steps of energy left.
     pub level: usize,
+    /// The behaviour after the step.
     pub behaviour: Behaviour,
     /// True on the step the robot entered the charging area and was refilled.
     pub charged: bool,
@@ -35,19 +38,26 @@ pub struct BatteryState {
     pub followed_light: bool,
 }
 
+/// The modular mode's simulated battery and the behaviour it selects, over one life.
 #[derive(Debug, Clone)]
 pub struct Battery {
+    /// Steps of energy left.
     pub level: usize,
+    /// A full battery, in steps (`modular.battery_steps`).
     pub capacity: usize,
     low: usize,
+    /// The behaviour now.
     pub behaviour: Behaviour,
+    /// The floor sensor after the last step: the robot's centre is over the charging area.
     pub on_charger: bool,
+    /// How often the battery was refilled.
     pub charges: usize,
     /// Steps the net keeps driving after it last avoided something while homing.
     avoiding_for: usize,
 }
 
 impl Battery {
+    /// A full battery, avoiding, with the settings' capacity and low level.
     pub fn new(m: &ModularSettings) -> Battery {
         let capacity = m.battery_steps;
         Battery {
@@ -99,6 +109,7 @@ impl Battery {
         false
     }
 
+    /// No energy left: the life ends (`battery empty`).
     pub fn is_empty(&self) -> bool {
         self.level == 0
     }

@@ -5,15 +5,19 @@ use serde::{Deserialize, Serialize};
 
 use crate::spec::{Action, RobotSettings};
 
+/// Where the robot is and where it faces.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// The centre's x.
     pub x_mm: f32,
+    /// The centre's y (up).
     pub y_mm: f32,
     /// Counter-clockwise from +x, in (-pi, pi].
     pub heading_rad: f32,
 }
 
 impl Pose {
+    /// The centre as a point.
     pub fn position(&self) -> Point2<f32> {
         Point2::new(self.x_mm, self.y_mm)
     }
@@ -22,10 +26,15 @@ impl Pose {
 /// One step's motion in the robot's own frame, precomputed per action.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion {
+    /// How far the centre moves along the heading the step starts with.
     pub forward_mm: f32,
+    /// How far it moves to the left of that heading.
     pub left_mm: f32,
+    /// The heading's change, counter-clockwise.
     pub turn_rad: f32,
+    /// The left wheel's speed.
     pub v_left_mm_per_s: f32,
+    /// The right wheel's speed.
     pub v_right_mm_per_s: f32,
 }
 
@@ -50,11 +59,13 @@ impl Motion {
         }
     }
 
+    /// The motion of action `a` at the robot's full speed over one control step.
     pub fn of_action(a: Action, robot: &RobotSettings) -> Motion {
         let (l, r) = a.wheel_factors();
         Motion::arc(l * robot.v_max_mm_per_s, r * robot.v_max_mm_per_s, robot.wheel_base_mm, robot.step_secs)
     }
 
+    /// The pose after this motion from `p`.
     #[inline]
     pub fn apply(&self, p: &Pose) -> Pose {
         self.apply_with(p, p.heading_rad.sin_cos())

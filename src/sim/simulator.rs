@@ -14,10 +14,16 @@ use crate::spec::{
     TablesSource,
 };
 
+/// What every life of an experiment shares, built once: its settings, the compiled world, the
+/// sensor tables, each action's motion and speed score.
 pub struct Sim {
+    /// The experiment's settings.
     pub settings: Settings,
+    /// The environment, as its file describes it.
     pub environment: EnvironmentSpec,
+    /// The environment compiled for collisions and sensing.
     pub world: World,
+    /// The sensor tables the robot senses through.
     pub tables: SensorTables,
     pub(super) motions: [Motion; 4],
     /// `V * sqrt(1 - dv)` of each action's commanded wheel speeds.
@@ -49,6 +55,9 @@ impl Sim {
         Sim::new(settings, environment, tables)
     }
 
+    /// The simulator of `settings` in `environment`, sensing through `tables`; refused when the
+    /// environment does not suit the settings (the modular mode needs a lamp and a charging area;
+    /// the kill grid's cells are bounded) or has no free start pose.
     pub fn new(
         settings: Settings,
         environment: EnvironmentSpec,
@@ -98,6 +107,7 @@ impl Sim {
         Ok(sim)
     }
 
+    /// `V * sqrt(1 - dv)` of action `a`'s commanded wheel speeds: its speed score per step.
     pub fn speed_score(&self, a: Action) -> f32 {
         self.speed_score[a.index()]
     }

@@ -10,8 +10,21 @@ use crate::spec::{EnvironmentSpec, ObstacleMotion, ObstacleSpec, TableKind};
 /// through parry2d.
 #[derive(Clone)]
 pub enum Geometry {
-    Circle { center: Point2<f32>, radius: f32 },
-    Segment { a: Point2<f32>, b: Point2<f32> },
+    /// A still cylinder.
+    Circle {
+        /// Its centre.
+        center: Point2<f32>,
+        /// Its radius, in mm.
+        radius: f32,
+    },
+    /// A wall: the segment from `a` to `b`.
+    Segment {
+        /// One end.
+        a: Point2<f32>,
+        /// The other end.
+        b: Point2<f32>,
+    },
+    /// A convex polygon.
     Convex(ConvexPolygon),
 }
 
@@ -58,21 +71,28 @@ impl Geometry {
     }
 }
 
+/// A still object of the compiled world: an arena wall or an obstacle.
 #[derive(Clone)]
 pub struct Object {
+    /// Its shape.
     pub geometry: Geometry,
+    /// The table it is sensed through.
     pub table: TableKind,
 }
 
 /// What one object looks like from a robot centre: the gap to the body surface and the direction.
 #[derive(Debug, Clone, Copy)]
 pub struct Contact {
+    /// From the body's surface to the object; negative when they overlap.
     pub gap_mm: f32,
     /// From the robot centre to the object's nearest point, world frame.
     pub dx_mm: f32,
+    /// The y of the same vector (see `dx_mm`).
     pub dy_mm: f32,
     /// The table the object is sensed through (copied here: sensing reads no object).
     pub table: TableKind,
+    /// The object's index in [`World::objects`] (moving circles after them, in [`World::movers`]'
+    /// order).
     pub object: u32,
 }
 
@@ -85,9 +105,14 @@ impl Contact {
     }
 }
 
+/// An environment compiled for the step's queries: its still objects (the four arena walls first)
+/// in a grid broad phase, and its moving circles.
 pub struct World {
+    /// The arena's width.
     pub width_mm: f32,
+    /// The arena's height.
     pub height_mm: f32,
+    /// The still objects: the four walls, then the obstacles in the environment's order.
     pub objects: Vec<Object>,
     /// Moving circles: not in the grid; each life keeps how far each has travelled.
     pub movers: Vec<Mover>,

@@ -6,13 +6,18 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Action {
+    /// `(y1, y2) = (0, 0)`: both wheels forward at `v_max`.
     Forward,
+    /// `(1, 0)`: both wheels backward at `v_max`.
     Backward,
+    /// `(0, 1)`: on the spot, counter-clockwise.
     TurnLeft,
+    /// `(1, 1)`: on the spot, clockwise.
     TurnRight,
 }
 
 impl Action {
+    /// The four actions, in [`Action::index`] order.
     pub const ALL: [Action; 4] = [Action::Forward, Action::Backward, Action::TurnLeft, Action::TurnRight];
 
     /// The paper's table: (0,0) forward, (1,0) backward, (0,1) turn left, (1,1) turn right.
@@ -26,10 +31,12 @@ impl Action {
         }
     }
 
+    /// The action's number: 0 forward, 1 backward, 2 turn left, 3 turn right.
     pub fn index(self) -> usize {
         self as usize
     }
 
+    /// The action in words: `forward`, `backward`, `turn left`, `turn right`.
     pub fn name(self) -> &'static str {
         match self {
             Action::Forward => "forward",

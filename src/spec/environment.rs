@@ -14,14 +14,19 @@ pub const MAX_OBSTACLES: usize = 10_000;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TableKind {
+    /// A wall's table (`wall.sam`).
     Wall,
+    /// A large cylinder's table (`round.sam`).
     Round,
+    /// A small cylinder's table (`small.sam`).
     Small,
 }
 
 impl TableKind {
+    /// Every kind, in the order above.
     pub const ALL: [TableKind; 3] = [TableKind::Wall, TableKind::Round, TableKind::Small];
 
+    /// The kind's name in files, and its table's file name without `.sam`.
     pub fn file_stem(self) -> &'static str {
         match self {
             TableKind::Wall => "wall",
@@ -35,9 +40,13 @@ impl TableKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleSpec {
+    /// A cylinder (`shape = "circle"`), still or moving.
     Circle {
+        /// Its centre (a moving one's start).
         center_mm: [f32; 2],
+        /// Its radius.
         radius_mm: f32,
+        /// The table it is sensed through; `round` by default.
         #[serde(default = "default_round")]
         table: TableKind,
         /// A moving cylinder: how it moves from `center_mm`, where it starts.
@@ -46,7 +55,9 @@ pub enum ObstacleSpec {
     },
     /// A convex polygon, vertices in counter-clockwise or clockwise order.
     Polygon {
+        /// Its vertices.
         points_mm: Vec<[f32; 2]>,
+        /// The table it is sensed through; `wall` by default.
         #[serde(default = "default_wall")]
         table: TableKind,
     },
@@ -58,9 +69,19 @@ pub enum ObstacleSpec {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleMotion {
     /// Back and forth along the segment from its `center_mm` to `to_mm`.
-    Segment { to_mm: [f32; 2], speed_mm_per_s: f32 },
+    Segment {
+        /// The far end of the segment.
+        to_mm: [f32; 2],
+        /// Its speed along the track.
+        speed_mm_per_s: f32,
+    },
     /// Around `around_mm`, counter-clockwise, at the distance its `center_mm` starts from it.
-    Orbit { around_mm: [f32; 2], speed_mm_per_s: f32 },
+    Orbit {
+        /// The centre of the orbit.
+        around_mm: [f32; 2],
+        /// Its speed along the track.
+        speed_mm_per_s: f32,
+    },
 }
 
 impl ObstacleMotion {
@@ -106,6 +127,7 @@ impl ObstacleMotion {
         (0..=points).map(|k| self.position(start, cycle * k as f32 / points.max(1) as f32)).collect()
     }
 
+    /// The obstacle's speed along its track.
     pub fn speed_mm_per_s(&self) -> f32 {
         match *self {
             ObstacleMotion::Segment { speed_mm_per_s, .. } | ObstacleMotion::Orbit { speed_mm_per_s, .. } => {
@@ -122,23 +144,31 @@ fn default_wall() -> TableKind {
     TableKind::Wall
 }
 
+/// The walled arena, from (0, 0) to (width, height).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArenaSpec {
+    /// Its size along x.
     pub width_mm: f32,
+    /// Its size along y.
     pub height_mm: f32,
 }
 
+/// The lamp the modular mode homes toward, sensed by the ambient light sensors.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LampSpec {
+    /// Where it is.
     pub position_mm: [f32; 2],
 }
 
+/// The charging area: a disc on the floor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChargingAreaSpec {
+    /// Its centre.
     pub center_mm: [f32; 2],
+    /// Its radius.
     pub radius_mm: f32,
 }
 
@@ -146,18 +176,25 @@ pub struct ChargingAreaSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentSpec {
+    /// The environment's name (`env1`), in errors, reports and recordings.
     pub name: String,
+    /// What it is, in words.
     #[serde(default)]
     pub description: String,
+    /// The walled arena.
     pub arena: ArenaSpec,
+    /// The obstacles inside it (the walls are the arena's).
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// The light the modular mode homes toward.
     #[serde(default)]
     pub lamp: Option<LampSpec>,
+    /// Where the modular mode's battery is refilled; the floor sensor reads 1 over it.
     #[serde(default)]
     pub charging_area: Option<ChargingAreaSpec>,
 }
 
+/// The built-in environments (`assets/environments`), embedded: `(name, TOML text)`.
 pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 4] = [
     ("env1", include_str!("../../assets/environments/env1.toml")),
     ("env2", include_str!("../../assets/environments/env2.toml")),
@@ -179,6 +216,7 @@ impl EnvironmentSpec {
         Self::parse(&text, name_or_path)
     }
 
+    /// An environment from its TOML text, validated; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, InputError> {
         let spec: EnvironmentSpec = toml::from_str(text).map_err(|e| InputError::toml(origin, &e))?;
         spec.validate(origin)?;
@@ -294,6 +332,7 @@ impl EnvironmentSpec {
         p[0].is_finite() && p[1].is_finite() && (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1])
     }
 
+    /// Where the lamp is, if there is one.
     pub fn lamp_position(&self) -> Option<Point2<f32>> {
         self.lamp.as_ref().map(|l| Point2::new(l.position_mm[0], l.position_mm[1]))
     }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::environment::EnvironmentSpec;
 use crate::error::InputError;
 
+/// The default settings (`assets/experiments/default.toml`), embedded: Table 1 of the paper, env2.
 pub const DEFAULT_SETTINGS: &str = include_str!("../../assets/experiments/default.toml");
 
 /// The robot has 8 IR (and 8 ambient light) sensors; every table must give 8 columns.
@@ -17,9 +18,11 @@ pub const NUM_SENSORS: usize = 8;
 pub enum AngleIndex {
     /// Evorobot* files: index runs clockwise, so ccw bin `a` is file row `nangles - 1 - a`.
     Clockwise,
+    /// The file's angle index runs counter-clockwise: ccw bin `a` is file row `a`.
     CounterClockwise,
 }
 
+/// How a gap is looked up in a table's sampled distances (`sensors.distance_lookup`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DistanceLookup {
@@ -34,7 +37,9 @@ pub enum DistanceLookup {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum EnvironmentSource {
+    /// A built-in environment's name (`env2`) or an environment file's path.
     Named(String),
+    /// The environment itself, as a run's resolved `settings.toml` holds it.
     Inline(EnvironmentSpec),
 }
 
@@ -67,21 +72,35 @@ impl From<TablesSource> for String {
     }
 }
 
+/// An experiment's settings: the defaults with a user's file and flags merged over them, checked.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
+    /// The run's name: its folder (`runs/NAME`) and its recording (`name`).
     pub name: String,
+    /// The seed every random stream of the run is derived from (`seed`).
     pub seed: u64,
+    /// The environment (`environment`).
     pub environment: EnvironmentSource,
+    /// The sensor tables (`tables`).
     pub tables: TablesSource,
+    /// The body (`[robot]`).
     pub robot: RobotSettings,
+    /// The sensors (`[sensors]`).
     pub sensors: SensorSettings,
+    /// The controller (`[controller]`).
     pub controller: ControllerSettings,
+    /// The fitness, where the paper can be read two ways (`[fitness]`).
     pub fitness: FitnessSettings,
+    /// The kill rule (`[kill]`).
     pub kill: KillSettings,
+    /// The evolutionary algorithm (`[ga]`).
     pub ga: GaSettings,
+    /// Set 1 or Set 2 (`mode`).
     pub mode: Mode,
+    /// The modular mode's battery and homing (`[modular]`).
     pub modular: ModularSettings,
+    /// What a run keeps on disk (`[output]`).
     pub output: OutputSettings,
 }
 
@@ -93,9 +112,11 @@ pub struct OutputSettings {
     pub population: PopulationFile,
 }
 
+/// Whether and how a run keeps `population.csv` (`output.population`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PopulationFile {
+    /// `population.csv`.
     Csv,
     /// `population.csv.gz`.
     Gzip,
@@ -103,6 +124,7 @@ pub enum PopulationFile {
     None,
 }
 
+/// Which of the paper's two sets of experiments a run belongs to (`mode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
@@ -112,30 +134,53 @@ pub enum Mode {
     Modular,
 }
 
+/// The modular mode (`[modular]`): the battery, and when homing takes over from the net.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModularSettings {
+    /// A full battery, in steps: one unit a step; empty ends the life (`modular.battery_steps`).
     pub battery_steps: usize,
+    /// Homing starts when the battery is down to this share of a full one (`modular.low_fraction`).
     pub low_fraction: f32,
+    /// While homing, the net drives when the highest IR activation is above this
+    /// (`modular.obstacle_threshold`).
     pub obstacle_threshold: f32,
+    /// The light follower steers only when the brightest ambient sensor reads more than this above
+    /// the dimmest; else the net explores (`modular.light_threshold`).
     pub light_threshold: f32,
+    /// The follower goes forward when the light is within this angle of the heading, else turns
+    /// toward it (`modular.follow_dead_zone_deg`).
     pub follow_dead_zone_deg: f32,
+    /// After the net avoided an obstacle while homing, it drives this many more steps
+    /// (`modular.avoid_persistence_steps`).
     pub avoid_persistence_steps: usize,
+    /// Entering the charging area refills the battery while avoiding too; false: only while homing
+    /// (`modular.charge_while_avoiding`).
     pub charge_while_avoiding: bool,
 }
 
+/// The Khepera body (`[robot]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSettings {
+    /// The body's radius.
     pub radius_mm: f32,
+    /// The distance between the wheels.
     pub wheel_base_mm: f32,
+    /// The wheels' top speed, `v_max`.
     pub v_max_mm_per_s: f32,
+    /// One control step's duration.
     pub step_secs: f32,
+    /// The IR sensors' directions, counter-clockwise from the heading: where the cones are drawn
+    /// and the light follower steers by (the readings come from the tables).
     pub sensor_angles_deg: [f32; NUM_SENSORS],
+    /// How far the sensor cones are drawn, from the body's surface.
     pub sensor_range_mm: f32,
+    /// What a move that would overlap an object or a wall does (`robot.blocked_move`).
     pub blocked_move: BlockedMove,
 }
 
+/// What a move that would overlap an object or a wall does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BlockedMove {
@@ -143,27 +188,41 @@ pub enum BlockedMove {
     Block,
 }
 
+/// Noise on the sensor readings after clipping, clipped again to [0, 1] (`sensors.noise`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Noise {
+    /// No noise.
     None,
+    /// Uniform in `±noise_amplitude`.
     Uniform,
+    /// Gaussian, with `noise_amplitude` as its standard deviation.
     Gaussian,
 }
 
+/// The sensors (`[sensors]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSettings {
+    /// Which of the 8 IR sensors feed the net; the others read 0 and their weights are ignored
+    /// (`sensors.used`).
     pub used: Vec<usize>,
+    /// How a gap is looked up in the tables (`sensors.distance_lookup`).
     pub distance_lookup: DistanceLookup,
+    /// Which way the tables' angle index runs (`sensors.angle_index`).
     pub angle_index: AngleIndex,
+    /// The readings' noise (`sensors.noise`).
     pub noise: Noise,
+    /// The noise's half-width (uniform) or standard deviation (gaussian)
+    /// (`sensors.noise_amplitude`).
     pub noise_amplitude: f32,
 }
 
+/// The controller (`[controller]`): the paper's perceptron, or a net beyond it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSettings {
+    /// `theta`: a step unit or binary output is 1 when its sum reaches it (`controller.threshold`).
     pub threshold: f32,
     /// Units in a hidden layer between the inputs and the outputs; 0 is the paper's perceptron.
     pub hidden_units: usize,
@@ -176,17 +235,21 @@ pub struct ControllerSettings {
     pub motors: Motors,
 }
 
+/// The hidden units' activation (`controller.activation`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Activation {
     /// 1 when the unit's sum reaches `controller.threshold`, else 0 (the paper's outputs).
     Step,
+    /// `tanh` of the unit's sum.
     Tanh,
 }
 
+/// The context the first layer reads besides the IR inputs (`controller.recurrent`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Recurrence {
+    /// No context: the paper's feed-forward net.
     None,
     /// The hidden layer's last activations feed the hidden layer (Elman).
     Hidden,
@@ -194,6 +257,7 @@ pub enum Recurrence {
     Output,
 }
 
+/// What the two outputs drive (`controller.motors`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Motors {
@@ -247,6 +311,7 @@ impl ControllerSettings {
     }
 }
 
+/// The `Δv` of the fitness (`fitness.speed_difference`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SpeedDifference {
@@ -256,28 +321,40 @@ pub enum SpeedDifference {
     PrintedSum,
 }
 
+/// Which IR readings the fitness's activation term `i` is the highest of
+/// (`fitness.activation_term`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ActivationTerm {
+    /// The readings the net acted on this step (frozen sensors read 0).
     Sensed,
+    /// The readings sensed again at the pose after the move.
     AfterMove,
 }
 
+/// What a blocked move scores (`fitness.blocked_speeds`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BlockedSpeeds {
+    /// Its commanded wheel speeds: the motors turned.
     Commanded,
+    /// Zero speed.
     Zero,
 }
 
+/// The fitness, where the paper can be read two ways (`[fitness]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FitnessSettings {
+    /// The `Δv` term (`fitness.speed_difference`).
     pub speed_difference: SpeedDifference,
+    /// Which readings the activation term uses (`fitness.activation_term`).
     pub activation_term: ActivationTerm,
+    /// What a blocked move scores (`fitness.blocked_speeds`).
     pub blocked_speeds: BlockedSpeeds,
 }
 
+/// When a window spent in one cell kills (`kill.one_cell`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OneCellRule {
@@ -288,53 +365,97 @@ pub enum OneCellRule {
     Pure,
 }
 
+/// The kill rule (`[kill]`): a life whose last `window_steps` positions lie in one or two cells may
+/// be ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KillSettings {
+    /// Whether the rule ends lives at all (`kill.enabled`).
     pub enabled: bool,
+    /// When a window in one cell kills (`kill.one_cell`).
     pub one_cell: OneCellRule,
+    /// How many of the latest positions (one after each step) the rule looks at
+    /// (`kill.window_steps`).
     pub window_steps: usize,
+    /// The side of the square cells the arena is cut into (`kill.cell_size_mm`).
     pub cell_size_mm: f32,
+    /// A window in two cells kills (oscillating) when the robot switched between them at least this
+    /// often (`kill.oscillation_min_switches`).
     pub oscillation_min_switches: usize,
 }
 
+/// The recombination (`ga.crossover`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CrossoverKind {
+    /// One-point crossover (Table 1).
     OnePoint,
+    /// Extended intermediate recombination (Figure 2), extending by `ga.eir_extension`.
     Eir,
 }
 
+/// The mutation (`ga.mutation`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MutationKind {
+    /// Random gene resetting in `[ga.reset_min, ga.reset_max)` (Table 1).
     Reset,
+    /// Creep: a uniform step in `±ga.creep_step`.
     Creep,
 }
 
+/// The evolutionary algorithm and its operators (`[ga]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaSettings {
+    /// Individuals per generation (`ga.population`).
     pub population: usize,
+    /// Bred generations after generation 0, the random population: `0..=generations` are evaluated
+    /// (`ga.generations`).
     pub generations: usize,
+    /// The maximum life, in steps (`ga.life_steps`).
     pub life_steps: usize,
+    /// Initial genes are `random(init_levels) / init_divisor`: integers `0..init_levels`
+    /// (`ga.init_levels`).
     pub init_levels: u32,
+    /// What the initial integers are divided by (`ga.init_divisor`).
     pub init_divisor: f32,
+    /// How many of the best are carried over unchanged (`ga.elitism`).
     pub elitism: usize,
+    /// The share of the ranked population both parents are drawn from (`ga.truncation`).
     pub truncation: f32,
+    /// The recombination (`ga.crossover`).
     pub crossover: CrossoverKind,
+    /// The chance that a child is recombined rather than a copy of its first parent
+    /// (`ga.crossover_probability`).
     pub crossover_probability: f32,
+    /// How far past either parent EIR may go, as a fraction of their difference
+    /// (`ga.eir_extension`).
     pub eir_extension: f32,
+    /// The mutation (`ga.mutation`).
     pub mutation: MutationKind,
+    /// The chance, per gene, that it mutates (`ga.mutation_probability`).
     pub mutation_probability: f32,
+    /// The lower end of a reset gene's range (`ga.reset_min`).
     pub reset_min: f32,
+    /// The upper end of a reset gene's range, excluded (`ga.reset_max`).
     pub reset_max: f32,
+    /// Creep's largest step (`ga.creep_step`).
     pub creep_step: f32,
+    /// Whether a reward-modulated Hebbian rule changes the life's copy of the weights, the paper's
+    /// perceptron only (`ga.lifetime_learning`).
     pub lifetime_learning: bool,
+    /// That rule's rate (`ga.learning_rate`).
     pub learning_rate: f32,
+    /// How many of the last generation's best are tested for the final best
+    /// (`ga.final_candidates`).
     pub final_candidates: usize,
+    /// Test lives per candidate for the final best; 0: the best of the last generation
+    /// (`ga.final_test_lives`).
     pub final_test_lives: usize,
+    /// Random poses tried for a collision-free start before giving up (`ga.start_pose_attempts`).
     pub start_pose_attempts: usize,
+    /// A start pose's least gap to every object (`ga.start_clearance_mm`).
     pub start_clearance_mm: f32,
     /// Start from a genome instead of random genes: its file, or (in a run's resolved settings)
     /// its genes. Absent: random (the paper).
@@ -369,6 +490,7 @@ pub enum SeedGenome {
     Genes(Vec<f32>),
 }
 
+/// The evolutionary algorithm (`ga.algorithm`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Algorithm {
@@ -406,6 +528,7 @@ impl Algorithm {
 }
 
 impl Objective {
+    /// The objective's name in files: `navigation`, `clearance`, `energy`, `coverage`.
     pub fn name(self) -> &'static str {
         match self {
             Objective::Navigation => "navigation",
@@ -441,6 +564,8 @@ pub const MAX_SEED: u64 = i64::MAX as u64;
 pub const MAX_POPULATION_GENES: usize = 20_000_000;
 /// NSGA-II sorts its 2 x population individuals by comparing every pair.
 pub const MAX_NSGA2_POPULATION: usize = 2_000;
+/// The most test lives a candidate for the final best (`ga.final_test_lives`) or a study's report
+/// may have.
 pub const MAX_TEST_LIVES: usize = 10_000;
 
 /// A name that can name a folder and a file on every system: 1 to 64 of `A-Z a-z 0-9 . - _`, not
@@ -589,10 +714,13 @@ impl Settings {
         Ok(settings)
     }
 
+    /// The default settings alone, checked.
     pub fn defaults() -> Result<Settings, InputError> {
         Self::from_layers(&[])
     }
 
+    /// A settings layer (a `--config` file's TOML) parsed, not yet merged or checked; `origin`
+    /// names it in errors.
     pub fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, InputError> {
         toml::from_str(text).map_err(|e| InputError::toml(origin, &e))
     }
@@ -610,6 +738,7 @@ impl Settings {
         check_modular(&ck, self)
     }
 
+    /// Set 2: the modular mode.
     pub fn is_modular(&self) -> bool {
         self.mode == Mode::Modular
     }

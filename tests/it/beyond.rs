@@ -146,6 +146,19 @@ fn genomes_that_do_not_fit_their_controller_are_refused() {
         "the genome's length follows the net"
     );
     assert_eq!(best["controller"]["hidden_units"], 4, "best.json says which net it is for");
+    // Its replay, under the run's own settings, draws the net with its hidden layer.
+    let hidden_rrd = dir.join("hidden.rrd");
+    let o = neurogen()
+        .args(["replay", "--run"])
+        .arg(dir.join("hidden-run"))
+        .arg("--save")
+        .arg(&hidden_rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    crate::common::rrd::keep_for_ci(&hidden_rrd, "replay-hidden-layer");
+    let paths = crate::common::rrd::Rrd::read(&hidden_rrd).entity_paths();
+    assert!(paths.iter().any(|p| p.ends_with("/controller")), "the controller graph: {paths:?}");
     let recurrent_alone = write(&dir, "recurrent.toml", "[controller]\nrecurrent = 'hidden'\n");
     let learning =
         write(&dir, "learning.toml", "[controller]\nhidden_units = 2\n[ga]\nlifetime_learning = true\n");
@@ -230,6 +243,8 @@ fn beyond_toml_runs_every_feature_into_one_report() {
     });
     assert!(found, "the seeded population's generation 0 holds set1-env1's best");
     // The moving obstacles are in the recording, where they are each step.
+    crate::common::rrd::keep_for_ci(&dir.join("recordings/moving-env4.rrd"), "moving-env4");
+    crate::common::rrd::keep_for_ci(&dir.join("recordings/nsga2-env2.rrd"), "nsga2-env2");
     let rrd = crate::common::rrd::Rrd::read(&dir.join("recordings/moving-env4.rrd"));
     assert!(rrd.entity_paths().contains("/after/movers"));
     assert!(rrd.entity_paths().contains("/world/obstacles/tracks"));

@@ -391,6 +391,7 @@ fn neurogen_test_without_env_tests_each_genome_in_its_own_environment() {
             .arg("--save")
             .arg(&rrd_path),
     );
+    keep_for_ci(&rrd_path, "test-own-environments");
     let text = std::fs::read_to_string(dir.join("t/test.csv")).unwrap();
     let rows: Vec<(String, String)> = text
         .lines()

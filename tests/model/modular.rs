@@ -212,7 +212,7 @@ fn an_evolved_modular_best_recharges_and_outlives_one_battery() {
 }
 
 #[test]
-#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
+#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn the_real_light_table_loads_and_reads_more_toward_the_lamp() {
     let dir = std::env::var("NEUROGEN_REAL_TABLES").expect("NEUROGEN_REAL_TABLES");
     let sim = modular(|s| s.tables = neurogen::spec::TablesSource::Folder(dir.into()));

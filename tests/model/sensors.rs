@@ -1,5 +1,5 @@
 //! Sensor readings: the project's default tables everywhere, the real Khepera tables when
-//! NEUROGEN_REAL_TABLES names their folder (`.ci/run` points it at ../shared/khepera-samples).
+//! NEUROGEN_REAL_TABLES names their folder (`.ci/run` points it at the real tables beside the checkout).
 
 use std::path::PathBuf;
 
@@ -69,7 +69,7 @@ fn fewer_sensors_freeze_the_rest_at_zero() {
 }
 
 #[test]
-#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
+#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
     let dir = real_dir();
     let wall = SamTable::parse(&std::fs::read_to_string(dir.join("wall.sam")).unwrap(), "wall.sam").unwrap();
@@ -85,7 +85,7 @@ fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
 }
 
 #[test]
-#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
+#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn real_tables_give_sensible_readings_on_each_side() {
     let dir = real_dir();
     let sim = sim_in(empty_arena(1000.0), |s| s.tables = neurogen::spec::TablesSource::Folder(dir.clone()));
@@ -103,10 +103,11 @@ fn real_tables_give_sensible_readings_on_each_side() {
 }
 
 #[test]
-#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES (../shared/khepera-samples)"]
+#[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn the_default_tables_model_fits_the_real_ones() {
     let dir = real_dir();
-    for (name, limit) in [("wall", 70.0), ("round", 70.0), ("small", 70.0), ("light", 70.0)] {
+    // The README's figures ("Fit error (RMS of 1023)"), to their printed tenth.
+    for (name, readme) in [("wall", 28.1), ("round", 18.9), ("small", 37.9), ("light", 38.1)] {
         let real = SamTable::parse(&std::fs::read_to_string(dir.join(format!("{name}.sam"))).unwrap(), name)
             .unwrap();
         let ours = SamTable::parse(
@@ -123,6 +124,10 @@ fn the_default_tables_model_fits_the_real_ones() {
             .sum::<f64>()
             / real.raw.len() as f64)
             .sqrt();
-        assert!(rms < limit, "{name}: default table is {rms:.1} of 1023 from the real one");
+        eprintln!("{name}: the default table is {rms:.2} of 1023 from the real one");
+        assert!(
+            rms < readme + 0.05,
+            "{name}: the default table is {rms:.2} of 1023 from the real one, not {readme} as the README says"
+        );
     }
 }
