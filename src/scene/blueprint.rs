@@ -14,7 +14,7 @@ use super::paths::{self, life};
 fn with_panels(b: Blueprint) -> Blueprint {
     b.with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_timeline(paths::STEP))
+        .with_time_panel(TimePanel::new().with_timeline(paths::STEP).with_state(PanelState::Collapsed))
         .with_auto_views(false)
 }
 
@@ -34,9 +34,21 @@ fn at(label: &str, part: &str) -> String {
     format!("/{}", paths::of(label, part))
 }
 
-/// The battery's series and the floor sensor of the life `label`.
-fn battery_and_behaviour(label: &str) -> [String; 2] {
-    [format!("+ {}/**", at(label, life::BATTERY)), format!("+ {}", at(label, life::FLOOR))]
+/// The modular task of the life `label`: the battery's level (0 to its capacity), and beside it
+/// under it the 0/1 behaviour series on their own scale.
+fn battery_and_behaviour(label: &str, title: &str) -> Vertical {
+    let behaviour = [life::HOMING, life::FOLLOWING_LIGHT, life::FLOOR].map(|p| format!("+ {}", at(label, p)));
+    Vertical::new([
+        TimeSeriesView::new(format!("battery, steps left{title}"))
+            .with_contents([format!("+ {}", at(label, life::BATTERY_LEVEL))])
+            .into(),
+        TimeSeriesView::new(format!("behaviour, 0 or 1{title}")).with_contents(behaviour).into(),
+    ])
+}
+
+/// Sensor readings as bars on 0…1, named (S0…S7, L0…L7).
+fn sensor_bars(label: &str, part: &str, title: &str) -> Spatial2DView {
+    Spatial2DView::new(title).with_origin(format!("/{}", paths::bars_of(label, part)))
 }
 
 fn controller(label: &str, title: &str) -> GraphView {
@@ -111,30 +123,26 @@ pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bo
         .into(),
     ];
     if modular {
-        bottom.push(
-            TimeSeriesView::new("battery and behaviour after evolution")
-                .with_contents(battery_and_behaviour("after"))
-                .into(),
-        );
+        bottom.push(battery_and_behaviour("after", " (after evolution)").into());
         bottom.push(
             Tabs::new([
-                BarChartView::new("ambient light after").with_origin(at("after", life::LIGHT)).into(),
-                BarChartView::new("IR inputs after").with_origin(at("after", life::INPUTS)).into(),
+                sensor_bars("after", life::LIGHT, "ambient light L0…L7 after").into(),
+                sensor_bars("after", life::INPUTS, "IR inputs S0…S7 after").into(),
             ])
             .into(),
         );
     } else {
         bottom.push(
             Tabs::new([
-                BarChartView::new("IR inputs after").with_origin(at("after", life::INPUTS)).into(),
-                BarChartView::new("IR inputs before").with_origin(at("before", life::INPUTS)).into(),
+                sensor_bars("after", life::INPUTS, "IR inputs S0…S7 after").into(),
+                sensor_bars("before", life::INPUTS, "IR inputs S0…S7 before").into(),
             ])
             .into(),
         );
     }
     bottom.push(TextLogView::new("events").with_contents(["+ /**"]).into());
     let bottom = Horizontal::new(bottom);
-    with_panels(Blueprint::new(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 1.6])))
+    with_panels(Blueprint::new(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 2.2])))
 }
 
 /// One replay: its world view, and beside it its controller, its net and fitness over the
@@ -145,12 +153,10 @@ pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
         TimeSeriesView::new("net outputs").with_contents([format!("+ {}/**", at(label, life::NET))]).into(),
         TimeSeriesView::new("fitness").with_origin(at(label, life::FITNESS)).into(),
     ];
-    let inputs = BarChartView::new("IR inputs").with_origin(at(label, life::INPUTS));
+    let inputs = sensor_bars(label, life::INPUTS, "IR inputs S0…S7 (0 to 1)");
     if modular {
-        views.push(
-            TimeSeriesView::new("battery and behaviour").with_contents(battery_and_behaviour(label)).into(),
-        );
-        let light = BarChartView::new("ambient light").with_origin(at(label, life::LIGHT));
+        views.push(battery_and_behaviour(label, "").into());
+        let light = sensor_bars(label, life::LIGHT, "ambient light L0…L7 (0 to 1)");
         views.push(Tabs::new([inputs.into(), light.into()]).into());
     } else {
         views.push(inputs.into());
@@ -173,7 +179,7 @@ pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blu
             .with_contents(labels.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
             .into(),
         controller(best, "controller of the best").into(),
-        BarChartView::new("IR inputs of the best").with_origin(at(best, life::INPUTS)).into(),
+        sensor_bars(best, life::INPUTS, "IR inputs S0…S7 of the best").into(),
         TextLogView::new("events").with_contents(["+ /**"]).into(),
     ])
     .with_row_shares([1.2, 1.6, 0.8, 1.0]);

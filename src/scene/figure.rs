@@ -56,6 +56,10 @@ pub struct FitnessFigure {
 type CurvePoint = (usize, f64, f64);
 
 const FIG_W: f32 = 700.0;
+/// A point's label hangs below it (a few pixels down, whatever the zoom): a fitness tick's anchor
+/// sits this far above its grid line so that its label is centred on the line at the default
+/// window sizes (1600 × 1000 and 1280 × 800).
+pub const TICK_LABEL_LIFT: f32 = 24.0;
 const FIG_H: f32 = 600.0;
 
 /// Where generation `g` is on the figure's axis, which ends at `max_gen`: the curves and the
@@ -155,7 +159,7 @@ impl FitnessFigure {
         let mut ticks = vec![];
         let mut labels = vec![];
         for f in [0.0, 0.25, 0.5, 0.75, 1.0] {
-            ticks.push([-45.0, y(f)]);
+            ticks.push([-45.0, y(f) - TICK_LABEL_LIFT]);
             labels.push(format!("{f:.2}"));
         }
         for k in 0..=4 {
@@ -163,7 +167,7 @@ impl FitnessFigure {
             ticks.push([x(g), FIG_H + 30.0]);
             labels.push(format!("gen {g}"));
         }
-        ticks.push([FIG_W / 2.0, -40.0]);
+        ticks.push([FIG_W / 2.0, -75.0]);
         labels.push("fitness: best (red) and average (blue) per generation".to_string());
         rec.log_static(
             format!("{FIGURE}/frame"),

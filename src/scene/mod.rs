@@ -3,6 +3,7 @@
 //! layouts. The model is y-up and Rerun's 2D view y-down: every point is flipped here, and nowhere
 //! else. The logging thread (`log`) calls these; they know nothing of threads or sinks.
 
+mod bars;
 mod blueprint;
 mod figure;
 mod genome;

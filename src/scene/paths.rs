@@ -29,14 +29,21 @@ pub mod life {
     pub const INPUTS: &str = "inputs";
     /// Modular mode: the ambient light sensors as bars.
     pub const LIGHT: &str = "light";
-    /// Modular mode: the battery's series.
-    pub const BATTERY: &str = "battery";
     /// Modular mode: the battery's level, in steps left.
     pub const BATTERY_LEVEL: &str = "battery/level";
     /// Modular mode: 1 while homing, 0 while avoiding.
     pub const HOMING: &str = "battery/homing";
+    /// Modular mode: 1 while the robot follows the light toward the charger, else 0.
+    pub const FOLLOWING_LIGHT: &str = "battery/followed_light";
     /// Modular mode: the floor sensor (1 over the charging area).
     pub const FLOOR: &str = "floor";
+}
+
+/// The entity path of a life's sensor bars (`part`: [`life::INPUTS`] or [`life::LIGHT`]): under a
+/// root of their own, so that a world view, which shows everything under a life's label, does not
+/// draw them over the arena.
+pub fn bars_of(label: &str, part: &str) -> String {
+    format!("bars/{label}/{part}")
 }
 
 /// The entity path of a life's `part` (one of [`life`]) under its `label`.

@@ -2,13 +2,14 @@
 //! sensor cones, the trail, the IR inputs, the net, the score, the events, where it was killed,
 //! and (modular mode) the battery and the light.
 
-use rerun::components::{LineStrip2D, TensorData};
+use rerun::components::LineStrip2D;
 use rerun::datatypes::{Angle, RotationAxisAngle, Vec2D};
 use rerun::{
-    BarChart, Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextLog,
-    TextLogLevel, TimeColumn, Transform3D,
+    Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextLog, TextLogLevel,
+    TimeColumn, Transform3D,
 };
 
+use super::bars;
 use super::net;
 use super::paths::{self, life};
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
@@ -61,6 +62,14 @@ fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
     }
     strip.push(apex);
     LineStrip2D(strip)
+}
+
+/// The entity of the label under the body: the action chosen, or why the life was killed.
+pub const LABEL: &str = "label";
+
+/// Where a body's label hangs from: the bottom of the body (the view is y-down), a little below.
+pub fn label_anchors(centers: &[[f32; 2]], radius_mm: f32) -> Vec<[f32; 2]> {
+    centers.iter().map(|[x, y]| [*x, y + radius_mm * 1.15]).collect()
 }
 
 /// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
@@ -140,7 +149,8 @@ impl<'a> Drawn<'a> {
         let (rec, robot, r) = (self.rec, self.robot, self.r);
         let body = Ellipses2D::update_fields()
             .with_half_sizes([[robot.radius_mm, robot.radius_mm]])
-            .with_line_radii([2.5]);
+            .with_line_radii([2.5])
+            .with_show_labels(false);
         rec.log_static(
             self.e("robot"),
             &match r.tint {
@@ -181,20 +191,36 @@ impl<'a> Drawn<'a> {
         )
     }
 
-    /// At every step, the body where it is, labelled with the action it chose (in the world's
-    /// frame: the viewer puts the labels of a transformed entity at its frame's origin).
+    /// At every step, the body where it is, and beneath it (not over it: a point's label hangs
+    /// below its anchor) the action it chose, or at the last step why it was killed.
     fn body(&self) -> rerun::RecordingStreamResult<()> {
-        let labels: Vec<String> = std::iter::once("start".to_string())
-            .chain(self.r.life.steps.iter().map(|s| match s.decision.wheels {
-                Some([l, r]) => format!("{l:+.2} {r:+.2}"),
-                None => s.decision.action.name().to_string(),
-            }))
-            .collect();
         self.rec.send_columns(
             self.e("robot"),
             [self.all_steps()],
-            Ellipses2D::update_fields()
-                .with_centers(self.centers.clone())
+            Ellipses2D::update_fields().with_centers(self.centers.clone()).columns_of_unit_batches()?,
+        )?;
+        // One of a population (in its rank's tint) goes unlabelled: a hundred labels would hide
+        // the arena; its kill is a mark, its cause in the events.
+        if self.r.tint.is_some() {
+            return Ok(());
+        }
+        self.rec.log_static(
+            self.e(LABEL),
+            &Points2D::update_fields().with_radii([0.5]).with_colors([ROBOT_COLOR]),
+        )?;
+        let last = self.r.life.steps.len();
+        let labels: Vec<String> = std::iter::once("start".to_string())
+            .chain(self.r.life.steps.iter().enumerate().map(|(k, s)| match (s.kill, s.decision.wheels) {
+                (Some(kill), _) if k + 1 == last => format!("killed: {}", kill.name()),
+                (_, Some([l, r])) => format!("{l:+.2} {r:+.2}"),
+                (_, None) => s.decision.action.name().to_string(),
+            }))
+            .collect();
+        self.rec.send_columns(
+            self.e(LABEL),
+            [self.all_steps()],
+            Points2D::update_fields()
+                .with_positions(label_anchors(&self.centers, self.robot.radius_mm))
                 .with_labels(labels)
                 .columns_of_unit_batches()?,
         )
@@ -250,10 +276,19 @@ impl<'a> Drawn<'a> {
         )
     }
 
-    /// The IR inputs as bars.
+    /// The IR inputs as bars S0…S7 on 0…1.
     fn inputs(&self) -> rerun::RecordingStreamResult<()> {
-        let values = self.inputs_per_step().iter().map(|x| x.to_vec()).collect();
-        self.rec.send_columns(self.e(life::INPUTS), [self.all_steps()], bars(values)?)
+        let values: Vec<Vec<f32>> = self.inputs_per_step().iter().map(|x| x.to_vec()).collect();
+        bars::log_bar_frame(
+            self.rec,
+            &paths::bars_of(&self.r.label, life::INPUTS),
+            &bars::sensor_names("S", 8),
+        )?;
+        self.rec.send_columns(
+            paths::bars_of(&self.r.label, life::INPUTS),
+            [self.all_steps()],
+            bars::bar_columns(&values)?,
+        )
     }
 
     /// The net: its two sums, its two outputs and the action they choose, one series each, one
@@ -358,21 +393,30 @@ impl<'a> Drawn<'a> {
             self.e(life::BATTERY_LEVEL),
             &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
         )?;
-        self.rec.log_static(
-            self.e(life::HOMING),
-            &SeriesLines::new().with_names([format!("{base}: homing (1) or avoiding (0)")]),
-        )?;
+        for (part, name) in [
+            (life::HOMING, "homing (1) or avoiding (0)"),
+            (life::FOLLOWING_LIGHT, "following the light (1) or not (0)"),
+            (life::FLOOR, "floor sensor (1: on the charging area)"),
+        ] {
+            self.rec.log_static(self.e(part), &SeriesLines::new().with_names([format!("{base}: {name}")]))?;
+        }
         let of_battery = |pick: fn(&crate::sim::BatteryState) -> f64| -> Vec<f64> {
             steps.iter().map(|s| s.battery.as_ref().map_or(0.0, pick)).collect()
         };
-        self.series("battery/level", of_battery(|b| b.level as f64))?;
-        self.series("battery/homing", of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
-        self.series("battery/followed_light", of_battery(|b| f64::from(u8::from(b.followed_light))))?;
+        self.series(life::BATTERY_LEVEL, of_battery(|b| b.level as f64))?;
+        self.series(life::HOMING, of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
+        self.series(life::FOLLOWING_LIGHT, of_battery(|b| f64::from(u8::from(b.followed_light))))?;
         self.series(life::FLOOR, steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        let light: Vec<Vec<f32>> = steps.iter().map(|s| s.light.to_vec()).collect();
+        bars::log_bar_frame(
+            self.rec,
+            &paths::bars_of(&self.r.label, life::LIGHT),
+            &bars::sensor_names("L", 8),
+        )?;
         self.rec.send_columns(
-            self.e(life::LIGHT),
+            paths::bars_of(&self.r.label, life::LIGHT),
             [self.lived_steps()],
-            bars(steps.iter().map(|s| s.light.to_vec()).collect())?,
+            bars::bar_columns(&light)?,
         )?;
         Ok(steps
             .iter()
@@ -405,7 +449,6 @@ impl<'a> Drawn<'a> {
                     .with_positions([self.f.point(last.pose.x_mm, last.pose.y_mm)])
                     .with_radii([self.robot.radius_mm * 0.6])
                     .with_colors([KILL_COLOR])
-                    .with_labels([format!("killed: {}", k.name())])
                     .columns_of_unit_batches()?,
             )?;
         }
@@ -433,13 +476,4 @@ impl<'a> Drawn<'a> {
                 .columns_of_unit_batches()?,
         )
     }
-}
-
-/// Per-step bar charts of a set of values each.
-fn bars(
-    values: Vec<Vec<f32>>,
-) -> rerun::RecordingStreamResult<impl Iterator<Item = rerun::SerializedComponentColumn>> {
-    Ok(BarChart::update_fields()
-        .with_many_values(values.into_iter().map(|v| TensorData::from(rerun::datatypes::TensorData::from(v))))
-        .columns_of_unit_batches()?)
 }

@@ -96,30 +96,71 @@ fn a_replay_draws_its_controller_as_a_graph_with_each_steps_values() {
     assert!(labels.len() > 5, "rows where the drawing changes: {}", labels.len());
     assert!(labels.iter().all(|(_, row)| row.len() == nodes.len()), "a label for every node in each row");
     let actions = rrd.rows::<rerun::components::Text>(
-        "/replay/robot",
+        "/replay/label",
         "step",
-        rerun::Ellipses2D::descriptor_labels().component,
+        rerun::Points2D::descriptor_labels().component,
     );
     let action_of =
         |step: i64| actions.iter().find(|(t, _)| *t == step).map(|(_, v)| v[0].0.to_string()).unwrap();
     let mut checked = 0;
     for (step, row) in &labels {
-        assert_eq!(row.last().unwrap().0.to_string(), action_of(*step), "the action node at step {step}");
-        checked += 1;
+        let said = action_of(*step);
+        if !said.starts_with("killed: ") {
+            assert_eq!(row.last().unwrap().0.to_string(), said, "the action node at step {step}");
+            checked += 1;
+        }
     }
-    assert!(checked == labels.len());
+    assert!(checked + 1 >= labels.len(), "every step's action but a kill's: {checked} of {}", labels.len());
+    // The label hangs beside the body, not over it: its anchor is past the body's edge each step.
+    let anchors = rrd.rows::<rerun::components::Position2D>(
+        "/replay/label",
+        "step",
+        rerun::Points2D::descriptor_positions().component,
+    );
+    let bodies = rrd.rows::<rerun::components::Position2D>(
+        "/replay/robot",
+        "step",
+        rerun::Ellipses2D::descriptor_centers().component,
+    );
+    assert_eq!(anchors.len(), bodies.len(), "a label for every pose");
+    let radius_mm = neurogen::spec::Settings::defaults().unwrap().robot.radius_mm;
+    for ((t, a), (_, b)) in anchors.iter().zip(&bodies) {
+        let (a, b) = (a[0].0, b[0].0);
+        let gap = ((a.x() - b.x()).powi(2) + (a.y() - b.y()).powi(2)).sqrt();
+        assert!(gap > radius_mm, "step {t}: the label's anchor is {gap:.1} mm from the centre");
+    }
     let sensing: Vec<&(i64, Vec<rerun::components::Text>)> =
         labels.iter().filter(|(_, row)| row[..8].iter().any(|l| !l.0.ends_with(" 0.00"))).collect();
     assert!(!sensing.is_empty(), "some step senses an obstacle: the inputs show it");
-    let inputs = rrd.rows::<rerun::components::TensorData>(
-        "/replay/inputs",
+    // The inputs as bars on a fixed 0…1 scale (full height 100): each bar is its input's reading.
+    let inputs = rrd.rows::<rerun::components::HalfSize2D>(
+        "/bars/replay/inputs",
         "step",
-        rerun::BarChart::descriptor_values().component,
+        rerun::Boxes2D::descriptor_half_sizes().component,
     );
+    assert_eq!(inputs.len(), actions.len(), "the bars at every step");
+    for (_, bars) in &inputs {
+        assert_eq!(bars.len(), 8);
+        assert!(bars.iter().all(|b| b.0.y() > 0.0 && b.0.y() <= 50.0), "within the scale: {bars:?}");
+    }
     let (step, row) = sensing[0];
-    let bars = tensor_f32(&inputs.iter().find(|(t, _)| t == step).unwrap().1[0]);
-    for (i, value) in bars.iter().enumerate() {
-        assert_eq!(row[i].0.to_string(), format!("IR {i} {value:.2}"), "input {i} at step {step}");
+    let bars = &inputs.iter().find(|(t, _)| t == step).unwrap().1;
+    for (i, bar) in bars.iter().enumerate() {
+        let value = (2.0 * bar.0.y() / 100.0).max(0.0);
+        let shown = row[i].0.to_string();
+        let read: f32 = shown.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!((read - value).abs() <= 0.012, "input {i} at step {step}: {shown} against a bar of {value}");
+    }
+    let names: Vec<String> = rrd
+        .static_values::<rerun::components::Text>(
+            "/bars/replay/inputs/frame",
+            rerun::Points2D::descriptor_labels().component,
+        )
+        .iter()
+        .map(|t| t.0.to_string())
+        .collect();
+    for i in 0..8 {
+        assert!(names.contains(&format!("S{i}")), "the bars are named S0…S7: {names:?}");
     }
 }
 
@@ -152,16 +193,17 @@ fn a_whole_generation_relives_each_individual_with_its_rank_and_kill() {
         // Its own life: the cumulative fitness ends at the fitness it had in evolution.
         let cumulative = rrd.scalars(&format!("{base}/fitness/cumulative"), "step");
         assert_eq!(cumulative.last().unwrap().1, *fitness, "{base}");
-        let mark = rrd.rows::<rerun::components::Text>(
+        let mark = rrd.rows::<rerun::components::Position2D>(
             &format!("{base}/killed"),
             "step",
-            rerun::Points2D::descriptor_labels().component,
+            rerun::Points2D::descriptor_positions().component,
         );
+        // A hundred labels would hide the arena: a kill is a mark (its cause is in the events).
+        assert!(!paths.contains(&format!("{base}/label")), "{base} is unlabelled");
         if kill.is_empty() {
             assert!(mark.is_empty(), "{base} was not killed");
         } else {
             assert_eq!(mark.len(), 1, "{base}: one kill mark");
-            assert_eq!(mark[0].1[0].0.to_string(), format!("killed: {kill}"), "{base}");
             kills += 1;
         }
     }

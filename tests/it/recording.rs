@@ -59,7 +59,7 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         "/before/robot/sensors",
         "/before/robot/trail",
         "/before/robot/path",
-        "/before/inputs",
+        "/bars/before/inputs",
         "/before/net",
         "/before/fitness/cumulative",
         "/before/events",
@@ -403,7 +403,7 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
         "/world/charging_area",
         "/after/battery/level",
         "/after/battery/homing",
-        "/after/light",
+        "/bars/after/light",
         "/after/floor",
     ] {
         assert!(paths.contains(p), "missing {p}");
