@@ -202,7 +202,8 @@ pub struct ReplayArgs {
 
 #[derive(Args, Debug)]
 pub struct TestArgs {
-    /// A genome file (JSON with `genes`, as best.json) to test; several compare side by side.
+    /// A genome file (JSON with `genes`, as best.json) to test; several compare side by side. One
+    /// in a run's folder is tested under that run's settings, unless --config is given.
     #[arg(long = "genome", value_name = "FILE")]
     pub genomes: Vec<PathBuf>,
     /// A run's output folder: its best.json, under the run's settings. Several may be given.

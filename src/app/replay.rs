@@ -103,10 +103,19 @@ impl One {
 /// is called (`env2-g50-r0`).
 fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationRow, String), InputError> {
     let settings = run::settings_of(dir)?;
-    let text = population_of(dir)?;
+    let text = population_of(dir, &settings)?;
     let generation = reached(dir, &settings, &text, args.generation)?;
     let origin = dir.join(run::POPULATION_FILE).display().to_string();
-    let row = run::find_population_row(&text, &origin, Some(generation), args.rank.unwrap_or(0))?;
+    let rank = args.rank.unwrap_or(0);
+    if rank >= settings.ga.population {
+        return Err(field(
+            "--rank",
+            &format!("a rank of the run's population, 0 to {}, not {rank}", settings.ga.population - 1),
+        ));
+    }
+    let mut rows = generation_rows(&text, &origin, &settings, generation)?;
+    rows.retain(|r| r.rank == rank);
+    let row = rows.pop().ok_or_else(|| field("--rank", &format!("a rank the run has, not {rank}")))?;
     let what = format!("{}-g{}-r{}", run_label(&settings.name, dir), row.generation, row.rank);
     Ok((settings, row, what))
 }
@@ -178,9 +187,9 @@ fn relive(mut one: One) -> anyhow::Result<ExitCode> {
 
 /// A run's population, however it was kept; a run that kept none, or has not written it yet,
 /// says what to do.
-fn population_of(dir: &Path) -> Result<String, InputError> {
+fn population_of(dir: &Path, settings: &Settings) -> Result<String, InputError> {
     if let Some(text) = run::read_population(dir)? {
-        return Ok(text);
+        return whole_population(dir, settings, text);
     }
     if run::partial_population_path(dir).is_file() {
         return Err(InputError::refused(
@@ -203,6 +212,66 @@ fn population_of(dir: &Path) -> Result<String, InputError> {
             dir.join(run::BEST_FILE).display()
         ),
     })
+}
+
+/// A run's population as its other files say it is: a finished run's reaches its last
+/// generation. Else the folder was changed after the run, and a replay would relive another
+/// generation than the one asked for under the run's name.
+fn whole_population(dir: &Path, settings: &Settings, text: String) -> Result<String, InputError> {
+    let record_path = dir.join(run::RUN_FILE);
+    let finished = record_path.is_file() && run::RunRecord::load(&record_path)?.completed;
+    let last = run::last_generation(&text);
+    if finished && last != Some(settings.ga.generations) {
+        return Err(InputError::refused(
+            dir.join(run::POPULATION_FILE).display().to_string(),
+            format!(
+                "it ends at generation {}, but {} says the run finished all {}: the folder was changed after the \
+                 run; remove it and run the run again",
+                last.map_or("none".to_string(), |g| g.to_string()),
+                run::RUN_FILE,
+                settings.ga.generations
+            ),
+        ));
+    }
+    Ok(text)
+}
+
+/// The rows of generation `g` in a population (`text`, read from `origin`), every rank of it
+/// there once and each genome of the run's controller; else the file is not the run's.
+fn generation_rows(
+    text: &str,
+    origin: &str,
+    settings: &Settings,
+    g: usize,
+) -> Result<Vec<PopulationRow>, InputError> {
+    let rows = run::population_rows(text, origin, |generation, _| generation == g)?;
+    let n = settings.ga.population;
+    let mut ranks: Vec<usize> = rows.iter().map(|r| r.rank).collect();
+    ranks.sort_unstable();
+    let damaged = |what: String| {
+        InputError::refused(
+            origin.to_string(),
+            format!(
+                "{what}: the file is not the run's as it wrote it; remove the folder and run the run again"
+            ),
+        )
+    };
+    if ranks != (0..n).collect::<Vec<_>>() {
+        return Err(damaged(format!(
+            "generation {g} has {} rows, not ranks 0 to {} of the run's population",
+            rows.len(),
+            n.saturating_sub(1)
+        )));
+    }
+    let genes = settings.controller.genome_len();
+    if let Some(row) = rows.iter().find(|r| r.genome.0.len() != genes) {
+        return Err(damaged(format!(
+            "rank {} of generation {g} has {} genes, not the {genes} of the run's controller",
+            row.rank,
+            row.genome.0.len()
+        )));
+    }
+    Ok(rows)
 }
 
 /// The generation to replay (`--generation`, default the last in the population), one the run
@@ -238,6 +307,9 @@ fn reached(
 /// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
 fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> String {
     let mut name = format!("replay-{what}");
+    if let Some(steps) = args.steps {
+        name.push_str(&format!("-steps{steps}"));
+    }
     if changed {
         name.push_str(&format!("-{}", sim.environment.name));
         match &args.pose {
@@ -256,15 +328,22 @@ impl Generation {
     fn from_args(args: &ReplayArgs, dir: &Path) -> anyhow::Result<Generation> {
         let settings = run::settings_of(dir)?;
         let origin = dir.join(run::POPULATION_FILE).display().to_string();
-        let text = population_of(dir)?;
-        let (first, last) = args.ranks.map_or((0, usize::MAX), |r| (r.first, r.last));
+        let text = population_of(dir, &settings)?;
+        let n = settings.ga.population;
+        let (first, last) = args.ranks.map_or((0, n - 1), |r| (r.first, r.last));
+        if last >= n {
+            return Err(field(
+                "--ranks",
+                &format!("ranks of the run's population, 0 to {}, not {first}..{last}", n - 1),
+            )
+            .into());
+        }
         if run::last_generation(&text).is_none() {
             return Err(field("--run", &format!("a run folder whose {origin} has rows")).into());
         }
         let g = reached(dir, &settings, &text, args.generation)?;
-        let rows = run::population_rows(&text, &origin, |generation, rank| {
-            generation == g && (first..=last).contains(&rank)
-        })?;
+        let mut rows = generation_rows(&text, &origin, &settings, g)?;
+        rows.retain(|r| (first..=last).contains(&r.rank));
         let (Some(lo), Some(hi)) = (rows.iter().map(|r| r.rank).min(), rows.iter().map(|r| r.rank).max())
         else {
             return Err(InputError::Field {

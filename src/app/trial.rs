@@ -56,8 +56,17 @@ struct Lived {
 }
 
 /// A life's generator: its start pose is the first draw, so every genome starts from the same pose.
-fn life_rng(seed: u64, environment: usize, life: usize) -> SimRng {
-    stream(seed, &[Stream::Trial as u64, environment as u64, life as u64])
+/// `environment` is the environment's own key ([`environment_key`]), not its place in the command's
+/// list: the same genome, seed and environment give the same lives whatever else is tested.
+fn life_rng(seed: u64, environment: u64, life: usize) -> SimRng {
+    stream(seed, &[Stream::Trial as u64, environment, life as u64])
+}
+
+/// An environment's identity as a number: FNV-1a over its description (its name, arena and
+/// obstacles), so that two commands that test in it draw the same poses.
+fn environment_key(spec: &EnvironmentSpec) -> u64 {
+    let text = serde_json::to_string(spec).unwrap_or_else(|_| spec.name.clone());
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// `base`, or `base-2`, `base-3`... whichever `taken` does not hold yet.
@@ -118,8 +127,21 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
         out.push((unique(file_name(&label), &taken), genome, settings));
     };
     for path in &args.genomes {
-        let settings = settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
-        let label = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
+        // A genome in a run's folder (its best.json) is tested under that run's settings, in its
+        // environment, unless --config says otherwise; it is labelled by the folder then.
+        let folder = path.parent().filter(|d| args.config.is_none() && d.join(run::SETTINGS_FILE).is_file());
+        let settings = match folder {
+            Some(dir) => run::settings_of(dir)?,
+            None => settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?,
+        };
+        let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
+        let label = match folder
+            .and_then(|d| std::fs::canonicalize(d).ok())
+            .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
+        {
+            Some(run_name) => format!("{run_name}-{stem}"),
+            None => stem,
+        };
         let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
         add(label, genome, settings);
     }
@@ -247,7 +269,8 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
         jobs.par_iter()
             .map(|&(k, s, l)| {
                 let (e, sim) = &c.candidates[k].sims[s];
-                let tested = evaluate(sim, &c.candidates[k].genome, &mut life_rng(c.seed, *e, l), 0);
+                let key = environment_key(&c.environments[*e].1);
+                let tested = evaluate(sim, &c.candidates[k].genome, &mut life_rng(c.seed, key, l), 0);
                 Lived { candidate: k, environment: *e, life: l, start: tested.start, outcome: tested.outcome }
             })
             .collect()
@@ -316,7 +339,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
     for l in chosen.iter().flatten() {
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
-        let mut rng = life_rng(c.seed, l.environment, l.life);
+        let mut rng = life_rng(c.seed, environment_key(&c.environments[l.environment].1), l.life);
         let start = sim.random_pose(&mut rng).unwrap_or(l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(

@@ -648,6 +648,14 @@ impl Settings {
             .map_or(origin_of(usize::MAX), origin_of);
         settings.check_environment(&environment, &cells_origin)?;
         settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
+        // A folder of tables is kept by its absolute path: the resolved settings a run writes
+        // then name the same tables wherever the run is repeated or resumed from.
+        let mut settings = settings;
+        if let TablesSource::Folder(dir) = &settings.tables
+            && let Ok(absolute) = std::fs::canonicalize(dir)
+        {
+            settings.tables = TablesSource::Folder(absolute);
+        }
         Ok(settings)
     }
 

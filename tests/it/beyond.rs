@@ -164,6 +164,7 @@ fn genomes_that_do_not_fit_their_controller_are_refused() {
         write(&dir, "learning.toml", "[controller]\nhidden_units = 2\n[ga]\nlifetime_learning = true\n");
     let short_seed = write(&dir, "seed.toml", "[ga]\nseed_genome = [0.1, 0.2]\n");
     let hidden_best = dir.join("hidden-run/best.json");
+    let plain = write(&dir, "plain.toml", "environment = \"env2\"\n");
     let cases: Vec<(Vec<std::ffi::OsString>, &str)> = vec![
         (
             vec![
@@ -176,7 +177,11 @@ fn genomes_that_do_not_fit_their_controller_are_refused() {
             "genes",
         ),
         (vec!["replay".into(), "--genome".into(), hidden_best.clone().into()], "controller"),
-        (vec!["test".into(), "--genome".into(), hidden_best.into()], "controller"),
+        // In its run's folder the genome is tested under the run's settings; under others', refused.
+        (
+            vec!["test".into(), "--genome".into(), hidden_best.into(), "--config".into(), plain.into()],
+            "controller",
+        ),
         (vec!["evolve".into(), "--config".into(), recurrent_alone.into()], "controller.recurrent"),
         (vec!["evolve".into(), "--config".into(), learning.into()], "ga.lifetime_learning"),
         (vec!["evolve".into(), "--config".into(), short_seed.into()], "ga.seed_genome"),

@@ -816,3 +816,153 @@ fn errors_blame_the_right_place() {
         refused(&within(c, 60), &[flag, value]);
     }
 }
+
+/// A short run into `dir/name` (generation 0 to 2, 10 individuals), its population kept.
+fn small_run(dir: &Path, name: &str, env: &str) -> PathBuf {
+    let out = dir.join(name);
+    ok(&neurogen()
+        .args(["evolve", "--env", env, "--generations", "2", "--population", "10", "--no-recording", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap());
+    out
+}
+
+/// Rewrites `file` line by line.
+fn edit_lines(file: &Path, edit: impl Fn(usize, &str) -> Option<String>) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let lines: Vec<String> = text.lines().enumerate().filter_map(|(i, l)| edit(i, l)).collect();
+    std::fs::write(file, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn a_replay_relives_only_the_population_the_run_wrote() {
+    let dir = temp_dir("trust-replay-population");
+    // A gene column gone: the genomes are no longer the run's controller's.
+    let run = small_run(&dir, "genes", "env2");
+    let population = run.join("population.csv");
+    edit_lines(&population, |_, l| Some(l.rsplit_once(',').unwrap().0.to_string()));
+    for args in [vec!["--rank", "0"], vec!["--all"]] {
+        let o =
+            neurogen().args(["replay", "--run"]).arg(&run).args(&args).current_dir(&dir).output().unwrap();
+        refused(&o, &["population.csv", "genes", "remove the folder"]);
+    }
+    // The last generation's rows gone from a finished run: not the last generation it names.
+    let run = small_run(&dir, "cut", "env2");
+    edit_lines(&run.join("population.csv"), |i, l| (i == 0 || !l.starts_with("2,")).then(|| l.to_string()));
+    let o = neurogen().current_dir(&dir).args(["replay", "--run"]).arg(&run).output().unwrap();
+    refused(&o, &["population.csv", "ends at generation 1", "finished all 2"]);
+    // One row gone: a generation with a rank missing.
+    let run = small_run(&dir, "row", "env2");
+    edit_lines(&run.join("population.csv"), |i, l| (i != 3).then(|| l.to_string()));
+    let o = neurogen()
+        .args(["replay", "--run"])
+        .arg(&run)
+        .args(["--generation", "0", "--all"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    refused(&o, &["population.csv", "generation 0 has 9 rows"]);
+    // Ranks past the population are refused, not clipped.
+    let run = small_run(&dir, "ranks", "env2");
+    for ranks in ["0..10", "5..100"] {
+        let o = neurogen()
+            .args(["replay", "--run"])
+            .arg(&run)
+            .args(["--ranks", ranks])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        refused(&o, &["--ranks", "0 to 9"]);
+    }
+    // A shortened replay is a recording of its own, not the whole life's.
+    let whole = neurogen().current_dir(&dir).args(["replay", "--run"]).arg(&run).output().unwrap();
+    ok(&whole);
+    let short = neurogen()
+        .current_dir(&dir)
+        .args(["replay", "--run"])
+        .arg(&run)
+        .args(["--steps", "5"])
+        .output()
+        .unwrap();
+    ok(&short);
+    let names: Vec<String> = std::fs::read_dir(dir.join("recordings"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(names.iter().any(|n| n.contains("-steps5")), "{names:?}");
+}
+
+#[test]
+fn a_run_names_its_tables_wherever_it_is_repeated_from() {
+    let dir = temp_dir("trust-tables-path");
+    copy_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sensors").as_path(), &dir.join("sam"));
+    let config = write(&dir, "c.toml", "tables = \"sam\"\n");
+    ok(&neurogen()
+        .current_dir(&dir)
+        .args(["evolve", "--generations", "1", "--population", "6", "--no-recording", "--config", "c.toml"])
+        .args(["--out", "run"])
+        .output()
+        .unwrap());
+    let settings = std::fs::read_to_string(dir.join("run/settings.toml")).unwrap();
+    let tables = std::fs::canonicalize(dir.join("sam")).unwrap();
+    assert!(
+        settings.contains(&format!("tables = \"{}\"", tables.display())),
+        "the run's settings name the tables by their absolute path: {settings}"
+    );
+    // Repeated from another folder, with the run's own settings, it finds the same tables.
+    let elsewhere = temp_dir("trust-tables-path-elsewhere");
+    let o =
+        neurogen().current_dir(&elsewhere).args(["replay", "--run"]).arg(dir.join("run")).output().unwrap();
+    ok(&o);
+    let _ = config;
+}
+
+#[test]
+fn a_test_is_the_same_whatever_else_the_command_tests() {
+    let dir = temp_dir("trust-test-keys");
+    let env1 = small_run(&dir, "env1-run", "env1");
+    let env3 = small_run(&dir, "env3-run", "env3");
+    let row_of = |out: &str, genome: &str, env: &str| -> String {
+        let text = std::fs::read_to_string(dir.join(out).join("test.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<&str>>())
+            .find(|f| f[col("genome")] == genome && f[col("environment")] == env)
+            .map(|f| {
+                f.iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != col("genome"))
+                    .map(|(_, v)| *v)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .unwrap_or_else(|| panic!("no row for {genome} in {env}: {text}"))
+    };
+    let test = |out: &str, extra: &[&str]| {
+        let mut c = neurogen();
+        c.args(["test", "--lives", "4", "--out"]).arg(dir.join(out));
+        // Another genome first: env1 is the second environment of the command then.
+        c.args(extra);
+        c.arg("--run").arg(&env1);
+        ok(&c.output().unwrap());
+    };
+    test("alone", &[]);
+    test("with-another", &["--run", env3.to_str().unwrap()]);
+    assert_eq!(row_of("alone", "env1-run", "env1"), row_of("with-another", "env1-run", "env1"));
+    // A run's best.json, given as a genome, is tested in that run's environment.
+    ok(&neurogen()
+        .args(["test", "--lives", "2", "--out"])
+        .arg(dir.join("files"))
+        .arg("--genome")
+        .arg(env1.join("best.json"))
+        .arg("--genome")
+        .arg(env3.join("best.json"))
+        .output()
+        .unwrap());
+    row_of("files", "env1-run-best", "env1");
+    row_of("files", "env3-run-best", "env3");
+}

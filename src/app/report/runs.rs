@@ -97,9 +97,15 @@ impl Check<'_> {
         )
     }
 
-    /// A file of the run that cannot be read or parsed: the error, and what to run.
+    /// A file of the run that cannot be read or parsed: the error, and what to run (a study
+    /// command keeps a finished run's folder as done, so the folder goes first).
     fn rerun_on(&self, e: InputError) -> InputError {
-        e.within(format!("run {} in {} ({})", self.spec.index, self.dir.display(), self.command()))
+        e.within(format!(
+            "run {} in {} (remove the folder and run it again: {})",
+            self.spec.index,
+            self.dir.display(),
+            self.command()
+        ))
     }
 
     /// The folder's settings are those the study gives the run.

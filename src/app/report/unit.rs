@@ -129,7 +129,7 @@ fn test_best(
     let file = &study.file;
     let lives: Vec<LifeOutcome> = (0..file.test_lives)
         .map(|life| {
-            let mut rng = stream(file.seed, &[Stream::Report as u64, unit.index as u64, life as u64]);
+            let mut rng = stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64]);
             ga::evaluate(&best.sim, genome, &mut rng, champion.index).outcome
         })
         .collect();
