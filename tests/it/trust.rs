@@ -966,3 +966,41 @@ fn a_test_is_the_same_whatever_else_the_command_tests() {
     row_of("files", "env1-run-best", "env1");
     row_of("files", "env3-run-best", "env3");
 }
+
+#[test]
+fn a_report_of_some_experiments_tests_them_as_the_whole_report_does() {
+    let dir = temp_dir("trust-report-subset");
+    let budget = ["--generations", "2", "--population", "10", "--replications", "1"];
+    ok(&neurogen()
+        .args(["reproduce", "--threads", "1"])
+        .args(budget)
+        .args(["--experiments", "set1-env1,set1-env2", "--out"])
+        .arg(dir.join("study"))
+        .output()
+        .unwrap());
+    let tested = |out: &str| -> String {
+        let text = std::fs::read_to_string(dir.join(out).join("report.csv")).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+        let row: Vec<&str> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .find(|f| f[0] == "set1-env2")
+            .unwrap();
+        format!("{} {}", row[col("test_mean_fitness")], row[col("test_collisions")])
+    };
+    let report = |out: &str, which: &str| {
+        ok(&neurogen()
+            .arg("report")
+            .arg(dir.join("study"))
+            .args(budget)
+            .args(["--experiments", which, "--out"])
+            .arg(dir.join(out))
+            .output()
+            .unwrap());
+    };
+    report("both", "set1-env1,set1-env2");
+    report("one", "set1-env2");
+    assert_eq!(tested("one"), tested("both"), "set1-env2's tested best, alone and beside set1-env1");
+}
