@@ -18,8 +18,8 @@ const TABLE2_ORIGIN: &str = "<builtin table2.toml>";
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyFile {
-    /// The report's title.
-    #[serde(default = "table2_title")]
+    /// The report's title (default: the built-in study's, or the file's name for another).
+    #[serde(default)]
     pub title: String,
     pub seed: u64,
     pub replications: usize,
@@ -32,10 +32,6 @@ pub struct StudyFile {
     #[serde(default)]
     pub grid: toml::Table,
     pub experiments: Vec<ExperimentEntry>,
-}
-
-fn table2_title() -> String {
-    "Reproduction of Table 2".into()
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -111,7 +107,7 @@ pub struct Study {
     pub origin: String,
     pub units: Vec<Unit>,
     pub runs: Vec<RunSpec>,
-    overrides: Overrides,
+    pub overrides: Overrides,
 }
 
 /// The settings a study gives every run itself, and why.
@@ -159,6 +155,12 @@ impl Study {
             None => (TABLE2.to_string(), TABLE2_ORIGIN.to_string()),
         };
         let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
+        if file.title.is_empty() {
+            file.title = match path.and_then(Path::file_name) {
+                None => "Reproduction of Table 2".into(),
+                Some(name) => format!("Study {}", name.to_string_lossy()),
+            };
+        }
         apply_overrides(&mut file, &overrides, &origin)?;
         Self::check(&file, &origin)?;
         let order: Vec<String> = file.experiments.iter().map(|e| e.name.clone()).collect();

@@ -1003,4 +1003,9 @@ fn a_report_of_some_experiments_tests_them_as_the_whole_report_does() {
     report("both", "set1-env1,set1-env2");
     report("one", "set1-env2");
     assert_eq!(tested("one"), tested("both"), "set1-env2's tested best, alone and beside set1-env1");
+    // A reduced budget says so, and the table shows where the runs ended.
+    let md = std::fs::read_to_string(dir.join("both/report.md")).unwrap();
+    assert!(md.contains("reduced for a quicker look (--generations 2, --population 10)"), "{md}");
+    let csv = std::fs::read_to_string(dir.join("both/report.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("best_mean_g2"), "the last generation's column: {csv}");
 }

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::unit::ExperimentReport;
-use crate::app::study::StudyFile;
+use crate::app::study::{Study, StudyFile};
 
 /// Whether every experiment of the study runs Table 1's settings, only in its own environment and
 /// mode (as the paper's Table 2 does).
@@ -18,12 +18,13 @@ fn table1_settings(repro: &StudyFile) -> bool {
 }
 
 pub fn report_md(
-    repro: &StudyFile,
+    study: &Study,
     reports: &[ExperimentReport],
     total_secs: f64,
     recordings: Option<&Path>,
 ) -> String {
-    let mut s = format!("# {}\n\n{}", repro.title, intro(repro));
+    let repro = &study.file;
+    let mut s = format!("# {}\n\n{}", repro.title, intro(study));
     s.push_str(&table(reports));
     let _ =
         writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
@@ -34,11 +35,22 @@ pub fn report_md(
 }
 
 /// What the study is and what its numbers mean.
-fn intro(repro: &StudyFile) -> String {
-    let settings = if table1_settings(repro) {
+fn intro(study: &Study) -> String {
+    let repro = &study.file;
+    let base = if table1_settings(repro) {
         "Table 1's settings"
     } else {
         "Table 1's settings with the study's changes (each run folder's `settings.toml` holds them all)"
+    };
+    let o = &study.overrides;
+    let reduced: Vec<String> = [("--generations", o.generations), ("--population", o.population)]
+        .iter()
+        .filter_map(|(flag, v)| v.map(|v| format!("{flag} {v}")))
+        .collect();
+    let settings = if reduced.is_empty() {
+        base.to_string()
+    } else {
+        format!("{base}, reduced for a quicker look ({}): not the paper's budget", reduced.join(", "))
     };
     format!(
         "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \

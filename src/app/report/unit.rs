@@ -54,6 +54,21 @@ pub fn at_generations(
         .collect()
 }
 
+/// The study's report generations the runs reached and, when the runs end before the study's
+/// last one (`--generations` for a quicker look), the runs' last generation too: the table always
+/// shows where the runs ended.
+fn reported_generations(asked: &[usize], runs: &[Vec<GenerationStats>]) -> Vec<usize> {
+    let last = runs.iter().map(Vec::len).min().unwrap_or(0).checked_sub(1);
+    let mut generations: Vec<usize> =
+        asked.iter().copied().filter(|g| last.is_some_and(|l| *g <= l)).collect();
+    if let Some(l) = last
+        && !generations.contains(&l)
+    {
+        generations.push(l);
+    }
+    generations
+}
+
 /// Individual `index` of a generation with `genome`, to be relived as it was evaluated there.
 fn individual(genome: Genome, index: usize) -> Evaluated {
     let start = neurogen::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
@@ -77,7 +92,7 @@ pub fn experiment_report(
         name: name.clone(),
         title: unit.title.clone(),
         runs: runs.len(),
-        at: at_generations(&histories, &file.report_generations),
+        at: at_generations(&histories, &reported_generations(&file.report_generations, &histories)),
         best_run: best_run + 1,
         test_lives: file.test_lives,
         test_mean_fitness: 0.0,

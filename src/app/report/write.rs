@@ -48,7 +48,7 @@ pub fn write_report(
         recordings.map(|dir| dir.strip_prefix(out).map_or_else(|_| dir.to_path_buf(), Path::to_path_buf));
     write_atomic(
         &out.join("report.md"),
-        markdown::report_md(&study.file, reports, total, linked.as_deref()).as_bytes(),
+        markdown::report_md(study, reports, total, linked.as_deref()).as_bytes(),
     )?;
     write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())
 }
