@@ -107,7 +107,7 @@ pub struct ExperimentArgs {
     #[arg(long, value_name = "DIR")]
     pub tables: Option<PathBuf>,
     /// Seed of every random draw of the run (0 to 2^63 - 1).
-    #[arg(long, value_parser = seed_value)]
+    #[arg(long, value_parser = seed_value, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     #[arg(long, allow_negative_numbers = true)]
     pub population: Option<i64>,
@@ -135,7 +135,7 @@ pub struct EvolveArgs {
     #[command(flatten)]
     pub experiment: ExperimentArgs,
     /// Worker threads for evaluation (0: one per core; at most 1024). Results do not depend on it.
-    #[arg(long, default_value_t = 0, value_parser = threads_value)]
+    #[arg(long, default_value_t = 0, value_parser = threads_value, allow_negative_numbers = true)]
     pub threads: usize,
     /// Output folder (default: runs/<name>).
     #[arg(long, value_name = "DIR")]
@@ -155,7 +155,7 @@ pub struct EvolveArgs {
     #[arg(long, conflicts_with_all = ["save", "spawn", "connect", "replay_every"])]
     pub no_recording: bool,
     /// Also replay the best of every Nth generation into the recording.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub replay_every: Option<u64>,
 }
 
@@ -165,17 +165,17 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "DIR", conflicts_with = "genome", required_unless_present = "genome")]
     pub run: Option<PathBuf>,
     /// With --run: the generation (default: the last).
-    #[arg(long, requires = "run", conflicts_with = "genome")]
+    #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true)]
     pub generation: Option<usize>,
     /// With --run: the rank in that generation, 0 = best (default 0).
-    #[arg(long, requires = "run", conflicts_with = "genome")]
+    #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true)]
     pub rank: Option<usize>,
     /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
     #[arg(long, requires = "run", conflicts_with_all = ["genome", "rank", "ranks", "pose", "seed", "env", "steps"])]
     pub all: bool,
     /// With --run: the individuals ranked A to B (both included, 0 = best) of the generation, all in
     /// one view, each exactly as evaluated.
-    #[arg(long, value_name = "A..B", value_parser = ranks_value, requires = "run", conflicts_with_all = ["genome", "rank", "pose", "seed", "env", "steps"])]
+    #[arg(long, value_name = "A..B", value_parser = ranks_value, requires = "run", conflicts_with_all = ["genome", "rank", "pose", "seed", "env", "steps"], allow_negative_numbers = true)]
     pub ranks: Option<RanksArg>,
     /// A genome file (JSON with 18 `genes`, as best.json).
     #[arg(long, value_name = "FILE")]
@@ -191,10 +191,10 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "X,Y,DEG", value_parser = pose_value, allow_hyphen_values = true)]
     pub pose: Option<PoseArg>,
     /// Seed of the random pose and of sensor noise (default: the run's evaluation, or 1).
-    #[arg(long, value_parser = seed_value)]
+    #[arg(long, value_parser = seed_value, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Life steps (default: the settings' life_steps; 1 to 1000000).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub steps: Option<u64>,
     #[command(flatten)]
     pub record: RecordArgs,
@@ -213,10 +213,10 @@ pub struct TestArgs {
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub env: Option<Vec<String>>,
     /// Lives per genome and environment (1 to 100000).
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000), allow_negative_numbers = true)]
     pub lives: u64,
     /// Seed of the start poses (and sensor noise): the same poses for every genome.
-    #[arg(long, default_value_t = 1, value_parser = seed_value)]
+    #[arg(long, default_value_t = 1, value_parser = seed_value, allow_negative_numbers = true)]
     pub seed: u64,
     /// Settings for the --genome files (default: the built-in defaults); a --run uses its own.
     #[arg(long, value_name = "FILE")]
@@ -225,10 +225,10 @@ pub struct TestArgs {
     #[arg(long, value_name = "DIR", default_value = "test-results")]
     pub out: PathBuf,
     /// With a recording: only each genome's K worst lives in each environment.
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..), allow_negative_numbers = true)]
     pub worst: Option<u64>,
     /// Worker threads (0: one per core; at most 1024). Results do not depend on it.
-    #[arg(long, default_value_t = 0, value_parser = threads_value)]
+    #[arg(long, default_value_t = 0, value_parser = threads_value, allow_negative_numbers = true)]
     pub threads: usize,
     /// Record the lives (nothing is recorded without one of these).
     #[command(flatten)]
@@ -238,17 +238,17 @@ pub struct TestArgs {
 #[derive(Args, Debug)]
 pub struct BenchArgs {
     /// Seconds to measure each figure for (above 0, at most 3600).
-    #[arg(long, default_value_t = 1.0, value_parser = seconds_value)]
+    #[arg(long, default_value_t = 1.0, value_parser = seconds_value, allow_negative_numbers = true)]
     pub seconds: f64,
     /// Repetitions; the median is printed (1 to 1000).
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..=1000), allow_negative_numbers = true)]
     pub repeats: u64,
     /// Only these figures (default: all).
     #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
     pub only: Option<Vec<BenchPart>>,
     /// Only live this many whole lives of the avoider in env2 on one thread and print the steps:
     /// the workload for `valgrind --tool=callgrind` instruction counts per robot-step.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub profile_lives: Option<usize>,
 }
 
@@ -276,16 +276,16 @@ pub struct StudyArgs {
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub experiments: Option<Vec<String>>,
     /// Replications per experiment (1 to 1000).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000), allow_negative_numbers = true)]
     pub replications: Option<u64>,
     /// Seed of the first replication (replication r uses seed + r).
-    #[arg(long, value_parser = seed_value)]
+    #[arg(long, value_parser = seed_value, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// For a quicker look: generations per run (the report's generations past it are left out).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub generations: Option<usize>,
     /// For a quicker look: individuals per generation.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub population: Option<usize>,
 }
 
@@ -301,7 +301,7 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "DIR")]
     pub recordings: Option<PathBuf>,
     /// Worker threads for evaluation (0: one per core; at most 1024).
-    #[arg(long, default_value_t = 0, value_parser = threads_value)]
+    #[arg(long, default_value_t = 0, value_parser = threads_value, allow_negative_numbers = true)]
     pub threads: usize,
     /// Run over run folders of other settings, replacing them (without it, such folders are
     /// refused before any run).
@@ -319,10 +319,10 @@ pub struct ReproduceArgs {
     pub list: bool,
     /// Run only shard I of N (1 <= I <= N): the runs whose index is I - 1 modulo N, each into its
     /// folder, with neither recording nor report.
-    #[arg(long, value_name = "I/N", value_parser = shard_value, conflicts_with_all = ["run_index", "report_only"])]
+    #[arg(long, value_name = "I/N", value_parser = shard_value, conflicts_with_all = ["run_index", "report_only"], allow_negative_numbers = true)]
     pub shard: Option<ShardArg>,
     /// Run only run K (its index from --list).
-    #[arg(long, value_name = "K", conflicts_with = "report_only")]
+    #[arg(long, value_name = "K", conflicts_with = "report_only", allow_negative_numbers = true)]
     pub run_index: Option<usize>,
     /// Build the report, figures and recordings from the run folders under --out; run nothing.
     #[arg(long)]
@@ -372,7 +372,7 @@ fn seconds_value(text: &str) -> Result<f64, String> {
     }
 }
 
-/// `--pose x_mm,y_mm,heading_deg`: three finite numbers.
+/// `--pose x_mm,y_mm,heading_deg`: three finite numbers, the heading within one turn either way.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseArg {
     pub x_mm: f32,
@@ -384,8 +384,10 @@ fn pose_value(text: &str) -> Result<PoseArg, String> {
     let v: Vec<Option<f32>> =
         text.split(',').map(|p| p.trim().parse::<f32>().ok().filter(|v| v.is_finite())).collect();
     match v[..] {
-        [Some(x_mm), Some(y_mm), Some(heading_deg)] => Ok(PoseArg { x_mm, y_mm, heading_deg }),
-        _ => Err(format!("three finite numbers x_mm,y_mm,heading_deg, not `{text}`")),
+        [Some(x_mm), Some(y_mm), Some(heading_deg)] if heading_deg.abs() <= 360.0 => {
+            Ok(PoseArg { x_mm, y_mm, heading_deg })
+        }
+        _ => Err(format!("three finite numbers x_mm,y_mm,heading_deg (heading -360 to 360), not `{text}`")),
     }
 }
 
@@ -436,6 +438,7 @@ mod tests {
             assert!(ranks_value(bad).is_err(), "{bad}");
         }
         assert_eq!(pose_value("500,-20.5,90"), Ok(PoseArg { x_mm: 500.0, y_mm: -20.5, heading_deg: 90.0 }));
+        assert!(pose_value("500,200,1e30").is_err(), "a heading of many turns is refused");
         for bad in ["5,10", "1,2,3,4", "1,nan,2", "1,inf,2", "a,b,c"] {
             assert!(pose_value(bad).is_err(), "{bad}");
         }

@@ -72,6 +72,31 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             args: &["evolve", "--population", "-5"],
             expect: &["--population"],
         },
+        // A negative number is named with its flag, not taken for an unknown argument.
+        Case {
+            what: "negative seed",
+            files: &[],
+            args: &["evolve", "--seed", "-1"],
+            expect: &["--seed", "-1"],
+        },
+        Case {
+            what: "negative threads",
+            files: &[],
+            args: &["evolve", "--threads", "-2"],
+            expect: &["--threads", "-2"],
+        },
+        Case {
+            what: "negative ranks",
+            files: &[],
+            args: &["replay", "--run", "{dir}", "--ranks", "-1"],
+            expect: &["--ranks", "-1"],
+        },
+        Case {
+            what: "a heading of many turns",
+            files: &[],
+            args: &["replay", "--genome", "{dir}/none.json", "--pose", "100,200,1e30"],
+            expect: &["--pose", "-360 to 360"],
+        },
         Case {
             what: "pm negative",
             files: &[],
