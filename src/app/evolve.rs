@@ -60,8 +60,7 @@ impl Config {
                     .collect()
             })
             .unwrap_or_default();
-        let blueprint =
-            neurogen::scene::evolution_blueprint(&extra, s.is_modular(), s.ga.algorithm.is_multi_objective());
+        let blueprint = neurogen::scene::evolution_blueprint(&extra, s);
         let logger = Logger::start(sinks, &s.name, blueprint)?;
         logger.send(LogMsg::World {
             prefix: String::new(),

@@ -8,7 +8,6 @@ mod report;
 mod reproduce;
 mod setup;
 mod standin;
-mod stats;
 mod study;
 mod tables;
 mod trial;

@@ -9,11 +9,10 @@ use std::process::ExitCode;
 use rayon::prelude::*;
 
 use super::setup::{file_name, settings_from};
-use super::stats::mean_sd;
 use crate::cli::{ExperimentArgs, TestArgs};
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
-use neurogen::ga::{evaluate, thread_pool};
+use neurogen::ga::{evaluate, mean_sd, thread_pool};
 use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::rng::{SimRng, Stream, stream};
 use neurogen::run::{self, write_atomic};

@@ -6,9 +6,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{AVERAGE, BEST, FIGURE_PX, FONT, both, draw_err, legend};
-use crate::ga::GenerationStats;
+use crate::ga::{GenerationStats, mean_sd};
 
-/// (a): best and average fitness per generation of every run (thin) and their mean (bold).
+/// (a): best and average fitness per generation of every run (thin), their mean (bold) and, over
+/// several runs, a band of one sample standard deviation either side of it.
 pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
@@ -40,7 +41,8 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
                     .map_err(draw_err)?;
             }
         }
-        let mean_of = |pick: usize| -> Vec<(usize, f64)> {
+        // Each generation's mean over the runs and its sample standard deviation.
+        let spread_of = |pick: usize| -> Vec<(usize, f64, f64)> {
             (0..=generations)
                 .filter_map(|g| {
                     let values: Vec<f64> = runs
@@ -48,24 +50,46 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
                         .filter_map(|r| r.get(g))
                         .map(|s| if pick == 0 { s.best } else { s.mean })
                         .collect();
-                    (!values.is_empty()).then(|| (g, values.iter().sum::<f64>() / values.len() as f64))
+                    (!values.is_empty()).then(|| {
+                        let (mean, sd) = mean_sd(&values);
+                        (g, mean, sd)
+                    })
                 })
                 .collect()
         };
-        let label = |what: &str| {
-            if runs.len() > 1 { format!("{what} (mean of {} runs)", runs.len()) } else { what.into() }
-        };
-        chart
-            .draw_series(LineSeries::new(mean_of(0), BEST.stroke_width(3)))
-            .map_err(draw_err)?
-            .label(label("best"))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], BEST.stroke_width(3)));
-        chart
-            .draw_series(LineSeries::new(mean_of(1), AVERAGE.stroke_width(3)))
-            .map_err(draw_err)?
-            .label(label("average"))
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], AVERAGE.stroke_width(3)));
-        legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
+        let many = runs.len() > 1;
+        if many {
+            chart
+                .draw_series(std::iter::empty::<PathElement<(usize, f64)>>())
+                .map_err(draw_err)?
+                .label("one run (thin lines)")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], RGBColor(120, 120, 120).mix(0.6)));
+        }
+        for (color, pick, what) in [(BEST, 0, "best"), (AVERAGE, 1, "average")] {
+            let spread = spread_of(pick);
+            if many {
+                let band: Vec<(usize, f64)> = spread
+                    .iter()
+                    .map(|(g, m, sd)| (*g, (m + sd).min(1.0)))
+                    .chain(spread.iter().rev().map(|(g, m, sd)| (*g, (m - sd).max(0.0))))
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(band, color.mix(0.15).filled())))
+                    .map_err(draw_err)?;
+            }
+            let label = if many {
+                format!("{what}: mean of {} runs, band ±1 sd", runs.len())
+            } else {
+                what.to_string()
+            };
+            chart
+                .draw_series(LineSeries::new(spread.iter().map(|(g, m, _)| (*g, *m)), color.stroke_width(3)))
+                .map_err(draw_err)?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(3)));
+        }
+        // Upper left: where fitness starts at 0, the curves have not risen yet.
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
         Ok(())
     }
     both(base, FIGURE_PX, |root| draw(root, title, runs), |root| draw(root, title, runs))

@@ -60,6 +60,17 @@ pub struct Champion {
     pub test_collisions: usize,
 }
 
+/// Mean and sample standard deviation (0 for fewer than two values): the spread over runs and
+/// lives that the report, the test and the figures print.
+pub fn mean_sd(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n.max(1.0);
+    if values.len() < 2 {
+        return (mean, 0.0);
+    }
+    (mean, (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
+}
+
 /// The generation's fitness: best (the first in rank order to have it), mean and worst. Ranked by
 /// fitness (the paper's GA), the best is the first and the worst the last.
 pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {

@@ -25,8 +25,8 @@ pub use evolve::{
     test_rng,
 };
 pub use genes::{GeneStats, gene_stats};
-pub use individual::{Champion, Evaluated, GenerationStats, Pareto, statistics};
-pub use init::random_genome;
+pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, statistics};
+pub use init::{every_initial_genome_spins, random_genome};
 pub use mutation::{Creep, Mutation, Reset, mutation};
 pub use nsga2::{Nsga2, Objectives, crowding, dominates, fronts};
 pub use paper::PaperGa;

@@ -9,6 +9,7 @@ use rerun::blueprint::{
 };
 
 use super::paths::{self, life};
+use crate::spec::Settings;
 
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
 fn with_panels(b: Blueprint) -> Blueprint {
@@ -84,8 +85,15 @@ fn genome_tabs(prefix: &str) -> [ContainerLike; 2] {
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
 /// below, the step-by-step fitness, the controller, the sensor readings and the event log. `extra`
 /// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
-/// `pareto` adds NSGA-II's population in objective space.
-pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bool) -> Blueprint {
+/// NSGA-II adds its population in objective space; the modular mode, the battery and the light.
+pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> Blueprint {
+    let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
+    // Panel (b) says why it shows a robot spinning on the spot, where every random genome does.
+    let before = if crate::ga::every_initial_genome_spins(settings) {
+        "(b) generation 0's best: every random genome spins"
+    } else {
+        "(b) best before evolution (generation 0)"
+    };
     let [heatmaps, genome_series] = genome_tabs(paths::GENOME);
     let mut curve_tabs: Vec<ContainerLike> = vec![
         Spatial2DView::new("(a) fitness per generation").with_origin(format!("/{}", paths::FIGURE)).into(),
@@ -107,11 +115,8 @@ pub fn evolution_blueprint(extra: &[(String, String)], modular: bool, pareto: bo
     for (label, title) in extra {
         after_tabs.push(world_view("", label, title).into());
     }
-    let top = Horizontal::new([
-        curves,
-        world_view("", "before", "(b) best before evolution (generation 0)").into(),
-        Tabs::new(after_tabs).into(),
-    ]);
+    let top =
+        Horizontal::new([curves, world_view("", "before", before).into(), Tabs::new(after_tabs).into()]);
     let mut bottom: Vec<ContainerLike> = vec![
         TimeSeriesView::new("cumulative fitness per step")
             .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))

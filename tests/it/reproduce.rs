@@ -48,6 +48,13 @@ fn a_reduced_reproduction_leaves_consistent_outputs() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report_md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // Why panel (b) spins, said once, for the experiment where it must (not the modular one).
+    assert_eq!(
+        report_md.matches("every generation-0 individual turns right on the spot").count(),
+        1,
+        "{report_md}"
+    );
+    assert!(report_md.contains("Panel (b) of set1-env2 shows"), "{report_md}");
     let report = std::fs::read_to_string(out.join("report.csv")).unwrap();
     assert_eq!(column(&report, "experiment"), experiments);
 
@@ -89,9 +96,17 @@ fn a_reduced_reproduction_leaves_consistent_outputs() {
             let (w, h) = png_size(&base.with_extension("png"));
             assert!(w >= 600 && h >= 400, "{part}.png is {w}x{h}");
             if part == "a-fitness" {
-                // Best and average of each of the 2 runs, and their means, with a legend.
+                // Best and average of each of the 2 runs, their means and spread bands, with a
+                // legend that names every kind of line.
                 assert!(svg.matches("<polyline").count() >= 6, "{name}: series in (a)");
-                assert!(svg.contains("best (mean of 2 runs)") && svg.contains("average (mean of 2 runs)"));
+                assert!(svg.matches("<polygon").count() >= 2, "{name}: the ±1 sd bands in (a)");
+                for label in [
+                    "best: mean of 2 runs, band ±1 sd",
+                    "average: mean of 2 runs, band ±1 sd",
+                    "one run (thin lines)",
+                ] {
+                    assert!(svg.contains(label), "{name}: the legend names `{label}`");
+                }
             } else {
                 assert!(
                     svg.contains("path, ") && svg.contains("start"),

@@ -24,7 +24,7 @@ pub fn report_md(
     recordings: Option<&Path>,
 ) -> String {
     let repro = &study.file;
-    let mut s = format!("# {}\n\n{}", repro.title, intro(study));
+    let mut s = format!("# {}\n\n{}{}", repro.title, intro(study), spinning_start(study));
     s.push_str(&table(reports));
     let _ =
         writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
@@ -62,6 +62,34 @@ fn intro(study: &Study) -> String {
         repro.seed,
         repro.seed + repro.replications as u64 - 1,
         repro.test_lives
+    )
+}
+
+/// Once, where it holds: why panel (b) shows a robot spinning on the spot.
+fn spinning_start(study: &Study) -> String {
+    let spins: Vec<(&str, neurogen::spec::Settings)> = study
+        .units
+        .iter()
+        .filter(|u| u.seed_from.is_none())
+        .filter_map(|u| {
+            let spec = study.runs_of(u.index).next()?;
+            let settings = study.settings(spec, None).ok()?;
+            neurogen::ga::every_initial_genome_spins(&settings).then_some((u.name.as_str(), settings))
+        })
+        .collect();
+    let Some((_, s)) = spins.first() else { return String::new() };
+    let which = if spins.len() == study.units.len() {
+        "every experiment".to_string()
+    } else {
+        spins.iter().map(|u| u.0).collect::<Vec<_>>().join(", ")
+    };
+    format!(
+        "Panel (b) of {which} shows generation 0's best turning on the spot until the kill rule ends its \
+         life, and so it must: the initial genes run from 0 to {:.4}, none below 0, and θ = {}, so both \
+         sums of a random perceptron reach θ whatever its sensors read (0 to 1), and every generation-0 \
+         individual turns right on the spot and scores 0. Evolution starts from there.\n\n",
+        (s.ga.init_levels.saturating_sub(1)) as f32 / s.ga.init_divisor,
+        s.controller.threshold
     )
 }
 

@@ -15,8 +15,7 @@ use neurogen::sim::{LifeOutcome, Sim};
 /// A unit's recording, opened: its world, and what it is.
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
     let s = &sim.settings;
-    let blueprint =
-        neurogen::scene::evolution_blueprint(&[], s.is_modular(), s.ga.algorithm.is_multi_objective());
+    let blueprint = neurogen::scene::evolution_blueprint(&[], s);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),

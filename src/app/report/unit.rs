@@ -4,10 +4,10 @@
 use std::path::Path;
 
 use super::runs::{RunFiles, best_run};
-use crate::app::stats::mean_sd;
 use crate::app::study::{Study, Unit};
 use neurogen::brain::Genome;
 use neurogen::error::InputError;
+use neurogen::ga::mean_sd;
 use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
