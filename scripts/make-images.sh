@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates the README's pictures in docs/images/: a Table 2 recording (set1-env2) as the real
-# Rerun viewer shows it, and the report's figure (a) of the same experiment, both made small.
+# Regenerates the README's pictures in docs/images/: two Table 2 recordings (set1-env2, and the
+# modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
+# set1-env2, all made small.
 #
 #   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
 #
@@ -15,8 +16,10 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import PIL" 2>/dev/nu
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cargo run --release -- reproduce --experiments set1-env2 --out "$tmp/reproduction" --recordings "$tmp/recordings"
+cargo run --release -- reproduce --experiments set1-env2,set2-env1-modular --out "$tmp/reproduction" \
+  --recordings "$tmp/recordings"
 "$shot" "$tmp/recordings/set1-env2.rrd" "$tmp/viewer.png" 1600x1000
+"$shot" "$tmp/recordings/set2-env1-modular.rrd" "$tmp/modular.png" 1600x1000
 "$venv/bin/python" - "$tmp" <<'PY'
 import sys
 from PIL import Image
@@ -27,6 +30,7 @@ def small(src, dst, width):
     # A palette of 256 colours keeps the viewer's dark UI and the plots' lines, at a third the size.
     im.quantize(256).save(dst, optimize=True)
 small(f"{tmp}/viewer.png", "docs/images/table2-recording.png", 1200)
+small(f"{tmp}/modular.png", "docs/images/table2-modular.png", 1200)
 small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
 PY
 ls -l docs/images
