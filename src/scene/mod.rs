@@ -10,6 +10,7 @@ mod genome;
 mod net;
 mod pareto;
 pub mod paths;
+mod rays;
 mod replay;
 mod style;
 mod world;

@@ -12,6 +12,7 @@ use rerun::{
 use super::bars;
 use super::net;
 use super::paths::{self, life};
+use super::rays;
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
 use crate::brain::Wiring;
 use crate::sim::{Behaviour, Pose, Trajectory};
@@ -48,9 +49,9 @@ const CONE_HALF_ANGLE_RAD: f32 = 0.26;
 /// The net's series: its two sums, its two outputs and the action they choose.
 const NET_SERIES: [&str; 5] = ["net_1", "net_2", "y_1", "y_2", "action"];
 
-/// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's), drawn
-/// once: the body's transform carries it with the robot.
-fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
+/// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's),
+/// reaching `reach_mm` from the body's edge: the body's transform carries it with the robot.
+fn cone(robot: &RobotSettings, angle_deg: f32, reach_mm: f32) -> LineStrip2D {
     let f = Flip { height_mm: 0.0 };
     let dir = angle_deg.to_radians();
     let (x, y) = (robot.radius_mm * dir.cos(), robot.radius_mm * dir.sin());
@@ -58,7 +59,7 @@ fn cone(robot: &RobotSettings, angle_deg: f32) -> LineStrip2D {
     let mut strip = vec![apex];
     for k in 0..=CONE_ARC_SEGMENTS {
         let a = dir - CONE_HALF_ANGLE_RAD + (2.0 * CONE_HALF_ANGLE_RAD) * k as f32 / CONE_ARC_SEGMENTS as f32;
-        strip.push(Vec2D(f.point(x + robot.sensor_range_mm * a.cos(), y + robot.sensor_range_mm * a.sin())));
+        strip.push(Vec2D(f.point(x + reach_mm * a.cos(), y + reach_mm * a.sin())));
     }
     strip.push(apex);
     LineStrip2D(strip)
@@ -161,8 +162,13 @@ impl<'a> Drawn<'a> {
         rec.log_static(
             self.e("robot/sensors"),
             &LineStrips2D::new(
-                std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])]))
-                    .chain(robot.sensor_angles_deg.iter().take(self.sensors).map(|a| cone(robot, *a))),
+                std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])])).chain(
+                    robot
+                        .sensor_angles_deg
+                        .iter()
+                        .take(self.sensors)
+                        .map(|a| cone(robot, *a, robot.sensor_range_mm)),
+                ),
             ),
         )?;
         rec.log_static(
@@ -227,18 +233,23 @@ impl<'a> Drawn<'a> {
     }
 
     /// The heading and the cones moved onto the robot by a transform (the view is y-down, so a
-    /// model heading h is a turn of -h), each cone coloured and widened by its sensor's activation.
+    /// model heading h is a turn of -h), each cone coloured and widened by its sensor's activation
+    /// and stopped where it meets a wall or a fixed obstacle.
     fn sensors(&self) -> rerun::RecordingStreamResult<()> {
         let n = self.poses.len();
         let mut colors = Vec::with_capacity((self.sensors + 1) * n);
         let mut radii = Vec::with_capacity((self.sensors + 1) * n);
-        for x in self.inputs_per_step() {
+        let mut strips = Vec::with_capacity((self.sensors + 1) * n);
+        let heading = LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([self.robot.radius_mm, 0.0])]);
+        for (x, pose) in self.inputs_per_step().iter().zip(&self.poses) {
             // The heading's style, then each cone's: a strip's colour and width are per instance.
             colors.push(ROBOT_COLOR);
             radii.push(1.5);
-            for a in x.iter().take(self.sensors) {
+            strips.push(heading.clone());
+            for (a, angle) in x.iter().zip(&self.robot.sensor_angles_deg).take(self.sensors) {
                 colors.push(activation_color(*a));
                 radii.push(0.6 + 1.6 * a.clamp(0.0, 1.0));
+                strips.push(cone(self.robot, *angle, self.cone_reach_mm(pose, *angle)));
             }
         }
         let columns = Transform3D::update_fields()
@@ -251,11 +262,31 @@ impl<'a> Drawn<'a> {
             .columns_of_unit_batches()?
             .chain(
                 LineStrips2D::update_fields()
+                    .with_strips(strips)
                     .with_colors(colors)
                     .with_radii(radii)
                     .columns(std::iter::repeat_n(self.sensors + 1, n))?,
             );
         self.rec.send_columns(self.e("robot/sensors"), [self.all_steps()], columns)
+    }
+
+    /// How far the cone of the sensor at `angle_deg` reaches from `pose`: to the nearest wall or
+    /// fixed obstacle along its middle or either edge, at most the sensor's range.
+    fn cone_reach_mm(&self, pose: &Pose, angle_deg: f32) -> f32 {
+        let r = self.robot.radius_mm;
+        let dir = pose.heading_rad + angle_deg.to_radians();
+        let from = [pose.x_mm + r * dir.cos(), pose.y_mm + r * dir.sin()];
+        [-CONE_HALF_ANGLE_RAD, 0.0, CONE_HALF_ANGLE_RAD]
+            .iter()
+            .map(|da| {
+                rays::reach_mm(
+                    self.env,
+                    from,
+                    [(dir + da).cos(), (dir + da).sin()],
+                    self.robot.sensor_range_mm,
+                )
+            })
+            .fold(self.robot.sensor_range_mm, f32::min)
     }
 
     /// The IR inputs at every step (zero at the start).

@@ -509,3 +509,43 @@ fn runs_saving_to_the_same_name_at_once_each_write_their_own_file() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+#[test]
+fn sensor_cones_stop_where_they_meet_a_wall() {
+    let dir = temp_dir("recording-cones");
+    let rrd_path = dir.join("cones.rrd");
+    // Facing the east wall, the body's front 12.5 mm from it.
+    let robot = neurogen::spec::Settings::defaults().unwrap().robot;
+    let x = 1000.0 - robot.radius_mm - 12.5;
+    let o = neurogen()
+        .args(["replay", "--genome"])
+        .arg(format!("{}/assets/genomes/avoider.json", env!("CARGO_MANIFEST_DIR")))
+        .args(["--env", "env2", "--pose", &format!("{x},500,0"), "--steps", "1", "--save"])
+        .arg(&rrd_path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rrd = Rrd::read(&rrd_path);
+    let rows = rrd.rows::<rerun::components::LineStrip2D>(
+        "/replay/robot/sensors",
+        "step",
+        rerun::LineStrips2D::descriptor_strips().component,
+    );
+    let (_, strips) = rows.iter().find(|(t, _)| *t == 0).expect("the cones at the start");
+    // In the body's frame (x ahead): how far each cone reaches from the body's centre.
+    let reach =
+        |k: usize| strips[k + 1].0.iter().map(|p| (p.x().powi(2) + p.y().powi(2)).sqrt()).fold(0.0, f32::max);
+    let full = robot.radius_mm + robot.sensor_range_mm;
+    let front = (0..8)
+        .min_by(|a, b| robot.sensor_angles_deg[*a].abs().total_cmp(&robot.sensor_angles_deg[*b].abs()))
+        .unwrap();
+    let back = (0..8)
+        .max_by(|a, b| robot.sensor_angles_deg[*a].abs().total_cmp(&robot.sensor_angles_deg[*b].abs()))
+        .unwrap();
+    assert!(
+        reach(front) < robot.radius_mm + 12.5 / 0.9,
+        "the front cone stops at the wall: {} mm",
+        reach(front)
+    );
+    assert!((reach(back) - full).abs() < 1.0, "the back cone sees nothing: {} of {full} mm", reach(back));
+}
