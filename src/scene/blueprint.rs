@@ -56,30 +56,22 @@ fn controller(label: &str, title: &str) -> GraphView {
     GraphView::new(title).with_origin(at(label, life::CONTROLLER))
 }
 
-/// The genome over generations: the heatmaps (gene by generation) and, on the `generation`
-/// timeline, the best's genes and the summary series.
-fn genome_tabs(prefix: &str) -> [ContainerLike; 2] {
+/// The genome over generations, one tab (so that the tabs fit the default width): the heatmaps
+/// (gene by generation) and beside them, on the `generation` timeline, the best's genes and the
+/// summary series.
+fn genome_tab(prefix: &str) -> ContainerLike {
     let heatmap =
         |what: &str, title: &str| TensorView::new(title).with_origin(format!("/{prefix}/heatmap/{what}"));
-    [
-        Vertical::new([
-            heatmap("best", "best individual's genes (gene by generation)").into(),
-            heatmap("mean", "population mean per gene").into(),
-            heatmap("spread", "population spread per gene").into(),
-        ])
-        .with_name("genome heatmaps")
-        .into(),
-        Vertical::new([
-            BarChartView::new("best individual's genes (generation timeline)")
-                .with_origin(format!("/{prefix}/best"))
-                .into(),
-            TimeSeriesView::new("diversity and spread (generation timeline)")
-                .with_origin(format!("/{prefix}/summary"))
-                .into(),
-        ])
-        .with_name("genome series")
-        .into(),
-    ]
+    let heatmaps = Vertical::new([
+        heatmap("best", "best's genes (gene by generation)").into(),
+        heatmap("mean", "population mean per gene").into(),
+        heatmap("spread", "population spread per gene").into(),
+    ]);
+    let series = Vertical::new([
+        BarChartView::new("best's genes (generation timeline)").with_origin(format!("/{prefix}/best")).into(),
+        TimeSeriesView::new("diversity and spread").with_origin(format!("/{prefix}/summary")).into(),
+    ]);
+    Horizontal::new([heatmaps.into(), series.into()]).with_name("genome").into()
 }
 
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
@@ -94,21 +86,13 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
     } else {
         "(b) best before evolution (generation 0)"
     };
-    let [heatmaps, genome_series] = genome_tabs(paths::GENOME);
     let mut curve_tabs: Vec<ContainerLike> = vec![
-        Spatial2DView::new("(a) fitness per generation").with_origin(format!("/{}", paths::FIGURE)).into(),
-        TimeSeriesView::new("fitness series (generation timeline)")
-            .with_origin(format!("/{}", paths::FITNESS))
-            .into(),
-        heatmaps,
-        genome_series,
+        Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
+        TimeSeriesView::new("fitness series").with_origin(format!("/{}", paths::FITNESS)).into(),
+        genome_tab(paths::GENOME),
     ];
     if pareto {
-        curve_tabs.push(
-            Spatial2DView::new("Pareto front (generation timeline)")
-                .with_origin(format!("/{}", paths::PARETO))
-                .into(),
-        );
+        curve_tabs.push(Spatial2DView::new("Pareto front").with_origin(format!("/{}", paths::PARETO)).into());
     }
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
@@ -122,25 +106,25 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
             .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
             .into(),
         Tabs::new([
-            controller("after", "controller after evolution").into(),
-            controller("before", "controller before evolution").into(),
+            controller("after", "(c) controller").into(),
+            controller("before", "(b) controller").into(),
         ])
         .into(),
     ];
     if modular {
-        bottom.push(battery_and_behaviour("after", " (after evolution)").into());
+        bottom.push(battery_and_behaviour("after", " (c)").into());
         bottom.push(
             Tabs::new([
-                sensor_bars("after", life::LIGHT, "ambient light L0…L7 after").into(),
-                sensor_bars("after", life::INPUTS, "IR inputs S0…S7 after").into(),
+                sensor_bars("after", life::LIGHT, "(c) light L0…L7").into(),
+                sensor_bars("after", life::INPUTS, "(c) IR S0…S7").into(),
             ])
             .into(),
         );
     } else {
         bottom.push(
             Tabs::new([
-                sensor_bars("after", life::INPUTS, "IR inputs S0…S7 after").into(),
-                sensor_bars("before", life::INPUTS, "IR inputs S0…S7 before").into(),
+                sensor_bars("after", life::INPUTS, "(c) IR S0…S7").into(),
+                sensor_bars("before", life::INPUTS, "(b) IR S0…S7").into(),
             ])
             .into(),
         );
