@@ -898,7 +898,7 @@ fn a_replay_relives_only_the_population_the_run_wrote() {
 fn a_run_names_its_tables_wherever_it_is_repeated_from() {
     let dir = temp_dir("trust-tables-path");
     copy_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sensors").as_path(), &dir.join("sam"));
-    let config = write(&dir, "c.toml", "tables = \"sam\"\n");
+    write(&dir, "c.toml", "tables = \"sam\"\n");
     ok(&neurogen()
         .current_dir(&dir)
         .args(["evolve", "--generations", "1", "--population", "6", "--no-recording", "--config", "c.toml"])
@@ -916,7 +916,6 @@ fn a_run_names_its_tables_wherever_it_is_repeated_from() {
     let o =
         neurogen().current_dir(&elsewhere).args(["replay", "--run"]).arg(dir.join("run")).output().unwrap();
     ok(&o);
-    let _ = config;
 }
 
 #[test]
