@@ -157,5 +157,20 @@ fn draw_life<DB: DrawingBackend>(
         .map_err(draw_err)?
         .label(end)
         .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
+    // The modular task: where the battery was recharged.
+    let recharges: Vec<(f64, f64)> = replay
+        .steps
+        .iter()
+        .filter(|s| s.battery.is_some_and(|b| b.charged))
+        .map(|s| (f64::from(s.pose.x_mm), f64::from(s.pose.y_mm)))
+        .collect();
+    if !recharges.is_empty() {
+        let mark = RGBColor(30, 150, 70);
+        chart
+            .draw_series(recharges.iter().map(|p| TriangleMarker::new(*p, 9, mark.filled())))
+            .map_err(draw_err)?
+            .label(format!("recharged ({})", recharges.len()))
+            .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 7, mark.filled()));
+    }
     Ok(())
 }

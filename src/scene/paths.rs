@@ -35,6 +35,8 @@ pub mod life {
     pub const HOMING: &str = "battery/homing";
     /// Modular mode: 1 while the robot follows the light toward the charger, else 0.
     pub const FOLLOWING_LIGHT: &str = "battery/followed_light";
+    /// Modular mode: a mark where each recharge happened.
+    pub const RECHARGES: &str = "recharges";
     /// Modular mode: the floor sensor (1 over the charging area).
     pub const FLOOR: &str = "floor";
 }

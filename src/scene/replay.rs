@@ -13,7 +13,9 @@ use super::bars;
 use super::net;
 use super::paths::{self, life};
 use super::rays;
-use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color};
+use super::style::{
+    Flip, KILL_COLOR, RECHARGE_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color,
+};
 use crate::brain::Wiring;
 use crate::sim::{Behaviour, Pose, Trajectory};
 use crate::spec::{EnvironmentSpec, ObstacleSpec, RobotSettings};
@@ -449,6 +451,7 @@ impl<'a> Drawn<'a> {
             [self.lived_steps()],
             bars::bar_columns(&light)?,
         )?;
+        self.recharge_marks()?;
         Ok(steps
             .iter()
             .filter(|s| s.battery.is_some_and(|b| b.charged))
@@ -460,6 +463,31 @@ impl<'a> Drawn<'a> {
                 (s.step as i64, text, TextLogLevel::INFO)
             })
             .collect())
+    }
+
+    /// Each recharge marked where it happened, from its step on: a green dot on the path.
+    fn recharge_marks(&self) -> rerun::RecordingStreamResult<()> {
+        let mut marks = Vec::new();
+        let (mut steps, mut rows) = (Vec::new(), Vec::new());
+        for s in self.r.life.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
+            marks.push(self.f.point(s.pose.x_mm, s.pose.y_mm));
+            steps.push(s.step as i64);
+            rows.push(marks.len());
+        }
+        if marks.is_empty() {
+            return Ok(());
+        }
+        self.rec.log_static(
+            self.e(life::RECHARGES),
+            &Points2D::update_fields().with_radii([5.0]).with_colors([RECHARGE_COLOR]),
+        )?;
+        // Row k holds the first k marks: each stays from the step it was made.
+        let positions: Vec<[f32; 2]> = rows.iter().flat_map(|k| marks[..*k].iter().copied()).collect();
+        self.rec.send_columns(
+            self.e(life::RECHARGES),
+            [TimeColumn::new_sequence(paths::STEP, steps)],
+            Points2D::update_fields().with_positions(positions).columns(rows.iter().copied())?,
+        )
     }
 
     /// The end: where and why it was killed (a mark, from that step on), and how the life went.

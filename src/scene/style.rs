@@ -23,6 +23,8 @@ pub const MEAN_COLOR: Color = Color(Rgba32(0x4682E6FF));
 pub const WORST_COLOR: Color = Color(Rgba32(0x969696FF));
 pub const FROZEN_COLOR: Color = Color(Rgba32(0x505050FF));
 pub const KILL_COLOR: Color = Color(Rgba32(0xFF3030FF));
+/// Where the battery was recharged.
+pub const RECHARGE_COLOR: Color = Color(Rgba32(0x3CDC6EFF));
 
 /// Model (y up) to view (y down) coordinates, in an arena `height_mm` high.
 #[derive(Clone, Copy)]

@@ -420,6 +420,20 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
     assert!(rises >= 1, "the final best of a 40-generation modular run recharges at least once ({best})");
     let homing = rrd.scalars("/after/battery/homing", "step");
     assert!(homing.iter().any(|(_, v)| *v == 1.0) && homing.iter().any(|(_, v)| *v == 0.0));
+    // Each recharge is marked on the path from its step on, where the body was then.
+    let marks = rrd.rows::<rerun::components::Position2D>(
+        "/after/recharges",
+        "step",
+        rerun::Points2D::descriptor_positions().component,
+    );
+    assert_eq!(marks.len(), recharges, "a row per recharge");
+    let bodies = rrd.body_centers("/after/robot");
+    for (k, (step, row)) in marks.iter().enumerate() {
+        assert_eq!(row.len(), k + 1, "the marks so far at step {step}");
+        let at = bodies.iter().find(|(t, _)| t == step).unwrap().1;
+        let mark = row[k].0;
+        assert_eq!([mark.x(), mark.y()], at, "recharge {k} is marked where the body was");
+    }
 }
 
 #[test]

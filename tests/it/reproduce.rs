@@ -138,6 +138,15 @@ fn a_reduced_reproduction_leaves_consistent_outputs() {
         }
         let paths = rrd.entity_paths();
         assert!(paths.contains("/before/robot") && paths.contains("/after/robot"));
+        // Figure (c) marks the recharges of the life it draws, as many as the recording has.
+        let level = rrd.scalars("/after/battery/level", "step");
+        let recharges = level.windows(2).filter(|w| w[1].1 > w[0].1).count();
+        let after = std::fs::read_to_string(out.join("figures").join(format!("{name}-c-after.svg"))).unwrap();
+        assert_eq!(
+            after.contains(&format!("recharged ({recharges})")),
+            recharges > 0,
+            "{name}: figure (c) and the recording agree on {recharges} recharges"
+        );
     }
 }
 
