@@ -177,7 +177,8 @@ pub struct ReplayArgs {
     /// one view, each exactly as evaluated.
     #[arg(long, value_name = "A..B", value_parser = ranks_value, requires = "run", conflicts_with_all = ["genome", "rank", "pose", "seed", "env", "steps"], allow_negative_numbers = true)]
     pub ranks: Option<RanksArg>,
-    /// A genome file (JSON with 18 `genes`, as best.json).
+    /// A genome file (JSON with `genes`, as best.json). One in a run's folder is relived under
+    /// that run's settings, unless --config is given.
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
     /// Settings for a --genome replay (default: the built-in defaults); a --run replay uses the run's.

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::setup::{file_name, settings_from, sinks_from};
-use crate::cli::{ExperimentArgs, ReplayArgs};
+use super::setup::{file_name, genome_settings, sinks_from};
+use crate::cli::ReplayArgs;
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
 use neurogen::log::{LogMsg, Logger, Sinks};
@@ -57,8 +57,8 @@ impl One {
                 (settings, row.genome.clone(), Some((row, dir)), what)
             }
             (None, Some(path)) => {
-                let settings =
-                    settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?;
+                // A run folder's best.json is relived under that run's settings (as `test` does).
+                let (settings, _) = genome_settings(path, args.config.as_deref())?;
                 let genome =
                     GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
                 let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());

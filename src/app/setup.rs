@@ -34,6 +34,22 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     Ok(settings)
 }
 
+/// The settings to relive the genome file at `path` under: its run's (a best.json in a run
+/// folder, unless `--config` is given), else the defaults and `--config`; and the run's folder.
+pub fn genome_settings<'a>(
+    path: &'a Path,
+    config: Option<&Path>,
+) -> Result<(Settings, Option<&'a Path>), InputError> {
+    let folder = path.parent().filter(|d| config.is_none() && d.join(neurogen::run::SETTINGS_FILE).is_file());
+    let settings = match folder {
+        Some(dir) => neurogen::run::settings_of(dir)?,
+        None => {
+            settings_from(&ExperimentArgs { config: config.map(Path::to_path_buf), ..Default::default() })?
+        }
+    };
+    Ok((settings, folder))
+}
+
 /// The settings each experiment flag sets, by its dotted path.
 const FLAG_OF_SETTING: [(&str, &str); 13] = [
     ("name", "--name"),

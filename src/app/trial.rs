@@ -8,8 +8,8 @@ use std::process::ExitCode;
 
 use rayon::prelude::*;
 
-use super::setup::{file_name, settings_from};
-use crate::cli::{ExperimentArgs, TestArgs};
+use super::setup::{file_name, genome_settings};
+use crate::cli::TestArgs;
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
 use neurogen::ga::{evaluate, mean_sd, thread_pool};
@@ -128,11 +128,7 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
     for path in &args.genomes {
         // A genome in a run's folder (its best.json) is tested under that run's settings, in its
         // environment, unless --config says otherwise; it is labelled by the folder then.
-        let folder = path.parent().filter(|d| args.config.is_none() && d.join(run::SETTINGS_FILE).is_file());
-        let settings = match folder {
-            Some(dir) => run::settings_of(dir)?,
-            None => settings_from(&ExperimentArgs { config: args.config.clone(), ..Default::default() })?,
-        };
+        let (settings, folder) = genome_settings(path, args.config.as_deref())?;
         let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
         let label = match folder
             .and_then(|d| std::fs::canonicalize(d).ok())

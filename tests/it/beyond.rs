@@ -146,6 +146,15 @@ fn genomes_that_do_not_fit_their_controller_are_refused() {
         "the genome's length follows the net"
     );
     assert_eq!(best["controller"]["hidden_units"], 4, "best.json says which net it is for");
+    // Its best.json, relived alone, is relived under its run's settings (the hidden layer).
+    let o = neurogen()
+        .args(["replay", "--genome"])
+        .arg(dir.join("hidden-run/best.json"))
+        .arg("--save")
+        .arg(dir.join("own-settings.rrd"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // Its replay, under the run's own settings, draws the net with its hidden layer.
     let hidden_rrd = dir.join("hidden.rrd");
     let o = neurogen()
@@ -176,7 +185,16 @@ fn genomes_that_do_not_fit_their_controller_are_refused() {
             ],
             "genes",
         ),
-        (vec!["replay".into(), "--genome".into(), hidden_best.clone().into()], "controller"),
+        (
+            vec![
+                "replay".into(),
+                "--genome".into(),
+                hidden_best.clone().into(),
+                "--config".into(),
+                plain.clone().into(),
+            ],
+            "controller",
+        ),
         // In its run's folder the genome is tested under the run's settings; under others', refused.
         (
             vec!["test".into(), "--genome".into(), hidden_best.into(), "--config".into(), plain.into()],
