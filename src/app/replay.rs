@@ -107,10 +107,11 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
     let generation = reached(dir, &settings, &text, args.generation)?;
     let origin = dir.join(run::POPULATION_FILE).display().to_string();
     let rank = args.rank.unwrap_or(0);
-    if rank >= settings.ga.population {
+    let n = settings.ga.evaluated_len(generation);
+    if rank >= n {
         return Err(field(
             "--rank",
-            &format!("a rank of the run's population, 0 to {}, not {rank}", settings.ga.population - 1),
+            &format!("a rank of generation {generation}, 0 to {}, not {rank}", n - 1),
         ));
     }
     let mut rows = generation_rows(&text, &origin, &settings, generation)?;
@@ -245,7 +246,7 @@ fn generation_rows(
     g: usize,
 ) -> Result<Vec<PopulationRow>, InputError> {
     let rows = run::population_rows(text, origin, |generation, _| generation == g)?;
-    let n = settings.ga.population;
+    let n = settings.ga.evaluated_len(g);
     let mut ranks: Vec<usize> = rows.iter().map(|r| r.rank).collect();
     ranks.sort_unstable();
     let damaged = |what: String| {
@@ -329,19 +330,19 @@ impl Generation {
         let settings = run::settings_of(dir)?;
         let origin = dir.join(run::POPULATION_FILE).display().to_string();
         let text = population_of(dir, &settings)?;
-        let n = settings.ga.population;
-        let (first, last) = args.ranks.map_or((0, n - 1), |r| (r.first, r.last));
-        if last >= n {
-            return Err(field(
-                "--ranks",
-                &format!("ranks of the run's population, 0 to {}, not {first}..{last}", n - 1),
-            )
-            .into());
-        }
         if run::last_generation(&text).is_none() {
             return Err(field("--run", &format!("a run folder whose {origin} has rows")).into());
         }
         let g = reached(dir, &settings, &text, args.generation)?;
+        let n = settings.ga.evaluated_len(g);
+        let (first, last) = args.ranks.map_or((0, n - 1), |r| (r.first, r.last));
+        if last >= n {
+            return Err(field(
+                "--ranks",
+                &format!("ranks of generation {g}, 0 to {}, not {first}..{last}", n - 1),
+            )
+            .into());
+        }
         let mut rows = generation_rows(&text, &origin, &settings, g)?;
         rows.retain(|r| (first..=last).contains(&r.rank));
         let (Some(lo), Some(hi)) = (rows.iter().map(|r| r.rank).min(), rows.iter().map(|r| r.rank).max())

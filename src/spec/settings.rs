@@ -478,6 +478,12 @@ impl GaSettings {
             Algorithm::Nsga2 => self.population.saturating_mul(2),
         }
     }
+
+    /// How many individuals generation `generation` evaluates (and `population.csv` ranks): the
+    /// random population at 0, then what the one before bred.
+    pub fn evaluated_len(&self, generation: usize) -> usize {
+        if generation == 0 { self.population } else { self.bred_len() }
+    }
 }
 
 /// Where a seeded population's genome comes from.

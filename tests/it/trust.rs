@@ -875,6 +875,41 @@ fn a_replay_relives_only_the_population_the_run_wrote() {
             .unwrap();
         refused(&o, &["--ranks", "0 to 9"]);
     }
+    // NSGA-II ranks its survivors and their children (twice the population after generation 0):
+    // a whole generation of it is the run's own.
+    let nsga = write(
+        &dir,
+        "nsga.toml",
+        "[ga]\nalgorithm = \"nsga2\"\nobjectives = [\"navigation\", \"clearance\"]\n",
+    );
+    let multi = dir.join("nsga");
+    ok(&neurogen()
+        .args(["evolve", "--generations", "2", "--population", "10", "--no-recording", "--config"])
+        .arg(&nsga)
+        .arg("--out")
+        .arg(&multi)
+        .output()
+        .unwrap());
+    for args in [vec!["--all"], vec!["--rank", "19"], vec!["--generation", "0", "--all"]] {
+        let o = neurogen()
+            .current_dir(&dir)
+            .args(["replay", "--run"])
+            .arg(&multi)
+            .args(&args)
+            .arg("--save")
+            .arg(dir.join("nsga.rrd"))
+            .output()
+            .unwrap();
+        ok(&o);
+    }
+    let o = neurogen()
+        .current_dir(&dir)
+        .args(["replay", "--run"])
+        .arg(&multi)
+        .args(["--generation", "0", "--rank", "10"])
+        .output()
+        .unwrap();
+    refused(&o, &["--rank", "0 to 9"]);
     // A shortened replay is a recording of its own, not the whole life's.
     let whole = neurogen().current_dir(&dir).args(["replay", "--run"]).arg(&run).output().unwrap();
     ok(&whole);

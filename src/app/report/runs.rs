@@ -239,7 +239,7 @@ fn check_champion(
     record: &RunRecord,
 ) -> Result<(), String> {
     let ga = &sim.settings.ga;
-    let evaluated = if ga.generations == 0 { ga.population } else { ga.bred_len() };
+    let evaluated = ga.evaluated_len(ga.generations);
     if c.generation != ga.generations || c.index >= evaluated || record.first_best_index >= ga.population {
         return Err(format!(
             "run.json's final best (generation {}, individual {}) is not one of the last generation's",
