@@ -312,16 +312,21 @@ impl<'a> Drawn<'a> {
     /// The IR inputs as bars S0…S7 on 0…1.
     fn inputs(&self) -> rerun::RecordingStreamResult<()> {
         let values: Vec<Vec<f32>> = self.inputs_per_step().iter().map(|x| x.to_vec()).collect();
-        bars::log_bar_frame(
-            self.rec,
-            &paths::bars_of(&self.r.label, life::INPUTS),
-            &bars::sensor_names("S", 8),
-        )?;
-        self.rec.send_columns(
-            paths::bars_of(&self.r.label, life::INPUTS),
-            [self.all_steps()],
-            bars::bar_columns(&values)?,
-        )
+        self.bars(life::INPUTS, "S", self.all_steps(), &values)
+    }
+
+    /// A set of readings (`part`, its sensors named `prefix`0, ...) as bars, one row of `values`
+    /// per step of `steps`, with their frame.
+    fn bars(
+        &self,
+        part: &str,
+        prefix: &str,
+        steps: TimeColumn,
+        values: &[Vec<f32>],
+    ) -> rerun::RecordingStreamResult<()> {
+        let entity = paths::bars_of(&self.r.label, part);
+        bars::log_bar_frame(self.rec, &entity, &bars::sensor_names(prefix, 8))?;
+        self.rec.send_columns(entity, [steps], bars::bar_columns(values)?)
     }
 
     /// The net: its two sums, its two outputs and the action they choose, one series each, one
@@ -441,16 +446,7 @@ impl<'a> Drawn<'a> {
         self.series(life::FOLLOWING_LIGHT, of_battery(|b| f64::from(u8::from(b.followed_light))))?;
         self.series(life::FLOOR, steps.iter().map(|s| f64::from(s.floor)).collect())?;
         let light: Vec<Vec<f32>> = steps.iter().map(|s| s.light.to_vec()).collect();
-        bars::log_bar_frame(
-            self.rec,
-            &paths::bars_of(&self.r.label, life::LIGHT),
-            &bars::sensor_names("L", 8),
-        )?;
-        self.rec.send_columns(
-            paths::bars_of(&self.r.label, life::LIGHT),
-            [self.lived_steps()],
-            bars::bar_columns(&light)?,
-        )?;
+        self.bars(life::LIGHT, "L", self.lived_steps(), &light)?;
         self.recharge_marks()?;
         Ok(steps
             .iter()
