@@ -10,8 +10,15 @@ use super::style::{FROZEN_COLOR, ROBOT_COLOR, activation_color, weight_color};
 use crate::brain::Wiring;
 use crate::sim::{StepRecord, Trajectory};
 
-const COLUMN: f32 = 300.0;
-const ROW: f32 = 44.0;
+/// Vertical distance between two inputs.
+const INPUT_ROW: f32 = 44.0;
+/// Vertical distance between two weights of one unit's block.
+const WEIGHT_ROW: f32 = 22.0;
+/// Space between two units' blocks of weights.
+const BLOCK_GAP: f32 = 44.0;
+/// From a layer (or the inputs) to the weight blocks above it, and from a block to its unit.
+const TO_WEIGHTS: f32 = 230.0;
+const TO_UNIT: f32 = 170.0;
 
 /// Node ids and positions, and the edges, of a wiring: inputs, then each layer's units, their
 /// biases and the weights into them, then the action.
@@ -21,49 +28,50 @@ struct Layout {
     edges: Vec<(String, String)>,
 }
 
+impl Layout {
+    fn node(&mut self, id: String, at: (f32, f32)) {
+        self.ids.push(id);
+        self.positions.push(at);
+    }
+}
+
+/// Each unit's weights stand in a block of their own just before it, in the order of the units
+/// they come from, its bias last: which weight feeds which unit reads without tracing edges.
 fn layout(w: &Wiring) -> Layout {
     let mut l = Layout { ids: Vec::new(), positions: Vec::new(), edges: Vec::new() };
-    let centre = (w.inputs.len().max(1) - 1) as f32 * ROW / 2.0;
-    let mut below: Vec<(String, (f32, f32))> = Vec::new();
+    let centre = (w.inputs.len().max(1) - 1) as f32 * INPUT_ROW / 2.0;
+    let mut below: Vec<String> = Vec::new();
     for i in 0..w.inputs.len() {
-        let id = format!("in{i}");
-        let at = (0.0, i as f32 * ROW);
-        l.ids.push(id.clone());
-        l.positions.push(at);
-        below.push((id, at));
+        l.node(format!("in{i}"), (0.0, i as f32 * INPUT_ROW));
+        below.push(format!("in{i}"));
     }
+    let mut x = 0.0;
     for (k, layer) in w.layers.iter().enumerate() {
-        let x = COLUMN * (k + 1) as f32;
-        let units: Vec<(String, (f32, f32))> = (0..layer.names.len())
-            .map(|u| {
-                let y = centre + (u as f32 - (layer.names.len() - 1) as f32 / 2.0) * 3.0 * ROW;
-                (format!("l{k}u{u}"), (x, y))
-            })
-            .collect();
-        let of = units.len() as f32;
-        for (u, (id, at)) in units.iter().enumerate() {
-            l.ids.push(id.clone());
-            l.positions.push(*at);
+        let block = (below.len() + 1) as f32 * WEIGHT_ROW;
+        let units = layer.names.len() as f32;
+        let top = centre - (units * block + (units - 1.0) * BLOCK_GAP) / 2.0;
+        let (weights_x, unit_x) = (x + TO_WEIGHTS, x + TO_WEIGHTS + TO_UNIT);
+        let mut units_here = Vec::new();
+        for u in 0..layer.names.len() {
+            let block_top = top + u as f32 * (block + BLOCK_GAP);
+            let id = format!("l{k}u{u}");
+            l.node(id.clone(), (unit_x, block_top + (block - WEIGHT_ROW) / 2.0));
             let bias = format!("l{k}b{u}");
-            l.ids.push(bias.clone());
-            l.positions.push((x - COLUMN * 0.25, at.1 + 1.3 * ROW));
+            l.node(bias.clone(), (weights_x, block_top + below.len() as f32 * WEIGHT_ROW));
             l.edges.push((bias, id.clone()));
-            // Each unit's weights in a column of their own, level with the units they come from.
-            let column = x - COLUMN * (0.75 - 0.3 * u as f32 / of);
-            for (i, (from, from_at)) in below.iter().enumerate() {
+            for (i, from) in below.iter().enumerate() {
                 let weight = format!("l{k}w{u}_{i}");
-                l.ids.push(weight.clone());
-                l.positions.push((column, from_at.1 + (u as f32 - (of - 1.0) / 2.0) * 12.0));
+                l.node(weight.clone(), (weights_x, block_top + i as f32 * WEIGHT_ROW));
                 l.edges.push((from.clone(), weight.clone()));
                 l.edges.push((weight, id.clone()));
             }
+            units_here.push(id);
         }
-        below = units;
+        below = units_here;
+        x = unit_x;
     }
-    let x = COLUMN * (w.layers.len() as f32 + 0.8);
-    l.ids.push("action".into());
-    l.positions.push((x, centre));
-    for (from, _) in &below {
+    l.node("action".into(), (x + TO_WEIGHTS, centre));
+    for from in &below {
         l.edges.push((from.clone(), "action".into()));
     }
     l
@@ -179,4 +187,56 @@ pub fn log_controller(
             .with_colors(looks.iter().map(|l| l.1))
             .columns(rows)?,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brain::Genome;
+    use crate::spec::{Recurrence, Settings};
+
+    /// The wiring of the default controller with `hidden_units` and `recurrent`, zero weights.
+    fn wiring(hidden_units: usize, recurrent: Recurrence) -> Wiring {
+        let mut c = Settings::defaults().unwrap().controller;
+        (c.hidden_units, c.recurrent) = (hidden_units, recurrent);
+        if hidden_units > 0 {
+            c.activation = crate::spec::Activation::Tanh;
+        }
+        Wiring::new(&Genome(vec![0.0; 200]), &c, &[0, 1, 2, 3, 4, 5, 6, 7])
+    }
+
+    #[test]
+    fn each_units_weights_form_a_block_of_their_own_and_no_labels_meet() {
+        for (hidden, recurrent) in [(0, Recurrence::None), (4, Recurrence::None), (4, Recurrence::Hidden)] {
+            let w = wiring(hidden, recurrent);
+            let l = layout(&w);
+            assert_eq!(l.ids.len(), appearance(&w, None).len(), "a look per node");
+            let at = |id: &str| l.positions[l.ids.iter().position(|x| x == id).unwrap()];
+            for (k, layer) in w.layers.iter().enumerate() {
+                let span = |u: usize| {
+                    let ys: Vec<f32> = (0..layer.weights[u].len())
+                        .map(|i| at(&format!("l{k}w{u}_{i}")).1)
+                        .chain([at(&format!("l{k}b{u}")).1])
+                        .collect();
+                    (ys.iter().copied().fold(f32::MAX, f32::min), ys.iter().copied().fold(f32::MIN, f32::max))
+                };
+                for u in 1..layer.names.len() {
+                    assert!(
+                        span(u - 1).1 < span(u).0,
+                        "layer {k}: unit {u}'s weights below unit {}'s",
+                        u - 1
+                    );
+                    let unit = at(&format!("l{k}u{u}")).1;
+                    assert!(span(u).0 <= unit && unit <= span(u).1, "unit {u} level with its own block");
+                }
+            }
+            // A label is about 140 wide and 18 high (in the graph's units) at most.
+            for (i, a) in l.positions.iter().enumerate() {
+                for b in &l.positions[i + 1..] {
+                    let apart = (a.0 - b.0).abs() >= 140.0 || (a.1 - b.1).abs() >= 18.0;
+                    assert!(apart, "hidden {hidden} {recurrent:?}: nodes at {a:?} and {b:?} overlap");
+                }
+            }
+        }
+    }
 }
