@@ -398,6 +398,7 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
         let mut r = run::replay_evaluated(sim, &e, g, &label(row.rank), format!("rank {}", row.rank));
         r.tint = Some(neurogen::scene::rank_color(row.rank, sim.settings.ga.population));
         r.trail_steps = neurogen::scene::TRAIL_STEPS / 2;
+        r.path_apart = true;
         kills.extend(r.life.outcome.kill.map(|k| k.name()));
         logger.send(LogMsg::Replay(Box::new(r)));
     }

@@ -399,6 +399,7 @@ pub fn replay(
         wiring: Wiring::new(genome, &sim.settings.controller, &sim.settings.sensors.used),
         tint: None,
         trail_steps: TRAIL_STEPS,
+        path_apart: false,
     }
 }
 

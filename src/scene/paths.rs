@@ -52,3 +52,9 @@ pub fn bars_of(label: &str, part: &str) -> String {
 pub fn of(label: &str, part: &str) -> String {
     format!("{label}/{part}")
 }
+
+/// The entity path of a life's whole path when it is kept apart from its subtree
+/// ([`crate::scene::Replay::path_apart`]): under a root of its own, out of the world views.
+pub fn whole_path_of(label: &str) -> String {
+    format!("whole_paths/{label}")
+}

@@ -200,6 +200,10 @@ fn a_whole_generation_relives_each_individual_with_its_rank_and_kill() {
         );
         // A hundred labels would hide the arena: a kill is a mark (its cause is in the events).
         assert!(!paths.contains(&format!("{base}/label")), "{base} is unlabelled");
+        // Trails in the world view; the whole path a tab away, out of the life's subtree.
+        assert!(paths.contains(&format!("{base}/robot/trail")), "{base}: a trail");
+        assert!(!paths.contains(&format!("{base}/robot/path")), "{base}: no whole path in the world view");
+        assert!(paths.contains(&format!("/whole_paths{base}")), "{base}: its whole path on demand");
         if kill.is_empty() {
             assert!(mark.is_empty(), "{base} was not killed");
         } else {
