@@ -39,6 +39,9 @@ pub struct Replay {
     pub tint: Option<Color>,
     /// How many past positions the moving trail shows; the whole path is drawn once, faint.
     pub trail_steps: usize,
+    /// The whole path out of the life's subtree, under [`paths::whole_path_of`]: a view shows it
+    /// only when asked (a generation's hundred paths would hide the arena).
+    pub path_apart: bool,
 }
 
 /// The trail of a lone replay: the last 20 positions.
@@ -49,7 +52,8 @@ const CONE_ARC_SEGMENTS: usize = 2;
 /// Half the angular width of a drawn sensor cone.
 const CONE_HALF_ANGLE_RAD: f32 = 0.26;
 /// The net's series: its two sums, its two outputs and the action they choose.
-const NET_SERIES: [&str; 5] = ["net_1", "net_2", "y_1", "y_2", "action"];
+const NET_SERIES: [&str; 5] =
+    ["y1's sum", "y2's sum", "y1 output", "y2 output", "action (0 forward, 1 backward, 2 left, 3 right)"];
 
 /// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's),
 /// reaching `reach_mm` from the body's edge: the body's transform carries it with the robot.
@@ -114,7 +118,8 @@ struct Drawn<'a> {
     sensors: usize,
 }
 
-/// An event of the replay's log: its step, its text, its level.
+/// An event of the replay's log: its step, its text (what happened first, then whose life, so
+/// that a narrow events view still shows what happened), its level.
 type Event = (i64, String, &'static str);
 
 impl<'a> Drawn<'a> {
@@ -178,8 +183,9 @@ impl<'a> Drawn<'a> {
             &LineStrips2D::update_fields().with_radii([1.5]).with_colors([r.tint.unwrap_or(TRAIL_COLOR)]),
         )?;
         let [red, green, blue, _] = r.tint.unwrap_or(TRAIL_COLOR).to_array();
+        let path = if r.path_apart { paths::whole_path_of(&r.label) } else { self.e("robot/path") };
         rec.log_static(
-            self.e("robot/path"),
+            path,
             &LineStrips2D::new([self.centers.clone()])
                 .with_radii([0.8])
                 .with_colors([Color::from_unmultiplied_rgba(red, green, blue, 70)])
@@ -410,11 +416,11 @@ impl<'a> Drawn<'a> {
     fn start_event(&self) -> Event {
         let start = self.r.life.start;
         let text = format!(
-            "{}: start at ({:.0}, {:.0}) mm, heading {:.0} deg",
-            self.r.title,
+            "start at ({:.0}, {:.0}) mm, heading {:.0} deg · {}",
             start.x_mm,
             start.y_mm,
-            start.heading_rad.to_degrees()
+            start.heading_rad.to_degrees(),
+            self.r.title,
         );
         (0, text, TextLogLevel::INFO)
     }
@@ -453,8 +459,8 @@ impl<'a> Drawn<'a> {
             .filter(|s| s.battery.is_some_and(|b| b.charged))
             .map(|s| {
                 let text = format!(
-                    "{}: recharged at step {} at ({:.0}, {:.0}) mm: battery full ({capacity} steps)",
-                    self.r.title, s.step, s.pose.x_mm, s.pose.y_mm
+                    "recharged at step {} at ({:.0}, {:.0}) mm: battery full ({capacity} steps) · {}",
+                    s.step, s.pose.x_mm, s.pose.y_mm, self.r.title
                 );
                 (s.step as i64, text, TextLogLevel::INFO)
             })
@@ -494,7 +500,7 @@ impl<'a> Drawn<'a> {
         if let Some(k) = last.kill {
             events.push((
                 last.step as i64,
-                format!("{title}: killed at step {} ({})", last.step, k.name()),
+                format!("killed at step {} ({}) · {title}", last.step, k.name()),
                 TextLogLevel::WARN,
             ));
             self.rec.send_columns(
@@ -509,7 +515,7 @@ impl<'a> Drawn<'a> {
         }
         let o = &self.r.life.outcome;
         let text = format!(
-            "{title}: lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{}",
+            "lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{} · {title}",
             o.steps_lived,
             o.fitness,
             o.collisions,
