@@ -1,12 +1,15 @@
 //! Report figures, as SVG and PNG, drawn with plotters like the paper's Figures 8-11: (a) best and
 //! average fitness per generation, (b) and (c) the path of the best individual before and after
-//! evolution in the environment, to scale; (d) NSGA-II's last generation. Each figure is a module;
-//! here what they share: the font, the colours, the legend, and the writing of both files.
+//! evolution in the environment, to scale; (d) NSGA-II's last generation; and the study's
+//! comparison of its experiments. Each figure is a module; here what they share: the font, the
+//! colours, the legend, and the writing of both files.
 
+mod comparison;
 mod fitness;
 mod pareto;
 mod path;
 
+pub use comparison::{Compared, comparison, five_numbers};
 pub use fitness::fitness;
 pub use pareto::pareto;
 pub use path::path;

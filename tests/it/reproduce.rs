@@ -148,6 +148,17 @@ fn a_reduced_reproduction_leaves_consistent_outputs() {
             "{name}: figure (c) and the recording agree on {recharges} recharges"
         );
     }
+
+    // The experiments side by side: a row per experiment, a dot per run in each of the two
+    // panels (best and average at the last generation), explained under the figure.
+    let comparison = std::fs::read_to_string(out.join("figures/comparison.svg")).unwrap();
+    for name in experiments {
+        assert!(comparison.contains(name), "{name} is a row of the comparison");
+    }
+    assert!(comparison.contains("generation 25") && comparison.contains("one run each"));
+    assert_eq!(comparison.matches("<circle").count(), experiments.len() * 2 * 2, "a dot per run and panel");
+    assert!(report_md.contains("figures/comparison.png"), "{report_md}");
+    assert!(out.join("figures/comparison.png").is_file());
 }
 
 #[test]

@@ -26,6 +26,16 @@ pub fn report_md(
     let repro = &study.file;
     let mut s = format!("# {}\n\n{}{}", repro.title, intro(study), spinning_start(study));
     s.push_str(&table(reports));
+    if reports.len() > 1 {
+        let _ = write!(
+            s,
+            "\n![every experiment's final best and average over its runs](figures/{}.png)\n\nThe experiments side \
+             by side ({}): for each, its runs' best and average fitness at the last generation, as box plots (box: \
+             the middle half of the runs, bar: the median, whiskers: the lowest to the highest, dots: one run each).\n",
+            COMPARISON,
+            last_generation(reports)
+        );
+    }
     let _ =
         writeln!(s, "\nRun time, the wall times of the runs summed: {total_secs:.1} s.\n\n## Experiments\n");
     for r in reports {
@@ -91,6 +101,19 @@ fn spinning_start(study: &Study) -> String {
         (s.ga.init_levels.saturating_sub(1)) as f32 / s.ga.init_divisor,
         s.controller.threshold
     )
+}
+
+/// The comparison figure's name in `figures/` (with `.svg` and `.png`).
+pub const COMPARISON: &str = "comparison";
+
+/// The generation the comparison shows: "generation 100", or each unit's own when they differ.
+pub fn last_generation(reports: &[ExperimentReport]) -> String {
+    let mut gens: Vec<usize> = reports.iter().filter_map(|r| r.at.last().map(|a| a.0)).collect();
+    gens.dedup();
+    match gens.as_slice() {
+        [g] => format!("generation {g}"),
+        _ => "each at its last generation".to_string(),
+    }
 }
 
 /// A row per unit: fitness at the report's generations, the tested best, the run time.

@@ -20,6 +20,8 @@ pub struct ExperimentReport {
     pub runs: usize,
     /// (generation, best mean, best sd, average mean, average sd) over the runs.
     pub at: Vec<(usize, f64, f64, f64, f64)>,
+    /// Each run's best and average at the last generation of `at` (the comparison figure's).
+    pub last_by_run: Vec<(f64, f64)>,
     pub best_run: usize,
     pub test_lives: usize,
     pub test_mean_fitness: f64,
@@ -88,11 +90,16 @@ pub fn experiment_report(
     let best_run = best_run(runs);
     let fitness_title = format!("{}: (a) fitness", unit.title);
     neurogen::figures::fitness(&figures.join(format!("{name}-a-fitness")), &fitness_title, &histories)?;
+    let at = at_generations(&histories, &reported_generations(&file.report_generations, &histories));
+    let last_by_run = at.last().map_or_else(Vec::new, |(g, ..)| {
+        histories.iter().filter_map(|h| h.get(*g)).map(|s| (s.best, s.mean)).collect()
+    });
     let mut report = ExperimentReport {
         name: name.clone(),
         title: unit.title.clone(),
         runs: runs.len(),
-        at: at_generations(&histories, &reported_generations(&file.report_generations, &histories)),
+        at,
+        last_by_run,
         best_run: best_run + 1,
         test_lives: file.test_lives,
         test_mean_fitness: 0.0,

@@ -9,6 +9,7 @@ use super::runs::{read_unit, seed_of};
 use super::unit::{ExperimentReport, experiment_report};
 use crate::app::study::Study;
 use neurogen::error::{InputError, check_output_dir, check_output_file};
+use neurogen::figures::Compared;
 use neurogen::run::write_atomic;
 
 /// Every file a report of `study` writes into `out` (and `recordings`) can be written: checked
@@ -20,6 +21,9 @@ pub fn check_outputs(study: &Study, out: &Path, recordings: Option<&Path>) -> Re
     }
     let figures = out.join("figures");
     check_output_dir("--out", &figures)?;
+    for ext in ["svg", "png"] {
+        check_output_file("--out", &figures.join(format!("{}.{ext}", markdown::COMPARISON)))?;
+    }
     for unit in &study.units {
         for figure in ["a-fitness", "b-before", "c-after", "d-pareto"] {
             for ext in ["svg", "png"] {
@@ -34,7 +38,8 @@ pub fn check_outputs(study: &Study, out: &Path, recordings: Option<&Path>) -> Re
     Ok(())
 }
 
-/// `report.md` and `report.csv` of the units reported so far.
+/// `report.md` and `report.csv` of the units reported so far, and with two units or more, the
+/// figure that compares them.
 pub fn write_report(
     study: &Study,
     reports: &[ExperimentReport],
@@ -50,7 +55,17 @@ pub fn write_report(
         &out.join("report.md"),
         markdown::report_md(study, reports, total, linked.as_deref()).as_bytes(),
     )?;
-    write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())
+    write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())?;
+    if reports.len() > 1 {
+        let rows: Vec<Compared> =
+            reports.iter().map(|r| Compared { name: r.name.clone(), runs: r.last_by_run.clone() }).collect();
+        neurogen::figures::comparison(
+            &out.join("figures").join(markdown::COMPARISON),
+            &markdown::last_generation(reports),
+            &rows,
+        )?;
+    }
+    Ok(())
 }
 
 /// The study's report from the run folders under `dirs`: `report.md`, `report.csv` and the

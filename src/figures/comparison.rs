@@ -1,0 +1,145 @@
+//! The study's comparison: every unit's final best and average fitness over its runs, as box plots
+//! side by side, one row per experiment (or grid cell).
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::{AVERAGE, BEST, FONT, both, draw_err};
+
+/// One row of the comparison: a unit's name and each run's (best, average) at its last generation.
+pub struct Compared {
+    /// The unit's name (an experiment, or an experiment in a grid cell).
+    pub name: String,
+    /// Each run's best and average fitness at the last generation.
+    pub runs: Vec<(f64, f64)>,
+}
+
+/// The lowest value, the quartiles and the highest of `values` (the quartiles interpolated
+/// linearly between the sorted values, as numpy's default); `None` for no values.
+pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    let (first, last) = (*v.first()?, *v.last()?);
+    let at = |q: f64| {
+        let pos = q * (v.len() - 1) as f64;
+        let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+        v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+    };
+    Some([first, at(0.25), at(0.5), at(0.75), last])
+}
+
+const ROW_PX: u32 = 44;
+const NAMES_PX: u32 = 230;
+
+/// The comparison figure of `rows` at `generation` (what the rows' runs reached).
+pub fn comparison(base: &Path, generation: &str, rows: &[Compared]) -> anyhow::Result<[PathBuf; 2]> {
+    let height = 150 + ROW_PX * rows.len().max(1) as u32;
+    both(
+        base,
+        (1100, height),
+        |root| draw_all(root, generation, rows),
+        |root| draw_all(root, generation, rows),
+    )
+}
+
+fn draw_all<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    generation: &str,
+    rows: &[Compared],
+) -> anyhow::Result<()> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let title = format!("Final fitness of every experiment over its runs ({generation})");
+    let root = root.titled(&title, (FONT, 22)).map_err(draw_err)?;
+    let (plots, note) = root.split_vertically(root.dim_in_pixel().1 - 34);
+    note.draw(&Text::new(
+        "box: the runs' middle half (quartiles), bar: median, whiskers: lowest to highest, dots: one run each",
+        (NAMES_PX as i32, 6),
+        (FONT, 15).into_font().color(&RGBColor(90, 90, 90)),
+    ))
+    .map_err(draw_err)?;
+    let width = plots.dim_in_pixel().0;
+    let (left, right) = plots.split_horizontally(NAMES_PX + (width - NAMES_PX) / 2);
+    panel(&left, rows, "best of the population", BEST, 0, true)?;
+    panel(&right, rows, "population average", AVERAGE, 1, false)
+}
+
+/// One panel: `pick` 0 the runs' best, 1 their average; the names at the left when `names`.
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rows: &[Compared],
+    what: &str,
+    color: RGBColor,
+    pick: usize,
+    names: bool,
+) -> anyhow::Result<()> {
+    let n = rows.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(if names { NAMES_PX - 12 } else { 0 })
+        .build_cartesian_2d(0.0f64..1.0, n..0.0f64)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("fitness: {what}"))
+        .y_labels(0)
+        .disable_y_mesh()
+        .label_style((FONT, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .max_light_lines(1)
+        .draw()
+        .map_err(draw_err)?;
+    for (i, row) in rows.iter().enumerate() {
+        let y = i as f64 + 0.5;
+        let values: Vec<f64> = row.runs.iter().map(|r| if pick == 0 { r.0 } else { r.1 }).collect();
+        if names {
+            // The chart's coordinates are the backend's; the area's own start off them.
+            let ((px, py), (bx, by)) = (chart.backend_coord(&(0.0, y)), area.get_base_pixel());
+            let style = TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+            area.draw(&Text::new(row.name.clone(), (px - bx - 10, py - by), style)).map_err(draw_err)?;
+        }
+        let Some([low, q1, median, q3, high]) = five_numbers(&values) else { continue };
+        let whisker = color.mix(0.8).stroke_width(2);
+        chart
+            .draw_series([
+                PathElement::new([(low, y), (high, y)], whisker),
+                PathElement::new([(low, y - 0.15), (low, y + 0.15)], whisker),
+                PathElement::new([(high, y - 0.15), (high, y + 0.15)], whisker),
+            ])
+            .map_err(draw_err)?;
+        chart
+            .draw_series([
+                Rectangle::new([(q1, y - 0.3), (q3, y + 0.3)], WHITE.filled()),
+                Rectangle::new([(q1, y - 0.3), (q3, y + 0.3)], color.mix(0.25).filled()),
+                Rectangle::new([(q1, y - 0.3), (q3, y + 0.3)], color.stroke_width(2)),
+            ])
+            .map_err(draw_err)?;
+        chart
+            .draw_series([PathElement::new([(median, y - 0.3), (median, y + 0.3)], BLACK.stroke_width(3))])
+            .map_err(draw_err)?;
+        chart
+            .draw_series(values.iter().map(|v| Circle::new((*v, y), 3, BLACK.mix(0.55).filled())))
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn five_numbers_are_the_extremes_and_the_interpolated_quartiles() {
+        // numpy.percentile([0.1, 0.4, 0.2, 0.9], [25, 50, 75]) = [0.175, 0.3, 0.525].
+        let [low, q1, median, q3, high] = five_numbers(&[0.1, 0.4, 0.2, 0.9]).unwrap();
+        assert_eq!((low, high), (0.1, 0.9));
+        for (got, want) in [(q1, 0.175), (median, 0.3), (q3, 0.525)] {
+            assert!((got - want).abs() < 1e-12, "{got} against {want}");
+        }
+        assert_eq!(five_numbers(&[0.5]), Some([0.5; 5]));
+        assert_eq!(five_numbers(&[]), None);
+    }
+}
