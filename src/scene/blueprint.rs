@@ -35,8 +35,8 @@ fn at(label: &str, part: &str) -> String {
     format!("/{}", paths::of(label, part))
 }
 
-/// The modular task of the life `label`: the battery's level (0 to its capacity), and beside it
-/// under it the 0/1 behaviour series on their own scale.
+/// The modular task of the life `label`: the battery's level (0 to its capacity), and under it
+/// the 0/1 behaviour series on their own scale.
 fn battery_and_behaviour(label: &str, title: &str) -> Vertical {
     let behaviour = [life::HOMING, life::FOLLOWING_LIGHT, life::FLOOR].map(|p| format!("+ {}", at(label, p)));
     Vertical::new([
@@ -130,7 +130,11 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
         );
     }
     bottom.push(TextLogView::new("events").with_contents(["+ /**"]).into());
-    let bottom = Horizontal::new(bottom);
+    // The events' text gets the most room; the bars need the least.
+    let mut shares = vec![1.0; bottom.len()];
+    shares[bottom.len() - 2] = 0.8;
+    shares[bottom.len() - 1] = 1.5;
+    let bottom = Horizontal::new(bottom).with_column_shares(shares);
     with_panels(Blueprint::new(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 2.2])))
 }
 
@@ -157,24 +161,34 @@ pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
     ))
 }
 
-/// Every individual of a generation (`labels`, best first): all robots in one world view, without
-/// the bodies' action labels (a hundred would hide the arena); beside it every individual's
-/// cumulative fitness, the best's controller and inputs (any other's are one selection away in the
-/// tree), and the events (kills with their cause).
+/// Every individual of a generation (`labels`, best first): all robots in one world view with their
+/// trails, without the bodies' action labels (a hundred would hide the arena), and their whole
+/// paths in a second tab; beside it the cumulative fitness of the best, median and last ranks,
+/// the best's controller and inputs (any other's are one selection away in the tree), and the
+/// events (kills with their cause).
 pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blueprint {
     let best = labels.first().map_or(prefix, String::as_str);
+    // Three curves whose legend hides little; every other individual's is in the recording's tree.
+    let mut shown: Vec<&String> =
+        [labels.first(), labels.get(labels.len() / 2), labels.last()].into_iter().flatten().collect();
+    shown.dedup();
     let right = Vertical::new([
-        TimeSeriesView::new("cumulative fitness, every individual")
-            .with_contents(labels.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
+        TimeSeriesView::new("cumulative fitness: best, median and last rank")
+            .with_contents(shown.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
             .into(),
         controller(best, "controller of the best").into(),
         sensor_bars(best, life::INPUTS, "IR inputs S0…S7 of the best").into(),
         TextLogView::new("events").with_contents(["+ /**"]).into(),
     ])
     .with_row_shares([1.2, 1.6, 0.8, 1.0]);
-    let world = world_view("", prefix, title)
-        .with_defaults(&rerun::Ellipses2D::update_fields().with_show_labels(false));
-    with_panels(Blueprint::new(Horizontal::new([world.into(), right.into()]).with_column_shares([1.6, 1.0])))
+    let no_labels = rerun::Ellipses2D::update_fields().with_show_labels(false);
+    let world = world_view("", prefix, title).with_defaults(&no_labels);
+    // The whole paths, a tab away: a hundred of them would hide the arena.
+    let whole_paths = Spatial2DView::new("whole paths")
+        .with_origin("/")
+        .with_contents(["+ /world/**".to_string(), format!("+ /{}/**", paths::whole_path_of(prefix))]);
+    let worlds = Tabs::new([world.into(), whole_paths.into()]);
+    with_panels(Blueprint::new(Horizontal::new([worlds.into(), right.into()]).with_column_shares([1.6, 1.0])))
 }
 
 /// A test's lives: a tab per environment (its name, and the labels of the lives recorded in it)

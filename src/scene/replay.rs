@@ -151,8 +151,7 @@ impl<'a> Drawn<'a> {
         TimeColumn::new_sequence(paths::STEP, self.r.life.steps.iter().map(|s| s.step as i64))
     }
 
-    /// What stays: the body's outline, the heading and the cones in the robot's own frame, the
-    /// trail's style, the series' names, the whole path.
+    /// What stays: the body's outline, the trail's style, the series' names, the whole path.
     fn styles(&self) -> rerun::RecordingStreamResult<()> {
         let (rec, robot, r) = (self.rec, self.robot, self.r);
         let body = Ellipses2D::update_fields()
@@ -166,18 +165,8 @@ impl<'a> Drawn<'a> {
                 None => body.with_class_ids([class::ROBOT]),
             },
         )?;
-        rec.log_static(
-            self.e("robot/sensors"),
-            &LineStrips2D::new(
-                std::iter::once(LineStrip2D(vec![Vec2D([0.0, 0.0]), Vec2D([robot.radius_mm, 0.0])])).chain(
-                    robot
-                        .sensor_angles_deg
-                        .iter()
-                        .take(self.sensors)
-                        .map(|a| cone(robot, *a, robot.sensor_range_mm)),
-                ),
-            ),
-        )?;
+        // The heading and the cones are drawn step by step (each cone clipped where it meets an
+        // obstacle): nothing static at `robot/sensors`, which would hide them.
         rec.log_static(
             self.e("robot/trail"),
             &LineStrips2D::update_fields().with_radii([1.5]).with_colors([r.tint.unwrap_or(TRAIL_COLOR)]),

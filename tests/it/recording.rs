@@ -562,4 +562,10 @@ fn sensor_cones_stop_where_they_meet_a_wall() {
         reach(front)
     );
     assert!((reach(back) - full).abs() < 1.0, "the back cone sees nothing: {} of {full} mm", reach(back));
+    // Static strips would shadow these in the viewer (static data wins over temporal).
+    let fixed = rrd.static_values::<rerun::components::LineStrip2D>(
+        "/replay/robot/sensors",
+        rerun::LineStrips2D::descriptor_strips().component,
+    );
+    assert!(fixed.is_empty(), "no static cones under the clipped ones: {} strips", fixed.len());
 }
