@@ -88,8 +88,9 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
                 .label(label)
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(3)));
         }
-        // Upper left: where fitness starts at 0, the curves have not risen yet.
-        legend(&mut chart, SeriesLabelPosition::UpperLeft, 16)?;
+        // Lower right: late in a run both curves have risen above it (at the upper left the best
+        // curve's first rise would run under it).
+        legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
         Ok(())
     }
     both(base, FIGURE_PX, |root| draw(root, title, runs), |root| draw(root, title, runs))

@@ -196,7 +196,10 @@ pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blu
 pub fn trials_blueprint(environments: &[(String, Vec<String>)]) -> Blueprint {
     let tabs = environments.iter().map(|(env, lives)| {
         Horizontal::new([
-            world_view(env, &format!("{env}/lives"), env).into(),
+            // Twenty lives' action labels would pile up: their kills are in the events.
+            world_view(env, &format!("{env}/lives"), env)
+                .with_defaults(&rerun::Points2D::update_fields().with_show_labels(false))
+                .into(),
             Vertical::new([
                 TimeSeriesView::new(format!("{env}: cumulative fitness"))
                     .with_contents(lives.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
