@@ -116,13 +116,17 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
         assert!(v[2..4].iter().all(|y| *y == 0.0 || *y == 1.0), "outputs at step {step}: {v:?}");
         assert_eq!(v[4], v[2] + 2.0 * v[3], "the action the outputs choose at step {step}: {v:?}");
     }
-    // The heading and the eight cones are drawn once in the robot's frame; at each step their
-    // transform puts them on the body, and each has its colour.
-    let shapes = rrd.static_values::<rerun::components::LineStrip2D>(
+    // The heading and the eight cones, in the robot's frame at each step (each cone clipped where
+    // it meets an obstacle); their transform puts them on the body, and each has its colour.
+    let shapes = rrd.rows::<rerun::components::LineStrip2D>(
         "/after/robot/sensors",
+        "step",
         rerun::LineStrips2D::descriptor_strips().component,
     );
-    assert_eq!(shapes.len(), 9, "the heading and eight cones");
+    assert!(
+        !shapes.is_empty() && shapes.iter().all(|(_, s)| s.len() == 9),
+        "the heading and eight cones at every step"
+    );
     let colors = rrd.rows::<rerun::components::Color>(
         "/after/robot/sensors",
         "step",
