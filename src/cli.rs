@@ -197,6 +197,10 @@ pub struct ReplayArgs {
     /// Life steps (default: the settings' life_steps; 1 to 1000000).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub steps: Option<u64>,
+    /// With --run: life K of the individual's evaluation, exactly as lived there (0 = the first;
+    /// `evaluation.lives` per training environment, environment by environment; default 0)
+    #[arg(long, value_name = "K", requires = "run", conflicts_with_all = ["all", "ranks", "genome", "pose", "seed", "env"], allow_negative_numbers = true)]
+    pub life: Option<usize>,
     #[command(flatten)]
     pub record: RecordArgs,
 }
@@ -264,6 +268,8 @@ pub enum BenchPart {
     Recording,
     /// The whole default `reproduce`: wall time and peak memory.
     Reproduce,
+    /// One generation under `[evaluation]`: cost against lives x environments.
+    Evaluation,
 }
 
 /// A study: its file and the flags that change its runs. Every share of a study (`--shard`,

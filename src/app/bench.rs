@@ -90,6 +90,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if wanted(BenchPart::Reproduce) {
         reproduction_cost()?;
     }
+    if wanted(BenchPart::Evaluation) {
+        evaluation_cost(&args)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -139,6 +142,42 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
             median(steps_per_sec) / 1e6,
             median(evals_per_sec),
             lived as f64 / lives.max(1) as f64
+        );
+    }
+    Ok(())
+}
+
+/// One generation of 100 avoiders in env2 on every core, scored by one life (the paper) and by
+/// several lives in several environments (`[evaluation]`): its time against the lives it lives.
+fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
+    let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
+    let pool = thread_pool(0)?;
+    let mut one_life = f64::NAN;
+    for (lives, others) in [(1, &[][..]), (5, &[][..]), (2, &["env1"][..]), (5, &["env1", "env3"][..])] {
+        let mut settings = Settings::defaults()?;
+        settings.environment = EnvironmentSource::Named("env2".into());
+        settings.evaluation.lives = lives;
+        settings.evaluation.environments =
+            others.iter().map(|e| EnvironmentSource::Named((*e).to_string())).collect();
+        let sim = Sim::from_settings(settings)?;
+        let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
+        let times: Vec<f64> = (0..(args.repeats as usize) * 5)
+            .map(|g| {
+                let started = Instant::now();
+                std::hint::black_box(pool.install(|| ga::evaluate_population(&sim, &genomes, 7000 + g)));
+                started.elapsed().as_secs_f64()
+            })
+            .collect();
+        let (per_generation, all) = (median(times), sim.settings.evaluation.lives_per_individual());
+        if all == 1 {
+            one_life = per_generation;
+        }
+        println!(
+            "evaluation: {lives} lives x {} environments = {all:>2} lives an individual: {:>7.2} ms a generation, {:>5.2} x one life's ({:.2} per life)",
+            1 + others.len(),
+            per_generation * 1e3,
+            per_generation / one_life,
+            per_generation / one_life / all as f64
         );
     }
     Ok(())

@@ -66,6 +66,7 @@ impl One {
             }
             (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
         };
+        let (env, life) = evaluation_life(&mut settings, args)?;
         let changed = args.env.is_some() || args.pose.is_some() || args.seed.is_some();
         if let Some(env) = &args.env {
             settings.environment = EnvironmentSource::Named(env.clone());
@@ -76,8 +77,12 @@ impl One {
         let sim = Sim::from_settings(settings)?;
         let title = match &own {
             Some((row, _)) => format!(
-                "{} generation {} rank {} in {}",
-                sim.settings.name, row.generation, row.rank, sim.environment.name
+                "{} generation {} rank {}{} in {}",
+                sim.settings.name,
+                row.generation,
+                row.rank,
+                args.life.map_or(String::new(), |k| format!(" life {k}")),
+                sim.environment.name
             ),
             None => format!(
                 "genome {} in {}",
@@ -88,7 +93,13 @@ impl One {
         let own = own.map(|(row, _)| row).filter(|_| !changed);
         let (start, rng) = match &own {
             Some(row) => {
-                let mut rng = neurogen::ga::evaluation_rng(sim.settings.seed, row.generation, row.index);
+                let mut rng = neurogen::ga::evaluation_life_rng(
+                    sim.settings.seed,
+                    row.generation,
+                    row.index,
+                    env,
+                    life,
+                );
                 (sim.random_pose(&mut rng).unwrap_or(row.start), rng)
             }
             None => start_of(&sim, args)?,
@@ -306,8 +317,34 @@ fn reached(
 /// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
 /// or the genome file's name; then, unless it is the individual's own life, the environment and
 /// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
+/// `--life K` of a run's individual: its training environment and its life there, the settings
+/// turned to that environment; `(0, 0)`, the first life, without the flag.
+fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize, usize), InputError> {
+    let Some(k) = args.life else { return Ok((0, 0)) };
+    let e = &settings.evaluation;
+    let all = e.lives_per_individual();
+    if k >= all {
+        let expected = format!(
+            "a life of the evaluation, 0 to {} ({} per environment in {} environment(s)), not {k}",
+            all - 1,
+            e.lives,
+            1 + e.environments.len()
+        );
+        return Err(field("--life", &expected));
+    }
+    let (env, life) = (k / e.lives, k % e.lives);
+    if env > 0 {
+        settings.environment = settings.evaluation.environments[env - 1].clone();
+        settings.evaluation.environments.clear();
+    }
+    Ok((env, life))
+}
+
 fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> String {
     let mut name = format!("replay-{what}");
+    if let Some(k) = args.life {
+        name.push_str(&format!("-life{k}"));
+    }
     if let Some(steps) = args.steps {
         name.push_str(&format!("-steps{steps}"));
     }

@@ -24,6 +24,10 @@ pub struct StudyFile {
     pub seed: u64,
     pub replications: usize,
     pub test_lives: usize,
+    /// Environments no experiment trains in, where the report tests every experiment's best too
+    /// (names or files): how its behaviour transfers.
+    #[serde(default)]
+    pub test_environments: Vec<String>,
     pub report_generations: Vec<usize>,
     #[serde(default)]
     pub settings: toml::Table,
@@ -241,6 +245,10 @@ impl Study {
                 "test_lives",
                 &format!("a number of lives 1..{max_lives}, not {}", r.test_lives),
             ));
+        }
+        for (i, env) in r.test_environments.iter().enumerate() {
+            neurogen::spec::EnvironmentSpec::load(env)
+                .map_err(|e| e.within(format!("{origin}: test_environments[{i}]")))?;
         }
         if r.report_generations.is_empty() || r.report_generations.windows(2).any(|w| w[0] >= w[1]) {
             return Err(field(

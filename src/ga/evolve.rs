@@ -59,6 +59,69 @@ pub fn evaluation_rng(seed: u64, generation: usize, index: usize) -> SimRng {
     stream(seed, &[Stream::Evaluate as u64, generation as u64, index as u64])
 }
 
+/// The stream of life `life` in training environment `env` of individual `index`'s evaluation in
+/// `generation`. The first life in the first environment is the paper's single life, from
+/// [`evaluation_rng`]; every other has a stream of its own, so that any one can be relived alone.
+pub fn evaluation_life_rng(seed: u64, generation: usize, index: usize, env: usize, life: usize) -> SimRng {
+    if (env, life) == (0, 0) {
+        evaluation_rng(seed, generation, index)
+    } else {
+        let tags = [Stream::Evaluate as u64, generation as u64, index as u64, env as u64, life as u64];
+        stream(seed, &tags)
+    }
+}
+
+/// Every life of individual `index`'s evaluation in `generation` (`[evaluation]`): `lives` lives
+/// in each training environment, environment by environment, each from its own stream.
+pub fn evaluation_lives(sim: &Sim, genome: &Genome, generation: usize, index: usize) -> Vec<Evaluated> {
+    let (seed, lives) = (sim.settings.seed, sim.settings.evaluation.lives);
+    let mut all = Vec::with_capacity(sim.settings.evaluation.lives_per_individual());
+    for env in 0..=sim.training.len() {
+        let Some(in_env) = sim.training_sim(env) else { continue };
+        for life in 0..lives {
+            let mut rng = evaluation_life_rng(seed, generation, index, env, life);
+            all.push(evaluate(in_env, genome, &mut rng, index));
+        }
+    }
+    all
+}
+
+/// Individual `index` of `generation` evaluated as the settings say: its one life (the paper's),
+/// or its lives combined by `evaluation.combine`. The combined outcome starts where the first life
+/// did; it adds up the lives' steps, blocked moves and recharges, is killed as the first killed
+/// life was, and averages the lives' tallies.
+pub fn evaluate_individual(sim: &Sim, genome: &Genome, generation: usize, index: usize) -> Evaluated {
+    let mut lives = evaluation_lives(sim, genome, generation, index);
+    if lives.len() == 1 {
+        return lives.swap_remove(0);
+    }
+    let fitnesses: Vec<f64> = lives.iter().map(|l| l.outcome.fitness).collect();
+    let outcomes: Vec<&LifeOutcome> = lives.iter().map(|l| &l.outcome).collect();
+    let outcome = LifeOutcome {
+        fitness: sim.settings.evaluation.combined(&fitnesses),
+        steps_lived: outcomes.iter().map(|o| o.steps_lived).sum(),
+        kill: outcomes.iter().find_map(|o| o.kill),
+        collisions: outcomes.iter().map(|o| o.collisions).sum(),
+        charges: outcomes.iter().map(|o| o.charges).sum(),
+        tally: mean_tally(&outcomes),
+    };
+    Evaluated { genome: genome.clone(), start: lives[0].start, outcome, index }
+}
+
+/// The lives' tallies averaged (their cells pooled), when they keep one.
+fn mean_tally(outcomes: &[&LifeOutcome]) -> Option<crate::sim::LifeTally> {
+    let tallies: Vec<_> = outcomes.iter().filter_map(|o| o.tally).collect();
+    let n = tallies.len().max(1) as f64;
+    tallies.first()?;
+    Some(crate::sim::LifeTally {
+        speed: tallies.iter().map(|t| t.speed).sum::<f64>() / n,
+        clearance: tallies.iter().map(|t| t.clearance).sum::<f64>() / n,
+        effort_saved: tallies.iter().map(|t| t.effort_saved).sum::<f64>() / n,
+        cells_visited: tallies.iter().map(|t| t.cells_visited).sum(),
+        cells: tallies.iter().map(|t| t.cells).sum(),
+    })
+}
+
 /// Lives one life from a random pose drawn from `rng`.
 pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
     // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
@@ -96,17 +159,16 @@ pub fn initial_genome(seed: u64, ga: &GaSettings, genome_len: usize, i: usize) -
     }
 }
 
-/// Lives one life for each of `genomes` as `generation` of the run, in parallel, each from its own
-/// stream.
+/// Evaluates each of `genomes` as `generation` of the run ([`evaluate_individual`]: one life, or
+/// the evaluation's lives), in parallel, each from its own streams.
 pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
-    let seed = sim.settings.seed;
     genomes
         .par_iter()
         .enumerate()
         // Lives differ in length (a killed one is short): handed out one at a time, so that the
         // threads share out the last of them and finish together.
         .with_max_len(1)
-        .map(|(i, g)| evaluate(sim, g, &mut evaluation_rng(seed, generation, i), i))
+        .map(|(i, g)| evaluate_individual(sim, g, generation, i))
         .collect()
 }
 

@@ -20,9 +20,9 @@ pub use algorithm::strategy;
 pub use crossover::{Crossover, Eir, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{
-    Evolution, FinalTest, GenerationReport, Observer, Unobserved, evaluate, evaluate_population,
-    evaluation_rng, evolve, evolve_from, final_test, initial_genome, initial_population, select_champion,
-    test_rng,
+    Evolution, FinalTest, GenerationReport, Observer, Unobserved, evaluate, evaluate_individual,
+    evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve, evolve_from,
+    final_test, initial_genome, initial_population, select_champion, test_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, statistics};

@@ -403,12 +403,27 @@ pub fn replay(
     }
 }
 
-/// The replay of an individual's own life in `generation`, exactly as it was evaluated.
+/// The replay of an individual's own (first) life in `generation`, exactly as it was evaluated.
 pub fn replay_evaluated(sim: &Sim, e: &Evaluated, generation: usize, label: &str, title: String) -> Replay {
-    let mut rng = ga::evaluation_rng(sim.settings.seed, generation, e.index);
+    replay_evaluated_life(sim, e, generation, (0, 0), label, title)
+}
+
+/// The replay of life `life` in training environment `env` (`(env, life)`) of an individual's
+/// evaluation in `generation`, exactly as it was lived there (an environment past the
+/// evaluation's is read as the first).
+pub fn replay_evaluated_life(
+    sim: &Sim,
+    e: &Evaluated,
+    generation: usize,
+    (env, life): (usize, usize),
+    label: &str,
+    title: String,
+) -> Replay {
+    let in_env = sim.training_sim(env).unwrap_or(sim);
+    let mut rng = ga::evaluation_life_rng(sim.settings.seed, generation, e.index, env, life);
     // The evaluation drew the start pose first; draw it again to stand at the same place in the stream.
-    let start = sim.random_pose(&mut rng).unwrap_or(e.start);
-    replay(sim, &e.genome, start, &mut rng, label, title, Some(generation))
+    let start = in_env.random_pose(&mut rng).unwrap_or(e.start);
+    replay(in_env, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
 /// The label of the replay of generation `generation`'s best: `generation_010`.

@@ -31,6 +31,9 @@ pub struct Sim {
     pub(super) sensor_directions_rad: [f32; NUM_SENSORS],
     /// 1 for a sensor that feeds the net, 0 for a frozen one (`sensors.used`).
     pub(super) input_mask: [f32; NUM_SENSORS],
+    /// The simulators of the other training environments (`evaluation.environments`), in order:
+    /// an individual lives its evaluation's lives in this one and in each of these.
+    pub training: Vec<Sim>,
 }
 
 impl Sim {
@@ -52,7 +55,25 @@ impl Sim {
             TablesSource::Folder(dir) => SensorTables::from_dir(dir, s.angle_index, s.distance_lookup)?,
         };
         settings.environment = EnvironmentSource::Inline(environment.clone());
-        Sim::new(settings, environment, tables)
+        let training = settings.training_environments("settings")?;
+        settings.evaluation.environments = training.iter().cloned().map(EnvironmentSource::Inline).collect();
+        let mut sim = Sim::new(settings, environment, tables)?;
+        sim.training = training
+            .into_iter()
+            .map(|spec| {
+                let mut s = sim.settings.clone();
+                s.environment = EnvironmentSource::Inline(spec.clone());
+                s.evaluation.environments.clear();
+                Sim::new(s, spec, sim.tables.clone())
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(sim)
+    }
+
+    /// The simulator of training environment `k` of the evaluation: 0 this one, then
+    /// [`Sim::training`]'s.
+    pub fn training_sim(&self, k: usize) -> Option<&Sim> {
+        if k == 0 { Some(self) } else { self.training.get(k - 1) }
     }
 
     /// The simulator of `settings` in `environment`, sensing through `tables`; refused when the
@@ -102,6 +123,7 @@ impl Sim {
             speed_score,
             sensor_directions_rad,
             input_mask,
+            training: Vec::new(),
         };
         sim.check_free_pose_exists()?;
         Ok(sim)

@@ -12,10 +12,10 @@ pub use environment::{
     ObstacleMotion, ObstacleSpec, TableKind,
 };
 pub use settings::{
-    Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, ControllerSettings,
-    CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource, FLAGS_ORIGIN, FitnessSettings,
-    GaSettings, KillSettings, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode,
-    ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule, OutputSettings,
-    PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
-    TablesSource, is_valid_name, merge,
+    Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
+    ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, DistanceLookup, EnvironmentSource,
+    EvaluationSettings, FLAGS_ORIGIN, FitnessSettings, GaSettings, KillSettings, MAX_NSGA2_POPULATION,
+    MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS,
+    Noise, Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome,
+    SensorSettings, Settings, SpeedDifference, TablesSource, is_valid_name, merge,
 };

@@ -102,6 +102,69 @@ pub struct Settings {
     pub modular: ModularSettings,
     /// What a run keeps on disk (`[output]`).
     pub output: OutputSettings,
+    /// How an individual is scored: the paper's one life, or several lives in several
+    /// environments, combined (`[evaluation]`).
+    pub evaluation: EvaluationSettings,
+}
+
+/// How an individual is scored (`[evaluation]`): it lives `lives` lives in `environment` and in
+/// each of `environments`, each from its own seeded random pose, and its fitness is the lives'
+/// fitnesses combined. One life in one environment is the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationSettings {
+    /// Lives per environment (`evaluation.lives`).
+    pub lives: usize,
+    /// Training environments besides `environment` (`evaluation.environments`).
+    pub environments: Vec<EnvironmentSource>,
+    /// How the lives' fitnesses combine into the individual's (`evaluation.combine`).
+    pub combine: Combine,
+    /// With `combine = "quantile"`: which, from 0 (the worst life) to 1 (the best)
+    /// (`evaluation.quantile`).
+    pub quantile: f32,
+}
+
+impl EvaluationSettings {
+    /// How many lives an individual lives: `lives` in each training environment.
+    pub fn lives_per_individual(&self) -> usize {
+        self.lives * (1 + self.environments.len())
+    }
+
+    /// The lives' `fitnesses` combined as the settings say.
+    pub fn combined(&self, fitnesses: &[f64]) -> f64 {
+        self.combine.apply(fitnesses, f64::from(self.quantile))
+    }
+}
+
+/// How an individual's lives combine into its fitness (`evaluation.combine`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Combine {
+    /// The mean over the lives.
+    Mean,
+    /// The worst life's: a champion must do well everywhere.
+    Min,
+    /// The `evaluation.quantile` of the lives' fitnesses, interpolated linearly between them.
+    Quantile,
+}
+
+impl Combine {
+    /// The lives' `fitnesses` combined (`quantile` for [`Combine::Quantile`]); 0 for no lives.
+    pub fn apply(self, fitnesses: &[f64], quantile: f64) -> f64 {
+        match (self, fitnesses) {
+            (_, []) => 0.0,
+            (_, [one]) => *one,
+            (Combine::Mean, _) => fitnesses.iter().sum::<f64>() / fitnesses.len() as f64,
+            (Combine::Min, _) => fitnesses.iter().copied().fold(f64::INFINITY, f64::min),
+            (Combine::Quantile, _) => {
+                let mut v = fitnesses.to_vec();
+                v.sort_by(f64::total_cmp);
+                let pos = quantile.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+                let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+                v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+            }
+        }
+    }
 }
 
 /// What a run keeps on disk beyond its results.
@@ -653,6 +716,7 @@ impl Settings {
             .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
             .map_or(origin_of(usize::MAX), origin_of);
         settings.check_environment(&environment, &cells_origin)?;
+        settings.training_environments(&set_by("evaluation.environments"))?;
         settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
         // A folder of tables is kept by its absolute path: the resolved settings a run writes
         // then name the same tables wherever the run is repeated or resumed from.
@@ -749,12 +813,37 @@ impl Settings {
         check_kill(&ck, self)?;
         check_ga(&ck, self)?;
         check_ga_operators(&ck, self)?;
-        check_modular(&ck, self)
+        check_modular(&ck, self)?;
+        check_evaluation(&ck, self)
     }
 
     /// Set 2: the modular mode.
     pub fn is_modular(&self) -> bool {
         self.mode == Mode::Modular
+    }
+
+    /// The training environments besides `environment` (`evaluation.environments`), loaded and
+    /// checked against the settings; an error names `origin` and the list's entry.
+    pub fn training_environments(&self, origin: &str) -> Result<Vec<EnvironmentSpec>, InputError> {
+        self.evaluation
+            .environments
+            .iter()
+            .enumerate()
+            .map(|(i, source)| {
+                let within = format!("{origin}: evaluation.environments[{i}]");
+                let spec = match source {
+                    EnvironmentSource::Named(name) => {
+                        EnvironmentSpec::load(name).map_err(|e| e.within(within.clone()))?
+                    }
+                    EnvironmentSource::Inline(spec) => {
+                        spec.validate(&within)?;
+                        spec.clone()
+                    }
+                };
+                self.check_environment(&spec, &within)?;
+                Ok(spec)
+            })
+            .collect()
     }
 
     /// The environment these settings name, loaded and checked.
@@ -1049,6 +1138,25 @@ fn check_ga_operators(ck: &Check<'_>, settings: &Settings) -> Result<(), InputEr
 }
 
 /// The modular mode's battery and light follower.
+fn check_evaluation(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let e = &settings.evaluation;
+    if !(1..=1000).contains(&e.lives) {
+        return Err(
+            ck.field("evaluation.lives", &format!("1 to 1000 lives per environment, not {}", e.lives))
+        );
+    }
+    if e.environments.len() > 16 {
+        return Err(ck.field(
+            "evaluation.environments",
+            &format!("at most 16 training environments besides `environment`, not {}", e.environments.len()),
+        ));
+    }
+    if !(e.quantile.is_finite() && (0.0..=1.0).contains(&e.quantile)) {
+        return Err(ck.field("evaluation.quantile", &format!("a quantile in 0..1, not {}", e.quantile)));
+    }
+    Ok(())
+}
+
 fn check_modular(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
     let m = &settings.modular;
     if !(1..=1_000_000).contains(&m.battery_steps) {
@@ -1115,9 +1223,23 @@ mod tests {
     }
 
     #[test]
+    fn lives_combine_as_their_mean_worst_or_quantile() {
+        let lives = [0.9, 0.1, 0.5, 0.7];
+        assert!((Combine::Mean.apply(&lives, 0.5) - 0.55).abs() < 1e-12);
+        assert_eq!(Combine::Min.apply(&lives, 0.5), 0.1);
+        // numpy.quantile([0.1, 0.5, 0.7, 0.9], [0, 0.25, 0.5, 1]) = [0.1, 0.4, 0.6, 0.9].
+        for (q, want) in [(0.0, 0.1), (0.25, 0.4), (0.5, 0.6), (1.0, 0.9)] {
+            assert!((Combine::Quantile.apply(&lives, q) - want).abs() < 1e-12, "quantile {q}");
+        }
+        assert_eq!(Combine::Min.apply(&[0.3], 0.5), 0.3, "one life is itself");
+    }
+
+    #[test]
     fn bad_values_name_their_field() {
         for (text, field) in [
             ("[ga]\npopulation = 0", "ga.population"),
+            ("[evaluation]\nlives = 0", "evaluation.lives"),
+            ("[evaluation]\nquantile = 1.5", "evaluation.quantile"),
             ("[ga]\ntruncation = 1.5", "ga.truncation"),
             ("[ga]\nmutation_probability = -0.1", "ga.mutation_probability"),
             ("[sensors]\nused = [0, 9]", "sensors.used"),

@@ -9,6 +9,7 @@ mod bad_input;
 mod beyond;
 mod debugger;
 mod evolve;
+mod generalise;
 mod golden;
 mod layers;
 mod recording;

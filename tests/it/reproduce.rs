@@ -85,7 +85,7 @@ fn a_reduced_reproduction_leaves_consistent_outputs() {
                 );
             }
         }
-        assert_eq!(column(&report, "test_lives")[row], "10");
+        assert_eq!(column(&report, "test_lives")[row], "200");
         assert!(num(&column(&report, "wall_secs")[row]) > 0.0);
 
         // Figures: SVG and PNG of (a), (b), (c).

@@ -26,6 +26,7 @@ pub fn report_md(
     let repro = &study.file;
     let mut s = format!("# {}\n\n{}{}", repro.title, intro(study), spinning_start(study));
     s.push_str(&table(reports));
+    s.push_str(&transfer(reports));
     if reports.len() > 1 {
         let _ = write!(
             s,
@@ -66,7 +67,7 @@ fn intro(study: &Study) -> String {
         "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
          mean ± standard deviation over the replications (sample standard deviation). The best individual \
          of each experiment (the best of its runs' final bests) is tested over {} lives from random poses: \
-         its mean fitness, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
+         its mean fitness ± sample sd, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
          its blocked moves in all of them, and its recharges.\n\n",
         repro.replications,
         repro.seed,
@@ -126,7 +127,7 @@ fn table(reports: &[ExperimentReport]) -> String {
         let _ = write!(header, " best @{g} | average @{g} |");
         rule.push_str("---|---|");
     }
-    header.push_str(" tested: fitness | killed | blocked moves | recharges | run time |");
+    header.push_str(" tested: fitness ± sd | killed | blocked moves | recharges | run time |");
     rule.push_str("---|---|---|---|---|");
     let mut s = format!("{header}\n{rule}\n");
     for r in reports {
@@ -136,9 +137,51 @@ fn table(reports: &[ExperimentReport]) -> String {
         }
         let _ = writeln!(
             s,
-            " {:.3} | {} of {} | {} | {} | {:.1} s |",
-            r.test_mean_fitness, r.test_kills, r.test_lives, r.test_collisions, r.test_recharges, r.wall_secs
+            " {:.3} ± {:.3} | {} of {} | {} | {} | {:.1} s |",
+            r.test_mean_fitness,
+            r.test_sd_fitness,
+            r.test_kills,
+            r.test_lives,
+            r.test_collisions,
+            r.test_recharges,
+            r.wall_secs
         );
+    }
+    s
+}
+
+/// With test environments: each unit's best where it was trained beside where it never was.
+fn transfer(reports: &[ExperimentReport]) -> String {
+    let Some(first) = reports.iter().find(|r| !r.transfer.is_empty()) else { return String::new() };
+    let lives = first.test_lives;
+    let mut s = format!(
+        "\n## Transfer to environments no experiment trained in\n\nEvery run's final best tested over {lives} \
+         lives in each environment none of the experiments trained in: the mean over the runs of each best's mean \
+         fitness ± its sample sd over the runs, and the lives killed of all the runs' bests, by cause. Beside them, \
+         the runs' final best fitness as evaluated in training (mean over the runs) and the experiment's best \
+         tested where it was trained (the table above).\n\n| experiment | final best in training | best tested \
+         where trained |"
+    );
+    let mut rule = String::from("|---|---|---|");
+    for t in &first.transfer {
+        let _ = write!(s, " {} | killed in {} |", t.environment, t.environment);
+        rule.push_str("---|---|");
+    }
+    let _ = writeln!(s, "\n{rule}");
+    for r in reports {
+        let final_best = r.at.last().map_or(f64::NAN, |a| a.1);
+        let _ = write!(
+            s,
+            "| {} | {final_best:.3} | {:.3} ± {:.3} |",
+            r.name, r.test_mean_fitness, r.test_sd_fitness
+        );
+        for t in &r.transfer {
+            let kills: Vec<String> = t.kills.iter().map(|(cause, n)| format!("{n} {cause}")).collect();
+            let kills = if kills.is_empty() { "none".to_string() } else { kills.join(", ") };
+            let _ =
+                write!(s, " {:.3} ± {:.3} | {} of {}: {kills} |", t.mean, t.sd, t.killed(), t.lives * t.runs);
+        }
+        s.push('\n');
     }
     s
 }
@@ -199,7 +242,7 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
         let _ = write!(s, ",best_mean_g{g},best_sd_g{g},average_mean_g{g},average_sd_g{g}");
     }
     s.push_str(
-        ",best_run,test_lives,test_mean_fitness,test_kills,test_collisions,test_recharges,wall_secs\n",
+        ",best_run,test_lives,test_mean_fitness,test_sd_fitness,test_kills,test_collisions,test_recharges,wall_secs\n",
     );
     for r in reports {
         let _ = write!(s, "{},{}", r.name, r.runs);
@@ -208,10 +251,11 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
         }
         let _ = writeln!(
             s,
-            ",{},{},{},{},{},{},{:.3}",
+            ",{},{},{},{},{},{},{},{:.3}",
             r.best_run,
             r.test_lives,
             r.test_mean_fitness,
+            r.test_sd_fitness,
             r.test_kills,
             r.test_collisions,
             r.test_recharges,

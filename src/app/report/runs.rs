@@ -220,7 +220,7 @@ fn check_history(history: &[GenerationStats], generations: usize) -> Result<(), 
 fn check_first_generation(sim: &Sim, first: &GenerationStats, index: usize) -> Result<(), String> {
     let s = &sim.settings;
     let genome = ga::initial_genome(s.seed, &s.ga, s.controller.genome_len(), index);
-    let lived = ga::evaluate(sim, &genome, &mut ga::evaluation_rng(s.seed, 0, index), index);
+    let lived = ga::evaluate_individual(sim, &genome, 0, index);
     if genome == first.best_individual.genome && lived.outcome.fitness.to_bits() == first.best.to_bits() {
         Ok(())
     } else {

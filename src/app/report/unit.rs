@@ -11,7 +11,7 @@ use neurogen::ga::mean_sd;
 use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
-use neurogen::sim::{KillCause, LifeOutcome};
+use neurogen::sim::{KillCause, LifeOutcome, Sim};
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -25,6 +25,8 @@ pub struct ExperimentReport {
     pub best_run: usize,
     pub test_lives: usize,
     pub test_mean_fitness: f64,
+    /// The sample standard deviation of the test lives' fitness.
+    pub test_sd_fitness: f64,
     pub test_kills: usize,
     pub test_collisions: usize,
     pub test_recharges: usize,
@@ -36,6 +38,79 @@ pub struct ExperimentReport {
     pub seeded_from: Option<String>,
     /// With NSGA-II: the best run's last generation in objective space.
     pub pareto: Option<Pareto>,
+    /// Every run's final best tested in each of the study's `test_environments`, in order.
+    pub transfer: Vec<Transfer>,
+}
+
+/// The runs' final bests tested in one environment.
+pub struct Transfer {
+    pub environment: String,
+    /// The mean over the runs of each best's mean fitness, and its sample sd over the runs.
+    pub mean: f64,
+    pub sd: f64,
+    pub runs: usize,
+    /// Lives per run's best, and the kills of all of them, by cause.
+    pub lives: usize,
+    pub kills: Vec<(&'static str, usize)>,
+}
+
+impl Transfer {
+    fn of(environment: &str, tested: &[Tested]) -> Transfer {
+        let means: Vec<f64> = tested.iter().map(|t| t.mean).collect();
+        let (mean, sd) = mean_sd(&means);
+        let mut kills: Vec<(&'static str, usize)> = Vec::new();
+        for (cause, n) in tested.iter().flat_map(|t| t.kills.iter()) {
+            match kills.iter_mut().find(|(c, _)| c == cause) {
+                Some(k) => k.1 += n,
+                None => kills.push((cause, *n)),
+            }
+        }
+        let lives = tested.first().map_or(0, |t| t.lives);
+        Transfer { environment: environment.to_string(), mean, sd, runs: tested.len(), lives, kills }
+    }
+
+    /// How many of all the lives were killed.
+    pub fn killed(&self) -> usize {
+        self.kills.iter().map(|k| k.1).sum()
+    }
+}
+
+/// An individual tested over lives in one environment.
+struct Tested {
+    /// The lives' mean fitness and its sample standard deviation.
+    mean: f64,
+    sd: f64,
+    lives: usize,
+    /// The lives killed, by cause (an empty battery is not a kill here), in the causes' order.
+    kills: Vec<(&'static str, usize)>,
+}
+
+impl Tested {
+    /// `genome` in `sim` over `lives` lives, life `l` from `rng_of(l)`.
+    fn of(
+        sim: &Sim,
+        genome: &Genome,
+        lives: usize,
+        rng_of: impl Fn(usize) -> neurogen::rng::SimRng,
+    ) -> (Tested, Vec<LifeOutcome>) {
+        let outcomes: Vec<LifeOutcome> =
+            (0..lives).map(|l| ga::evaluate(sim, genome, &mut rng_of(l), 0).outcome).collect();
+        let fitness: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
+        let (mean, sd) = mean_sd(&fitness);
+        let mut kills: Vec<(&'static str, usize)> = Vec::new();
+        for k in outcomes.iter().filter_map(|o| o.kill).filter(|k| *k != KillCause::BatteryEmpty) {
+            match kills.iter_mut().find(|(name, _)| *name == k.name()) {
+                Some(c) => c.1 += 1,
+                None => kills.push((k.name(), 1)),
+            }
+        }
+        (Tested { mean, sd, lives, kills }, outcomes)
+    }
+
+    /// How many of the lives were killed.
+    fn killed(&self) -> usize {
+        self.kills.iter().map(|k| k.1).sum()
+    }
 }
 
 /// Statistics over runs at each reported generation a run has.
@@ -103,6 +178,7 @@ pub fn experiment_report(
         best_run: best_run + 1,
         test_lives: file.test_lives,
         test_mean_fitness: 0.0,
+        test_sd_fitness: 0.0,
         test_kills: 0,
         test_collisions: 0,
         test_recharges: 0,
@@ -110,11 +186,13 @@ pub fn experiment_report(
         best_genome: None,
         seeded_from: unit.seed_from.map(|u| study.units[u].experiment.name.clone()),
         pareto: None,
+        transfer: Vec::new(),
     };
     if let Some(best) = runs.get(best_run) {
         path_figures(best, best_run, name, figures)?;
         test_best(&mut report, best, study, unit)?;
     }
+    report.transfer = transfer(study, runs)?;
     if let Some(p) = &report.pareto {
         let title = format!("{name}: (d) the last generation");
         neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
@@ -149,20 +227,42 @@ fn test_best(
 ) -> Result<(), InputError> {
     let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) else { return Ok(()) };
     let file = &study.file;
-    let lives: Vec<LifeOutcome> = (0..file.test_lives)
-        .map(|life| {
-            let mut rng = stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64]);
-            ga::evaluate(&best.sim, genome, &mut rng, champion.index).outcome
-        })
-        .collect();
-    let n = lives.len().max(1) as f64;
-    report.test_mean_fitness = lives.iter().map(|o| o.fitness).sum::<f64>() / n;
-    report.test_kills = lives.iter().filter(|o| o.kill.is_some_and(|k| k != KillCause::BatteryEmpty)).count();
+    let (tested, lives) = Tested::of(&best.sim, genome, file.test_lives, |life| {
+        stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64])
+    });
+    (report.test_mean_fitness, report.test_sd_fitness) = (tested.mean, tested.sd);
+    report.test_kills = tested.killed();
     report.test_collisions = lives.iter().map(|o| o.collisions).sum();
     report.test_recharges = lives.iter().map(|o| o.charges).sum();
     report.best_genome = Some(genome.clone());
     report.pareto = last_generation_pareto(best, champion.generation)?;
     Ok(())
+}
+
+/// Every run's final best tested in each of the study's unseen environments, over the study's
+/// test lives (the same poses for every run and unit, environment by environment).
+fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputError> {
+    let file = &study.file;
+    let mut all = Vec::new();
+    for (k, env) in file.test_environments.iter().enumerate() {
+        let mut tested = Vec::new();
+        for run in runs {
+            let Some(genome) = &run.champion else { continue };
+            let mut settings = run.sim.settings.clone();
+            settings.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
+            settings.evaluation.environments.clear();
+            let sim = Sim::from_settings(settings)
+                .map_err(|e| e.within(format!("{}: test_environments[{k}]", study.origin)))?;
+            tested.push(
+                Tested::of(&sim, genome, file.test_lives, |life| {
+                    stream(file.seed, &[Stream::Report as u64, u64::MAX - k as u64, life as u64])
+                })
+                .0,
+            );
+        }
+        all.push(Transfer::of(env, &tested));
+    }
+    Ok(all)
 }
 
 /// The "before" and "after" replays of a run, from its files: the best of generation 0 and the
@@ -202,12 +302,7 @@ fn last_generation_pareto(r: &RunFiles, generation: usize) -> Result<Option<Pare
     let Some(text) = run::read_population(&r.dir)? else { return Ok(None) };
     let origin = r.dir.join(run::POPULATION_FILE).display().to_string();
     let rows = run::population_rows(&text, &origin, |g, _| g == generation)?;
-    let seed = r.sim.settings.seed;
-    let ranked: Vec<Evaluated> = rows
-        .iter()
-        .map(|row| {
-            ga::evaluate(&r.sim, &row.genome, &mut ga::evaluation_rng(seed, generation, row.index), row.index)
-        })
-        .collect();
+    let ranked: Vec<Evaluated> =
+        rows.iter().map(|row| ga::evaluate_individual(&r.sim, &row.genome, generation, row.index)).collect();
     Ok(ga::strategy(&r.sim.settings.ga).pareto(&ranked))
 }

@@ -1,0 +1,134 @@
+//! Several lives and several environments per individual (`[evaluation]`): a combined fitness is
+//! the combination of lives that can each be relived alone, whatever the thread count.
+
+use std::path::Path;
+
+use crate::common::rrd::Rrd;
+use crate::common::{neurogen, temp_dir};
+
+fn evolve(dir: &Path, config: &str, threads: &str) -> String {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("evaluation.toml"), config).unwrap();
+    let o = neurogen()
+        .args(["evolve", "--env", "env2", "--generations", "4", "--population", "20", "--seed", "5"])
+        .args(["--no-recording", "--threads", threads, "--config"])
+        .arg(dir.join("evaluation.toml"))
+        .arg("--out")
+        .arg(dir.join("run"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(dir.join("run/population.csv")).unwrap()
+}
+
+/// The fitness of each of the last generation's `ranks` in population.csv.
+fn fitness_of(population: &str, generation: &str, rank: &str) -> f64 {
+    let header: Vec<&str> = population.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let row = population
+        .lines()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|r| r[col("generation")] == generation && r[col("rank")] == rank)
+        .unwrap();
+    row[col("fitness")].parse().unwrap()
+}
+
+/// Life `k` of the best of generation 4, relived: its fitness, exactly (the recording's last
+/// cumulative value).
+fn life_fitness(dir: &Path, k: usize) -> f64 {
+    let rrd = dir.join(format!("life{k}.rrd"));
+    let o = neurogen()
+        .args(["replay", "--run"])
+        .arg(dir.join("run"))
+        .args(["--life", &k.to_string(), "--save"])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    Rrd::read(&rrd).scalars("/replay/fitness/cumulative", "step").last().unwrap().1
+}
+
+#[test]
+fn n_lives_in_several_environments_score_their_combination_whatever_the_threads() {
+    let dir = temp_dir("generalise-mean");
+    let config = "[evaluation]\nlives = 2\nenvironments = [\"env3\"]\n";
+    let population = evolve(&dir.join("two"), config, "2");
+    assert_eq!(population, evolve(&dir.join("one"), config, "1"), "the same bytes on 1 and 2 threads");
+    let lives: Vec<f64> = (0..4).map(|k| life_fitness(&dir.join("two"), k)).collect();
+    let mean = lives.iter().sum::<f64>() / 4.0;
+    let recorded = fitness_of(&population, "4", "0");
+    assert!((mean - recorded).abs() < 1e-12, "mean of {lives:?} = {mean}, population.csv says {recorded}");
+    assert!(lives.windows(2).any(|w| w[0] != w[1]), "the lives differ: {lives:?}");
+
+    // The worst life instead of the mean: a different ranking of the same lives.
+    let min = evolve(&dir.join("min"), &format!("{config}combine = \"min\"\n"), "2");
+    let worst: Vec<f64> = (0..4).map(|k| life_fitness(&dir.join("min"), k)).collect();
+    let least = worst.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(fitness_of(&min, "4", "0"), least, "the best's fitness is its worst life's");
+
+    // A life the evaluation does not have is refused, naming the flag and the range.
+    let o =
+        neurogen().args(["replay", "--run"]).arg(dir.join("two/run")).args(["--life", "4"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--life") && err.contains("0 to 3"), "{err}");
+}
+
+#[test]
+fn one_life_in_one_environment_is_the_papers_evaluation() {
+    let dir = temp_dir("generalise-one");
+    let explicit =
+        evolve(&dir.join("explicit"), "[evaluation]\nlives = 1\nenvironments = []\ncombine = \"min\"\n", "2");
+    let default = evolve(&dir.join("default"), "", "2");
+    assert_eq!(explicit, default, "one life, however it is combined, is the paper's single life");
+}
+
+#[test]
+fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
+    let dir = temp_dir("generalise-study");
+    let study = |test_environments: &str| {
+        format!(
+            "seed = 3\nreplications = 2\ntest_lives = 5\ntest_environments = {test_environments}\n\
+             report_generations = [0, 3]\n[settings]\nenvironment = \"env2\"\n\
+             ga = {{ population = 12, generations = 3, final_candidates = 3, final_test_lives = 2 }}\n\
+             [[experiments]]\nname = \"one\"\n[[experiments]]\nname = \"two\"\n\
+             settings = {{ evaluation = {{ lives = 2 }} }}\n"
+        )
+    };
+    std::fs::write(dir.join("study.toml"), study("[\"env3\", \"env4\"]")).unwrap();
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(dir.join("study.toml"))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .arg("--recordings")
+        .arg(dir.join("rec"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
+    let section = md.split("## Transfer to environments").nth(1).expect("a transfer section");
+    assert!(section.contains("| env3 | killed in env3 | env4 | killed in env4 |"), "{section}");
+    for name in ["one", "two"] {
+        let row =
+            section.lines().find(|l| l.starts_with(&format!("| {name} |"))).expect("a row per experiment");
+        // Two runs' bests, five lives each, in each unseen environment.
+        assert_eq!(row.matches(" of 10").count(), 2, "{row}");
+    }
+    let csv = std::fs::read_to_string(dir.join("out/report.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains(",test_mean_fitness,test_sd_fitness,"), "{csv}");
+
+    // An environment that is not there is refused before anything runs, naming where it was.
+    std::fs::write(dir.join("bad.toml"), study("[\"env9\"]")).unwrap();
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(dir.join("bad.toml"))
+        .arg("--out")
+        .arg(dir.join("bad-out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("test_environments[0]") && err.contains("bad.toml"), "{err}");
+    assert!(!dir.join("bad-out").exists(), "nothing written");
+}
