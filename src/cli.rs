@@ -217,6 +217,10 @@ pub struct TestArgs {
     /// Environments: env1, env2, env3 or files, comma-separated (default: each genome's own).
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub env: Option<Vec<String>>,
+    /// Each genome in every environment its settings train in (`environment` and
+    /// `evaluation.environments`), as its run evaluated it
+    #[arg(long, conflicts_with = "env")]
+    pub as_evaluated: bool,
     /// Lives per genome and environment (1 to 100000).
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000), allow_negative_numbers = true)]
     pub lives: u64,

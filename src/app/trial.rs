@@ -91,7 +91,11 @@ impl Config {
             );
         }
         let genomes = genomes(args)?;
-        let envs = args.env.as_ref().map_or(1, |e| e.len().max(1));
+        let envs = match (&args.env, args.as_evaluated) {
+            (Some(e), _) => e.len().max(1),
+            (None, true) => genomes.iter().map(|g| 1 + g.2.evaluation.environments.len()).max().unwrap_or(1),
+            (None, false) => 1,
+        };
         let lives = (args.lives as usize).saturating_mul(envs).saturating_mul(genomes.len());
         if lives > MAX_LIVES {
             return Err(field(
@@ -104,7 +108,8 @@ impl Config {
             )
             .into());
         }
-        let (candidates, environments) = placed(genomes, args.env.as_deref().filter(|e| !e.is_empty()))?;
+        let list = args.env.as_deref().filter(|e| !e.is_empty());
+        let (candidates, environments) = placed(genomes, list, args.as_evaluated)?;
         Ok(Config {
             candidates,
             environments,
@@ -154,24 +159,31 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
 /// The environments of a test, once each, by name (made unique), in the order they come.
 type Environments = Vec<(String, EnvironmentSpec)>;
 
-/// Each genome in each environment: the `--env` list, or (without one) each genome's own.
+/// Each genome in each environment: the `--env` list, or (without one) each genome's own, and
+/// with `as_evaluated` its settings' training environments too.
 fn placed(
     genomes: Vec<(String, Genome, Settings)>,
     list: Option<&[String]>,
+    as_evaluated: bool,
 ) -> Result<(Vec<Candidate>, Environments), InputError> {
     let mut environments: Environments = Vec::new();
     let mut candidates = Vec::new();
     for (label, genome, settings) in genomes {
         let mut sims = Vec::new();
-        let named: Vec<Option<&String>> = match list {
-            Some(names) => names.iter().map(Some).collect(),
+        let named: Vec<Option<EnvironmentSource>> = match list {
+            Some(names) => names.iter().map(|n| Some(EnvironmentSource::Named(n.clone()))).collect(),
+            None if as_evaluated => std::iter::once(None)
+                .chain(settings.evaluation.environments.iter().cloned().map(Some))
+                .collect(),
             None => vec![None],
         };
         for name in named {
             let mut settings = settings.clone();
-            if let Some(name) = name {
-                settings.environment = EnvironmentSource::Named(name.clone());
+            if let Some(source) = name {
+                settings.environment = source;
             }
+            // A test life is one life: the training environments matter only as places to test in.
+            settings.evaluation.environments.clear();
             let sim = Sim::from_settings(settings)?;
             let e = match environments.iter().position(|(_, spec)| *spec == sim.environment) {
                 Some(e) => e,

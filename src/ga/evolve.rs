@@ -228,11 +228,14 @@ pub struct FinalTest {
 
 /// `genome` (individual `index` of the last generation) over the run's `lives` final test lives,
 /// the same poses for every candidate: what picks the final best, and what a report checks it by.
+/// With training environments (`evaluation.environments`) the lives take them in turn.
 pub fn final_test(sim: &Sim, genome: &Genome, index: usize, lives: usize) -> FinalTest {
     let seed = sim.settings.seed;
     let (mut sum, mut kills, mut collisions) = (0.0, 0, 0);
+    let environments = 1 + sim.training.len();
     for life in 0..lives {
-        let o = evaluate(sim, genome, &mut test_rng(seed, life), index).outcome;
+        let in_env = sim.training_sim(life % environments).unwrap_or(sim);
+        let o = evaluate(in_env, genome, &mut test_rng(seed, life), index).outcome;
         sum += o.fitness;
         kills += usize::from(o.kill.is_some());
         collisions += o.collisions;

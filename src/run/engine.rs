@@ -15,7 +15,7 @@ use crate::brain::Genome;
 use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
 use crate::log::{LogMsg, Logger};
-use crate::scene::{Replay, TRAIL_STEPS};
+use crate::scene::{Replay, TRAIL_STEPS, paths};
 use crate::sim::{Pose, Sim};
 
 /// Set by Ctrl-C: the run stops after the generation under way and saves what it has.
@@ -203,6 +203,7 @@ fn close_recording(
     let logger = plan.logger;
     if logger.is_enabled() {
         logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, last, ""))));
+        send_other_lives(logger, sim, &champion.individual, last, "");
     }
     logger.send(LogMsg::Event { generation: Some(last), text: summary.to_string() });
     if !completed {
@@ -401,6 +402,42 @@ pub fn replay(
         trail_steps: TRAIL_STEPS,
         path_apart: false,
     }
+}
+
+/// The other lives of `e`'s evaluation in `generation` beside its first ("after"): each in its
+/// training environment's world (sent first), under [`paths::evaluation_life`]; and an event with
+/// every life's fitness beside the combined one. Nothing for the paper's single life.
+pub fn send_other_lives(logger: &Logger, sim: &Sim, e: &Evaluated, generation: usize, title_prefix: &str) {
+    let ev = &sim.settings.evaluation;
+    let n = ev.lives_per_individual();
+    if n < 2 || !logger.is_enabled() {
+        return;
+    }
+    for (k, other) in sim.training.iter().enumerate() {
+        logger.send(LogMsg::World {
+            prefix: paths::training_world(k + 1),
+            environment: other.environment.clone(),
+            robot: sim.settings.robot.clone(),
+        });
+    }
+    for k in 1..n {
+        let (env, life) = (k / ev.lives, k % ev.lives);
+        let in_env = sim.training_sim(env).map_or("?", |s| s.environment.name.as_str());
+        let title = format!("{title_prefix}best after evolution, life {k} in {in_env}");
+        let mut r = replay_evaluated_life(sim, e, generation, (env, life), &paths::evaluation_life(k), title);
+        r.world = if env == 0 { String::new() } else { paths::training_world(env) };
+        logger.send(LogMsg::Replay(Box::new(r)));
+    }
+    let lives = ga::evaluation_lives(sim, &e.genome, generation, e.index);
+    let fitness: Vec<f64> = lives.iter().map(|l| l.outcome.fitness).collect();
+    let each: Vec<String> = fitness.iter().map(|f| format!("{f:.3}")).collect();
+    let text = format!(
+        "{title_prefix}the final best was evaluated over {n} lives: {}; combined ({}): {:.4}",
+        each.join(", "),
+        format!("{:?}", ev.combine).to_lowercase(),
+        ev.combined(&fitness)
+    );
+    logger.send(LogMsg::Event { generation: Some(generation), text });
 }
 
 /// The replay of an individual's own (first) life in `generation`, exactly as it was evaluated.

@@ -10,7 +10,7 @@ mod lock;
 #[cfg(feature = "viewer")]
 pub use engine::{
     INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label, replay,
-    replay_after, replay_before, replay_evaluated, run_one,
+    replay_after, replay_before, replay_evaluated, replay_evaluated_life, run_one, send_other_lives,
 };
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,

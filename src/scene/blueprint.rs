@@ -74,6 +74,26 @@ fn genome_tab(prefix: &str) -> ContainerLike {
     Horizontal::new([heatmaps.into(), series.into()]).with_name("genome").into()
 }
 
+/// The final best's other lives when it was evaluated over several (`[evaluation]`): each one's
+/// number, its world's prefix and its tab's title.
+fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
+    let name = |source: &crate::spec::EnvironmentSource| match source {
+        crate::spec::EnvironmentSource::Named(n) => n.clone(),
+        crate::spec::EnvironmentSource::Inline(spec) => spec.name.clone(),
+    };
+    let e = &settings.evaluation;
+    (1..e.lives_per_individual())
+        .map(|k| {
+            let env = k / e.lives;
+            let (world, env_name) = match env.checked_sub(1).and_then(|i| e.environments.get(i)) {
+                Some(source) => (paths::training_world(env), name(source)),
+                None => (String::new(), name(&settings.environment)),
+            };
+            (k, world, format!("(c) life {k} ({env_name})"))
+        })
+        .collect()
+}
+
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
 /// below, the step-by-step fitness, the controller, the sensor readings and the event log. `extra`
 /// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
@@ -96,6 +116,9 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
     }
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
+    for (k, world, title) in evaluation_lives(settings) {
+        after_tabs.push(world_view(&world, &paths::evaluation_life(k), &title).into());
+    }
     for (label, title) in extra {
         after_tabs.push(world_view("", label, title).into());
     }

@@ -48,6 +48,16 @@ pub fn bars_of(label: &str, part: &str) -> String {
     format!("bars/{label}/{part}")
 }
 
+/// The label of life `k` (from 1) of the final best's evaluation, beside its first (`after`).
+pub fn evaluation_life(k: usize) -> String {
+    format!("after_life_{k:02}")
+}
+
+/// The prefix of training environment `env`'s world (from 1; environment 0 is the recording's own).
+pub fn training_world(env: usize) -> String {
+    format!("training_{env}")
+}
+
 /// The entity path of a life's `part` (one of [`life`]) under its `label`.
 pub fn of(label: &str, part: &str) -> String {
     format!("{label}/{part}")

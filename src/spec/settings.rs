@@ -841,6 +841,17 @@ impl Settings {
                     }
                 };
                 self.check_environment(&spec, &within)?;
+                if self.is_modular() && (spec.lamp.is_none() || spec.charging_area.is_none()) {
+                    return Err(InputError::Field {
+                        file: origin.into(),
+                        field: format!("evaluation.environments[{i}]"),
+                        expected: format!(
+                            "environments with a [lamp] and a [charging_area] for the modular mode (env1 has both), \
+                             not `{}`",
+                            spec.name
+                        ),
+                    });
+                }
                 Ok(spec)
             })
             .collect()
@@ -1240,6 +1251,11 @@ mod tests {
             ("[ga]\npopulation = 0", "ga.population"),
             ("[evaluation]\nlives = 0", "evaluation.lives"),
             ("[evaluation]\nquantile = 1.5", "evaluation.quantile"),
+            ("[evaluation]\nenvironments = [\"env9\"]", "evaluation.environments[0]"),
+            (
+                "environment = \"env1\"\nmode = \"modular\"\n[evaluation]\nenvironments = [\"env1\", \"env2\"]",
+                "evaluation.environments[1]",
+            ),
             ("[ga]\ntruncation = 1.5", "ga.truncation"),
             ("[ga]\nmutation_probability = -0.1", "ga.mutation_probability"),
             ("[sensors]\nused = [0, 9]", "sensors.used"),

@@ -66,6 +66,21 @@ fn n_lives_in_several_environments_score_their_combination_whatever_the_threads(
     let least = worst.iter().copied().fold(f64::INFINITY, f64::min);
     assert_eq!(fitness_of(&min, "4", "0"), least, "the best's fitness is its worst life's");
 
+    // `test --as-evaluated` tests the run's best where its run trained: env2 and env3.
+    let o = neurogen()
+        .args(["test", "--run"])
+        .arg(dir.join("two/run"))
+        .args(["--as-evaluated", "--lives", "3", "--out"])
+        .arg(dir.join("tested"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("tested/test.csv")).unwrap();
+    for env in ["env2", "env3"] {
+        assert!(csv.lines().any(|l| l.contains(&format!(",{env},"))), "{env} in {csv}");
+    }
+    assert_eq!(csv.lines().count(), 3, "a header and two environments: {csv}");
+
     // A life the evaluation does not have is refused, naming the flag and the range.
     let o =
         neurogen().args(["replay", "--run"]).arg(dir.join("two/run")).args(["--life", "4"]).output().unwrap();
@@ -131,4 +146,39 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("test_environments[0]") && err.contains("bad.toml"), "{err}");
     assert!(!dir.join("bad-out").exists(), "nothing written");
+}
+
+#[test]
+fn the_recording_shows_every_life_of_the_final_best() {
+    let dir = temp_dir("generalise-recording");
+    std::fs::write(dir.join("e.toml"), "[evaluation]\nlives = 2\nenvironments = [\"env3\"]\n").unwrap();
+    let rrd_path = dir.join("run.rrd");
+    let o = neurogen()
+        .args(["evolve", "--env", "env2", "--generations", "3", "--population", "12", "--config"])
+        .arg(dir.join("e.toml"))
+        .arg("--out")
+        .arg(dir.join("run"))
+        .arg("--save")
+        .arg(&rrd_path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rrd = Rrd::read(&rrd_path);
+    let paths = rrd.entity_paths();
+    // The first life is "after"; the other three beside it, the last two in env3's own world.
+    for k in 1..4 {
+        assert!(paths.contains(&format!("/after_life_{k:02}/robot")), "life {k}");
+    }
+    assert!(!paths.contains("/after_life_04/robot"), "four lives, no more");
+    assert!(paths.iter().any(|p| p.starts_with("/training_1/world")), "env3's world");
+    let events = rrd.texts("/events", "generation");
+    let combined =
+        events.iter().find(|(_, t)| t.contains("evaluated over 4 lives")).expect("the lives' event");
+    // "...: a, b, c, d; combined (mean): x": the combined fitness is the mean of the lives beside it.
+    let (lives, mean) =
+        combined.1.split_once(" lives: ").unwrap().1.split_once("; combined (mean): ").unwrap();
+    let lives: Vec<f64> = lives.split(", ").map(|v| v.parse().unwrap()).collect();
+    assert_eq!(lives.len(), 4);
+    let mean: f64 = mean.trim().parse().unwrap();
+    assert!((lives.iter().sum::<f64>() / 4.0 - mean).abs() < 1e-3, "{}", combined.1);
 }

@@ -80,9 +80,19 @@ pub fn close(
         logger.send(LogMsg::MeanCurve { generation: g, best, mean });
     }
     if let Some(best) = best {
-        let (before, after) = replays(best, &format!("run {}: ", report.best_run));
+        let prefix = format!("run {}: ", report.best_run);
+        let (before, after) = replays(best, &prefix);
         for r in [before, after].into_iter().flatten() {
             logger.send(LogMsg::Replay(Box::new(r)));
+        }
+        if let (Some(genome), Some(c)) = (&best.champion, &best.record.champion) {
+            let e = Evaluated {
+                genome: genome.clone(),
+                start: neurogen::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
+                outcome: LifeOutcome::default(),
+                index: c.index,
+            };
+            run::send_other_lives(&logger, &best.sim, &e, c.generation, &prefix);
         }
     }
     logger.send(LogMsg::Event { generation: Some(generations), text: tested_text(report) });
