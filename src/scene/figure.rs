@@ -48,8 +48,8 @@ pub fn log_mean_curve_styles(rec: &RecordingStream, entity: &str) -> rerun::Reco
 pub struct FitnessFigure {
     /// Per run (None: the only run): its curves.
     series: Vec<(Option<String>, Vec<CurvePoint>)>,
-    /// The last generation the logged frame's axis ends at.
-    framed: Option<usize>,
+    /// The last generation the logged frame's axis ends at, and the runs its title counts.
+    framed: Option<(usize, usize)>,
 }
 
 /// A generation's best and mean fitness: `(generation, best, mean)`.
@@ -71,6 +71,30 @@ fn figure_x(g: usize, max_gen: usize) -> f32 {
 /// Where fitness `f` is on the figure (y-down: 1 at the top).
 fn figure_y(f: f64) -> f32 {
     (1.0 - f as f32) * FIG_H
+}
+
+/// Generations between two ticks of an axis that ends at `max_gen`: the smallest round step (1,
+/// 2, 5, 10, 20, 25, 50, 100, 200, 250, ...) that gives at most four intervals.
+fn generation_tick_step(max_gen: usize) -> usize {
+    let wanted = max_gen.div_ceil(4).max(1);
+    let mut decade = 1usize;
+    loop {
+        let steps = [decade, 2 * decade, if decade >= 10 { 5 * decade / 2 } else { 2 * decade }, 5 * decade];
+        if let Some(step) = steps.into_iter().find(|s| *s >= wanted) {
+            return step;
+        }
+        decade = decade.saturating_mul(10);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn generation_ticks_are_round() {
+        for (max_gen, step) in [(1, 1), (4, 1), (20, 5), (30, 10), (100, 25), (50, 20), (1000, 250), (7, 2)] {
+            assert_eq!(super::generation_tick_step(max_gen), step, "{max_gen} generations");
+        }
+    }
 }
 
 impl FitnessFigure {
@@ -112,11 +136,8 @@ impl FitnessFigure {
             let best: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.1)]).collect();
             let mean: Vec<[f32; 2]> = points.iter().map(|p| [x(p.0), y(p.2)]).collect();
             let strips = LineStrips2D::new([best, mean]).with_colors([dim(BEST_COLOR), dim(MEAN_COLOR)]);
-            let strips = if many {
-                strips.with_radii([1.0, 1.0])
-            } else {
-                strips.with_radii([2.5, 2.5]).with_labels(["best", "average"])
-            };
+            // The title names the colours: labels on the curves would lie on the data.
+            let strips = if many { strips.with_radii([1.0, 1.0]) } else { strips.with_radii([2.5, 2.5]) };
             rec.log_static(entity, &strips)?;
         }
         if many {
@@ -134,14 +155,10 @@ impl FitnessFigure {
                 format!("{FIGURE}/mean_of_runs"),
                 &LineStrips2D::new([mean_of(|p| p.1), mean_of(|p| p.2)])
                     .with_colors([BEST_COLOR, MEAN_COLOR])
-                    .with_radii([3.0, 3.0])
-                    .with_labels(
-                        ["best", "average"]
-                            .map(|what| format!("{what} (mean of {} runs)", self.series.len())),
-                    ),
+                    .with_radii([3.0, 3.0]),
             )?;
         }
-        if self.framed != Some(max_gen) {
+        if self.framed != Some((max_gen, self.series.len())) {
             self.log_frame(rec, max_gen)?;
         }
         Ok(())
@@ -162,13 +179,16 @@ impl FitnessFigure {
             ticks.push([-45.0, y(f) - TICK_LABEL_LIFT]);
             labels.push(format!("{f:.2}"));
         }
-        for k in 0..=4 {
-            let g = (max_gen as f32 * k as f32 / 4.0).round() as usize;
+        let step = generation_tick_step(max_gen);
+        for g in (0..=max_gen).step_by(step) {
             ticks.push([x(g), FIG_H + 30.0]);
             labels.push(format!("gen {g}"));
         }
-        ticks.push([FIG_W / 2.0, -75.0]);
-        labels.push("fitness: best (red) and average (blue) per generation".to_string());
+        ticks.push([FIG_W / 2.0, -105.0]);
+        labels.push(match self.series.len() {
+            0 | 1 => "fitness: best (red) and average (blue) per generation".to_string(),
+            n => format!("fitness: best (red) and average (blue) per generation; bold: the mean of {n} runs"),
+        });
         rec.log_static(
             format!("{FIGURE}/frame"),
             &[
@@ -178,7 +198,7 @@ impl FitnessFigure {
                 &Points2D::new(ticks).with_radii([0.5]).with_colors([WALL_COLOR]).with_labels(labels),
             ],
         )?;
-        self.framed = Some(max_gen);
+        self.framed = Some((max_gen, self.series.len()));
         Ok(())
     }
 }
