@@ -66,6 +66,9 @@ impl One {
             }
             (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
         };
+        if let (Some((row, dir)), Some(_)) = (&own, args.life) {
+            check_evaluation(dir, &settings, row)?;
+        }
         let (env, life) = evaluation_life(&mut settings, args)?;
         let changed = args.env.is_some() || args.pose.is_some() || args.seed.is_some();
         if let Some(env) = &args.env {
@@ -317,6 +320,26 @@ fn reached(
 /// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
 /// or the genome file's name; then, unless it is the individual's own life, the environment and
 /// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
+/// A run's individual, evaluated again under the run's settings, scores what population.csv
+/// says it did: its lives are then the ones the run lived (`--life` trusts them).
+fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow) -> anyhow::Result<()> {
+    let sim = Sim::from_settings(settings.clone())?;
+    let again = neurogen::ga::evaluate_individual(&sim, &row.genome, row.generation, row.index);
+    if again.outcome.fitness.to_bits() != row.fitness.to_bits() {
+        let expected = format!(
+            "a run whose settings.toml gives the fitness its population.csv recorded: generation {} rank {} \
+             scores {} under {}, not {} (were its settings edited?)",
+            row.generation,
+            row.rank,
+            again.outcome.fitness,
+            dir.join("settings.toml").display(),
+            row.fitness
+        );
+        return Err(field("--run", &expected).into());
+    }
+    Ok(())
+}
+
 /// `--life K` of a run's individual: its training environment and its life there, the settings
 /// turned to that environment; `(0, 0)`, the first life, without the flag.
 fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize, usize), InputError> {

@@ -186,6 +186,34 @@ impl Study {
     /// Every run's settings (a seeded one's without its seed, which comes later); every unit's
     /// simulator built (environment, tables, seed genome); a seed's source of the same controller;
     /// the report's generations within each unit's.
+    /// Each test environment suits the unit's settings (a lamp and a charger for the modular mode,
+    /// a free start pose) and is one the unit does not train in: the report's transfer table is of
+    /// unseen environments.
+    fn check_test_environments(&self, unit: &Unit, settings: &Settings) -> Result<(), InputError> {
+        let mut trained = vec![settings.environment_spec()?];
+        trained.extend(settings.training_environments(&self.origin)?);
+        for (k, env) in self.file.test_environments.iter().enumerate() {
+            let place = format!("test_environments[{k}]");
+            let mut s = settings.clone();
+            s.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
+            s.evaluation.environments.clear();
+            let sim = neurogen::sim::Sim::from_settings(s)
+                .map_err(|e| e.within(format!("{}: {place}, for experiment `{}`", self.origin, unit.name)))?;
+            if trained.contains(&sim.environment) {
+                return Err(field(
+                    &self.origin,
+                    &place,
+                    &format!(
+                        "an environment no experiment trains in (the report's transfer table is of unseen ones), not \
+                         `{env}`: experiment `{}` trains there",
+                        unit.name
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn check_runs(&self) -> Result<(), InputError> {
         for run in &self.runs {
             let unit = &self.units[run.unit];
@@ -194,6 +222,7 @@ impl Study {
                 continue;
             }
             neurogen::sim::Sim::from_settings(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
+            self.check_test_environments(unit, &settings)?;
             if let Some(from) = unit.seed_from {
                 let source = self.settings(&self.runs[from * self.file.replications], None)?;
                 if !source.controller.same_structure(&settings.controller) {
@@ -246,9 +275,18 @@ impl Study {
                 &format!("a number of lives 1..{max_lives}, not {}", r.test_lives),
             ));
         }
+        let mut tested: Vec<neurogen::spec::EnvironmentSpec> = Vec::new();
         for (i, env) in r.test_environments.iter().enumerate() {
-            neurogen::spec::EnvironmentSpec::load(env)
+            let spec = neurogen::spec::EnvironmentSpec::load(env)
                 .map_err(|e| e.within(format!("{origin}: test_environments[{i}]")))?;
+            if let Some(j) = tested.iter().position(|t| *t == spec) {
+                return Err(field(
+                    origin,
+                    &format!("test_environments[{i}]"),
+                    &format!("each environment once, not `{env}` again (it is test_environments[{j}])"),
+                ));
+            }
+            tested.push(spec);
         }
         if r.report_generations.is_empty() || r.report_generations.windows(2).any(|w| w[0] >= w[1]) {
             return Err(field(

@@ -81,6 +81,21 @@ fn n_lives_in_several_environments_score_their_combination_whatever_the_threads(
     }
     assert_eq!(csv.lines().count(), 3, "a header and two environments: {csv}");
 
+    // A run whose settings.toml was edited no longer lives the lives population.csv scored:
+    // `--life` refuses it rather than relive lives the run never lived.
+    let edited = dir.join("edited");
+    std::fs::create_dir_all(&edited).unwrap();
+    for f in ["settings.toml", "population.csv", "stats.csv", "best.json", "run.json"] {
+        if dir.join("two/run").join(f).exists() {
+            std::fs::copy(dir.join("two/run").join(f), edited.join(f)).unwrap();
+        }
+    }
+    let settings = std::fs::read_to_string(edited.join("settings.toml")).unwrap();
+    std::fs::write(edited.join("settings.toml"), settings.replace("lives = 2", "lives = 3")).unwrap();
+    let o = neurogen().args(["replay", "--run"]).arg(&edited).args(["--life", "5"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("were its settings edited?"));
+
     // A life the evaluation does not have is refused, naming the flag and the range.
     let o =
         neurogen().args(["replay", "--run"]).arg(dir.join("two/run")).args(["--life", "4"]).output().unwrap();
@@ -133,8 +148,30 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
     let csv = std::fs::read_to_string(dir.join("out/report.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains(",test_mean_fitness,test_sd_fitness,"), "{csv}");
 
-    // An environment that is not there is refused before anything runs, naming where it was.
-    std::fs::write(dir.join("bad.toml"), study("[\"env9\"]")).unwrap();
+    // Refused before anything runs, naming where: an environment that is not there, one an
+    // experiment trains in (the table is of unseen ones), one named twice, one the modular mode
+    // cannot live in.
+    for (environments, why) in [
+        ("[\"env9\"]", "test_environments[0]"),
+        ("[\"env2\"]", "experiment `one` trains there"),
+        ("[\"env3\", \"env3\"]", "test_environments[1]"),
+    ] {
+        std::fs::write(dir.join("bad.toml"), study(environments)).unwrap();
+        let o = neurogen()
+            .args(["reproduce", "--config"])
+            .arg(dir.join("bad.toml"))
+            .arg("--out")
+            .arg(dir.join("bad-out"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why) && err.contains("bad.toml"), "{environments}: {err}");
+        assert!(!dir.join("bad-out").exists(), "{environments}: nothing written");
+    }
+    let modular =
+        study("[\"env3\"]").replace("environment = \"env2\"", "environment = \"env1\"\nmode = \"modular\"");
+    std::fs::write(dir.join("bad.toml"), modular).unwrap();
     let o = neurogen()
         .args(["reproduce", "--config"])
         .arg(dir.join("bad.toml"))
@@ -144,8 +181,8 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("test_environments[0]") && err.contains("bad.toml"), "{err}");
-    assert!(!dir.join("bad-out").exists(), "nothing written");
+    assert!(err.contains("test_environments[0]") && err.contains("lamp"), "{err}");
+    assert!(!dir.join("bad-out").exists(), "modular: nothing written");
 }
 
 #[test]
