@@ -145,9 +145,18 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
         let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
         add(label, genome, settings);
     }
+    // A run is labelled by its folder, and by its parent's too when another run's folder has the
+    // same name (a study's `five-lives/run_4` beside `one-life/run_4`).
+    let name_of = |dir: &Path| dir.file_name().map_or("run".into(), |s| s.to_string_lossy().into_owned());
     for dir in &args.runs {
         let (settings, genome) = run_best(dir)?;
-        let label = dir.file_name().map_or("run".into(), |s| s.to_string_lossy().into_owned());
+        let name = name_of(dir);
+        let shared = args.runs.iter().filter(|d| name_of(d) == name).count() > 1;
+        let parent = std::fs::canonicalize(dir).ok().and_then(|d| d.parent().map(name_of));
+        let label = match parent {
+            Some(parent) if shared => format!("{parent}-{name}"),
+            _ => name,
+        };
         add(label, genome, settings);
     }
     if out.is_empty() {

@@ -147,6 +147,19 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
     }
     let csv = std::fs::read_to_string(dir.join("out/report.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains(",test_mean_fitness,test_sd_fitness,"), "{csv}");
+    // Two experiments' run_1 side by side in `test`: each labelled by its experiment too.
+    let o = neurogen()
+        .args(["test", "--run"])
+        .arg(dir.join("out/one/run_1"))
+        .arg("--run")
+        .arg(dir.join("out/two/run_1"))
+        .args(["--env", "env3", "--lives", "2", "--out"])
+        .arg(dir.join("side"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let side = std::fs::read_to_string(dir.join("side/test.csv")).unwrap();
+    assert!(side.contains("\none-run_1,") && side.contains("\ntwo-run_1,"), "{side}");
 
     // Refused before anything runs, naming where: an environment that is not there, one an
     // experiment trains in (the table is of unseen ones), one named twice, one the modular mode
