@@ -164,12 +164,15 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
     // Refused before anything runs, naming where: an environment that is not there, one an
     // experiment trains in (the table is of unseen ones), one named twice, one the modular mode
     // cannot live in.
-    for (environments, why) in [
-        ("[\"env9\"]", "test_environments[0]"),
-        ("[\"env2\"]", "experiment `one` trains there"),
-        ("[\"env3\", \"env3\"]", "test_environments[1]"),
+    let modular =
+        study("[\"env3\"]").replace("environment = \"env2\"", "environment = \"env1\"\nmode = \"modular\"");
+    for (file, why) in [
+        (study("[\"env9\"]"), "test_environments[0]"),
+        (study("[\"env2\"]"), "experiment `one` trains there"),
+        (study("[\"env3\", \"env3\"]"), "test_environments[1]"),
+        (modular, "a [lamp]"),
     ] {
-        std::fs::write(dir.join("bad.toml"), study(environments)).unwrap();
+        std::fs::write(dir.join("bad.toml"), &file).unwrap();
         let o = neurogen()
             .args(["reproduce", "--config"])
             .arg(dir.join("bad.toml"))
@@ -179,23 +182,9 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
             .unwrap();
         assert_eq!(o.status.code(), Some(2));
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(err.contains(why) && err.contains("bad.toml"), "{environments}: {err}");
-        assert!(!dir.join("bad-out").exists(), "{environments}: nothing written");
+        assert!(err.contains(why) && err.contains("bad.toml"), "{why}: {err}");
+        assert!(!dir.join("bad-out").exists(), "{why}: nothing written");
     }
-    let modular =
-        study("[\"env3\"]").replace("environment = \"env2\"", "environment = \"env1\"\nmode = \"modular\"");
-    std::fs::write(dir.join("bad.toml"), modular).unwrap();
-    let o = neurogen()
-        .args(["reproduce", "--config"])
-        .arg(dir.join("bad.toml"))
-        .arg("--out")
-        .arg(dir.join("bad-out"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("test_environments[0]") && err.contains("lamp"), "{err}");
-    assert!(!dir.join("bad-out").exists(), "modular: nothing written");
 }
 
 #[test]
