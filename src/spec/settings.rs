@@ -34,13 +34,33 @@ pub enum DistanceLookup {
 
 /// Where the environment comes from: a built-in name or path, or the whole file inline (what a
 /// resolved settings file holds, so that it reruns the same experiment).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum EnvironmentSource {
     /// A built-in environment's name (`env2`) or an environment file's path.
     Named(String),
     /// The environment itself, as a run's resolved `settings.toml` holds it.
     Inline(EnvironmentSpec),
+}
+
+/// A string is a name or a path, a table the environment itself: read by hand, so that a table's
+/// mistake (a misspelt key) is reported as itself, not as "no variant matched".
+impl<'de> Deserialize<'de> for EnvironmentSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match toml::Value::deserialize(d)? {
+            toml::Value::String(name) => Ok(EnvironmentSource::Named(name)),
+            table @ toml::Value::Table(_) => EnvironmentSpec::deserialize(table)
+                .map(EnvironmentSource::Inline)
+                .map_err(|e| D::Error::custom(format!("an environment table: {}", e.message()))),
+            other => Err(D::Error::custom(format!(
+                "an environment: a built-in name (env1, env2, env3, env4), a file's path, or an environment \
+                 table, not {} {}",
+                if other.type_str().starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" },
+                other.type_str()
+            ))),
+        }
+    }
 }
 
 /// Where the sensor tables come from. In a settings file: `"builtin"` or a folder's path.
@@ -1252,6 +1272,8 @@ mod tests {
             ("[evaluation]\nlives = 0", "evaluation.lives"),
             ("[evaluation]\nquantile = 1.5", "evaluation.quantile"),
             ("[evaluation]\nenvironments = [\"env9\"]", "evaluation.environments[0]"),
+            ("[evaluation]\nenvironments = [1]", "not an integer"),
+            ("[evaluation]\nenvironments = [{ name = \"e\", heigth_mm = 5 }]", "unknown field `heigth_mm`"),
             (
                 "environment = \"env1\"\nmode = \"modular\"\n[evaluation]\nenvironments = [\"env1\", \"env2\"]",
                 "evaluation.environments[1]",

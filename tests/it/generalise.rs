@@ -146,7 +146,14 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
         assert_eq!(row.matches(" of 10").count(), 2, "{row}");
     }
     let csv = std::fs::read_to_string(dir.join("out/report.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().contains(",test_mean_fitness,test_sd_fitness,"), "{csv}");
+    let header = csv.lines().next().unwrap();
+    assert!(header.contains(",test_mean_fitness,test_sd_fitness,"), "{csv}");
+    assert!(header.ends_with(",env4_lives,env4_killed,wall_secs"), "the transfer's numbers too: {header}");
+    let columns = header.split(',').count();
+    assert!(
+        csv.lines().skip(1).all(|l| l.split(',').count() == columns),
+        "every row has every column: {csv}"
+    );
     // Two experiments' run_1 side by side in `test`: each labelled by its experiment too.
     let o = neurogen()
         .args(["test", "--run"])

@@ -242,16 +242,26 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
         let _ = write!(s, ",best_mean_g{g},best_sd_g{g},average_mean_g{g},average_sd_g{g}");
     }
     s.push_str(
-        ",best_run,test_lives,test_mean_fitness,test_sd_fitness,test_kills,test_collisions,test_recharges,wall_secs\n",
+        ",best_run,test_lives,test_mean_fitness,test_sd_fitness,test_kills,test_collisions,test_recharges",
     );
+    // The transfer table's numbers, environment by environment; the wall time stays last.
+    let unseen: Vec<String> = reports
+        .iter()
+        .find(|r| !r.transfer.is_empty())
+        .map(|r| r.transfer.iter().map(|t| t.environment.clone()).collect())
+        .unwrap_or_default();
+    for env in &unseen {
+        let _ = write!(s, ",{env}_mean_of_runs,{env}_sd_over_runs,{env}_lives,{env}_killed");
+    }
+    s.push_str(",wall_secs\n");
     for r in reports {
         let _ = write!(s, "{},{}", r.name, r.runs);
         for a in &r.at {
             let _ = write!(s, ",{},{},{},{}", a.1, a.2, a.3, a.4);
         }
-        let _ = writeln!(
+        let _ = write!(
             s,
-            ",{},{},{},{},{},{},{},{:.3}",
+            ",{},{},{},{},{},{},{}",
             r.best_run,
             r.test_lives,
             r.test_mean_fitness,
@@ -259,8 +269,11 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
             r.test_kills,
             r.test_collisions,
             r.test_recharges,
-            r.wall_secs
         );
+        for t in &r.transfer {
+            let _ = write!(s, ",{},{},{},{}", t.mean, t.sd, t.lives * t.runs, t.killed());
+        }
+        let _ = writeln!(s, ",{:.3}", r.wall_secs);
     }
     s
 }
