@@ -276,15 +276,24 @@ fn reproduction_cost() -> anyhow::Result<()> {
 fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let dir = std::env::temp_dir().join(format!("neurogen-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
+    let timed = timed_recordings(args, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    timed
+}
+
+/// The pairs of `recording_cost`, their runs under `dir`.
+fn timed_recordings(args: &BenchArgs, dir: &std::path::Path) -> anyhow::Result<()> {
     let rrd = dir.join("bench.rrd");
     for (generations, pairs) in [("100", 10 * (args.repeats as usize)), ("1000", 6 * (args.repeats as usize))]
     {
         let length: [&std::ffi::OsStr; 2] = ["--generations".as_ref(), generations.as_ref()];
+        // A folder per length: a run folder refuses a run of other settings.
+        let out = dir.join(format!("run-{generations}"));
         let mut times = Pairs::default();
         for _ in 0..pairs {
             times.time(
-                || timed_evolve(&dir, &[&length[..], &["--no-recording".as_ref()]].concat()),
-                || timed_evolve(&dir, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat()),
+                || timed_evolve(&out, &[&length[..], &["--no-recording".as_ref()]].concat()),
+                || timed_evolve(&out, &[&length[..], &["--save".as_ref(), rrd.as_os_str()]].concat()),
             )?;
         }
         let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
@@ -294,23 +303,26 @@ fn recording_cost(args: &BenchArgs) -> anyhow::Result<()> {
             size as f64 / 1e6
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(())
 }
 
-/// The wall time of a whole `neurogen evolve` (Table 1, env2) of this same binary with `extra`
+/// The wall time of a whole `neurogen evolve` (Table 1, env2, into `out`) of this same binary with `extra`
 /// arguments.
-fn timed_evolve(dir: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<f64> {
+fn timed_evolve(out: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Result<f64> {
     let started = Instant::now();
-    let out = std::process::Command::new(std::env::current_exe()?)
+    let run = std::process::Command::new(std::env::current_exe()?)
         .args(["evolve", "--env", "env2", "--out"])
-        .arg(dir.join("run"))
+        .arg(out)
         .args(extra)
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()?;
+        .stderr(std::process::Stdio::piped())
+        .output()?;
     let wall = started.elapsed().as_secs_f64();
-    anyhow::ensure!(out.success(), "neurogen evolve failed in the benchmark");
+    anyhow::ensure!(
+        run.status.success(),
+        "neurogen evolve failed in the benchmark: {}",
+        String::from_utf8_lossy(&run.stderr).trim()
+    );
     Ok(wall)
 }
 

@@ -31,6 +31,22 @@ pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
     Some([first, at(0.25), at(0.5), at(0.75), last])
 }
 
+/// A fitness axis over `values`: from a round 0.05 below the lowest to one above the highest,
+/// within 0..1, and at least 0.2 wide, so that close boxes do not shrink to slivers.
+pub fn axis_range(values: &[f64]) -> std::ops::Range<f64> {
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    if lo > hi {
+        return 0.0..1.0;
+    }
+    let mut lo = ((lo - 0.02) * 20.0).floor().max(0.0) / 20.0;
+    let hi = (((hi + 0.02) * 20.0).ceil() / 20.0).min(1.0);
+    if hi - lo < 0.2 {
+        lo = (hi - 0.2).max(0.0);
+    }
+    lo..hi.max(lo + 0.2)
+}
+
 const ROW_PX: u32 = 44;
 const NAMES_PX: u32 = 230;
 
@@ -51,7 +67,7 @@ fn draw_all<DB: DrawingBackend>(
     rows: &[Compared],
 ) -> anyhow::Result<()> {
     root.fill(&WHITE).map_err(draw_err)?;
-    let title = format!("Final fitness of every experiment over its runs ({generation})");
+    let title = format!("Final fitness of every experiment over its runs, as it scores them ({generation})");
     let root = root.titled(&title, (FONT, 22)).map_err(draw_err)?;
     let (plots, note) = root.split_vertically(root.dim_in_pixel().1 - 34);
     note.draw(&Text::new(
@@ -76,11 +92,15 @@ fn panel<DB: DrawingBackend>(
     names: bool,
 ) -> anyhow::Result<()> {
     let n = rows.len().max(1) as f64;
+    let values: Vec<f64> =
+        rows.iter().flat_map(|r| r.runs.iter().map(|v| if pick == 0 { v.0 } else { v.1 })).collect();
+    let x_axis = axis_range(&values);
     let mut chart = ChartBuilder::on(area)
         .margin(12)
+        .margin_right(24)
         .x_label_area_size(44)
         .y_label_area_size(if names { NAMES_PX - 12 } else { 0 })
-        .build_cartesian_2d(0.0f64..1.0, n..0.0f64)
+        .build_cartesian_2d(x_axis.clone(), n..0.0f64)
         .map_err(draw_err)?;
     chart
         .configure_mesh()
@@ -97,7 +117,7 @@ fn panel<DB: DrawingBackend>(
         let values: Vec<f64> = row.runs.iter().map(|r| if pick == 0 { r.0 } else { r.1 }).collect();
         if names {
             // The chart's coordinates are the backend's; the area's own start off them.
-            let ((px, py), (bx, by)) = (chart.backend_coord(&(0.0, y)), area.get_base_pixel());
+            let ((px, py), (bx, by)) = (chart.backend_coord(&(x_axis.start, y)), area.get_base_pixel());
             let style = TextStyle::from((FONT, 15).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
             area.draw(&Text::new(row.name.clone(), (px - bx - 10, py - by), style)).map_err(draw_err)?;
         }
@@ -141,5 +161,15 @@ mod tests {
         }
         assert_eq!(five_numbers(&[0.5]), Some([0.5; 5]));
         assert_eq!(five_numbers(&[]), None);
+    }
+
+    #[test]
+    fn the_axis_fits_the_values_in_round_steps() {
+        let r = axis_range(&[0.91, 0.94, 0.88]);
+        assert!((r.start - 0.80).abs() < 1e-9 && (r.end - 1.0).abs() < 1e-9, "{r:?}");
+        let r = axis_range(&[0.3, 0.62]);
+        assert!((r.start - 0.25).abs() < 1e-9 && (r.end - 0.65).abs() < 1e-9, "{r:?}");
+        assert_eq!(axis_range(&[]), 0.0..1.0);
+        assert!(axis_range(&[0.0]).start == 0.0);
     }
 }

@@ -138,7 +138,11 @@ fn a_study_tests_every_runs_best_in_environments_it_never_trained_in() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
     let section = md.split("## Transfer to environments").nth(1).expect("a transfer section");
-    assert!(section.contains("| env3 | killed in env3 | env4 | killed in env4 |"), "{section}");
+    assert!(
+        section
+            .contains("| env3 (± sd over runs) | killed in env3 | env4 (± sd over runs) | killed in env4 |"),
+        "{section}"
+    );
     for name in ["one", "two"] {
         let row =
             section.lines().find(|l| l.starts_with(&format!("| {name} |"))).expect("a row per experiment");

@@ -159,12 +159,12 @@ fn transfer(reports: &[ExperimentReport]) -> String {
          lives in each environment none of the experiments trained in: the mean over the runs of each best's mean \
          fitness ± its sample sd over the runs, and the lives killed of all the runs' bests, by cause. Beside them, \
          the runs' final best fitness as evaluated in training (mean over the runs) and the experiment's best \
-         tested in its own `environment` (the table above).\n\n| experiment | final best in training | best \
-         tested in its environment |"
+         tested in its own `environment` alone (the table above; ± sd over its lives).\n\n| experiment | final \
+         best in training | best tested in its environment |"
     );
     let mut rule = String::from("|---|---|---|");
     for t in &first.transfer {
-        let _ = write!(s, " {} | killed in {} |", t.environment, t.environment);
+        let _ = write!(s, " {} (± sd over runs) | killed in {} |", t.environment, t.environment);
         rule.push_str("---|---|");
     }
     let _ = writeln!(s, "\n{rule}");
