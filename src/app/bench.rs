@@ -161,7 +161,9 @@ fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
             others.iter().map(|e| EnvironmentSource::Named((*e).to_string())).collect();
         let sim = Sim::from_settings(settings)?;
         let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
-        let times: Vec<f64> = (0..(args.repeats as usize) * 5)
+        // One generation untimed: the pool's threads and the caches warm, whichever case is first.
+        std::hint::black_box(pool.install(|| ga::evaluate_population(&sim, &genomes, 6999)));
+        let times: Vec<f64> = (0..(args.repeats as usize) * 10)
             .map(|g| {
                 let started = Instant::now();
                 std::hint::black_box(pool.install(|| ga::evaluate_population(&sim, &genomes, 7000 + g)));
