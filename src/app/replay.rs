@@ -69,6 +69,7 @@ impl One {
         if let (Some((row, dir)), Some(_)) = (&own, args.life) {
             check_evaluation(dir, &settings, row)?;
         }
+        let lives_of_run = settings.evaluation.lives_per_individual();
         let (env, life) = evaluation_life(&mut settings, args)?;
         let changed = args.env.is_some() || args.pose.is_some() || args.seed.is_some();
         if let Some(env) = &args.env {
@@ -84,7 +85,12 @@ impl One {
                 sim.settings.name,
                 row.generation,
                 row.rank,
-                args.life.map_or(String::new(), |k| format!(" life {k}")),
+                match (args.life, lives_of_run) {
+                    (Some(k), n) => format!(" life {k} of {n}"),
+                    (None, n) if n > 1 =>
+                        format!(" life 0 of {n} (its fitness over them all {:.4})", row.fitness),
+                    (None, _) => String::new(),
+                },
                 sim.environment.name
             ),
             None => format!(

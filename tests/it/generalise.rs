@@ -45,6 +45,8 @@ fn life_fitness(dir: &Path, k: usize) -> f64 {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains(&format!(" life {k} of 4 in ")), "which life of how many: {said}");
     Rrd::read(&rrd).scalars("/replay/fitness/cumulative", "step").last().unwrap().1
 }
 
