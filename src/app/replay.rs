@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::setup::{file_name, genome_settings, sinks_from};
+use super::setup::{file_name, genome_settings, sinks_from, tally};
 use crate::cli::ReplayArgs;
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
@@ -476,19 +476,4 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
         eprintln!("recording {} ({mb:.1} MB)", p.display());
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// `3 spinning, 1 stuck`, in the order the causes first came; `none` for none.
-fn tally(kills: &[&str]) -> String {
-    let mut causes: Vec<(&str, usize)> = Vec::new();
-    for k in kills {
-        match causes.iter_mut().find(|c| c.0 == *k) {
-            Some(c) => c.1 += 1,
-            None => causes.push((k, 1)),
-        }
-    }
-    if causes.is_empty() {
-        return "none".into();
-    }
-    causes.iter().map(|(k, n)| format!("{n} {k}")).collect::<Vec<_>>().join(", ")
 }

@@ -250,3 +250,18 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     bar.set_prefix(prefix.to_string());
     bar
 }
+
+/// `3 spinning, 1 stuck`, in the order the causes first came; `none` for none.
+pub fn tally(kills: &[&str]) -> String {
+    let mut causes: Vec<(&str, usize)> = Vec::new();
+    for k in kills {
+        match causes.iter_mut().find(|c| c.0 == *k) {
+            Some(c) => c.1 += 1,
+            None => causes.push((k, 1)),
+        }
+    }
+    if causes.is_empty() {
+        return "none".into();
+    }
+    causes.iter().map(|(k, n)| format!("{n} {k}")).collect::<Vec<_>>().join(", ")
+}

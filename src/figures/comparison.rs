@@ -20,18 +20,11 @@ pub struct Compared {
 /// The lowest value, the quartiles and the highest of `values` (the quartiles interpolated
 /// linearly between the sorted values, as numpy's default); `None` for no values.
 pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    let (first, last) = (*v.first()?, *v.last()?);
-    let at = |q: f64| {
-        let pos = q * (v.len() - 1) as f64;
-        let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-        v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
-    };
-    Some([first, at(0.25), at(0.5), at(0.75), last])
+    let q = |at: f64| crate::ga::quantile(values, at);
+    Some([q(0.0)?, q(0.25)?, q(0.5)?, q(0.75)?, q(1.0)?])
 }
 
-/// A fitness axis over `values`: from a round 0.05 below the lowest to one above the highest,
+/// A fitness axis over `values`: from a multiple of 0.05 below the lowest to one above the highest,
 /// within 0..1, and at least 0.2 wide, so that close boxes do not shrink to slivers.
 pub fn axis_range(values: &[f64]) -> std::ops::Range<f64> {
     let finite = values.iter().copied().filter(|v| v.is_finite());

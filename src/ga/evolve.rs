@@ -6,13 +6,13 @@ use std::ops::ControlFlow;
 use rayon::prelude::*;
 
 use super::algorithm::strategy;
-use super::individual::{Champion, Evaluated, GenerationStats, statistics};
+use super::individual::{Champion, Evaluated, GenerationStats, quantile, statistics};
 use super::init::random_genome;
 use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{LifeOutcome, Pose, Sim};
-use crate::spec::{GaSettings, SeedGenome};
+use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
 
 /// What the loop tells its observer after each generation: the statistics and the whole ranked
 /// population (best first).
@@ -98,7 +98,7 @@ pub fn evaluate_individual(sim: &Sim, genome: &Genome, generation: usize, index:
     let fitnesses: Vec<f64> = lives.iter().map(|l| l.outcome.fitness).collect();
     let outcomes: Vec<&LifeOutcome> = lives.iter().map(|l| &l.outcome).collect();
     let outcome = LifeOutcome {
-        fitness: sim.settings.evaluation.combined(&fitnesses),
+        fitness: combined(&sim.settings.evaluation, &fitnesses),
         steps_lived: outcomes.iter().map(|o| o.steps_lived).sum(),
         kill: outcomes.iter().find_map(|o| o.kill),
         collisions: outcomes.iter().map(|o| o.collisions).sum(),
@@ -106,6 +106,16 @@ pub fn evaluate_individual(sim: &Sim, genome: &Genome, generation: usize, index:
         tally: mean_tally(&outcomes),
     };
     Evaluated { genome: genome.clone(), start: lives[0].start, outcome, index }
+}
+
+/// The lives' `fitnesses` combined as `evaluation.combine` says (0 for no lives).
+pub fn combined(evaluation: &EvaluationSettings, fitnesses: &[f64]) -> f64 {
+    match (evaluation.combine, fitnesses) {
+        (_, []) => 0.0,
+        (Combine::Mean, _) => fitnesses.iter().sum::<f64>() / fitnesses.len() as f64,
+        (Combine::Min, _) => fitnesses.iter().copied().fold(f64::INFINITY, f64::min),
+        (Combine::Quantile, _) => quantile(fitnesses, f64::from(evaluation.quantile)).unwrap_or(0.0),
+    }
 }
 
 /// The lives' tallies averaged (their cells pooled), when they keep one.
@@ -271,4 +281,28 @@ pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives
         }
     }
     tested.swap_remove(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::Settings;
+
+    #[test]
+    fn lives_combine_as_their_mean_worst_or_quantile() {
+        let lives = [0.9, 0.1, 0.5, 0.7];
+        let mut e = Settings::defaults().unwrap().evaluation;
+        let with = |e: &mut EvaluationSettings, combine, q: f32| {
+            (e.combine, e.quantile) = (combine, q);
+            combined(e, &lives)
+        };
+        assert!((with(&mut e, Combine::Mean, 0.5) - 0.55).abs() < 1e-12);
+        assert_eq!(with(&mut e, Combine::Min, 0.5), 0.1);
+        // numpy.quantile([0.1, 0.5, 0.7, 0.9], [0, 0.25, 0.5, 1]) = [0.1, 0.4, 0.6, 0.9].
+        for (q, want) in [(0.0, 0.1), (0.25, 0.4), (0.5, 0.6), (1.0, 0.9)] {
+            assert!((with(&mut e, Combine::Quantile, q) - want).abs() < 1e-6, "quantile {q}");
+        }
+        assert_eq!(combined(&e, &[0.3]), 0.3, "one life is itself");
+        assert_eq!(combined(&e, &[]), 0.0);
+    }
 }

@@ -71,6 +71,17 @@ pub fn mean_sd(values: &[f64]) -> (f64, f64) {
     (mean, (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt())
 }
 
+/// The `q` quantile of `values` (0 the lowest, 1 the highest), interpolated linearly between the
+/// sorted values as numpy's default is; `None` for no values.
+pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    let last = v.len().checked_sub(1)?;
+    let pos = q.clamp(0.0, 1.0) * last as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    Some(v[lo] + (v[hi] - v[lo]) * (pos - lo as f64))
+}
+
 /// The generation's fitness: best (the first in rank order to have it), mean and worst. Ranked by
 /// fitness (the paper's GA), the best is the first and the worst the last.
 pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {

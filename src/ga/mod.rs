@@ -20,12 +20,12 @@ pub use algorithm::strategy;
 pub use crossover::{Crossover, Eir, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{
-    Evolution, FinalTest, GenerationReport, Observer, Unobserved, evaluate, evaluate_individual,
+    Evolution, FinalTest, GenerationReport, Observer, Unobserved, combined, evaluate, evaluate_individual,
     evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve, evolve_from,
     final_test, initial_genome, initial_population, select_champion, test_rng,
 };
 pub use genes::{GeneStats, gene_stats};
-pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, statistics};
+pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, quantile, statistics};
 pub use init::{every_initial_genome_spins, random_genome};
 pub use mutation::{Creep, Mutation, Reset, mutation};
 pub use nsga2::{Nsga2, Objectives, crowding, dominates, fronts};

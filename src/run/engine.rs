@@ -435,7 +435,7 @@ pub fn send_other_lives(logger: &Logger, sim: &Sim, e: &Evaluated, generation: u
         "{title_prefix}the final best was evaluated over {n} lives: {}; combined ({}): {:.4}",
         each.join(", "),
         format!("{:?}", ev.combine).to_lowercase(),
-        ev.combined(&fitness)
+        ga::combined(ev, &fitness)
     );
     logger.send(LogMsg::Event { generation: Some(generation), text });
 }

@@ -149,11 +149,6 @@ impl EvaluationSettings {
     pub fn lives_per_individual(&self) -> usize {
         self.lives * (1 + self.environments.len())
     }
-
-    /// The lives' `fitnesses` combined as the settings say.
-    pub fn combined(&self, fitnesses: &[f64]) -> f64 {
-        self.combine.apply(fitnesses, f64::from(self.quantile))
-    }
 }
 
 /// How an individual's lives combine into its fitness (`evaluation.combine`).
@@ -166,25 +161,6 @@ pub enum Combine {
     Min,
     /// The `evaluation.quantile` of the lives' fitnesses, interpolated linearly between them.
     Quantile,
-}
-
-impl Combine {
-    /// The lives' `fitnesses` combined (`quantile` for [`Combine::Quantile`]); 0 for no lives.
-    pub fn apply(self, fitnesses: &[f64], quantile: f64) -> f64 {
-        match (self, fitnesses) {
-            (_, []) => 0.0,
-            (_, [one]) => *one,
-            (Combine::Mean, _) => fitnesses.iter().sum::<f64>() / fitnesses.len() as f64,
-            (Combine::Min, _) => fitnesses.iter().copied().fold(f64::INFINITY, f64::min),
-            (Combine::Quantile, _) => {
-                let mut v = fitnesses.to_vec();
-                v.sort_by(f64::total_cmp);
-                let pos = quantile.clamp(0.0, 1.0) * (v.len() - 1) as f64;
-                let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-                v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
-            }
-        }
-    }
 }
 
 /// What a run keeps on disk beyond its results.
@@ -1251,18 +1227,6 @@ mod tests {
             Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&text, "x.toml").unwrap())])
                 .unwrap();
         assert_eq!(back, s);
-    }
-
-    #[test]
-    fn lives_combine_as_their_mean_worst_or_quantile() {
-        let lives = [0.9, 0.1, 0.5, 0.7];
-        assert!((Combine::Mean.apply(&lives, 0.5) - 0.55).abs() < 1e-12);
-        assert_eq!(Combine::Min.apply(&lives, 0.5), 0.1);
-        // numpy.quantile([0.1, 0.5, 0.7, 0.9], [0, 0.25, 0.5, 1]) = [0.1, 0.4, 0.6, 0.9].
-        for (q, want) in [(0.0, 0.1), (0.25, 0.4), (0.5, 0.6), (1.0, 0.9)] {
-            assert!((Combine::Quantile.apply(&lives, q) - want).abs() < 1e-12, "quantile {q}");
-        }
-        assert_eq!(Combine::Min.apply(&[0.3], 0.5), 0.3, "one life is itself");
     }
 
     #[test]

@@ -176,10 +176,15 @@ fn transfer(reports: &[ExperimentReport]) -> String {
             r.name, r.test_mean_fitness, r.test_sd_fitness
         );
         for t in &r.transfer {
-            let kills: Vec<String> = t.kills.iter().map(|(cause, n)| format!("{n} {cause}")).collect();
-            let kills = if kills.is_empty() { "none".to_string() } else { kills.join(", ") };
-            let _ =
-                write!(s, " {:.3} ± {:.3} | {} of {}: {kills} |", t.mean, t.sd, t.killed(), t.lives * t.runs);
+            let kills = crate::app::setup::tally(&t.kills);
+            let _ = write!(
+                s,
+                " {:.3} ± {:.3} | {} of {}: {kills} |",
+                t.mean,
+                t.sd,
+                t.kills.len(),
+                t.lives * t.runs
+            );
         }
         s.push('\n');
     }
@@ -271,7 +276,7 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
             r.test_recharges,
         );
         for t in &r.transfer {
-            let _ = write!(s, ",{},{},{},{}", t.mean, t.sd, t.lives * t.runs, t.killed());
+            let _ = write!(s, ",{},{},{},{}", t.mean, t.sd, t.lives * t.runs, t.kills.len());
         }
         let _ = writeln!(s, ",{:.3}", r.wall_secs);
     }

@@ -49,29 +49,18 @@ pub struct Transfer {
     pub mean: f64,
     pub sd: f64,
     pub runs: usize,
-    /// Lives per run's best, and the kills of all of them, by cause.
+    /// Lives per run's best, and the cause of each of their kills, in order.
     pub lives: usize,
-    pub kills: Vec<(&'static str, usize)>,
+    pub kills: Vec<&'static str>,
 }
 
 impl Transfer {
     fn of(environment: &str, tested: &[Tested]) -> Transfer {
         let means: Vec<f64> = tested.iter().map(|t| t.mean).collect();
         let (mean, sd) = mean_sd(&means);
-        let mut kills: Vec<(&'static str, usize)> = Vec::new();
-        for (cause, n) in tested.iter().flat_map(|t| t.kills.iter()) {
-            match kills.iter_mut().find(|(c, _)| c == cause) {
-                Some(k) => k.1 += n,
-                None => kills.push((cause, *n)),
-            }
-        }
+        let kills = tested.iter().flat_map(|t| t.kills.iter().copied()).collect();
         let lives = tested.first().map_or(0, |t| t.lives);
         Transfer { environment: environment.to_string(), mean, sd, runs: tested.len(), lives, kills }
-    }
-
-    /// How many of all the lives were killed.
-    pub fn killed(&self) -> usize {
-        self.kills.iter().map(|k| k.1).sum()
     }
 }
 
@@ -81,8 +70,8 @@ struct Tested {
     mean: f64,
     sd: f64,
     lives: usize,
-    /// The lives killed, by cause (an empty battery is not a kill here), in the causes' order.
-    kills: Vec<(&'static str, usize)>,
+    /// The cause of each life killed (an empty battery is not a kill here), in order.
+    kills: Vec<&'static str>,
 }
 
 impl Tested {
@@ -97,19 +86,13 @@ impl Tested {
             (0..lives).map(|l| ga::evaluate(sim, genome, &mut rng_of(l), 0).outcome).collect();
         let fitness: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
         let (mean, sd) = mean_sd(&fitness);
-        let mut kills: Vec<(&'static str, usize)> = Vec::new();
-        for k in outcomes.iter().filter_map(|o| o.kill).filter(|k| *k != KillCause::BatteryEmpty) {
-            match kills.iter_mut().find(|(name, _)| *name == k.name()) {
-                Some(c) => c.1 += 1,
-                None => kills.push((k.name(), 1)),
-            }
-        }
+        let kills = outcomes
+            .iter()
+            .filter_map(|o| o.kill)
+            .filter(|k| *k != KillCause::BatteryEmpty)
+            .map(KillCause::name)
+            .collect();
         (Tested { mean, sd, lives, kills }, outcomes)
-    }
-
-    /// How many of the lives were killed.
-    fn killed(&self) -> usize {
-        self.kills.iter().map(|k| k.1).sum()
     }
 }
 
@@ -231,7 +214,7 @@ fn test_best(
         stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64])
     });
     (report.test_mean_fitness, report.test_sd_fitness) = (tested.mean, tested.sd);
-    report.test_kills = tested.killed();
+    report.test_kills = tested.kills.len();
     report.test_collisions = lives.iter().map(|o| o.collisions).sum();
     report.test_recharges = lives.iter().map(|o| o.charges).sum();
     report.best_genome = Some(genome.clone());
