@@ -105,7 +105,7 @@ impl Sim {
         for &i in &settings.sensors.used {
             input_mask[i] = 1.0;
         }
-        if settings.is_modular() && (environment.lamp.is_none() || environment.charging_area.is_none()) {
+        if settings.is_modular() && !environment.has_charger() {
             return Err(InputError::Field {
                 file: format!("environment `{}`", environment.name),
                 field: "lamp, charging_area".into(),

@@ -203,6 +203,11 @@ pub const BUILTIN_ENVIRONMENTS: [(&str, &str); 4] = [
 ];
 
 impl EnvironmentSpec {
+    /// A lamp and a charging area: what the modular mode needs to home and recharge.
+    pub fn has_charger(&self) -> bool {
+        self.lamp.is_some() && self.charging_area.is_some()
+    }
+
     /// A built-in environment by name, or an environment file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
         if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {

@@ -837,7 +837,7 @@ impl Settings {
                     }
                 };
                 self.check_environment(&spec, &within)?;
-                if self.is_modular() && (spec.lamp.is_none() || spec.charging_area.is_none()) {
+                if self.is_modular() && !spec.has_charger() {
                     return Err(InputError::Field {
                         file: origin.into(),
                         field: format!("evaluation.environments[{i}]"),
