@@ -87,16 +87,6 @@ fn generation_tick_step(max_gen: usize) -> usize {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn generation_ticks_are_round() {
-        for (max_gen, step) in [(1, 1), (4, 1), (20, 5), (30, 10), (100, 25), (50, 20), (1000, 250), (7, 2)] {
-            assert_eq!(super::generation_tick_step(max_gen), step, "{max_gen} generations");
-        }
-    }
-}
-
 impl FitnessFigure {
     /// Adds generation `g`'s best and mean fitness to the curves of `run` (None: the only run).
     pub fn push(&mut self, run: Option<&str>, g: &GenerationStats) {
@@ -200,5 +190,15 @@ impl FitnessFigure {
         )?;
         self.framed = Some((max_gen, self.series.len()));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn generation_ticks_are_round() {
+        for (max_gen, step) in [(1, 1), (4, 1), (20, 5), (30, 10), (100, 25), (50, 20), (1000, 250), (7, 2)] {
+            assert_eq!(super::generation_tick_step(max_gen), step, "{max_gen} generations");
+        }
     }
 }
