@@ -29,6 +29,8 @@ pub enum Stream {
     Report = 8,
     /// The lives of `neurogen test`: `(seed, trial, environment, life)`.
     Trial = 9,
+    /// The episodes of a vector environment (Python's Gymnasium one): `(seed, episodes, env)`.
+    Episodes = 10,
 }
 
 fn splitmix64(mut z: u64) -> u64 {

@@ -7,8 +7,8 @@ use super::setup::{progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
 use neurogen::error::{InputError, check_output_dir};
 use neurogen::ga::thread_pool;
-use neurogen::log::{LogMsg, Logger, Sinks};
-use neurogen::run::{self, Checkpoint, FolderState, RunFolder, RunKind, RunPlan};
+use neurogen::log::Sinks;
+use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
 use neurogen::sim::Sim;
 
 /// Everything `evolve` runs with, checked before any work: the simulator, the run's folder (held
@@ -39,43 +39,19 @@ impl Config {
                 check_output_dir("--out", &out)?;
                 let sim = Sim::from_settings(settings)?;
                 let sinks = sinks(args, &recording_name(&sim.settings.name, &out))?;
-                let folder = fresh(&out, &sim, args.replace)?;
+                let folder = run::fresh_folder(&out, &sim, args.replace, "--replace")?;
                 (sim, folder, None, sinks)
             }
         };
         let replay_every = args.replay_every.map(|n| n as usize);
         Ok(Config { sim, folder, resume, sinks, replay_every, threads: args.threads })
     }
-
-    /// The recording, started with the run's world and settings.
-    fn recording(&self) -> anyhow::Result<Logger> {
-        let Some(sinks) = &self.sinks else { return Ok(Logger::disabled()) };
-        let s = &self.sim.settings;
-        let extra: Vec<(String, String)> = self
-            .replay_every
-            .map(|n| {
-                (0..=s.ga.generations)
-                    .step_by(n)
-                    .map(|g| (run::every_nth_label(g), format!("best of generation {g}")))
-                    .collect()
-            })
-            .unwrap_or_default();
-        let blueprint = neurogen::scene::evolution_blueprint(&extra, s);
-        let logger = Logger::start(sinks, &s.name, blueprint)?;
-        logger.send(LogMsg::World {
-            prefix: String::new(),
-            environment: self.sim.environment.clone(),
-            robot: s.robot.clone(),
-        });
-        logger.send(LogMsg::Event { generation: None, text: run::describe(&self.sim) });
-        Ok(logger)
-    }
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let mut config = Config::from_args(&args)?;
     let pool = thread_pool(config.threads)?;
-    let logger = config.recording()?;
+    let logger = run::evolution_recording(&config.sim, config.sinks.as_ref(), config.replay_every)?;
     run::catch_interrupt();
     let resume = config.resume.take();
     let (sim, folder) = (&config.sim, &config.folder);
@@ -86,6 +62,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         replay_every: config.replay_every,
         bar: progress_bar(sim.settings.ga.generations as u64 + 1, name),
         before_last_files: None,
+        on_generation: None,
     };
     if let Some(cp) = &resume {
         eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, folder.dir.display());
@@ -147,26 +124,4 @@ fn resumed(dir: &std::path::Path) -> anyhow::Result<(Sim, RunFolder, Checkpoint)
     let sim = Sim::from_settings(run::settings_of(dir)?)?;
     let cp = run::checked_checkpoint(dir, &sim.settings)?;
     Ok((sim, folder, cp))
-}
-
-/// `out`, held for a fresh run of `sim`: refused when it holds a run of other settings, unless
-/// `replace`.
-fn fresh(out: &std::path::Path, sim: &Sim, replace: bool) -> anyhow::Result<RunFolder> {
-    let folder = RunFolder::create(out)?;
-    match FolderState::of(out, &sim.settings)? {
-        FolderState::Foreign { example } => Err(FolderState::foreign(out, &example).into()),
-        FolderState::Other { difference } if !replace => {
-            Err(FolderState::refusal(out, &difference, "--replace").into())
-        }
-        FolderState::Same { finished: false, checkpoint: true } => {
-            eprintln!(
-                "{}: holds a stopped run of the same settings; starting it again (`neurogen evolve --resume {}` \
-                 would go on from its checkpoint)",
-                out.display(),
-                out.display()
-            );
-            Ok(folder)
-        }
-        _ => Ok(folder),
-    }
 }

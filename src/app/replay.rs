@@ -173,32 +173,16 @@ fn start_of(sim: &Sim, args: &ReplayArgs) -> Result<(Pose, SimRng), InputError> 
 
 /// One life, into its recording.
 fn relive(mut one: One) -> anyhow::Result<ExitCode> {
-    let sim = &one.sim;
-    let blueprint = neurogen::scene::replay_blueprint("replay", &one.title, sim.settings.is_modular());
-    let logger = Logger::start(&one.sinks, &one.name, blueprint)?;
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
-    let r =
-        run::replay(sim, &one.genome, one.start, &mut one.rng, "replay", one.title.clone(), one.generation);
-    let (start, o) = (one.start, &r.life.outcome);
-    let summary = format!(
-        "{}: from ({:.1}, {:.1}) mm, heading {:.1} deg: lived {} of {} steps, fitness {:.4}, {} blocked moves{}",
-        one.title,
-        start.x_mm,
-        start.y_mm,
-        start.heading_rad.to_degrees(),
-        o.steps_lived,
-        sim.settings.ga.life_steps,
-        o.fitness,
-        o.collisions,
-        o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
-    );
-    logger.send(LogMsg::Replay(Box::new(r)));
-    let saved = logger.saved_to().map(Path::to_path_buf);
-    logger.finish()?;
+    let (summary, saved) = run::record_life(
+        &one.sim,
+        &one.genome,
+        one.start,
+        &mut one.rng,
+        &one.title,
+        &one.name,
+        &one.sinks,
+        one.generation,
+    )?;
     eprintln!("{summary}");
     if let Some(p) = saved {
         eprintln!("recording {}", p.display());

@@ -260,6 +260,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
             replay_every: None,
             bar: progress_bar(sim.settings.ga.generations as u64 + 1, &name),
             before_last_files: None,
+            on_generation: None,
         };
         let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
         plan.bar.finish();
@@ -372,6 +373,7 @@ fn run_unit(
             replay_every: None,
             bar: bar.clone(),
             before_last_files: None,
+            on_generation: None,
         };
         let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
         if !outcome.completed {

@@ -12,9 +12,8 @@ use super::setup::{file_name, genome_settings};
 use crate::cli::TestArgs;
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
-use neurogen::ga::{evaluate, mean_sd, thread_pool};
+use neurogen::ga::{evaluate, mean_sd, thread_pool, trial_rng};
 use neurogen::log::{LogMsg, Logger, Sinks};
-use neurogen::rng::{SimRng, Stream, stream};
 use neurogen::run::{self, write_atomic};
 use neurogen::scene;
 use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
@@ -52,20 +51,6 @@ struct Lived {
     life: usize,
     start: Pose,
     outcome: LifeOutcome,
-}
-
-/// A life's generator: its start pose is the first draw, so every genome starts from the same pose.
-/// `environment` is the environment's own key ([`environment_key`]), not its place in the command's
-/// list: the same genome, seed and environment give the same lives whatever else is tested.
-fn life_rng(seed: u64, environment: u64, life: usize) -> SimRng {
-    stream(seed, &[Stream::Trial as u64, environment, life as u64])
-}
-
-/// An environment's identity as a number: FNV-1a over its description (its name, arena and
-/// obstacles), so that two commands that test in it draw the same poses.
-fn environment_key(spec: &EnvironmentSpec) -> u64 {
-    let text = serde_json::to_string(spec).unwrap_or_else(|_| spec.name.clone());
-    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// `base`, or `base-2`, `base-3`... whichever `taken` does not hold yet.
@@ -285,8 +270,8 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
         jobs.par_iter()
             .map(|&(k, s, l)| {
                 let (e, sim) = &c.candidates[k].sims[s];
-                let key = environment_key(&c.environments[*e].1);
-                let tested = evaluate(sim, &c.candidates[k].genome, &mut life_rng(c.seed, key, l), 0);
+                let mut rng = trial_rng(c.seed, &c.environments[*e].1, l);
+                let tested = evaluate(sim, &c.candidates[k].genome, &mut rng, 0);
                 Lived { candidate: k, environment: *e, life: l, start: tested.start, outcome: tested.outcome }
             })
             .collect()
@@ -355,7 +340,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
     for l in chosen.iter().flatten() {
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
-        let mut rng = life_rng(c.seed, environment_key(&c.environments[l.environment].1), l.life);
+        let mut rng = trial_rng(c.seed, &c.environments[l.environment].1, l.life);
         let start = sim.random_pose(&mut rng).unwrap_or(l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(

@@ -1,15 +1,17 @@
 //! The controllers: the genome and its file; the paper's perceptron (8 IR inputs, 2 binary
 //! outputs, one bias each), compiled for the fast loop; general nets beyond it (a hidden layer, a
-//! context, wheel outputs); and their wiring, for drawing.
+//! context, wheel outputs); a pilot driven from outside; and their wiring, for drawing.
 
 mod controller;
 mod genome;
 mod net;
 mod perceptron;
+mod pilot;
 mod wiring;
 
 pub use controller::{Brain, Controller};
 pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile};
 pub use net::{Net, Thought};
 pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};
+pub use pilot::Pilot;
 pub use wiring::{WiredInput, WiredLayer, Wiring};

@@ -22,7 +22,7 @@ pub use elitism::Elitism;
 pub use evolve::{
     Evolution, FinalTest, GenerationReport, Observer, Unobserved, combined, evaluate, evaluate_individual,
     evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve, evolve_from,
-    final_test, initial_genome, initial_population, select_champion, test_rng,
+    final_test, initial_genome, initial_population, select_champion, test_rng, trial_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, quantile, statistics};

@@ -14,7 +14,7 @@ use super::folder::RunFolder;
 use crate::brain::Genome;
 use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
-use crate::log::{LogMsg, Logger};
+use crate::log::{LogMsg, Logger, Sinks};
 use crate::scene::{Replay, TRAIL_STEPS, paths};
 use crate::sim::{Pose, Sim};
 
@@ -92,6 +92,9 @@ pub struct RunPlan<'a> {
     /// A test hook, called once the evolution's files are on disk and before `stats.csv` and
     /// `best.json` are written: an error there stops the run as a kill would at that moment.
     pub before_last_files: Option<&'a (dyn Fn() -> anyhow::Result<()> + Sync)>,
+    /// Called after each generation, once its files are sent (Python's per-generation callback);
+    /// `Break` stops the run there as Ctrl-C would.
+    pub on_generation: Option<&'a (dyn Fn(&GenerationReport<'_>) -> ControlFlow<()> + Sync)>,
 }
 
 /// What one run leaves besides its files.
@@ -270,7 +273,8 @@ impl Observer for Watcher<'_> {
         plan.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
         plan.bar.inc(1);
         self.persist.send(Persist::Generation(r.ranked.to_vec(), r.stats.clone()));
-        let stop = if INTERRUPTED.load(Ordering::SeqCst) {
+        let asked = plan.on_generation.map_or(ControlFlow::Continue(()), |f| f(r));
+        let stop = if INTERRUPTED.load(Ordering::SeqCst) || asked.is_break() {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())
@@ -378,6 +382,74 @@ impl Persister {
             None => Ok(()),
         }
     }
+}
+
+/// A lone run's recording, started with the run's world and settings (a disabled logger without
+/// `sinks`); with `replay_every`, a tab for the best of every Nth generation.
+pub fn evolution_recording(
+    sim: &Sim,
+    sinks: Option<&Sinks>,
+    replay_every: Option<usize>,
+) -> anyhow::Result<Logger> {
+    let Some(sinks) = sinks else { return Ok(Logger::disabled()) };
+    let s = &sim.settings;
+    let extra: Vec<(String, String)> = replay_every
+        .map(|n| {
+            (0..=s.ga.generations)
+                .step_by(n.max(1))
+                .map(|g| (every_nth_label(g), format!("best of generation {g}")))
+                .collect()
+        })
+        .unwrap_or_default();
+    let blueprint = crate::scene::evolution_blueprint(&extra, s);
+    let logger = Logger::start(sinks, &s.name, blueprint)?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: s.robot.clone(),
+    });
+    logger.send(LogMsg::Event { generation: None, text: describe(sim) });
+    Ok(logger)
+}
+
+/// One life of `genome` from `start` recorded whole as `replay` records it (the replay layout,
+/// the world, every step, a summary event), under the recording name `name`; the summary, and
+/// the file it was saved to.
+#[allow(clippy::too_many_arguments)]
+pub fn record_life(
+    sim: &Sim,
+    genome: &Genome,
+    start: Pose,
+    rng: &mut crate::rng::SimRng,
+    title: &str,
+    name: &str,
+    sinks: &Sinks,
+    generation: Option<usize>,
+) -> anyhow::Result<(String, Option<PathBuf>)> {
+    let blueprint = crate::scene::replay_blueprint("replay", title, sim.settings.is_modular());
+    let logger = Logger::start(sinks, name, blueprint)?;
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+    });
+    let r = replay(sim, genome, start, rng, "replay", title.to_string(), generation);
+    let o = &r.life.outcome;
+    let summary = format!(
+        "{title}: from ({:.1}, {:.1}) mm, heading {:.1} deg: lived {} of {} steps, fitness {:.4}, {} blocked moves{}",
+        start.x_mm,
+        start.y_mm,
+        start.heading_rad.to_degrees(),
+        o.steps_lived,
+        sim.settings.ga.life_steps,
+        o.fitness,
+        o.collisions,
+        o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+    );
+    logger.send(LogMsg::Replay(Box::new(r)));
+    let saved = logger.saved_to().map(std::path::Path::to_path_buf);
+    logger.finish()?;
+    Ok((summary, saved))
 }
 
 /// A life lived again step by step, under `label` in a recording. The same genome, start and

@@ -174,3 +174,30 @@ pub fn checked_checkpoint(dir: &Path, settings: &Settings) -> Result<Checkpoint,
     verify_resumable(dir, &cp, settings.output.population)?;
     Ok(cp)
 }
+
+/// `out`, held for a fresh run of `sim`: refused when it holds a run of other settings, unless
+/// `replace` (the option `replace_flag` sets, named in the refusal).
+pub fn fresh_folder(
+    out: &Path,
+    sim: &crate::sim::Sim,
+    replace: bool,
+    replace_flag: &str,
+) -> anyhow::Result<RunFolder> {
+    let folder = RunFolder::create(out)?;
+    match FolderState::of(out, &sim.settings)? {
+        FolderState::Foreign { example } => Err(FolderState::foreign(out, &example).into()),
+        FolderState::Other { difference } if !replace => {
+            Err(FolderState::refusal(out, &difference, replace_flag).into())
+        }
+        FolderState::Same { finished: false, checkpoint: true } => {
+            eprintln!(
+                "{}: holds a stopped run of the same settings; starting it again (`neurogen evolve --resume {}` \
+                 would go on from its checkpoint)",
+                out.display(),
+                out.display()
+            );
+            Ok(folder)
+        }
+        _ => Ok(folder),
+    }
+}

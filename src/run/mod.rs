@@ -9,8 +9,9 @@ mod lock;
 
 #[cfg(feature = "viewer")]
 pub use engine::{
-    INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label, replay,
-    replay_after, replay_before, replay_evaluated, replay_evaluated_life, run_one, send_other_lives,
+    INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label,
+    evolution_recording, record_life, replay, replay_after, replay_before, replay_evaluated,
+    replay_evaluated_life, run_one, send_other_lives,
 };
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,
@@ -18,5 +19,7 @@ pub use files::{
     best_json, find_population_row, last_generation, parse_stats, partial_population_path, population_rows,
     read_population, settings_digest, stats_csv, write_atomic,
 };
-pub use folder::{FolderState, RunFolder, checked_checkpoint, first_difference, seed_genome_in, settings_of};
+pub use folder::{
+    FolderState, RunFolder, checked_checkpoint, first_difference, fresh_folder, seed_genome_in, settings_of,
+};
 pub use lock::{FolderLock, LOCK_FILE};

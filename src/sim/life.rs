@@ -254,6 +254,8 @@ struct Scratch {
     contacts: Vec<Contact>,
     candidate: Vec<Contact>,
     sensed: Option<Reading>,
+    /// The ambient light already read at the current pose ([`Life::observe`]).
+    light_ahead: Option<[f32; NUM_SENSORS]>,
     thought: Thought,
 }
 
@@ -269,17 +271,22 @@ impl Sim {
     /// One whole life of `genome` from `start`, unobserved: evaluation's path, the paper's
     /// perceptron compiled into the step.
     pub fn live_to_end<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> LifeOutcome {
+        self.live_to_end_at(genome, start, rng).0
+    }
+
+    /// [`Sim::live_to_end`], and the pose the life ended at (what a behaviour descriptor reads).
+    pub fn live_to_end_at<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> (LifeOutcome, Pose) {
         let s = &self.settings;
         match Controller::new(genome, &s.controller, &s.sensors.used) {
             Controller::Perceptron(p) => {
                 let mut life = Life::with_brain(self, p, start);
                 life.run_to_end(rng);
-                life.outcome()
+                (life.outcome(), life.pose())
             }
             net => {
                 let mut life = Life::with_brain(self, net, start);
                 life.run_to_end(rng);
-                life.outcome()
+                (life.outcome(), life.pose())
             }
         }
     }
@@ -313,9 +320,15 @@ impl<'a, B: Brain> Life<'a, B> {
                 contacts,
                 candidate: Vec::with_capacity(16),
                 sensed: None,
+                light_ahead: None,
                 thought: Thought::default(),
             },
         }
+    }
+
+    /// The brain, to set an outside agent's next decision ([`crate::brain::Pilot`]).
+    pub fn brain_mut(&mut self) -> &mut B {
+        &mut self.brain
     }
 
     /// The robot's pose now.
@@ -352,6 +365,19 @@ impl<'a, B: Brain> Life<'a, B> {
             let (dx, dy) = (self.body.pose.x_mm - c.center_mm[0], self.body.pose.y_mm - c.center_mm[1]);
             dx * dx + dy * dy <= c.radius_mm * c.radius_mm
         })
+    }
+
+    /// What the robot senses before its next step: the IR inputs (frozen sensors 0) and, in the
+    /// modular mode, the ambient light. The next step senses nothing again but uses this reading,
+    /// so a life observed before every step is the same life, draw for draw: how an agent outside
+    /// (Python's vector environment) chooses each action from what the robot senses.
+    pub fn observe<R: Rng>(&mut self, rng: &mut R) -> ([f32; NUM_SENSORS], [f32; NUM_SENSORS]) {
+        let (reading, light) = self.sense::<false, R>(rng);
+        self.scratch.sensed = Some(reading);
+        if self.battery.is_some() {
+            self.scratch.light_ahead = Some(light);
+        }
+        (reading.values, light)
     }
 
     /// One step with the action the net chooses.
@@ -468,7 +494,10 @@ impl<'a, B: Brain> Life<'a, B> {
             }
             None => self.read_ir::<PLAIN, R>(&self.scratch.contacts, heading, rng),
         };
-        let light = if !PLAIN && self.battery.is_some() { self.read_light(rng) } else { [0.0; NUM_SENSORS] };
+        let light = match self.battery {
+            Some(_) if !PLAIN => self.scratch.light_ahead.take().unwrap_or_else(|| self.read_light(rng)),
+            _ => [0.0; NUM_SENSORS],
+        };
         (reading, light)
     }
 
@@ -801,5 +830,81 @@ mod tests {
             }
         }
         assert!(checked > 50_000, "the lives are long enough to compare: {checked} steps");
+    }
+
+    /// A life observed before every step (as an agent outside it sees the robot) is the same life,
+    /// step for step and draw for draw, as one that is not: with noise, the modular mode's light,
+    /// moving obstacles and scoring after the move, where a reading is kept between steps.
+    #[test]
+    fn observing_before_each_step_changes_nothing() {
+        let cases = [
+            ("env3", Mode::ObstacleAvoidance, Noise::Gaussian, ActivationTerm::Sensed),
+            ("env1", Mode::Modular, Noise::Gaussian, ActivationTerm::Sensed),
+            ("env4", Mode::ObstacleAvoidance, Noise::None, ActivationTerm::AfterMove),
+        ];
+        let mut observed_steps = 0;
+        for ((env, mode, noise, term), kill) in cases.into_iter().flat_map(|c| [(c, true), (c, false)]) {
+            let mut settings = Settings::defaults().unwrap();
+            settings.environment = EnvironmentSource::Named(env.into());
+            (settings.mode, settings.sensors.noise, settings.fitness.activation_term) = (mode, noise, term);
+            settings.kill.enabled = kill;
+            let sim = Sim::from_settings(settings).unwrap();
+            for i in 0..10u64 {
+                let mut genes = stream(13, &[Stream::Test as u64, i]);
+                let genome = Genome(
+                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
+                );
+                let mut draws = stream(14, &[Stream::Test as u64, i]);
+                let Some(start) = sim.random_pose(&mut draws) else { continue };
+                let (mut plain, mut observed) =
+                    (Life::new(&sim, &genome, start), Life::new(&sim, &genome, start));
+                let (mut rng_plain, mut rng_observed) = (draws.clone(), draws);
+                while !plain.finished() {
+                    let (ir, light) = observed.observe(&mut rng_observed);
+                    let (a, b) = (plain.step(&mut rng_plain), observed.step(&mut rng_observed));
+                    assert_eq!((ir, light), (b.inputs, b.light), "{env}, net {i}, step {}", a.step);
+                    assert_eq!(a, b, "{env}, net {i}, step {}", a.step);
+                    observed_steps += 1;
+                }
+                assert!(observed.finished());
+                assert_eq!(plain.outcome(), observed.outcome(), "{env}, net {i}");
+            }
+        }
+        assert!(observed_steps > 1_000, "lives long enough to compare: {observed_steps} steps");
+    }
+
+    /// A pilot told, step by step, what the net would choose from the observed inputs lives the
+    /// net's own life: what an agent outside (Python's vector environment) drives is the model.
+    #[test]
+    fn a_pilot_given_the_nets_choices_lives_the_nets_life() {
+        use crate::brain::{Brain, Pilot};
+        for (env, mode) in [("env2", Mode::ObstacleAvoidance), ("env1", Mode::Modular)] {
+            let mut settings = Settings::defaults().unwrap();
+            settings.environment = EnvironmentSource::Named(env.into());
+            settings.mode = mode;
+            let sim = Sim::from_settings(settings).unwrap();
+            let s = &sim.settings;
+            for i in 0..10u64 {
+                let mut genes = stream(15, &[Stream::Test as u64, i]);
+                let genome = Genome(
+                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
+                );
+                let mut net = Controller::new(&genome, &s.controller, &s.sensors.used);
+                let mut draws = stream(16, &[Stream::Test as u64, i]);
+                let Some(start) = sim.random_pose(&mut draws) else { continue };
+                let (mut rng_net, mut rng_pilot) = (draws.clone(), draws);
+                let mut own = Life::new(&sim, &genome, start);
+                let mut piloted = Life::with_brain(&sim, Pilot::new(), start);
+                while !own.finished() {
+                    let (inputs, _) = piloted.observe(&mut rng_pilot);
+                    let any = inputs.iter().any(|v| *v != 0.0);
+                    piloted.brain_mut().take(net.think(&inputs, any, &mut Thought::default()).action);
+                    let (a, b) = (own.step(&mut rng_net), piloted.step(&mut rng_pilot));
+                    assert_eq!((a.pose, a.increment, a.kill), (b.pose, b.increment, b.kill), "{env} net {i}");
+                }
+                assert!(piloted.finished(), "{env} net {i}");
+                assert_eq!(own.outcome(), piloted.outcome(), "{env} net {i}");
+            }
+        }
     }
 }

@@ -208,6 +208,13 @@ impl EnvironmentSpec {
         self.lamp.is_some() && self.charging_area.is_some()
     }
 
+    /// The environment's identity as a number: FNV-1a over its description (its name, arena and
+    /// obstacles), so that two commands that test in it draw the same poses.
+    pub fn key(&self) -> u64 {
+        let text = serde_json::to_string(self).unwrap_or_else(|_| self.name.clone());
+        text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    }
+
     /// A built-in environment by name, or an environment file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
         if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {
