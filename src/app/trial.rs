@@ -260,6 +260,7 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     let c = Config::from_args(&args)?;
     let pool = thread_pool(c.threads)?;
+    let keys: Vec<u64> = c.environments.iter().map(|(_, spec)| spec.key()).collect();
     let jobs: Vec<(usize, usize, usize)> = c
         .candidates
         .iter()
@@ -270,7 +271,7 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
         jobs.par_iter()
             .map(|&(k, s, l)| {
                 let (e, sim) = &c.candidates[k].sims[s];
-                let mut rng = trial_rng(c.seed, &c.environments[*e].1, l);
+                let mut rng = trial_rng(c.seed, keys[*e], l);
                 let tested = evaluate(sim, &c.candidates[k].genome, &mut rng, 0);
                 Lived { candidate: k, environment: *e, life: l, start: tested.start, outcome: tested.outcome }
             })
@@ -340,7 +341,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
     for l in chosen.iter().flatten() {
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
-        let mut rng = trial_rng(c.seed, &c.environments[l.environment].1, l.life);
+        let mut rng = trial_rng(c.seed, c.environments[l.environment].1.key(), l.life);
         let start = sim.random_pose(&mut rng).unwrap_or(l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(

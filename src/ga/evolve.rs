@@ -12,7 +12,7 @@ use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{LifeOutcome, Pose, Sim};
-use crate::spec::{Combine, EnvironmentSpec, EvaluationSettings, GaSettings, SeedGenome};
+use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
 
 /// What the loop tells its observer after each generation: the statistics and the whole ranked
 /// population (best first).
@@ -225,12 +225,12 @@ pub fn test_rng(seed: u64, life: usize) -> SimRng {
     stream(seed, &[Stream::FinalTest as u64, life as u64])
 }
 
-/// Life `life` of `neurogen test` (and of Python's `Task.evaluate`) in `environment`: its start
-/// pose is the first draw, so every genome starts from the same pose. The environment enters by its
-/// own key ([`EnvironmentSpec::key`]), not its place in a list: the same genome, seed and
-/// environment give the same lives whatever else is tested.
-pub fn trial_rng(seed: u64, environment: &EnvironmentSpec, life: usize) -> SimRng {
-    stream(seed, &[Stream::Trial as u64, environment.key(), life as u64])
+/// Life `life` of `neurogen test` (and of Python's `Task.evaluate`) in the environment whose
+/// [`EnvironmentSpec::key`] is `environment_key`: its start pose is the first draw, so every genome
+/// starts from the same pose. The environment enters by its own key, not its place in a list: the
+/// same genome, seed and environment give the same lives whatever else is tested.
+pub fn trial_rng(seed: u64, environment_key: u64, life: usize) -> SimRng {
+    stream(seed, &[Stream::Trial as u64, environment_key, life as u64])
 }
 
 /// How a genome did over a run's final test lives.

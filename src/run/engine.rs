@@ -94,8 +94,11 @@ pub struct RunPlan<'a> {
     pub before_last_files: Option<&'a (dyn Fn() -> anyhow::Result<()> + Sync)>,
     /// Called after each generation, once its files are sent (Python's per-generation callback);
     /// `Break` stops the run there as Ctrl-C would.
-    pub on_generation: Option<&'a (dyn Fn(&GenerationReport<'_>) -> ControlFlow<()> + Sync)>,
+    pub on_generation: Option<&'a GenerationHook<'a>>,
 }
+
+/// What [`RunPlan::on_generation`] calls: `Break` stops the run.
+pub type GenerationHook<'a> = dyn Fn(&GenerationReport<'_>) -> ControlFlow<()> + Sync + 'a;
 
 /// What one run leaves besides its files.
 pub struct RunOutcome {

@@ -9,7 +9,7 @@ mod lock;
 
 #[cfg(feature = "viewer")]
 pub use engine::{
-    INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label,
+    GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label,
     evolution_recording, record_life, replay, replay_after, replay_before, replay_evaluated,
     replay_evaluated_life, run_one, send_other_lives,
 };

@@ -209,7 +209,8 @@ impl EnvironmentSpec {
     }
 
     /// The environment's identity as a number: FNV-1a over its description (its name, arena and
-    /// obstacles), so that two commands that test in it draw the same poses.
+    /// obstacles), so that two commands that test in it draw the same poses. (It writes the whole
+    /// description: compute it once per environment, not per life.)
     pub fn key(&self) -> u64 {
         let text = serde_json::to_string(self).unwrap_or_else(|_| self.name.clone());
         text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))

@@ -123,6 +123,7 @@ fn a_run_killed_between_its_last_generation_and_its_last_files_resumes() {
         replay_every: None,
         bar: indicatif::ProgressBar::hidden(),
         before_last_files: Some(&kill),
+        on_generation: None,
     };
     let stopped = run_one(&sim, &pool, &RunFolder::create(&killed).unwrap(), &plan, None);
     assert!(stopped.is_err_and(|e| e.to_string().contains("killed between")));

@@ -1,0 +1,128 @@
+"""Type stubs of neurogen's native module (the Rust library through pyo3)."""
+
+from os import PathLike
+from typing import Any, Callable
+
+import numpy as np
+import numpy.typing as npt
+
+KILL_CAUSES: list[str]
+
+class InputError(ValueError):
+    """A setting, file, folder or argument neurogen refuses: the message names where it came
+    from and the fix."""
+
+class Evaluation:
+    """Genomes evaluated by :meth:`Task.evaluate`, one row per genome."""
+
+    fitness: npt.NDArray[np.float64]
+    """(N,) each genome's lives combined as ``evaluation.combine`` says (their mean by default)."""
+    descriptors: npt.NDArray[np.float64]
+    """(N, 2) the final position (x_mm, y_mm), averaged over the lives: ``Task.descriptor_names``."""
+    life_fitness: npt.NDArray[np.float64]
+    """(N, L) each life's fitness; L = ``Task.lives`` x environments, environment by environment."""
+    steps: npt.NDArray[np.int64]
+    """(N, L) steps lived."""
+    kill: npt.NDArray[np.int8]
+    """(N, L) -1 not killed, else an index into ``KILL_CAUSES``."""
+    blocked_moves: npt.NDArray[np.int64]
+    """(N, L) blocked moves."""
+    recharges: npt.NDArray[np.int64]
+    """(N, L) recharges (the modular mode)."""
+    start: npt.NDArray[np.float64]
+    """(N, L, 3) each life's start pose: x_mm, y_mm, heading_rad."""
+    end: npt.NDArray[np.float64]
+    """(N, L, 3) each life's final pose."""
+    environment: npt.NDArray[np.int64]
+    """(L,) each life column's environment, an index into ``Task.environments``."""
+    robot_steps: int
+    """Robot-steps simulated in all."""
+
+class Task:
+    """An experiment's simulator: an environment name or file (``env``), a settings file
+    (``settings``) or a run folder (``run``), then ``overrides`` (a dict of settings sections),
+    checked as the CLI checks them. ``lives`` per environment (default ``evaluation.lives``);
+    ``threads`` 0 for one per core."""
+
+    def __init__(
+        self,
+        env: str | None = None,
+        *,
+        settings: str | PathLike[str] | None = None,
+        run: str | PathLike[str] | None = None,
+        overrides: dict[str, Any] | None = None,
+        lives: int | None = None,
+        threads: int = 0,
+    ) -> None: ...
+    @property
+    def genome_size(self) -> int: ...
+    @property
+    def lives(self) -> int: ...
+    @property
+    def environments(self) -> list[str]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def life_steps(self) -> int: ...
+    @property
+    def settings_toml(self) -> str: ...
+    @property
+    def descriptor_names(self) -> list[str]: ...
+    @property
+    def descriptor_bounds(self) -> npt.NDArray[np.float64]:
+        """(2, 2): each descriptor's (lowest, highest), the arena's extent in mm."""
+    def initial_genomes(self, n: int, seed: int = 1) -> npt.NDArray[np.float64]:
+        """(n, genome_size) genomes drawn as the settings draw generation 0."""
+    def evaluate(self, genomes: npt.ArrayLike, seed: int = 1) -> Evaluation:
+        """Evaluates each row of ``genomes`` (N, genome_size) in parallel, the GIL released, as
+        ``neurogen test --seed SEED`` lives it (bit for bit)."""
+    def record(self, genome: npt.ArrayLike, path: str | PathLike[str], seed: int = 1) -> str:
+        """Records one life of ``genome`` to ``path`` (.rrd) as ``neurogen replay --seed SEED``
+        does; returns its summary."""
+
+def evolve(
+    env: str | None = None,
+    *,
+    settings: str | PathLike[str] | None = None,
+    overrides: dict[str, Any] | None = None,
+    out: str | PathLike[str] | None = None,
+    record: str | PathLike[str] | None = None,
+    threads: int = 0,
+    replace: bool = False,
+    callback: Callable[[dict[str, Any]], bool | None] | None = None,
+) -> dict[str, Any]:
+    """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does; calls
+    ``callback`` after each generation (return False to stop); returns the run's summary."""
+
+class VectorCore:
+    """The native core of :class:`neurogen.gym.NeurogenVectorEnv`."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        env: str | None = None,
+        *,
+        settings: str | PathLike[str] | None = None,
+        run: str | PathLike[str] | None = None,
+        overrides: dict[str, Any] | None = None,
+        actions: str = "discrete",
+        threads: int = 0,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def observation_size(self) -> int: ...
+    @property
+    def wheels(self) -> bool: ...
+    @property
+    def life_steps(self) -> int: ...
+    def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.NDArray[Any]
+    ) -> tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.float64],
+    ]: ...

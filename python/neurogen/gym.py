@@ -1,0 +1,135 @@
+"""neurogen's Gymnasium environments: a native vector environment (N robots stepped together in
+Rust, the GIL released) and a single environment on top of it.
+
+After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)`` or
+``gymnasium.make("neurogen/Env2-v0")``.
+
+- Observations: the 8 IR readings in 0..1 (S0..S7); in the modular mode also the 8 light
+  readings, the floor sensor (1 over the charging area) and the battery's level (a fraction of a
+  full one).
+- Actions: the paper's four (``Discrete(4)``: 0 forward, 1 backward, 2 turn left, 3 turn right),
+  or with ``actions="wheels"`` the two wheel speeds as fractions of v_max (``Box(-1, 1, (2,))``).
+- Reward: the step's fitness increment ``V * sqrt(1 - dv) * (1 - i)`` over the maximum life, so
+  an episode's return is its fitness.
+- A kill (spinning, stuck, oscillating, battery empty) terminates an episode; the maximum life
+  (``ga.life_steps``, 500) truncates it. Autoreset: next step (Gymnasium's default).
+- In the modular mode the light follower drives while the robot homes, as in the paper.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from ._neurogen import VectorCore
+
+#: The registered environments: id -> keyword arguments of the environment.
+ENVIRONMENTS: dict[str, dict[str, Any]] = {
+    "neurogen/Env1-v0": {"env": "env1"},
+    "neurogen/Env2-v0": {"env": "env2"},
+    "neurogen/Env3-v0": {"env": "env3"},
+    "neurogen/Env4-v0": {"env": "env4"},
+    "neurogen/Env1Modular-v0": {"env": "env1", "overrides": {"mode": "modular"}},
+}
+
+
+class NeurogenVectorEnv(VectorEnv):
+    """``num_envs`` robots in one environment, stepped natively."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        env: str | None = "env2",
+        *,
+        settings: str | None = None,
+        run: str | None = None,
+        overrides: dict[str, Any] | None = None,
+        actions: str = "discrete",
+        threads: int = 0,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError(f"neurogen environments render as recordings (Task.record), not {render_mode!r}")
+        self.core = VectorCore(num_envs, env, settings=settings, run=run, overrides=overrides, actions=actions, threads=threads)
+        self.num_envs = self.core.num_envs
+        self.render_mode = None
+        size = self.core.observation_size
+        self.single_observation_space = spaces.Box(0.0, 1.0, (size,), np.float32)
+        if self.core.wheels:
+            self.single_action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        else:
+            self.single_action_space = spaces.Discrete(4)
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self._seeded = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Every robot starts a new episode: episode 0 of ``seed``, or each robot's next one."""
+        super().reset(seed=seed)
+        if seed is None and not self._seeded:
+            # Unseeded, as Gymnasium's own environments are: a fresh seed from the OS.
+            seed = int(np.random.SeedSequence().entropy) % (1 << 63)
+        self._seeded = True
+        return self.core.reset(seed), {}
+
+    def step(self, actions):
+        if self.core.wheels:
+            actions = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, 2)
+        else:
+            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.num_envs)
+        observations, rewards, terminated, truncated, fitness = self.core.step(actions)
+        ended = ~np.isnan(fitness)
+        infos: dict[str, Any] = {}
+        if ended.any():
+            infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended}
+        return observations, rewards, terminated, truncated, infos
+
+
+class NeurogenEnv(gymnasium.Env):
+    """One robot: the vector environment with one, for Gymnasium's single-environment API."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, env: str | None = "env2", render_mode: str | None = None, **kwargs: Any) -> None:
+        self._vector = NeurogenVectorEnv(1, env, render_mode=render_mode, **kwargs)
+        self.observation_space = self._vector.single_observation_space
+        self.action_space = self._vector.single_action_space
+        self.render_mode = None
+        self._ended = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        observations, _ = self._vector.reset(seed=seed)
+        self._ended = False
+        return observations[0], {}
+
+    def step(self, action):
+        if self._ended:
+            raise RuntimeError("the episode has ended: call reset() first")
+        action = np.asarray(action)[None, ...]
+        observations, rewards, terminated, truncated, infos = self._vector.step(action)
+        self._ended = bool(terminated[0] or truncated[0])
+        info = {"fitness": float(infos["fitness"][0])} if self._ended else {}
+        return observations[0], float(rewards[0]), bool(terminated[0]), bool(truncated[0]), info
+
+
+def register_envs() -> None:
+    """Registers :data:`ENVIRONMENTS` with Gymnasium (``import neurogen`` does)."""
+    for env_id, kwargs in ENVIRONMENTS.items():
+        if env_id in gymnasium.registry:
+            continue
+        gymnasium.register(
+            id=env_id,
+            entry_point="neurogen.gym:NeurogenEnv",
+            vector_entry_point="neurogen.gym:NeurogenVectorEnv",
+            kwargs=kwargs,
+        )
+
+
+register_envs()

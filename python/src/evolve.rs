@@ -1,0 +1,122 @@
+//! `neurogen.evolve`: a run of the settings' algorithm (the paper's GA, NSGA-II, ...) from
+//! Python, into the same run folder `neurogen evolve` writes, with a callback after each
+//! generation.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors;
+use crate::settings::{Sources, resolve};
+use neurogen::ga::{GenerationReport, thread_pool};
+use neurogen::log::Sinks;
+use neurogen::run::{self, RunKind, RunPlan};
+use neurogen::sim::Sim;
+
+/// A generation as the callback sees it.
+fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let s = r.stats;
+    d.set_item("generation", s.generation)?;
+    d.set_item("best", s.best)?;
+    d.set_item("mean", s.mean)?;
+    d.set_item("worst", s.worst)?;
+    d.set_item("killed", r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count())?;
+    let genes: Vec<f64> = s.best_individual.genome.0.iter().map(|g| f64::from(*g)).collect();
+    d.set_item("best_genome", PyArray1::from_vec(py, genes))?;
+    Ok(d)
+}
+
+/// Evolves one run of the settings `env`, `settings`, `overrides` describe into `out` (default
+/// `runs/NAME`), as `neurogen evolve` does: settings.toml, stats.csv, population.csv, best.json,
+/// run.json; a recording at `record` (a `.rrd` path) if given. `callback(generation)` is called
+/// after each generation with a dict (generation, best, mean, worst, killed, best_genome); it
+/// stops the run by returning False, and an exception it raises stops the run and is raised
+/// again. Ctrl-C stops it after the generation under way. Returns the run's summary.
+#[pyfunction]
+#[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, record=None, threads=0, replace=false, callback=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn evolve(
+    py: Python<'_>,
+    env: Option<String>,
+    settings: Option<PathBuf>,
+    overrides: Option<Bound<'_, PyDict>>,
+    out: Option<PathBuf>,
+    record: Option<PathBuf>,
+    threads: usize,
+    replace: bool,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<Py<PyDict>> {
+    let settings = resolve(&Sources { env, settings, run: None, overrides })?;
+    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
+    neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
+    let sinks = record.map(|path| Sinks { save: Some(path), spawn: false, connect: None });
+    if let Some(s) = &sinks {
+        s.validate().map_err(errors::input)?;
+    }
+    if threads > neurogen::ga::MAX_THREADS {
+        return Err(errors::argument(
+            "threads",
+            format!("0 (one per core) to {}, not {threads}", neurogen::ga::MAX_THREADS),
+        ));
+    }
+    let sim = Sim::from_settings(settings).map_err(errors::input)?;
+    let folder = run::fresh_folder(&out, &sim, replace, "replace=True").map_err(errors::any)?;
+    let pool = thread_pool(threads).map_err(errors::any)?;
+    let logger = run::evolution_recording(&sim, sinks.as_ref(), None).map_err(errors::any)?;
+    let failure: Mutex<Option<PyErr>> = Mutex::new(None);
+    let on_generation = |r: &GenerationReport<'_>| -> ControlFlow<()> {
+        Python::attach(|py| {
+            let called = py.check_signals().and_then(|()| match &callback {
+                Some(f) => f
+                    .call1(py, (generation_dict(py, r)?,))
+                    .map(|v| !v.bind(py).is(&*pyo3::types::PyBool::new(py, false))),
+                None => Ok(true),
+            });
+            match called {
+                Ok(true) => ControlFlow::Continue(()),
+                Ok(false) => ControlFlow::Break(()),
+                Err(e) => {
+                    if let Ok(mut slot) = failure.lock() {
+                        slot.get_or_insert(e);
+                    }
+                    ControlFlow::Break(())
+                }
+            }
+        })
+    };
+    let plan = RunPlan {
+        kind: RunKind::Single,
+        logger: &logger,
+        replay_every: None,
+        bar: indicatif::ProgressBar::hidden(),
+        before_last_files: None,
+        on_generation: Some(&on_generation),
+    };
+    let outcome = py.detach(|| run::run_one(&sim, &pool, &folder, &plan, None));
+    let saved = logger.saved_to().map(|p| p.display().to_string());
+    let finished = logger.finish();
+    let outcome = outcome.map_err(errors::any)?;
+    finished.map_err(errors::any)?;
+    if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    let d = PyDict::new(py);
+    d.set_item("folder", folder.dir.display().to_string())?;
+    d.set_item("completed", outcome.completed)?;
+    d.set_item("generations", outcome.history.len())?;
+    d.set_item("best", outcome.history.iter().map(|g| g.best).collect::<Vec<_>>())?;
+    d.set_item("mean", outcome.history.iter().map(|g| g.mean).collect::<Vec<_>>())?;
+    d.set_item("summary", outcome.summary)?;
+    d.set_item("recording", saved)?;
+    if let Some(c) = &outcome.champion {
+        d.set_item("test_fitness", c.test_mean_fitness)?;
+        let genes: Vec<f64> = c.individual.genome.0.iter().map(|g| f64::from(*g)).collect();
+        d.set_item("best_genome", PyArray1::from_vec(py, genes))?;
+    }
+    Ok(d.unbind())
+}

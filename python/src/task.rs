@@ -1,0 +1,326 @@
+//! `neurogen.Task`: an experiment's simulator, to evaluate many genomes at once in parallel with
+//! the GIL released, exactly as `neurogen test` lives them; and to record one life as `replay`
+//! records it.
+
+use std::path::PathBuf;
+
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+use crate::errors;
+use crate::settings::{Sources, resolve};
+use neurogen::brain::Genome;
+use neurogen::ga::{combined, thread_pool, trial_rng};
+use neurogen::rng::{Stream, stream};
+use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
+
+/// The kill causes, in the order of their codes in `Evaluation.kill`.
+pub fn kill_cause_names() -> Vec<&'static str> {
+    KillCause::ALL.iter().map(|k| k.name()).collect()
+}
+
+/// An experiment's simulator, built from an environment name or file, a settings file, or a run
+/// folder (and `overrides`), checked as the CLI checks them.
+#[pyclass(module = "neurogen", frozen)]
+pub struct Task {
+    pub(crate) sim: Sim,
+    pool: rayon::ThreadPool,
+    lives: usize,
+}
+
+/// One life of a genome: its outcome, where it started and where it ended.
+struct Lived {
+    outcome: LifeOutcome,
+    start: Pose,
+    end: Pose,
+}
+
+/// Genomes evaluated by [`Task::evaluate`]: numpy arrays, one row per genome.
+#[pyclass(module = "neurogen", frozen, get_all)]
+pub struct Evaluation {
+    /// (N,) each genome's fitness: its lives' fitnesses combined as the settings'
+    /// `evaluation.combine` says (their mean by default).
+    fitness: Py<PyArray1<f64>>,
+    /// (N, 2) the behaviour descriptors, `Task.descriptor_names`: the final position in mm,
+    /// averaged over the lives.
+    descriptors: Py<PyArray2<f64>>,
+    /// (N, L) each life's fitness; L = `Task.lives` x the task's environments, environment by
+    /// environment.
+    life_fitness: Py<PyArray2<f64>>,
+    /// (N, L) steps lived.
+    steps: Py<PyArray2<i64>>,
+    /// (N, L) why each life was killed: -1 not killed, else an index into `neurogen.KILL_CAUSES`.
+    kill: Py<PyArray2<i8>>,
+    /// (N, L) blocked moves.
+    blocked_moves: Py<PyArray2<i64>>,
+    /// (N, L) recharges (the modular mode).
+    recharges: Py<PyArray2<i64>>,
+    /// (N, L, 3) each life's start pose: x_mm, y_mm, heading_rad.
+    start: Py<PyArray3<f64>>,
+    /// (N, L, 3) each life's final pose.
+    end: Py<PyArray3<f64>>,
+    /// (L,) the environment of each life column, an index into `Task.environments`.
+    environment: Py<PyArray1<i64>>,
+    /// Robot-steps simulated in all.
+    robot_steps: u64,
+}
+
+impl Task {
+    /// The task `sources` describe, evaluated with `lives` lives per environment (default: the
+    /// settings' `evaluation.lives`) on `threads` threads (0: one per core).
+    pub fn build(sources: &Sources<'_>, lives: Option<usize>, threads: usize) -> PyResult<Task> {
+        let settings = resolve(sources)?;
+        let lives = lives.unwrap_or(settings.evaluation.lives);
+        if lives == 0 || lives > 100_000 {
+            return Err(errors::argument("lives", format!("1 to 100000 lives per environment, not {lives}")));
+        }
+        if threads > neurogen::ga::MAX_THREADS {
+            return Err(errors::argument(
+                "threads",
+                format!("0 (one per core) to {}, not {threads}", neurogen::ga::MAX_THREADS),
+            ));
+        }
+        let sim = Sim::from_settings(settings).map_err(errors::input)?;
+        let pool = thread_pool(threads).map_err(errors::any)?;
+        Ok(Task { sim, pool, lives })
+    }
+
+    fn environment_count(&self) -> usize {
+        1 + self.sim.training.len()
+    }
+
+    /// `genomes` as a (N, genome size) float64 array (a list, or float32, is converted), checked.
+    fn genomes(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>) -> PyResult<Vec<Genome>> {
+        let np = py.import("numpy")?;
+        let array = np.call_method1("ascontiguousarray", (genomes, "float64"))?;
+        let array = np.call_method1("atleast_2d", (array,))?;
+        let array: PyReadonlyArray2<'_, f64> = array
+            .extract()
+            .map_err(|_| errors::argument("genomes", "a 2-D array (N, genome_size) of numbers"))?;
+        let view = array.as_array();
+        let size = self.sim.settings.controller.genome_len();
+        if view.ncols() != size {
+            return Err(errors::argument(
+                "genomes",
+                format!("an array of shape (N, {size}) for this task's controller, not {:?}", view.shape()),
+            ));
+        }
+        if let Some(((row, col), v)) =
+            view.indexed_iter().find(|(_, v)| !v.is_finite() || v.abs() > f64::from(f32::MAX))
+        {
+            return Err(errors::argument("genomes", format!("finite genes, not {v} at [{row}, {col}]")));
+        }
+        Ok(view.rows().into_iter().map(|r| Genome(r.iter().map(|g| *g as f32).collect())).collect())
+    }
+
+    /// Every life of every genome, genome by genome, each environment's lives in turn.
+    fn live_all(&self, genomes: &[Genome], seed: u64) -> Vec<Lived> {
+        let (sim, lives, envs) = (&self.sim, self.lives, self.environment_count());
+        let keys: Vec<u64> =
+            (0..envs).map(|e| sim.training_sim(e).unwrap_or(sim).environment.key()).collect();
+        let jobs: Vec<(usize, usize, usize)> = (0..genomes.len())
+            .flat_map(|g| (0..envs).flat_map(move |e| (0..lives).map(move |l| (g, e, l))))
+            .collect();
+        self.pool.install(|| {
+            jobs.par_iter()
+                .with_max_len(1)
+                .map(|&(g, e, l)| {
+                    let in_env = sim.training_sim(e).unwrap_or(sim);
+                    // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
+                    let mut rng = trial_rng(seed, keys[e], l);
+                    let Some(start) = in_env.random_pose(&mut rng) else {
+                        let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
+                        return Lived { outcome: LifeOutcome::default(), start: origin, end: origin };
+                    };
+                    let (outcome, end) = in_env.live_to_end_at(&genomes[g], start, &mut rng);
+                    Lived { outcome, start, end }
+                })
+                .collect()
+        })
+    }
+
+    fn evaluation(&self, py: Python<'_>, n: usize, lived: &[Lived]) -> PyResult<Evaluation> {
+        let l = self.lives * self.environment_count();
+        let table = |f: &dyn Fn(&Lived) -> f64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
+        let ints = |f: &dyn Fn(&Lived) -> i64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
+        let poses = |f: &dyn Fn(&Lived) -> Pose| {
+            Array3::from_shape_fn((n, l, 3), |(i, j, k)| {
+                let p = f(&lived[i * l + j]);
+                f64::from([p.x_mm, p.y_mm, p.heading_rad][k])
+            })
+        };
+        let life_fitness = table(&|x| x.outcome.fitness);
+        let fitness: Vec<f64> = life_fitness
+            .rows()
+            .into_iter()
+            .map(|r| combined(&self.sim.settings.evaluation, &r.to_vec()))
+            .collect();
+        let descriptors = Array2::from_shape_fn((n, 2), |(i, k)| {
+            let row = &lived[i * l..(i + 1) * l];
+            row.iter().map(|x| f64::from(if k == 0 { x.end.x_mm } else { x.end.y_mm })).sum::<f64>()
+                / l as f64
+        });
+        let kill = Array2::from_shape_fn((n, l), |(i, j)| {
+            lived[i * l + j]
+                .outcome
+                .kill
+                .and_then(|k| KillCause::ALL.iter().position(|c| *c == k))
+                .map_or(-1, |c| c as i8)
+        });
+        let environment: Vec<i64> = (0..l).map(|j| (j / self.lives) as i64).collect();
+        Ok(Evaluation {
+            fitness: PyArray1::from_vec(py, fitness).unbind(),
+            descriptors: descriptors.into_pyarray(py).unbind(),
+            steps: ints(&|x| x.outcome.steps_lived as i64).into_pyarray(py).unbind(),
+            kill: kill.into_pyarray(py).unbind(),
+            blocked_moves: ints(&|x| x.outcome.collisions as i64).into_pyarray(py).unbind(),
+            recharges: ints(&|x| x.outcome.charges as i64).into_pyarray(py).unbind(),
+            start: poses(&|x| x.start).into_pyarray(py).unbind(),
+            end: poses(&|x| x.end).into_pyarray(py).unbind(),
+            life_fitness: life_fitness.into_pyarray(py).unbind(),
+            environment: PyArray1::from_vec(py, environment).unbind(),
+            robot_steps: lived.iter().map(|x| x.outcome.steps_lived as u64).sum(),
+        })
+    }
+}
+
+#[pymethods]
+impl Task {
+    #[new]
+    #[pyo3(signature = (env=None, *, settings=None, run=None, overrides=None, lives=None, threads=0))]
+    fn new(
+        env: Option<String>,
+        settings: Option<PathBuf>,
+        run: Option<PathBuf>,
+        overrides: Option<Bound<'_, PyDict>>,
+        lives: Option<usize>,
+        threads: usize,
+    ) -> PyResult<Task> {
+        Task::build(&Sources { env, settings, run, overrides }, lives, threads)
+    }
+
+    /// Genes per genome of the task's controller.
+    #[getter]
+    fn genome_size(&self) -> usize {
+        self.sim.settings.controller.genome_len()
+    }
+
+    /// Lives per genome in each environment.
+    #[getter]
+    fn lives(&self) -> usize {
+        self.lives
+    }
+
+    /// The environments a genome lives in: the settings' `environment`, then
+    /// `evaluation.environments`.
+    #[getter]
+    fn environments(&self) -> Vec<String> {
+        (0..self.environment_count())
+            .filter_map(|e| self.sim.training_sim(e))
+            .map(|s| s.environment.name.clone())
+            .collect()
+    }
+
+    /// The experiment's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.sim.settings.name.clone()
+    }
+
+    /// The maximum life, in steps (`ga.life_steps`).
+    #[getter]
+    fn life_steps(&self) -> usize {
+        self.sim.settings.ga.life_steps
+    }
+
+    /// The complete settings, as a run folder's settings.toml holds them.
+    #[getter]
+    fn settings_toml(&self) -> String {
+        self.sim.settings.to_toml()
+    }
+
+    /// The behaviour descriptors' names, in `Evaluation.descriptors` column order.
+    #[getter]
+    fn descriptor_names(&self) -> Vec<&'static str> {
+        vec!["final_x_mm", "final_y_mm"]
+    }
+
+    /// (2, 2): each descriptor's lowest and highest value, the arena's extent.
+    #[getter]
+    fn descriptor_bounds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let (w, h) = (f64::from(self.sim.world.width_mm), f64::from(self.sim.world.height_mm));
+        Array2::from_shape_vec((2, 2), vec![0.0, w, 0.0, h]).unwrap_or_default().into_pyarray(py)
+    }
+
+    /// `n` genomes drawn as the settings draw generation 0 (`ga.init_levels`, `ga.init_divisor`,
+    /// or the seed genome and its mutants), from `seed`.
+    #[pyo3(signature = (n, seed=1))]
+    fn initial_genomes<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let size = self.genome_size();
+        let ga = &self.sim.settings.ga;
+        let genes: Vec<f64> = (0..n)
+            .flat_map(|i| neurogen::ga::initial_genome(seed, ga, size, i).0.into_iter().map(f64::from))
+            .collect();
+        let array = Array2::from_shape_vec((n, size), genes).map_err(|e| errors::any(e.into()))?;
+        Ok(array.into_pyarray(py))
+    }
+
+    /// Evaluates each row of `genomes` (N, genome_size) over `Task.lives` lives in each of the
+    /// task's environments, in parallel with the GIL released. Life k in an environment starts
+    /// from the pose `neurogen test --seed SEED` gives life k there, the same for every genome:
+    /// the same genome, settings and seed give the same bits as `neurogen test`.
+    #[pyo3(signature = (genomes, seed=1))]
+    fn evaluate(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>, seed: u64) -> PyResult<Evaluation> {
+        let genomes = self.genomes(py, genomes)?;
+        let lived = py.detach(|| self.live_all(&genomes, seed));
+        self.evaluation(py, genomes.len(), &lived)
+    }
+
+    /// Records one life of `genome` to `path` (a `.rrd` file), as `neurogen replay --genome FILE
+    /// --seed SEED --save PATH` records it, and returns its summary.
+    #[pyo3(signature = (genome, path, seed=1))]
+    fn record(
+        &self,
+        py: Python<'_>,
+        genome: &Bound<'_, PyAny>,
+        path: PathBuf,
+        seed: u64,
+    ) -> PyResult<String> {
+        let mut genomes = self.genomes(py, genome)?;
+        if genomes.len() != 1 {
+            return Err(errors::argument("genome", format!("one genome, not {}", genomes.len())));
+        }
+        let genome = genomes.swap_remove(0);
+        let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None };
+        sinks.validate().map_err(errors::input)?;
+        let sim = &self.sim;
+        let mut rng = stream(seed, &[Stream::Replay as u64]);
+        let start = sim
+            .random_pose(&mut rng)
+            .ok_or_else(|| errors::argument("seed", "a seed that finds a free pose"))?;
+        let title = format!("genome from Python in {}", sim.environment.name);
+        let name = format!("{}-python", sim.settings.name);
+        let (summary, _) = py
+            .detach(|| neurogen::run::record_life(sim, &genome, start, &mut rng, &title, &name, &sinks, None))
+            .map_err(errors::any)?;
+        Ok(summary)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Task(name={:?}, environments={:?}, genome_size={}, lives={})",
+            self.name(),
+            self.environments(),
+            self.genome_size(),
+            self.lives
+        )
+    }
+}

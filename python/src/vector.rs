@@ -1,0 +1,309 @@
+//! The native core of neurogen's Gymnasium vector environment: N robots in one arena's
+//! simulator, each its own life, stepped together with the GIL released. Observations are what
+//! the robot senses before it acts ([`Life::observe`]), actions the paper's four or wheel speeds,
+//! rewards the step's fitness increment over the maximum life (an episode's return is its
+//! fitness), kills terminations and the maximum life truncation. An episode that ends is reset on
+//! the next step (Gymnasium's next-step autoreset).
+
+use std::path::PathBuf;
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+use crate::errors;
+use crate::settings::{Sources, resolve};
+use neurogen::brain::Pilot;
+use neurogen::ga::thread_pool;
+use neurogen::rng::{SimRng, Stream, stream};
+use neurogen::sim::{Life, Sim};
+use neurogen::spec::{Action, NUM_SENSORS};
+
+/// One robot of the vector: its life, its generator, its episode's number.
+struct Slot<'a> {
+    life: Life<'a, Pilot>,
+    rng: SimRng,
+    episode: u64,
+    /// The episode ended on the last step: the next step starts the next one.
+    ended: bool,
+}
+
+type Slots<'a> = Vec<Slot<'a>>;
+
+self_cell::self_cell!(
+    /// The simulator and the lives that borrow it.
+    struct Robots {
+        owner: Sim,
+        #[covariant]
+        dependent: Slots,
+    }
+);
+
+/// What one step of one robot gave.
+#[derive(Clone, Copy, Default)]
+struct Stepped {
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    /// The episode's fitness, on its last step.
+    fitness: Option<f64>,
+}
+
+/// The vector environment's native core (the Python class `neurogen.gym.NeurogenVectorEnv`
+/// wraps it in Gymnasium's interface).
+#[pyclass(module = "neurogen._neurogen")]
+pub struct VectorCore {
+    robots: Robots,
+    seed: u64,
+    wheels: bool,
+    observation_size: usize,
+    pool: rayon::ThreadPool,
+}
+
+/// Below this many robots a step runs on the calling thread: handing out work costs more.
+const PARALLEL_FROM: usize = 128;
+
+fn new_episode<'a>(sim: &'a Sim, seed: u64, robot: usize, episode: u64) -> PyResult<Slot<'a>> {
+    let mut rng = stream(seed, &[Stream::Episodes as u64, robot as u64, episode]);
+    let start = sim
+        .random_pose(&mut rng)
+        .ok_or_else(|| errors::argument("seed", "a seed that finds a free start pose"))?;
+    Ok(Slot { life: Life::with_brain(sim, Pilot::new(), start), rng, episode, ended: false })
+}
+
+/// What robot `slot` senses now, into `out`: the IR readings, and in the modular mode the
+/// light, the floor sensor and the battery's level as a fraction of a full one.
+fn observe(slot: &mut Slot<'_>, out: &mut [f32]) {
+    let (ir, light) = slot.life.observe(&mut slot.rng);
+    out[..NUM_SENSORS].copy_from_slice(&ir);
+    if out.len() > NUM_SENSORS {
+        out[NUM_SENSORS..2 * NUM_SENSORS].copy_from_slice(&light);
+        out[2 * NUM_SENSORS] = f32::from(u8::from(slot.life.on_charger()));
+        out[2 * NUM_SENSORS + 1] =
+            slot.life.battery().map_or(0.0, |b| b.level as f32 / b.capacity.max(1) as f32);
+    }
+}
+
+/// One step of one robot: the next episode started if the last one ended, else the action taken.
+fn step_one<'a>(
+    sim: &'a Sim,
+    seed: u64,
+    robot: usize,
+    slot: &mut Slot<'a>,
+    action: Drive,
+    obs: &mut [f32],
+) -> Stepped {
+    if slot.ended {
+        if let Ok(next) = new_episode(sim, seed, robot, slot.episode + 1) {
+            // The simulator found a free pose when it was built: a miss keeps the old life ended.
+            *slot = next;
+        }
+        observe(slot, obs);
+        return Stepped::default();
+    }
+    match action {
+        Drive::Action(a) => slot.life.brain_mut().take(a),
+        Drive::Wheels(w) => slot.life.brain_mut().drive(w),
+    }
+    let rec = slot.life.step(&mut slot.rng);
+    let life_steps = sim.settings.ga.life_steps.max(1) as f64;
+    let terminated = rec.kill.is_some();
+    let truncated = !terminated && slot.life.finished();
+    slot.ended = terminated || truncated;
+    observe(slot, obs);
+    Stepped {
+        reward: f64::from(rec.increment) / life_steps,
+        terminated,
+        truncated,
+        fitness: slot.ended.then(|| slot.life.outcome().fitness),
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Drive {
+    Action(Action),
+    Wheels([f32; 2]),
+}
+
+impl VectorCore {
+    fn drives(&self, actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Drive>> {
+        if self.wheels {
+            let a: PyReadonlyArray2<'_, f32> = actions.extract().map_err(|_| {
+                errors::argument(
+                    "actions",
+                    format!("a float32 array of shape ({n}, 2): left and right wheel speeds in -1..1"),
+                )
+            })?;
+            let a = a.as_array();
+            if a.shape() != [n, 2] {
+                return Err(errors::argument("actions", format!("shape ({n}, 2), not {:?}", a.shape())));
+            }
+            if let Some(v) = a.iter().find(|v| !v.is_finite()) {
+                return Err(errors::argument("actions", format!("finite wheel speeds, not {v}")));
+            }
+            return Ok(a.rows().into_iter().map(|r| Drive::Wheels([r[0], r[1]])).collect());
+        }
+        let a: PyReadonlyArray1<'_, i64> = actions.extract().map_err(|_| {
+            errors::argument(
+                "actions",
+                format!("an int64 array of shape ({n},): 0 forward, 1 backward, 2 turn left, 3 turn right"),
+            )
+        })?;
+        let a = a.as_array();
+        if a.len() != n {
+            return Err(errors::argument("actions", format!("shape ({n},), not {:?}", a.shape())));
+        }
+        a.iter()
+            .map(|&k| match usize::try_from(k).ok().and_then(|k| Action::ALL.get(k)) {
+                Some(a) => Ok(Drive::Action(*a)),
+                None => Err(errors::argument("actions", format!("actions 0 to 3, not {k}"))),
+            })
+            .collect()
+    }
+}
+
+#[pymethods]
+impl VectorCore {
+    #[new]
+    #[pyo3(signature = (num_envs, env=None, *, settings=None, run=None, overrides=None, actions="discrete", threads=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        num_envs: usize,
+        env: Option<String>,
+        settings: Option<PathBuf>,
+        run: Option<PathBuf>,
+        overrides: Option<Bound<'_, PyDict>>,
+        actions: &str,
+        threads: usize,
+    ) -> PyResult<VectorCore> {
+        if num_envs == 0 || num_envs > 1 << 20 {
+            return Err(errors::argument("num_envs", format!("1 to {} robots, not {num_envs}", 1 << 20)));
+        }
+        let wheels = match actions {
+            "discrete" => false,
+            "wheels" => true,
+            other => {
+                return Err(errors::argument(
+                    "actions",
+                    format!(
+                        "\"discrete\" (the paper's four actions) or \"wheels\" (two speeds in -1..1), not {other:?}"
+                    ),
+                ));
+            }
+        };
+        let settings = resolve(&Sources { env, settings, run, overrides })?;
+        let observation_size = if settings.is_modular() { 2 * NUM_SENSORS + 2 } else { NUM_SENSORS };
+        let sim = Sim::from_settings(settings).map_err(errors::input)?;
+        let pool = thread_pool(threads).map_err(errors::any)?;
+        let mut failed = None;
+        let robots = Robots::new(sim, |sim| {
+            (0..num_envs)
+                .filter_map(|i| new_episode(sim, 0, i, 0).map_err(|e| failed = Some(e)).ok())
+                .collect()
+        });
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        Ok(VectorCore { robots, seed: 0, wheels, observation_size, pool })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.robots.borrow_dependent().len()
+    }
+
+    /// Values per observation: 8 IR readings, and in the modular mode 8 light readings, the floor
+    /// sensor and the battery.
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.observation_size
+    }
+
+    /// True when actions are wheel speeds.
+    #[getter]
+    fn wheels(&self) -> bool {
+        self.wheels
+    }
+
+    /// The maximum life, in steps: an episode is truncated there.
+    #[getter]
+    fn life_steps(&self) -> usize {
+        self.robots.borrow_owner().settings.ga.life_steps
+    }
+
+    /// Every robot starts episode 0 of `seed` (or the next episode of the seed it has, without
+    /// one); their observations, (N, observation_size).
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        if let Some(s) = seed {
+            self.seed = s;
+        }
+        let (seed, fresh, d) = (self.seed, seed.is_some(), self.observation_size);
+        let mut obs = vec![0.0f32; self.num_envs() * d];
+        self.robots.with_dependent_mut(|sim, slots| -> PyResult<()> {
+            for (i, (slot, out)) in slots.iter_mut().zip(obs.chunks_mut(d)).enumerate() {
+                let episode = if fresh { 0 } else { slot.episode + 1 };
+                *slot = new_episode(sim, seed, i, episode)?;
+                observe(slot, out);
+            }
+            Ok(())
+        })?;
+        let n = self.num_envs();
+        Ok(Array2::from_shape_vec((n, d), obs).map_err(|e| errors::any(e.into()))?.into_pyarray(py))
+    }
+
+    /// One step of every robot: observations (N, D), rewards (N,), terminated (N,), truncated
+    /// (N,), and each episode's fitness on its last step (NaN elsewhere).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let n = self.num_envs();
+        let drives = self.drives(actions, n)?;
+        let (seed, d) = (self.seed, self.observation_size);
+        let mut obs = vec![0.0f32; n * d];
+        let mut stepped = vec![Stepped::default(); n];
+        let (robots, pool) = (&mut self.robots, &self.pool);
+        py.detach(|| {
+            robots.with_dependent_mut(|sim, slots| {
+                if n < PARALLEL_FROM {
+                    let work = slots.iter_mut().zip(obs.chunks_mut(d)).zip(stepped.iter_mut()).zip(&drives);
+                    for (i, (((slot, out), s), drive)) in work.enumerate() {
+                        *s = step_one(sim, seed, i, slot, *drive, out);
+                    }
+                } else {
+                    pool.install(|| {
+                        slots
+                            .par_iter_mut()
+                            .zip(obs.par_chunks_mut(d))
+                            .zip(stepped.par_iter_mut())
+                            .zip(drives.par_iter())
+                            .enumerate()
+                            .with_min_len(PARALLEL_FROM / 2)
+                            .for_each(|(i, (((slot, out), s), drive))| {
+                                *s = step_one(sim, seed, i, slot, *drive, out)
+                            });
+                    });
+                }
+            })
+        });
+        let obs = Array2::from_shape_vec((n, d), obs).map_err(|e| errors::any(e.into()))?.into_pyarray(py);
+        Ok((
+            obs,
+            PyArray1::from_iter(py, stepped.iter().map(|s| s.reward)),
+            PyArray1::from_iter(py, stepped.iter().map(|s| s.terminated)),
+            PyArray1::from_iter(py, stepped.iter().map(|s| s.truncated)),
+            PyArray1::from_iter(py, stepped.iter().map(|s| s.fitness.unwrap_or(f64::NAN))),
+        ))
+    }
+}

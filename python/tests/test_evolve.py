@@ -1,0 +1,65 @@
+"""neurogen.evolve: the CLI's run, into the same run folder, with a callback per generation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import neurogen
+from conftest import run
+
+SMALL = '[ga]\npopulation = 20\ngenerations = 4\nfinal_test_lives = 5\n'
+
+
+@pytest.mark.parametrize("algorithm", ["paper", "nsga2"])
+def test_evolve_writes_the_run_folder_of_the_cli(tmp_path, neurogen_bin, algorithm):
+    settings = tmp_path / "small.toml"
+    settings.write_text(SMALL + f'algorithm = "{algorithm}"\n')
+    seen = []
+    result = neurogen.evolve("env2", settings=settings, overrides={"seed": 9, "name": "small"}, out=tmp_path / "py",
+                             record=tmp_path / "py.rrd", callback=seen.append)
+    assert result["completed"] and result["generations"] == 5
+    assert [g["generation"] for g in seen] == [0, 1, 2, 3, 4]
+    assert [g["best"] for g in seen] == result["best"]
+    assert seen[-1]["best_genome"].shape == (18,)
+    assert (tmp_path / "py.rrd").read_bytes()[:4] == b"RRF2"
+    run(neurogen_bin, "evolve", "--config", str(settings), "--env", "env2", "--seed", "9", "--name", "small",
+        "--out", str(tmp_path / "cli"), "--no-recording", cwd=tmp_path)
+    for name in ["settings.toml", "stats.csv", "population.csv", "best.json"]:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    best = json.loads((tmp_path / "py" / "best.json").read_text())
+    assert np.array_equal(np.float32(best["genes"]), np.float32(result["best_genome"]))
+    # A Task of the run folder lives its best as `neurogen test --run` does.
+    task = neurogen.Task(run=tmp_path / "py", lives=3)
+    assert task.name == "small"
+    tested = task.evaluate(best["genes"], seed=2)
+    run(neurogen_bin, "test", "--run", str(tmp_path / "py"), "--lives", "3", "--seed", "2",
+        "--out", str(tmp_path / "test"), cwd=tmp_path)
+    lives = (tmp_path / "test" / "lives.csv").read_text().splitlines()[1:]
+    assert [float(r.split(",")[6]) for r in lives] == list(tested.life_fitness[0])
+
+
+def test_a_callback_stops_the_run_and_its_errors_are_raised(tmp_path):
+    stopped = neurogen.evolve("env2", overrides={"ga": {"population": 10, "generations": 6}},
+                              out=tmp_path / "stopped", callback=lambda g: g["generation"] < 1)
+    assert not stopped["completed"] and stopped["generations"] == 2
+    # Stopped early, the folder is as Ctrl-C leaves it: resumable by `neurogen evolve --resume`.
+    assert (tmp_path / "stopped" / "checkpoint.json").is_file()
+
+    def fails(g):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError, match="from the callback"):
+        neurogen.evolve("env2", overrides={"ga": {"population": 10, "generations": 3}},
+                        out=tmp_path / "failed", callback=fails)
+
+
+def test_a_folder_of_other_settings_is_refused(tmp_path):
+    small = {"ga": {"population": 10, "generations": 1}}
+    neurogen.evolve("env2", overrides=small, out=tmp_path / "run")
+    with pytest.raises(neurogen.InputError, match="replace=True"):
+        neurogen.evolve("env3", overrides=small, out=tmp_path / "run")
+    again = neurogen.evolve("env3", overrides=small, out=tmp_path / "run", replace=True)
+    assert again["completed"]

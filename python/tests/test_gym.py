@@ -1,0 +1,82 @@
+"""The Gymnasium environments: Gymnasium's own checks, the vector API, next-step autoreset, and
+episodes whose return is the life's fitness."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import neurogen
+from neurogen.gym import ENVIRONMENTS, NeurogenVectorEnv
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_gymnasiums_own_checks_pass(env_id):
+    check_env(gymnasium.make(env_id).unwrapped, skip_render_check=True)
+    check_env(gymnasium.make(env_id, actions="wheels").unwrapped, skip_render_check=True)
+
+
+def test_make_vec_is_native_with_batched_spaces():
+    envs = gymnasium.make_vec("neurogen/Env2-v0", num_envs=16)
+    assert isinstance(envs, NeurogenVectorEnv) and envs.num_envs == 16
+    assert envs.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+    obs, _ = envs.reset(seed=3)
+    assert obs.shape == (16, 8) and obs.dtype == np.float32 and envs.observation_space.contains(obs)
+    modular = gymnasium.make_vec("neurogen/Env1Modular-v0", num_envs=2, actions="wheels")
+    assert modular.single_observation_space.shape == (18,)
+    assert modular.single_action_space.shape == (2,)
+    obs, _ = modular.reset(seed=1)
+    assert (obs[:, -1] == 1.0).all(), "a full battery to start"
+
+
+def test_episodes_end_autoreset_and_return_their_fitness():
+    envs = gymnasium.make_vec("neurogen/Env2-v0", num_envs=32)
+    envs.reset(seed=5)
+    rng = np.random.default_rng(0)
+    returns, ended_before = np.zeros(32), np.zeros(32, bool)
+    ends = {"terminated": 0, "truncated": 0}
+    for _ in range(1200):
+        obs, reward, terminated, truncated, info = envs.step(rng.integers(0, 4, 32))
+        # The step after an episode ended starts the next: no reward, not done.
+        assert (reward[ended_before] == 0).all() and not (terminated | truncated)[ended_before].any()
+        returns[~ended_before] += reward[~ended_before]
+        done = terminated | truncated
+        if done.any():
+            assert np.allclose(returns[done], info["fitness"][done], atol=1e-9)
+            assert (info["_fitness"] == done).all()
+            returns[done] = 0
+        ends["terminated"] += int(terminated.sum())
+        ends["truncated"] += int(truncated.sum())
+        ended_before = done
+    assert ends["terminated"] > 0 and ends["truncated"] > 0, ends
+
+
+def test_the_same_seed_gives_the_same_episodes_whatever_the_batch():
+    def trace(n, seed):
+        envs = NeurogenVectorEnv(n, "env3")
+        obs, _ = envs.reset(seed=seed)
+        out = [obs[:4]]
+        for t in range(300):
+            obs, *_ = envs.step(np.full(n, t % 4 if t % 50 < 3 else 0))
+            out.append(obs[:4])
+        return np.array(out)
+
+    assert trace(4, 7).tobytes() == trace(4, 7).tobytes()
+    assert trace(4, 7).tobytes() == trace(200, 7)[:, :4].tobytes(), "robot i's episodes are its own"
+    assert trace(4, 7).tobytes() != trace(4, 8).tobytes()
+
+
+def test_vector_wrappers_and_bad_actions():
+    envs = gymnasium.wrappers.vector.RecordEpisodeStatistics(gymnasium.make_vec("neurogen/Env2-v0", num_envs=4))
+    envs.reset(seed=1)
+    for _ in range(520):
+        envs.step(np.zeros(4, np.int64))
+    assert len(envs.return_queue) >= 4
+    raw = NeurogenVectorEnv(2, "env2")
+    raw.reset(seed=1)
+    with pytest.raises(neurogen.InputError, match="0 to 3"):
+        raw.step(np.array([0, 7]))
+    with pytest.raises(ValueError):
+        raw.step(np.array([0, 1, 2]))

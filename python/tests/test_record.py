@@ -1,0 +1,45 @@
+"""Recordings from Python: Task.record writes what `neurogen replay` writes; show opens it."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+import pytest
+
+import neurogen
+from conftest import run, write_genome
+
+RRD_MAGIC = b"RRF2"
+
+
+def test_record_is_the_replay_of_the_cli(tmp_path, neurogen_bin, avoider):
+    task = neurogen.Task("env3")
+    path = tmp_path / "life.rrd"
+    summary = task.record(avoider, path, seed=3)
+    assert path.read_bytes()[:4] == RRD_MAGIC and path.stat().st_size > 50_000
+    genome = write_genome(tmp_path / "avoider.json", avoider)
+    done = run(neurogen_bin, "replay", "--genome", str(genome), "--env", "env3", "--seed", "3",
+               "--save", str(tmp_path / "cli.rrd"), cwd=tmp_path)
+    # The same life: everything after the title ("...: from (x, y) mm, ... fitness ...").
+    cli = next(line for line in done.stderr.splitlines() if "fitness" in line)
+    assert summary.split(": from ", 1)[1] == cli.split(": from ", 1)[1]
+    with pytest.raises(neurogen.InputError, match="rrd"):
+        task.record(avoider, tmp_path / "life.txt")
+
+
+def test_show_opens_the_viewer_on_the_file(tmp_path, avoider):
+    path = tmp_path / "life.rrd"
+    neurogen.Task("env2").record(avoider, path)
+    seen = tmp_path / "seen"
+    viewer = tmp_path / "viewer"
+    viewer.write_text(f"#!{sys.executable}\nimport sys, pathlib\npathlib.Path({str(seen)!r}).write_text(sys.argv[1])\n")
+    viewer.chmod(0o755)
+    os.environ["NEUROGEN_VIEWER"] = str(viewer)
+    try:
+        assert neurogen.show(path).wait(timeout=30) == 0
+    finally:
+        del os.environ["NEUROGEN_VIEWER"]
+    assert seen.read_text() == str(path)
+    with pytest.raises(neurogen.InputError, match="no such file"):
+        neurogen.show(tmp_path / "missing.rrd")
