@@ -133,6 +133,9 @@ fn chain(e: &InputError) -> String {
 /// Checks, before any work, that `path` can be an output folder: not a file, and under no file.
 /// `flag` names where the path came from.
 pub fn check_output_dir(flag: &str, path: &Path) -> Result<(), InputError> {
+    if path.as_os_str().is_empty() {
+        return Err(output_error(flag, path, "a folder's path, not an empty one"));
+    }
     if path.exists() && !path.is_dir() {
         return Err(output_error(flag, path, "a folder (or a path to create one), not a file"));
     }

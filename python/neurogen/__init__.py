@@ -40,9 +40,14 @@ def show(path: str | os.PathLike[str]) -> subprocess.Popen[bytes]:
     Raises :class:`InputError` when the file is missing or no viewer is installed.
     """
     recording = Path(path)
+    if recording.suffix != ".rrd":
+        raise InputError(f"argument `path`: expected a recording (a .rrd file), not {str(recording)!r}")
     if not recording.is_file():
-        raise InputError(f"argument `path`: expected a recording (.rrd file), not {str(recording)!r}: no such file")
+        why = "a folder" if recording.is_dir() else "no such file"
+        raise InputError(f"argument `path`: expected a recording (a .rrd file), not {str(recording)!r}: {why}")
     viewer = os.environ.get("NEUROGEN_VIEWER") or shutil.which("rerun")
+    if os.environ.get("NEUROGEN_VIEWER") and not shutil.which(viewer):
+        raise InputError(f"NEUROGEN_VIEWER: expected a viewer program, not {viewer!r}: no such program")
     if viewer is None:
         raise InputError(
             "no Rerun viewer: install one with `pip install rerun-sdk==0.36.3` (it puts `rerun` on the PATH), "

@@ -25,7 +25,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from ._neurogen import VectorCore
+from ._neurogen import InputError, VectorCore
 
 #: The registered environments: id -> keyword arguments of the environment.
 ENVIRONMENTS: dict[str, dict[str, Any]] = {
@@ -33,7 +33,7 @@ ENVIRONMENTS: dict[str, dict[str, Any]] = {
     "neurogen/Env2-v0": {"env": "env2"},
     "neurogen/Env3-v0": {"env": "env3"},
     "neurogen/Env4-v0": {"env": "env4"},
-    "neurogen/Env1Modular-v0": {"env": "env1", "overrides": {"mode": "modular"}},
+    "neurogen/Env1Modular-v0": {"env": "env1", "mode": "modular"},
 }
 
 
@@ -50,12 +50,15 @@ class NeurogenVectorEnv(VectorEnv):
         settings: str | None = None,
         run: str | None = None,
         overrides: dict[str, Any] | None = None,
+        mode: str | None = None,
         actions: str = "discrete",
         threads: int = 0,
         render_mode: str | None = None,
     ) -> None:
         if render_mode is not None:
-            raise ValueError(f"neurogen environments render as recordings (Task.record), not {render_mode!r}")
+            raise InputError(f"argument `render_mode`: neurogen environments render as recordings (Task.record), not {render_mode!r}")
+        if mode is not None:
+            overrides = {**(overrides or {}), "mode": mode}
         self.core = VectorCore(num_envs, env, settings=settings, run=run, overrides=overrides, actions=actions, threads=threads)
         self.num_envs = self.core.num_envs
         self.render_mode = None
@@ -79,16 +82,40 @@ class NeurogenVectorEnv(VectorEnv):
         return self.core.reset(seed), {}
 
     def step(self, actions):
-        if self.core.wheels:
-            actions = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, 2)
-        else:
-            actions = np.ascontiguousarray(actions, dtype=np.int64).reshape(self.num_envs)
-        observations, rewards, terminated, truncated, fitness = self.core.step(actions)
+        if not self._seeded:
+            raise InputError("the environment has not been reset: call reset() before step()")
+        observations, rewards, terminated, truncated, fitness = self.core.step(self._checked(actions))
         ended = ~np.isnan(fitness)
         infos: dict[str, Any] = {}
         if ended.any():
             infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended}
         return observations, rewards, terminated, truncated, infos
+
+
+    def _checked(self, actions) -> np.ndarray:
+        """``actions`` as the core takes them, or the refusal saying what they must be."""
+        n = self.num_envs
+        try:
+            given = np.asarray(actions)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"argument `actions`: expected an array, not {actions!r} ({e})") from None
+        if self.core.wheels:
+            if given.shape != (n, 2) or given.dtype.kind not in "fiu":
+                raise InputError(f"argument `actions`: expected ({n}, 2) wheel speeds, not {given.dtype} of shape {given.shape}")
+            if not (np.isfinite(given).all() and (np.abs(given) <= 1).all()):
+                raise InputError(
+                    "argument `actions`: expected wheel speeds in -1..1 (a policy's raw outputs can be clipped "
+                    "with gymnasium.wrappers.vector.ClipAction)"
+                )
+            return np.ascontiguousarray(given, dtype=np.float32)
+        if given.shape != (n,) or given.dtype.kind not in "iu":
+            raise InputError(
+                f"argument `actions`: expected {n} integer actions (0 forward, 1 backward, 2 turn left, "
+                f"3 turn right), not {given.dtype} of shape {given.shape}"
+            )
+        if ((given < 0) | (given > 3)).any():
+            raise InputError(f"argument `actions`: expected actions 0 to 3, not {given[(given < 0) | (given > 3)][0]}")
+        return np.ascontiguousarray(given, dtype=np.int64)
 
 
 class NeurogenEnv(gymnasium.Env):
@@ -111,7 +138,7 @@ class NeurogenEnv(gymnasium.Env):
 
     def step(self, action):
         if self._ended:
-            raise RuntimeError("the episode has ended: call reset() first")
+            raise InputError("the episode has ended: call reset() first")
         action = np.asarray(action)[None, ...]
         observations, rewards, terminated, truncated, infos = self._vector.step(action)
         self._ended = bool(terminated[0] or truncated[0])

@@ -38,7 +38,7 @@ fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<B
 /// stops the run by returning False, and an exception it raises stops the run and is raised
 /// again. Ctrl-C stops it after the generation under way. Returns the run's summary.
 #[pyfunction]
-#[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, record=None, threads=0, replace=false, callback=None))]
+#[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, record=None, threads=None, replace=false, callback=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evolve(
     py: Python<'_>,
@@ -47,23 +47,27 @@ pub fn evolve(
     overrides: Option<Bound<'_, PyDict>>,
     out: Option<PathBuf>,
     record: Option<PathBuf>,
-    threads: usize,
+    threads: Option<Bound<'_, PyAny>>,
     replace: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyDict>> {
+    let threads =
+        errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)? as usize;
+    if let Some(f) = callback.as_ref().filter(|f| !f.bind(py).is_callable()) {
+        return Err(errors::argument(
+            "callback",
+            format!("a function of one generation, not {}", errors::repr(f.bind(py))),
+        ));
+    }
     let settings = resolve(&Sources { env, settings, run: None, overrides })?;
     let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
     neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
-    let sinks = record.map(|path| Sinks { save: Some(path), spawn: false, connect: None });
-    if let Some(s) = &sinks {
-        s.validate().map_err(errors::input)?;
-    }
-    if threads > neurogen::ga::MAX_THREADS {
-        return Err(errors::argument(
-            "threads",
-            format!("0 (one per core) to {}, not {threads}", neurogen::ga::MAX_THREADS),
-        ));
-    }
+    let sinks = match record {
+        Some(path) => {
+            Some(Sinks { save: Some(errors::recording_path("record", path)?), spawn: false, connect: None })
+        }
+        None => None,
+    };
     let sim = Sim::from_settings(settings).map_err(errors::input)?;
     let folder = run::fresh_folder(&out, &sim, replace, "replace=True").map_err(errors::any)?;
     let pool = thread_pool(threads).map_err(errors::any)?;
@@ -71,10 +75,12 @@ pub fn evolve(
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
     let on_generation = |r: &GenerationReport<'_>| -> ControlFlow<()> {
         Python::attach(|py| {
+            // None goes on; anything else goes on when it is true (False, np.False_ and 0 stop).
             let called = py.check_signals().and_then(|()| match &callback {
-                Some(f) => f
-                    .call1(py, (generation_dict(py, r)?,))
-                    .map(|v| !v.bind(py).is(&*pyo3::types::PyBool::new(py, false))),
+                Some(f) => f.call1(py, (generation_dict(py, r)?,)).and_then(|v| {
+                    let v = v.bind(py);
+                    if v.is_none() { Ok(true) } else { v.is_truthy() }
+                }),
                 None => Ok(true),
             });
             match called {

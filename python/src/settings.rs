@@ -2,13 +2,13 @@
 //! then a run folder's settings or a settings file, then `overrides` (a dict of the same
 //! sections and keys), then `env`. The library checks the result and names the layer at fault.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use crate::errors;
-use neurogen::spec::Settings;
+use neurogen::spec::{EnvironmentSource, Settings};
 
 /// Where a Python call's settings come from.
 #[derive(Default)]
@@ -42,7 +42,7 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
         (None, None) => {}
     }
     if let Some(dict) = &sources.overrides {
-        let toml::Value::Table(table) = to_toml(dict.as_any(), "overrides")? else {
+        let toml::Value::Table(table) = to_toml(dict.as_any(), "overrides", 0)? else {
             return Err(errors::argument("overrides", "a dict"));
         };
         layers.push(("overrides".into(), table));
@@ -52,11 +52,50 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
         t.insert("environment".into(), toml::Value::String(env.clone()));
         layers.push(("env".into(), t));
     }
-    Settings::from_layers(&layers).map_err(errors::input)
+    let mut settings = Settings::from_layers(&layers).map_err(errors::input)?;
+    if !layers.iter().any(|(_, layer)| layer.contains_key("name")) {
+        settings.name = derived_name(sources, &layers, &settings);
+    }
+    Ok(settings)
 }
 
+/// An unnamed run's name, as the CLI names one: the settings file's stem when the file sets more
+/// than the environment and mode, then the environment (and `-modular`) when the file does not
+/// name the run or the call chose the environment or mode.
+fn derived_name(sources: &Sources<'_>, layers: &[(String, toml::Table)], settings: &Settings) -> String {
+    let mut parts = Vec::new();
+    let sets_more = |t: &toml::Table| t.keys().any(|k| !matches!(k.as_str(), "environment" | "mode"));
+    if let (Some(path), Some((_, file))) = (&sources.settings, layers.first())
+        && sets_more(file)
+        && let Some(stem) = path.file_stem()
+    {
+        parts.push(stem.to_string_lossy().into_owned());
+    }
+    let chose = |t: &toml::Table| t.contains_key("environment") || t.contains_key("mode");
+    let overrides_chose = layers.iter().any(|(origin, t)| origin == "overrides" && chose(t));
+    if parts.is_empty() || sources.env.is_some() || overrides_chose {
+        let env = match &settings.environment {
+            EnvironmentSource::Named(e) => {
+                Path::new(e).file_stem().map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
+            }
+            EnvironmentSource::Inline(spec) => spec.name.clone(),
+        };
+        parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
+    }
+    neurogen::spec::file_name(&parts.join("-"))
+}
+
+/// How deep `overrides` may nest: settings are two or three levels deep.
+const MAX_DEPTH: usize = 16;
+
 /// A Python value as TOML: bools, ints, floats, strings, lists and dicts of them.
-fn to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+fn to_toml(v: &Bound<'_, PyAny>, path: &str, depth: usize) -> PyResult<toml::Value> {
+    if depth > MAX_DEPTH {
+        return Err(errors::argument(
+            path,
+            format!("settings nested at most {MAX_DEPTH} deep (a dict that holds itself?)"),
+        ));
+    }
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(v.extract()?));
     }
@@ -72,17 +111,21 @@ fn to_toml(v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v.extract()?;
-        let values = items.iter().enumerate().map(|(i, x)| to_toml(x, &format!("{path}[{i}]")));
+        let values = items.iter().enumerate().map(|(i, x)| to_toml(x, &format!("{path}[{i}]"), depth + 1));
         return Ok(toml::Value::Array(values.collect::<PyResult<_>>()?));
     }
     if let Ok(dict) = v.extract::<Bound<'_, PyDict>>() {
         let mut table = toml::Table::new();
         for (k, x) in dict.iter() {
             let key: String = k.extract().map_err(|_| errors::argument(path, "a dict with string keys"))?;
-            let value = to_toml(&x, &format!("{path}[{key:?}]"))?;
+            let value = to_toml(&x, &format!("{path}[{key:?}]"), depth + 1)?;
             table.insert(key, value);
         }
         return Ok(toml::Value::Table(table));
+    }
+    // A numpy scalar (np.int64(10), np.float32(0.5), np.True_) is the Python value it holds.
+    if v.py().import("numpy")?.getattr("generic").and_then(|g| v.is_instance(&g)).unwrap_or(false) {
+        return to_toml(&v.call_method0("item")?, path, depth + 1);
     }
     Err(errors::argument(path, format!("a bool, number, string, list or dict, not {}", v.get_type().name()?)))
 }

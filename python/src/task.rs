@@ -17,6 +17,15 @@ use neurogen::ga::{combined, thread_pool, trial_rng};
 use neurogen::rng::{Stream, stream};
 use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
 
+/// The most lives one call lives (each keeps its details for the arrays: about 200 bytes a life).
+const MAX_LIVES_PER_CALL: usize = 2_000_000;
+/// The most lives per environment a task gives each genome (as `neurogen test --lives`).
+const MAX_TASK_LIVES: u64 = 100_000;
+/// The most genomes `initial_genomes` draws in one call.
+const MAX_GENOMES_PER_CALL: usize = 1_000_000;
+/// Lives handed to the threads at a time: between two batches Ctrl-C is heard (about a second).
+const LIVES_PER_BATCH: usize = 1 << 15;
+
 /// The kill causes, in the order of their codes in `Evaluation.kill`.
 pub fn kill_cause_names() -> Vec<&'static str> {
     KillCause::ALL.iter().map(|k| k.name()).collect()
@@ -74,13 +83,10 @@ impl Task {
     pub fn build(sources: &Sources<'_>, lives: Option<usize>, threads: usize) -> PyResult<Task> {
         let settings = resolve(sources)?;
         let lives = lives.unwrap_or(settings.evaluation.lives);
-        if lives == 0 || lives > 100_000 {
-            return Err(errors::argument("lives", format!("1 to 100000 lives per environment, not {lives}")));
-        }
-        if threads > neurogen::ga::MAX_THREADS {
+        if lives == 0 {
             return Err(errors::argument(
-                "threads",
-                format!("0 (one per core) to {}, not {threads}", neurogen::ga::MAX_THREADS),
+                "lives",
+                format!("1 to {MAX_TASK_LIVES} lives per environment, not 0"),
             ));
         }
         let sim = Sim::from_settings(settings).map_err(errors::input)?;
@@ -93,53 +99,75 @@ impl Task {
     }
 
     /// `genomes` as a (N, genome size) float64 array (a list, or float32, is converted), checked.
-    fn genomes(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>) -> PyResult<Vec<Genome>> {
-        let np = py.import("numpy")?;
-        let array = np.call_method1("ascontiguousarray", (genomes, "float64"))?;
-        let array = np.call_method1("atleast_2d", (array,))?;
-        let array: PyReadonlyArray2<'_, f64> = array
-            .extract()
-            .map_err(|_| errors::argument("genomes", "a 2-D array (N, genome_size) of numbers"))?;
-        let view = array.as_array();
+    fn genomes(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Genome>> {
         let size = self.sim.settings.controller.genome_len();
-        if view.ncols() != size {
-            return Err(errors::argument(
-                "genomes",
-                format!("an array of shape (N, {size}) for this task's controller, not {:?}", view.shape()),
-            ));
+        let np = py.import("numpy")?;
+        let refused =
+            |why: String| errors::argument(name, format!("an array of shape (N, {size}) of numbers: {why}"));
+        let array = np
+            .call_method1("ascontiguousarray", (genomes, "float64"))
+            .map_err(|e| refused(format!("numpy cannot read {} as one ({e})", errors::repr(genomes))))?;
+        let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+        let array = np.call_method1("atleast_2d", (array,))?;
+        let array: PyReadonlyArray2<'_, f64> =
+            array.extract().map_err(|_| refused(format!("not an array of shape {shape:?}")))?;
+        let view = array.as_array();
+        if view.ncols() != size || shape.is_empty() {
+            return Err(refused(format!("not shape {shape:?}")));
         }
         if let Some(((row, col), v)) =
             view.indexed_iter().find(|(_, v)| !v.is_finite() || v.abs() > f64::from(f32::MAX))
         {
-            return Err(errors::argument("genomes", format!("finite genes, not {v} at [{row}, {col}]")));
+            return Err(errors::argument(
+                name,
+                format!(
+                    "genes that are finite float32 numbers (at most 3.4e38), not {v:e} at [{row}, {col}]"
+                ),
+            ));
         }
         Ok(view.rows().into_iter().map(|r| Genome(r.iter().map(|g| *g as f32).collect())).collect())
     }
 
     /// Every life of every genome, genome by genome, each environment's lives in turn.
-    fn live_all(&self, genomes: &[Genome], seed: u64) -> Vec<Lived> {
+    fn live_all(&self, genomes: &[Genome], seed: u64) -> PyResult<Vec<Lived>> {
         let (sim, lives, envs) = (&self.sim, self.lives, self.environment_count());
         let keys: Vec<u64> =
             (0..envs).map(|e| sim.training_sim(e).unwrap_or(sim).environment.key()).collect();
         let jobs: Vec<(usize, usize, usize)> = (0..genomes.len())
             .flat_map(|g| (0..envs).flat_map(move |e| (0..lives).map(move |l| (g, e, l))))
             .collect();
-        self.pool.install(|| {
-            jobs.par_iter()
-                .with_max_len(1)
-                .map(|&(g, e, l)| {
-                    let in_env = sim.training_sim(e).unwrap_or(sim);
-                    // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
-                    let mut rng = trial_rng(seed, keys[e], l);
-                    let Some(start) = in_env.random_pose(&mut rng) else {
-                        let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
-                        return Lived { outcome: LifeOutcome::default(), start: origin, end: origin };
-                    };
-                    let (outcome, end) = in_env.live_to_end_at(&genomes[g], start, &mut rng);
-                    Lived { outcome, start, end }
-                })
-                .collect()
-        })
+        let mut lived = Vec::with_capacity(jobs.len());
+        for batch in jobs.chunks(LIVES_PER_BATCH) {
+            Python::attach(|py| py.check_signals())?;
+            lived.extend(self.pool.install(|| self.live_batch(genomes, seed, &keys, batch)));
+        }
+        Ok(lived)
+    }
+
+    /// One batch of lives `(genome, environment, life)`, in parallel.
+    fn live_batch(
+        &self,
+        genomes: &[Genome],
+        seed: u64,
+        keys: &[u64],
+        batch: &[(usize, usize, usize)],
+    ) -> Vec<Lived> {
+        let sim = &self.sim;
+        batch
+            .par_iter()
+            .with_max_len(1)
+            .map(|&(g, e, l)| {
+                let in_env = sim.training_sim(e).unwrap_or(sim);
+                // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
+                let mut rng = trial_rng(seed, keys[e], l);
+                let Some(start) = in_env.random_pose(&mut rng) else {
+                    let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
+                    return Lived { outcome: LifeOutcome::default(), start: origin, end: origin };
+                };
+                let (outcome, end) = in_env.live_to_end_at(&genomes[g], start, &mut rng);
+                Lived { outcome, start, end }
+            })
+            .collect()
     }
 
     fn evaluation(&self, py: Python<'_>, n: usize, lived: &[Lived]) -> PyResult<Evaluation> {
@@ -190,16 +218,21 @@ impl Task {
 #[pymethods]
 impl Task {
     #[new]
-    #[pyo3(signature = (env=None, *, settings=None, run=None, overrides=None, lives=None, threads=0))]
+    #[pyo3(signature = (env=None, *, settings=None, run=None, overrides=None, lives=None, threads=None))]
     fn new(
         env: Option<String>,
         settings: Option<PathBuf>,
         run: Option<PathBuf>,
         overrides: Option<Bound<'_, PyDict>>,
-        lives: Option<usize>,
-        threads: usize,
+        lives: Option<Bound<'_, PyAny>>,
+        threads: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Task> {
-        Task::build(&Sources { env, settings, run, overrides }, lives, threads)
+        let lives = match lives.filter(|l| !l.is_none()) {
+            Some(l) => Some(errors::count(&l, "lives", MAX_TASK_LIVES)? as usize),
+            None => None,
+        };
+        let threads = errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)?;
+        Task::build(&Sources { env, settings, run, overrides }, lives, threads as usize)
     }
 
     /// Genes per genome of the task's controller.
@@ -257,14 +290,16 @@ impl Task {
 
     /// `n` genomes drawn as the settings draw generation 0 (`ga.init_levels`, `ga.init_divisor`,
     /// or the seed genome and its mutants), from `seed`.
-    #[pyo3(signature = (n, seed=1))]
+    #[pyo3(signature = (n, seed=None))]
     fn initial_genomes<'py>(
         &self,
         py: Python<'py>,
-        n: usize,
-        seed: u64,
+        n: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let size = self.genome_size();
+        let n = errors::count(n, "n", MAX_GENOMES_PER_CALL as u64)? as usize;
+        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
         let ga = &self.sim.settings.ga;
         let genes: Vec<f64> = (0..n)
             .flat_map(|i| neurogen::ga::initial_genome(seed, ga, size, i).0.into_iter().map(f64::from))
@@ -277,30 +312,50 @@ impl Task {
     /// task's environments, in parallel with the GIL released. Life k in an environment starts
     /// from the pose `neurogen test --seed SEED` gives life k there, the same for every genome:
     /// the same genome, settings and seed give the same bits as `neurogen test`.
-    #[pyo3(signature = (genomes, seed=1))]
-    fn evaluate(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>, seed: u64) -> PyResult<Evaluation> {
-        let genomes = self.genomes(py, genomes)?;
-        let lived = py.detach(|| self.live_all(&genomes, seed));
+    #[pyo3(signature = (genomes, seed=None))]
+    fn evaluate(
+        &self,
+        py: Python<'_>,
+        genomes: &Bound<'_, PyAny>,
+        seed: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Evaluation> {
+        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
+        let genomes = self.genomes(py, genomes, "genomes")?;
+        let lives = genomes.len().saturating_mul(self.lives * self.environment_count());
+        if lives > MAX_LIVES_PER_CALL {
+            return Err(errors::argument(
+                "genomes",
+                format!(
+                    "at most {MAX_LIVES_PER_CALL} lives a call (every life's details are kept): {} genomes x {} \
+                     lives x {} environments is {lives}; evaluate them in batches",
+                    genomes.len(),
+                    self.lives,
+                    self.environment_count()
+                ),
+            ));
+        }
+        let lived = py.detach(|| self.live_all(&genomes, seed))?;
         self.evaluation(py, genomes.len(), &lived)
     }
 
     /// Records one life of `genome` to `path` (a `.rrd` file), as `neurogen replay --genome FILE
     /// --seed SEED --save PATH` records it, and returns its summary.
-    #[pyo3(signature = (genome, path, seed=1))]
+    #[pyo3(signature = (genome, path, seed=None))]
     fn record(
         &self,
         py: Python<'_>,
         genome: &Bound<'_, PyAny>,
         path: PathBuf,
-        seed: u64,
+        seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<String> {
-        let mut genomes = self.genomes(py, genome)?;
+        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
+        let path = errors::recording_path("path", path)?;
+        let mut genomes = self.genomes(py, genome, "genome")?;
         if genomes.len() != 1 {
             return Err(errors::argument("genome", format!("one genome, not {}", genomes.len())));
         }
         let genome = genomes.swap_remove(0);
         let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None };
-        sinks.validate().map_err(errors::input)?;
         let sim = &self.sim;
         let mut rng = stream(seed, &[Stream::Replay as u64]);
         let start = sim

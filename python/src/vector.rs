@@ -62,6 +62,9 @@ pub struct VectorCore {
     pool: rayon::ThreadPool,
 }
 
+/// The most robots one vector environment steps.
+const MAX_ROBOTS: u64 = 1 << 20;
+
 /// Below this many robots a step runs on the calling thread: handing out work costs more.
 const PARALLEL_FROM: usize = 128;
 
@@ -167,20 +170,23 @@ impl VectorCore {
 #[pymethods]
 impl VectorCore {
     #[new]
-    #[pyo3(signature = (num_envs, env=None, *, settings=None, run=None, overrides=None, actions="discrete", threads=0))]
+    #[pyo3(signature = (num_envs, env=None, *, settings=None, run=None, overrides=None, actions="discrete", threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        num_envs: usize,
+        num_envs: &Bound<'_, PyAny>,
         env: Option<String>,
         settings: Option<PathBuf>,
         run: Option<PathBuf>,
         overrides: Option<Bound<'_, PyDict>>,
         actions: &str,
-        threads: usize,
+        threads: Option<Bound<'_, PyAny>>,
     ) -> PyResult<VectorCore> {
-        if num_envs == 0 || num_envs > 1 << 20 {
-            return Err(errors::argument("num_envs", format!("1 to {} robots, not {num_envs}", 1 << 20)));
+        let num_envs = errors::count(num_envs, "num_envs", MAX_ROBOTS)? as usize;
+        if num_envs == 0 {
+            return Err(errors::argument("num_envs", format!("1 to {MAX_ROBOTS} robots, not 0")));
         }
+        let threads =
+            errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)? as usize;
         let wheels = match actions {
             "discrete" => false,
             "wheels" => true,

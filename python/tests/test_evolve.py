@@ -63,3 +63,17 @@ def test_a_folder_of_other_settings_is_refused(tmp_path):
         neurogen.evolve("env3", overrides=small, out=tmp_path / "run")
     again = neurogen.evolve("env3", overrides=small, out=tmp_path / "run", replace=True)
     assert again["completed"]
+
+
+def test_a_false_like_answer_stops_and_a_bad_callback_or_out_is_refused_first(tmp_path):
+    small = {"ga": {"population": 10, "generations": 4}}
+    stopped = neurogen.evolve("env2", overrides=small, out=tmp_path / "a", callback=lambda g: np.False_)
+    assert not stopped["completed"] and stopped["generations"] == 1
+    with pytest.raises(neurogen.InputError, match="argument `callback`"):
+        neurogen.evolve("env2", overrides=small, out=tmp_path / "b", callback=5)
+    assert not (tmp_path / "b").exists(), "nothing written when refused"
+    with pytest.raises(neurogen.InputError, match="argument `out`"):
+        neurogen.evolve("env2", overrides=small, out="")
+    with pytest.raises(neurogen.InputError, match="argument `record`"):
+        neurogen.evolve("env2", overrides=small, out=tmp_path / "c", record=tmp_path / "c.txt")
+    assert not (tmp_path / "c").exists()

@@ -80,3 +80,27 @@ def test_vector_wrappers_and_bad_actions():
         raw.step(np.array([0, 7]))
     with pytest.raises(ValueError):
         raw.step(np.array([0, 1, 2]))
+
+
+def test_actions_are_checked_not_coerced():
+    envs = NeurogenVectorEnv(4, "env2")
+    with pytest.raises(neurogen.InputError, match="reset"):
+        envs.step(np.zeros(4, np.int64))
+    envs.reset(seed=1)
+    for bad in [np.full(4, 2.9), ["1"] * 4, np.zeros((4, 1), np.int64), np.full(4, np.nan), np.array([0, 1, 2, 4])]:
+        with pytest.raises(neurogen.InputError, match="argument `actions`"):
+            envs.step(bad)
+    wheels = NeurogenVectorEnv(3, "env2", actions="wheels")
+    wheels.reset(seed=1)
+    for bad in [np.full((3, 2), 5.0), np.zeros(6), np.full((3, 2), np.nan)]:
+        with pytest.raises(neurogen.InputError, match="argument `actions`"):
+            wheels.step(bad)
+    with pytest.raises(neurogen.InputError, match="argument `threads`"):
+        NeurogenVectorEnv(2, "env2", threads=2000)
+    with pytest.raises(neurogen.InputError, match="argument `num_envs`"):
+        NeurogenVectorEnv(-1, "env2")
+
+
+def test_a_registered_modular_env_stays_modular_with_overrides():
+    envs = gymnasium.make_vec("neurogen/Env1Modular-v0", num_envs=2, overrides={"ga": {"life_steps": 300}})
+    assert envs.reset(seed=0)[0].shape == (2, 18)

@@ -43,3 +43,9 @@ def test_show_opens_the_viewer_on_the_file(tmp_path, avoider):
     assert seen.read_text() == str(path)
     with pytest.raises(neurogen.InputError, match="no such file"):
         neurogen.show(tmp_path / "missing.rrd")
+    os.environ["NEUROGEN_VIEWER"] = str(tmp_path / "no-viewer")
+    try:
+        with pytest.raises(neurogen.InputError, match="NEUROGEN_VIEWER"):
+            neurogen.show(path)
+    finally:
+        del os.environ["NEUROGEN_VIEWER"]

@@ -112,8 +112,65 @@ def test_inputs_are_refused_with_where_and_why(tmp_path):
         neurogen.Task("env2").evaluate(np.full((1, 18), np.nan))
     with pytest.raises(neurogen.InputError, match="lives"):
         neurogen.Task("env2", lives=0)
+    with pytest.raises(neurogen.InputError, match="in batches"):
+        neurogen.Task("env2", lives=100_000).evaluate(np.zeros((101, 18)))
     missing = tmp_path / "nothing.toml"
     with pytest.raises(neurogen.InputError, match="nothing.toml"):
         neurogen.Task(settings=missing)
     with pytest.raises(neurogen.InputError, match="not both"):
         neurogen.Task(settings=missing, run=tmp_path)
+
+
+def test_odd_arguments_are_refused_not_crashed_on(tmp_path):
+    cycle: dict = {}
+    cycle["ga"] = cycle
+    with pytest.raises(neurogen.InputError, match="nested"):
+        neurogen.Task("env2", overrides=cycle)
+    deep: object = 1
+    for _ in range(10_000):
+        deep = [deep]
+    with pytest.raises(neurogen.InputError, match="nested"):
+        neurogen.Task("env2", overrides={"ga": {"x": deep}})
+    task = neurogen.Task("env2")
+    for call, name in [
+        (lambda: task.initial_genomes(2**62), "n"),
+        (lambda: task.evaluate(np.zeros((1, 18)), seed=-1), "seed"),
+        (lambda: task.evaluate(np.zeros((1, 18)), seed=2**70), "seed"),
+        (lambda: neurogen.Task("env2", lives=-1), "lives"),
+        (lambda: neurogen.Task("env2", threads=5000), "threads"),
+        (lambda: task.evaluate("abc"), "genomes"),
+        (lambda: task.evaluate([[1.0, 2.0], [3.0]]), "genomes"),
+        (lambda: task.record(np.zeros(18), tmp_path / "x.txt"), "path"),
+    ]:
+        with pytest.raises(neurogen.InputError, match=f"argument `{name}`"):
+            call()
+    with pytest.raises(neurogen.InputError, match="float32"):
+        task.evaluate(np.full((1, 18), 1e39))
+    with pytest.raises(neurogen.InputError, match="(?i)no such file"):
+        neurogen.Task(settings=tmp_path / "missing.toml")
+    # numpy scalars are the numbers they hold
+    assert neurogen.Task("env2", overrides={"ga": {"population": np.int64(10)}}).genome_size == 18
+
+
+def test_an_unnamed_task_is_named_as_the_cli_names_it(tmp_path):
+    assert neurogen.Task("env3").name == "env3"
+    assert neurogen.Task("env1", overrides={"mode": "modular"}).name == "env1-modular"
+    small = tmp_path / "small.toml"
+    small.write_text("[ga]\npopulation = 10\n")
+    assert neurogen.Task(settings=small).name == "small"
+    assert neurogen.Task("env3", settings=small).name == "small-env3"
+    assert neurogen.Task("env3", overrides={"name": "mine"}).name == "mine"
+
+
+def test_ctrl_c_stops_a_long_evaluation_soon(avoider):
+    import os
+    import signal
+
+    task = neurogen.Task("env2", threads=1)
+    genomes = np.repeat(avoider[None, :], 1_000_000, axis=0)  # about 30 s of lives on one thread
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    started = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        task.evaluate(genomes)
+    assert time.perf_counter() - started < 8, "stopped within a batch or two of lives"

@@ -212,19 +212,9 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
     file_name(&parts.join("-"))
 }
 
-/// `text` as a name that can name a folder and a file ([`neurogen::spec::is_valid_name`]): other
-/// characters become `-`, runs of them one, at most 64 characters.
+/// `text` as a name that can name a folder and a file ([`neurogen::spec::file_name`]).
 pub fn file_name(text: &str) -> String {
-    let mut out = String::new();
-    for c in text.chars() {
-        let c = if c.is_ascii_alphanumeric() || matches!(c, '.' | '_') { c } else { '-' };
-        if !(c == '-' && out.ends_with('-')) {
-            out.push(c);
-        }
-    }
-    let out: String = out.trim_matches(|c| c == '-' || c == '.').chars().take(64).collect();
-    let out = out.trim_end_matches(['-', '.']).to_string();
-    if out.is_empty() { "run".into() } else { out }
+    neurogen::spec::file_name(text)
 }
 
 /// A bad flag's error: `command line: field `--x`: expected ...`.

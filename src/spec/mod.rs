@@ -17,5 +17,5 @@ pub use settings::{
     EvaluationSettings, FLAGS_ORIGIN, FitnessSettings, GaSettings, KillSettings, MAX_NSGA2_POPULATION,
     MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS,
     Noise, Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome,
-    SensorSettings, Settings, SpeedDifference, TablesSource, is_valid_name, merge,
+    SensorSettings, Settings, SpeedDifference, TablesSource, file_name, is_valid_name, merge,
 };

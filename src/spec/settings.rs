@@ -641,6 +641,21 @@ pub fn is_valid_name(name: &str) -> bool {
         && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_'))
 }
 
+/// `text` as a name that can name a folder and a file ([`is_valid_name`]): other characters become
+/// `-`, runs of them one, at most 64 characters (`run` for none).
+pub fn file_name(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        let c = if c.is_ascii_alphanumeric() || matches!(c, '.' | '_') { c } else { '-' };
+        if !(c == '-' && out.ends_with('-')) {
+            out.push(c);
+        }
+    }
+    let out: String = out.trim_matches(|c| c == '-' || c == '.').chars().take(64).collect();
+    let out = out.trim_end_matches(['-', '.']).to_string();
+    if out.is_empty() { "run".into() } else { out }
+}
+
 /// The origin of the layer that a program's command-line flags make: an error there names the flag.
 pub const FLAGS_ORIGIN: &str = "command-line flags";
 
