@@ -793,6 +793,12 @@ mod tests {
     use crate::rng::{Stream, stream};
     use crate::spec::{EnvironmentSource, Mode, Settings};
 
+    /// Net `i` of stream `seed`: a perceptron's genes drawn from -1..1.
+    fn random_net(seed: u64, i: u64) -> Genome {
+        let mut genes = stream(seed, &[Stream::Test as u64, i]);
+        Genome((0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect())
+    }
+
     /// Evaluation's loop as this CPU runs it (the x86-64-v3 copy where it has AVX2) and the
     /// portable loop live the same lives to the bit, for random nets in every stage combination,
     /// with the kill rule on and (for whole lives) off: the portable one is what other CPUs run.
@@ -811,10 +817,7 @@ mod tests {
             }
             let sim = Sim::from_settings(settings).unwrap();
             for i in 0..40u64 {
-                let mut genes = stream(11, &[Stream::Test as u64, i]);
-                let genome = Genome(
-                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
-                );
+                let genome = random_net(11, i);
                 let mut draws = stream(12, &[Stream::Test as u64, i]);
                 let Some(start) = sim.random_pose(&mut draws) else { continue };
                 let (mut chosen, mut portable) =
@@ -850,10 +853,7 @@ mod tests {
             settings.kill.enabled = kill;
             let sim = Sim::from_settings(settings).unwrap();
             for i in 0..10u64 {
-                let mut genes = stream(13, &[Stream::Test as u64, i]);
-                let genome = Genome(
-                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
-                );
+                let genome = random_net(13, i);
                 let mut draws = stream(14, &[Stream::Test as u64, i]);
                 let Some(start) = sim.random_pose(&mut draws) else { continue };
                 let (mut plain, mut observed) =
@@ -885,10 +885,7 @@ mod tests {
             let sim = Sim::from_settings(settings).unwrap();
             let s = &sim.settings;
             for i in 0..10u64 {
-                let mut genes = stream(15, &[Stream::Test as u64, i]);
-                let genome = Genome(
-                    (0..crate::brain::GENOME_LEN).map(|_| genes.random::<f32>() * 2.0 - 1.0).collect(),
-                );
+                let genome = random_net(15, i);
                 let mut net = Controller::new(&genome, &s.controller, &s.sensors.used);
                 let mut draws = stream(16, &[Stream::Test as u64, i]);
                 let Some(start) = sim.random_pose(&mut draws) else { continue };
