@@ -73,28 +73,7 @@ pub fn evolve(
     let pool = thread_pool(threads).map_err(errors::any)?;
     let logger = run::evolution_recording(&sim, sinks.as_ref(), None).map_err(errors::any)?;
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
-    let on_generation = |r: &GenerationReport<'_>| -> ControlFlow<()> {
-        Python::attach(|py| {
-            // None goes on; anything else goes on when it is true (False, np.False_ and 0 stop).
-            let called = py.check_signals().and_then(|()| match &callback {
-                Some(f) => f.call1(py, (generation_dict(py, r)?,)).and_then(|v| {
-                    let v = v.bind(py);
-                    if v.is_none() { Ok(true) } else { v.is_truthy() }
-                }),
-                None => Ok(true),
-            });
-            match called {
-                Ok(true) => ControlFlow::Continue(()),
-                Ok(false) => ControlFlow::Break(()),
-                Err(e) => {
-                    if let Ok(mut slot) = failure.lock() {
-                        slot.get_or_insert(e);
-                    }
-                    ControlFlow::Break(())
-                }
-            }
-        })
-    };
+    let on_generation = |r: &GenerationReport<'_>| after_generation(r, callback.as_ref(), &failure);
     let plan = RunPlan {
         kind: RunKind::Single,
         logger: &logger,
@@ -111,13 +90,52 @@ pub fn evolve(
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
     }
+    summary(py, &folder.dir, &outcome, saved)
+}
+
+/// After each generation: Ctrl-C heard, then the callback's answer. None goes on; anything else
+/// goes on when it is true (False, np.False_ and 0 stop). An error is kept to raise at the end.
+fn after_generation(
+    r: &GenerationReport<'_>,
+    callback: Option<&Py<PyAny>>,
+    failure: &Mutex<Option<PyErr>>,
+) -> ControlFlow<()> {
+    Python::attach(|py| {
+        let called = py.check_signals().and_then(|()| match callback {
+            Some(f) => f.call1(py, (generation_dict(py, r)?,)).and_then(|v| {
+                let v = v.bind(py);
+                if v.is_none() { Ok(true) } else { v.is_truthy() }
+            }),
+            None => Ok(true),
+        });
+        match called {
+            Ok(true) => ControlFlow::Continue(()),
+            Ok(false) => ControlFlow::Break(()),
+            Err(e) => {
+                if let Ok(mut slot) = failure.lock() {
+                    slot.get_or_insert(e);
+                }
+                ControlFlow::Break(())
+            }
+        }
+    })
+}
+
+/// What `evolve` returns: the folder, whether the run completed, its curves, its summary and
+/// recording, and its final best.
+fn summary(
+    py: Python<'_>,
+    dir: &std::path::Path,
+    outcome: &run::RunOutcome,
+    saved: Option<String>,
+) -> PyResult<Py<PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("folder", folder.dir.display().to_string())?;
+    d.set_item("folder", dir.display().to_string())?;
     d.set_item("completed", outcome.completed)?;
     d.set_item("generations", outcome.history.len())?;
     d.set_item("best", outcome.history.iter().map(|g| g.best).collect::<Vec<_>>())?;
     d.set_item("mean", outcome.history.iter().map(|g| g.mean).collect::<Vec<_>>())?;
-    d.set_item("summary", outcome.summary)?;
+    d.set_item("summary", outcome.summary.clone())?;
     d.set_item("recording", saved)?;
     if let Some(c) = &outcome.champion {
         d.set_item("test_fitness", c.test_mean_fitness)?;
