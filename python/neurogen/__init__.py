@@ -5,7 +5,7 @@
 - :func:`evolve` runs the settings' algorithm into the run folder ``neurogen evolve`` writes.
 - ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=N)`` after ``import neurogen``: a native
   vector environment (:mod:`neurogen.gym`).
-- :func:`show` opens a recording in the Rerun viewer.
+- :func:`show` opens a recording in the Rerun viewer, or inline in a Jupyter notebook.
 
 Plugging in an optimiser of your own::
 
@@ -33,11 +33,24 @@ else:
     from . import gym as gym
 
 
-def show(path: str | os.PathLike[str]) -> subprocess.Popen[bytes]:
-    """Opens the recording at ``path`` in the Rerun viewer (``rerun`` on the PATH, as
-    ``pip install rerun-sdk==0.36.3`` installs it) and returns the viewer's process.
+def _in_notebook() -> bool:
+    """True inside a Jupyter kernel (where a viewer window would open far from the user)."""
+    try:
+        from IPython import get_ipython  # type: ignore[import-not-found]
+    except ImportError:
+        return False
+    shell = get_ipython()
+    return shell is not None and "IPKernelApp" in getattr(shell, "config", {})
 
-    Raises :class:`InputError` when the file is missing or no viewer is installed.
+
+def show(path: str | os.PathLike[str], *, width: int | None = None, height: int | None = None):
+    """Opens the recording at ``path`` where you work: in a Jupyter notebook, inline (the Rerun
+    SDK's notebook viewer, ``pip install 'rerun-sdk[notebook]==0.36.3'``, ``width`` and ``height``
+    in pixels); elsewhere, in the Rerun viewer (``rerun`` on the PATH, as ``pip install
+    rerun-sdk==0.36.3`` installs it, or the program ``NEUROGEN_VIEWER`` names), whose process is
+    returned.
+
+    Raises :class:`InputError` when the file is missing or there is no viewer to open it in.
     """
     recording = Path(path)
     if recording.suffix != ".rrd":
@@ -45,6 +58,8 @@ def show(path: str | os.PathLike[str]) -> subprocess.Popen[bytes]:
     if not recording.is_file():
         why = "a folder" if recording.is_dir() else "no such file"
         raise InputError(f"argument `path`: expected a recording (a .rrd file), not {str(recording)!r}: {why}")
+    if _in_notebook():
+        return _show_inline(recording, width, height)
     viewer = os.environ.get("NEUROGEN_VIEWER") or shutil.which("rerun")
     if os.environ.get("NEUROGEN_VIEWER") and not shutil.which(viewer):
         raise InputError(f"NEUROGEN_VIEWER: expected a viewer program, not {viewer!r}: no such program")
@@ -54,3 +69,17 @@ def show(path: str | os.PathLike[str]) -> subprocess.Popen[bytes]:
             "or set NEUROGEN_VIEWER to a viewer's path"
         )
     return subprocess.Popen([viewer, str(recording)])
+
+
+def _show_inline(recording: Path, width: int | None, height: int | None) -> None:
+    """The recording in the notebook's own viewer: read again into a stream of the SDK's, with its
+    layout (the blueprint travels in the file)."""
+    try:
+        import rerun  # type: ignore[import-not-found]
+    except ImportError:
+        raise InputError(
+            "show() in a notebook needs the Rerun SDK's notebook viewer: pip install 'rerun-sdk[notebook]==0.36.3'"
+        ) from None
+    stream = rerun.RecordingStream("neurogen")
+    stream.log_file_from_path(recording)
+    stream.notebook_show(width=width, height=height)

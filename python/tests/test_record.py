@@ -49,3 +49,28 @@ def test_show_opens_the_viewer_on_the_file(tmp_path, avoider):
             neurogen.show(path)
     finally:
         del os.environ["NEUROGEN_VIEWER"]
+
+
+def test_show_in_a_notebook_is_inline(tmp_path, avoider, monkeypatch):
+    path = tmp_path / "life.rrd"
+    neurogen.Task("env2").record(avoider, path)
+    calls = []
+
+    class Stream:
+        def __init__(self, application_id):
+            calls.append(("stream", application_id))
+
+        def log_file_from_path(self, file):
+            calls.append(("log", str(file)))
+
+        def notebook_show(self, width=None, height=None):
+            calls.append(("show", width, height))
+
+    monkeypatch.setattr(neurogen, "_in_notebook", lambda: True)
+    monkeypatch.setitem(sys.modules, "rerun", type(sys)("rerun"))
+    sys.modules["rerun"].RecordingStream = Stream
+    assert neurogen.show(path, width=900) is None
+    assert calls == [("stream", "neurogen"), ("log", str(path)), ("show", 900, None)]
+    monkeypatch.setitem(sys.modules, "rerun", None)  # not installed
+    with pytest.raises(neurogen.InputError, match="notebook"):
+        neurogen.show(path)
