@@ -1,10 +1,12 @@
 """Type stubs of neurogen's native module (the Rust library through pyo3)."""
 
 from os import PathLike
-from typing import Any, Callable
+from typing import Any, Callable, Self, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["Evaluation", "InputError", "KILL_CAUSES", "Task", "VectorCore", "evolve"]
 
 KILL_CAUSES: list[str]
 
@@ -12,6 +14,7 @@ class InputError(ValueError):
     """A setting, file, folder or argument neurogen refuses: the message names where it came
     from and the fix."""
 
+@final
 class Evaluation:
     """Genomes evaluated by :meth:`Task.evaluate`, one row per genome."""
 
@@ -38,22 +41,23 @@ class Evaluation:
     robot_steps: int
     """Robot-steps simulated in all."""
 
+@final
 class Task:
     """An experiment's simulator: an environment name or file (``env``), a settings file
     (``settings``) or a run folder (``run``), then ``overrides`` (a dict of settings sections),
     checked as the CLI checks them. ``lives`` per environment (default ``evaluation.lives``);
-    ``threads`` 0 for one per core."""
+    ``threads`` 0 or None for one per core."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         env: str | None = None,
         *,
         settings: str | PathLike[str] | None = None,
         run: str | PathLike[str] | None = None,
         overrides: dict[str, Any] | None = None,
         lives: int | None = None,
-        threads: int = 0,
-    ) -> None: ...
+        threads: int | None = None,
+    ) -> Self: ...
     @property
     def genome_size(self) -> int: ...
     @property
@@ -71,12 +75,12 @@ class Task:
     @property
     def descriptor_bounds(self) -> npt.NDArray[np.float64]:
         """(2, 2): each descriptor's (lowest, highest), the arena's extent in mm."""
-    def initial_genomes(self, n: int, seed: int = 1) -> npt.NDArray[np.float64]:
+    def initial_genomes(self, n: int, seed: int | None = None) -> npt.NDArray[np.float64]:
         """(n, genome_size) genomes drawn as the settings draw generation 0."""
-    def evaluate(self, genomes: npt.ArrayLike, seed: int = 1) -> Evaluation:
+    def evaluate(self, genomes: npt.ArrayLike, seed: int | None = None) -> Evaluation:
         """Evaluates each row of ``genomes`` (N, genome_size) in parallel, the GIL released, as
-        ``neurogen test --seed SEED`` lives it (bit for bit)."""
-    def record(self, genome: npt.ArrayLike, path: str | PathLike[str], seed: int = 1) -> str:
+        ``neurogen test --seed SEED`` lives it (bit for bit); ``seed`` 1 when None."""
+    def record(self, genome: npt.ArrayLike, path: str | PathLike[str], seed: int | None = None) -> str:
         """Records one life of ``genome`` to ``path`` (.rrd) as ``neurogen replay --seed SEED``
         does; returns its summary."""
 
@@ -87,18 +91,19 @@ def evolve(
     overrides: dict[str, Any] | None = None,
     out: str | PathLike[str] | None = None,
     record: str | PathLike[str] | None = None,
-    threads: int = 0,
+    threads: int | None = None,
     replace: bool = False,
     callback: Callable[[dict[str, Any]], bool | None] | None = None,
 ) -> dict[str, Any]:
     """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does; calls
     ``callback`` after each generation (return False to stop); returns the run's summary."""
 
+@final
 class VectorCore:
     """The native core of :class:`neurogen.gym.NeurogenVectorEnv`."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         num_envs: int,
         env: str | None = None,
         *,
@@ -106,8 +111,8 @@ class VectorCore:
         run: str | PathLike[str] | None = None,
         overrides: dict[str, Any] | None = None,
         actions: str = "discrete",
-        threads: int = 0,
-    ) -> None: ...
+        threads: int | None = None,
+    ) -> Self: ...
     @property
     def num_envs(self) -> int: ...
     @property
