@@ -17,7 +17,7 @@ import neurogen
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("--evaluations", type=int, default=4000, help="genomes to evaluate in all")
     parser.add_argument("--out", default="recordings/cma-es.rrd", help="the best genome's recording")
     args = parser.parse_args()
@@ -31,7 +31,7 @@ def main() -> None:
         es.tell(list(genomes), list(-fitness))  # cma minimises
         print(f"generation {generation}: best {fitness.max():.3f}, mean {fitness.mean():.3f}")
         generation += 1
-    best = es.result.xbest
+    best = es.result.xfavorite  # the distribution's mean: less lucky than the best sample
     test = task.evaluate(best, seed=10_000).fitness[0]
     print(f"best genome: fitness {test:.3f} over {task.lives} fresh lives")
     print(task.record(best, args.out))

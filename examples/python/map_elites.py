@@ -9,6 +9,7 @@ The archive is a 20 x 20 grid over the arena; its heatmap is saved as a PNG.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import matplotlib
 
@@ -24,12 +25,13 @@ import neurogen  # noqa: E402
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("--iterations", type=int, default=200)
     parser.add_argument("--batch", type=int, default=64, help="genomes per iteration")
     parser.add_argument("--out", default="recordings/map-elites.png", help="the archive's heatmap")
     args = parser.parse_args()
 
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)  # before the work, not after
     task = neurogen.Task("env2")
     bounds = [tuple(b) for b in task.descriptor_bounds]
     archive = GridArchive(solution_dim=task.genome_size, dims=[20, 20], ranges=bounds, seed=1)

@@ -14,7 +14,7 @@ import neurogen  # noqa: F401  (registers "neurogen/Env2-v0")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("--num-envs", type=int, default=64)
     parser.add_argument("--steps", type=int, default=2000)
     args = parser.parse_args()

@@ -77,6 +77,8 @@ class Task:
         """(2, 2): each descriptor's (lowest, highest), the arena's extent in mm."""
     def initial_genomes(self, n: int, seed: int | None = None) -> npt.NDArray[np.float64]:
         """(n, genome_size) genomes drawn as the settings draw generation 0."""
+    def load_genome(self, path: str | PathLike[str]) -> npt.NDArray[np.float64]:
+        """The genes of a genome file (a run's best.json), checked against the task's controller."""
     def evaluate(self, genomes: npt.ArrayLike, seed: int | None = None) -> Evaluation:
         """Evaluates each row of ``genomes`` (N, genome_size) in parallel, the GIL released, as
         ``neurogen test --seed SEED`` lives it (bit for bit); ``seed`` 1 when None."""
@@ -90,13 +92,15 @@ def evolve(
     settings: str | PathLike[str] | None = None,
     overrides: dict[str, Any] | None = None,
     out: str | PathLike[str] | None = None,
+    resume: str | PathLike[str] | None = None,
     record: str | PathLike[str] | None = None,
     threads: int | None = None,
     replace: bool = False,
     callback: Callable[[dict[str, Any]], bool | None] | None = None,
 ) -> dict[str, Any]:
-    """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does; calls
-    ``callback`` after each generation (return False to stop); returns the run's summary."""
+    """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does, or goes on
+    with the stopped run in ``resume``; calls ``callback(generation: dict)`` after each generation
+    (return False to stop); returns the run's summary."""
 
 @final
 class VectorCore:

@@ -4,7 +4,8 @@ Rust, the GIL released) and a single environment on top of it.
 After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)`` or
 ``gymnasium.make("neurogen/Env2-v0")``.
 
-- Observations: the 8 IR readings in 0..1 (S0..S7); in the modular mode also the 8 light
+- Observations: the 8 IR readings in 0..1 (S0..S7; a sensor that `sensors.used` leaves out reads
+  0); in the modular mode also the 8 light
   readings, the floor sensor (1 over the charging area) and the battery's level (a fraction of a
   full one).
 - Actions: the paper's four (``Discrete(4)``: 0 forward, 1 backward, 2 turn left, 3 turn right),

@@ -17,6 +17,12 @@ use neurogen::log::Sinks;
 use neurogen::run::{self, RunKind, RunPlan};
 use neurogen::sim::Sim;
 
+/// How Python names the options a run folder's messages mention.
+const PYTHON_OPTIONS: run::Options<'static> = run::Options {
+    replace: "replace=True",
+    resume: |dir| format!("neurogen.evolve(resume={:?})", dir.display().to_string()),
+};
+
 /// A generation as the callback sees it.
 fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -33,12 +39,13 @@ fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<B
 
 /// Evolves one run of the settings `env`, `settings`, `overrides` describe into `out` (default
 /// `runs/NAME`), as `neurogen evolve` does: settings.toml, stats.csv, population.csv, best.json,
-/// run.json; a recording at `record` (a `.rrd` path) if given. `callback(generation)` is called
+/// run.json; a recording at `record` (a `.rrd` path) if given. `resume=DIR` goes on with the
+/// stopped run in DIR from its checkpoint, as `neurogen evolve --resume DIR` does. `callback(generation)` is called
 /// after each generation with a dict (generation, best, mean, worst, killed, best_genome); it
 /// stops the run by returning False, and an exception it raises stops the run and is raised
 /// again. Ctrl-C stops it after the generation under way. Returns the run's summary.
 #[pyfunction]
-#[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, record=None, threads=None, replace=false, callback=None))]
+#[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, resume=None, record=None, threads=None, replace=false, callback=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evolve(
     py: Python<'_>,
@@ -46,6 +53,7 @@ pub fn evolve(
     settings: Option<PathBuf>,
     overrides: Option<Bound<'_, PyDict>>,
     out: Option<PathBuf>,
+    resume: Option<PathBuf>,
     record: Option<PathBuf>,
     threads: Option<Bound<'_, PyAny>>,
     replace: bool,
@@ -59,30 +67,45 @@ pub fn evolve(
             format!("a function of one generation, not {}", errors::repr(f.bind(py))),
         ));
     }
-    let settings = resolve(&Sources { env, settings, run: None, overrides })?;
-    let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
-    neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
     let sinks = match record {
         Some(path) => {
             Some(Sinks { save: Some(errors::recording_path("record", path)?), spawn: false, connect: None })
         }
         None => None,
     };
-    let sim = Sim::from_settings(settings).map_err(errors::input)?;
-    let folder = run::fresh_folder(&out, &sim, replace, "replace=True").map_err(errors::any)?;
+    let (sim, folder, checkpoint) = match resume {
+        Some(dir) => {
+            if env.is_some() || settings.is_some() || overrides.is_some() || out.is_some() {
+                return Err(errors::argument(
+                    "resume",
+                    "a stopped run's folder alone: it goes on under its own settings, into itself (no env, settings, overrides or out)",
+                ));
+            }
+            let (sim, folder, cp) = run::resume_folder(&dir).map_err(errors::any)?;
+            (sim, folder, Some(cp))
+        }
+        None => {
+            let settings = resolve(&Sources { env, settings, run: None, overrides })?;
+            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
+            neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
+            let sim = Sim::from_settings(settings).map_err(errors::input)?;
+            let folder = run::fresh_folder(&out, &sim, replace, &PYTHON_OPTIONS).map_err(errors::any)?;
+            (sim, folder, None)
+        }
+    };
     let pool = thread_pool(threads).map_err(errors::any)?;
     let logger = run::evolution_recording(&sim, sinks.as_ref(), None).map_err(errors::any)?;
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
     let on_generation = |r: &GenerationReport<'_>| after_generation(r, callback.as_ref(), &failure);
     let plan = RunPlan {
-        kind: RunKind::Single,
+        kind: if checkpoint.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
         replay_every: None,
         bar: indicatif::ProgressBar::hidden(),
         before_last_files: None,
         on_generation: Some(&on_generation),
     };
-    let outcome = py.detach(|| run::run_one(&sim, &pool, &folder, &plan, None));
+    let outcome = py.detach(|| run::run_one(&sim, &pool, &folder, &plan, checkpoint));
     let saved = logger.saved_to().map(|p| p.display().to_string());
     let finished = logger.finish();
     let outcome = outcome.map_err(errors::any)?;

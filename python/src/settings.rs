@@ -82,7 +82,24 @@ fn derived_name(sources: &Sources<'_>, layers: &[(String, toml::Table)], setting
         };
         parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
     }
+    // What the overrides change, as the CLI's flags add theirs (`-pop20-gen5`): key and value.
+    if let Some((_, overrides)) = layers.iter().find(|(origin, _)| origin == "overrides") {
+        leaves(overrides, &mut parts);
+    }
     neurogen::spec::file_name(&parts.join("-"))
+}
+
+/// `population20`, `mutationcreep`... for every value `table` sets but the environment, the mode
+/// and the name (which the name already says).
+fn leaves(table: &toml::Table, parts: &mut Vec<String>) {
+    for (key, value) in table {
+        match value {
+            _ if matches!(key.as_str(), "environment" | "mode" | "name") => {}
+            toml::Value::Table(t) => leaves(t, parts),
+            toml::Value::String(s) => parts.push(format!("{key}{s}")),
+            other => parts.push(format!("{key}{other}")),
+        }
+    }
 }
 
 /// How deep `overrides` may nest: settings are two or three levels deep.

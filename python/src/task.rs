@@ -31,8 +31,20 @@ pub fn kill_cause_names() -> Vec<&'static str> {
     KillCause::ALL.iter().map(|k| k.name()).collect()
 }
 
-/// An experiment's simulator, built from an environment name or file, a settings file, or a run
-/// folder (and `overrides`), checked as the CLI checks them.
+/// An experiment's simulator: `Task(env=None, *, settings=None, run=None, overrides=None,
+/// lives=None, threads=None)`.
+///
+/// The settings are layered as the CLI layers them: the built-in defaults, then a run folder's
+/// settings.toml (`run`) or a settings file (`settings`), then `overrides` (a dict of the
+/// settings file's sections, e.g. `{"ga": {"population": 50}, "mode": "modular"}`), then `env`
+/// (env1 to env4, or an environment file), checked as the CLI checks them; a refusal is an
+/// `InputError` naming the layer and the fix. `lives`: lives per genome in each environment
+/// (default the settings' `evaluation.lives`, 1); `threads`: 0 or None for one per core.
+///
+/// Genomes are rows of `genome_size` genes (float32 inside; 18 for the paper's perceptron:
+/// `w[j][i]` at `j * 8 + i` for output j and sensor i, then the biases `b_0`, `b_1`). The paper's initial genes
+/// (`initial_genomes`) lie in 0..0.0099 and every one of them turns on the spot and scores 0:
+/// start an optimiser from wider genes (mutation's range is -1..1).
 #[pyclass(module = "neurogen", frozen)]
 pub struct Task {
     pub(crate) sim: Sim,
@@ -47,7 +59,8 @@ struct Lived {
     end: Pose,
 }
 
-/// Genomes evaluated by [`Task::evaluate`]: numpy arrays, one row per genome.
+/// Genomes evaluated by `Task.evaluate`: numpy arrays, one row per genome. `kill` is -1 for a
+/// life not killed, else an index into `neurogen.KILL_CAUSES`.
 #[pyclass(module = "neurogen", frozen, get_all)]
 pub struct Evaluation {
     /// (N,) each genome's fitness: its lives' fitnesses combined as the settings'
@@ -306,6 +319,15 @@ impl Task {
             .collect();
         let array = Array2::from_shape_vec((n, size), genes).map_err(|e| errors::any(e.into()))?;
         Ok(array.into_pyarray(py))
+    }
+
+    /// The genes of a genome file (a run's `best.json`, or `{"genes": [...]}`), checked against
+    /// the task's controller as `neurogen test --genome` checks them; (genome_size,) float64.
+    fn load_genome<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let file = neurogen::brain::GenomeFile::load(&path).map_err(errors::input)?;
+        let origin = path.display().to_string();
+        let genome = file.genome_for(&origin, &self.sim.settings.controller).map_err(errors::input)?;
+        Ok(PyArray1::from_vec(py, genome.0.iter().map(|g| f64::from(*g)).collect()))
     }
 
     /// Evaluates each row of `genomes` (N, genome_size) over `Task.lives` lives in each of the

@@ -1,6 +1,6 @@
 //! The native core of neurogen's Gymnasium vector environment: N robots in one arena's
 //! simulator, each its own life, stepped together with the GIL released. Observations are what
-//! the robot senses before it acts ([`Life::observe`]), actions the paper's four or wheel speeds,
+//! the robot senses before it acts (`Life::observe`), actions the paper's four or wheel speeds,
 //! rewards the step's fitness increment over the maximum life (an episode's return is its
 //! fitness), kills terminations and the maximum life truncation. An episode that ends is reset on
 //! the next step (Gymnasium's next-step autoreset).

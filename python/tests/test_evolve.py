@@ -34,7 +34,8 @@ def test_evolve_writes_the_run_folder_of_the_cli(tmp_path, neurogen_bin, algorit
     # A Task of the run folder lives its best as `neurogen test --run` does.
     task = neurogen.Task(run=tmp_path / "py", lives=3)
     assert task.name == "small"
-    tested = task.evaluate(best["genes"], seed=2)
+    assert np.array_equal(task.load_genome(tmp_path / "py" / "best.json"), np.float32(best["genes"]))
+    tested = task.evaluate(task.load_genome(tmp_path / "py" / "best.json"), seed=2)
     run(neurogen_bin, "test", "--run", str(tmp_path / "py"), "--lives", "3", "--seed", "2",
         "--out", str(tmp_path / "test"), cwd=tmp_path)
     lives = (tmp_path / "test" / "lives.csv").read_text().splitlines()[1:]
@@ -77,3 +78,30 @@ def test_a_false_like_answer_stops_and_a_bad_callback_or_out_is_refused_first(tm
     with pytest.raises(neurogen.InputError, match="argument `record`"):
         neurogen.evolve("env2", overrides=small, out=tmp_path / "c", record=tmp_path / "c.txt")
     assert not (tmp_path / "c").exists()
+
+
+def test_a_stopped_run_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):
+    small = {"ga": {"population": 12, "generations": 5}, "name": "small"}
+    whole = neurogen.evolve("env3", overrides=small, out=tmp_path / "whole")
+    stopped = neurogen.evolve("env3", overrides=small, out=tmp_path / "part", callback=lambda g: g["generation"] < 2)
+    assert not stopped["completed"] and stopped["generations"] == 3
+    seen = []
+    resumed = neurogen.evolve(resume=tmp_path / "part", callback=lambda g: seen.append(g["generation"]))
+    # The checkpoint is the last bred generation's (2, bred before the stop): it is evaluated again.
+    assert resumed["completed"] and seen == [2, 3, 4, 5]
+    assert resumed["best"] == whole["best"]
+    for name in ["settings.toml", "stats.csv", "population.csv", "best.json"]:
+        assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+    with pytest.raises(neurogen.InputError, match="argument `resume`"):
+        neurogen.evolve("env2", resume=tmp_path / "part")
+    with pytest.raises(neurogen.InputError, match="nothing to resume"):
+        neurogen.evolve(resume=tmp_path / "nowhere")
+
+
+def test_an_unnamed_run_is_named_by_what_it_changes(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    small = {"ga": {"population": 10, "generations": 1}}
+    first = neurogen.evolve("env2", overrides=small)
+    other = neurogen.evolve("env2", overrides={"ga": {"population": 12, "generations": 1}})
+    assert first["folder"] == "runs/env2-generations1-population10"
+    assert other["folder"] == "runs/env2-generations1-population12"

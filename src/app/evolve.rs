@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use super::setup::{progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
-use neurogen::error::{InputError, check_output_dir};
+use neurogen::error::check_output_dir;
 use neurogen::ga::thread_pool;
 use neurogen::log::Sinks;
 use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
@@ -29,7 +29,7 @@ impl Config {
     fn from_args(args: &EvolveArgs) -> anyhow::Result<Config> {
         let (sim, folder, resume, sinks) = match &args.resume {
             Some(dir) => {
-                let (sim, folder, cp) = resumed(dir)?;
+                let (sim, folder, cp) = run::resume_folder(dir)?;
                 let sinks = sinks(args, &recording_name(&sim.settings.name, dir))?;
                 (sim, folder, Some(cp), sinks)
             }
@@ -39,7 +39,7 @@ impl Config {
                 check_output_dir("--out", &out)?;
                 let sim = Sim::from_settings(settings)?;
                 let sinks = sinks(args, &recording_name(&sim.settings.name, &out))?;
-                let folder = run::fresh_folder(&out, &sim, args.replace, "--replace")?;
+                let folder = run::fresh_folder(&out, &sim, args.replace, &run::CLI_OPTIONS)?;
                 (sim, folder, None, sinks)
             }
         };
@@ -110,18 +110,4 @@ fn sinks(args: &EvolveArgs, name: &str) -> anyhow::Result<Option<Sinks>> {
         return Ok(None);
     }
     Ok(Some(sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?))
-}
-
-/// The stopped run in `dir`, held, with its checkpoint checked against the folder's settings.
-fn resumed(dir: &std::path::Path) -> anyhow::Result<(Sim, RunFolder, Checkpoint)> {
-    if !dir.is_dir() {
-        return Err(
-            InputError::refused(dir.display().to_string(), "no such folder: nothing to resume").into()
-        );
-    }
-    // Held first: a folder another process is writing is refused as in use, whatever it holds yet.
-    let folder = RunFolder::create(dir)?;
-    let sim = Sim::from_settings(run::settings_of(dir)?)?;
-    let cp = run::checked_checkpoint(dir, &sim.settings)?;
-    Ok((sim, folder, cp))
 }

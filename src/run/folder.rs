@@ -175,29 +175,56 @@ pub fn checked_checkpoint(dir: &Path, settings: &Settings) -> Result<Checkpoint,
     Ok(cp)
 }
 
+/// How a program names its options in what [`fresh_folder`] says: the one that replaces a run
+/// (`--replace`), and the call that resumes one in a folder (`neurogen evolve --resume DIR`).
+pub struct Options<'a> {
+    /// The option that runs over a folder of other settings.
+    pub replace: &'a str,
+    /// How a stopped run in the folder `{}` is gone on with.
+    pub resume: fn(&Path) -> String,
+}
+
+/// The command line's options.
+pub const CLI_OPTIONS: Options<'static> =
+    Options { replace: "--replace", resume: |dir| format!("neurogen evolve --resume {}", dir.display()) };
+
 /// `out`, held for a fresh run of `sim`: refused when it holds a run of other settings, unless
-/// `replace` (the option `replace_flag` sets, named in the refusal).
+/// `replace` (the option `options.replace`, named in the refusal).
 pub fn fresh_folder(
     out: &Path,
     sim: &crate::sim::Sim,
     replace: bool,
-    replace_flag: &str,
+    options: &Options<'_>,
 ) -> anyhow::Result<RunFolder> {
     let folder = RunFolder::create(out)?;
     match FolderState::of(out, &sim.settings)? {
         FolderState::Foreign { example } => Err(FolderState::foreign(out, &example).into()),
         FolderState::Other { difference } if !replace => {
-            Err(FolderState::refusal(out, &difference, replace_flag).into())
+            Err(FolderState::refusal(out, &difference, options.replace).into())
         }
         FolderState::Same { finished: false, checkpoint: true } => {
             eprintln!(
-                "{}: holds a stopped run of the same settings; starting it again (`neurogen evolve --resume {}` \
-                 would go on from its checkpoint)",
+                "{}: holds a stopped run of the same settings; starting it again (`{}` would go on from its \
+                 checkpoint)",
                 out.display(),
-                out.display()
+                (options.resume)(out)
             );
             Ok(folder)
         }
         _ => Ok(folder),
     }
+}
+
+/// The stopped run in `dir`, held, with its checkpoint checked against the folder's settings.
+pub fn resume_folder(dir: &Path) -> anyhow::Result<(crate::sim::Sim, RunFolder, Checkpoint)> {
+    if !dir.is_dir() {
+        return Err(
+            InputError::refused(dir.display().to_string(), "no such folder: nothing to resume").into()
+        );
+    }
+    // Held first: a folder another process is writing is refused as in use, whatever it holds yet.
+    let folder = RunFolder::create(dir)?;
+    let sim = crate::sim::Sim::from_settings(settings_of(dir)?)?;
+    let cp = checked_checkpoint(dir, &sim.settings)?;
+    Ok((sim, folder, cp))
 }

@@ -20,6 +20,7 @@ pub use files::{
     read_population, settings_digest, stats_csv, write_atomic,
 };
 pub use folder::{
-    FolderState, RunFolder, checked_checkpoint, first_difference, fresh_folder, seed_genome_in, settings_of,
+    CLI_OPTIONS, FolderState, Options, RunFolder, checked_checkpoint, first_difference, fresh_folder,
+    resume_folder, seed_genome_in, settings_of,
 };
 pub use lock::{FolderLock, LOCK_FILE};
