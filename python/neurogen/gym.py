@@ -96,27 +96,24 @@ class NeurogenVectorEnv(VectorEnv):
     def _checked(self, actions) -> np.ndarray:
         """``actions`` as the core takes them, or the refusal saying what they must be."""
         n = self.num_envs
-        try:
-            given = np.asarray(actions)
-        except (TypeError, ValueError) as e:
-            raise InputError(f"argument `actions`: expected an array, not {actions!r} ({e})") from None
+        given = actions if isinstance(actions, np.ndarray) else self._array(actions)
         if self.core.wheels:
             if given.shape != (n, 2) or given.dtype.kind not in "fiu":
                 raise InputError(f"argument `actions`: expected ({n}, 2) wheel speeds, not {given.dtype} of shape {given.shape}")
-            if not (np.isfinite(given).all() and (np.abs(given) <= 1).all()):
-                raise InputError(
-                    "argument `actions`: expected wheel speeds in -1..1 (a policy's raw outputs can be clipped "
-                    "with gymnasium.wrappers.vector.ClipAction)"
-                )
-            return np.ascontiguousarray(given, dtype=np.float32)
+            return given.astype(np.float32, copy=False)  # the core checks the range
         if given.shape != (n,) or given.dtype.kind not in "iu":
             raise InputError(
                 f"argument `actions`: expected {n} integer actions (0 forward, 1 backward, 2 turn left, "
                 f"3 turn right), not {given.dtype} of shape {given.shape}"
             )
-        if ((given < 0) | (given > 3)).any():
-            raise InputError(f"argument `actions`: expected actions 0 to 3, not {given[(given < 0) | (given > 3)][0]}")
-        return np.ascontiguousarray(given, dtype=np.int64)
+        return given.astype(np.int64, copy=False)  # the core checks 0 to 3
+
+    @staticmethod
+    def _array(actions) -> np.ndarray:
+        try:
+            return np.asarray(actions)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"argument `actions`: expected an array, not {actions!r} ({e})") from None
 
 
 class NeurogenEnv(gymnasium.Env):

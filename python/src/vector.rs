@@ -143,8 +143,15 @@ impl VectorCore {
             if a.shape() != [n, 2] {
                 return Err(errors::argument("actions", format!("shape ({n}, 2), not {:?}", a.shape())));
             }
-            if let Some(v) = a.iter().find(|v| !v.is_finite()) {
-                return Err(errors::argument("actions", format!("finite wheel speeds, not {v}")));
+            // NaN is not within -1..1 either.
+            if let Some(v) = a.iter().find(|v| !(v.abs() <= 1.0)) {
+                return Err(errors::argument(
+                    "actions",
+                    format!(
+                        "wheel speeds in -1..1, not {v} (a policy's raw outputs can be clipped with \
+                         gymnasium.wrappers.vector.ClipAction)"
+                    ),
+                ));
             }
             return Ok(a.rows().into_iter().map(|r| Drive::Wheels([r[0], r[1]])).collect());
         }
