@@ -143,8 +143,7 @@ impl VectorCore {
             if a.shape() != [n, 2] {
                 return Err(errors::argument("actions", format!("shape ({n}, 2), not {:?}", a.shape())));
             }
-            // NaN is not within -1..1 either.
-            if let Some(v) = a.iter().find(|v| !(v.abs() <= 1.0)) {
+            if let Some(v) = a.iter().find(|v| v.is_nan() || v.abs() > 1.0) {
                 return Err(errors::argument(
                     "actions",
                     format!(
