@@ -15,17 +15,19 @@ Plugging in an optimiser of your own::
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-from pathlib import Path
+import os as _os
+import shutil as _shutil
+import subprocess as _subprocess
+from importlib.metadata import version as _version
+from pathlib import Path as _Path
 
 from ._neurogen import KILL_CAUSES, Evaluation, InputError, Task, evolve
 
-__all__ = ["KILL_CAUSES", "Evaluation", "InputError", "Task", "evolve", "show"]
+__all__ = ["KILL_CAUSES", "Evaluation", "InputError", "Task", "__version__", "evolve", "show"]
+__version__ = _version("neurogen")
 
 try:
-    import gymnasium  # noqa: F401
+    import gymnasium as _gymnasium  # noqa: F401
 except ImportError:  # gymnasium is optional (`pip install ./python[gym]`)
     pass
 else:
@@ -43,7 +45,7 @@ def _in_notebook() -> bool:
     return shell is not None and "IPKernelApp" in getattr(shell, "config", {})
 
 
-def show(path: str | os.PathLike[str], *, width: int | None = None, height: int | None = None):
+def show(path: str | _os.PathLike[str], *, width: int | None = None, height: int | None = None):
     """Opens the recording at ``path`` where you work: in a Jupyter notebook, inline (the Rerun
     SDK's notebook viewer, ``pip install 'rerun-sdk[notebook]==0.36.3'``, ``width`` and ``height``
     in pixels); elsewhere, in the Rerun viewer (``rerun`` on the PATH, as ``pip install
@@ -52,7 +54,7 @@ def show(path: str | os.PathLike[str], *, width: int | None = None, height: int 
 
     Raises :class:`InputError` when the file is missing or there is no viewer to open it in.
     """
-    recording = Path(path)
+    recording = _Path(path)
     if recording.suffix != ".rrd":
         raise InputError(f"argument `path`: expected a recording (a .rrd file), not {str(recording)!r}")
     if not recording.is_file():
@@ -60,18 +62,18 @@ def show(path: str | os.PathLike[str], *, width: int | None = None, height: int 
         raise InputError(f"argument `path`: expected a recording (a .rrd file), not {str(recording)!r}: {why}")
     if _in_notebook():
         return _show_inline(recording, width, height)
-    viewer = os.environ.get("NEUROGEN_VIEWER") or shutil.which("rerun")
-    if os.environ.get("NEUROGEN_VIEWER") and not shutil.which(viewer):
+    viewer = _os.environ.get("NEUROGEN_VIEWER") or _shutil.which("rerun")
+    if _os.environ.get("NEUROGEN_VIEWER") and not _shutil.which(viewer):
         raise InputError(f"NEUROGEN_VIEWER: expected a viewer program, not {viewer!r}: no such program")
     if viewer is None:
         raise InputError(
             "no Rerun viewer: install one with `pip install rerun-sdk==0.36.3` (it puts `rerun` on the PATH), "
             "or set NEUROGEN_VIEWER to a viewer's path"
         )
-    return subprocess.Popen([viewer, str(recording)])
+    return _subprocess.Popen([viewer, str(recording)])
 
 
-def _show_inline(recording: Path, width: int | None, height: int | None) -> None:
+def _show_inline(recording: _Path, width: int | None, height: int | None) -> None:
     """The recording in the notebook's own viewer: read again into a stream of the SDK's, with its
     layout (the blueprint travels in the file)."""
     try:

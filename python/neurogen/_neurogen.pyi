@@ -134,4 +134,5 @@ class VectorCore:
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
         npt.NDArray[np.float64],
+        npt.NDArray[np.int8],
     ]: ...

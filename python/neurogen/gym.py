@@ -13,7 +13,10 @@ After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)
 - Reward: the step's fitness increment ``V * sqrt(1 - dv) * (1 - i)`` over the maximum life, so
   an episode's return is its fitness.
 - A kill (spinning, stuck, oscillating, battery empty) terminates an episode; the maximum life
-  (``ga.life_steps``, 500) truncates it. Autoreset: next step (Gymnasium's default).
+  (``ga.life_steps``, 500) truncates it. Autoreset: next step (Gymnasium's default). On an
+  episode's last step ``info["fitness"]`` is its fitness and ``info["kill"]`` why it was killed
+  (an index into ``neurogen.KILL_CAUSES``, -1 when it lived it out), masked by ``"_fitness"`` and
+  ``"_kill"``.
 - In the modular mode the light follower drives while the robot homes, as in the paper.
 """
 
@@ -85,11 +88,12 @@ class NeurogenVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._seeded:
             raise InputError("the environment has not been reset: call reset() before step()")
-        observations, rewards, terminated, truncated, fitness = self.core.step(self._checked(actions))
+        observations, rewards, terminated, truncated, fitness, kill = self.core.step(self._checked(actions))
         ended = ~np.isnan(fitness)
         infos: dict[str, Any] = {}
         if ended.any():
-            infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended}
+            # On an episode's last step: its fitness, and why it was killed (-1: it lived it out).
+            infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended, "kill": kill, "_kill": ended}
         return observations, rewards, terminated, truncated, infos
 
 
@@ -140,7 +144,7 @@ class NeurogenEnv(gymnasium.Env):
         action = np.asarray(action)[None, ...]
         observations, rewards, terminated, truncated, infos = self._vector.step(action)
         self._ended = bool(terminated[0] or truncated[0])
-        info = {"fitness": float(infos["fitness"][0])} if self._ended else {}
+        info = {"fitness": float(infos["fitness"][0]), "kill": int(infos["kill"][0])} if self._ended else {}
         return observations[0], float(rewards[0]), bool(terminated[0]), bool(truncated[0]), info
 
 

@@ -5,7 +5,9 @@
 use std::path::PathBuf;
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
@@ -398,6 +400,21 @@ impl Task {
             self.environments(),
             self.genome_size(),
             self.lives
+        )
+    }
+}
+
+#[pymethods]
+impl Evaluation {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let fitness = self.fitness.bind(py).to_vec().unwrap_or_default();
+        let lives = self.life_fitness.bind(py).shape().get(1).copied().unwrap_or(0);
+        let best = fitness.iter().copied().fold(f64::NAN, f64::max);
+        let mean = fitness.iter().sum::<f64>() / fitness.len().max(1) as f64;
+        format!(
+            "Evaluation({} genomes x {lives} lives: best fitness {best:.4}, mean {mean:.4}; {} robot-steps)",
+            fitness.len(),
+            self.robot_steps
         )
     }
 }

@@ -18,7 +18,7 @@ use crate::settings::{Sources, resolve};
 use neurogen::brain::Pilot;
 use neurogen::ga::thread_pool;
 use neurogen::rng::{SimRng, Stream, stream};
-use neurogen::sim::{Life, Sim};
+use neurogen::sim::{KillCause, Life, Sim};
 use neurogen::spec::{Action, NUM_SENSORS};
 
 /// One robot of the vector: its life, its generator, its episode's number.
@@ -49,6 +49,8 @@ struct Stepped {
     truncated: bool,
     /// The episode's fitness, on its last step.
     fitness: Option<f64>,
+    /// Why the episode was killed, on its last step: an index into `neurogen.KILL_CAUSES`.
+    kill: Option<i8>,
 }
 
 /// The vector environment's native core (the Python class `neurogen.gym.NeurogenVectorEnv`
@@ -121,6 +123,7 @@ fn step_one<'a>(
         terminated,
         truncated,
         fitness: slot.ended.then(|| slot.life.outcome().fitness),
+        kill: rec.kill.and_then(|k| KillCause::ALL.iter().position(|c| *c == k)).map(|c| c as i8),
     }
 }
 
@@ -267,7 +270,8 @@ impl VectorCore {
     }
 
     /// One step of every robot: observations (N, D), rewards (N,), terminated (N,), truncated
-    /// (N,), and each episode's fitness on its last step (NaN elsewhere).
+    /// (N,), each episode's fitness on its last step (NaN elsewhere), and why a killed episode
+    /// was killed (an index into `neurogen.KILL_CAUSES`; -1 elsewhere).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -279,6 +283,7 @@ impl VectorCore {
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<i8>>,
     )> {
         let n = self.num_envs();
         let drives = self.drives(actions, n)?;
@@ -316,6 +321,7 @@ impl VectorCore {
             PyArray1::from_iter(py, stepped.iter().map(|s| s.terminated)),
             PyArray1::from_iter(py, stepped.iter().map(|s| s.truncated)),
             PyArray1::from_iter(py, stepped.iter().map(|s| s.fitness.unwrap_or(f64::NAN))),
+            PyArray1::from_iter(py, stepped.iter().map(|s| s.kill.unwrap_or(-1))),
         ))
     }
 }

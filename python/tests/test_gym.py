@@ -45,7 +45,9 @@ def test_episodes_end_autoreset_and_return_their_fitness():
         done = terminated | truncated
         if done.any():
             assert np.allclose(returns[done], info["fitness"][done], atol=1e-9)
-            assert (info["_fitness"] == done).all()
+            assert (info["_fitness"] == done).all() and (info["_kill"] == done).all()
+            # A killed episode says why; one that lived its 500 steps says -1.
+            assert (info["kill"][terminated] >= 0).all() and (info["kill"][truncated] == -1).all()
             returns[done] = 0
         ends["terminated"] += int(terminated.sum())
         ends["truncated"] += int(truncated.sum())

@@ -174,3 +174,12 @@ def test_ctrl_c_stops_a_long_evaluation_soon(avoider):
     with pytest.raises(KeyboardInterrupt):
         task.evaluate(genomes)
     assert time.perf_counter() - started < 8, "stopped within a batch or two of lives"
+
+
+def test_an_evaluation_and_the_package_say_what_they_are(avoider):
+    got = neurogen.Task("env2", lives=2).evaluate(np.vstack([avoider, np.zeros(18)]), seed=1)
+    text = repr(got)
+    assert text.startswith("Evaluation(2 genomes x 2 lives: best fitness ")
+    assert f"{got.fitness.max():.4f}" in text and f"{got.robot_steps} robot-steps" in text
+    assert neurogen.__version__ == "0.1.0"
+    assert not {"os", "shutil", "subprocess", "Path"} & set(dir(neurogen))
