@@ -120,7 +120,7 @@ impl InputError {
 }
 
 /// An error and its causes in one line, as `{:#}` of anyhow prints them.
-fn chain(e: &InputError) -> String {
+pub fn chain(e: &InputError) -> String {
     let mut text = e.to_string();
     let mut cause = std::error::Error::source(e);
     while let Some(c) = cause {

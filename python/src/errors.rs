@@ -15,24 +15,13 @@ create_exception!(
     "A setting, file, folder or argument neurogen refuses: the message names where it came from and the fix."
 );
 
-/// The message of `e` and of every error under it (an OS error's reason, say).
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        text.push_str(&format!(": {s}"));
-        source = s.source();
-    }
-    text
-}
-
 /// A refused input, with the library's message; what the CLI calls a flag is an argument here.
 pub fn input(e: neurogen::error::InputError) -> PyErr {
     match e {
         neurogen::error::InputError::Field { file, field, expected } if file == "command line" => {
             argument(&field, expected)
         }
-        e => InputError::new_err(chain(&e)),
+        e => InputError::new_err(neurogen::error::chain(&e)),
     }
 }
 
@@ -67,6 +56,11 @@ pub fn count_or(value: Option<&Bound<'_, PyAny>>, name: &str, max: u64, default:
         Some(v) => count(v, name, max),
         None => Ok(default),
     }
+}
+
+/// A `threads` argument: 0 or None for one per core, at most the library's bound.
+pub fn threads(value: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+    Ok(count_or(value, "threads", neurogen::ga::MAX_THREADS as u64, 0)? as usize)
 }
 
 /// A Python value as the user would write it, short.

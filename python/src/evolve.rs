@@ -59,8 +59,7 @@ pub fn evolve(
     replace: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyDict>> {
-    let threads =
-        errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)? as usize;
+    let threads = errors::threads(threads.as_ref())?;
     if let Some(f) = callback.as_ref().filter(|f| !f.bind(py).is_callable()) {
         return Err(errors::argument(
             "callback",

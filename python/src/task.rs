@@ -33,6 +33,11 @@ pub fn kill_cause_names() -> Vec<&'static str> {
     KillCause::ALL.iter().map(|k| k.name()).collect()
 }
 
+/// A kill cause as Python sees it: its index in `neurogen.KILL_CAUSES`, -1 for none.
+pub fn kill_code(kill: Option<KillCause>) -> i8 {
+    kill.and_then(|k| KillCause::ALL.iter().position(|c| *c == k)).map_or(-1, |c| c as i8)
+}
+
 /// An experiment's simulator: `Task(env=None, *, settings=None, run=None, overrides=None,
 /// lives=None, threads=None)`.
 ///
@@ -206,13 +211,7 @@ impl Task {
             row.iter().map(|x| f64::from(if k == 0 { x.end.x_mm } else { x.end.y_mm })).sum::<f64>()
                 / l as f64
         });
-        let kill = Array2::from_shape_fn((n, l), |(i, j)| {
-            lived[i * l + j]
-                .outcome
-                .kill
-                .and_then(|k| KillCause::ALL.iter().position(|c| *c == k))
-                .map_or(-1, |c| c as i8)
-        });
+        let kill = Array2::from_shape_fn((n, l), |(i, j)| kill_code(lived[i * l + j].outcome.kill));
         let environment: Vec<i64> = (0..l).map(|j| (j / self.lives) as i64).collect();
         Ok(Evaluation {
             fitness: PyArray1::from_vec(py, fitness).unbind(),
@@ -246,8 +245,8 @@ impl Task {
             Some(l) => Some(errors::count(&l, "lives", MAX_TASK_LIVES)? as usize),
             None => None,
         };
-        let threads = errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)?;
-        Task::build(&Sources { env, settings, run, overrides }, lives, threads as usize)
+        let threads = errors::threads(threads.as_ref())?;
+        Task::build(&Sources { env, settings, run, overrides }, lives, threads)
     }
 
     /// Genes per genome of the task's controller.

@@ -49,8 +49,8 @@ struct Stepped {
     truncated: bool,
     /// The episode's fitness, on its last step.
     fitness: Option<f64>,
-    /// Why the episode was killed, on its last step: an index into `neurogen.KILL_CAUSES`.
-    kill: Option<i8>,
+    /// Why the episode was killed, on its last step.
+    kill: Option<KillCause>,
 }
 
 /// The vector environment's native core (the Python class `neurogen.gym.NeurogenVectorEnv`
@@ -123,7 +123,7 @@ fn step_one<'a>(
         terminated,
         truncated,
         fitness: slot.ended.then(|| slot.life.outcome().fitness),
-        kill: rec.kill.and_then(|k| KillCause::ALL.iter().position(|c| *c == k)).map(|c| c as i8),
+        kill: rec.kill,
     }
 }
 
@@ -194,8 +194,7 @@ impl VectorCore {
         if num_envs == 0 {
             return Err(errors::argument("num_envs", format!("1 to {MAX_ROBOTS} robots, not 0")));
         }
-        let threads =
-            errors::count_or(threads.as_ref(), "threads", neurogen::ga::MAX_THREADS as u64, 0)? as usize;
+        let threads = errors::threads(threads.as_ref())?;
         let wheels = match actions {
             "discrete" => false,
             "wheels" => true,
@@ -321,7 +320,7 @@ impl VectorCore {
             PyArray1::from_iter(py, stepped.iter().map(|s| s.terminated)),
             PyArray1::from_iter(py, stepped.iter().map(|s| s.truncated)),
             PyArray1::from_iter(py, stepped.iter().map(|s| s.fitness.unwrap_or(f64::NAN))),
-            PyArray1::from_iter(py, stepped.iter().map(|s| s.kill.unwrap_or(-1))),
+            PyArray1::from_iter(py, stepped.iter().map(|s| crate::task::kill_code(s.kill))),
         ))
     }
 }

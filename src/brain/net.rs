@@ -108,12 +108,7 @@ impl Net {
             Motors::Wheels => {
                 let wheels = net.map(f32::tanh);
                 // As an action for display: the one whose wheels turn the same ways.
-                let action = match (wheels[0] >= 0.0, wheels[1] >= 0.0) {
-                    (true, true) => Action::Forward,
-                    (false, false) => Action::Backward,
-                    (false, true) => Action::TurnLeft,
-                    (true, false) => Action::TurnRight,
-                };
+                let action = Action::of_wheels(wheels[0] >= 0.0, wheels[1] >= 0.0);
                 Decision { net, outputs: wheels.map(|w| w >= 0.0), action, wheels: Some(wheels) }
             }
         };

@@ -22,20 +22,16 @@ impl Default for Pilot {
 impl Pilot {
     /// A pilot whose first step goes forward.
     pub fn new() -> Pilot {
-        let forward =
-            Decision { net: [0.0; NUM_OUTPUTS], outputs: [false; 2], action: Action::Forward, wheels: None };
-        Pilot { next: forward }
+        Pilot { next: Pilot::taking(Action::Forward) }
     }
 
     /// The next step takes one of the paper's four actions.
     pub fn take(&mut self, action: Action) {
-        let outputs = match action {
-            Action::Forward => [false, false],
-            Action::Backward => [true, false],
-            Action::TurnLeft => [false, true],
-            Action::TurnRight => [true, true],
-        };
-        self.next = Decision { net: [0.0; NUM_OUTPUTS], outputs, action, wheels: None };
+        self.next = Pilot::taking(action);
+    }
+
+    fn taking(action: Action) -> Decision {
+        Decision { net: [0.0; NUM_OUTPUTS], outputs: action.outputs(), action, wheels: None }
     }
 
     /// The next step drives the wheels at `[left, right]`, fractions of `v_max` (clamped to
@@ -43,12 +39,7 @@ impl Pilot {
     pub fn drive(&mut self, [left, right]: [f32; NUM_OUTPUTS]) {
         let wheels = [left.clamp(-1.0, 1.0), right.clamp(-1.0, 1.0)];
         let outputs = [wheels[0] >= 0.0, wheels[1] >= 0.0];
-        let action = match outputs {
-            [true, true] => Action::Forward,
-            [false, false] => Action::Backward,
-            [false, true] => Action::TurnLeft,
-            [true, false] => Action::TurnRight,
-        };
+        let action = Action::of_wheels(outputs[0], outputs[1]);
         self.next = Decision { net: wheels, outputs, action, wheels: Some(wheels) };
     }
 }

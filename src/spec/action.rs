@@ -31,6 +31,29 @@ impl Action {
         }
     }
 
+    /// The outputs `(y1, y2)` that choose the action: [`Action::from_outputs`] the other way.
+    #[inline]
+    pub fn outputs(self) -> [bool; 2] {
+        match self {
+            Action::Forward => [false, false],
+            Action::Backward => [true, false],
+            Action::TurnLeft => [false, true],
+            Action::TurnRight => [true, true],
+        }
+    }
+
+    /// The action whose wheels turn the ways given (true: forward): how wheel speeds show as an
+    /// action.
+    #[inline]
+    pub fn of_wheels(left_forward: bool, right_forward: bool) -> Action {
+        match (left_forward, right_forward) {
+            (true, true) => Action::Forward,
+            (false, false) => Action::Backward,
+            (false, true) => Action::TurnLeft,
+            (true, false) => Action::TurnRight,
+        }
+    }
+
     /// The action's number: 0 forward, 1 backward, 2 turn left, 3 turn right.
     pub fn index(self) -> usize {
         self as usize
@@ -67,5 +90,10 @@ mod tests {
         assert_eq!(Action::from_outputs(true, false), Action::Backward);
         assert_eq!(Action::from_outputs(false, true), Action::TurnLeft);
         assert_eq!(Action::from_outputs(true, true), Action::TurnRight);
+        for a in Action::ALL {
+            assert_eq!(Action::from_outputs(a.outputs()[0], a.outputs()[1]), a, "outputs() inverts it");
+            let (l, r) = a.wheel_factors();
+            assert_eq!(Action::of_wheels(l > 0.0, r > 0.0), a, "of_wheels() reads its wheels");
+        }
     }
 }
