@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates the README's pictures in docs/images/: two Table 2 recordings (set1-env2, and the
 # modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
-# set1-env2, all made small.
+# set1-env2, and the page `neurogen share` makes of the whole reproduction, all made small.
 #
 #   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
 #
 # The viewer picture is rendered off-screen by rrd-shot (Rerun 0.36.3 under Xvfb: ../shared/tools);
-# the resizing uses Pillow, installed once into a virtual environment under ~/.cache.
+# the page by headless Chromium (scripts/share-shot.py); the resizing uses Pillow, installed once
+# into a virtual environment under ~/.cache.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 shot=${RRD_SHOT:-../shared/tools/rrd-shot}
@@ -19,6 +20,13 @@ trap 'rm -rf "$tmp"' EXIT
 cargo run --release -- reproduce --experiments set1-env2,set2-env1-modular --out "$tmp/reproduction" \
   --recordings "$tmp/recordings"
 "$shot" "$tmp/recordings/set1-env2.rrd" "$tmp/viewer.png" 1600x1000
+cargo run --release -- reproduce --out "$tmp/full"
+cargo run --release -- share "$tmp/full" --out "$tmp/site"
+port=8731
+target/release/neurogen serve "$tmp/site" --port $port &
+server=$!
+trap 'kill $server 2>/dev/null; rm -rf "$tmp"' EXIT
+"$venv/bin/python" scripts/share-shot.py "http://localhost:$port/" "$tmp/share.png" 1600x1700
 "$shot" "$tmp/recordings/set2-env1-modular.rrd" "$tmp/modular.png" 1600x1000
 "$venv/bin/python" - "$tmp" <<'PY'
 import sys
@@ -32,5 +40,6 @@ def small(src, dst, width):
 small(f"{tmp}/viewer.png", "docs/images/table2-recording.png", 1200)
 small(f"{tmp}/modular.png", "docs/images/table2-modular.png", 1200)
 small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
+small(f"{tmp}/share.png", "docs/images/share-page.png", 1200)
 PY
 ls -l docs/images

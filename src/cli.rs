@@ -34,6 +34,11 @@ pub enum Command {
     Test(TestArgs),
     /// Print robot-steps per second per core and evaluations per second for env1-3.
     Bench(BenchArgs),
+    /// A web page of a study's output, a run folder or a folder of recordings: the report's table
+    /// and figures, and each recording in Rerun's web viewer (built in), for any static web host.
+    Share(ShareArgs),
+    /// Serve a folder (one `share` wrote) on localhost for a quick look in a browser.
+    Serve(ServeArgs),
     /// A gRPC server that accepts a recording and discards it: the tests' stand-in for a viewer.
     #[command(hide = true, name = "viewer-standin")]
     ViewerStandin {
@@ -54,6 +59,24 @@ pub struct RecordArgs {
     /// Stream to a running viewer (default URL rerun+http://127.0.0.1:9876/proxy).
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
+    #[command(flatten)]
+    pub web: WebArgs,
+}
+
+/// `--serve-web`: the run watched in a browser, served from this machine.
+#[derive(Args, Debug, Default, Clone)]
+pub struct WebArgs {
+    /// Serve Rerun's web viewer and the recording from this machine (localhost): open the printed
+    /// URL in a browser, here or through an SSH tunnel of both ports. A browser that joins late
+    /// gets the whole recording so far; after the run, serving goes on until Ctrl-C.
+    #[arg(long)]
+    pub serve_web: bool,
+    /// With --serve-web: the web viewer's port.
+    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = neurogen::log::DEFAULT_WEB_PORT, value_parser = port_value)]
+    pub web_port: u16,
+    /// With --serve-web: the recording stream's port (gRPC).
+    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = neurogen::log::DEFAULT_GRPC_PORT, value_parser = port_value)]
+    pub grpc_port: u16,
 }
 
 #[derive(Subcommand, Debug)]
@@ -152,7 +175,7 @@ pub struct EvolveArgs {
     #[command(flatten)]
     pub record: RecordArgs,
     /// Record nothing (no default recordings/<name>.rrd).
-    #[arg(long, conflicts_with_all = ["save", "spawn", "connect", "replay_every"])]
+    #[arg(long, conflicts_with_all = ["save", "spawn", "connect", "serve_web", "replay_every"])]
     pub no_recording: bool,
     /// Also replay the best of every Nth generation into the recording.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
@@ -324,6 +347,8 @@ pub struct ReproduceArgs {
     /// Also stream every experiment to a running viewer.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
+    #[command(flatten)]
+    pub web: WebArgs,
     /// Print the study's runs, one a line (tab-separated): index, experiment, replication, folder,
     /// title with the grid cell; run nothing.
     #[arg(long, conflicts_with_all = ["shard", "run_index", "report_only"])]
@@ -338,6 +363,34 @@ pub struct ReproduceArgs {
     /// Build the report, figures and recordings from the run folders under --out; run nothing.
     #[arg(long)]
     pub report_only: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ShareArgs {
+    /// A study's output (report.md, figures/, recordings/), a run folder (settings.toml,
+    /// stats.csv, best.json) or a folder of .rrd recordings.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The folder to write (default: DIR-web beside DIR).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Also show this recording (repeatable): a run folder's recording lives elsewhere
+    /// (recordings/NAME.rrd by default).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub recording: Vec<PathBuf>,
+    /// Replace --out if it is a folder `share` wrote before.
+    #[arg(long)]
+    pub replace: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// The folder to serve: one `neurogen share` wrote (it has index.html).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The port on localhost.
+    #[arg(long, default_value_t = 8000, value_parser = port_value)]
+    pub port: u16,
 }
 
 #[derive(Args, Debug)]
@@ -366,6 +419,13 @@ fn seed_value(text: &str) -> Result<u64, String> {
         Ok(v) if v <= MAX_SEED => Ok(v),
         Ok(v) => Err(format!("a seed from 0 to {MAX_SEED} (2^63 - 1), not {v}")),
         Err(_) => Err(format!("a whole number from 0 to {MAX_SEED}, not `{text}`")),
+    }
+}
+
+fn port_value(text: &str) -> Result<u16, String> {
+    match text.parse::<u16>() {
+        Ok(p) if p >= 1 => Ok(p),
+        _ => Err(format!("a TCP port from 1 to 65535, not `{text}`")),
     }
 }
 

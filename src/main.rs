@@ -20,6 +20,8 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Replay(args) => app::replay(args),
         Command::Test(args) => app::test(args),
         Command::Bench(args) => app::bench(args),
+        Command::Share(args) => app::share(args),
+        Command::Serve(args) => app::serve(args),
         Command::ViewerStandin { port } => app::viewer_standin(port),
     }
 }

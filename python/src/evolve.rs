@@ -67,9 +67,12 @@ pub fn evolve(
         ));
     }
     let sinks = match record {
-        Some(path) => {
-            Some(Sinks { save: Some(errors::recording_path("record", path)?), spawn: false, connect: None })
-        }
+        Some(path) => Some(Sinks {
+            save: Some(errors::recording_path("record", path)?),
+            spawn: false,
+            connect: None,
+            web: None,
+        }),
         None => None,
     };
     let (sim, folder, checkpoint) = match resume {

@@ -378,7 +378,7 @@ impl Task {
             return Err(errors::argument("genome", format!("one genome, not {}", genomes.len())));
         }
         let genome = genomes.swap_remove(0);
-        let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None };
+        let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None, web: None };
         let sim = &self.sim;
         let mut rng = stream(seed, &[Stream::Replay as u64]);
         let start = sim

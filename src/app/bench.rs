@@ -249,6 +249,7 @@ fn reproduction_cost() -> anyhow::Result<()> {
         replace: false,
         spawn: false,
         connect: None,
+        web: crate::cli::WebArgs::default(),
         list: false,
         shard: None,
         run_index: None,

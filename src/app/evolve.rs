@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::setup::{progress_bar, settings_from, sinks_from};
+use super::setup::{keep_serving, progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
 use neurogen::error::check_output_dir;
 use neurogen::ga::thread_pool;
@@ -72,7 +72,9 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     plan.bar.finish();
     let saved = logger.saved_to().map(|p| p.display().to_string());
     logger.finish()?;
-    Ok(said(&outcome, &folder.dir, saved))
+    let code = said(&outcome, &folder.dir, saved);
+    keep_serving(config.sinks.as_ref().and_then(|s| s.web.as_ref()));
+    Ok(code)
 }
 
 /// What the run says at its end, and its exit code (130 when it was stopped).

@@ -6,7 +6,9 @@ mod evolve;
 mod replay;
 mod report;
 mod reproduce;
+mod serve;
 mod setup;
+mod share;
 mod standin;
 mod study;
 mod tables;
@@ -17,6 +19,8 @@ pub use evolve::run as evolve;
 pub use replay::run as replay;
 pub use reproduce::{report_command as report, run as reproduce};
 
+pub use serve::run as serve;
+pub use share::run as share;
 pub use standin::run as viewer_standin;
 pub use tables::run as tables;
 pub use trial::run as test;

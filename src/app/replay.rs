@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use super::setup::{file_name, genome_settings, sinks_from, tally};
+use super::setup::{file_name, genome_settings, keep_serving, sinks_from, tally};
 use crate::cli::ReplayArgs;
 use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
@@ -187,6 +187,7 @@ fn relive(mut one: One) -> anyhow::Result<ExitCode> {
     if let Some(p) = saved {
         eprintln!("recording {}", p.display());
     }
+    keep_serving(one.sinks.web.as_ref());
     Ok(ExitCode::SUCCESS)
 }
 
@@ -459,5 +460,6 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
         let mb = std::fs::metadata(&p).map_or(0.0, |m| m.len() as f64 / 1e6);
         eprintln!("recording {} ({mb:.1} MB)", p.display());
     }
+    keep_serving(c.sinks.web.as_ref());
     Ok(ExitCode::SUCCESS)
 }

@@ -7,12 +7,12 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::report::{self, ExperimentReport};
-use super::setup::progress_bar;
+use super::setup::{keep_serving, progress_bar, web_server};
 use super::study::{Overrides, RunSpec, Study, Unit};
 use crate::cli::{ReportArgs, ReproduceArgs};
 use neurogen::error::{InputError, check_output_dir};
 use neurogen::ga::{GenerationStats, thread_pool};
-use neurogen::log::{Logger, Sinks};
+use neurogen::log::{Logger, Sinks, WebServe};
 use neurogen::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
 fn field(flag: &str, expected: &str) -> InputError {
@@ -52,7 +52,7 @@ enum Action {
     /// A share of the runs (`--shard`, `--run-index`), each into its folder.
     Share(Vec<RunSpec>),
     /// Every run, a recording per unit, the report.
-    All { spawn: bool, connect: Option<String> },
+    All { spawn: bool, connect: Option<String>, web: Option<WebServe> },
 }
 
 /// Everything `reproduce` runs with, checked before any work: the study (loaded whole), what to
@@ -86,8 +86,9 @@ impl Config {
                 }
             },
             _ => {
-                Sinks { save: None, spawn: args.spawn, connect: args.connect.clone() }.validate()?;
-                Action::All { spawn: args.spawn, connect: args.connect.clone() }
+                Sinks { save: None, spawn: args.spawn, connect: args.connect.clone(), web: None }
+                    .validate()?;
+                Action::All { spawn: args.spawn, connect: args.connect.clone(), web: None }
             }
         };
         if !matches!(action, Action::List) {
@@ -97,6 +98,18 @@ impl Config {
         if matches!(action, Action::ReportOnly | Action::All { .. }) {
             report::check_outputs(&study, &args.out, Some(&recordings))?;
         }
+        // The servers last: every check has passed.
+        let action = match action {
+            Action::All { spawn, connect, .. } => Action::All { spawn, connect, web: web_server(&args.web)? },
+            _ if args.web.serve_web => {
+                return Err(field(
+                    "--serve-web",
+                    "a whole reproduction to stream (not with --list, --shard, --run-index or --report-only)",
+                )
+                .into());
+            }
+            other => other,
+        };
         Ok(Config {
             study,
             action,
@@ -118,15 +131,18 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             run::catch_interrupt();
             run_share(&c, runs, &pool)
         }
-        Action::All { spawn, connect } => {
+        Action::All { spawn, connect, web } => {
             let pool = thread_pool(c.threads)?;
             run::catch_interrupt();
             let sinks = |unit: &Unit| Sinks {
                 save: Some(c.recordings.join(format!("{}.rrd", unit.name))),
                 spawn: *spawn,
                 connect: connect.clone(),
+                web: web.clone(),
             };
-            run_all(&c, &sinks, &pool)
+            let code = run_all(&c, &sinks, &pool)?;
+            keep_serving(web.as_ref());
+            Ok(code)
         }
     }
 }

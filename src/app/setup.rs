@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs};
+use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs, WebArgs};
 use neurogen::error::InputError;
-use neurogen::log::Sinks;
+use neurogen::log::{Sinks, WebServe};
 use neurogen::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
 
 /// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
@@ -222,14 +222,50 @@ pub fn flag_error(flag: &str, expected: &str) -> InputError {
     InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
-/// The sinks the flags name; `default_save` when they name none.
+/// The sinks the flags name; `default_save` when they name none (`--serve-web` alone saves too:
+/// the browser's view is gone when serving stops, the file stays).
 pub fn sinks_from(args: &RecordArgs, default_save: PathBuf) -> anyhow::Result<Sinks> {
-    let mut sinks = Sinks { save: args.save.clone(), spawn: args.spawn, connect: args.connect.clone() };
+    let mut sinks =
+        Sinks { save: args.save.clone(), spawn: args.spawn, connect: args.connect.clone(), web: None };
     if sinks.is_empty() {
         sinks.save = Some(default_save);
     }
     sinks.validate()?;
+    sinks.web = web_server(&args.web)?;
     Ok(sinks)
+}
+
+/// The web viewer's servers `--serve-web` asks for, started (before any work: a taken port is
+/// refused at once), with the URL to open printed.
+pub fn web_server(args: &WebArgs) -> anyhow::Result<Option<WebServe>> {
+    if !args.serve_web {
+        return Ok(None);
+    }
+    let web = WebServe::start(args.web_port, args.grpc_port)?;
+    eprintln!(
+        "neurogen: watch in a browser: {} (from another machine: ssh -L {p}:localhost:{p} -L {g}:localhost:{g} HOST, \
+         then the same URL)",
+        web.viewer_url(),
+        p = args.web_port,
+        g = args.grpc_port
+    );
+    Ok(Some(web))
+}
+
+/// After a run that completed, a web viewer's servers go on serving what was recorded until
+/// Ctrl-C; a stopped run (Ctrl-C already) ends at once.
+pub fn keep_serving(web: Option<&WebServe>) {
+    use std::sync::atomic::Ordering;
+    let Some(web) = web else { return };
+    if neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
+        return;
+    }
+    neurogen::run::catch_interrupt();
+    neurogen::run::SERVING.store(true, Ordering::SeqCst);
+    eprintln!("neurogen: the run is done; still serving it at {}: Ctrl-C to stop", web.viewer_url());
+    while !neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
 }
 
 pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {

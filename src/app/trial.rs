@@ -65,10 +65,16 @@ impl Config {
     fn from_args(args: &TestArgs) -> anyhow::Result<Config> {
         neurogen::error::check_output_dir("--out", &args.out)?;
         let record = &args.record;
-        let sinks = Sinks { save: record.save.clone(), spawn: record.spawn, connect: record.connect.clone() };
-        let sinks = if sinks.is_empty() { None } else { Some(sinks) };
-        if let Some(s) = &sinks {
+        let sinks = Sinks {
+            save: record.save.clone(),
+            spawn: record.spawn,
+            connect: record.connect.clone(),
+            web: None,
+        };
+        let mut sinks = if sinks.is_empty() && !record.web.serve_web { None } else { Some(sinks) };
+        if let Some(s) = &mut sinks {
             s.validate()?;
+            s.web = super::setup::web_server(&record.web)?;
         }
         if args.worst.is_some() && sinks.is_none() {
             return Err(
@@ -294,6 +300,7 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     eprintln!("{described}; {} in {}", ["test.md", "test.csv", "lives.csv"].join(", "), c.out.display());
     if let Some(sinks) = &c.sinks {
         record_lives(sinks, &c, &lived)?;
+        super::setup::keep_serving(sinks.web.as_ref());
     }
     Ok(ExitCode::SUCCESS)
 }

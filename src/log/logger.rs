@@ -14,6 +14,7 @@ use rerun::sink::{FileSink, LogSink};
 
 use super::live::{LiveSink, LiveStats, proxy_uri};
 use super::messages::LogMsg;
+use super::web::WebServe;
 use crate::error::InputError;
 use crate::ga::GeneStats;
 use crate::scene::{self, FitnessFigure, GenomeHistory, paths};
@@ -35,7 +36,8 @@ const FILE_BATCH_GENERATIONS: usize = 250;
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
 const CHANNEL_CAPACITY: usize = 256;
 
-/// Where a recording goes: any of a file, a spawned viewer, a running viewer.
+/// Where a recording goes: any of a file, a spawned viewer, a running viewer, a web viewer's
+/// server.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Sinks {
     /// The `.rrd` file to write (`--save`).
@@ -44,12 +46,14 @@ pub struct Sinks {
     pub spawn: bool,
     /// A running viewer's URL to stream to (`--connect`).
     pub connect: Option<String>,
+    /// The web viewer's servers to stream to (`--serve-web`), started before the run.
+    pub web: Option<WebServe>,
 }
 
 impl Sinks {
     /// No sink: nothing is recorded.
     pub fn is_empty(&self) -> bool {
-        self.save.is_none() && !self.spawn && self.connect.is_none()
+        self.save.is_none() && !self.spawn && self.connect.is_none() && self.web.is_none()
     }
 
     /// Checks what can be checked before the run: the URL's form, the viewer on PATH.
@@ -147,7 +151,10 @@ impl Logger {
             boxed.push(Box::new(sink));
             viewers.push((url, stats));
         }
-        let live = !viewers.is_empty();
+        if let Some(web) = &sinks.web {
+            boxed.push(Box::new(web.sink()));
+        }
+        let live = !viewers.is_empty() || sinks.web.is_some();
         let file = match &sinks.save {
             Some(path) => {
                 if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {

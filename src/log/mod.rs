@@ -1,10 +1,12 @@
 //! How a recording gets where it goes: the messages from the evolution thread, the logging thread
 //! that owns the `RecordingStream` and draws them (with `scene`), and the sinks (Rerun's file
-//! sink, and a viewer sink that never holds up a run).
+//! sink, a viewer sink that never holds up a run, and the web viewer's servers).
 
 mod live;
 mod logger;
 mod messages;
+mod web;
 
 pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
 pub use messages::LogMsg;
+pub use web::{DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, WebServe};

@@ -21,13 +21,20 @@ use crate::sim::{Pose, Sim};
 /// Set by Ctrl-C: the run stops after the generation under way and saves what it has.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// Set while a finished run's recording is only being served (`--serve-web`): Ctrl-C then stops
+/// the serving.
+pub static SERVING: AtomicBool = AtomicBool::new(false);
+
 /// Installs the Ctrl-C handler once per process.
 pub fn catch_interrupt() {
     static INSTALLED: std::sync::Once = std::sync::Once::new();
     INSTALLED.call_once(|| {
         if let Err(e) = ctrlc::set_handler(|| {
             // Never exit from here: the recording's footer is written when the stream is dropped.
-            if !INTERRUPTED.swap(true, Ordering::SeqCst) {
+            if SERVING.load(Ordering::SeqCst) {
+                INTERRUPTED.store(true, Ordering::SeqCst);
+                eprintln!("\nneurogen: stopped serving");
+            } else if !INTERRUPTED.swap(true, Ordering::SeqCst) {
                 eprintln!(
                     "\nneurogen: interrupted: finishing the generation under way, then closing the files and the recording"
                 );

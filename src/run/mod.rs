@@ -9,8 +9,8 @@ mod lock;
 
 #[cfg(feature = "viewer")]
 pub use engine::{
-    GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, catch_interrupt, describe, every_nth_label,
-    evolution_recording, record_life, replay, replay_after, replay_before, replay_evaluated,
+    GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt, describe,
+    every_nth_label, evolution_recording, record_life, replay, replay_after, replay_before, replay_evaluated,
     replay_evaluated_life, run_one, send_other_lives,
 };
 pub use files::{

@@ -17,3 +17,4 @@ mod reproduce;
 mod resume;
 mod studies;
 mod trust;
+mod web;

@@ -1,0 +1,105 @@
+//! `--serve-web`: a run watched in a browser. The SDK's own gRPC server holds the stream (a
+//! browser that joins late is sent everything so far, oldest first, up to the server's memory
+//! limit) and Rerun's web viewer server serves the viewer, the SDK's version, built into the
+//! program. Both listen on localhost only: a browser elsewhere reaches them through an SSH tunnel.
+
+use std::net::{Ipv4Addr, TcpListener};
+use std::sync::Arc;
+use std::time::Duration;
+
+use re_web_viewer_server::{WebViewerServer, WebViewerServerPort};
+use rerun::grpc_server::GrpcServerSink;
+use rerun::log::{ChunkBatcherConfig, LogMsg};
+use rerun::sink::{LogSink, SinkFlushError};
+
+use crate::error::InputError;
+
+/// The address both servers listen on.
+const BIND_IP: &str = "127.0.0.1";
+/// The web viewer's port without `--web-port`: Rerun's own default.
+pub const DEFAULT_WEB_PORT: u16 = re_web_viewer_server::DEFAULT_WEB_VIEWER_SERVER_PORT;
+/// The stream's port without `--grpc-port`: Rerun's own default.
+pub const DEFAULT_GRPC_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
+
+/// The two servers of `--serve-web`, shared by every recording of the process (a reproduction's
+/// experiments are recordings of their own on one server). They stop when the last handle goes.
+#[derive(Clone)]
+pub struct WebServe(Arc<Servers>);
+
+struct Servers {
+    grpc: Arc<GrpcServerSink>,
+    _viewer: WebViewerServer,
+    url: String,
+}
+
+impl WebServe {
+    /// Starts both servers, each port checked free first so that a taken one is named.
+    pub fn start(web_port: u16, grpc_port: u16) -> Result<WebServe, InputError> {
+        if web_port == grpc_port {
+            return Err(port_error("--grpc-port", grpc_port, "a port other than --web-port's"));
+        }
+        check_free("--grpc-port", grpc_port)?;
+        check_free("--web-port", web_port)?;
+        let grpc = GrpcServerSink::new(BIND_IP, grpc_port, rerun::ServerOptions::default())
+            .map_err(|e| port_error("--grpc-port", grpc_port, &e.to_string()))?;
+        let viewer = WebViewerServer::new(BIND_IP, WebViewerServerPort(web_port))
+            .map_err(|e| port_error("--web-port", web_port, &e.to_string()))?;
+        let url = format!(
+            "http://localhost:{web_port}/?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A{grpc_port}%2Fproxy&persist=0"
+        );
+        Ok(WebServe(Arc::new(Servers { grpc: Arc::new(grpc), _viewer: viewer, url })))
+    }
+
+    /// The page a browser opens to watch.
+    pub fn viewer_url(&self) -> &str {
+        &self.0.url
+    }
+
+    /// A sink for one recording: its messages go to the shared server.
+    pub(super) fn sink(&self) -> ServedSink {
+        ServedSink(self.0.grpc.clone())
+    }
+}
+
+impl std::fmt::Debug for WebServe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("WebServe").field(&self.0.url).finish()
+    }
+}
+
+impl PartialEq for WebServe {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+fn port_error(flag: &str, port: u16, why: &str) -> InputError {
+    InputError::Field {
+        file: "command line".into(),
+        field: flag.into(),
+        expected: format!("a free port on {BIND_IP} ({port}: {why}); choose another with {flag} N"),
+    }
+}
+
+fn check_free(flag: &str, port: u16) -> Result<(), InputError> {
+    TcpListener::bind((Ipv4Addr::LOCALHOST, port))
+        .map(drop)
+        .map_err(|e| port_error(flag, port, &e.to_string()))
+}
+
+/// One recording's way into the shared gRPC server.
+pub(super) struct ServedSink(Arc<GrpcServerSink>);
+
+impl LogSink for ServedSink {
+    fn send(&self, msg: LogMsg) {
+        self.0.send(msg);
+    }
+
+    fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        self.0.flush_blocking(timeout)
+    }
+
+    fn default_batcher_config(&self) -> ChunkBatcherConfig {
+        self.0.default_batcher_config()
+    }
+}
