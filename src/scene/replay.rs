@@ -71,12 +71,34 @@ fn cone(robot: &RobotSettings, angle_deg: f32, reach_mm: f32) -> LineStrip2D {
     LineStrip2D(strip)
 }
 
+/// A replay's entity subtree named for people in a plot's legend: `env2/lives/avoider/life_001`
+/// reads `avoider, life 1`, `generation_050/rank_007` reads `generation 50, rank 7`; the
+/// environment before `lives` is the view's own, and said there.
+pub fn series_name(label: &str) -> String {
+    let parts: Vec<&str> = label.split('/').collect();
+    let from = parts.iter().position(|p| *p == "lives").map_or(0, |i| i + 1);
+    let humane = |part: &&str| match part.rsplit_once('_') {
+        Some((word, number))
+            if !word.is_empty() && !number.is_empty() && number.bytes().all(|b| b.is_ascii_digit()) =>
+        {
+            let digits = number.trim_start_matches('0');
+            format!("{word} {}", if digits.is_empty() { "0" } else { digits })
+        }
+        _ => part.replace('_', " "),
+    };
+    parts[from..].iter().map(humane).collect::<Vec<_>>().join(", ")
+}
+
 /// The entity of the label under the body: the action chosen, or why the life was killed.
 pub const LABEL: &str = "label";
 
-/// Where a body's label hangs from: the bottom of the body (the view is y-down), a little below.
-pub fn label_anchors(centers: &[[f32; 2]], radius_mm: f32) -> Vec<[f32; 2]> {
-    centers.iter().map(|[x, y]| [*x, y + radius_mm * 1.15]).collect()
+/// The gap between the sensor cones' reach and a body's label.
+const LABEL_GAP_MM: f32 = 8.0;
+
+/// Where a body's label hangs from: below the body (the view is y-down) and below its sensor
+/// cones, which reach `reach_mm` from its centre, so that the label covers neither.
+pub fn label_anchors(centers: &[[f32; 2]], reach_mm: f32) -> Vec<[f32; 2]> {
+    centers.iter().map(|[x, y]| [*x, y + reach_mm + LABEL_GAP_MM]).collect()
 }
 
 /// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
@@ -180,16 +202,20 @@ impl<'a> Drawn<'a> {
                 .with_colors([Color::from_unmultiplied_rgba(red, green, blue, 70)])
                 .with_draw_order(-5.0),
         )?;
-        let base = r.label.as_str();
+        let base = series_name(&r.label);
         rec.log_static(
             self.e(life::NET),
             &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))),
         )?;
         rec.log_static(
+            self.e("fitness/increment"),
+            &SeriesLines::new().with_names([format!("{base}: the step's increment")]),
+        )?;
+        rec.log_static(
             self.e(life::CUMULATIVE_FITNESS),
             &SeriesLines::new()
                 .with_names([format!("{base}: cumulative fitness")])
-                .with_colors([r.tint.unwrap_or_else(|| series_color(base))])
+                .with_colors([r.tint.unwrap_or_else(|| series_color(&r.label))])
                 .with_widths([2.0]),
         )
     }
@@ -223,7 +249,10 @@ impl<'a> Drawn<'a> {
             self.e(LABEL),
             [self.all_steps()],
             Points2D::update_fields()
-                .with_positions(label_anchors(&self.centers, self.robot.radius_mm))
+                .with_positions(label_anchors(
+                    &self.centers,
+                    self.robot.radius_mm + self.robot.sensor_range_mm,
+                ))
                 .with_labels(labels)
                 .columns_of_unit_batches()?,
         )
@@ -525,5 +554,18 @@ impl<'a> Drawn<'a> {
                 .with_many_level(events.iter().map(|ev| ev.2))
                 .columns_of_unit_batches()?,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::series_name;
+
+    #[test]
+    fn a_replay_is_named_for_people_in_a_legend() {
+        assert_eq!(series_name("env2/lives/avoider/life_001"), "avoider, life 1");
+        assert_eq!(series_name("generation_050/rank_000"), "generation 50, rank 0");
+        assert_eq!(series_name("after"), "after");
+        assert_eq!(series_name("best_of_gen"), "best of gen");
     }
 }

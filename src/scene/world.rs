@@ -2,7 +2,7 @@
 
 use rerun::{LineStrips2D, Points2D, RecordingStream};
 
-use super::style::{Flip, class};
+use super::style::{Flip, LAMP_COLOR, class};
 use crate::spec::{EnvironmentSpec, ObstacleSpec};
 
 /// The entity path of `what` under a world's `prefix` (`""`: the recording's only world).
@@ -36,16 +36,28 @@ pub fn log_world(
         )?;
     }
     if let Some(l) = &env.lamp {
+        let [x, y] = f.point(l.position_mm[0], l.position_mm[1]);
         rec.log_static(
             e("lamp"),
-            &Points2D::new([f.point(l.position_mm[0], l.position_mm[1])])
-                .with_radii([14.0])
+            &Points2D::new([[x, y]])
+                .with_radii([LAMP_RADIUS_MM])
                 .with_class_ids([class::LAMP])
+                .with_show_labels(false),
+        )?;
+        // Its name beneath it, not over it.
+        rec.log_static(
+            e("lamp/label"),
+            &Points2D::new([[x, y + 2.0 * LAMP_RADIUS_MM]])
+                .with_radii([0.1])
+                .with_colors([LAMP_COLOR])
                 .with_labels(["lamp"]),
         )?;
     }
     Ok(())
 }
+
+/// The lamp's drawn radius.
+const LAMP_RADIUS_MM: f32 = 14.0;
 
 /// An environment's obstacles in viewer coordinates, by how each is drawn.
 #[derive(Default)]

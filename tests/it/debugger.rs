@@ -111,7 +111,8 @@ fn a_replay_draws_its_controller_as_a_graph_with_each_steps_values() {
         }
     }
     assert!(checked + 1 >= labels.len(), "every step's action but a kill's: {checked} of {}", labels.len());
-    // The label hangs beside the body, not over it: its anchor is past the body's edge each step.
+    // The label hangs beneath the body, over neither it nor its cones: its anchor is past the
+    // cones' reach each step.
     let anchors = rrd.rows::<rerun::components::Position2D>(
         "/replay/label",
         "step",
@@ -123,11 +124,12 @@ fn a_replay_draws_its_controller_as_a_graph_with_each_steps_values() {
         rerun::Ellipses2D::descriptor_centers().component,
     );
     assert_eq!(anchors.len(), bodies.len(), "a label for every pose");
-    let radius_mm = neurogen::spec::Settings::defaults().unwrap().robot.radius_mm;
+    let robot = neurogen::spec::Settings::defaults().unwrap().robot;
+    let reach_mm = robot.radius_mm + robot.sensor_range_mm;
     for ((t, a), (_, b)) in anchors.iter().zip(&bodies) {
         let (a, b) = (a[0].0, b[0].0);
         let gap = ((a.x() - b.x()).powi(2) + (a.y() - b.y()).powi(2)).sqrt();
-        assert!(gap > radius_mm, "step {t}: the label's anchor is {gap:.1} mm from the centre");
+        assert!(gap > reach_mm, "step {t}: the label's anchor is {gap:.1} mm from the centre");
     }
     let sensing: Vec<&(i64, Vec<rerun::components::Text>)> =
         labels.iter().filter(|(_, row)| row[..8].iter().any(|l| !l.0.ends_with(" 0.00"))).collect();
