@@ -32,14 +32,15 @@ trap 'kill $server 2>/dev/null; rm -rf "$tmp"' EXIT
 import sys
 from PIL import Image
 tmp = sys.argv[1]
-def small(src, dst, width):
+def small(src, dst, width, palette=True):
     im = Image.open(src).convert("RGB")
     im = im.resize((width, round(im.height * width / im.width)), Image.LANCZOS)
-    # A palette of 256 colours keeps the viewer's dark UI and the plots' lines, at a third the size.
-    im.quantize(256).save(dst, optimize=True)
+    # A palette of 256 colours keeps the viewer's dark UI and the plots' lines, at a third the size;
+    # the light page's many shades need every colour.
+    (im.quantize(256) if palette else im).save(dst, optimize=True)
 small(f"{tmp}/viewer.png", "docs/images/table2-recording.png", 1200)
 small(f"{tmp}/modular.png", "docs/images/table2-modular.png", 1200)
 small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
-small(f"{tmp}/share.png", "docs/images/share-page.png", 1200)
+small(f"{tmp}/share.png", "docs/images/share-page.png", 1200, palette=False)
 PY
 ls -l docs/images

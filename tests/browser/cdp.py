@@ -108,13 +108,14 @@ class Browser:
             raise RuntimeError(f"{method}: {reply['error']}")
         return reply["result"]
 
-    def goto(self, url, timeout=60):
-        """Opens `url` and waits for its load (a screenshot mid-navigation has no page to take)."""
+    def goto(self, url, timeout=120):
+        """Opens `url` and waits until its document is parsed (a screenshot mid-navigation has no page
+        to take); not for its frames' files, such as the viewer's WebAssembly."""
         self.send("Page.navigate", {"url": url}, session=self.session)
 
         def loaded():
             try:
-                return self.evaluate("document.readyState") == "complete" and self.evaluate("location.href") != "about:blank"
+                return self.evaluate("document.readyState") != "loading" and self.evaluate("location.href") != "about:blank"
             except RuntimeError:
                 return False
 

@@ -94,6 +94,8 @@ def test_a_shared_reproduction_renders_through_a_static_server(tmp_path, browser
     try:
         wait_listening(port, server)
         browser.goto(f"http://127.0.0.1:{port}/")
+        browser.wait_for("the figures shown", lambda: browser.evaluate(
+            "document.images.length > 0 && [...document.images].every(i => i.complete && i.naturalWidth > 0)"), 120)
         page = browser.evaluate("""({
             title: document.querySelector("header h1").textContent,
             rows: [...document.querySelectorAll("main table tbody tr td:first-child")].map(td => td.textContent),
