@@ -407,7 +407,7 @@ pub fn evolution_recording(
         .map(|n| {
             (0..=s.ga.generations)
                 .step_by(n.max(1))
-                .map(|g| (every_nth_label(g), format!("best of generation {g}")))
+                .map(|g| (every_nth_label(g), format!("gen {g} best")))
                 .collect()
         })
         .unwrap_or_default();

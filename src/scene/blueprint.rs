@@ -108,11 +108,11 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
     };
     let mut curve_tabs: Vec<ContainerLike> = vec![
         Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
-        TimeSeriesView::new("fitness series").with_origin(format!("/{}", paths::FITNESS)).into(),
+        TimeSeriesView::new("series").with_origin(format!("/{}", paths::FITNESS)).into(),
         genome_tab(paths::GENOME),
     ];
     if pareto {
-        curve_tabs.push(Spatial2DView::new("Pareto front").with_origin(format!("/{}", paths::PARETO)).into());
+        curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
@@ -138,16 +138,16 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
         bottom.push(battery_and_behaviour("after", " (c)").into());
         bottom.push(
             Tabs::new([
-                sensor_bars("after", life::LIGHT, "(c) light L0…L7").into(),
-                sensor_bars("after", life::INPUTS, "(c) IR S0…S7").into(),
+                sensor_bars("after", life::LIGHT, "(c) light").into(),
+                sensor_bars("after", life::INPUTS, "(c) IR").into(),
             ])
             .into(),
         );
     } else {
         bottom.push(
             Tabs::new([
-                sensor_bars("after", life::INPUTS, "(c) IR S0…S7").into(),
-                sensor_bars("before", life::INPUTS, "(b) IR S0…S7").into(),
+                sensor_bars("after", life::INPUTS, "(c) IR").into(),
+                sensor_bars("before", life::INPUTS, "(b) IR").into(),
             ])
             .into(),
         );
