@@ -27,8 +27,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         field: "--port".into(),
         expected: format!("a free port on 127.0.0.1 ({}: {e}); choose another with --port N", args.port),
     })?;
-    neurogen::run::catch_interrupt();
-    neurogen::run::SERVING.store(true, Ordering::SeqCst);
+    super::setup::serving();
     eprintln!("serving {} at http://localhost:{}/ : Ctrl-C to stop", args.dir.display(), args.port);
     while !neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
         match server.recv_timeout(Duration::from_millis(200)) {

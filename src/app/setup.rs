@@ -260,12 +260,18 @@ pub fn keep_serving(web: Option<&WebServe>) {
     if neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
         return;
     }
-    neurogen::run::catch_interrupt();
-    neurogen::run::SERVING.store(true, Ordering::SeqCst);
+    serving();
     eprintln!("neurogen: the run is done; still serving it at {}: Ctrl-C to stop", web.viewer_url());
     while !neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
+}
+
+/// From here on the process only serves (`--serve-web` after its run, `serve`): Ctrl-C stops the
+/// serving, and says so.
+pub fn serving() {
+    neurogen::run::catch_interrupt();
+    neurogen::run::SERVING.store(true, std::sync::atomic::Ordering::SeqCst);
 }
 
 pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
