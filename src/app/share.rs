@@ -82,7 +82,7 @@ impl Config {
         let mut site = if dir.join("report.md").is_file() {
             study_site(&dir)?
         } else if dir.join(run::SETTINGS_FILE).is_file() {
-            run_site(&dir)?
+            run_site(&dir, &out)?
         } else {
             recordings_site(&dir, &out)?
         };
@@ -100,8 +100,12 @@ impl Config {
     }
 }
 
-/// `DIR-web` beside DIR.
+/// `DIR-web` beside DIR (for `.`, beside the folder it is).
 fn default_out(dir: &Path) -> PathBuf {
+    let dir = match dir.file_name() {
+        Some(_) => dir.to_path_buf(),
+        None => dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf()),
+    };
     let name = dir.file_name().map_or("share".into(), |n| n.to_string_lossy().into_owned());
     dir.with_file_name(format!("{name}-web"))
 }
@@ -203,8 +207,8 @@ fn stem(path: &str) -> String {
 }
 
 /// A run folder: its settings, its curve as a table, its files to download, and any recording
-/// in it.
-fn run_site(dir: &Path) -> anyhow::Result<Site> {
+/// in it (none of an earlier share's, at `out`).
+fn run_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
     let settings = run::settings_of(dir)?;
     let stats_path = dir.join(run::STATS_FILE);
     let stats =
@@ -243,7 +247,7 @@ fn run_site(dir: &Path) -> anyhow::Result<Site> {
         files,
         recordings: Vec::new(),
     };
-    for path in rrd_files(dir, None) {
+    for path in rrd_files(dir, out) {
         add_recording(&mut site, &path, "DIR")?;
     }
     if site.recordings.is_empty() {
@@ -265,15 +269,15 @@ fn recordings_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
         files: Vec::new(),
         recordings: Vec::new(),
     };
-    for path in rrd_files(dir, Some(out)) {
+    for path in rrd_files(dir, out) {
         add_recording(&mut site, &path, "DIR")?;
     }
     Ok(site)
 }
 
 /// The `.rrd` files under `dir` (two levels), sorted; none under `skip` (an earlier share).
-fn rrd_files(dir: &Path, skip: Option<&Path>) -> Vec<PathBuf> {
-    let skip = skip.and_then(|s| s.canonicalize().ok());
+fn rrd_files(dir: &Path, skip: &Path) -> Vec<PathBuf> {
+    let skip = skip.canonicalize().ok();
     let mut found = Vec::new();
     let mut folders = vec![(dir.to_path_buf(), 0)];
     while let Some((folder, depth)) = folders.pop() {

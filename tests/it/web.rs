@@ -109,6 +109,14 @@ fn a_run_folder_and_a_folder_of_recordings_are_shared_too() {
         page.contains("\"path\":\"recordings/env2.rrd\"") && dir.join("site/recordings/env2.rrd").is_file()
     );
     assert!(dir.join("site/stats.csv").is_file() && dir.join("site/best.json").is_file());
+    // A recording kept in the run's folder is shown, and a share written inside the folder is not
+    // shared again by the next one.
+    std::fs::copy(&rrd, run_dir.join("env2.rrd")).unwrap();
+    for _ in 0..2 {
+        ok(&run(neurogen().args(["share", ".", "--out", "inside", "--replace"]).current_dir(&run_dir)));
+    }
+    let inside: Vec<_> = std::fs::read_dir(run_dir.join("inside/recordings")).unwrap().flatten().collect();
+    assert_eq!(inside.len(), 1, "an earlier share's recording shared again");
     ok(&run(neurogen().arg("share").arg(dir.join("rec")).arg("--out").arg(dir.join("rec-site"))));
     assert!(dir.join("rec-site/recordings/env2.rrd").is_file());
     // Nothing to share, or not a recording: refused, nothing written.
@@ -120,6 +128,9 @@ fn a_run_folder_and_a_folder_of_recordings_are_shared_too() {
         &["--recording", ".rrd"],
     );
     refused(&run(neurogen().arg("share").arg(dir.join("missing"))), &["DIR", "missing"]);
+    // `.` is shared beside the folder it is.
+    ok(&run(neurogen().args(["share", "."]).current_dir(&run_dir)));
+    assert!(dir.join("runs/env2-web/index.html").is_file(), "`.` is shared as env2-web beside it");
 }
 
 fn free_port() -> u16 {
