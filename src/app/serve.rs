@@ -9,7 +9,6 @@ use std::time::Duration;
 
 use super::setup::flag_error;
 use crate::cli::ServeArgs;
-use neurogen::error::InputError;
 
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     let root = args.dir.canonicalize().ok().filter(|d| d.join("index.html").is_file()).ok_or_else(|| {
@@ -22,10 +21,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
             ),
         )
     })?;
-    let server = tiny_http::Server::http(("127.0.0.1", args.port)).map_err(|e| InputError::Field {
-        file: "command line".into(),
-        field: "--port".into(),
-        expected: format!("a free port on 127.0.0.1 ({}: {e}); choose another with --port N", args.port),
+    let server = tiny_http::Server::http(("127.0.0.1", args.port)).map_err(|e| {
+        flag_error(
+            "--port",
+            &format!("a free port on 127.0.0.1 ({}: {e}); choose another with --port N", args.port),
+        )
     })?;
     super::setup::serving();
     eprintln!("serving {} at http://localhost:{}/ : Ctrl-C to stop", args.dir.display(), args.port);

@@ -102,12 +102,9 @@ impl Config {
 
 /// `DIR-web` beside DIR (for `.`, beside the folder it is).
 fn default_out(dir: &Path) -> PathBuf {
-    let dir = match dir.file_name() {
-        Some(_) => dir.to_path_buf(),
-        None => dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf()),
-    };
-    let name = dir.file_name().map_or("share".into(), |n| n.to_string_lossy().into_owned());
-    dir.with_file_name(format!("{name}-web"))
+    let beside =
+        if dir.file_name().is_some() { dir.to_path_buf() } else { dir.canonicalize().unwrap_or_default() };
+    beside.with_file_name(format!("{}-web", folder_name(dir)))
 }
 
 /// The output may be a new or empty folder, or one `share` wrote (with --replace); never DIR
