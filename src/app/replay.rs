@@ -95,7 +95,7 @@ impl One {
             ),
             None => format!(
                 "genome {} in {}",
-                args.genome.as_deref().map_or(what.clone(), |p| p.display().to_string()),
+                args.genome.as_deref().map_or(what.clone(), short_genome_name),
                 sim.environment.name
             ),
         };
@@ -121,6 +121,16 @@ impl One {
 
 /// The row of `--generation` and `--rank` in a run folder's population, its settings, and what it
 /// is called (`env2-g50-r0`).
+/// A genome file as a view's title can hold it: its folder and its name, without the extension
+/// (`runs/env2/best.json` is `env2/best`).
+fn short_genome_name(path: &Path) -> String {
+    let stem = path.file_stem().unwrap_or(path.as_os_str()).to_string_lossy();
+    match path.parent().and_then(Path::file_name) {
+        Some(folder) => format!("{}/{stem}", folder.to_string_lossy()),
+        None => stem.into_owned(),
+    }
+}
+
 fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationRow, String), InputError> {
     let settings = run::settings_of(dir)?;
     let text = population_of(dir, &settings)?;

@@ -333,7 +333,11 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
         .enumerate()
         .map(|(e, lives)| (c.environments[e].0.clone(), lives.iter().map(|l| label(l)).collect()))
         .collect();
-    let logger = Logger::start(sinks, "test", scene::trials_blueprint(&layout))?;
+    let of = c.candidates.len();
+    let whose: Vec<String> = (0..of)
+        .filter_map(|k| scene::rank_color_name(k, of).map(|name| format!("{} {name}", c.candidates[k].label)))
+        .collect();
+    let logger = Logger::start(sinks, "test", scene::trials_blueprint(&layout, &whose.join(", ")))?;
     for (e, (name, environment)) in c.environments.iter().enumerate() {
         let Some(sim) = c.candidates.iter().flat_map(|k| &k.sims).find(|(i, _)| *i == e).map(|(_, s)| s)
         else {
@@ -360,7 +364,8 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
         );
         let mut r = run::replay(sim, &candidate.genome, start, &mut rng, &label(l), title, None);
         r.world = env_name.clone();
-        r.tint = (c.candidates.len() > 1).then(|| scene::rank_color(l.candidate, c.candidates.len()));
+        // A genome's colour (when there are several), a shade lighter for each of its lives.
+        r.tint = (of > 1).then(|| scene::lighter(scene::rank_color(l.candidate, of), l.life));
         logger.send(LogMsg::Replay(Box::new(r)));
     }
     let saved = logger.saved_to().map(Path::to_path_buf);

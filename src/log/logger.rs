@@ -131,13 +131,9 @@ pub struct Logger {
 
 impl Logger {
     /// Opens every sink (the viewers first: one that cannot be started leaves no file behind),
-    /// builds the stream with its default blueprint, and starts the logging thread. The file is
+    /// builds the stream and sends it its default layout, and starts the logging thread. The file is
     /// written as `NAME.rrd.PID.part` and renamed to `NAME.rrd` once its footer is written.
-    pub fn start(
-        sinks: &Sinks,
-        recording_name: &str,
-        blueprint: rerun::blueprint::Blueprint,
-    ) -> anyhow::Result<Logger> {
+    pub fn start(sinks: &Sinks, recording_name: &str, layout: scene::Layout) -> anyhow::Result<Logger> {
         let mut urls = Vec::new();
         if sinks.spawn {
             urls.push(spawn_viewer()?);
@@ -171,9 +167,9 @@ impl Logger {
         };
         let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_name(recording_name)
-            .with_blueprint(blueprint)
             .set_sinks(boxed)
             .context("cannot start the recording")?;
+        super::layout::send_layout(&rec, layout, APPLICATION_ID)?;
         // The data lives on its own timelines (`generation`, `step`): a wall-clock one would mean
         // nothing here.
         rec.set_log_time_enabled(false);

@@ -2,6 +2,7 @@
 //! that owns the `RecordingStream` and draws them (with `scene`), and the sinks (Rerun's file
 //! sink, a viewer sink that never holds up a run, and the web viewer's servers).
 
+mod layout;
 mod live;
 mod logger;
 mod messages;

@@ -2,21 +2,46 @@
 //! curves, behaviour before and after evolution side by side), one world view for a replay, every
 //! individual of a generation in one view, and a test's lives environment by environment.
 
-use rerun::blueprint::components::PanelState;
+use re_sdk_types::blueprint::archetypes::{PlotLegend, TextLogColumns};
+use rerun::blueprint::components::{Corner2D, PanelState};
+use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind};
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, ContainerLike, GraphView, Horizontal, SelectionPanel,
-    Spatial2DView, Tabs, TensorView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+    Spatial2DView, StateTimelineView, Tabs, TensorView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
+use super::layout::{Layout, Properties};
 use super::paths::{self, life};
+use super::replay::BEHAVIOUR_STATES;
 use crate::spec::Settings;
 
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
-fn with_panels(b: Blueprint) -> Blueprint {
-    b.with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+fn with_panels(root: impl Into<ContainerLike>, properties: Properties) -> Layout {
+    let b = Blueprint::new(root)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
         .with_time_panel(TimePanel::new().with_timeline(paths::STEP).with_state(PanelState::Collapsed))
-        .with_auto_views(false)
+        .with_auto_views(false);
+    properties.layout(b)
+}
+
+/// A time series whose legend sits top left: above a cumulative fitness's start and left of its
+/// climb, where no line of it goes.
+fn climbing(p: &mut Properties, view: TimeSeriesView) -> ContainerLike {
+    p.set(view, &PlotLegend::new().with_corner(Corner2D::LeftTop))
+}
+
+/// A time series whose lines its title names: no legend to cover them.
+fn one_line(p: &mut Properties, view: TimeSeriesView) -> ContainerLike {
+    p.set(view, &PlotLegend::new().with_visible(false))
+}
+
+/// The events: the step, then each event's level and text; the entity last, where a narrow
+/// panel cuts it rather than the text.
+fn events(p: &mut Properties, view: TextLogView) -> ContainerLike {
+    let columns = [TextLogColumnKind::LogLevel, TextLogColumnKind::Body, TextLogColumnKind::EntityPath]
+        .map(|kind| TextLogColumn { kind, visible: true.into() });
+    p.set(view, &TextLogColumns::new().with_text_log_columns(columns))
 }
 
 /// One world view: the static world under `world` (`""`: the recording's only one) and the robots
@@ -36,15 +61,18 @@ fn at(label: &str, part: &str) -> String {
 }
 
 /// The modular task of the life `label`: the battery's level (0 to its capacity), and under it
-/// the 0/1 behaviour series on their own scale.
-fn battery_and_behaviour(label: &str, title: &str) -> Vertical {
-    let behaviour = [life::HOMING, life::FOLLOWING_LIGHT, life::FLOOR].map(|p| format!("+ {}", at(label, p)));
-    Vertical::new([
-        TimeSeriesView::new(format!("battery, steps left{title}"))
-            .with_contents([format!("+ {}", at(label, life::BATTERY_LEVEL))])
-            .into(),
-        TimeSeriesView::new(format!("behaviour, 0 or 1{title}")).with_contents(behaviour).into(),
-    ])
+/// the behaviour as a state timeline, a lane each for the task, the light and the floor.
+fn battery_and_behaviour(p: &mut Properties, label: &str, title: &str) -> Vertical {
+    let behaviour = StateTimelineView::new(format!("behaviour{title}"))
+        .with_contents(BEHAVIOUR_STATES.map(|(part, ..)| format!("+ {}", at(label, part))));
+    Vertical::new([battery(p, label, title), behaviour.into()])
+}
+
+/// The modular task's battery level, 0 to its capacity.
+fn battery(p: &mut Properties, label: &str, title: &str) -> ContainerLike {
+    let battery = TimeSeriesView::new(format!("battery, steps left{title}"))
+        .with_contents([format!("+ {}", at(label, life::BATTERY_LEVEL))]);
+    one_line(p, battery)
 }
 
 /// Sensor readings as bars on 0…1, named (S0…S7, L0…L7).
@@ -95,10 +123,12 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
 }
 
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
-/// below, the step-by-step fitness, the controller, the sensor readings and the event log. `extra`
+/// the controllers in tabs beside (a); below, the step-by-step fitness, the sensor readings and
+/// the event log. `extra`
 /// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
 /// NSGA-II adds its population in objective space; the modular mode, the battery and the light.
-pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> Blueprint {
+pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> Layout {
+    let mut p = Properties::default();
     let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
     // Panel (b) says why it shows a robot spinning on the spot, where every random genome does.
     let before = if crate::ga::every_initial_genome_spins(settings) {
@@ -110,6 +140,10 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
         Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
         TimeSeriesView::new("series").with_origin(format!("/{}", paths::FITNESS)).into(),
         genome_tab(paths::GENOME),
+        // The controllers get a large panel beside the two lives they drive, rather than a
+        // corner where a hidden layer's weights cannot be read.
+        controller("after", "(c) net").into(),
+        controller("before", "(b) net").into(),
     ];
     if pareto {
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
@@ -124,18 +158,13 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
     }
     let top =
         Horizontal::new([curves, world_view("", "before", before).into(), Tabs::new(after_tabs).into()]);
-    let mut bottom: Vec<ContainerLike> = vec![
+    let mut bottom: Vec<ContainerLike> = vec![climbing(
+        &mut p,
         TimeSeriesView::new("cumulative fitness per step")
-            .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
-            .into(),
-        Tabs::new([
-            controller("after", "(c) controller").into(),
-            controller("before", "(b) controller").into(),
-        ])
-        .into(),
-    ];
+            .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
+    )];
     if modular {
-        bottom.push(battery_and_behaviour("after", " (c)").into());
+        bottom.push(battery_and_behaviour(&mut p, "after", " (c)").into());
         bottom.push(
             Tabs::new([
                 sensor_bars("after", life::LIGHT, "(c) light").into(),
@@ -152,36 +181,62 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> B
             .into(),
         );
     }
-    bottom.push(TextLogView::new("events").with_contents(["+ /**"]).into());
+    bottom.push(events(&mut p, TextLogView::new("events").with_contents(["+ /**"])));
     // The events' text gets the most room; the bars need the least.
     let mut shares = vec![1.0; bottom.len()];
     shares[bottom.len() - 2] = 0.8;
     shares[bottom.len() - 1] = 1.5;
     let bottom = Horizontal::new(bottom).with_column_shares(shares);
-    with_panels(Blueprint::new(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 2.2])))
+    // The modular task's behaviour lanes need the height.
+    let bottom_share = if modular { 2.6 } else { 2.2 };
+    with_panels(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, bottom_share]), p)
 }
 
-/// One replay: its world view, and beside it its controller, its net and fitness over the
-/// steps, its readings and events.
-pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
-    let mut views: Vec<ContainerLike> = vec![
-        controller(label, "controller").into(),
-        TimeSeriesView::new("net outputs").with_contents([format!("+ {}/**", at(label, life::NET))]).into(),
-        TimeSeriesView::new("fitness").with_origin(at(label, life::FITNESS)).into(),
-    ];
-    let inputs = sensor_bars(label, life::INPUTS, "IR inputs S0…S7 (0 to 1)");
+/// One replay: its world view, under it its fitness over the steps and its readings; beside it
+/// its controller, its net's sums, its outputs and action (and the modular task's behaviour) as
+/// state lanes, and its events.
+pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Layout {
+    let mut p = Properties::default();
+    let mut lanes: Vec<String> = [life::ACTION, life::OUTPUTS[0], life::OUTPUTS[1]]
+        .map(|part| format!("+ {}", at(label, part)))
+        .to_vec();
     if modular {
-        views.push(battery_and_behaviour(label, "").into());
-        let light = sensor_bars(label, life::LIGHT, "ambient light L0…L7 (0 to 1)");
-        views.push(Tabs::new([inputs.into(), light.into()]).into());
-    } else {
-        views.push(inputs.into());
+        lanes.extend(BEHAVIOUR_STATES.map(|(part, ..)| format!("+ {}", at(label, part))));
     }
-    views.push(TextLogView::new("events").with_contents(["+ /**"]).into());
-    let right = Vertical::new(views).with_row_shares([2.0, 1.0, 1.0, 1.0, 1.0]);
-    with_panels(Blueprint::new(
-        Horizontal::new([world_view("", label, title).into(), right.into()]).with_column_shares([1.6, 1.0]),
-    ))
+    let lanes_title = if modular { "action, outputs, behaviour" } else { "action and outputs" };
+    let sums = TimeSeriesView::new("net sums: y1 orange, y2 purple")
+        .with_contents([format!("+ {}", at(label, life::NET))]);
+    // The step's increments (in the recording's tree) would fill the plot up to 1 under the curve.
+    let fitness = one_line(
+        &mut p,
+        TimeSeriesView::new("cumulative fitness")
+            .with_contents([format!("+ {}", at(label, life::CUMULATIVE_FITNESS))]),
+    );
+    let inputs = sensor_bars(label, life::INPUTS, "IR inputs S0…S7 (0 to 1)");
+    let (scores, bars): (ContainerLike, ContainerLike) = if modular {
+        let light = sensor_bars(label, life::LIGHT, "ambient light L0…L7 (0 to 1)");
+        (
+            Tabs::new([fitness, battery(&mut p, label, "")]).into(),
+            Tabs::new([inputs.into(), light.into()]).into(),
+        )
+    } else {
+        (fitness, inputs.into())
+    };
+    // Under the world, what its robot scores and senses; beside it, what its net does.
+    let left = Vertical::new([
+        world_view("", label, title).into(),
+        Horizontal::new([scores, bars]).with_column_shares([1.3, 1.0]).into(),
+    ])
+    .with_row_shares([3.0, 1.0]);
+    let lanes_share = if modular { 1.5 } else { 0.9 };
+    let right = Vertical::new([
+        controller(label, "controller").into(),
+        one_line(&mut p, sums),
+        StateTimelineView::new(lanes_title).with_contents(lanes).into(),
+        events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
+    ])
+    .with_row_shares([2.2, 0.7, lanes_share, 0.9]);
+    with_panels(Horizontal::new([left.into(), right.into()]).with_column_shares([1.3, 1.0]), p)
 }
 
 /// Every individual of a generation (`labels`, best first): all robots in one world view with their
@@ -189,19 +244,22 @@ pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Blueprint {
 /// paths in a second tab; beside it the cumulative fitness of the best, median and last ranks,
 /// the best's controller and inputs (any other's are one selection away in the tree), and the
 /// events (kills with their cause).
-pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blueprint {
+pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Layout {
+    let mut p = Properties::default();
     let best = labels.first().map_or(prefix, String::as_str);
     // Three curves whose legend hides little; every other individual's is in the recording's tree.
     let mut shown: Vec<&String> =
         [labels.first(), labels.get(labels.len() / 2), labels.last()].into_iter().flatten().collect();
     shown.dedup();
     let right = Vertical::new([
-        TimeSeriesView::new("cumulative fitness: best, median and last rank")
-            .with_contents(shown.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
-            .into(),
+        climbing(
+            &mut p,
+            TimeSeriesView::new("cumulative fitness: best, median and last rank")
+                .with_contents(shown.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
+        ),
         controller(best, "controller of the best").into(),
         sensor_bars(best, life::INPUTS, "IR inputs S0…S7 of the best").into(),
-        TextLogView::new("events").with_contents(["+ /**"]).into(),
+        events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
     ])
     .with_row_shares([1.2, 1.6, 0.8, 1.0]);
     let no_labels = rerun::Ellipses2D::update_fields().with_show_labels(false);
@@ -211,29 +269,37 @@ pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Blu
         .with_origin("/")
         .with_contents(["+ /world/**".to_string(), format!("+ /{}/**", paths::whole_path_of(prefix))]);
     let worlds = Tabs::new([world.into(), whole_paths.into()]);
-    with_panels(Blueprint::new(Horizontal::new([worlds.into(), right.into()]).with_column_shares([1.6, 1.0])))
+    with_panels(Horizontal::new([worlds.into(), right.into()]).with_column_shares([1.6, 1.0]), p)
 }
 
 /// A test's lives: a tab per environment (its name, and the labels of the lives recorded in it)
 /// with its world and every recorded life in it, their cumulative fitness and the events.
-pub fn trials_blueprint(environments: &[(String, Vec<String>)]) -> Blueprint {
-    let tabs = environments.iter().map(|(env, lives)| {
+/// `genomes` says which colour is whose (e.g. "best red, avoider blue"), or is empty.
+pub fn trials_blueprint(environments: &[(String, Vec<String>)], genomes: &str) -> Layout {
+    let mut p = Properties::default();
+    let whose = if genomes.is_empty() { String::new() } else { format!(": {genomes}") };
+    let mut tab = |(env, lives): &(String, Vec<String>)| -> ContainerLike {
+        // A line per life: a legend of twenty would hide them. Hovering one names it.
+        let fitness = p.set(
+            TimeSeriesView::new(format!("{env}: cumulative fitness, a line per life"))
+                .with_contents(lives.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
+            &PlotLegend::new().with_visible(lives.len() <= 3),
+        );
+        let log = events(
+            &mut p,
+            TextLogView::new(format!("{env}: events")).with_contents([format!("+ /{env}/**")]),
+        );
         Horizontal::new([
             // Twenty lives' action labels would pile up: their kills are in the events.
-            world_view(env, &format!("{env}/lives"), env)
+            world_view(env, &format!("{env}/lives"), &format!("{env}{whose}"))
                 .with_defaults(&rerun::Points2D::update_fields().with_show_labels(false))
                 .into(),
-            Vertical::new([
-                TimeSeriesView::new(format!("{env}: cumulative fitness"))
-                    .with_contents(lives.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS))))
-                    .into(),
-                TextLogView::new(format!("{env}: events")).with_contents([format!("+ /{env}/**")]).into(),
-            ])
-            .into(),
+            Vertical::new([fitness, log]).into(),
         ])
         .with_column_shares([1.6, 1.0])
         .with_name(env.clone())
         .into()
-    });
-    with_panels(Blueprint::new(Tabs::new(tabs.collect::<Vec<ContainerLike>>())))
+    };
+    let tabs: Vec<ContainerLike> = environments.iter().map(&mut tab).collect();
+    with_panels(Tabs::new(tabs), p)
 }

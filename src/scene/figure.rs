@@ -177,7 +177,7 @@ impl FitnessFigure {
         ticks.push([FIG_W / 2.0, -105.0]);
         labels.push(match self.series.len() {
             0 | 1 => "fitness: best (red) and average (blue) per generation".to_string(),
-            n => format!("fitness: best (red), average (blue); bold: the mean of {n} runs"),
+            n => format!("fitness: best (red), average (blue)\nbold: the mean of {n} runs, faint: each run"),
         });
         rec.log_static(
             format!("{FIGURE}/frame"),

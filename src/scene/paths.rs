@@ -19,8 +19,12 @@ pub const GENOME: &str = "genome";
 pub mod life {
     /// The controller as a graph.
     pub const CONTROLLER: &str = "controller";
-    /// The net's sums and outputs and the action they choose, per step.
+    /// The net's two sums, per step.
     pub const NET: &str = "net";
+    /// The net's outputs `y1`, `y2` (1 or 0), a state at each change.
+    pub const OUTPUTS: [&str; 2] = ["outputs/y1", "outputs/y2"];
+    /// The action the outputs choose, a state at each change.
+    pub const ACTION: &str = "outputs/action";
     /// The score: each step's increment and the cumulative fitness.
     pub const FITNESS: &str = "fitness";
     /// The cumulative fitness over the maximum life (its last value is the life's fitness).
@@ -31,14 +35,14 @@ pub mod life {
     pub const LIGHT: &str = "light";
     /// Modular mode: the battery's level, in steps left.
     pub const BATTERY_LEVEL: &str = "battery/level";
-    /// Modular mode: 1 while homing, 0 while avoiding.
-    pub const HOMING: &str = "battery/homing";
-    /// Modular mode: 1 while the robot follows the light toward the charger, else 0.
-    pub const FOLLOWING_LIGHT: &str = "battery/followed_light";
+    /// Modular mode: homing or avoiding obstacles, a state at each change.
+    pub const HOMING: &str = "behaviour/task";
+    /// Modular mode: following the light toward the charger or not, a state at each change.
+    pub const FOLLOWING_LIGHT: &str = "behaviour/light";
     /// Modular mode: a mark where each recharge happened.
     pub const RECHARGES: &str = "recharges";
-    /// Modular mode: the floor sensor (1 over the charging area).
-    pub const FLOOR: &str = "floor";
+    /// Modular mode: the floor sensor, on the charging area or off it, a state at each change.
+    pub const FLOOR: &str = "behaviour/floor";
 }
 
 /// The entity path of a life's sensor bars (`part`: [`life::INPUTS`] or [`life::LIGHT`]): under a

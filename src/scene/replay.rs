@@ -3,10 +3,10 @@
 //! and (modular mode) the battery and the light.
 
 use rerun::components::LineStrip2D;
-use rerun::datatypes::{Angle, RotationAxisAngle, Vec2D};
+use rerun::datatypes::{Angle, Rgba32, RotationAxisAngle, Vec2D};
 use rerun::{
-    Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextLog, TextLogLevel,
-    TimeColumn, Transform3D,
+    Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, StateChange,
+    StateConfiguration, TextLog, TextLogLevel, TimeColumn, Transform3D,
 };
 
 use super::bars;
@@ -18,7 +18,7 @@ use super::style::{
 };
 use crate::brain::Wiring;
 use crate::sim::{Behaviour, Pose, Trajectory};
-use crate::spec::{EnvironmentSpec, ObstacleSpec, RobotSettings};
+use crate::spec::{Action, EnvironmentSpec, ObstacleSpec, RobotSettings};
 
 /// One life to be drawn.
 #[derive(Debug, Clone)]
@@ -52,8 +52,17 @@ const CONE_ARC_SEGMENTS: usize = 2;
 /// Half the angular width of a drawn sensor cone.
 const CONE_HALF_ANGLE_RAD: f32 = 0.26;
 /// The net's series: its two sums, its two outputs and the action they choose.
-const NET_SERIES: [&str; 5] =
-    ["y1's sum", "y2's sum", "y1 output", "y2 output", "action (0 forward, 1 backward, 2 left, 3 right)"];
+/// The modular task's yes/no states, each a lane of a state timeline: its path, its states'
+/// names (yes, no) and their colours.
+pub(super) const BEHAVIOUR_STATES: [(&str, [&str; 2], [u32; 2]); 3] = [
+    (life::HOMING, ["homing", "avoiding"], [0xF5A623FF, 0x5A6B7DFF]),
+    (life::FOLLOWING_LIGHT, ["to the light", "not"], [0xC8B400FF, 0x3D4752FF]),
+    (life::FLOOR, ["on the charger", "off"], [0x3CB371FF, 0x3D4752FF]),
+];
+
+const NET_SERIES: [&str; 2] = ["y1's sum", "y2's sum"];
+/// The sums' colours, which the replay's view names in its title (no legend to cover them).
+const NET_COLORS: [Color; 2] = [Color(Rgba32(0xFF963CFF)), Color(Rgba32(0xB070E0FF))];
 
 /// A sensor cone as a closed strip in the body's frame (x ahead, y flipped like the view's),
 /// reaching `reach_mm` from the body's edge: the body's transform carries it with the robot.
@@ -205,7 +214,9 @@ impl<'a> Drawn<'a> {
         let base = series_name(&r.label);
         rec.log_static(
             self.e(life::NET),
-            &SeriesLines::new().with_names(NET_SERIES.map(|n| format!("{base}: {n}"))),
+            &SeriesLines::new()
+                .with_names(NET_SERIES.map(|n| format!("{base}: {n}")))
+                .with_colors(NET_COLORS),
         )?;
         rec.log_static(
             self.e("fitness/increment"),
@@ -353,22 +364,51 @@ impl<'a> Drawn<'a> {
         self.rec.send_columns(entity, [steps], bars::bar_columns(values)?)
     }
 
-    /// The net: its two sums, its two outputs and the action they choose, one series each, one
-    /// row per step lived.
+    /// The net: its two sums as series, and its two outputs and the action they choose as
+    /// states, one row per step lived.
     fn net(&self) -> rerun::RecordingStreamResult<()> {
         let steps = &self.r.life.steps;
-        let net: Vec<f64> = steps
-            .iter()
-            .flat_map(|s| {
-                let d = &s.decision;
-                let y = d.outputs.map(|o| f64::from(u8::from(o)));
-                [f64::from(d.net[0]), f64::from(d.net[1]), y[0], y[1], d.action.index() as f64]
-            })
-            .collect();
+        let sums: Vec<f64> = steps.iter().flat_map(|s| s.decision.net.map(f64::from)).collect();
         self.rec.send_columns(
             self.e(life::NET),
             [self.lived_steps()],
-            Scalars::new(net).columns(std::iter::repeat_n(5, steps.len()))?,
+            Scalars::new(sums).columns(std::iter::repeat_n(2, steps.len()))?,
+        )?;
+        let bits = StateConfiguration::new().with_values(["1", "0"]).with_colors([0xE6E6E6FF, 0x3D4752FF]);
+        for (j, part) in life::OUTPUTS.into_iter().enumerate() {
+            let y: Vec<&str> = steps.iter().map(|s| if s.decision.outputs[j] { "1" } else { "0" }).collect();
+            self.states(part, &bits, &y)?;
+        }
+        let actions = StateConfiguration::new()
+            .with_values(Action::ALL.map(Action::name))
+            .with_colors([0x3CB371FF, 0xE6503CFF, 0x50A0FFFF, 0xB070E0FF]);
+        let chosen: Vec<&str> = steps.iter().map(|s| s.decision.action.name()).collect();
+        self.states(life::ACTION, &actions, &chosen)
+    }
+
+    /// A state of each step lived (`per_step`, among `config`'s values), as a state timeline's
+    /// lane: logged where it changes.
+    fn states(
+        &self,
+        part: &str,
+        config: &StateConfiguration,
+        per_step: &[&str],
+    ) -> rerun::RecordingStreamResult<()> {
+        self.rec.log_static(self.e(part), config)?;
+        let changes: Vec<(i64, &str)> = self
+            .r
+            .life
+            .steps
+            .iter()
+            .zip(per_step)
+            .enumerate()
+            .filter(|(i, (_, state))| *i == 0 || per_step[i - 1] != **state)
+            .map(|(_, (s, &state))| (s.step as i64, state))
+            .collect();
+        self.rec.send_columns(
+            self.e(part),
+            [TimeColumn::new_sequence(paths::STEP, changes.iter().map(|c| c.0))],
+            StateChange::new().with_state(changes.iter().map(|c| c.1)).columns_of_unit_batches()?,
         )
     }
 
@@ -449,26 +489,25 @@ impl<'a> Drawn<'a> {
         if steps.first().is_none_or(|s| s.battery.is_none()) {
             return Ok(Vec::new());
         }
-        let base = self.r.label.as_str();
+        let base = series_name(&self.r.label);
         let capacity = steps.iter().filter_map(|s| s.battery.map(|b| b.level)).max().unwrap_or(0);
         self.rec.log_static(
             self.e(life::BATTERY_LEVEL),
             &SeriesLines::new().with_names([format!("{base}: battery (steps left)")]),
         )?;
-        for (part, name) in [
-            (life::HOMING, "homing (1) or avoiding (0)"),
-            (life::FOLLOWING_LIGHT, "following the light (1) or not (0)"),
-            (life::FLOOR, "floor sensor (1: on the charging area)"),
-        ] {
-            self.rec.log_static(self.e(part), &SeriesLines::new().with_names([format!("{base}: {name}")]))?;
-        }
         let of_battery = |pick: fn(&crate::sim::BatteryState) -> f64| -> Vec<f64> {
             steps.iter().map(|s| s.battery.as_ref().map_or(0.0, pick)).collect()
         };
         self.series(life::BATTERY_LEVEL, of_battery(|b| b.level as f64))?;
-        self.series(life::HOMING, of_battery(|b| f64::from(u8::from(b.behaviour == Behaviour::Home))))?;
-        self.series(life::FOLLOWING_LIGHT, of_battery(|b| f64::from(u8::from(b.followed_light))))?;
-        self.series(life::FLOOR, steps.iter().map(|s| f64::from(s.floor)).collect())?;
+        let yes: [Vec<bool>; 3] = [
+            steps.iter().map(|s| s.battery.is_some_and(|b| b.behaviour == Behaviour::Home)).collect(),
+            steps.iter().map(|s| s.battery.is_some_and(|b| b.followed_light)).collect(),
+            steps.iter().map(|s| s.floor > 0.5).collect(),
+        ];
+        for ((part, names, colors), yes) in BEHAVIOUR_STATES.into_iter().zip(yes) {
+            let per_step: Vec<&str> = yes.iter().map(|&y| names[usize::from(!y)]).collect();
+            self.states(part, &StateConfiguration::new().with_values(names).with_colors(colors), &per_step)?;
+        }
         let light: Vec<Vec<f32>> = steps.iter().map(|s| s.light.to_vec()).collect();
         self.bars(life::LIGHT, "L", self.lived_steps(), &light)?;
         self.recharge_marks()?;

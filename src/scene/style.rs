@@ -85,6 +85,24 @@ pub fn rank_color(rank: usize, of: usize) -> Color {
     Color::from_rgb(r, g, b)
 }
 
+/// The name of [`rank_color`]'s colour, where a few ranks make it clear (two: red and blue;
+/// three: red, yellow and blue).
+pub fn rank_color_name(rank: usize, of: usize) -> Option<&'static str> {
+    match of {
+        2 => ["red", "blue"].get(rank).copied(),
+        3 => ["red", "yellow", "blue"].get(rank).copied(),
+        _ => None,
+    }
+}
+
+/// A colour a shade lighter for each `shade` (0 unchanged, up to 4), so that lines of one colour
+/// can be told apart.
+pub fn lighter(color: Color, shade: usize) -> Color {
+    let t = (shade % 5) as f32 * 0.12;
+    let [r, g, b, a] = color.to_array();
+    Color::from_unmultiplied_rgba(lerp(r, 255, t), lerp(g, 255, t), lerp(b, 255, t), a)
+}
+
 /// A replay's series colour: "before" blue, "after" red, others by a hash of the label.
 pub fn series_color(label: &str) -> Color {
     match label {

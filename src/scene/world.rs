@@ -26,10 +26,13 @@ pub fn log_world(
     )?;
     Obstacles::of(env, f).log(rec, &e)?;
     if let Some(c) = &env.charging_area {
+        let strips = disc_in_arena(c.center_mm, c.radius_mm, [w, h]);
         rec.log_static(
             e("charging_area"),
-            &Points2D::new([f.point(c.center_mm[0], c.center_mm[1])])
-                .with_radii([c.radius_mm])
+            &LineStrips2D::new(strips.iter().map(|s| s.map(|p| f.point(p[0], p[1]))))
+                // Overlapping strips (opaque, so no darker), that no seam shows.
+                .with_radii([0.75 * STRIP_MM])
+                .with_colors([CHARGER_FILL])
                 .with_class_ids([class::CHARGER])
                 .with_show_labels(false)
                 .with_draw_order(-10.0),
@@ -54,6 +57,27 @@ pub fn log_world(
         )?;
     }
     Ok(())
+}
+
+/// The height of each strip the charging area is drawn with.
+const STRIP_MM: f32 = 1.0;
+/// The charging area's colour, opaque (strips that overlap must not show darker).
+const CHARGER_FILL: rerun::Color = rerun::Color(rerun::datatypes::Rgba32(0x1C462AFF));
+
+/// A disc, as much of it as lies in the arena (`size_mm`: width, height), as horizontal strips
+/// (model coordinates, each strip's two ends): a 2D view fills circles but not a circle cut by a
+/// wall, and env1's charging area reaches past one (centre 80 mm from it, radius 90 mm).
+fn disc_in_arena(center_mm: [f32; 2], radius_mm: f32, size_mm: [f32; 2]) -> Vec<[[f32; 2]; 2]> {
+    let [cx, cy] = center_mm;
+    let rows = (2.0 * radius_mm / STRIP_MM).ceil() as usize;
+    (0..rows)
+        .filter_map(|i| {
+            let y = cy - radius_mm + (i as f32 + 0.5) * STRIP_MM;
+            let half = (radius_mm * radius_mm - (y - cy) * (y - cy)).max(0.0).sqrt();
+            let (x0, x1) = ((cx - half).max(0.0), (cx + half).min(size_mm[0]));
+            ((0.0..=size_mm[1]).contains(&y) && x1 > x0).then_some([[x0, y], [x1, y]])
+        })
+        .collect()
 }
 
 /// The lamp's drawn radius.
@@ -120,5 +144,22 @@ impl Obstacles {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_disc_past_a_wall_is_cut_at_it() {
+        // env1's charging area: centre 80 mm from the left wall, radius 90 mm.
+        let strips = super::disc_in_arena([80.0, 420.0], 90.0, [500.0, 500.0]);
+        assert!(strips.iter().all(|[a, b]| a[0] >= 0.0 && b[0] <= 500.0 && a[1] <= 500.0));
+        assert!(strips.iter().any(|[a, _]| a[0] == 0.0), "the strips reach the wall");
+        // The widest strip spans the disc's full width but the part past the wall.
+        let widest = strips.iter().map(|[a, b]| b[0] - a[0]).fold(0.0, f32::max);
+        assert!((widest - 170.0).abs() < 0.5, "{widest}");
+        // Strips stop at the top wall too: this disc reaches 10 mm past it.
+        let rows = (180.0 / super::STRIP_MM) as usize;
+        assert!(strips.len() < rows - (5.0 / super::STRIP_MM) as usize, "{} of {rows}", strips.len());
     }
 }

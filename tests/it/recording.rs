@@ -1,6 +1,7 @@
 //! The recordings: decoded with Rerun's own decoder and checked against the run's own outputs and
 //! the simulator.
 
+use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -73,6 +74,18 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
     let timelines = rrd.timelines();
     assert!(timelines.contains("generation") && timelines.contains("step"), "{timelines:?}");
     assert!(!rrd.blueprint_chunks.is_empty(), "a blueprint is sent with the recording");
+    // The view properties the SDK's builder cannot set (legends, the events' columns) are in the
+    // blueprint, each under one of its views.
+    let blueprint: BTreeSet<String> =
+        rrd.blueprint_chunks.iter().map(|c| c.entity_path().to_string()).collect();
+    for property in ["PlotLegend", "TextLogColumns"] {
+        let on: Vec<&String> = blueprint.iter().filter(|p| p.ends_with(&format!("/{property}"))).collect();
+        assert!(!on.is_empty(), "no {property} in the blueprint: {blueprint:?}");
+        for path in on {
+            let view = path.trim_end_matches(&format!("/{property}"));
+            assert!(view.starts_with("/view/") && blueprint.contains(view), "{path} is on no view");
+        }
+    }
 
     // The fitness series: one row per generation, the statistics CSV's values.
     let stats = std::fs::read_to_string(dir.join("run/stats.csv")).unwrap();
@@ -102,19 +115,33 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
     let kills = rrd.texts("/before/events", "step");
     assert!(kills.iter().any(|(_, t)| t.contains("killed at step")), "{kills:?}");
 
-    // One row per step lived of the net: its two sums, its two outputs (0 or 1) and the action
-    // (0-3) they choose; and the robot's eight sensor cones at every step.
+    // One row per step lived of the net's two sums; its outputs (1 or 0) and the action they
+    // choose as states, logged where each changes, and agreeing at every step.
     let net = rrd.rows::<rerun::components::Scalar>(
         "/after/net",
         "step",
         rerun::Scalars::descriptor_scalars().component,
     );
     assert_eq!(net.len(), steps.len() - 1, "a row per step lived");
-    for (step, values) in &net {
-        let v: Vec<f64> = values.iter().map(|s| s.0.0).collect();
-        assert_eq!(v.len(), 5, "net_1, net_2, y_1, y_2, action at step {step}");
-        assert!(v[2..4].iter().all(|y| *y == 0.0 || *y == 1.0), "outputs at step {step}: {v:?}");
-        assert_eq!(v[4], v[2] + 2.0 * v[3], "the action the outputs choose at step {step}: {v:?}");
+    assert!(net.iter().all(|(_, v)| v.len() == 2), "net_1 and net_2 at every step");
+    let states = |entity: &str| -> Vec<(i64, String)> {
+        rrd.rows::<rerun::components::Text>(entity, "step", rerun::StateChange::descriptor_state().component)
+            .into_iter()
+            .map(|(t, v)| (t, v[0].0.to_string()))
+            .collect()
+    };
+    let state_at = |changes: &[(i64, String)], step: i64| -> String {
+        changes.iter().rev().find(|(t, _)| *t <= step).map(|(_, s)| s.clone()).unwrap_or_default()
+    };
+    let (y1, y2, action) =
+        (states("/after/outputs/y1"), states("/after/outputs/y2"), states("/after/outputs/action"));
+    assert_eq!(action.first().map(|a| a.0), Some(1), "a state from the first step lived");
+    assert!(action.windows(2).all(|w| w[0].1 != w[1].1), "a state only where it changes: {action:?}");
+    for (step, _) in &net {
+        let y = [&y1, &y2].map(|c| state_at(c, *step));
+        assert!(y.iter().all(|v| v == "1" || v == "0"), "outputs at step {step}: {y:?}");
+        let chosen = neurogen::spec::Action::from_outputs(y[0] == "1", y[1] == "1");
+        assert_eq!(state_at(&action, *step), chosen.name(), "the action the outputs choose at step {step}");
     }
     // The heading and the eight cones, in the robot's frame at each step (each cone clipped where
     // it meets an obstacle); their transform puts them on the body, and each has its colour.
@@ -406,9 +433,9 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
         "/world/lamp",
         "/world/charging_area",
         "/after/battery/level",
-        "/after/battery/homing",
+        "/after/behaviour/task",
         "/bars/after/light",
-        "/after/floor",
+        "/after/behaviour/floor",
     ] {
         assert!(paths.contains(p), "missing {p}");
     }
@@ -422,8 +449,18 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
         rrd.texts("/after/events", "step").iter().filter(|(_, t)| t.contains("recharged")).count();
     assert_eq!(rises, recharges);
     assert!(rises >= 1, "the final best of a 40-generation modular run recharges at least once ({best})");
-    let homing = rrd.scalars("/after/battery/homing", "step");
-    assert!(homing.iter().any(|(_, v)| *v == 1.0) && homing.iter().any(|(_, v)| *v == 0.0));
+    // The task is a state lane: it homes and it avoids, each from where it changes.
+    let task: Vec<String> = rrd
+        .rows::<rerun::components::Text>(
+            "/after/behaviour/task",
+            "step",
+            rerun::StateChange::descriptor_state().component,
+        )
+        .into_iter()
+        .map(|(_, v)| v[0].0.to_string())
+        .collect();
+    assert!(task.iter().any(|t| t == "homing") && task.iter().any(|t| t == "avoiding"), "{task:?}");
+    assert!(task.windows(2).all(|w| w[0] != w[1]), "a state only where it changes: {task:?}");
     // Each recharge is marked on the path from its step on, where the body was then.
     let marks = rrd.rows::<rerun::components::Position2D>(
         "/after/recharges",
