@@ -102,7 +102,15 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, InputError> {
     std::fs::read(path).map_err(|source| InputError::Read { path: path.into(), hint: String::new(), source })
 }
 
+/// Where a flag's value came from, as an error names it.
+pub const COMMAND_LINE: &str = "command line";
+
 impl InputError {
+    /// A bad flag's error: `command line: field `--x`: expected ...`.
+    pub fn flag(flag: &str, expected: impl Into<String>) -> InputError {
+        InputError::Field { file: COMMAND_LINE.into(), field: flag.into(), expected: expected.into() }
+    }
+
     /// This error as part of `context` (e.g. `study.toml, experiment `set1-env2``).
     pub fn within(self, context: impl Into<String>) -> InputError {
         InputError::Within { context: context.into(), inner: Box::new(self) }
@@ -182,9 +190,5 @@ fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
 }
 
 fn output_error(flag: &str, path: &Path, expected: &str) -> InputError {
-    InputError::Field {
-        file: "command line".into(),
-        field: flag.into(),
-        expected: format!("{expected} (`{}`)", path.display()),
-    }
+    InputError::flag(flag, format!("{expected} (`{}`)", path.display()))
 }

@@ -64,7 +64,9 @@ impl One {
                 let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
                 (settings, genome, None, stem)
             }
-            (None, None) => return Err(field("--run, --genome", "one of them: what to replay").into()),
+            (None, None) => {
+                return Err(InputError::flag("--run, --genome", "one of them: what to replay").into());
+            }
         };
         if let (Some((row, dir)), Some(_)) = (&own, args.life) {
             check_evaluation(dir, &settings, row)?;
@@ -139,14 +141,15 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
     let rank = args.rank.unwrap_or(0);
     let n = settings.ga.evaluated_len(generation);
     if rank >= n {
-        return Err(field(
+        return Err(InputError::flag(
             "--rank",
-            &format!("a rank of generation {generation}, 0 to {}, not {rank}", n - 1),
+            format!("a rank of generation {generation}, 0 to {}, not {rank}", n - 1),
         ));
     }
     let mut rows = generation_rows(&text, &origin, &settings, generation)?;
     rows.retain(|r| r.rank == rank);
-    let row = rows.pop().ok_or_else(|| field("--rank", &format!("a rank the run has, not {rank}")))?;
+    let row =
+        rows.pop().ok_or_else(|| InputError::flag("--rank", format!("a rank the run has, not {rank}")))?;
     let what = format!("{}-g{}-r{}", run_label(&settings.name, dir), row.generation, row.rank);
     Ok((settings, row, what))
 }
@@ -162,16 +165,17 @@ fn run_label(name: &str, dir: &Path) -> String {
 fn start_of(sim: &Sim, args: &ReplayArgs) -> Result<(Pose, SimRng), InputError> {
     let mut rng = stream(args.seed.unwrap_or(1), &[Stream::Replay as u64]);
     let Some(p) = args.pose else {
-        let start =
-            sim.random_pose(&mut rng).ok_or_else(|| field("--seed", "a seed that finds a free pose"))?;
+        let start = sim
+            .random_pose(&mut rng)
+            .ok_or_else(|| InputError::flag("--seed", "a seed that finds a free pose"))?;
         return Ok((start, rng));
     };
     let pose = Pose { x_mm: p.x_mm, y_mm: p.y_mm, heading_rad: p.heading_deg.to_radians() };
     if !sim.world.is_free(&pose.position(), sim.settings.robot.radius_mm, 0.0) {
         let env = &sim.environment;
-        return Err(field(
+        return Err(InputError::flag(
             "--pose",
-            &format!(
+            format!(
                 "x_mm,y_mm,heading_deg of a pose where the robot overlaps nothing in `{}` ({} x {} mm), not \
                  {},{},{}",
                 env.name, env.arena.width_mm, env.arena.height_mm, p.x_mm, p.y_mm, p.heading_deg
@@ -303,7 +307,10 @@ fn reached(
     let Some(g) = generation else { return Ok(last) };
     let planned = settings.ga.generations;
     if g > planned {
-        return Err(field("--generation", &format!("a generation of the run, 0 to {planned}, not {g}")));
+        return Err(InputError::flag(
+            "--generation",
+            format!("a generation of the run, 0 to {planned}, not {g}"),
+        ));
     }
     if g > last {
         return Err(InputError::refused(
@@ -336,7 +343,7 @@ fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow) -> any
             dir.join("settings.toml").display(),
             row.fitness
         );
-        return Err(field("--run", &expected).into());
+        return Err(InputError::flag("--run", &expected).into());
     }
     Ok(())
 }
@@ -354,7 +361,7 @@ fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize,
             e.lives,
             1 + e.environments.len()
         );
-        return Err(field("--life", &expected));
+        return Err(InputError::flag("--life", &expected));
     }
     let (env, life) = (k / e.lives, k % e.lives);
     if env > 0 {
@@ -382,25 +389,21 @@ fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> Strin
     file_name(&name)
 }
 
-fn field(flag: &str, expected: &str) -> InputError {
-    super::setup::flag_error(flag, expected)
-}
-
 impl Generation {
     fn from_args(args: &ReplayArgs, dir: &Path) -> anyhow::Result<Generation> {
         let settings = run::settings_of(dir)?;
         let origin = dir.join(run::POPULATION_FILE).display().to_string();
         let text = population_of(dir, &settings)?;
         if run::last_generation(&text).is_none() {
-            return Err(field("--run", &format!("a run folder whose {origin} has rows")).into());
+            return Err(InputError::flag("--run", format!("a run folder whose {origin} has rows")).into());
         }
         let g = reached(dir, &settings, &text, args.generation)?;
         let n = settings.ga.evaluated_len(g);
         let (first, last) = args.ranks.map_or((0, n - 1), |r| (r.first, r.last));
         if last >= n {
-            return Err(field(
+            return Err(InputError::flag(
                 "--ranks",
-                &format!("ranks of generation {g}, 0 to {}, not {first}..{last}", n - 1),
+                format!("ranks of generation {g}, 0 to {}, not {first}..{last}", n - 1),
             )
             .into());
         }

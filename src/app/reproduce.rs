@@ -15,10 +15,6 @@ use neurogen::ga::{GenerationStats, thread_pool};
 use neurogen::log::{Logger, Sinks, WebServe};
 use neurogen::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
-fn field(flag: &str, expected: &str) -> InputError {
-    super::setup::flag_error(flag, expected)
-}
-
 /// The study's runs, one a line: index, unit, replication, folder, title (with the grid cell). A
 /// reader that stops early (`| head`) is not an error.
 fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
@@ -80,9 +76,11 @@ impl Config {
                 Some(run) => Action::Share(vec![*run]),
                 None => {
                     let last = study.runs.len() - 1;
-                    return Err(
-                        field("--run-index", &format!("a run of the study: 0 to {last}, not {k}")).into()
-                    );
+                    return Err(InputError::flag(
+                        "--run-index",
+                        format!("a run of the study: 0 to {last}, not {k}"),
+                    )
+                    .into());
                 }
             },
             _ => {
@@ -102,7 +100,7 @@ impl Config {
         let action = match action {
             Action::All { spawn, connect, .. } => Action::All { spawn, connect, web: web_server(&args.web)? },
             _ if args.web.serve_web => {
-                return Err(field(
+                return Err(InputError::flag(
                     "--serve-web",
                     "a whole reproduction to stream (not with --list, --shard, --run-index or --report-only)",
                 )
@@ -152,9 +150,9 @@ pub fn report_command(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     let dirs = if args.dirs.is_empty() { vec![PathBuf::from("reproduction")] } else { args.dirs.clone() };
     if let Some(d) = dirs.iter().find(|d| !d.is_dir()) {
-        return Err(field(
+        return Err(InputError::flag(
             "DIR",
-            &format!("folders of the study's run folders, not `{}` (no such folder)", d.display()),
+            format!("folders of the study's run folders, not `{}` (no such folder)", d.display()),
         )
         .into());
     }

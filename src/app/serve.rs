@@ -7,14 +7,14 @@ use std::process::ExitCode;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-use super::setup::flag_error;
 use crate::cli::ServeArgs;
+use neurogen::error::InputError;
 
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     let root = args.dir.canonicalize().ok().filter(|d| d.join("index.html").is_file()).ok_or_else(|| {
-        flag_error(
+        InputError::flag(
             "DIR",
-            &format!(
+            format!(
                 "a folder with an index.html (`neurogen share SOURCE --out {}` writes one), not `{}`",
                 args.dir.display(),
                 args.dir.display()
@@ -22,9 +22,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         )
     })?;
     let server = tiny_http::Server::http(("127.0.0.1", args.port)).map_err(|e| {
-        flag_error(
+        InputError::flag(
             "--port",
-            &format!("a free port on 127.0.0.1 ({}: {e}); choose another with --port N", args.port),
+            format!("a free port on 127.0.0.1 ({}: {e}); choose another with --port N", args.port),
         )
     })?;
     super::setup::serving();

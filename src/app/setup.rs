@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs, WebArgs};
-use neurogen::error::InputError;
+use neurogen::error::{COMMAND_LINE, InputError};
 use neurogen::log::{Sinks, WebServe};
 use neurogen::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
 
@@ -72,10 +72,10 @@ pub fn name_the_flag(e: InputError) -> InputError {
     match e {
         InputError::Field { file, field, expected } if file == FLAGS_ORIGIN => {
             let flag = FLAG_OF_SETTING.iter().find(|(path, _)| *path == field).map(|(_, f)| f.to_string());
-            InputError::Field { file: "command line".into(), field: flag.unwrap_or(field), expected }
+            InputError::Field { file: COMMAND_LINE.into(), field: flag.unwrap_or(field), expected }
         }
         InputError::Syntax { file, message } if file == FLAGS_ORIGIN => {
-            InputError::Syntax { file: "command line".into(), message }
+            InputError::Syntax { file: COMMAND_LINE.into(), message }
         }
         other => other,
     }
@@ -110,9 +110,9 @@ fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
     {
         if let Some(v) = v {
             if v < 0 {
-                return Err(flag_error(
+                return Err(InputError::flag(
                     &format!("--{}", k.replace('_', "-")),
-                    &format!("a number 0 or more, not {v}"),
+                    format!("a number 0 or more, not {v}"),
                 ));
             }
             set(&mut ga, k, toml::Value::Integer(v));
@@ -135,7 +135,7 @@ fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
     }
     if let Some(list) = &args.sensors {
         if let Some(v) = list.iter().find(|v| **v < 0) {
-            return Err(flag_error("--sensors", &format!("sensor numbers 0..7, not {v}")));
+            return Err(InputError::flag("--sensors", format!("sensor numbers 0..7, not {v}")));
         }
         let mut sensors = toml::Table::new();
         sensors.insert(
@@ -215,11 +215,6 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
 /// `text` as a name that can name a folder and a file ([`neurogen::spec::file_name`]).
 pub fn file_name(text: &str) -> String {
     neurogen::spec::file_name(text)
-}
-
-/// A bad flag's error: `command line: field `--x`: expected ...`.
-pub fn flag_error(flag: &str, expected: &str) -> InputError {
-    InputError::Field { file: "command line".into(), field: flag.into(), expected: expected.into() }
 }
 
 /// The sinks the flags name; `default_save` when they name none (`--serve-web` alone saves too:

@@ -10,7 +10,6 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use pulldown_cmark::{Event, Options, Parser, Tag};
 
-use super::setup::flag_error;
 use crate::cli::ShareArgs;
 use neurogen::error::{InputError, check_output_dir};
 use neurogen::run;
@@ -67,9 +66,9 @@ impl Config {
     fn from_args(args: &ShareArgs) -> anyhow::Result<Config> {
         let dir = args.dir.clone();
         if !dir.is_dir() {
-            return Err(flag_error(
+            return Err(InputError::flag(
                 "DIR",
-                &format!(
+                format!(
                     "a folder to share (a study's output, a run folder or recordings), not `{}`",
                     dir.display()
                 ),
@@ -110,7 +109,7 @@ fn default_out(dir: &Path) -> PathBuf {
 /// The output may be a new or empty folder, or one `share` wrote (with --replace); never DIR
 /// itself or a folder that holds it.
 fn check_out(dir: &Path, out: &Path, replace: bool) -> Result<(), InputError> {
-    let flag = |expected: &str| flag_error("--out", expected);
+    let flag = |expected: &str| InputError::flag("--out", expected);
     if let (Ok(d), Ok(o)) = (dir.canonicalize(), out.canonicalize())
         && d.starts_with(&o)
     {
@@ -297,7 +296,7 @@ fn rrd_files(dir: &Path, skip: &Path) -> Vec<PathBuf> {
 /// One more recording, under `recordings/` with a name of its own.
 fn add_recording(site: &mut Site, path: &Path, flag: &str) -> Result<(), InputError> {
     if path.extension().is_none_or(|e| e != "rrd") || !path.is_file() {
-        return Err(flag_error(flag, &format!("a .rrd recording, not `{}`", path.display())));
+        return Err(InputError::flag(flag, format!("a .rrd recording, not `{}`", path.display())));
     }
     let base = stem(&path.to_string_lossy());
     let mut name = base.clone();

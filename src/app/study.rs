@@ -9,7 +9,7 @@ use serde::Deserialize;
 
 use crate::cli::StudyArgs;
 use neurogen::brain::Genome;
-use neurogen::error::InputError;
+use neurogen::error::{COMMAND_LINE, InputError};
 use neurogen::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
@@ -390,11 +390,7 @@ impl Study {
 fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) -> Result<(), InputError> {
     if let Some(n) = overrides.replications {
         if !(1..=1000).contains(&n) {
-            return Err(field(
-                "command line",
-                "--replications",
-                &format!("a number of runs 1..1000, not {n}"),
-            ));
+            return Err(field(COMMAND_LINE, "--replications", &format!("a number of runs 1..1000, not {n}")));
         }
         file.replications = n as usize;
     }
@@ -405,7 +401,7 @@ fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) ->
         file.seed.checked_add(file.replications.max(1) as u64 - 1).filter(|s| *s <= neurogen::spec::MAX_SEED);
     if last_seed.is_none() {
         let (file_name, key) =
-            if overrides.seed.is_some() { ("command line", "--seed") } else { (origin, "seed") };
+            if overrides.seed.is_some() { (COMMAND_LINE, "--seed") } else { (origin, "seed") };
         return Err(field(
             file_name,
             key,
@@ -460,7 +456,7 @@ fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), Inpu
     if let Some(n) = names.iter().find(|n| !file.experiments.iter().any(|e| &e.name == *n)) {
         let known: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).collect();
         return Err(field(
-            "command line",
+            COMMAND_LINE,
             "--experiments",
             &format!("names among {}, not `{n}`", known.join(", ")),
         ));
@@ -470,7 +466,7 @@ fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), Inpu
         file.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
     {
         return Err(field(
-            "command line",
+            COMMAND_LINE,
             "--experiments",
             &format!(
                 "`{}` too: `{}` is seeded from its best individual",
@@ -505,7 +501,7 @@ fn grid_cells(
         };
         if let Some(flag) = flag {
             return Err(field(
-                "command line",
+                COMMAND_LINE,
                 flag,
                 &format!(
                     "no {flag} with this study: its grid varies `{key}` by cell, which {flag} would override in every cell"

@@ -19,10 +19,6 @@ use neurogen::scene;
 use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
 use neurogen::spec::{EnvironmentSource, EnvironmentSpec, Settings};
 
-fn field(flag: &str, expected: &str) -> InputError {
-    super::setup::flag_error(flag, expected)
-}
-
 /// A genome under test, the settings it lives under, and its simulator in each environment it is
 /// tested in (indices into [`Config::environments`]).
 struct Candidate {
@@ -77,9 +73,11 @@ impl Config {
             s.web = super::setup::web_server(&record.web)?;
         }
         if args.worst.is_some() && sinks.is_none() {
-            return Err(
-                field("--worst", "a recording to pick the lives for: --save, --spawn or --connect").into()
-            );
+            return Err(InputError::flag(
+                "--worst",
+                "a recording to pick the lives for: --save, --spawn or --connect",
+            )
+            .into());
         }
         let genomes = genomes(args)?;
         let envs = match (&args.env, args.as_evaluated) {
@@ -89,9 +87,9 @@ impl Config {
         };
         let lives = (args.lives as usize).saturating_mul(envs).saturating_mul(genomes.len());
         if lives > MAX_LIVES {
-            return Err(field(
+            return Err(InputError::flag(
                 "--lives",
-                &format!(
+                format!(
                     "at most {MAX_LIVES} lives in all (lives x environments x genomes): {} x {envs} x {} is {lives}",
                     args.lives,
                     genomes.len()
@@ -151,7 +149,10 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
         add(label, genome, settings);
     }
     if out.is_empty() {
-        return Err(field("--genome, --run", "at least one genome to test: --genome FILE or --run DIR"));
+        return Err(InputError::flag(
+            "--genome, --run",
+            "at least one genome to test: --genome FILE or --run DIR",
+        ));
     }
     Ok(out)
 }

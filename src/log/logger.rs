@@ -58,22 +58,26 @@ impl Sinks {
 
     /// Checks what can be checked before the run: the URL's form, the viewer on PATH.
     pub fn validate(&self) -> Result<(), InputError> {
-        let flag = |field: &str, expected: String| InputError::Field {
-            file: "command line".into(),
-            field: field.into(),
-            expected,
-        };
         if self.spawn && !on_path("rerun") {
-            return Err(flag("--spawn", format!("a `rerun` viewer on PATH: {VIEWER_INSTALL_HINT}")));
+            return Err(InputError::flag(
+                "--spawn",
+                format!("a `rerun` viewer on PATH: {VIEWER_INSTALL_HINT}"),
+            ));
         }
         if let Some(url) = &self.connect
             && proxy_uri(url).is_err()
         {
-            return Err(flag("--connect", format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`")));
+            return Err(InputError::flag(
+                "--connect",
+                format!("a viewer URL like {DEFAULT_CONNECT_URL}, not `{url}`"),
+            ));
         }
         if let Some(path) = &self.save {
             if path.extension().is_none_or(|e| e != "rrd") {
-                return Err(flag("--save", format!("a path ending in .rrd, not `{}`", path.display())));
+                return Err(InputError::flag(
+                    "--save",
+                    format!("a path ending in .rrd, not `{}`", path.display()),
+                ));
             }
             crate::error::check_output_file("--save", path)?;
         }

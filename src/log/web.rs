@@ -74,11 +74,7 @@ impl PartialEq for WebServe {
 }
 
 fn port_error(flag: &str, port: u16, why: &str) -> InputError {
-    InputError::Field {
-        file: "command line".into(),
-        field: flag.into(),
-        expected: format!("a free port on {BIND_IP} ({port}: {why}); choose another with {flag} N"),
-    }
+    InputError::flag(flag, format!("a free port on {BIND_IP} ({port}: {why}); choose another with {flag} N"))
 }
 
 fn check_free(flag: &str, port: u16) -> Result<(), InputError> {
