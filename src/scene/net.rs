@@ -14,6 +14,8 @@ use crate::sim::{StepRecord, Trajectory};
 const INPUT_ROW: f32 = 44.0;
 /// Vertical distance between two weights of one unit's block.
 const WEIGHT_ROW: f32 = 22.0;
+/// Horizontal distance between two columns of one unit's block.
+const WEIGHT_COL: f32 = 62.0;
 /// Space between two units' blocks of weights.
 const BLOCK_GAP: f32 = 44.0;
 /// From a layer (or the inputs) to the weight blocks above it, and from a block to its unit.
@@ -36,7 +38,9 @@ impl Layout {
 }
 
 /// Each unit's weights stand in a block of their own just before it, in the order of the units
-/// they come from, its bias last: which weight feeds which unit reads without tracing edges.
+/// they come from (row by row), its bias last: which weight feeds which unit reads without
+/// tracing edges. A layer of more than two units puts each block in columns, so that the graph
+/// keeps the shape of a panel rather than a column of dozens of weights.
 fn layout(w: &Wiring) -> Layout {
     let mut l = Layout { ids: Vec::new(), positions: Vec::new(), edges: Vec::new() };
     let centre = (w.inputs.len().max(1) - 1) as f32 * INPUT_ROW / 2.0;
@@ -47,21 +51,27 @@ fn layout(w: &Wiring) -> Layout {
     }
     let mut x = 0.0;
     for (k, layer) in w.layers.iter().enumerate() {
-        let block = (below.len() + 1) as f32 * WEIGHT_ROW;
+        let cols = layer.names.len().div_ceil(2).clamp(1, 3);
+        let rows = (below.len() + 1).div_ceil(cols);
+        let block = rows as f32 * WEIGHT_ROW;
         let units = layer.names.len() as f32;
         let top = centre - (units * block + (units - 1.0) * BLOCK_GAP) / 2.0;
-        let (weights_x, unit_x) = (x + TO_WEIGHTS, x + TO_WEIGHTS + TO_UNIT);
+        let weights_x = x + TO_WEIGHTS;
+        let unit_x = weights_x + (cols - 1) as f32 * WEIGHT_COL + TO_UNIT;
+        let cell = |block_top: f32, i: usize| {
+            (weights_x + (i % cols) as f32 * WEIGHT_COL, block_top + (i / cols) as f32 * WEIGHT_ROW)
+        };
         let mut units_here = Vec::new();
         for u in 0..layer.names.len() {
             let block_top = top + u as f32 * (block + BLOCK_GAP);
             let id = format!("l{k}u{u}");
             l.node(id.clone(), (unit_x, block_top + (block - WEIGHT_ROW) / 2.0));
             let bias = format!("l{k}b{u}");
-            l.node(bias.clone(), (weights_x, block_top + below.len() as f32 * WEIGHT_ROW));
+            l.node(bias.clone(), cell(block_top, below.len()));
             l.edges.push((bias, id.clone()));
             for (i, from) in below.iter().enumerate() {
                 let weight = format!("l{k}w{u}_{i}");
-                l.node(weight.clone(), (weights_x, block_top + i as f32 * WEIGHT_ROW));
+                l.node(weight.clone(), cell(block_top, i));
                 l.edges.push((from.clone(), weight.clone()));
                 l.edges.push((weight, id.clone()));
             }
@@ -230,10 +240,16 @@ mod tests {
                     assert!(span(u).0 <= unit && unit <= span(u).1, "unit {u} level with its own block");
                 }
             }
-            // A label is about 140 wide and 18 high (in the graph's units) at most.
+            // A label is 18 high (in the graph's units), a weight's ("+0.88", "b -0.30") at most
+            // 56 wide and any other at most 140.
+            let width = |id: &str| {
+                let weight = id.starts_with('l') && (id.contains('w') || id.contains('b'));
+                if weight { 56.0 } else { 140.0 }
+            };
             for (i, a) in l.positions.iter().enumerate() {
-                for b in &l.positions[i + 1..] {
-                    let apart = (a.0 - b.0).abs() >= 140.0 || (a.1 - b.1).abs() >= 18.0;
+                for (j, b) in l.positions.iter().enumerate().skip(i + 1) {
+                    let reach = (width(&l.ids[i]) + width(&l.ids[j])) / 2.0;
+                    let apart = (a.0 - b.0).abs() >= reach || (a.1 - b.1).abs() >= 18.0;
                     assert!(apart, "hidden {hidden} {recurrent:?}: nodes at {a:?} and {b:?} overlap");
                 }
             }
