@@ -436,7 +436,7 @@ pub fn record_life(
     sinks: &Sinks,
     generation: Option<usize>,
 ) -> anyhow::Result<(String, Option<PathBuf>)> {
-    let blueprint = crate::scene::replay_blueprint("replay", title, sim.settings.is_modular());
+    let blueprint = crate::scene::replay_blueprint("replay", title, &sim.settings);
     let logger = Logger::start(sinks, name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),

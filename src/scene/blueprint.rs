@@ -2,7 +2,7 @@
 //! curves, behaviour before and after evolution side by side), one world view for a replay, every
 //! individual of a generation in one view, and a test's lives environment by environment.
 
-use re_sdk_types::blueprint::archetypes::{PlotLegend, TextLogColumns};
+use re_sdk_types::blueprint::archetypes::{PlotLegend, ScalarAxis, TextLogColumns};
 use rerun::blueprint::components::{Corner2D, PanelState};
 use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind};
 use rerun::blueprint::{
@@ -62,17 +62,19 @@ fn at(label: &str, part: &str) -> String {
 
 /// The modular task of the life `label`: the battery's level (0 to its capacity), and under it
 /// the behaviour as a state timeline, a lane each for the task, the light and the floor.
-fn battery_and_behaviour(p: &mut Properties, label: &str, title: &str) -> Vertical {
+fn battery_and_behaviour(p: &mut Properties, label: &str, title: &str, full_steps: usize) -> Vertical {
     let behaviour = StateTimelineView::new(format!("behaviour{title}"))
         .with_contents(BEHAVIOUR_STATES.map(|(part, ..)| format!("+ {}", at(label, part))));
-    Vertical::new([battery(p, label, title), behaviour.into()])
+    Vertical::new([battery(p, label, title, full_steps), behaviour.into()])
 }
 
-/// The modular task's battery level, 0 to its capacity.
-fn battery(p: &mut Properties, label: &str, title: &str) -> ContainerLike {
+/// The modular task's battery level, on 0 to a full battery (`full_steps`).
+fn battery(p: &mut Properties, label: &str, title: &str, full_steps: usize) -> ContainerLike {
     let battery = TimeSeriesView::new(format!("battery, steps left{title}"))
         .with_contents([format!("+ {}", at(label, life::BATTERY_LEVEL))]);
-    one_line(p, battery)
+    let full = full_steps as f64;
+    let battery = p.set(battery, &ScalarAxis::new().with_range([0.0, full * 1.05]).with_zoom_lock(true));
+    p.set(battery, &PlotLegend::new().with_visible(false))
 }
 
 /// Sensor readings as bars on 0…1, named (S0…S7, L0…L7).
@@ -140,16 +142,18 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> L
         Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
         TimeSeriesView::new("series").with_origin(format!("/{}", paths::FITNESS)).into(),
         genome_tab(paths::GENOME),
-        // The controllers get a large panel beside the two lives they drive, rather than a
-        // corner where a hidden layer's weights cannot be read.
-        controller("after", "(c) net").into(),
-        controller("before", "(b) net").into(),
     ];
     if pareto {
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
+    // The controllers get a large panel beside the two lives they drive, rather than a corner
+    // where a hidden layer's weights cannot be read.
+    curve_tabs.push(controller("after", "(c) net").into());
+    curve_tabs.push(controller("before", "(b) net").into());
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
-    let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", "(c) best after evolution").into()];
+    // Beside other tabs, a title short enough to leave them room.
+    let after = if extra.is_empty() { "(c) best after evolution" } else { "(c) final best" };
+    let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", after).into()];
     for (k, world, title) in evaluation_lives(settings) {
         after_tabs.push(world_view(&world, &paths::evaluation_life(k), &title).into());
     }
@@ -164,7 +168,7 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> L
             .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
     )];
     if modular {
-        bottom.push(battery_and_behaviour(&mut p, "after", " (c)").into());
+        bottom.push(battery_and_behaviour(&mut p, "after", " (c)", settings.modular.battery_steps).into());
         bottom.push(
             Tabs::new([
                 sensor_bars("after", life::LIGHT, "(c) light").into(),
@@ -195,15 +199,15 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> L
 /// One replay: its world view, under it its fitness over the steps and its readings; beside it
 /// its controller, its net's sums, its outputs and action (and the modular task's behaviour) as
 /// state lanes, and its events.
-pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Layout {
+pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout {
+    let modular = settings.is_modular();
     let mut p = Properties::default();
-    let mut lanes: Vec<String> = [life::ACTION, life::OUTPUTS[0], life::OUTPUTS[1]]
-        .map(|part| format!("+ {}", at(label, part)))
-        .to_vec();
+    // The action is the outputs' (the paper's table): their own lanes are in the tree.
+    let mut lanes = vec![format!("+ {}", at(label, life::ACTION))];
     if modular {
         lanes.extend(BEHAVIOUR_STATES.map(|(part, ..)| format!("+ {}", at(label, part))));
     }
-    let lanes_title = if modular { "action, outputs, behaviour" } else { "action and outputs" };
+    let lanes_title = if modular { "action and behaviour" } else { "action (y1, y2 in the tree)" };
     let sums = TimeSeriesView::new("net sums: y1 orange, y2 purple")
         .with_contents([format!("+ {}", at(label, life::NET))]);
     // The step's increments (in the recording's tree) would fill the plot up to 1 under the curve.
@@ -216,7 +220,7 @@ pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Layout {
     let (scores, bars): (ContainerLike, ContainerLike) = if modular {
         let light = sensor_bars(label, life::LIGHT, "ambient light L0…L7 (0 to 1)");
         (
-            Tabs::new([fitness, battery(&mut p, label, "")]).into(),
+            Tabs::new([battery(&mut p, label, "", settings.modular.battery_steps), fitness]).into(),
             Tabs::new([inputs.into(), light.into()]).into(),
         )
     } else {
@@ -228,14 +232,14 @@ pub fn replay_blueprint(label: &str, title: &str, modular: bool) -> Layout {
         Horizontal::new([scores, bars]).with_column_shares([1.3, 1.0]).into(),
     ])
     .with_row_shares([3.0, 1.0]);
-    let lanes_share = if modular { 1.5 } else { 0.9 };
+    let lanes_share = if modular { 1.7 } else { 0.5 };
     let right = Vertical::new([
         controller(label, "controller").into(),
         one_line(&mut p, sums),
         StateTimelineView::new(lanes_title).with_contents(lanes).into(),
         events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
     ])
-    .with_row_shares([2.2, 0.7, lanes_share, 0.9]);
+    .with_row_shares([2.2, 0.6, lanes_share, 0.9]);
     with_panels(Horizontal::new([left.into(), right.into()]).with_column_shares([1.3, 1.0]), p)
 }
 

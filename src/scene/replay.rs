@@ -56,7 +56,7 @@ const CONE_HALF_ANGLE_RAD: f32 = 0.26;
 /// names (yes, no) and their colours.
 pub(super) const BEHAVIOUR_STATES: [(&str, [&str; 2], [u32; 2]); 3] = [
     (life::HOMING, ["homing", "avoiding"], [0xF5A623FF, 0x5A6B7DFF]),
-    (life::FOLLOWING_LIGHT, ["to the light", "not"], [0xC8B400FF, 0x3D4752FF]),
+    (life::FOLLOWING_LIGHT, ["to the light", "no"], [0xC8B400FF, 0x3D4752FF]),
     (life::FLOOR, ["on the charger", "off"], [0x3CB371FF, 0x3D4752FF]),
 ];
 
@@ -460,7 +460,8 @@ impl<'a> Drawn<'a> {
             self.e("movers"),
             &Points2D::update_fields()
                 .with_radii(movers.iter().map(|m| m.0))
-                .with_class_ids([class::OBSTACLE]),
+                .with_class_ids([class::OBSTACLE])
+                .with_show_labels(false),
         )?;
         self.rec.send_columns(
             self.e("movers"),
@@ -583,13 +584,15 @@ impl<'a> Drawn<'a> {
         Ok(events)
     }
 
-    /// The events, one chunk: the start, each recharge, a kill, the end.
+    /// The events, one chunk: the start, each recharge, a kill, the end; each led by whose it is
+    /// (short: where a narrow panel cuts the text, the subject stays).
     fn events(&self, events: &[Event]) -> rerun::RecordingStreamResult<()> {
+        let who = series_name(&self.r.label);
         self.rec.send_columns(
             self.e("events"),
             [TimeColumn::new_sequence(paths::STEP, events.iter().map(|ev| ev.0))],
             TextLog::update_fields()
-                .with_many_text(events.iter().map(|ev| ev.1.clone()))
+                .with_many_text(events.iter().map(|ev| format!("{who}: {}", ev.1)))
                 .with_many_level(events.iter().map(|ev| ev.2))
                 .columns_of_unit_batches()?,
         )
