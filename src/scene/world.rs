@@ -3,7 +3,7 @@
 use rerun::{LineStrips2D, Points2D, RecordingStream};
 
 use super::style::{Flip, LAMP_COLOR, class};
-use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::spec::{ChargingAreaSpec, EnvironmentSpec, ObstacleSpec};
 
 /// The entity path of `what` under a world's `prefix` (`""`: the recording's only world).
 pub fn under(prefix: &str, what: &str) -> String {
@@ -26,17 +26,7 @@ pub fn log_world(
     )?;
     Obstacles::of(env, f).log(rec, &e)?;
     if let Some(c) = &env.charging_area {
-        let strips = disc_in_arena(c.center_mm, c.radius_mm, [w, h]);
-        rec.log_static(
-            e("charging_area"),
-            &LineStrips2D::new(strips.iter().map(|s| s.map(|p| f.point(p[0], p[1]))))
-                // Overlapping strips (opaque, so no darker), that no seam shows.
-                .with_radii([0.75 * STRIP_MM])
-                .with_colors([CHARGER_FILL])
-                .with_class_ids([class::CHARGER])
-                .with_show_labels(false)
-                .with_draw_order(-10.0),
-        )?;
+        log_charging_area(rec, &e("charging_area"), c, f, [w, h])?;
     }
     if let Some(l) = &env.lamp {
         let [x, y] = f.point(l.position_mm[0], l.position_mm[1]);
@@ -59,14 +49,53 @@ pub fn log_world(
     Ok(())
 }
 
-/// The height of each strip the charging area is drawn with.
-const STRIP_MM: f32 = 1.0;
+/// The charging area: a filled circle where it lies in the arena, else what of it does, in
+/// strips.
+fn log_charging_area(
+    rec: &RecordingStream,
+    entity: &str,
+    c: &ChargingAreaSpec,
+    f: Flip,
+    size_mm: [f32; 2],
+) -> rerun::RecordingStreamResult<()> {
+    let [x, y] = c.center_mm;
+    let r = c.radius_mm;
+    if x - r >= 0.0 && y - r >= 0.0 && x + r <= size_mm[0] && y + r <= size_mm[1] {
+        return rec.log_static(
+            entity,
+            &Points2D::new([f.point(x, y)])
+                .with_radii([r])
+                .with_colors([CHARGER_FILL])
+                .with_class_ids([class::CHARGER])
+                .with_show_labels(false)
+                .with_draw_order(-10.0),
+        );
+    }
+    let strips = disc_in_arena(c.center_mm, r, size_mm);
+    rec.log_static(
+        entity,
+        &LineStrips2D::new(strips.iter().map(|s| s.map(|p| f.point(p[0], p[1]))))
+            // Overlapping strips (opaque, so no darker), that no seam shows.
+            .with_radii([STRIP_RADIUS_MM])
+            .with_colors([CHARGER_FILL])
+            .with_class_ids([class::CHARGER])
+            .with_show_labels(false)
+            .with_draw_order(-10.0),
+    )
+}
+
+/// The height of each strip the charging area is drawn with: lines a few pixels wide at any
+/// zoom (thinner ones fade to gaps in the web viewer).
+const STRIP_MM: f32 = 2.5;
+/// A strip's half width: over half its height, so that neighbours overlap.
+const STRIP_RADIUS_MM: f32 = 0.8 * STRIP_MM;
 /// The charging area's colour, opaque (strips that overlap must not show darker).
 const CHARGER_FILL: rerun::Color = rerun::Color(rerun::datatypes::Rgba32(0x1C462AFF));
 
 /// A disc, as much of it as lies in the arena (`size_mm`: width, height), as horizontal strips
-/// (model coordinates, each strip's two ends): a 2D view fills circles but not a circle cut by a
-/// wall, and env1's charging area reaches past one (centre 80 mm from it, radius 90 mm).
+/// (model coordinates, each strip's centre line): a 2D view fills circles but not a circle cut by
+/// a wall, and env1's charging area reaches past one (centre 80 mm from it, radius 90 mm). Each
+/// line's round caps (of [`STRIP_RADIUS_MM`]) end where its chord does.
 fn disc_in_arena(center_mm: [f32; 2], radius_mm: f32, size_mm: [f32; 2]) -> Vec<[[f32; 2]; 2]> {
     let [cx, cy] = center_mm;
     let rows = (2.0 * radius_mm / STRIP_MM).ceil() as usize;
@@ -75,7 +104,8 @@ fn disc_in_arena(center_mm: [f32; 2], radius_mm: f32, size_mm: [f32; 2]) -> Vec<
             let y = cy - radius_mm + (i as f32 + 0.5) * STRIP_MM;
             let half = (radius_mm * radius_mm - (y - cy) * (y - cy)).max(0.0).sqrt();
             let (x0, x1) = ((cx - half).max(0.0), (cx + half).min(size_mm[0]));
-            ((0.0..=size_mm[1]).contains(&y) && x1 > x0).then_some([[x0, y], [x1, y]])
+            let (x0, x1) = (x0 + STRIP_RADIUS_MM, x1 - STRIP_RADIUS_MM);
+            ((0.0..=size_mm[1]).contains(&y) && x1 >= x0).then_some([[x0, y], [x1, y]])
         })
         .collect()
 }
@@ -151,15 +181,17 @@ impl Obstacles {
 mod tests {
     #[test]
     fn a_disc_past_a_wall_is_cut_at_it() {
+        use super::{STRIP_MM, STRIP_RADIUS_MM as CAP};
         // env1's charging area: centre 80 mm from the left wall, radius 90 mm.
         let strips = super::disc_in_arena([80.0, 420.0], 90.0, [500.0, 500.0]);
-        assert!(strips.iter().all(|[a, b]| a[0] >= 0.0 && b[0] <= 500.0 && a[1] <= 500.0));
-        assert!(strips.iter().any(|[a, _]| a[0] == 0.0), "the strips reach the wall");
+        // Every strip, with its caps, in the arena; some reach the wall.
+        assert!(strips.iter().all(|[a, b]| a[0] - CAP >= 0.0 && b[0] + CAP <= 500.0 && a[1] <= 500.0));
+        assert!(strips.iter().any(|[a, _]| a[0] - CAP == 0.0), "the strips reach the wall");
         // The widest strip spans the disc's full width but the part past the wall.
-        let widest = strips.iter().map(|[a, b]| b[0] - a[0]).fold(0.0, f32::max);
+        let widest = strips.iter().map(|[a, b]| b[0] - a[0] + 2.0 * CAP).fold(0.0, f32::max);
         assert!((widest - 170.0).abs() < 0.5, "{widest}");
         // Strips stop at the top wall too: this disc reaches 10 mm past it.
-        let rows = (180.0 / super::STRIP_MM) as usize;
-        assert!(strips.len() < rows - (5.0 / super::STRIP_MM) as usize, "{} of {rows}", strips.len());
+        let rows = (180.0 / STRIP_MM) as usize;
+        assert!(strips.len() < rows - (5.0 / STRIP_MM) as usize, "{} of {rows}", strips.len());
     }
 }
