@@ -32,7 +32,7 @@ fn climbing(p: &mut Properties, view: TimeSeriesView) -> ContainerLike {
 }
 
 /// A time series whose lines its title names: no legend to cover them.
-fn one_line(p: &mut Properties, view: TimeSeriesView) -> ContainerLike {
+fn named_in_title(p: &mut Properties, view: TimeSeriesView) -> ContainerLike {
     p.set(view, &PlotLegend::new().with_visible(false))
 }
 
@@ -126,9 +126,9 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
 
 /// Figure 8-11's layout: (a) fitness per generation, (b) the best before evolution, (c) after;
 /// the controllers in tabs beside (a); below, the step-by-step fitness, the sensor readings and
-/// the event log. `extra`
-/// are the labels of further replays (e.g. the best of every Nth generation), shown as tabs;
-/// NSGA-II adds its population in objective space; the modular mode, the battery and the light.
+/// the event log. `extra` are the labels of further replays (e.g. the best of every Nth
+/// generation), shown as tabs; NSGA-II adds its population in objective space; the modular mode,
+/// the battery, the behaviour and the light.
 pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> Layout {
     let mut p = Properties::default();
     let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
@@ -211,7 +211,7 @@ pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout
     let sums = TimeSeriesView::new("net sums: y1 orange, y2 purple")
         .with_contents([format!("+ {}", at(label, life::NET))]);
     // The step's increments (in the recording's tree) would fill the plot up to 1 under the curve.
-    let fitness = one_line(
+    let fitness = named_in_title(
         &mut p,
         TimeSeriesView::new("cumulative fitness")
             .with_contents([format!("+ {}", at(label, life::CUMULATIVE_FITNESS))]),
@@ -235,7 +235,7 @@ pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout
     let lanes_share = if modular { 1.7 } else { 0.5 };
     let right = Vertical::new([
         controller(label, "controller").into(),
-        one_line(&mut p, sums),
+        named_in_title(&mut p, sums),
         StateTimelineView::new(lanes_title).with_contents(lanes).into(),
         events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
     ])

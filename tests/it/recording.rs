@@ -124,12 +124,7 @@ fn an_evolution_recording_holds_the_figure_and_agrees_with_the_run() {
     );
     assert_eq!(net.len(), steps.len() - 1, "a row per step lived");
     assert!(net.iter().all(|(_, v)| v.len() == 2), "net_1 and net_2 at every step");
-    let states = |entity: &str| -> Vec<(i64, String)> {
-        rrd.rows::<rerun::components::Text>(entity, "step", rerun::StateChange::descriptor_state().component)
-            .into_iter()
-            .map(|(t, v)| (t, v[0].0.to_string()))
-            .collect()
-    };
+    let states = |entity: &str| rrd.states(entity, "step");
     let state_at = |changes: &[(i64, String)], step: i64| -> String {
         changes.iter().rev().find(|(t, _)| *t <= step).map(|(_, s)| s.clone()).unwrap_or_default()
     };
@@ -450,15 +445,7 @@ fn a_modular_recording_shows_battery_behaviour_light_and_recharges() {
     assert_eq!(rises, recharges);
     assert!(rises >= 1, "the final best of a 40-generation modular run recharges at least once ({best})");
     // The task is a state lane: it homes and it avoids, each from where it changes.
-    let task: Vec<String> = rrd
-        .rows::<rerun::components::Text>(
-            "/after/behaviour/task",
-            "step",
-            rerun::StateChange::descriptor_state().component,
-        )
-        .into_iter()
-        .map(|(_, v)| v[0].0.to_string())
-        .collect();
+    let task: Vec<String> = rrd.states("/after/behaviour/task", "step").into_iter().map(|(_, t)| t).collect();
     assert!(task.iter().any(|t| t == "homing") && task.iter().any(|t| t == "avoiding"), "{task:?}");
     assert!(task.windows(2).all(|w| w[0] != w[1]), "a state only where it changes: {task:?}");
     // Each recharge is marked on the path from its step on, where the body was then.

@@ -105,6 +105,18 @@ impl Rrd {
         .collect()
     }
 
+    /// `(time, state)` of a state timeline's lane (`StateChange`), sorted by time.
+    pub fn states(&self, entity: &str, timeline: &'static str) -> Vec<(i64, String)> {
+        self.rows::<rerun::components::Text>(
+            entity,
+            timeline,
+            rerun::StateChange::descriptor_state().component,
+        )
+        .into_iter()
+        .map(|(t, v)| (t, v[0].0.to_string()))
+        .collect()
+    }
+
     pub fn texts(&self, entity: &str, timeline: &'static str) -> Vec<(i64, String)> {
         self.rows::<rerun::components::Text>(entity, timeline, rerun::TextLog::descriptor_text().component)
             .into_iter()
