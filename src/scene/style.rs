@@ -15,7 +15,9 @@ pub mod class {
 pub const WALL_COLOR: Color = Color(Rgba32(0xC8C8C8FF));
 pub const OBSTACLE_COLOR: Color = Color(Rgba32(0x78788CFF));
 pub const LAMP_COLOR: Color = Color(Rgba32(0xFFDC3CFF));
-pub const CHARGER_COLOR: Color = Color(Rgba32(0x50C8785A));
+/// Opaque (the cut charging area is drawn in overlapping strips, which must not show darker):
+/// the green at 35 % over the views' black.
+pub const CHARGER_COLOR: Color = Color(Rgba32(0x1C462AFF));
 pub const ROBOT_COLOR: Color = Color(Rgba32(0x50A0FFFF));
 pub const TRAIL_COLOR: Color = Color(Rgba32(0xFF963CFF));
 pub const BEST_COLOR: Color = Color(Rgba32(0xE6503CFF));

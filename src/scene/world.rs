@@ -65,7 +65,6 @@ fn log_charging_area(
             entity,
             &Points2D::new([f.point(x, y)])
                 .with_radii([r])
-                .with_colors([CHARGER_FILL])
                 .with_class_ids([class::CHARGER])
                 .with_show_labels(false)
                 .with_draw_order(-10.0),
@@ -75,9 +74,8 @@ fn log_charging_area(
     rec.log_static(
         entity,
         &LineStrips2D::new(strips.iter().map(|s| s.map(|p| f.point(p[0], p[1]))))
-            // Overlapping strips (opaque, so no darker), that no seam shows.
+            // Overlapping strips (the class's colour is opaque), that no seam shows.
             .with_radii([STRIP_RADIUS_MM])
-            .with_colors([CHARGER_FILL])
             .with_class_ids([class::CHARGER])
             .with_show_labels(false)
             .with_draw_order(-10.0),
@@ -89,8 +87,6 @@ fn log_charging_area(
 const STRIP_MM: f32 = 2.5;
 /// A strip's half width: over half its height, so that neighbours overlap.
 const STRIP_RADIUS_MM: f32 = 0.8 * STRIP_MM;
-/// The charging area's colour, opaque (strips that overlap must not show darker).
-const CHARGER_FILL: rerun::Color = rerun::Color(rerun::datatypes::Rgba32(0x1C462AFF));
 
 /// A disc, as much of it as lies in the arena (`size_mm`: width, height), as horizontal strips
 /// (model coordinates, each strip's centre line): a 2D view fills circles but not a circle cut by
