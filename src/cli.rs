@@ -103,6 +103,7 @@ pub enum ModeArg {
 pub enum CrossoverArg {
     OnePoint,
     Eir,
+    IsoLine,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]

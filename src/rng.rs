@@ -49,6 +49,13 @@ pub fn stream(seed: u64, tags: &[u64]) -> SimRng {
     ChaCha8Rng::seed_from_u64(h)
 }
 
+/// A standard normal draw (Box-Muller, one of its pair) from `rng`.
+pub fn standard_normal<R: rand::Rng>(rng: &mut R) -> f32 {
+    let u1 = rng.random::<f32>().max(f32::MIN_POSITIVE);
+    let u2 = rng.random::<f32>();
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -158,6 +158,7 @@ fn crossover_name(c: CrossoverArg) -> &'static str {
     match c {
         CrossoverArg::OnePoint => "one_point",
         CrossoverArg::Eir => "eir",
+        CrossoverArg::IsoLine => "iso_line",
     }
 }
 

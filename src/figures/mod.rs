@@ -132,6 +132,7 @@ mod tests {
                 outcome: crate::sim::LifeOutcome::default(),
                 index: 0,
             },
+            qd: None,
         };
         let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]]).unwrap_err();
         let text = format!("{e:#}");

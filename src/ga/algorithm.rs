@@ -1,5 +1,6 @@
 //! The algorithm a run's settings name, as its [`Strategy`]: the one place that chooses.
 
+use super::map_elites::MapElites;
 use super::nsga2::Nsga2;
 use super::paper::PaperGa;
 use super::strategy::{Breeder, Strategy};
@@ -11,5 +12,6 @@ pub fn strategy(ga: &GaSettings) -> Box<dyn Strategy> {
     match ga.algorithm {
         Algorithm::Paper => Box::new(PaperGa::new(ga, breeder)),
         Algorithm::Nsga2 => Box::new(Nsga2::new(ga, breeder)),
+        Algorithm::MapElites => Box::new(MapElites::new(ga, breeder)),
     }
 }

@@ -1,9 +1,10 @@
-//! Recombination: one-point crossover (Table 1) and extended intermediate recombination (EIR).
+//! Recombination: one-point crossover (Table 1), extended intermediate recombination (EIR), and
+//! MAP-Elites' iso-line variation.
 
 use rand::Rng;
 
 use crate::brain::Genome;
-use crate::rng::SimRng;
+use crate::rng::{SimRng, standard_normal};
 use crate::spec::{CrossoverKind, GaSettings};
 
 /// Recombines two parents into a child, drawing from the child's own stream.
@@ -18,6 +19,7 @@ pub fn crossover(ga: &GaSettings) -> Box<dyn Crossover> {
     match ga.crossover {
         CrossoverKind::OnePoint => Box::new(OnePoint { probability }),
         CrossoverKind::Eir => Box::new(Eir { probability, extension: ga.eir_extension }),
+        CrossoverKind::IsoLine => Box::new(IsoLine { iso_sigma: ga.iso_sigma, line_sigma: ga.line_sigma }),
     }
 }
 
@@ -68,6 +70,28 @@ impl Crossover for Eir {
     }
 }
 
+/// Iso-line variation (Vassiliades and Mouret 2018, "Discovering the elite hypervolume by
+/// leveraging interspecies correlation"), as QDax's `isoline_variation` draws it:
+/// `z = x + iso_sigma N(0, I) + line_sigma N(0, 1) (y - x)`, one line step per child.
+pub struct IsoLine {
+    /// The Gaussian noise of every gene (`ga.iso_sigma`).
+    pub iso_sigma: f32,
+    /// The Gaussian step along the line from `x` to `y` (`ga.line_sigma`).
+    pub line_sigma: f32,
+}
+
+impl Crossover for IsoLine {
+    fn cross(&self, x: &Genome, y: &Genome, rng: &mut SimRng) -> Genome {
+        let line = self.line_sigma * standard_normal(rng);
+        Genome(
+            x.0.iter()
+                .zip(&y.0)
+                .map(|(a, b)| a + self.iso_sigma * standard_normal(rng) + line * (b - a))
+                .collect(),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,5 +137,32 @@ mod tests {
             }
         }
         assert!(below && above, "the extension is used on both sides");
+    }
+
+    #[test]
+    fn iso_line_children_lie_on_the_parents_line_moved_by_gaussian_noise() {
+        let (x, y) = parents();
+        let mut rng = stream(12, &[Stream::Test as u64]);
+        let on_line = IsoLine { iso_sigma: 0.0, line_sigma: 0.5 };
+        let mut steps = Vec::new();
+        for _ in 0..2000 {
+            let z = on_line.cross(&x, &y, &mut rng);
+            let t = (z.0[1] - x.0[1]) / (y.0[1] - x.0[1]);
+            for i in 0..GENOME_LEN {
+                assert!((z.0[i] - (x.0[i] + t * (y.0[i] - x.0[i]))).abs() < 1e-3, "gene {i} off the line");
+            }
+            steps.push(f64::from(t));
+        }
+        let (mean, sd) = crate::ga::mean_sd(&steps);
+        assert!(mean.abs() < 0.05 && (sd - 0.5).abs() < 0.05, "step N(0, 0.5): mean {mean}, sd {sd}");
+        let gaussian = IsoLine { iso_sigma: 0.1, line_sigma: 0.0 };
+        let moves: Vec<f64> = (0..2000)
+            .flat_map(|_| {
+                let z = gaussian.cross(&x, &y, &mut rng);
+                z.0.iter().zip(&x.0).map(|(a, b)| f64::from(a - b)).collect::<Vec<_>>()
+            })
+            .collect();
+        let (mean, sd) = crate::ga::mean_sd(&moves);
+        assert!(mean.abs() < 0.005 && (sd - 0.1).abs() < 0.005, "noise N(0, 0.1): mean {mean}, sd {sd}");
     }
 }

@@ -6,6 +6,7 @@ use std::ops::ControlFlow;
 use rayon::prelude::*;
 
 use super::algorithm::strategy;
+use super::archive::Archive;
 use super::individual::{Champion, Evaluated, GenerationStats, quantile, statistics};
 use super::init::random_genome;
 use super::mutation::mutation;
@@ -14,13 +15,15 @@ use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{LifeOutcome, Pose, Sim};
 use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
 
-/// What the loop tells its observer after each generation: the statistics and the whole ranked
-/// population (best first).
+/// What the loop tells its observer after each generation: the statistics, the whole ranked
+/// population (best first) and, for an algorithm that keeps one, the archive after it.
 pub struct GenerationReport<'a> {
     /// The generation's fitness statistics.
     pub stats: &'a GenerationStats,
     /// The generation's individuals, ranked best first.
     pub ranked: &'a [Evaluated],
+    /// MAP-Elites' archive, this generation offered to it.
+    pub archive: Option<&'a Archive>,
 }
 
 /// The seam between evolution and whatever consumes it (progress bar, files, the Rerun logger).
@@ -43,7 +46,8 @@ impl Observer for Unobserved {
     }
 }
 
-/// What a run of evolution leaves: every generation's statistics and the last population.
+/// What a run of evolution leaves: every generation's statistics, the last population and the
+/// archive.
 pub struct Evolution {
     /// Each generation's statistics, in order.
     pub history: Vec<GenerationStats>,
@@ -51,6 +55,22 @@ pub struct Evolution {
     pub last: Vec<Evaluated>,
     /// False when the observer stopped the run early.
     pub completed: bool,
+    /// MAP-Elites' archive after the last generation evaluated.
+    pub archive: Option<Archive>,
+}
+
+impl Evolution {
+    /// Who the final best is chosen from, best first, each with the generation its life was lived
+    /// in: the archive's elites, or the last generation.
+    pub fn final_pool(&self) -> Vec<(usize, &Evaluated)> {
+        match &self.archive {
+            Some(a) => a.best_first().into_iter().map(|e| (e.generation, &e.evaluated)).collect(),
+            None => {
+                let last = self.history.last().map_or(0, |g| g.generation);
+                self.last.iter().map(|e| (last, e)).collect()
+            }
+        }
+    }
 }
 
 /// The evaluation generator of individual `index` in `generation`: its start pose and every draw of
@@ -129,6 +149,8 @@ fn mean_tally(outcomes: &[&LifeOutcome]) -> Option<crate::sim::LifeTally> {
         effort_saved: tallies.iter().map(|t| t.effort_saved).sum::<f64>() / n,
         cells_visited: tallies.iter().map(|t| t.cells_visited).sum(),
         cells: tallies.iter().map(|t| t.cells).sum(),
+        final_x: (tallies.iter().map(|t| f64::from(t.final_x)).sum::<f64>() / n) as f32,
+        final_y: (tallies.iter().map(|t| f64::from(t.final_y)).sum::<f64>() / n) as f32,
     })
 }
 
@@ -186,37 +208,51 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
 /// bred from the one before), reporting each to `observer`.
 pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
     let s = &sim.settings;
-    evolve_from(sim, initial_population(s.seed, &s.ga, s.controller.genome_len()), 0, Vec::new(), observer)
+    let genomes = initial_population(s.seed, &s.ga, s.controller.genome_len());
+    evolve_from(sim, Resumed { genomes, first: 0, history: Vec::new(), archive: None }, observer)
 }
 
-/// Continues from `genomes` as generation `first` (a fresh run starts at 0 with the random population).
-pub fn evolve_from(
-    sim: &Sim,
-    mut genomes: Vec<Genome>,
-    first: usize,
-    mut history: Vec<GenerationStats>,
-    observer: &mut dyn Observer,
-) -> Evolution {
+/// Where an evolution goes on from: a fresh run's random population at 0, or a checkpoint's.
+pub struct Resumed {
+    /// The genomes of generation `first`, not yet evaluated.
+    pub genomes: Vec<Genome>,
+    /// Their generation.
+    pub first: usize,
+    /// The statistics of the generations before it.
+    pub history: Vec<GenerationStats>,
+    /// The archive after the generation before it; None for a fresh one.
+    pub archive: Option<Archive>,
+}
+
+/// Continues from `from` (a fresh run starts at 0 with the random population).
+pub fn evolve_from(sim: &Sim, from: Resumed, observer: &mut dyn Observer) -> Evolution {
     let (generations, seed) = (sim.settings.ga.generations, sim.settings.seed);
     let algorithm = strategy(&sim.settings.ga);
+    let Resumed { mut genomes, first, mut history, archive } = from;
+    let mut archive = archive.or_else(|| algorithm.archive());
     let mut last = Vec::new();
     for generation in first..=generations {
         let ranked = algorithm.rank(evaluate_population(sim, &genomes, generation));
-        let stats = statistics(generation, &ranked);
-        let flow = observer.generation(&GenerationReport { stats: &stats, ranked: &ranked });
+        if let Some(a) = archive.as_mut() {
+            algorithm.keep(a, generation, &ranked);
+        }
+        let mut stats = statistics(generation, &ranked);
+        stats.qd = archive.as_ref().map(Archive::metrics);
+        let report = GenerationReport { stats: &stats, ranked: &ranked, archive: archive.as_ref() };
+        let flow = observer.generation(&report);
         history.push(stats);
         if flow.is_break() {
-            return Evolution { history, last: ranked, completed: generation == generations };
+            return Evolution { history, last: ranked, completed: generation == generations, archive };
         }
         if generation < generations {
-            genomes = algorithm.breed(seed, generation, &ranked);
+            genomes = algorithm.breed(seed, generation, &ranked, archive.as_ref());
             if observer.bred(generation + 1, &genomes).is_break() {
-                return Evolution { history, last: ranked, completed: false };
+                return Evolution { history, last: ranked, completed: false, archive };
             }
         }
         last = ranked;
     }
-    Evolution { history, last, completed: true }
+    Evolution { history, last, completed: true, archive }
 }
 
 /// One life drawn for testing a genome: test life `life` of a run, the same for every candidate so
@@ -261,21 +297,24 @@ pub fn final_test(sim: &Sim, genome: &Genome, index: usize, lives: usize) -> Fin
     FinalTest { mean_fitness: sum / lives.max(1) as f64, kills, collisions }
 }
 
-/// Re-evaluates the best candidates of the last generation (`candidates`, or as many as the
-/// algorithm allows) over `lives` test lives each and returns the one with the best mean fitness
-/// (ties: the better ranked). One life per individual makes the best of a generation partly luck;
-/// this keeps what is good from every start.
-pub fn select_champion(sim: &Sim, ranked: &[Evaluated], candidates: usize, lives: usize) -> Champion {
-    let candidates = strategy(&sim.settings.ga).final_candidates(ranked, candidates);
-    let mut tested: Vec<Champion> = ranked
+/// Re-evaluates the best candidates of an evolution's final pool ([`Evolution::final_pool`]: the
+/// last generation, or the archive; `candidates` of them, or as many as the algorithm allows) over
+/// `lives` test lives each and returns the one with the best mean fitness (ties: the better
+/// ranked). One life per individual makes the best of a generation partly luck; this keeps what is
+/// good from every start.
+pub fn select_champion(sim: &Sim, evolution: &Evolution, candidates: usize, lives: usize) -> Champion {
+    let candidates = strategy(&sim.settings.ga).final_candidates(&evolution.last, candidates);
+    let pool = evolution.final_pool();
+    let mut tested: Vec<Champion> = pool
         .par_iter()
         .take(candidates.max(1))
         .enumerate()
-        .map(|(rank, e)| {
+        .map(|(rank, (generation, e))| {
             let test = final_test(sim, &e.genome, e.index, lives);
             Champion {
-                individual: e.clone(),
+                individual: (*e).clone(),
                 rank,
+                generation: *generation,
                 test_mean_fitness: if lives == 0 { e.outcome.fitness } else { test.mean_fitness },
                 test_kills: test.kills,
                 test_collisions: test.collisions,

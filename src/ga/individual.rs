@@ -32,6 +32,24 @@ pub struct GenerationStats {
     pub worst: f64,
     /// The individual with the highest fitness (the first in rank order to have it).
     pub best_individual: Evaluated,
+    /// MAP-Elites: the archive's measures after this generation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub qd: Option<QdMetrics>,
+}
+
+/// An archive's measures, named as QDax and pyribs name them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct QdMetrics {
+    /// The sum over the elites of their fitness minus the archive's offset.
+    pub qd_score: f64,
+    /// The share of the cells that hold an elite, in 0..1 (QDax prints it as a percentage).
+    pub coverage: f64,
+    /// The best elite's fitness.
+    pub max_fitness: f64,
+    /// The elites' mean fitness.
+    pub mean_fitness: f64,
+    /// How many cells hold an elite (pyribs' `num_elites`).
+    pub elites: usize,
 }
 
 /// A generation's individuals in objective space.
@@ -50,8 +68,11 @@ pub struct Pareto {
 pub struct Champion {
     /// The candidate, as evaluated in the last generation.
     pub individual: Evaluated,
-    /// Its rank in the last generation (0 = best single life).
+    /// Its rank among the candidates (0 = best single life): in the last generation, or in
+    /// MAP-Elites' archive.
     pub rank: usize,
+    /// The generation its life was lived in: the last, or an elite's own.
+    pub generation: usize,
     /// Its mean fitness over the test lives.
     pub test_mean_fitness: f64,
     /// How many of its test lives were killed.
@@ -82,6 +103,12 @@ pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
     Some(v[lo] + (v[hi] - v[lo]) * (pos - lo as f64))
 }
 
+/// `pop` best first by fitness; ties keep population order.
+pub fn by_fitness(mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
+    pop.sort_by(|a, b| b.outcome.fitness.total_cmp(&a.outcome.fitness).then(a.index.cmp(&b.index)));
+    pop
+}
+
 /// The generation's fitness: best (the first in rank order to have it), mean and worst. Ranked by
 /// fitness (the paper's GA), the best is the first and the worst the last.
 pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
@@ -103,5 +130,6 @@ pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
         mean: sum / n,
         worst,
         best_individual: best.clone(),
+        qd: None,
     }
 }

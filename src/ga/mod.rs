@@ -1,34 +1,42 @@
 //! Evolution: the generation loop, one interface for an algorithm ([`Strategy`]) with the paper's
-//! GA and NSGA-II behind it, one module per operator (initial genes, elitism, selection,
+//! GA, NSGA-II and MAP-Elites (and its archive) behind it, one module per operator (initial genes, elitism, selection,
 //! crossover, mutation), the population's gene statistics and the evaluation threads.
 
 mod algorithm;
+mod archive;
 mod crossover;
 mod elitism;
 mod evolve;
 mod genes;
 mod individual;
 mod init;
+mod map_elites;
 mod mutation;
 mod nsga2;
+mod objectives;
 mod paper;
 mod selection;
 mod strategy;
 mod threads;
 
 pub use algorithm::strategy;
-pub use crossover::{Crossover, Eir, OnePoint, crossover};
+pub use archive::{Archive, Elite, describe};
+pub use crossover::{Crossover, Eir, IsoLine, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{
-    Evolution, FinalTest, GenerationReport, Observer, Unobserved, combined, evaluate, evaluate_individual,
-    evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve, evolve_from,
-    final_test, initial_genome, initial_population, select_champion, test_rng, trial_rng,
+    Evolution, FinalTest, GenerationReport, Observer, Resumed, Unobserved, combined, evaluate,
+    evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve,
+    evolve_from, final_test, initial_genome, initial_population, select_champion, test_rng, trial_rng,
 };
 pub use genes::{GeneStats, gene_stats};
-pub use individual::{Champion, Evaluated, GenerationStats, Pareto, mean_sd, quantile, statistics};
+pub use individual::{
+    Champion, Evaluated, GenerationStats, Pareto, QdMetrics, by_fitness, mean_sd, quantile, statistics,
+};
 pub use init::{every_initial_genome_spins, random_genome};
+pub use map_elites::MapElites;
 pub use mutation::{Creep, Mutation, Reset, mutation};
-pub use nsga2::{Nsga2, Objectives, crowding, dominates, fronts};
+pub use nsga2::{Nsga2, crowding, dominates, fronts};
+pub use objectives::Objectives;
 pub use paper::PaperGa;
 pub use selection::{Selection, Tournament, Truncation};
 pub use strategy::{Breeder, Strategy};

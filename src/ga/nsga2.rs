@@ -1,53 +1,14 @@
 //! NSGA-II (Deb et al. 2002), over objectives to maximise: fast non-dominated sorting into fronts,
 //! crowding distance within a front, and the order they give (front first, then the more isolated
-//! first), which its survival and its binary tournament both use; and the objectives themselves,
-//! computed from what each life added up.
+//! first), which its survival and its binary tournament both use.
 
+use super::archive::Archive;
 use super::individual::{Evaluated, Pareto};
+use super::objectives::Objectives;
 use super::selection::{Selection, Tournament};
 use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
-use crate::sim::LifeOutcome;
 use crate::spec::{GaSettings, Objective};
-
-/// A life's objectives (docs/model.md), each over the life's maximum steps, all maximised.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Objectives {
-    /// Speed and straightness: `V * sqrt(1 - dv)` a step.
-    pub navigation: f64,
-    /// Obstacle avoidance: `1 - i` a step.
-    pub clearance: f64,
-    /// Energy saved: `1 - V` a step.
-    pub energy: f64,
-    /// Path length, as the share of the kill grid's cells visited.
-    pub coverage: f64,
-}
-
-impl Objectives {
-    /// From a life's tally (zero without one), over `life_steps` (its maximum), each rounded to
-    /// an f32 as recordings and figures keep them.
-    pub fn of(outcome: &LifeOutcome, life_steps: usize) -> Objectives {
-        let t = outcome.tally.unwrap_or_default();
-        let n = life_steps.max(1) as f64;
-        let per_step = |sum: f64| f64::from((sum / n) as f32);
-        Objectives {
-            navigation: per_step(t.speed),
-            clearance: per_step(t.clearance),
-            energy: per_step(t.effort_saved),
-            coverage: f64::from(t.cells_visited as f32 / t.cells.max(1) as f32),
-        }
-    }
-
-    /// The value of `objective`.
-    pub fn get(&self, objective: Objective) -> f64 {
-        match objective {
-            Objective::Navigation => self.navigation,
-            Objective::Clearance => self.clearance,
-            Objective::Energy => self.energy,
-            Objective::Coverage => self.coverage,
-        }
-    }
-}
 
 /// NSGA-II over the settings' objectives: each generation is the last one's `population`
 /// survivors and as many children, each parent the better (in NSGA-II's order) of two drawn.
@@ -93,7 +54,7 @@ impl Strategy for Nsga2 {
         order.into_iter().filter_map(|i| slots[i].take()).collect()
     }
 
-    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated]) -> Vec<Genome> {
+    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated], _: Option<&Archive>) -> Vec<Genome> {
         let survivors = &ranked[..self.population.min(ranked.len())];
         let mut next: Vec<Genome> = survivors.iter().map(|e| e.genome.clone()).collect();
         for child in 0..self.population {

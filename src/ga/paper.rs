@@ -2,8 +2,9 @@
 //! (elitism), every other child bred from two parents drawn from the best `truncation` of the
 //! population.
 
+use super::archive::Archive;
 use super::elitism::Elitism;
-use super::individual::Evaluated;
+use super::individual::{Evaluated, by_fitness};
 use super::selection::{Selection, Truncation};
 use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
@@ -32,12 +33,11 @@ impl PaperGa {
 
 impl Strategy for PaperGa {
     /// Best first; ties keep population order.
-    fn rank(&self, mut pop: Vec<Evaluated>) -> Vec<Evaluated> {
-        pop.sort_by(|a, b| b.outcome.fitness.total_cmp(&a.outcome.fitness).then(a.index.cmp(&b.index)));
-        pop
+    fn rank(&self, pop: Vec<Evaluated>) -> Vec<Evaluated> {
+        by_fitness(pop)
     }
 
-    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated]) -> Vec<Genome> {
+    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated], _: Option<&Archive>) -> Vec<Genome> {
         let mut next = self.elitism.elites(ranked);
         for child in next.len()..self.population {
             let z = self.breeder.child(seed, generation, child, |rng| {

@@ -1,8 +1,9 @@
-//! One interface for an evolutionary algorithm: how it orders a generation, breeds the next, and
-//! which of the last are candidates for the final best. The paper's GA (`paper.rs`) and NSGA-II
-//! (`nsga2.rs`) are each one; a third algorithm is one more module and one line in
-//! `algorithm.rs`.
+//! One interface for an evolutionary algorithm: how it orders a generation, what it keeps of it
+//! across generations (an archive), how it breeds the next, and which are candidates for the final
+//! best. The paper's GA (`paper.rs`), NSGA-II (`nsga2.rs`) and MAP-Elites (`map_elites.rs`) are
+//! each one; another algorithm is one more module and one line in `algorithm.rs`.
 
+use super::archive::Archive;
 use super::crossover::{Crossover, crossover};
 use super::individual::{Evaluated, Pareto};
 use super::mutation::{Mutation, mutation};
@@ -15,8 +16,23 @@ pub trait Strategy: Send + Sync {
     /// A generation's evaluated individuals in this algorithm's order, best first.
     fn rank(&self, evaluated: Vec<Evaluated>) -> Vec<Evaluated>;
 
-    /// The genomes of generation `generation + 1`, bred from generation `generation` ranked.
-    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated]) -> Vec<Genome>;
+    /// The empty archive this algorithm keeps across generations, if it keeps one.
+    fn archive(&self) -> Option<Archive> {
+        None
+    }
+
+    /// Generation `generation`, ranked, offered to the archive.
+    fn keep(&self, _archive: &mut Archive, _generation: usize, _ranked: &[Evaluated]) {}
+
+    /// The genomes of generation `generation + 1`, bred from generation `generation` ranked and,
+    /// for an algorithm that keeps one, the archive after it.
+    fn breed(
+        &self,
+        seed: u64,
+        generation: usize,
+        ranked: &[Evaluated],
+        archive: Option<&Archive>,
+    ) -> Vec<Genome>;
 
     /// How many of the ranked last generation (best first) are candidates for the final best,
     /// when the settings ask for `wanted`.

@@ -403,7 +403,14 @@ impl State {
                 self.worlds.retain(|w| w.0 != prefix);
                 self.worlds.push((prefix, environment, robot));
             }
-            LogMsg::Generation { series, stats, killed, genes, pareto } => {
+            LogMsg::Generation { series, stats, killed, genes, pareto, archive } => {
+                if let Some(frame) = &archive {
+                    if !self.styled.iter().any(|s| s == paths::ARCHIVE) {
+                        scene::log_archive_axes(&self.rec, frame)?;
+                        self.styled.push(paths::ARCHIVE.to_string());
+                    }
+                    scene::log_archive(&self.rec, frame)?;
+                }
                 if let Some(p) = &pareto {
                     let prefix = series
                         .as_ref()
@@ -414,7 +421,7 @@ impl State {
                     }
                     scene::log_pareto(&self.rec, &prefix, stats.generation as i64, p)?;
                 }
-                self.generation(series, stats, killed, genes)?
+                self.generation(series, *stats, killed, genes)?
             }
             LogMsg::MeanCurve { generation, best, mean } => {
                 const MEAN_OF_RUNS: &str = "fitness/mean_of_runs";
@@ -433,6 +440,15 @@ impl State {
                     .find(|w| w.0 == r.world)
                     .context("a replay was sent before the world it happens in")?;
                 scene::log_replay(&self.rec, env, robot, &r)?;
+            }
+            LogMsg::FinalArchive { frame, elites } => {
+                let (_, env, _) = self
+                    .worlds
+                    .iter()
+                    .find(|w| w.0.is_empty())
+                    .context("elites were sent before their world")?;
+                scene::log_final_archive(&self.rec, &frame)?;
+                scene::log_elite_paths(&self.rec, env.arena.height_mm, &elites)?;
             }
             LogMsg::GenerationsDone { figure } => {
                 self.flush_generations()?;

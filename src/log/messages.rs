@@ -1,7 +1,7 @@
 //! What the evolution thread tells the logging thread. Each message carries its own time.
 
 use crate::ga::{GeneStats, GenerationStats, Pareto};
-use crate::scene::Replay;
+use crate::scene::{ArchiveFrame, ElitePath, Replay};
 use crate::spec::{EnvironmentSpec, RobotSettings};
 
 /// A message to the logging thread: something to draw in the recording.
@@ -24,13 +24,23 @@ pub enum LogMsg {
         /// The run's series name.
         series: Option<String>,
         /// The generation's fitness statistics.
-        stats: GenerationStats,
+        stats: Box<GenerationStats>,
         /// How many of the generation's lives were killed.
         killed: usize,
         /// The population's gene statistics.
         genes: GeneStats,
         /// The generation in objective space (NSGA-II only).
         pareto: Option<Pareto>,
+        /// The archive after the generation (MAP-Elites only).
+        archive: Option<Box<ArchiveFrame>>,
+    },
+    /// MAP-Elites' archive at the end of the run, and the paths of a few of its elites, drawn in
+    /// the recording's world.
+    FinalArchive {
+        /// The archive after the last generation.
+        frame: Box<ArchiveFrame>,
+        /// The elites' paths.
+        elites: Vec<ElitePath>,
     },
     /// A mean curve over several runs, on the `generation` timeline.
     MeanCurve {

@@ -136,30 +136,26 @@ pub fn run_one(
     let mut watcher = Watcher { sim, plan, persist: &persist, algorithm: ga::strategy(&sim.settings.ga) };
     let evolution = pool.install(|| match start {
         None => ga::evolve(sim, &mut watcher),
-        Some((genomes, next, so_far)) => ga::evolve_from(sim, genomes, next, so_far, &mut watcher),
+        Some(from) => ga::evolve_from(sim, from, &mut watcher),
     });
     plan.logger.send(LogMsg::GenerationsDone { figure: plan.kind.last_in_recording() });
     // The final tests run while the run-files thread finishes its files.
     let champion = evolution.history.last().map(|last| {
         let ga_settings = &sim.settings.ga;
         let champion = pool.install(|| {
-            ga::select_champion(
-                sim,
-                &evolution.last,
-                ga_settings.final_candidates,
-                ga_settings.final_test_lives,
-            )
+            ga::select_champion(sim, &evolution, ga_settings.final_candidates, ga_settings.final_test_lives)
         });
         let summary = run_summary(sim, &evolution.history, &champion, started.elapsed().as_secs_f64());
-        close_recording(sim, plan, &champion, last.generation, &summary, evolution.completed);
-        (champion, last.generation, summary)
+        let closing = Closing { last: last.generation, summary: &summary, completed: evolution.completed };
+        close_recording(sim, plan, &champion, evolution.archive.as_ref(), closing);
+        (champion, summary)
     });
     persist.finish(evolution.completed)?;
     if let Some(hook) = plan.before_last_files {
         hook()?;
     }
-    write_last_files(sim, folder, &evolution, champion.as_ref().map(|(c, g, _)| (c, *g)), started)?;
-    let (champion, summary) = champion.map(|(c, _, s)| (c, s)).unzip();
+    write_last_files(sim, folder, &evolution, champion.as_ref().map(|(c, _)| c), started)?;
+    let (champion, summary) = champion.unzip();
     Ok(RunOutcome {
         history: evolution.history,
         champion,
@@ -169,8 +165,8 @@ pub fn run_one(
     })
 }
 
-/// Where an evolution starts: its genomes, their generation, the history before it.
-type Start = Option<(Vec<Genome>, usize, Vec<GenerationStats>)>;
+/// Where an evolution starts: a fresh run's random population, or a checkpoint's.
+type Start = Option<ga::Resumed>;
 
 /// The run's growing files, opened on their thread: new ones in a cleared folder (with the
 /// run's settings written first), or a stopped run's, gone on with from its checkpoint.
@@ -193,30 +189,50 @@ fn open_files(
             let (history, so_far) = HistoryLog::resume(&folder.dir, cp.history_bytes, cp.next_generation)?;
             let population =
                 PopulationWriter::resume(&folder.dir, cp.population_bytes, kind, cp.next_generation - 1)?;
-            (population, history, cp.history_bytes, Some((cp.genomes, cp.next_generation, so_far)))
+            let from = ga::Resumed {
+                genomes: cp.genomes,
+                first: cp.next_generation,
+                history: so_far,
+                archive: cp.archive,
+            };
+            (population, history, cp.history_bytes, Some(from))
         }
     };
     let digest = files::settings_digest(&settings_toml);
-    Ok((Persister::start(folder.dir.clone(), population, history, history_bytes, digest)?, start))
+    let genome_len = sim.settings.controller.genome_len();
+    Ok((
+        Persister::start(folder.dir.clone(), population, history, (history_bytes, digest), genome_len)?,
+        start,
+    ))
+}
+
+/// How a run ended, for its recording's last lines.
+struct Closing<'a> {
+    last: usize,
+    summary: &'a str,
+    completed: bool,
 }
 
 /// A lone run's recording is finished as soon as its champion is known (the "after" replay, the
-/// summary, the footer) while the files are.
+/// archive's elites, the summary, the footer) while the files are.
 fn close_recording(
     sim: &Sim,
     plan: &RunPlan<'_>,
     champion: &Champion,
-    last: usize,
-    summary: &str,
-    completed: bool,
+    archive: Option<&ga::Archive>,
+    Closing { last, summary, completed }: Closing<'_>,
 ) {
     if !plan.kind.owns_recording() {
         return;
     }
     let logger = plan.logger;
     if logger.is_enabled() {
-        logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, last, ""))));
-        send_other_lives(logger, sim, &champion.individual, last, "");
+        logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, ""))));
+        send_other_lives(logger, sim, &champion.individual, champion.generation, "");
+        if let Some(a) = archive {
+            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last));
+            logger.send(LogMsg::FinalArchive { frame, elites: elite_paths(sim, a, ELITE_PATHS) });
+        }
     }
     logger.send(LogMsg::Event { generation: Some(last), text: summary.to_string() });
     if !completed {
@@ -234,11 +250,12 @@ fn write_last_files(
     sim: &Sim,
     folder: &RunFolder,
     evolution: &ga::Evolution,
-    champion: Option<(&Champion, usize)>,
+    champion: Option<&Champion>,
     started: Instant,
 ) -> anyhow::Result<()> {
     folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
-    let Some((champion, last_generation)) = champion else { return Ok(()) };
+    let Some(champion) = champion else { return Ok(()) };
+    let last_generation = champion.generation;
     let record = RunRecord {
         wall_secs: started.elapsed().as_secs_f64(),
         completed: evolution.completed,
@@ -282,7 +299,11 @@ impl Observer for Watcher<'_> {
         let plan = self.plan;
         plan.bar.set_message(format!("best {:.3}  mean {:.3}", r.stats.best, r.stats.mean));
         plan.bar.inc(1);
-        self.persist.send(Persist::Generation(r.ranked.to_vec(), r.stats.clone()));
+        self.persist.send(Persist::Generation(
+            r.ranked.to_vec(),
+            Box::new(r.stats.clone()),
+            r.archive.cloned().map(Box::new),
+        ));
         let asked = plan.on_generation.map_or(ControlFlow::Continue(()), |f| f(r));
         let stop = if INTERRUPTED.load(Ordering::SeqCst) || asked.is_break() {
             ControlFlow::Break(())
@@ -296,10 +317,11 @@ impl Observer for Watcher<'_> {
         let killed = r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count();
         logger.send(LogMsg::Generation {
             series: plan.kind.series(),
-            stats: r.stats.clone(),
+            stats: Box::new(r.stats.clone()),
             killed,
             genes: ga::gene_stats(r.ranked),
             pareto: self.algorithm.pareto(r.ranked),
+            archive: r.archive.map(|a| Box::new(crate::scene::ArchiveFrame::of(a, g))),
         });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
@@ -315,7 +337,7 @@ impl Observer for Watcher<'_> {
 
 /// What the run-files thread is told, in order.
 enum Persist {
-    Generation(Vec<Evaluated>, GenerationStats),
+    Generation(Vec<Evaluated>, Box<GenerationStats>, Option<Box<ga::Archive>>),
     Bred(usize, Vec<Genome>),
     Finish { completed: bool },
 }
@@ -333,16 +355,18 @@ impl Persister {
         dir: PathBuf,
         mut population: PopulationWriter,
         mut history: HistoryLog,
-        mut history_bytes: u64,
-        settings_digest: String,
+        (mut history_bytes, settings_digest): (u64, String),
+        genome_len: usize,
     ) -> anyhow::Result<Persister> {
         let (tx, rx) = crossbeam_channel::bounded::<Persist>(4);
         let thread = std::thread::Builder::new().name("run-files".into()).spawn(move || {
+            let mut archive = None;
             for msg in rx {
                 match msg {
-                    Persist::Generation(ranked, stats) => {
+                    Persist::Generation(ranked, stats, after) => {
                         population.append(stats.generation, &ranked)?;
                         history_bytes = history.append(&stats)?;
+                        archive = after;
                     }
                     Persist::Bred(next_generation, genomes) => {
                         let cp = Checkpoint {
@@ -351,6 +375,7 @@ impl Persister {
                             population_bytes: population.sync()?,
                             history_bytes,
                             settings_digest: Some(settings_digest.clone()),
+                            archive: archive.as_deref().cloned(),
                         };
                         files::write_atomic(
                             &dir.join(files::CHECKPOINT_FILE),
@@ -358,6 +383,9 @@ impl Persister {
                         )?;
                     }
                     Persist::Finish { completed } => {
+                        if let Some(a) = &archive {
+                            super::archive::write_archive(&dir, a, genome_len)?;
+                        }
                         if completed {
                             // The checkpoint and the log stay until stats.csv and best.json are
                             // written: a run killed before then resumes at its last generation.
@@ -411,7 +439,7 @@ pub fn evolution_recording(
                 .collect()
         })
         .unwrap_or_default();
-    let blueprint = crate::scene::evolution_blueprint(&extra, s);
+    let blueprint = crate::scene::evolution_blueprint(&extra, s, &sim.environment.arena);
     let logger = Logger::start(sinks, &s.name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),
@@ -545,6 +573,40 @@ pub fn replay_evaluated_life(
     replay(in_env, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
+/// How many elites' paths a MAP-Elites recording draws in its arena.
+const ELITE_PATHS: usize = 8;
+
+/// The paths of up to `n` of the archive's elites: the best, then each the elite farthest in
+/// descriptor space from those already taken (ties: the lower cell), a spread over the grid.
+pub fn elite_paths(sim: &Sim, archive: &ga::Archive, n: usize) -> Vec<crate::scene::ElitePath> {
+    let elites = archive.best_first();
+    let mut taken: Vec<&ga::Elite> = elites.first().copied().into_iter().collect();
+    let distance = |a: &ga::Elite, b: &ga::Elite| {
+        a.descriptors.iter().zip(&b.descriptors).map(|(x, y)| (x - y).powi(2)).sum::<f64>()
+    };
+    while taken.len() < n.min(elites.len()) {
+        let far = |e: &&ga::Elite| taken.iter().map(|t| distance(e, t)).fold(f64::INFINITY, f64::min);
+        let mut by_cell: Vec<&ga::Elite> = elites.iter().copied().filter(|e| !taken.contains(e)).collect();
+        by_cell.sort_by_key(|e| e.cell);
+        let Some(next) = by_cell.into_iter().rev().max_by(|a, b| far(a).total_cmp(&far(b))) else { break };
+        taken.push(next);
+    }
+    taken
+        .into_iter()
+        .map(|e| {
+            let r = replay_evaluated(sim, &e.evaluated, e.generation, "elite", String::new());
+            let start = [r.life.start.x_mm, r.life.start.y_mm];
+            let points =
+                std::iter::once(start).chain(r.life.steps.iter().map(|s| [s.pose.x_mm, s.pose.y_mm]));
+            crate::scene::ElitePath {
+                cell: e.cell,
+                fitness: e.evaluated.outcome.fitness,
+                points: points.collect(),
+            }
+        })
+        .collect()
+}
+
 /// The label of the replay of generation `generation`'s best: `generation_010`.
 pub fn every_nth_label(generation: usize) -> String {
     format!("generation_{generation:03}")
@@ -552,14 +614,14 @@ pub fn every_nth_label(generation: usize) -> String {
 
 /// The "after" replay of a run's final best: its own life in the last generation.
 pub fn replay_after(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
-    let (champion, last) = (outcome.champion.as_ref()?, outcome.history.last()?);
-    Some(after_replay(sim, champion, last.generation, title_prefix))
+    Some(after_replay(sim, outcome.champion.as_ref()?, title_prefix))
 }
 
-fn after_replay(sim: &Sim, champion: &Champion, last_generation: usize, title_prefix: &str) -> Replay {
+fn after_replay(sim: &Sim, champion: &Champion, title_prefix: &str) -> Replay {
+    let generation = champion.generation;
     let title =
-        format!("{title_prefix}best after evolution (generation {last_generation}, rank {})", champion.rank);
-    replay_evaluated(sim, &champion.individual, last_generation, "after", title)
+        format!("{title_prefix}best after evolution (generation {generation}, rank {})", champion.rank);
+    replay_evaluated(sim, &champion.individual, generation, "after", title)
 }
 
 /// The "before" replay: the best of generation 0, its own life.

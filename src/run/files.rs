@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::brain::{GENOME_LEN, Genome, GenomeFile};
 use crate::error::InputError;
-use crate::ga::{Champion, Evaluated, GenerationStats};
+use crate::ga::{Archive, Champion, Evaluated, GenerationStats, QdMetrics};
 use crate::sim::{KillCause, LifeOutcome, Pose};
 use crate::spec::{ControllerSettings, PopulationFile, Settings};
 
@@ -34,18 +34,30 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     })
 }
 
-/// `stats.csv`: a row per generation, its best, mean and worst fitness, then the best individual's
-/// life and genes.
+/// MAP-Elites' columns of `stats.csv`, after `worst`: the archive's measures.
+const QD_COLUMNS: [&str; 5] = ["qd_score", "coverage", "max_fitness", "mean_fitness", "elites"];
+
+/// `stats.csv`: a row per generation, its best, mean and worst fitness (under MAP-Elites, then
+/// the archive's QD-score, coverage, maximum and mean fitness and elites), then the best
+/// individual's life and genes.
 pub fn stats_csv(history: &[GenerationStats]) -> String {
-    let mut s = String::from(
-        "generation,best,mean,worst,best_steps,best_kill,best_collisions,best_start_x_mm,best_start_y_mm,best_start_heading_rad",
-    );
+    let mut s = String::from("generation,best,mean,worst,");
+    let qd = history.first().is_some_and(|g| g.qd.is_some());
+    if qd {
+        s.push_str(&QD_COLUMNS.join(","));
+        s.push(',');
+    }
+    s.push_str("best_steps,best_kill,best_collisions,best_start_x_mm,best_start_y_mm,best_start_heading_rad");
     for i in 0..history.first().map_or(GENOME_LEN, |g| g.best_individual.genome.0.len()) {
         let _ = write!(s, ",g{i}");
     }
     s.push('\n');
     for g in history {
         let _ = write!(s, "{},{},{},{},", g.generation, g.best, g.mean, g.worst);
+        if let (true, Some(m)) = (qd, &g.qd) {
+            let _ =
+                write!(s, "{},{},{},{},{},", m.qd_score, m.coverage, m.max_fitness, m.mean_fitness, m.elites);
+        }
         write_life(&mut s, &g.best_individual);
     }
     s
@@ -53,7 +65,7 @@ pub fn stats_csv(history: &[GenerationStats]) -> String {
 
 /// `steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad,g0..g17` and a newline: the
 /// columns `stats.csv` and `population.csv` share.
-fn write_life(s: &mut String, e: &Evaluated) {
+pub(super) fn write_life(s: &mut String, e: &Evaluated) {
     let _ = write!(
         s,
         "{},{},{},",
@@ -82,7 +94,7 @@ fn write_life(s: &mut String, e: &Evaluated) {
 /// The unit test below compares the two on a million f32s of every magnitude. `population.csv`
 /// is 22 numbers a row and 10,100 rows a default run: std's formatting was most of the run-files
 /// thread's work.
-fn push_float(s: &mut String, v: f32) {
+pub(super) fn push_float(s: &mut String, v: f32) {
     if v.is_finite() && v.abs() < 16_777_216.0 && (f64::from(v) * 16_384.0).fract() != 0.0 {
         let mut buffer = zmij::Buffer::new();
         let digits = buffer.format_finite(v);
@@ -129,23 +141,23 @@ pub struct ChampionRecord {
 
 /// A `stats.csv` or `population.csv` read by the names in its header: named fields, then the
 /// genes `g0`, `g1`, ... to the end of the row.
-struct Csv<'a> {
+pub(super) struct Csv<'a> {
     text: &'a str,
     origin: &'a str,
     header: Vec<&'a str>,
     /// Where the genes begin.
-    genes_from: usize,
+    pub(super) genes_from: usize,
 }
 
 impl<'a> Csv<'a> {
-    fn new(text: &'a str, origin: &'a str) -> Self {
+    pub(super) fn new(text: &'a str, origin: &'a str) -> Self {
         let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
         let genes_from = header.iter().position(|h| *h == "g0").unwrap_or(header.len());
         Csv { text, origin, header, genes_from }
     }
 
     /// The place of the column `name`, or an error naming the file and the column.
-    fn column(&self, name: &str) -> Result<usize, InputError> {
+    pub(super) fn column(&self, name: &str) -> Result<usize, InputError> {
         self.header[..self.genes_from].iter().position(|h| *h == name).ok_or_else(|| InputError::Line {
             file: self.origin.into(),
             line: 1,
@@ -155,7 +167,7 @@ impl<'a> Csv<'a> {
 
     /// Each data row's line number and fields, or the error that names a row with another
     /// number of fields than the header.
-    fn rows(&self) -> impl Iterator<Item = Result<(usize, Vec<&'a str>), InputError>> + 'a {
+    pub(super) fn rows(&self) -> impl Iterator<Item = Result<(usize, Vec<&'a str>), InputError>> + 'a {
         let (fields, origin) = (self.header.len(), self.origin);
         self.text.lines().enumerate().skip(1).map(move |(n, line)| {
             let f: Vec<&str> = line.split(',').collect();
@@ -168,7 +180,7 @@ impl<'a> Csv<'a> {
     }
 }
 
-fn line_error(origin: &str, line: usize, what: &str) -> InputError {
+pub(super) fn line_error(origin: &str, line: usize, what: &str) -> InputError {
     InputError::Line { file: origin.into(), line, message: format!("expected {what}") }
 }
 
@@ -192,6 +204,7 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
     .map(col);
     let [generation, best, mean, worst, steps, kill, collisions, x, y, heading] =
         [generation?, best?, mean?, worst?, steps?, kill?, collisions?, x?, y?, heading?];
+    let qd: Option<Vec<usize>> = QD_COLUMNS.iter().map(|n| csv.column(n).ok()).collect();
     let mut out = Vec::new();
     for row in csv.rows() {
         let (line, f) = row?;
@@ -211,6 +224,16 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
             best: float(best)?,
             mean: float(mean)?,
             worst: float(worst)?,
+            qd: match &qd {
+                Some(c) => Some(QdMetrics {
+                    qd_score: float(c[0])?,
+                    coverage: float(c[1])?,
+                    max_fitness: float(c[2])?,
+                    mean_fitness: float(c[3])?,
+                    elites: whole(c[4])?,
+                }),
+                None => None,
+            },
             best_individual: Evaluated {
                 genome: Genome(genes),
                 start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
@@ -619,6 +642,9 @@ pub struct Checkpoint {
     /// [`settings_digest`] of the run's `settings.toml`: a checkpoint goes with one run only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings_digest: Option<String>,
+    /// MAP-Elites' archive after the generation before `next_generation`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub archive: Option<Archive>,
 }
 
 /// A digest of a run's resolved settings (`settings.toml`): 64-bit FNV-1a, in hex.

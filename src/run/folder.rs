@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::archive::{ARCHIVE_FILE, ARCHIVE_NPZ_FILE};
 use super::files::{
     BEST_FILE, CHECKPOINT_FILE, Checkpoint, HISTORY_FILE, POPULATION_FILE, POPULATION_GZ_FILE, RUN_FILE,
     RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path, verify_resumable, write_atomic,
@@ -13,8 +14,10 @@ use crate::error::{InputError, read_text};
 use crate::spec::Settings;
 
 /// Every file a run writes into its folder (the lock file aside).
-const RUN_FILES: [&str; 8] = [
+const RUN_FILES: [&str; 10] = [
     SETTINGS_FILE,
+    ARCHIVE_FILE,
+    ARCHIVE_NPZ_FILE,
     STATS_FILE,
     BEST_FILE,
     RUN_FILE,

@@ -1,12 +1,15 @@
 //! A run: its files (settings, statistics, the whole population, the best genome, checkpoints),
 //! each written whole or not at all; and, in the program, the engine that evolves a run into them.
 
+mod archive;
 #[cfg(feature = "viewer")]
 mod engine;
 mod files;
 mod folder;
 mod lock;
+mod npz;
 
+pub use archive::{ARCHIVE_FILE, ARCHIVE_NPZ_FILE, ArchiveRow, archive_csv, archive_npz, find_archive_cell};
 #[cfg(feature = "viewer")]
 pub use engine::{
     GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt, describe,

@@ -2,7 +2,8 @@
 //! curves, behaviour before and after evolution side by side), one world view for a replay, every
 //! individual of a generation in one view, and a test's lives environment by environment.
 
-use re_sdk_types::blueprint::archetypes::{PlotLegend, ScalarAxis, TextLogColumns};
+use re_sdk_types::blueprint::archetypes::{PlotLegend, ScalarAxis, TextLogColumns, VisualBounds2D};
+use re_sdk_types::datatypes::{Range1D, Range2D};
 use rerun::blueprint::components::{Corner2D, PanelState};
 use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind};
 use rerun::blueprint::{
@@ -13,7 +14,7 @@ use rerun::blueprint::{
 use super::layout::{Layout, Properties};
 use super::paths::{self, life};
 use super::replay::BEHAVIOUR_STATES;
-use crate::spec::Settings;
+use crate::spec::{ArenaSpec, Settings};
 
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
 fn with_panels(root: impl Into<ContainerLike>, properties: Properties) -> Layout {
@@ -104,6 +105,28 @@ fn genome_tab(prefix: &str) -> ContainerLike {
     Horizontal::new([heatmaps.into(), series.into()]).with_name("genome").into()
 }
 
+/// MAP-Elites' archive, first where the paper's fitness figure is: the grid on the generation
+/// timeline, and a tab of the field's measures (the QD-score, which grows with the cells, apart
+/// from the shares on 0..1).
+fn archive_tabs(p: &mut Properties, settings: &Settings) -> [ContainerLike; 2] {
+    let g = &settings.ga;
+    let names: Vec<&str> = g.descriptors.iter().map(|d| d.name()).collect();
+    let cells: Vec<String> = g.archive_cells.iter().map(usize::to_string).collect();
+    let title =
+        format!("(d) archive: {} over {} cells, fitness in colour", names.join(" x "), cells.join(" x "));
+    let grid = Spatial2DView::new(title).with_origin(format!("/{}", paths::ARCHIVE));
+    let score =
+        TimeSeriesView::new(format!("QD-score (offset {}), on the generation timeline", g.qd_score_offset))
+            .with_contents([format!("+ /{}", paths::QD_SCORE)]);
+    let shares = TimeSeriesView::new("coverage, max and mean fitness of the archive")
+        .with_contents([format!("+ /{}", paths::QD_MEASURES)]);
+    let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);
+    let shares = p.set(shares, &legend);
+    let shares = p.set(shares, &ScalarAxis::new().with_range([0.0, 1.05]).with_zoom_lock(true));
+    let measures = Vertical::new([named_in_title(p, score), shares]).with_name("QD measures");
+    [grid.into(), measures.into()]
+}
+
 /// The final best's other lives when it was evaluated over several (`[evaluation]`): each one's
 /// number, its world's prefix and its tab's title.
 fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
@@ -129,7 +152,7 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
 /// the event log. `extra` are the labels of further replays (e.g. the best of every Nth
 /// generation), shown as tabs; NSGA-II adds its population in objective space; the modular mode,
 /// the battery, the behaviour and the light.
-pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> Layout {
+pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings, arena: &ArenaSpec) -> Layout {
     let mut p = Properties::default();
     let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
     // Panel (b) says why it shows a robot spinning on the spot, where every random genome does.
@@ -146,6 +169,10 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> L
     if pareto {
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
+    let qd = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
+    if qd {
+        curve_tabs.splice(0..0, archive_tabs(&mut p, settings));
+    }
     // The controllers get a large panel beside the two lives they drive, rather than a corner
     // where a hidden layer's weights cannot be read.
     curve_tabs.push(controller("after", "(c) net").into());
@@ -154,6 +181,15 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings) -> L
     // Beside other tabs, a title short enough to leave them room.
     let after = if extra.is_empty() { "(c) best after evolution" } else { "(c) final best" };
     let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", after).into()];
+    if qd {
+        let title = "(e) elites' paths: the best and a spread of cells";
+        let elites = world_view("", paths::ELITES, title);
+        // A margin round the arena, for the labels of paths that end at a wall.
+        let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
+        let bounds =
+            Range2D { x_range: Range1D([-0.08 * w, 1.08 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
+        after_tabs.insert(0, p.set(elites, &VisualBounds2D::new(bounds)));
+    }
     for (k, world, title) in evaluation_lives(settings) {
         after_tabs.push(world_view(&world, &paths::evaluation_life(k), &title).into());
     }

@@ -3,6 +3,7 @@
 //! layouts. The model is y-up and Rerun's 2D view y-down: every point is flipped here, and nowhere
 //! else. The logging thread (`log`) calls these; they know nothing of threads or sinks.
 
+mod archive;
 mod bars;
 mod blueprint;
 mod figure;
@@ -16,6 +17,9 @@ mod replay;
 mod style;
 mod world;
 
+pub use archive::{
+    ArchiveFrame, ElitePath, log_archive, log_archive_axes, log_elite_paths, log_final_archive,
+};
 pub use blueprint::{evolution_blueprint, generation_blueprint, replay_blueprint, trials_blueprint};
 pub use figure::{FITNESS_SERIES, FitnessFigure, log_mean_curve_styles, log_series_styles};
 pub use genome::GenomeHistory;

@@ -14,6 +14,14 @@ pub const FITNESS: &str = "fitness";
 pub const PARETO: &str = "pareto";
 /// The genome over the generations.
 pub const GENOME: &str = "genome";
+/// MAP-Elites' archive: its grid (`archive/cells`) and its scales.
+pub const ARCHIVE: &str = "archive";
+/// MAP-Elites' QD-score, per generation.
+pub const QD_SCORE: &str = "qd/qd_score";
+/// MAP-Elites' coverage, maximum and mean fitness, per generation.
+pub const QD_MEASURES: &str = "qd/measures";
+/// The paths of a few of the archive's elites, in the arena (`elites/cell_N`).
+pub const ELITES: &str = "elites";
 
 /// The parts of one life's subtree, `/{label}/{part}`.
 pub mod life {

@@ -81,6 +81,12 @@ pub struct LifeTally {
     pub cells_visited: u32,
     /// The arena's kill-grid cells.
     pub cells: u32,
+    /// Where the life ended, as a share of the arena's width from its left wall.
+    #[serde(default)]
+    pub final_x: f32,
+    /// Where the life ended, as a share of the arena's height from its bottom wall.
+    #[serde(default)]
+    pub final_y: f32,
 }
 
 /// The running tally of a life, with the cells it has visited (a bit each).
@@ -112,8 +118,13 @@ impl Tally {
         self.visited[i / 64] |= 1 << (i % 64);
     }
 
-    fn sums(&self) -> LifeTally {
-        LifeTally { cells_visited: self.visited.iter().map(|w| w.count_ones()).sum(), ..self.sums }
+    fn sums(&self, end: Pose, world: &super::World) -> LifeTally {
+        LifeTally {
+            cells_visited: self.visited.iter().map(|w| w.count_ones()).sum(),
+            final_x: (end.x_mm / world.width_mm).clamp(0.0, 1.0),
+            final_y: (end.y_mm / world.height_mm).clamp(0.0, 1.0),
+            ..self.sums
+        }
     }
 }
 
@@ -350,7 +361,7 @@ impl<'a, B: Brain> Life<'a, B> {
             kill: self.score.kill,
             collisions: self.score.collisions,
             charges: self.battery.as_ref().map_or(0, |b| b.charges),
-            tally: self.tally.as_ref().map(Tally::sums),
+            tally: self.tally.as_ref().map(|t| t.sums(self.pose(), &self.sim.world)),
         }
     }
 
@@ -776,15 +787,8 @@ fn add_noise<R: Rng>(v: f32, noise: Noise, amplitude: f32, rng: &mut R) -> f32 {
     match noise {
         Noise::None => v,
         Noise::Uniform => (v + (rng.random::<f32>() * 2.0 - 1.0) * amplitude).clamp(0.0, 1.0),
-        Noise::Gaussian => (v + gaussian(rng) * amplitude).clamp(0.0, 1.0),
+        Noise::Gaussian => (v + crate::rng::standard_normal(rng) * amplitude).clamp(0.0, 1.0),
     }
-}
-
-/// A standard normal draw (Box-Muller), from the life's own generator.
-fn gaussian<R: Rng>(rng: &mut R) -> f32 {
-    let u1 = rng.random::<f32>().max(f32::MIN_POSITIVE);
-    let u2 = rng.random::<f32>();
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
 }
 
 #[cfg(test)]

@@ -451,6 +451,10 @@ pub enum CrossoverKind {
     OnePoint,
     /// Extended intermediate recombination (Figure 2), extending by `ga.eir_extension`.
     Eir,
+    /// Iso-line variation (Vassiliades and Mouret 2018), MAP-Elites' own: the first parent
+    /// moved by Gaussian noise of `ga.iso_sigma` and along the line to the second by a Gaussian
+    /// step of `ga.line_sigma` times their difference (`line_sigma = 0` is Gaussian variation).
+    IsoLine,
 }
 
 /// The mutation (`ga.mutation`).
@@ -522,10 +526,21 @@ pub struct GaSettings {
     pub seed_genome: Option<SeedGenome>,
     /// Each gene of a seeded population's copies is mutated with this probability.
     pub seed_mutation_probability: f32,
-    /// The paper's GA, or NSGA-II over `objectives`.
+    /// The paper's GA, NSGA-II over `objectives`, or MAP-Elites over `descriptors`.
     pub algorithm: Algorithm,
     /// What NSGA-II maximises (docs/model.md).
     pub objectives: Vec<Objective>,
+    /// Iso-line variation's Gaussian noise per gene (`ga.iso_sigma`).
+    pub iso_sigma: f32,
+    /// Iso-line variation's step along the line between the parents (`ga.line_sigma`).
+    pub line_sigma: f32,
+    /// MAP-Elites' behaviour descriptors, each in 0..1 (docs/model.md; `ga.descriptors`).
+    pub descriptors: Vec<Descriptor>,
+    /// MAP-Elites' grid: cells along each descriptor, in their order (`ga.archive_cells`).
+    pub archive_cells: Vec<usize>,
+    /// What the QD-score subtracts from each elite's fitness (`ga.qd_score_offset`): the fitness
+    /// an empty cell is worth, so that every elite adds to the score.
+    pub qd_score_offset: f32,
 }
 
 impl GaSettings {
@@ -533,9 +548,14 @@ impl GaSettings {
     /// survivors and as many children.
     pub fn bred_len(&self) -> usize {
         match self.algorithm {
-            Algorithm::Paper => self.population,
+            Algorithm::Paper | Algorithm::MapElites => self.population,
             Algorithm::Nsga2 => self.population.saturating_mul(2),
         }
+    }
+
+    /// How many cells MAP-Elites' grid has: the product of `archive_cells`.
+    pub fn archive_len(&self) -> usize {
+        self.archive_cells.iter().fold(1usize, |n, c| n.saturating_mul(*c))
     }
 
     /// How many individuals generation `generation` evaluates (and `population.csv` ranks): the
@@ -563,6 +583,41 @@ pub enum Algorithm {
     Paper,
     /// NSGA-II: non-dominated sorting and crowding distance over several objectives.
     Nsga2,
+    /// MAP-Elites (Mouret and Clune 2015): a grid archive over behaviour descriptors, the best
+    /// of each cell kept, each batch bred from elites drawn at random from it.
+    MapElites,
+}
+
+/// What a life did, as one of MAP-Elites' behaviour descriptors: each in 0..1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Descriptor {
+    /// Where the life ended, across the arena: 0 at its left wall, 1 at its right.
+    FinalX,
+    /// Where the life ended, up the arena: 0 at its bottom wall, 1 at its top.
+    FinalY,
+    /// Speed and straightness, `V * sqrt(1 - dv)` a step (NSGA-II's navigation).
+    Speed,
+    /// Clear of obstacles, `1 - i` a step (NSGA-II's clearance).
+    Clearance,
+    /// Energy saved, `1 - V` a step (NSGA-II's energy).
+    Energy,
+    /// The share of the kill grid's cells visited (NSGA-II's coverage).
+    Coverage,
+}
+
+impl Descriptor {
+    /// The descriptor's name in files: `final_x`, `final_y`, `speed`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Descriptor::FinalX => "final_x",
+            Descriptor::FinalY => "final_y",
+            Descriptor::Speed => "speed",
+            Descriptor::Clearance => "clearance",
+            Descriptor::Energy => "energy",
+            Descriptor::Coverage => "coverage",
+        }
+    }
 }
 
 /// The objectives NSGA-II can maximise, each a mean over the life's maximum steps.
@@ -583,7 +638,7 @@ impl Algorithm {
     /// Whether it selects by what a life adds up besides its fitness (each life then keeps a
     /// tally of it, `sim::LifeTally`).
     pub fn keeps_tally(self) -> bool {
-        matches!(self, Algorithm::Nsga2)
+        matches!(self, Algorithm::Nsga2 | Algorithm::MapElites)
     }
 
     /// Whether it selects over several objectives (its recording and report show them).
@@ -629,6 +684,10 @@ pub const MAX_SEED: u64 = i64::MAX as u64;
 pub const MAX_POPULATION_GENES: usize = 20_000_000;
 /// NSGA-II sorts its 2 x population individuals by comparing every pair.
 pub const MAX_NSGA2_POPULATION: usize = 2_000;
+/// The most cells a MAP-Elites grid may have (`ga.archive_cells` multiplied).
+pub const MAX_ARCHIVE_CELLS: usize = 1_000_000;
+/// The most behaviour descriptors a MAP-Elites grid may have.
+pub const MAX_DESCRIPTORS: usize = 4;
 /// The most test lives a candidate for the final best (`ga.final_test_lives`) or a study's report
 /// may have.
 pub const MAX_TEST_LIVES: usize = 10_000;
@@ -776,7 +835,7 @@ impl Settings {
         let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
             format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
         } else if self.ga.algorithm.keeps_tally() && w.ceil() * h.ceil() > MAX_COVERAGE_CELLS {
-            format!("cells large enough that NSGA-II's coverage has at most {MAX_COVERAGE_CELLS} of them")
+            format!("cells large enough that the coverage tally has at most {MAX_COVERAGE_CELLS} of them")
         } else {
             return Ok(());
         };
@@ -1154,6 +1213,44 @@ fn check_ga_operators(ck: &Check<'_>, settings: &Settings) -> Result<(), InputEr
         return Err(ck.field(
             "ga.objectives",
             "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
+        ));
+    }
+    for (name, sigma) in [("ga.iso_sigma", g.iso_sigma), ("ga.line_sigma", g.line_sigma)] {
+        if !(sigma.is_finite() && (0.0..=1.0e6).contains(&sigma)) {
+            return Err(ck.field(name, &format!("a standard deviation in 0..1000000, not {sigma}")));
+        }
+    }
+    check_archive(ck, g)
+}
+
+/// MAP-Elites' grid: one to four distinct descriptors, each with 1 or more cells, and not too
+/// many cells in all.
+fn check_archive(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
+    if !g.qd_score_offset.is_finite() {
+        return Err(ck.field("ga.qd_score_offset", &format!("a finite number, not {}", g.qd_score_offset)));
+    }
+    if g.algorithm != Algorithm::MapElites {
+        return Ok(());
+    }
+    let d = &g.descriptors;
+    if !(1..=MAX_DESCRIPTORS).contains(&d.len()) || (1..d.len()).any(|i| d[..i].contains(&d[i])) {
+        return Err(ck.field(
+            "ga.descriptors",
+            &format!(
+                "1 to {MAX_DESCRIPTORS} distinct descriptors for MAP-Elites among final_x, final_y, speed, \
+                 clearance, energy, coverage"
+            ),
+        ));
+    }
+    let cells = &g.archive_cells;
+    if cells.len() != d.len() || cells.contains(&0) || g.archive_len() > MAX_ARCHIVE_CELLS {
+        return Err(ck.field(
+            "ga.archive_cells",
+            &format!(
+                "one number of cells (1 or more) per descriptor, {} of them, at most {MAX_ARCHIVE_CELLS} cells \
+                 in all, not {cells:?}",
+                d.len()
+            ),
         ));
     }
     Ok(())

@@ -190,6 +190,33 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             expect: &["c.toml", "modular.battery_steps"],
         },
         Case {
+            what: "map-elites repeated descriptor",
+            files: &[(
+                "c.toml",
+                "[ga]\nalgorithm = 'map_elites'\ndescriptors = ['speed', 'speed']\narchive_cells = [4, 4]\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.descriptors", "distinct"],
+        },
+        Case {
+            what: "map-elites cells per descriptor",
+            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\narchive_cells = [16]\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.archive_cells", "per descriptor", "[16]"],
+        },
+        Case {
+            what: "map-elites unknown descriptor",
+            files: &[("c.toml", "[ga]\ndescriptors = ['final_z']\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "final_z"],
+        },
+        Case {
+            what: "map-elites too many cells",
+            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\narchive_cells = [10000, 10000]\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.archive_cells", "1000000"],
+        },
+        Case {
             what: "env syntax",
             files: &[("e.toml", "name = 'x'\n[arena\n")],
             args: &["evolve", "--env", "{dir}/e.toml"],

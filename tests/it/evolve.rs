@@ -106,7 +106,7 @@ fn evolution_in_env2_improves_and_the_best_avoids_obstacles() {
 
         // The final best, replayed from 10 fresh random poses for 500 steps.
         let ga = &sim.settings.ga;
-        let champion = ga::select_champion(&sim, &evolution.last, ga.final_candidates, ga.final_test_lives);
+        let champion = ga::select_champion(&sim, &evolution, ga.final_candidates, ga.final_test_lives);
         let (mut kills, mut collisions) = (0, 0);
         for i in 0..10 {
             let mut rng = stream(99, &[Stream::Test as u64, i]);

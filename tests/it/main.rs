@@ -12,6 +12,7 @@ mod evolve;
 mod generalise;
 mod golden;
 mod layers;
+mod map_elites;
 mod recording;
 mod reproduce;
 mod resume;

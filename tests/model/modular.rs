@@ -197,7 +197,7 @@ fn an_evolved_modular_best_recharges_and_outlives_one_battery() {
         let evolution = neurogen::ga::evolve(&sim, &mut Quiet);
         let ga = &sim.settings.ga;
         let champion =
-            neurogen::ga::select_champion(&sim, &evolution.last, ga.final_candidates, ga.final_test_lives);
+            neurogen::ga::select_champion(&sim, &evolution, ga.final_candidates, ga.final_test_lives);
         let capacity = sim.settings.modular.battery_steps;
         let mut good = 0;
         for i in 0..10 {

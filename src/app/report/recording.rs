@@ -15,7 +15,7 @@ use neurogen::sim::{LifeOutcome, Sim};
 /// A unit's recording, opened: its world, and what it is.
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
     let s = &sim.settings;
-    let blueprint = neurogen::scene::evolution_blueprint(&[], s);
+    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.environment.arena);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),
@@ -57,10 +57,11 @@ pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(
         });
         logger.send(LogMsg::Generation {
             series: Some(format!("run_{}", k + 1)),
-            stats: stats.clone(),
+            stats: Box::new(stats.clone()),
             killed,
             genes,
             pareto: None,
+            archive: None,
         });
     }
     logger.send(LogMsg::GenerationsDone { figure: last });

@@ -54,7 +54,8 @@ impl Rrd {
     ) -> Vec<(i64, Vec<C>)> {
         let mut rows = Vec::new();
         let timeline_name: rerun::TimelineName = timeline.into();
-        for chunk in self.of(entity) {
+        // Rows logged on other timelines only (or static) are not on this one.
+        for chunk in self.of(entity).filter(|c| c.timelines().contains_key(&timeline_name)) {
             let times: Vec<i64> =
                 chunk.iter_component_indices(timeline_name, component).map(|(t, _)| t.as_i64()).collect();
             let values: Vec<Vec<C>> = chunk.iter_component::<C>(component).map(|v| v.to_vec()).collect();

@@ -1,0 +1,262 @@
+//! MAP-Elites' archive: a grid over behaviour descriptors keeping the best individual found in
+//! each cell, and the field's measures of it (QDax's and pyribs' names).
+
+use serde::{Deserialize, Serialize};
+
+use super::individual::{Evaluated, QdMetrics};
+use super::objectives::Objectives;
+use crate::sim::LifeOutcome;
+use crate::spec::{Descriptor, GaSettings};
+
+/// An individual the archive keeps: its life, the generation it was lived in (its stream, for a
+/// replay), its descriptors and its cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Elite {
+    /// Its cell in the grid (row-major: the last descriptor varies fastest).
+    pub cell: usize,
+    /// The generation its life was lived in.
+    pub generation: usize,
+    /// Its behaviour descriptors, each in 0..1, in the archive's order.
+    pub descriptors: Vec<f64>,
+    /// Its genes and life.
+    pub evaluated: Evaluated,
+}
+
+/// A grid archive: `cells[i]` equal bins of descriptor `i` over 0..1, at most one elite each.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "ArchiveFile", try_from = "ArchiveFile")]
+pub struct Archive {
+    descriptors: Vec<Descriptor>,
+    cells: Vec<usize>,
+    qd_score_offset: f64,
+    grid: Vec<Option<Elite>>,
+}
+
+/// What a checkpoint keeps of an archive: its shape and its elites, not its empty cells.
+#[derive(Serialize, Deserialize)]
+struct ArchiveFile {
+    descriptors: Vec<Descriptor>,
+    cells: Vec<usize>,
+    qd_score_offset: f64,
+    elites: Vec<Elite>,
+}
+
+impl From<Archive> for ArchiveFile {
+    fn from(a: Archive) -> ArchiveFile {
+        let elites = a.grid.into_iter().flatten().collect();
+        ArchiveFile { descriptors: a.descriptors, cells: a.cells, qd_score_offset: a.qd_score_offset, elites }
+    }
+}
+
+impl TryFrom<ArchiveFile> for Archive {
+    type Error = String;
+
+    fn try_from(f: ArchiveFile) -> Result<Archive, String> {
+        let mut a = Archive::with_grid(f.descriptors, f.cells, f.qd_score_offset);
+        for e in f.elites {
+            if e.cell >= a.grid.len() || e.descriptors.len() != a.descriptors.len() {
+                return Err(format!("an elite in cell {} that is not in the archive's grid", e.cell));
+            }
+            let cell = e.cell;
+            a.grid[cell] = Some(e);
+        }
+        Ok(a)
+    }
+}
+
+impl Archive {
+    /// The empty archive of the settings' grid (`ga.descriptors`, `ga.archive_cells`).
+    pub fn new(ga: &GaSettings) -> Archive {
+        Archive::with_grid(ga.descriptors.clone(), ga.archive_cells.clone(), f64::from(ga.qd_score_offset))
+    }
+
+    fn with_grid(descriptors: Vec<Descriptor>, cells: Vec<usize>, qd_score_offset: f64) -> Archive {
+        let len = cells.iter().product();
+        Archive { descriptors, cells, qd_score_offset, grid: vec![None; len] }
+    }
+
+    /// The descriptors, in the grid's order.
+    pub fn descriptors(&self) -> &[Descriptor] {
+        &self.descriptors
+    }
+
+    /// Cells along each descriptor.
+    pub fn cells(&self) -> &[usize] {
+        &self.cells
+    }
+
+    /// The QD-score's offset.
+    pub fn qd_score_offset(&self) -> f64 {
+        self.qd_score_offset
+    }
+
+    /// How many cells the grid has.
+    pub fn len(&self) -> usize {
+        self.grid.len()
+    }
+
+    /// Whether no cell holds an elite.
+    pub fn is_empty(&self) -> bool {
+        self.grid.iter().all(Option::is_none)
+    }
+
+    /// The elite of `cell`, if it holds one.
+    pub fn get(&self, cell: usize) -> Option<&Elite> {
+        self.grid.get(cell).and_then(Option::as_ref)
+    }
+
+    /// The elites, in cell order.
+    pub fn elites(&self) -> impl Iterator<Item = &Elite> {
+        self.grid.iter().flatten()
+    }
+
+    /// The elites best first (ties: the lower cell first).
+    pub fn best_first(&self) -> Vec<&Elite> {
+        let mut v: Vec<&Elite> = self.elites().collect();
+        v.sort_by(|a, b| b.evaluated.outcome.fitness.total_cmp(&a.evaluated.outcome.fitness));
+        v
+    }
+
+    /// The cell whose bins hold `descriptors` (each clamped to 0..1; 1 falls in the last bin).
+    pub fn cell_of(&self, descriptors: &[f64]) -> usize {
+        descriptors.iter().zip(&self.cells).fold(0, |cell, (d, n)| {
+            let bin = (d.clamp(0.0, 1.0) * *n as f64) as usize;
+            cell * n + bin.min(n - 1)
+        })
+    }
+
+    /// The centre of `cell` in descriptor space (what QDax calls its centroid).
+    pub fn centroid(&self, cell: usize) -> Vec<f64> {
+        let mut rest = cell;
+        let mut c = vec![0.0; self.cells.len()];
+        for (i, n) in self.cells.iter().enumerate().rev() {
+            c[i] = ((rest % n) as f64 + 0.5) / *n as f64;
+            rest /= n;
+        }
+        c
+    }
+
+    /// `evaluated`, lived in `generation`, kept if its cell is empty or holds a less fit elite
+    /// (a tie keeps the elite there); true when it was kept.
+    pub fn offer(&mut self, evaluated: &Evaluated, generation: usize, life_steps: usize) -> bool {
+        let descriptors: Vec<f64> =
+            self.descriptors.iter().map(|d| describe(&evaluated.outcome, *d, life_steps)).collect();
+        let cell = self.cell_of(&descriptors);
+        let fitter = |e: &Elite| evaluated.outcome.fitness > e.evaluated.outcome.fitness;
+        if !self.grid[cell].as_ref().is_none_or(fitter) {
+            return false;
+        }
+        self.grid[cell] = Some(Elite { cell, generation, descriptors, evaluated: evaluated.clone() });
+        true
+    }
+
+    /// QD-score, coverage, maximum and mean fitness (0 for an empty archive).
+    pub fn metrics(&self) -> QdMetrics {
+        let fitness: Vec<f64> = self.elites().map(|e| e.evaluated.outcome.fitness).collect();
+        let n = fitness.len();
+        let sum: f64 = fitness.iter().sum();
+        QdMetrics {
+            qd_score: sum - self.qd_score_offset * n as f64,
+            coverage: n as f64 / self.grid.len().max(1) as f64,
+            max_fitness: if n == 0 { 0.0 } else { fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max) },
+            mean_fitness: if n == 0 { 0.0 } else { sum / n as f64 },
+            elites: n,
+        }
+    }
+}
+
+/// A life's `descriptor`, in 0..1: the tally's final position or a per-step mean over the life's
+/// maximum steps (as NSGA-II's objectives, [`Objectives::of`]); 0 without a tally.
+pub fn describe(outcome: &LifeOutcome, descriptor: Descriptor, life_steps: usize) -> f64 {
+    let t = outcome.tally.unwrap_or_default();
+    let o = Objectives::of(outcome, life_steps);
+    match descriptor {
+        Descriptor::FinalX => f64::from(t.final_x),
+        Descriptor::FinalY => f64::from(t.final_y),
+        Descriptor::Speed => o.navigation,
+        Descriptor::Clearance => o.clearance,
+        Descriptor::Energy => o.energy,
+        Descriptor::Coverage => o.coverage,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brain::Genome;
+    use crate::sim::{LifeTally, Pose};
+
+    fn at(x: f32, y: f32, fitness: f64, index: usize) -> Evaluated {
+        let tally = LifeTally { final_x: x, final_y: y, ..LifeTally::default() };
+        Evaluated {
+            genome: Genome(vec![index as f32]),
+            start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
+            outcome: LifeOutcome { fitness, tally: Some(tally), ..LifeOutcome::default() },
+            index,
+        }
+    }
+
+    fn grid(cells: [usize; 2], offset: f64) -> Archive {
+        Archive::with_grid(vec![Descriptor::FinalX, Descriptor::FinalY], cells.to_vec(), offset)
+    }
+
+    #[test]
+    fn a_cell_keeps_the_fittest_it_was_offered_and_the_first_of_equals() {
+        let mut a = grid([4, 2], 0.0);
+        assert!(a.offer(&at(0.1, 0.1, 0.3, 0), 0, 100));
+        assert!(!a.offer(&at(0.2, 0.4, 0.2, 1), 0, 100), "less fit, same cell");
+        assert!(!a.offer(&at(0.15, 0.3, 0.3, 2), 1, 100), "a tie keeps the elite");
+        assert!(a.offer(&at(0.24, 0.0, 0.5, 3), 2, 100), "fitter, same cell");
+        assert!(a.offer(&at(1.0, 1.0, 0.1, 4), 2, 100), "the far corner is the last cell");
+        let kept: Vec<(usize, usize, usize)> =
+            a.elites().map(|e| (e.cell, e.evaluated.index, e.generation)).collect();
+        assert_eq!(kept, [(0, 3, 2), (7, 4, 2)]);
+        assert_eq!(a.get(7).map(|e| e.descriptors.clone()), Some(vec![1.0, 1.0]));
+        assert_eq!(a.best_first()[0].evaluated.index, 3);
+    }
+
+    #[test]
+    fn cells_are_row_major_and_their_centroids_are_their_centres() {
+        let a = grid([4, 2], 0.0);
+        assert_eq!(a.len(), 8);
+        assert_eq!(a.cell_of(&[0.0, 0.0]), 0);
+        assert_eq!(a.cell_of(&[0.0, 0.6]), 1);
+        assert_eq!(a.cell_of(&[0.3, 0.2]), 2);
+        assert_eq!(a.cell_of(&[0.99, 0.51]), 7);
+        assert_eq!(a.cell_of(&[-3.0, 7.0]), 1, "outside 0..1 is the edge's bin");
+        for cell in 0..a.len() {
+            assert_eq!(a.cell_of(&a.centroid(cell)), cell);
+        }
+        assert_eq!(a.centroid(5), vec![0.625, 0.75]);
+    }
+
+    #[test]
+    fn the_metrics_are_the_hand_computed_ones() {
+        let mut a = grid([2, 2], 0.25);
+        assert_eq!(
+            a.metrics(),
+            QdMetrics { qd_score: 0.0, coverage: 0.0, max_fitness: 0.0, mean_fitness: 0.0, elites: 0 }
+        );
+        for (x, y, f) in [(0.1, 0.1, 0.5), (0.9, 0.1, 0.75), (0.9, 0.9, 0.25), (0.8, 0.2, 0.5)] {
+            a.offer(&at(x, y, f, 0), 0, 100);
+        }
+        // Three cells: 0.5, 0.75 (0.5 offered after it is less fit) and 0.25.
+        let m = a.metrics();
+        assert_eq!(m.elites, 3);
+        assert_eq!(m.coverage, 0.75);
+        assert_eq!(m.max_fitness, 0.75);
+        assert_eq!(m.mean_fitness, 0.5);
+        assert_eq!(m.qd_score, (0.5 - 0.25) + (0.75 - 0.25) + (0.25 - 0.25));
+    }
+
+    #[test]
+    fn an_archive_reads_back_as_it_was_written() {
+        let mut a = grid([3, 3], 0.0);
+        a.offer(&at(0.5, 0.5, 0.1 + 0.2, 1), 4, 100);
+        let text = serde_json::to_string(&a).unwrap();
+        assert_eq!(text.matches("\"cell\":").count(), 1, "empty cells are not written: {text}");
+        assert_eq!(serde_json::from_str::<Archive>(&text).unwrap(), a);
+        let bad = text.replace("\"cell\":4", "\"cell\":9");
+        assert!(serde_json::from_str::<Archive>(&bad).is_err(), "a cell past the grid is refused");
+    }
+}

@@ -1,0 +1,141 @@
+//! MAP-Elites' archive on disk: `archive.csv`, a row per elite (pyribs' data frame: cell,
+//! descriptors, fitness, then the life and genes as `population.csv` writes them), and
+//! `archive.npz`, the whole grid as QDax's repertoire holds it (`centroids`, `fitness`,
+//! `descriptors`, `genomes`), which its and pyribs' plots take.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::files::{Csv, line_error, write_atomic, write_life};
+use super::npz::Npz;
+use crate::brain::Genome;
+use crate::error::InputError;
+use crate::ga::Archive;
+use crate::sim::Pose;
+
+/// The archive's rows: [`archive_csv`].
+pub const ARCHIVE_FILE: &str = "archive.csv";
+/// The archive's grid for numpy: [`archive_npz`].
+pub const ARCHIVE_NPZ_FILE: &str = "archive.npz";
+
+/// `archive.csv`: `cell`, the cell's centre and the elite's value of each descriptor, its
+/// fitness, the generation and index its life was lived as, then its life and genes.
+pub fn archive_csv(archive: &Archive, genome_len: usize) -> String {
+    let names: Vec<&str> = archive.descriptors().iter().map(|d| d.name()).collect();
+    let mut s = String::from("cell");
+    for n in &names {
+        let _ = write!(s, ",centroid_{n}");
+    }
+    for n in &names {
+        let _ = write!(s, ",{n}");
+    }
+    s.push_str(",fitness,generation,index,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad");
+    for i in 0..genome_len {
+        let _ = write!(s, ",g{i}");
+    }
+    s.push('\n');
+    for e in archive.elites() {
+        let _ = write!(s, "{}", e.cell);
+        for c in archive.centroid(e.cell) {
+            let _ = write!(s, ",{c}");
+        }
+        for d in &e.descriptors {
+            let _ = write!(s, ",{d}");
+        }
+        let _ = write!(s, ",{},{},{},", e.evaluated.outcome.fitness, e.generation, e.evaluated.index);
+        write_life(&mut s, &e.evaluated);
+    }
+    s
+}
+
+/// `archive.npz`: every cell of the grid, in `archive.csv`'s cell order: `centroids` (cells x
+/// descriptors), `fitness` (cells; -inf where empty, as QDax marks it), `descriptors` (NaN where
+/// empty), `genomes` (cells x genes; NaN where empty), `generation` (-1 where empty), and the
+/// grid's `shape`, `descriptor_names` and `qd_score_offset`.
+pub fn archive_npz(archive: &Archive, genome_len: usize) -> Vec<u8> {
+    let (cells, d) = (archive.len(), archive.descriptors().len());
+    let mut centroids = Vec::with_capacity(cells * d);
+    let mut fitness = vec![f64::NEG_INFINITY; cells];
+    let mut descriptors = vec![f64::NAN; cells * d];
+    let mut genomes = vec![f32::NAN; cells * genome_len];
+    let mut generation = vec![-1i64; cells];
+    for cell in 0..cells {
+        centroids.extend(archive.centroid(cell));
+    }
+    for e in archive.elites() {
+        fitness[e.cell] = e.evaluated.outcome.fitness;
+        descriptors[e.cell * d..(e.cell + 1) * d].copy_from_slice(&e.descriptors);
+        let genes = &e.evaluated.genome.0[..genome_len.min(e.evaluated.genome.0.len())];
+        genomes[e.cell * genome_len..e.cell * genome_len + genes.len()].copy_from_slice(genes);
+        generation[e.cell] = e.generation as i64;
+    }
+    let mut z = Npz::default();
+    z.f64("centroids", &[cells, d], &centroids);
+    z.f64("fitness", &[cells], &fitness);
+    z.f64("descriptors", &[cells, d], &descriptors);
+    z.f32("genomes", &[cells, genome_len], &genomes);
+    z.i64("generation", &[cells], &generation);
+    z.i64("shape", &[d], &archive.cells().iter().map(|c| *c as i64).collect::<Vec<_>>());
+    z.strings("descriptor_names", &archive.descriptors().iter().map(|d| d.name()).collect::<Vec<_>>());
+    z.f64("qd_score_offset", &[], &[archive.qd_score_offset()]);
+    z.finish()
+}
+
+/// `archive.csv` and `archive.npz` of `archive` written into `dir`, each whole.
+pub fn write_archive(dir: &Path, archive: &Archive, genome_len: usize) -> anyhow::Result<()> {
+    write_atomic(&dir.join(ARCHIVE_FILE), archive_csv(archive, genome_len).as_bytes())?;
+    write_atomic(&dir.join(ARCHIVE_NPZ_FILE), &archive_npz(archive, genome_len))
+}
+
+/// One elite of `archive.csv`: where its life can be lived again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArchiveRow {
+    /// Its cell.
+    pub cell: usize,
+    /// Its fitness when it was evaluated.
+    pub fitness: f64,
+    /// The generation and index its life was lived as.
+    pub generation: usize,
+    /// Its place in that generation.
+    pub index: usize,
+    /// Its start pose.
+    pub start: Pose,
+    /// Its genes.
+    pub genome: Genome,
+}
+
+/// The elite of `cell` in the `archive.csv` at `path`: None when the cell is empty; an error
+/// naming the file and line when the file is not one neurogen wrote.
+pub fn find_archive_cell(path: &Path, cell: usize) -> Result<Option<ArchiveRow>, InputError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
+        path: path.into(),
+        hint: " (a MAP-Elites run, ga.algorithm = \"map_elites\", writes it when it ends)".into(),
+        source,
+    })?;
+    let csv = Csv::new(&text, &origin);
+    let [c, fitness, generation, index, x, y, heading] =
+        ["cell", "fitness", "generation", "index", "start_x_mm", "start_y_mm", "start_heading_rad"]
+            .map(|n| csv.column(n));
+    let [c, fitness, generation, index, x, y, heading] =
+        [c?, fitness?, generation?, index?, x?, y?, heading?];
+    for row in csv.rows() {
+        let (line, f) = row?;
+        let bad = |what: &str| line_error(&origin, line, what);
+        let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
+        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
+        if whole(c)? != cell {
+            continue;
+        }
+        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
+        return Ok(Some(ArchiveRow {
+            cell,
+            fitness: f[fitness].parse().map_err(|_| bad("numbers"))?,
+            generation: whole(generation)?,
+            index: whole(index)?,
+            start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
+            genome: Genome(genes),
+        }));
+    }
+    Ok(None)
+}

@@ -1,0 +1,173 @@
+//! MAP-Elites' archive on the `generation` timeline: its grid as an image (each cell's elite's
+//! fitness in viridis, empty cells dark) with its descriptors named, the field's measures as
+//! series, and, once the run ends, the paths of a few elites in the arena.
+
+use rerun::{Color, Image, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TimeColumn};
+
+use super::paths;
+use super::style::{Flip, WALL_COLOR, lighter, viridis};
+use crate::ga::{Archive, QdMetrics};
+
+/// The colour of a cell no elite has reached.
+const EMPTY: [u8; 4] = [38, 38, 44, 255];
+
+/// An archive as drawn after one generation: the grid over its first two descriptors (a
+/// descriptor more is folded in: each drawn cell shows the best elite over it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArchiveFrame {
+    /// The generation the archive is after.
+    pub generation: usize,
+    /// The descriptors drawn across (columns) and up (rows; none for a one-descriptor grid).
+    pub names: (String, Option<String>),
+    /// Columns and rows.
+    pub size: (usize, usize),
+    /// Each drawn cell's best fitness, row by row from the bottom row up.
+    pub fitness: Vec<Option<f32>>,
+    /// The archive's measures.
+    pub metrics: QdMetrics,
+}
+
+impl ArchiveFrame {
+    /// `archive` after `generation`, as drawn.
+    pub fn of(archive: &Archive, generation: usize) -> ArchiveFrame {
+        let (d, cells) = (archive.descriptors(), archive.cells());
+        let (cols, rows) = (cells[0], cells.get(1).copied().unwrap_or(1));
+        let mut fitness: Vec<Option<f32>> = vec![None; cols * rows];
+        for e in archive.elites() {
+            let c = archive.centroid(e.cell);
+            let col = ((c[0] * cols as f64) as usize).min(cols - 1);
+            let row = c.get(1).map_or(0, |y| ((y * rows as f64) as usize).min(rows - 1));
+            let f = e.evaluated.outcome.fitness as f32;
+            let slot = &mut fitness[row * cols + col];
+            *slot = Some(slot.map_or(f, |g| g.max(f)));
+        }
+        ArchiveFrame {
+            generation,
+            names: (d[0].name().to_string(), d.get(1).map(|n| n.name().to_string())),
+            size: (cols, rows),
+            fitness,
+            metrics: archive.metrics(),
+        }
+    }
+
+    /// The image's pixels, RGBA, top row first (the highest bin of the second descriptor).
+    fn pixels(&self) -> Vec<u8> {
+        let (cols, rows) = self.size;
+        let mut px = Vec::with_capacity(cols * rows * 4);
+        for row in (0..rows).rev() {
+            for f in &self.fitness[row * cols..(row + 1) * cols] {
+                px.extend(f.map_or(EMPTY, |f| {
+                    let [r, g, b, _] = viridis(f).to_array();
+                    [r, g, b, 255]
+                }));
+            }
+        }
+        px
+    }
+}
+
+/// The series the measures are drawn as: the QD-score alone (it grows with the cells), the rest on 0..1.
+const MEASURES: [&str; 3] = ["coverage (share of cells filled)", "max fitness", "mean fitness"];
+
+/// What is drawn once for an archive: the descriptors' names and the colour scale under the grid,
+/// and the measures' names.
+pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
+    let (cols, rows) = (frame.size.0 as f32, frame.size.1 as f32);
+    let unit = cols.max(rows) / 16.0;
+    let across = format!("{}: 0 left, 1 right", frame.names.0);
+    let mut labels = vec![([cols / 2.0, rows + 1.3 * unit], across)];
+    if let Some(up) = &frame.names.1 {
+        labels.push(([cols / 2.0, -1.3 * unit], format!("{up}: 0 bottom, 1 top")));
+    }
+    let bar_y = rows + 3.2 * unit;
+    labels.push(([-1.2 * unit, bar_y], "fitness 0".into()));
+    labels.push(([cols + 0.6 * unit, bar_y], "1".into()));
+    let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = labels.into_iter().unzip();
+    rec.log_static(
+        format!("{}/axes", paths::ARCHIVE),
+        &Points2D::new(positions).with_radii([0.01]).with_colors([WALL_COLOR]).with_labels(texts),
+    )?;
+    let steps = 32;
+    let bar: Vec<Vec<[f32; 2]>> = (0..steps)
+        .map(|i| {
+            let x = |k: usize| cols * k as f32 / steps as f32;
+            vec![[x(i), bar_y], [x(i + 1), bar_y]]
+        })
+        .collect();
+    let colours: Vec<Color> = (0..steps).map(|i| viridis((i as f32 + 0.5) / steps as f32)).collect();
+    rec.log_static(
+        format!("{}/scale", paths::ARCHIVE),
+        &LineStrips2D::new(bar).with_colors(colours).with_radii([0.4 * unit]),
+    )?;
+    rec.log_static(paths::QD_MEASURES, &SeriesLines::new().with_names(MEASURES))?;
+    rec.log_static(paths::QD_SCORE, &SeriesLines::new().with_names(["QD-score"]))
+}
+
+/// One generation's archive: the grid's image and the measures, at its generation.
+pub fn log_archive(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
+    let time = || [TimeColumn::new_sequence(paths::GENERATION, [frame.generation as i64])];
+    log_grid(rec, frame, time())?;
+    let m = &frame.metrics;
+    rec.send_columns(paths::QD_SCORE, time(), Scalars::new([m.qd_score]).columns([1])?)?;
+    rec.send_columns(
+        paths::QD_MEASURES,
+        time(),
+        Scalars::new([m.coverage, m.max_fitness, m.mean_fitness]).columns([MEASURES.len()])?,
+    )
+}
+
+/// The last generation's archive on the `step` timeline (at step 0), where a recording opens: the
+/// grid shows whole there, and generation by generation on the `generation` timeline.
+pub fn log_final_archive(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
+    log_grid(rec, frame, [TimeColumn::new_sequence(paths::STEP, [0])])
+}
+
+fn log_grid(
+    rec: &RecordingStream,
+    frame: &ArchiveFrame,
+    time: [TimeColumn; 1],
+) -> rerun::RecordingStreamResult<()> {
+    let (cols, rows) = frame.size;
+    let image = Image::from_rgba32(frame.pixels(), [cols as u32, rows as u32]);
+    rec.send_columns(format!("{}/cells", paths::ARCHIVE), time, image.columns_of_unit_batches()?)
+}
+
+/// An elite's whole path, to draw in the arena.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElitePath {
+    /// Its cell in the archive.
+    pub cell: usize,
+    /// Its fitness.
+    pub fitness: f64,
+    /// Where it was at each step, from its start (model coordinates, mm).
+    pub points: Vec<[f32; 2]>,
+}
+
+/// The elites' paths in an arena `height_mm` high, static: each coloured by its fitness as the
+/// grid is (a shade lighter, to read on the dark background), ending in a dot labelled with its
+/// cell and fitness.
+pub fn log_elite_paths(
+    rec: &RecordingStream,
+    height_mm: f32,
+    elites: &[ElitePath],
+) -> rerun::RecordingStreamResult<()> {
+    let f = Flip { height_mm };
+    for e in elites {
+        let colour = lighter(viridis(e.fitness as f32), 2);
+        let path = format!("{}/cell_{}", paths::ELITES, e.cell);
+        let line: Vec<[f32; 2]> = e.points.iter().map(|p| f.point(p[0], p[1])).collect();
+        let end = line.last().copied().unwrap_or([0.0, 0.0]);
+        rec.log_static(
+            format!("{path}/path"),
+            &LineStrips2D::new([line]).with_colors([colour]).with_radii([1.2]),
+        )?;
+        rec.log_static(
+            format!("{path}/end"),
+            &Points2D::new([end])
+                .with_colors([colour])
+                .with_radii([4.0])
+                .with_labels([format!("cell {}: {:.2}", e.cell, e.fitness)]),
+        )?;
+    }
+    Ok(())
+}

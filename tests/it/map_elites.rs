@@ -1,0 +1,222 @@
+//! MAP-Elites end to end: the archive it leaves is the best of every cell of all it evaluated, its
+//! files agree with a hand computation of the field's measures, and a run stopped and resumed, or
+//! run on another number of threads, leaves the very same bytes.
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use crate::common::{neurogen, temp_dir};
+use neurogen::run::{RunFolder, RunKind, RunPlan, run_one};
+use neurogen::spec::Settings;
+
+const QD: &str = r#"
+name = "qd-small"
+environment = "env2"
+[controller]
+motors = "wheels"
+[ga]
+algorithm = "map_elites"
+crossover = "iso_line"
+mutation_probability = 0.0
+init_divisor = 100.0
+population = 24
+generations = 9
+life_steps = 200
+final_candidates = 4
+final_test_lives = 3
+descriptors = ["final_x", "speed"]
+archive_cells = [6, 5]
+qd_score_offset = 0.125
+"#;
+
+const FILES: [&str; 7] =
+    ["stats.csv", "best.json", "population.csv", "archive.csv", "archive.npz", "settings.toml", "run.json"];
+
+fn evolve(dir: &Path, out: &str, threads: &str) -> std::path::PathBuf {
+    let config = dir.join("qd.toml");
+    std::fs::write(&config, QD).unwrap();
+    let out = dir.join(out);
+    let o = neurogen()
+        .args(["evolve", "--no-recording", "--threads", threads, "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn settings_of(run: &Path) -> Settings {
+    let text = std::fs::read_to_string(run.join("settings.toml")).unwrap();
+    Settings::from_layers(&[("settings.toml".into(), Settings::parse_layer(&text, "settings.toml").unwrap())])
+        .unwrap()
+}
+
+/// `file`'s rows as maps from its header's names to the fields.
+fn rows(file: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(file).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| header.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+#[test]
+fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
+    let dir = temp_dir("map-elites-archive");
+    let run = evolve(&dir, "run", "2");
+    let sim = neurogen::sim::Sim::from_settings(settings_of(&run)).unwrap();
+    // Every individual the run evaluated, offered to an empty grid in the order it was evaluated.
+    struct All(Vec<(usize, neurogen::ga::Evaluated)>);
+    impl neurogen::ga::Observer for All {
+        fn generation(&mut self, r: &neurogen::ga::GenerationReport<'_>) -> ControlFlow<()> {
+            self.0.extend(r.ranked.iter().map(|e| (r.stats.generation, e.clone())));
+            ControlFlow::Continue(())
+        }
+    }
+    let mut all = All(Vec::new());
+    let evolution = neurogen::ga::evolve(&sim, &mut all);
+    let ga = &sim.settings.ga;
+    assert_eq!(all.0.len(), ga.population * (ga.generations + 1));
+    let archive = evolution.archive.expect("MAP-Elites keeps an archive");
+    let mut best = vec![f64::NEG_INFINITY; archive.len()];
+    for (_, e) in &all.0 {
+        let d: Vec<f64> =
+            ga.descriptors.iter().map(|k| neurogen::ga::describe(&e.outcome, *k, ga.life_steps)).collect();
+        let cell = archive.cell_of(&d);
+        best[cell] = best[cell].max(e.outcome.fitness);
+    }
+    for (cell, b) in best.iter().enumerate() {
+        match archive.get(cell) {
+            Some(elite) => assert_eq!(elite.evaluated.outcome.fitness, *b, "cell {cell} keeps its best"),
+            None => assert_eq!(*b, f64::NEG_INFINITY, "cell {cell} was reached but is empty"),
+        }
+    }
+    assert!(archive.elites().count() > 5, "a spread of cells is reached");
+
+    // The files: archive.csv is the archive; stats.csv's last row measures it by hand.
+    let elites = rows(&run.join("archive.csv"));
+    assert_eq!(elites.len(), archive.elites().count());
+    let fitness: Vec<f64> = elites.iter().map(|r| r["fitness"].parse().unwrap()).collect();
+    for (row, elite) in elites.iter().zip(archive.elites()) {
+        assert_eq!(row["cell"].parse::<usize>().unwrap(), elite.cell);
+        assert_eq!(row["generation"].parse::<usize>().unwrap(), elite.generation);
+    }
+    let last = rows(&run.join("stats.csv")).pop().unwrap();
+    let num = |k: &str| last[k].parse::<f64>().unwrap();
+    let n = fitness.len() as f64;
+    assert!((num("qd_score") - fitness.iter().map(|f| f - 0.125).sum::<f64>()).abs() < 1e-9);
+    assert_eq!(num("coverage"), n / 30.0);
+    assert_eq!(num("max_fitness"), fitness.iter().copied().fold(f64::MIN, f64::max));
+    assert!((num("mean_fitness") - fitness.iter().sum::<f64>() / n).abs() < 1e-12);
+    assert_eq!(num("elites"), n);
+
+    // The final best is an elite, tested, and replayable from the generation it was lived in.
+    let best: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("best.json")).unwrap()).unwrap();
+    let generation = best["generation"].as_u64().unwrap() as usize;
+    let genes: Vec<f32> = serde_json::from_value(best["genes"].clone()).unwrap();
+    assert!(archive.elites().any(|e| e.generation == generation && e.evaluated.genome.0 == genes));
+}
+
+#[test]
+fn a_stopped_map_elites_run_resumes_and_any_thread_count_gives_the_same_bytes() {
+    let dir = temp_dir("map-elites-resume");
+    let whole = evolve(&dir, "whole", "2");
+    let one = evolve(&dir, "one", "1");
+    for f in FILES.iter().filter(|f| **f != "run.json") {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(one.join(f)).unwrap(),
+            "{f}: 1 thread vs 2"
+        );
+    }
+
+    // The same run stopped after generation 4, as Ctrl-C stops it, then resumed on one thread.
+    let sim = neurogen::sim::Sim::from_settings(settings_of(&whole)).unwrap();
+    let stopped = dir.join("stopped");
+    let logger = neurogen::log::Logger::disabled();
+    let stop = |r: &neurogen::ga::GenerationReport<'_>| {
+        if r.stats.generation == 4 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    };
+    let plan = RunPlan {
+        kind: RunKind::Single,
+        logger: &logger,
+        replay_every: None,
+        bar: indicatif::ProgressBar::hidden(),
+        before_last_files: None,
+        on_generation: Some(&stop),
+    };
+    let pool = neurogen::ga::thread_pool(2).unwrap();
+    let outcome = run_one(&sim, &pool, &RunFolder::create(&stopped).unwrap(), &plan, None).unwrap();
+    assert!(!outcome.completed);
+    let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
+    assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
+    let o = neurogen()
+        .args(["evolve", "--resume"])
+        .arg(&stopped)
+        .args(["--no-recording", "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in FILES.iter().filter(|f| **f != "run.json") {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(stopped.join(f)).unwrap(),
+            "{f} after a resume"
+        );
+    }
+}
+
+#[test]
+fn a_map_elites_recording_holds_the_archive_its_measures_and_elites() {
+    use crate::common::rrd::{Rrd, keep_for_ci};
+    let dir = temp_dir("map-elites-recording");
+    std::fs::write(dir.join("qd.toml"), QD).unwrap();
+    let (run, rrd) = (dir.join("run"), dir.join("qd.rrd"));
+    let o = neurogen()
+        .args(["evolve", "--threads", "2", "--config"])
+        .arg(dir.join("qd.toml"))
+        .arg("--out")
+        .arg(&run)
+        .arg("--save")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    keep_for_ci(&rrd, "map-elites");
+    let r = Rrd::read(&rrd);
+
+    // The measures, generation by generation, are stats.csv's.
+    let stats = rows(&run.join("stats.csv"));
+    let score: Vec<(i64, f64)> =
+        stats.iter().map(|s| (s["generation"].parse().unwrap(), s["qd_score"].parse().unwrap())).collect();
+    assert_eq!(r.scalars("/qd/qd_score", "generation"), score);
+    let coverage: Vec<f64> = stats.iter().map(|s| s["coverage"].parse().unwrap()).collect();
+    let drawn: Vec<f64> = r.series("/qd/measures", "generation", 0).into_iter().map(|(_, v)| v).collect();
+    assert_eq!(drawn, coverage);
+
+    // The grid: one image a generation, and the last one on the step timeline where the
+    // recording opens; as many coloured cells as archive.csv has elites.
+    let buffer = rerun::Image::descriptor_buffer().component;
+    let images = r.rows::<rerun::components::ImageBuffer>("/archive/cells", "generation", buffer);
+    assert_eq!(images.len(), stats.len());
+    let opening = r.rows::<rerun::components::ImageBuffer>("/archive/cells", "step", buffer);
+    assert_eq!(opening.len(), 1);
+    let pixels = opening[0].1[0].0.to_vec();
+    assert_eq!(pixels.len(), 6 * 5 * 4, "6 x 5 cells, RGBA");
+    assert_eq!(pixels, images.last().unwrap().1[0].0.to_vec(), "the opening grid is the last generation's");
+    let filled = pixels.chunks(4).filter(|p| p != &[38, 38, 44, 255]).count();
+    assert_eq!(filled, rows(&run.join("archive.csv")).len());
+
+    // The elites' paths in the arena, each under its cell.
+    let elites: Vec<String> = r
+        .entity_paths()
+        .into_iter()
+        .filter(|p| p.starts_with("/elites/cell_") && p.ends_with("/path"))
+        .collect();
+    assert!((2..=8).contains(&elites.len()), "{elites:?}");
+    let cells: Vec<String> = rows(&run.join("archive.csv"))
+        .iter()
+        .map(|row| format!("/elites/cell_{}/path", row["cell"]))
+        .collect();
+    assert!(elites.iter().all(|e| cells.contains(e)), "each path is an elite's: {elites:?}");
+}
