@@ -194,6 +194,10 @@ pub struct ReplayArgs {
     /// With --run: the rank in that generation, 0 = best (default 0).
     #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true)]
     pub rank: Option<usize>,
+    /// With --run of a MAP-Elites run: the elite of archive cell N (archive.csv's `cell`), its own
+    /// evaluated life.
+    #[arg(long, value_name = "N", requires = "run", conflicts_with_all = ["genome", "generation", "rank", "all", "ranks"])]
+    pub cell: Option<usize>,
     /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
     #[arg(long, requires = "run", conflicts_with_all = ["genome", "rank", "ranks", "pose", "seed", "env", "steps"])]
     pub all: bool,

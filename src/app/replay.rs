@@ -68,7 +68,8 @@ impl One {
                 return Err(InputError::flag("--run, --genome", "one of them: what to replay").into());
             }
         };
-        if let (Some((row, dir)), Some(_)) = (&own, args.life) {
+        // An archive's elite is checked as --life's lives are: archive.csv is only read back here.
+        if let (Some((row, dir)), true) = (&own, args.life.is_some() || args.cell.is_some()) {
             check_evaluation(dir, &settings, row)?;
         }
         let lives_of_run = settings.evaluation.lives_per_individual();
@@ -83,10 +84,12 @@ impl One {
         let sim = Sim::from_settings(settings)?;
         let title = match &own {
             Some((row, _)) => format!(
-                "{} generation {} rank {}{} in {}",
+                "{} {}{} in {}",
                 sim.settings.name,
-                row.generation,
-                row.rank,
+                match args.cell {
+                    Some(cell) => format!("cell {cell} (its elite, of generation {})", row.generation),
+                    None => format!("generation {} rank {}", row.generation, row.rank),
+                },
                 match (args.life, lives_of_run) {
                     (Some(k), n) => format!(" life {k} of {n}"),
                     (None, n) if n > 1 =>
@@ -135,6 +138,10 @@ fn short_genome_name(path: &Path) -> String {
 
 fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationRow, String), InputError> {
     let settings = run::settings_of(dir)?;
+    if let Some(cell) = args.cell {
+        let row = elite_of(dir, &settings, cell)?;
+        return Ok((settings.clone(), row, format!("{}-cell{cell}", run_label(&settings.name, dir))));
+    }
     let text = population_of(dir, &settings)?;
     let generation = reached(dir, &settings, &text, args.generation)?;
     let origin = dir.join(run::POPULATION_FILE).display().to_string();
@@ -152,6 +159,40 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
         rows.pop().ok_or_else(|| InputError::flag("--rank", format!("a rank the run has, not {rank}")))?;
     let what = format!("{}-g{}-r{}", run_label(&settings.name, dir), row.generation, row.rank);
     Ok((settings, row, what))
+}
+
+/// The elite of archive cell `cell` of a MAP-Elites run, as a population row (its rank 0).
+fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRow, InputError> {
+    if settings.ga.algorithm != neurogen::spec::Algorithm::MapElites {
+        return Err(InputError::flag(
+            "--cell",
+            "a MAP-Elites run's folder (ga.algorithm = \"map_elites\"); use --rank here",
+        ));
+    }
+    let cells = settings.ga.archive_len();
+    if cell >= cells {
+        return Err(InputError::flag(
+            "--cell",
+            format!("a cell of the run's archive, 0 to {}, not {cell}", cells - 1),
+        ));
+    }
+    let path = dir.join(run::ARCHIVE_FILE);
+    let Some(e) = run::find_archive_cell(&path, cell)? else {
+        let expected = format!(
+            "a cell that holds an elite: cell {cell} is empty ({} lists those that do)",
+            path.display()
+        );
+        return Err(InputError::flag("--cell", expected));
+    };
+    Ok(PopulationRow {
+        generation: e.generation,
+        rank: 0,
+        index: e.index,
+        fitness: e.fitness,
+        start: e.start,
+        kill: None,
+        genome: e.genome,
+    })
 }
 
 /// A run's name for a file, with its folder's where that is another (two runs of one name in two
@@ -335,7 +376,7 @@ fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow) -> any
     let again = neurogen::ga::evaluate_individual(&sim, &row.genome, row.generation, row.index);
     if again.outcome.fitness.to_bits() != row.fitness.to_bits() {
         let expected = format!(
-            "a run whose settings.toml gives the fitness its population.csv recorded: generation {} rank {} \
+            "a run whose settings.toml gives the fitness its population.csv (or archive.csv) recorded: generation {} rank {} \
              scores {} under {}, not {} (were its settings edited?)",
             row.generation,
             row.rank,

@@ -117,6 +117,35 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
     let generation = best["generation"].as_u64().unwrap() as usize;
     let genes: Vec<f32> = serde_json::from_value(best["genes"].clone()).unwrap();
     assert!(archive.elites().any(|e| e.generation == generation && e.evaluated.genome.0 == genes));
+
+    // `replay --cell` relives any cell's elite as it was evaluated; an empty cell is refused.
+    let elite = archive.best_first()[archive.elites().count() / 2];
+    let replay = |cell: usize| {
+        neurogen()
+            .args(["replay", "--run"])
+            .arg(&run)
+            .args(["--cell", &cell.to_string(), "--save"])
+            .arg(dir.join("cell.rrd"))
+            .output()
+            .unwrap()
+    };
+    let o = replay(elite.cell);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains(&format!("fitness {:.4}", elite.evaluated.outcome.fitness)), "{said}");
+    let empty = (0..archive.len()).find(|c| archive.get(*c).is_none()).expect("an empty cell");
+    let o = replay(empty);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is empty"));
+    // An archive.csv changed after the run is refused rather than relived as the run's.
+    let text = std::fs::read_to_string(run.join("archive.csv")).unwrap();
+    let row = text.lines().find(|l| l.starts_with(&format!("{},", elite.cell))).unwrap();
+    let mut fields: Vec<&str> = row.split(',').collect();
+    fields[1 + 2 * archive.descriptors().len()] = "0.999";
+    let edited = fields.join(",");
+    std::fs::write(run.join("archive.csv"), text.replace(row, &edited)).unwrap();
+    let o = replay(elite.cell);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
 #[test]
