@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates the README's pictures in docs/images/: two Table 2 recordings (set1-env2, and the
 # modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
-# set1-env2, and the page `neurogen share` makes of the whole reproduction, all made small.
+# set1-env2, the page `neurogen share` makes of the whole reproduction, and qd.toml's MAP-Elites
+# recording (one replication, which the viewer loads before it is photographed) and archive
+# figure, all made small.
 #
 #   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
 #
@@ -28,6 +30,9 @@ server=$!
 trap 'kill $server 2>/dev/null; rm -rf "$tmp"' EXIT
 "$venv/bin/python" scripts/share-shot.py "http://localhost:$port/" "$tmp/share.png" 1600x1700
 "$shot" "$tmp/recordings/set2-env1-modular.rrd" "$tmp/modular.png" 1600x1000
+cargo run --release -- reproduce --config assets/experiments/qd.toml --experiments me-env2-speed-clearance \
+  --replications 1 --out "$tmp/qd"
+"$shot" "$tmp/qd/recordings/me-env2-speed-clearance.rrd" "$tmp/qd.png" 1600x1000
 "$venv/bin/python" - "$tmp" <<'PY'
 import sys
 from PIL import Image
@@ -42,5 +47,7 @@ small(f"{tmp}/viewer.png", "docs/images/table2-recording.png", 1200)
 small(f"{tmp}/modular.png", "docs/images/table2-modular.png", 1200)
 small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
 small(f"{tmp}/share.png", "docs/images/share-page.png", 1200, palette=False)
+small(f"{tmp}/qd.png", "docs/images/qd-recording.png", 1200)
+small(f"{tmp}/qd/figures/me-env2-speed-clearance-d-archive.png", "docs/images/qd-archive.png", 600)
 PY
 ls -l docs/images

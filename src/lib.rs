@@ -24,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod brain;
+pub mod colormap;
 pub mod error;
 #[cfg(feature = "viewer")]
 pub mod figures;

@@ -401,7 +401,7 @@ fn run_unit(
     let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), true)?;
     let r = report::experiment_report(study, unit, &runs, &c.out.join("figures"))?;
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
-    report::close_recording(logger, &histories, &r, runs.get(r.best_run - 1), generations)?;
+    report::close_recording(logger, &histories, &r, &runs, generations)?;
     Ok(Some(r))
 }
 

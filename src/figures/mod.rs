@@ -1,14 +1,16 @@
 //! Report figures, as SVG and PNG, drawn with plotters like the paper's Figures 8-11: (a) best and
 //! average fitness per generation, (b) and (c) the path of the best individual before and after
-//! evolution in the environment, to scale; (d) NSGA-II's last generation; and the study's
+//! evolution in the environment, to scale; (d) NSGA-II's last generation or MAP-Elites' archive; and the study's
 //! comparison of its experiments. Each figure is a module; here what they share: the font, the
 //! colours, the legend, and the writing of both files.
 
+mod archive;
 mod comparison;
 mod fitness;
 mod pareto;
 mod path;
 
+pub use archive::archive;
 pub use comparison::{Compared, comparison, five_numbers};
 pub use fitness::fitness;
 pub use pareto::pareto;

@@ -54,11 +54,7 @@ impl TryFrom<ArchiveFile> for Archive {
     fn try_from(f: ArchiveFile) -> Result<Archive, String> {
         let mut a = Archive::with_grid(f.descriptors, f.cells, f.qd_score_offset);
         for e in f.elites {
-            if e.cell >= a.grid.len() || e.descriptors.len() != a.descriptors.len() {
-                return Err(format!("an elite in cell {} that is not in the archive's grid", e.cell));
-            }
-            let cell = e.cell;
-            a.grid[cell] = Some(e);
+            a.restore(e)?;
         }
         Ok(a)
     }
@@ -134,6 +130,40 @@ impl Archive {
             rest /= n;
         }
         c
+    }
+
+    /// The grid as a picture shows it, over its first two descriptors (a third or fourth is
+    /// folded in: each shown cell holds the best fitness over them): columns, rows, and each shown
+    /// cell's best fitness row by row from the lowest bin of the second descriptor.
+    pub fn plane(&self) -> (usize, usize, Vec<Option<f64>>) {
+        let (cols, rows) = (self.cells[0], self.cells.get(1).copied().unwrap_or(1));
+        let mut best: Vec<Option<f64>> = vec![None; cols * rows];
+        for e in self.elites() {
+            let c = self.centroid(e.cell);
+            let col = ((c[0] * cols as f64) as usize).min(cols - 1);
+            let row = c.get(1).map_or(0, |y| ((y * rows as f64) as usize).min(rows - 1));
+            let f = e.evaluated.outcome.fitness;
+            let slot = &mut best[row * cols + col];
+            *slot = Some(slot.map_or(f, |g| g.max(f)));
+        }
+        (cols, rows, best)
+    }
+
+    /// Puts `elite` in its cell as it is (what a file read back holds); an error names a cell
+    /// past the grid or the wrong number of descriptors.
+    pub fn restore(&mut self, elite: Elite) -> Result<(), String> {
+        if elite.cell >= self.grid.len() || elite.descriptors.len() != self.descriptors.len() {
+            return Err(format!(
+                "an elite in cell {} with {} descriptors, where the grid has {} cells and {} descriptors",
+                elite.cell,
+                elite.descriptors.len(),
+                self.grid.len(),
+                self.descriptors.len()
+            ));
+        }
+        let cell = elite.cell;
+        self.grid[cell] = Some(elite);
+        Ok(())
     }
 
     /// `evaluated`, lived in `generation`, kept if its cell is empty or holds a less fit elite

@@ -405,9 +405,10 @@ impl State {
             }
             LogMsg::Generation { series, stats, killed, genes, pareto, archive } => {
                 if let Some(frame) = &archive {
-                    if !self.styled.iter().any(|s| s == paths::ARCHIVE) {
+                    let grid = frame.grid_path();
+                    if !self.styled.contains(&grid) {
                         scene::log_archive_axes(&self.rec, frame)?;
-                        self.styled.push(paths::ARCHIVE.to_string());
+                        self.styled.push(grid);
                     }
                     scene::log_archive(&self.rec, frame)?;
                 }

@@ -10,8 +10,9 @@ use super::files::{Csv, line_error, write_atomic, write_life};
 use super::npz::Npz;
 use crate::brain::Genome;
 use crate::error::InputError;
-use crate::ga::Archive;
-use crate::sim::Pose;
+use crate::ga::{Archive, Elite, Evaluated};
+use crate::sim::{KillCause, LifeOutcome, Pose};
+use crate::spec::GaSettings;
 
 /// The archive's rows: [`archive_csv`].
 pub const ARCHIVE_FILE: &str = "archive.csv";
@@ -85,6 +86,65 @@ pub fn archive_npz(archive: &Archive, genome_len: usize) -> Vec<u8> {
 pub fn write_archive(dir: &Path, archive: &Archive, genome_len: usize) -> anyhow::Result<()> {
     write_atomic(&dir.join(ARCHIVE_FILE), archive_csv(archive, genome_len).as_bytes())?;
     write_atomic(&dir.join(ARCHIVE_NPZ_FILE), &archive_npz(archive, genome_len))
+}
+
+/// A run's `archive.csv` read back into the grid of its settings (`ga`): each elite's cell,
+/// descriptors, fitness, generation, index, life and genes; an error names the file and line.
+pub fn read_archive(path: &Path, ga: &GaSettings) -> Result<Archive, InputError> {
+    let origin = path.display().to_string();
+    let text = crate::error::read_text(path)?;
+    let csv = Csv::new(&text, &origin);
+    let names: Vec<&str> = ga.descriptors.iter().map(|d| d.name()).collect();
+    let descriptors = names.iter().map(|n| csv.column(n)).collect::<Result<Vec<usize>, _>>()?;
+    let [cell, fitness, generation, index, steps, kill, collisions, x, y, heading] = [
+        "cell",
+        "fitness",
+        "generation",
+        "index",
+        "steps",
+        "kill",
+        "collisions",
+        "start_x_mm",
+        "start_y_mm",
+        "start_heading_rad",
+    ]
+    .map(|n| csv.column(n));
+    let [cell, fitness, generation, index, steps, kill, collisions, x, y, heading] =
+        [cell?, fitness?, generation?, index?, steps?, kill?, collisions?, x?, y?, heading?];
+    let mut archive = Archive::new(ga);
+    for row in csv.rows() {
+        let (line, f) = row?;
+        let bad = |what: &str| line_error(&origin, line, what);
+        let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
+        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
+        let double = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
+        let kill = match f[kill] {
+            "" => None,
+            name => Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in kill"))?),
+        };
+        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
+        let outcome = LifeOutcome {
+            fitness: double(fitness)?,
+            steps_lived: whole(steps)?,
+            kill,
+            collisions: whole(collisions)?,
+            ..LifeOutcome::default()
+        };
+        let evaluated = Evaluated {
+            genome: Genome(genes),
+            start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
+            outcome,
+            index: whole(index)?,
+        };
+        let elite = Elite {
+            cell: whole(cell)?,
+            generation: whole(generation)?,
+            descriptors: descriptors.iter().map(|i| double(*i)).collect::<Result<Vec<f64>, _>>()?,
+            evaluated,
+        };
+        archive.restore(elite).map_err(|e| bad(&format!("an elite of the run's grid, not {e}")))?;
+    }
+    Ok(archive)
 }
 
 /// One elite of `archive.csv`: where its life can be lived again.

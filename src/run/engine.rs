@@ -230,7 +230,7 @@ fn close_recording(
         logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, ""))));
         send_other_lives(logger, sim, &champion.individual, champion.generation, "");
         if let Some(a) = archive {
-            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last));
+            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last, None));
             logger.send(LogMsg::FinalArchive { frame, elites: elite_paths(sim, a, ELITE_PATHS) });
         }
     }
@@ -321,7 +321,7 @@ impl Observer for Watcher<'_> {
             killed,
             genes: ga::gene_stats(r.ranked),
             pareto: self.algorithm.pareto(r.ranked),
-            archive: r.archive.map(|a| Box::new(crate::scene::ArchiveFrame::of(a, g))),
+            archive: r.archive.map(|a| Box::new(crate::scene::ArchiveFrame::of(a, g, plan.kind.series()))),
         });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
@@ -439,7 +439,7 @@ pub fn evolution_recording(
                 .collect()
         })
         .unwrap_or_default();
-    let blueprint = crate::scene::evolution_blueprint(&extra, s, &sim.environment.arena);
+    let blueprint = crate::scene::evolution_blueprint(&extra, s, &sim.environment.arena, &[]);
     let logger = Logger::start(sinks, &s.name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),
@@ -574,7 +574,7 @@ pub fn replay_evaluated_life(
 }
 
 /// How many elites' paths a MAP-Elites recording draws in its arena.
-const ELITE_PATHS: usize = 8;
+pub const ELITE_PATHS: usize = 8;
 
 /// The paths of up to `n` of the archive's elites: the best, then each the elite farthest in
 /// descriptor space from those already taken (ties: the lower cell), a spread over the grid.

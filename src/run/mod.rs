@@ -9,12 +9,14 @@ mod folder;
 mod lock;
 mod npz;
 
-pub use archive::{ARCHIVE_FILE, ARCHIVE_NPZ_FILE, ArchiveRow, archive_csv, archive_npz, find_archive_cell};
+pub use archive::{
+    ARCHIVE_FILE, ARCHIVE_NPZ_FILE, ArchiveRow, archive_csv, archive_npz, find_archive_cell, read_archive,
+};
 #[cfg(feature = "viewer")]
 pub use engine::{
-    GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt, describe,
-    every_nth_label, evolution_recording, record_life, replay, replay_after, replay_before, replay_evaluated,
-    replay_evaluated_life, run_one, send_other_lives,
+    ELITE_PATHS, GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt,
+    describe, elite_paths, every_nth_label, evolution_recording, record_life, replay, replay_after,
+    replay_before, replay_evaluated, replay_evaluated_life, run_one, send_other_lives,
 };
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,

@@ -15,39 +15,60 @@ const EMPTY: [u8; 4] = [38, 38, 44, 255];
 /// descriptor more is folded in: each drawn cell shows the best elite over it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArchiveFrame {
+    /// The run's series when a recording holds several (`run_1`); None for a lone run.
+    pub series: Option<String>,
     /// The generation the archive is after.
     pub generation: usize,
     /// The descriptors drawn across (columns) and up (rows; none for a one-descriptor grid).
     pub names: (String, Option<String>),
     /// Columns and rows.
     pub size: (usize, usize),
-    /// Each drawn cell's best fitness, row by row from the bottom row up.
+    /// Each drawn cell's best fitness, row by row from the bottom row up (empty: only the
+    /// measures are known, as a report's run read back from its files).
     pub fitness: Vec<Option<f32>>,
     /// The archive's measures.
     pub metrics: QdMetrics,
 }
 
 impl ArchiveFrame {
-    /// `archive` after `generation`, as drawn.
-    pub fn of(archive: &Archive, generation: usize) -> ArchiveFrame {
-        let (d, cells) = (archive.descriptors(), archive.cells());
-        let (cols, rows) = (cells[0], cells.get(1).copied().unwrap_or(1));
-        let mut fitness: Vec<Option<f32>> = vec![None; cols * rows];
-        for e in archive.elites() {
-            let c = archive.centroid(e.cell);
-            let col = ((c[0] * cols as f64) as usize).min(cols - 1);
-            let row = c.get(1).map_or(0, |y| ((y * rows as f64) as usize).min(rows - 1));
-            let f = e.evaluated.outcome.fitness as f32;
-            let slot = &mut fitness[row * cols + col];
-            *slot = Some(slot.map_or(f, |g| g.max(f)));
-        }
+    /// `archive` after `generation` of the run `series`, as drawn.
+    pub fn of(archive: &Archive, generation: usize, series: Option<String>) -> ArchiveFrame {
+        let d = archive.descriptors();
+        let (cols, rows, best) = archive.plane();
+        let fitness = best.into_iter().map(|f| f.map(|f| f as f32)).collect();
         ArchiveFrame {
+            series,
             generation,
             names: (d[0].name().to_string(), d.get(1).map(|n| n.name().to_string())),
             size: (cols, rows),
             fitness,
             metrics: archive.metrics(),
         }
+    }
+
+    /// Only the measures of the archive of the settings' grid (`ga`) after `generation`: what a
+    /// run read back from its files knows of each generation.
+    pub fn measures(
+        ga: &crate::spec::GaSettings,
+        generation: usize,
+        series: Option<String>,
+        metrics: QdMetrics,
+    ) -> ArchiveFrame {
+        let d = &ga.descriptors;
+        let cells = &ga.archive_cells;
+        ArchiveFrame {
+            series,
+            generation,
+            names: (d[0].name().to_string(), d.get(1).map(|n| n.name().to_string())),
+            size: (cells[0], cells.get(1).copied().unwrap_or(1)),
+            fitness: Vec::new(),
+            metrics,
+        }
+    }
+
+    /// Where its grid goes: `archive` or `archive/run_1`.
+    pub fn grid_path(&self) -> String {
+        paths::archive_of(self.series.as_deref())
     }
 
     /// The image's pixels, RGBA, top row first (the highest bin of the second descriptor).
@@ -69,6 +90,11 @@ impl ArchiveFrame {
 /// The series the measures are drawn as: the QD-score alone (it grows with the cells), the rest on 0..1.
 const MEASURES: [&str; 3] = ["coverage (share of cells filled)", "max fitness", "mean fitness"];
 
+/// A measure's series name, with the run's where a recording holds several.
+fn named(series: Option<&str>, what: &str) -> String {
+    series.map_or(what.to_string(), |s| format!("{} {what}", s.replace('_', " ")))
+}
+
 /// What is drawn once for an archive: the descriptors' names and the colour scale under the grid,
 /// and the measures' names.
 pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
@@ -77,14 +103,15 @@ pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::R
     let across = format!("{}: 0 left, 1 right", frame.names.0);
     let mut labels = vec![([cols / 2.0, rows + 1.3 * unit], across)];
     if let Some(up) = &frame.names.1 {
-        labels.push(([cols / 2.0, -1.3 * unit], format!("{up}: 0 bottom, 1 top")));
+        labels.push(([cols / 2.0, -1.8 * unit], format!("{up}: 0 bottom, 1 top")));
     }
     let bar_y = rows + 3.2 * unit;
     labels.push(([-1.2 * unit, bar_y], "fitness 0".into()));
     labels.push(([cols + 0.6 * unit, bar_y], "1".into()));
     let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = labels.into_iter().unzip();
+    let grid = frame.grid_path();
     rec.log_static(
-        format!("{}/axes", paths::ARCHIVE),
+        format!("{grid}/axes"),
         &Points2D::new(positions).with_radii([0.01]).with_colors([WALL_COLOR]).with_labels(texts),
     )?;
     let steps = 32;
@@ -96,11 +123,13 @@ pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::R
         .collect();
     let colours: Vec<Color> = (0..steps).map(|i| viridis((i as f32 + 0.5) / steps as f32)).collect();
     rec.log_static(
-        format!("{}/scale", paths::ARCHIVE),
+        format!("{grid}/scale"),
         &LineStrips2D::new(bar).with_colors(colours).with_radii([0.4 * unit]),
     )?;
-    rec.log_static(paths::QD_MEASURES, &SeriesLines::new().with_names(MEASURES))?;
-    rec.log_static(paths::QD_SCORE, &SeriesLines::new().with_names(["QD-score"]))
+    let series = frame.series.as_deref();
+    let (score, measures) = paths::qd_of(series);
+    rec.log_static(measures, &SeriesLines::new().with_names(MEASURES.map(|m| named(series, m))))?;
+    rec.log_static(score, &SeriesLines::new().with_names([named(series, "QD-score")]))
 }
 
 /// One generation's archive: the grid's image and the measures, at its generation.
@@ -108,9 +137,10 @@ pub fn log_archive(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::Record
     let time = || [TimeColumn::new_sequence(paths::GENERATION, [frame.generation as i64])];
     log_grid(rec, frame, time())?;
     let m = &frame.metrics;
-    rec.send_columns(paths::QD_SCORE, time(), Scalars::new([m.qd_score]).columns([1])?)?;
+    let (score, measures) = paths::qd_of(frame.series.as_deref());
+    rec.send_columns(score, time(), Scalars::new([m.qd_score]).columns([1])?)?;
     rec.send_columns(
-        paths::QD_MEASURES,
+        measures,
         time(),
         Scalars::new([m.coverage, m.max_fitness, m.mean_fitness]).columns([MEASURES.len()])?,
     )
@@ -128,8 +158,11 @@ fn log_grid(
     time: [TimeColumn; 1],
 ) -> rerun::RecordingStreamResult<()> {
     let (cols, rows) = frame.size;
+    if frame.fitness.len() != cols * rows {
+        return Ok(());
+    }
     let image = Image::from_rgba32(frame.pixels(), [cols as u32, rows as u32]);
-    rec.send_columns(format!("{}/cells", paths::ARCHIVE), time, image.columns_of_unit_batches()?)
+    rec.send_columns(format!("{}/cells", frame.grid_path()), time, image.columns_of_unit_batches()?)
 }
 
 /// An elite's whole path, to draw in the arena.

@@ -106,25 +106,36 @@ fn genome_tab(prefix: &str) -> ContainerLike {
 }
 
 /// MAP-Elites' archive, first where the paper's fitness figure is: the grid on the generation
-/// timeline, and a tab of the field's measures (the QD-score, which grows with the cells, apart
-/// from the shares on 0..1).
-fn archive_tabs(p: &mut Properties, settings: &Settings) -> [ContainerLike; 2] {
+/// timeline (a tab per run of `series`, none: the lone run's), and a tab of the field's measures
+/// (the QD-score, which grows with the cells, apart from the shares on 0..1).
+fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> Vec<ContainerLike> {
     let g = &settings.ga;
     let names: Vec<&str> = g.descriptors.iter().map(|d| d.name()).collect();
     let cells: Vec<String> = g.archive_cells.iter().map(usize::to_string).collect();
-    let title =
-        format!("(d) archive: {} over {} cells, fitness in colour", names.join(" x "), cells.join(" x "));
-    let grid = Spatial2DView::new(title).with_origin(format!("/{}", paths::ARCHIVE));
+    let what = format!("{}, {} cells", names.join(" x "), cells.join(" x "));
+    let runs: Vec<Option<&str>> =
+        if series.is_empty() { vec![None] } else { series.iter().map(|s| Some(s.as_str())).collect() };
+    let mut tabs: Vec<ContainerLike> = runs
+        .iter()
+        .map(|s| {
+            let title = match s {
+                None => format!("(d) archive: {what}"),
+                Some(run) => format!("(d) {}'s archive: {what}", run.replace('_', " ")),
+            };
+            Spatial2DView::new(title).with_origin(format!("/{}", paths::archive_of(*s))).into()
+        })
+        .collect();
     let score =
         TimeSeriesView::new(format!("QD-score (offset {}), on the generation timeline", g.qd_score_offset))
-            .with_contents([format!("+ /{}", paths::QD_SCORE)]);
+            .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).0)));
     let shares = TimeSeriesView::new("coverage, max and mean fitness of the archive")
-        .with_contents([format!("+ /{}", paths::QD_MEASURES)]);
+        .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).1)));
     let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);
     let shares = p.set(shares, &legend);
     let shares = p.set(shares, &ScalarAxis::new().with_range([0.0, 1.05]).with_zoom_lock(true));
-    let measures = Vertical::new([named_in_title(p, score), shares]).with_name("QD measures");
-    [grid.into(), measures.into()]
+    let score = if series.is_empty() { named_in_title(p, score) } else { climbing(p, score) };
+    tabs.push(Vertical::new([score, shares]).with_name("QD measures").into());
+    tabs
 }
 
 /// The final best's other lives when it was evaluated over several (`[evaluation]`): each one's
@@ -152,7 +163,12 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
 /// the event log. `extra` are the labels of further replays (e.g. the best of every Nth
 /// generation), shown as tabs; NSGA-II adds its population in objective space; the modular mode,
 /// the battery, the behaviour and the light.
-pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings, arena: &ArenaSpec) -> Layout {
+pub fn evolution_blueprint(
+    extra: &[(String, String)],
+    settings: &Settings,
+    arena: &ArenaSpec,
+    series: &[String],
+) -> Layout {
     let mut p = Properties::default();
     let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
     // Panel (b) says why it shows a robot spinning on the spot, where every random genome does.
@@ -171,7 +187,7 @@ pub fn evolution_blueprint(extra: &[(String, String)], settings: &Settings, aren
     }
     let qd = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
     if qd {
-        curve_tabs.splice(0..0, archive_tabs(&mut p, settings));
+        curve_tabs.splice(0..0, archive_tabs(&mut p, settings, series));
     }
     // The controllers get a large panel beside the two lives they drive, rather than a corner
     // where a hidden layer's weights cannot be read.

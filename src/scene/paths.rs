@@ -14,12 +14,23 @@ pub const FITNESS: &str = "fitness";
 pub const PARETO: &str = "pareto";
 /// The genome over the generations.
 pub const GENOME: &str = "genome";
-/// MAP-Elites' archive: its grid (`archive/cells`) and its scales.
+/// MAP-Elites' archive: its grid (`archive/cells`, or `archive/run_1/cells` when a recording
+/// holds several runs) and its scales.
 pub const ARCHIVE: &str = "archive";
-/// MAP-Elites' QD-score, per generation.
-pub const QD_SCORE: &str = "qd/qd_score";
-/// MAP-Elites' coverage, maximum and mean fitness, per generation.
-pub const QD_MEASURES: &str = "qd/measures";
+/// MAP-Elites' measures, per generation: `qd/qd_score` and `qd/measures` (coverage, maximum
+/// and mean fitness), under `qd/run_1` when a recording holds several runs.
+pub const QD: &str = "qd";
+
+/// Where the archive of the run `series` goes (None: the recording's only run).
+pub fn archive_of(series: Option<&str>) -> String {
+    series.map_or(ARCHIVE.to_string(), |s| format!("{ARCHIVE}/{s}"))
+}
+
+/// Where the QD-score and the other measures of the run `series` go.
+pub fn qd_of(series: Option<&str>) -> (String, String) {
+    let base = series.map_or(QD.to_string(), |s| format!("{QD}/{s}"));
+    (format!("{base}/qd_score"), format!("{base}/measures"))
+}
 /// The paths of a few of the archive's elites, in the arena (`elites/cell_N`).
 pub const ELITES: &str = "elites";
 

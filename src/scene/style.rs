@@ -121,22 +121,8 @@ pub fn series_color(label: &str) -> Color {
     }
 }
 
-/// Viridis (matplotlib's default map, perceptually uniform and readable in grey) at `t` in 0..1:
-/// its 9 stops at 0, 1/8, ..., 1, interpolated.
+/// Viridis at `t` in 0..1 ([`crate::colormap::viridis`]), as a Rerun colour.
 pub fn viridis(t: f32) -> Color {
-    const STOPS: [[u8; 3]; 9] = [
-        [68, 1, 84],
-        [71, 44, 122],
-        [59, 81, 139],
-        [44, 113, 142],
-        [33, 144, 141],
-        [39, 173, 129],
-        [92, 200, 99],
-        [170, 220, 50],
-        [253, 231, 37],
-    ];
-    let x = t.clamp(0.0, 1.0) * 8.0;
-    let (i, u) = ((x.floor() as usize).min(7), x - x.floor().min(7.0));
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    Color::from_rgb(lerp(a[0], b[0], u), lerp(a[1], b[1], u), lerp(a[2], b[2], u))
+    let [r, g, b] = crate::colormap::viridis(t);
+    Color::from_rgb(r, g, b)
 }

@@ -249,3 +249,57 @@ fn a_map_elites_recording_holds_the_archive_its_measures_and_elites() {
         .collect();
     assert!(elites.iter().all(|e| cells.contains(e)), "each path is an elite's: {elites:?}");
 }
+
+#[test]
+fn a_map_elites_study_reports_its_archives_and_records_each_run() {
+    use crate::common::rrd::Rrd;
+    let dir = temp_dir("map-elites-study");
+    let study = r#"
+title = "QD"
+seed = 3
+replications = 2
+test_lives = 5
+report_generations = [0, 4]
+[settings]
+environment = "env2"
+controller = { motors = "wheels" }
+ga = { algorithm = "map_elites", crossover = "iso_line", mutation_probability = 0.0, init_divisor = 100.0, population = 16, generations = 6, life_steps = 150, final_test_lives = 2, descriptors = ["final_x", "final_y"], archive_cells = [5, 5] }
+[[experiments]]
+name = "me"
+title = "MAP-Elites"
+"#;
+    std::fs::write(dir.join("study.toml"), study).unwrap();
+    let out = dir.join("out");
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(dir.join("study.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let last = |run: usize, k: &str| -> f64 {
+        rows(&out.join(format!("me/run_{run}/stats.csv"))).pop().unwrap()[k].parse().unwrap()
+    };
+    let report = rows(&out.join("report.csv")).pop().unwrap();
+    for m in ["qd_score", "coverage", "max_fitness", "mean_fitness"] {
+        let mean = (last(1, m) + last(2, m)) / 2.0;
+        let reported: f64 = report[&format!("{m}_mean")].parse().unwrap();
+        assert!((reported - mean).abs() < 1e-12, "{m}: {reported} against {mean}");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("| generation | QD-score | coverage | max fitness | mean fitness |"), "{md}");
+    assert!(md.contains("figures/me-d-archive.png") && out.join("figures/me-d-archive.png").is_file());
+
+    // The study's recording: each run's archive and measures apart, each run's last archive
+    // where the recording opens.
+    let r = Rrd::read(&out.join("recordings/me.rrd"));
+    let buffer = rerun::Image::descriptor_buffer().component;
+    for run in [1, 2] {
+        let cells = format!("/archive/run_{run}/cells");
+        assert_eq!(r.rows::<rerun::components::ImageBuffer>(&cells, "generation", buffer).len(), 7);
+        assert_eq!(r.rows::<rerun::components::ImageBuffer>(&cells, "step", buffer).len(), 1);
+        let score = r.scalars(&format!("/qd/run_{run}/qd_score"), "generation");
+        assert_eq!(score.last().map(|s| s.1), Some(last(run, "qd_score")));
+    }
+}

@@ -208,6 +208,25 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
     if let Some(p) = &r.pareto {
         s.push_str(&pareto_section(p, &r.name));
     }
+    if let Some(qd) = &r.qd {
+        s.push_str(&qd_section(qd, &r.name, r.runs));
+    }
+    s
+}
+
+/// MAP-Elites' measures of the runs' archives at the report generations, and the best run's archive.
+fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
+    let mut s = format!(
+        "MAP-Elites over {}: the archive's measures (as QDax and pyribs name them), mean ± sd over the {runs} runs. \
+         The QD-score is the sum over the elites of their fitness minus {}; the coverage the share of cells that \
+         hold an elite.\n\n| generation | QD-score | coverage | max fitness | mean fitness |\n|---|---|---|---|---|\n",
+        qd.grid, qd.offset
+    );
+    for (g, m) in &qd.at {
+        let cells: Vec<String> = m.iter().map(|(mean, sd)| format!("{mean:.3} ± {sd:.3}")).collect();
+        let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
+    }
+    let _ = writeln!(s, "\n![(d) archive](figures/{name}-d-archive.png)\n");
     s
 }
 
@@ -258,6 +277,13 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
     for env in &unseen {
         let _ = write!(s, ",{env}_mean_of_runs,{env}_sd_over_runs,{env}_lives,{env}_killed");
     }
+    // MAP-Elites' measures at the last report generation, when an experiment has them.
+    let qd = reports.iter().any(|r| r.qd.is_some());
+    if qd {
+        for m in ["qd_score", "coverage", "max_fitness", "mean_fitness"] {
+            let _ = write!(s, ",{m}_mean,{m}_sd");
+        }
+    }
     s.push_str(",wall_secs\n");
     for r in reports {
         let _ = write!(s, "{},{}", r.name, r.runs);
@@ -277,6 +303,14 @@ pub fn report_csv(reports: &[ExperimentReport]) -> String {
         );
         for t in &r.transfer {
             let _ = write!(s, ",{},{},{},{}", t.mean, t.sd, t.lives * t.runs, t.kills.len());
+        }
+        if qd {
+            match r.qd.as_ref().and_then(|q| q.at.last()) {
+                Some((_, m)) => m.iter().for_each(|(mean, sd)| {
+                    let _ = write!(s, ",{mean},{sd}");
+                }),
+                None => s.push_str(&",".repeat(8)),
+            }
         }
         let _ = writeln!(s, ",{:.3}", r.wall_secs);
     }

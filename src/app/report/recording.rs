@@ -10,12 +10,15 @@ use neurogen::error::InputError;
 use neurogen::ga::{self, Evaluated, GenerationStats};
 use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::run;
+use neurogen::scene::ArchiveFrame;
 use neurogen::sim::{LifeOutcome, Sim};
+use neurogen::spec::Algorithm;
 
 /// A unit's recording, opened: its world, and what it is.
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
     let s = &sim.settings;
-    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.environment.arena);
+    let series: Vec<String> = (1..=runs).map(|k| format!("run_{k}")).collect();
+    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.environment.arena, &series);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     logger.send(LogMsg::World {
         prefix: String::new(),
@@ -61,24 +64,41 @@ pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(
             killed,
             genes,
             pareto: None,
-            archive: None,
+            archive: stats.qd.map(|m| {
+                let series = Some(format!("run_{}", k + 1));
+                Box::new(ArchiveFrame::measures(&r.sim.settings.ga, stats.generation, series, m))
+            }),
         });
     }
     logger.send(LogMsg::GenerationsDone { figure: last });
     Ok(())
 }
 
-/// The runs' mean, the best run's "before" and "after", what its test found; then the file.
+/// The runs' mean, the best run's "before" and "after" (under MAP-Elites, each run's archive
+/// and the best run's elites), what its test found; then the file.
 pub fn close(
     logger: Logger,
     histories: &[Vec<GenerationStats>],
     report: &ExperimentReport,
-    best: Option<&RunFiles>,
+    runs: &[RunFiles],
     generations: usize,
 ) -> anyhow::Result<()> {
     let all: Vec<usize> = (0..=generations).collect();
     for (g, best, _, mean, _) in at_generations(histories, &all) {
         logger.send(LogMsg::MeanCurve { generation: g, best, mean });
+    }
+    let best = runs.get(report.best_run - 1);
+    for (k, r) in runs.iter().enumerate().filter(|(_, r)| r.sim.settings.ga.algorithm == Algorithm::MapElites)
+    {
+        let ga = &r.sim.settings.ga;
+        let archive = run::read_archive(&r.dir.join(run::ARCHIVE_FILE), ga)?;
+        let frame = Box::new(ArchiveFrame::of(&archive, generations, Some(format!("run_{}", k + 1))));
+        let elites = if k + 1 == report.best_run {
+            run::elite_paths(&r.sim, &archive, run::ELITE_PATHS)
+        } else {
+            Vec::new()
+        };
+        logger.send(LogMsg::FinalArchive { frame, elites });
     }
     if let Some(best) = best {
         let prefix = format!("run {}: ", report.best_run);
@@ -114,7 +134,7 @@ pub fn record(
         send_run(&logger, k, r, k + 1 == runs.len())?;
     }
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
-    close(logger, &histories, report, runs.get(report.best_run - 1), first.sim.settings.ga.generations)
+    close(logger, &histories, report, runs, first.sim.settings.ga.generations)
 }
 
 /// The event that ends a unit's recording.

@@ -231,7 +231,8 @@ fn check_first_generation(sim: &Sim, first: &GenerationStats, index: usize) -> R
     }
 }
 
-/// `best.json` and `run.json` tell of one final best, of the last generation, from this run.
+/// `best.json` and `run.json` tell of one final best, of the last generation (under MAP-Elites,
+/// of the archive: of any generation), from this run.
 fn check_champion(
     best: &GenomeFile,
     c: &ChampionRecord,
@@ -239,11 +240,16 @@ fn check_champion(
     record: &RunRecord,
 ) -> Result<(), String> {
     let ga = &sim.settings.ga;
-    let evaluated = ga.evaluated_len(ga.generations);
-    if c.generation != ga.generations || c.index >= evaluated || record.first_best_index >= ga.population {
+    let evaluated = ga.evaluated_len(c.generation);
+    let of_archive = ga.algorithm == neurogen::spec::Algorithm::MapElites;
+    let generation_ok =
+        if of_archive { c.generation <= ga.generations } else { c.generation == ga.generations };
+    if !generation_ok || c.index >= evaluated || record.first_best_index >= ga.population {
         return Err(format!(
-            "run.json's final best (generation {}, individual {}) is not one of the last generation's",
-            c.generation, c.index
+            "run.json's final best (generation {}, individual {}) is not one of the {}",
+            c.generation,
+            c.index,
+            if of_archive { "run's generations" } else { "last generation's" }
         ));
     }
     let same = best.generation == Some(c.generation)

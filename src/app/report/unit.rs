@@ -12,6 +12,7 @@ use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
 use neurogen::sim::{KillCause, LifeOutcome, Sim};
+use neurogen::spec::Algorithm;
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -40,6 +41,50 @@ pub struct ExperimentReport {
     pub pareto: Option<Pareto>,
     /// Every run's final best tested in each of the study's `test_environments`, in order.
     pub transfer: Vec<Transfer>,
+    /// With MAP-Elites: the archives' measures over the runs.
+    pub qd: Option<QdReport>,
+}
+
+/// MAP-Elites' measures of a unit's archives over its runs.
+pub struct QdReport {
+    /// The grid, in words: `final_x x final_y, 16 x 16 cells`.
+    pub grid: String,
+    /// What the QD-score subtracts from each elite's fitness.
+    pub offset: f64,
+    /// At each report generation: (generation, and the mean and sd over the runs of the
+    /// QD-score, the coverage, the maximum and the mean fitness).
+    pub at: Vec<(usize, [(f64, f64); 4])>,
+}
+
+impl QdReport {
+    /// The measures of the runs' `histories` at `generations`, when they hold them.
+    fn of(
+        settings: &neurogen::spec::GaSettings,
+        histories: &[Vec<GenerationStats>],
+        generations: &[usize],
+    ) -> Option<QdReport> {
+        let names: Vec<&str> = settings.descriptors.iter().map(|d| d.name()).collect();
+        let cells: Vec<String> = settings.archive_cells.iter().map(usize::to_string).collect();
+        let at = generations
+            .iter()
+            .map(|&g| {
+                let qd: Vec<ga::QdMetrics> = histories.iter().filter_map(|h| h.get(g)?.qd).collect();
+                let over = |f: fn(&ga::QdMetrics) -> f64| mean_sd(&qd.iter().map(f).collect::<Vec<f64>>());
+                let measures = [
+                    over(|m| m.qd_score),
+                    over(|m| m.coverage),
+                    over(|m| m.max_fitness),
+                    over(|m| m.mean_fitness),
+                ];
+                (qd.len() == histories.len()).then_some((g, measures))
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(QdReport {
+            grid: format!("{}, {} cells", names.join(" x "), cells.join(" x ")),
+            offset: f64::from(settings.qd_score_offset),
+            at,
+        })
+    }
 }
 
 /// The runs' final bests tested in one environment.
@@ -148,7 +193,8 @@ pub fn experiment_report(
     let best_run = best_run(runs);
     let fitness_title = format!("{}: (a) fitness", unit.title);
     neurogen::figures::fitness(&figures.join(format!("{name}-a-fitness")), &fitness_title, &histories)?;
-    let at = at_generations(&histories, &reported_generations(&file.report_generations, &histories));
+    let generations = reported_generations(&file.report_generations, &histories);
+    let at = at_generations(&histories, &generations);
     let last_by_run = at.last().map_or_else(Vec::new, |(g, ..)| {
         histories.iter().filter_map(|h| h.get(*g)).map(|s| (s.best, s.mean)).collect()
     });
@@ -170,6 +216,7 @@ pub fn experiment_report(
         seeded_from: unit.seed_from.map(|u| study.units[u].experiment.name.clone()),
         pareto: None,
         transfer: Vec::new(),
+        qd: None,
     };
     if let Some(best) = runs.get(best_run) {
         path_figures(best, best_run, name, figures)?;
@@ -179,6 +226,13 @@ pub fn experiment_report(
     if let Some(p) = &report.pareto {
         let title = format!("{name}: (d) the last generation");
         neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
+    }
+    if let Some(best) = runs.get(best_run).filter(|b| b.sim.settings.ga.algorithm == Algorithm::MapElites) {
+        let ga = &best.sim.settings.ga;
+        report.qd = QdReport::of(ga, &histories, &generations);
+        let archive = run::read_archive(&best.dir.join(run::ARCHIVE_FILE), ga)?;
+        let title = format!("{name}: (d) the archive of run {}", best_run + 1);
+        neurogen::figures::archive(&figures.join(format!("{name}-d-archive")), &title, &archive)?;
     }
     Ok(report)
 }
