@@ -48,6 +48,6 @@ small(f"{tmp}/modular.png", "docs/images/table2-modular.png", 1200)
 small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2-fitness.png", 600)
 small(f"{tmp}/share.png", "docs/images/share-page.png", 1200, palette=False)
 small(f"{tmp}/qd.png", "docs/images/qd-recording.png", 1200)
-small(f"{tmp}/qd/figures/me-env2-speed-clearance-d-archive.png", "docs/images/qd-archive.png", 600)
+small(f"{tmp}/qd/figures/me-env2-speed-clearance-d-archive.png", "docs/images/qd-archive.png", 600, palette=False)
 PY
 ls -l docs/images

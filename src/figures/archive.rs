@@ -26,7 +26,7 @@ pub fn archive(base: &Path, title: &str, archive: &Archive) -> anyhow::Result<[P
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
         let (width, _) = root.dim_in_pixel();
-        let (grid, scale) = root.split_horizontally(width.saturating_sub(96));
+        let (grid, scale) = root.split_horizontally(width.saturating_sub(100));
         let names: Vec<&str> = a.descriptors().iter().map(|d| d.name()).collect();
         let (cols, rows, fitness) = a.plane();
         let mut chart = ChartBuilder::on(&grid)
@@ -53,16 +53,19 @@ pub fn archive(base: &Path, title: &str, archive: &Archive) -> anyhow::Result<[P
             }))
             .map_err(draw_err)?;
         let mut bar = ChartBuilder::on(&scale)
+            .caption("fitness", (FONT, 16))
             .margin_top(52)
             .margin_bottom(60)
-            .margin_right(36)
-            .y_label_area_size(44)
+            .margin_right(8)
+            .margin_left(24)
+            .right_y_label_area_size(40)
             .build_cartesian_2d(0.0..1.0, 0.0..1.0)
             .map_err(draw_err)?;
         bar.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc("fitness")
+            .y_labels(6)
+            .set_tick_mark_size(LabelAreaPosition::Right, 6)
             .label_style((FONT, 14))
             .draw()
             .map_err(draw_err)?;

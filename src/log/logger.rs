@@ -300,6 +300,8 @@ struct State {
     /// A viewer is being streamed to (else only a file).
     live: bool,
     pending: Vec<PendingGeneration>,
+    /// MAP-Elites' archives of the pending generations.
+    pending_archives: Vec<scene::ArchiveFrame>,
     /// When a watching viewer was last sent the series and the figure.
     last_live_update: Instant,
     /// The figure in the recording shows every generation received.
@@ -326,6 +328,7 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result
         genomes: Vec::new(),
         live,
         pending: Vec::new(),
+        pending_archives: Vec::new(),
         last_live_update: Instant::now(),
         figure_current: true,
     };
@@ -356,6 +359,7 @@ impl State {
     /// Sends the pending generations: per series, one column chunk of best, mean and worst, one
     /// of the event log, and the genome's, on the `generation` timeline.
     fn flush_generations(&mut self) -> anyhow::Result<()> {
+        scene::log_archives(&self.rec, &std::mem::take(&mut self.pending_archives))?;
         let pending = std::mem::take(&mut self.pending);
         let mut prefixes: Vec<&str> = pending.iter().map(|p| p.prefix.as_str()).collect();
         prefixes.dedup();
@@ -404,13 +408,13 @@ impl State {
                 self.worlds.push((prefix, environment, robot));
             }
             LogMsg::Generation { series, stats, killed, genes, pareto, archive } => {
-                if let Some(frame) = &archive {
+                if let Some(frame) = archive {
                     let grid = frame.grid_path();
                     if !self.styled.contains(&grid) {
-                        scene::log_archive_axes(&self.rec, frame)?;
+                        scene::log_archive_axes(&self.rec, &frame)?;
                         self.styled.push(grid);
                     }
-                    scene::log_archive(&self.rec, frame)?;
+                    self.pending_archives.push(*frame);
                 }
                 if let Some(p) = &pareto {
                     let prefix = series

@@ -2,6 +2,7 @@
 //! fitness in viridis, empty cells dark) with its descriptors named, the field's measures as
 //! series, and, once the run ends, the paths of a few elites in the arena.
 
+use rerun::datatypes::ImageFormat;
 use rerun::{Color, Image, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TimeColumn};
 
 use super::paths;
@@ -64,6 +65,11 @@ impl ArchiveFrame {
             fitness: Vec::new(),
             metrics,
         }
+    }
+
+    /// Whether it holds the grid, not only the measures.
+    fn has_grid(&self) -> bool {
+        self.fitness.len() == self.size.0 * self.size.1
     }
 
     /// Where its grid goes: `archive` or `archive/run_1`.
@@ -132,36 +138,52 @@ pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::R
     rec.log_static(score, &SeriesLines::new().with_names([named(series, "QD-score")]))
 }
 
-/// One generation's archive: the grid's image and the measures, at its generation.
-pub fn log_archive(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
-    let time = || [TimeColumn::new_sequence(paths::GENERATION, [frame.generation as i64])];
-    log_grid(rec, frame, time())?;
-    let m = &frame.metrics;
-    let (score, measures) = paths::qd_of(frame.series.as_deref());
-    rec.send_columns(score, time(), Scalars::new([m.qd_score]).columns([1])?)?;
-    rec.send_columns(
-        measures,
-        time(),
-        Scalars::new([m.coverage, m.max_fitness, m.mean_fitness]).columns([MEASURES.len()])?,
-    )
+/// Generations' archives, each run's as one column chunk: the grids' images and the measures, at
+/// their generations.
+pub fn log_archives(rec: &RecordingStream, frames: &[ArchiveFrame]) -> rerun::RecordingStreamResult<()> {
+    let mut series: Vec<Option<&str>> = frames.iter().map(|f| f.series.as_deref()).collect();
+    series.dedup();
+    for s in series {
+        let rows: Vec<&ArchiveFrame> = frames.iter().filter(|f| f.series.as_deref() == s).collect();
+        let at = |rows: &[&ArchiveFrame]| {
+            [TimeColumn::new_sequence(paths::GENERATION, rows.iter().map(|f| f.generation as i64))]
+        };
+        let (score, measures) = paths::qd_of(s);
+        let n = rows.len();
+        let scores = Scalars::new(rows.iter().map(|f| f.metrics.qd_score));
+        rec.send_columns(score, at(&rows), scores.columns(std::iter::repeat_n(1, n))?)?;
+        let shares =
+            rows.iter().flat_map(|f| [f.metrics.coverage, f.metrics.max_fitness, f.metrics.mean_fitness]);
+        rec.send_columns(
+            measures,
+            at(&rows),
+            Scalars::new(shares).columns(std::iter::repeat_n(MEASURES.len(), n))?,
+        )?;
+        let grids: Vec<&ArchiveFrame> = rows.into_iter().filter(|f| f.has_grid()).collect();
+        if let Some(first) = grids.first() {
+            let (cols, rows) = first.size;
+            let images = Image::update_fields()
+                .with_many_buffer(grids.iter().map(|f| f.pixels()))
+                .with_many_format(grids.iter().map(|_| ImageFormat::rgba8([cols as u32, rows as u32])));
+            rec.send_columns(
+                format!("{}/cells", first.grid_path()),
+                at(&grids),
+                images.columns_of_unit_batches()?,
+            )?;
+        }
+    }
+    Ok(())
 }
 
 /// The last generation's archive on the `step` timeline (at step 0), where a recording opens: the
 /// grid shows whole there, and generation by generation on the `generation` timeline.
 pub fn log_final_archive(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::RecordingStreamResult<()> {
-    log_grid(rec, frame, [TimeColumn::new_sequence(paths::STEP, [0])])
-}
-
-fn log_grid(
-    rec: &RecordingStream,
-    frame: &ArchiveFrame,
-    time: [TimeColumn; 1],
-) -> rerun::RecordingStreamResult<()> {
-    let (cols, rows) = frame.size;
-    if frame.fitness.len() != cols * rows {
+    if !frame.has_grid() {
         return Ok(());
     }
+    let (cols, rows) = frame.size;
     let image = Image::from_rgba32(frame.pixels(), [cols as u32, rows as u32]);
+    let time = [TimeColumn::new_sequence(paths::STEP, [0])];
     rec.send_columns(format!("{}/cells", frame.grid_path()), time, image.columns_of_unit_batches()?)
 }
 

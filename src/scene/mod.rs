@@ -18,7 +18,7 @@ mod style;
 mod world;
 
 pub use archive::{
-    ArchiveFrame, ElitePath, log_archive, log_archive_axes, log_elite_paths, log_final_archive,
+    ArchiveFrame, ElitePath, log_archive_axes, log_archives, log_elite_paths, log_final_archive,
 };
 pub use blueprint::{evolution_blueprint, generation_blueprint, replay_blueprint, trials_blueprint};
 pub use figure::{FITNESS_SERIES, FitnessFigure, log_mean_curve_styles, log_series_styles};

@@ -27,7 +27,12 @@ pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Resul
     });
     logger.send(LogMsg::Event {
         generation: None,
-        text: format!("{}: {runs} replications; {}", unit.title, run::describe(sim)),
+        text: format!(
+            "{}: {runs} replication{}; {}",
+            unit.title,
+            if runs == 1 { "" } else { "s" },
+            run::describe(sim)
+        ),
     });
     Ok(logger)
 }
