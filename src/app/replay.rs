@@ -161,7 +161,8 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
     Ok((settings, row, what))
 }
 
-/// The elite of archive cell `cell` of a MAP-Elites run, as a population row (its rank 0).
+/// The elite of archive cell `cell` of a MAP-Elites run, as a population row (its rank 0): from
+/// its archive.csv, checked against the run (`run::checked_archive`).
 fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRow, InputError> {
     if settings.ga.algorithm != neurogen::spec::Algorithm::MapElites {
         return Err(InputError::flag(
@@ -176,22 +177,34 @@ fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRo
             format!("a cell of the run's archive, 0 to {}, not {cell}", cells - 1),
         ));
     }
-    let path = dir.join(run::ARCHIVE_FILE);
-    let Some(e) = run::find_archive_cell(&path, cell)? else {
+    let stats_path = dir.join(run::STATS_FILE);
+    if !stats_path.is_file() || !dir.join(run::ARCHIVE_FILE).is_file() {
+        let expected = format!(
+            "a MAP-Elites run that ended or was stopped: {} has no stats.csv and archive.csv yet (a run killed \
+             before it could write them writes them when `neurogen evolve --resume {}` ends it)",
+            dir.display(),
+            dir.display()
+        );
+        return Err(InputError::flag("--cell", expected));
+    }
+    let history =
+        run::parse_stats(&neurogen::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
+    let archive = run::checked_archive(dir, settings, history.last().and_then(|g| g.qd.as_ref()))?;
+    let Some(e) = archive.get(cell) else {
         let expected = format!(
             "a cell that holds an elite: cell {cell} is empty ({} lists those that do)",
-            path.display()
+            dir.join(run::ARCHIVE_FILE).display()
         );
         return Err(InputError::flag("--cell", expected));
     };
     Ok(PopulationRow {
         generation: e.generation,
         rank: 0,
-        index: e.index,
-        fitness: e.fitness,
-        start: e.start,
-        kill: None,
-        genome: e.genome,
+        index: e.evaluated.index,
+        fitness: e.evaluated.outcome.fitness,
+        start: e.evaluated.start,
+        kill: e.evaluated.outcome.kill,
+        genome: e.evaluated.genome.clone(),
     })
 }
 

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::individual::{Evaluated, QdMetrics};
 use super::objectives::Objectives;
 use crate::sim::LifeOutcome;
-use crate::spec::{Descriptor, GaSettings};
+use crate::spec::{Descriptor, GaSettings, MAX_ARCHIVE_CELLS};
 
 /// An individual the archive keeps: its life, the generation it was lived in (its stream, for a
 /// replay), its descriptors and its cell.
@@ -52,6 +52,16 @@ impl TryFrom<ArchiveFile> for Archive {
     type Error = String;
 
     fn try_from(f: ArchiveFile) -> Result<Archive, String> {
+        let len = f.cells.iter().try_fold(1usize, |n, c| n.checked_mul(*c));
+        if f.cells.is_empty() || f.cells.len() != f.descriptors.len() || f.cells.contains(&0) {
+            return Err(format!(
+                "a grid of 1 or more cells per descriptor, not {:?} over {:?}",
+                f.cells, f.descriptors
+            ));
+        }
+        if len.is_none_or(|n| n > MAX_ARCHIVE_CELLS) {
+            return Err(format!("a grid of at most {MAX_ARCHIVE_CELLS} cells, not {:?}", f.cells));
+        }
         let mut a = Archive::with_grid(f.descriptors, f.cells, f.qd_score_offset);
         for e in f.elites {
             a.restore(e)?;
@@ -152,18 +162,60 @@ impl Archive {
     /// Puts `elite` in its cell as it is (what a file read back holds); an error names a cell
     /// past the grid or the wrong number of descriptors.
     pub fn restore(&mut self, elite: Elite) -> Result<(), String> {
-        if elite.cell >= self.grid.len() || elite.descriptors.len() != self.descriptors.len() {
+        let cell = elite.cell;
+        if cell >= self.grid.len() || elite.descriptors.len() != self.descriptors.len() {
             return Err(format!(
-                "an elite in cell {} with {} descriptors, where the grid has {} cells and {} descriptors",
-                elite.cell,
+                "an elite in cell {cell} with {} descriptors, where the grid has {} cells and {} descriptors",
                 elite.descriptors.len(),
                 self.grid.len(),
                 self.descriptors.len()
             ));
         }
-        let cell = elite.cell;
+        let values = elite.descriptors.iter().chain([&elite.evaluated.outcome.fitness]);
+        if values.into_iter().any(|v| !v.is_finite())
+            || elite.evaluated.genome.0.iter().any(|g| !g.is_finite())
+        {
+            return Err(format!("the elite of cell {cell} with finite descriptors, fitness and genes"));
+        }
+        if self.cell_of(&elite.descriptors) != cell {
+            return Err(format!(
+                "the elite of cell {cell} with descriptors {:?}, which lie in cell {}",
+                elite.descriptors,
+                self.cell_of(&elite.descriptors)
+            ));
+        }
+        if self.grid[cell].is_some() {
+            return Err(format!("one elite in cell {cell}, not two"));
+        }
         self.grid[cell] = Some(elite);
         Ok(())
+    }
+
+    /// Whether this archive is of the settings' grid (`ga`: its descriptors, cells and offset)
+    /// with elites of `genome_len` genes; else what differs, in words.
+    pub fn check(&self, ga: &GaSettings, genome_len: usize) -> Result<(), String> {
+        if self.descriptors != ga.descriptors
+            || self.cells != ga.archive_cells
+            || self.qd_score_offset != f64::from(ga.qd_score_offset)
+        {
+            return Err(format!(
+                "an archive over the run's grid ({:?}, {:?} cells, QD-score offset {}), not {:?}, {:?} cells, offset {}",
+                ga.descriptors,
+                ga.archive_cells,
+                ga.qd_score_offset,
+                self.descriptors,
+                self.cells,
+                self.qd_score_offset
+            ));
+        }
+        match self.elites().find(|e| e.evaluated.genome.0.len() != genome_len) {
+            Some(e) => Err(format!(
+                "elites of {genome_len} genes, not cell {}'s {}",
+                e.cell,
+                e.evaluated.genome.0.len()
+            )),
+            None => Ok(()),
+        }
     }
 
     /// `evaluated`, lived in `generation`, kept if its cell is empty or holds a less fit elite
@@ -186,7 +238,8 @@ impl Archive {
         let n = fitness.len();
         let sum: f64 = fitness.iter().sum();
         QdMetrics {
-            qd_score: sum - self.qd_score_offset * n as f64,
+            // An empty sum is -0 in Rust; an empty archive scores 0.
+            qd_score: if n == 0 { 0.0 } else { sum - self.qd_score_offset * n as f64 },
             coverage: n as f64 / self.grid.len().max(1) as f64,
             max_fitness: if n == 0 { 0.0 } else { fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max) },
             mean_fitness: if n == 0 { 0.0 } else { sum / n as f64 },
@@ -215,6 +268,7 @@ mod tests {
     use super::*;
     use crate::brain::Genome;
     use crate::sim::{LifeTally, Pose};
+    use crate::spec::Settings;
 
     fn at(x: f32, y: f32, fitness: f64, index: usize) -> Evaluated {
         let tally = LifeTally { final_x: x, final_y: y, ..LifeTally::default() };
@@ -288,5 +342,38 @@ mod tests {
         assert_eq!(serde_json::from_str::<Archive>(&text).unwrap(), a);
         let bad = text.replace("\"cell\":4", "\"cell\":9");
         assert!(serde_json::from_str::<Archive>(&bad).is_err(), "a cell past the grid is refused");
+    }
+
+    #[test]
+    fn a_file_archive_must_be_a_bounded_grid_with_each_elite_once_in_its_cell() {
+        let mut a = grid([3, 3], 0.0);
+        a.offer(&at(0.5, 0.5, 0.3, 1), 4, 100);
+        let text = serde_json::to_string(&a).unwrap();
+        let read = |t: &str| serde_json::from_str::<Archive>(t).map_err(|e| e.to_string());
+        for (bad, says) in [
+            (text.replace("\"cells\":[3,3]", "\"cells\":[0,3]"), "1 or more cells"),
+            (text.replace("\"cells\":[3,3]", "\"cells\":[1099511627776,1099511627776]"), "at most 1000000"),
+            (text.replace("\"cells\":[3,3]", "\"cells\":[9]"), "per descriptor"),
+            (text.replace("\"cell\":4", "\"cell\":5"), "lie in cell 4"),
+            (
+                text.replace(
+                    "\"elites\":[",
+                    &format!(
+                        "\"elites\":[{},",
+                        &text[text.find("{\"cell\"").unwrap()..text.rfind(']').unwrap()]
+                    ),
+                ),
+                "not two",
+            ),
+        ] {
+            let e = read(&bad).expect_err(&bad);
+            assert!(e.contains(says), "{e}");
+        }
+        let mut ga = Settings::defaults().unwrap().ga;
+        (ga.descriptors, ga.archive_cells) = (vec![Descriptor::FinalX, Descriptor::FinalY], vec![3, 3]);
+        assert!(a.check(&ga, 1).is_ok());
+        assert!(a.check(&ga, 18).unwrap_err().contains("18 genes"));
+        ga.archive_cells = vec![3, 4];
+        assert!(a.check(&ga, 1).unwrap_err().contains("the run's grid"));
     }
 }

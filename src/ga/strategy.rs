@@ -9,7 +9,7 @@ use super::individual::{Evaluated, Pareto};
 use super::mutation::{Mutation, mutation};
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
-use crate::spec::GaSettings;
+use crate::spec::{GaSettings, MAX_GENE};
 
 /// An evolutionary algorithm: how it ranks a generation and breeds the next.
 pub trait Strategy: Send + Sync {
@@ -47,7 +47,7 @@ pub trait Strategy: Send + Sync {
 }
 
 /// What every algorithm here breeds a child with: the run's crossover and mutation, each child
-/// from its own stream `(seed, breed, generation, child)`.
+/// from its own stream `(seed, breed, generation, child)`, its genes kept within `±MAX_GENE`.
 pub struct Breeder {
     crossover: Box<dyn Crossover>,
     mutation: Box<dyn Mutation>,
@@ -72,6 +72,30 @@ impl Breeder {
         let (x, y) = (parent(&mut rng), parent(&mut rng));
         let mut z = self.crossover.cross(x, y, &mut rng);
         self.mutation.mutate(&mut z, &mut rng);
+        // Variation that widens each generation (a large iso-line step) would otherwise grow genes
+        // past f32 into inf and NaN; no net here needs a weight this large.
+        for g in &mut z.0 {
+            *g = g.clamp(-MAX_GENE, MAX_GENE);
+        }
         z
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::{CrossoverKind, Settings};
+
+    #[test]
+    fn a_child_keeps_finite_genes_whatever_the_variation() {
+        let mut ga = Settings::defaults().unwrap().ga;
+        (ga.crossover, ga.line_sigma, ga.mutation_probability) = (CrossoverKind::IsoLine, 1.0e30, 0.0);
+        let breeder = Breeder::new(&ga);
+        let (x, y) = (Genome(vec![0.0; 18]), Genome(vec![1.0; 18]));
+        let mut parents = [&x, &y].into_iter().cycle();
+        for child in 0..50 {
+            let z = breeder.child(1, 0, child, |_| parents.next().unwrap_or(&x));
+            assert!(z.0.iter().all(|g| g.is_finite() && g.abs() <= MAX_GENE), "{z:?}");
+        }
     }
 }

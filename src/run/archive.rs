@@ -10,9 +10,10 @@ use super::files::{Csv, line_error, write_atomic, write_life};
 use super::npz::Npz;
 use crate::brain::Genome;
 use crate::error::InputError;
+use crate::ga::QdMetrics;
 use crate::ga::{Archive, Elite, Evaluated};
 use crate::sim::{KillCause, LifeOutcome, Pose};
-use crate::spec::GaSettings;
+use crate::spec::{GaSettings, Settings};
 
 /// The archive's rows: [`archive_csv`].
 pub const ARCHIVE_FILE: &str = "archive.csv";
@@ -137,7 +138,7 @@ pub fn read_archive(path: &Path, ga: &GaSettings) -> Result<Archive, InputError>
             index: whole(index)?,
         };
         let elite = Elite {
-            cell: whole(cell)?,
+            cell: f[cell].parse::<usize>().map_err(|_| bad("a cell number in `cell`"))?,
             generation: whole(generation)?,
             descriptors: descriptors.iter().map(|i| double(*i)).collect::<Result<Vec<f64>, _>>()?,
             evaluated,
@@ -147,55 +148,32 @@ pub fn read_archive(path: &Path, ga: &GaSettings) -> Result<Archive, InputError>
     Ok(archive)
 }
 
-/// One elite of `archive.csv`: where its life can be lived again.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArchiveRow {
-    /// Its cell.
-    pub cell: usize,
-    /// Its fitness when it was evaluated.
-    pub fitness: f64,
-    /// The generation and index its life was lived as.
-    pub generation: usize,
-    /// Its place in that generation.
-    pub index: usize,
-    /// Its start pose.
-    pub start: Pose,
-    /// Its genes.
-    pub genome: Genome,
-}
-
-/// The elite of `cell` in the `archive.csv` at `path`: None when the cell is empty; an error
-/// naming the file and line when the file is not one neurogen wrote.
-pub fn find_archive_cell(path: &Path, cell: usize) -> Result<Option<ArchiveRow>, InputError> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| InputError::Read {
-        path: path.into(),
-        hint: " (a MAP-Elites run, ga.algorithm = \"map_elites\", writes it when it ends)".into(),
-        source,
-    })?;
-    let csv = Csv::new(&text, &origin);
-    let [c, fitness, generation, index, x, y, heading] =
-        ["cell", "fitness", "generation", "index", "start_x_mm", "start_y_mm", "start_heading_rad"]
-            .map(|n| csv.column(n));
-    let [c, fitness, generation, index, x, y, heading] =
-        [c?, fitness?, generation?, index?, x?, y?, heading?];
-    for row in csv.rows() {
-        let (line, f) = row?;
-        let bad = |what: &str| line_error(&origin, line, what);
-        let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
-        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
-        if whole(c)? != cell {
-            continue;
-        }
-        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
-        return Ok(Some(ArchiveRow {
-            cell,
-            fitness: f[fitness].parse().map_err(|_| bad("numbers"))?,
-            generation: whole(generation)?,
-            index: whole(index)?,
-            start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
-            genome: Genome(genes),
-        }));
+/// A run's `archive.csv` read back and checked against the run: of its settings' grid, each
+/// elite once and in the cell its descriptors put it, and measuring what `last` (stats.csv's last
+/// generation) says the run's archive measured, so that an edited or cut file is refused.
+pub fn checked_archive(
+    dir: &Path,
+    settings: &Settings,
+    last: Option<&QdMetrics>,
+) -> Result<Archive, InputError> {
+    let path = dir.join(ARCHIVE_FILE);
+    let archive = read_archive(&path, &settings.ga)?;
+    let refuse = |what: String| InputError::Refused {
+        file: path.display().to_string(),
+        message: format!(
+            "{what}: it is not the archive this run left (edited, cut, or of another run); run the run again"
+        ),
+    };
+    archive
+        .check(&settings.ga, settings.controller.genome_len())
+        .map_err(|e| refuse(format!("expected {e}")))?;
+    let measured = archive.metrics();
+    match last {
+        Some(m) if *m == measured => Ok(archive),
+        Some(m) => Err(refuse(format!(
+            "its {} elites measure QD-score {}, max fitness {}, where stats.csv's last generation has {} elites, {}, {}",
+            measured.elites, measured.qd_score, measured.max_fitness, m.elites, m.qd_score, m.max_fitness
+        ))),
+        None => Err(refuse("stats.csv has no MAP-Elites measures to check it by".into())),
     }
-    Ok(None)
 }

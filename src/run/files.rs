@@ -760,7 +760,15 @@ impl Checkpoint {
         if let Some(i) = self.genomes.iter().position(|g| g.0.iter().any(|v| !v.is_finite())) {
             return Err(field(&format!("genomes[{i}]"), "finite genes".into()));
         }
-        Ok(())
+        let map_elites = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
+        match (&self.archive, map_elites) {
+            (Some(a), true) => a.check(&settings.ga, len).map_err(|e| field("archive", e)),
+            (None, false) => Ok(()),
+            (None, true) => {
+                Err(field("archive", "the MAP-Elites run's archive, which its checkpoint keeps".into()))
+            }
+            (Some(_), false) => Err(field("archive", "no archive: the run's algorithm keeps none".into())),
+        }
     }
 }
 

@@ -15,7 +15,7 @@ pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
     ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, Descriptor, DistanceLookup, EnvironmentSource,
     EvaluationSettings, FLAGS_ORIGIN, FitnessSettings, GaSettings, KillSettings, MAX_ARCHIVE_CELLS,
-    MAX_DESCRIPTORS, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode,
+    MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode,
     ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule, OutputSettings,
     PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
     TablesSource, file_name, is_valid_name, merge,

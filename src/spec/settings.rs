@@ -684,6 +684,9 @@ pub const MAX_SEED: u64 = i64::MAX as u64;
 pub const MAX_POPULATION_GENES: usize = 20_000_000;
 /// NSGA-II sorts its 2 x population individuals by comparing every pair.
 pub const MAX_NSGA2_POPULATION: usize = 2_000;
+/// The largest gene a child is bred with (`±`): a bred gene beyond it is set to it, so that genes
+/// stay finite whatever the variation.
+pub const MAX_GENE: f32 = 1.0e6;
 /// The most cells a MAP-Elites grid may have (`ga.archive_cells` multiplied).
 pub const MAX_ARCHIVE_CELLS: usize = 1_000_000;
 /// The most behaviour descriptors a MAP-Elites grid may have.
@@ -1115,7 +1118,7 @@ fn check_ga(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
         return Err(ck.field("ga.init_levels", "an integer above 0"));
     }
     ck.positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
-    if g.elitism >= g.population {
+    if g.algorithm == Algorithm::Paper && g.elitism >= g.population {
         return Err(ck.field(
             "ga.elitism",
             &format!("fewer elites than the population size ({}), not {}", g.population, g.elitism),

@@ -137,6 +137,28 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
     let o = replay(empty);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("is empty"));
+    // An archive.csv cut, or with a row moved to another cell, is refused rather than relived.
+    let text = std::fs::read_to_string(run.join("archive.csv")).unwrap();
+    let cut: String = text.lines().take(text.lines().count() - 1).map(|l| format!("{l}\n")).collect();
+    std::fs::write(run.join("archive.csv"), &cut).unwrap();
+    let o = replay(elite.cell);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("stats.csv's last generation"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let row = text.lines().find(|l| l.starts_with(&format!("{},", elite.cell))).unwrap();
+    let moved = row.replacen(&format!("{},", elite.cell), &format!("{},", empty), 1);
+    std::fs::write(run.join("archive.csv"), text.replace(row, &moved)).unwrap();
+    let o = replay(empty);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("which lie in cell"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::write(run.join("archive.csv"), &text).unwrap();
     // An archive.csv changed after the run is refused rather than relived as the run's.
     let text = std::fs::read_to_string(run.join("archive.csv")).unwrap();
     let row = text.lines().find(|l| l.starts_with(&format!("{},", elite.cell))).unwrap();

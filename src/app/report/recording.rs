@@ -12,7 +12,6 @@ use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::run;
 use neurogen::scene::ArchiveFrame;
 use neurogen::sim::{LifeOutcome, Sim};
-use neurogen::spec::Algorithm;
 
 /// A unit's recording, opened: its world, and what it is.
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
@@ -93,16 +92,11 @@ pub fn close(
         logger.send(LogMsg::MeanCurve { generation: g, best, mean });
     }
     let best = runs.get(report.best_run - 1);
-    for (k, r) in runs.iter().enumerate().filter(|(_, r)| r.sim.settings.ga.algorithm == Algorithm::MapElites)
-    {
-        let ga = &r.sim.settings.ga;
-        let archive = run::read_archive(&r.dir.join(run::ARCHIVE_FILE), ga)?;
-        let frame = Box::new(ArchiveFrame::of(&archive, generations, Some(format!("run_{}", k + 1))));
-        let elites = if k + 1 == report.best_run {
-            run::elite_paths(&r.sim, &archive, run::ELITE_PATHS)
-        } else {
-            Vec::new()
-        };
+    for (k, r) in runs.iter().enumerate() {
+        let Some(archive) = &r.archive else { continue };
+        let frame = Box::new(ArchiveFrame::of(archive, generations, Some(format!("run_{}", k + 1))));
+        let best_run = k + 1 == report.best_run;
+        let elites = if best_run { run::elite_paths(&r.sim, archive, run::ELITE_PATHS) } else { Vec::new() };
         logger.send(LogMsg::FinalArchive { frame, elites });
     }
     if let Some(best) = best {

@@ -18,6 +18,8 @@ pub struct RunFiles {
     pub history: Vec<GenerationStats>,
     pub record: RunRecord,
     pub champion: Option<Genome>,
+    /// MAP-Elites: the archive the run left, checked against its last generation.
+    pub archive: Option<ga::Archive>,
 }
 
 /// The resolved settings of a run as the study gives them, ready to run or to check a folder by.
@@ -57,7 +59,13 @@ pub fn read_run(
     };
     let history = check.history(&record)?;
     let genome = check.champion(champion, &record)?;
-    Ok(Some(RunFiles { dir, sim: expected, history, record, champion: Some(genome) }))
+    let archive = if expected.settings.ga.algorithm == neurogen::spec::Algorithm::MapElites {
+        let last = history.last().and_then(|g| g.qd.as_ref());
+        Some(run::checked_archive(&dir, &expected.settings, last).map_err(|e| check.rerun_on(e))?)
+    } else {
+        None
+    };
+    Ok(Some(RunFiles { dir, sim: expected, history, record, champion: Some(genome), archive }))
 }
 
 fn mismatch(file: &Path, expected: String) -> InputError {

@@ -12,7 +12,6 @@ use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
 use neurogen::sim::{KillCause, LifeOutcome, Sim};
-use neurogen::spec::Algorithm;
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -227,12 +226,10 @@ pub fn experiment_report(
         let title = format!("{name}: (d) the last generation");
         neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
     }
-    if let Some(best) = runs.get(best_run).filter(|b| b.sim.settings.ga.algorithm == Algorithm::MapElites) {
-        let ga = &best.sim.settings.ga;
-        report.qd = QdReport::of(ga, &histories, &generations);
-        let archive = run::read_archive(&best.dir.join(run::ARCHIVE_FILE), ga)?;
+    if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
+        report.qd = QdReport::of(&best.sim.settings.ga, &histories, &generations);
         let title = format!("{name}: (d) the archive of run {}", best_run + 1);
-        neurogen::figures::archive(&figures.join(format!("{name}-d-archive")), &title, &archive)?;
+        neurogen::figures::archive(&figures.join(format!("{name}-d-archive")), &title, archive)?;
     }
     Ok(report)
 }
