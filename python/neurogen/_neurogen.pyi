@@ -100,7 +100,9 @@ def evolve(
 ) -> dict[str, Any]:
     """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does, or goes on
     with the stopped run in ``resume``; calls ``callback(generation: dict)`` after each generation
-    (return False to stop); returns the run's summary."""
+    (return False to stop); returns the run's summary. Under MAP-Elites (``ga.algorithm =
+    "map_elites"``) both add the archive's measures (``qd_score``, ``coverage``), and the summary
+    the path of ``archive.npz``."""
 
 @final
 class VectorCore:

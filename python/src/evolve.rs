@@ -34,6 +34,13 @@ fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<B
     d.set_item("killed", r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count())?;
     let genes: Vec<f64> = s.best_individual.genome.0.iter().map(|g| f64::from(*g)).collect();
     d.set_item("best_genome", PyArray1::from_vec(py, genes))?;
+    if let Some(m) = &s.qd {
+        d.set_item("qd_score", m.qd_score)?;
+        d.set_item("coverage", m.coverage)?;
+        d.set_item("max_fitness", m.max_fitness)?;
+        d.set_item("mean_fitness", m.mean_fitness)?;
+        d.set_item("elites", m.elites)?;
+    }
     Ok(d)
 }
 
@@ -41,7 +48,8 @@ fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<B
 /// `runs/NAME`), as `neurogen evolve` does: settings.toml, stats.csv, population.csv, best.json,
 /// run.json; a recording at `record` (a `.rrd` path) if given. `resume=DIR` goes on with the
 /// stopped run in DIR from its checkpoint, as `neurogen evolve --resume DIR` does. `callback(generation)` is called
-/// after each generation with a dict (generation, best, mean, worst, killed, best_genome); it
+/// after each generation with a dict (generation, best, mean, worst, killed, best_genome; under
+/// MAP-Elites also qd_score, coverage, max_fitness, mean_fitness, elites); it
 /// stops the run by returning False, and an exception it raises stops the run and is raised
 /// again. Ctrl-C stops it after the generation under way. Returns the run's summary.
 #[pyfunction]
@@ -161,6 +169,13 @@ fn summary(
     d.set_item("best", outcome.history.iter().map(|g| g.best).collect::<Vec<_>>())?;
     d.set_item("mean", outcome.history.iter().map(|g| g.mean).collect::<Vec<_>>())?;
     d.set_item("summary", outcome.summary.clone())?;
+    // MAP-Elites: the archive's measures per generation, and its grid in archive.npz.
+    let qd: Vec<_> = outcome.history.iter().filter_map(|g| g.qd).collect();
+    if qd.len() == outcome.history.len() && !qd.is_empty() {
+        d.set_item("qd_score", qd.iter().map(|m| m.qd_score).collect::<Vec<_>>())?;
+        d.set_item("coverage", qd.iter().map(|m| m.coverage).collect::<Vec<_>>())?;
+        d.set_item("archive", dir.join(run::ARCHIVE_NPZ_FILE).display().to_string())?;
+    }
     d.set_item("recording", saved)?;
     if let Some(c) = &outcome.champion {
         d.set_item("test_fitness", c.test_mean_fitness)?;

@@ -42,6 +42,27 @@ def test_evolve_writes_the_run_folder_of_the_cli(tmp_path, neurogen_bin, algorit
     assert [float(r.split(",")[6]) for r in lives] == list(tested.life_fitness[0])
 
 
+def test_a_map_elites_run_leaves_an_archive_numpy_reads(tmp_path):
+    ga = {"algorithm": "map_elites", "crossover": "iso_line", "mutation_probability": 0.0, "init_divisor": 100.0,
+          "population": 16, "generations": 5, "life_steps": 150, "final_test_lives": 2,
+          "descriptors": ["final_x", "speed"], "archive_cells": [6, 4], "qd_score_offset": 0.25}
+    seen = []
+    result = neurogen.evolve("env2", overrides={"controller": {"motors": "wheels"}, "ga": ga}, out=tmp_path / "qd",
+                             callback=seen.append)
+    assert [g["qd_score"] for g in seen] == result["qd_score"]
+    a = np.load(result["archive"])
+    assert a["centroids"].shape == (24, 2) and a["descriptors"].shape == (24, 2)
+    assert a["genomes"].shape == (24, 18) and list(a["shape"]) == [6, 4]
+    assert list(a["descriptor_names"]) == ["final_x", "speed"] and float(a["qd_score_offset"]) == 0.25
+    filled = np.isfinite(a["fitness"])
+    assert filled.sum() == seen[-1]["elites"] and result["coverage"][-1] == filled.mean()
+    assert np.isclose(result["qd_score"][-1], (a["fitness"][filled] - 0.25).sum())
+    assert np.isnan(a["genomes"][~filled]).all() and np.isfinite(a["genomes"][filled]).all()
+    # Each elite lies in its cell: its descriptors are within half a cell of the cell's centre.
+    half = 0.5 / np.array([6, 4])
+    assert (np.abs(a["descriptors"][filled] - a["centroids"][filled]) <= half + 1e-12).all()
+
+
 def test_a_callback_stops_the_run_and_its_errors_are_raised(tmp_path):
     stopped = neurogen.evolve("env2", overrides={"ga": {"population": 10, "generations": 6}},
                               out=tmp_path / "stopped", callback=lambda g: g["generation"] < 1)
