@@ -255,13 +255,12 @@ fn write_last_files(
 ) -> anyhow::Result<()> {
     folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
     let Some(champion) = champion else { return Ok(()) };
-    let last_generation = champion.generation;
     let record = RunRecord {
         wall_secs: started.elapsed().as_secs_f64(),
         completed: evolution.completed,
         first_best_index: evolution.history.first().map_or(0, |g| g.best_individual.index),
         champion: Some(ChampionRecord {
-            generation: last_generation,
+            generation: champion.generation,
             index: champion.individual.index,
             rank: champion.rank,
             test_mean_fitness: champion.test_mean_fitness,
@@ -270,7 +269,8 @@ fn write_last_files(
         }),
     };
     let s = &sim.settings;
-    folder.write(files::BEST_FILE, &files::best_json(champion, &s.controller, last_generation, &s.name))?;
+    folder
+        .write(files::BEST_FILE, &files::best_json(champion, &s.controller, champion.generation, &s.name))?;
     folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
     if evolution.completed {
         HistoryLog::remove_from(&folder.dir);

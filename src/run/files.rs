@@ -125,7 +125,7 @@ pub struct RunRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ChampionRecord {
-    /// The generation it was evaluated in (the last), its index there and its rank.
+    /// The generation its life was lived in (the last; under MAP-Elites, its elite's own).
     pub generation: usize,
     /// Its place in that generation's population before ranking (`index`).
     pub index: usize,
