@@ -70,7 +70,11 @@ impl One {
         };
         // An archive's elite is checked as --life's lives are: archive.csv is only read back here.
         if let (Some((row, dir)), true) = (&own, args.life.is_some() || args.cell.is_some()) {
-            check_evaluation(dir, &settings, row)?;
+            let what = match args.cell {
+                Some(cell) => format!("cell {cell}"),
+                None => format!("generation {} rank {}", row.generation, row.rank),
+            };
+            check_evaluation(dir, &settings, row, &what)?;
         }
         let lives_of_run = settings.evaluation.lives_per_individual();
         let (env, life) = evaluation_life(&mut settings, args)?;
@@ -379,20 +383,17 @@ fn reached(
     Ok(g)
 }
 
-/// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
-/// or the genome file's name; then, unless it is the individual's own life, the environment and
-/// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
-/// A run's individual, evaluated again under the run's settings, scores what population.csv
-/// says it did: its lives are then the ones the run lived (`--life` trusts them).
-fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow) -> anyhow::Result<()> {
+/// A run's individual (`what`: `generation 50 rank 0`, `cell 7`), evaluated again under the run's
+/// settings, scores what population.csv (or archive.csv) says it did: its lives are then the ones
+/// the run lived (`--life` and `--cell` trust them).
+fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow, what: &str) -> anyhow::Result<()> {
     let sim = Sim::from_settings(settings.clone())?;
     let again = neurogen::ga::evaluate_individual(&sim, &row.genome, row.generation, row.index);
     if again.outcome.fitness.to_bits() != row.fitness.to_bits() {
         let expected = format!(
-            "a run whose settings.toml gives the fitness its population.csv (or archive.csv) recorded: generation {} rank {} \
-             scores {} under {}, not {} (were its settings edited?)",
-            row.generation,
-            row.rank,
+            "a run whose settings.toml gives the fitness its {} recorded: {what} scores {} under {}, not {} (were its \
+             settings edited?)",
+            if what.starts_with("cell") { run::ARCHIVE_FILE } else { run::POPULATION_FILE },
             again.outcome.fitness,
             dir.join("settings.toml").display(),
             row.fitness
@@ -425,6 +426,9 @@ fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize,
     Ok((env, life))
 }
 
+/// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
+/// or the genome file's name; then, unless it is the individual's own life, the environment and
+/// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
 fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> String {
     let mut name = format!("replay-{what}");
     if let Some(k) = args.life {
