@@ -384,7 +384,7 @@ impl Persister {
                     }
                     Persist::Finish { completed } => {
                         if let Some(a) = &archive {
-                            super::archive::write_archive(&dir, a, genome_len)?;
+                            super::write_archive(&dir, a, genome_len)?;
                         }
                         if completed {
                             // The checkpoint and the log stay until stats.csv and best.json are

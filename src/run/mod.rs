@@ -9,7 +9,9 @@ mod folder;
 mod lock;
 mod npz;
 
-pub use archive::{ARCHIVE_FILE, ARCHIVE_NPZ_FILE, archive_csv, archive_npz, checked_archive, read_archive};
+pub use archive::{
+    ARCHIVE_FILE, ARCHIVE_NPZ_FILE, archive_csv, archive_npz, checked_archive, read_archive, write_archive,
+};
 #[cfg(feature = "viewer")]
 pub use engine::{
     ELITE_PATHS, GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt,
