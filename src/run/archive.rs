@@ -6,13 +6,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::files::{Csv, line_error, write_atomic, write_life};
+use super::files::{Csv, LifeColumns, line_error, write_atomic, write_life};
 use super::npz::Npz;
-use crate::brain::Genome;
 use crate::error::InputError;
 use crate::ga::QdMetrics;
-use crate::ga::{Archive, Elite, Evaluated};
-use crate::sim::{KillCause, LifeOutcome, Pose};
+use crate::ga::{Archive, Elite};
 use crate::spec::{GaSettings, Settings};
 
 /// The archive's rows: [`archive_csv`].
@@ -97,46 +95,17 @@ pub fn read_archive(path: &Path, ga: &GaSettings) -> Result<Archive, InputError>
     let csv = Csv::new(&text, &origin);
     let names: Vec<&str> = ga.descriptors.iter().map(|d| d.name()).collect();
     let descriptors = names.iter().map(|n| csv.column(n)).collect::<Result<Vec<usize>, _>>()?;
-    let [cell, fitness, generation, index, steps, kill, collisions, x, y, heading] = [
-        "cell",
-        "fitness",
-        "generation",
-        "index",
-        "steps",
-        "kill",
-        "collisions",
-        "start_x_mm",
-        "start_y_mm",
-        "start_heading_rad",
-    ]
-    .map(|n| csv.column(n));
-    let [cell, fitness, generation, index, steps, kill, collisions, x, y, heading] =
-        [cell?, fitness?, generation?, index?, steps?, kill?, collisions?, x?, y?, heading?];
+    let [cell, fitness, generation, index] =
+        ["cell", "fitness", "generation", "index"].map(|n| csv.column(n));
+    let [cell, fitness, generation, index] = [cell?, fitness?, generation?, index?];
+    let life = LifeColumns::find(&csv, "")?;
     let mut archive = Archive::new(ga);
     for row in csv.rows() {
         let (line, f) = row?;
         let bad = |what: &str| line_error(&origin, line, what);
         let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
-        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
         let double = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
-        let kill = match f[kill] {
-            "" => None,
-            name => Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in kill"))?),
-        };
-        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
-        let outcome = LifeOutcome {
-            fitness: double(fitness)?,
-            steps_lived: whole(steps)?,
-            kill,
-            collisions: whole(collisions)?,
-            ..LifeOutcome::default()
-        };
-        let evaluated = Evaluated {
-            genome: Genome(genes),
-            start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
-            outcome,
-            index: whole(index)?,
-        };
+        let evaluated = life.read((&origin, line), &f, csv.genes_from, (double(fitness)?, whole(index)?))?;
         let elite = Elite {
             cell: f[cell].parse::<usize>().map_err(|_| bad("a cell number in `cell`"))?,
             generation: whole(generation)?,

@@ -85,6 +85,62 @@ pub(super) fn write_life(s: &mut String, e: &Evaluated) {
     s.push('\n');
 }
 
+/// Where a row's life lies, as [`write_life`] writes it: its columns `steps, kill, collisions,
+/// start_x_mm, start_y_mm, start_heading_rad` (each after `prefix`: `best_` in `stats.csv`), then
+/// its genes to the end of the row.
+pub(super) struct LifeColumns {
+    names: [String; 6],
+    at: [usize; 6],
+}
+
+impl LifeColumns {
+    /// The life's columns in `csv`'s header, or the error naming the one it lacks.
+    pub(super) fn find(csv: &Csv<'_>, prefix: &str) -> Result<LifeColumns, InputError> {
+        let names = ["steps", "kill", "collisions", "start_x_mm", "start_y_mm", "start_heading_rad"]
+            .map(|n| format!("{prefix}{n}"));
+        let mut at = [0; 6];
+        for (slot, name) in at.iter_mut().zip(&names) {
+            *slot = csv.column(name)?;
+        }
+        Ok(LifeColumns { names, at })
+    }
+
+    /// The life in row `f` (line `line` of `origin`, genes from `genes_from`), of `fitness` and
+    /// `index`; an error names the line.
+    pub(super) fn read(
+        &self,
+        (origin, line): (&str, usize),
+        f: &[&str],
+        genes_from: usize,
+        (fitness, index): (f64, usize),
+    ) -> Result<Evaluated, InputError> {
+        let bad = |what: &str| line_error(origin, line, what);
+        let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
+        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
+        let [steps, kill, collisions, x, y, heading] = self.at;
+        let kill = match f[kill] {
+            "" => None,
+            name => Some(
+                KillCause::from_name(name)
+                    .ok_or_else(|| bad(&format!("a kill cause or nothing in {}", self.names[1])))?,
+            ),
+        };
+        let genes = (genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
+        Ok(Evaluated {
+            genome: Genome(genes),
+            start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
+            outcome: LifeOutcome {
+                fitness,
+                steps_lived: whole(steps)?,
+                kill,
+                collisions: whole(collisions)?,
+                ..LifeOutcome::default()
+            },
+            index,
+        })
+    }
+}
+
 /// Writes `v` exactly as `{v}` does: the shortest digits that read back as `v`, never an
 /// exponent. zmij (Schubfach) finds the same digits several times faster than std, except where
 /// two shortest decimals are equally near `v`: zmij then takes the even one, std the one further
@@ -189,21 +245,9 @@ pub(super) fn line_error(origin: &str, line: usize, what: &str) -> InputError {
 pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, InputError> {
     let csv = Csv::new(text, origin);
     let col = |name: &str| csv.column(name);
-    let [generation, best, mean, worst, steps, kill, collisions, x, y, heading] = [
-        "generation",
-        "best",
-        "mean",
-        "worst",
-        "best_steps",
-        "best_kill",
-        "best_collisions",
-        "best_start_x_mm",
-        "best_start_y_mm",
-        "best_start_heading_rad",
-    ]
-    .map(col);
-    let [generation, best, mean, worst, steps, kill, collisions, x, y, heading] =
-        [generation?, best?, mean?, worst?, steps?, kill?, collisions?, x?, y?, heading?];
+    let [generation, best, mean, worst] = ["generation", "best", "mean", "worst"].map(col);
+    let [generation, best, mean, worst] = [generation?, best?, mean?, worst?];
+    let life = LifeColumns::find(&csv, "best_")?;
     let qd: Option<Vec<usize>> = QD_COLUMNS.iter().map(|n| csv.column(n).ok()).collect();
     let mut out = Vec::new();
     for row in csv.rows() {
@@ -211,14 +255,6 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
         let bad = |what: &str| line_error(origin, line, what);
         let float = |i: usize| f[i].parse::<f64>().map_err(|_| bad("numbers"));
         let whole = |i: usize| f[i].parse::<usize>().map_err(|_| bad("whole numbers"));
-        let single = |i: usize| f[i].parse::<f32>().map_err(|_| bad("numbers"));
-        let kill = match f[kill] {
-            "" => None,
-            name => {
-                Some(KillCause::from_name(name).ok_or_else(|| bad("a kill cause or nothing in best_kill"))?)
-            }
-        };
-        let genes = (csv.genes_from..f.len()).map(single).collect::<Result<Vec<f32>, _>>()?;
         out.push(GenerationStats {
             generation: whole(generation)?,
             best: float(best)?,
@@ -234,18 +270,8 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
                 }),
                 None => None,
             },
-            best_individual: Evaluated {
-                genome: Genome(genes),
-                start: Pose { x_mm: single(x)?, y_mm: single(y)?, heading_rad: single(heading)? },
-                outcome: LifeOutcome {
-                    fitness: float(best)?,
-                    steps_lived: whole(steps)?,
-                    kill,
-                    collisions: whole(collisions)?,
-                    ..Default::default()
-                },
-                index: 0,
-            },
+            // Its index in the generation is not kept in stats.csv: 0.
+            best_individual: life.read((origin, line), &f, csv.genes_from, (float(best)?, 0))?,
         });
     }
     Ok(out)
