@@ -302,6 +302,8 @@ pub enum BenchPart {
     Reproduce,
     /// One generation under `[evaluation]`: cost against lives x environments.
     Evaluation,
+    /// The maze task (Kheperax's standard maze): robot-steps per second per core.
+    Maze,
 }
 
 /// A study: its file and the flags that change its runs. Every share of a study (`--shard`,

@@ -109,6 +109,7 @@ impl Task {
                 format!("1 to {MAX_TASK_LIVES} lives per environment, not 0"),
             ));
         }
+        errors::khepera_only(&settings, "Task")?;
         let sim = Sim::from_settings(settings).map_err(errors::input)?;
         let pool = thread_pool(threads).map_err(errors::any)?;
         Ok(Task { sim, pool, lives })
@@ -327,7 +328,7 @@ impl Task {
     fn load_genome<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let file = neurogen::brain::GenomeFile::load(&path).map_err(errors::input)?;
         let origin = path.display().to_string();
-        let genome = file.genome_for(&origin, &self.sim.settings.controller).map_err(errors::input)?;
+        let genome = file.genome_for(&origin, &self.sim.settings).map_err(errors::input)?;
         Ok(PyArray1::from_vec(py, genome.0.iter().map(|g| f64::from(*g)).collect()))
     }
 

@@ -208,6 +208,7 @@ impl VectorCore {
             }
         };
         let settings = resolve(&Sources { env, settings, run, overrides })?;
+        errors::khepera_only(&settings, "neurogen.gym.NeurogenVectorEnv")?;
         let observation_size = if settings.is_modular() { 2 * NUM_SENSORS + 2 } else { NUM_SENSORS };
         let sim = Sim::from_settings(settings).map_err(errors::input)?;
         let pool = thread_pool(threads).map_err(errors::any)?;

@@ -63,6 +63,21 @@ def test_a_map_elites_run_leaves_an_archive_numpy_reads(tmp_path):
     assert (np.abs(a["descriptors"][filled] - a["centroids"][filled]) <= half + 1e-12).all()
 
 
+def test_the_maze_task_evolves_from_python_and_its_archive_is_kheperaxs_shape(tmp_path):
+    ga = {"algorithm": "map_elites", "crossover": "iso_line", "iso_sigma": 0.2, "line_sigma": 0.0,
+          "population": 16, "generations": 3, "final_test_lives": 1, "archive_cells": [10, 10],
+          "qd_score_offset": -0.1}
+    result = neurogen.evolve(overrides={"task": "maze", "maze": {"episode_steps": 80}, "ga": ga},
+                             out=tmp_path / "maze")
+    a = np.load(result["archive"])
+    assert a["genomes"].shape == (100, 66), "Kheperax's MLP: 5 inputs, 8 ReLU, 2 tanh, with biases"
+    filled = np.isfinite(a["fitness"])
+    assert filled.sum() > 3 and (a["fitness"][filled] <= 0).all(), "Kheperax's fitness is 0 or less"
+    assert np.isclose(result["qd_score"][-1], (a["fitness"][filled] + 0.1).sum())
+    with pytest.raises(neurogen.InputError, match="neurogen.evolve"):
+        neurogen.Task(settings=tmp_path / "maze" / "settings.toml")
+
+
 def test_a_callback_stops_the_run_and_its_errors_are_raised(tmp_path):
     stopped = neurogen.evolve("env2", overrides={"ga": {"population": 10, "generations": 6}},
                               out=tmp_path / "stopped", callback=lambda g: g["generation"] < 1)

@@ -93,7 +93,51 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if wanted(BenchPart::Evaluation) {
         evaluation_cost(&args)?;
     }
+    if wanted(BenchPart::Maze) {
+        maze_steps(&args, cores)?;
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The maze task as Kheperax benchmarks it: a batch of 2048 random policies (Kheperax's own
+/// initialisation) living whole 1000-step episodes, on one thread and on every core. Every step
+/// is sensing (three ray casts, two bumpers), the policy and the move.
+fn maze_steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
+    const BATCH: usize = 2048;
+    let text = format!("task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\npopulation = {BATCH}\n");
+    let settings = Settings::from_layers(&[("bench".into(), Settings::parse_layer(&text, "bench")?)])?;
+    let sim = Sim::from_settings(settings)?;
+    let genomes: Vec<_> =
+        (0..BATCH).map(|i| ga::generation_zero(&sim.settings, sim.genome_len(), i)).collect();
+    let steps = sim.maze.as_ref().map_or(0, |m| m.steps);
+    let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
+    // Robot-steps per second of whole batches on `pool`, for about `args.seconds` each time.
+    let rate = |pool: &rayon::ThreadPool, part: &[neurogen::brain::Genome]| {
+        let started = Instant::now();
+        let mut lived = 0usize;
+        while started.elapsed().as_secs_f64() < args.seconds {
+            let batch = pool.install(|| ga::evaluate_population(&sim, part, 0));
+            lived += batch.iter().map(|e| e.outcome.steps_lived).sum::<usize>();
+        }
+        lived as f64 / started.elapsed().as_secs_f64()
+    };
+    // One thread lives a slice of the batch, so that a measurement is about as long as the other.
+    let slice = &genomes[..BATCH / cores.max(1)];
+    rate(&one, slice);
+    let (mut single, mut every) = (Vec::new(), Vec::new());
+    for _ in 0..args.repeats {
+        single.push(rate(&one, slice));
+        every.push(rate(&all, &genomes));
+    }
+    let (single, every) = (median(single), median(every));
+    println!(
+        "maze: {:>6.3} M robot-steps/s per core on 1 thread; {:.3} M on {cores} threads ({:.3} M per core) \
+         (kheperax-standard, 3 lasers + 2 bumpers, MLP 5-8-2, {BATCH} random policies x {steps} steps)",
+        single / 1e6,
+        every / 1e6,
+        every / 1e6 / cores as f64
+    );
+    Ok(())
 }
 
 /// Robot-steps per second on one core and evaluations per second on every core, env1-3.

@@ -59,8 +59,7 @@ impl One {
             (None, Some(path)) => {
                 // A run folder's best.json is relived under that run's settings (as `test` does).
                 let (settings, _) = genome_settings(path, args.config.as_deref())?;
-                let genome =
-                    GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
+                let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
                 let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
                 (settings, genome, None, stem)
             }
@@ -75,6 +74,16 @@ impl One {
                 None => format!("generation {} rank {}", row.generation, row.rank),
             };
             check_evaluation(dir, &settings, row, &what)?;
+        }
+        if settings.is_maze()
+            && (args.env.is_some() || args.pose.is_some() || args.seed.is_some() || args.steps.is_some())
+        {
+            return Err(InputError::flag(
+                "--env, --pose, --seed, --steps",
+                "none of them for the maze task: its episode starts at the maze's start, draws nothing and lasts \
+                 maze.episode_steps (a --config with another [maze] changes those)",
+            )
+            .into());
         }
         let lives_of_run = settings.evaluation.lives_per_individual();
         let (env, life) = evaluation_life(&mut settings, args)?;
@@ -341,7 +350,7 @@ fn generation_rows(
             n.saturating_sub(1)
         )));
     }
-    let genes = settings.controller.genome_len();
+    let genes = settings.genome_len();
     if let Some(row) = rows.iter().find(|r| r.genome.0.len() != genes) {
         return Err(damaged(format!(
             "rank {} of generation {g} has {} genes, not the {genes} of the run's controller",
@@ -504,11 +513,7 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
     let labels: Vec<String> = c.rows.iter().map(|r| label(r.rank)).collect();
     let logger =
         Logger::start(&c.sinks, &c.name, neurogen::scene::generation_blueprint(&prefix, &c.title, &labels))?;
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
+    run::send_world(&logger, sim);
     let mut kills: Vec<&str> = Vec::new();
     for row in &c.rows {
         let e = neurogen::ga::Evaluated {

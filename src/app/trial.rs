@@ -131,7 +131,7 @@ fn genomes(args: &TestArgs) -> Result<Vec<(String, Genome, Settings)>, InputErro
             Some(run_name) => format!("{run_name}-{stem}"),
             None => stem,
         };
-        let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings.controller)?;
+        let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
         add(label, genome, settings);
     }
     // A run is labelled by its folder, and by its parent's too when another run's folder has the
@@ -178,6 +178,14 @@ fn placed(
                 .collect(),
             None => vec![None],
         };
+        if settings.is_maze() {
+            return Err(InputError::refused(
+                origin_of_settings(&settings),
+                "`neurogen test` lives Khepera genomes from random poses in its environments; a maze task's \
+                 episode is one, the same every time: relive it with `neurogen replay --run DIR --cell N` or \
+                 `--genome FILE --config SETTINGS`",
+            ));
+        }
         for name in named {
             let mut settings = settings.clone();
             if let Some(source) = name {
@@ -218,7 +226,7 @@ fn run_best(dir: &Path) -> Result<(Settings, Genome), InputError> {
             ),
         ));
     }
-    let genome = GenomeFile::load(&best)?.genome_for(&best.display().to_string(), &settings.controller)?;
+    let genome = GenomeFile::load(&best)?.genome_for(&best.display().to_string(), &settings)?;
     let record = run::RunRecord::load(&dir.join(run::RUN_FILE)).ok();
     if let Some(r) = record.filter(|r| !r.completed) {
         let at = r.champion.map_or(0, |c| c.generation);
@@ -262,6 +270,11 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
         recharges: lives.iter().map(|l| l.outcome.charges).sum(),
         steps_per_life: lives.iter().map(|l| l.outcome.steps_lived).sum::<usize>() as f64 / n,
     }
+}
+
+/// What a refusal of the settings names: their run's name.
+fn origin_of_settings(settings: &Settings) -> String {
+    format!("the settings of `{}`", settings.name)
 }
 
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {

@@ -9,7 +9,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
-use crate::spec::{ControllerSettings, NUM_SENSORS};
+use crate::spec::{ControllerSettings, NUM_SENSORS, Settings};
 
 /// The hand-made avoider (`assets/genomes/avoider.json`): a perceptron that lives its 500 steps in
 /// every built-in environment, the benchmark's workload and the tests' reference.
@@ -59,6 +59,28 @@ pub struct GenomeFile {
     /// How many of the final test lives were killed.
     #[serde(default)]
     pub test_kills: Option<usize>,
+    /// The maze task's policy the genes are for, when they are for one (`task = "maze"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub maze_policy: Option<MazePolicy>,
+}
+
+/// A maze task's policy, as a genome file names it: its inputs and hidden units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazePolicy {
+    /// Lasers and bumpers.
+    pub inputs: usize,
+    /// ReLU units.
+    pub hidden_units: usize,
+}
+
+impl MazePolicy {
+    /// The policy the settings' maze task drives, if they are the maze task's.
+    pub fn of(settings: &Settings) -> Option<MazePolicy> {
+        let file = settings.maze.file().filter(|_| settings.is_maze())?;
+        let inputs = crate::spec::maze_inputs(file.maze.robot.laser_angles_deg.len());
+        Some(MazePolicy { inputs, hidden_units: settings.maze.hidden_units })
+    }
 }
 
 /// A controller's structure in words, for the errors that compare two.
@@ -82,9 +104,58 @@ impl GenomeFile {
         })
     }
 
+    /// The genome, checked against what the settings drive with it: the Khepera's controller
+    /// ([`GenomeFile::genome_for_controller`]) or the maze task's policy, of the same structure as
+    /// the file says, the length it takes, finite genes.
+    pub fn genome_for(&self, origin: &str, settings: &Settings) -> Result<Genome, InputError> {
+        let field = |name: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: name.into(),
+            expected,
+        };
+        let wanted = MazePolicy::of(settings);
+        match (wanted, self.maze_policy) {
+            (None, None) => return self.genome_for_controller(origin, &settings.controller),
+            (None, Some(_)) => {
+                return Err(field(
+                    "maze_policy",
+                    "a genome for the Khepera's controller, not a maze policy: give the settings it was evolved \
+                     with (its run's settings.toml as --config)"
+                        .into(),
+                ));
+            }
+            (Some(w), own) if own.is_some_and(|o| o != w) || self.controller.is_some() => {
+                return Err(field(
+                    "maze_policy",
+                    format!(
+                        "a maze policy of {} inputs and {} hidden units, as the settings drive: give the settings \
+                         it was evolved with (its run's settings.toml as --config)",
+                        w.inputs, w.hidden_units
+                    ),
+                ));
+            }
+            (Some(_), _) => {}
+        }
+        let len = settings.genome_len();
+        if self.genes.len() != len {
+            return Err(field(
+                "genes",
+                format!("{len} numbers for the maze policy, not {}", self.genes.len()),
+            ));
+        }
+        if let Some(i) = self.genes.iter().position(|v| !v.is_finite()) {
+            return Err(field("genes", format!("finite numbers: gene {i} is not")));
+        }
+        Ok(Genome(self.genes.clone()))
+    }
+
     /// The genome, checked against the controller it is to drive: the same structure as the file
     /// says it was evolved for, the length that structure takes, finite genes.
-    pub fn genome_for(&self, origin: &str, controller: &ControllerSettings) -> Result<Genome, InputError> {
+    pub fn genome_for_controller(
+        &self,
+        origin: &str,
+        controller: &ControllerSettings,
+    ) -> Result<Genome, InputError> {
         let field = |name: &str, expected: String| InputError::Field {
             file: origin.into(),
             field: name.into(),
@@ -122,6 +193,6 @@ impl GenomeFile {
 
     /// The genome of the paper's perceptron (18 genes).
     pub fn genome(&self, origin: &str) -> Result<Genome, InputError> {
-        self.genome_for(origin, &ControllerSettings::perceptron())
+        self.genome_for_controller(origin, &ControllerSettings::perceptron())
     }
 }

@@ -73,6 +73,33 @@ impl Wiring {
         Wiring { inputs, layers }.with_genome(genome)
     }
 
+    /// The maze task's policy of `genome`: a laser per angle of `laser_angles_deg` and two bumpers
+    /// in, `hidden` ReLU units, the two wheels out. Its genome holds each layer's weights
+    /// input-major (QDax's kernel), then the layer's biases.
+    pub fn maze(genome: &Genome, laser_angles_deg: &[f32], hidden: usize) -> Wiring {
+        let mut inputs: Vec<WiredInput> = laser_angles_deg
+            .iter()
+            .map(|a| WiredInput { name: format!("laser {a:+.0}°"), frozen: false })
+            .collect();
+        inputs.extend(["bumper left", "bumper right"].map(|n| WiredInput { name: n.into(), frozen: false }));
+        let mut genes = genome.0.iter().copied();
+        let mut layer = |names: Vec<String>, below: usize| {
+            let n = names.len();
+            let mut weights = vec![vec![0.0; below]; n];
+            for i in 0..below {
+                for unit in weights.iter_mut() {
+                    unit[i] = genes.next().unwrap_or(0.0);
+                }
+            }
+            let bias = (0..n).map(|_| genes.next().unwrap_or(0.0)).collect();
+            WiredLayer { names, weights, bias }
+        };
+        let below = inputs.len();
+        let hidden_layer = layer((1..=hidden).map(|u| format!("relu {u}")).collect(), below);
+        let wheels = layer(vec!["left".into(), "right".into()], hidden);
+        Wiring { inputs, layers: vec![hidden_layer, wheels] }
+    }
+
     /// The same wiring with the weights of `genome`, read in the genome's layout: layer by layer,
     /// each unit's weights, then the layer's biases.
     pub fn with_genome(&self, genome: &Genome) -> Wiring {

@@ -10,11 +10,17 @@ use crate::ga::{GenerationStats, mean_sd};
 
 /// (a): best and average fitness per generation of every run (thin), their mean (bold) and, over
 /// several runs, a band of one sample standard deviation either side of it.
-pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyhow::Result<[PathBuf; 2]> {
+pub fn fitness(
+    base: &Path,
+    title: &str,
+    runs: &[Vec<GenerationStats>],
+    [lo, hi]: [f64; 2],
+) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
         title: &str,
         runs: &[Vec<GenerationStats>],
+        (lo, hi): (f64, f64),
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
         let generations = runs.iter().map(|r| r.len()).max().unwrap_or(1).saturating_sub(1).max(1);
@@ -23,7 +29,7 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
             .margin(16)
             .x_label_area_size(44)
             .y_label_area_size(56)
-            .build_cartesian_2d(0usize..generations, 0.0f64..1.0)
+            .build_cartesian_2d(0usize..generations, lo..hi)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
@@ -70,8 +76,8 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
             if many {
                 let band: Vec<(usize, f64)> = spread
                     .iter()
-                    .map(|(g, m, sd)| (*g, (m + sd).min(1.0)))
-                    .chain(spread.iter().rev().map(|(g, m, sd)| (*g, (m - sd).max(0.0))))
+                    .map(|(g, m, sd)| (*g, (m + sd).min(hi)))
+                    .chain(spread.iter().rev().map(|(g, m, sd)| (*g, (m - sd).max(lo))))
                     .collect();
                 chart
                     .draw_series(std::iter::once(Polygon::new(band, color.mix(0.15).filled())))
@@ -93,5 +99,5 @@ pub fn fitness(base: &Path, title: &str, runs: &[Vec<GenerationStats>]) -> anyho
         legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
         Ok(())
     }
-    both(base, FIGURE_PX, |root| draw(root, title, runs), |root| draw(root, title, runs))
+    both(base, FIGURE_PX, |root| draw(root, title, runs, (lo, hi)), |root| draw(root, title, runs, (lo, hi)))
 }

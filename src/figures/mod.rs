@@ -14,7 +14,7 @@ pub use archive::archive;
 pub use comparison::{Compared, comparison, five_numbers};
 pub use fitness::fitness;
 pub use pareto::pareto;
-pub use path::path;
+pub use path::{DrawnLife, path};
 
 use std::path::{Path, PathBuf};
 
@@ -136,7 +136,7 @@ mod tests {
             },
             qd: None,
         };
-        let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]]).unwrap_err();
+        let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]], [0.0, 1.0]).unwrap_err();
         let text = format!("{e:#}");
         assert!(text.contains("cannot write the figure") && text.contains("f-a-fitness"), "{text}");
         assert!(!text.contains("Error(") && !text.contains("{ "), "no debug dump: {text}");

@@ -9,20 +9,51 @@ use super::{FONT, PATH_PX, both, draw_err, legend};
 use crate::sim::Trajectory;
 use crate::spec::{EnvironmentSpec, ObstacleSpec};
 
+/// One life as figure (b) or (c) draws it: where it went, and the marks along it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawnLife {
+    /// The start, then the centre after each step.
+    pub points: Vec<[f32; 2]>,
+    /// The end mark's legend: `end`, or why it was killed.
+    pub end: String,
+    /// Where the modular task's battery was recharged.
+    pub recharges: Vec<[f32; 2]>,
+    /// A maze task's walls, the arena's sides included.
+    pub walls: Vec<[[f32; 2]; 2]>,
+}
+
+impl DrawnLife {
+    /// A Khepera life.
+    pub fn of(life: &Trajectory) -> DrawnLife {
+        let at = |p: &crate::sim::Pose| [p.x_mm, p.y_mm];
+        DrawnLife {
+            points: std::iter::once(at(&life.start)).chain(life.steps.iter().map(|s| at(&s.pose))).collect(),
+            end: life.outcome.kill.map_or_else(|| "end".to_string(), |k| format!("end ({})", k.name())),
+            recharges: life
+                .steps
+                .iter()
+                .filter(|s| s.battery.is_some_and(|b| b.charged))
+                .map(|s| at(&s.pose))
+                .collect(),
+            walls: Vec::new(),
+        }
+    }
+}
+
 /// (b) or (c): the environment to scale and the path of one life, start and end marked.
 pub fn path(
     base: &Path,
     title: &str,
     env: &EnvironmentSpec,
     robot_radius_mm: f32,
-    replay: &Trajectory,
+    life: &DrawnLife,
 ) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
         title: &str,
         env: &EnvironmentSpec,
         robot_radius_mm: f32,
-        replay: &Trajectory,
+        life: &DrawnLife,
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
         let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
@@ -51,7 +82,13 @@ pub fn path(
         let px_per_mm = f64::from(x1 - x0) / w;
         let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
         draw_arena(&mut chart, env, &scale)?;
-        draw_life(&mut chart, replay, scale(robot_radius_mm))?;
+        let at = |p: [f32; 2]| (f64::from(p[0]), f64::from(p[1]));
+        chart
+            .draw_series(
+                life.walls.iter().map(|[a, b]| PathElement::new([at(*a), at(*b)], OBSTACLE.stroke_width(3))),
+            )
+            .map_err(draw_err)?;
+        draw_life(&mut chart, life, scale(robot_radius_mm))?;
         // The arena's walls.
         chart
             .draw_series([PathElement::new(
@@ -67,8 +104,8 @@ pub fn path(
     both(
         base,
         size,
-        |root| draw(root, title, env, robot_radius_mm, replay),
-        |root| draw(root, title, env, robot_radius_mm, replay),
+        |root| draw(root, title, env, robot_radius_mm, life),
+        |root| draw(root, title, env, robot_radius_mm, life),
     )
 }
 
@@ -127,20 +164,18 @@ fn draw_arena<DB: DrawingBackend>(
 }
 
 /// The life's path, its start and its end (`body`: the robot's radius in pixels), with the cause
-/// of a kill.
+/// of a kill and where it recharged.
 fn draw_life<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
-    replay: &Trajectory,
+    life: &DrawnLife,
     body: i32,
 ) -> anyhow::Result<()> {
-    let path: Vec<(f64, f64)> = std::iter::once(replay.start)
-        .chain(replay.steps.iter().map(|s| s.pose))
-        .map(|p| (f64::from(p.x_mm), f64::from(p.y_mm)))
-        .collect();
+    let at = |p: &[f32; 2]| (f64::from(p[0]), f64::from(p[1]));
+    let path: Vec<(f64, f64)> = life.points.iter().map(at).collect();
     chart
         .draw_series(LineSeries::new(path.clone(), PATH.stroke_width(2)))
         .map_err(draw_err)?
-        .label(format!("path, {} steps", replay.steps.len()))
+        .label(format!("path, {} steps", path.len().saturating_sub(1)))
         .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], PATH.stroke_width(2)));
     let (Some(first), Some(last)) = (path.first(), path.last()) else { return Ok(()) };
     chart
@@ -148,28 +183,18 @@ fn draw_life<DB: DrawingBackend>(
         .map_err(draw_err)?
         .label("start")
         .legend(|(x, y)| Circle::new((x + 10, y), 6, BLUE.stroke_width(2)));
-    let end = match replay.outcome.kill {
-        Some(k) => format!("end ({})", k.name()),
-        None => "end".to_string(),
-    };
     chart
         .draw_series([Circle::new(*last, body, BLACK.stroke_width(2))])
         .map_err(draw_err)?
-        .label(end)
+        .label(life.end.clone())
         .legend(|(x, y)| Circle::new((x + 10, y), 6, BLACK.stroke_width(2)));
     // The modular task: where the battery was recharged.
-    let recharges: Vec<(f64, f64)> = replay
-        .steps
-        .iter()
-        .filter(|s| s.battery.is_some_and(|b| b.charged))
-        .map(|s| (f64::from(s.pose.x_mm), f64::from(s.pose.y_mm)))
-        .collect();
-    if !recharges.is_empty() {
+    if !life.recharges.is_empty() {
         let mark = RGBColor(30, 150, 70);
         chart
-            .draw_series(recharges.iter().map(|p| TriangleMarker::new(*p, 9, mark.filled())))
+            .draw_series(life.recharges.iter().map(|p| TriangleMarker::new(at(p), 9, mark.filled())))
             .map_err(draw_err)?
-            .label(format!("recharged ({})", recharges.len()))
+            .label(format!("recharged ({})", life.recharges.len()))
             .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 7, mark.filled()));
     }
     Ok(())

@@ -8,12 +8,12 @@ use rayon::prelude::*;
 use super::algorithm::strategy;
 use super::archive::Archive;
 use super::individual::{Champion, Evaluated, GenerationStats, quantile, statistics};
-use super::init::random_genome;
+use super::init::{lecun_uniform_mlp, random_genome};
 use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
-use crate::sim::{LifeOutcome, Pose, Sim};
-use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
+use crate::sim::{LifeOutcome, MazeLife, MazeTask, Pose, Sim};
+use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome, Settings, maze_inputs};
 
 /// What the loop tells its observer after each generation: the statistics, the whole ranked
 /// population (best first) and, for an algorithm that keeps one, the archive after it.
@@ -154,8 +154,12 @@ fn mean_tally(outcomes: &[&LifeOutcome]) -> Option<crate::sim::LifeTally> {
     })
 }
 
-/// Lives one life from a random pose drawn from `rng`.
+/// Lives one life from a random pose drawn from `rng` (the maze task's one episode, which draws
+/// nothing).
 pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
+    if let Some(maze) = &sim.maze {
+        return evaluate_in_maze(sim, maze, genome, index);
+    }
     // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
     let Some(start) = sim.random_pose(rng) else {
         let outcome = LifeOutcome::default();
@@ -170,10 +174,51 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
     Evaluated { genome: genome.clone(), start, outcome, index }
 }
 
+/// One episode of the maze task: its fitness, its position as the tally's final position (as a
+/// share of the arena), the steps it spent against a wall as its collisions.
+pub fn evaluate_in_maze(sim: &Sim, maze: &MazeTask, genome: &Genome, index: usize) -> Evaluated {
+    let life = maze.live(genome, false);
+    Evaluated { genome: genome.clone(), start: maze.start, outcome: maze_outcome(sim, maze, &life), index }
+}
+
+/// What an episode of the maze task leaves, as any life's outcome.
+pub fn maze_outcome(sim: &Sim, maze: &MazeTask, life: &MazeLife) -> LifeOutcome {
+    let arena = &sim.environment.arena;
+    let [x, y] = life.described_mm;
+    LifeOutcome {
+        fitness: life.fitness,
+        steps_lived: maze.steps,
+        kill: None,
+        collisions: life.stuck_steps,
+        charges: 0,
+        tally: Some(crate::sim::LifeTally {
+            final_x: (x / arena.width_mm).clamp(0.0, 1.0),
+            final_y: (y / arena.height_mm).clamp(0.0, 1.0),
+            ..crate::sim::LifeTally::default()
+        }),
+    }
+}
+
 /// Generation 0: random genes (Table 1), or, with `ga.seed_genome`, that genome once and copies of
 /// it whose genes are each mutated with `ga.seed_mutation_probability`.
 pub fn initial_population(seed: u64, ga: &GaSettings, genome_len: usize) -> Vec<Genome> {
     (0..ga.population).map(|i| initial_genome(seed, ga, genome_len, i)).collect()
+}
+
+/// Individual `i` of generation 0 of the experiment `settings` describe: the maze task's policy as
+/// Kheperax draws it ([`lecun_uniform_mlp`]), or [`initial_genome`].
+pub fn generation_zero(settings: &Settings, genome_len: usize, i: usize) -> Genome {
+    match settings.maze.file().filter(|_| settings.is_maze()) {
+        Some(m) => {
+            let mut rng = stream(settings.seed, &[Stream::Init as u64, i as u64]);
+            lecun_uniform_mlp(
+                maze_inputs(m.maze.robot.laser_angles_deg.len()),
+                settings.maze.hidden_units,
+                &mut rng,
+            )
+        }
+        None => initial_genome(settings.seed, &settings.ga, genome_len, i),
+    }
 }
 
 /// Individual `i` of generation 0, from its own stream: each can be drawn alone.
@@ -208,7 +253,8 @@ pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> 
 /// bred from the one before), reporting each to `observer`.
 pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
     let s = &sim.settings;
-    let genomes = initial_population(s.seed, &s.ga, s.controller.genome_len());
+    let genomes: Vec<Genome> =
+        (0..s.ga.population).map(|i| generation_zero(s, sim.genome_len(), i)).collect();
     evolve_from(sim, Resumed { genomes, first: 0, history: Vec::new(), archive: None }, observer)
 }
 

@@ -10,6 +10,19 @@ pub fn random_genome<R: Rng>(len: usize, levels: u32, divisor: f32, rng: &mut R)
     Genome((0..len).map(|_| rng.random_range(0..levels) as f32 / divisor).collect())
 }
 
+/// A maze policy's genes as Kheperax draws them (flax's `lecun_uniform`): each layer's weights
+/// uniform in `±sqrt(3 / fan_in)`, its biases 0, laid out as the policy reads them.
+pub fn lecun_uniform_mlp<R: Rng>(inputs: usize, hidden: usize, rng: &mut R) -> Genome {
+    let layer = |fan_in: usize, fan_out: usize, rng: &mut R| {
+        let limit = (3.0 / fan_in as f32).sqrt();
+        let weights = (0..fan_in * fan_out).map(|_| rng.random_range(-limit..limit));
+        weights.chain(std::iter::repeat_n(0.0, fan_out)).collect::<Vec<f32>>()
+    };
+    let mut genes = layer(inputs, hidden, rng);
+    genes.extend(layer(hidden, 2, rng));
+    Genome(genes)
+}
+
 /// Whether every genome of a random initial population turns right on the spot at every step
 /// whatever its sensors read: the paper's perceptron (fixed weights, four actions, obstacle
 /// avoidance) with genes that start at or above 0 and a threshold at or below 0, so that both
@@ -17,7 +30,8 @@ pub fn random_genome<R: Rng>(len: usize, levels: u32, divisor: f32, rng: &mut R)
 /// spins until the kill rule ends its life, in every run (panel (b) of the paper's figures).
 pub fn every_initial_genome_spins(s: &Settings) -> bool {
     let c = &s.controller;
-    c.hidden_units == 0
+    !s.is_maze()
+        && c.hidden_units == 0
         && c.motors == Motors::Actions
         && c.threshold <= 0.0
         && s.mode == Mode::ObstacleAvoidance
@@ -52,6 +66,20 @@ mod tests {
         let mut modular = s;
         modular.mode = Mode::Modular;
         assert!(!every_initial_genome_spins(&modular));
+    }
+
+    #[test]
+    fn a_maze_policy_starts_as_kheperaxs_lecun_uniform() {
+        let mut rng = stream(5, &[Stream::Test as u64]);
+        let g = lecun_uniform_mlp(5, 8, &mut rng).0;
+        assert_eq!(g.len(), crate::spec::maze_genome_len(5, 8));
+        let (first, rest) = g.split_at(40);
+        let (biases, second) = rest.split_at(8);
+        assert!(first.iter().all(|w| w.abs() < (3.0f32 / 5.0).sqrt()) && first.iter().any(|w| w.abs() > 0.6));
+        assert!(biases.iter().all(|b| *b == 0.0) && second[16..] == [0.0, 0.0]);
+        assert!(
+            second[..16].iter().all(|w| w.abs() < (3.0f32 / 8.0).sqrt()) && second.iter().any(|w| *w != 0.0)
+        );
     }
 
     #[test]

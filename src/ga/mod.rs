@@ -25,14 +25,15 @@ pub use crossover::{Crossover, Eir, IsoLine, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{
     Evolution, FinalTest, GenerationReport, Observer, Resumed, Unobserved, combined, evaluate,
-    evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve,
-    evolve_from, final_test, initial_genome, initial_population, select_champion, test_rng, trial_rng,
+    evaluate_in_maze, evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives,
+    evaluation_rng, evolve, evolve_from, final_test, generation_zero, initial_genome, initial_population,
+    maze_outcome, select_champion, test_rng, trial_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use individual::{
     Champion, Evaluated, GenerationStats, Pareto, QdMetrics, by_fitness, mean_sd, quantile, statistics,
 };
-pub use init::{every_initial_genome_spins, random_genome};
+pub use init::{every_initial_genome_spins, lecun_uniform_mlp, random_genome};
 pub use map_elites::MapElites;
 pub use mutation::{Creep, Mutation, Reset, mutation};
 pub use nsga2::{Nsga2, crowding, dominates, fronts};

@@ -407,6 +407,11 @@ impl State {
                 self.worlds.retain(|w| w.0 != prefix);
                 self.worlds.push((prefix, environment, robot));
             }
+            LogMsg::MazeWalls { prefix, walls } => {
+                let (_, env, _) =
+                    self.worlds.iter().find(|w| w.0 == prefix).context("a maze was sent before its world")?;
+                scene::log_maze_walls(&self.rec, &prefix, env.arena.height_mm, &walls)?;
+            }
             LogMsg::Generation { series, stats, killed, genes, pareto, archive } => {
                 if let Some(frame) = archive {
                     let grid = frame.grid_path();
@@ -453,7 +458,7 @@ impl State {
                     .find(|w| w.0.is_empty())
                     .context("elites were sent before their world")?;
                 scene::log_final_archive(&self.rec, &frame)?;
-                scene::log_elite_paths(&self.rec, env.arena.height_mm, &elites)?;
+                scene::log_elite_paths(&self.rec, env.arena.height_mm, &elites, frame.scale)?;
             }
             LogMsg::GenerationsDone { figure } => {
                 self.flush_generations()?;

@@ -17,6 +17,13 @@ pub enum LogMsg {
         /// The robot whose body and sensors the replays draw.
         robot: RobotSettings,
     },
+    /// A maze task's walls in the world `prefix`, sent after it.
+    MazeWalls {
+        /// The world's entity prefix.
+        prefix: String,
+        /// Every wall, the arena's sides included, from one end to the other.
+        walls: Vec<[[f32; 2]; 2]>,
+    },
     /// One generation's statistics and genes (with NSGA-II, its objectives too), on the
     /// `generation` timeline. `series` names the run when a recording holds several (e.g.
     /// `run_1`); None for a single run.

@@ -133,9 +133,7 @@ pub fn checked_archive(
             "{what}: it is not the archive this run left (edited, cut, or of another run); run the run again"
         ),
     };
-    archive
-        .check(&settings.ga, settings.controller.genome_len())
-        .map_err(|e| refuse(format!("expected {e}")))?;
+    archive.check(&settings.ga, settings.genome_len()).map_err(|e| refuse(format!("expected {e}")))?;
     let measured = archive.metrics();
     match last {
         Some(m) if *m == measured => Ok(archive),

@@ -138,7 +138,9 @@ pub fn run_one(
         None => ga::evolve(sim, &mut watcher),
         Some(from) => ga::evolve_from(sim, from, &mut watcher),
     });
-    plan.logger.send(LogMsg::GenerationsDone { figure: plan.kind.last_in_recording() });
+    // Figure (a) is drawn on the paper's fitness, 0 to 1: not the maze's.
+    let figure = plan.kind.last_in_recording() && !sim.settings.is_maze();
+    plan.logger.send(LogMsg::GenerationsDone { figure });
     // The final tests run while the run-files thread finishes its files.
     let champion = evolution.history.last().map(|last| {
         let ga_settings = &sim.settings.ga;
@@ -181,8 +183,7 @@ fn open_files(
         None => {
             folder.clear()?;
             folder.write(files::SETTINGS_FILE, &settings_toml)?;
-            let population =
-                PopulationWriter::create(&folder.dir, sim.settings.controller.genome_len(), kind)?;
+            let population = PopulationWriter::create(&folder.dir, sim.settings.genome_len(), kind)?;
             (population, HistoryLog::create(&folder.dir)?, 0, None)
         }
         Some(cp) => {
@@ -199,7 +200,7 @@ fn open_files(
         }
     };
     let digest = files::settings_digest(&settings_toml);
-    let genome_len = sim.settings.controller.genome_len();
+    let genome_len = sim.settings.genome_len();
     Ok((
         Persister::start(folder.dir.clone(), population, history, (history_bytes, digest), genome_len)?,
         start,
@@ -230,7 +231,7 @@ fn close_recording(
         logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, ""))));
         send_other_lives(logger, sim, &champion.individual, champion.generation, "");
         if let Some(a) = archive {
-            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last, None));
+            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last, None, sim.fitness_range()));
             logger.send(LogMsg::FinalArchive { frame, elites: elite_paths(sim, a, ELITE_PATHS) });
         }
     }
@@ -269,8 +270,7 @@ fn write_last_files(
         }),
     };
     let s = &sim.settings;
-    folder
-        .write(files::BEST_FILE, &files::best_json(champion, &s.controller, champion.generation, &s.name))?;
+    folder.write(files::BEST_FILE, &files::best_json(champion, s, champion.generation, &s.name))?;
     folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
     if evolution.completed {
         HistoryLog::remove_from(&folder.dir);
@@ -321,7 +321,9 @@ impl Observer for Watcher<'_> {
             killed,
             genes: ga::gene_stats(r.ranked),
             pareto: self.algorithm.pareto(r.ranked),
-            archive: r.archive.map(|a| Box::new(crate::scene::ArchiveFrame::of(a, g, plan.kind.series()))),
+            archive: r.archive.map(|a| {
+                Box::new(crate::scene::ArchiveFrame::of(a, g, plan.kind.series(), self.sim.fitness_range()))
+            }),
         });
         if g == 0 && plan.kind == RunKind::Single {
             logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
@@ -422,6 +424,18 @@ impl Persister {
     }
 }
 
+/// The recording's world (`""`): the simulator's environment, and under the maze task its walls.
+pub fn send_world(logger: &Logger, sim: &Sim) {
+    logger.send(LogMsg::World {
+        prefix: String::new(),
+        environment: sim.environment.clone(),
+        robot: sim.settings.robot.clone(),
+    });
+    if let Some(m) = &sim.maze {
+        logger.send(LogMsg::MazeWalls { prefix: String::new(), walls: m.file.all_walls_mm() });
+    }
+}
+
 /// A lone run's recording, started with the run's world and settings (a disabled logger without
 /// `sinks`); with `replay_every`, a tab for the best of every Nth generation.
 pub fn evolution_recording(
@@ -441,11 +455,7 @@ pub fn evolution_recording(
         .unwrap_or_default();
     let blueprint = crate::scene::evolution_blueprint(&extra, s, &sim.environment.arena, &[]);
     let logger = Logger::start(sinks, &s.name, blueprint)?;
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: s.robot.clone(),
-    });
+    send_world(&logger, sim);
     logger.send(LogMsg::Event { generation: None, text: describe(sim) });
     Ok(logger)
 }
@@ -466,14 +476,30 @@ pub fn record_life(
 ) -> anyhow::Result<(String, Option<PathBuf>)> {
     let blueprint = crate::scene::replay_blueprint("replay", title, &sim.settings);
     let logger = Logger::start(sinks, name, blueprint)?;
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
+    send_world(&logger, sim);
     let r = replay(sim, genome, start, rng, "replay", title.to_string(), generation);
     let o = &r.life.outcome;
-    let summary = format!(
+    let summary = match &r.maze {
+        Some(m) => format!(
+            "{title}: {} steps from the maze's start, fitness {:.4}, final position ({:.0}, {:.0}) mm, {} steps \
+             against a wall",
+            m.life.steps.len(),
+            o.fitness,
+            m.life.described_mm[0],
+            m.life.described_mm[1],
+            m.life.stuck_steps
+        ),
+        None => khepera_summary(sim, title, start, o),
+    };
+    logger.send(LogMsg::Replay(Box::new(r)));
+    let saved = logger.saved_to().map(std::path::Path::to_path_buf);
+    logger.finish()?;
+    Ok((summary, saved))
+}
+
+/// A Khepera life in one line: where it started, how long it lived, how it did.
+fn khepera_summary(sim: &Sim, title: &str, start: Pose, o: &crate::sim::LifeOutcome) -> String {
+    format!(
         "{title}: from ({:.1}, {:.1}) mm, heading {:.1} deg: lived {} of {} steps, fitness {:.4}, {} blocked moves{}",
         start.x_mm,
         start.y_mm,
@@ -483,11 +509,7 @@ pub fn record_life(
         o.fitness,
         o.collisions,
         o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
-    );
-    logger.send(LogMsg::Replay(Box::new(r)));
-    let saved = logger.saved_to().map(std::path::Path::to_path_buf);
-    logger.finish()?;
-    Ok((summary, saved))
+    )
 }
 
 /// A life lived again step by step, under `label` in a recording. The same genome, start and
@@ -501,6 +523,9 @@ pub fn replay(
     title: String,
     generation: Option<usize>,
 ) -> Replay {
+    if let Some(maze) = &sim.maze {
+        return maze_replay(sim, maze, genome, label, title, generation);
+    }
     Replay {
         label: label.to_string(),
         world: String::new(),
@@ -511,6 +536,48 @@ pub fn replay(
         tint: None,
         trail_steps: TRAIL_STEPS,
         path_apart: false,
+        maze: None,
+    }
+}
+
+/// A maze episode lived again step by step, under `label`: the same genome lives the same episode.
+fn maze_replay(
+    sim: &Sim,
+    maze: &crate::sim::MazeTask,
+    genome: &Genome,
+    label: &str,
+    title: String,
+    generation: Option<usize>,
+) -> Replay {
+    let episode = maze.live(genome, true);
+    let (laser_angles_rad, laser_range_mm) = maze.lasers_drawn();
+    let robot = &maze.file.maze.robot;
+    let life = crate::sim::Trajectory {
+        start: maze.start,
+        steps: Vec::new(),
+        outcome: ga::maze_outcome(sim, maze, &episode),
+        life_steps: maze.steps,
+        weights: Vec::new(),
+    };
+    Replay {
+        label: label.to_string(),
+        world: String::new(),
+        title,
+        generation,
+        life,
+        wiring: Wiring::maze(genome, &robot.laser_angles_deg, sim.settings.maze.hidden_units),
+        tint: None,
+        trail_steps: TRAIL_STEPS,
+        path_apart: false,
+        maze: Some(Box::new(crate::scene::MazeReplay {
+            life: episode,
+            start: maze.start,
+            radius_mm: maze.radius_mm(),
+            laser_angles_rad: laser_angles_rad.to_vec(),
+            laser_range_mm,
+            unit_mm: maze.file.maze.unit_mm,
+            no_hit: robot.laser_no_hit,
+        })),
     }
 }
 
@@ -595,13 +662,10 @@ pub fn elite_paths(sim: &Sim, archive: &ga::Archive, n: usize) -> Vec<crate::sce
         .into_iter()
         .map(|e| {
             let r = replay_evaluated(sim, &e.evaluated, e.generation, "elite", String::new());
-            let start = [r.life.start.x_mm, r.life.start.y_mm];
-            let points =
-                std::iter::once(start).chain(r.life.steps.iter().map(|s| [s.pose.x_mm, s.pose.y_mm]));
             crate::scene::ElitePath {
                 cell: e.cell,
                 fitness: e.evaluated.outcome.fitness,
-                points: points.collect(),
+                points: r.positions(),
             }
         })
         .collect()
@@ -652,6 +716,19 @@ fn run_summary(sim: &Sim, history: &[GenerationStats], champion: &Champion, secs
 /// The run's settings in one line, for the event log.
 pub fn describe(sim: &Sim) -> String {
     let s = &sim.settings;
+    if let Some(m) = &sim.maze {
+        return format!(
+            "{}: the maze task in {}, seed {}, batch {}, {} generations, {}-step episodes, an MLP of {} inputs, {} ReLU and 2 tanh units",
+            s.name,
+            m.file.name,
+            s.seed,
+            s.ga.population,
+            s.ga.generations,
+            m.steps,
+            m.inputs(),
+            s.maze.hidden_units
+        );
+    }
     format!(
         "{}: {} mode in {}, seed {}, population {}, {} generations, {} life steps, sensors {:?}",
         s.name,

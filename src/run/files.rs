@@ -11,7 +11,7 @@ use crate::brain::{GENOME_LEN, Genome, GenomeFile};
 use crate::error::InputError;
 use crate::ga::{Archive, Champion, Evaluated, GenerationStats, QdMetrics};
 use crate::sim::{KillCause, LifeOutcome, Pose};
-use crate::spec::{ControllerSettings, PopulationFile, Settings};
+use crate::spec::{PopulationFile, Settings};
 
 /// A run's resolved settings, the environment inline: rerunning it with `--config` repeats the run.
 pub const SETTINGS_FILE: &str = "settings.toml";
@@ -277,16 +277,13 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
     Ok(out)
 }
 
-/// `best.json`: the champion's genes, the controller they are for, and how it did.
-pub fn best_json(
-    champion: &Champion,
-    controller: &ControllerSettings,
-    generation: usize,
-    experiment: &str,
-) -> String {
+/// `best.json`: the champion's genes, the controller (or maze policy) they are for, and how it did.
+pub fn best_json(champion: &Champion, settings: &Settings, generation: usize, experiment: &str) -> String {
+    let maze_policy = crate::brain::MazePolicy::of(settings);
     let file = GenomeFile {
         genes: champion.individual.genome.0.clone(),
-        controller: Some(controller.clone()),
+        controller: maze_policy.is_none().then(|| settings.controller.clone()),
+        maze_policy,
         generation: Some(generation),
         fitness: Some(champion.individual.outcome.fitness),
         experiment: Some(experiment.to_string()),
@@ -767,7 +764,7 @@ impl Checkpoint {
                 format!("a generation of the run, 1 to {generations}, not {}", self.next_generation),
             ));
         }
-        let (count, len) = (settings.ga.bred_len(), settings.controller.genome_len());
+        let (count, len) = (settings.ga.bred_len(), settings.genome_len());
         if self.genomes.len() != count {
             return Err(field(
                 "genomes",

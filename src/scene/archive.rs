@@ -29,11 +29,13 @@ pub struct ArchiveFrame {
     pub fitness: Vec<Option<f32>>,
     /// The archive's measures.
     pub metrics: QdMetrics,
+    /// The fitness at the colour scale's ends (`Sim::fitness_range`).
+    pub scale: [f32; 2],
 }
 
 impl ArchiveFrame {
     /// `archive` after `generation` of the run `series`, as drawn.
-    pub fn of(archive: &Archive, generation: usize, series: Option<String>) -> ArchiveFrame {
+    pub fn of(archive: &Archive, generation: usize, series: Option<String>, scale: [f32; 2]) -> ArchiveFrame {
         let d = archive.descriptors();
         let (cols, rows, best) = archive.plane();
         let fitness = best.into_iter().map(|f| f.map(|f| f as f32)).collect();
@@ -44,6 +46,7 @@ impl ArchiveFrame {
             size: (cols, rows),
             fitness,
             metrics: archive.metrics(),
+            scale,
         }
     }
 
@@ -54,6 +57,7 @@ impl ArchiveFrame {
         generation: usize,
         series: Option<String>,
         metrics: QdMetrics,
+        scale: [f32; 2],
     ) -> ArchiveFrame {
         let d = &ga.descriptors;
         let cells = &ga.archive_cells;
@@ -64,6 +68,7 @@ impl ArchiveFrame {
             size: (cells[0], cells.get(1).copied().unwrap_or(1)),
             fitness: Vec::new(),
             metrics,
+            scale,
         }
     }
 
@@ -84,13 +89,18 @@ impl ArchiveFrame {
         for row in (0..rows).rev() {
             for f in &self.fitness[row * cols..(row + 1) * cols] {
                 px.extend(f.map_or(EMPTY, |f| {
-                    let [r, g, b, _] = viridis(f).to_array();
+                    let [r, g, b, _] = viridis(on_scale(f, self.scale)).to_array();
                     [r, g, b, 255]
                 }));
             }
         }
         px
     }
+}
+
+/// Where `fitness` lies on a colour scale from `scale[0]` to `scale[1]`, 0 to 1.
+fn on_scale(fitness: f32, [lo, hi]: [f32; 2]) -> f32 {
+    if hi > lo { ((fitness - lo) / (hi - lo)).clamp(0.0, 1.0) } else { 1.0 }
 }
 
 /// The series the measures are drawn as: the QD-score alone (it grows with the cells), the rest on 0..1.
@@ -112,8 +122,9 @@ pub fn log_archive_axes(rec: &RecordingStream, frame: &ArchiveFrame) -> rerun::R
         labels.push(([cols / 2.0, -1.8 * unit], format!("{up}: 0 bottom, 1 top")));
     }
     let bar_y = rows + 3.2 * unit;
-    labels.push(([-1.2 * unit, bar_y], "fitness 0".into()));
-    labels.push(([cols + 0.6 * unit, bar_y], "1".into()));
+    let [lo, hi] = frame.scale;
+    labels.push(([-1.6 * unit, bar_y], format!("fitness {lo}")));
+    labels.push(([cols + 0.6 * unit, bar_y], format!("{hi}")));
     let (positions, texts): (Vec<[f32; 2]>, Vec<String>) = labels.into_iter().unzip();
     let grid = frame.grid_path();
     rec.log_static(
@@ -205,10 +216,13 @@ pub fn log_elite_paths(
     rec: &RecordingStream,
     height_mm: f32,
     elites: &[ElitePath],
+    scale: [f32; 2],
 ) -> rerun::RecordingStreamResult<()> {
     let f = Flip { height_mm };
+    // The maze's fitnesses are hundredths, near 0: a third decimal tells them apart.
+    let decimals = if scale[0] < 0.0 { 3 } else { 2 };
     for e in elites {
-        let colour = lighter(viridis(e.fitness as f32), 2);
+        let colour = lighter(viridis(on_scale(e.fitness as f32, scale)), 2);
         let path = format!("{}/cell_{}", paths::ELITES, e.cell);
         let line: Vec<[f32; 2]> = e.points.iter().map(|p| f.point(p[0], p[1])).collect();
         let end = line.last().copied().unwrap_or([0.0, 0.0]);
@@ -221,7 +235,7 @@ pub fn log_elite_paths(
             &Points2D::new([end])
                 .with_colors([colour])
                 .with_radii([4.0])
-                .with_labels([format!("cell {}: {:.2}", e.cell, e.fitness)]),
+                .with_labels([format!("cell {}: {:.*}", e.cell, decimals, e.fitness)]),
         )?;
     }
     Ok(())

@@ -177,11 +177,19 @@ pub fn evolution_blueprint(
     } else {
         "(b) best before evolution (generation 0)"
     };
+    let maze = settings.is_maze();
     let mut curve_tabs: Vec<ContainerLike> = vec![
         Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
         TimeSeriesView::new("series").with_origin(format!("/{}", paths::FITNESS)).into(),
         genome_tab(paths::GENOME),
     ];
+    if maze {
+        // Figure (a) is drawn on the paper's fitness, 0 to 1; the maze's is Kheperax's, 0 or less.
+        curve_tabs[0] = TimeSeriesView::new("(a) fitness (Kheperax's: 0 or less)")
+            .with_origin(format!("/{}", paths::FITNESS))
+            .into();
+        curve_tabs.remove(1);
+    }
     if pareto {
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
@@ -203,7 +211,7 @@ pub fn evolution_blueprint(
         // A margin round the arena, for the labels of paths that end at a wall.
         let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
         let bounds =
-            Range2D { x_range: Range1D([-0.08 * w, 1.08 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
+            Range2D { x_range: Range1D([-0.1 * w, 1.18 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
         after_tabs.insert(0, p.set(elites, &VisualBounds2D::new(bounds)));
     }
     for (k, world, title) in evaluation_lives(settings) {
@@ -214,12 +222,23 @@ pub fn evolution_blueprint(
     }
     let top =
         Horizontal::new([curves, world_view("", "before", before).into(), Tabs::new(after_tabs).into()]);
+    let fitness_per_step = if maze { "fitness so far per step" } else { "cumulative fitness per step" };
     let mut bottom: Vec<ContainerLike> = vec![climbing(
         &mut p,
-        TimeSeriesView::new("cumulative fitness per step")
+        TimeSeriesView::new(fitness_per_step)
             .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
     )];
-    if modular {
+    if maze {
+        bottom.push(
+            Tabs::new(["after", "before"].map(|l| -> ContainerLike {
+                let title = format!("({}) wheel actions, -1 to 1", if l == "after" { "c" } else { "b" });
+                let view =
+                    TimeSeriesView::new(title).with_contents([format!("+ {}", at(l, super::maze::WHEELS))]);
+                p.set(view, &ScalarAxis::new().with_range([-1.05, 1.05]).with_zoom_lock(true))
+            }))
+            .into(),
+        );
+    } else if modular {
         bottom.push(battery_and_behaviour(&mut p, "after", " (c)", settings.modular.battery_steps).into());
         bottom.push(
             Tabs::new([
@@ -252,6 +271,9 @@ pub fn evolution_blueprint(
 /// its controller, its net's sums, its outputs and action (and the modular task's behaviour) as
 /// state lanes, and its events.
 pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout {
+    if settings.is_maze() {
+        return maze_replay_blueprint(label, title);
+    }
     let modular = settings.is_modular();
     let mut p = Properties::default();
     // The action is the outputs' (the paper's table): their own lanes are in the tree.
@@ -292,6 +314,29 @@ pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout
         events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
     ])
     .with_row_shares([2.2, 0.6, lanes_share, 0.9]);
+    with_panels(Horizontal::new([left.into(), right.into()]).with_column_shares([1.3, 1.0]), p)
+}
+
+/// A maze episode: its world view (the lasers on the body), under it its fitness so far and its
+/// wheel actions; beside it its policy as a graph and its events.
+fn maze_replay_blueprint(label: &str, title: &str) -> Layout {
+    let mut p = Properties::default();
+    let fitness = named_in_title(
+        &mut p,
+        TimeSeriesView::new("fitness so far (Kheperax's: minus the squared wheel moves)")
+            .with_contents([format!("+ {}", at(label, life::CUMULATIVE_FITNESS))]),
+    );
+    let wheels = TimeSeriesView::new("wheel actions, -1 to 1")
+        .with_contents([format!("+ {}", at(label, super::maze::WHEELS))]);
+    let wheels = p.set(wheels, &ScalarAxis::new().with_range([-1.05, 1.05]).with_zoom_lock(true));
+    let left =
+        Vertical::new([world_view("", label, title).into(), Horizontal::new([fitness, wheels]).into()])
+            .with_row_shares([3.0, 1.0]);
+    let right = Vertical::new([
+        controller(label, "policy: lasers and bumpers, ReLU units, wheels").into(),
+        events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
+    ])
+    .with_row_shares([2.2, 0.9]);
     with_panels(Horizontal::new([left.into(), right.into()]).with_column_shares([1.3, 1.0]), p)
 }
 

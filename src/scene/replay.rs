@@ -42,6 +42,23 @@ pub struct Replay {
     /// The whole path out of the life's subtree, under [`paths::whole_path_of`]: a view shows it
     /// only when asked (a generation's hundred paths would hide the arena).
     pub path_apart: bool,
+    /// A maze task's episode (`life` then holds only its start and outcome): drawn instead.
+    pub maze: Option<Box<super::maze::MazeReplay>>,
+}
+
+impl Replay {
+    /// Where the body was: the start, then after each step.
+    pub fn positions(&self) -> Vec<[f32; 2]> {
+        let at = |p: &Pose| [p.x_mm, p.y_mm];
+        match &self.maze {
+            Some(m) => {
+                std::iter::once(at(&m.start)).chain(m.life.steps.iter().map(|s| at(&s.pose))).collect()
+            }
+            None => std::iter::once(at(&self.life.start))
+                .chain(self.life.steps.iter().map(|s| at(&s.pose)))
+                .collect(),
+        }
+    }
 }
 
 /// The trail of a lone replay: the last 20 positions.
@@ -118,6 +135,10 @@ pub fn log_replay(
     robot: &RobotSettings,
     r: &Replay,
 ) -> rerun::RecordingStreamResult<()> {
+    if let Some(m) = &r.maze {
+        net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, &r.life)?;
+        return super::maze::log_maze_replay(rec, env.arena.height_mm, r, m);
+    }
     let d = Drawn::new(rec, env, robot, r);
     d.styles()?;
     d.body()?;

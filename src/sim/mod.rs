@@ -4,6 +4,7 @@
 
 mod kill;
 mod life;
+pub mod maze;
 mod modular;
 mod robot;
 mod simulator;
@@ -11,6 +12,7 @@ mod world;
 
 pub use kill::KillCause;
 pub use life::{Life, LifeOutcome, LifeTally, StepRecord, Trajectory};
+pub use maze::{MazeLife, MazeStep, MazeTask};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 pub use robot::{Motion, Pose, wrap_angle};
 pub use simulator::Sim;

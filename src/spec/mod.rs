@@ -4,6 +4,7 @@
 
 mod action;
 mod environment;
+mod maze;
 mod settings;
 
 pub use action::Action;
@@ -11,12 +12,14 @@ pub use environment::{
     ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, MAX_OBSTACLES,
     ObstacleMotion, ObstacleSpec, TableKind,
 };
+pub use maze::{BUILTIN_MAZES, MAX_LASERS, MazeFile, MazeRobotSpec, MazeSpec};
 pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
     ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, Descriptor, DistanceLookup, EnvironmentSource,
     EvaluationSettings, FLAGS_ORIGIN, FitnessSettings, GaSettings, KillSettings, MAX_ARCHIVE_CELLS,
-    MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, Mode,
-    ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective, OneCellRule, OutputSettings,
-    PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
-    TablesSource, file_name, is_valid_name, merge,
+    MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES,
+    MazeSettings, MazeSource, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Objective,
+    OneCellRule, OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings,
+    Settings, SpeedDifference, TablesSource, Task, file_name, is_valid_name, maze_genome_len, maze_inputs,
+    merge,
 };

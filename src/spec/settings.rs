@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::environment::EnvironmentSpec;
+use super::maze::MazeFile;
 use crate::error::InputError;
 
 /// The default settings (`assets/experiments/default.toml`), embedded: Table 1 of the paper, env2.
@@ -125,6 +126,107 @@ pub struct Settings {
     /// How an individual is scored: the paper's one life, or several lives in several
     /// environments, combined (`[evaluation]`).
     pub evaluation: EvaluationSettings,
+    /// What is evolved: the paper's Khepera in its arenas, or a maze task's robot (`task`).
+    #[serde(default)]
+    pub task: Task,
+    /// The maze task (`[maze]`), under `task = "maze"`.
+    #[serde(default)]
+    pub maze: MazeSettings,
+}
+
+/// What is evolved (`task`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Task {
+    /// The paper's Khepera, its IR tables and its net, in `environment`.
+    #[default]
+    Khepera,
+    /// Kheperax's maze task: a disk robot with lasers and bumpers, driven by an MLP (`[maze]`).
+    Maze,
+}
+
+/// The maze task (`[maze]`): which maze, how long an episode, how large the policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeSettings {
+    /// A built-in maze's name or a maze file's path; the maze itself in resolved settings
+    /// (`maze.map`).
+    pub map: MazeSource,
+    /// Steps in an episode (`maze.episode_steps`).
+    pub episode_steps: usize,
+    /// The policy's hidden ReLU units (`maze.hidden_units`).
+    pub hidden_units: usize,
+}
+
+impl Default for MazeSettings {
+    /// Kheperax's task as its config gives it: the standard maze, 1000 steps, 8 hidden units.
+    fn default() -> MazeSettings {
+        MazeSettings {
+            map: MazeSource::Named("kheperax-standard".into()),
+            episode_steps: 1000,
+            hidden_units: 8,
+        }
+    }
+}
+
+/// Where a maze comes from (`maze.map`): a name or a path, or the maze itself, as resolved settings
+/// (a run's `settings.toml`) hold it, so that they are a complete record of the experiment.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum MazeSource {
+    /// A built-in maze's name (`kheperax-standard`) or a maze file's path.
+    Named(String),
+    /// The maze itself.
+    Inline(Box<MazeFile>),
+}
+
+impl<'de> Deserialize<'de> for MazeSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match toml::Value::deserialize(d)? {
+            toml::Value::String(name) => Ok(MazeSource::Named(name)),
+            table @ toml::Value::Table(_) => MazeFile::deserialize(table)
+                .map(|f| MazeSource::Inline(Box::new(f)))
+                .map_err(|e| D::Error::custom(format!("a maze table: {}", e.message()))),
+            other => Err(D::Error::custom(format!(
+                "a maze: a built-in name (kheperax-standard), a maze file's path, or a maze table, not {}",
+                other.type_str()
+            ))),
+        }
+    }
+}
+
+impl MazeSettings {
+    /// The maze, once the settings are resolved (`Settings::from_layers` reads a named one in).
+    pub fn file(&self) -> Option<&MazeFile> {
+        match &self.map {
+            MazeSource::Inline(f) => Some(f),
+            MazeSource::Named(_) => None,
+        }
+    }
+
+    /// The maze named, read in and checked; `origin` names the settings in errors.
+    fn resolved(&self, origin: &str) -> Result<MazeFile, InputError> {
+        match &self.map {
+            MazeSource::Named(name) => {
+                MazeFile::load(name).map_err(|e| e.within(format!("{origin}: maze.map")))
+            }
+            MazeSource::Inline(f) => {
+                f.validate(&format!("{origin} [maze.map]"))?;
+                Ok((**f).clone())
+            }
+        }
+    }
+}
+
+/// The inputs of a maze policy: one per laser, and the two bumpers.
+pub fn maze_inputs(lasers: usize) -> usize {
+    lasers + 2
+}
+
+/// The genes of a maze policy of `inputs` and `hidden` units: each layer's weights then its biases.
+pub fn maze_genome_len(inputs: usize, hidden: usize) -> usize {
+    (inputs + 1) * hidden + (hidden + 1) * 2
 }
 
 /// How an individual is scored (`[evaluation]`): it lives `lives` lives in `environment` and in
@@ -663,7 +765,9 @@ impl Objective {
 pub fn merge(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" => merge(b, o),
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" && k != "map" => {
+                merge(b, o)
+            }
             (_, v) => {
                 base.insert(k, v);
             }
@@ -857,10 +961,14 @@ impl Settings {
     }
 
     fn resolve(table: toml::Table, origin: &str) -> Result<Settings, InputError> {
-        let settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
+        let mut settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
             file: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
+        // The maze is read in before the checks: its lasers set the genome's length.
+        if settings.task == Task::Maze {
+            settings.maze.map = MazeSource::Inline(Box::new(settings.maze.resolved(origin)?));
+        }
         settings.validate(origin)?;
         Ok(settings)
     }
@@ -887,7 +995,23 @@ impl Settings {
         check_ga(&ck, self)?;
         check_ga_operators(&ck, self)?;
         check_modular(&ck, self)?;
-        check_evaluation(&ck, self)
+        check_evaluation(&ck, self)?;
+        check_maze(&ck, self)
+    }
+
+    /// The genome's length: the Khepera's net's, or the maze policy's.
+    pub fn genome_len(&self) -> usize {
+        match (self.task, self.maze.file()) {
+            (Task::Maze, Some(m)) => {
+                maze_genome_len(maze_inputs(m.maze.robot.laser_angles_deg.len()), self.maze.hidden_units)
+            }
+            _ => self.controller.genome_len(),
+        }
+    }
+
+    /// Whether it evolves the maze task's robot.
+    pub fn is_maze(&self) -> bool {
+        self.task == Task::Maze
     }
 
     /// Set 2: the modular mode.
@@ -1139,7 +1263,7 @@ fn check_ga(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
             &format!("a number of lives 0..{MAX_TEST_LIVES}, not {}", g.final_test_lives),
         ));
     }
-    let genes = g.bred_len().saturating_mul(settings.controller.genome_len());
+    let genes = g.bred_len().saturating_mul(settings.genome_len());
     if genes > MAX_POPULATION_GENES {
         return Err(ck.field(
             "ga.population",
@@ -1147,7 +1271,7 @@ fn check_ga(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
                 "a population whose genomes hold at most {MAX_POPULATION_GENES} genes in all: {} genomes of {} \
                  genes is {genes}",
                 g.bred_len(),
-                settings.controller.genome_len()
+                settings.genome_len()
             ),
         ));
     }
@@ -1201,7 +1325,7 @@ fn check_ga_operators(ck: &Check<'_>, settings: &Settings) -> Result<(), InputEr
     }
     ck.prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
     if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
-        let len = settings.controller.genome_len();
+        let len = settings.genome_len();
         if genes.len() != len || genes.iter().any(|v| !v.is_finite()) {
             return Err(ck.field(
                 "ga.seed_genome",
@@ -1275,6 +1399,49 @@ fn check_evaluation(ck: &Check<'_>, settings: &Settings) -> Result<(), InputErro
     }
     if !(e.quantile.is_finite() && (0.0..=1.0).contains(&e.quantile)) {
         return Err(ck.field("evaluation.quantile", &format!("a quantile in 0..1, not {}", e.quantile)));
+    }
+    Ok(())
+}
+
+/// The maze task's own settings, and what of the rest it can run with: MAP-Elites over the final
+/// position, one life (an episode is deterministic), its own policy.
+fn check_maze(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    if !settings.is_maze() {
+        return Ok(());
+    }
+    let m = &settings.maze;
+    if !(1..=100_000).contains(&m.episode_steps) {
+        return Err(
+            ck.field("maze.episode_steps", &format!("a number of steps 1..100000, not {}", m.episode_steps))
+        );
+    }
+    if !(1..=1024).contains(&m.hidden_units) {
+        return Err(ck.field("maze.hidden_units", &format!("1 to 1024 hidden units, not {}", m.hidden_units)));
+    }
+    let refuse = |field: &str, what: &str| {
+        Err(ck.field(field, &format!("{what} under task = \"maze\" (or task = \"khepera\" for this)")))
+    };
+    let g = &settings.ga;
+    if g.algorithm != Algorithm::MapElites {
+        return refuse(
+            "ga.algorithm",
+            "\"map_elites\": the maze task's fitness is Kheperax's, below 0, for MAP-Elites",
+        );
+    }
+    if let Some(d) = g.descriptors.iter().find(|d| !matches!(d, Descriptor::FinalX | Descriptor::FinalY)) {
+        return refuse(
+            "ga.descriptors",
+            &format!("final_x and final_y, not `{}` (a maze life keeps only its final position)", d.name()),
+        );
+    }
+    if settings.mode != Mode::ObstacleAvoidance {
+        return refuse("mode", "\"obstacle_avoidance\"");
+    }
+    if settings.evaluation.lives != 1 || !settings.evaluation.environments.is_empty() {
+        return refuse("evaluation", "one life in one maze (an episode is the same every time)");
+    }
+    if settings.ga.seed_genome.is_some() || settings.ga.lifetime_learning {
+        return refuse("ga.seed_genome, ga.lifetime_learning", "neither");
     }
     Ok(())
 }

@@ -217,6 +217,51 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             expect: &["c.toml", "ga.archive_cells", "1000000"],
         },
         Case {
+            what: "maze under the paper's GA",
+            files: &[("c.toml", "task = 'maze'\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.algorithm", "map_elites"],
+        },
+        Case {
+            what: "maze descriptor it does not keep",
+            files: &[(
+                "c.toml",
+                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\ndescriptors = ['final_x', 'speed']\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.descriptors", "speed"],
+        },
+        Case {
+            what: "maze file missing",
+            files: &[(
+                "c.toml",
+                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[maze]\nmap = 'nowhere.toml'\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "maze.map", "nowhere.toml", "kheperax-standard"],
+        },
+        Case {
+            what: "maze wall outside the arena",
+            files: &[
+                ("c.toml", "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[maze]\nmap = 'm.toml'\n"),
+                (
+                    "m.toml",
+                    "name = 'm'\n[arena]\nwidth_mm = 500.0\nheight_mm = 500.0\n[maze]\nunit_mm = 1000.0\nwalls_mm = [[[10.0, 10.0], [900.0, 10.0]]]\n[maze.robot]\nradius_mm = 15.0\nstart_mm = [100.0, 100.0]\nstart_heading_deg = 0.0\nwheel_step_mm = 25.0\nlaser_angles_deg = [0.0]\nlaser_range_mm = 200.0\nlaser_no_hit = -1.0\n",
+                ),
+            ],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["m.toml", "maze.walls_mm[0]", "inside"],
+        },
+        Case {
+            what: "maze episode length",
+            files: &[(
+                "c.toml",
+                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[maze]\nepisode_steps = 0\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "maze.episode_steps"],
+        },
+        Case {
             what: "env syntax",
             files: &[("e.toml", "name = 'x'\n[arena\n")],
             args: &["evolve", "--env", "{dir}/e.toml"],

@@ -325,3 +325,204 @@ title = "MAP-Elites"
         assert_eq!(score.last().map(|s| s.1), Some(last(run, "qd_score")));
     }
 }
+
+/// Kheperax's maze task, small: MAP-Elites over the final position with its variation.
+const MAZE: &str = r#"
+name = "maze-small"
+task = "maze"
+[maze]
+episode_steps = 120
+[ga]
+algorithm = "map_elites"
+crossover = "iso_line"
+iso_sigma = 0.2
+line_sigma = 0.0
+population = 32
+generations = 5
+final_candidates = 3
+final_test_lives = 2
+descriptors = ["final_x", "final_y"]
+archive_cells = [10, 10]
+qd_score_offset = -0.15
+"#;
+
+fn evolve_maze(dir: &Path, out: &str, threads: &str, extra: &[&str]) -> std::path::PathBuf {
+    let config = dir.join("maze.toml");
+    std::fs::write(&config, MAZE).unwrap();
+    let out = dir.join(out);
+    let o = neurogen()
+        .args(["evolve", "--threads", threads, "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+#[test]
+fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
+    use crate::common::rrd::{Rrd, keep_for_ci};
+    let dir = temp_dir("maze-run");
+    let rrd = dir.join("maze.rrd");
+    let run = evolve_maze(&dir, "run", "2", &["--save", rrd.to_str().unwrap()]);
+    let settings = settings_of(&run);
+    assert!(settings.is_maze() && settings.genome_len() == 66, "Kheperax's 5-8-2 MLP");
+    let sim = neurogen::sim::Sim::from_settings(settings).unwrap();
+    let maze = sim.maze.as_ref().expect("the maze task");
+    assert_eq!(sim.environment.name, "kheperax-standard");
+    // Each elite's episode, lived again, is its row: fitness (Kheperax's, 0 or less) and position.
+    let elites = rows(&run.join("archive.csv"));
+    assert!(elites.len() > 5, "a spread of the maze is reached: {}", elites.len());
+    let lowest = -2.0 * 0.025f64.powi(2) * 120.0;
+    for row in &elites {
+        let genes: Vec<f32> = (0..66).map(|k| row[&format!("g{k}")].parse().unwrap()).collect();
+        let life = maze.live(&neurogen::brain::Genome(genes), false);
+        let fitness: f64 = row["fitness"].parse().unwrap();
+        assert_eq!(life.fitness, fitness, "cell {}", row["cell"]);
+        assert!((lowest - 1e-9..=0.0).contains(&fitness), "{fitness}");
+        let x: f32 = row["final_x"].parse().unwrap();
+        assert_eq!(x, life.described_mm[0] / 1000.0, "cell {}", row["cell"]);
+        assert_eq!(row["start_x_mm"], "150", "every episode starts at the maze's start");
+    }
+    let best: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("best.json")).unwrap()).unwrap();
+    assert_eq!(best["maze_policy"], serde_json::json!({ "inputs": 5, "hidden_units": 8 }));
+    assert!(best["controller"].is_null(), "a maze policy, not a Khepera net");
+
+    // The recording: the maze's 13 walls, the elites' paths in it, a replay's lasers.
+    keep_for_ci(&rrd, "maze-evolve");
+    let r = Rrd::read(&rrd);
+    let paths = r.entity_paths();
+    assert!(paths.iter().any(|p| p == "/world/maze"), "{paths:?}");
+    assert!(paths.iter().any(|p| p == "/after/robot/lasers"), "{paths:?}");
+    assert!(paths.iter().any(|p| p.starts_with("/elites/cell_")), "{paths:?}");
+    let strips = rerun::LineStrips2D::descriptor_strips().component;
+    let walls = r.static_values::<rerun::components::LineStrip2D>("/world/maze", strips);
+    assert_eq!(walls.len(), 13, "nine walls and four sides");
+
+    // `replay --cell` relives an elite in the maze; the Khepera's start and length flags are refused.
+    let row = &elites[elites.len() / 2];
+    let replay = |extra: &[&str]| {
+        neurogen()
+            .args(["replay", "--run"])
+            .arg(&run)
+            .args(["--cell", &row["cell"], "--save"])
+            .arg(dir.join("cell.rrd"))
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = replay(&[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+    let fitness: f64 = row["fitness"].parse().unwrap();
+    assert!(
+        said.contains(&format!("fitness {fitness:.4}")) && said.contains("from the maze's start"),
+        "{said}"
+    );
+    keep_for_ci(&dir.join("cell.rrd"), "maze-replay");
+    let lasers = Rrd::read(&dir.join("cell.rrd"));
+    assert!(lasers.entity_paths().iter().any(|p| p == "/replay/robot/lasers"));
+    for flag in [&["--pose", "100,100,0"][..], &["--steps", "10"][..]] {
+        let o = replay(flag);
+        assert_eq!(o.status.code(), Some(2), "{flag:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("maze"), "{flag:?}");
+    }
+    let o = neurogen().args(["test", "--run"]).arg(&run).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("replay --run DIR --cell"));
+}
+
+#[test]
+fn a_maze_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
+    let dir = temp_dir("maze-resume");
+    let whole = evolve_maze(&dir, "whole", "2", &["--no-recording"]);
+    let one = evolve_maze(&dir, "one", "1", &["--no-recording"]);
+    let sim = neurogen::sim::Sim::from_settings(settings_of(&whole)).unwrap();
+    let stopped = dir.join("stopped");
+    let logger = neurogen::log::Logger::disabled();
+    let stop = |r: &neurogen::ga::GenerationReport<'_>| {
+        if r.stats.generation == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    };
+    let plan = RunPlan {
+        kind: RunKind::Single,
+        logger: &logger,
+        replay_every: None,
+        bar: indicatif::ProgressBar::hidden(),
+        before_last_files: None,
+        on_generation: Some(&stop),
+    };
+    let pool = neurogen::ga::thread_pool(2).unwrap();
+    assert!(!run_one(&sim, &pool, &RunFolder::create(&stopped).unwrap(), &plan, None).unwrap().completed);
+    let o = neurogen()
+        .args(["evolve", "--resume"])
+        .arg(&stopped)
+        .args(["--no-recording", "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in FILES.iter().filter(|f| **f != "run.json") {
+        let bytes = std::fs::read(whole.join(f)).unwrap();
+        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
+        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
+    }
+}
+
+#[test]
+fn a_maze_study_is_reported_on_kheperaxs_fitness_with_its_archive() {
+    let dir = temp_dir("maze-study");
+    let study = r#"
+title = "QD in the maze"
+seed = 2
+replications = 2
+test_lives = 3
+report_generations = [0, 3]
+[settings]
+task = "maze"
+maze = { episode_steps = 80 }
+ga = { algorithm = "map_elites", crossover = "iso_line", iso_sigma = 0.2, line_sigma = 0.0, population = 16, generations = 3, final_test_lives = 1, descriptors = ["final_x", "final_y"], archive_cells = [8, 8], qd_score_offset = -0.1 }
+[[experiments]]
+name = "maze"
+title = "MAP-Elites in the maze"
+"#;
+    std::fs::write(dir.join("study.toml"), study).unwrap();
+    let out = dir.join("out");
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(dir.join("study.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = rows(&out.join("report.csv")).pop().unwrap();
+    let best: f64 = report["best_mean_g3"].parse().unwrap_or_else(|_| panic!("{report:?}"));
+    assert!(best <= 0.0, "Kheperax's fitness is 0 or less: {best}");
+    for figure in ["a-fitness", "c-after", "d-archive"] {
+        assert!(out.join(format!("figures/maze-{figure}.png")).is_file(), "{figure}");
+    }
+    // A stats.csv whose fitness is above the maze's 0 is no run's: the report refuses it.
+    let stats = out.join("maze/run_1/stats.csv");
+    let text = std::fs::read_to_string(&stats).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut first: Vec<String> = lines[1].split(',').map(String::from).collect();
+    first[1] = "0.5".into();
+    lines[1] = first.join(",");
+    std::fs::write(&stats, lines.join("\n") + "\n").unwrap();
+    let o = neurogen()
+        .args(["reproduce", "--report-only", "--config"])
+        .arg(dir.join("study.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("<= best <= 0"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

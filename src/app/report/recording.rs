@@ -19,11 +19,7 @@ pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Resul
     let series: Vec<String> = (1..=runs).map(|k| format!("run_{k}")).collect();
     let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.environment.arena, &series);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: s.robot.clone(),
-    });
+    run::send_world(&logger, sim);
     logger.send(LogMsg::Event {
         generation: None,
         text: format!(
@@ -70,11 +66,18 @@ pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(
             pareto: None,
             archive: stats.qd.map(|m| {
                 let series = Some(format!("run_{}", k + 1));
-                Box::new(ArchiveFrame::measures(&r.sim.settings.ga, stats.generation, series, m))
+                Box::new(ArchiveFrame::measures(
+                    &r.sim.settings.ga,
+                    stats.generation,
+                    series,
+                    m,
+                    r.sim.fitness_range(),
+                ))
             }),
         });
     }
-    logger.send(LogMsg::GenerationsDone { figure: last });
+    // Figure (a) is drawn on the paper's fitness, 0 to 1: not the maze's.
+    logger.send(LogMsg::GenerationsDone { figure: last && !r.sim.settings.is_maze() });
     Ok(())
 }
 
@@ -94,7 +97,8 @@ pub fn close(
     let best = runs.get(report.best_run - 1);
     for (k, r) in runs.iter().enumerate() {
         let Some(archive) = &r.archive else { continue };
-        let frame = Box::new(ArchiveFrame::of(archive, generations, Some(format!("run_{}", k + 1))));
+        let scale = r.sim.fitness_range();
+        let frame = Box::new(ArchiveFrame::of(archive, generations, Some(format!("run_{}", k + 1)), scale));
         let best_run = k + 1 == report.best_run;
         let elites = if best_run { run::elite_paths(&r.sim, archive, run::ELITE_PATHS) } else { Vec::new() };
         logger.send(LogMsg::FinalArchive { frame, elites });

@@ -143,7 +143,7 @@ impl Check<'_> {
         let text = neurogen::error::read_text(&stats_path).map_err(|e| self.rerun_on(e))?;
         let history =
             run::parse_stats(&text, &stats_path.display().to_string()).map_err(|e| self.rerun_on(e))?;
-        check_history(&history, self.sim.settings.ga.generations)
+        check_history(&history, self.sim.settings.ga.generations, self.sim.fitness_range())
             .and_then(|()| check_first_generation(self.sim, &history[0], record.first_best_index))
             .map_err(|what| self.redo(&stats_path, &what))?;
         Ok(history)
@@ -154,7 +154,7 @@ impl Check<'_> {
     fn champion(&self, champion: &ChampionRecord, record: &RunRecord) -> Result<Genome, InputError> {
         let best_path = self.dir.join(run::BEST_FILE);
         let best = GenomeFile::load(&best_path).map_err(|e| self.rerun_on(e))?;
-        let genome = best.genome_for(&best_path.display().to_string(), &self.sim.settings.controller)?;
+        let genome = best.genome_for(&best_path.display().to_string(), &self.sim.settings)?;
         check_champion(&best, champion, self.sim, record).map_err(|what| self.redo(&best_path, &what))?;
         if let Some(text) = run::read_population(self.dir)? {
             let origin = self.dir.join(run::POPULATION_FILE).display().to_string();
@@ -187,8 +187,9 @@ impl Check<'_> {
 }
 
 /// A finished run's statistics: generations 0 to `generations`, each once and in turn, each with
-/// `0 <= worst <= mean <= best <= 1` and finite genes.
-fn check_history(history: &[GenerationStats], generations: usize) -> Result<(), String> {
+/// `lo <= worst <= mean <= best <= hi` (`Sim::fitness_range`: the paper's 0 to 1) and finite genes.
+fn check_history(history: &[GenerationStats], generations: usize, [lo, hi]: [f32; 2]) -> Result<(), String> {
+    let (lo, hi) = (f64::from(lo), f64::from(hi));
     if history.len() != generations + 1 {
         return Err(format!(
             "it has {} generations where the run's settings have {} (0 to {generations})",
@@ -206,14 +207,14 @@ fn check_history(history: &[GenerationStats], generations: usize) -> Result<(), 
     if let Some(g) = history.iter().find(|g| ![g.best, g.mean, g.worst].iter().all(|v| v.is_finite())) {
         return Err(format!("generation {} has a fitness that is not a number", g.generation));
     }
-    // The mean of equal fitnesses may come out a rounding above them.
-    let slack = 1e-9;
-    if let Some(g) = history
-        .iter()
-        .find(|g| !(0.0 <= g.worst && g.worst <= g.mean + slack && g.mean <= g.best + slack && g.best <= 1.0))
-    {
+    // The mean of equal fitnesses may come out a rounding above them; the maze's lowest fitness,
+    // an f32 sum, a rounding below its f64 bound.
+    let (slack, floor) = (1e-9, lo - 1e-6 * (hi - lo).abs() * f64::from(u8::from(lo < 0.0)));
+    if let Some(g) = history.iter().find(|g| {
+        !(floor <= g.worst && g.worst <= g.mean + slack && g.mean <= g.best + slack && g.best <= hi)
+    }) {
         return Err(format!(
-            "generation {} has worst {}, mean {}, best {}: not 0 <= worst <= mean <= best <= 1",
+            "generation {} has worst {}, mean {}, best {}: not {lo} <= worst <= mean <= best <= {hi}",
             g.generation, g.worst, g.mean, g.best
         ));
     }
@@ -227,7 +228,7 @@ fn check_history(history: &[GenerationStats], generations: usize) -> Result<(), 
 /// evaluation to the fitness the statistics say.
 fn check_first_generation(sim: &Sim, first: &GenerationStats, index: usize) -> Result<(), String> {
     let s = &sim.settings;
-    let genome = ga::initial_genome(s.seed, &s.ga, s.controller.genome_len(), index);
+    let genome = ga::generation_zero(s, s.genome_len(), index);
     let lived = ga::evaluate_individual(sim, &genome, 0, index);
     if genome == first.best_individual.genome && lived.outcome.fitness.to_bits() == first.best.to_bits() {
         Ok(())

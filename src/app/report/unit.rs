@@ -191,7 +191,13 @@ pub fn experiment_report(
     // The best individual of the runs (the paper tests it).
     let best_run = best_run(runs);
     let fitness_title = format!("{}: (a) fitness", unit.title);
-    neurogen::figures::fitness(&figures.join(format!("{name}-a-fitness")), &fitness_title, &histories)?;
+    let range = fitness_axis(runs, &histories);
+    neurogen::figures::fitness(
+        &figures.join(format!("{name}-a-fitness")),
+        &fitness_title,
+        &histories,
+        range,
+    )?;
     let generations = reported_generations(&file.report_generations, &histories);
     let at = at_generations(&histories, &generations);
     let last_by_run = at.last().map_or_else(Vec::new, |(g, ..)| {
@@ -229,9 +235,24 @@ pub fn experiment_report(
     if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
         report.qd = QdReport::of(&best.sim.settings.ga, &histories, &generations);
         let title = format!("{name}: (d) the archive of run {}", best_run + 1);
-        neurogen::figures::archive(&figures.join(format!("{name}-d-archive")), &title, archive)?;
+        neurogen::figures::archive(
+            &figures.join(format!("{name}-d-archive")),
+            &title,
+            archive,
+            best.sim.fitness_range(),
+        )?;
     }
     Ok(report)
+}
+
+/// Figure (a)'s fitness axis: the paper's 0 to 1, or for the maze task (whose fitness is 0 or
+/// less) from a little under the lowest mean fitness of any generation to 0.
+fn fitness_axis(runs: &[RunFiles], histories: &[Vec<GenerationStats>]) -> [f64; 2] {
+    if !runs.first().is_some_and(|r| r.sim.settings.is_maze()) {
+        return [0.0, 1.0];
+    }
+    let lowest = histories.iter().flatten().map(|g| g.mean).fold(0.0f64, f64::min);
+    [(lowest * 1.1).min(-1e-3), 0.0]
 }
 
 /// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
@@ -239,13 +260,22 @@ pub fn experiment_report(
 fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) -> anyhow::Result<()> {
     let sim = &best.sim;
     let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
-    let radius = sim.settings.robot.radius_mm;
+    let radius = sim.maze.as_ref().map_or(sim.settings.robot.radius_mm, |m| m.radius_mm());
     for (replay, which, title) in
         [(before, "b-before", "(b) best before evolution"), (after, "c-after", "(c) best after evolution")]
     {
         if let Some(r) = replay {
             let base = figures.join(format!("{name}-{which}"));
-            neurogen::figures::path(&base, &format!("{name}: {title}"), &sim.environment, radius, &r.life)?;
+            let drawn = match (&r.maze, &sim.maze) {
+                (Some(_), Some(maze)) => neurogen::figures::DrawnLife {
+                    points: r.positions(),
+                    end: "end".into(),
+                    recharges: Vec::new(),
+                    walls: maze.file.maze.walls_mm.clone(),
+                },
+                _ => neurogen::figures::DrawnLife::of(&r.life),
+            };
+            neurogen::figures::path(&base, &format!("{name}: {title}"), &sim.environment, radius, &drawn)?;
         }
     }
     Ok(())

@@ -1,0 +1,227 @@
+//! Maze files: the walls of a maze task (`task = "maze"`) and its robot, as data: Kheperax's
+//! standard maze is `assets/mazes/kheperax-standard.toml`.
+
+use serde::{Deserialize, Serialize};
+
+use super::environment::{ArenaSpec, MAX_OBSTACLES};
+use crate::error::InputError;
+
+/// The most lasers a maze robot may have: each is an input of its policy.
+pub const MAX_LASERS: usize = 64;
+
+/// A maze file (TOML): an arena from (0, 0) to (width, height), y up, walled, with walls inside.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeFile {
+    /// The maze's name, in errors, reports and recordings.
+    pub name: String,
+    /// What it is, in words.
+    #[serde(default)]
+    pub description: String,
+    /// The walled arena.
+    pub arena: ArenaSpec,
+    /// The walls inside it and the robot.
+    pub maze: MazeSpec,
+}
+
+/// A maze's walls, its unit and its robot (`[maze]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeSpec {
+    /// The length the lasers read and the fitness adds up in (Kheperax's unit square's side).
+    pub unit_mm: f32,
+    /// The walls inside the arena, each from one end to the other.
+    pub walls_mm: Vec<[[f32; 2]; 2]>,
+    /// The robot (`[maze.robot]`).
+    pub robot: MazeRobotSpec,
+}
+
+/// The maze robot: a disk with two wheels, lasers and two bumpers (`[maze.robot]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeRobotSpec {
+    /// The body's radius; the wheels are a diameter apart.
+    pub radius_mm: f32,
+    /// Where every episode starts.
+    pub start_mm: [f32; 2],
+    /// The heading it starts with, counter-clockwise from +x.
+    pub start_heading_deg: f32,
+    /// A wheel's displacement in a step at action 1 (actions are clipped to -1..1).
+    pub wheel_step_mm: f32,
+    /// The lasers' directions, counter-clockwise from the heading.
+    pub laser_angles_deg: Vec<f32>,
+    /// How far a laser sees, from the centre.
+    pub laser_range_mm: f32,
+    /// What a laser that sees no wall reads.
+    pub laser_no_hit: f32,
+}
+
+/// The built-in mazes (`assets/mazes`), embedded: `(name, TOML text)`.
+pub const BUILTIN_MAZES: [(&str, &str); 1] =
+    [("kheperax-standard", include_str!("../../assets/mazes/kheperax-standard.toml"))];
+
+impl MazeFile {
+    /// A built-in maze by name, or a maze file by path.
+    pub fn load(name_or_path: &str) -> Result<MazeFile, InputError> {
+        if let Some((_, text)) = BUILTIN_MAZES.iter().find(|(n, _)| *n == name_or_path) {
+            return MazeFile::parse(text, &format!("<builtin {name_or_path}>"));
+        }
+        let text = std::fs::read_to_string(name_or_path).map_err(|source| InputError::Read {
+            path: name_or_path.into(),
+            hint: format!(" (built-in mazes: {})", BUILTIN_MAZES.map(|(n, _)| n).join(", ")),
+            source,
+        })?;
+        MazeFile::parse(&text, name_or_path)
+    }
+
+    /// A maze from its TOML text, validated; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<MazeFile, InputError> {
+        let file: MazeFile = toml::from_str(text).map_err(|e| InputError::toml(origin, &e))?;
+        file.validate(origin)?;
+        Ok(file)
+    }
+
+    /// The four sides of the arena and the walls inside it: every segment a body meets.
+    pub fn all_walls_mm(&self) -> Vec<[[f32; 2]; 2]> {
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        let sides = [[[0.0, 0.0], [w, 0.0]], [[0.0, 0.0], [0.0, h]], [[0.0, h], [w, h]], [[w, h], [w, 0.0]]];
+        self.maze.walls_mm.iter().copied().chain(sides).collect()
+    }
+
+    /// Checks what serde cannot: finite sizes, walls inside the arena, a robot that starts clear.
+    pub fn validate(&self, origin: &str) -> Result<(), InputError> {
+        let bad = |field: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: field.into(),
+            expected,
+        };
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        for (name, v) in [("arena.width_mm", w), ("arena.height_mm", h)] {
+            if !(v.is_finite() && v > 0.0 && v <= 1.0e6) {
+                return Err(bad(name, format!("a finite size in mm, above 0 and at most 1e6, not {v}")));
+            }
+        }
+        let m = &self.maze;
+        if !(m.unit_mm.is_finite() && m.unit_mm > 0.0 && m.unit_mm <= 1.0e6) {
+            return Err(bad(
+                "maze.unit_mm",
+                format!("a length above 0 and at most 1e6 mm, not {}", m.unit_mm),
+            ));
+        }
+        if m.walls_mm.len() > MAX_OBSTACLES {
+            return Err(bad(
+                "maze.walls_mm",
+                format!("at most {MAX_OBSTACLES} walls, not {}", m.walls_mm.len()),
+            ));
+        }
+        let inside = |p: [f32; 2]| (0.0..=w).contains(&p[0]) && (0.0..=h).contains(&p[1]);
+        for (i, [a, b]) in m.walls_mm.iter().enumerate() {
+            if !inside(*a) || !inside(*b) || a == b {
+                return Err(bad(
+                    &format!("maze.walls_mm[{i}]"),
+                    format!("a wall of two different ends inside the {w} x {h} mm arena, not {a:?} to {b:?}"),
+                ));
+            }
+        }
+        self.validate_robot(origin)
+    }
+
+    fn validate_robot(&self, origin: &str) -> Result<(), InputError> {
+        let bad = |field: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: format!("maze.robot.{field}"),
+            expected,
+        };
+        let r = &self.maze.robot;
+        let side = self.arena.width_mm.min(self.arena.height_mm);
+        if !(r.radius_mm.is_finite() && r.radius_mm > 0.0 && 2.0 * r.radius_mm < side) {
+            return Err(bad(
+                "radius_mm",
+                format!("above 0 and under half the arena's side, not {}", r.radius_mm),
+            ));
+        }
+        for (field, v, max) in [
+            ("wheel_step_mm", r.wheel_step_mm, side),
+            (
+                "laser_range_mm",
+                r.laser_range_mm,
+                2.0 * side.max(self.arena.width_mm.max(self.arena.height_mm)),
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(bad(field, format!("a length above 0 and at most {max} mm, not {v}")));
+            }
+        }
+        if !r.start_heading_deg.is_finite() || !r.laser_no_hit.is_finite() {
+            return Err(bad("start_heading_deg, laser_no_hit", "finite numbers".into()));
+        }
+        if r.laser_angles_deg.len() > MAX_LASERS || r.laser_angles_deg.iter().any(|a| !a.is_finite()) {
+            return Err(bad("laser_angles_deg", format!("at most {MAX_LASERS} finite angles in degrees")));
+        }
+        let [x, y] = r.start_mm;
+        let clear = |v: f32, size: f32| v.is_finite() && v > r.radius_mm && v < size - r.radius_mm;
+        if !clear(x, self.arena.width_mm) || !clear(y, self.arena.height_mm) {
+            return Err(bad(
+                "start_mm",
+                format!("a start at least a radius inside the arena, not {:?}", r.start_mm),
+            ));
+        }
+        if let Some(i) =
+            self.maze.walls_mm.iter().position(|&[a, b]| distance_to_segment([x, y], a, b) <= r.radius_mm)
+        {
+            return Err(bad(
+                "start_mm",
+                format!(
+                    "a start clear of the walls: the body at {:?} touches maze.walls_mm[{i}]",
+                    r.start_mm
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn distance_to_segment(p: [f32; 2], a: [f32; 2], b: [f32; 2]) -> f32 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let length2 = dx * dx + dy * dy;
+    let t = if length2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_builtin_maze_is_kheperaxs_standard_maze() {
+        let m = MazeFile::load("kheperax-standard").unwrap();
+        assert_eq!(m.maze.walls_mm.len(), 9);
+        assert_eq!(m.all_walls_mm().len(), 13, "nine inside, four sides");
+        assert_eq!((m.maze.robot.radius_mm, m.maze.robot.start_mm), (15.0, [150.0, 150.0]));
+    }
+
+    #[test]
+    fn a_bad_maze_names_its_field() {
+        let text = BUILTIN_MAZES[0].1;
+        for (from, to, field) in [
+            ("[[250.0, 250.0], [250.0, 750.0]]", "[[250.0, 250.0], [250.0, 1750.0]]", "maze.walls_mm[0]"),
+            ("start_mm = [150.0, 150.0]", "start_mm = [250.0, 400.0]", "maze.robot.start_mm"),
+            ("radius_mm = 15.0", "radius_mm = -1.0", "maze.robot.radius_mm"),
+            ("unit_mm = 1000.0", "unit_mm = 0.0", "maze.unit_mm"),
+        ] {
+            let edited = text.replace(from, to);
+            assert_ne!(edited, text, "{from}");
+            match MazeFile::parse(&edited, "m.toml") {
+                Err(InputError::Field { file, field: f, .. }) => {
+                    assert_eq!((file.as_str(), f.as_str()), ("m.toml", field))
+                }
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+    }
+}
