@@ -1,25 +1,27 @@
 #!/usr/bin/env python3
-"""Kheperax standard-maze benchmark: (a) robot-steps/s on CPU, (b) MAP-Elites (QDax).
+"""Kheperax's standard maze on this machine, beside neurogen's maze task (docs/performance.md).
 
-Tested with: kheperax==0.2.0, qdax==0.4.0, jax==jaxlib==0.4.30, flax==0.8.5
-(the pins of Kheperax's requirements.txt). qdax>=0.5 is NOT compatible with
-kheperax 0.2.0 (its scoring function returns 4 values incl. a key; qdax 0.5
-expects 3).
+(a) Robot-steps per second: a batch of random policies living whole episodes, timed after JAX has
+compiled it, as `neurogen bench --only maze` times the same batch; the CPU time over the wall time
+says how many cores JAX kept busy. (b) MAP-Elites (QDax) after a number of evaluations, as
+`neurogen evolve --config assets/experiments/maze-kheperax.toml` runs it: its QD-score (QDax adds
+`qd_offset`; neurogen's `qd_score_offset = -0.5` is the same 0.5), coverage and filled cells.
 
-Install (CPU only), verified from scratch:
-  python3 -m venv /root/.cache/kheperax-venv
-  /root/.cache/kheperax-venv/bin/pip install -c constraints.txt kheperax==0.2.0
-with constraints.txt (beside this script) pinning jax/jaxlib 0.4.30, flax 0.8.5, qdax 0.4.0, QDax 0.4.0's own
-requirements.txt pins (brax 0.10.4, chex 0.1.86, jumanji 0.3.1, optax 0.1.9, numpy 1.26.4, ...) and
-mujoco==mujoco-mjx==3.1.6 (brax 0.10.4 leaves mujoco unpinned; mujoco-mjx 4.x needs a newer jax).
+Kheperax is not a dependency of neurogen: install it in a virtual environment of its own, with
+Kheperax 0.2.0's pins (plain `pip install kheperax` resolves to qdax 0.5, whose MAP-Elites takes a
+scoring function of 3 results where Kheperax's gives 4, and to a mujoco-mjx that needs a newer jax):
 
-Task defaults follow Kheperax's own MAP-Elites example
-(examples/main/me_training.ipynb): KheperaxConfig.get_default() (standard maze),
-episode_length=250, hidden layers (8,), lasers_return_minus_one_if_out_of_range=True,
-grid 50x50, iso_sigma=0.2, line_sigma=0.0, qd_offset=0.5, batch 2048.
+  python3.11 -m venv ~/.cache/kheperax-venv
+  ~/.cache/kheperax-venv/bin/pip install -c scripts/kheperax-constraints.txt kheperax==0.2.0
 
-Usage:
-  nice -n 19 python kheperax_bench.py --evaluations 20480 --batch 2048 --seed 42
+Task defaults follow Kheperax's own MAP-Elites example (examples/main/me_training.ipynb):
+KheperaxConfig.get_default() (the standard maze), episode_length=250, hidden layers (8,),
+lasers_return_minus_one_if_out_of_range=True, grid 50x50, iso_sigma=0.2, line_sigma=0.0,
+qd_offset=0.5, batch 2048.
+
+Usage, from the repository's root:
+  ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --episode-length 1000 --evaluations 0
+  ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --bench-repeats 0 --evaluations 40960 --seed 42
 """
 from __future__ import annotations
 

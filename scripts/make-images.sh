@@ -2,8 +2,8 @@
 # Regenerates the README's pictures in docs/images/: two Table 2 recordings (set1-env2, and the
 # modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
 # set1-env2, the page `neurogen share` makes of the whole reproduction, and qd.toml's MAP-Elites
-# recording (one replication, which the viewer loads before it is photographed) and archive
-# figure, all made small.
+# recordings in env2 and in the maze (one replication each, which the viewer loads before it is
+# photographed) and archive figure, all made small.
 #
 #   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
 #
@@ -33,6 +33,9 @@ trap 'kill $server 2>/dev/null; rm -rf "$tmp"' EXIT
 cargo run --release -- reproduce --config assets/experiments/qd.toml --experiments me-env2-speed-clearance \
   --replications 1 --out "$tmp/qd"
 "$shot" "$tmp/qd/recordings/me-env2-speed-clearance.rrd" "$tmp/qd.png" 1600x1000
+cargo run --release -- reproduce --config assets/experiments/qd.toml --experiments me-maze-position \
+  --replications 1 --out "$tmp/maze"
+"$shot" "$tmp/maze/recordings/me-maze-position.rrd" "$tmp/maze.png" 1600x1000
 "$venv/bin/python" - "$tmp" <<'PY'
 import sys
 from PIL import Image
@@ -49,5 +52,6 @@ small(f"{tmp}/reproduction/figures/set1-env2-a-fitness.png", "docs/images/table2
 small(f"{tmp}/share.png", "docs/images/share-page.png", 1200, palette=False)
 small(f"{tmp}/qd.png", "docs/images/qd-recording.png", 1200)
 small(f"{tmp}/qd/figures/me-env2-speed-clearance-d-archive.png", "docs/images/qd-archive.png", 600, palette=False)
+small(f"{tmp}/maze.png", "docs/images/qd-maze-recording.png", 1200)
 PY
 ls -l docs/images

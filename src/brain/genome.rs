@@ -196,3 +196,49 @@ impl GenomeFile {
         self.genome_for_controller(origin, &ControllerSettings::perceptron())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn maze_settings() -> Settings {
+        let text = "task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\n";
+        Settings::from_layers(&[("m.toml".into(), Settings::parse_layer(text, "m.toml").unwrap())]).unwrap()
+    }
+
+    fn file(
+        genes: usize,
+        maze_policy: Option<MazePolicy>,
+        controller: Option<ControllerSettings>,
+    ) -> GenomeFile {
+        GenomeFile {
+            genes: vec![0.5; genes],
+            controller,
+            generation: None,
+            fitness: None,
+            experiment: None,
+            test_mean_fitness: None,
+            test_kills: None,
+            maze_policy,
+        }
+    }
+
+    #[test]
+    fn a_maze_policy_drives_only_the_maze_and_a_khepera_net_only_the_khepera() {
+        let (maze, khepera) = (maze_settings(), Settings::defaults().unwrap());
+        let policy = MazePolicy::of(&maze).expect("the maze's policy");
+        assert_eq!(policy, MazePolicy { inputs: 5, hidden_units: 8 });
+        assert_eq!(file(66, Some(policy), None).genome_for("g", &maze).unwrap().0.len(), 66);
+        assert!(file(66, None, None).genome_for("g", &maze).is_ok(), "bare genes of the right length");
+        let refused = |f: GenomeFile, s: &Settings| match f.genome_for("g", s) {
+            Err(InputError::Field { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(refused(file(65, Some(policy), None), &maze), "genes");
+        let other = MazePolicy { hidden_units: 4, ..policy };
+        assert_eq!(refused(file(66, Some(other), None), &maze), "maze_policy");
+        assert_eq!(refused(file(18, None, Some(ControllerSettings::perceptron())), &maze), "maze_policy");
+        assert_eq!(refused(file(66, Some(policy), None), &khepera), "maze_policy");
+        assert_eq!(file(18, None, None).genome_for("g", &khepera).unwrap().0.len(), 18);
+    }
+}

@@ -3,39 +3,21 @@
 //! actions, its fitness so far, the steps it spent against a wall).
 
 use rerun::components::LineStrip2D;
-use rerun::datatypes::{Angle, RotationAxisAngle, Vec2D};
+use rerun::datatypes::Vec2D;
 use rerun::{
     Color, Ellipses2D, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines, TextLog, TextLogLevel,
-    TimeColumn, Transform3D,
+    TimeColumn,
 };
 
+use super::net;
 use super::paths::{self, life};
-use super::replay::{Replay, series_name};
+use super::replay::{MazeReplay, Replay, body_frames, series_name};
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, WALL_COLOR, series_color};
 use super::world::under;
-use crate::sim::{MazeLife, Pose};
+use crate::sim::Pose;
 
 /// The part of a replay's subtree its wheel actions go to.
 pub const WHEELS: &str = "outputs/wheels";
-
-/// What a maze episode's replay draws besides the episode: the robot's body and lasers.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MazeReplay {
-    /// The episode, every step kept.
-    pub life: MazeLife,
-    /// Where it started.
-    pub start: Pose,
-    /// The body's radius.
-    pub radius_mm: f32,
-    /// The lasers' directions from the heading.
-    pub laser_angles_rad: Vec<f32>,
-    /// How far they see.
-    pub laser_range_mm: f32,
-    /// The maze's unit: a laser reading times it is the distance it saw.
-    pub unit_mm: f32,
-    /// What a laser that sees no wall reads.
-    pub no_hit: f32,
-}
 
 /// The maze's walls in the world `prefix` of an arena `height_mm` high, static.
 pub fn log_maze_walls(
@@ -61,6 +43,7 @@ pub fn log_maze_replay(
     r: &Replay,
     m: &MazeReplay,
 ) -> rerun::RecordingStreamResult<()> {
+    net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, &r.life)?;
     let f = Flip { height_mm };
     let e = |what: &str| paths::of(&r.label, what);
     let poses: Vec<Pose> = std::iter::once(m.start).chain(m.life.steps.iter().map(|s| s.pose)).collect();
@@ -149,20 +132,12 @@ fn log_lasers(
             });
         }
     }
-    let columns = Transform3D::update_fields()
-        .with_many_translation(centers.iter().map(|c| [c[0], c[1], 0.0]))
-        .with_many_rotation_axis_angle(
-            poses
-                .iter()
-                .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
-        )
-        .columns_of_unit_batches()?
-        .chain(
-            LineStrips2D::update_fields()
-                .with_strips(strips)
-                .with_colors(colors)
-                .columns(std::iter::repeat_n(n, poses.len()))?,
-        );
+    let columns = body_frames(centers, poses)?.chain(
+        LineStrips2D::update_fields()
+            .with_strips(strips)
+            .with_colors(colors)
+            .columns(std::iter::repeat_n(n, poses.len()))?,
+    );
     rec.log_static(entity, &LineStrips2D::update_fields().with_radii([0.8]))?;
     rec.send_columns(entity, [steps], columns)
 }

@@ -25,8 +25,8 @@ pub use blueprint::{evolution_blueprint, generation_blueprint, replay_blueprint,
 pub use figure::{FITNESS_SERIES, FitnessFigure, log_mean_curve_styles, log_series_styles};
 pub use genome::GenomeHistory;
 pub use layout::{Layout, ViewProperty};
-pub use maze::{MazeReplay, WHEELS, log_maze_replay, log_maze_walls};
+pub use maze::{WHEELS, log_maze_replay, log_maze_walls};
 pub use pareto::{log_pareto, log_pareto_axes};
-pub use replay::{Replay, TRAIL_STEPS, log_replay};
+pub use replay::{MazeReplay, Replay, TRAIL_STEPS, log_replay};
 pub use style::{lighter, log_legend, rank_color, rank_color_name};
 pub use world::{log_world, under};

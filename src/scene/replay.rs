@@ -42,8 +42,28 @@ pub struct Replay {
     /// The whole path out of the life's subtree, under [`paths::whole_path_of`]: a view shows it
     /// only when asked (a generation's hundred paths would hide the arena).
     pub path_apart: bool,
-    /// A maze task's episode (`life` then holds only its start and outcome): drawn instead.
-    pub maze: Option<Box<super::maze::MazeReplay>>,
+    /// A maze task's episode (`life` then holds only its start and outcome), drawn by
+    /// `scene::log_maze_replay` instead.
+    pub maze: Option<Box<MazeReplay>>,
+}
+
+/// What a maze episode's replay draws besides the episode: the robot's body and lasers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MazeReplay {
+    /// The episode, every step kept.
+    pub life: crate::sim::MazeLife,
+    /// Where it started.
+    pub start: Pose,
+    /// The body's radius.
+    pub radius_mm: f32,
+    /// The lasers' directions from the heading.
+    pub laser_angles_rad: Vec<f32>,
+    /// How far they see.
+    pub laser_range_mm: f32,
+    /// The maze's unit: a laser reading times it is the distance it saw.
+    pub unit_mm: f32,
+    /// What a laser that sees no wall reads.
+    pub no_hit: f32,
 }
 
 impl Replay {
@@ -115,6 +135,22 @@ pub fn series_name(label: &str) -> String {
     parts[from..].iter().map(humane).collect::<Vec<_>>().join(", ")
 }
 
+/// Each step's body frame as a transform's columns: the pose's centre in the view's frame and its
+/// heading (the view is y-down, so a model heading h is a turn of -h). What is drawn in the
+/// robot's frame (the cones, the lasers) moves with it.
+pub fn body_frames(
+    centers: &[[f32; 2]],
+    poses: &[Pose],
+) -> rerun::RecordingStreamResult<impl Iterator<Item = rerun::SerializedComponentColumn>> {
+    let turns =
+        poses.iter().map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad)));
+    Transform3D::update_fields()
+        .with_many_translation(centers.iter().map(|c| [c[0], c[1], 0.0]))
+        .with_many_rotation_axis_angle(turns)
+        .columns_of_unit_batches()
+        .map_err(Into::into)
+}
+
 /// The entity of the label under the body: the action chosen, or why the life was killed.
 pub const LABEL: &str = "label";
 
@@ -135,10 +171,6 @@ pub fn log_replay(
     robot: &RobotSettings,
     r: &Replay,
 ) -> rerun::RecordingStreamResult<()> {
-    if let Some(m) = &r.maze {
-        net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, &r.life)?;
-        return super::maze::log_maze_replay(rec, env.arena.height_mm, r, m);
-    }
     let d = Drawn::new(rec, env, robot, r);
     d.styles()?;
     d.body()?;
@@ -310,21 +342,13 @@ impl<'a> Drawn<'a> {
                 strips.push(cone(self.robot, *angle, self.cone_reach_mm(pose, *angle)));
             }
         }
-        let columns = Transform3D::update_fields()
-            .with_many_translation(self.centers.iter().map(|c| [c[0], c[1], 0.0]))
-            .with_many_rotation_axis_angle(
-                self.poses
-                    .iter()
-                    .map(|p| RotationAxisAngle::new([0.0, 0.0, 1.0], Angle::from_radians(-p.heading_rad))),
-            )
-            .columns_of_unit_batches()?
-            .chain(
-                LineStrips2D::update_fields()
-                    .with_strips(strips)
-                    .with_colors(colors)
-                    .with_radii(radii)
-                    .columns(std::iter::repeat_n(self.sensors + 1, n))?,
-            );
+        let columns = body_frames(&self.centers, &self.poses)?.chain(
+            LineStrips2D::update_fields()
+                .with_strips(strips)
+                .with_colors(colors)
+                .with_radii(radii)
+                .columns(std::iter::repeat_n(self.sensors + 1, n))?,
+        );
         self.rec.send_columns(self.e("robot/sensors"), [self.all_steps()], columns)
     }
 

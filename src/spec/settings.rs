@@ -1512,6 +1512,21 @@ mod tests {
     }
 
     #[test]
+    fn maze_settings_hold_their_maze_and_read_back_identically() {
+        let text = "task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\n";
+        let s = Settings::from_layers(&[("m.toml".into(), Settings::parse_layer(text, "m.toml").unwrap())])
+            .unwrap();
+        let maze = s.maze.file().expect("the maze is read in");
+        assert_eq!((maze.name.as_str(), s.genome_len()), ("kheperax-standard", 66));
+        let written = s.to_toml();
+        let back =
+            Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&written, "x.toml").unwrap())])
+                .unwrap();
+        assert_eq!(back, s, "a run's settings.toml, the maze inline, is the same experiment");
+        assert_eq!(back.to_toml(), written);
+    }
+
+    #[test]
     fn bad_values_name_their_field() {
         for (text, field) in [
             ("[ga]\npopulation = 0", "ga.population"),

@@ -170,6 +170,36 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// The run of `whole`'s settings, into `stopped`, stopped after generation `last` as Ctrl-C stops
+/// it (on 2 threads, its checkpoint holding the archive), then resumed by `evolve --resume` on 1.
+fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::PathBuf {
+    let sim = neurogen::sim::Sim::from_settings(settings_of(whole)).unwrap();
+    let logger = neurogen::log::Logger::disabled();
+    let stop = |r: &neurogen::ga::GenerationReport<'_>| {
+        if r.stats.generation == last { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    };
+    let plan = RunPlan {
+        kind: RunKind::Single,
+        logger: &logger,
+        replay_every: None,
+        bar: indicatif::ProgressBar::hidden(),
+        before_last_files: None,
+        on_generation: Some(&stop),
+    };
+    let pool = neurogen::ga::thread_pool(2).unwrap();
+    assert!(!run_one(&sim, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
+    let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
+    assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
+    let o = neurogen()
+        .args(["evolve", "--resume"])
+        .arg(stopped)
+        .args(["--no-recording", "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    stopped.to_path_buf()
+}
+
 #[test]
 fn a_stopped_map_elites_run_resumes_and_any_thread_count_gives_the_same_bytes() {
     let dir = temp_dir("map-elites-resume");
@@ -183,32 +213,7 @@ fn a_stopped_map_elites_run_resumes_and_any_thread_count_gives_the_same_bytes() 
     }
 
     // The same run stopped after generation 4, as Ctrl-C stops it, then resumed on one thread.
-    let sim = neurogen::sim::Sim::from_settings(settings_of(&whole)).unwrap();
-    let stopped = dir.join("stopped");
-    let logger = neurogen::log::Logger::disabled();
-    let stop = |r: &neurogen::ga::GenerationReport<'_>| {
-        if r.stats.generation == 4 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
-    };
-    let plan = RunPlan {
-        kind: RunKind::Single,
-        logger: &logger,
-        replay_every: None,
-        bar: indicatif::ProgressBar::hidden(),
-        before_last_files: None,
-        on_generation: Some(&stop),
-    };
-    let pool = neurogen::ga::thread_pool(2).unwrap();
-    let outcome = run_one(&sim, &pool, &RunFolder::create(&stopped).unwrap(), &plan, None).unwrap();
-    assert!(!outcome.completed);
-    let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
-    assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
-    let o = neurogen()
-        .args(["evolve", "--resume"])
-        .arg(&stopped)
-        .args(["--no-recording", "--threads", "1"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 4);
     for f in FILES.iter().filter(|f| **f != "run.json") {
         assert!(
             std::fs::read(whole.join(f)).unwrap() == std::fs::read(stopped.join(f)).unwrap(),
@@ -441,29 +446,7 @@ fn a_maze_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
     let dir = temp_dir("maze-resume");
     let whole = evolve_maze(&dir, "whole", "2", &["--no-recording"]);
     let one = evolve_maze(&dir, "one", "1", &["--no-recording"]);
-    let sim = neurogen::sim::Sim::from_settings(settings_of(&whole)).unwrap();
-    let stopped = dir.join("stopped");
-    let logger = neurogen::log::Logger::disabled();
-    let stop = |r: &neurogen::ga::GenerationReport<'_>| {
-        if r.stats.generation == 2 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
-    };
-    let plan = RunPlan {
-        kind: RunKind::Single,
-        logger: &logger,
-        replay_every: None,
-        bar: indicatif::ProgressBar::hidden(),
-        before_last_files: None,
-        on_generation: Some(&stop),
-    };
-    let pool = neurogen::ga::thread_pool(2).unwrap();
-    assert!(!run_one(&sim, &pool, &RunFolder::create(&stopped).unwrap(), &plan, None).unwrap().completed);
-    let o = neurogen()
-        .args(["evolve", "--resume"])
-        .arg(&stopped)
-        .args(["--no-recording", "--threads", "1"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 2);
     for f in FILES.iter().filter(|f| **f != "run.json") {
         let bytes = std::fs::read(whole.join(f)).unwrap();
         assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
