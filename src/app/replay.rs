@@ -67,8 +67,9 @@ impl One {
                 return Err(InputError::flag("--run, --genome", "one of them: what to replay").into());
             }
         };
-        // An archive's elite is checked as --life's lives are: archive.csv is only read back here.
-        if let (Some((row, dir)), true) = (&own, args.life.is_some() || args.cell.is_some()) {
+        // An individual of the run is relived only when the run's files still give it the fitness
+        // they recorded: settings.toml, population.csv or archive.csv edited since are refused.
+        if let Some((row, dir)) = &own {
             let what = match args.cell {
                 Some(cell) => format!("cell {cell}"),
                 None => format!("generation {} rank {}", row.generation, row.rank),

@@ -31,6 +31,7 @@ pub struct MazeSpec {
     /// The length the lasers read and the fitness adds up in (Kheperax's unit square's side).
     pub unit_mm: f32,
     /// The walls inside the arena, each from one end to the other.
+    #[serde(deserialize_with = "walls")]
     pub walls_mm: Vec<[[f32; 2]; 2]>,
     /// The robot (`[maze.robot]`).
     pub robot: MazeRobotSpec,
@@ -43,6 +44,7 @@ pub struct MazeRobotSpec {
     /// The body's radius; the wheels are a diameter apart.
     pub radius_mm: f32,
     /// Where every episode starts.
+    #[serde(deserialize_with = "point")]
     pub start_mm: [f32; 2],
     /// The heading it starts with, counter-clockwise from +x.
     pub start_heading_deg: f32,
@@ -54,6 +56,29 @@ pub struct MazeRobotSpec {
     pub laser_range_mm: f32,
     /// What a laser that sees no wall reads.
     pub laser_no_hit: f32,
+}
+
+/// A point of exactly two numbers: a longer or shorter list is refused, not cut.
+fn point<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f32; 2], D::Error> {
+    exactly_two(Vec::<f32>::deserialize(d)?, "a point of 2 numbers (x, y in mm)")
+}
+
+/// Walls of exactly two points of two numbers each.
+fn walls<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[[f32; 2]; 2]>, D::Error> {
+    Vec::<Vec<Vec<f32>>>::deserialize(d)?
+        .into_iter()
+        .map(|wall| {
+            let ends = wall
+                .into_iter()
+                .map(|p| exactly_two(p, "a wall's end of 2 numbers (x, y in mm)"))
+                .collect::<Result<Vec<_>, _>>()?;
+            exactly_two(ends, "a wall of 2 ends")
+        })
+        .collect()
+}
+
+fn exactly_two<T: Copy, E: serde::de::Error>(v: Vec<T>, what: &str) -> Result<[T; 2], E> {
+    <[T; 2]>::try_from(v.as_slice()).map_err(|_| E::custom(format!("{what}, not {}", v.len())))
 }
 
 /// The built-in mazes (`assets/mazes`), embedded: `(name, TOML text)`.
@@ -152,8 +177,36 @@ impl MazeFile {
                 return Err(bad(field, format!("a length above 0 and at most {max} mm, not {v}")));
             }
         }
-        if !r.start_heading_deg.is_finite() || !r.laser_no_hit.is_finite() {
-            return Err(bad("start_heading_deg, laser_no_hit", "finite numbers".into()));
+        // The body cannot pass a wall in one step: a move shorter than its diameter that reaches a
+        // wall ends touching it (and then stays, as Kheperax's does).
+        if r.wheel_step_mm > 2.0 * r.radius_mm {
+            return Err(bad(
+                "wheel_step_mm",
+                format!(
+                    "a step of at most the body's diameter ({} mm), so that no move jumps a wall, not {}",
+                    2.0 * r.radius_mm,
+                    r.wheel_step_mm
+                ),
+            ));
+        }
+        // Lengths in the maze's unit stay within a million, so that readings and fitness sums are
+        // finite whatever the policy.
+        let unit = self.maze.unit_mm;
+        if r.wheel_step_mm / unit > 1.0e3 || r.laser_range_mm / unit > 1.0e6 {
+            return Err(InputError::Field {
+                file: origin.into(),
+                field: "maze.unit_mm".into(),
+                expected: format!(
+                    "a unit of at least wheel_step_mm / 1000 and laser_range_mm / 1e6 ({} mm), not {unit}",
+                    (r.wheel_step_mm / 1.0e3).max(r.laser_range_mm / 1.0e6)
+                ),
+            });
+        }
+        if !(r.start_heading_deg.is_finite() && r.laser_no_hit.is_finite() && r.laser_no_hit.abs() <= 1.0e6) {
+            return Err(bad(
+                "start_heading_deg, laser_no_hit",
+                "finite numbers, laser_no_hit within ±1e6".into(),
+            ));
         }
         if r.laser_angles_deg.len() > MAX_LASERS || r.laser_angles_deg.iter().any(|a| !a.is_finite()) {
             return Err(bad("laser_angles_deg", format!("at most {MAX_LASERS} finite angles in degrees")));
@@ -213,6 +266,9 @@ mod tests {
             ("start_mm = [150.0, 150.0]", "start_mm = [250.0, 400.0]", "maze.robot.start_mm"),
             ("radius_mm = 15.0", "radius_mm = -1.0", "maze.robot.radius_mm"),
             ("unit_mm = 1000.0", "unit_mm = 0.0", "maze.unit_mm"),
+            ("unit_mm = 1000.0", "unit_mm = 1e-30", "maze.unit_mm"),
+            ("laser_no_hit = -1.0", "laser_no_hit = 3e38", "maze.robot.start_heading_deg, laser_no_hit"),
+            ("wheel_step_mm = 25.0", "wheel_step_mm = 1000.0", "maze.robot.wheel_step_mm"),
         ] {
             let edited = text.replace(from, to);
             assert_ne!(edited, text, "{from}");
@@ -222,6 +278,15 @@ mod tests {
                 }
                 other => panic!("{field}: {other:?}"),
             }
+        }
+        // A point or a wall of more numbers is refused, not cut to two.
+        for (from, to) in [
+            ("start_mm = [150.0, 150.0]", "start_mm = [150.0, 150.0, 400.0]"),
+            ("[[250.0, 250.0], [250.0, 750.0]]", "[[250.0, 250.0, 9.0], [250.0, 750.0]]"),
+            ("[[250.0, 250.0], [250.0, 750.0]]", "[[250.0, 250.0], [250.0, 750.0], [1.0, 1.0]]"),
+        ] {
+            let edited = text.replace(from, to);
+            assert!(matches!(MazeFile::parse(&edited, "m.toml"), Err(InputError::Syntax { .. })), "{to}");
         }
     }
 }

@@ -126,11 +126,12 @@ pub struct Settings {
     /// How an individual is scored: the paper's one life, or several lives in several
     /// environments, combined (`[evaluation]`).
     pub evaluation: EvaluationSettings,
-    /// What is evolved: the paper's Khepera in its arenas, or a maze task's robot (`task`).
-    #[serde(default)]
+    /// What is evolved: the paper's Khepera in its arenas, or a maze task's robot (`task`). Not
+    /// written for the Khepera, so that its runs' `settings.toml` are as they were before the maze.
+    #[serde(default, skip_serializing_if = "Task::is_khepera")]
     pub task: Task,
-    /// The maze task (`[maze]`), under `task = "maze"`.
-    #[serde(default)]
+    /// The maze task (`[maze]`), under `task = "maze"`; only its defaults otherwise (not written).
+    #[serde(default, skip_serializing_if = "MazeSettings::is_default")]
     pub maze: MazeSettings,
 }
 
@@ -143,6 +144,13 @@ pub enum Task {
     Khepera,
     /// Kheperax's maze task: a disk robot with lasers and bumpers, driven by an MLP (`[maze]`).
     Maze,
+}
+
+impl Task {
+    /// The paper's task.
+    pub fn is_khepera(&self) -> bool {
+        *self == Task::Khepera
+    }
 }
 
 /// The maze task (`[maze]`): which maze, how long an episode, how large the policy.
@@ -197,6 +205,11 @@ impl<'de> Deserialize<'de> for MazeSource {
 }
 
 impl MazeSettings {
+    /// Whether these are the defaults, unread: what the Khepera's settings hold.
+    pub fn is_default(&self) -> bool {
+        *self == MazeSettings::default()
+    }
+
     /// The maze, once the settings are resolved (`Settings::from_layers` reads a named one in).
     pub fn file(&self) -> Option<&MazeFile> {
         match &self.map {
@@ -822,6 +835,9 @@ pub fn file_name(text: &str) -> String {
     if out.is_empty() { "run".into() } else { out }
 }
 
+/// What the command-line flags may set for the Khepera only: under `task = "maze"` they are refused.
+const KHEPERA_ONLY: [&str; 6] = ["environment", "ga.life_steps", "sensors", "tables", "robot", "controller"];
+
 /// The origin of the layer that a program's command-line flags make: an error there names the flag.
 pub const FLAGS_ORIGIN: &str = "command-line flags";
 
@@ -880,6 +896,18 @@ impl Settings {
         let set_by = |path: &str| {
             overlays.iter().rposition(|(_, t)| sets(t, path)).map_or(origin_of(usize::MAX), origin_of)
         };
+        if settings.is_maze()
+            && let Some((_, flags)) = overlays.iter().find(|(origin, _)| origin == FLAGS_ORIGIN)
+            && let Some(key) = KHEPERA_ONLY.iter().find(|k| sets(flags, k))
+        {
+            return Err(InputError::Field {
+                file: FLAGS_ORIGIN.into(),
+                field: (*key).into(),
+                expected: "no --env, --life-steps, --sensors or --tables under task = \"maze\": the maze's \
+                           world, episode and sensors are [maze]'s"
+                    .into(),
+            });
+        }
         let environment = match &settings.environment {
             EnvironmentSource::Inline(spec) => {
                 spec.validate(&format!("{} [environment]", set_by("environment")))?;
@@ -996,7 +1024,8 @@ impl Settings {
         check_ga_operators(&ck, self)?;
         check_modular(&ck, self)?;
         check_evaluation(&ck, self)?;
-        check_maze(&ck, self)
+        check_maze(&ck, self)?;
+        check_archive_genes(&ck, self)
     }
 
     /// The genome's length: the Khepera's net's, or the maze policy's.
@@ -1383,6 +1412,25 @@ fn check_archive(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
     Ok(())
 }
 
+/// The archive's files hold a genome for every cell (`archive.npz`, empty ones NaN): cells times
+/// genes bounded as a population's genes are.
+fn check_archive_genes(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
+    let g = &settings.ga;
+    let genes = g.archive_len().saturating_mul(settings.genome_len());
+    if g.algorithm == Algorithm::MapElites && genes > MAX_POPULATION_GENES {
+        return Err(ck.field(
+            "ga.archive_cells",
+            &format!(
+                "a grid whose cells' genomes hold at most {MAX_POPULATION_GENES} genes in all (archive.npz keeps \
+                 one a cell): {} cells of {} genes is {genes}",
+                g.archive_len(),
+                settings.genome_len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The modular mode's battery and light follower.
 fn check_evaluation(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
     let e = &settings.evaluation;
@@ -1407,6 +1455,11 @@ fn check_evaluation(ck: &Check<'_>, settings: &Settings) -> Result<(), InputErro
 /// position, one life (an episode is deterministic), its own policy.
 fn check_maze(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
     if !settings.is_maze() {
+        if !settings.maze.is_default() {
+            return Err(
+                ck.field("maze", "no [maze] for the Khepera: it is the maze task's, with task = \"maze\"")
+            );
+        }
         return Ok(());
     }
     let m = &settings.maze;

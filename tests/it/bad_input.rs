@@ -262,6 +262,27 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             expect: &["c.toml", "maze.episode_steps"],
         },
         Case {
+            what: "maze with a Khepera flag",
+            files: &[("c.toml", "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n")],
+            args: &["evolve", "--config", "{dir}/c.toml", "--env", "env3"],
+            expect: &["--env", "task = \"maze\""],
+        },
+        Case {
+            what: "maze settings without the maze task",
+            files: &[("c.toml", "[maze]\nepisode_steps = 5\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "maze", "task = \"maze\""],
+        },
+        Case {
+            what: "maze archive too many genes",
+            files: &[(
+                "c.toml",
+                "task = 'maze'\n[maze]\nhidden_units = 1024\n[ga]\nalgorithm = 'map_elites'\narchive_cells = [1000, 1000]\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.archive_cells", "archive.npz"],
+        },
+        Case {
             what: "env syntax",
             files: &[("e.toml", "name = 'x'\n[arena\n")],
             args: &["evolve", "--env", "{dir}/e.toml"],

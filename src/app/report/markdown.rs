@@ -24,7 +24,7 @@ pub fn report_md(
     recordings: Option<&Path>,
 ) -> String {
     let repro = &study.file;
-    let mut s = format!("# {}\n\n{}{}", repro.title, intro(study), spinning_start(study));
+    let mut s = format!("# {}\n\n{}{}{}", repro.title, intro(study), spinning_start(study), maze_note(study));
     s.push_str(&table(reports));
     s.push_str(&transfer(reports));
     if reports.len() > 1 {
@@ -73,6 +73,29 @@ fn intro(study: &Study) -> String {
         repro.seed,
         repro.seed + repro.replications as u64 - 1,
         repro.test_lives
+    )
+}
+
+/// Once, where it holds: what the maze task's columns mean, as they are the Khepera's.
+fn maze_note(study: &Study) -> String {
+    let mazes: Vec<&str> = study
+        .units
+        .iter()
+        .filter(|u| {
+            let settings = study.runs_of(u.index).next().and_then(|spec| study.settings(spec, None).ok());
+            settings.is_some_and(|s| s.is_maze())
+        })
+        .map(|u| u.name.as_str())
+        .collect();
+    if mazes.is_empty() {
+        return String::new();
+    }
+    format!(
+        "{} {} the maze task (docs/model.md): its fitness is Kheperax's, 0 or less (minus the squared wheel \
+         moves), and every test life of it is the same episode from the maze's start, never killed; its \
+         blocked moves are the steps it spent against a wall.\n\n",
+        mazes.join(", "),
+        if mazes.len() == 1 { "is" } else { "are" }
     )
 }
 
