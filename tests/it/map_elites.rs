@@ -277,6 +277,21 @@ fn a_map_elites_recording_holds_the_archive_its_measures_and_elites() {
     assert!(elites.iter().all(|e| cells.contains(e)), "each path is an elite's: {elites:?}");
 }
 
+/// The study `text` reproduced from `dir/study.toml` into `dir/out`, which it returns.
+fn reproduced(dir: &Path, text: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("study.toml"), text).unwrap();
+    let out = dir.join("out");
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(dir.join("study.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
 #[test]
 fn a_map_elites_study_reports_its_archives_and_records_each_run() {
     use crate::common::rrd::Rrd;
@@ -295,16 +310,7 @@ ga = { algorithm = "map_elites", crossover = "iso_line", mutation_probability = 
 name = "me"
 title = "MAP-Elites"
 "#;
-    std::fs::write(dir.join("study.toml"), study).unwrap();
-    let out = dir.join("out");
-    let o = neurogen()
-        .args(["reproduce", "--config"])
-        .arg(dir.join("study.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = reproduced(&dir, study);
     let last = |run: usize, k: &str| -> f64 {
         rows(&out.join(format!("me/run_{run}/stats.csv"))).pop().unwrap()[k].parse().unwrap()
     };
@@ -471,16 +477,7 @@ ga = { algorithm = "map_elites", crossover = "iso_line", iso_sigma = 0.2, line_s
 name = "maze"
 title = "MAP-Elites in the maze"
 "#;
-    std::fs::write(dir.join("study.toml"), study).unwrap();
-    let out = dir.join("out");
-    let o = neurogen()
-        .args(["reproduce", "--config"])
-        .arg(dir.join("study.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = reproduced(&dir, study);
     let report = rows(&out.join("report.csv")).pop().unwrap();
     let best: f64 = report["best_mean_g3"].parse().unwrap_or_else(|_| panic!("{report:?}"));
     assert!(best <= 0.0, "Kheperax's fitness is 0 or less: {best}");
