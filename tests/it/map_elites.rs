@@ -33,14 +33,27 @@ const FILES: [&str; 7] =
     ["stats.csv", "best.json", "population.csv", "archive.csv", "archive.npz", "settings.toml", "run.json"];
 
 fn evolve(dir: &Path, out: &str, threads: &str) -> std::path::PathBuf {
-    let config = dir.join("qd.toml");
-    std::fs::write(&config, QD).unwrap();
+    evolve_with(dir, ("qd.toml", QD), out, threads, &["--no-recording"])
+}
+
+/// `neurogen evolve` of the settings `text`, written to `dir/file`, into `dir/out` on `threads`
+/// threads with `extra` flags; it must succeed.
+fn evolve_with(
+    dir: &Path,
+    (file, text): (&str, &str),
+    out: &str,
+    threads: &str,
+    extra: &[&str],
+) -> std::path::PathBuf {
+    let config = dir.join(file);
+    std::fs::write(&config, text).unwrap();
     let out = dir.join(out);
     let o = neurogen()
-        .args(["evolve", "--no-recording", "--threads", threads, "--config"])
+        .args(["evolve", "--threads", threads, "--config"])
         .arg(&config)
         .arg("--out")
         .arg(&out)
+        .args(extra)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -358,19 +371,7 @@ qd_score_offset = -0.15
 "#;
 
 fn evolve_maze(dir: &Path, out: &str, threads: &str, extra: &[&str]) -> std::path::PathBuf {
-    let config = dir.join("maze.toml");
-    std::fs::write(&config, MAZE).unwrap();
-    let out = dir.join(out);
-    let o = neurogen()
-        .args(["evolve", "--threads", threads, "--config"])
-        .arg(&config)
-        .arg("--out")
-        .arg(&out)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
+    evolve_with(dir, ("maze.toml", MAZE), out, threads, extra)
 }
 
 #[test]
