@@ -122,7 +122,7 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub name: Option<String>,
     /// Environment: env1, env2, env3, or a path to an environment file.
-    #[arg(long, value_name = "NAME|FILE")]
+    #[arg(long, value_name = "NAME|FILE", value_parser = env_value)]
     pub env: Option<String>,
     /// obstacle-avoidance (Set 1) or modular (Set 2; needs a lamp and a charging area, as env1).
     #[arg(long, value_enum)]
@@ -196,7 +196,7 @@ pub struct ReplayArgs {
     pub rank: Option<usize>,
     /// With --run of a MAP-Elites run: the elite of archive cell N (archive.csv's `cell`), its own
     /// evaluated life.
-    #[arg(long, value_name = "N", requires = "run", conflicts_with_all = ["genome", "generation", "rank", "all", "ranks"])]
+    #[arg(long, value_name = "N", requires = "run", conflicts_with_all = ["genome", "generation", "rank", "all", "ranks"], allow_negative_numbers = true)]
     pub cell: Option<usize>,
     /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
     #[arg(long, requires = "run", conflicts_with_all = ["genome", "rank", "ranks", "pose", "seed", "env", "steps"])]
@@ -213,7 +213,7 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "run")]
     pub config: Option<PathBuf>,
     /// Environment: env1, env2, env3 or a file (default: the run's, or the settings').
-    #[arg(long, value_name = "NAME|FILE")]
+    #[arg(long, value_name = "NAME|FILE", value_parser = env_value)]
     pub env: Option<String>,
     /// Start pose `x_mm,y_mm,heading_deg` (default: the individual's own start in its generation
     /// for --run, else a random collision-free pose from --seed).
@@ -243,7 +243,7 @@ pub struct TestArgs {
     #[arg(long = "run", value_name = "DIR")]
     pub runs: Vec<PathBuf>,
     /// Environments: env1, env2, env3 or files, comma-separated (default: each genome's own).
-    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    #[arg(long, value_delimiter = ',', value_name = "LIST", value_parser = env_value)]
     pub env: Option<Vec<String>>,
     /// Each genome in every environment its settings train in (`environment` and
     /// `evaluation.environments`), as its run evaluated it
@@ -388,6 +388,10 @@ pub struct ShareArgs {
     /// Replace --out if it is a folder `share` wrote before.
     #[arg(long)]
     pub replace: bool,
+    /// Leave out, with a note, what share refuses otherwise: a link that leads out of DIR, a
+    /// FIFO or device, an .rrd that is not a whole recording.
+    #[arg(long)]
+    pub skip_unsafe: bool,
 }
 
 #[derive(Args, Debug)]
@@ -427,6 +431,16 @@ fn seed_value(text: &str) -> Result<u64, String> {
         Ok(v) => Err(format!("a seed from 0 to {MAX_SEED} (2^63 - 1), not {v}")),
         Err(_) => Err(format!("a whole number from 0 to {MAX_SEED}, not `{text}`")),
     }
+}
+
+/// One environment's name or file: never empty (`--env ''`, or `env1,,env2` in a list).
+fn env_value(text: &str) -> Result<String, String> {
+    if text.trim().is_empty() {
+        return Err(
+            "an environment (env1, env2, env3, env4 or an environment file's path), not an empty name".into(),
+        );
+    }
+    Ok(text.to_string())
 }
 
 fn port_value(text: &str) -> Result<u16, String> {

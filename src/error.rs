@@ -175,9 +175,8 @@ fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
         ));
     }
     let dir = if path.is_dir() { path } else { dir };
-    let probe = dir.join(format!(".neurogen-probe-{}", std::process::id()));
-    match std::fs::File::create(&probe) {
-        Ok(_) => {
+    match crate::output::create_temporary(&dir.join("neurogen-probe"), "tmp") {
+        Ok((probe, _)) => {
             let _ = std::fs::remove_file(&probe);
             Ok(())
         }

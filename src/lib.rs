@@ -31,6 +31,8 @@ pub mod figures;
 pub mod ga;
 #[cfg(feature = "viewer")]
 pub mod log;
+pub mod output;
+pub mod page;
 pub mod rng;
 pub mod run;
 #[cfg(feature = "viewer")]

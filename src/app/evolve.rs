@@ -87,11 +87,17 @@ fn said(outcome: &run::RunOutcome, dir: &std::path::Path, saved: Option<String>)
     if outcome.completed {
         return ExitCode::SUCCESS;
     }
+    // A run stopped in generation 0 has bred nothing yet, so no checkpoint: it starts again.
+    let next = if dir.join(run::CHECKPOINT_FILE).is_file() {
+        format!("`neurogen evolve --resume {}` goes on from there", dir.display())
+    } else {
+        "it stopped before its first checkpoint, so there is nothing to resume: run the same command again \
+         to start it over"
+            .to_string()
+    };
     eprintln!(
-        "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; \
-         `neurogen evolve --resume {}` goes on from there",
+        "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; {next}",
         last.generation,
-        dir.display()
     );
     ExitCode::from(130)
 }

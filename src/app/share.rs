@@ -12,29 +12,30 @@ use pulldown_cmark::{Event, Options, Parser, Tag};
 
 use crate::cli::ShareArgs;
 use neurogen::error::{InputError, check_output_dir};
+use neurogen::page::{PageText, Shown};
 use neurogen::run;
 
 const PAGE: &str = include_str!("../../assets/web/page.html");
-/// Left in every folder `share` writes: `--replace` removes only such a folder.
+/// The page's style and script, files of their own (its Content-Security-Policy runs no inline
+/// script or style).
+const PAGE_FILES: [(&str, &str); 2] = [
+    ("page.css", include_str!("../../assets/web/page.css")),
+    ("page.js", include_str!("../../assets/web/page.js")),
+];
+/// Left in every folder `share` writes: `--replace` removes only such a folder, and a share
+/// found inside a shared folder is never shared again.
 const MARKER: &str = ".neurogen-share";
 /// Where the web viewer's files go in the folder.
 const VIEWER_DIR: &str = "viewer";
 /// The viewer's version: the SDK's, so it reads the recordings the program writes.
 const RERUN_VERSION: &str = "0.36.3";
 
-/// A recording on the page: its button's name and its path in the folder.
-#[derive(serde::Serialize)]
-struct Shown {
-    name: String,
-    path: String,
-}
-
-/// Everything the folder gets, known (and every source file found) before anything is written.
+/// Everything the folder gets, known (and every source file checked) before anything is written.
 struct Site {
     title: String,
     about: String,
     markdown: String,
-    /// Files copied in: from, and their path in the folder.
+    /// Files copied in: from (resolved), and their path in the folder.
     files: Vec<(PathBuf, String)>,
     recordings: Vec<Shown>,
 }
@@ -65,28 +66,31 @@ pub fn run(args: ShareArgs) -> anyhow::Result<ExitCode> {
 impl Config {
     fn from_args(args: &ShareArgs) -> anyhow::Result<Config> {
         let dir = args.dir.clone();
-        if !dir.is_dir() {
-            return Err(InputError::flag(
+        let root = dir.canonicalize().ok().filter(|d| d.is_dir()).ok_or_else(|| {
+            InputError::flag(
                 "DIR",
                 format!(
                     "a folder to share (a study's output, a run folder or recordings), not `{}`",
                     dir.display()
                 ),
             )
-            .into());
-        }
+        })?;
         let out = args.out.clone().unwrap_or_else(|| default_out(&dir));
         check_output_dir("--out", &out)?;
         check_out(&dir, &out, args.replace)?;
+        let mut gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe };
         let mut site = if dir.join("report.md").is_file() {
-            study_site(&dir)?
+            study_site(&dir, &mut gate)?
         } else if dir.join(run::SETTINGS_FILE).is_file() {
-            run_site(&dir, &out)?
+            run_site(&dir, &mut gate)?
         } else {
-            recordings_site(&dir, &out)?
+            recordings_site(&dir, &mut gate)?
         };
         for path in &args.recording {
-            add_recording(&mut site, path, "--recording")?;
+            match gate.recording(path, "--recording", false)? {
+                Some(from) => add_recording(&mut site, from, path),
+                None => continue,
+            };
         }
         if site.recordings.is_empty() && site.markdown.is_empty() {
             return Err(InputError::refused(
@@ -96,6 +100,66 @@ impl Config {
             .into());
         }
         Ok(Config { dir, out, site, replace: args.replace })
+    }
+}
+
+/// What may go on the public site: regular files inside the shared folder once every link is
+/// resolved (or a recording named on the command line), recordings checked whole. Anything else
+/// is refused naming it, or left out with a note under `--skip-unsafe`.
+struct Gate {
+    /// The shared folder, resolved.
+    root: PathBuf,
+    /// The folder being written: never a source.
+    out: PathBuf,
+    skip_unsafe: bool,
+}
+
+impl Gate {
+    /// The resolved regular file `path` names, if it may be published; `anywhere` lets it lie
+    /// outside the shared folder (a file the user named).
+    fn file(&mut self, path: &Path, what: &str, anywhere: bool) -> Result<Option<PathBuf>, InputError> {
+        let resolved = path.canonicalize().map_err(|source| InputError::Read {
+            path: path.to_path_buf(),
+            hint: format!(" ({what})"),
+            source,
+        })?;
+        let why = if !anywhere && !resolved.starts_with(&self.root) {
+            Some(format!("leads out of the shared folder (to {})", resolved.display()))
+        } else if !std::fs::metadata(&resolved).is_ok_and(|m| m.is_file()) {
+            Some("is not a regular file (a FIFO, a device or a socket)".to_string())
+        } else {
+            None
+        };
+        match why {
+            None => Ok(Some(resolved)),
+            Some(why) => self.refuse(path, &why),
+        }
+    }
+
+    /// As [`Gate::file`], for a recording: it must also be a whole `.rrd`.
+    fn recording(&mut self, path: &Path, what: &str, inside: bool) -> Result<Option<PathBuf>, InputError> {
+        if path.extension().is_none_or(|e| e != "rrd") {
+            return Err(InputError::flag(what, format!("a .rrd recording, not `{}`", path.display())));
+        }
+        let Some(resolved) = self.file(path, what, !inside)? else { return Ok(None) };
+        match neurogen::log::check_whole_recording(&resolved) {
+            Ok(()) => Ok(Some(resolved)),
+            Err(why) => self.refuse(path, &why),
+        }
+    }
+
+    fn refuse(&mut self, path: &Path, why: &str) -> Result<Option<PathBuf>, InputError> {
+        if self.skip_unsafe {
+            eprintln!("neurogen: share: left out {}: it {why}", path.display());
+            return Ok(None);
+        }
+        Err(InputError::refused(
+            path.display().to_string(),
+            format!(
+                "{why}: share publishes only whole recordings and regular files inside the shared folder; \
+                 remove it, or add --skip-unsafe to leave it out"
+            ),
+        ))
     }
 }
 
@@ -132,59 +196,90 @@ fn check_out(dir: &Path, out: &Path, replace: bool) -> Result<(), InputError> {
     }
 }
 
-/// A study's output: its report, with every file it links copied beside it.
-fn study_site(dir: &Path) -> anyhow::Result<Site> {
+/// A study's output: its report, with every file it links copied beside it. A recording it
+/// links outside its folder (an absolute `--recordings`) is copied in under `recordings/`, and
+/// the page links the copy.
+fn study_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
     let report = dir.join("report.md");
-    let text = neurogen::error::read_text(&report)?;
-    let title = text
-        .lines()
-        .find_map(|l| l.strip_prefix("# "))
-        .map_or_else(|| dir.display().to_string(), str::to_string);
+    let Some(report_file) = gate.file(&report, "the study's report", false)? else {
+        anyhow::bail!("{} is left out: nothing to share", report.display());
+    };
+    let text = neurogen::error::read_text(&report_file)?;
+    let title =
+        text.lines().find_map(|l| l.strip_prefix("# ")).map_or_else(|| folder_name(dir), str::to_string);
     let mut site = Site {
         title,
         about: "A study run with neurogen: the report (its table and figures) below, and a recording per \
                 experiment in Rerun's web viewer here."
             .into(),
         markdown: String::new(),
-        files: vec![(report.clone(), "report.md".into())],
+        files: vec![(report_file, "report.md".into())],
         recordings: Vec::new(),
     };
-    if dir.join("report.csv").is_file() {
-        site.files.push((dir.join("report.csv"), "report.csv".into()));
+    if let Some(csv) = gate_existing(gate, &dir.join("report.csv"))? {
+        site.files.push((csv, "report.csv".into()));
     }
+    let mut markdown = text.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n");
     for target in linked_files(&text) {
-        let from = dir.join(&target);
-        if !from.is_file() {
+        let from = if Path::new(&target).is_absolute() { PathBuf::from(&target) } else { dir.join(&target) };
+        if std::fs::metadata(&from).is_err() {
             return Err(InputError::refused(
                 report.display().to_string(),
                 format!("links {target}, which is not there: build the report again (`neurogen report`)"),
             )
             .into());
         }
+        if target.ends_with(".rrd") {
+            let inside_dir = inside(&target);
+            let Some(resolved) = gate.recording(&from, "a recording the report links", inside_dir)? else {
+                continue;
+            };
+            if inside_dir {
+                site.recordings.push(Shown { name: stem(&target), path: target.clone() });
+                site.files.push((resolved, target));
+            } else {
+                // The link, and its text where it is the path, name the copy.
+                let copy = add_recording(&mut site, resolved, &from);
+                let text = super::report::md_text(&target);
+                for form in [format!("[{text}]("), format!("]({target})"), format!("](<{target}>)")] {
+                    let by = if form.starts_with('[') { format!("[{copy}](") } else { format!("]({copy})") };
+                    markdown = markdown.replace(&form, &by);
+                }
+            }
+            continue;
+        }
         if !inside(&target) {
             return Err(InputError::refused(
                 report.display().to_string(),
-                format!("links {target}, outside its folder: share a study whose recordings are under it"),
+                format!("links {target}, outside its folder: only the study's own files are shared"),
             )
             .into());
         }
-        if target.ends_with(".rrd") {
-            site.recordings.push(Shown { name: stem(&target), path: target.clone() });
+        if let Some(resolved) = gate.file(&from, "a file the report links", false)? {
+            site.files.push((resolved, target));
         }
-        site.files.push((from, target));
     }
     // The page's header shows the title.
-    site.markdown = text.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n");
+    site.markdown = markdown;
     Ok(site)
 }
 
-/// The relative paths a Markdown text links or shows, in order, each once.
+/// `path` checked through the gate, if it exists.
+fn gate_existing(gate: &mut Gate, path: &Path) -> Result<Option<PathBuf>, InputError> {
+    if std::fs::symlink_metadata(path).is_err() {
+        return Ok(None);
+    }
+    gate.file(path, "a file of the shared folder", false)
+}
+
+/// The paths a Markdown text links or shows that are files (relative, or absolute paths of this
+/// machine), in order, each once; URLs and anchors are left out.
 fn linked_files(markdown: &str) -> Vec<String> {
     let mut found: Vec<String> = Vec::new();
     for event in Parser::new_ext(markdown, Options::ENABLE_TABLES) {
         if let Event::Start(Tag::Link { dest_url, .. } | Tag::Image { dest_url, .. }) = event {
             let url = dest_url.to_string();
-            let external = url.contains("://") || url.starts_with('#') || url.starts_with('/');
+            let external = url.contains("://") || url.starts_with('#') || url.starts_with("mailto:");
             if !external && !url.is_empty() && !found.contains(&url) {
                 found.push(url);
             }
@@ -203,8 +298,8 @@ fn stem(path: &str) -> String {
 }
 
 /// A run folder: its settings, its curve as a table, its files to download, and any recording
-/// in it (none of an earlier share's, at `out`).
-fn run_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
+/// in it.
+fn run_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
     let settings = run::settings_of(dir)?;
     let stats_path = dir.join(run::STATS_FILE);
     let stats =
@@ -212,8 +307,8 @@ fn run_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
     let finished = dir.join(run::RUN_FILE).is_file();
     let mut files = Vec::new();
     for name in [run::SETTINGS_FILE, run::STATS_FILE, run::BEST_FILE, run::RUN_FILE] {
-        if dir.join(name).is_file() {
-            files.push((dir.join(name), name.to_string()));
+        if let Some(resolved) = gate_existing(gate, &dir.join(name))? {
+            files.push((resolved, name.to_string()));
         }
     }
     let links: Vec<String> = files.iter().map(|(_, n)| format!("[{n}]({n})")).collect();
@@ -243,9 +338,7 @@ fn run_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
         files,
         recordings: Vec::new(),
     };
-    for path in rrd_files(dir, out) {
-        add_recording(&mut site, &path, "DIR")?;
-    }
+    add_found_recordings(&mut site, dir, gate)?;
     if site.recordings.is_empty() {
         eprintln!(
             "neurogen: {} holds no recording (evolve writes recordings/NAME.rrd by default): add one with \
@@ -257,7 +350,7 @@ fn run_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
 }
 
 /// A folder of recordings, found down to two levels (a study's `recordings/`, a run's).
-fn recordings_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
+fn recordings_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
     let mut site = Site {
         title: format!("Recordings of {}", folder_name(dir)),
         about: "Recordings of neurogen runs, each in Rerun's web viewer.".into(),
@@ -265,26 +358,36 @@ fn recordings_site(dir: &Path, out: &Path) -> anyhow::Result<Site> {
         files: Vec::new(),
         recordings: Vec::new(),
     };
-    for path in rrd_files(dir, out) {
-        add_recording(&mut site, &path, "DIR")?;
-    }
+    add_found_recordings(&mut site, dir, gate)?;
     Ok(site)
 }
 
-/// The `.rrd` files under `dir` (two levels), sorted; none under `skip` (an earlier share).
+fn add_found_recordings(site: &mut Site, dir: &Path, gate: &mut Gate) -> Result<(), InputError> {
+    for path in rrd_files(dir, &gate.out) {
+        if let Some(resolved) = gate.recording(&path, "DIR", true)? {
+            add_recording(site, resolved, &path);
+        }
+    }
+    Ok(())
+}
+
+/// The `.rrd` entries under `dir` (two levels), sorted. Symlinked folders are not entered, and
+/// neither is `skip` (the share being written) or any earlier share (a folder with the marker).
 fn rrd_files(dir: &Path, skip: &Path) -> Vec<PathBuf> {
     let skip = skip.canonicalize().ok();
     let mut found = Vec::new();
     let mut folders = vec![(dir.to_path_buf(), 0)];
     while let Some((folder, depth)) = folders.pop() {
-        if skip.as_ref().is_some_and(|s| folder.canonicalize().is_ok_and(|f| &f == s)) {
+        let is_skip = skip.as_ref().is_some_and(|s| folder.canonicalize().is_ok_and(|f| &f == s));
+        if is_skip || folder.join(MARKER).exists() {
             continue;
         }
         let Ok(entries) = std::fs::read_dir(&folder) else { continue };
-        for path in entries.flatten().map(|e| e.path()) {
-            if path.is_dir() && depth < 2 {
+        for entry in entries.flatten() {
+            let (path, kind) = (entry.path(), entry.file_type());
+            if kind.as_ref().is_ok_and(|k| k.is_dir()) && depth < 2 {
                 folders.push((path, depth + 1));
-            } else if path.extension().is_some_and(|e| e == "rrd") && path.is_file() {
+            } else if path.extension().is_some_and(|e| e == "rrd") && !kind.is_ok_and(|k| k.is_dir()) {
                 found.push(path);
             }
         }
@@ -293,12 +396,13 @@ fn rrd_files(dir: &Path, skip: &Path) -> Vec<PathBuf> {
     found
 }
 
-/// One more recording, under `recordings/` with a name of its own.
-fn add_recording(site: &mut Site, path: &Path, flag: &str) -> Result<(), InputError> {
-    if path.extension().is_none_or(|e| e != "rrd") || !path.is_file() {
-        return Err(InputError::flag(flag, format!("a .rrd recording, not `{}`", path.display())));
-    }
-    let base = stem(&path.to_string_lossy());
+/// One more recording, under `recordings/` with a name of its own (only letters, digits, `-`,
+/// `_` and `.`, so that its path means the same in a URL); returns its path in the folder.
+fn add_recording(site: &mut Site, from: PathBuf, named: &Path) -> String {
+    let base: String = stem(&named.to_string_lossy())
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' })
+        .collect();
     let mut name = base.clone();
     let mut n = 2;
     while site.recordings.iter().any(|r| r.name == name) {
@@ -306,15 +410,14 @@ fn add_recording(site: &mut Site, path: &Path, flag: &str) -> Result<(), InputEr
         n += 1;
     }
     let target = format!("recordings/{name}.rrd");
-    site.files.push((path.to_path_buf(), target.clone()));
-    site.recordings.push(Shown { name, path: target });
-    Ok(())
+    site.files.push((from, target.clone()));
+    site.recordings.push(Shown { name, path: target.clone() });
+    target
 }
 
 /// Writes the folder beside its final place and moves it there whole; returns its size.
 fn write_site(c: &Config) -> anyhow::Result<u64> {
-    let name = c.out.file_name().map_or("share".into(), |n| n.to_string_lossy().into_owned());
-    let part = c.out.with_file_name(format!(".{name}.part{}", std::process::id()));
+    let part = part_folder(&c.out)?;
     let written = fill(&part, c);
     let moved = written.and_then(|bytes| {
         if c.replace && c.out.exists() {
@@ -332,15 +435,24 @@ fn write_site(c: &Config) -> anyhow::Result<u64> {
     moved
 }
 
-fn fill(part: &Path, c: &Config) -> anyhow::Result<u64> {
-    let write = |rel: &str, bytes: &[u8]| -> anyhow::Result<u64> {
-        let path = part.join(rel);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+/// A new folder beside `out`, this call's own: `.NAME.PID.N.part`.
+fn part_folder(out: &Path) -> anyhow::Result<PathBuf> {
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+    }
+    let name = out.file_name().map_or("share".into(), |n| n.to_string_lossy().into_owned());
+    for n in 0.. {
+        let part = out.with_file_name(format!(".{name}.{}.{n}.part", std::process::id()));
+        match std::fs::create_dir(&part) {
+            Ok(()) => return Ok(part),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(anyhow::Error::new(e).context(format!("cannot create {}", part.display()))),
         }
-        std::fs::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))?;
-        Ok(bytes.len() as u64)
-    };
+    }
+    anyhow::bail!("cannot create a folder beside {}", out.display())
+}
+
+fn fill(part: &Path, c: &Config) -> anyhow::Result<u64> {
     let mut bytes = 0;
     let viewer = re_web_viewer_server::WebViewerData::load(None)
         .context("this build of neurogen carries no web viewer")?;
@@ -350,39 +462,52 @@ fn fill(part: &Path, c: &Config) -> anyhow::Result<u64> {
         ("re_viewer_bg.wasm", viewer.viewer_wasm()),
         ("favicon.ico", viewer.favicon()),
     ] {
-        bytes += write(&format!("{VIEWER_DIR}/{file}"), content)?;
+        bytes += write_new(part, &format!("{VIEWER_DIR}/{file}"), &mut &content[..])?;
     }
     for (from, to) in &c.site.files {
-        let content = std::fs::read(from).with_context(|| format!("cannot read {}", from.display()))?;
-        bytes += write(to, &content)?;
+        let mut source =
+            std::fs::File::open(from).with_context(|| format!("cannot read {}", from.display()))?;
+        bytes +=
+            write_new(part, to, &mut source).with_context(|| format!("cannot copy {}", from.display()))?;
     }
-    bytes += write("index.html", page(c)?.as_bytes())?;
-    write(MARKER, format!("written by neurogen share from {}\n", folder_name(&c.dir)).as_bytes())?;
+    for (file, content) in PAGE_FILES {
+        bytes += write_new(part, file, &mut content.as_bytes())?;
+    }
+    bytes += write_new(part, "index.html", &mut page(c).as_bytes())?;
+    let marker = format!("written by neurogen share from {}\n", folder_name(&c.dir));
+    write_new(part, MARKER, &mut marker.as_bytes())?;
     Ok(bytes)
 }
 
-/// The page: the template with the site's title, its Markdown as HTML and its recordings.
-fn page(c: &Config) -> anyhow::Result<String> {
-    let mut body = String::new();
-    pulldown_cmark::html::push_html(&mut body, Parser::new_ext(&c.site.markdown, Options::ENABLE_TABLES));
-    let recordings = serde_json::to_string(&c.site.recordings)?.replace("</", "<\\/");
-    Ok(PAGE
-        .replace("{{title}}", &escape(&c.site.title))
-        .replace("{{about}}", &escape(&c.site.about))
-        .replace("{{rerun_version}}", RERUN_VERSION)
-        .replace("{{source}}", &escape(&folder_name(&c.dir)))
-        .replace("{{recordings}}", &recordings)
-        .replace("{{body}}", &body))
+/// Streams `from` into the new file `rel` of the folder (created new: never through a link).
+fn write_new(part: &Path, rel: &str, from: &mut impl std::io::Read) -> anyhow::Result<u64> {
+    let path = part.join(rel);
+    if let Some(parent) = path.parent() {
+        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+    }
+    let mut file =
+        neurogen::output::create_new(&path).with_context(|| format!("cannot write {}", path.display()))?;
+    std::io::copy(from, &mut file).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The page: the template with the site's title, its Markdown as HTML and its recordings, each
+/// escaped (`neurogen::page`).
+fn page(c: &Config) -> String {
+    let text = PageText {
+        title: c.site.title.clone(),
+        about: c.site.about.clone(),
+        source: folder_name(&c.dir),
+        rerun_version: RERUN_VERSION.into(),
+        markdown: c.site.markdown.clone(),
+        recordings: c.site.recordings.clone(),
+    };
+    neurogen::page::render(PAGE, &text)
 }
 
 /// The shared folder's own name: a page for the public says nothing of this machine's paths.
 fn folder_name(dir: &Path) -> String {
     let full = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
     full.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
-}
-
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 #[cfg(test)]

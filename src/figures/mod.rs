@@ -77,8 +77,12 @@ pub(crate) fn both(
     }
     // Each drawn to a name of this process's own (keeping its extension, which picks the PNG
     // encoder), then renamed: a figure is whole or not there.
-    let (svg_tmp, png_tmp) = (temporary(&svg), temporary(&png));
+    let mut temporaries = Vec::new();
     let drawn = (|| {
+        let svg_tmp = temporary(&svg)?;
+        temporaries.push(svg_tmp.clone());
+        let png_tmp = temporary(&png)?;
+        temporaries.push(png_tmp.clone());
         {
             let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
             svg_draw(&root)?;
@@ -95,7 +99,7 @@ pub(crate) fn both(
         anyhow::Ok(())
     })();
     if let Err(e) = drawn {
-        for tmp in [&svg_tmp, &png_tmp] {
+        for tmp in &temporaries {
             let _ = std::fs::remove_file(tmp);
         }
         return Err(
@@ -105,11 +109,11 @@ pub(crate) fn both(
     Ok([svg, png])
 }
 
-/// `dir/.NAME.PID.tmp.EXT` for `dir/NAME.EXT`.
-fn temporary(path: &Path) -> PathBuf {
-    let stem = path.file_stem().map_or("figure".into(), |s| s.to_string_lossy().into_owned());
+/// `dir/.NAME.EXT.PID.N.tmp.EXT` for `dir/NAME.EXT`, created new (no link followed); the
+/// backend then writes into it.
+fn temporary(path: &Path) -> std::io::Result<PathBuf> {
     let ext = path.extension().map_or("tmp".into(), |s| s.to_string_lossy().into_owned());
-    path.with_file_name(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
+    crate::output::create_temporary(path, &format!("tmp.{ext}")).map(|(p, _)| p)
 }
 
 #[cfg(test)]

@@ -232,6 +232,32 @@ impl Archive {
         true
     }
 
+    /// A digest of every elite (cell, generation, descriptors, genes, start and life), 64-bit
+    /// FNV-1a over their bits in hex: the run's log keeps it each generation, so that a resumed
+    /// run's archive is known to be the one the run had.
+    pub fn digest(&self) -> String {
+        let mut h = 0xcbf2_9ce4_8422_2325_u64;
+        let mut eat = |bytes: &[u8]| {
+            for b in bytes {
+                h = (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for e in self.elites() {
+            let (o, s) = (&e.evaluated.outcome, &e.evaluated.start);
+            for n in [e.cell, e.generation, e.evaluated.index, o.steps_lived, o.collisions, o.charges] {
+                eat(&(n as u64).to_le_bytes());
+            }
+            for x in e.descriptors.iter().chain([&o.fitness]) {
+                eat(&x.to_bits().to_le_bytes());
+            }
+            for x in [s.x_mm, s.y_mm, s.heading_rad].iter().chain(&e.evaluated.genome.0) {
+                eat(&x.to_bits().to_le_bytes());
+            }
+            eat(&[o.kill.map_or(0, |k| k as u8 + 1)]);
+        }
+        format!("{h:016x}")
+    }
+
     /// QD-score, coverage, maximum and mean fitness (0 for an empty archive).
     pub fn metrics(&self) -> QdMetrics {
         let fitness: Vec<f64> = self.elites().map(|e| e.evaluated.outcome.fitness).collect();

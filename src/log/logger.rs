@@ -33,6 +33,8 @@ const LIVE_UPDATE_EVERY: Duration = Duration::from_millis(100);
 /// Without a viewer, the generations' series go to the file in batches of this many: one chunk
 /// per batch rather than one per generation.
 const FILE_BATCH_GENERATIONS: usize = 250;
+/// How long a recording's file may go without growing while its last messages are written.
+const FLUSH_STALL: Duration = Duration::from_secs(120);
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
 const CHANNEL_CAPACITY: usize = 256;
 
@@ -110,13 +112,38 @@ fn spawn_viewer() -> anyhow::Result<String> {
     Ok(format!("rerun+http://{addr}/proxy"))
 }
 
-/// Where a recording is written until it is whole: `NAME.rrd.PID.part`, this process's own, so
-/// that runs saving to the same name at once (two seeds started side by side) never write into
-/// one file; the last to finish leaves its recording under the name.
-fn part_path(path: &Path) -> PathBuf {
-    let mut name = path.as_os_str().to_owned();
-    name.push(format!(".{}.part", std::process::id()));
-    PathBuf::from(name)
+/// Where a recording is written until it is whole: `NAME.rrd.PID.N.part`, this process's and
+/// this call's own (created new, never through a link), so that runs or threads saving to the
+/// same name at once never write into one file; the last to finish leaves its recording under
+/// the name.
+fn create_part(path: &Path) -> anyhow::Result<PathBuf> {
+    crate::output::create_temporary(path, "part")
+        .map(|(part, _)| part)
+        .with_context(|| format!("cannot write the recording {}", path.display()))
+}
+
+/// Moves a finished recording into place once it is whole on disk (its footer written, the file
+/// synced); otherwise removes it and says why. Leftovers of earlier writers of the name that
+/// are gone (killed, or stopped by a full disk) are removed then.
+fn publish_part(part: &Path, path: &Path) -> anyhow::Result<()> {
+    let synced = std::fs::File::open(part).and_then(|f| f.sync_all());
+    let whole = synced.map_err(|e| e.to_string()).and_then(|()| super::check_whole_recording(part));
+    if let Err(why) = whole {
+        let _ = std::fs::remove_file(part);
+        anyhow::bail!(
+            "cannot write the recording {}: the file written {why}; is the disk full? Nothing was left \
+             under its name",
+            path.display()
+        );
+    }
+    std::fs::rename(part, path).with_context(|| {
+        format!("cannot move the finished recording {} to {}", part.display(), path.display())
+    })?;
+    if let (Some(dir), Some(name)) = (path.parent(), path.file_name()) {
+        let dir = if dir.as_os_str().is_empty() { Path::new(".") } else { dir };
+        crate::output::remove_stale_temporaries(dir, &name.to_string_lossy());
+    }
+    Ok(())
 }
 
 /// A viewer's URL and what became of the messages sent to it.
@@ -161,7 +188,7 @@ impl Logger {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("cannot create {}", dir.display()))?;
                 }
-                let part = part_path(path);
+                let part = create_part(path)?;
                 let sink = FileSink::new(&part)
                     .with_context(|| format!("cannot write the recording {}", path.display()))?;
                 boxed.push(Box::new(sink));
@@ -183,26 +210,25 @@ impl Logger {
         let thread = std::thread::Builder::new()
             .name("rerun-logger".into())
             .spawn(move || {
-                let written = run(rec, rx, live);
+                let written = run(rec, rx, live, file.as_ref().map(|(part, _)| part.as_path()));
                 report_viewers(&viewers);
-                written?;
+                let abandoned = abandon.load(std::sync::atomic::Ordering::SeqCst);
                 match file {
-                    Some((part, _)) if abandon.load(std::sync::atomic::Ordering::SeqCst) => {
-                        std::fs::remove_file(&part)
-                            .with_context(|| format!("cannot remove the recording {}", part.display()))?;
-                    }
-                    Some((part, path)) => {
-                        std::fs::rename(&part, &path).with_context(|| {
+                    // A stream that failed (a full disk) leaves no part behind either.
+                    Some((part, path)) if abandoned || written.is_err() => {
+                        let removed = std::fs::remove_file(&part)
+                            .with_context(|| format!("cannot remove the recording {}", part.display()));
+                        let written = written.with_context(|| {
                             format!(
-                                "cannot move the finished recording {} to {}",
-                                part.display(),
+                                "cannot write the recording {} (nothing was left under its name)",
                                 path.display()
                             )
-                        })?;
+                        });
+                        written.and(removed)
                     }
-                    None => {}
+                    Some((part, path)) => publish_part(&part, &path),
+                    None => written,
                 }
-                Ok(())
             })
             .context("cannot start the logging thread")?;
         Ok(Logger { tx: Mutex::new(Some(tx)), thread: Some(thread), saved_to: sinks.save.clone(), abandoned })
@@ -318,7 +344,7 @@ struct PendingGeneration {
 
 /// Logs every message, then what waits (the last generations, the figure), and flushes the
 /// stream: a file sink whose writes failed says so here. Dropping the stream writes the footer.
-fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result<()> {
+fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool, part: Option<&Path>) -> anyhow::Result<()> {
     scene::log_legend(&rec)?;
     let mut state = State {
         rec,
@@ -339,9 +365,42 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool) -> anyhow::Result
     if !state.figure_current {
         state.log_figure()?;
     }
-    // A viewer's sink never fails a flush (its trouble is in its stats): an error is the file's.
-    state.rec.flush_blocking().context("cannot write the recording")?;
-    Ok(())
+    let flushed = flush(&state.rec, part);
+    if flushed.is_err() {
+        // A stream whose file writer stopped on an error (a full disk) waits for it forever when
+        // dropped: it is left behind, not dropped, and the error ends the recording.
+        std::mem::forget(state);
+    }
+    flushed
+}
+
+/// Waits until every message is written. A viewer's sink never fails a flush (its trouble is in
+/// its stats): an error is the file's. Rerun's file writer that stopped on an error (a full disk)
+/// never answers a flush, so the wait is given up when the disk is full, or when the file has not
+/// grown for [`FLUSH_STALL`].
+fn flush(rec: &RecordingStream, part: Option<&Path>) -> anyhow::Result<()> {
+    let mut grew = (0, Instant::now());
+    loop {
+        match rec.flush_with_timeout(Duration::from_secs(1)) {
+            Ok(()) => return Ok(()),
+            Err(rerun::sink::SinkFlushError::Timeout) => {}
+            Err(e) if !part.is_some_and(crate::output::disk_full) => return Err(anyhow::Error::new(e)),
+            Err(_) => {}
+        }
+        let Some(part) = part else { continue };
+        if crate::output::disk_full(part) {
+            anyhow::bail!("the disk is full: free some space and run again");
+        }
+        let len = std::fs::metadata(part).map_or(0, |m| m.len());
+        if len != grew.0 {
+            grew = (len, Instant::now());
+        } else if grew.1.elapsed() > FLUSH_STALL {
+            anyhow::bail!(
+                "its writer made no progress for {} s: is the disk full, or its file system stalled?",
+                FLUSH_STALL.as_secs()
+            );
+        }
+    }
 }
 
 impl State {

@@ -7,7 +7,9 @@ mod live;
 mod logger;
 mod messages;
 mod web;
+mod whole;
 
 pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
 pub use messages::LogMsg;
 pub use web::{DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, WebServe};
+pub use whole::check_whole_recording;

@@ -367,7 +367,7 @@ impl Persister {
                 match msg {
                     Persist::Generation(ranked, stats, after) => {
                         population.append(stats.generation, &ranked)?;
-                        history_bytes = history.append(&stats)?;
+                        history_bytes = history.append(&stats, after.as_deref())?;
                         archive = after;
                     }
                     Persist::Bred(next_generation, genomes) => {

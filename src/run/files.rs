@@ -23,15 +23,9 @@ pub const STATS_FILE: &str = "stats.csv";
 pub const BEST_FILE: &str = "best.json";
 
 /// Writes `bytes` to `path` atomically: a reader sees the old file or the new one, never a part.
+/// Never through a link, and a failed write leaves no temporary file (`crate::output`).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot move {} into place as {}", tmp.display(), path.display())
-    })
+    crate::output::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// MAP-Elites' columns of `stats.csv`, after `worst`: the archive's measures.
@@ -341,7 +335,7 @@ impl PopulationWriter {
         } else if !partial.exists() && gzipped.exists() {
             let text = read_population(dir)?.unwrap_or_default();
             check_rows(&gzipped, text.as_bytes(), bytes, last)?;
-            std::fs::write(&partial, text)
+            crate::output::write_atomic(&partial, text.as_bytes())
                 .with_context(|| format!("cannot resume from {}", gzipped.display()))?;
         }
         check_rows(&partial, &crate::error::read_bytes(&partial)?, bytes, last)?;
@@ -368,7 +362,7 @@ impl PopulationWriter {
         let file = match kind {
             PopulationFile::None => None,
             _ => Some(std::io::BufWriter::new(
-                std::fs::File::create(&partial)
+                crate::output::open_for_writing(&partial, true)
                     .with_context(|| format!("cannot write {}", partial.display()))?,
             )),
         };
@@ -561,8 +555,8 @@ pub fn find_population_row(
 /// Opens a killed run's growing file to go on writing at the length its checkpoint recorded:
 /// whatever was written after that checkpoint is cut off.
 fn reopen_at(path: &Path, bytes: u64) -> Result<std::fs::File, InputError> {
-    let io = |source| InputError::Read { path: path.into(), hint: " (resuming a run)".into(), source };
-    let mut file = std::fs::OpenOptions::new().write(true).open(path).map_err(io)?;
+    let io = |source| InputError::Write { path: path.into(), hint: " (resuming a run)".into(), source };
+    let mut file = crate::output::open_for_writing(path, false).map_err(io)?;
     let len = file.metadata().map_err(io)?.len();
     if len < bytes {
         return Err(damaged(path, &format!("{len} bytes, shorter than its checkpoint says ({bytes})")));
@@ -607,7 +601,10 @@ fn check_rows(path: &Path, text: &[u8], bytes: u64, last: usize) -> Result<(), I
 /// the statistics log with generations `0..next_generation`, and (unless the run keeps none) the
 /// population's rows up to the checkpoint. A resume that would fail is refused before it starts.
 pub fn verify_resumable(dir: &Path, cp: &Checkpoint, kind: PopulationFile) -> Result<(), InputError> {
-    read_history(dir, cp.history_bytes, cp.next_generation)?;
+    let history = read_history(dir, cp.history_bytes, cp.next_generation)?;
+    if let (Some(archive), Some(last)) = (&cp.archive, history.last()) {
+        check_archive(dir, cp.history_bytes, archive, last)?;
+    }
     if kind == PopulationFile::None {
         return Ok(());
     }
@@ -624,6 +621,59 @@ pub fn verify_resumable(dir: &Path, cp: &Checkpoint, kind: PopulationFile) -> Re
     } else {
         Err(damaged(&partial, "missing"))
     }
+}
+
+/// A line of the statistics log: a generation's statistics, and under MAP-Elites the digest of
+/// the archive after it ([`Archive::digest`]).
+#[derive(Serialize)]
+struct HistoryLine<'a> {
+    #[serde(flatten)]
+    stats: &'a GenerationStats,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    archive_digest: Option<String>,
+}
+
+/// What a resumed MAP-Elites run's archive must be: the one the run's log recorded after its
+/// last generation, by its measures (elites, QD-score, maximum fitness) and its digest.
+fn check_archive(
+    dir: &Path,
+    bytes: u64,
+    archive: &Archive,
+    last: &GenerationStats,
+) -> Result<(), InputError> {
+    #[derive(Deserialize)]
+    struct Digest {
+        archive_digest: Option<String>,
+    }
+    let path = dir.join(HISTORY_FILE);
+    let text = crate::error::read_bytes(&path)?;
+    let last_line =
+        text.get(..bytes as usize).and_then(|t| t.trim_ascii_end().rsplit(|b| *b == b'\n').next());
+    let digest =
+        last_line.and_then(|l| serde_json::from_slice::<Digest>(l).ok()).and_then(|d| d.archive_digest);
+    let m = archive.metrics();
+    let measures_agree = last.qd.is_some_and(|q| {
+        q.elites == m.elites
+            && q.qd_score.to_bits() == m.qd_score.to_bits()
+            && q.max_fitness.to_bits() == m.max_fitness.to_bits()
+    });
+    if !measures_agree || digest.as_deref() != Some(archive.digest().as_str()) {
+        return Err(InputError::Field {
+            file: dir.join(CHECKPOINT_FILE).display().to_string(),
+            field: "archive".into(),
+            expected: format!(
+                "the archive the run recorded after generation {} ({} elites, QD-score {}): this one has {} \
+                 elites, QD-score {}, or other elites; the checkpoint was edited or is of another run: run it \
+                 again from the start",
+                last.generation,
+                last.qd.map_or(0, |q| q.elites),
+                last.qd.map_or(0.0, |q| q.qd_score),
+                m.elites,
+                m.qd_score
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The statistics log's first `bytes`: generations `0..next_generation`, each in turn.
@@ -692,8 +742,8 @@ impl HistoryLog {
     /// A new, empty log in `dir`.
     pub fn create(dir: &Path) -> anyhow::Result<HistoryLog> {
         let path = dir.join(HISTORY_FILE);
-        let file =
-            std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        let file = crate::output::open_for_writing(&path, true)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         Ok(HistoryLog { file, path })
     }
 
@@ -710,10 +760,12 @@ impl HistoryLog {
         Ok((HistoryLog { file, path }, history))
     }
 
-    /// Appends one generation's statistics; returns the log's length in bytes.
-    pub fn append(&mut self, stats: &GenerationStats) -> anyhow::Result<u64> {
+    /// Appends one generation's statistics (and the digest of MAP-Elites' archive after it);
+    /// returns the log's length in bytes.
+    pub fn append(&mut self, stats: &GenerationStats, archive: Option<&Archive>) -> anyhow::Result<u64> {
         use std::io::Write as _;
-        let line = serde_json::to_string(stats)? + "\n";
+        let line = HistoryLine { stats, archive_digest: archive.map(Archive::digest) };
+        let line = serde_json::to_string(&line)? + "\n";
         self.file
             .write_all(line.as_bytes())
             .with_context(|| format!("cannot write {}", self.path.display()))?;

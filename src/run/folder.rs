@@ -37,7 +37,12 @@ pub struct RunFolder {
 impl RunFolder {
     /// Takes `dir` (creating it) for this process; refused when another process writes there.
     pub fn create(dir: &Path) -> Result<RunFolder, InputError> {
-        Ok(RunFolder { dir: dir.to_path_buf(), _lock: FolderLock::acquire(dir)? })
+        let folder = RunFolder { dir: dir.to_path_buf(), _lock: FolderLock::acquire(dir)? };
+        // What earlier writers that are gone (killed, or stopped by a full disk) left half-written.
+        for name in RUN_FILES {
+            crate::output::remove_stale_temporaries(dir, name);
+        }
+        Ok(folder)
     }
 
     /// Writes `text` to the file `name` in the folder, atomically.

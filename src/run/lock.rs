@@ -5,7 +5,7 @@
 //! file system offers no locks (some cluster file systems without `flock` mounted), the run goes
 //! on with a warning.
 
-use std::fs::{File, OpenOptions, TryLockError};
+use std::fs::{File, TryLockError};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -28,7 +28,7 @@ impl FolderLock {
     /// it, naming that process.
     pub fn acquire(dir: &Path) -> Result<FolderLock, InputError> {
         let path = dir.join(LOCK_FILE);
-        let io_error = |source: std::io::Error, hint: &str| InputError::Read {
+        let io_error = |source: std::io::Error, hint: &str| InputError::Write {
             path: path.clone(),
             hint: hint.to_string(),
             source,
@@ -46,12 +46,9 @@ impl FolderLock {
         // A holder that finishes removes the file; one that opened it before then may lock a file
         // no longer at `path`, so the lock is taken again on the one that is.
         for _ in 0..8 {
-            let file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
+            // Never through a link: a lock file planted as a symlink would have its target
+            // truncated.
+            let file = crate::output::open_for_writing(&path, false)
                 .map_err(|e| io_error(e, " (the output folder's lock file)"))?;
             match file.try_lock() {
                 Ok(()) if still_at(&file, &path) => {

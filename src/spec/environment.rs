@@ -218,12 +218,19 @@ impl EnvironmentSpec {
 
     /// A built-in environment by name, or an environment file by path.
     pub fn load(name_or_path: &str) -> Result<Self, InputError> {
+        let builtin = || BUILTIN_ENVIRONMENTS.map(|(n, _)| n).join(", ");
+        if name_or_path.trim().is_empty() {
+            return Err(InputError::Syntax {
+                file: "an empty name".into(),
+                message: format!("give a built-in environment ({}) or an environment file's path", builtin()),
+            });
+        }
         if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {
             return Self::parse(text, &format!("<builtin {name_or_path}>"));
         }
         let text = std::fs::read_to_string(name_or_path).map_err(|source| InputError::Read {
             path: name_or_path.into(),
-            hint: format!(" (built-in environments are {})", BUILTIN_ENVIRONMENTS.map(|(n, _)| n).join(", ")),
+            hint: format!(" (built-in environments are {})", builtin()),
             source,
         })?;
         Self::parse(&text, name_or_path)

@@ -120,6 +120,15 @@ impl MazeFile {
             field: field.into(),
             expected,
         };
+        if self.name.trim().is_empty() || self.name.len() > 64 || self.name.chars().any(char::is_control) {
+            return Err(bad(
+                "name",
+                format!(
+                    "a name of 1-64 characters, no control characters, not `{}`",
+                    self.name.escape_debug()
+                ),
+            ));
+        }
         let (w, h) = (self.arena.width_mm, self.arena.height_mm);
         for (name, v) in [("arena.width_mm", w), ("arena.height_mm", h)] {
             if !(v.is_finite() && v > 0.0 && v <= 1.0e6) {
@@ -202,14 +211,23 @@ impl MazeFile {
                 ),
             });
         }
-        if !(r.start_heading_deg.is_finite() && r.laser_no_hit.is_finite() && r.laser_no_hit.abs() <= 1.0e6) {
+        if !(r.laser_no_hit.is_finite() && r.laser_no_hit.abs() <= 1.0e6) {
+            return Err(bad("laser_no_hit", format!("a finite number within ±1e6, not {}", r.laser_no_hit)));
+        }
+        // An angle beyond a turn or two is a typo (1e30 degrees has no meaning left in f32).
+        if !(r.start_heading_deg.is_finite() && r.start_heading_deg.abs() <= 720.0) {
             return Err(bad(
-                "start_heading_deg, laser_no_hit",
-                "finite numbers, laser_no_hit within ±1e6".into(),
+                "start_heading_deg",
+                format!("an angle in degrees within ±720, not {}", r.start_heading_deg),
             ));
         }
-        if r.laser_angles_deg.len() > MAX_LASERS || r.laser_angles_deg.iter().any(|a| !a.is_finite()) {
-            return Err(bad("laser_angles_deg", format!("at most {MAX_LASERS} finite angles in degrees")));
+        if r.laser_angles_deg.len() > MAX_LASERS
+            || r.laser_angles_deg.iter().any(|a| !(a.is_finite() && a.abs() <= 720.0))
+        {
+            return Err(bad(
+                "laser_angles_deg",
+                format!("at most {MAX_LASERS} angles in degrees, each within ±720"),
+            ));
         }
         let [x, y] = r.start_mm;
         let clear = |v: f32, size: f32| v.is_finite() && v > r.radius_mm && v < size - r.radius_mm;
@@ -267,8 +285,11 @@ mod tests {
             ("radius_mm = 15.0", "radius_mm = -1.0", "maze.robot.radius_mm"),
             ("unit_mm = 1000.0", "unit_mm = 0.0", "maze.unit_mm"),
             ("unit_mm = 1000.0", "unit_mm = 1e-30", "maze.unit_mm"),
-            ("laser_no_hit = -1.0", "laser_no_hit = 3e38", "maze.robot.start_heading_deg, laser_no_hit"),
+            ("laser_no_hit = -1.0", "laser_no_hit = 3e38", "maze.robot.laser_no_hit"),
             ("wheel_step_mm = 25.0", "wheel_step_mm = 1000.0", "maze.robot.wheel_step_mm"),
+            ("start_heading_deg = 90.0", "start_heading_deg = 1e30", "maze.robot.start_heading_deg"),
+            ("[-45.0, 0.0, 45.0]", "[-45.0, 0.0, 4.5e9]", "maze.robot.laser_angles_deg"),
+            ("name = \"kheperax-standard\"", "name = \"\"", "name"),
         ] {
             let edited = text.replace(from, to);
             assert_ne!(edited, text, "{from}");

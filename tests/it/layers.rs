@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 /// Bottom first. A module may import only modules of the layers below its own.
 const LAYERS: &[&[&str]] = &[
+    &["output", "page"],
     &["error", "rng", "colormap"],
     &["spec"],
     &["sensors", "brain"],

@@ -13,6 +13,7 @@ mod generalise;
 mod golden;
 mod layers;
 mod map_elites;
+mod publish;
 mod recording;
 mod reproduce;
 mod resume;

@@ -186,6 +186,19 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
 /// The run of `whole`'s settings, into `stopped`, stopped after generation `last` as Ctrl-C stops
 /// it (on 2 threads, its checkpoint holding the archive), then resumed by `evolve --resume` on 1.
 fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::PathBuf {
+    stop_after(whole, stopped, last);
+    let o = neurogen()
+        .args(["evolve", "--resume"])
+        .arg(stopped)
+        .args(["--no-recording", "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    stopped.to_path_buf()
+}
+
+/// The run of `whole`'s settings, into `stopped`, stopped after generation `last`.
+fn stop_after(whole: &Path, stopped: &Path, last: usize) {
     let sim = neurogen::sim::Sim::from_settings(settings_of(whole)).unwrap();
     let logger = neurogen::log::Logger::disabled();
     let stop = |r: &neurogen::ga::GenerationReport<'_>| {
@@ -203,14 +216,40 @@ fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::
     assert!(!run_one(&sim, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
     let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
     assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
-    let o = neurogen()
-        .args(["evolve", "--resume"])
-        .arg(stopped)
-        .args(["--no-recording", "--threads", "1"])
-        .output()
-        .unwrap();
+}
+
+#[test]
+fn a_resumed_map_elites_run_refuses_an_archive_that_is_not_the_runs() {
+    let dir = temp_dir("map-elites-resume-edited");
+    let whole = evolve(&dir, "whole", "2");
+    let stopped = dir.join("stopped");
+    stop_after(&whole, &stopped, 3);
+    let path = stopped.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let resume =
+        || neurogen().args(["evolve", "--resume"]).arg(&stopped).arg("--no-recording").output().unwrap();
+    // An elite's fitness raised, an elite's gene changed (the measures kept), an elite dropped.
+    let edits: [(&str, fn(&mut serde_json::Value)); 3] = [
+        ("fitness", |e| e["evaluated"]["outcome"]["fitness"] = serde_json::json!(0.99)),
+        ("gene", |e| e["evaluated"]["genome"][0] = serde_json::json!(0.123)),
+        ("dropped", |e| *e = serde_json::Value::Null),
+    ];
+    for (what, edit) in edits {
+        let mut edited = cp.clone();
+        let elites = edited["archive"]["elites"].as_array_mut().unwrap();
+        edit(&mut elites[0]);
+        elites.retain(|e| !e.is_null());
+        std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
+        let o = resume();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains("archive") && err.contains("checkpoint.json"), "{what}: {err}");
+    }
+    // The checkpoint as the run wrote it resumes.
+    std::fs::write(&path, &text).unwrap();
+    let o = resume();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    stopped.to_path_buf()
 }
 
 #[test]

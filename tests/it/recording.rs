@@ -493,12 +493,20 @@ fn a_recording_appears_under_its_name_only_when_whole() {
         .stderr(Stdio::null())
         .spawn()
         .expect("run neurogen");
-    let killed_part = dir.join(format!("killed.rrd.{}.part", child.id()));
+    // `killed.rrd.PID.N.part`: this process's own.
+    let prefix = format!("killed.rrd.{}.", child.id());
     let deadline = Instant::now() + Duration::from_secs(60);
-    while !killed_part.exists() {
+    let killed_part = loop {
+        let found = std::fs::read_dir(&dir).unwrap().flatten().map(|e| e.path()).find(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.starts_with(&prefix) && name.ends_with(".part")
+        });
+        if let Some(part) = found {
+            break part;
+        }
         assert!(Instant::now() < deadline, "no .part file appeared");
         std::thread::sleep(Duration::from_millis(20));
-    }
+    };
     std::thread::sleep(Duration::from_millis(300));
     child.kill().expect("kill");
     child.wait().expect("wait");

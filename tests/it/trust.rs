@@ -754,7 +754,7 @@ fn names_never_collide_silently() {
     for study in ["one", "two"] {
         assert!(dir.join(study).join("recordings/a.rrd").is_file());
         let report = std::fs::read_to_string(dir.join(study).join("report.md")).unwrap();
-        assert!(report.contains("(recordings/a.rrd)"), "{report}");
+        assert!(report.contains("(<recordings/a.rrd>)"), "{report}");
     }
     assert!(!dir.join("recordings/a.rrd").exists());
 }

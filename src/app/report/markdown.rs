@@ -24,7 +24,13 @@ pub fn report_md(
     recordings: Option<&Path>,
 ) -> String {
     let repro = &study.file;
-    let mut s = format!("# {}\n\n{}{}{}", repro.title, intro(study), spinning_start(study), maze_note(study));
+    let mut s = format!(
+        "# {}\n\n{}{}{}",
+        md_text(&repro.title),
+        intro(study),
+        spinning_start(study),
+        maze_note(study)
+    );
     s.push_str(&table(reports));
     s.push_str(&transfer(reports));
     if reports.len() > 1 {
@@ -214,6 +220,23 @@ fn transfer(reports: &[ExperimentReport]) -> String {
     s
 }
 
+/// A user's text (a title, a path) as Markdown text on one line: every character Markdown could
+/// read as markup (emphasis, a link, raw HTML, a table's bar, a heading) escaped with `\`.
+pub fn md_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '\n' | '\r' => out.push(' '),
+            '\\' | '`' | '*' | '_' | '[' | ']' | '<' | '>' | '|' | '#' | '!' | '&' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
 /// A unit's section: what it is, its recording, its figures.
 fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
     let seeded = r.seeded_from.as_ref().map_or(String::new(), |from| {
@@ -221,12 +244,17 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
     });
     let recording = recordings.map_or(String::new(), |dir| {
         let path = dir.join(format!("{}.rrd", r.name)).display().to_string();
-        format!(" Recording: [{path}]({path}).")
+        format!(" Recording: [{}](<{}>).", md_text(&path), path.replace(['<', '>', '\n'], "_"))
     });
     let mut s = format!(
         "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
          ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n\n",
-        r.name, r.title, r.best_run, r.name, r.name, r.name
+        r.name,
+        md_text(&r.title),
+        r.best_run,
+        r.name,
+        r.name,
+        r.name
     );
     if let Some(p) = &r.pareto {
         s.push_str(&pareto_section(p, &r.name));

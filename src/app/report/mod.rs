@@ -10,6 +10,7 @@ mod runs;
 mod unit;
 mod write;
 
+pub use markdown::md_text;
 pub use recording::{close as close_recording, open as open_recording, send_run};
 pub use runs::{expected_sim, read_run, read_unit, seed_of};
 pub use unit::{ExperimentReport, experiment_report};

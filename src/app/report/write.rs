@@ -25,7 +25,7 @@ pub fn check_outputs(study: &Study, out: &Path, recordings: Option<&Path>) -> Re
         check_output_file("--out", &figures.join(format!("{}.{ext}", markdown::COMPARISON)))?;
     }
     for unit in &study.units {
-        for figure in ["a-fitness", "b-before", "c-after", "d-pareto"] {
+        for figure in ["a-fitness", "b-before", "c-after", "d-pareto", "d-archive"] {
             for ext in ["svg", "png"] {
                 check_output_file("--out", &figures.join(format!("{}-{figure}.{ext}", unit.name)))?;
             }
@@ -48,9 +48,8 @@ pub fn write_report(
 ) -> anyhow::Result<()> {
     let total: f64 = reports.iter().map(|r| r.wall_secs).sum();
     std::fs::create_dir_all(out)?;
-    // The report links the recordings from where it is, when they are under its folder.
-    let linked =
-        recordings.map(|dir| dir.strip_prefix(out).map_or_else(|_| dir.to_path_buf(), Path::to_path_buf));
+    // The report links the recordings from where it is, whatever the working folder was.
+    let linked = recordings.map(|dir| relative_to(out, dir));
     write_atomic(
         &out.join("report.md"),
         markdown::report_md(study, reports, total, linked.as_deref()).as_bytes(),
@@ -66,6 +65,30 @@ pub fn write_report(
         )?;
     }
     Ok(())
+}
+
+/// `to` as a path from the folder `from` (`../recordings` for `out/` and `recordings/`), both
+/// made absolute against the working folder first.
+fn relative_to(from: &Path, to: &Path) -> PathBuf {
+    let (Ok(from), Ok(to)) = (std::path::absolute(from), std::path::absolute(to)) else {
+        return to.to_path_buf();
+    };
+    let normal = |p: &Path| -> Vec<std::ffi::OsString> {
+        let mut parts = Vec::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::ParentDir => drop(parts.pop()),
+                std::path::Component::Normal(n) => parts.push(n.to_os_string()),
+                _ => {}
+            }
+        }
+        parts
+    };
+    let (from, to) = (normal(&from), normal(&to));
+    let common = from.iter().zip(&to).take_while(|(a, b)| a == b).count();
+    let mut path: PathBuf = std::iter::repeat_n(std::ffi::OsStr::new(".."), from.len() - common).collect();
+    path.extend(&to[common..]);
+    if path.as_os_str().is_empty() { PathBuf::from(".") } else { path }
 }
 
 /// The study's report from the run folders under `dirs`: `report.md`, `report.csv` and the
@@ -94,4 +117,22 @@ pub fn build(
         }
     }
     Ok(reports)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_to;
+    use std::path::Path;
+
+    #[test]
+    fn recordings_are_linked_from_the_reports_folder() {
+        assert_eq!(
+            relative_to(Path::new("/a/study"), Path::new("/a/study/recordings")),
+            Path::new("recordings")
+        );
+        assert_eq!(relative_to(Path::new("/a/study"), Path::new("/a/recs")), Path::new("../recs"));
+        assert_eq!(relative_to(Path::new("study"), Path::new("recs")), Path::new("../recs"));
+        assert_eq!(relative_to(Path::new("/a/b/c"), Path::new("/x")), Path::new("../../../x"));
+        assert_eq!(relative_to(Path::new("/a/./b/../c"), Path::new("/a/c/r")), Path::new("r"));
+    }
 }
