@@ -258,7 +258,13 @@ pub fn keep_serving(web: Option<&WebServe>) {
     }
     serving();
     eprintln!("neurogen: the run is done; still serving it at {}: Ctrl-C to stop", web.viewer_url());
-    while !neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
+    until_interrupted();
+}
+
+/// Waits for Ctrl-C (or SIGTERM), looking every 100 ms: the servers serve from threads of their
+/// own, and stop when dropped after this returns.
+pub fn until_interrupted() {
+    while !neurogen::run::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
 }

@@ -1,7 +1,9 @@
 //! How a recording gets where it goes: the messages from the evolution thread, the logging thread
 //! that owns the `RecordingStream` and draws them (with `scene`), and the sinks (Rerun's file
-//! sink, a viewer sink that never holds up a run, and the web viewer's servers).
+//! sink, a viewer sink that never holds up a run, the web viewer's servers, and the static server
+//! of those and of `neurogen serve`).
 
+pub mod http;
 mod layout;
 mod live;
 mod logger;

@@ -1,17 +1,19 @@
 //! `--serve-web`: a run watched in a browser. The SDK's own gRPC server holds the stream (a
 //! browser that joins late is sent everything so far, oldest first, up to the server's memory
-//! limit) and Rerun's web viewer server serves the viewer, the SDK's version, built into the
-//! program. Both listen on localhost only: a browser elsewhere reaches them through an SSH tunnel.
+//! limit) and our static server ([`super::http`]) serves the viewer, the SDK's version, built into
+//! the program. Both listen on localhost only: a browser elsewhere reaches them through an SSH tunnel.
 
 use std::net::{Ipv4Addr, TcpListener};
 use std::sync::Arc;
 use std::time::Duration;
 
-use re_web_viewer_server::{WebViewerServer, WebViewerServerPort};
+use anyhow::Context as _;
+use re_web_viewer_server::WebViewerData;
 use rerun::grpc_server::GrpcServerSink;
 use rerun::log::{ChunkBatcherConfig, LogMsg};
 use rerun::sink::{LogSink, SinkFlushError};
 
+use super::http::{self, Files, StaticServer};
 use crate::error::InputError;
 
 /// The address both servers listen on.
@@ -28,22 +30,25 @@ pub struct WebServe(Arc<Servers>);
 
 struct Servers {
     grpc: Arc<GrpcServerSink>,
-    _viewer: WebViewerServer,
+    _viewer: StaticServer,
     url: String,
 }
 
 impl WebServe {
-    /// Starts both servers, each port checked free first so that a taken one is named.
-    pub fn start(web_port: u16, grpc_port: u16) -> Result<WebServe, InputError> {
+    /// Starts both servers, each port checked free first so that a taken one is named (an
+    /// [`InputError`]; a server that cannot start for another reason is an error of its own).
+    pub fn start(web_port: u16, grpc_port: u16) -> anyhow::Result<WebServe> {
         if web_port == grpc_port {
-            return Err(port_error("--grpc-port", grpc_port, "a port other than --web-port's"));
+            return Err(port_error("--grpc-port", grpc_port, "a port other than --web-port's").into());
         }
         check_free("--grpc-port", grpc_port)?;
-        check_free("--web-port", web_port)?;
+        let listener =
+            http::bind(web_port).map_err(|e| port_error("--web-port", web_port, &e.to_string()))?;
+        let data = WebViewerData::load(None).context("the web viewer the program carries")?;
         let grpc = GrpcServerSink::new(BIND_IP, grpc_port, rerun::ServerOptions::default())
             .map_err(|e| port_error("--grpc-port", grpc_port, &e.to_string()))?;
-        let viewer = WebViewerServer::new(BIND_IP, WebViewerServerPort(web_port))
-            .map_err(|e| port_error("--web-port", web_port, &e.to_string()))?;
+        let viewer = StaticServer::start(listener, Files::Viewer(Arc::new(data)), "viewer-http")
+            .context("starting the web viewer's server")?;
         let url = format!(
             "http://localhost:{web_port}/?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A{grpc_port}%2Fproxy&persist=0"
         );
