@@ -16,6 +16,7 @@ mod map_elites;
 mod recording;
 mod reproduce;
 mod resume;
+mod servers;
 mod studies;
 mod trust;
 mod web;

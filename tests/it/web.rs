@@ -133,7 +133,7 @@ fn a_run_folder_and_a_folder_of_recordings_are_shared_too() {
     assert!(dir.join("runs/env2-web/index.html").is_file(), "`.` is shared as env2-web beside it");
 }
 
-fn free_port() -> u16 {
+pub(crate) fn free_port() -> u16 {
     TcpListener::bind(("127.0.0.1", 0)).unwrap().local_addr().unwrap().port()
 }
 
