@@ -17,6 +17,7 @@ mod publish;
 mod recording;
 mod reproduce;
 mod resume;
+mod servers;
 mod studies;
 mod trust;
 mod web;
