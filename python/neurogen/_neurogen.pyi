@@ -127,7 +127,8 @@ class VectorCore:
     def wheels(self) -> bool: ...
     @property
     def life_steps(self) -> int: ...
-    def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
+    def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]:
+        """Every robot starts episode 0 of ``seed`` (0 to 2^63 - 1), or its next episode."""
     def step(
         self, actions: npt.NDArray[Any]
     ) -> tuple[

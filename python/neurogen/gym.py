@@ -22,6 +22,7 @@ After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)
 
 from __future__ import annotations
 
+import operator
 from typing import Any
 
 import gymnasium
@@ -77,13 +78,17 @@ class NeurogenVectorEnv(VectorEnv):
         self._seeded = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Every robot starts a new episode: episode 0 of ``seed``, or each robot's next one."""
-        super().reset(seed=seed)
+        """Every robot starts a new episode: episode 0 of ``seed`` (0 to 2^63 - 1, the CLI's
+        ``--seed``), or each robot's next one."""
+        drawn = seed
         if seed is None and not self._seeded:
             # Unseeded, as Gymnasium's own environments are: a fresh seed from the OS.
-            seed = int(np.random.SeedSequence().entropy) % (1 << 63)
+            drawn = int(np.random.SeedSequence().entropy) % (1 << 63)
+        # The core checks `seed` before Gymnasium sees it.
+        observations = self.core.reset(drawn)
+        super().reset(seed=None if seed is None else operator.index(seed))
         self._seeded = True
-        return self.core.reset(seed), {}
+        return observations, {}
 
     def step(self, actions):
         if not self._seeded:
@@ -133,8 +138,8 @@ class NeurogenEnv(gymnasium.Env):
         self._ended = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        observations, _ = self._vector.reset(seed=seed)
+        observations, _ = self._vector.reset(seed=seed)  # checks `seed` first
+        super().reset(seed=None if seed is None else operator.index(seed))
         self._ended = False
         return observations[0], {}
 

@@ -34,7 +34,6 @@ pub fn any(e: anyhow::Error) -> PyErr {
     }
 }
 
-/// An argument of a Python call refused: `name`: what it must be.
 /// Refuses the maze task's settings where only the Khepera's lives are stepped (`what`).
 pub fn khepera_only(settings: &neurogen::spec::Settings, what: &str) -> PyResult<()> {
     if settings.is_maze() {
@@ -49,6 +48,7 @@ pub fn khepera_only(settings: &neurogen::spec::Settings, what: &str) -> PyResult
     Ok(())
 }
 
+/// An argument of a Python call refused: `name`: what it must be.
 pub fn argument(name: &str, expected: impl std::fmt::Display) -> PyErr {
     InputError::new_err(format!("argument `{name}`: expected {expected}"))
 }
@@ -70,6 +70,20 @@ pub fn count_or(value: Option<&Bound<'_, PyAny>>, name: &str, max: u64, default:
         Some(v) => count(v, name, max),
         None => Ok(default),
     }
+}
+
+/// A `seed` argument, from 0 to the CLI's largest `--seed` (a settings file's signed 64 bits),
+/// or None: a seed Python takes is one the CLI can replay.
+pub fn seed(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+    match value.filter(|v| !v.is_none()) {
+        Some(v) => Ok(Some(count(v, "seed", neurogen::spec::MAX_SEED)?)),
+        None => Ok(None),
+    }
+}
+
+/// A `seed` argument ([`seed`]), `default` when None.
+pub fn seed_or(value: Option<&Bound<'_, PyAny>>, default: u64) -> PyResult<u64> {
+    Ok(seed(value)?.unwrap_or(default))
 }
 
 /// A `threads` argument: 0 or None for one per core, at most the library's bound.

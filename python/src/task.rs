@@ -314,7 +314,7 @@ impl Task {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let size = self.genome_size();
         let n = errors::count(n, "n", MAX_GENOMES_PER_CALL as u64)? as usize;
-        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
+        let seed = errors::seed_or(seed, 1)?;
         let ga = &self.sim.settings.ga;
         let genes: Vec<f64> = (0..n)
             .flat_map(|i| neurogen::ga::initial_genome(seed, ga, size, i).0.into_iter().map(f64::from))
@@ -343,7 +343,7 @@ impl Task {
         genomes: &Bound<'_, PyAny>,
         seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Evaluation> {
-        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
+        let seed = errors::seed_or(seed, 1)?;
         let genomes = self.genomes(py, genomes, "genomes")?;
         let lives = genomes.len().saturating_mul(self.lives * self.environment_count());
         if lives > MAX_LIVES_PER_CALL {
@@ -372,7 +372,7 @@ impl Task {
         path: PathBuf,
         seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<String> {
-        let seed = errors::count_or(seed, "seed", u64::MAX, 1)?;
+        let seed = errors::seed_or(seed, 1)?;
         let path = errors::recording_path("path", path)?;
         let mut genomes = self.genomes(py, genome, "genome")?;
         if genomes.len() != 1 {

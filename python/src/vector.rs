@@ -248,10 +248,15 @@ impl VectorCore {
         self.robots.borrow_owner().settings.ga.life_steps
     }
 
-    /// Every robot starts episode 0 of `seed` (or the next episode of the seed it has, without
-    /// one); their observations, (N, observation_size).
+    /// Every robot starts episode 0 of `seed` (0 to 2^63 - 1; or the next episode of the seed
+    /// it has, without one); their observations, (N, observation_size).
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let seed = errors::seed(seed)?;
         if let Some(s) = seed {
             self.seed = s;
         }
