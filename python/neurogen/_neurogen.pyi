@@ -81,7 +81,9 @@ class Task:
         """The genes of a genome file (a run's best.json), checked against the task's controller."""
     def evaluate(self, genomes: npt.ArrayLike, seed: int | None = None) -> Evaluation:
         """Evaluates each row of ``genomes`` (N, genome_size) in parallel, the GIL released, as
-        ``neurogen test --seed SEED`` lives it (bit for bit); ``seed`` 1 when None."""
+        ``neurogen test --seed SEED`` lives it (bit for bit); ``seed`` 0 to 2^63 - 1, 1 when None.
+        Genes are real numbers (a float or int array, not masked); a call takes at most 20 million
+        genes and 2 million lives, judged from the shape before anything is read."""
     def record(self, genome: npt.ArrayLike, path: str | PathLike[str], seed: int | None = None) -> str:
         """Records one life of ``genome`` to ``path`` (.rrd) as ``neurogen replay --seed SEED``
         does; returns its summary."""

@@ -105,6 +105,11 @@ class NeurogenVectorEnv(VectorEnv):
     def _checked(self, actions) -> np.ndarray:
         """``actions`` as the core takes them, or the refusal saying what they must be."""
         n = self.num_envs
+        if isinstance(actions, np.ma.MaskedArray):
+            raise InputError(
+                "argument `actions`: expected a plain array, not a masked array (numpy.ma), whose mask would "
+                "be ignored: pass `actions.filled(value)`"
+            )
         given = actions if isinstance(actions, np.ndarray) else self._array(actions)
         if self.core.wheels:
             if given.shape != (n, 2) or given.dtype.kind not in "fiu":
@@ -115,6 +120,9 @@ class NeurogenVectorEnv(VectorEnv):
                 f"argument `actions`: expected {n} integer actions (0 forward, 1 backward, 2 turn left, "
                 f"3 turn right), not {given.dtype} of shape {given.shape}"
             )
+        if given.dtype.kind == "u" and given.size and given.max() > 3:
+            # Cast to int64, the largest unsigned actions would wrap to negative numbers.
+            raise InputError(f"argument `actions`: expected actions 0 to 3, not {given.max()}")
         return given.astype(np.int64, copy=False)  # the core checks 0 to 3
 
     @staticmethod
@@ -146,7 +154,7 @@ class NeurogenEnv(gymnasium.Env):
     def step(self, action):
         if self._ended:
             raise InputError("the episode has ended: call reset() first")
-        action = np.asarray(action)[None, ...]
+        action = np.asanyarray(action)[None, ...]  # a masked array stays one, to be refused
         observations, rewards, terminated, truncated, infos = self._vector.step(action)
         self._ended = bool(terminated[0] or truncated[0])
         info = {"fitness": float(infos["fitness"][0]), "kill": int(infos["kill"][0])} if self._ended else {}

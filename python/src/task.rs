@@ -5,19 +5,18 @@
 use std::path::PathBuf;
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
-use crate::errors;
 use crate::settings::{Sources, resolve};
+use crate::{arrays, errors};
 use neurogen::brain::Genome;
 use neurogen::ga::{combined, thread_pool, trial_rng};
 use neurogen::rng::{Stream, stream};
 use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
+use neurogen::spec::MAX_POPULATION_GENES;
 
 /// The most lives one call lives (each keeps its details for the arrays: about 200 bytes a life).
 const MAX_LIVES_PER_CALL: usize = 2_000_000;
@@ -119,34 +118,32 @@ impl Task {
         1 + self.sim.training.len()
     }
 
-    /// `genomes` as a (N, genome size) float64 array (a list, or float32, is converted), checked.
-    fn genomes(&self, py: Python<'_>, genomes: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Genome>> {
-        let size = self.sim.settings.controller.genome_len();
-        let np = py.import("numpy")?;
-        let refused =
-            |why: String| errors::argument(name, format!("an array of shape (N, {size}) of numbers: {why}"));
-        let array = np
-            .call_method1("ascontiguousarray", (genomes, "float64"))
-            .map_err(|e| refused(format!("numpy cannot read {} as one ({e})", errors::repr(genomes))))?;
-        let shape: Vec<usize> = array.getattr("shape")?.extract()?;
-        let array = np.call_method1("atleast_2d", (array,))?;
-        let array: PyReadonlyArray2<'_, f64> =
-            array.extract().map_err(|_| refused(format!("not an array of shape {shape:?}")))?;
-        let view = array.as_array();
-        if view.ncols() != size || shape.is_empty() {
-            return Err(refused(format!("not shape {shape:?}")));
-        }
-        if let Some(((row, col), v)) =
-            view.indexed_iter().find(|(_, v)| !v.is_finite() || v.abs() > f64::from(f32::MAX))
-        {
+    /// The most genomes one `evaluate` takes, and the refusal of `n` more: the population's bound
+    /// on genes in all, then the bound on lives a call.
+    fn batch_ok(&self, n: usize) -> PyResult<()> {
+        let size = self.genome_size().max(1);
+        let by_genes = MAX_POPULATION_GENES / size;
+        if n > by_genes {
             return Err(errors::argument(
-                name,
+                "genomes",
                 format!(
-                    "genes that are finite float32 numbers (at most 3.4e38), not {v:e} at [{row}, {col}]"
+                    "at most {by_genes} genomes of {size} genes a call ({MAX_POPULATION_GENES} genes in all, \
+                     the bound on a population), not {n}: evaluate them in batches"
                 ),
             ));
         }
-        Ok(view.rows().into_iter().map(|r| Genome(r.iter().map(|g| *g as f32).collect())).collect())
+        let (lives, envs) = (self.lives, self.environment_count());
+        let all = n.saturating_mul(lives * envs);
+        if all > MAX_LIVES_PER_CALL {
+            return Err(errors::argument(
+                "genomes",
+                format!(
+                    "at most {MAX_LIVES_PER_CALL} lives a call (every life's details are kept): {n} genomes x \
+                     {lives} lives x {envs} environments is {all}; evaluate them in batches"
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Every life of every genome, genome by genome, each environment's lives in turn.
@@ -314,6 +311,16 @@ impl Task {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let size = self.genome_size();
         let n = errors::count(n, "n", MAX_GENOMES_PER_CALL as u64)? as usize;
+        let by_genes = MAX_POPULATION_GENES / size.max(1);
+        if n > by_genes {
+            return Err(errors::argument(
+                "n",
+                format!(
+                    "at most {by_genes} genomes of {size} genes ({MAX_POPULATION_GENES} genes in all, the bound \
+                     on a population), not {n}"
+                ),
+            ));
+        }
         let seed = errors::seed_or(seed, 1)?;
         let ga = &self.sim.settings.ga;
         let genes: Vec<f64> = (0..n)
@@ -335,7 +342,9 @@ impl Task {
     /// Evaluates each row of `genomes` (N, genome_size) over `Task.lives` lives in each of the
     /// task's environments, in parallel with the GIL released. Life k in an environment starts
     /// from the pose `neurogen test --seed SEED` gives life k there, the same for every genome:
-    /// the same genome, settings and seed give the same bits as `neurogen test`.
+    /// the same genome, settings and seed (0 to 2^63 - 1, as the CLI's) give the same bits as
+    /// `neurogen test`. Genes are real numbers (a float or int array, not masked); the batch is
+    /// bounded (the population's bound on genes, and lives a call) from its shape, before it is read.
     #[pyo3(signature = (genomes, seed=None))]
     fn evaluate(
         &self,
@@ -344,20 +353,7 @@ impl Task {
         seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Evaluation> {
         let seed = errors::seed_or(seed, 1)?;
-        let genomes = self.genomes(py, genomes, "genomes")?;
-        let lives = genomes.len().saturating_mul(self.lives * self.environment_count());
-        if lives > MAX_LIVES_PER_CALL {
-            return Err(errors::argument(
-                "genomes",
-                format!(
-                    "at most {MAX_LIVES_PER_CALL} lives a call (every life's details are kept): {} genomes x {} \
-                     lives x {} environments is {lives}; evaluate them in batches",
-                    genomes.len(),
-                    self.lives,
-                    self.environment_count()
-                ),
-            ));
-        }
+        let genomes = arrays::genomes(genomes, "genomes", self.genome_size(), |n| self.batch_ok(n))?;
         let lived = py.detach(|| self.live_all(&genomes, seed))?;
         self.evaluation(py, genomes.len(), &lived)
     }
@@ -374,11 +370,17 @@ impl Task {
     ) -> PyResult<String> {
         let seed = errors::seed_or(seed, 1)?;
         let path = errors::recording_path("path", path)?;
-        let mut genomes = self.genomes(py, genome, "genome")?;
-        if genomes.len() != 1 {
-            return Err(errors::argument("genome", format!("one genome, not {}", genomes.len())));
-        }
-        let genome = genomes.swap_remove(0);
+        let size = self.genome_size();
+        let one = |n: usize| match n {
+            1 => Ok(()),
+            n => Err(errors::argument(
+                "genome",
+                format!("one genome of {size} genes (shape ({size},) or (1, {size})), not {n}"),
+            )),
+        };
+        let genome = arrays::genomes(genome, "genome", size, one)?.into_iter().next();
+        let genome =
+            genome.ok_or_else(|| errors::argument("genome", format!("one genome of {size} genes")))?;
         let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None, web: None };
         let sim = &self.sim;
         let mut rng = stream(seed, &[Stream::Replay as u64]);

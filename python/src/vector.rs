@@ -135,6 +135,7 @@ enum Drive {
 
 impl VectorCore {
     fn drives(&self, actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Drive>> {
+        crate::arrays::refuse_masked(actions, "actions")?;
         if self.wheels {
             let a: PyReadonlyArray2<'_, f32> = actions.extract().map_err(|_| {
                 errors::argument(
