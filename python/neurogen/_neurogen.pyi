@@ -131,6 +131,8 @@ class VectorCore:
     def life_steps(self) -> int: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]:
         """Every robot starts episode 0 of ``seed`` (0 to 2^63 - 1), or its next episode."""
+    def close(self) -> None:
+        """Frees the robots: a closed core refuses to step or reset."""
     def step(
         self, actions: npt.NDArray[Any]
     ) -> tuple[

@@ -84,14 +84,14 @@ class NeurogenVectorEnv(VectorEnv):
         if seed is None and not self._seeded:
             # Unseeded, as Gymnasium's own environments are: a fresh seed from the OS.
             drawn = int(np.random.SeedSequence().entropy) % (1 << 63)
-        # The core checks `seed` before Gymnasium sees it.
+        # The core checks `seed` (and refuses a closed environment) before Gymnasium sees it.
         observations = self.core.reset(drawn)
         super().reset(seed=None if seed is None else operator.index(seed))
         self._seeded = True
         return observations, {}
 
     def step(self, actions):
-        if not self._seeded:
+        if not self._seeded and not self.closed:
             raise InputError("the environment has not been reset: call reset() before step()")
         observations, rewards, terminated, truncated, fitness, kill = self.core.step(self._checked(actions))
         ended = ~np.isnan(fitness)
@@ -101,6 +101,9 @@ class NeurogenVectorEnv(VectorEnv):
             infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended, "kill": kill, "_kill": ended}
         return observations, rewards, terminated, truncated, infos
 
+    def close_extras(self, **kwargs: Any) -> None:
+        """Frees the robots: a closed environment refuses to step or reset."""
+        self.core.close()
 
     def _checked(self, actions) -> np.ndarray:
         """``actions`` as the core takes them, or the refusal saying what they must be."""
@@ -150,6 +153,9 @@ class NeurogenEnv(gymnasium.Env):
         super().reset(seed=None if seed is None else operator.index(seed))
         self._ended = False
         return observations[0], {}
+
+    def close(self) -> None:
+        self._vector.close()
 
     def step(self, action):
         if self._ended:

@@ -57,7 +57,10 @@ struct Stepped {
 /// wraps it in Gymnasium's interface).
 #[pyclass(module = "neurogen._neurogen")]
 pub struct VectorCore {
-    robots: Robots,
+    /// None once closed.
+    robots: Option<Robots>,
+    num_envs: usize,
+    life_steps: usize,
     seed: u64,
     wheels: bool,
     observation_size: usize,
@@ -131,6 +134,13 @@ fn step_one<'a>(
 enum Drive {
     Action(Action),
     Wheels([f32; 2]),
+}
+
+/// The robots, or the refusal of a closed environment's call.
+fn open(robots: &mut Option<Robots>) -> PyResult<&mut Robots> {
+    robots.as_mut().ok_or_else(|| {
+        errors::InputError::new_err("the environment is closed (close() was called): make a new one to go on")
+    })
 }
 
 impl VectorCore {
@@ -210,6 +220,7 @@ impl VectorCore {
         };
         let settings = resolve(&Sources { env, settings, run, overrides })?;
         errors::khepera_only(&settings, "neurogen.gym.NeurogenVectorEnv")?;
+        let life_steps = settings.ga.life_steps;
         let observation_size = if settings.is_modular() { 2 * NUM_SENSORS + 2 } else { NUM_SENSORS };
         let sim = Sim::from_settings(settings).map_err(errors::input)?;
         let pool = thread_pool(threads).map_err(errors::any)?;
@@ -222,12 +233,12 @@ impl VectorCore {
         if let Some(e) = failed {
             return Err(e);
         }
-        Ok(VectorCore { robots, seed: 0, wheels, observation_size, pool })
+        Ok(VectorCore { robots: Some(robots), num_envs, life_steps, seed: 0, wheels, observation_size, pool })
     }
 
     #[getter]
     fn num_envs(&self) -> usize {
-        self.robots.borrow_dependent().len()
+        self.num_envs
     }
 
     /// Values per observation: 8 IR readings, and in the modular mode 8 light readings, the floor
@@ -246,7 +257,7 @@ impl VectorCore {
     /// The maximum life, in steps: an episode is truncated there.
     #[getter]
     fn life_steps(&self) -> usize {
-        self.robots.borrow_owner().settings.ga.life_steps
+        self.life_steps
     }
 
     /// Every robot starts episode 0 of `seed` (0 to 2^63 - 1; or the next episode of the seed
@@ -262,8 +273,8 @@ impl VectorCore {
             self.seed = s;
         }
         let (seed, fresh, d) = (self.seed, seed.is_some(), self.observation_size);
-        let mut obs = vec![0.0f32; self.num_envs() * d];
-        self.robots.with_dependent_mut(|sim, slots| -> PyResult<()> {
+        let mut obs = vec![0.0f32; self.num_envs * d];
+        open(&mut self.robots)?.with_dependent_mut(|sim, slots| -> PyResult<()> {
             for (i, (slot, out)) in slots.iter_mut().zip(obs.chunks_mut(d)).enumerate() {
                 let episode = if fresh { 0 } else { slot.episode + 1 };
                 *slot = new_episode(sim, seed, i, episode)?;
@@ -271,7 +282,7 @@ impl VectorCore {
             }
             Ok(())
         })?;
-        let n = self.num_envs();
+        let n = self.num_envs;
         Ok(Array2::from_shape_vec((n, d), obs).map_err(|e| errors::any(e.into()))?.into_pyarray(py))
     }
 
@@ -291,12 +302,14 @@ impl VectorCore {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i8>>,
     )> {
-        let n = self.num_envs();
+        let n = self.num_envs;
+        // A closed environment refuses before the actions are read.
+        open(&mut self.robots)?;
         let drives = self.drives(actions, n)?;
         let (seed, d) = (self.seed, self.observation_size);
         let mut obs = vec![0.0f32; n * d];
         let mut stepped = vec![Stepped::default(); n];
-        let (robots, pool) = (&mut self.robots, &self.pool);
+        let (robots, pool) = (open(&mut self.robots)?, &self.pool);
         py.detach(|| {
             robots.with_dependent_mut(|sim, slots| {
                 if n < PARALLEL_FROM {
@@ -329,5 +342,10 @@ impl VectorCore {
             PyArray1::from_iter(py, stepped.iter().map(|s| s.fitness.unwrap_or(f64::NAN))),
             PyArray1::from_iter(py, stepped.iter().map(|s| crate::task::kill_code(s.kill))),
         ))
+    }
+
+    /// Frees the robots: a closed environment refuses to step or reset.
+    fn close(&mut self) {
+        self.robots = None;
     }
 }

@@ -1,5 +1,5 @@
 """What a red team gave the package: batches too large to hold, genes that are not real numbers,
-masked arrays, seeds out of range, actions that would wrap. Each is refused with an InputError that
+masked arrays, seeds out of range, a closed environment. Each is refused with an InputError that
 names the argument, before any work."""
 
 from __future__ import annotations
@@ -174,6 +174,27 @@ def test_the_largest_seed_is_taken(avoider):
     assert obs.shape == (2, 8)
     obs, _ = gymnasium.make("neurogen/Env2-v0").reset(seed=np.int64(MAX_SEED))
     assert obs.shape == (8,)
+
+
+def test_a_closed_environment_refuses_to_run():
+    envs = NeurogenVectorEnv(3, "env2")
+    envs.reset(seed=1)
+    envs.step(np.zeros(3, np.int64))
+    envs.close()
+    envs.close()  # closing twice is harmless, as Gymnasium's own
+    with pytest.raises(neurogen.InputError, match="closed"):
+        envs.step(np.zeros(3, np.int64))
+    with pytest.raises(neurogen.InputError, match="closed"):
+        envs.reset(seed=1)
+    with pytest.raises(neurogen.InputError, match="closed"):
+        envs.core.step(np.zeros(3, np.int64))
+    one = gymnasium.make("neurogen/Env2-v0")
+    one.reset(seed=1)
+    one.close()
+    with pytest.raises(neurogen.InputError, match="closed"):
+        one.step(0)
+    with pytest.raises(neurogen.InputError, match="closed"):
+        one.reset(seed=1)
 
 
 def test_an_unsigned_action_is_refused_as_given_not_as_wrapped():
