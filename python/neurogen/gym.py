@@ -22,6 +22,7 @@ After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)
 
 from __future__ import annotations
 
+import operator
 from typing import Any
 
 import gymnasium
@@ -77,16 +78,20 @@ class NeurogenVectorEnv(VectorEnv):
         self._seeded = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Every robot starts a new episode: episode 0 of ``seed``, or each robot's next one."""
-        super().reset(seed=seed)
+        """Every robot starts a new episode: episode 0 of ``seed`` (0 to 2^63 - 1, the CLI's
+        ``--seed``), or each robot's next one."""
+        drawn = seed
         if seed is None and not self._seeded:
             # Unseeded, as Gymnasium's own environments are: a fresh seed from the OS.
-            seed = int(np.random.SeedSequence().entropy) % (1 << 63)
+            drawn = int(np.random.SeedSequence().entropy) % (1 << 63)
+        # The core checks `seed` (and refuses a closed environment) before Gymnasium sees it.
+        observations = self.core.reset(drawn)
+        super().reset(seed=None if seed is None else operator.index(seed))
         self._seeded = True
-        return self.core.reset(seed), {}
+        return observations, {}
 
     def step(self, actions):
-        if not self._seeded:
+        if not self._seeded and not self.closed:
             raise InputError("the environment has not been reset: call reset() before step()")
         observations, rewards, terminated, truncated, fitness, kill = self.core.step(self._checked(actions))
         ended = ~np.isnan(fitness)
@@ -96,10 +101,18 @@ class NeurogenVectorEnv(VectorEnv):
             infos = {"fitness": np.where(ended, fitness, 0.0), "_fitness": ended, "kill": kill, "_kill": ended}
         return observations, rewards, terminated, truncated, infos
 
+    def close_extras(self, **kwargs: Any) -> None:
+        """Frees the robots: a closed environment refuses to step or reset."""
+        self.core.close()
 
     def _checked(self, actions) -> np.ndarray:
         """``actions`` as the core takes them, or the refusal saying what they must be."""
         n = self.num_envs
+        if isinstance(actions, np.ma.MaskedArray):
+            raise InputError(
+                "argument `actions`: expected a plain array, not a masked array (numpy.ma), whose mask would "
+                "be ignored: pass `actions.filled(value)`"
+            )
         given = actions if isinstance(actions, np.ndarray) else self._array(actions)
         if self.core.wheels:
             if given.shape != (n, 2) or given.dtype.kind not in "fiu":
@@ -110,6 +123,9 @@ class NeurogenVectorEnv(VectorEnv):
                 f"argument `actions`: expected {n} integer actions (0 forward, 1 backward, 2 turn left, "
                 f"3 turn right), not {given.dtype} of shape {given.shape}"
             )
+        if given.dtype.kind == "u" and given.size and given.max() > 3:
+            # Cast to int64, the largest unsigned actions would wrap to negative numbers.
+            raise InputError(f"argument `actions`: expected actions 0 to 3, not {given.max()}")
         return given.astype(np.int64, copy=False)  # the core checks 0 to 3
 
     @staticmethod
@@ -133,15 +149,18 @@ class NeurogenEnv(gymnasium.Env):
         self._ended = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        observations, _ = self._vector.reset(seed=seed)
+        observations, _ = self._vector.reset(seed=seed)  # checks `seed` first
+        super().reset(seed=None if seed is None else operator.index(seed))
         self._ended = False
         return observations[0], {}
+
+    def close(self) -> None:
+        self._vector.close()
 
     def step(self, action):
         if self._ended:
             raise InputError("the episode has ended: call reset() first")
-        action = np.asarray(action)[None, ...]
+        action = np.asanyarray(action)[None, ...]  # a masked array stays one, to be refused
         observations, rewards, terminated, truncated, infos = self._vector.step(action)
         self._ended = bool(terminated[0] or truncated[0])
         info = {"fitness": float(infos["fitness"][0]), "kill": int(infos["kill"][0])} if self._ended else {}
