@@ -9,9 +9,9 @@ use neurogen::page::{PageText, Shown, render};
 
 const TEMPLATE: &str = include_str!("../../assets/web/page.html");
 /// What the Markdown renderer may add to the template's elements.
-const MARKDOWN_TAGS: [&str; 24] = [
+const MARKDOWN_TAGS: [&str; 25] = [
     "p", "a", "img", "table", "thead", "tbody", "tr", "th", "td", "h1", "h2", "h3", "h4", "h5", "h6",
-    "em", "strong", "code", "pre", "ul", "ol", "li", "blockquote", "hr",
+    "em", "strong", "code", "pre", "ul", "ol", "li", "blockquote", "hr", "br",
 ];
 const ATTRIBUTES: [&str; 9] = ["href", "src", "alt", "title", "style", "start", "class", "type", "id"];
 

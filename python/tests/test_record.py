@@ -28,6 +28,34 @@ def test_record_is_the_replay_of_the_cli(tmp_path, neurogen_bin, avoider):
         task.record(avoider, tmp_path / "life.txt")
 
 
+def test_threads_recording_to_one_path_each_write_a_whole_file(tmp_path, avoider):
+    # Each call writes a temporary file of its own (NAME.rrd.PID.N.part): the last to finish
+    # leaves a whole recording under the name, and no part is left over.
+    import threading
+    task = neurogen.Task("env2")
+    path = tmp_path / "same.rrd"
+    errors = []
+
+    def record(seed):
+        try:
+            task.record(avoider, path, seed=seed)
+        except Exception as e:  # noqa: BLE001 - every failure is the test's
+            errors.append(e)
+
+    threads = [threading.Thread(target=record, args=(seed,)) for seed in range(1, 5)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert errors == []
+    data = path.read_bytes()
+    # Rerun's stream footer ends the file: its span, checksum, then RRF2 FOOT and one entry.
+    assert data[:4] == RRD_MAGIC and data[-12:-4] == b"RRF2FOOT"
+    start, length = int.from_bytes(data[-32:-24], "little"), int.from_bytes(data[-24:-16], "little")
+    assert start + length == len(data) - 32
+    assert [p.name for p in tmp_path.iterdir()] == ["same.rrd"]
+
+
 def test_show_opens_the_viewer_on_the_file(tmp_path, avoider):
     path = tmp_path / "life.rrd"
     neurogen.Task("env2").record(avoider, path)
