@@ -230,7 +230,8 @@ fn a_resumed_map_elites_run_refuses_an_archive_that_is_not_the_runs() {
     let resume =
         || neurogen().args(["evolve", "--resume"]).arg(&stopped).arg("--no-recording").output().unwrap();
     // An elite's fitness raised, an elite's gene changed (the measures kept), an elite dropped.
-    let edits: [(&str, fn(&mut serde_json::Value)); 3] = [
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 3] = [
         ("fitness", |e| e["evaluated"]["outcome"]["fitness"] = serde_json::json!(0.99)),
         ("gene", |e| e["evaluated"]["genome"][0] = serde_json::json!(0.123)),
         ("dropped", |e| *e = serde_json::Value::Null),

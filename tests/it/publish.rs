@@ -312,7 +312,7 @@ fn a_run_stopped_in_generation_0_says_to_run_it_again() {
         ),
     )
     .unwrap();
-    let mut child = neurogen()
+    let child = neurogen()
         .args(["evolve", "--no-recording", "--config"])
         .arg(&config)
         .arg("--out")
