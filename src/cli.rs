@@ -133,11 +133,14 @@ pub struct ExperimentArgs {
     /// Seed of every random draw of the run (0 to 2^63 - 1).
     #[arg(long, value_parser = seed_value, allow_negative_numbers = true)]
     pub seed: Option<u64>,
-    #[arg(long, allow_negative_numbers = true)]
+    /// Individuals per generation (Table 1: 100).
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_value)]
     pub population: Option<i64>,
-    #[arg(long, allow_negative_numbers = true)]
+    /// Generations bred after the random one (Table 1: 100).
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_value)]
     pub generations: Option<i64>,
-    #[arg(long = "life-steps", allow_negative_numbers = true)]
+    /// The maximum life, in steps (the paper: 500).
+    #[arg(long = "life-steps", allow_negative_numbers = true, value_parser = whole_value)]
     pub life_steps: Option<i64>,
     /// The sensors that feed the net, e.g. 0,1,2,3,4,5 (the others are frozen).
     #[arg(long, value_delimiter = ',', value_name = "LIST", allow_negative_numbers = true)]
@@ -192,11 +195,11 @@ pub struct ReplayArgs {
     #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true)]
     pub generation: Option<usize>,
     /// With --run: the rank in that generation, 0 = best (default 0).
-    #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true)]
+    #[arg(long, requires = "run", conflicts_with = "genome", allow_negative_numbers = true, value_parser = index_value)]
     pub rank: Option<usize>,
     /// With --run of a MAP-Elites run: the elite of archive cell N (archive.csv's `cell`), its own
     /// evaluated life.
-    #[arg(long, value_name = "N", requires = "run", conflicts_with_all = ["genome", "generation", "rank", "all", "ranks"], allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", requires = "run", conflicts_with_all = ["genome", "generation", "rank", "all", "ranks"], allow_negative_numbers = true, value_parser = index_value)]
     pub cell: Option<usize>,
     /// With --run: every individual of the generation, all in one view, each exactly as evaluated.
     #[arg(long, requires = "run", conflicts_with_all = ["genome", "rank", "ranks", "pose", "seed", "env", "steps"])]
@@ -326,7 +329,7 @@ pub struct StudyArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub generations: Option<usize>,
     /// For a quicker look: individuals per generation.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = index_value)]
     pub population: Option<usize>,
 }
 
@@ -431,6 +434,16 @@ fn seed_value(text: &str) -> Result<u64, String> {
         Ok(v) => Err(format!("a seed from 0 to {MAX_SEED} (2^63 - 1), not {v}")),
         Err(_) => Err(format!("a whole number from 0 to {MAX_SEED}, not `{text}`")),
     }
+}
+
+/// A whole number (its range is checked with the settings, which name it).
+fn whole_value(text: &str) -> Result<i64, String> {
+    text.trim().parse().map_err(|_| format!("a whole number, not `{text}`"))
+}
+
+/// A count or an index: a whole number, 0 or more (its range is checked with the settings).
+fn index_value(text: &str) -> Result<usize, String> {
+    text.trim().parse().map_err(|_| format!("a whole number, 0 or more, not `{text}`"))
 }
 
 /// One environment's name or file: never empty (`--env ''`, or `env1,,env2` in a list).

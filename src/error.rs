@@ -90,16 +90,30 @@ pub enum InputError {
 
 /// A text file read whole, or the error naming it with the OS's reason.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
-    std::fs::read_to_string(path).map_err(|source| InputError::Read {
+    String::from_utf8(read_bytes(path)?).map_err(|_| InputError::Read {
         path: path.into(),
         hint: String::new(),
-        source,
+        source: std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text"),
     })
 }
 
-/// A file read whole as bytes, or the error naming it with the OS's reason.
+/// `read_text` with `hint` added to a read error's message (what the file is for).
+pub fn read_text_for(path: &Path, hint: String) -> Result<String, InputError> {
+    read_text(path).map_err(|e| match e {
+        InputError::Read { path, source, .. } => InputError::Read { path, hint, source },
+        other => other,
+    })
+}
+
+/// A file read whole as bytes, or the error naming it with the OS's reason. Only a regular file
+/// is read (a FIFO or device is refused, never waited on or read forever).
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>, InputError> {
-    std::fs::read(path).map_err(|source| InputError::Read { path: path.into(), hint: String::new(), source })
+    use std::io::Read as _;
+    let io = |source| InputError::Read { path: path.into(), hint: String::new(), source };
+    let (mut file, _) = crate::output::open_regular(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes).map_err(io)?;
+    Ok(bytes)
 }
 
 /// Where a flag's value came from, as an error names it.

@@ -99,6 +99,41 @@ pub fn remove_stale_temporaries(dir: &Path, final_name: &str) {
     }
 }
 
+/// Opens `path` to read it, following links, and says what was opened: the regular file and
+/// where it really is (read from the open descriptor on Linux, so that what is checked is what is
+/// read, even if the path is swapped for a link meanwhile). A FIFO or device is refused without
+/// blocking on it.
+pub fn open_regular(path: &Path) -> std::io::Result<(File, PathBuf)> {
+    let mut options = OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt as _;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    if !file.metadata()?.is_file() {
+        return Err(not_regular(path));
+    }
+    let real = real_path(&file, path)?;
+    Ok((file, real))
+}
+
+/// Where an open file really is.
+fn real_path(file: &File, path: &Path) -> std::io::Result<PathBuf> {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::fd::AsRawFd as _;
+        let _ = path;
+        std::fs::read_link(format!("/proc/self/fd/{}", file.as_raw_fd()))
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = file;
+        path.canonicalize()
+    }
+}
+
 /// Whether the file system that holds `path` has no room left for a writer (fewer than 64 KiB
 /// free to unprivileged writers); false where that cannot be told.
 pub fn disk_full(path: &Path) -> bool {

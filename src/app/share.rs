@@ -35,10 +35,19 @@ struct Site {
     title: String,
     about: String,
     markdown: String,
-    /// Files copied in: from (resolved), and their path in the folder.
-    files: Vec<(PathBuf, String)>,
+    /// What is copied in, and its path in the folder.
+    files: Vec<(Content, String)>,
     recordings: Vec<Shown>,
 }
+
+/// A file of the site: one opened (and checked) as it was found, or text made here.
+enum Content {
+    File(std::fs::File),
+    Text(String),
+}
+
+/// The most a report.md or a run's settings may hold: they are kilobytes; more is no such file.
+const MAX_TEXT_BYTES: u64 = 64 << 20;
 
 struct Config {
     dir: PathBuf,
@@ -79,18 +88,19 @@ impl Config {
         check_output_dir("--out", &out)?;
         check_out(&dir, &out, args.replace)?;
         let mut gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe };
-        let mut site = if dir.join("report.md").is_file() {
+        // Found in any form (a FIFO, a link out): the gate then says what is wrong with it.
+        let there = |name: &str| std::fs::symlink_metadata(dir.join(name)).is_ok();
+        let mut site = if there("report.md") {
             study_site(&dir, &mut gate)?
-        } else if dir.join(run::SETTINGS_FILE).is_file() {
+        } else if there(run::SETTINGS_FILE) {
             run_site(&dir, &mut gate)?
         } else {
             recordings_site(&dir, &mut gate)?
         };
         for path in &args.recording {
-            match gate.recording(path, "--recording", false)? {
-                Some(from) => add_recording(&mut site, from, path),
-                None => continue,
-            };
+            if let Some((file, _)) = gate.recording(path, "--recording", false)? {
+                add_recording(&mut site, file, path);
+            }
         }
         if site.recordings.is_empty() && site.markdown.is_empty() {
             return Err(InputError::refused(
@@ -115,40 +125,72 @@ struct Gate {
 }
 
 impl Gate {
-    /// The resolved regular file `path` names, if it may be published; `anywhere` lets it lie
-    /// outside the shared folder (a file the user named).
-    fn file(&mut self, path: &Path, what: &str, anywhere: bool) -> Result<Option<PathBuf>, InputError> {
-        let resolved = path.canonicalize().map_err(|source| InputError::Read {
-            path: path.to_path_buf(),
-            hint: format!(" ({what})"),
-            source,
-        })?;
-        let why = if !anywhere && !resolved.starts_with(&self.root) {
-            Some(format!("leads out of the shared folder (to {})", resolved.display()))
-        } else if !std::fs::metadata(&resolved).is_ok_and(|m| m.is_file()) {
-            Some("is not a regular file (a FIFO, a device or a socket)".to_string())
-        } else {
-            None
+    /// The regular file `path` names, opened, if it may be published, and where it really is;
+    /// `anywhere` lets it lie outside the shared folder (a file the user named). What is checked
+    /// is the open file itself, so a path swapped for a link meanwhile is not published.
+    fn file(
+        &mut self,
+        path: &Path,
+        what: &str,
+        anywhere: bool,
+    ) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
+        let opened = match neurogen::output::open_regular(path) {
+            Ok(opened) => opened,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(InputError::Read {
+                    path: path.to_path_buf(),
+                    hint: format!(" ({what})"),
+                    source: e,
+                });
+            }
+            Err(_) => return self.refuse(path, "is not a regular file (a FIFO, a device or a socket)"),
         };
-        match why {
-            None => Ok(Some(resolved)),
-            Some(why) => self.refuse(path, &why),
+        if !anywhere && !opened.1.starts_with(&self.root) {
+            return self.refuse(path, &format!("leads out of the shared folder (to {})", opened.1.display()));
         }
+        Ok(Some(opened))
     }
 
     /// As [`Gate::file`], for a recording: it must also be a whole `.rrd`.
-    fn recording(&mut self, path: &Path, what: &str, inside: bool) -> Result<Option<PathBuf>, InputError> {
+    fn recording(
+        &mut self,
+        path: &Path,
+        what: &str,
+        inside: bool,
+    ) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
         if path.extension().is_none_or(|e| e != "rrd") {
             return Err(InputError::flag(what, format!("a .rrd recording, not `{}`", path.display())));
         }
-        let Some(resolved) = self.file(path, what, !inside)? else { return Ok(None) };
-        match neurogen::log::check_whole_recording(&resolved) {
-            Ok(()) => Ok(Some(resolved)),
+        let Some((mut file, real)) = self.file(path, what, !inside)? else { return Ok(None) };
+        match neurogen::log::check_whole_recording_file(&mut file) {
+            Ok(()) => Ok(Some((file, real))),
             Err(why) => self.refuse(path, &why),
         }
     }
 
-    fn refuse(&mut self, path: &Path, why: &str) -> Result<Option<PathBuf>, InputError> {
+    /// A file the page needs (a run's settings, a study's report): checked like any other but
+    /// never left out, and read whole (at most `max_bytes`).
+    fn needed_text(&mut self, path: &Path, what: &str, max_bytes: u64) -> Result<String, InputError> {
+        use std::io::Read as _;
+        let skip = std::mem::replace(&mut self.skip_unsafe, false);
+        let opened = self.file(path, what, false);
+        self.skip_unsafe = skip;
+        let io = |source| InputError::Read { path: path.to_path_buf(), hint: format!(" ({what})"), source };
+        let Some((file, _)) = opened? else {
+            return Err(InputError::refused(path.display().to_string(), "cannot be shared"));
+        };
+        if file.metadata().map_err(io)?.len() > max_bytes {
+            return Err(InputError::refused(
+                path.display().to_string(),
+                format!("is larger than {} MB: not a file neurogen wrote", max_bytes >> 20),
+            ));
+        }
+        let mut text = String::new();
+        file.take(max_bytes).read_to_string(&mut text).map_err(io)?;
+        Ok(text)
+    }
+
+    fn refuse<T>(&mut self, path: &Path, why: &str) -> Result<Option<T>, InputError> {
         if self.skip_unsafe {
             eprintln!("neurogen: share: left out {}: it {why}", path.display());
             return Ok(None);
@@ -201,28 +243,24 @@ fn check_out(dir: &Path, out: &Path, replace: bool) -> Result<(), InputError> {
 /// the page links the copy.
 fn study_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
     let report = dir.join("report.md");
-    let Some(report_file) = gate.file(&report, "the study's report", false)? else {
-        anyhow::bail!("{} is left out: nothing to share", report.display());
-    };
-    let text = neurogen::error::read_text(&report_file)?;
-    let title =
-        text.lines().find_map(|l| l.strip_prefix("# ")).map_or_else(|| folder_name(dir), str::to_string);
+    let text = gate.needed_text(&report, "the study's report", MAX_TEXT_BYTES)?;
+    let title = text.lines().find_map(|l| l.strip_prefix("# ")).map_or_else(|| folder_name(dir), plain_text);
     let mut site = Site {
         title,
         about: "A study run with neurogen: the report (its table and figures) below, and a recording per \
                 experiment in Rerun's web viewer here."
             .into(),
         markdown: String::new(),
-        files: vec![(report_file, "report.md".into())],
+        files: Vec::new(),
         recordings: Vec::new(),
     };
-    if let Some(csv) = gate_existing(gate, &dir.join("report.csv"))? {
-        site.files.push((csv, "report.csv".into()));
+    if let Some((csv, _)) = gate_existing(gate, &dir.join("report.csv"))? {
+        site.files.push((Content::File(csv), "report.csv".into()));
     }
-    let mut markdown = text.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n");
+    let mut markdown = text.clone();
     for target in linked_files(&text) {
         let from = if Path::new(&target).is_absolute() { PathBuf::from(&target) } else { dir.join(&target) };
-        if std::fs::metadata(&from).is_err() {
+        if std::fs::symlink_metadata(&from).is_err() {
             return Err(InputError::refused(
                 report.display().to_string(),
                 format!("links {target}, which is not there: build the report again (`neurogen report`)"),
@@ -230,21 +268,11 @@ fn study_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
             .into());
         }
         if target.ends_with(".rrd") {
-            let inside_dir = inside(&target);
-            let Some(resolved) = gate.recording(&from, "a recording the report links", inside_dir)? else {
-                continue;
-            };
-            if inside_dir {
-                site.recordings.push(Shown { name: stem(&target), path: target.clone() });
-                site.files.push((resolved, target));
-            } else {
-                // The link, and its text where it is the path, name the copy.
-                let copy = add_recording(&mut site, resolved, &from);
-                let text = super::report::md_text(&target);
-                for form in [format!("[{text}]("), format!("]({target})"), format!("](<{target}>)")] {
-                    let by = if form.starts_with('[') { format!("[{copy}](") } else { format!("]({copy})") };
-                    markdown = markdown.replace(&form, &by);
-                }
+            let linked = gate.recording(&from, "a recording the report links", inside(&target))?;
+            let Some((file, real)) = linked else { continue };
+            let path = place_recording(&mut site, file, &real, &gate.root, &from);
+            if path != target {
+                markdown = relink(&markdown, &target, &path);
             }
             continue;
         }
@@ -255,17 +283,51 @@ fn study_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
             )
             .into());
         }
-        if let Some(resolved) = gate.file(&from, "a file the report links", false)? {
-            site.files.push((resolved, target));
+        if let Some((file, _)) = gate.file(&from, "a file the report links", false)? {
+            site.files.push((Content::File(file), target));
         }
     }
-    // The page's header shows the title.
-    site.markdown = markdown;
+    // The published report.md links what the site holds; the page's header shows the title.
+    site.files.push((Content::Text(markdown.clone()), "report.md".into()));
+    site.markdown = markdown.lines().filter(|l| !l.starts_with("# ")).collect::<Vec<_>>().join("\n");
     Ok(site)
 }
 
+/// A recording the report links, at its own place when it lies in the folder (however it was
+/// linked, and once), else copied in under `recordings/`; returns its path in the site.
+fn place_recording(site: &mut Site, file: std::fs::File, real: &Path, root: &Path, from: &Path) -> String {
+    let Some(at) = real.strip_prefix(root).ok().map(|p| p.to_string_lossy().into_owned()) else {
+        return add_recording(site, file, from);
+    };
+    if !site.recordings.iter().any(|r| r.path == at) {
+        site.recordings.push(Shown { name: stem(&at), path: at.clone() });
+        site.files.push((Content::File(file), at.clone()));
+    }
+    at
+}
+
+/// `markdown` with its links to `target` (and their text, where it is the path) pointing at `to`.
+fn relink(markdown: &str, target: &str, to: &str) -> String {
+    let text = super::report::md_text(target);
+    let mut out = markdown.replace(&format!("[{text}]("), &format!("[{to}]("));
+    for form in [format!("]({target})"), format!("](<{target}>)")] {
+        out = out.replace(&form, &format!("]({to})"));
+    }
+    out
+}
+
+/// A line of Markdown as the text it shows (a title's escapes and emphasis gone).
+fn plain_text(markdown: &str) -> String {
+    Parser::new(markdown)
+        .filter_map(|e| match e {
+            Event::Text(t) | Event::Code(t) | Event::Html(t) | Event::InlineHtml(t) => Some(t.into_string()),
+            _ => None,
+        })
+        .collect()
+}
+
 /// `path` checked through the gate, if it exists.
-fn gate_existing(gate: &mut Gate, path: &Path) -> Result<Option<PathBuf>, InputError> {
+fn gate_existing(gate: &mut Gate, path: &Path) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
     if std::fs::symlink_metadata(path).is_err() {
         return Ok(None);
     }
@@ -300,15 +362,23 @@ fn stem(path: &str) -> String {
 /// A run folder: its settings, its curve as a table, its files to download, and any recording
 /// in it.
 fn run_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
-    let settings = run::settings_of(dir)?;
+    // Read through the gate: a run's file that leads out is never read, let alone published.
+    let settings_path = dir.join(run::SETTINGS_FILE);
+    let origin = settings_path.display().to_string();
+    let settings_text = gate.needed_text(&settings_path, "the run's settings", MAX_TEXT_BYTES)?;
+    let layer = neurogen::spec::Settings::parse_layer(&settings_text, &origin)?;
+    let settings = neurogen::spec::Settings::from_layers(&[(origin, layer)])?;
     let stats_path = dir.join(run::STATS_FILE);
-    let stats =
-        run::parse_stats(&neurogen::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
+    let stats_text = gate.needed_text(&stats_path, "the run's statistics", u64::MAX)?;
+    let stats = run::parse_stats(&stats_text, &stats_path.display().to_string())?;
     let finished = dir.join(run::RUN_FILE).is_file();
-    let mut files = Vec::new();
-    for name in [run::SETTINGS_FILE, run::STATS_FILE, run::BEST_FILE, run::RUN_FILE] {
-        if let Some(resolved) = gate_existing(gate, &dir.join(name))? {
-            files.push((resolved, name.to_string()));
+    let mut files = vec![
+        (Content::Text(settings_text), run::SETTINGS_FILE.to_string()),
+        (Content::Text(stats_text), run::STATS_FILE.to_string()),
+    ];
+    for name in [run::BEST_FILE, run::RUN_FILE] {
+        if let Some((file, _)) = gate_existing(gate, &dir.join(name))? {
+            files.push((Content::File(file), name.to_string()));
         }
     }
     let links: Vec<String> = files.iter().map(|(_, n)| format!("[{n}]({n})")).collect();
@@ -364,8 +434,8 @@ fn recordings_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
 
 fn add_found_recordings(site: &mut Site, dir: &Path, gate: &mut Gate) -> Result<(), InputError> {
     for path in rrd_files(dir, &gate.out) {
-        if let Some(resolved) = gate.recording(&path, "DIR", true)? {
-            add_recording(site, resolved, &path);
+        if let Some((file, _)) = gate.recording(&path, "DIR", true)? {
+            add_recording(site, file, &path);
         }
     }
     Ok(())
@@ -398,7 +468,7 @@ fn rrd_files(dir: &Path, skip: &Path) -> Vec<PathBuf> {
 
 /// One more recording, under `recordings/` with a name of its own (only letters, digits, `-`,
 /// `_` and `.`, so that its path means the same in a URL); returns its path in the folder.
-fn add_recording(site: &mut Site, from: PathBuf, named: &Path) -> String {
+fn add_recording(site: &mut Site, from: std::fs::File, named: &Path) -> String {
     let base: String = stem(&named.to_string_lossy())
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') { c } else { '_' })
@@ -410,7 +480,7 @@ fn add_recording(site: &mut Site, from: PathBuf, named: &Path) -> String {
         n += 1;
     }
     let target = format!("recordings/{name}.rrd");
-    site.files.push((from, target.clone()));
+    site.files.push((Content::File(from), target.clone()));
     site.recordings.push(Shown { name, path: target.clone() });
     target
 }
@@ -464,11 +534,12 @@ fn fill(part: &Path, c: &Config) -> anyhow::Result<u64> {
     ] {
         bytes += write_new(part, &format!("{VIEWER_DIR}/{file}"), &mut &content[..])?;
     }
-    for (from, to) in &c.site.files {
-        let mut source =
-            std::fs::File::open(from).with_context(|| format!("cannot read {}", from.display()))?;
-        bytes +=
-            write_new(part, to, &mut source).with_context(|| format!("cannot copy {}", from.display()))?;
+    for (content, to) in &c.site.files {
+        bytes += match content {
+            Content::File(file) => write_new(part, to, &mut &*file),
+            Content::Text(text) => write_new(part, to, &mut text.as_bytes()),
+        }
+        .with_context(|| format!("cannot copy {to}"))?;
     }
     for (file, content) in PAGE_FILES {
         bytes += write_new(part, file, &mut content.as_bytes())?;

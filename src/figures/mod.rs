@@ -102,6 +102,13 @@ pub(crate) fn both(
         for tmp in &temporaries {
             let _ = std::fs::remove_file(tmp);
         }
+        // The backends' errors are their debug dumps: a full disk is said as such.
+        if crate::output::disk_full(&png) || format!("{e:#}").contains("No space left") {
+            anyhow::bail!(
+                "cannot write the figure {}: the disk is full: free some space and run again",
+                png.with_extension("{svg,png}").display()
+            );
+        }
         return Err(
             e.context(format!("cannot write the figure {}", png.with_extension("{svg,png}").display()))
         );

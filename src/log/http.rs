@@ -322,9 +322,14 @@ async fn folder_file(root: PathBuf, path: String, head: bool) -> Option<Response
     Some(file_response(kind, len, body))
 }
 
+/// The file is checked once open: a regular file that really lies under `root`, so that a path
+/// swapped for a link between `file_for`'s check and the open is not served.
 fn open_under(root: &Path, path: &str) -> Option<(std::fs::File, u64, &'static str)> {
     let name = file_for(root, path)?;
-    let file = std::fs::File::open(&name).ok()?;
+    let (file, real) = crate::output::open_regular(&name).ok()?;
+    if !real.starts_with(root) {
+        return None;
+    }
     let len = file.metadata().ok()?.len();
     Some((file, len, content_type(&name)))
 }

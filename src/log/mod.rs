@@ -14,4 +14,4 @@ mod whole;
 pub use logger::{DEFAULT_CONNECT_URL, Logger, Sinks};
 pub use messages::LogMsg;
 pub use web::{DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, WebServe};
-pub use whole::check_whole_recording;
+pub use whole::{check_whole_recording, check_whole_recording_file};

@@ -14,6 +14,12 @@ const FOURCC: &[u8; 4] = b"RRF2";
 /// Why a file is not a whole recording, in words for a message.
 pub fn check_whole_recording(path: &Path) -> Result<(), String> {
     let mut file = std::fs::File::open(path).map_err(|e| format!("cannot be read ({e})"))?;
+    check_whole_recording_file(&mut file)
+}
+
+/// [`check_whole_recording`] of a file already open (read from its start; left anywhere).
+pub fn check_whole_recording_file(file: &mut std::fs::File) -> Result<(), String> {
+    file.seek(SeekFrom::Start(0)).map_err(|e| format!("cannot be read ({e})"))?;
     let len = file.metadata().map_err(|e| format!("cannot be read ({e})"))?.len();
     let mut head = [0u8; 4];
     if len < 4 + STREAM_FOOTER_BYTES || file.read_exact(&mut head).is_err() || &head != FOURCC {

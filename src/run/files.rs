@@ -451,7 +451,7 @@ pub fn read_population(dir: &Path) -> Result<Option<String>, InputError> {
         return Ok(None);
     }
     use std::io::Read as _;
-    let file = std::fs::File::open(&gzipped).map_err(|source| InputError::Read {
+    let (file, _) = crate::output::open_regular(&gzipped).map_err(|source| InputError::Read {
         path: gzipped.clone(),
         hint: String::new(),
         source,
@@ -782,11 +782,10 @@ impl Checkpoint {
     /// Reads `dir`'s `checkpoint.json`.
     pub fn load(dir: &Path) -> Result<Checkpoint, InputError> {
         let path = dir.join(CHECKPOINT_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|source| InputError::Read {
-            path: path.clone(),
-            hint: " (a run can be resumed while it has a checkpoint: one stopped before its end)".into(),
-            source,
-        })?;
+        let text = crate::error::read_text_for(
+            &path,
+            " (a run can be resumed while it has a checkpoint: one stopped before its end)".into(),
+        )?;
         serde_json::from_str(&text)
             .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
     }

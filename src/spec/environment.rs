@@ -228,11 +228,10 @@ impl EnvironmentSpec {
         if let Some((_, text)) = BUILTIN_ENVIRONMENTS.iter().find(|(n, _)| *n == name_or_path) {
             return Self::parse(text, &format!("<builtin {name_or_path}>"));
         }
-        let text = std::fs::read_to_string(name_or_path).map_err(|source| InputError::Read {
-            path: name_or_path.into(),
-            hint: format!(" (built-in environments are {})", builtin()),
-            source,
-        })?;
+        let text = crate::error::read_text_for(
+            std::path::Path::new(name_or_path),
+            format!(" (built-in environments are {})", builtin()),
+        )?;
         Self::parse(&text, name_or_path)
     }
 

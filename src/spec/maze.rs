@@ -91,11 +91,10 @@ impl MazeFile {
         if let Some((_, text)) = BUILTIN_MAZES.iter().find(|(n, _)| *n == name_or_path) {
             return MazeFile::parse(text, &format!("<builtin {name_or_path}>"));
         }
-        let text = std::fs::read_to_string(name_or_path).map_err(|source| InputError::Read {
-            path: name_or_path.into(),
-            hint: format!(" (built-in mazes: {})", BUILTIN_MAZES.map(|(n, _)| n).join(", ")),
-            source,
-        })?;
+        let text = crate::error::read_text_for(
+            std::path::Path::new(name_or_path),
+            format!(" (built-in mazes: {})", BUILTIN_MAZES.map(|(n, _)| n).join(", ")),
+        )?;
         MazeFile::parse(&text, name_or_path)
     }
 

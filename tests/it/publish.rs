@@ -113,11 +113,81 @@ fn share_publishes_only_regular_files_of_the_folder_and_whole_recordings() {
     );
 }
 
+/// `cmd`'s output, or a failure if it runs for more than `secs` (it is killed then).
+fn within(cmd: &mut Command, secs: u64) -> Output {
+    let child =
+        cmd.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let id = child.id();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(secs)) {
+        Ok(out) => out.unwrap(),
+        Err(_) => {
+            let _ = Command::new("kill").args(["-9", &id.to_string()]).status();
+            panic!("still running after {secs} s: {cmd:?}");
+        }
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_or_a_link_out_among_a_runs_files_is_refused_before_it_is_read() {
+    use std::os::unix::fs::symlink;
+    let dir = temp_dir("publish-fifo");
+    let run_dir = run_folder(&dir);
+    let mkfifo = |p: &Path| assert!(Command::new("mkfifo").arg(p).status().unwrap().success());
+    let share = || {
+        within(
+            neurogen().arg("share").arg(&run_dir).arg("--out").arg(dir.join("site")).arg("--skip-unsafe"),
+            60,
+        )
+    };
+    // A FIFO where the run's statistics are: never waited on.
+    let stats = run_dir.join("stats.csv");
+    std::fs::rename(&stats, dir.join("stats.kept")).unwrap();
+    mkfifo(&stats);
+    refused(&share(), &["stats.csv", "not a regular file"]);
+    std::fs::remove_file(&stats).unwrap();
+    // A link out where the settings are: refused as such, never parsed (its text never shown).
+    std::fs::write(dir.join("outside.toml"), "root:x:0:0:SECRET-LINE").unwrap();
+    std::fs::rename(dir.join("stats.kept"), &stats).unwrap();
+    let settings = run_dir.join("settings.toml");
+    std::fs::rename(&settings, dir.join("settings.kept")).unwrap();
+    symlink(dir.join("outside.toml"), &settings).unwrap();
+    let err = refused(&share(), &["settings.toml", "leads out of the shared folder"]);
+    assert!(!err.contains("SECRET-LINE"), "{err}");
+    std::fs::remove_file(&settings).unwrap();
+    std::fs::rename(dir.join("settings.kept"), &settings).unwrap();
+    // Other readers: a FIFO for population.csv is refused by replay, not waited on.
+    let population = run_dir.join("population.csv");
+    std::fs::remove_file(&population).unwrap();
+    mkfifo(&population);
+    let replay = within(
+        neurogen()
+            .args(["replay", "--generation", "1", "--rank", "0", "--save"])
+            .arg(dir.join("r.rrd"))
+            .arg("--run")
+            .arg(&run_dir),
+        60,
+    );
+    refused(&replay, &["population.csv", "not a regular file"]);
+    // A report.md that is a FIFO is refused by name, not shared as a folder of recordings.
+    let study = dir.join("study");
+    std::fs::create_dir_all(&study).unwrap();
+    mkfifo(&study.join("report.md"));
+    refused(
+        &within(neurogen().arg("share").arg(&study).arg("--out").arg(dir.join("site2")), 60),
+        &["report.md"],
+    );
+}
+
 #[test]
 fn a_study_whose_every_text_is_an_injection_is_shown_as_text() {
     let dir = temp_dir("publish-injection");
     let study = dir.join("study.toml");
-    let evil = r#"<script>alert(1)</script><img src=x onerror=alert(2)> {{body}} {{recordings}} [x](javascript:alert(3))"#;
+    let evil = r#"a_b & *c* <script>alert(1)</script><img src=x onerror=alert(2)> {{body}} {{recordings}} [x](javascript:alert(3))"#;
     let text = format!(
         "title = '''{evil}\n<iframe src=//evil.example></iframe>'''\nseed = 1\nreplications = 1\ntest_lives = 2\n\
          report_generations = [0, 2]\n[settings]\n[[experiments]]\nname = \"e1\"\ntitle = '{evil}'\n\
@@ -152,6 +222,8 @@ fn a_study_whose_every_text_is_an_injection_is_shown_as_text() {
         page.contains("http-equiv=\"Content-Security-Policy\"") && page.contains("script-src &#39;self&#39;")
     );
     assert!(dir.join("site/page.js").is_file() && dir.join("site/page.css").is_file());
+    // The title reads as it was written (Markdown's escapes are the report's, not the page's).
+    assert!(page.contains("<h1>a_b &amp; *c* &lt;script&gt;"), "{page}");
 }
 
 #[cfg(unix)]
@@ -295,6 +367,11 @@ fn report_md_links_its_recordings_from_its_own_folder() {
     assert!(dir.join("site/recordings/set1-env2.rrd").is_file());
     assert!(page.contains("<a href=\"recordings/set1-env2.rrd\">recordings/set1-env2.rrd</a>"), "{page}");
     assert!(!page.contains("../recs"), "{page}");
+    let published = std::fs::read_to_string(dir.join("site/report.md")).unwrap();
+    assert!(
+        published.contains("](recordings/set1-env2.rrd)") && !published.contains("../recs"),
+        "{published}"
+    );
 }
 
 #[test]
