@@ -87,7 +87,7 @@ impl Config {
         let out = args.out.clone().unwrap_or_else(|| default_out(&dir));
         check_output_dir("--out", &out)?;
         check_out(&dir, &out, args.replace)?;
-        let mut gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe };
+        let mut gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe, needed: false };
         // Found in any form (a FIFO, a link out): the gate then says what is wrong with it.
         let there = |name: &str| std::fs::symlink_metadata(dir.join(name)).is_ok();
         let mut site = if there("report.md") {
@@ -122,6 +122,8 @@ struct Gate {
     /// The folder being written: never a source.
     out: PathBuf,
     skip_unsafe: bool,
+    /// The file asked for is one the page is made from (never left out).
+    needed: bool,
 }
 
 impl Gate {
@@ -173,8 +175,9 @@ impl Gate {
     fn needed_text(&mut self, path: &Path, what: &str, max_bytes: u64) -> Result<String, InputError> {
         use std::io::Read as _;
         let skip = std::mem::replace(&mut self.skip_unsafe, false);
+        self.needed = true;
         let opened = self.file(path, what, false);
-        self.skip_unsafe = skip;
+        (self.skip_unsafe, self.needed) = (skip, false);
         let io = |source| InputError::Read { path: path.to_path_buf(), hint: format!(" ({what})"), source };
         let Some((file, _)) = opened? else {
             return Err(InputError::refused(path.display().to_string(), "cannot be shared"));
@@ -195,11 +198,15 @@ impl Gate {
             eprintln!("neurogen: share: left out {}: it {why}", path.display());
             return Ok(None);
         }
+        let fix = if self.needed {
+            "the page is made from it, so it cannot be left out: put the file itself in its place"
+        } else {
+            "remove it, or add --skip-unsafe to leave it out"
+        };
         Err(InputError::refused(
             path.display().to_string(),
             format!(
-                "{why}: share publishes only whole recordings and regular files inside the shared folder; \
-                 remove it, or add --skip-unsafe to leave it out"
+                "{why}: share publishes only whole recordings and regular files inside the shared folder; {fix}"
             ),
         ))
     }
@@ -536,7 +543,13 @@ fn fill(part: &Path, c: &Config) -> anyhow::Result<u64> {
     }
     for (content, to) in &c.site.files {
         bytes += match content {
-            Content::File(file) => write_new(part, to, &mut &*file),
+            // From the start: a recording's check read its end.
+            Content::File(file) => {
+                let mut from = file;
+                std::io::Seek::rewind(&mut from)
+                    .map_err(anyhow::Error::new)
+                    .and_then(|()| write_new(part, to, &mut from))
+            }
             Content::Text(text) => write_new(part, to, &mut text.as_bytes()),
         }
         .with_context(|| format!("cannot copy {to}"))?;

@@ -33,6 +33,9 @@ const LIVE_UPDATE_EVERY: Duration = Duration::from_millis(100);
 /// Without a viewer, the generations' series go to the file in batches of this many: one chunk
 /// per batch rather than one per generation.
 const FILE_BATCH_GENERATIONS: usize = 250;
+/// One wait for the stream's flush: longer than a viewer's sink takes to give up on a viewer
+/// that takes nothing (half a second without progress, and a second more).
+const FLUSH_WAIT: Duration = Duration::from_secs(5);
 /// How long a recording's file may go without growing while its last messages are written.
 const FLUSH_STALL: Duration = Duration::from_secs(120);
 /// Messages in flight: a replay is one message, so this bounds memory, not throughput.
@@ -381,13 +384,14 @@ fn run(rec: RecordingStream, rx: Receiver<LogMsg>, live: bool, part: Option<&Pat
 fn flush(rec: &RecordingStream, part: Option<&Path>) -> anyhow::Result<()> {
     let mut grew = (0, Instant::now());
     loop {
-        match rec.flush_with_timeout(Duration::from_secs(1)) {
+        match rec.flush_with_timeout(FLUSH_WAIT) {
             Ok(()) => return Ok(()),
             Err(rerun::sink::SinkFlushError::Timeout) => {}
             Err(e) if !part.is_some_and(crate::output::disk_full) => return Err(anyhow::Error::new(e)),
             Err(_) => {}
         }
         let Some(part) = part else { continue };
+        // Rerun's file writer may have stopped on an error: it would never answer.
         if crate::output::disk_full(part) {
             anyhow::bail!("the disk is full: free some space and run again");
         }

@@ -105,6 +105,8 @@ fn share_publishes_only_regular_files_of_the_folder_and_whole_recordings() {
     let files = site_files(&dir.join("site"));
     let recordings: Vec<&String> = files.iter().map(|(n, _)| n).filter(|n| n.ends_with(".rrd")).collect();
     assert_eq!(recordings, [&"recordings/rec.rrd".to_string()], "only the run's own recording");
+    let published = &files.iter().find(|(n, _)| n == "recordings/rec.rrd").unwrap().1;
+    assert!(*published == whole, "the recording published whole, byte for byte");
     assert!(files.iter().all(|(_, b)| !String::from_utf8_lossy(b).contains("TOP-SECRET-KEY")));
     assert!(
         files.iter().all(|(n, _)| !n.contains("old-share") && !n.contains("elsewhere")),
