@@ -32,8 +32,9 @@ pub fn create_new(path: &Path) -> std::io::Result<File> {
 }
 
 /// A temporary name beside `path` for this call alone: `.NAME.PID.N.SUFFIX` (`SUFFIX` one of
-/// `tmp`, `part`, or `tmp.EXT` where a writer picks its format by the extension); it is created at once (create-new, so a name another process or machine
-/// took is skipped), and returned with its open file.
+/// `tmp`, `part`, or `tmp.EXT` where a writer picks its format by the extension). It is created
+/// at once (create-new, so a name another process or machine took is skipped), and returned with
+/// its open file.
 pub fn create_temporary(path: &Path, suffix: &str) -> std::io::Result<(PathBuf, File)> {
     loop {
         let temporary = temporary_name(path, suffix);

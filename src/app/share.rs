@@ -87,15 +87,15 @@ impl Config {
         let out = args.out.clone().unwrap_or_else(|| default_out(&dir));
         check_output_dir("--out", &out)?;
         check_out(&dir, &out, args.replace)?;
-        let mut gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe, needed: false };
+        let gate = Gate { root, out: out.clone(), skip_unsafe: args.skip_unsafe };
         // Found in any form (a FIFO, a link out): the gate then says what is wrong with it.
         let there = |name: &str| std::fs::symlink_metadata(dir.join(name)).is_ok();
         let mut site = if there("report.md") {
-            study_site(&dir, &mut gate)?
+            study_site(&dir, &gate)?
         } else if there(run::SETTINGS_FILE) {
-            run_site(&dir, &mut gate)?
+            run_site(&dir, &gate)?
         } else {
-            recordings_site(&dir, &mut gate)?
+            recordings_site(&dir, &gate)?
         };
         for path in &args.recording {
             if let Some((file, _)) = gate.recording(path, "--recording", false)? {
@@ -122,21 +122,17 @@ struct Gate {
     /// The folder being written: never a source.
     out: PathBuf,
     skip_unsafe: bool,
-    /// The file asked for is one the page is made from (never left out).
-    needed: bool,
 }
 
+/// A file that may be published, opened, and where it really is.
+type Opened = (std::fs::File, PathBuf);
+
 impl Gate {
-    /// The regular file `path` names, opened, if it may be published, and where it really is;
-    /// `anywhere` lets it lie outside the shared folder (a file the user named). What is checked
-    /// is the open file itself, so a path swapped for a link meanwhile is not published.
-    fn file(
-        &mut self,
-        path: &Path,
-        what: &str,
-        anywhere: bool,
-    ) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
-        let opened = match neurogen::output::open_regular(path) {
+    /// The regular file `path` names, opened, and where it really is; or why it may not be
+    /// published. `anywhere` lets it lie outside the shared folder (a file the user named). What
+    /// is checked is the open file itself, so a path swapped for a link meanwhile is not published.
+    fn open(&self, path: &Path, what: &str, anywhere: bool) -> Result<Result<Opened, String>, InputError> {
+        let (file, real) = match neurogen::output::open_regular(path) {
             Ok(opened) => opened,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 return Err(InputError::Read {
@@ -145,21 +141,24 @@ impl Gate {
                     source: e,
                 });
             }
-            Err(_) => return self.refuse(path, "is not a regular file (a FIFO, a device or a socket)"),
+            Err(_) => return Ok(Err("is not a regular file (a FIFO, a device or a socket)".into())),
         };
-        if !anywhere && !opened.1.starts_with(&self.root) {
-            return self.refuse(path, &format!("leads out of the shared folder (to {})", opened.1.display()));
+        if !anywhere && !real.starts_with(&self.root) {
+            return Ok(Err(format!("leads out of the shared folder (to {})", real.display())));
         }
-        Ok(Some(opened))
+        Ok(Ok((file, real)))
+    }
+
+    /// [`Gate::open`], a file that may not be published refused or (`--skip-unsafe`) left out.
+    fn file(&self, path: &Path, what: &str, anywhere: bool) -> Result<Option<Opened>, InputError> {
+        match self.open(path, what, anywhere)? {
+            Ok(opened) => Ok(Some(opened)),
+            Err(why) => self.refuse(path, &why),
+        }
     }
 
     /// As [`Gate::file`], for a recording: it must also be a whole `.rrd`.
-    fn recording(
-        &mut self,
-        path: &Path,
-        what: &str,
-        inside: bool,
-    ) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
+    fn recording(&self, path: &Path, what: &str, inside: bool) -> Result<Option<Opened>, InputError> {
         if path.extension().is_none_or(|e| e != "rrd") {
             return Err(InputError::flag(what, format!("a .rrd recording, not `{}`", path.display())));
         }
@@ -170,18 +169,18 @@ impl Gate {
         }
     }
 
-    /// A file the page needs (a run's settings, a study's report): checked like any other but
-    /// never left out, and read whole (at most `max_bytes`).
-    fn needed_text(&mut self, path: &Path, what: &str, max_bytes: u64) -> Result<String, InputError> {
+    /// A file the page is made from (a run's settings, a study's report): checked like any other
+    /// but never left out, and read whole (at most `max_bytes`).
+    fn needed_text(&self, path: &Path, what: &str, max_bytes: u64) -> Result<String, InputError> {
         use std::io::Read as _;
-        let skip = std::mem::replace(&mut self.skip_unsafe, false);
-        self.needed = true;
-        let opened = self.file(path, what, false);
-        (self.skip_unsafe, self.needed) = (skip, false);
+        let (file, _) = self.open(path, what, false)?.map_err(|why| {
+            refusal(
+                path,
+                &why,
+                "the page is made from it, so it cannot be left out: put the file itself in its place",
+            )
+        })?;
         let io = |source| InputError::Read { path: path.to_path_buf(), hint: format!(" ({what})"), source };
-        let Some((file, _)) = opened? else {
-            return Err(InputError::refused(path.display().to_string(), "cannot be shared"));
-        };
         if file.metadata().map_err(io)?.len() > max_bytes {
             return Err(InputError::refused(
                 path.display().to_string(),
@@ -193,23 +192,22 @@ impl Gate {
         Ok(text)
     }
 
-    fn refuse<T>(&mut self, path: &Path, why: &str) -> Result<Option<T>, InputError> {
+    fn refuse<T>(&self, path: &Path, why: &str) -> Result<Option<T>, InputError> {
         if self.skip_unsafe {
             eprintln!("neurogen: share: left out {}: it {why}", path.display());
             return Ok(None);
         }
-        let fix = if self.needed {
-            "the page is made from it, so it cannot be left out: put the file itself in its place"
-        } else {
-            "remove it, or add --skip-unsafe to leave it out"
-        };
-        Err(InputError::refused(
-            path.display().to_string(),
-            format!(
-                "{why}: share publishes only whole recordings and regular files inside the shared folder; {fix}"
-            ),
-        ))
+        Err(refusal(path, why, "remove it, or add --skip-unsafe to leave it out"))
     }
+}
+
+fn refusal(path: &Path, why: &str, fix: &str) -> InputError {
+    InputError::refused(
+        path.display().to_string(),
+        format!(
+            "{why}: share publishes only whole recordings and regular files inside the shared folder; {fix}"
+        ),
+    )
 }
 
 /// `DIR-web` beside DIR (for `.`, beside the folder it is).
@@ -248,7 +246,7 @@ fn check_out(dir: &Path, out: &Path, replace: bool) -> Result<(), InputError> {
 /// A study's output: its report, with every file it links copied beside it. A recording it
 /// links outside its folder (an absolute `--recordings`) is copied in under `recordings/`, and
 /// the page links the copy.
-fn study_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
+fn study_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
     let report = dir.join("report.md");
     let text = gate.needed_text(&report, "the study's report", MAX_TEXT_BYTES)?;
     let title = text.lines().find_map(|l| l.strip_prefix("# ")).map_or_else(|| folder_name(dir), plain_text);
@@ -334,7 +332,7 @@ fn plain_text(markdown: &str) -> String {
 }
 
 /// `path` checked through the gate, if it exists.
-fn gate_existing(gate: &mut Gate, path: &Path) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
+fn gate_existing(gate: &Gate, path: &Path) -> Result<Option<(std::fs::File, PathBuf)>, InputError> {
     if std::fs::symlink_metadata(path).is_err() {
         return Ok(None);
     }
@@ -368,7 +366,7 @@ fn stem(path: &str) -> String {
 
 /// A run folder: its settings, its curve as a table, its files to download, and any recording
 /// in it.
-fn run_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
+fn run_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
     // Read through the gate: a run's file that leads out is never read, let alone published.
     let settings_path = dir.join(run::SETTINGS_FILE);
     let origin = settings_path.display().to_string();
@@ -427,7 +425,7 @@ fn run_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
 }
 
 /// A folder of recordings, found down to two levels (a study's `recordings/`, a run's).
-fn recordings_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
+fn recordings_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
     let mut site = Site {
         title: format!("Recordings of {}", folder_name(dir)),
         about: "Recordings of neurogen runs, each in Rerun's web viewer.".into(),
@@ -439,7 +437,7 @@ fn recordings_site(dir: &Path, gate: &mut Gate) -> anyhow::Result<Site> {
     Ok(site)
 }
 
-fn add_found_recordings(site: &mut Site, dir: &Path, gate: &mut Gate) -> Result<(), InputError> {
+fn add_found_recordings(site: &mut Site, dir: &Path, gate: &Gate) -> Result<(), InputError> {
     for path in rrd_files(dir, &gate.out) {
         if let Some((file, _)) = gate.recording(&path, "DIR", true)? {
             add_recording(site, file, &path);

@@ -129,8 +129,10 @@ fn create_part(path: &Path) -> anyhow::Result<PathBuf> {
 /// synced); otherwise removes it and says why. Leftovers of earlier writers of the name that
 /// are gone (killed, or stopped by a full disk) are removed then.
 fn publish_part(part: &Path, path: &Path) -> anyhow::Result<()> {
-    let synced = std::fs::File::open(part).and_then(|f| f.sync_all());
-    let whole = synced.map_err(|e| e.to_string()).and_then(|()| super::check_whole_recording(part));
+    let whole = std::fs::File::open(part)
+        .and_then(|f| f.sync_all().map(|()| f))
+        .map_err(|e| format!("cannot be read ({e})"))
+        .and_then(|mut f| super::check_whole_recording_file(&mut f));
     if let Err(why) = whole {
         let _ = std::fs::remove_file(part);
         anyhow::bail!(

@@ -601,9 +601,9 @@ fn check_rows(path: &Path, text: &[u8], bytes: u64, last: usize) -> Result<(), I
 /// the statistics log with generations `0..next_generation`, and (unless the run keeps none) the
 /// population's rows up to the checkpoint. A resume that would fail is refused before it starts.
 pub fn verify_resumable(dir: &Path, cp: &Checkpoint, kind: PopulationFile) -> Result<(), InputError> {
-    let history = read_history(dir, cp.history_bytes, cp.next_generation)?;
+    let (history, digest) = read_history(dir, cp.history_bytes, cp.next_generation)?;
     if let (Some(archive), Some(last)) = (&cp.archive, history.last()) {
-        check_archive(dir, cp.history_bytes, archive, last)?;
+        check_archive(dir, archive, last, digest.as_deref())?;
     }
     if kind == PopulationFile::None {
         return Ok(());
@@ -637,27 +637,17 @@ struct HistoryLine<'a> {
 /// last generation, by its measures (elites, QD-score, maximum fitness) and its digest.
 fn check_archive(
     dir: &Path,
-    bytes: u64,
     archive: &Archive,
     last: &GenerationStats,
+    digest: Option<&str>,
 ) -> Result<(), InputError> {
-    #[derive(Deserialize)]
-    struct Digest {
-        archive_digest: Option<String>,
-    }
-    let path = dir.join(HISTORY_FILE);
-    let text = crate::error::read_bytes(&path)?;
-    let last_line =
-        text.get(..bytes as usize).and_then(|t| t.trim_ascii_end().rsplit(|b| *b == b'\n').next());
-    let digest =
-        last_line.and_then(|l| serde_json::from_slice::<Digest>(l).ok()).and_then(|d| d.archive_digest);
     let m = archive.metrics();
     let measures_agree = last.qd.is_some_and(|q| {
         q.elites == m.elites
             && q.qd_score.to_bits() == m.qd_score.to_bits()
             && q.max_fitness.to_bits() == m.max_fitness.to_bits()
     });
-    if !measures_agree || digest.as_deref() != Some(archive.digest().as_str()) {
+    if !measures_agree || digest != Some(archive.digest().as_str()) {
         return Err(InputError::Field {
             file: dir.join(CHECKPOINT_FILE).display().to_string(),
             field: "archive".into(),
@@ -677,7 +667,12 @@ fn check_archive(
 }
 
 /// The statistics log's first `bytes`: generations `0..next_generation`, each in turn.
-fn read_history(dir: &Path, bytes: u64, next_generation: usize) -> Result<Vec<GenerationStats>, InputError> {
+/// Under MAP-Elites, the last line's digest of the archive comes with it.
+fn read_history(dir: &Path, bytes: u64, next_generation: usize) -> Result<History, InputError> {
+    #[derive(Deserialize)]
+    struct Digest {
+        archive_digest: Option<String>,
+    }
     let path = dir.join(HISTORY_FILE);
     let text = crate::error::read_bytes(&path)?;
     let kept = text.get(..bytes as usize).ok_or_else(|| {
@@ -693,8 +688,14 @@ fn read_history(dir: &Path, bytes: u64, next_generation: usize) -> Result<Vec<Ge
             &format!("it does not hold generations 0 to {} in turn", next_generation.saturating_sub(1)),
         ));
     }
-    Ok(history)
+    let last_line = kept.trim_ascii_end().rsplit(|b| *b == b'\n').next();
+    let digest =
+        last_line.and_then(|l| serde_json::from_slice::<Digest>(l).ok()).and_then(|d| d.archive_digest);
+    Ok((history, digest))
 }
+
+/// A run's statistics so far, and the digest of its archive after the last of them.
+type History = (Vec<GenerationStats>, Option<String>);
 
 /// A run's checkpoint: [`Checkpoint`].
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
@@ -754,7 +755,7 @@ impl HistoryLog {
         bytes: u64,
         next_generation: usize,
     ) -> Result<(HistoryLog, Vec<GenerationStats>), InputError> {
-        let history = read_history(dir, bytes, next_generation)?;
+        let (history, _) = read_history(dir, bytes, next_generation)?;
         let path = dir.join(HISTORY_FILE);
         let file = reopen_at(&path, bytes)?;
         Ok((HistoryLog { file, path }, history))
