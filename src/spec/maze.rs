@@ -35,6 +35,20 @@ pub struct MazeSpec {
     pub walls_mm: Vec<[[f32; 2]; 2]>,
     /// The robot (`[maze.robot]`).
     pub robot: MazeRobotSpec,
+    /// Where the robot is to go, for a task that has a goal (`[maze.target]`, optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<MazeTargetSpec>,
+}
+
+/// A maze's target: a disk the robot is to reach (`[maze.target]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MazeTargetSpec {
+    /// Its centre.
+    #[serde(deserialize_with = "point")]
+    pub position_mm: [f32; 2],
+    /// Its radius: a robot whose centre is nearer than this is in it.
+    pub radius_mm: f32,
 }
 
 /// The maze robot: a disk with two wheels, lasers and two bumpers (`[maze.robot]`).
@@ -156,7 +170,36 @@ impl MazeFile {
                 ));
             }
         }
-        self.validate_robot(origin)
+        self.validate_robot(origin)?;
+        self.validate_target(origin)
+    }
+
+    fn validate_target(&self, origin: &str) -> Result<(), InputError> {
+        let Some(t) = &self.maze.target else { return Ok(()) };
+        let bad = |field: &str, expected: String| InputError::Field {
+            file: origin.into(),
+            field: format!("maze.target.{field}"),
+            expected,
+        };
+        let (w, h) = (self.arena.width_mm, self.arena.height_mm);
+        let [x, y] = t.position_mm;
+        if !(x.is_finite() && y.is_finite() && (0.0..=w).contains(&x) && (0.0..=h).contains(&y)) {
+            return Err(bad(
+                "position_mm",
+                format!("a point inside the {w} x {h} mm arena, not {:?}", t.position_mm),
+            ));
+        }
+        if !(t.radius_mm.is_finite() && t.radius_mm > 0.0 && t.radius_mm <= w.max(h)) {
+            return Err(bad(
+                "radius_mm",
+                format!(
+                    "a length above 0 and at most the arena's side ({} mm), not {}",
+                    w.max(h),
+                    t.radius_mm
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_robot(&self, origin: &str) -> Result<(), InputError> {
@@ -273,6 +316,51 @@ mod tests {
         assert_eq!(m.maze.walls_mm.len(), 9);
         assert_eq!(m.all_walls_mm().len(), 13, "nine inside, four sides");
         assert_eq!((m.maze.robot.radius_mm, m.maze.robot.start_mm), (15.0, [150.0, 150.0]));
+    }
+
+    #[test]
+    fn a_maze_without_a_target_is_one_and_a_bad_target_names_its_field() {
+        let text = BUILTIN_MAZES[0].1;
+        let at = text.find("\n[maze.target]").unwrap();
+        let none = MazeFile::parse(&text[..at], "m.toml").unwrap();
+        assert_eq!(none.maze.target, None);
+        let with = MazeFile::parse(text, "m.toml").unwrap();
+        assert_eq!(MazeFile { maze: MazeSpec { target: None, ..with.maze.clone() }, ..with.clone() }, none);
+        // Written out and read back, with or without one.
+        for m in [&none, &with] {
+            let back: MazeFile = toml::from_str(&toml::to_string(m).unwrap()).unwrap();
+            assert_eq!(&back, m);
+        }
+        for (from, to, field) in [
+            ("position_mm = [150.0, 900.0]", "position_mm = [150.0, 1900.0]", "maze.target.position_mm"),
+            ("position_mm = [150.0, 900.0]", "position_mm = [-1.0, 900.0]", "maze.target.position_mm"),
+            ("position_mm = [150.0, 900.0]", "position_mm = [nan, 900.0]", "maze.target.position_mm"),
+            ("radius_mm = 50.0", "radius_mm = 0.0", "maze.target.radius_mm"),
+            ("radius_mm = 50.0", "radius_mm = -5.0", "maze.target.radius_mm"),
+            ("radius_mm = 50.0", "radius_mm = inf", "maze.target.radius_mm"),
+        ] {
+            let edited = text.replace(from, to);
+            assert_ne!(edited, text, "{from}");
+            match MazeFile::parse(&edited, "m.toml") {
+                Err(InputError::Field { file, field: f, .. }) => {
+                    assert_eq!((file.as_str(), f.as_str()), ("m.toml", field), "{to}")
+                }
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        // Unknown fields, a missing radius and a point of three numbers are refused by the parser.
+        for (from, to, says) in [
+            ("radius_mm = 50.0\n", "radius_mm = 50.0\nreward = 1.0\n", "unknown field `reward`"),
+            ("radius_mm = 50.0\n", "\n", "missing field `radius_mm`"),
+            ("position_mm = [150.0, 900.0]", "position_mm = [150.0, 900.0, 1.0]", "a point of 2 numbers"),
+        ] {
+            let edited = text.replace(from, to);
+            assert_ne!(edited, text, "{from}");
+            match MazeFile::parse(&edited, "m.toml") {
+                Err(e @ InputError::Syntax { .. }) => assert!(e.to_string().contains(says), "{e}"),
+                other => panic!("{to}: {other:?}"),
+            }
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub use environment::{
     ArenaSpec, BUILTIN_ENVIRONMENTS, ChargingAreaSpec, EnvironmentSpec, LampSpec, MAX_OBSTACLES,
     ObstacleMotion, ObstacleSpec, TableKind,
 };
-pub use maze::{BUILTIN_MAZES, MAX_LASERS, MazeFile, MazeRobotSpec, MazeSpec};
+pub use maze::{BUILTIN_MAZES, MAX_LASERS, MazeFile, MazeRobotSpec, MazeSpec, MazeTargetSpec};
 pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
     ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, Descriptor, DistanceLookup, EnvironmentSource,
