@@ -95,9 +95,17 @@ fn exactly_two<T: Copy, E: serde::de::Error>(v: Vec<T>, what: &str) -> Result<[T
     <[T; 2]>::try_from(v.as_slice()).map_err(|_| E::custom(format!("{what}, not {}", v.len())))
 }
 
-/// The built-in mazes (`assets/mazes`), embedded: `(name, TOML text)`.
-pub const BUILTIN_MAZES: [(&str, &str); 1] =
-    [("kheperax-standard", include_str!("../../assets/mazes/kheperax-standard.toml"))];
+/// The built-in mazes (`assets/mazes`), embedded: `(name, TOML text)`. Kheperax 0.2.0's maps
+/// (`kheperax/envs/maze_maps.py`), plain and made "quad" (`kheperax/tasks/quad.py`); the standard
+/// maze first.
+pub const BUILTIN_MAZES: [(&str, &str); 6] = [
+    ("kheperax-standard", include_str!("../../assets/mazes/kheperax-standard.toml")),
+    ("kheperax-pointmaze", include_str!("../../assets/mazes/kheperax-pointmaze.toml")),
+    ("kheperax-snake", include_str!("../../assets/mazes/kheperax-snake.toml")),
+    ("kheperax-standard-quad", include_str!("../../assets/mazes/kheperax-standard-quad.toml")),
+    ("kheperax-pointmaze-quad", include_str!("../../assets/mazes/kheperax-pointmaze-quad.toml")),
+    ("kheperax-snake-quad", include_str!("../../assets/mazes/kheperax-snake-quad.toml")),
+];
 
 impl MazeFile {
     /// A built-in maze by name, or a maze file by path.
@@ -316,6 +324,57 @@ mod tests {
         assert_eq!(m.maze.walls_mm.len(), 9);
         assert_eq!(m.all_walls_mm().len(), 13, "nine inside, four sides");
         assert_eq!((m.maze.robot.radius_mm, m.maze.robot.start_mm), (15.0, [150.0, 150.0]));
+    }
+
+    #[test]
+    fn every_builtin_maze_parses_validates_and_has_its_target() {
+        // (name, inside walls, arena side, start, target): Kheperax 0.2.0's maze_maps.py and quad.py.
+        type Expected = (&'static str, usize, f32, [f32; 2], [f32; 2]);
+        let expected: [Expected; 6] = [
+            ("kheperax-standard", 9, 1000.0, [150.0, 150.0], [150.0, 900.0]),
+            ("kheperax-pointmaze", 3, 1000.0, [150.0, 150.0], [900.0, 900.0]),
+            ("kheperax-snake", 7, 1000.0, [150.0, 150.0], [900.0, 100.0]),
+            ("kheperax-standard-quad", 36, 2000.0, [1000.0, 1000.0], [1150.0, 1900.0]),
+            ("kheperax-pointmaze-quad", 12, 2000.0, [1000.0, 1000.0], [1900.0, 1900.0]),
+            ("kheperax-snake-quad", 28, 2000.0, [1000.0, 1000.0], [1900.0, 1100.0]),
+        ];
+        assert_eq!(BUILTIN_MAZES.map(|(n, _)| n), expected.map(|e| e.0));
+        for ((name, text), (_, walls, side, start, target)) in BUILTIN_MAZES.iter().zip(expected) {
+            let m = MazeFile::parse(text, name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(MazeFile::load(name).unwrap(), m, "{name}");
+            assert_eq!(m.name, *name);
+            assert_eq!(m.maze.walls_mm.len(), walls, "{name}");
+            assert_eq!((m.arena.width_mm, m.arena.height_mm), (side, side), "{name}");
+            let r = &m.maze.robot;
+            assert_eq!((r.start_mm, r.start_heading_deg, r.radius_mm), (start, 90.0, 15.0), "{name}");
+            assert_eq!((r.wheel_step_mm, r.laser_range_mm, r.laser_no_hit), (25.0, 200.0, -1.0), "{name}");
+            assert_eq!(r.laser_angles_deg, [-45.0, 0.0, 45.0], "{name}");
+            assert_eq!(
+                m.maze.target,
+                Some(MazeTargetSpec { position_mm: target, radius_mm: 50.0 }),
+                "{name}"
+            );
+            // A quad maze is its plain maze's walls about the arena's centre, then with x negated,
+            // with y negated and with both (make_quad_config's order).
+            if let Some(plain) = name.strip_suffix("-quad") {
+                let p = MazeFile::load(plain).unwrap();
+                let n = p.maze.walls_mm.len();
+                let moved =
+                    |w: [[f32; 2]; 2], sx: f32, sy: f32| w.map(|[x, y]| [1000.0 + sx * x, 1000.0 + sy * y]);
+                for (k, (sx, sy)) in
+                    [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)].into_iter().enumerate()
+                {
+                    for (i, w) in p.maze.walls_mm.iter().enumerate() {
+                        assert_eq!(
+                            m.maze.walls_mm[k * n + i],
+                            moved(*w, sx, sy),
+                            "{name} wall {}",
+                            k * n + i
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
