@@ -4,7 +4,8 @@
 //!
 //! From the bottom up: [`spec`] (settings and environments, as read from files), [`sensors`]
 //! (the sampled IR and light tables), [`brain`] (genomes and the nets they make), [`sim`] (a
-//! robot's life, step by step), [`ga`] (the algorithms that evolve genomes), [`run`] (a run and
+//! Khepera's life, step by step), [`task`] (what is evolved: the Khepera's task, Kheperax's
+//! mazes), [`ga`] (the algorithms that evolve genomes), [`run`] (a run and
 //! its folder); with the `viewer` feature, [`scene`], [`log`] and [`figures`] draw them.
 //!
 //! Evolve, then evaluate a genome (as `examples/evolve.rs` does):
@@ -13,10 +14,10 @@
 //! # fn main() -> anyhow::Result<()> {
 //! let mut settings = neurogen::spec::Settings::defaults()?;
 //! settings.ga.generations = 15;
-//! let sim = neurogen::sim::Sim::from_settings(settings)?;
-//! let evolution = neurogen::ga::evolve(&sim, &mut neurogen::ga::Unobserved);
+//! let task = neurogen::task::build(settings)?;
+//! let evolution = neurogen::ga::evolve(&*task, &mut neurogen::ga::Unobserved);
 //! let best = &evolution.last[0];
-//! let test = neurogen::ga::final_test(&sim, &best.genome, best.index, 10);
+//! let test = neurogen::ga::final_test(&*task, &best.genome, best.index, 10);
 //! println!("{:.3} over 10 test lives, {} killed", test.mean_fitness, test.kills);
 //! # Ok(())
 //! # }
@@ -40,3 +41,4 @@ pub mod scene;
 pub mod sensors;
 pub mod sim;
 pub mod spec;
+pub mod task;

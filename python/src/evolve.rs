@@ -15,7 +15,6 @@ use crate::settings::{Sources, resolve};
 use neurogen::ga::{GenerationReport, thread_pool};
 use neurogen::log::Sinks;
 use neurogen::run::{self, RunKind, RunPlan};
-use neurogen::sim::Sim;
 
 /// How Python names the options a run folder's messages mention.
 const PYTHON_OPTIONS: run::Options<'static> = run::Options {
@@ -98,13 +97,13 @@ pub fn evolve(
             let settings = resolve(&Sources { env, settings, run: None, overrides })?;
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
             neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
-            let sim = Sim::from_settings(settings).map_err(errors::input)?;
-            let folder = run::fresh_folder(&out, &sim, replace, &PYTHON_OPTIONS).map_err(errors::any)?;
+            let sim = neurogen::task::build(settings).map_err(errors::input)?;
+            let folder = run::fresh_folder(&out, &*sim, replace, &PYTHON_OPTIONS).map_err(errors::any)?;
             (sim, folder, None)
         }
     };
     let pool = thread_pool(threads).map_err(errors::any)?;
-    let logger = run::evolution_recording(&sim, sinks.as_ref(), None).map_err(errors::any)?;
+    let logger = run::evolution_recording(&*sim, sinks.as_ref(), None).map_err(errors::any)?;
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);
     let on_generation = |r: &GenerationReport<'_>| after_generation(r, callback.as_ref(), &failure);
     let plan = RunPlan {
@@ -115,7 +114,7 @@ pub fn evolve(
         before_last_files: None,
         on_generation: Some(&on_generation),
     };
-    let outcome = py.detach(|| run::run_one(&sim, &pool, &folder, &plan, checkpoint));
+    let outcome = py.detach(|| run::run_one(&*sim, &pool, &folder, &plan, checkpoint));
     let saved = logger.saved_to().map(|p| p.display().to_string());
     let finished = logger.finish();
     let outcome = outcome.map_err(errors::any)?;

@@ -48,9 +48,7 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
         layers.push(("overrides".into(), table));
     }
     if let Some(env) = &sources.env {
-        let mut t = toml::Table::new();
-        t.insert("environment".into(), toml::Value::String(env.clone()));
-        layers.push(("env".into(), t));
+        layers.push(("env".into(), neurogen::task::layer_named(env)));
     }
     let mut settings = Settings::from_layers(&layers).map_err(errors::input)?;
     if !layers.iter().any(|(_, layer)| layer.contains_key("name")) {

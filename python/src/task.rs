@@ -15,7 +15,7 @@ use crate::{arrays, errors};
 use neurogen::brain::Genome;
 use neurogen::ga::{combined, thread_pool, trial_rng};
 use neurogen::rng::{Stream, stream};
-use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
+use neurogen::sim::{KillCause, LifeOutcome, Pose};
 use neurogen::spec::MAX_POPULATION_GENES;
 
 /// The most lives one call lives (each keeps its details for the arrays: about 200 bytes a life).
@@ -53,7 +53,7 @@ pub fn kill_code(kill: Option<KillCause>) -> i8 {
 /// start an optimiser from wider genes (mutation's range is -1..1).
 #[pyclass(module = "neurogen", frozen)]
 pub struct Task {
-    pub(crate) sim: Sim,
+    pub(crate) sim: Box<dyn neurogen::task::Task>,
     pool: rayon::ThreadPool,
     lives: usize,
 }
@@ -108,14 +108,13 @@ impl Task {
                 format!("1 to {MAX_TASK_LIVES} lives per environment, not 0"),
             ));
         }
-        errors::khepera_only(&settings, "Task")?;
-        let sim = Sim::from_settings(settings).map_err(errors::input)?;
+        let sim = neurogen::task::build(settings).map_err(errors::input)?;
         let pool = thread_pool(threads).map_err(errors::any)?;
         Ok(Task { sim, pool, lives })
     }
 
     fn environment_count(&self) -> usize {
-        1 + self.sim.training.len()
+        self.sim.environments()
     }
 
     /// The most genomes one `evaluate` takes, and the refusal of `n` more: the population's bound
@@ -148,9 +147,8 @@ impl Task {
 
     /// Every life of every genome, genome by genome, each environment's lives in turn.
     fn live_all(&self, genomes: &[Genome], seed: u64) -> PyResult<Vec<Lived>> {
-        let (sim, lives, envs) = (&self.sim, self.lives, self.environment_count());
-        let keys: Vec<u64> =
-            (0..envs).map(|e| sim.training_sim(e).unwrap_or(sim).environment.key()).collect();
+        let (sim, lives, envs) = (&*self.sim, self.lives, self.environment_count());
+        let keys: Vec<u64> = (0..envs).map(|e| sim.environment(e).map_or(0, |spec| spec.key())).collect();
         let jobs: Vec<(usize, usize, usize)> = (0..genomes.len())
             .flat_map(|g| (0..envs).flat_map(move |e| (0..lives).map(move |l| (g, e, l))))
             .collect();
@@ -170,19 +168,18 @@ impl Task {
         keys: &[u64],
         batch: &[(usize, usize, usize)],
     ) -> Vec<Lived> {
-        let sim = &self.sim;
+        let sim = &*self.sim;
         batch
             .par_iter()
             .with_max_len(1)
             .map(|&(g, e, l)| {
-                let in_env = sim.training_sim(e).unwrap_or(sim);
                 // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
                 let mut rng = trial_rng(seed, keys[e], l);
-                let Some(start) = in_env.random_pose(&mut rng) else {
+                let Some(start) = sim.start(e, &mut rng) else {
                     let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
                     return Lived { outcome: LifeOutcome::default(), start: origin, end: origin };
                 };
-                let (outcome, end) = in_env.live_to_end_at(&genomes[g], start, &mut rng);
+                let (outcome, end) = sim.live_described(e, &genomes[g], start, &mut rng);
                 Lived { outcome, start, end }
             })
             .collect()
@@ -202,7 +199,7 @@ impl Task {
         let fitness: Vec<f64> = life_fitness
             .rows()
             .into_iter()
-            .map(|r| combined(&self.sim.settings.evaluation, &r.to_vec()))
+            .map(|r| combined(&self.sim.settings().evaluation, &r.to_vec()))
             .collect();
         let descriptors = Array2::from_shape_fn((n, 2), |(i, k)| {
             let row = &lived[i * l..(i + 1) * l];
@@ -250,7 +247,7 @@ impl Task {
     /// Genes per genome of the task's controller.
     #[getter]
     fn genome_size(&self) -> usize {
-        self.sim.settings.controller.genome_len()
+        self.sim.genome_len()
     }
 
     /// Lives per genome in each environment.
@@ -264,27 +261,27 @@ impl Task {
     #[getter]
     fn environments(&self) -> Vec<String> {
         (0..self.environment_count())
-            .filter_map(|e| self.sim.training_sim(e))
-            .map(|s| s.environment.name.clone())
+            .filter_map(|e| self.sim.environment(e))
+            .map(|s| s.name.clone())
             .collect()
     }
 
     /// The experiment's name.
     #[getter]
     fn name(&self) -> String {
-        self.sim.settings.name.clone()
+        self.sim.settings().name.clone()
     }
 
-    /// The maximum life, in steps (`ga.life_steps`).
+    /// The maximum life, in steps (`ga.life_steps`; the maze's `maze.episode_steps`).
     #[getter]
     fn life_steps(&self) -> usize {
-        self.sim.settings.ga.life_steps
+        self.sim.life_steps()
     }
 
     /// The complete settings, as a run folder's settings.toml holds them.
     #[getter]
     fn settings_toml(&self) -> String {
-        self.sim.settings.to_toml()
+        self.sim.settings().to_toml()
     }
 
     /// The behaviour descriptors' names, in `Evaluation.descriptors` column order.
@@ -296,7 +293,8 @@ impl Task {
     /// (2, 2): each descriptor's lowest and highest value, the arena's extent.
     #[getter]
     fn descriptor_bounds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let (w, h) = (f64::from(self.sim.world.width_mm), f64::from(self.sim.world.height_mm));
+        let arena = &self.sim.home().arena;
+        let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
         Array2::from_shape_vec((2, 2), vec![0.0, w, 0.0, h]).unwrap_or_default().into_pyarray(py)
     }
 
@@ -322,9 +320,10 @@ impl Task {
             ));
         }
         let seed = errors::seed_or(seed, 1)?;
-        let ga = &self.sim.settings.ga;
         let genes: Vec<f64> = (0..n)
-            .flat_map(|i| neurogen::ga::initial_genome(seed, ga, size, i).0.into_iter().map(f64::from))
+            .flat_map(|i| {
+                neurogen::ga::generation_zero_from(&*self.sim, seed, i).0.into_iter().map(f64::from)
+            })
             .collect();
         let array = Array2::from_shape_vec((n, size), genes).map_err(|e| errors::any(e.into()))?;
         Ok(array.into_pyarray(py))
@@ -335,7 +334,7 @@ impl Task {
     fn load_genome<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let file = neurogen::brain::GenomeFile::load(&path).map_err(errors::input)?;
         let origin = path.display().to_string();
-        let genome = file.genome_for(&origin, &self.sim.settings).map_err(errors::input)?;
+        let genome = file.genome_for(&origin, self.sim.settings()).map_err(errors::input)?;
         Ok(PyArray1::from_vec(py, genome.0.iter().map(|g| f64::from(*g)).collect()))
     }
 
@@ -382,13 +381,13 @@ impl Task {
         let genome =
             genome.ok_or_else(|| errors::argument("genome", format!("one genome of {size} genes")))?;
         let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None, web: None };
-        let sim = &self.sim;
+        let sim = &*self.sim;
         let mut rng = stream(seed, &[Stream::Replay as u64]);
         let start = sim
-            .random_pose(&mut rng)
+            .start(0, &mut rng)
             .ok_or_else(|| errors::argument("seed", "a seed that finds a free pose"))?;
-        let title = format!("genome from Python in {}", sim.environment.name);
-        let name = format!("{}-python", sim.settings.name);
+        let title = format!("genome from Python in {}", sim.home().name);
+        let name = format!("{}-python", sim.settings().name);
         let (summary, _) = py
             .detach(|| neurogen::run::record_life(sim, &genome, start, &mut rng, &title, &name, &sinks, None))
             .map_err(errors::any)?;

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,8 +75,33 @@ def test_the_maze_task_evolves_from_python_and_its_archive_is_kheperaxs_shape(tm
     filled = np.isfinite(a["fitness"])
     assert filled.sum() > 3 and (a["fitness"][filled] <= 0).all(), "Kheperax's fitness is 0 or less"
     assert np.isclose(result["qd_score"][-1], (a["fitness"][filled] + 0.1).sum())
-    with pytest.raises(neurogen.InputError, match="neurogen.evolve"):
-        neurogen.Task(settings=tmp_path / "maze" / "settings.toml")
+    # The run's own task, from its folder, lives each elite's episode as evolution lived it: the
+    # archive's fitness bit for bit, and its descriptor (the position, as a share of the 1 m maze;
+    # the archive clamps it to the arena, which a robot's first touching move may overshoot).
+    task = neurogen.Task(run=tmp_path / "maze")
+    assert task.genome_size == 66 and task.life_steps == 80 and task.environments == ["kheperax-standard"]
+    lived = task.evaluate(a["genomes"][filled])
+    assert (lived.fitness == a["fitness"][filled]).all()
+    assert np.abs(np.clip(lived.descriptors / 1000.0, 0, 1) - a["descriptors"][filled]).max() < 1e-6
+    assert (lived.start[:, 0, :2] == [150.0, 150.0]).all(), "every episode starts at the maze's start"
+
+
+def test_a_maze_task_is_named_as_a_task_and_draws_kheperaxs_policies(tmp_path):
+    task = neurogen.Task("maze")
+    assert task.genome_size == 66 and task.life_steps == 1000
+    genomes = task.initial_genomes(4, seed=3)
+    assert genomes.shape == (4, 66) and (np.abs(genomes) <= np.sqrt(3 / 5)).all(), "LeCun-uniform"
+    assert (genomes[:, 40:48] == 0).all(), "zero hidden biases"
+    # The target task in the snake maze: its fitness is minus the distance to the target, summed.
+    snake = neurogen.Task("maze_target", overrides={"maze": {"map": "kheperax-snake", "episode_steps": 50}})
+    e = snake.evaluate(genomes)
+    assert (e.fitness < 0).all() and (e.fitness > -50 * np.sqrt(2)).all()
+    standard = Path(__file__).parents[2] / "assets" / "mazes" / "kheperax-standard.toml"
+    text = standard.read_text()
+    no_target = tmp_path / "no-target.toml"
+    no_target.write_text(text[: text.index("[maze.target]")])
+    with pytest.raises(neurogen.InputError, match="maze.target"):
+        neurogen.Task(overrides={"task": "maze_target", "maze": {"map": str(no_target)}})
 
 
 def test_a_callback_stops_the_run_and_its_errors_are_raised(tmp_path):

@@ -20,7 +20,7 @@ fn profile(lives: usize) -> anyhow::Result<ExitCode> {
     let mut steps = 0;
     for i in 0..lives as u64 {
         let mut rng = neurogen::rng::stream(0, &[neurogen::rng::Stream::Test as u64, i]);
-        steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
+        steps += ga::evaluate(&sim, 0, &avoider, &mut rng, 0).outcome.steps_lived;
     }
     println!("{steps} robot-steps in {lives} lives");
     Ok(ExitCode::SUCCESS)
@@ -106,17 +106,16 @@ fn maze_steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BATCH: usize = 2048;
     let text = format!("task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\npopulation = {BATCH}\n");
     let settings = Settings::from_layers(&[("bench".into(), Settings::parse_layer(&text, "bench")?)])?;
-    let sim = Sim::from_settings(settings)?;
-    let genomes: Vec<_> =
-        (0..BATCH).map(|i| ga::generation_zero(&sim.settings, sim.genome_len(), i)).collect();
-    let steps = sim.maze.as_ref().map_or(0, |m| m.steps);
+    let task = neurogen::task::build(settings)?;
+    let genomes: Vec<_> = (0..BATCH).map(|i| ga::generation_zero(&*task, i)).collect();
+    let steps = task.settings().maze.episode_steps;
     let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
     // Robot-steps per second of whole batches on `pool`, for about `args.seconds` each time.
     let rate = |pool: &rayon::ThreadPool, part: &[neurogen::brain::Genome]| {
         let started = Instant::now();
         let mut lived = 0usize;
         while started.elapsed().as_secs_f64() < args.seconds {
-            let batch = pool.install(|| ga::evaluate_population(&sim, part, 0));
+            let batch = pool.install(|| ga::evaluate_population(&*task, part, 0));
             lived += batch.iter().map(|e| e.outcome.steps_lived).sum::<usize>();
         }
         lived as f64 / started.elapsed().as_secs_f64()
@@ -157,7 +156,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
             let mut i = 0u64;
             while started.elapsed().as_secs_f64() < args.seconds {
                 let mut rng = neurogen::rng::stream(rep as u64, &[neurogen::rng::Stream::Test as u64, i]);
-                steps += ga::evaluate(&sim, &avoider, &mut rng, 0).outcome.steps_lived;
+                steps += ga::evaluate(&sim, 0, &avoider, &mut rng, 0).outcome.steps_lived;
                 i += 1;
             }
             steps_per_sec.push(steps as f64 / started.elapsed().as_secs_f64());

@@ -9,12 +9,12 @@ use neurogen::error::check_output_dir;
 use neurogen::ga::thread_pool;
 use neurogen::log::Sinks;
 use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
-use neurogen::sim::Sim;
+use neurogen::task::Task;
 
 /// Everything `evolve` runs with, checked before any work: the simulator, the run's folder (held
 /// by this process), the checkpoint a resumed run goes on from, where the recording goes.
 struct Config {
-    sim: Sim,
+    sim: Box<dyn Task>,
     folder: RunFolder,
     resume: Option<Checkpoint>,
     sinks: Option<Sinks>,
@@ -30,16 +30,16 @@ impl Config {
         let (sim, folder, resume, sinks) = match &args.resume {
             Some(dir) => {
                 let (sim, folder, cp) = run::resume_folder(dir)?;
-                let sinks = sinks(args, &recording_name(&sim.settings.name, dir))?;
+                let sinks = sinks(args, &recording_name(&sim.settings().name, dir))?;
                 (sim, folder, Some(cp), sinks)
             }
             None => {
                 let settings = settings_from(&args.experiment)?;
                 let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
                 check_output_dir("--out", &out)?;
-                let sim = Sim::from_settings(settings)?;
-                let sinks = sinks(args, &recording_name(&sim.settings.name, &out))?;
-                let folder = run::fresh_folder(&out, &sim, args.replace, &run::CLI_OPTIONS)?;
+                let sim = neurogen::task::build(settings)?;
+                let sinks = sinks(args, &recording_name(&sim.settings().name, &out))?;
+                let folder = run::fresh_folder(&out, &*sim, args.replace, &run::CLI_OPTIONS)?;
                 (sim, folder, None, sinks)
             }
         };
@@ -51,16 +51,16 @@ impl Config {
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let mut config = Config::from_args(&args)?;
     let pool = thread_pool(config.threads)?;
-    let logger = run::evolution_recording(&config.sim, config.sinks.as_ref(), config.replay_every)?;
+    let logger = run::evolution_recording(&*config.sim, config.sinks.as_ref(), config.replay_every)?;
     run::catch_interrupt();
     let resume = config.resume.take();
-    let (sim, folder) = (&config.sim, &config.folder);
-    let name = &sim.settings.name;
+    let (sim, folder) = (&*config.sim, &config.folder);
+    let name = &sim.settings().name;
     let plan = RunPlan {
         kind: if resume.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
         replay_every: config.replay_every,
-        bar: progress_bar(sim.settings.ga.generations as u64 + 1, name),
+        bar: progress_bar(sim.settings().ga.generations as u64 + 1, name),
         before_last_files: None,
         on_generation: None,
     };

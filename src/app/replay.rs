@@ -11,13 +11,14 @@ use neurogen::error::InputError;
 use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::rng::{SimRng, Stream, stream};
 use neurogen::run::{self, PopulationRow};
-use neurogen::sim::{Pose, Sim};
+use neurogen::sim::Pose;
 use neurogen::spec::{EnvironmentSource, Settings};
+use neurogen::task::Task;
 
 /// One life to replay, checked: under which settings, from where, with which generator, and
 /// where its recording goes.
 struct One {
-    sim: Sim,
+    sim: Box<dyn Task>,
     genome: Genome,
     start: Pose,
     rng: SimRng,
@@ -30,7 +31,7 @@ struct One {
 
 /// A generation's individuals to replay, checked.
 struct Generation {
-    sim: Sim,
+    sim: Box<dyn Task>,
     generation: usize,
     rows: Vec<PopulationRow>,
     title: String,
@@ -76,30 +77,20 @@ impl One {
             };
             check_evaluation(dir, &settings, row, &what)?;
         }
-        if settings.is_maze()
-            && (args.env.is_some() || args.pose.is_some() || args.seed.is_some() || args.steps.is_some())
-        {
-            return Err(InputError::flag(
-                "--env, --pose, --seed, --steps",
-                "none of them for the maze task: its episode starts at the maze's start, draws nothing and lasts \
-                 maze.episode_steps (a --config with another [maze] changes those)",
-            )
-            .into());
-        }
         let lives_of_run = settings.evaluation.lives_per_individual();
         let (env, life) = evaluation_life(&mut settings, args)?;
         let changed = args.env.is_some() || args.pose.is_some() || args.seed.is_some();
         if let Some(env) = &args.env {
-            settings.environment = EnvironmentSource::Named(env.clone());
+            neurogen::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
         }
         if let Some(steps) = args.steps {
-            settings.ga.life_steps = steps as usize;
+            neurogen::task::set_life_steps(&mut settings, steps as usize);
         }
-        let sim = Sim::from_settings(settings)?;
+        let sim = neurogen::task::build(settings)?;
         let title = match &own {
             Some((row, _)) => format!(
                 "{} {}{} in {}",
-                sim.settings.name,
+                sim.settings().name,
                 match args.cell {
                     Some(cell) => format!("cell {cell} (its elite, of generation {})", row.generation),
                     None => format!("generation {} rank {}", row.generation, row.rank),
@@ -110,29 +101,29 @@ impl One {
                         format!(" life 0 of {n} (its fitness over them all {:.4})", row.fitness),
                     (None, _) => String::new(),
                 },
-                sim.environment.name
+                sim.home().name
             ),
             None => format!(
                 "genome {} in {}",
                 args.genome.as_deref().map_or(what.clone(), short_genome_name),
-                sim.environment.name
+                sim.home().name
             ),
         };
         let own = own.map(|(row, _)| row).filter(|_| !changed);
         let (start, rng) = match &own {
             Some(row) => {
                 let mut rng = neurogen::ga::evaluation_life_rng(
-                    sim.settings.seed,
+                    sim.settings().seed,
                     row.generation,
                     row.index,
                     env,
                     life,
                 );
-                (sim.random_pose(&mut rng).unwrap_or(row.start), rng)
+                (sim.start(env, &mut rng).unwrap_or(row.start), rng)
             }
-            None => start_of(&sim, args)?,
+            None => start_of(&*sim, args)?,
         };
-        let name = replay_name(&what, &sim, own.is_none(), args);
+        let name = replay_name(&what, &*sim, own.is_none(), args);
         let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
         Ok(One { generation: own.map(|r| r.generation), sim, genome, start, rng, title, name, sinks })
     }
@@ -230,17 +221,17 @@ fn run_label(name: &str, dir: &Path) -> String {
 
 /// The start pose `--pose` gives (where the robot overlaps nothing), or a random one from the
 /// stream of `--seed` (default 1), and the generator the life goes on with.
-fn start_of(sim: &Sim, args: &ReplayArgs) -> Result<(Pose, SimRng), InputError> {
+fn start_of(sim: &dyn Task, args: &ReplayArgs) -> Result<(Pose, SimRng), InputError> {
     let mut rng = stream(args.seed.unwrap_or(1), &[Stream::Replay as u64]);
     let Some(p) = args.pose else {
         let start = sim
-            .random_pose(&mut rng)
+            .start(0, &mut rng)
             .ok_or_else(|| InputError::flag("--seed", "a seed that finds a free pose"))?;
         return Ok((start, rng));
     };
     let pose = Pose { x_mm: p.x_mm, y_mm: p.y_mm, heading_rad: p.heading_deg.to_radians() };
-    if !sim.world.is_free(&pose.position(), sim.settings.robot.radius_mm, 0.0) {
-        let env = &sim.environment;
+    if !sim.is_free(0, &pose) {
+        let env = sim.home();
         return Err(InputError::flag(
             "--pose",
             format!(
@@ -256,7 +247,7 @@ fn start_of(sim: &Sim, args: &ReplayArgs) -> Result<(Pose, SimRng), InputError> 
 /// One life, into its recording.
 fn relive(mut one: One) -> anyhow::Result<ExitCode> {
     let (summary, saved) = run::record_life(
-        &one.sim,
+        &*one.sim,
         &one.genome,
         one.start,
         &mut one.rng,
@@ -397,8 +388,8 @@ fn reached(
 /// settings, scores what population.csv (or archive.csv) says it did: its lives are then the ones
 /// the run lived (`--life` and `--cell` trust them).
 fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow, what: &str) -> anyhow::Result<()> {
-    let sim = Sim::from_settings(settings.clone())?;
-    let again = neurogen::ga::evaluate_individual(&sim, &row.genome, row.generation, row.index);
+    let sim = neurogen::task::build(settings.clone())?;
+    let again = neurogen::ga::evaluate_individual(&*sim, &row.genome, row.generation, row.index);
     if again.outcome.fitness.to_bits() != row.fitness.to_bits() {
         let expected = format!(
             "a run whose settings.toml gives the fitness its {} recorded: {what} scores {} under {}, not {} (were its \
@@ -439,7 +430,7 @@ fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize,
 /// A replay's recording name, saying what it replays: the run, generation and rank (`env2-g50-r0`)
 /// or the genome file's name; then, unless it is the individual's own life, the environment and
 /// the seed or pose: `replay-env2-g50-r0`, `replay-best-env3-seed7`, `replay-best-env2-pose500_200_90`.
-fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> String {
+fn replay_name(what: &str, sim: &dyn Task, changed: bool, args: &ReplayArgs) -> String {
     let mut name = format!("replay-{what}");
     if let Some(k) = args.life {
         name.push_str(&format!("-life{k}"));
@@ -448,7 +439,7 @@ fn replay_name(what: &str, sim: &Sim, changed: bool, args: &ReplayArgs) -> Strin
         name.push_str(&format!("-steps{steps}"));
     }
     if changed {
-        name.push_str(&format!("-{}", sim.environment.name));
+        name.push_str(&format!("-{}", sim.home().name));
         match &args.pose {
             Some(p) => name.push_str(&format!("-pose{}_{}_{}", p.x_mm, p.y_mm, p.heading_deg)),
             None => name.push_str(&format!("-seed{}", args.seed.unwrap_or(1))),
@@ -488,16 +479,16 @@ impl Generation {
             }
             .into());
         };
-        let sim = Sim::from_settings(settings)?;
+        let sim = neurogen::task::build(settings)?;
         // Named after the ranks it holds, of those asked for.
         let which = if args.ranks.is_some() { format!("ranks{lo}-{hi}") } else { "all".into() };
-        let name = file_name(&format!("replay-{}-g{g}-{which}", run_label(&sim.settings.name, dir)));
+        let name = file_name(&format!("replay-{}-g{g}-{which}", run_label(&sim.settings().name, dir)));
         let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
         let title = format!(
             "{} generation {g}: {} individuals in {}",
-            sim.settings.name,
+            sim.settings().name,
             rows.len(),
-            sim.environment.name
+            sim.home().name
         );
         Ok(Generation { sim, generation: g, rows, title, name, sinks })
     }
@@ -507,7 +498,7 @@ impl Generation {
 /// generation relived exactly as evaluated, all on one `step` timeline and in one world view,
 /// each under `generation_G/rank_R` in the colour of its rank.
 fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
-    let (sim, g) = (&c.sim, c.generation);
+    let (sim, g) = (&*c.sim, c.generation);
     let prefix = format!("generation_{g:03}");
     let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
     let started = std::time::Instant::now();
@@ -524,10 +515,10 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
             index: row.index,
         };
         let mut r = run::replay_evaluated(sim, &e, g, &label(row.rank), format!("rank {}", row.rank));
-        r.tint = Some(neurogen::scene::rank_color(row.rank, sim.settings.ga.population));
+        r.tint = Some(neurogen::scene::rank_color(row.rank, sim.settings().ga.population));
         r.trail_steps = neurogen::scene::TRAIL_STEPS / 2;
         r.path_apart = true;
-        kills.extend(r.life.outcome.kill.map(|k| k.name()));
+        kills.extend(r.outcome().kill.map(|k| k.name()));
         logger.send(LogMsg::Replay(Box::new(r)));
     }
     let saved = logger.saved_to().map(Path::to_path_buf);

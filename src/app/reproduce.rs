@@ -207,13 +207,13 @@ fn hold<'a>(
     study: &Study,
     spec: &'a RunSpec,
     out: &std::path::Path,
-    sim: &neurogen::sim::Sim,
+    sim: &dyn neurogen::task::Task,
     replace: bool,
     keep_done: bool,
 ) -> Result<Option<Planned<'a>>, InputError> {
     let dir = study.folder(out, spec);
     let folder = RunFolder::create(&dir)?;
-    let mut expected = sim.settings.clone();
+    let mut expected = sim.settings().clone();
     if study.units[spec.unit].seed_from.is_some() && expected.ga.seed_genome.is_none() {
         // Judged before its source has run: the genome it was seeded from is the folder's own.
         expected.ga.seed_genome = run::seed_genome_in(&dir);
@@ -226,7 +226,7 @@ fn hold<'a>(
         }
         FolderState::Same { finished: true, .. } if keep_done => return Ok(None),
         FolderState::Same { finished: false, checkpoint: true } if keep_done => {
-            Some(run::checked_checkpoint(&dir, &sim.settings)?)
+            Some(run::checked_checkpoint(&dir, sim.settings())?)
         }
         _ => None,
     };
@@ -250,7 +250,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
     let mut planned = Held(Vec::new());
     let mut done = 0;
     for (spec, sim) in runs.iter().zip(sims) {
-        match hold(study, spec, &c.out, &sim, c.replace, true)? {
+        match hold(study, spec, &c.out, &*sim, c.replace, true)? {
             None => done += 1,
             Some(p) => planned.0.push((p, sim)),
         }
@@ -272,11 +272,11 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
             kind: RunKind::Replication { run: spec.replication + 1, of: study.file.replications },
             logger: &logger,
             replay_every: None,
-            bar: progress_bar(sim.settings.ga.generations as u64 + 1, &name),
+            bar: progress_bar(sim.settings().ga.generations as u64 + 1, &name),
             before_last_files: None,
             on_generation: None,
         };
-        let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
+        let outcome = run::run_one(&*sim, pool, &folder, &plan, resume)?;
         plan.bar.finish();
         if !outcome.completed {
             eprintln!("neurogen: interrupted during {name}: the same command goes on from where it stopped");
@@ -306,7 +306,7 @@ fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool)
     for spec in &study.runs {
         // A seeded run's genome is known once its source has run: its folder is judged without.
         let sim = report::expected_sim(study, spec, None)?;
-        held.0.push(hold(study, spec, out, &sim, c.replace, true)?);
+        held.0.push(hold(study, spec, out, &*sim, c.replace, true)?);
     }
     // A report of other runs is not left beside these while they run.
     for stale in ["report.md", "report.csv"] {
@@ -366,8 +366,8 @@ fn run_unit(
         .iter()
         .map(|spec| report::expected_sim(study, spec, seed.as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
-    let logger = report::open_recording(sinks, unit, sims.len(), &sims[0])?;
-    let generations = sims[0].settings.ga.generations;
+    let logger = report::open_recording(sinks, unit, sims.len(), &*sims[0])?;
+    let generations = sims[0].settings().ga.generations;
     let bar = progress_bar((sims.len() * (generations + 1)) as u64, &unit.name);
     for (k, (spec, sim)) in specs.iter().zip(sims).enumerate() {
         let last = k + 1 == specs.len();
@@ -389,7 +389,7 @@ fn run_unit(
             before_last_files: None,
             on_generation: None,
         };
-        let outcome = run::run_one(&sim, pool, &folder, &plan, resume)?;
+        let outcome = run::run_one(&*sim, pool, &folder, &plan, resume)?;
         if !outcome.completed {
             bar.abandon();
             logger.abandon()?;

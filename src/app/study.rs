@@ -197,9 +197,9 @@ impl Study {
             let mut s = settings.clone();
             s.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
             s.evaluation.environments.clear();
-            let sim = neurogen::sim::Sim::from_settings(s)
+            let sim = neurogen::task::build(s)
                 .map_err(|e| e.within(format!("{}: {place}, for experiment `{}`", self.origin, unit.name)))?;
-            if trained.contains(&sim.environment) {
+            if trained.contains(sim.home()) {
                 return Err(field(
                     &self.origin,
                     &place,
@@ -221,7 +221,7 @@ impl Study {
             if run.replication > 0 {
                 continue;
             }
-            neurogen::sim::Sim::from_settings(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
+            neurogen::task::build(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
             self.check_test_environments(unit, &settings)?;
             if let Some(from) = unit.seed_from {
                 let source = self.settings(&self.runs[from * self.file.replications], None)?;

@@ -16,15 +16,16 @@ use neurogen::ga::{evaluate, mean_sd, thread_pool, trial_rng};
 use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::run::{self, write_atomic};
 use neurogen::scene;
-use neurogen::sim::{KillCause, LifeOutcome, Pose, Sim};
+use neurogen::sim::{KillCause, LifeOutcome, Pose};
 use neurogen::spec::{EnvironmentSource, EnvironmentSpec, Settings};
+use neurogen::task::Task;
 
 /// A genome under test, the settings it lives under, and its simulator in each environment it is
 /// tested in (indices into [`Config::environments`]).
 struct Candidate {
     label: String,
     genome: Genome,
-    sims: Vec<(usize, Sim)>,
+    sims: Vec<(usize, Box<dyn Task>)>,
 }
 
 /// Everything `test` runs with, checked before any life.
@@ -178,28 +179,19 @@ fn placed(
                 .collect(),
             None => vec![None],
         };
-        if settings.is_maze() {
-            return Err(InputError::refused(
-                origin_of_settings(&settings),
-                "`neurogen test` lives Khepera genomes from random poses in its environments; a maze task's \
-                 episode is one, the same every time: relive it with `neurogen replay --run DIR --cell N` or \
-                 `--genome FILE --config SETTINGS`",
-            ));
-        }
         for name in named {
             let mut settings = settings.clone();
             if let Some(source) = name {
-                settings.environment = source;
+                neurogen::task::set_environment(&mut settings, source, "--env")?;
             }
             // A test life is one life: the training environments matter only as places to test in.
             settings.evaluation.environments.clear();
-            let sim = Sim::from_settings(settings)?;
-            let e = match environments.iter().position(|(_, spec)| *spec == sim.environment) {
+            let sim = neurogen::task::build(settings)?;
+            let e = match environments.iter().position(|(_, spec)| spec == sim.home()) {
                 Some(e) => e,
                 None => {
                     let taken: Vec<String> = environments.iter().map(|(n, _)| n.clone()).collect();
-                    environments
-                        .push((unique(file_name(&sim.environment.name), &taken), sim.environment.clone()));
+                    environments.push((unique(file_name(&sim.home().name), &taken), sim.home().clone()));
                     environments.len() - 1
                 }
             };
@@ -272,11 +264,6 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
     }
 }
 
-/// What a refusal of the settings names: their run's name.
-fn origin_of_settings(settings: &Settings) -> String {
-    format!("the settings of `{}`", settings.name)
-}
-
 pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     let c = Config::from_args(&args)?;
     let pool = thread_pool(c.threads)?;
@@ -292,7 +279,7 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
             .map(|&(k, s, l)| {
                 let (e, sim) = &c.candidates[k].sims[s];
                 let mut rng = trial_rng(c.seed, keys[*e], l);
-                let tested = evaluate(sim, &c.candidates[k].genome, &mut rng, 0);
+                let tested = evaluate(&**sim, 0, &c.candidates[k].genome, &mut rng, 0);
                 Lived { candidate: k, environment: *e, life: l, start: tested.start, outcome: tested.outcome }
             })
             .collect()
@@ -352,22 +339,18 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
         .filter_map(|k| scene::rank_color_name(k, of).map(|name| format!("{} {name}", c.candidates[k].label)))
         .collect();
     let logger = Logger::start(sinks, "test", scene::trials_blueprint(&layout, &whose.join(", ")))?;
-    for (e, (name, environment)) in c.environments.iter().enumerate() {
+    for (e, (name, _)) in c.environments.iter().enumerate() {
         let Some(sim) = c.candidates.iter().flat_map(|k| &k.sims).find(|(i, _)| *i == e).map(|(_, s)| s)
         else {
             continue;
         };
-        logger.send(LogMsg::World {
-            prefix: name.clone(),
-            environment: environment.clone(),
-            robot: sim.settings.robot.clone(),
-        });
+        run::send_world_at(&logger, &**sim, 0, name.clone());
     }
     for l in chosen.iter().flatten() {
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
         let mut rng = trial_rng(c.seed, c.environments[l.environment].1.key(), l.life);
-        let start = sim.random_pose(&mut rng).unwrap_or(l.start);
+        let start = sim.start(0, &mut rng).unwrap_or(l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(
             "{} in {env_name}, life {}: fitness {:.3}{}",
@@ -376,7 +359,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
             l.outcome.fitness,
             l.outcome.kill.map_or(String::new(), |k| format!(" (killed: {})", k.name()))
         );
-        let mut r = run::replay(sim, &candidate.genome, start, &mut rng, &label(l), title, None);
+        let mut r = run::replay(&**sim, 0, &candidate.genome, start, &mut rng, &label(l), title, None);
         r.world = env_name.clone();
         // A genome's colour (when there are several), a shade lighter for each of its lives.
         r.tint = (of > 1).then(|| scene::lighter(scene::rank_color(l.candidate, of), l.life));

@@ -34,6 +34,18 @@ impl Genome {
     }
 }
 
+/// A seed genome's file (`ga.seed_genome`) read now and its genes written into the settings (as
+/// their environment is), checked against the controller they are to drive; genes already in
+/// them are left as they are.
+pub fn resolve_seed_genome(settings: &mut Settings) -> Result<(), InputError> {
+    if let Some(crate::spec::SeedGenome::File(path)) = &settings.ga.seed_genome {
+        let file = GenomeFile::load(Path::new(path))?;
+        let genome = file.genome_for(path, settings)?;
+        settings.ga.seed_genome = Some(crate::spec::SeedGenome::Genes(genome.0));
+    }
+    Ok(())
+}
+
 /// A genome file: what `best.json` holds and `replay --genome` and `test` read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -10,7 +10,7 @@ mod pilot;
 mod wiring;
 
 pub use controller::{Brain, Controller};
-pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile, MazePolicy};
+pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile, MazePolicy, resolve_seed_genome};
 pub use net::{Net, Thought};
 pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};
 pub use pilot::Pilot;

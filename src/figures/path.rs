@@ -6,8 +6,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{FONT, PATH_PX, both, draw_err, legend};
-use crate::sim::Trajectory;
 use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::task::Episode;
 
 /// One life as figure (b) or (c) draws it: where it went, and the marks along it.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,19 +23,13 @@ pub struct DrawnLife {
 }
 
 impl DrawnLife {
-    /// A Khepera life.
-    pub fn of(life: &Trajectory) -> DrawnLife {
-        let at = |p: &crate::sim::Pose| [p.x_mm, p.y_mm];
+    /// A relived life in a world of `walls` (its task's).
+    pub fn of(episode: &Episode, walls: Vec<[[f32; 2]; 2]>) -> DrawnLife {
         DrawnLife {
-            points: std::iter::once(at(&life.start)).chain(life.steps.iter().map(|s| at(&s.pose))).collect(),
-            end: life.outcome.kill.map_or_else(|| "end".to_string(), |k| format!("end ({})", k.name())),
-            recharges: life
-                .steps
-                .iter()
-                .filter(|s| s.battery.is_some_and(|b| b.charged))
-                .map(|s| at(&s.pose))
-                .collect(),
-            walls: Vec::new(),
+            points: episode.positions(),
+            end: episode.outcome().kill.map_or_else(|| "end".to_string(), |k| format!("end ({})", k.name())),
+            recharges: episode.recharges(),
+            walls,
         }
     }
 }

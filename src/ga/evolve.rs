@@ -12,8 +12,9 @@ use super::init::{lecun_uniform_mlp, random_genome};
 use super::mutation::mutation;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
-use crate::sim::{LifeOutcome, MazeLife, MazeTask, Pose, Sim};
-use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome, Settings, maze_inputs};
+use crate::sim::{LifeOutcome, Pose};
+use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
+use crate::task::{GenomeInit, Task};
 
 /// What the loop tells its observer after each generation: the statistics, the whole ranked
 /// population (best first) and, for an algorithm that keeps one, the archive after it.
@@ -93,14 +94,14 @@ pub fn evaluation_life_rng(seed: u64, generation: usize, index: usize, env: usiz
 
 /// Every life of individual `index`'s evaluation in `generation` (`[evaluation]`): `lives` lives
 /// in each training environment, environment by environment, each from its own stream.
-pub fn evaluation_lives(sim: &Sim, genome: &Genome, generation: usize, index: usize) -> Vec<Evaluated> {
-    let (seed, lives) = (sim.settings.seed, sim.settings.evaluation.lives);
-    let mut all = Vec::with_capacity(sim.settings.evaluation.lives_per_individual());
-    for env in 0..=sim.training.len() {
-        let Some(in_env) = sim.training_sim(env) else { continue };
+pub fn evaluation_lives(task: &dyn Task, genome: &Genome, generation: usize, index: usize) -> Vec<Evaluated> {
+    let settings = task.settings();
+    let (seed, lives) = (settings.seed, settings.evaluation.lives);
+    let mut all = Vec::with_capacity(settings.evaluation.lives_per_individual());
+    for env in 0..task.environments() {
         for life in 0..lives {
             let mut rng = evaluation_life_rng(seed, generation, index, env, life);
-            all.push(evaluate(in_env, genome, &mut rng, index));
+            all.push(evaluate(task, env, genome, &mut rng, index));
         }
     }
     all
@@ -110,15 +111,15 @@ pub fn evaluation_lives(sim: &Sim, genome: &Genome, generation: usize, index: us
 /// or its lives combined by `evaluation.combine`. The combined outcome starts where the first life
 /// did; it adds up the lives' steps, blocked moves and recharges, is killed as the first killed
 /// life was, and averages the lives' tallies.
-pub fn evaluate_individual(sim: &Sim, genome: &Genome, generation: usize, index: usize) -> Evaluated {
-    let mut lives = evaluation_lives(sim, genome, generation, index);
+pub fn evaluate_individual(task: &dyn Task, genome: &Genome, generation: usize, index: usize) -> Evaluated {
+    let mut lives = evaluation_lives(task, genome, generation, index);
     if lives.len() == 1 {
         return lives.swap_remove(0);
     }
     let fitnesses: Vec<f64> = lives.iter().map(|l| l.outcome.fitness).collect();
     let outcomes: Vec<&LifeOutcome> = lives.iter().map(|l| &l.outcome).collect();
     let outcome = LifeOutcome {
-        fitness: combined(&sim.settings.evaluation, &fitnesses),
+        fitness: combined(&task.settings().evaluation, &fitnesses),
         steps_lived: outcomes.iter().map(|o| o.steps_lived).sum(),
         kill: outcomes.iter().find_map(|o| o.kill),
         collisions: outcomes.iter().map(|o| o.collisions).sum(),
@@ -154,14 +155,11 @@ fn mean_tally(outcomes: &[&LifeOutcome]) -> Option<crate::sim::LifeTally> {
     })
 }
 
-/// Lives one life from a random pose drawn from `rng` (the maze task's one episode, which draws
-/// nothing).
-pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
-    if let Some(maze) = &sim.maze {
-        return evaluate_in_maze(sim, maze, genome, index);
-    }
-    // Sim::new proved a free pose exists; a miss here is astronomically unlikely and scores 0.
-    let Some(start) = sim.random_pose(rng) else {
+/// Lives one life in training environment `env` from the start the task draws from `rng` (the
+/// Khepera's random free pose; the maze's own start, drawing nothing).
+pub fn evaluate(task: &dyn Task, env: usize, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
+    // Building the task proved a free pose exists; a miss here is astronomically unlikely and scores 0.
+    let Some(start) = task.start(env, rng) else {
         let outcome = LifeOutcome::default();
         return Evaluated {
             genome: genome.clone(),
@@ -170,33 +168,8 @@ pub fn evaluate(sim: &Sim, genome: &Genome, rng: &mut SimRng, index: usize) -> E
             index,
         };
     };
-    let outcome = sim.live_to_end(genome, start, rng);
+    let outcome = task.live(env, genome, start, rng);
     Evaluated { genome: genome.clone(), start, outcome, index }
-}
-
-/// One episode of the maze task: its fitness, its position as the tally's final position (as a
-/// share of the arena), the steps it spent against a wall as its collisions.
-pub fn evaluate_in_maze(sim: &Sim, maze: &MazeTask, genome: &Genome, index: usize) -> Evaluated {
-    let life = maze.live(genome, false);
-    Evaluated { genome: genome.clone(), start: maze.start, outcome: maze_outcome(sim, maze, &life), index }
-}
-
-/// What an episode of the maze task leaves, as any life's outcome.
-pub fn maze_outcome(sim: &Sim, maze: &MazeTask, life: &MazeLife) -> LifeOutcome {
-    let arena = &sim.environment.arena;
-    let [x, y] = life.described_mm;
-    LifeOutcome {
-        fitness: life.fitness,
-        steps_lived: maze.steps,
-        kill: None,
-        collisions: life.stuck_steps,
-        charges: 0,
-        tally: Some(crate::sim::LifeTally {
-            final_x: (x / arena.width_mm).clamp(0.0, 1.0),
-            final_y: (y / arena.height_mm).clamp(0.0, 1.0),
-            ..crate::sim::LifeTally::default()
-        }),
-    }
 }
 
 /// Generation 0: random genes (Table 1), or, with `ga.seed_genome`, that genome once and copies of
@@ -205,19 +178,20 @@ pub fn initial_population(seed: u64, ga: &GaSettings, genome_len: usize) -> Vec<
     (0..ga.population).map(|i| initial_genome(seed, ga, genome_len, i)).collect()
 }
 
-/// Individual `i` of generation 0 of the experiment `settings` describe: the maze task's policy as
-/// Kheperax draws it ([`lecun_uniform_mlp`]), or [`initial_genome`].
-pub fn generation_zero(settings: &Settings, genome_len: usize, i: usize) -> Genome {
-    match settings.maze.file().filter(|_| settings.is_maze()) {
-        Some(m) => {
-            let mut rng = stream(settings.seed, &[Stream::Init as u64, i as u64]);
-            lecun_uniform_mlp(
-                maze_inputs(m.maze.robot.laser_angles_deg.len()),
-                settings.maze.hidden_units,
-                &mut rng,
-            )
+/// Individual `i` of generation 0 of `task`, drawn as it says ([`GenomeInit`]): the paper's
+/// [`initial_genome`], or an MLP policy as Kheperax draws it ([`lecun_uniform_mlp`]).
+pub fn generation_zero(task: &dyn Task, i: usize) -> Genome {
+    generation_zero_from(task, task.settings().seed, i)
+}
+
+/// [`generation_zero`] drawn from `seed` instead of the settings' (Python's `initial_genomes`).
+pub fn generation_zero_from(task: &dyn Task, seed: u64, i: usize) -> Genome {
+    match task.genome_init() {
+        GenomeInit::Levels { genes } => initial_genome(seed, &task.settings().ga, genes, i),
+        GenomeInit::LecunUniform { inputs, hidden } => {
+            let mut rng = stream(seed, &[Stream::Init as u64, i as u64]);
+            lecun_uniform_mlp(inputs, hidden, &mut rng)
         }
-        None => initial_genome(settings.seed, &settings.ga, genome_len, i),
     }
 }
 
@@ -238,24 +212,22 @@ pub fn initial_genome(seed: u64, ga: &GaSettings, genome_len: usize, i: usize) -
 
 /// Evaluates each of `genomes` as `generation` of the run ([`evaluate_individual`]: one life, or
 /// the evaluation's lives), in parallel, each from its own streams.
-pub fn evaluate_population(sim: &Sim, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
+pub fn evaluate_population(task: &dyn Task, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
     genomes
         .par_iter()
         .enumerate()
         // Lives differ in length (a killed one is short): handed out one at a time, so that the
         // threads share out the last of them and finish together.
         .with_max_len(1)
-        .map(|(i, g)| evaluate_individual(sim, g, generation, i))
+        .map(|(i, g)| evaluate_individual(task, g, generation, i))
         .collect()
 }
 
 /// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
 /// bred from the one before), reporting each to `observer`.
-pub fn evolve(sim: &Sim, observer: &mut dyn Observer) -> Evolution {
-    let s = &sim.settings;
-    let genomes: Vec<Genome> =
-        (0..s.ga.population).map(|i| generation_zero(s, sim.genome_len(), i)).collect();
-    evolve_from(sim, Resumed { genomes, first: 0, history: Vec::new(), archive: None }, observer)
+pub fn evolve(task: &dyn Task, observer: &mut dyn Observer) -> Evolution {
+    let genomes: Vec<Genome> = (0..task.settings().ga.population).map(|i| generation_zero(task, i)).collect();
+    evolve_from(task, Resumed { genomes, first: 0, history: Vec::new(), archive: None }, observer)
 }
 
 /// Where an evolution goes on from: a fresh run's random population at 0, or a checkpoint's.
@@ -271,14 +243,14 @@ pub struct Resumed {
 }
 
 /// Continues from `from` (a fresh run starts at 0 with the random population).
-pub fn evolve_from(sim: &Sim, from: Resumed, observer: &mut dyn Observer) -> Evolution {
-    let (generations, seed) = (sim.settings.ga.generations, sim.settings.seed);
-    let algorithm = strategy(&sim.settings.ga);
+pub fn evolve_from(task: &dyn Task, from: Resumed, observer: &mut dyn Observer) -> Evolution {
+    let (generations, seed) = (task.settings().ga.generations, task.settings().seed);
+    let algorithm = strategy(&task.settings().ga);
     let Resumed { mut genomes, first, mut history, archive } = from;
     let mut archive = archive.or_else(|| algorithm.archive());
     let mut last = Vec::new();
     for generation in first..=generations {
-        let ranked = algorithm.rank(evaluate_population(sim, &genomes, generation));
+        let ranked = algorithm.rank(evaluate_population(task, &genomes, generation));
         if let Some(a) = archive.as_mut() {
             algorithm.keep(a, generation, &ranked);
         }
@@ -329,13 +301,12 @@ pub struct FinalTest {
 /// `genome` (individual `index` of the last generation) over the run's `lives` final test lives,
 /// the same poses for every candidate: what picks the final best, and what a report checks it by.
 /// With training environments (`evaluation.environments`) the lives take them in turn.
-pub fn final_test(sim: &Sim, genome: &Genome, index: usize, lives: usize) -> FinalTest {
-    let seed = sim.settings.seed;
+pub fn final_test(task: &dyn Task, genome: &Genome, index: usize, lives: usize) -> FinalTest {
+    let seed = task.settings().seed;
     let (mut sum, mut kills, mut collisions) = (0.0, 0, 0);
-    let environments = 1 + sim.training.len();
+    let environments = task.environments();
     for life in 0..lives {
-        let in_env = sim.training_sim(life % environments).unwrap_or(sim);
-        let o = evaluate(in_env, genome, &mut test_rng(seed, life), index).outcome;
+        let o = evaluate(task, life % environments, genome, &mut test_rng(seed, life), index).outcome;
         sum += o.fitness;
         kills += usize::from(o.kill.is_some());
         collisions += o.collisions;
@@ -348,15 +319,15 @@ pub fn final_test(sim: &Sim, genome: &Genome, index: usize, lives: usize) -> Fin
 /// `lives` test lives each and returns the one with the best mean fitness (ties: the better
 /// ranked). One life per individual makes the best of a generation partly luck; this keeps what is
 /// good from every start.
-pub fn select_champion(sim: &Sim, evolution: &Evolution, candidates: usize, lives: usize) -> Champion {
-    let candidates = strategy(&sim.settings.ga).final_candidates(&evolution.last, candidates);
+pub fn select_champion(task: &dyn Task, evolution: &Evolution, candidates: usize, lives: usize) -> Champion {
+    let candidates = strategy(&task.settings().ga).final_candidates(&evolution.last, candidates);
     let pool = evolution.final_pool();
     let mut tested: Vec<Champion> = pool
         .par_iter()
         .take(candidates.max(1))
         .enumerate()
         .map(|(rank, (generation, e))| {
-            let test = final_test(sim, &e.genome, e.index, lives);
+            let test = final_test(task, &e.genome, e.index, lives);
             Champion {
                 individual: (*e).clone(),
                 rank,

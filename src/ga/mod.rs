@@ -25,9 +25,9 @@ pub use crossover::{Crossover, Eir, IsoLine, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{
     Evolution, FinalTest, GenerationReport, Observer, Resumed, Unobserved, combined, evaluate,
-    evaluate_in_maze, evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives,
-    evaluation_rng, evolve, evolve_from, final_test, generation_zero, initial_genome, initial_population,
-    maze_outcome, select_champion, test_rng, trial_rng,
+    evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve,
+    evolve_from, final_test, generation_zero, generation_zero_from, initial_genome, initial_population,
+    select_champion, test_rng, trial_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use individual::{

@@ -514,10 +514,7 @@ impl State {
                     .iter()
                     .find(|w| w.0 == r.world)
                     .context("a replay was sent before the world it happens in")?;
-                match &r.maze {
-                    Some(m) => scene::log_maze_replay(&self.rec, env.arena.height_mm, &r, m)?,
-                    None => scene::log_replay(&self.rec, env, robot, &r)?,
-                }
+                scene::log_replay(&self.rec, env, robot, &r)?;
             }
             LogMsg::FinalArchive { frame, elites } => {
                 let (_, env, _) = self

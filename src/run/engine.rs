@@ -12,11 +12,11 @@ use indicatif::ProgressBar;
 use super::files::{self, ChampionRecord, Checkpoint, HistoryLog, PopulationWriter, RunRecord};
 use super::folder::RunFolder;
 use crate::brain::Genome;
-use crate::brain::Wiring;
 use crate::ga::{self, Champion, Evaluated, GenerationReport, GenerationStats, Observer};
 use crate::log::{LogMsg, Logger, Sinks};
 use crate::scene::{Replay, TRAIL_STEPS, paths};
-use crate::sim::{Pose, Sim};
+use crate::sim::Pose;
+use crate::task::Task;
 
 /// Set by Ctrl-C: the run stops after the generation under way and saves what it has.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -125,38 +125,38 @@ pub struct RunOutcome {
 /// generation 0 or from a checkpoint, recording as `plan` says. Stops early, with complete files,
 /// on Ctrl-C.
 pub fn run_one(
-    sim: &Sim,
+    task: &dyn Task,
     pool: &rayon::ThreadPool,
     folder: &RunFolder,
     plan: &RunPlan<'_>,
     resume: Option<Checkpoint>,
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
-    let (persist, start) = open_files(sim, folder, resume)?;
-    let mut watcher = Watcher { sim, plan, persist: &persist, algorithm: ga::strategy(&sim.settings.ga) };
+    let (persist, start) = open_files(task, folder, resume)?;
+    let mut watcher = Watcher { task, plan, persist: &persist, algorithm: ga::strategy(&task.settings().ga) };
     let evolution = pool.install(|| match start {
-        None => ga::evolve(sim, &mut watcher),
-        Some(from) => ga::evolve_from(sim, from, &mut watcher),
+        None => ga::evolve(task, &mut watcher),
+        Some(from) => ga::evolve_from(task, from, &mut watcher),
     });
     // Figure (a) is drawn on the paper's fitness, 0 to 1: not the maze's.
-    let figure = plan.kind.last_in_recording() && !sim.settings.is_maze();
+    let figure = plan.kind.last_in_recording() && task.draws_fitness_figure();
     plan.logger.send(LogMsg::GenerationsDone { figure });
     // The final tests run while the run-files thread finishes its files.
     let champion = evolution.history.last().map(|last| {
-        let ga_settings = &sim.settings.ga;
+        let ga_settings = &task.settings().ga;
         let champion = pool.install(|| {
-            ga::select_champion(sim, &evolution, ga_settings.final_candidates, ga_settings.final_test_lives)
+            ga::select_champion(task, &evolution, ga_settings.final_candidates, ga_settings.final_test_lives)
         });
-        let summary = run_summary(sim, &evolution.history, &champion, started.elapsed().as_secs_f64());
+        let summary = run_summary(task, &evolution.history, &champion, started.elapsed().as_secs_f64());
         let closing = Closing { last: last.generation, summary: &summary, completed: evolution.completed };
-        close_recording(sim, plan, &champion, evolution.archive.as_ref(), closing);
+        close_recording(task, plan, &champion, evolution.archive.as_ref(), closing);
         (champion, summary)
     });
     persist.finish(evolution.completed)?;
     if let Some(hook) = plan.before_last_files {
         hook()?;
     }
-    write_last_files(sim, folder, &evolution, champion.as_ref().map(|(c, _)| c), started)?;
+    write_last_files(task, folder, &evolution, champion.as_ref().map(|(c, _)| c), started)?;
     let (champion, summary) = champion.unzip();
     Ok(RunOutcome {
         history: evolution.history,
@@ -173,17 +173,17 @@ type Start = Option<ga::Resumed>;
 /// The run's growing files, opened on their thread: new ones in a cleared folder (with the
 /// run's settings written first), or a stopped run's, gone on with from its checkpoint.
 fn open_files(
-    sim: &Sim,
+    task: &dyn Task,
     folder: &RunFolder,
     resume: Option<Checkpoint>,
 ) -> anyhow::Result<(Persister, Start)> {
-    let settings_toml = sim.settings.to_toml();
-    let kind = sim.settings.output.population;
+    let settings_toml = task.settings().to_toml();
+    let kind = task.settings().output.population;
     let (population, history, history_bytes, start) = match resume {
         None => {
             folder.clear()?;
             folder.write(files::SETTINGS_FILE, &settings_toml)?;
-            let population = PopulationWriter::create(&folder.dir, sim.settings.genome_len(), kind)?;
+            let population = PopulationWriter::create(&folder.dir, task.settings().genome_len(), kind)?;
             (population, HistoryLog::create(&folder.dir)?, 0, None)
         }
         Some(cp) => {
@@ -200,7 +200,7 @@ fn open_files(
         }
     };
     let digest = files::settings_digest(&settings_toml);
-    let genome_len = sim.settings.genome_len();
+    let genome_len = task.settings().genome_len();
     Ok((
         Persister::start(folder.dir.clone(), population, history, (history_bytes, digest), genome_len)?,
         start,
@@ -217,7 +217,7 @@ struct Closing<'a> {
 /// A lone run's recording is finished as soon as its champion is known (the "after" replay, the
 /// archive's elites, the summary, the footer) while the files are.
 fn close_recording(
-    sim: &Sim,
+    task: &dyn Task,
     plan: &RunPlan<'_>,
     champion: &Champion,
     archive: Option<&ga::Archive>,
@@ -228,11 +228,11 @@ fn close_recording(
     }
     let logger = plan.logger;
     if logger.is_enabled() {
-        logger.send(LogMsg::Replay(Box::new(after_replay(sim, champion, ""))));
-        send_other_lives(logger, sim, &champion.individual, champion.generation, "");
+        logger.send(LogMsg::Replay(Box::new(after_replay(task, champion, ""))));
+        send_other_lives(logger, task, &champion.individual, champion.generation, "");
         if let Some(a) = archive {
-            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last, None, sim.fitness_range()));
-            logger.send(LogMsg::FinalArchive { frame, elites: elite_paths(sim, a, ELITE_PATHS) });
+            let frame = Box::new(crate::scene::ArchiveFrame::of(a, last, None, task.fitness_range()));
+            logger.send(LogMsg::FinalArchive { frame, elites: elite_paths(task, a, ELITE_PATHS) });
         }
     }
     logger.send(LogMsg::Event { generation: Some(last), text: summary.to_string() });
@@ -248,7 +248,7 @@ fn close_recording(
 /// `stats.csv`, `best.json` and `run.json` (last: it says whether the run finished); a finished
 /// run's checkpoint and log removed.
 fn write_last_files(
-    sim: &Sim,
+    task: &dyn Task,
     folder: &RunFolder,
     evolution: &ga::Evolution,
     champion: Option<&Champion>,
@@ -269,7 +269,7 @@ fn write_last_files(
             test_collisions: champion.test_collisions,
         }),
     };
-    let s = &sim.settings;
+    let s = task.settings();
     folder.write(files::BEST_FILE, &files::best_json(champion, s, champion.generation, &s.name))?;
     folder.write(files::RUN_FILE, &(serde_json::to_string_pretty(&record)? + "\n"))?;
     if evolution.completed {
@@ -281,7 +281,7 @@ fn write_last_files(
 
 /// What watches the evolution: the progress bar, the recording, Ctrl-C, and the run's files.
 struct Watcher<'a> {
-    sim: &'a Sim,
+    task: &'a dyn Task,
     plan: &'a RunPlan<'a>,
     persist: &'a Persister,
     /// The run's algorithm, for its view of each generation (NSGA-II's objective space).
@@ -322,16 +322,22 @@ impl Observer for Watcher<'_> {
             genes: ga::gene_stats(r.ranked),
             pareto: self.algorithm.pareto(r.ranked),
             archive: r.archive.map(|a| {
-                Box::new(crate::scene::ArchiveFrame::of(a, g, plan.kind.series(), self.sim.fitness_range()))
+                Box::new(crate::scene::ArchiveFrame::of(a, g, plan.kind.series(), self.task.fitness_range()))
             }),
         });
         if g == 0 && plan.kind == RunKind::Single {
-            logger.send(LogMsg::Replay(Box::new(before_replay(self.sim, &r.ranked[0], ""))));
+            logger.send(LogMsg::Replay(Box::new(before_replay(self.task, &r.ranked[0], ""))));
         }
         if plan.replay_every.is_some_and(|n| n > 0 && g.is_multiple_of(n)) {
             let title = format!("best of generation {g}");
             let label = every_nth_label(g);
-            logger.send(LogMsg::Replay(Box::new(replay_evaluated(self.sim, &r.ranked[0], g, &label, title))));
+            logger.send(LogMsg::Replay(Box::new(replay_evaluated(
+                self.task,
+                &r.ranked[0],
+                g,
+                &label,
+                title,
+            ))));
         }
         stop
     }
@@ -424,27 +430,35 @@ impl Persister {
     }
 }
 
-/// The recording's world (`""`): the simulator's environment, and under the maze task its walls.
-pub fn send_world(logger: &Logger, sim: &Sim) {
-    logger.send(LogMsg::World {
-        prefix: String::new(),
-        environment: sim.environment.clone(),
-        robot: sim.settings.robot.clone(),
-    });
-    if let Some(m) = &sim.maze {
-        logger.send(LogMsg::MazeWalls { prefix: String::new(), walls: m.file.all_walls_mm() });
+/// The recording's world (`""`): the task's environment, and the walls it draws over it.
+pub fn send_world(logger: &Logger, task: &dyn Task) {
+    send_world_at(logger, task, 0, String::new());
+}
+
+/// Training environment `env`'s world under `prefix`, as [`send_world`] sends the run's own.
+pub fn send_world_at(logger: &Logger, task: &dyn Task, env: usize, prefix: String) {
+    if let Some(environment) = task.environment(env) {
+        logger.send(LogMsg::World {
+            prefix: prefix.clone(),
+            environment: environment.clone(),
+            robot: task.settings().robot.clone(),
+        });
+    }
+    let walls = task.walls_mm();
+    if !walls.is_empty() {
+        logger.send(LogMsg::MazeWalls { prefix, walls });
     }
 }
 
 /// A lone run's recording, started with the run's world and settings (a disabled logger without
 /// `sinks`); with `replay_every`, a tab for the best of every Nth generation.
 pub fn evolution_recording(
-    sim: &Sim,
+    task: &dyn Task,
     sinks: Option<&Sinks>,
     replay_every: Option<usize>,
 ) -> anyhow::Result<Logger> {
     let Some(sinks) = sinks else { return Ok(Logger::disabled()) };
-    let s = &sim.settings;
+    let s = task.settings();
     let extra: Vec<(String, String)> = replay_every
         .map(|n| {
             (0..=s.ga.generations)
@@ -453,10 +467,10 @@ pub fn evolution_recording(
                 .collect()
         })
         .unwrap_or_default();
-    let blueprint = crate::scene::evolution_blueprint(&extra, s, &sim.environment.arena, &[]);
+    let blueprint = crate::scene::evolution_blueprint(&extra, s, &task.home().arena, &[]);
     let logger = Logger::start(sinks, &s.name, blueprint)?;
-    send_world(&logger, sim);
-    logger.send(LogMsg::Event { generation: None, text: describe(sim) });
+    send_world(&logger, task);
+    logger.send(LogMsg::Event { generation: None, text: task.describe() });
     Ok(logger)
 }
 
@@ -465,7 +479,7 @@ pub fn evolution_recording(
 /// the file it was saved to.
 #[allow(clippy::too_many_arguments)]
 pub fn record_life(
-    sim: &Sim,
+    task: &dyn Task,
     genome: &Genome,
     start: Pose,
     rng: &mut crate::rng::SimRng,
@@ -474,48 +488,23 @@ pub fn record_life(
     sinks: &Sinks,
     generation: Option<usize>,
 ) -> anyhow::Result<(String, Option<PathBuf>)> {
-    let blueprint = crate::scene::replay_blueprint("replay", title, &sim.settings);
+    let blueprint = crate::scene::replay_blueprint("replay", title, task.settings());
     let logger = Logger::start(sinks, name, blueprint)?;
-    send_world(&logger, sim);
-    let r = replay(sim, genome, start, rng, "replay", title.to_string(), generation);
-    let o = &r.life.outcome;
-    let summary = match &r.maze {
-        Some(m) => format!(
-            "{title}: {} steps from the maze's start, fitness {:.4}, final position ({:.0}, {:.0}) mm, {} steps \
-             against a wall",
-            m.life.steps.len(),
-            o.fitness,
-            m.life.described_mm[0],
-            m.life.described_mm[1],
-            m.life.stuck_steps
-        ),
-        None => khepera_summary(sim, title, start, o),
-    };
+    send_world(&logger, task);
+    let r = replay(task, 0, genome, start, rng, "replay", title.to_string(), generation);
+    let summary = r.episode.summary(title);
     logger.send(LogMsg::Replay(Box::new(r)));
     let saved = logger.saved_to().map(std::path::Path::to_path_buf);
     logger.finish()?;
     Ok((summary, saved))
 }
 
-/// A Khepera life in one line: where it started, how long it lived, how it did.
-fn khepera_summary(sim: &Sim, title: &str, start: Pose, o: &crate::sim::LifeOutcome) -> String {
-    format!(
-        "{title}: from ({:.1}, {:.1}) mm, heading {:.1} deg: lived {} of {} steps, fitness {:.4}, {} blocked moves{}",
-        start.x_mm,
-        start.y_mm,
-        start.heading_rad.to_degrees(),
-        o.steps_lived,
-        sim.settings.ga.life_steps,
-        o.fitness,
-        o.collisions,
-        o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
-    )
-}
-
 /// A life lived again step by step, under `label` in a recording. The same genome, start and
 /// generator give the same life as in evolution.
+#[allow(clippy::too_many_arguments)]
 pub fn replay(
-    sim: &Sim,
+    task: &dyn Task,
+    env: usize,
     genome: &Genome,
     start: Pose,
     rng: &mut crate::rng::SimRng,
@@ -523,89 +512,47 @@ pub fn replay(
     title: String,
     generation: Option<usize>,
 ) -> Replay {
-    if let Some(maze) = &sim.maze {
-        return maze_replay(sim, maze, genome, label, title, generation);
-    }
     Replay {
         label: label.to_string(),
         world: String::new(),
         title,
         generation,
-        life: sim.trajectory(genome, start, rng),
-        wiring: Wiring::new(genome, &sim.settings.controller, &sim.settings.sensors.used),
+        episode: task.relive(env, genome, start, rng),
+        wiring: task.wiring(genome),
         tint: None,
         trail_steps: TRAIL_STEPS,
         path_apart: false,
-        maze: None,
-    }
-}
-
-/// A maze episode lived again step by step, under `label`: the same genome lives the same episode.
-fn maze_replay(
-    sim: &Sim,
-    maze: &crate::sim::MazeTask,
-    genome: &Genome,
-    label: &str,
-    title: String,
-    generation: Option<usize>,
-) -> Replay {
-    let episode = maze.live(genome, true);
-    let (laser_angles_rad, laser_range_mm) = maze.lasers_drawn();
-    let robot = &maze.file.maze.robot;
-    let life = crate::sim::Trajectory {
-        start: maze.start,
-        steps: Vec::new(),
-        outcome: ga::maze_outcome(sim, maze, &episode),
-        life_steps: maze.steps,
-        weights: Vec::new(),
-    };
-    Replay {
-        label: label.to_string(),
-        world: String::new(),
-        title,
-        generation,
-        life,
-        wiring: Wiring::maze(genome, &robot.laser_angles_deg, sim.settings.maze.hidden_units),
-        tint: None,
-        trail_steps: TRAIL_STEPS,
-        path_apart: false,
-        maze: Some(Box::new(crate::scene::MazeReplay {
-            life: episode,
-            start: maze.start,
-            radius_mm: maze.radius_mm(),
-            laser_angles_rad: laser_angles_rad.to_vec(),
-            laser_range_mm,
-            unit_mm: maze.file.maze.unit_mm,
-            no_hit: robot.laser_no_hit,
-        })),
     }
 }
 
 /// The other lives of `e`'s evaluation in `generation` beside its first ("after"): each in its
 /// training environment's world (sent first), under [`paths::evaluation_life`]; and an event with
 /// every life's fitness beside the combined one. Nothing for the paper's single life.
-pub fn send_other_lives(logger: &Logger, sim: &Sim, e: &Evaluated, generation: usize, title_prefix: &str) {
-    let ev = &sim.settings.evaluation;
+pub fn send_other_lives(
+    logger: &Logger,
+    task: &dyn Task,
+    e: &Evaluated,
+    generation: usize,
+    title_prefix: &str,
+) {
+    let ev = &task.settings().evaluation;
     let n = ev.lives_per_individual();
     if n < 2 || !logger.is_enabled() {
         return;
     }
-    for (k, other) in sim.training.iter().enumerate() {
-        logger.send(LogMsg::World {
-            prefix: paths::training_world(k + 1),
-            environment: other.environment.clone(),
-            robot: sim.settings.robot.clone(),
-        });
+    for env in 1..task.environments() {
+        send_world_at(logger, task, env, paths::training_world(env));
     }
     for k in 1..n {
         let (env, life) = (k / ev.lives, k % ev.lives);
-        let in_env = sim.training_sim(env).map_or("?", |s| s.environment.name.as_str());
+        let in_env = task.environment(env).map_or("?", |e| e.name.as_str());
         let title = format!("{title_prefix}best after evolution, life {k} in {in_env}");
-        let mut r = replay_evaluated_life(sim, e, generation, (env, life), &paths::evaluation_life(k), title);
+        let mut r =
+            replay_evaluated_life(task, e, generation, (env, life), &paths::evaluation_life(k), title);
         r.world = if env == 0 { String::new() } else { paths::training_world(env) };
         logger.send(LogMsg::Replay(Box::new(r)));
     }
-    let lives = ga::evaluation_lives(sim, &e.genome, generation, e.index);
+    let lives = ga::evaluation_lives(task, &e.genome, generation, e.index);
     let fitness: Vec<f64> = lives.iter().map(|l| l.outcome.fitness).collect();
     let each: Vec<String> = fitness.iter().map(|f| format!("{f:.3}")).collect();
     let text = format!(
@@ -618,26 +565,32 @@ pub fn send_other_lives(logger: &Logger, sim: &Sim, e: &Evaluated, generation: u
 }
 
 /// The replay of an individual's own (first) life in `generation`, exactly as it was evaluated.
-pub fn replay_evaluated(sim: &Sim, e: &Evaluated, generation: usize, label: &str, title: String) -> Replay {
-    replay_evaluated_life(sim, e, generation, (0, 0), label, title)
+pub fn replay_evaluated(
+    task: &dyn Task,
+    e: &Evaluated,
+    generation: usize,
+    label: &str,
+    title: String,
+) -> Replay {
+    replay_evaluated_life(task, e, generation, (0, 0), label, title)
 }
 
 /// The replay of life `life` in training environment `env` (`(env, life)`) of an individual's
 /// evaluation in `generation`, exactly as it was lived there (an environment past the
 /// evaluation's is read as the first).
 pub fn replay_evaluated_life(
-    sim: &Sim,
+    task: &dyn Task,
     e: &Evaluated,
     generation: usize,
     (env, life): (usize, usize),
     label: &str,
     title: String,
 ) -> Replay {
-    let in_env = sim.training_sim(env).unwrap_or(sim);
-    let mut rng = ga::evaluation_life_rng(sim.settings.seed, generation, e.index, env, life);
+    let env = if env < task.environments() { env } else { 0 };
+    let mut rng = ga::evaluation_life_rng(task.settings().seed, generation, e.index, env, life);
     // The evaluation drew the start pose first; draw it again to stand at the same place in the stream.
-    let start = in_env.random_pose(&mut rng).unwrap_or(e.start);
-    replay(in_env, &e.genome, start, &mut rng, label, title, Some(generation))
+    let start = task.start(env, &mut rng).unwrap_or(e.start);
+    replay(task, env, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
 /// How many elites' paths a MAP-Elites recording draws in its arena.
@@ -645,7 +598,7 @@ pub const ELITE_PATHS: usize = 8;
 
 /// The paths of up to `n` of the archive's elites: the best, then each the elite farthest in
 /// descriptor space from those already taken (ties: the lower cell), a spread over the grid.
-pub fn elite_paths(sim: &Sim, archive: &ga::Archive, n: usize) -> Vec<crate::scene::ElitePath> {
+pub fn elite_paths(task: &dyn Task, archive: &ga::Archive, n: usize) -> Vec<crate::scene::ElitePath> {
     let elites = archive.best_first();
     let mut taken: Vec<&ga::Elite> = elites.first().copied().into_iter().collect();
     let distance = |a: &ga::Elite, b: &ga::Elite| {
@@ -661,7 +614,7 @@ pub fn elite_paths(sim: &Sim, archive: &ga::Archive, n: usize) -> Vec<crate::sce
     taken
         .into_iter()
         .map(|e| {
-            let r = replay_evaluated(sim, &e.evaluated, e.generation, "elite", String::new());
+            let r = replay_evaluated(task, &e.evaluated, e.generation, "elite", String::new());
             crate::scene::ElitePath {
                 cell: e.cell,
                 fitness: e.evaluated.outcome.fitness,
@@ -677,67 +630,38 @@ pub fn every_nth_label(generation: usize) -> String {
 }
 
 /// The "after" replay of a run's final best: its own life in the last generation.
-pub fn replay_after(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
-    Some(after_replay(sim, outcome.champion.as_ref()?, title_prefix))
+pub fn replay_after(task: &dyn Task, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    Some(after_replay(task, outcome.champion.as_ref()?, title_prefix))
 }
 
-fn after_replay(sim: &Sim, champion: &Champion, title_prefix: &str) -> Replay {
+fn after_replay(task: &dyn Task, champion: &Champion, title_prefix: &str) -> Replay {
     let generation = champion.generation;
     let title =
         format!("{title_prefix}best after evolution (generation {generation}, rank {})", champion.rank);
-    replay_evaluated(sim, &champion.individual, generation, "after", title)
+    replay_evaluated(task, &champion.individual, generation, "after", title)
 }
 
 /// The "before" replay: the best of generation 0, its own life.
-pub fn replay_before(sim: &Sim, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
-    Some(before_replay(sim, &outcome.history.first()?.best_individual, title_prefix))
+pub fn replay_before(task: &dyn Task, outcome: &RunOutcome, title_prefix: &str) -> Option<Replay> {
+    Some(before_replay(task, &outcome.history.first()?.best_individual, title_prefix))
 }
 
-fn before_replay(sim: &Sim, best_of_generation_0: &Evaluated, title_prefix: &str) -> Replay {
+fn before_replay(task: &dyn Task, best_of_generation_0: &Evaluated, title_prefix: &str) -> Replay {
     let title = format!("{title_prefix}best before evolution (generation 0)");
-    replay_evaluated(sim, best_of_generation_0, 0, "before", title)
+    replay_evaluated(task, best_of_generation_0, 0, "before", title)
 }
 
 /// A run in one line, for the event log and the terminal.
-fn run_summary(sim: &Sim, history: &[GenerationStats], champion: &Champion, secs: f64) -> String {
+fn run_summary(task: &dyn Task, history: &[GenerationStats], champion: &Champion, secs: f64) -> String {
     let (generations, last) = (history.len(), history.last());
     format!(
         "{}: {generations} generations in {secs:.1} s; last generation best {:.4}, mean {:.4}; final best (rank {}) {:.4} over {} test lives, {} killed",
-        sim.settings.name,
+        task.settings().name,
         last.map_or(f64::NAN, |l| l.best),
         last.map_or(f64::NAN, |l| l.mean),
         champion.rank,
         champion.test_mean_fitness,
-        sim.settings.ga.final_test_lives,
+        task.settings().ga.final_test_lives,
         champion.test_kills,
-    )
-}
-
-/// The run's settings in one line, for the event log.
-pub fn describe(sim: &Sim) -> String {
-    let s = &sim.settings;
-    if let Some(m) = &sim.maze {
-        return format!(
-            "{}: the maze task in {}, seed {}, batch {}, {} generations, {}-step episodes, an MLP of {} inputs, {} ReLU and 2 tanh units",
-            s.name,
-            m.file.name,
-            s.seed,
-            s.ga.population,
-            s.ga.generations,
-            m.steps,
-            m.inputs(),
-            s.maze.hidden_units
-        );
-    }
-    format!(
-        "{}: {} mode in {}, seed {}, population {}, {} generations, {} life steps, sensors {:?}",
-        s.name,
-        if s.is_modular() { "modular" } else { "obstacle avoidance" },
-        sim.environment.name,
-        s.seed,
-        s.ga.population,
-        s.ga.generations,
-        s.ga.life_steps,
-        s.sensors.used
     )
 }

@@ -196,16 +196,16 @@ pub struct Options<'a> {
 pub const CLI_OPTIONS: Options<'static> =
     Options { replace: "--replace", resume: |dir| format!("neurogen evolve --resume {}", dir.display()) };
 
-/// `out`, held for a fresh run of `sim`: refused when it holds a run of other settings, unless
+/// `out`, held for a fresh run of `task`: refused when it holds a run of other settings, unless
 /// `replace` (the option `options.replace`, named in the refusal).
 pub fn fresh_folder(
     out: &Path,
-    sim: &crate::sim::Sim,
+    task: &dyn crate::task::Task,
     replace: bool,
     options: &Options<'_>,
 ) -> anyhow::Result<RunFolder> {
     let folder = RunFolder::create(out)?;
-    match FolderState::of(out, &sim.settings)? {
+    match FolderState::of(out, task.settings())? {
         FolderState::Foreign { example } => Err(FolderState::foreign(out, &example).into()),
         FolderState::Other { difference } if !replace => {
             Err(FolderState::refusal(out, &difference, options.replace).into())
@@ -224,7 +224,7 @@ pub fn fresh_folder(
 }
 
 /// The stopped run in `dir`, held, with its checkpoint checked against the folder's settings.
-pub fn resume_folder(dir: &Path) -> anyhow::Result<(crate::sim::Sim, RunFolder, Checkpoint)> {
+pub fn resume_folder(dir: &Path) -> anyhow::Result<(Box<dyn crate::task::Task>, RunFolder, Checkpoint)> {
     if !dir.is_dir() {
         return Err(
             InputError::refused(dir.display().to_string(), "no such folder: nothing to resume").into()
@@ -232,7 +232,7 @@ pub fn resume_folder(dir: &Path) -> anyhow::Result<(crate::sim::Sim, RunFolder, 
     }
     // Held first: a folder another process is writing is refused as in use, whatever it holds yet.
     let folder = RunFolder::create(dir)?;
-    let sim = crate::sim::Sim::from_settings(settings_of(dir)?)?;
-    let cp = checked_checkpoint(dir, &sim.settings)?;
-    Ok((sim, folder, cp))
+    let task = crate::task::build(settings_of(dir)?)?;
+    let cp = checked_checkpoint(dir, task.settings())?;
+    Ok((task, folder, cp))
 }

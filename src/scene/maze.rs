@@ -11,10 +11,11 @@ use rerun::{
 
 use super::net;
 use super::paths::{self, life};
-use super::replay::{MazeReplay, Replay, body_frames, series_name};
+use super::replay::{Replay, body_frames, series_name};
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, WALL_COLOR, series_color};
 use super::world::under;
 use crate::sim::Pose;
+use crate::task::MazeEpisode as MazeReplay;
 
 /// The part of a replay's subtree its wheel actions go to.
 pub const WHEELS: &str = "outputs/wheels";
@@ -43,7 +44,7 @@ pub fn log_maze_replay(
     r: &Replay,
     m: &MazeReplay,
 ) -> rerun::RecordingStreamResult<()> {
-    net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, &r.life)?;
+    net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, None)?;
     let f = Flip { height_mm };
     let e = |what: &str| paths::of(&r.label, what);
     let poses: Vec<Pose> = std::iter::once(m.start).chain(m.life.steps.iter().map(|s| s.pose)).collect();

@@ -27,6 +27,21 @@ pub use genome::GenomeHistory;
 pub use layout::{Layout, ViewProperty};
 pub use maze::{WHEELS, log_maze_replay, log_maze_walls};
 pub use pareto::{log_pareto, log_pareto_axes};
-pub use replay::{MazeReplay, Replay, TRAIL_STEPS, log_replay};
+pub use replay::{Replay, TRAIL_STEPS};
 pub use style::{lighter, log_legend, rank_color, rank_color_name};
 pub use world::{log_world, under};
+
+/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
+/// start at step 0, then one row per step lived; what does not change, static. Each task's
+/// episode is drawn by its own module: the one place the drawing chooses.
+pub fn log_replay(
+    rec: &rerun::RecordingStream,
+    env: &crate::spec::EnvironmentSpec,
+    robot: &crate::spec::RobotSettings,
+    r: &Replay,
+) -> rerun::RecordingStreamResult<()> {
+    match &r.episode {
+        crate::task::Episode::Khepera(life) => replay::log_khepera_life(rec, env, robot, r, life),
+        crate::task::Episode::Maze(m) => log_maze_replay(rec, env.arena.height_mm, r, m),
+    }
+}

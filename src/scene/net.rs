@@ -164,7 +164,7 @@ pub fn log_controller(
     rec: &RecordingStream,
     entity: &str,
     wiring: &Wiring,
-    life: &Trajectory,
+    life: Option<&Trajectory>,
 ) -> rerun::RecordingStreamResult<()> {
     let l = layout(wiring);
     rec.log_static(
@@ -176,9 +176,10 @@ pub fn log_controller(
     )?;
     let (mut times, mut looks) = (Vec::new(), Vec::new());
     let mut last: Option<Vec<Look>> = None;
-    for k in 0..=life.steps.len() {
-        let step = k.checked_sub(1).and_then(|i| life.steps.get(i));
-        let now = match k.checked_sub(1).and_then(|i| life.weights.get(i)) {
+    let (steps, weights) = life.map_or((&[][..], &[][..]), |l| (&l.steps[..], &l.weights[..]));
+    for k in 0..=steps.len() {
+        let step = k.checked_sub(1).and_then(|i| steps.get(i));
+        let now = match k.checked_sub(1).and_then(|i| weights.get(i)) {
             Some(learnt) => appearance(&wiring.with_genome(learnt), step),
             None => appearance(wiring, step),
         };

@@ -17,8 +17,9 @@ use super::style::{
     Flip, KILL_COLOR, RECHARGE_COLOR, ROBOT_COLOR, TRAIL_COLOR, activation_color, class, series_color,
 };
 use crate::brain::Wiring;
-use crate::sim::{Behaviour, Pose, Trajectory};
+use crate::sim::{Behaviour, LifeOutcome, Pose, Trajectory};
 use crate::spec::{Action, EnvironmentSpec, ObstacleSpec, RobotSettings};
+use crate::task::Episode;
 
 /// One life to be drawn.
 #[derive(Debug, Clone)]
@@ -31,8 +32,8 @@ pub struct Replay {
     pub title: String,
     /// The generation whose life this is, if it is one of an evolution's.
     pub generation: Option<usize>,
-    /// The life, step by step.
-    pub life: Trajectory,
+    /// The life, step by step, as its task relived it.
+    pub episode: Episode,
     /// The controller that lived it, drawn as a graph.
     pub wiring: Wiring,
     /// The body, trail and path in this colour (a rank's), instead of the default.
@@ -42,42 +43,17 @@ pub struct Replay {
     /// The whole path out of the life's subtree, under [`paths::whole_path_of`]: a view shows it
     /// only when asked (a generation's hundred paths would hide the arena).
     pub path_apart: bool,
-    /// A maze task's episode (`life` then holds only its start and outcome), drawn by
-    /// `scene::log_maze_replay` instead.
-    pub maze: Option<Box<MazeReplay>>,
-}
-
-/// What a maze episode's replay draws besides the episode: the robot's body and lasers.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MazeReplay {
-    /// The episode, every step kept.
-    pub life: crate::sim::MazeLife,
-    /// Where it started.
-    pub start: Pose,
-    /// The body's radius.
-    pub radius_mm: f32,
-    /// The lasers' directions from the heading.
-    pub laser_angles_rad: Vec<f32>,
-    /// How far they see.
-    pub laser_range_mm: f32,
-    /// The maze's unit: a laser reading times it is the distance it saw.
-    pub unit_mm: f32,
-    /// What a laser that sees no wall reads.
-    pub no_hit: f32,
 }
 
 impl Replay {
+    /// How the life went.
+    pub fn outcome(&self) -> &LifeOutcome {
+        self.episode.outcome()
+    }
+
     /// Where the body was: the start, then after each step.
     pub fn positions(&self) -> Vec<[f32; 2]> {
-        let at = |p: &Pose| [p.x_mm, p.y_mm];
-        match &self.maze {
-            Some(m) => {
-                std::iter::once(at(&m.start)).chain(m.life.steps.iter().map(|s| at(&s.pose))).collect()
-            }
-            None => std::iter::once(at(&self.life.start))
-                .chain(self.life.steps.iter().map(|s| at(&s.pose)))
-                .collect(),
-        }
+        self.episode.positions()
     }
 }
 
@@ -163,22 +139,24 @@ pub fn label_anchors(centers: &[[f32; 2]], reach_mm: f32) -> Vec<[f32; 2]> {
     centers.iter().map(|[x, y]| [*x, y + reach_mm + LABEL_GAP_MM]).collect()
 }
 
-/// Every step of a replay, as columns (one chunk per entity, the `step` of each row in it): the
-/// start pose at step 0, then one row per step lived; what does not change, static.
-pub fn log_replay(
+/// Every step of a Khepera life's replay, as columns (one chunk per entity, the `step` of each
+/// row in it): the start pose at step 0, then one row per step lived; what does not change,
+/// static.
+pub fn log_khepera_life(
     rec: &RecordingStream,
     env: &EnvironmentSpec,
     robot: &RobotSettings,
     r: &Replay,
+    life: &Trajectory,
 ) -> rerun::RecordingStreamResult<()> {
-    let d = Drawn::new(rec, env, robot, r);
+    let d = Drawn::new(rec, env, robot, r, life);
     d.styles()?;
     d.body()?;
     d.sensors()?;
     d.trail()?;
     d.inputs()?;
     d.net()?;
-    net::log_controller(rec, &d.e(life::CONTROLLER), &r.wiring, &r.life)?;
+    net::log_controller(rec, &d.e(life::CONTROLLER), &r.wiring, Some(life))?;
     d.fitness()?;
     d.movers()?;
     let mut events = vec![d.start_event()];
@@ -193,6 +171,7 @@ struct Drawn<'a> {
     env: &'a EnvironmentSpec,
     robot: &'a RobotSettings,
     r: &'a Replay,
+    life: &'a Trajectory,
     f: Flip,
     /// The start pose, then each step's.
     poses: Vec<Pose>,
@@ -212,12 +191,12 @@ impl<'a> Drawn<'a> {
         env: &'a EnvironmentSpec,
         robot: &'a RobotSettings,
         r: &'a Replay,
+        life: &'a Trajectory,
     ) -> Drawn<'a> {
         let f = Flip { height_mm: env.arena.height_mm };
-        let poses: Vec<Pose> =
-            std::iter::once(r.life.start).chain(r.life.steps.iter().map(|s| s.pose)).collect();
+        let poses: Vec<Pose> = std::iter::once(life.start).chain(life.steps.iter().map(|s| s.pose)).collect();
         let centers = poses.iter().map(|p| f.point(p.x_mm, p.y_mm)).collect();
-        Drawn { rec, env, robot, r, f, poses, centers, sensors: robot.sensor_angles_deg.len().min(8) }
+        Drawn { rec, env, robot, r, life, f, poses, centers, sensors: robot.sensor_angles_deg.len().min(8) }
     }
 
     /// The entity path of `what` under the replay's label.
@@ -232,7 +211,7 @@ impl<'a> Drawn<'a> {
 
     /// Every step lived, from 1.
     fn lived_steps(&self) -> TimeColumn {
-        TimeColumn::new_sequence(paths::STEP, self.r.life.steps.iter().map(|s| s.step as i64))
+        TimeColumn::new_sequence(paths::STEP, self.life.steps.iter().map(|s| s.step as i64))
     }
 
     /// What stays: the body's outline, the trail's style, the series' names, the whole path.
@@ -301,9 +280,9 @@ impl<'a> Drawn<'a> {
             self.e(LABEL),
             &Points2D::update_fields().with_radii([0.5]).with_colors([ROBOT_COLOR]),
         )?;
-        let last = self.r.life.steps.len();
+        let last = self.life.steps.len();
         let labels: Vec<String> = std::iter::once("start".to_string())
-            .chain(self.r.life.steps.iter().enumerate().map(|(k, s)| match (s.kill, s.decision.wheels) {
+            .chain(self.life.steps.iter().enumerate().map(|(k, s)| match (s.kill, s.decision.wheels) {
                 (Some(kill), _) if k + 1 == last => format!("killed: {}", kill.name()),
                 (_, Some([l, r])) => format!("{l:+.2} {r:+.2}"),
                 (_, None) => s.decision.action.name().to_string(),
@@ -373,7 +352,7 @@ impl<'a> Drawn<'a> {
 
     /// The IR inputs at every step (zero at the start).
     fn inputs_per_step(&self) -> Vec<[f32; 8]> {
-        std::iter::once([0.0; 8]).chain(self.r.life.steps.iter().map(|s| s.inputs)).collect()
+        std::iter::once([0.0; 8]).chain(self.life.steps.iter().map(|s| s.inputs)).collect()
     }
 
     /// The last positions at every step.
@@ -412,7 +391,7 @@ impl<'a> Drawn<'a> {
     /// The net: its two sums as series, and its two outputs and the action they choose as
     /// states, one row per step lived.
     fn net(&self) -> rerun::RecordingStreamResult<()> {
-        let steps = &self.r.life.steps;
+        let steps = &self.life.steps;
         let sums: Vec<f64> = steps.iter().flat_map(|s| s.decision.net.map(f64::from)).collect();
         self.rec.send_columns(
             self.e(life::NET),
@@ -441,7 +420,6 @@ impl<'a> Drawn<'a> {
     ) -> rerun::RecordingStreamResult<()> {
         self.rec.log_static(self.e(part), config)?;
         let changes: Vec<(i64, &str)> = self
-            .r
             .life
             .steps
             .iter()
@@ -469,9 +447,9 @@ impl<'a> Drawn<'a> {
     /// The score: each step's increment, and the cumulative fitness (over the maximum life, so its
     /// last value is the life's fitness).
     fn fitness(&self) -> rerun::RecordingStreamResult<()> {
-        let steps = &self.r.life.steps;
+        let steps = &self.life.steps;
         self.series("fitness/increment", steps.iter().map(|s| f64::from(s.increment)).collect())?;
-        let max_life = self.r.life.life_steps.max(1) as f64;
+        let max_life = self.life.life_steps.max(1) as f64;
         self.rec.send_columns(
             self.e(life::CUMULATIVE_FITNESS),
             [self.all_steps()],
@@ -498,7 +476,7 @@ impl<'a> Drawn<'a> {
             return Ok(());
         }
         let at = std::iter::once(movers.iter().map(|m| m.1).collect::<Vec<_>>())
-            .chain(self.r.life.steps.iter().map(|s| s.movers.clone()));
+            .chain(self.life.steps.iter().map(|s| s.movers.clone()));
         let positions: Vec<[f32; 2]> =
             at.flat_map(|row| row.into_iter().map(|p| self.f.point(p[0], p[1]))).collect();
         self.rec.log_static(
@@ -518,7 +496,7 @@ impl<'a> Drawn<'a> {
     }
 
     fn start_event(&self) -> Event {
-        let start = self.r.life.start;
+        let start = self.life.start;
         let text = format!(
             "start at ({:.0}, {:.0}) mm, heading {:.0} deg · {}",
             start.x_mm,
@@ -531,7 +509,7 @@ impl<'a> Drawn<'a> {
 
     /// Modular mode: battery, behaviour, ambient light, floor sensor; each recharge an event.
     fn modular(&self) -> rerun::RecordingStreamResult<Vec<Event>> {
-        let steps = &self.r.life.steps;
+        let steps = &self.life.steps;
         if steps.first().is_none_or(|s| s.battery.is_none()) {
             return Ok(Vec::new());
         }
@@ -574,7 +552,7 @@ impl<'a> Drawn<'a> {
     fn recharge_marks(&self) -> rerun::RecordingStreamResult<()> {
         let mut marks = Vec::new();
         let (mut steps, mut rows) = (Vec::new(), Vec::new());
-        for s in self.r.life.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
+        for s in self.life.steps.iter().filter(|s| s.battery.is_some_and(|b| b.charged)) {
             marks.push(self.f.point(s.pose.x_mm, s.pose.y_mm));
             steps.push(s.step as i64);
             rows.push(marks.len());
@@ -597,7 +575,7 @@ impl<'a> Drawn<'a> {
 
     /// The end: where and why it was killed (a mark, from that step on), and how the life went.
     fn end(&self) -> rerun::RecordingStreamResult<Vec<Event>> {
-        let Some(last) = self.r.life.steps.last() else { return Ok(Vec::new()) };
+        let Some(last) = self.life.steps.last() else { return Ok(Vec::new()) };
         let mut events = Vec::new();
         let title = &self.r.title;
         if let Some(k) = last.kill {
@@ -616,7 +594,7 @@ impl<'a> Drawn<'a> {
                     .columns_of_unit_batches()?,
             )?;
         }
-        let o = &self.r.life.outcome;
+        let o = &self.life.outcome;
         let text = format!(
             "lived {} steps, fitness {:.4}, {} blocked moves, {} recharges{} · {title}",
             o.steps_lived,

@@ -1,10 +1,10 @@
 //! The simulated world and the life stepper: the compiled arena and its broad phase, the Khepera
 //! body and its motion, the simulator shared by every life, one life stepped stage by stage, the
-//! kill rule, and the modular mode's battery and light follower.
+//! kill rule, and the modular mode's battery and light follower: the Khepera task's world
+//! (`task::Khepera`).
 
 mod kill;
 mod life;
-pub mod maze;
 mod modular;
 mod robot;
 mod simulator;
@@ -12,7 +12,6 @@ mod world;
 
 pub use kill::KillCause;
 pub use life::{Life, LifeOutcome, LifeTally, StepRecord, Trajectory};
-pub use maze::{MazeLife, MazeStep, MazeTask};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 pub use robot::{Motion, Pose, wrap_angle};
 pub use simulator::Sim;

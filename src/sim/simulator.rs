@@ -4,15 +4,12 @@
 
 use rand::Rng;
 
-use super::maze::MazeTask;
 use super::robot::{Motion, Pose};
 use super::world::World;
-use crate::brain::GenomeFile;
 use crate::error::InputError;
 use crate::sensors::SensorTables;
 use crate::spec::{
-    Action, EnvironmentSource, EnvironmentSpec, MazeFile, NUM_SENSORS, SeedGenome, Settings, SpeedDifference,
-    TablesSource,
+    Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, Settings, SpeedDifference, TablesSource,
 };
 
 /// What every life of an experiment shares, built once: its settings, the compiled world, the
@@ -35,27 +32,21 @@ pub struct Sim {
     /// The simulators of the other training environments (`evaluation.environments`), in order:
     /// an individual lives its evaluation's lives in this one and in each of these.
     pub training: Vec<Sim>,
-    /// The maze task, under `task = "maze"`: then it, not the Khepera, lives every life.
-    pub maze: Option<MazeTask>,
 }
 
 impl Sim {
     /// The simulator the settings describe: their environment and sensor tables loaded and
-    /// checked, the environment written inline into the settings so that they are a complete
+    /// checked, a seed genome's file read in, the environment written inline into the settings so that they are a complete
     /// record of the experiment.
     pub fn from_settings(mut settings: Settings) -> Result<Sim, InputError> {
-        let maze = maze_of(&settings)?;
-        if let Some(m) = &maze {
-            settings.environment = EnvironmentSource::Inline(maze_arena(&m.file));
+        if settings.task != crate::spec::Task::Khepera {
+            return Err(InputError::refused(
+                format!("the settings of `{}`", settings.name),
+                "they are not the Khepera task's: build their task with neurogen::task::build",
+            ));
         }
+        crate::brain::resolve_seed_genome(&mut settings)?;
         let environment = settings.environment_spec()?;
-        // A seed genome's file is read now, its genes written into the settings (like the
-        // environment), checked against the controller they are to drive.
-        if let Some(SeedGenome::File(path)) = &settings.ga.seed_genome {
-            let file = GenomeFile::load(std::path::Path::new(path))?;
-            let genome = file.genome_for(path, &settings)?;
-            settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0));
-        }
         let s = &settings.sensors;
         let tables = match &settings.tables {
             TablesSource::Builtin => SensorTables::builtin(s.distance_lookup)?,
@@ -74,19 +65,12 @@ impl Sim {
                 Sim::new(s, spec, sim.tables.clone())
             })
             .collect::<Result<_, _>>()?;
-        sim.maze = maze;
         Ok(sim)
     }
 
-    /// The range a life's fitness lies in, as the pictures scale it: the paper's 0 to 1, or the
-    /// maze's lowest (full speed on both wheels every step) to 0.
-    pub fn fitness_range(&self) -> [f32; 2] {
-        self.maze.as_ref().map_or([0.0, 1.0], |m| [m.lowest_fitness() as f32, 0.0])
-    }
-
-    /// The genome's length: the Khepera's net's, or the maze policy's.
+    /// The genome's length: the Khepera's net's.
     pub fn genome_len(&self) -> usize {
-        self.settings.genome_len()
+        self.settings.controller.genome_len()
     }
 
     /// The simulator of training environment `k` of the evaluation: 0 this one, then
@@ -143,7 +127,6 @@ impl Sim {
             sensor_directions_rad,
             input_mask,
             training: Vec::new(),
-            maze: None,
         };
         sim.check_free_pose_exists()?;
         Ok(sim)
@@ -198,36 +181,5 @@ impl Sim {
                 ),
             }),
         }
-    }
-}
-
-/// The maze task the settings name, under `task = "maze"` (resolved settings hold the maze itself).
-fn maze_of(settings: &Settings) -> Result<Option<MazeTask>, InputError> {
-    if !settings.is_maze() {
-        return Ok(None);
-    }
-    match settings.maze.file() {
-        Some(file) => Ok(Some(MazeTask::new(file, &settings.maze))),
-        None => Err(InputError::Field {
-            file: "settings".into(),
-            field: "maze.map".into(),
-            expected: "a maze read in (settings from Settings::from_layers hold it)".into(),
-        }),
-    }
-}
-
-/// The maze's arena as an environment without obstacles: what the recordings and the tally's
-/// share of the arena see of it (its walls are the maze task's).
-fn maze_arena(file: &MazeFile) -> EnvironmentSpec {
-    EnvironmentSpec {
-        name: file.name.clone(),
-        description: format!(
-            "the arena of the maze `{}` (task = \"maze\": its walls are [maze.map])",
-            file.name
-        ),
-        arena: file.arena.clone(),
-        obstacles: Vec::new(),
-        lamp: None,
-        charging_area: None,
     }
 }

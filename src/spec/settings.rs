@@ -144,6 +144,12 @@ pub enum Task {
     Khepera,
     /// Kheperax's maze task: a disk robot with lasers and bumpers, driven by an MLP (`[maze]`).
     Maze,
+    /// Kheperax's target task: the maze robot rewarded minus its distance to the maze's target
+    /// each step, its episode ending inside the target (`[maze]`, a map with a `[maze.target]`).
+    MazeTarget,
+    /// Kheperax's final-distance task: -1 a step until the target is reached, and minus 100
+    /// times the distance left at the end if it is not (`[maze]`, a map with a `[maze.target]`).
+    MazeFinalDistance,
 }
 
 impl Task {
@@ -994,7 +1000,7 @@ impl Settings {
             message: e.to_string().trim_end().to_string(),
         })?;
         // The maze is read in before the checks: its lasers set the genome's length.
-        if settings.task == Task::Maze {
+        if settings.is_maze() {
             settings.maze.map = MazeSource::Inline(Box::new(settings.maze.resolved(origin)?));
         }
         settings.validate(origin)?;
@@ -1030,8 +1036,8 @@ impl Settings {
 
     /// The genome's length: the Khepera's net's, or the maze policy's.
     pub fn genome_len(&self) -> usize {
-        match (self.task, self.maze.file()) {
-            (Task::Maze, Some(m)) => {
+        match (self.is_maze(), self.maze.file()) {
+            (true, Some(m)) => {
                 maze_genome_len(maze_inputs(m.maze.robot.laser_angles_deg.len()), self.maze.hidden_units)
             }
             _ => self.controller.genome_len(),
@@ -1040,7 +1046,7 @@ impl Settings {
 
     /// Whether it evolves the maze task's robot.
     pub fn is_maze(&self) -> bool {
-        self.task == Task::Maze
+        matches!(self.task, Task::Maze | Task::MazeTarget | Task::MazeFinalDistance)
     }
 
     /// Set 2: the modular mode.
@@ -1451,8 +1457,9 @@ fn check_evaluation(ck: &Check<'_>, settings: &Settings) -> Result<(), InputErro
     Ok(())
 }
 
-/// The maze task's own settings, and what of the rest it can run with: MAP-Elites over the final
-/// position, one life (an episode is deterministic), its own policy.
+/// The maze task's own settings, and what of the rest it can run with: the paper's GA or
+/// MAP-Elites over the final position (NSGA-II's objectives are the Khepera's IR and kill-grid
+/// sums), one life (an episode is deterministic), its own policy.
 fn check_maze(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
     if !settings.is_maze() {
         if !settings.maze.is_default() {
@@ -1475,10 +1482,11 @@ fn check_maze(ck: &Check<'_>, settings: &Settings) -> Result<(), InputError> {
         Err(ck.field(field, &format!("{what} under task = \"maze\" (or task = \"khepera\" for this)")))
     };
     let g = &settings.ga;
-    if g.algorithm != Algorithm::MapElites {
+    if g.algorithm == Algorithm::Nsga2 {
         return refuse(
             "ga.algorithm",
-            "\"map_elites\": the maze task's fitness is Kheperax's, below 0, for MAP-Elites",
+            "\"paper\" or \"map_elites\": NSGA-II's objectives are the Khepera's (its IR readings and kill grid), \
+             none of which a maze robot has",
         );
     }
     if let Some(d) = g.descriptors.iter().find(|d| !matches!(d, Descriptor::FinalX | Descriptor::FinalY)) {

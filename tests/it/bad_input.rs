@@ -217,10 +217,10 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             expect: &["c.toml", "ga.archive_cells", "1000000"],
         },
         Case {
-            what: "maze under the paper's GA",
-            files: &[("c.toml", "task = 'maze'\n")],
+            what: "maze under NSGA-II",
+            files: &[("c.toml", "task = 'maze'\n[ga]\nalgorithm = 'nsga2'\n")],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.algorithm", "map_elites"],
+            expect: &["c.toml", "ga.algorithm", "NSGA-II's objectives are the Khepera's"],
         },
         Case {
             what: "maze descriptor it does not keep",

@@ -125,7 +125,7 @@ fn evolution_in_env2_improves_and_the_best_avoids_obstacles() {
 
         // Evaluations are reproducible from the generator of (seed, generation, index).
         let e = &evolution.last[0];
-        let again = ga::evaluate(&sim, &e.genome, &mut evaluation_rng(seed, 30, e.index), e.index);
+        let again = ga::evaluate(&sim, 0, &e.genome, &mut evaluation_rng(seed, 30, e.index), e.index);
         assert_eq!(again.outcome, e.outcome);
     }
     assert!(killed <= 2, "{killed} of 30 replays killed");

@@ -13,6 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["spec"],
     &["sensors", "brain"],
     &["sim"],
+    &["task"],
     &["ga"],
     &["scene", "figures"],
     &["log"],

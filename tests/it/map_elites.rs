@@ -199,7 +199,7 @@ fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::
 
 /// The run of `whole`'s settings, into `stopped`, stopped after generation `last`.
 fn stop_after(whole: &Path, stopped: &Path, last: usize) {
-    let sim = neurogen::sim::Sim::from_settings(settings_of(whole)).unwrap();
+    let task = neurogen::task::build(settings_of(whole)).unwrap();
     let logger = neurogen::log::Logger::disabled();
     let stop = |r: &neurogen::ga::GenerationReport<'_>| {
         if r.stats.generation == last { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
@@ -213,7 +213,7 @@ fn stop_after(whole: &Path, stopped: &Path, last: usize) {
         on_generation: Some(&stop),
     };
     let pool = neurogen::ga::thread_pool(2).unwrap();
-    assert!(!run_one(&sim, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
+    assert!(!run_one(&*task, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
     let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
     assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
 }
@@ -422,9 +422,9 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     let run = evolve_maze(&dir, "run", "2", &["--save", rrd.to_str().unwrap()]);
     let settings = settings_of(&run);
     assert!(settings.is_maze() && settings.genome_len() == 66, "Kheperax's 5-8-2 MLP");
-    let sim = neurogen::sim::Sim::from_settings(settings).unwrap();
-    let maze = sim.maze.as_ref().expect("the maze task");
-    assert_eq!(sim.environment.name, "kheperax-standard");
+    let maze = neurogen::task::Maze::from_settings(settings).unwrap();
+    assert_eq!(neurogen::task::Task::home(&maze).name, "kheperax-standard");
+    let maze = maze.stepper();
     // Each elite's episode, lived again, is its row: fitness (Kheperax's, 0 or less) and position.
     let elites = rows(&run.join("archive.csv"));
     assert!(elites.len() > 5, "a spread of the maze is reached: {}", elites.len());
@@ -472,20 +472,36 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     let said = String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
     let fitness: f64 = row["fitness"].parse().unwrap();
     assert!(
-        said.contains(&format!("fitness {fitness:.4}")) && said.contains("from the maze's start"),
+        said.contains(&format!("fitness {fitness:.4}")) && said.contains("steps from (150, 150) mm"),
         "{said}"
     );
     keep_for_ci(&dir.join("cell.rrd"), "maze-replay");
     let lasers = Rrd::read(&dir.join("cell.rrd"));
     assert!(lasers.entity_paths().iter().any(|p| p == "/replay/robot/lasers"));
-    for flag in [&["--pose", "100,100,0"][..], &["--steps", "10"][..]] {
-        let o = replay(flag);
-        assert_eq!(o.status.code(), Some(2), "{flag:?}");
-        assert!(String::from_utf8_lossy(&o.stderr).contains("maze"), "{flag:?}");
-    }
-    let o = neurogen().args(["test", "--run"]).arg(&run).output().unwrap();
+    // The maze through every door: a chosen start and a shorter episode relive the same genome
+    // there; `--env` names no maze and is refused, naming itself.
+    let o = replay(&["--pose", "100,100,0", "--steps", "10"]);
+    let said = String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && said.contains("10 steps from (100, 100) mm"), "{said}");
+    let o = replay(&["--env", "env1"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("replay --run DIR --cell"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--env"));
+    // `neurogen test` lives the champion's episode as evolution did: its fitness, every life.
+    let out = dir.join("tested");
+    let o = neurogen()
+        .args(["test", "--run"])
+        .arg(&run)
+        .args(["--lives", "3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let champion: f64 = best["fitness"].as_f64().unwrap();
+    let lives = rows(&out.join("lives.csv"));
+    assert_eq!(lives.len(), 3);
+    for life in &lives {
+        assert_eq!(life["fitness"].parse::<f64>().unwrap(), champion, "{life:?}");
+    }
 }
 
 #[test]

@@ -11,13 +11,14 @@ use neurogen::ga::{self, Evaluated, GenerationStats};
 use neurogen::log::{LogMsg, Logger, Sinks};
 use neurogen::run;
 use neurogen::scene::ArchiveFrame;
-use neurogen::sim::{LifeOutcome, Sim};
+use neurogen::sim::LifeOutcome;
+use neurogen::task::Task;
 
 /// A unit's recording, opened: its world, and what it is.
-pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Result<Logger> {
-    let s = &sim.settings;
+pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &dyn Task) -> anyhow::Result<Logger> {
+    let s = sim.settings();
     let series: Vec<String> = (1..=runs).map(|k| format!("run_{k}")).collect();
-    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.environment.arena, &series);
+    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.home().arena, &series);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     run::send_world(&logger, sim);
     logger.send(LogMsg::Event {
@@ -26,7 +27,7 @@ pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &Sim) -> anyhow::Resul
             "{}: {runs} replication{}; {}",
             unit.title,
             if runs == 1 { "" } else { "s" },
-            run::describe(sim)
+            sim.describe()
         ),
     });
     Ok(logger)
@@ -67,7 +68,7 @@ pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(
             archive: stats.qd.map(|m| {
                 let series = Some(format!("run_{}", k + 1));
                 Box::new(ArchiveFrame::measures(
-                    &r.sim.settings.ga,
+                    &r.sim.settings().ga,
                     stats.generation,
                     series,
                     m,
@@ -77,7 +78,7 @@ pub fn send_run(logger: &Logger, k: usize, r: &RunFiles, last: bool) -> Result<(
         });
     }
     // Figure (a) is drawn on the paper's fitness, 0 to 1: not the maze's.
-    logger.send(LogMsg::GenerationsDone { figure: last && !r.sim.settings.is_maze() });
+    logger.send(LogMsg::GenerationsDone { figure: last && r.sim.draws_fitness_figure() });
     Ok(())
 }
 
@@ -100,7 +101,7 @@ pub fn close(
         let scale = r.sim.fitness_range();
         let frame = Box::new(ArchiveFrame::of(archive, generations, Some(format!("run_{}", k + 1)), scale));
         let best_run = k + 1 == report.best_run;
-        let elites = if best_run { run::elite_paths(&r.sim, archive, run::ELITE_PATHS) } else { Vec::new() };
+        let elites = if best_run { run::elite_paths(&*r.sim, archive, run::ELITE_PATHS) } else { Vec::new() };
         logger.send(LogMsg::FinalArchive { frame, elites });
     }
     if let Some(best) = best {
@@ -116,7 +117,7 @@ pub fn close(
                 outcome: LifeOutcome::default(),
                 index: c.index,
             };
-            run::send_other_lives(&logger, &best.sim, &e, c.generation, &prefix);
+            run::send_other_lives(&logger, &*best.sim, &e, c.generation, &prefix);
         }
     }
     logger.send(LogMsg::Event { generation: Some(generations), text: tested_text(report) });
@@ -132,12 +133,12 @@ pub fn record(
 ) -> anyhow::Result<()> {
     let Some(first) = runs.first() else { return Ok(()) };
     let sinks = Sinks { save: Some(path.to_path_buf()), ..Default::default() };
-    let logger = open(&sinks, unit, runs.len(), &first.sim)?;
+    let logger = open(&sinks, unit, runs.len(), &*first.sim)?;
     for (k, r) in runs.iter().enumerate() {
         send_run(&logger, k, r, k + 1 == runs.len())?;
     }
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
-    close(logger, &histories, report, runs, first.sim.settings.ga.generations)
+    close(logger, &histories, report, runs, first.sim.settings().ga.generations)
 }
 
 /// The event that ends a unit's recording.

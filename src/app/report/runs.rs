@@ -9,12 +9,12 @@ use neurogen::brain::{Genome, GenomeFile};
 use neurogen::error::InputError;
 use neurogen::ga::{self, GenerationStats};
 use neurogen::run::{self, ChampionRecord, RunRecord};
-use neurogen::sim::Sim;
+use neurogen::task::Task;
 
 /// One run read back from its folder.
 pub struct RunFiles {
     pub dir: PathBuf,
-    pub sim: Sim,
+    pub sim: Box<dyn Task>,
     pub history: Vec<GenerationStats>,
     pub record: RunRecord,
     pub champion: Option<Genome>,
@@ -23,8 +23,12 @@ pub struct RunFiles {
 }
 
 /// The resolved settings of a run as the study gives them, ready to run or to check a folder by.
-pub fn expected_sim(study: &Study, spec: &RunSpec, seed: Option<&Genome>) -> Result<Sim, InputError> {
-    Sim::from_settings(study.settings(spec, seed)?)
+pub fn expected_sim(
+    study: &Study,
+    spec: &RunSpec,
+    seed: Option<&Genome>,
+) -> Result<Box<dyn Task>, InputError> {
+    neurogen::task::build(study.settings(spec, seed)?)
 }
 
 /// Run `spec`'s folder, found under the first of `dirs` that has it (a `run.json`), checked
@@ -36,13 +40,13 @@ pub fn read_run(
     study: &Study,
     spec: &RunSpec,
     dirs: &[PathBuf],
-    expected: Sim,
+    expected: Box<dyn Task>,
 ) -> Result<Option<RunFiles>, InputError> {
     let Some(dir) = dirs.iter().map(|d| study.folder(d, spec)).find(|d| d.join(run::RUN_FILE).is_file())
     else {
         return Ok(None);
     };
-    let check = Check { study, spec, dir: &dir, sim: &expected };
+    let check = Check { study, spec, dir: &dir, sim: &*expected };
     check.settings()?;
     let record_path = dir.join(run::RUN_FILE);
     let record = RunRecord::load(&record_path).map_err(|e| check.rerun_on(e))?;
@@ -59,9 +63,9 @@ pub fn read_run(
     };
     let history = check.history(&record)?;
     let genome = check.champion(champion, &record)?;
-    let archive = if expected.settings.ga.algorithm == neurogen::spec::Algorithm::MapElites {
+    let archive = if expected.settings().ga.algorithm == neurogen::spec::Algorithm::MapElites {
         let last = history.last().and_then(|g| g.qd.as_ref());
-        Some(run::checked_archive(&dir, &expected.settings, last).map_err(|e| check.rerun_on(e))?)
+        Some(run::checked_archive(&dir, expected.settings(), last).map_err(|e| check.rerun_on(e))?)
     } else {
         None
     };
@@ -77,7 +81,7 @@ struct Check<'a> {
     study: &'a Study,
     spec: &'a RunSpec,
     dir: &'a Path,
-    sim: &'a Sim,
+    sim: &'a dyn Task,
 }
 
 impl Check<'_> {
@@ -120,7 +124,7 @@ impl Check<'_> {
     fn settings(&self) -> Result<(), InputError> {
         let settings_path = self.dir.join(run::SETTINGS_FILE);
         let found = neurogen::error::read_text(&settings_path).map_err(|e| self.rerun_on(e))?;
-        let want = self.sim.settings.to_toml();
+        let want = self.sim.settings().to_toml();
         if found == want {
             return Ok(());
         }
@@ -143,7 +147,7 @@ impl Check<'_> {
         let text = neurogen::error::read_text(&stats_path).map_err(|e| self.rerun_on(e))?;
         let history =
             run::parse_stats(&text, &stats_path.display().to_string()).map_err(|e| self.rerun_on(e))?;
-        check_history(&history, self.sim.settings.ga.generations, self.sim.fitness_range())
+        check_history(&history, self.sim.settings().ga.generations, self.sim.fitness_range())
             .and_then(|()| check_first_generation(self.sim, &history[0], record.first_best_index))
             .map_err(|what| self.redo(&stats_path, &what))?;
         Ok(history)
@@ -154,7 +158,7 @@ impl Check<'_> {
     fn champion(&self, champion: &ChampionRecord, record: &RunRecord) -> Result<Genome, InputError> {
         let best_path = self.dir.join(run::BEST_FILE);
         let best = GenomeFile::load(&best_path).map_err(|e| self.rerun_on(e))?;
-        let genome = best.genome_for(&best_path.display().to_string(), &self.sim.settings)?;
+        let genome = best.genome_for(&best_path.display().to_string(), self.sim.settings())?;
         check_champion(&best, champion, self.sim, record).map_err(|what| self.redo(&best_path, &what))?;
         if let Some(text) = run::read_population(self.dir)? {
             let origin = self.dir.join(run::POPULATION_FILE).display().to_string();
@@ -169,7 +173,7 @@ impl Check<'_> {
                 return Err(self.redo(&best_path, &what));
             }
         }
-        let lives = self.sim.settings.ga.final_test_lives;
+        let lives = self.sim.settings().ga.final_test_lives;
         let test = ga::final_test(self.sim, &genome, champion.index, lives);
         let same = lives == 0
             || (test.mean_fitness.to_bits() == champion.test_mean_fitness.to_bits()
@@ -226,9 +230,9 @@ fn check_history(history: &[GenerationStats], generations: usize, [lo, hi]: [f32
 
 /// Generation 0's best is individual `index` of the population the run's seed draws, and lives its
 /// evaluation to the fitness the statistics say.
-fn check_first_generation(sim: &Sim, first: &GenerationStats, index: usize) -> Result<(), String> {
-    let s = &sim.settings;
-    let genome = ga::generation_zero(s, s.genome_len(), index);
+fn check_first_generation(sim: &dyn Task, first: &GenerationStats, index: usize) -> Result<(), String> {
+    let s = sim.settings();
+    let genome = ga::generation_zero(sim, index);
     let lived = ga::evaluate_individual(sim, &genome, 0, index);
     if genome == first.best_individual.genome && lived.outcome.fitness.to_bits() == first.best.to_bits() {
         Ok(())
@@ -245,10 +249,10 @@ fn check_first_generation(sim: &Sim, first: &GenerationStats, index: usize) -> R
 fn check_champion(
     best: &GenomeFile,
     c: &ChampionRecord,
-    sim: &Sim,
+    sim: &dyn Task,
     record: &RunRecord,
 ) -> Result<(), String> {
-    let ga = &sim.settings.ga;
+    let ga = &sim.settings().ga;
     let evaluated = ga.evaluated_len(c.generation);
     let of_archive = ga.algorithm == neurogen::spec::Algorithm::MapElites;
     let generation_ok =
@@ -262,13 +266,15 @@ fn check_champion(
         ));
     }
     let same = best.generation == Some(c.generation)
-        && best.experiment.as_deref() == Some(sim.settings.name.as_str())
+        && best.experiment.as_deref() == Some(sim.settings().name.as_str())
         && best.test_mean_fitness.map(f64::to_bits) == Some(c.test_mean_fitness.to_bits())
         && best.test_kills == Some(c.test_kills);
     if !same {
         return Err(format!(
             "best.json is not the final best run.json names (experiment `{}`, generation {}, tested {})",
-            sim.settings.name, c.generation, c.test_mean_fitness
+            sim.settings().name,
+            c.generation,
+            c.test_mean_fitness
         ));
     }
     Ok(())

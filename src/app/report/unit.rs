@@ -11,7 +11,8 @@ use neurogen::ga::mean_sd;
 use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
-use neurogen::sim::{KillCause, LifeOutcome, Sim};
+use neurogen::sim::{KillCause, LifeOutcome};
+use neurogen::task::Task;
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -121,13 +122,13 @@ struct Tested {
 impl Tested {
     /// `genome` in `sim` over `lives` lives, life `l` from `rng_of(l)`.
     fn of(
-        sim: &Sim,
+        sim: &dyn Task,
         genome: &Genome,
         lives: usize,
         rng_of: impl Fn(usize) -> neurogen::rng::SimRng,
     ) -> (Tested, Vec<LifeOutcome>) {
         let outcomes: Vec<LifeOutcome> =
-            (0..lives).map(|l| ga::evaluate(sim, genome, &mut rng_of(l), 0).outcome).collect();
+            (0..lives).map(|l| ga::evaluate(sim, 0, genome, &mut rng_of(l), 0).outcome).collect();
         let fitness: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
         let (mean, sd) = mean_sd(&fitness);
         let kills = outcomes
@@ -233,7 +234,7 @@ pub fn experiment_report(
         neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
     }
     if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
-        report.qd = QdReport::of(&best.sim.settings.ga, &histories, &generations);
+        report.qd = QdReport::of(&best.sim.settings().ga, &histories, &generations);
         let title = format!("{name}: (d) the archive of run {}", best_run + 1);
         neurogen::figures::archive(
             &figures.join(format!("{name}-d-archive")),
@@ -245,37 +246,31 @@ pub fn experiment_report(
     Ok(report)
 }
 
-/// Figure (a)'s fitness axis: the paper's 0 to 1, or for the maze task (whose fitness is 0 or
-/// less) from a little under the lowest mean fitness of any generation to 0.
+/// Figure (a)'s fitness axis: the task's fitness range, the paper's 0 to 1; or, for a fitness of
+/// 0 or less (the maze's, whose lowest no policy comes near), from a little under the lowest mean
+/// fitness of any generation to its highest.
 fn fitness_axis(runs: &[RunFiles], histories: &[Vec<GenerationStats>]) -> [f64; 2] {
-    if !runs.first().is_some_and(|r| r.sim.settings.is_maze()) {
-        return [0.0, 1.0];
+    let [low, high] = runs.first().map_or([0.0, 1.0], |r| r.sim.fitness_range()).map(f64::from);
+    if low >= 0.0 {
+        return [low, high];
     }
-    let lowest = histories.iter().flatten().map(|g| g.mean).fold(0.0f64, f64::min);
-    [(lowest * 1.1).min(-1e-3), 0.0]
+    let lowest = histories.iter().flatten().map(|g| g.mean).fold(high, f64::min);
+    [(lowest * 1.1).min(high - 1e-3), high]
 }
 
 /// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
 /// evaluated life.
 fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) -> anyhow::Result<()> {
-    let sim = &best.sim;
+    let sim = &*best.sim;
     let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
-    let radius = sim.maze.as_ref().map_or(sim.settings.robot.radius_mm, |m| m.radius_mm());
+    let radius = sim.body_radius_mm();
     for (replay, which, title) in
         [(before, "b-before", "(b) best before evolution"), (after, "c-after", "(c) best after evolution")]
     {
         if let Some(r) = replay {
             let base = figures.join(format!("{name}-{which}"));
-            let drawn = match (&r.maze, &sim.maze) {
-                (Some(_), Some(maze)) => neurogen::figures::DrawnLife {
-                    points: r.positions(),
-                    end: "end".into(),
-                    recharges: Vec::new(),
-                    walls: maze.file.maze.walls_mm.clone(),
-                },
-                _ => neurogen::figures::DrawnLife::of(&r.life),
-            };
-            neurogen::figures::path(&base, &format!("{name}: {title}"), &sim.environment, radius, &drawn)?;
+            let drawn = neurogen::figures::DrawnLife::of(&r.episode, sim.walls_mm());
+            neurogen::figures::path(&base, &format!("{name}: {title}"), sim.home(), radius, &drawn)?;
         }
     }
     Ok(())
@@ -291,7 +286,7 @@ fn test_best(
 ) -> Result<(), InputError> {
     let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) else { return Ok(()) };
     let file = &study.file;
-    let (tested, lives) = Tested::of(&best.sim, genome, file.test_lives, |life| {
+    let (tested, lives) = Tested::of(&*best.sim, genome, file.test_lives, |life| {
         stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64])
     });
     (report.test_mean_fitness, report.test_sd_fitness) = (tested.mean, tested.sd);
@@ -312,13 +307,13 @@ fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputErro
         let mut tested = Vec::new();
         for run in runs {
             let Some(genome) = &run.champion else { continue };
-            let mut settings = run.sim.settings.clone();
+            let mut settings = run.sim.settings().clone();
             settings.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
             settings.evaluation.environments.clear();
-            let sim = Sim::from_settings(settings)
+            let sim = neurogen::task::build(settings)
                 .map_err(|e| e.within(format!("{}: test_environments[{k}]", study.origin)))?;
             tested.push(
-                Tested::of(&sim, genome, file.test_lives, |life| {
+                Tested::of(&*sim, genome, file.test_lives, |life| {
                     stream(file.seed, &[Stream::Report as u64, u64::MAX - k as u64, life as u64])
                 })
                 .0,
@@ -338,7 +333,7 @@ pub fn replays(
     let before = r.history.first().map(|first| {
         let e = individual(first.best_individual.genome.clone(), r.record.first_best_index);
         run::replay_evaluated(
-            &r.sim,
+            &*r.sim,
             &e,
             0,
             "before",
@@ -350,7 +345,7 @@ pub fn replays(
             let e = individual(genome.clone(), c.index);
             let title =
                 format!("{prefix}best after evolution (generation {}, rank {})", c.generation, c.rank);
-            Some(run::replay_evaluated(&r.sim, &e, c.generation, "after", title))
+            Some(run::replay_evaluated(&*r.sim, &e, c.generation, "after", title))
         }
         _ => None,
     };
@@ -360,13 +355,13 @@ pub fn replays(
 /// With NSGA-II, the run's last generation in objective space, each individual relived as
 /// evaluated (population.csv keeps genomes, not objectives); None without its population.
 fn last_generation_pareto(r: &RunFiles, generation: usize) -> Result<Option<Pareto>, InputError> {
-    if !r.sim.settings.ga.algorithm.is_multi_objective() {
+    if !r.sim.settings().ga.algorithm.is_multi_objective() {
         return Ok(None);
     }
     let Some(text) = run::read_population(&r.dir)? else { return Ok(None) };
     let origin = r.dir.join(run::POPULATION_FILE).display().to_string();
     let rows = run::population_rows(&text, &origin, |g, _| g == generation)?;
     let ranked: Vec<Evaluated> =
-        rows.iter().map(|row| ga::evaluate_individual(&r.sim, &row.genome, generation, row.index)).collect();
-    Ok(ga::strategy(&r.sim.settings.ga).pareto(&ranked))
+        rows.iter().map(|row| ga::evaluate_individual(&*r.sim, &row.genome, generation, row.index)).collect();
+    Ok(ga::strategy(&r.sim.settings().ga).pareto(&ranked))
 }

@@ -1,0 +1,105 @@
+//! The paper's task: a Khepera in its arenas, sensing through the IR tables, driven by the
+//! perceptron or a general net; obstacle avoidance (Set 1) or the modular mode (Set 2). Its
+//! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
+
+use super::{Episode, GenomeInit, Task};
+use crate::brain::{Genome, Wiring};
+use crate::rng::SimRng;
+use crate::sim::{LifeOutcome, Pose, Sim};
+use crate::spec::{EnvironmentSpec, Settings};
+
+/// The Khepera task is its simulator: `Sim` holds its environment, each other training
+/// environment's simulator, its tables and settings.
+impl Task for Sim {
+    fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    fn genome_len(&self) -> usize {
+        self.settings.controller.genome_len()
+    }
+
+    fn genome_init(&self) -> GenomeInit {
+        GenomeInit::Levels { genes: self.genome_len() }
+    }
+
+    fn fitness_range(&self) -> [f32; 2] {
+        [0.0, 1.0]
+    }
+
+    fn environments(&self) -> usize {
+        1 + self.training.len()
+    }
+
+    fn home(&self) -> &EnvironmentSpec {
+        &self.environment
+    }
+
+    fn environment(&self, env: usize) -> Option<&EnvironmentSpec> {
+        self.training_sim(env).map(|s| &s.environment)
+    }
+
+    fn body_radius_mm(&self) -> f32 {
+        self.settings.robot.radius_mm
+    }
+
+    fn start(&self, env: usize, rng: &mut SimRng) -> Option<Pose> {
+        in_env(self, env).random_pose(rng)
+    }
+
+    fn is_free(&self, env: usize, pose: &Pose) -> bool {
+        in_env(self, env).world.is_free(&pose.position(), self.settings.robot.radius_mm, 0.0)
+    }
+
+    fn live(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> LifeOutcome {
+        in_env(self, env).live_to_end(genome, start, rng)
+    }
+
+    fn live_described(
+        &self,
+        env: usize,
+        genome: &Genome,
+        start: Pose,
+        rng: &mut SimRng,
+    ) -> (LifeOutcome, Pose) {
+        in_env(self, env).live_to_end_at(genome, start, rng)
+    }
+
+    fn life_steps(&self) -> usize {
+        self.settings.ga.life_steps
+    }
+
+    fn relive(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> Episode {
+        Episode::Khepera(in_env(self, env).trajectory(genome, start, rng))
+    }
+
+    fn wiring(&self, genome: &Genome) -> Wiring {
+        let s = &self.settings;
+        Wiring::new(genome, &s.controller, &s.sensors.used)
+    }
+
+    fn describe(&self) -> String {
+        let s = &self.settings;
+        format!(
+            "{}: {} mode in {}, seed {}, population {}, {} generations, {} life steps, sensors {:?}",
+            s.name,
+            if s.is_modular() { "modular" } else { "obstacle avoidance" },
+            self.environment.name,
+            s.seed,
+            s.ga.population,
+            s.ga.generations,
+            s.ga.life_steps,
+            s.sensors.used
+        )
+    }
+
+    fn draws_fitness_figure(&self) -> bool {
+        true
+    }
+}
+
+/// The simulator of training environment `env` (0: the run's own; one past the last reads as the
+/// first, as a replay of an environment the evaluation no longer has).
+fn in_env(sim: &Sim, env: usize) -> &Sim {
+    sim.training_sim(env).unwrap_or(sim)
+}

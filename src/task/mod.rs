@@ -1,0 +1,252 @@
+//! Tasks: what is evolved, behind one interface ([`Task`]), as the algorithms are behind
+//! `ga::Strategy`. A task says what a genome is for it (its length, generation 0), how one life of
+//! a genome goes (where it starts, its outcome), how a life is relived step by step for a
+//! recording ([`Episode`]), what its world looks like, and how its fitness is scaled. The engine,
+//! the strategies, the files, the reports, `test`, `replay` and Python call it and never ask which
+//! task it is; [`build`] is the one place that chooses.
+//!
+//! The Khepera task (`khepera`: the paper's robot, its tables and arenas, Sets 1 and 2) and
+//! Kheperax's maze tasks (`maze`) each live in their own module with their world and scratch.
+
+mod khepera;
+pub mod maze;
+
+use crate::brain::{Genome, Wiring};
+use crate::error::InputError;
+use crate::rng::SimRng;
+use crate::sim::{LifeOutcome, Pose, Trajectory};
+use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind};
+
+pub use maze::{Maze, MazeEpisode, MazeLife, MazeStep, MazeTask};
+
+/// What is evolved: every task implements it, and everything above `task` goes through it.
+pub trait Task: Send + Sync {
+    /// The experiment's settings, complete (its environments and maze written inline).
+    fn settings(&self) -> &Settings;
+
+    /// The genes a genome of this task has.
+    fn genome_len(&self) -> usize;
+
+    /// How a fresh run's generation 0 is drawn (a seed genome, when given, goes before it).
+    fn genome_init(&self) -> GenomeInit;
+
+    /// The range a life's fitness lies in, as the pictures scale it.
+    fn fitness_range(&self) -> [f32; 2];
+
+    /// How many training environments an individual lives its evaluation's lives in (1 at least).
+    fn environments(&self) -> usize {
+        1
+    }
+
+    /// The run's own environment (training environment 0), as the recordings draw it.
+    fn home(&self) -> &EnvironmentSpec;
+
+    /// Training environment `env` as the recordings draw it (0: the run's own); None past the last.
+    fn environment(&self, env: usize) -> Option<&EnvironmentSpec>;
+
+    /// The body's radius, as the pictures draw it.
+    fn body_radius_mm(&self) -> f32;
+
+    /// The walls a recording draws over the environment's arena (the maze's; none for the Khepera).
+    fn walls_mm(&self) -> Vec<[[f32; 2]; 2]> {
+        Vec::new()
+    }
+
+    /// Where a life in environment `env` starts: drawn from `rng` (the Khepera's random free
+    /// pose), or the task's own start, drawing nothing (Kheperax's); None when no free pose was
+    /// found.
+    fn start(&self, env: usize, rng: &mut SimRng) -> Option<Pose>;
+
+    /// Whether a body at `pose` in environment `env` touches nothing: where a chosen start may be.
+    fn is_free(&self, env: usize, pose: &Pose) -> bool;
+
+    /// One whole life of `genome` from `start` in environment `env`, its draws from `rng`.
+    fn live(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> LifeOutcome;
+
+    /// [`Task::live`], and the pose its descriptor reads: where a Khepera's life ended; where the
+    /// maze robot was before its last step (Kheperax's).
+    fn live_described(
+        &self,
+        env: usize,
+        genome: &Genome,
+        start: Pose,
+        rng: &mut SimRng,
+    ) -> (LifeOutcome, Pose);
+
+    /// The maximum life, in steps.
+    fn life_steps(&self) -> usize;
+
+    /// The same life with every step kept, for a recording: the same outcome as [`Task::live`].
+    fn relive(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> Episode;
+
+    /// The controller of `genome` as the recording's graph draws it.
+    fn wiring(&self, genome: &Genome) -> Wiring;
+
+    /// The experiment in one line, the recording's first event.
+    fn describe(&self) -> String;
+
+    /// Whether a run's recording draws the fitness figure of the paper (0 to 1) at its end.
+    fn draws_fitness_figure(&self) -> bool {
+        false
+    }
+}
+
+/// How a task's random genomes are drawn, as `ga::init` draws them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GenomeInit {
+    /// The paper's Table 1: each of `genes` genes one of `ga.init_levels` levels.
+    Levels {
+        /// The genome's length.
+        genes: usize,
+    },
+    /// Kheperax's MLP policy as QDax draws it: LeCun-uniform weights, zero biases.
+    LecunUniform {
+        /// The policy's inputs.
+        inputs: usize,
+        /// Its ReLU units.
+        hidden: usize,
+    },
+}
+
+/// A life relived step by step, as its task records it: what a recording draws.
+#[derive(Debug, Clone)]
+pub enum Episode {
+    /// A Khepera life, every step kept.
+    Khepera(Trajectory),
+    /// A maze episode, every step kept.
+    Maze(Box<MazeEpisode>),
+}
+
+impl Episode {
+    /// How the life went.
+    pub fn outcome(&self) -> &LifeOutcome {
+        match self {
+            Episode::Khepera(t) => &t.outcome,
+            Episode::Maze(m) => &m.outcome,
+        }
+    }
+
+    /// Where it started.
+    pub fn start(&self) -> Pose {
+        match self {
+            Episode::Khepera(t) => t.start,
+            Episode::Maze(m) => m.start,
+        }
+    }
+
+    /// The life in one line, as `replay` prints it.
+    pub fn summary(&self, title: &str) -> String {
+        let (start, o) = (self.start(), self.outcome());
+        match self {
+            Episode::Khepera(t) => format!(
+                "{title}: from ({:.1}, {:.1}) mm, heading {:.1} deg: lived {} of {} steps, fitness {:.4}, {} blocked moves{}",
+                start.x_mm,
+                start.y_mm,
+                start.heading_rad.to_degrees(),
+                o.steps_lived,
+                t.life_steps,
+                o.fitness,
+                o.collisions,
+                o.kill.map_or(String::new(), |k| format!(", killed ({})", k.name()))
+            ),
+            Episode::Maze(m) => format!(
+                "{title}: {} steps from ({:.0}, {:.0}) mm, fitness {:.4}, final position ({:.0}, {:.0}) mm, {} steps \
+                 against a wall",
+                m.life.steps.len(),
+                start.x_mm,
+                start.y_mm,
+                o.fitness,
+                m.life.described_mm[0],
+                m.life.described_mm[1],
+                m.life.stuck_steps
+            ),
+        }
+    }
+
+    /// Where the modular mode's battery was recharged.
+    pub fn recharges(&self) -> Vec<[f32; 2]> {
+        match self {
+            Episode::Khepera(t) => t
+                .steps
+                .iter()
+                .filter(|s| s.battery.is_some_and(|b| b.charged))
+                .map(|s| [s.pose.x_mm, s.pose.y_mm])
+                .collect(),
+            Episode::Maze(_) => Vec::new(),
+        }
+    }
+
+    /// Where the body was: the start, then after each step.
+    pub fn positions(&self) -> Vec<[f32; 2]> {
+        let at = |p: &Pose| [p.x_mm, p.y_mm];
+        let start = std::iter::once(at(&self.start()));
+        match self {
+            Episode::Khepera(t) => start.chain(t.steps.iter().map(|s| at(&s.pose))).collect(),
+            Episode::Maze(m) => start.chain(m.life.steps.iter().map(|s| at(&s.pose))).collect(),
+        }
+    }
+}
+
+/// `settings` moved into the environment `source` (a flag's or a study's, named by `what`): the
+/// Khepera's arenas; refused for a task that lives in a world of its own (the maze's is
+/// `maze.map`), naming what gave it.
+pub fn set_environment(
+    settings: &mut Settings,
+    source: EnvironmentSource,
+    what: &str,
+) -> Result<(), InputError> {
+    match settings.task {
+        TaskKind::Khepera => {
+            settings.environment = source;
+            Ok(())
+        }
+        TaskKind::Maze | TaskKind::MazeTarget | TaskKind::MazeFinalDistance => Err(InputError::flag(
+            what,
+            "no environment for the maze task: it lives in its maze (maze.map in the settings; a --config \
+             with another [maze] changes it)",
+        )),
+    }
+}
+
+/// The settings layer a front end's one name makes (Python's `Task(NAME)`): a task's name
+/// (`maze`, `maze_target`, `maze_final_distance`: its built-in defaults), a built-in maze's name
+/// (Kheperax's standard task in it), or else an environment's name or file for the Khepera.
+pub fn layer_named(name: &str) -> toml::Table {
+    let mut layer = toml::Table::new();
+    let is_task =
+        |t: &str| t != "khepera" && toml::Value::try_from(t).is_ok_and(|v| v.try_into::<TaskKind>().is_ok());
+    if is_task(name) {
+        layer.insert("task".into(), name.into());
+    } else if crate::spec::BUILTIN_MAZES.iter().any(|(n, _)| *n == name) {
+        layer.insert("task".into(), "maze".into());
+        let mut maze = toml::Table::new();
+        maze.insert("map".into(), name.into());
+        layer.insert("maze".into(), maze.into());
+    } else {
+        layer.insert("environment".into(), name.into());
+    }
+    layer
+}
+
+/// `settings` with a life of `steps` steps: the Khepera's `ga.life_steps`, a maze's
+/// `maze.episode_steps`.
+pub fn set_life_steps(settings: &mut Settings, steps: usize) {
+    match settings.task {
+        TaskKind::Khepera => settings.ga.life_steps = steps,
+        TaskKind::Maze | TaskKind::MazeTarget | TaskKind::MazeFinalDistance => {
+            settings.maze.episode_steps = steps
+        }
+    }
+}
+
+/// The task the settings name, built once: its world read and compiled, its settings made a
+/// complete record of the experiment (a seed genome's genes, environments and maze inline).
+pub fn build(mut settings: Settings) -> Result<Box<dyn Task>, InputError> {
+    crate::brain::resolve_seed_genome(&mut settings)?;
+    match settings.task {
+        TaskKind::Khepera => Ok(Box::new(crate::sim::Sim::from_settings(settings)?)),
+        TaskKind::Maze => Ok(Box::new(Maze::from_settings(settings)?)),
+        TaskKind::MazeTarget => Ok(Box::new(Maze::target(settings)?)),
+        TaskKind::MazeFinalDistance => Ok(Box::new(Maze::final_distance(settings)?)),
+    }
+}
