@@ -8,6 +8,7 @@ mod common;
 mod bad_input;
 mod beyond;
 mod debugger;
+mod docpaths;
 mod evolve;
 mod generalise;
 mod golden;
