@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the README's pictures in docs/images/: two Table 2 recordings (set1-env2, and the
+# Regenerates the docs' pictures in docs/images/: two Table 2 recordings (set1-env2, and the
 # modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
 # set1-env2, the page `neurogen share` makes of the whole reproduction, and qd.toml's MAP-Elites
 # recordings in env2 and in the maze (one replication each, which the viewer loads before it is

@@ -106,8 +106,8 @@ fn real_tables_give_sensible_readings_on_each_side() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn the_default_tables_model_fits_the_real_ones() {
     let dir = real_dir();
-    // The README's figures ("Fit error (RMS of 1023)"), to their printed tenth.
-    for (name, readme) in [("wall", 28.1), ("round", 18.9), ("small", 37.9), ("light", 38.1)] {
+    // The figures of docs/usage.md, "Sensor tables" ("Fit error (RMS of 1023)"), to their printed tenth.
+    for (name, documented) in [("wall", 28.1), ("round", 18.9), ("small", 37.9), ("light", 38.1)] {
         let real = SamTable::parse(&std::fs::read_to_string(dir.join(format!("{name}.sam"))).unwrap(), name)
             .unwrap();
         let ours = SamTable::parse(
@@ -126,8 +126,8 @@ fn the_default_tables_model_fits_the_real_ones() {
             .sqrt();
         eprintln!("{name}: the default table is {rms:.2} of 1023 from the real one");
         assert!(
-            rms < readme + 0.05,
-            "{name}: the default table is {rms:.2} of 1023 from the real one, not {readme} as the README says"
+            rms < documented + 0.05,
+            "{name}: the default table is {rms:.2} of 1023 from the real one, not {documented} as docs/usage.md says"
         );
     }
 }
