@@ -507,3 +507,23 @@ fn docpaths_finds_what_is_missing() {
         "{found:#?}"
     );
 }
+
+/// The README's first block holds the main job and the test command, the one `.ci/run` runs.
+#[test]
+fn readme_starts_with_the_main_job_and_the_test_command() {
+    let top = checkout();
+    let readme = read(&top, Path::new("README.md"));
+    let lines = readme.lines().skip_while(|l| fence(l).is_none()).skip(1);
+    let first: Vec<&str> = lines.take_while(|l| fence(l).is_none()).collect();
+    let commands: Vec<&str> = first.iter().map(|l| l.split('#').next().unwrap_or_default().trim()).collect();
+    assert_eq!(
+        commands,
+        ["cargo run --release -- reproduce", "scripts/test"],
+        "README.md's first block: {first:#?}"
+    );
+    let ci = read(&top, Path::new(".ci/run"));
+    assert!(
+        ci.lines().any(|l| l.trim_start().starts_with("scripts/test")),
+        ".ci/run no longer runs the README's test command, scripts/test"
+    );
+}
