@@ -202,7 +202,7 @@ fn is_pattern(path: &str) -> bool {
             .any(|w| w.len() >= 2 && w.chars().all(|c| c.is_ascii_uppercase() || c == '_'))
 }
 
-/// A path relative to `base` without `.` and `..`, or None if it climbs out of it.
+/// A relative path without `.` and `..`, or None if it climbs above where it starts.
 fn normalise(path: &Path) -> Option<PathBuf> {
     let mut out = PathBuf::new();
     for c in path.components() {
