@@ -2,7 +2,8 @@
 Rust, the GIL released) and a single environment on top of it.
 
 After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)`` or
-``gymnasium.make("neurogen/Env2-v0")``.
+``gymnasium.make("neurogen/Env2-v0")``; every task has one (``neurogen/Maze-v0``,
+``neurogen/MazeTarget-v0``, ``neurogen/MazeFinalDistance-v0``: Kheperax's tasks, below).
 
 - Observations: the 8 IR readings in 0..1 (S0..S7; a sensor that `sensors.used` leaves out reads
   0); in the modular mode also the 8 light
@@ -18,6 +19,13 @@ After ``import neurogen``: ``gymnasium.make_vec("neurogen/Env2-v0", num_envs=64)
   (an index into ``neurogen.KILL_CAUSES``, -1 when it lived it out), masked by ``"_fitness"`` and
   ``"_kill"``.
 - In the modular mode the light follower drives while the robot homes, as in the paper.
+
+The maze tasks (Kheperax's robot in its standard maze, docs/model.md): observations the three
+lasers (metres to a wall, -1 when none is in range) and the two bumpers (±1); actions the two
+wheel speeds (``Box(-1, 1, (2,))``, the only kind); reward Kheperax's (minus the squared wheel
+moves; minus the distance to the target; -1 a step to the target), so an episode's return is its
+fitness. Reaching the target terminates; ``maze.episode_steps`` (1000) truncates. Every episode
+starts at the maze's start, as evolution's does.
 """
 
 from __future__ import annotations
@@ -39,6 +47,9 @@ ENVIRONMENTS: dict[str, dict[str, Any]] = {
     "neurogen/Env3-v0": {"env": "env3"},
     "neurogen/Env4-v0": {"env": "env4"},
     "neurogen/Env1Modular-v0": {"env": "env1", "mode": "modular"},
+    "neurogen/Maze-v0": {"env": "maze", "actions": "wheels"},
+    "neurogen/MazeTarget-v0": {"env": "maze_target", "actions": "wheels"},
+    "neurogen/MazeFinalDistance-v0": {"env": "maze_final_distance", "actions": "wheels"},
 }
 
 
@@ -68,7 +79,8 @@ class NeurogenVectorEnv(VectorEnv):
         self.num_envs = self.core.num_envs
         self.render_mode = None
         size = self.core.observation_size
-        self.single_observation_space = spaces.Box(0.0, 1.0, (size,), np.float32)
+        low, high = self.core.observation_bounds
+        self.single_observation_space = spaces.Box(low, high, (size,), np.float32)
         if self.core.wheels:
             self.single_action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         else:

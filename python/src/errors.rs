@@ -34,20 +34,6 @@ pub fn any(e: anyhow::Error) -> PyErr {
     }
 }
 
-/// Refuses the maze task's settings where only the Khepera's lives are stepped (`what`).
-pub fn khepera_only(settings: &neurogen::spec::Settings, what: &str) -> PyResult<()> {
-    if settings.is_maze() {
-        return Err(argument(
-            "settings",
-            format!(
-                "the Khepera's settings for {what}, not task = \"maze\": the maze task runs through \
-                 neurogen.evolve, and its elites are relived by `neurogen replay --run DIR --cell N`"
-            ),
-        ));
-    }
-    Ok(())
-}
-
 /// An argument of a Python call refused: `name`: what it must be.
 pub fn argument(name: &str, expected: impl std::fmt::Display) -> PyErr {
     InputError::new_err(format!("argument `{name}`: expected {expected}"))

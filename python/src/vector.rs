@@ -1,9 +1,9 @@
-//! The native core of neurogen's Gymnasium vector environment: N robots in one arena's
-//! simulator, each its own life, stepped together with the GIL released. Observations are what
-//! the robot senses before it acts (`Life::observe`), actions the paper's four or wheel speeds,
-//! rewards the step's fitness increment over the maximum life (an episode's return is its
-//! fitness), kills terminations and the maximum life truncation. An episode that ends is reset on
-//! the next step (Gymnasium's next-step autoreset).
+//! The native core of neurogen's Gymnasium vector environment: N robots of one task, each its
+//! own life (the task's `Agent`), stepped together with the GIL released. Observations are what
+//! the robot senses before it acts, actions the paper's four (the Khepera's) or wheel speeds,
+//! rewards the task's (an episode's return is its fitness), the task's own end (a kill, a target
+//! reached) terminations and the maximum life truncation. An episode that ends is reset on the
+//! next step (Gymnasium's next-step autoreset).
 
 use std::path::PathBuf;
 
@@ -15,16 +15,15 @@ use rayon::prelude::*;
 
 use crate::errors;
 use crate::settings::{Sources, resolve};
-use neurogen::brain::Pilot;
 use neurogen::ga::thread_pool;
-use neurogen::rng::{SimRng, Stream, stream};
-use neurogen::sim::{KillCause, Life, Sim};
-use neurogen::spec::{Action, NUM_SENSORS};
+use neurogen::rng::{Stream, stream};
+use neurogen::sim::KillCause;
+use neurogen::spec::Action;
+use neurogen::task::{Agent, Drive, Task};
 
-/// One robot of the vector: its life, its generator, its episode's number.
+/// One robot of the vector: its life, its episode's number.
 struct Slot<'a> {
-    life: Life<'a, Pilot>,
-    rng: SimRng,
+    agent: Box<dyn Agent + 'a>,
     episode: u64,
     /// The episode ended on the last step: the next step starts the next one.
     ended: bool,
@@ -33,9 +32,9 @@ struct Slot<'a> {
 type Slots<'a> = Vec<Slot<'a>>;
 
 self_cell::self_cell!(
-    /// The simulator and the lives that borrow it.
+    /// The task and the lives that borrow it.
     struct Robots {
-        owner: Sim,
+        owner: Box<dyn Task>,
         #[covariant]
         dependent: Slots,
     }
@@ -64,6 +63,7 @@ pub struct VectorCore {
     seed: u64,
     wheels: bool,
     observation_size: usize,
+    observation_bounds: [f32; 2],
     pool: rayon::ThreadPool,
 }
 
@@ -73,67 +73,41 @@ const MAX_ROBOTS: u64 = 1 << 20;
 /// Below this many robots a step runs on the calling thread: handing out work costs more.
 const PARALLEL_FROM: usize = 128;
 
-fn new_episode<'a>(sim: &'a Sim, seed: u64, robot: usize, episode: u64) -> PyResult<Slot<'a>> {
+fn new_episode<'a>(task: &'a dyn Task, seed: u64, robot: usize, episode: u64) -> PyResult<Slot<'a>> {
     let mut rng = stream(seed, &[Stream::Episodes as u64, robot as u64, episode]);
-    let start = sim
-        .random_pose(&mut rng)
+    let start = task
+        .start(0, &mut rng)
         .ok_or_else(|| errors::argument("seed", "a seed that finds a free start pose"))?;
-    Ok(Slot { life: Life::with_brain(sim, Pilot::new(), start), rng, episode, ended: false })
+    Ok(Slot { agent: task.agent(start, rng), episode, ended: false })
 }
 
-/// What robot `slot` senses now, into `out`: the IR readings, and in the modular mode the
-/// light, the floor sensor and the battery's level as a fraction of a full one.
-fn observe(slot: &mut Slot<'_>, out: &mut [f32]) {
-    let (ir, light) = slot.life.observe(&mut slot.rng);
-    out[..NUM_SENSORS].copy_from_slice(&ir);
-    if out.len() > NUM_SENSORS {
-        out[NUM_SENSORS..2 * NUM_SENSORS].copy_from_slice(&light);
-        out[2 * NUM_SENSORS] = f32::from(u8::from(slot.life.on_charger()));
-        out[2 * NUM_SENSORS + 1] =
-            slot.life.battery().map_or(0.0, |b| b.level as f32 / b.capacity.max(1) as f32);
-    }
-}
-
-/// One step of one robot: the next episode started if the last one ended, else the action taken.
+/// One step of one robot: the next episode started if the last one ended, else the drive taken.
 fn step_one<'a>(
-    sim: &'a Sim,
+    task: &'a dyn Task,
     seed: u64,
     robot: usize,
     slot: &mut Slot<'a>,
-    action: Drive,
+    drive: Drive,
     obs: &mut [f32],
 ) -> Stepped {
     if slot.ended {
-        if let Ok(next) = new_episode(sim, seed, robot, slot.episode + 1) {
-            // The simulator found a free pose when it was built: a miss keeps the old life ended.
+        if let Ok(next) = new_episode(task, seed, robot, slot.episode + 1) {
+            // The task found a free pose when it was built: a miss keeps the old life ended.
             *slot = next;
         }
-        observe(slot, obs);
+        slot.agent.observe(obs);
         return Stepped::default();
     }
-    match action {
-        Drive::Action(a) => slot.life.brain_mut().take(a),
-        Drive::Wheels(w) => slot.life.brain_mut().drive(w),
-    }
-    let rec = slot.life.step(&mut slot.rng);
-    let life_steps = sim.settings.ga.life_steps.max(1) as f64;
-    let terminated = rec.kill.is_some();
-    let truncated = !terminated && slot.life.finished();
-    slot.ended = terminated || truncated;
-    observe(slot, obs);
+    let step = slot.agent.act(drive);
+    slot.ended = step.terminated || step.truncated;
+    slot.agent.observe(obs);
     Stepped {
-        reward: f64::from(rec.increment) / life_steps,
-        terminated,
-        truncated,
-        fitness: slot.ended.then(|| slot.life.outcome().fitness),
-        kill: rec.kill,
+        reward: step.reward,
+        terminated: step.terminated,
+        truncated: step.truncated,
+        fitness: step.fitness,
+        kill: step.kill,
     }
-}
-
-#[derive(Clone, Copy)]
-enum Drive {
-    Action(Action),
-    Wheels([f32; 2]),
 }
 
 /// The robots, or the refusal of a closed environment's call.
@@ -219,21 +193,35 @@ impl VectorCore {
             }
         };
         let settings = resolve(&Sources { env, settings, run, overrides })?;
-        errors::khepera_only(&settings, "neurogen.gym.NeurogenVectorEnv")?;
-        let life_steps = settings.ga.life_steps;
-        let observation_size = if settings.is_modular() { 2 * NUM_SENSORS + 2 } else { NUM_SENSORS };
-        let sim = Sim::from_settings(settings).map_err(errors::input)?;
+        let task = neurogen::task::build(settings).map_err(errors::input)?;
+        if !wheels && !task.takes_actions() {
+            return Err(errors::argument(
+                "actions",
+                "\"wheels\" for this task: its robot is driven by two wheel speeds in -1..1, not the Khepera's four actions",
+            ));
+        }
+        let (life_steps, observation_size) = (task.life_steps(), task.observation_size());
+        let observation_bounds = task.observation_bounds();
         let pool = thread_pool(threads).map_err(errors::any)?;
         let mut failed = None;
-        let robots = Robots::new(sim, |sim| {
+        let robots = Robots::new(task, |task| {
             (0..num_envs)
-                .filter_map(|i| new_episode(sim, 0, i, 0).map_err(|e| failed = Some(e)).ok())
+                .filter_map(|i| new_episode(&**task, 0, i, 0).map_err(|e| failed = Some(e)).ok())
                 .collect()
         });
         if let Some(e) = failed {
             return Err(e);
         }
-        Ok(VectorCore { robots: Some(robots), num_envs, life_steps, seed: 0, wheels, observation_size, pool })
+        Ok(VectorCore {
+            robots: Some(robots),
+            num_envs,
+            life_steps,
+            seed: 0,
+            wheels,
+            observation_size,
+            observation_bounds,
+            pool,
+        })
     }
 
     #[getter]
@@ -241,11 +229,17 @@ impl VectorCore {
         self.num_envs
     }
 
-    /// Values per observation: 8 IR readings, and in the modular mode 8 light readings, the floor
-    /// sensor and the battery.
+    /// Values per observation: the Khepera's 8 IR readings, and in the modular mode 8 light
+    /// readings, the floor sensor and the battery; a maze robot's lasers and its two bumpers.
     #[getter]
     fn observation_size(&self) -> usize {
         self.observation_size
+    }
+
+    /// The lowest and highest value an observation holds.
+    #[getter]
+    fn observation_bounds(&self) -> (f32, f32) {
+        (self.observation_bounds[0], self.observation_bounds[1])
     }
 
     /// True when actions are wheel speeds.
@@ -274,11 +268,11 @@ impl VectorCore {
         }
         let (seed, fresh, d) = (self.seed, seed.is_some(), self.observation_size);
         let mut obs = vec![0.0f32; self.num_envs * d];
-        open(&mut self.robots)?.with_dependent_mut(|sim, slots| -> PyResult<()> {
+        open(&mut self.robots)?.with_dependent_mut(|task, slots| -> PyResult<()> {
             for (i, (slot, out)) in slots.iter_mut().zip(obs.chunks_mut(d)).enumerate() {
                 let episode = if fresh { 0 } else { slot.episode + 1 };
-                *slot = new_episode(sim, seed, i, episode)?;
-                observe(slot, out);
+                *slot = new_episode(&**task, seed, i, episode)?;
+                slot.agent.observe(out);
             }
             Ok(())
         })?;
@@ -311,11 +305,12 @@ impl VectorCore {
         let mut stepped = vec![Stepped::default(); n];
         let (robots, pool) = (open(&mut self.robots)?, &self.pool);
         py.detach(|| {
-            robots.with_dependent_mut(|sim, slots| {
+            robots.with_dependent_mut(|task, slots| {
+                let task = &**task;
                 if n < PARALLEL_FROM {
                     let work = slots.iter_mut().zip(obs.chunks_mut(d)).zip(stepped.iter_mut()).zip(&drives);
                     for (i, (((slot, out), s), drive)) in work.enumerate() {
-                        *s = step_one(sim, seed, i, slot, *drive, out);
+                        *s = step_one(task, seed, i, slot, *drive, out);
                     }
                 } else {
                     pool.install(|| {
@@ -327,7 +322,7 @@ impl VectorCore {
                             .enumerate()
                             .with_min_len(PARALLEL_FROM / 2)
                             .for_each(|(i, (((slot, out), s), drive))| {
-                                *s = step_one(sim, seed, i, slot, *drive, out)
+                                *s = step_one(task, seed, i, slot, *drive, out)
                             });
                     });
                 }

@@ -106,3 +106,28 @@ def test_actions_are_checked_not_coerced():
 def test_a_registered_modular_env_stays_modular_with_overrides():
     envs = gymnasium.make_vec("neurogen/Env1Modular-v0", num_envs=2, overrides={"ga": {"life_steps": 300}})
     assert envs.reset(seed=0)[0].shape == (2, 18)
+
+
+@pytest.mark.parametrize("task", ["maze", "maze_target", "maze_final_distance"])
+def test_a_maze_episode_in_the_vector_env_is_the_life_evolution_evaluates(task):
+    # Policies whose actions are exact in f32 (tanh(±10) is ±1): full ahead, and a spin on the spot.
+    genomes = np.zeros((2, 66))
+    genomes[0, 64:66] = [10.0, 10.0]
+    genomes[1, 64:66] = [10.0, -10.0]
+    evaluated = neurogen.Task(task, overrides={"maze": {"episode_steps": 120}}).evaluate(genomes)
+    envs = NeurogenVectorEnv(2, task, overrides={"maze": {"episode_steps": 120}}, actions="wheels")
+    assert envs.single_observation_space.shape == (5,), "three lasers and two bumpers"
+    assert envs.single_action_space.shape == (2,)
+    obs, _ = envs.reset(seed=0)
+    assert envs.observation_space.contains(obs) and (obs[:, 3:] == -1).all(), "no bumper at the start"
+    actions = np.array([[1.0, 1.0], [1.0, -1.0]], np.float32)
+    fitness, returns = np.full(2, np.nan), np.zeros(2)
+    for _ in range(120):
+        obs, reward, terminated, truncated, info = envs.step(actions)
+        returns[np.isnan(fitness)] += reward[np.isnan(fitness)]
+        for k in np.flatnonzero((terminated | truncated) & np.isnan(fitness)):
+            fitness[k] = info["fitness"][k]
+    assert (fitness == evaluated.fitness).all(), (fitness, evaluated.fitness)
+    assert np.allclose(returns, fitness, atol=1e-4)
+    with pytest.raises(neurogen.InputError, match="wheels"):
+        NeurogenVectorEnv(1, task)

@@ -2,11 +2,11 @@
 //! perceptron or a general net; obstacle avoidance (Set 1) or the modular mode (Set 2). Its
 //! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
 
-use super::{Episode, GenomeInit, Task};
-use crate::brain::{Genome, Wiring};
+use super::{Agent, AgentStep, Drive, Episode, GenomeInit, Task};
+use crate::brain::{Genome, Pilot, Wiring};
 use crate::rng::SimRng;
-use crate::sim::{LifeOutcome, Pose, Sim};
-use crate::spec::{EnvironmentSpec, Settings};
+use crate::sim::{Life, LifeOutcome, Pose, Sim};
+use crate::spec::{EnvironmentSpec, NUM_SENSORS, Settings};
 
 /// The Khepera task is its simulator: `Sim` holds its environment, each other training
 /// environment's simulator, its tables and settings.
@@ -93,6 +93,23 @@ impl Task for Sim {
         )
     }
 
+    fn observation_size(&self) -> usize {
+        if self.settings.is_modular() { 2 * NUM_SENSORS + 2 } else { NUM_SENSORS }
+    }
+
+    fn observation_bounds(&self) -> [f32; 2] {
+        [0.0, 1.0]
+    }
+
+    fn takes_actions(&self) -> bool {
+        true
+    }
+
+    fn agent(&self, start: Pose, rng: SimRng) -> Box<dyn Agent + '_> {
+        let life_steps = self.settings.ga.life_steps.max(1) as f64;
+        Box::new(KheperaAgent { life: Life::with_brain(self, Pilot::new(), start), rng, life_steps })
+    }
+
     fn draws_fitness_figure(&self) -> bool {
         true
     }
@@ -102,4 +119,46 @@ impl Task for Sim {
 /// first, as a replay of an environment the evaluation no longer has).
 fn in_env(sim: &Sim, env: usize) -> &Sim {
     sim.training_sim(env).unwrap_or(sim)
+}
+
+/// A Khepera driven from outside: its life under a pilot, and the life's generator.
+struct KheperaAgent<'a> {
+    life: Life<'a, Pilot>,
+    rng: SimRng,
+    /// The maximum life: a step's reward is its increment over it.
+    life_steps: f64,
+}
+
+impl Agent for KheperaAgent<'_> {
+    /// The IR readings, and in the modular mode the light, the floor sensor and the battery's
+    /// level as a fraction of a full one.
+    fn observe(&mut self, out: &mut [f32]) {
+        let (ir, light) = self.life.observe(&mut self.rng);
+        out[..NUM_SENSORS].copy_from_slice(&ir);
+        if out.len() > NUM_SENSORS {
+            out[NUM_SENSORS..2 * NUM_SENSORS].copy_from_slice(&light);
+            out[2 * NUM_SENSORS] = f32::from(u8::from(self.life.on_charger()));
+            out[2 * NUM_SENSORS + 1] =
+                self.life.battery().map_or(0.0, |b| b.level as f32 / b.capacity.max(1) as f32);
+        }
+    }
+
+    /// The step's fitness increment over the maximum life (an episode's return is its fitness);
+    /// a kill terminates, the maximum life truncates.
+    fn act(&mut self, drive: Drive) -> AgentStep {
+        match drive {
+            Drive::Action(a) => self.life.brain_mut().take(a),
+            Drive::Wheels(w) => self.life.brain_mut().drive(w),
+        }
+        let rec = self.life.step(&mut self.rng);
+        let terminated = rec.kill.is_some();
+        let truncated = !terminated && self.life.finished();
+        AgentStep {
+            reward: f64::from(rec.increment) / self.life_steps,
+            terminated,
+            truncated,
+            fitness: (terminated || truncated).then(|| self.life.outcome().fitness),
+            kill: rec.kill,
+        }
+    }
 }

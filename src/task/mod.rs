@@ -17,7 +17,7 @@ use crate::rng::SimRng;
 use crate::sim::{LifeOutcome, Pose, Trajectory};
 use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind};
 
-pub use maze::{Maze, MazeEpisode, MazeLife, MazeStep, MazeTask};
+pub use maze::{Advanced, Maze, MazeEpisode, MazeLife, MazeRun, MazeStep, MazeTask};
 
 /// What is evolved: every task implements it, and everything above `task` goes through it.
 pub trait Task: Send + Sync {
@@ -85,10 +85,59 @@ pub trait Task: Send + Sync {
     /// The experiment in one line, the recording's first event.
     fn describe(&self) -> String;
 
+    /// Values an agent observes before each step ([`Agent::observe`]).
+    fn observation_size(&self) -> usize;
+
+    /// The lowest and highest value an observation holds.
+    fn observation_bounds(&self) -> [f32; 2];
+
+    /// Whether an agent may drive with the paper's four actions, besides wheel speeds.
+    fn takes_actions(&self) -> bool {
+        false
+    }
+
+    /// A robot of environment 0 driven from outside from `start`, its draws from `rng`: a vector
+    /// environment's robot.
+    fn agent(&self, start: Pose, rng: SimRng) -> Box<dyn Agent + '_>;
+
     /// Whether a run's recording draws the fitness figure of the paper (0 to 1) at its end.
     fn draws_fitness_figure(&self) -> bool {
         false
     }
+}
+
+/// What drives an agent's robot for one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// One of the paper's four actions (a task that [`Task::takes_actions`]).
+    Action(crate::spec::Action),
+    /// The wheels' speeds, each in -1..1 (of `v_max`, or of the maze's wheel step).
+    Wheels([f32; 2]),
+}
+
+/// What one step of an agent gave.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AgentStep {
+    /// The step's reward: an episode's rewards add up to its fitness.
+    pub reward: f64,
+    /// The episode ended by the task's own rule (a kill, a target reached).
+    pub terminated: bool,
+    /// The episode ended at its last step.
+    pub truncated: bool,
+    /// The episode's fitness, on its last step.
+    pub fitness: Option<f64>,
+    /// Why it was killed, if it was.
+    pub kill: Option<crate::sim::KillCause>,
+}
+
+/// A life stepped from outside, one drive before each step: the same life as [`Task::live`]'s
+/// when driven as the genome would.
+pub trait Agent: Send + Sync {
+    /// What the robot senses before its next step, into `out` ([`Task::observation_size`]).
+    fn observe(&mut self, out: &mut [f32]);
+
+    /// One step driven by `drive`.
+    fn act(&mut self, drive: Drive) -> AgentStep;
 }
 
 /// How a task's random genomes are drawn, as `ga::init` draws them.

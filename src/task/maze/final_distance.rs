@@ -17,7 +17,7 @@ impl Reward for FinalDistance {
         if d < self.0.radius_mm / unit_mm {
             (-1.0, true)
         } else if last {
-            (-1.0 + -100.0 * d, true)
+            (-1.0 + -100.0 * d, false)
         } else {
             (-1.0, false)
         }

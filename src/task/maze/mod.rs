@@ -9,10 +9,10 @@ mod stepper;
 mod target;
 
 pub use final_distance::FinalDistance;
-pub use stepper::{MazeLife, MazeStep, MazeTask, Reward, WheelCost, moved};
+pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, WheelCost, moved};
 pub use target::{Target, ToTarget};
 
-use super::{Episode, GenomeInit, Task};
+use super::{Agent, AgentStep, Drive, Episode, GenomeInit, Task};
 use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
@@ -222,6 +222,21 @@ impl<R: Reward + Send> Task for Maze<R> {
         }))
     }
 
+    fn observation_size(&self) -> usize {
+        self.stepper.inputs()
+    }
+
+    fn observation_bounds(&self) -> [f32; 2] {
+        // Lasers read 0 to their range (in the maze's unit) or the no-hit value; bumpers ±1.
+        let robot = &self.stepper.file.maze.robot;
+        let range = robot.laser_range_mm / self.stepper.file.maze.unit_mm;
+        [robot.laser_no_hit.min(-1.0), robot.laser_no_hit.max(range).max(1.0)]
+    }
+
+    fn agent(&self, start: Pose, _rng: SimRng) -> Box<dyn Agent + '_> {
+        Box::new(MazeAgent { task: self, run: self.stepper.begin(start) })
+    }
+
     fn wiring(&self, genome: &Genome) -> Wiring {
         let robot = &self.stepper.file.maze.robot;
         Wiring::maze(genome, &robot.laser_angles_deg, self.settings.maze.hidden_units)
@@ -240,6 +255,33 @@ impl<R: Reward + Send> Task for Maze<R> {
             self.stepper.inputs(),
             s.maze.hidden_units
         )
+    }
+}
+
+/// A maze robot driven from outside: wheel speeds in, its lasers and bumpers out.
+struct MazeAgent<'a, R> {
+    task: &'a Maze<R>,
+    run: MazeRun,
+}
+
+impl<R: Reward + Send> Agent for MazeAgent<'_, R> {
+    fn observe(&mut self, out: &mut [f32]) {
+        self.task.stepper.observe(&self.run, out);
+    }
+
+    /// The step's reward (Kheperax's); reaching a target terminates, the last step truncates.
+    fn act(&mut self, drive: Drive) -> AgentStep {
+        // The paper's actions are the Khepera's: an agent of the maze is built only for wheels.
+        let Drive::Wheels(wheels) = drive else { return AgentStep::default() };
+        let step =
+            self.task.stepper.advance(&mut self.run, wheels.map(|w| w.clamp(-1.0, 1.0)), &self.task.reward);
+        AgentStep {
+            reward: f64::from(step.reward),
+            terminated: step.reached,
+            truncated: self.run.ended && !step.reached,
+            fitness: self.run.ended.then_some(f64::from(self.run.fitness)),
+            kill: None,
+        }
     }
 }
 
