@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Kheperax's standard maze on this machine, beside neurogen's maze task (docs/performance.md).
+r"""Kheperax's mazes on this machine, beside neurogen's maze task (docs/performance.md).
 
 (a) Robot-steps per second: a batch of random policies living whole episodes, timed after JAX has
 compiled it, as `neurogen bench --only maze` times the same batch; the CPU time over the wall time
 says how many cores JAX kept busy. (b) MAP-Elites (QDax) after a number of evaluations, as
 `neurogen evolve --config assets/experiments/maze-kheperax.toml` runs it: its QD-score (QDax adds
-`qd_offset`; neurogen's `qd_score_offset = -0.5` is the same 0.5), coverage and filled cells.
+`qd_offset` per filled cell; neurogen's `qd_score_offset = -0.5` is the standard task's 0.5),
+coverage (percent of cells filled), filled cells and max fitness.
 
 Kheperax is not a dependency of neurogen: install it in a virtual environment of its own, with
 Kheperax 0.2.0's pins (plain `pip install kheperax` resolves to qdax 0.5, whose MAP-Elites takes a
@@ -14,14 +15,42 @@ scoring function of 3 results where Kheperax's gives 4, and to a mujoco-mjx that
   python3.11 -m venv ~/.cache/kheperax-venv
   ~/.cache/kheperax-venv/bin/pip install -c scripts/kheperax-constraints.txt kheperax==0.2.0
 
-Task defaults follow Kheperax's own MAP-Elites example (examples/main/me_training.ipynb):
-KheperaxConfig.get_default() (the standard maze), episode_length=250, hidden layers (8,),
-lasers_return_minus_one_if_out_of_range=True, grid 50x50, iso_sigma=0.2, line_sigma=0.0,
-qd_offset=0.5, batch 2048.
+--task picks Kheperax's task, --map its map (`quad_<name>` = kheperax.tasks.quad.make_quad_config
+of the map, as examples/final_distance/final_distance_me_training.py builds it). Defaults for
+each task follow Kheperax 0.2.0's own MAP-Elites example of that task; every one of them uses
+hidden layers (8,), lasers_return_minus_one_if_out_of_range=True, grid 50x50, iso_sigma=0.2,
+line_sigma=0.0, batch 2048:
+  standard        KheperaxTask, KheperaxConfig.get_default_for_map (get_default() for the
+                  standard map), episode_length=250, qd_offset=0.5 (examples/main/me_training.ipynb).
+  target          TargetKheperaxTask, TargetKheperaxConfig.get_default_for_map, episode_length=1000
+                  (the config's), qd_offset=episode_length*sqrt(2)
+                  (examples/target/target_me_training.py; it runs the standard map).
+  final_distance  FinalDistKheperaxTask, TargetKheperaxConfig.get_default_for_map, episode_length=250,
+                  qd_offset=sqrt(2)*100+episode_length
+                  (examples/final_distance/final_distance_me_training.py; it runs quad_standard).
+--episode-length and --qd-offset override them (the target and final-distance offsets follow
+--episode-length). The descriptor space, and so the grid, is the config's limits: (0,0)-(1,1),
+(-1,-1)-(1,1) for the quad maps. The offsets bound every plain-map fitness from below (target:
+-episode_length*sqrt(2); final distance: -episode_length-100*sqrt(2)), not the quad maps', where
+the target (kept from the plain map) can be up to 2.69 away (quad_pointmaze): a cell can count
+below zero there.
+
+--evaluations counts the initial batch: N evaluations = the initial batch + N/batch - 1 updates.
+(The examples run num_evaluations // batch updates after the initial batch: their 1e6 is
+--evaluations 1001472, 488 updates.) For the target and final-distance tasks the random keys are
+split as those examples split them (task, initial genotypes, one unused split, MAP-Elites), so a
+run with --seed 42 is the example's run stopped after that many updates; the throughput
+benchmark (a) then draws its keys apart. The standard task keeps this script's original keys.
 
 Usage, from the repository's root:
   ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --episode-length 1000 --evaluations 0
   ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --bench-repeats 0 --evaluations 40960 --seed 42
+  ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --task target --map standard \
+      --bench-repeats 0 --evaluations 40960 --seed 42
+  ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --task target --map snake \
+      --bench-repeats 0 --evaluations 40960 --seed 42
+  ~/.cache/kheperax-venv/bin/python scripts/kheperax-bench.py --task final_distance \
+      --map quad_standard --bench-repeats 0 --evaluations 40960 --seed 42
 """
 from __future__ import annotations
 
@@ -41,22 +70,33 @@ def cpu_seconds() -> float:
     return r.ru_utime + r.ru_stime
 
 
+TASKS = ("standard", "target", "final_distance")
+MAPS = ("standard", "pointmaze", "snake", "quad_standard", "quad_pointmaze", "quad_snake")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", choices=TASKS, default="standard",
+                   help="Kheperax's task: KheperaxTask, TargetKheperaxTask, FinalDistKheperaxTask")
+    p.add_argument("--map", choices=MAPS, default="standard",
+                   help="Kheperax's map; quad_<name> = make_quad_config of <name>")
     p.add_argument("--evaluations", type=int, default=20480,
                    help="MAP-Elites evaluation budget, counting the initial batch (0 = skip ME)")
     p.add_argument("--batch", type=int, default=2048,
                    help="policies per batch (throughput benchmark and ME)")
     p.add_argument("--seed", type=int, default=42)
-    p.add_argument("--episode-length", type=int, default=250,
-                   help="250 = examples/main/me_training.ipynb; 1000 = KheperaxConfig default")
+    p.add_argument("--episode-length", type=int, default=None,
+                   help="default: 250 (standard, examples/main/me_training.ipynb), 1000 (target, "
+                        "the config's), 250 (final_distance, its example)")
     p.add_argument("--bench-repeats", type=int, default=3,
                    help="timed batch rollouts after the JIT warm-up (0 = skip benchmark)")
     p.add_argument("--grid", type=int, default=50, help="grid is GRID x GRID")
     p.add_argument("--iso-sigma", type=float, default=0.2)
     p.add_argument("--line-sigma", type=float, default=0.0)
-    p.add_argument("--qd-offset", type=float, default=0.5)
+    p.add_argument("--qd-offset", type=float, default=None,
+                   help="default: 0.5 (standard), episode_length*sqrt(2) (target), "
+                        "sqrt(2)*100+episode_length (final_distance), as the examples set them")
     p.add_argument("--lasers-max-range", action="store_true",
                    help="no-hit laser reading = max range (Robot default) instead of -1 (notebook)")
     p.add_argument("--trace", type=int, default=0,
@@ -75,24 +115,57 @@ def main() -> None:
 
     import kheperax
     from kheperax.tasks.config import KheperaxConfig
+    from kheperax.tasks.final_distance import FinalDistKheperaxTask
     from kheperax.tasks.main import KheperaxTask
+    from kheperax.tasks.quad import make_quad_config
+    from kheperax.tasks.target import TargetKheperaxConfig, TargetKheperaxTask
 
     ncores = len(os.sched_getaffinity(0))
     print(f"kheperax {kheperax.__version__}, jax {jax.__version__}, devices {jax.devices()}, "
           f"cores available to process: {ncores}")
 
-    cfg = KheperaxConfig.get_default()
-    cfg.episode_length = args.episode_length
+    # The config as each task's example builds it (module docstring).
+    config_class = KheperaxConfig if args.task == "standard" else TargetKheperaxConfig
+    task_class = {"standard": KheperaxTask, "target": TargetKheperaxTask,
+                  "final_distance": FinalDistKheperaxTask}[args.task]
+    if args.map == "standard" and args.task == "standard":
+        cfg = KheperaxConfig.get_default()
+    elif args.map.startswith("quad_"):
+        cfg = make_quad_config(config_class.get_default_for_map(args.map[len("quad_"):]))
+    else:
+        cfg = config_class.get_default_for_map(args.map)
+    if args.episode_length is not None:
+        cfg.episode_length = args.episode_length
+    elif args.task in ("standard", "final_distance"):
+        cfg.episode_length = 250
+    # else target: the config's own, 1000 (config.py:31), as target_me_training.py keeps it
     cfg.mlp_policy_hidden_layer_sizes = (8,)
     cfg.robot = cfg.robot.replace(
         lasers_return_minus_one_if_out_of_range=not args.lasers_max_range)
+    if args.qd_offset is not None:
+        qd_offset = args.qd_offset
+    elif args.task == "standard":
+        qd_offset = 0.5
+    elif args.task == "target":
+        qd_offset = cfg.episode_length * jnp.sqrt(2)  # target_me_training.py:88
+    else:
+        qd_offset = jnp.sqrt(2) * 100 + cfg.episode_length  # final_distance_me_training.py:99
+    qd_offset = float(qd_offset)  # the f32 value the examples' jnp expression gives
+    # The standard task keeps this script's original key sequence; the other two follow their
+    # examples' (task, initial genotypes, an unused split, MAP-Elites), and the benchmark and
+    # the trace draw from a key of their own so that they do not shift it.
+    example_keys = args.task != "standard"
 
     key = jax.random.PRNGKey(args.seed)
     key, sub = jax.random.split(key)
-    env, policy_network, scoring_fn = KheperaxTask.create_default_task(cfg, random_key=sub)
-    print(f"episode_length={cfg.episode_length}, obs_size={env.observation_size}, "
+    env, policy_network, scoring_fn = task_class.create_default_task(cfg, random_key=sub)
+    bench_key = jax.random.fold_in(jax.random.PRNGKey(args.seed), 1) if example_keys else None
+    print(f"task={args.task} ({task_class.__name__}), map={args.map}, "
+          f"episode_length={cfg.episode_length}, obs_size={env.observation_size}, "
           f"action_size={env.action_size}, batch={args.batch}, "
-          f"lasers no-hit value={'max_range' if args.lasers_max_range else '-1'}")
+          f"lasers no-hit value={'max_range' if args.lasers_max_range else '-1'}"
+          + (f", target {tuple(float(v) for v in cfg.target_pos)} radius {cfg.target_radius}"
+             if args.task != "standard" else ""))
 
     def init_params(k, n):
         keys = jax.random.split(k, num=n)
@@ -113,7 +186,10 @@ def main() -> None:
 
     # ---------------------------------------------------------------- (a) throughput
     if args.bench_repeats > 0:
-        key, sub = jax.random.split(key)
+        if example_keys:
+            bench_key, sub = jax.random.split(bench_key)
+        else:
+            key, sub = jax.random.split(key)
         params = init_params(sub, args.batch)
         jscore = jax.jit(scoring_fn)
         t0 = time.perf_counter()
@@ -149,11 +225,13 @@ def main() -> None:
         iterations = max(args.evaluations // args.batch - 1, 0)
         key, sub = jax.random.split(key)
         init_variables = init_params(sub, args.batch)
+        if example_keys:
+            key, _ = jax.random.split(key)  # the examples' "Init population" split, unused
         variation_fn = functools.partial(isoline_variation, iso_sigma=args.iso_sigma,
                                          line_sigma=args.line_sigma)
         emitter = MixingEmitter(mutation_fn=lambda x, y: (x, y), variation_fn=variation_fn,
                                 variation_percentage=1.0, batch_size=args.batch)
-        metrics_fn = functools.partial(default_qd_metrics, qd_offset=args.qd_offset)
+        metrics_fn = functools.partial(default_qd_metrics, qd_offset=qd_offset)
         me = MAPElites(scoring_function=scoring_fn, emitter=emitter,
                        metrics_function=metrics_fn)
         min_bd, max_bd = env.behavior_descriptor_limits
@@ -174,13 +252,14 @@ def main() -> None:
         t_loop = time.perf_counter() - t1
         m = metrics_fn(repertoire)
         n_eval = args.batch * (1 + iterations)
-        print(f"[ME] grid {args.grid}x{args.grid} over {min_bd}..{max_bd}, iso_sigma="
+        print(f"[ME] task {args.task}, map {args.map}: "
+              f"grid {args.grid}x{args.grid} over {min_bd}..{max_bd}, iso_sigma="
               f"{args.iso_sigma}, line_sigma={args.line_sigma}, batch {args.batch}, "
               f"{iterations} iterations + init batch = {n_eval} evaluations, seed {args.seed}")
         extra = f"; first update incl. JIT {t_first:.2f} s" if iterations else ""
         print(f"[ME] wall: init {t_init:.2f} s, loop {t_loop:.2f} s{extra}")
         print(f"[ME] after {n_eval} evaluations: qd_score={float(m['qd_score']):.4f} "
-              f"(qd_offset={args.qd_offset}), coverage={float(m['coverage']):.2f} % "
+              f"(qd_offset={qd_offset:.8g}), coverage={float(m['coverage']):.2f} % "
               f"(QDax reports percent), max_fitness={float(m['max_fitness']):.6f}, "
               f"filled cells={int(jnp.sum(repertoire.fitnesses > -jnp.inf))}/{args.grid ** 2}")
 
