@@ -277,6 +277,30 @@ pub fn layer_named(name: &str) -> toml::Table {
     layer
 }
 
+/// What a report says once of the experiments of a task whose fitness and columns are not the
+/// paper's: how to read them (None for the Khepera's).
+pub fn report_note(settings: &Settings) -> Option<String> {
+    let fitness = match settings.task {
+        TaskKind::Khepera => return None,
+        TaskKind::Maze => {
+            "Kheperax's maze task (docs/model.md): its fitness is Kheperax's, 0 or less (minus the squared \
+                           wheel moves)"
+        }
+        TaskKind::MazeTarget => {
+            "Kheperax's target task (docs/model.md): its fitness is minus the distance to the \
+                                 target summed over the steps until it is reached"
+        }
+        TaskKind::MazeFinalDistance => {
+            "Kheperax's final-distance task (docs/model.md): its fitness is -1 a step \
+                                        until the target is reached, less 100 times the distance left if it is not"
+        }
+    };
+    Some(format!(
+        "{fitness}, and every test life of it is the same episode from the maze's start, never killed; its \
+         blocked moves are the steps it spent against a wall."
+    ))
+}
+
 /// `settings` with a life of `steps` steps: the Khepera's `ga.life_steps`, a maze's
 /// `maze.episode_steps`.
 pub fn set_life_steps(settings: &mut Settings, steps: usize) {

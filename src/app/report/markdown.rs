@@ -82,27 +82,25 @@ fn intro(study: &Study) -> String {
     )
 }
 
-/// Once, where it holds: what the maze task's columns mean, as they are the Khepera's.
+/// Once for each task that needs one: what its fitness and the Khepera's columns mean for it
+/// (`task::report_note`), naming its experiments.
 fn maze_note(study: &Study) -> String {
-    let mazes: Vec<&str> = study
-        .units
-        .iter()
-        .filter(|u| {
-            let settings = study.runs_of(u.index).next().and_then(|spec| study.settings(spec, None).ok());
-            settings.is_some_and(|s| s.is_maze())
-        })
-        .map(|u| u.name.as_str())
-        .collect();
-    if mazes.is_empty() {
-        return String::new();
+    let mut notes: Vec<(String, Vec<&str>)> = Vec::new();
+    for u in &study.units {
+        let settings = study.runs_of(u.index).next().and_then(|spec| study.settings(spec, None).ok());
+        let Some(note) = settings.as_ref().and_then(neurogen::task::report_note) else { continue };
+        match notes.iter_mut().find(|(n, _)| *n == note) {
+            Some((_, names)) => names.push(u.name.as_str()),
+            None => notes.push((note, vec![u.name.as_str()])),
+        }
     }
-    format!(
-        "{} {} the maze task (docs/model.md): its fitness is Kheperax's, 0 or less (minus the squared wheel \
-         moves), and every test life of it is the same episode from the maze's start, never killed; its \
-         blocked moves are the steps it spent against a wall.\n\n",
-        mazes.join(", "),
-        if mazes.len() == 1 { "is" } else { "are" }
-    )
+    notes
+        .into_iter()
+        .map(|(note, names)| {
+            let verb = if names.len() == 1 { "is" } else { "are" };
+            format!("{} {verb} {note}\n\n", names.join(", "))
+        })
+        .collect()
 }
 
 /// Once, where it holds: why panel (b) shows a robot spinning on the spot.
