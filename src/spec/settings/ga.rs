@@ -1,0 +1,427 @@
+//! The evolutionary algorithm and its operators (`[ga]`), and the bounds on its sizes.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Check, Settings};
+use crate::error::InputError;
+
+/// The recombination (`ga.crossover`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrossoverKind {
+    /// One-point crossover (Table 1).
+    OnePoint,
+    /// Extended intermediate recombination (Figure 2), extending by `ga.eir_extension`.
+    Eir,
+    /// Iso-line variation (Vassiliades and Mouret 2018), MAP-Elites' own: the first parent
+    /// moved by Gaussian noise of `ga.iso_sigma` and along the line to the second by a Gaussian
+    /// step of `ga.line_sigma` times their difference (`line_sigma = 0` is Gaussian variation).
+    IsoLine,
+}
+
+/// The mutation (`ga.mutation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MutationKind {
+    /// Random gene resetting in `[ga.reset_min, ga.reset_max)` (Table 1).
+    Reset,
+    /// Creep: a uniform step in `±ga.creep_step`.
+    Creep,
+}
+
+/// The evolutionary algorithm and its operators (`[ga]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaSettings {
+    /// Individuals per generation (`ga.population`).
+    pub population: usize,
+    /// Bred generations after generation 0, the random population: `0..=generations` are evaluated
+    /// (`ga.generations`).
+    pub generations: usize,
+    /// The maximum life, in steps (`ga.life_steps`).
+    pub life_steps: usize,
+    /// Initial genes are `random(init_levels) / init_divisor`: integers `0..init_levels`
+    /// (`ga.init_levels`).
+    pub init_levels: u32,
+    /// What the initial integers are divided by (`ga.init_divisor`).
+    pub init_divisor: f32,
+    /// How many of the best are carried over unchanged (`ga.elitism`).
+    pub elitism: usize,
+    /// The share of the ranked population both parents are drawn from (`ga.truncation`).
+    pub truncation: f32,
+    /// The recombination (`ga.crossover`).
+    pub crossover: CrossoverKind,
+    /// The chance that a child is recombined rather than a copy of its first parent
+    /// (`ga.crossover_probability`).
+    pub crossover_probability: f32,
+    /// How far past either parent EIR may go, as a fraction of their difference
+    /// (`ga.eir_extension`).
+    pub eir_extension: f32,
+    /// The mutation (`ga.mutation`).
+    pub mutation: MutationKind,
+    /// The chance, per gene, that it mutates (`ga.mutation_probability`).
+    pub mutation_probability: f32,
+    /// The lower end of a reset gene's range (`ga.reset_min`).
+    pub reset_min: f32,
+    /// The upper end of a reset gene's range, excluded (`ga.reset_max`).
+    pub reset_max: f32,
+    /// Creep's largest step (`ga.creep_step`).
+    pub creep_step: f32,
+    /// Whether a reward-modulated Hebbian rule changes the life's copy of the weights, the paper's
+    /// perceptron only (`ga.lifetime_learning`).
+    pub lifetime_learning: bool,
+    /// That rule's rate (`ga.learning_rate`).
+    pub learning_rate: f32,
+    /// How many of the last generation's best are tested for the final best
+    /// (`ga.final_candidates`).
+    pub final_candidates: usize,
+    /// Test lives per candidate for the final best; 0: the best of the last generation
+    /// (`ga.final_test_lives`).
+    pub final_test_lives: usize,
+    /// Random poses tried for a collision-free start before giving up (`ga.start_pose_attempts`).
+    pub start_pose_attempts: usize,
+    /// A start pose's least gap to every object (`ga.start_clearance_mm`).
+    pub start_clearance_mm: f32,
+    /// Start from a genome instead of random genes: its file, or (in a run's resolved settings)
+    /// its genes. Absent: random (the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed_genome: Option<SeedGenome>,
+    /// Each gene of a seeded population's copies is mutated with this probability.
+    pub seed_mutation_probability: f32,
+    /// The paper's GA, NSGA-II over `objectives`, or MAP-Elites over `descriptors`.
+    pub algorithm: Algorithm,
+    /// What NSGA-II maximises (docs/model.md).
+    pub objectives: Vec<Objective>,
+    /// Iso-line variation's Gaussian noise per gene (`ga.iso_sigma`).
+    pub iso_sigma: f32,
+    /// Iso-line variation's step along the line between the parents (`ga.line_sigma`).
+    pub line_sigma: f32,
+    /// MAP-Elites' behaviour descriptors, each in 0..1 (docs/model.md; `ga.descriptors`).
+    pub descriptors: Vec<Descriptor>,
+    /// MAP-Elites' grid: cells along each descriptor, in their order (`ga.archive_cells`).
+    pub archive_cells: Vec<usize>,
+    /// What the QD-score subtracts from each elite's fitness (`ga.qd_score_offset`): the fitness
+    /// an empty cell is worth, so that every elite adds to the score.
+    pub qd_score_offset: f32,
+}
+
+impl GaSettings {
+    /// How many genomes a generation breeds for the next: the population, or under NSGA-II its
+    /// survivors and as many children.
+    pub fn bred_len(&self) -> usize {
+        match self.algorithm {
+            Algorithm::Paper | Algorithm::MapElites => self.population,
+            Algorithm::Nsga2 => self.population.saturating_mul(2),
+        }
+    }
+
+    /// How many cells MAP-Elites' grid has: the product of `archive_cells`.
+    pub fn archive_len(&self) -> usize {
+        self.archive_cells.iter().fold(1usize, |n, c| n.saturating_mul(*c))
+    }
+
+    /// How many individuals generation `generation` evaluates (and `population.csv` ranks): the
+    /// random population at 0, then what the one before bred.
+    pub fn evaluated_len(&self, generation: usize) -> usize {
+        if generation == 0 { self.population } else { self.bred_len() }
+    }
+}
+
+/// Where a seeded population's genome comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SeedGenome {
+    /// A genome file (best.json), read when the run starts.
+    File(String),
+    /// The genes themselves: what a run's settings.toml holds, so that it reruns alone.
+    Genes(Vec<f32>),
+}
+
+/// The evolutionary algorithm (`ga.algorithm`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Algorithm {
+    /// Table 1: truncation selection, elitism, one scalar fitness.
+    Paper,
+    /// NSGA-II: non-dominated sorting and crowding distance over several objectives.
+    Nsga2,
+    /// MAP-Elites (Mouret and Clune 2015): a grid archive over behaviour descriptors, the best
+    /// of each cell kept, each batch bred from elites drawn at random from it.
+    MapElites,
+}
+
+impl Algorithm {
+    /// Whether it selects by what a life adds up besides its fitness (each life then keeps a
+    /// tally of it, `sim::LifeTally`).
+    pub fn keeps_tally(self) -> bool {
+        matches!(self, Algorithm::Nsga2 | Algorithm::MapElites)
+    }
+
+    /// Whether it selects over several objectives (its recording and report show them).
+    pub fn is_multi_objective(self) -> bool {
+        matches!(self, Algorithm::Nsga2)
+    }
+}
+
+/// What a life did, as one of MAP-Elites' behaviour descriptors: each in 0..1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Descriptor {
+    /// Where the life ended, across the arena: 0 at its left wall, 1 at its right.
+    FinalX,
+    /// Where the life ended, up the arena: 0 at its bottom wall, 1 at its top.
+    FinalY,
+    /// Speed and straightness, `V * sqrt(1 - dv)` a step (NSGA-II's navigation).
+    Speed,
+    /// Clear of obstacles, `1 - i` a step (NSGA-II's clearance).
+    Clearance,
+    /// Energy saved, `1 - V` a step (NSGA-II's energy).
+    Energy,
+    /// The share of the kill grid's cells visited (NSGA-II's coverage).
+    Coverage,
+}
+
+impl Descriptor {
+    /// The descriptor's name in files: `final_x`, `final_y`, `speed`, ...
+    pub fn name(self) -> &'static str {
+        match self {
+            Descriptor::FinalX => "final_x",
+            Descriptor::FinalY => "final_y",
+            Descriptor::Speed => "speed",
+            Descriptor::Clearance => "clearance",
+            Descriptor::Energy => "energy",
+            Descriptor::Coverage => "coverage",
+        }
+    }
+}
+
+/// The objectives NSGA-II can maximise, each a mean over the life's maximum steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Speed and straightness: `V * sqrt(1 - dv)` a step.
+    Navigation,
+    /// Staying clear of obstacles: `1 - i` a step (`i` the highest IR activation).
+    Clearance,
+    /// Energy saved: `1 - V` a step (`V` the wheels' mean speed over `v_max`).
+    Energy,
+    /// The area covered: the kill grid's cells visited, over the life's maximum steps.
+    Coverage,
+}
+
+impl Objective {
+    /// The objective's name in files: `navigation`, `clearance`, `energy`, `coverage`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Navigation => "navigation",
+            Objective::Clearance => "clearance",
+            Objective::Energy => "energy",
+            Objective::Coverage => "coverage",
+        }
+    }
+}
+
+/// The largest population's genes in all (`ga.population`, twice that under NSGA-II, times the
+/// genome's length): about 80 MB a copy, which breeding keeps two of.
+pub const MAX_POPULATION_GENES: usize = 20_000_000;
+/// NSGA-II sorts its 2 x population individuals by comparing every pair.
+pub const MAX_NSGA2_POPULATION: usize = 2_000;
+/// The largest gene a child is bred with (`±`): a bred gene beyond it is set to it, so that genes
+/// stay finite whatever the variation.
+pub const MAX_GENE: f32 = 1.0e6;
+/// The most cells a MAP-Elites grid may have (`ga.archive_cells` multiplied).
+pub const MAX_ARCHIVE_CELLS: usize = 1_000_000;
+/// The most behaviour descriptors a MAP-Elites grid may have.
+pub const MAX_DESCRIPTORS: usize = 4;
+/// The most test lives a candidate for the final best (`ga.final_test_lives`) or a study's report
+/// may have.
+pub const MAX_TEST_LIVES: usize = 10_000;
+
+impl Settings {
+    /// The genetic algorithm's sizes: population, generations, lives, elites, the final test.
+    pub(super) fn check_ga(&self, ck: &Check<'_>) -> Result<(), InputError> {
+        let g = &self.ga;
+        if !(1..=100_000).contains(&g.population) {
+            return Err(
+                ck.field("ga.population", &format!("a population size 1..100000, not {}", g.population))
+            );
+        }
+        if g.generations > 1_000_000 {
+            return Err(ck.field(
+                "ga.generations",
+                &format!("a number of generations 0..1000000, not {}", g.generations),
+            ));
+        }
+        if !(1..=1_000_000).contains(&g.life_steps) {
+            return Err(
+                ck.field("ga.life_steps", &format!("a number of steps 1..1000000, not {}", g.life_steps))
+            );
+        }
+        if g.init_levels == 0 {
+            return Err(ck.field("ga.init_levels", "an integer above 0"));
+        }
+        ck.positive("ga.init_divisor", g.init_divisor, 1.0e12)?;
+        if g.algorithm == Algorithm::Paper && g.elitism >= g.population {
+            return Err(ck.field(
+                "ga.elitism",
+                &format!("fewer elites than the population size ({}), not {}", g.population, g.elitism),
+            ));
+        }
+        if !(g.truncation.is_finite() && g.truncation > 0.0 && g.truncation <= 1.0) {
+            return Err(ck.field("ga.truncation", &format!("a fraction in (0, 1], not {}", g.truncation)));
+        }
+        if !(1..=100_000).contains(&g.final_candidates) {
+            return Err(ck.field(
+                "ga.final_candidates",
+                "a number of candidates 1..100000 (at most the population are tested)",
+            ));
+        }
+        if g.final_test_lives > MAX_TEST_LIVES {
+            return Err(ck.field(
+                "ga.final_test_lives",
+                &format!("a number of lives 0..{MAX_TEST_LIVES}, not {}", g.final_test_lives),
+            ));
+        }
+        let genes = g.bred_len().saturating_mul(self.genome_len());
+        if genes > MAX_POPULATION_GENES {
+            return Err(ck.field(
+                "ga.population",
+                &format!(
+                    "a population whose genomes hold at most {MAX_POPULATION_GENES} genes in all: {} genomes of {} \
+                     genes is {genes}",
+                    g.bred_len(),
+                    self.genome_len()
+                ),
+            ));
+        }
+        if g.algorithm == Algorithm::Nsga2 && g.population > MAX_NSGA2_POPULATION {
+            return Err(ck.field(
+                "ga.population",
+                &format!(
+                    "at most {MAX_NSGA2_POPULATION} under NSGA-II, whose sorting compares every pair of its \
+                     2 x population individuals, not {}",
+                    g.population
+                ),
+            ));
+        }
+        if !(1..=100_000_000).contains(&g.start_pose_attempts) {
+            return Err(ck.field(
+                "ga.start_pose_attempts",
+                &format!("a number 1..100000000, not {}", g.start_pose_attempts),
+            ));
+        }
+        if !(g.start_clearance_mm.is_finite() && g.start_clearance_mm >= 0.0) {
+            return Err(ck.field(
+                "ga.start_clearance_mm",
+                &format!("a finite clearance, 0 or more, not {}", g.start_clearance_mm),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Settings {
+    /// The genetic algorithm's rates and its operators' ranges, the seed genome, the objectives.
+    pub(super) fn check_ga_operators(&self, ck: &Check<'_>) -> Result<(), InputError> {
+        let g = &self.ga;
+        ck.prob("ga.crossover_probability", g.crossover_probability)?;
+        ck.prob("ga.mutation_probability", g.mutation_probability)?;
+        if !(g.eir_extension.is_finite() && (0.0..=10.0).contains(&g.eir_extension)) {
+            return Err(ck.field("ga.eir_extension", &format!("a number in 0..10, not {}", g.eir_extension)));
+        }
+        if !(g.reset_min.is_finite() && g.reset_max.is_finite() && g.reset_min < g.reset_max) {
+            return Err(ck.field(
+                "ga.reset_min",
+                &format!(
+                    "finite bounds with ga.reset_min < ga.reset_max, not {} and {}",
+                    g.reset_min, g.reset_max
+                ),
+            ));
+        }
+        ck.positive("ga.creep_step", g.creep_step, 1.0e6)?;
+        if !(g.learning_rate.is_finite() && g.learning_rate >= 0.0) {
+            return Err(
+                ck.field("ga.learning_rate", &format!("a finite rate, 0 or more, not {}", g.learning_rate))
+            );
+        }
+        ck.prob("ga.seed_mutation_probability", g.seed_mutation_probability)?;
+        if let Some(SeedGenome::Genes(genes)) = &g.seed_genome {
+            let len = self.genome_len();
+            if genes.len() != len || genes.iter().any(|v| !v.is_finite()) {
+                return Err(ck.field(
+                    "ga.seed_genome",
+                    &format!("{len} finite genes for the controller, or a genome file's path"),
+                ));
+            }
+        }
+        if g.algorithm == Algorithm::Nsga2
+            && (!(2..=4).contains(&g.objectives.len())
+                || (1..g.objectives.len()).any(|i| g.objectives[..i].contains(&g.objectives[i])))
+        {
+            return Err(ck.field(
+                "ga.objectives",
+                "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
+            ));
+        }
+        for (name, sigma) in [("ga.iso_sigma", g.iso_sigma), ("ga.line_sigma", g.line_sigma)] {
+            if !(sigma.is_finite() && (0.0..=1.0e6).contains(&sigma)) {
+                return Err(ck.field(name, &format!("a standard deviation in 0..1000000, not {sigma}")));
+            }
+        }
+        check_archive(ck, g)
+    }
+}
+
+/// MAP-Elites' grid: one to four distinct descriptors, each with 1 or more cells, and not too
+/// many cells in all.
+fn check_archive(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
+    if !g.qd_score_offset.is_finite() {
+        return Err(ck.field("ga.qd_score_offset", &format!("a finite number, not {}", g.qd_score_offset)));
+    }
+    if g.algorithm != Algorithm::MapElites {
+        return Ok(());
+    }
+    let d = &g.descriptors;
+    if !(1..=MAX_DESCRIPTORS).contains(&d.len()) || (1..d.len()).any(|i| d[..i].contains(&d[i])) {
+        return Err(ck.field(
+            "ga.descriptors",
+            &format!(
+                "1 to {MAX_DESCRIPTORS} distinct descriptors for MAP-Elites among final_x, final_y, speed, \
+                 clearance, energy, coverage"
+            ),
+        ));
+    }
+    let cells = &g.archive_cells;
+    if cells.len() != d.len() || cells.contains(&0) || g.archive_len() > MAX_ARCHIVE_CELLS {
+        return Err(ck.field(
+            "ga.archive_cells",
+            &format!(
+                "one number of cells (1 or more) per descriptor, {} of them, at most {MAX_ARCHIVE_CELLS} cells \
+                 in all, not {cells:?}",
+                d.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl Settings {
+    /// The archive's files hold a genome for every cell (`archive.npz`, empty ones NaN): cells times
+    /// genes bounded as a population's genes are.
+    pub(super) fn check_archive_genes(&self, ck: &Check<'_>) -> Result<(), InputError> {
+        let g = &self.ga;
+        let genes = g.archive_len().saturating_mul(self.genome_len());
+        if g.algorithm == Algorithm::MapElites && genes > MAX_POPULATION_GENES {
+            return Err(ck.field(
+                "ga.archive_cells",
+                &format!(
+                    "a grid whose cells' genomes hold at most {MAX_POPULATION_GENES} genes in all (archive.npz keeps \
+                     one a cell): {} cells of {} genes is {genes}",
+                    g.archive_len(),
+                    self.genome_len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

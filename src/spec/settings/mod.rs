@@ -1,0 +1,579 @@
+//! Experiment settings: the embedded defaults (`assets/experiments/default.toml`) with a user's file
+//! and flags merged over them, checked once, then read-only. This file holds [`Settings`] and its
+//! layering; each section's types and checks are a file of their own.
+
+mod controller;
+mod evaluation;
+mod fitness;
+mod ga;
+mod maze_task;
+mod modular;
+mod output;
+mod robot;
+mod sensors;
+
+pub use controller::{Activation, ControllerSettings, Motors, Recurrence};
+pub use evaluation::{Combine, EvaluationSettings};
+pub use fitness::{
+    ActivationTerm, BlockedSpeeds, FitnessSettings, KillSettings, MAX_CELLS_PER_SIDE, MAX_COVERAGE_CELLS,
+    OneCellRule, SpeedDifference,
+};
+pub use ga::{
+    Algorithm, CrossoverKind, Descriptor, GaSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE,
+    MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MutationKind, Objective, SeedGenome,
+};
+pub use maze_task::{MazeSettings, MazeSource, Task, maze_genome_len, maze_inputs};
+pub use modular::{Mode, ModularSettings};
+pub use output::{OutputSettings, PopulationFile};
+pub use robot::{BlockedMove, RobotSettings};
+pub use sensors::{AngleIndex, DistanceLookup, NUM_SENSORS, Noise, SensorSettings};
+
+use serde::{Deserialize, Serialize};
+
+use super::environment::EnvironmentSpec;
+use crate::error::InputError;
+
+/// The default settings (`assets/experiments/default.toml`), embedded: Table 1 of the paper, env2.
+pub const DEFAULT_SETTINGS: &str = include_str!("../../../assets/experiments/default.toml");
+
+/// Where the environment comes from: a built-in name or path, or the whole file inline (what a
+/// resolved settings file holds, so that it reruns the same experiment).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum EnvironmentSource {
+    /// A built-in environment's name (`env2`) or an environment file's path.
+    Named(String),
+    /// The environment itself, as a run's resolved `settings.toml` holds it.
+    Inline(EnvironmentSpec),
+}
+
+/// A string is a name or a path, a table the environment itself: read by hand, so that a table's
+/// mistake (a misspelt key) is reported as itself, not as "no variant matched".
+impl<'de> Deserialize<'de> for EnvironmentSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match toml::Value::deserialize(d)? {
+            toml::Value::String(name) => Ok(EnvironmentSource::Named(name)),
+            table @ toml::Value::Table(_) => EnvironmentSpec::deserialize(table)
+                .map(EnvironmentSource::Inline)
+                .map_err(|e| D::Error::custom(format!("an environment table: {}", e.message()))),
+            other => Err(D::Error::custom(format!(
+                "an environment: a built-in name (env1, env2, env3, env4), a file's path, or an environment \
+                 table, not {} {}",
+                if other.type_str().starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" },
+                other.type_str()
+            ))),
+        }
+    }
+}
+
+/// Where the sensor tables come from. In a settings file: `"builtin"` or a folder's path.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum TablesSource {
+    /// The tables built into the program (`assets/tables`), fitted to the real ones.
+    Builtin,
+    /// A folder of real Evorobot* tables: wall.sam, round.sam, small.sam and light.sam.
+    Folder(std::path::PathBuf),
+}
+
+impl TablesSource {
+    const BUILTIN: &str = "builtin";
+}
+
+impl From<String> for TablesSource {
+    fn from(text: String) -> Self {
+        if text == Self::BUILTIN { Self::Builtin } else { Self::Folder(text.into()) }
+    }
+}
+
+impl From<TablesSource> for String {
+    fn from(source: TablesSource) -> Self {
+        match source {
+            TablesSource::Builtin => TablesSource::BUILTIN.to_string(),
+            TablesSource::Folder(dir) => dir.display().to_string(),
+        }
+    }
+}
+
+/// An experiment's settings: the defaults with a user's file and flags merged over them, checked.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// The run's name: its folder (`runs/NAME`) and its recording (`name`).
+    pub name: String,
+    /// The seed every random stream of the run is derived from (`seed`).
+    pub seed: u64,
+    /// The environment (`environment`).
+    pub environment: EnvironmentSource,
+    /// The sensor tables (`tables`).
+    pub tables: TablesSource,
+    /// The body (`[robot]`).
+    pub robot: RobotSettings,
+    /// The sensors (`[sensors]`).
+    pub sensors: SensorSettings,
+    /// The controller (`[controller]`).
+    pub controller: ControllerSettings,
+    /// The fitness, where the paper can be read two ways (`[fitness]`).
+    pub fitness: FitnessSettings,
+    /// The kill rule (`[kill]`).
+    pub kill: KillSettings,
+    /// The evolutionary algorithm (`[ga]`).
+    pub ga: GaSettings,
+    /// Set 1 or Set 2 (`mode`).
+    pub mode: Mode,
+    /// The modular mode's battery and homing (`[modular]`).
+    pub modular: ModularSettings,
+    /// What a run keeps on disk (`[output]`).
+    pub output: OutputSettings,
+    /// How an individual is scored: the paper's one life, or several lives in several
+    /// environments, combined (`[evaluation]`).
+    pub evaluation: EvaluationSettings,
+    /// What is evolved: the paper's Khepera in its arenas, or a maze task's robot (`task`). Not
+    /// written for the Khepera, so that its runs' `settings.toml` are as they were before the maze.
+    #[serde(default, skip_serializing_if = "Task::is_khepera")]
+    pub task: Task,
+    /// The maze task (`[maze]`), under `task = "maze"`; only its defaults otherwise (not written).
+    #[serde(default, skip_serializing_if = "MazeSettings::is_default")]
+    pub maze: MazeSettings,
+}
+
+/// Deep merge: tables merge key by key, anything else in `over` replaces `base`.
+pub fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if k != "environment" && k != "map" => {
+                merge(b, o)
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// The largest seed: settings files are TOML, whose integers are signed 64-bit.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// A name that can name a folder and a file on every system: 1 to 64 of `A-Z a-z 0-9 . - _`, not
+/// starting with `.` or `-` (no hidden file, no flag, no `..`).
+pub fn is_valid_name(name: &str) -> bool {
+    (1..=64).contains(&name.len())
+        && !name.starts_with(['.', '-'])
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_'))
+}
+
+/// `text` as a name that can name a folder and a file ([`is_valid_name`]): other characters become
+/// `-`, runs of them one, at most 64 characters (`run` for none).
+pub fn file_name(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        let c = if c.is_ascii_alphanumeric() || matches!(c, '.' | '_') { c } else { '-' };
+        if !(c == '-' && out.ends_with('-')) {
+            out.push(c);
+        }
+    }
+    let out: String = out.trim_matches(|c| c == '-' || c == '.').chars().take(64).collect();
+    let out = out.trim_end_matches(['-', '.']).to_string();
+    if out.is_empty() { "run".into() } else { out }
+}
+
+/// What the command-line flags may set for the Khepera only: under `task = "maze"` they are refused.
+const KHEPERA_ONLY: [&str; 6] = ["environment", "ga.life_steps", "sensors", "tables", "robot", "controller"];
+
+/// The origin of the layer that a program's command-line flags make: an error there names the flag.
+pub const FLAGS_ORIGIN: &str = "command-line flags";
+
+/// Whether `table` sets the dotted `path` (`ga.population`; an index such as `genomes[3]` ends it).
+fn sets(table: &toml::Table, path: &str) -> bool {
+    let mut keys = path.split('.').map(|k| k.split('[').next().unwrap_or(k));
+    let mut at = table;
+    loop {
+        let Some(key) = keys.next() else { return true };
+        match at.get(key) {
+            Some(toml::Value::Table(t)) => at = t,
+            Some(_) => return true,
+            None => return false,
+        }
+    }
+}
+
+impl Settings {
+    /// The defaults with `overlays` merged over them in order, each `(origin, table)`, checked. A
+    /// bad value is blamed on the layer it came from: the last that sets the field, or else the
+    /// first after which the settings no longer hold.
+    pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
+        let defaults: toml::Table =
+            toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
+        let merged = |layers: &[(String, toml::Table)]| {
+            let mut table = defaults.clone();
+            for (_, layer) in layers {
+                merge(&mut table, layer.clone());
+            }
+            table
+        };
+        let origin_of =
+            |k: usize| overlays.get(k).map_or("<builtin default.toml>", |l| l.0.as_str()).to_string();
+        let last = overlays.len().checked_sub(1);
+        let settings = match Self::resolve(merged(overlays), &last.map_or(origin_of(0), origin_of)) {
+            Ok(settings) => settings,
+            Err(e) => {
+                if let InputError::Field { field, expected, .. } = &e
+                    && let Some(k) = overlays.iter().rposition(|(_, t)| sets(t, field))
+                {
+                    return Err(InputError::Field {
+                        file: origin_of(k),
+                        field: field.clone(),
+                        expected: expected.clone(),
+                    });
+                }
+                // The first layer after which the settings fail takes the blame.
+                let first_bad = (1..=overlays.len())
+                    .find_map(|k| Self::resolve(merged(&overlays[..k]), &origin_of(k - 1)).err());
+                return Err(first_bad.unwrap_or(e));
+            }
+        };
+        // What the settings name outside themselves, checked now so that an error names the
+        // layer that named it: the environment (and the cells over its arena), the tables, the
+        // seed genome.
+        let set_by = |path: &str| {
+            overlays.iter().rposition(|(_, t)| sets(t, path)).map_or(origin_of(usize::MAX), origin_of)
+        };
+        if settings.is_maze()
+            && let Some((_, flags)) = overlays.iter().find(|(origin, _)| origin == FLAGS_ORIGIN)
+            && let Some(key) = KHEPERA_ONLY.iter().find(|k| sets(flags, k))
+        {
+            return Err(InputError::Field {
+                file: FLAGS_ORIGIN.into(),
+                field: (*key).into(),
+                expected: "no --env, --life-steps, --sensors or --tables under task = \"maze\": the maze's \
+                           world, episode and sensors are [maze]'s"
+                    .into(),
+            });
+        }
+        let environment = match &settings.environment {
+            EnvironmentSource::Inline(spec) => {
+                spec.validate(&format!("{} [environment]", set_by("environment")))?;
+                spec.clone()
+            }
+            EnvironmentSource::Named(name) => EnvironmentSpec::load(name)
+                .map_err(|e| e.within(format!("{}: environment", set_by("environment"))))?,
+        };
+        let cells_origin = ["kill.cell_size_mm", "environment", "ga.algorithm"]
+            .iter()
+            .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
+            .map_or(origin_of(usize::MAX), origin_of);
+        settings.check_environment(&environment, &cells_origin)?;
+        settings.training_environments(&set_by("evaluation.environments"))?;
+        settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
+        // A folder of tables is kept by its absolute path: the resolved settings a run writes
+        // then name the same tables wherever the run is repeated or resumed from.
+        let mut settings = settings;
+        if let TablesSource::Folder(dir) = &settings.tables
+            && let Ok(absolute) = std::fs::canonicalize(dir)
+        {
+            settings.tables = TablesSource::Folder(absolute);
+        }
+        Ok(settings)
+    }
+
+    /// The tables folder and the seed genome file the settings name are there.
+    fn check_paths(&self, tables_origin: &str, seed_origin: &str) -> Result<(), InputError> {
+        if let TablesSource::Folder(dir) = &self.tables
+            && !dir.is_dir()
+        {
+            return Err(InputError::Field {
+                file: tables_origin.into(),
+                field: "tables".into(),
+                expected: format!(
+                    "\"builtin\" or a folder holding wall.sam, round.sam, small.sam and light.sam, not `{}` (no such \
+                     folder)",
+                    dir.display()
+                ),
+            });
+        }
+        if let Some(SeedGenome::File(path)) = &self.ga.seed_genome
+            && !std::path::Path::new(path).is_file()
+        {
+            return Err(InputError::Field {
+                file: seed_origin.into(),
+                field: "ga.seed_genome".into(),
+                expected: format!("a genome file (as best.json), not `{path}` (no such file)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// What the settings need of their environment: kill-grid cells few enough along a side to
+    /// number exactly, and under an algorithm that keeps a tally (whose coverage marks each cell
+    /// visited, every life) few enough in all.
+    pub fn check_environment(&self, environment: &EnvironmentSpec, origin: &str) -> Result<(), InputError> {
+        let cell = self.kill.cell_size_mm;
+        let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
+        let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
+            format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
+        } else if self.ga.algorithm.keeps_tally() && w.ceil() * h.ceil() > MAX_COVERAGE_CELLS {
+            format!("cells large enough that the coverage tally has at most {MAX_COVERAGE_CELLS} of them")
+        } else {
+            return Ok(());
+        };
+        Err(InputError::Field {
+            file: origin.into(),
+            field: "kill.cell_size_mm".into(),
+            expected: format!(
+                "{expected}: {cell} mm cells over `{}`'s {} x {} mm arena are {:.0} x {:.0}",
+                environment.name,
+                environment.arena.width_mm,
+                environment.arena.height_mm,
+                w.ceil(),
+                h.ceil()
+            ),
+        })
+    }
+
+    fn resolve(table: toml::Table, origin: &str) -> Result<Settings, InputError> {
+        let mut settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
+            file: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        // The maze is read in before the checks: its lasers set the genome's length.
+        if settings.task == Task::Maze {
+            settings.maze.map = MazeSource::Inline(Box::new(settings.maze.resolved(origin)?));
+        }
+        settings.validate(origin)?;
+        Ok(settings)
+    }
+
+    /// The default settings alone, checked.
+    pub fn defaults() -> Result<Settings, InputError> {
+        Self::from_layers(&[])
+    }
+
+    /// A settings layer (a `--config` file's TOML) parsed, not yet merged or checked; `origin`
+    /// names it in errors.
+    pub fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, InputError> {
+        toml::from_str(text).map_err(|e| InputError::toml(origin, &e))
+    }
+
+    /// Every range serde cannot check, section by section; an error names `origin`.
+    pub fn validate(&self, origin: &str) -> Result<(), InputError> {
+        let ck = Check { origin };
+        self.check_name(&ck)?;
+        self.check_robot(&ck)?;
+        self.check_sensors(&ck)?;
+        self.check_controller(&ck)?;
+        self.check_kill(&ck)?;
+        self.check_ga(&ck)?;
+        self.check_ga_operators(&ck)?;
+        self.check_modular(&ck)?;
+        self.check_evaluation(&ck)?;
+        self.check_maze(&ck)?;
+        self.check_archive_genes(&ck)
+    }
+
+    /// The genome's length: the Khepera's net's, or the maze policy's.
+    pub fn genome_len(&self) -> usize {
+        match (self.task, self.maze.file()) {
+            (Task::Maze, Some(m)) => {
+                maze_genome_len(maze_inputs(m.maze.robot.laser_angles_deg.len()), self.maze.hidden_units)
+            }
+            _ => self.controller.genome_len(),
+        }
+    }
+
+    /// Whether it evolves the maze task's robot.
+    pub fn is_maze(&self) -> bool {
+        self.task == Task::Maze
+    }
+
+    /// Set 2: the modular mode.
+    pub fn is_modular(&self) -> bool {
+        self.mode == Mode::Modular
+    }
+
+    /// The training environments besides `environment` (`evaluation.environments`), loaded and
+    /// checked against the settings; an error names `origin` and the list's entry.
+    pub fn training_environments(&self, origin: &str) -> Result<Vec<EnvironmentSpec>, InputError> {
+        self.evaluation
+            .environments
+            .iter()
+            .enumerate()
+            .map(|(i, source)| {
+                let within = format!("{origin}: evaluation.environments[{i}]");
+                let spec = match source {
+                    EnvironmentSource::Named(name) => {
+                        EnvironmentSpec::load(name).map_err(|e| e.within(within.clone()))?
+                    }
+                    EnvironmentSource::Inline(spec) => {
+                        spec.validate(&within)?;
+                        spec.clone()
+                    }
+                };
+                self.check_environment(&spec, &within)?;
+                if self.is_modular() && !spec.has_charger() {
+                    return Err(InputError::Field {
+                        file: origin.into(),
+                        field: format!("evaluation.environments[{i}]"),
+                        expected: format!(
+                            "environments with a [lamp] and a [charging_area] for the modular mode (env1 has both), \
+                             not `{}`",
+                            spec.name
+                        ),
+                    });
+                }
+                Ok(spec)
+            })
+            .collect()
+    }
+
+    /// The environment these settings name, loaded and checked.
+    pub fn environment_spec(&self) -> Result<EnvironmentSpec, InputError> {
+        match &self.environment {
+            EnvironmentSource::Named(n) => EnvironmentSpec::load(n),
+            EnvironmentSource::Inline(spec) => {
+                spec.validate("settings [environment]")?;
+                Ok(spec.clone())
+            }
+        }
+    }
+
+    /// The settings as TOML. Every float in them is an f32: each is written in its shortest form
+    /// (0.1, not 0.10000000149011612), which reads back to the same f32.
+    pub fn to_toml(&self) -> String {
+        fn shorten(v: &mut toml::Value) {
+            match v {
+                toml::Value::Float(f) => {
+                    if let Ok(short) = format!("{}", *f as f32).parse::<f64>() {
+                        *f = short;
+                    }
+                }
+                toml::Value::Array(a) => a.iter_mut().for_each(shorten),
+                toml::Value::Table(t) => t.iter_mut().for_each(|(_, v)| shorten(v)),
+                _ => {}
+            }
+        }
+        match toml::Value::try_from(self) {
+            Ok(mut v) => {
+                shorten(&mut v);
+                toml::to_string(&v).unwrap_or_else(|e| format!("# settings could not be written: {e}\n"))
+            }
+            Err(e) => format!("# settings could not be written: {e}\n"),
+        }
+    }
+}
+
+/// What the checks of one settings layer share: where the settings came from, for the errors.
+struct Check<'a> {
+    origin: &'a str,
+}
+
+impl Check<'_> {
+    fn field(&self, name: &str, expected: &str) -> InputError {
+        InputError::Field { file: self.origin.into(), field: name.into(), expected: expected.into() }
+    }
+
+    fn positive(&self, name: &str, v: f32, max: f32) -> Result<(), InputError> {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(())
+        } else {
+            Err(self.field(name, &format!("a finite number above 0 and at most {max}, not {v}")))
+        }
+    }
+
+    fn prob(&self, name: &str, v: f32) -> Result<(), InputError> {
+        if (0.0..=1.0).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.field(name, &format!("a probability in 0..1, not {v}")))
+        }
+    }
+}
+
+impl Settings {
+    /// The run's name can name its folder and its recording.
+    fn check_name(&self, ck: &Check<'_>) -> Result<(), InputError> {
+        if !is_valid_name(&self.name) {
+            return Err(ck.field(
+                "name",
+                &format!(
+                    "a name of 1 to 64 letters, digits, '.', '-' or '_' that does not start with '.' or '-' (it \
+                     names the output folder and the recording), not `{}`",
+                    self.name
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_1() {
+        let s = Settings::defaults().unwrap();
+        assert_eq!(s.ga.population, 100);
+        assert_eq!(s.ga.generations, 100);
+        assert_eq!(s.ga.life_steps, 500);
+        assert_eq!(s.ga.elitism, 1);
+        assert_eq!(s.ga.truncation, 0.25);
+        assert_eq!(s.ga.crossover, CrossoverKind::OnePoint);
+        assert_eq!(s.ga.mutation, MutationKind::Reset);
+        assert_eq!(s.controller.threshold, 0.0);
+        assert_eq!(s.sensors.used.len(), 8);
+    }
+
+    #[test]
+    fn resolved_settings_read_back_identically() {
+        let mut s = Settings::defaults().unwrap();
+        s.environment = EnvironmentSource::Inline(s.environment_spec().unwrap());
+        let text = s.to_toml();
+        let back =
+            Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&text, "x.toml").unwrap())])
+                .unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn maze_settings_hold_their_maze_and_read_back_identically() {
+        let text = "task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\n";
+        let s = Settings::from_layers(&[("m.toml".into(), Settings::parse_layer(text, "m.toml").unwrap())])
+            .unwrap();
+        let maze = s.maze.file().expect("the maze is read in");
+        assert_eq!((maze.name.as_str(), s.genome_len()), ("kheperax-standard", 66));
+        let written = s.to_toml();
+        let back =
+            Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&written, "x.toml").unwrap())])
+                .unwrap();
+        assert_eq!(back, s, "a run's settings.toml, the maze inline, is the same experiment");
+        assert_eq!(back.to_toml(), written);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        for (text, field) in [
+            ("[ga]\npopulation = 0", "ga.population"),
+            ("[evaluation]\nlives = 0", "evaluation.lives"),
+            ("[evaluation]\nquantile = 1.5", "evaluation.quantile"),
+            ("[evaluation]\nenvironments = [\"env9\"]", "evaluation.environments[0]"),
+            ("[evaluation]\nenvironments = [1]", "not an integer"),
+            ("[evaluation]\nenvironments = [{ name = \"e\", heigth_mm = 5 }]", "unknown field `heigth_mm`"),
+            (
+                "environment = \"env1\"\nmode = \"modular\"\n[evaluation]\nenvironments = [\"env1\", \"env2\"]",
+                "evaluation.environments[1]",
+            ),
+            ("[ga]\ntruncation = 1.5", "ga.truncation"),
+            ("[ga]\nmutation_probability = -0.1", "ga.mutation_probability"),
+            ("[sensors]\nused = [0, 9]", "sensors.used"),
+            ("[ga]\nelitism = 100", "ga.elitism"),
+        ] {
+            let layer = Settings::parse_layer(text, "bad.toml").unwrap();
+            let e = Settings::from_layers(&[("bad.toml".into(), layer)]).unwrap_err().to_string();
+            assert!(e.contains("bad.toml") && e.contains(field), "{e}");
+        }
+        let layer = Settings::parse_layer("[ga]\npopulaton = 5", "typo.toml").unwrap();
+        let e = Settings::from_layers(&[("typo.toml".into(), layer)]).unwrap_err().to_string();
+        assert!(e.contains("popul"), "{e}");
+    }
+}
