@@ -45,7 +45,7 @@ def test_evolve_writes_the_run_folder_of_the_cli(tmp_path, neurogen_bin, algorit
 def test_a_map_elites_run_leaves_an_archive_numpy_reads(tmp_path):
     ga = {"algorithm": "map_elites", "crossover": "iso_line", "mutation_probability": 0.0, "init_divisor": 100.0,
           "population": 16, "generations": 5, "life_steps": 150, "final_test_lives": 2,
-          "descriptors": ["final_x", "speed"], "archive_cells": [6, 4], "qd_score_offset": 0.25}
+          "map_elites": {"descriptors": ["final_x", "speed"], "archive_cells": [6, 4], "qd_score_offset": 0.25}}
     seen = []
     result = neurogen.evolve("env2", overrides={"controller": {"motors": "wheels"}, "ga": ga}, out=tmp_path / "qd",
                              callback=seen.append)
@@ -64,6 +64,7 @@ def test_a_map_elites_run_leaves_an_archive_numpy_reads(tmp_path):
 
 
 def test_the_maze_task_evolves_from_python_and_its_archive_is_kheperaxs_shape(tmp_path):
+    # MAP-Elites' settings spelt flat under "ga", as before "map_elites": read where they now go.
     ga = {"algorithm": "map_elites", "crossover": "iso_line", "iso_sigma": 0.2, "line_sigma": 0.0,
           "population": 16, "generations": 3, "final_test_lives": 1, "archive_cells": [10, 10],
           "qd_score_offset": -0.1}

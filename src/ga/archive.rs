@@ -71,9 +71,13 @@ impl TryFrom<ArchiveFile> for Archive {
 }
 
 impl Archive {
-    /// The empty archive of the settings' grid (`ga.descriptors`, `ga.archive_cells`).
+    /// The empty archive of the settings' grid (`ga.map_elites.descriptors`, `ga.map_elites.archive_cells`).
     pub fn new(ga: &GaSettings) -> Archive {
-        Archive::with_grid(ga.descriptors.clone(), ga.archive_cells.clone(), f64::from(ga.qd_score_offset))
+        Archive::with_grid(
+            ga.map_elites.descriptors.clone(),
+            ga.map_elites.archive_cells.clone(),
+            f64::from(ga.map_elites.qd_score_offset),
+        )
     }
 
     fn with_grid(descriptors: Vec<Descriptor>, cells: Vec<usize>, qd_score_offset: f64) -> Archive {
@@ -194,15 +198,15 @@ impl Archive {
     /// Whether this archive is of the settings' grid (`ga`: its descriptors, cells and offset)
     /// with elites of `genome_len` genes; else what differs, in words.
     pub fn check(&self, ga: &GaSettings, genome_len: usize) -> Result<(), String> {
-        if self.descriptors != ga.descriptors
-            || self.cells != ga.archive_cells
-            || self.qd_score_offset != f64::from(ga.qd_score_offset)
+        if self.descriptors != ga.map_elites.descriptors
+            || self.cells != ga.map_elites.archive_cells
+            || self.qd_score_offset != f64::from(ga.map_elites.qd_score_offset)
         {
             return Err(format!(
                 "an archive over the run's grid ({:?}, {:?} cells, QD-score offset {}), not {:?}, {:?} cells, offset {}",
-                ga.descriptors,
-                ga.archive_cells,
-                ga.qd_score_offset,
+                ga.map_elites.descriptors,
+                ga.map_elites.archive_cells,
+                ga.map_elites.qd_score_offset,
                 self.descriptors,
                 self.cells,
                 self.qd_score_offset
@@ -396,10 +400,11 @@ mod tests {
             assert!(e.contains(says), "{e}");
         }
         let mut ga = Settings::defaults().unwrap().ga;
-        (ga.descriptors, ga.archive_cells) = (vec![Descriptor::FinalX, Descriptor::FinalY], vec![3, 3]);
+        (ga.map_elites.descriptors, ga.map_elites.archive_cells) =
+            (vec![Descriptor::FinalX, Descriptor::FinalY], vec![3, 3]);
         assert!(a.check(&ga, 1).is_ok());
         assert!(a.check(&ga, 18).unwrap_err().contains("18 genes"));
-        ga.archive_cells = vec![3, 4];
+        ga.map_elites.archive_cells = vec![3, 4];
         assert!(a.check(&ga, 1).unwrap_err().contains("the run's grid"));
     }
 }

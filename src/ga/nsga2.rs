@@ -23,7 +23,7 @@ impl Nsga2 {
     /// NSGA-II with the settings' objectives and population size, breeding with `breeder`.
     pub fn new(ga: &GaSettings, breeder: Breeder) -> Nsga2 {
         Nsga2 {
-            objectives: ga.objectives.clone(),
+            objectives: ga.nsga2.objectives.clone(),
             life_steps: ga.life_steps,
             population: ga.population,
             breeder,

@@ -93,7 +93,7 @@ pub fn read_archive(path: &Path, ga: &GaSettings) -> Result<Archive, InputError>
     let origin = path.display().to_string();
     let text = crate::error::read_text(path)?;
     let csv = Csv::new(&text, &origin);
-    let names: Vec<&str> = ga.descriptors.iter().map(|d| d.name()).collect();
+    let names: Vec<&str> = ga.map_elites.descriptors.iter().map(|d| d.name()).collect();
     let descriptors = names.iter().map(|n| csv.column(n)).collect::<Result<Vec<usize>, _>>()?;
     let [cell, fitness, generation, index] =
         ["cell", "fitness", "generation", "index"].map(|n| csv.column(n));

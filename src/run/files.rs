@@ -800,7 +800,7 @@ impl Checkpoint {
             expected,
         };
         if let Some(digest) = &self.settings_digest
-            && *digest != settings_digest(&settings.to_toml())
+            && !settings.toml_texts().iter().any(|t| *digest == settings_digest(t))
         {
             return Err(field(
                 "settings_digest",

@@ -104,9 +104,9 @@ impl FolderState {
                 .find(|n| n != LOCK_FILE);
             return Ok(other.map_or(FolderState::Empty, |example| FolderState::Foreign { example }));
         }
-        let (found, want) = (read_text(&settings_path)?, settings.to_toml());
-        if found != want {
-            return Ok(FolderState::Other { difference: first_difference(&found, &want) });
+        let (found, want) = (read_text(&settings_path)?, settings.toml_texts());
+        if !want.contains(&found) {
+            return Ok(FolderState::Other { difference: first_difference(&found, &want[0]) });
         }
         let record_path = dir.join(RUN_FILE);
         let finished = record_path.is_file() && RunRecord::load(&record_path)?.completed;

@@ -59,8 +59,8 @@ impl ArchiveFrame {
         metrics: QdMetrics,
         scale: [f32; 2],
     ) -> ArchiveFrame {
-        let d = &ga.descriptors;
-        let cells = &ga.archive_cells;
+        let d = &ga.map_elites.descriptors;
+        let cells = &ga.map_elites.archive_cells;
         ArchiveFrame {
             series,
             generation,

@@ -110,8 +110,8 @@ fn genome_tab(prefix: &str) -> ContainerLike {
 /// (the QD-score, which grows with the cells, apart from the shares on 0..1).
 fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> Vec<ContainerLike> {
     let g = &settings.ga;
-    let names: Vec<&str> = g.descriptors.iter().map(|d| d.name()).collect();
-    let cells: Vec<String> = g.archive_cells.iter().map(usize::to_string).collect();
+    let names: Vec<&str> = g.map_elites.descriptors.iter().map(|d| d.name()).collect();
+    let cells: Vec<String> = g.map_elites.archive_cells.iter().map(usize::to_string).collect();
     let what = format!("{}, {} cells", names.join(" x "), cells.join(" x "));
     let runs: Vec<Option<&str>> =
         if series.is_empty() { vec![None] } else { series.iter().map(|s| Some(s.as_str())).collect() };
@@ -125,9 +125,11 @@ fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> V
             Spatial2DView::new(title).with_origin(format!("/{}", paths::archive_of(*s))).into()
         })
         .collect();
-    let score =
-        TimeSeriesView::new(format!("QD-score (offset {}), on the generation timeline", g.qd_score_offset))
-            .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).0)));
+    let score = TimeSeriesView::new(format!(
+        "QD-score (offset {}), on the generation timeline",
+        g.map_elites.qd_score_offset
+    ))
+    .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).0)));
     let shares = TimeSeriesView::new("coverage, max and mean fitness of the archive")
         .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).1)));
     let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);

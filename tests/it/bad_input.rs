@@ -196,13 +196,14 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
                 "[ga]\nalgorithm = 'map_elites'\ndescriptors = ['speed', 'speed']\narchive_cells = [4, 4]\n",
             )],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.descriptors", "distinct"],
+            // Spelt as before [ga.map_elites] (read where it now goes), named as it is now.
+            expect: &["c.toml", "ga.map_elites.descriptors", "distinct"],
         },
         Case {
             what: "map-elites cells per descriptor",
-            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\narchive_cells = [16]\n")],
+            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\narchive_cells = [16]\n")],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.archive_cells", "per descriptor", "[16]"],
+            expect: &["c.toml", "ga.map_elites.archive_cells", "per descriptor", "[16]"],
         },
         Case {
             what: "map-elites unknown descriptor",
@@ -212,9 +213,38 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
         },
         Case {
             what: "map-elites too many cells",
-            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\narchive_cells = [10000, 10000]\n")],
+            files: &[(
+                "c.toml",
+                "[ga]\nalgorithm = 'map_elites'\nmap_elites = { archive_cells = [10000, 10000] }\n",
+            )],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.archive_cells", "1000000"],
+            expect: &["c.toml", "ga.map_elites.archive_cells", "1000000"],
+        },
+        Case {
+            what: "map-elites setting under the paper's GA",
+            files: &[("c.toml", "[ga.map_elites]\ndescriptors = ['speed', 'clearance']\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &[
+                "c.toml",
+                "ga.map_elites.descriptors",
+                "ga.algorithm = \"paper\"",
+                "ga.algorithm = \"map_elites\"",
+            ],
+        },
+        Case {
+            what: "nsga2 setting under map-elites, spelt as before",
+            files: &[("c.toml", "[ga]\nalgorithm = 'map_elites'\nobjectives = ['energy', 'coverage']\n")],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "ga.nsga2.objectives", "NSGA-II", "ga.algorithm = \"nsga2\""],
+        },
+        Case {
+            what: "a setting in both its spellings",
+            files: &[(
+                "c.toml",
+                "[ga]\nalgorithm = 'nsga2'\nobjectives = ['energy', 'coverage']\n[ga.nsga2]\nobjectives = ['navigation', 'coverage']\n",
+            )],
+            args: &["evolve", "--config", "{dir}/c.toml"],
+            expect: &["c.toml", "field `ga.objectives`", "ga.nsga2.objectives", "not both"],
         },
         Case {
             what: "maze under the paper's GA",
@@ -226,10 +256,10 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             what: "maze descriptor it does not keep",
             files: &[(
                 "c.toml",
-                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\ndescriptors = ['final_x', 'speed']\n",
+                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\ndescriptors = ['final_x', 'speed']\n",
             )],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.descriptors", "speed"],
+            expect: &["c.toml", "ga.map_elites.descriptors", "speed"],
         },
         Case {
             what: "maze file missing",
@@ -277,10 +307,10 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             what: "maze archive too many genes",
             files: &[(
                 "c.toml",
-                "task = 'maze'\n[maze]\nhidden_units = 1024\n[ga]\nalgorithm = 'map_elites'\narchive_cells = [1000, 1000]\n",
+                "task = 'maze'\n[maze]\nhidden_units = 1024\n[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\narchive_cells = [1000, 1000]\n",
             )],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.archive_cells", "archive.npz"],
+            expect: &["c.toml", "ga.map_elites.archive_cells", "archive.npz"],
         },
         Case {
             what: "env syntax",

@@ -24,6 +24,7 @@ generations = 9
 life_steps = 200
 final_candidates = 4
 final_test_lives = 3
+[ga.map_elites]
 descriptors = ["final_x", "speed"]
 archive_cells = [6, 5]
 qd_score_offset = 0.125
@@ -94,8 +95,12 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
     let archive = evolution.archive.expect("MAP-Elites keeps an archive");
     let mut best = vec![f64::NEG_INFINITY; archive.len()];
     for (_, e) in &all.0 {
-        let d: Vec<f64> =
-            ga.descriptors.iter().map(|k| neurogen::ga::describe(&e.outcome, *k, ga.life_steps)).collect();
+        let d: Vec<f64> = ga
+            .map_elites
+            .descriptors
+            .iter()
+            .map(|k| neurogen::ga::describe(&e.outcome, *k, ga.life_steps))
+            .collect();
         let cell = archive.cell_of(&d);
         best[cell] = best[cell].max(e.outcome.fitness);
     }
@@ -358,7 +363,7 @@ report_generations = [0, 4]
 [settings]
 environment = "env2"
 controller = { motors = "wheels" }
-ga = { algorithm = "map_elites", crossover = "iso_line", mutation_probability = 0.0, init_divisor = 100.0, population = 16, generations = 6, life_steps = 150, final_test_lives = 2, descriptors = ["final_x", "final_y"], archive_cells = [5, 5] }
+ga = { algorithm = "map_elites", crossover = "iso_line", mutation_probability = 0.0, init_divisor = 100.0, population = 16, generations = 6, life_steps = 150, final_test_lives = 2, map_elites = { descriptors = ["final_x", "final_y"], archive_cells = [5, 5] } }
 [[experiments]]
 name = "me"
 title = "MAP-Elites"
@@ -405,6 +410,7 @@ population = 32
 generations = 5
 final_candidates = 3
 final_test_lives = 2
+[ga.map_elites]
 descriptors = ["final_x", "final_y"]
 archive_cells = [10, 10]
 qd_score_offset = -0.15
@@ -513,6 +519,7 @@ report_generations = [0, 3]
 [settings]
 task = "maze"
 maze = { episode_steps = 80 }
+# MAP-Elites' settings spelt flat under [ga], as before [ga.map_elites]: read where they now go.
 ga = { algorithm = "map_elites", crossover = "iso_line", iso_sigma = 0.2, line_sigma = 0.0, population = 16, generations = 3, final_test_lives = 1, descriptors = ["final_x", "final_y"], archive_cells = [8, 8], qd_score_offset = -0.1 }
 [[experiments]]
 name = "maze"

@@ -139,3 +139,57 @@ fn a_run_killed_between_its_last_generation_and_its_last_files_resumes() {
     }
     assert!(!killed.join("checkpoint.json").exists() && !killed.join(".history.jsonl").exists());
 }
+
+/// A run folder written before each algorithm's settings had their own section of `[ga]`
+/// (`fixtures/old-map-elites-run`: MAP-Elites, stopped after its last generation, its
+/// `settings.toml` flat and its checkpoint's digest that text's) resumes, ends with the files of a
+/// fresh run of its settings, and is still a run of those settings.
+#[test]
+fn a_run_folder_of_the_older_flat_settings_resumes() {
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/fixtures/old-map-elites-run");
+    let dir = temp_dir("resume-flat");
+    let (old, fresh) = (dir.join("old"), dir.join("fresh"));
+    std::fs::create_dir_all(&old).unwrap();
+    for entry in std::fs::read_dir(&fixture).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, old.join(path.file_name().unwrap())).unwrap();
+    }
+    let flat = std::fs::read_to_string(old.join("settings.toml")).unwrap();
+    assert!(flat.contains("\ndescriptors = [\"speed\", \"clearance\"]\n") && !flat.contains("[ga."));
+
+    let o = neurogen().args(["evolve", "--resume"]).arg(&old).arg("--no-recording").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("resuming at generation"));
+    let o = neurogen()
+        .args(["evolve", "--no-recording", "--config"])
+        .arg(fixture.join("settings.toml"))
+        .arg("--out")
+        .arg(&fresh)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["stats.csv", "best.json", "population.csv", "archive.csv", "archive.npz"] {
+        assert!(std::fs::read(old.join(f)).unwrap() == std::fs::read(fresh.join(f)).unwrap(), "{f} differs");
+    }
+    assert_eq!(std::fs::read_to_string(old.join("settings.toml")).unwrap(), flat, "the folder's own");
+    assert!(std::fs::read_to_string(fresh.join("settings.toml")).unwrap().contains("\n[ga.map_elites]\n"));
+
+    // Relived from its files, and judged a run of the same settings (run again, not refused).
+    let o = neurogen()
+        .args(["replay", "--run"])
+        .arg(&old)
+        .args(["--cell", "0", "--save"])
+        .arg(dir.join("cell.rrd"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = neurogen()
+        .args(["evolve", "--no-recording", "--config"])
+        .arg(fixture.join("settings.toml"))
+        .arg("--out")
+        .arg(&old)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -663,7 +663,7 @@ fn settings_that_validate_run_and_those_that_cannot_are_refused() {
         ("tiny-cells.toml", "[kill]\ncell_size_mm = 0.0001\n", "kill.cell_size_mm"),
         (
             "coverage.toml",
-            "environment = 'ENV'\n[ga]\nalgorithm = 'nsga2'\nobjectives = ['navigation', 'coverage']\n[kill]\ncell_size_mm = 5.0\n",
+            "environment = 'ENV'\n[ga]\nalgorithm = 'nsga2'\n[ga.nsga2]\nobjectives = ['navigation', 'coverage']\n[kill]\ncell_size_mm = 5.0\n",
             "kill.cell_size_mm",
         ),
         (
@@ -880,7 +880,7 @@ fn a_replay_relives_only_the_population_the_run_wrote() {
     let nsga = write(
         &dir,
         "nsga.toml",
-        "[ga]\nalgorithm = \"nsga2\"\nobjectives = [\"navigation\", \"clearance\"]\n",
+        "[ga]\nalgorithm = \"nsga2\"\n[ga.nsga2]\nobjectives = [\"navigation\", \"clearance\"]\n",
     );
     let multi = dir.join("nsga");
     ok(&neurogen()

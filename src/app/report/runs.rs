@@ -120,8 +120,8 @@ impl Check<'_> {
     fn settings(&self) -> Result<(), InputError> {
         let settings_path = self.dir.join(run::SETTINGS_FILE);
         let found = neurogen::error::read_text(&settings_path).map_err(|e| self.rerun_on(e))?;
-        let want = self.sim.settings.to_toml();
-        if found == want {
+        let want = self.sim.settings.toml_texts();
+        if want.contains(&found) {
             return Ok(());
         }
         Err(mismatch(
@@ -132,7 +132,7 @@ impl Check<'_> {
                 self.spec.index,
                 self.study.units[self.spec.unit].name,
                 self.spec.replication + 1,
-                run::first_difference(&found, &want)
+                run::first_difference(&found, &want[0])
             ),
         ))
     }

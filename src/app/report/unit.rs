@@ -62,8 +62,8 @@ impl QdReport {
         histories: &[Vec<GenerationStats>],
         generations: &[usize],
     ) -> Option<QdReport> {
-        let names: Vec<&str> = settings.descriptors.iter().map(|d| d.name()).collect();
-        let cells: Vec<String> = settings.archive_cells.iter().map(usize::to_string).collect();
+        let names: Vec<&str> = settings.map_elites.descriptors.iter().map(|d| d.name()).collect();
+        let cells: Vec<String> = settings.map_elites.archive_cells.iter().map(usize::to_string).collect();
         let at = generations
             .iter()
             .map(|&g| {
@@ -80,7 +80,7 @@ impl QdReport {
             .collect::<Option<Vec<_>>>()?;
         Some(QdReport {
             grid: format!("{}, {} cells", names.join(" x "), cells.join(" x ")),
-            offset: f64::from(settings.qd_score_offset),
+            offset: f64::from(settings.map_elites.qd_score_offset),
             at,
         })
     }

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Check, Settings};
+use super::{Check, DEFAULT_SETTINGS, Settings};
 use crate::error::InputError;
 
 /// The recombination (`ga.crossover`).
@@ -88,20 +88,39 @@ pub struct GaSettings {
     pub seed_genome: Option<SeedGenome>,
     /// Each gene of a seeded population's copies is mutated with this probability.
     pub seed_mutation_probability: f32,
-    /// The paper's GA, NSGA-II over `objectives`, or MAP-Elites over `descriptors`.
+    /// The paper's GA, NSGA-II over `[ga.nsga2]`'s objectives, or MAP-Elites over `[ga.map_elites]`'s
+    /// descriptors (`ga.algorithm`).
     pub algorithm: Algorithm,
-    /// What NSGA-II maximises (docs/model.md).
-    pub objectives: Vec<Objective>,
-    /// Iso-line variation's Gaussian noise per gene (`ga.iso_sigma`).
+    /// Iso-line variation's Gaussian noise per gene (`ga.iso_sigma`), under `crossover = "iso_line"`
+    /// whatever the algorithm.
     pub iso_sigma: f32,
     /// Iso-line variation's step along the line between the parents (`ga.line_sigma`).
     pub line_sigma: f32,
-    /// MAP-Elites' behaviour descriptors, each in 0..1 (docs/model.md; `ga.descriptors`).
+    /// NSGA-II's own settings (`[ga.nsga2]`); written only under NSGA-II.
+    pub nsga2: Nsga2Settings,
+    /// MAP-Elites' own settings (`[ga.map_elites]`); written only under MAP-Elites.
+    pub map_elites: MapElitesSettings,
+}
+
+/// NSGA-II's own settings (`[ga.nsga2]`), read under `ga.algorithm = "nsga2"` only.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Nsga2Settings {
+    /// What NSGA-II maximises (docs/model.md; `ga.nsga2.objectives`).
+    pub objectives: Vec<Objective>,
+}
+
+/// MAP-Elites' own settings (`[ga.map_elites]`), read under `ga.algorithm = "map_elites"` only:
+/// its grid and its QD-score.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapElitesSettings {
+    /// The behaviour descriptors, each in 0..1 (docs/model.md; `ga.map_elites.descriptors`).
     pub descriptors: Vec<Descriptor>,
-    /// MAP-Elites' grid: cells along each descriptor, in their order (`ga.archive_cells`).
+    /// The grid: cells along each descriptor, in their order (`ga.map_elites.archive_cells`).
     pub archive_cells: Vec<usize>,
-    /// What the QD-score subtracts from each elite's fitness (`ga.qd_score_offset`): the fitness
-    /// an empty cell is worth, so that every elite adds to the score.
+    /// What the QD-score subtracts from each elite's fitness (`ga.map_elites.qd_score_offset`): the
+    /// fitness an empty cell is worth, so that every elite adds to the score.
     pub qd_score_offset: f32,
 }
 
@@ -115,9 +134,9 @@ impl GaSettings {
         }
     }
 
-    /// How many cells MAP-Elites' grid has: the product of `archive_cells`.
+    /// How many cells MAP-Elites' grid has: the product of `ga.map_elites.archive_cells`.
     pub fn archive_len(&self) -> usize {
-        self.archive_cells.iter().fold(1usize, |n, c| n.saturating_mul(*c))
+        self.map_elites.archive_cells.iter().fold(1usize, |n, c| n.saturating_mul(*c))
     }
 
     /// How many individuals generation `generation` evaluates (and `population.csv` ranks): the
@@ -160,6 +179,24 @@ impl Algorithm {
     /// Whether it selects over several objectives (its recording and report show them).
     pub fn is_multi_objective(self) -> bool {
         matches!(self, Algorithm::Nsga2)
+    }
+
+    /// Its name in settings files (`ga.algorithm`), which also names its own section of `[ga]`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Paper => "paper",
+            Algorithm::Nsga2 => "nsga2",
+            Algorithm::MapElites => "map_elites",
+        }
+    }
+
+    /// Its name in words.
+    fn title(self) -> &'static str {
+        match self {
+            Algorithm::Paper => "the paper's GA",
+            Algorithm::Nsga2 => "NSGA-II",
+            Algorithm::MapElites => "MAP-Elites",
+        }
     }
 }
 
@@ -229,7 +266,7 @@ pub const MAX_NSGA2_POPULATION: usize = 2_000;
 /// The largest gene a child is bred with (`±`): a bred gene beyond it is set to it, so that genes
 /// stay finite whatever the variation.
 pub const MAX_GENE: f32 = 1.0e6;
-/// The most cells a MAP-Elites grid may have (`ga.archive_cells` multiplied).
+/// The most cells a MAP-Elites grid may have (`ga.map_elites.archive_cells` multiplied).
 pub const MAX_ARCHIVE_CELLS: usize = 1_000_000;
 /// The most behaviour descriptors a MAP-Elites grid may have.
 pub const MAX_DESCRIPTORS: usize = 4;
@@ -354,12 +391,13 @@ impl Settings {
                 ));
             }
         }
+        let objectives = &g.nsga2.objectives;
         if g.algorithm == Algorithm::Nsga2
-            && (!(2..=4).contains(&g.objectives.len())
-                || (1..g.objectives.len()).any(|i| g.objectives[..i].contains(&g.objectives[i])))
+            && (!(2..=4).contains(&objectives.len())
+                || (1..objectives.len()).any(|i| objectives[..i].contains(&objectives[i])))
         {
             return Err(ck.field(
-                "ga.objectives",
+                "ga.nsga2.objectives",
                 "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
             ));
         }
@@ -375,26 +413,29 @@ impl Settings {
 /// MAP-Elites' grid: one to four distinct descriptors, each with 1 or more cells, and not too
 /// many cells in all.
 fn check_archive(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
-    if !g.qd_score_offset.is_finite() {
-        return Err(ck.field("ga.qd_score_offset", &format!("a finite number, not {}", g.qd_score_offset)));
+    let m = &g.map_elites;
+    if !m.qd_score_offset.is_finite() {
+        return Err(
+            ck.field("ga.map_elites.qd_score_offset", &format!("a finite number, not {}", m.qd_score_offset))
+        );
     }
     if g.algorithm != Algorithm::MapElites {
         return Ok(());
     }
-    let d = &g.descriptors;
+    let d = &m.descriptors;
     if !(1..=MAX_DESCRIPTORS).contains(&d.len()) || (1..d.len()).any(|i| d[..i].contains(&d[i])) {
         return Err(ck.field(
-            "ga.descriptors",
+            "ga.map_elites.descriptors",
             &format!(
                 "1 to {MAX_DESCRIPTORS} distinct descriptors for MAP-Elites among final_x, final_y, speed, \
                  clearance, energy, coverage"
             ),
         ));
     }
-    let cells = &g.archive_cells;
+    let cells = &m.archive_cells;
     if cells.len() != d.len() || cells.contains(&0) || g.archive_len() > MAX_ARCHIVE_CELLS {
         return Err(ck.field(
-            "ga.archive_cells",
+            "ga.map_elites.archive_cells",
             &format!(
                 "one number of cells (1 or more) per descriptor, {} of them, at most {MAX_ARCHIVE_CELLS} cells \
                  in all, not {cells:?}",
@@ -413,7 +454,7 @@ impl Settings {
         let genes = g.archive_len().saturating_mul(self.genome_len());
         if g.algorithm == Algorithm::MapElites && genes > MAX_POPULATION_GENES {
             return Err(ck.field(
-                "ga.archive_cells",
+                "ga.map_elites.archive_cells",
                 &format!(
                     "a grid whose cells' genomes hold at most {MAX_POPULATION_GENES} genes in all (archive.npz keeps \
                      one a cell): {} cells of {} genes is {genes}",
@@ -421,6 +462,129 @@ impl Settings {
                     self.genome_len()
                 ),
             ));
+        }
+        Ok(())
+    }
+}
+
+/// The algorithms with a section of their own in `[ga]`, named as the algorithm is
+/// (`[ga.nsga2]`, `[ga.map_elites]`).
+const SECTIONS: [Algorithm; 2] = [Algorithm::Nsga2, Algorithm::MapElites];
+
+/// The settings that were spelt flat under `[ga]` before each algorithm had its own section, and
+/// whose section they are in now: older files and runs' `settings.toml` spell them so.
+const MOVED: [(&str, Algorithm); 4] = [
+    ("objectives", Algorithm::Nsga2),
+    ("descriptors", Algorithm::MapElites),
+    ("archive_cells", Algorithm::MapElites),
+    ("qd_score_offset", Algorithm::MapElites),
+];
+
+/// `[ga]` as `default.toml` gives it.
+fn default_ga() -> Option<&'static GaSettings> {
+    static DEFAULT: std::sync::OnceLock<Option<GaSettings>> = std::sync::OnceLock::new();
+    DEFAULT
+        .get_or_init(|| {
+            let mut defaults: toml::Table = toml::from_str(DEFAULT_SETTINGS).ok()?;
+            GaSettings::deserialize(defaults.remove("ga")?).ok()
+        })
+        .as_ref()
+}
+
+impl GaSettings {
+    /// A settings layer's `[ga]` in today's shape: a setting spelt as before each algorithm had its
+    /// own section (`ga.objectives`, `ga.descriptors`, ...) moved to its section
+    /// (`ga.nsga2.objectives`, `ga.map_elites.descriptors`, ...). Both spellings of one setting
+    /// in one layer are refused, naming the new one; `origin` names the layer.
+    pub fn migrate_layer(layer: &mut toml::Table, origin: &str) -> Result<(), InputError> {
+        let Some(toml::Value::Table(ga)) = layer.get_mut("ga") else { return Ok(()) };
+        for (key, algorithm) in MOVED {
+            let Some(value) = ga.remove(key) else { continue };
+            let section = algorithm.name();
+            let new = format!("ga.{section}.{key}");
+            match ga.entry(section).or_insert_with(|| toml::Value::Table(toml::Table::new())) {
+                toml::Value::Table(t) if !t.contains_key(key) => {
+                    t.insert(key.into(), value);
+                }
+                toml::Value::Table(_) => {
+                    return Err(InputError::Field {
+                        file: origin.into(),
+                        field: format!("ga.{key}"),
+                        expected: format!(
+                            "one spelling of the setting: {new} (under [ga.{section}]), not both it and ga.{key} \
+                             (its spelling before {} had a section of its own)",
+                            algorithm.title()
+                        ),
+                    });
+                }
+                _ => {
+                    return Err(InputError::Field {
+                        file: origin.into(),
+                        field: format!("ga.{section}"),
+                        expected: format!(
+                            "a table, [ga.{section}], of {}'s own settings: ga.{key} is now {new}",
+                            algorithm.title()
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The sections of `[ga]` (in `ga`, the settings as TOML) that a run's `settings.toml` holds:
+    /// the running algorithm's. The others' settings are their defaults
+    /// ([`Settings::check_idle_sections`]), which reading the file gives back.
+    pub(super) fn drop_idle_sections(&self, ga: &mut toml::Table) {
+        for algorithm in SECTIONS.into_iter().filter(|a| *a != self.algorithm) {
+            ga.remove(algorithm.name());
+        }
+    }
+
+    /// `[ga]` (in `ga`, the settings as TOML, every section there) as neurogen wrote it before
+    /// each algorithm had its own section: every setting flat.
+    pub(super) fn flatten_sections(ga: &mut toml::Table) {
+        for algorithm in SECTIONS {
+            if let Some(toml::Value::Table(section)) = ga.remove(algorithm.name()) {
+                ga.extend(section);
+            }
+        }
+    }
+
+    /// An algorithm's own section, as TOML.
+    fn section(&self, algorithm: Algorithm) -> Option<toml::Table> {
+        let value = match algorithm {
+            Algorithm::Nsga2 => toml::Value::try_from(&self.nsga2),
+            Algorithm::MapElites => toml::Value::try_from(&self.map_elites),
+            Algorithm::Paper => return None,
+        };
+        match value {
+            Ok(toml::Value::Table(t)) => Some(t),
+            _ => None,
+        }
+    }
+}
+
+impl Settings {
+    /// An algorithm's own setting changed from its default while another algorithm runs, which
+    /// would not read it, is refused: the first such setting, named.
+    pub(super) fn check_idle_sections(&self, ck: &Check<'_>) -> Result<(), InputError> {
+        let (g, Some(defaults)) = (&self.ga, default_ga()) else { return Ok(()) };
+        for algorithm in SECTIONS.into_iter().filter(|a| *a != g.algorithm) {
+            let (Some(given), Some(default)) = (g.section(algorithm), defaults.section(algorithm)) else {
+                continue;
+            };
+            if let Some((key, _)) = given.iter().find(|(k, v)| default.get(k.as_str()) != Some(v)) {
+                let (section, running) = (algorithm.name(), g.algorithm.name());
+                return Err(ck.field(
+                    &format!("ga.{section}.{key}"),
+                    &format!(
+                        "no {} setting under ga.algorithm = \"{running}\", which does not read it: remove \
+                         ga.{section}.{key}, or set ga.algorithm = \"{section}\"",
+                        algorithm.title()
+                    ),
+                ));
+            }
         }
         Ok(())
     }

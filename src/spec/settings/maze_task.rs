@@ -151,10 +151,11 @@ impl Settings {
                 "\"map_elites\": the maze task's fitness is Kheperax's, below 0, for MAP-Elites",
             );
         }
-        if let Some(d) = g.descriptors.iter().find(|d| !matches!(d, Descriptor::FinalX | Descriptor::FinalY))
+        if let Some(d) =
+            g.map_elites.descriptors.iter().find(|d| !matches!(d, Descriptor::FinalX | Descriptor::FinalY))
         {
             return refuse(
-                "ga.descriptors",
+                "ga.map_elites.descriptors",
                 &format!(
                     "final_x and final_y, not `{}` (a maze life keeps only its final position)",
                     d.name()

@@ -20,7 +20,8 @@ pub use fitness::{
 };
 pub use ga::{
     Algorithm, CrossoverKind, Descriptor, GaSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE,
-    MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MutationKind, Objective, SeedGenome,
+    MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MapElitesSettings, MutationKind,
+    Nsga2Settings, Objective, SeedGenome,
 };
 pub use maze_task::{MazeSettings, MazeSource, Task, maze_genome_len, maze_inputs};
 pub use modular::{Mode, ModularSettings};
@@ -201,8 +202,19 @@ fn sets(table: &toml::Table, path: &str) -> bool {
 impl Settings {
     /// The defaults with `overlays` merged over them in order, each `(origin, table)`, checked. A
     /// bad value is blamed on the layer it came from: the last that sets the field, or else the
-    /// first after which the settings no longer hold.
+    /// first after which the settings no longer hold. A layer may spell a setting as an older
+    /// version did (MAP-Elites' and NSGA-II's flat under `[ga]`): it is read where it now goes.
     pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
+        // Each layer in today's shape first: an older spelling moved where it now goes.
+        let overlays = overlays
+            .iter()
+            .map(|(origin, layer)| {
+                let mut layer = layer.clone();
+                GaSettings::migrate_layer(&mut layer, origin)?;
+                Ok((origin.clone(), layer))
+            })
+            .collect::<Result<Vec<_>, InputError>>()?;
+        let overlays = overlays.as_slice();
         let defaults: toml::Table =
             toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
         let merged = |layers: &[(String, toml::Table)]| {
@@ -368,7 +380,8 @@ impl Settings {
         self.check_modular(&ck)?;
         self.check_evaluation(&ck)?;
         self.check_maze(&ck)?;
-        self.check_archive_genes(&ck)
+        self.check_archive_genes(&ck)?;
+        self.check_idle_sections(&ck)
     }
 
     /// The genome's length: the Khepera's net's, or the maze policy's.
@@ -437,9 +450,22 @@ impl Settings {
         }
     }
 
-    /// The settings as TOML. Every float in them is an f32: each is written in its shortest form
-    /// (0.1, not 0.10000000149011612), which reads back to the same f32.
+    /// The settings as TOML, as a run's `settings.toml` holds them: `[ga]` with the running
+    /// algorithm's own section only. Every float in them is an f32: each is written in its
+    /// shortest form (0.1, not 0.10000000149011612), which reads back to the same f32.
     pub fn to_toml(&self) -> String {
+        self.written(|ga| self.ga.drop_idle_sections(ga))
+    }
+
+    /// Every text a run's `settings.toml` of these very settings may hold: this version's
+    /// ([`Settings::to_toml`]), then the one neurogen wrote before each algorithm's settings had
+    /// a section of their own (every one flat under `[ga]`), which an older run's folder holds.
+    pub fn toml_texts(&self) -> [String; 2] {
+        [self.to_toml(), self.written(GaSettings::flatten_sections)]
+    }
+
+    /// The settings as TOML, floats shortest, `[ga]` shaped by `shape`.
+    fn written(&self, shape: impl FnOnce(&mut toml::Table)) -> String {
         fn shorten(v: &mut toml::Value) {
             match v {
                 toml::Value::Float(f) => {
@@ -455,6 +481,9 @@ impl Settings {
         match toml::Value::try_from(self) {
             Ok(mut v) => {
                 shorten(&mut v);
+                if let Some(toml::Value::Table(ga)) = v.get_mut("ga") {
+                    shape(ga);
+                }
                 toml::to_string(&v).unwrap_or_else(|e| format!("# settings could not be written: {e}\n"))
             }
             Err(e) => format!("# settings could not be written: {e}\n"),
@@ -548,6 +577,74 @@ mod tests {
                 .unwrap();
         assert_eq!(back, s, "a run's settings.toml, the maze inline, is the same experiment");
         assert_eq!(back.to_toml(), written);
+    }
+
+    fn layered(text: &str) -> Result<Settings, InputError> {
+        Settings::from_layers(&[("c.toml".into(), Settings::parse_layer(text, "c.toml")?)])
+    }
+
+    #[test]
+    fn each_algorithm_writes_its_own_section_only() {
+        let paper = Settings::defaults().unwrap().to_toml();
+        assert!(!paper.contains("[ga.nsga2]") && !paper.contains("[ga.map_elites]"), "{paper}");
+        let nsga2 =
+            layered("[ga]\nalgorithm = 'nsga2'\n[ga.nsga2]\nobjectives = ['energy', 'coverage']").unwrap();
+        let text = nsga2.to_toml();
+        assert!(
+            text.contains("[ga.nsga2]\nobjectives = [\"energy\", \"coverage\"]")
+                && !text.contains("map_elites]")
+        );
+        assert_eq!(
+            layered(&text).unwrap(),
+            nsga2,
+            "the file, without MAP-Elites' section, is the same settings"
+        );
+        let me = layered("[ga]\nalgorithm = 'map_elites'\nmap_elites = { archive_cells = [4, 8] }").unwrap();
+        assert!(me.to_toml().contains("[ga.map_elites]") && !me.to_toml().contains("[ga.nsga2]"));
+    }
+
+    #[test]
+    fn the_flat_spelling_of_before_the_sections_is_read_where_it_now_goes() {
+        let old = "[ga]\nalgorithm = 'map_elites'\nobjectives = ['navigation', 'clearance']\n\
+                   descriptors = ['speed', 'energy']\narchive_cells = [3, 5]\nqd_score_offset = -0.25";
+        let new = "[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\ndescriptors = ['speed', 'energy']\n\
+                   archive_cells = [3, 5]\nqd_score_offset = -0.25";
+        let (old, new) = (layered(old).unwrap(), layered(new).unwrap());
+        assert_eq!(old, new);
+        assert_eq!(new.ga.map_elites.descriptors, [Descriptor::Speed, Descriptor::Energy]);
+        // Written as before, every setting flat under [ga] and in its place in the sorted keys.
+        let [_, flat] = new.toml_texts();
+        assert!(flat.contains("archive_cells = [3, 5]\ncreep_step") && !flat.contains("[ga."), "{flat}");
+        assert!(
+            flat.contains("\nobjectives = [\"navigation\", \"clearance\"]\npopulation = 100\n"),
+            "{flat}"
+        );
+        assert_eq!(layered(&flat).unwrap(), new, "an older run's settings.toml reads as these settings");
+    }
+
+    #[test]
+    fn an_algorithms_setting_under_another_is_refused_once_by_its_new_name() {
+        for (text, field) in [
+            ("[ga.map_elites]\narchive_cells = [4, 4]", "`ga.map_elites.archive_cells`"),
+            ("[ga]\ndescriptors = ['speed', 'energy']", "`ga.map_elites.descriptors`"),
+            ("[ga]\nalgorithm = 'map_elites'\nobjectives = ['energy', 'coverage']", "`ga.nsga2.objectives`"),
+        ] {
+            let e = layered(text).unwrap_err().to_string();
+            assert!(e.starts_with("c.toml: field ") && e.contains(field) && e.contains("remove"), "{e}");
+        }
+        // The defaults, given again (a copy of default.toml, an older run's settings), are no change.
+        assert!(layered("[ga]\nobjectives = ['navigation', 'clearance']\nqd_score_offset = 0.0").is_ok());
+        let e = layered(
+            "[ga]\nobjectives = ['energy', 'coverage']\n[ga.nsga2]\nobjectives = ['energy', 'coverage']",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("`ga.objectives`") && e.contains("ga.nsga2.objectives") && e.contains("not both"),
+            "{e}"
+        );
+        let e = layered("[ga]\nnsga2 = 3\nobjectives = ['energy', 'coverage']").unwrap_err().to_string();
+        assert!(e.contains("`ga.nsga2`") && e.contains("ga.nsga2.objectives"), "{e}");
     }
 
     #[test]
