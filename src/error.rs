@@ -30,8 +30,8 @@ pub enum InputError {
     /// Text that does not parse: a file, or the settings the flags make.
     #[error("{file}: {message}")]
     Syntax {
-        /// Where the text came from (a path, `command line`, a built-in's name).
-        file: String,
+        /// Where the text came from (a path, the command line, a built-in).
+        file: Origin,
         /// The parser's message.
         message: String,
     },
@@ -39,7 +39,7 @@ pub enum InputError {
     #[error("{file}: field `{field}`: expected {expected}")]
     Field {
         /// Where the value came from: a file, the command line, an environment.
-        file: String,
+        file: Origin,
         /// The field's or flag's name.
         field: String,
         /// What it should be, in words.
@@ -49,7 +49,7 @@ pub enum InputError {
     #[error("{file}, line {line}: {message}")]
     Line {
         /// Where the text came from.
-        file: String,
+        file: Origin,
         /// The line's number, from 1.
         line: usize,
         /// What is wrong with it.
@@ -60,7 +60,7 @@ pub enum InputError {
     #[error("{file}: {message}")]
     Refused {
         /// The file or folder.
-        file: String,
+        file: Origin,
         /// What it is, and what to run.
         message: String,
     },
@@ -116,13 +116,79 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, InputError> {
     Ok(bytes)
 }
 
-/// Where a flag's value came from, as an error names it.
-pub const COMMAND_LINE: &str = "command line";
+/// Where a value a user gave came from, as an error names it: a file, the command line, a
+/// built-in, or a place in words. Shown as the errors have always named it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Origin {
+    /// A file or folder, by its path as given (`runs/env2/settings.toml`).
+    Path(PathBuf),
+    /// A flag of the command line (`command line`).
+    CommandLine,
+    /// The settings layer a program's flags make (`command-line flags`): the program names the
+    /// flag at fault, and blames the command line.
+    Flags,
+    /// A file built into the program, by name (`<builtin default.toml>`).
+    Builtin(String),
+    /// An argument of a Python call, by name (`overrides`, `env`).
+    Argument(&'static str),
+    /// A place in words: inside a file or a study (`study.toml experiment `set1-env2``), an
+    /// environment by name (`environment `env2``).
+    Text(String),
+}
+
+impl std::fmt::Display for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Origin::Path(path) => write!(f, "{}", path.display()),
+            Origin::CommandLine => f.write_str("command line"),
+            Origin::Flags => f.write_str("command-line flags"),
+            Origin::Builtin(name) => write!(f, "<builtin {name}>"),
+            Origin::Argument(name) => f.write_str(name),
+            Origin::Text(text) => f.write_str(text),
+        }
+    }
+}
+
+impl From<&str> for Origin {
+    fn from(text: &str) -> Origin {
+        Origin::Text(text.into())
+    }
+}
+
+impl From<String> for Origin {
+    fn from(text: String) -> Origin {
+        Origin::Text(text)
+    }
+}
+
+impl From<&String> for Origin {
+    fn from(text: &String) -> Origin {
+        Origin::Text(text.clone())
+    }
+}
+
+impl From<&Path> for Origin {
+    fn from(path: &Path) -> Origin {
+        Origin::Path(path.into())
+    }
+}
+
+impl From<PathBuf> for Origin {
+    fn from(path: PathBuf) -> Origin {
+        Origin::Path(path)
+    }
+}
+
+impl From<&Origin> for Origin {
+    fn from(origin: &Origin) -> Origin {
+        origin.clone()
+    }
+}
 
 impl InputError {
     /// A bad flag's error: `command line: field `--x`: expected ...`.
     pub fn flag(flag: &str, expected: impl Into<String>) -> InputError {
-        InputError::Field { file: COMMAND_LINE.into(), field: flag.into(), expected: expected.into() }
+        InputError::Field { file: Origin::CommandLine, field: flag.into(), expected: expected.into() }
     }
 
     /// This error as part of `context` (e.g. `study.toml, experiment `set1-env2``).
@@ -131,12 +197,12 @@ impl InputError {
     }
 
     /// A [`InputError::Refused`] for `file`, saying `message`.
-    pub fn refused(file: impl Into<String>, message: impl Into<String>) -> InputError {
+    pub fn refused(file: impl Into<Origin>, message: impl Into<String>) -> InputError {
         InputError::Refused { file: file.into(), message: message.into() }
     }
 
     /// A [`InputError::Syntax`] for `file` from a TOML parse error.
-    pub fn toml(file: &str, e: &toml::de::Error) -> Self {
+    pub fn toml(file: impl Into<Origin>, e: &toml::de::Error) -> Self {
         InputError::Syntax { file: file.into(), message: e.to_string().trim_end().to_string() }
     }
 }
@@ -204,4 +270,27 @@ fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
 
 fn output_error(flag: &str, path: &Path, expected: &str) -> InputError {
     InputError::flag(flag, format!("{expected} (`{}`)", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_origin_reads_as_errors_have_always_named_it() {
+        let shown = [
+            (Origin::from(Path::new("runs/env2/settings.toml")), "runs/env2/settings.toml"),
+            (Origin::CommandLine, "command line"),
+            (Origin::Flags, "command-line flags"),
+            (Origin::Builtin("default.toml".into()), "<builtin default.toml>"),
+            (Origin::Argument("overrides"), "overrides"),
+            (Origin::from("study.toml experiment `x`"), "study.toml experiment `x`"),
+        ];
+        for (origin, text) in shown {
+            assert_eq!(origin.to_string(), text);
+        }
+        let e = InputError::flag("--seed", "a number");
+        assert!(matches!(&e, InputError::Field { file: Origin::CommandLine, .. }));
+        assert_eq!(e.to_string(), "command line: field `--seed`: expected a number");
+    }
 }

@@ -18,9 +18,11 @@ create_exception!(
 /// A refused input, with the library's message; what the CLI calls a flag is an argument here.
 pub fn input(e: neurogen::error::InputError) -> PyErr {
     match e {
-        neurogen::error::InputError::Field { file, field, expected } if file == "command line" => {
-            argument(&field, expected)
-        }
+        neurogen::error::InputError::Field {
+            file: neurogen::error::Origin::CommandLine,
+            field,
+            expected,
+        } => argument(&field, expected),
         e => InputError::new_err(neurogen::error::chain(&e)),
     }
 }

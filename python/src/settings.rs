@@ -8,7 +8,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use crate::errors;
+use neurogen::error::Origin;
 use neurogen::spec::{EnvironmentSource, Settings};
+
+/// The layer a call's `overrides` make, as errors name it.
+const OVERRIDES: Origin = Origin::Argument("overrides");
 
 /// Where a Python call's settings come from.
 #[derive(Default)]
@@ -21,14 +25,14 @@ pub struct Sources<'py> {
 
 /// The checked settings of `sources`.
 pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
-    let mut layers: Vec<(String, toml::Table)> = Vec::new();
+    let mut layers: Vec<(Origin, toml::Table)> = Vec::new();
     match (&sources.run, &sources.settings) {
         (Some(_), Some(_)) => {
             return Err(errors::argument("run", "a run folder or a settings file (settings=), not both"));
         }
         (Some(dir), None) => {
             let of_run = neurogen::run::settings_of(dir).map_err(errors::input)?;
-            let origin = dir.join(neurogen::run::SETTINGS_FILE).display().to_string();
+            let origin = Origin::from(dir.join(neurogen::run::SETTINGS_FILE));
             layers.push((
                 origin.clone(),
                 Settings::parse_layer(&of_run.to_toml(), &origin).map_err(errors::input)?,
@@ -36,7 +40,7 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
         }
         (None, Some(path)) => {
             let text = neurogen::error::read_text(path).map_err(errors::input)?;
-            let origin = path.display().to_string();
+            let origin = Origin::from(path.as_path());
             layers.push((origin.clone(), Settings::parse_layer(&text, &origin).map_err(errors::input)?));
         }
         (None, None) => {}
@@ -45,12 +49,12 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
         let toml::Value::Table(table) = to_toml(dict.as_any(), "overrides", 0)? else {
             return Err(errors::argument("overrides", "a dict"));
         };
-        layers.push(("overrides".into(), table));
+        layers.push((OVERRIDES, table));
     }
     if let Some(env) = &sources.env {
         let mut t = toml::Table::new();
         t.insert("environment".into(), toml::Value::String(env.clone()));
-        layers.push(("env".into(), t));
+        layers.push((Origin::Argument("env"), t));
     }
     let mut settings = Settings::from_layers(&layers).map_err(errors::input)?;
     if !layers.iter().any(|(_, layer)| layer.contains_key("name")) {
@@ -62,7 +66,7 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
 /// An unnamed run's name, as the CLI names one: the settings file's stem when the file sets more
 /// than the environment and mode, then the environment (and `-modular`) when the file does not
 /// name the run or the call chose the environment or mode.
-fn derived_name(sources: &Sources<'_>, layers: &[(String, toml::Table)], settings: &Settings) -> String {
+fn derived_name(sources: &Sources<'_>, layers: &[(Origin, toml::Table)], settings: &Settings) -> String {
     let mut parts = Vec::new();
     let sets_more = |t: &toml::Table| t.keys().any(|k| !matches!(k.as_str(), "environment" | "mode"));
     if let (Some(path), Some((_, file))) = (&sources.settings, layers.first())
@@ -72,7 +76,7 @@ fn derived_name(sources: &Sources<'_>, layers: &[(String, toml::Table)], setting
         parts.push(stem.to_string_lossy().into_owned());
     }
     let chose = |t: &toml::Table| t.contains_key("environment") || t.contains_key("mode");
-    let overrides_chose = layers.iter().any(|(origin, t)| origin == "overrides" && chose(t));
+    let overrides_chose = layers.iter().any(|(origin, t)| *origin == OVERRIDES && chose(t));
     if parts.is_empty() || sources.env.is_some() || overrides_chose {
         let env = match &settings.environment {
             EnvironmentSource::Named(e) => {
@@ -83,7 +87,7 @@ fn derived_name(sources: &Sources<'_>, layers: &[(String, toml::Table)], setting
         parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
     }
     // What the overrides change, as the CLI's flags add theirs (`-pop20-gen5`): key and value.
-    if let Some((_, overrides)) = layers.iter().find(|(origin, _)| origin == "overrides") {
+    if let Some((_, overrides)) = layers.iter().find(|(origin, _)| *origin == OVERRIDES) {
         leaves(overrides, &mut parts);
     }
     neurogen::spec::file_name(&parts.join("-"))

@@ -291,7 +291,7 @@ fn population_of(dir: &Path, settings: &Settings) -> Result<String, InputError> 
         ));
     }
     Err(InputError::Field {
-        file: dir.join(run::SETTINGS_FILE).display().to_string(),
+        file: dir.join(run::SETTINGS_FILE).into(),
         field: "output.population".into(),
         expected: format!(
             "a run that kept its population (this one has no {} or {}): replay its best with --genome {}",
@@ -480,7 +480,7 @@ impl Generation {
         let (Some(lo), Some(hi)) = (rows.iter().map(|r| r.rank).min(), rows.iter().map(|r| r.rank).max())
         else {
             return Err(InputError::Field {
-                file: origin,
+                file: origin.into(),
                 field: "generation/ranks".into(),
                 expected: format!(
                     "a generation and ranks the run has: none in generation {g} for {first}..{last}"

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs, WebArgs};
-use neurogen::error::{COMMAND_LINE, InputError};
+use neurogen::error::{InputError, Origin};
 use neurogen::log::{Sinks, WebServe};
-use neurogen::spec::{EnvironmentSource, FLAGS_ORIGIN, Settings};
+use neurogen::spec::{EnvironmentSource, Settings};
 
 /// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
 /// the flags do not name is named after what it is ([`derived_name`]).
@@ -17,14 +17,14 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut config = None;
     if let Some(path) = &args.config {
         let text = neurogen::error::read_text(path)?;
-        let origin = path.display().to_string();
+        let origin = Origin::from(path.as_path());
         let layer = Settings::parse_layer(&text, &origin)?;
         config = Some(layer.clone());
         layers.push((origin, layer));
     }
     let flags = flags_layer(args)?;
     if !flags.is_empty() {
-        layers.push((FLAGS_ORIGIN.to_string(), flags));
+        layers.push((Origin::Flags, flags));
     }
     let mut settings = Settings::from_layers(&layers).map_err(name_the_flag)?;
     let config_names = config.as_ref().is_some_and(|c| c.contains_key("name"));
@@ -70,12 +70,12 @@ const FLAG_OF_SETTING: [(&str, &str); 13] = [
 /// An error in the flags' layer, told as the flag's: `command line: field `--population`: ...`.
 pub fn name_the_flag(e: InputError) -> InputError {
     match e {
-        InputError::Field { file, field, expected } if file == FLAGS_ORIGIN => {
+        InputError::Field { file: Origin::Flags, field, expected } => {
             let flag = FLAG_OF_SETTING.iter().find(|(path, _)| *path == field).map(|(_, f)| f.to_string());
-            InputError::Field { file: COMMAND_LINE.into(), field: flag.unwrap_or(field), expected }
+            InputError::Field { file: Origin::CommandLine, field: flag.unwrap_or(field), expected }
         }
-        InputError::Syntax { file, message } if file == FLAGS_ORIGIN => {
-            InputError::Syntax { file: COMMAND_LINE.into(), message }
+        InputError::Syntax { file: Origin::Flags, message } => {
+            InputError::Syntax { file: Origin::CommandLine, message }
         }
         other => other,
     }

@@ -369,7 +369,7 @@ fn stem(path: &str) -> String {
 fn run_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
     // Read through the gate: a run's file that leads out is never read, let alone published.
     let settings_path = dir.join(run::SETTINGS_FILE);
-    let origin = settings_path.display().to_string();
+    let origin = neurogen::error::Origin::from(settings_path.as_path());
     let settings_text = gate.needed_text(&settings_path, "the run's settings", MAX_TEXT_BYTES)?;
     let layer = neurogen::spec::Settings::parse_layer(&settings_text, &origin)?;
     let settings = neurogen::spec::Settings::from_layers(&[(origin, layer)])?;

@@ -9,11 +9,12 @@ use serde::Deserialize;
 
 use crate::cli::StudyArgs;
 use neurogen::brain::Genome;
-use neurogen::error::{COMMAND_LINE, InputError};
+use neurogen::error::{InputError, Origin};
 use neurogen::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
-const TABLE2_ORIGIN: &str = "<builtin table2.toml>";
+/// The built-in study's name, as errors name it (`<builtin table2.toml>`).
+const TABLE2_NAME: &str = "table2.toml";
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -108,7 +109,7 @@ impl From<&StudyArgs> for Overrides {
 pub struct Study {
     pub file: StudyFile,
     /// Where the file came from, for errors.
-    pub origin: String,
+    pub origin: Origin,
     pub units: Vec<Unit>,
     pub runs: Vec<RunSpec>,
     pub overrides: Overrides,
@@ -120,7 +121,7 @@ const STUDY_SET: [(&str, &str); 2] = [
     ("name", "each run is named after its experiment (and grid cell)"),
 ];
 
-fn field(file: &str, name: &str, expected: &str) -> InputError {
+fn field(file: impl Into<Origin>, name: &str, expected: &str) -> InputError {
     InputError::Field { file: file.into(), field: name.into(), expected: expected.into() }
 }
 
@@ -155,8 +156,8 @@ impl Study {
     /// before any is run.
     pub fn load(path: Option<&Path>, overrides: Overrides) -> Result<Study, InputError> {
         let (text, origin) = match path {
-            Some(p) => (neurogen::error::read_text(p)?, p.display().to_string()),
-            None => (TABLE2.to_string(), TABLE2_ORIGIN.to_string()),
+            Some(p) => (neurogen::error::read_text(p)?, Origin::from(p)),
+            None => (TABLE2.to_string(), Origin::Builtin(TABLE2_NAME.into())),
         };
         let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
         if file.title.is_empty() {
@@ -248,7 +249,7 @@ impl Study {
         Ok(())
     }
 
-    fn check(r: &StudyFile, origin: &str) -> Result<(), InputError> {
+    fn check(r: &StudyFile, origin: &Origin) -> Result<(), InputError> {
         let tables = std::iter::once(("settings".to_string(), &r.settings)).chain(
             r.experiments
                 .iter()
@@ -323,16 +324,17 @@ impl Study {
             flags.insert("ga".into(), ga.into());
         }
         let mut layers = vec![
-            (format!("{} [settings]", self.origin), self.file.settings.clone()),
+            (Origin::from(format!("{} [settings]", self.origin)), self.file.settings.clone()),
             (
-                format!("{} experiment `{}`", self.origin, unit.experiment.name),
+                format!("{} experiment `{}`", self.origin, unit.experiment.name).into(),
                 unit.experiment.settings.clone(),
             ),
         ];
         for (key, value) in &unit.cell {
-            layers.push((format!("{} grid.{key} = {}", self.origin, show(value)), layer_at(key, value)));
+            layers
+                .push((format!("{} grid.{key} = {}", self.origin, show(value)).into(), layer_at(key, value)));
         }
-        layers.push((neurogen::spec::FLAGS_ORIGIN.to_string(), flags));
+        layers.push((Origin::Flags, flags));
         let mut settings = Settings::from_layers(&layers).map_err(super::setup::name_the_flag)?;
         if let Some(genome) = seed.filter(|_| unit.seed_from.is_some()) {
             settings.ga.seed_genome = Some(SeedGenome::Genes(genome.0.clone()));
@@ -355,7 +357,7 @@ impl Study {
     /// `out`, with the flags that made the study: what an error tells a user to run.
     pub fn run_command(&self, index: usize, out: &Path) -> String {
         let mut cmd = String::from("neurogen reproduce");
-        if self.origin != TABLE2_ORIGIN {
+        if !matches!(self.origin, Origin::Builtin(_)) {
             cmd.push_str(&format!(" --config {}", self.origin));
         }
         let o = &self.overrides;
@@ -387,10 +389,14 @@ impl Study {
 }
 
 /// The command line's replications and seed, over the file's; every replication's seed in range.
-fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) -> Result<(), InputError> {
+fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &Origin) -> Result<(), InputError> {
     if let Some(n) = overrides.replications {
         if !(1..=1000).contains(&n) {
-            return Err(field(COMMAND_LINE, "--replications", &format!("a number of runs 1..1000, not {n}")));
+            return Err(field(
+                Origin::CommandLine,
+                "--replications",
+                &format!("a number of runs 1..1000, not {n}"),
+            ));
         }
         file.replications = n as usize;
     }
@@ -401,7 +407,7 @@ fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) ->
         file.seed.checked_add(file.replications.max(1) as u64 - 1).filter(|s| *s <= neurogen::spec::MAX_SEED);
     if last_seed.is_none() {
         let (file_name, key) =
-            if overrides.seed.is_some() { (COMMAND_LINE, "--seed") } else { (origin, "seed") };
+            if overrides.seed.is_some() { (Origin::CommandLine, "--seed") } else { (origin.clone(), "seed") };
         return Err(field(
             file_name,
             key,
@@ -418,7 +424,7 @@ fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &str) ->
 
 /// Experiment `i`: a name that can name its folder and is its own (not one the report's folder
 /// keeps), seeded only from an experiment listed before it.
-fn check_experiment(r: &StudyFile, i: usize, e: &ExperimentEntry, origin: &str) -> Result<(), InputError> {
+fn check_experiment(r: &StudyFile, i: usize, e: &ExperimentEntry, origin: &Origin) -> Result<(), InputError> {
     let ok = !e.name.is_empty()
         && e.name.len() <= 64
         && e.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
@@ -456,7 +462,7 @@ fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), Inpu
     if let Some(n) = names.iter().find(|n| !file.experiments.iter().any(|e| &e.name == *n)) {
         let known: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).collect();
         return Err(field(
-            COMMAND_LINE,
+            Origin::CommandLine,
             "--experiments",
             &format!("names among {}, not `{n}`", known.join(", ")),
         ));
@@ -466,7 +472,7 @@ fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), Inpu
         file.experiments.iter().find(|e| e.seed_from.as_ref().is_some_and(|f| !names.contains(f)))
     {
         return Err(field(
-            COMMAND_LINE,
+            Origin::CommandLine,
             "--experiments",
             &format!(
                 "`{}` too: `{}` is seeded from its best individual",
@@ -483,7 +489,7 @@ fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), Inpu
 fn grid_cells(
     grid: &toml::Table,
     overrides: &Overrides,
-    origin: &str,
+    origin: &Origin,
 ) -> Result<Vec<Vec<(String, toml::Value)>>, InputError> {
     let mut cells: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
     for (key, values) in grid {
@@ -501,7 +507,7 @@ fn grid_cells(
         };
         if let Some(flag) = flag {
             return Err(field(
-                COMMAND_LINE,
+                Origin::CommandLine,
                 flag,
                 &format!(
                     "no {flag} with this study: its grid varies `{key}` by cell, which {flag} would override in every cell"

@@ -23,7 +23,7 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
                 }
                 if t.nsensors != neurogen::spec::NUM_SENSORS {
                     return Err(InputError::Line {
-                        file: path.display().to_string(),
+                        file: path.as_path().into(),
                         line: 1,
                         message: format!("{} sensors: expected 8", t.nsensors),
                     });

@@ -97,7 +97,7 @@ impl GenomeFile {
     pub fn load(path: &Path) -> Result<GenomeFile, InputError> {
         let text = crate::error::read_text(path)?;
         serde_json::from_str(&text).map_err(|e| InputError::Syntax {
-            file: path.display().to_string(),
+            file: path.into(),
             message: format!(
                 "{e}: expected a JSON object with `genes` (18 numbers for the paper's perceptron)"
             ),

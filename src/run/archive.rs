@@ -128,7 +128,7 @@ pub fn checked_archive(
     let path = dir.join(ARCHIVE_FILE);
     let archive = read_archive(&path, &settings.ga)?;
     let refuse = |what: String| InputError::Refused {
-        file: path.display().to_string(),
+        file: path.as_path().into(),
         message: format!(
             "{what}: it is not the archive this run left (edited, cut, or of another run); run the run again"
         ),

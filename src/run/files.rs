@@ -649,7 +649,7 @@ fn check_archive(
     });
     if !measures_agree || digest != Some(archive.digest().as_str()) {
         return Err(InputError::Field {
-            file: dir.join(CHECKPOINT_FILE).display().to_string(),
+            file: dir.join(CHECKPOINT_FILE).into(),
             field: "archive".into(),
             expected: format!(
                 "the archive the run recorded after generation {} ({} elites, QD-score {}): this one has {} \
@@ -788,7 +788,7 @@ impl Checkpoint {
             " (a run can be resumed while it has a checkpoint: one stopped before its end)".into(),
         )?;
         serde_json::from_str(&text)
-            .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
+            .map_err(|e| InputError::Syntax { file: path.as_path().into(), message: e.to_string() })
     }
 
     /// Refuses a checkpoint that is not one of the run `settings` describe: of other settings, at a
@@ -851,7 +851,7 @@ impl RunRecord {
     /// Reads a `run.json`.
     pub fn load(path: &Path) -> Result<RunRecord, InputError> {
         serde_json::from_str(&crate::error::read_text(path)?)
-            .map_err(|e| InputError::Syntax { file: path.display().to_string(), message: e.to_string() })
+            .map_err(|e| InputError::Syntax { file: path.into(), message: e.to_string() })
     }
 }
 

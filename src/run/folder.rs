@@ -146,7 +146,7 @@ pub fn settings_of(dir: &Path) -> Result<Settings, InputError> {
             format!("not a run's folder (no {SETTINGS_FILE}): give the folder `neurogen evolve` wrote"),
         ));
     }
-    let origin = path.display().to_string();
+    let origin = crate::error::Origin::from(path.as_path());
     let layer = Settings::parse_layer(&read_text(&path)?, &origin)?;
     Settings::from_layers(&[(origin, layer)])
 }

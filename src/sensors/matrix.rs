@@ -200,7 +200,7 @@ impl SensorTables {
     pub fn builtin(lookup: DistanceLookup) -> Result<Self, InputError> {
         let get = |name: &str| -> Result<ActivationMatrix, InputError> {
             let (_, text) = BUILTIN_TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-                InputError::Syntax { file: format!("<builtin {name}.sam>"), message: "missing".into() }
+                InputError::Syntax { file: format!("<builtin {name}.sam>").into(), message: "missing".into() }
             })?;
             let origin = format!("<builtin {name}.sam>");
             // The project's own tables are written in the Evorobot* (clockwise) order too.

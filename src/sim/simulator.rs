@@ -126,7 +126,7 @@ impl Sim {
         }
         if settings.is_modular() && !environment.has_charger() {
             return Err(InputError::Field {
-                file: format!("environment `{}`", environment.name),
+                file: format!("environment `{}`", environment.name).into(),
                 field: "lamp, charging_area".into(),
                 expected: "a [lamp] and a [charging_area] for the modular mode (env1 has both)".into(),
             });
@@ -187,7 +187,7 @@ impl Sim {
         match self.random_pose(&mut rng) {
             Some(_) => Ok(()),
             None => Err(InputError::Field {
-                file: format!("environment `{}`", self.environment.name),
+                file: format!("environment `{}`", self.environment.name).into(),
                 field: "obstacles".into(),
                 expected: format!(
                     "room for the robot (radius {} mm, clearance {} mm) somewhere in the arena: no free start pose \

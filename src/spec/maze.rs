@@ -294,7 +294,7 @@ mod tests {
             assert_ne!(edited, text, "{from}");
             match MazeFile::parse(&edited, "m.toml") {
                 Err(InputError::Field { file, field: f, .. }) => {
-                    assert_eq!((file.as_str(), f.as_str()), ("m.toml", field))
+                    assert_eq!((file.to_string().as_str(), f.as_str()), ("m.toml", field))
                 }
                 other => panic!("{field}: {other:?}"),
             }

@@ -134,7 +134,7 @@ fn the_settings_reader_never_panics_and_names_the_file() {
     for _ in 0..3000 {
         let text = mutate(base, &mut rng);
         let result = Settings::parse_layer(&text, "p.toml")
-            .and_then(|layer| Settings::from_layers(&[("p.toml".to_string(), layer)]));
+            .and_then(|layer| Settings::from_layers(&[("p.toml".into(), layer)]));
         match result {
             Ok(s) => assert!(s.validate("p.toml").is_ok()),
             Err(e) => {

@@ -69,7 +69,7 @@ pub fn read_run(
 }
 
 fn mismatch(file: &Path, expected: String) -> InputError {
-    InputError::Field { file: file.display().to_string(), field: "settings".into(), expected }
+    InputError::Field { file: file.into(), field: "settings".into(), expected }
 }
 
 /// What checks one run's folder, and the errors that say what to run about it.

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Check, DEFAULT_SETTINGS, Settings};
-use crate::error::InputError;
+use crate::error::{InputError, Origin};
 
 /// The recombination (`ga.crossover`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -496,7 +496,7 @@ impl GaSettings {
     /// own section (`ga.objectives`, `ga.descriptors`, ...) moved to its section
     /// (`ga.nsga2.objectives`, `ga.map_elites.descriptors`, ...). Both spellings of one setting
     /// in one layer are refused, naming the new one; `origin` names the layer.
-    pub fn migrate_layer(layer: &mut toml::Table, origin: &str) -> Result<(), InputError> {
+    pub fn migrate_layer(layer: &mut toml::Table, origin: &Origin) -> Result<(), InputError> {
         let Some(toml::Value::Table(ga)) = layer.get_mut("ga") else { return Ok(()) };
         for (key, algorithm) in MOVED {
             let Some(value) = ga.remove(key) else { continue };
@@ -508,7 +508,7 @@ impl GaSettings {
                 }
                 toml::Value::Table(_) => {
                     return Err(InputError::Field {
-                        file: origin.into(),
+                        file: origin.clone(),
                         field: format!("ga.{key}"),
                         expected: format!(
                             "one spelling of the setting: {new} (under [ga.{section}]), not both it and ga.{key} \
@@ -519,7 +519,7 @@ impl GaSettings {
                 }
                 _ => {
                     return Err(InputError::Field {
-                        file: origin.into(),
+                        file: origin.clone(),
                         field: format!("ga.{section}"),
                         expected: format!(
                             "a table, [ga.{section}], of {}'s own settings: ga.{key} is now {new}",

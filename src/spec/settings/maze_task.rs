@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::ga::{Algorithm, Descriptor};
 use super::modular::Mode;
 use super::{Check, Settings};
-use crate::error::InputError;
+use crate::error::{InputError, Origin};
 use crate::spec::maze::MazeFile;
 
 /// What is evolved (`task`).
@@ -93,7 +93,7 @@ impl MazeSettings {
     }
 
     /// The maze named, read in and checked; `origin` names the settings in errors.
-    pub(super) fn resolved(&self, origin: &str) -> Result<MazeFile, InputError> {
+    pub(super) fn resolved(&self, origin: &Origin) -> Result<MazeFile, InputError> {
         match &self.map {
             MazeSource::Named(name) => {
                 MazeFile::load(name).map_err(|e| e.within(format!("{origin}: maze.map")))

@@ -32,10 +32,13 @@ pub use sensors::{AngleIndex, DistanceLookup, NUM_SENSORS, Noise, SensorSettings
 use serde::{Deserialize, Serialize};
 
 use super::environment::EnvironmentSpec;
-use crate::error::InputError;
+use crate::error::{InputError, Origin};
 
 /// The default settings (`assets/experiments/default.toml`), embedded: Table 1 of the paper, env2.
 pub const DEFAULT_SETTINGS: &str = include_str!("../../../assets/experiments/default.toml");
+
+/// The built-in file [`DEFAULT_SETTINGS`] is, as errors name it (`<builtin default.toml>`).
+const DEFAULTS: &str = "default.toml";
 
 /// Where the environment comes from: a built-in name or path, or the whole file inline (what a
 /// resolved settings file holds, so that it reruns the same experiment).
@@ -182,9 +185,6 @@ pub fn file_name(text: &str) -> String {
 /// What the command-line flags may set for the Khepera only: under `task = "maze"` they are refused.
 const KHEPERA_ONLY: [&str; 6] = ["environment", "ga.life_steps", "sensors", "tables", "robot", "controller"];
 
-/// The origin of the layer that a program's command-line flags make: an error there names the flag.
-pub const FLAGS_ORIGIN: &str = "command-line flags";
-
 /// Whether `table` sets the dotted `path` (`ga.population`; an index such as `genomes[3]` ends it).
 fn sets(table: &toml::Table, path: &str) -> bool {
     let mut keys = path.split('.').map(|k| k.split('[').next().unwrap_or(k));
@@ -204,7 +204,7 @@ impl Settings {
     /// bad value is blamed on the layer it came from: the last that sets the field, or else the
     /// first after which the settings no longer hold. A layer may spell a setting as an older
     /// version did (MAP-Elites' and NSGA-II's flat under `[ga]`): it is read where it now goes.
-    pub fn from_layers(overlays: &[(String, toml::Table)]) -> Result<Settings, InputError> {
+    pub fn from_layers(overlays: &[(Origin, toml::Table)]) -> Result<Settings, InputError> {
         // Each layer in today's shape first: an older spelling moved where it now goes.
         let overlays = overlays
             .iter()
@@ -215,17 +215,16 @@ impl Settings {
             })
             .collect::<Result<Vec<_>, InputError>>()?;
         let overlays = overlays.as_slice();
-        let defaults: toml::Table =
-            toml::from_str(DEFAULT_SETTINGS).map_err(|e| InputError::toml("<builtin default.toml>", &e))?;
-        let merged = |layers: &[(String, toml::Table)]| {
+        let defaults: toml::Table = toml::from_str(DEFAULT_SETTINGS)
+            .map_err(|e| InputError::toml(Origin::Builtin(DEFAULTS.into()), &e))?;
+        let merged = |layers: &[(Origin, toml::Table)]| {
             let mut table = defaults.clone();
             for (_, layer) in layers {
                 merge(&mut table, layer.clone());
             }
             table
         };
-        let origin_of =
-            |k: usize| overlays.get(k).map_or("<builtin default.toml>", |l| l.0.as_str()).to_string();
+        let origin_of = |k: usize| overlays.get(k).map_or(Origin::Builtin(DEFAULTS.into()), |l| l.0.clone());
         let last = overlays.len().checked_sub(1);
         let settings = match Self::resolve(merged(overlays), &last.map_or(origin_of(0), origin_of)) {
             Ok(settings) => settings,
@@ -252,11 +251,11 @@ impl Settings {
             overlays.iter().rposition(|(_, t)| sets(t, path)).map_or(origin_of(usize::MAX), origin_of)
         };
         if settings.is_maze()
-            && let Some((_, flags)) = overlays.iter().find(|(origin, _)| origin == FLAGS_ORIGIN)
+            && let Some((_, flags)) = overlays.iter().find(|(origin, _)| *origin == Origin::Flags)
             && let Some(key) = KHEPERA_ONLY.iter().find(|k| sets(flags, k))
         {
             return Err(InputError::Field {
-                file: FLAGS_ORIGIN.into(),
+                file: Origin::Flags,
                 field: (*key).into(),
                 expected: "no --env, --life-steps, --sensors or --tables under task = \"maze\": the maze's \
                            world, episode and sensors are [maze]'s"
@@ -276,7 +275,7 @@ impl Settings {
             .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
             .map_or(origin_of(usize::MAX), origin_of);
         settings.check_environment(&environment, &cells_origin)?;
-        settings.training_environments(&set_by("evaluation.environments"))?;
+        settings.training_environments(set_by("evaluation.environments"))?;
         settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
         // A folder of tables is kept by its absolute path: the resolved settings a run writes
         // then name the same tables wherever the run is repeated or resumed from.
@@ -290,12 +289,12 @@ impl Settings {
     }
 
     /// The tables folder and the seed genome file the settings name are there.
-    fn check_paths(&self, tables_origin: &str, seed_origin: &str) -> Result<(), InputError> {
+    fn check_paths(&self, tables_origin: &Origin, seed_origin: &Origin) -> Result<(), InputError> {
         if let TablesSource::Folder(dir) = &self.tables
             && !dir.is_dir()
         {
             return Err(InputError::Field {
-                file: tables_origin.into(),
+                file: tables_origin.clone(),
                 field: "tables".into(),
                 expected: format!(
                     "\"builtin\" or a folder holding wall.sam, round.sam, small.sam and light.sam, not `{}` (no such \
@@ -308,7 +307,7 @@ impl Settings {
             && !std::path::Path::new(path).is_file()
         {
             return Err(InputError::Field {
-                file: seed_origin.into(),
+                file: seed_origin.clone(),
                 field: "ga.seed_genome".into(),
                 expected: format!("a genome file (as best.json), not `{path}` (no such file)"),
             });
@@ -319,7 +318,11 @@ impl Settings {
     /// What the settings need of their environment: kill-grid cells few enough along a side to
     /// number exactly, and under an algorithm that keeps a tally (whose coverage marks each cell
     /// visited, every life) few enough in all.
-    pub fn check_environment(&self, environment: &EnvironmentSpec, origin: &str) -> Result<(), InputError> {
+    pub fn check_environment(
+        &self,
+        environment: &EnvironmentSpec,
+        origin: &(impl Clone + Into<Origin>),
+    ) -> Result<(), InputError> {
         let cell = self.kill.cell_size_mm;
         let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
         let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
@@ -330,7 +333,7 @@ impl Settings {
             return Ok(());
         };
         Err(InputError::Field {
-            file: origin.into(),
+            file: origin.clone().into(),
             field: "kill.cell_size_mm".into(),
             expected: format!(
                 "{expected}: {cell} mm cells over `{}`'s {} x {} mm arena are {:.0} x {:.0}",
@@ -343,9 +346,9 @@ impl Settings {
         })
     }
 
-    fn resolve(table: toml::Table, origin: &str) -> Result<Settings, InputError> {
+    fn resolve(table: toml::Table, origin: &Origin) -> Result<Settings, InputError> {
         let mut settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
-            file: origin.to_string(),
+            file: origin.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
         // The maze is read in before the checks: its lasers set the genome's length.
@@ -363,13 +366,14 @@ impl Settings {
 
     /// A settings layer (a `--config` file's TOML) parsed, not yet merged or checked; `origin`
     /// names it in errors.
-    pub fn parse_layer(text: &str, origin: &str) -> Result<toml::Table, InputError> {
+    pub fn parse_layer(text: &str, origin: impl Into<Origin>) -> Result<toml::Table, InputError> {
         toml::from_str(text).map_err(|e| InputError::toml(origin, &e))
     }
 
     /// Every range serde cannot check, section by section; an error names `origin`.
-    pub fn validate(&self, origin: &str) -> Result<(), InputError> {
-        let ck = Check { origin };
+    pub fn validate(&self, origin: impl Into<Origin>) -> Result<(), InputError> {
+        let origin = origin.into();
+        let ck = Check { origin: &origin };
         self.check_name(&ck)?;
         self.check_robot(&ck)?;
         self.check_sensors(&ck)?;
@@ -406,7 +410,11 @@ impl Settings {
 
     /// The training environments besides `environment` (`evaluation.environments`), loaded and
     /// checked against the settings; an error names `origin` and the list's entry.
-    pub fn training_environments(&self, origin: &str) -> Result<Vec<EnvironmentSpec>, InputError> {
+    pub fn training_environments(
+        &self,
+        origin: impl Into<Origin>,
+    ) -> Result<Vec<EnvironmentSpec>, InputError> {
+        let origin = origin.into();
         self.evaluation
             .environments
             .iter()
@@ -425,7 +433,7 @@ impl Settings {
                 self.check_environment(&spec, &within)?;
                 if self.is_modular() && !spec.has_charger() {
                     return Err(InputError::Field {
-                        file: origin.into(),
+                        file: origin.clone(),
                         field: format!("evaluation.environments[{i}]"),
                         expected: format!(
                             "environments with a [lamp] and a [charging_area] for the modular mode (env1 has both), \
@@ -493,12 +501,12 @@ impl Settings {
 
 /// What the checks of one settings layer share: where the settings came from, for the errors.
 struct Check<'a> {
-    origin: &'a str,
+    origin: &'a Origin,
 }
 
 impl Check<'_> {
     fn field(&self, name: &str, expected: &str) -> InputError {
-        InputError::Field { file: self.origin.into(), field: name.into(), expected: expected.into() }
+        InputError::Field { file: self.origin.clone(), field: name.into(), expected: expected.into() }
     }
 
     fn positive(&self, name: &str, v: f32, max: f32) -> Result<(), InputError> {
