@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::figure::Figure;
 use super::unit::ExperimentReport;
 use crate::app::study::{Study, StudyFile};
 
@@ -36,10 +37,10 @@ pub fn report_md(
     if reports.len() > 1 {
         let _ = write!(
             s,
-            "\n![every experiment's final best and average over its runs](figures/{}.png)\n\nThe experiments side \
-             by side ({}): for each, its runs' best and average fitness at the last generation, as box plots (box: \
-             the middle half of the runs, bar: the median, whiskers: the lowest to the highest, dots: one run each).\n",
-            COMPARISON,
+            "\n{}\n\nThe experiments side by side ({}): for each, its runs' best and average fitness at the last \
+             generation, as box plots (box: the middle half of the runs, bar: the median, whiskers: the lowest to \
+             the highest, dots: one run each).\n",
+            Figure::Comparison.markdown(""),
             last_generation(reports)
         );
     }
@@ -132,9 +133,6 @@ fn spinning_start(study: &Study) -> String {
         s.controller.threshold
     )
 }
-
-/// The comparison figure's name in `figures/` (with `.svg` and `.png`).
-pub const COMPARISON: &str = "comparison";
 
 /// The generation the comparison shows: "generation 100", or each unit's own when they differ.
 pub fn last_generation(reports: &[ExperimentReport]) -> String {
@@ -247,15 +245,15 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
         format!(" Recording: [{}](<{}>).", md_text(&path), path.replace(['<', '>', '\n'], "_"))
     });
     let mut s = format!(
-        "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n\
-         ![(a) fitness](figures/{}-a-fitness.png)\n![(b) before](figures/{}-b-before.png)\n![(c) after](figures/{}-c-after.png)\n\n",
+        "### {}\n\n{}.{seeded} Best individual from run {}.{recording}\n\n",
         r.name,
         md_text(&r.title),
-        r.best_run,
-        r.name,
-        r.name,
-        r.name
+        r.best_run
     );
+    for figure in [Figure::Fitness, Figure::Before, Figure::After] {
+        let _ = writeln!(s, "{}", figure.markdown(&r.name));
+    }
+    s.push('\n');
     if let Some(p) = &r.pareto {
         s.push_str(&pareto_section(p, &r.name));
     }
@@ -277,7 +275,7 @@ fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
         let cells: Vec<String> = m.iter().map(|(mean, sd)| format!("{mean:.3} ± {sd:.3}")).collect();
         let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
     }
-    let _ = writeln!(s, "\n![(d) archive](figures/{name}-d-archive.png)\n");
+    let _ = writeln!(s, "\n{}\n", Figure::Archive.markdown(name));
     s
 }
 
@@ -305,7 +303,7 @@ fn pareto_section(p: &neurogen::ga::Pareto, name: &str) -> String {
         let cells: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
         let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
-    let _ = writeln!(s, "\n![(d) Pareto front](figures/{name}-d-pareto.png)\n");
+    let _ = writeln!(s, "\n{}\n", Figure::Pareto.markdown(name));
     s
 }
 

@@ -4,6 +4,7 @@
 //! run's folder must hold the finished, whole run the study gives it, or the report says which
 //! does not, before anything is written.
 
+mod figure;
 mod markdown;
 mod recording;
 mod runs;

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use super::figure::Figure;
 use super::runs::{RunFiles, best_run};
 use crate::app::study::{Study, Unit};
 use neurogen::brain::Genome;
@@ -190,14 +191,9 @@ pub fn experiment_report(
     let histories: Vec<Vec<GenerationStats>> = runs.iter().map(|r| r.history.clone()).collect();
     // The best individual of the runs (the paper tests it).
     let best_run = best_run(runs);
-    let fitness_title = format!("{}: (a) fitness", unit.title);
+    let fitness_title = format!("{}: {}", unit.title, Figure::Fitness.heading());
     let range = fitness_axis(runs, &histories);
-    neurogen::figures::fitness(
-        &figures.join(format!("{name}-a-fitness")),
-        &fitness_title,
-        &histories,
-        range,
-    )?;
+    neurogen::figures::fitness(&Figure::Fitness.base(figures, name), &fitness_title, &histories, range)?;
     let generations = reported_generations(&file.report_generations, &histories);
     let at = at_generations(&histories, &generations);
     let last_by_run = at.last().map_or_else(Vec::new, |(g, ..)| {
@@ -229,14 +225,14 @@ pub fn experiment_report(
     }
     report.transfer = transfer(study, runs)?;
     if let Some(p) = &report.pareto {
-        let title = format!("{name}: (d) the last generation");
-        neurogen::figures::pareto(&figures.join(format!("{name}-d-pareto")), &title, p)?;
+        let title = format!("{name}: {}", Figure::Pareto.heading());
+        neurogen::figures::pareto(&Figure::Pareto.base(figures, name), &title, p)?;
     }
     if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
         report.qd = QdReport::of(&best.sim.settings.ga, &histories, &generations);
-        let title = format!("{name}: (d) the archive of run {}", best_run + 1);
+        let title = format!("{name}: {} of run {}", Figure::Archive.heading(), best_run + 1);
         neurogen::figures::archive(
-            &figures.join(format!("{name}-d-archive")),
+            &Figure::Archive.base(figures, name),
             &title,
             archive,
             best.sim.fitness_range(),
@@ -261,11 +257,9 @@ fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) ->
     let sim = &best.sim;
     let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
     let radius = sim.maze.as_ref().map_or(sim.settings.robot.radius_mm, |m| m.radius_mm());
-    for (replay, which, title) in
-        [(before, "b-before", "(b) best before evolution"), (after, "c-after", "(c) best after evolution")]
-    {
+    for (replay, figure) in [(before, Figure::Before), (after, Figure::After)] {
         if let Some(r) = replay {
-            let base = figures.join(format!("{name}-{which}"));
+            let base = figure.base(figures, name);
             let drawn = match (&r.maze, &sim.maze) {
                 (Some(_), Some(maze)) => neurogen::figures::DrawnLife {
                     points: r.positions(),
@@ -275,7 +269,13 @@ fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) ->
                 },
                 _ => neurogen::figures::DrawnLife::of(&r.life),
             };
-            neurogen::figures::path(&base, &format!("{name}: {title}"), &sim.environment, radius, &drawn)?;
+            neurogen::figures::path(
+                &base,
+                &format!("{name}: {}", figure.heading()),
+                &sim.environment,
+                radius,
+                &drawn,
+            )?;
         }
     }
     Ok(())

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::figure::Figure;
 use super::markdown;
 use super::recording;
 use super::runs::{read_unit, seed_of};
@@ -21,13 +22,13 @@ pub fn check_outputs(study: &Study, out: &Path, recordings: Option<&Path>) -> Re
     }
     let figures = out.join("figures");
     check_output_dir("--out", &figures)?;
-    for ext in ["svg", "png"] {
-        check_output_file("--out", &figures.join(format!("{}.{ext}", markdown::COMPARISON)))?;
+    for file in Figure::Comparison.files(&figures, "") {
+        check_output_file("--out", &file)?;
     }
     for unit in &study.units {
-        for figure in ["a-fitness", "b-before", "c-after", "d-pareto", "d-archive"] {
-            for ext in ["svg", "png"] {
-                check_output_file("--out", &figures.join(format!("{}-{figure}.{ext}", unit.name)))?;
+        for figure in Figure::OF_EXPERIMENT {
+            for file in figure.files(&figures, &unit.name) {
+                check_output_file("--out", &file)?;
             }
         }
         if let Some(dir) = recordings {
@@ -59,7 +60,7 @@ pub fn write_report(
         let rows: Vec<Compared> =
             reports.iter().map(|r| Compared { name: r.name.clone(), runs: r.last_by_run.clone() }).collect();
         neurogen::figures::comparison(
-            &out.join("figures").join(markdown::COMPARISON),
+            &Figure::Comparison.base(&out.join("figures"), ""),
             &markdown::last_generation(reports),
             &rows,
         )?;
