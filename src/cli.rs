@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
 
 #[derive(Parser, Debug)]
 #[command(name = "neurogen", version, about = "Evolve neural controllers for a simulated Khepera robot", long_about = None)]
@@ -91,27 +91,6 @@ pub enum TablesCommand {
     },
 }
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ModeArg {
-    /// Set 1: the evolved net drives the whole life.
-    ObstacleAvoidance,
-    /// Set 2: a battery; homing to the charger under the lamp when it is low.
-    Modular,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CrossoverArg {
-    OnePoint,
-    Eir,
-    IsoLine,
-}
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MutationArg {
-    Reset,
-    Creep,
-}
-
 /// Settings that change the experiment; each overrides the config file, which overrides the defaults.
 #[derive(Args, Debug, Default, Clone)]
 pub struct ExperimentArgs {
@@ -126,7 +105,7 @@ pub struct ExperimentArgs {
     pub env: Option<String>,
     /// obstacle-avoidance (Set 1) or modular (Set 2; needs a lamp and a charging area, as env1).
     #[arg(long, value_enum)]
-    pub mode: Option<ModeArg>,
+    pub mode: Option<Mode>,
     /// Folder with wall.sam, round.sam, small.sam and light.sam (default: the built-in tables).
     #[arg(long, value_name = "DIR")]
     pub tables: Option<PathBuf>,
@@ -146,9 +125,9 @@ pub struct ExperimentArgs {
     #[arg(long, value_delimiter = ',', value_name = "LIST", allow_negative_numbers = true)]
     pub sensors: Option<Vec<i64>>,
     #[arg(long, value_enum)]
-    pub crossover: Option<CrossoverArg>,
+    pub crossover: Option<CrossoverKind>,
     #[arg(long, value_enum)]
-    pub mutation: Option<MutationArg>,
+    pub mutation: Option<MutationKind>,
     /// Crossover probability.
     #[arg(long = "pc", value_name = "P", allow_negative_numbers = true)]
     pub crossover_probability: Option<f64>,
@@ -426,7 +405,7 @@ pub struct ReportArgs {
 }
 
 use neurogen::ga::MAX_THREADS;
-use neurogen::spec::MAX_SEED;
+use neurogen::spec::{CrossoverKind, MAX_SEED, Mode, MutationKind};
 
 fn seed_value(text: &str) -> Result<u64, String> {
     match text.trim().parse::<u64>() {

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::cli::{CrossoverArg, ExperimentArgs, ModeArg, MutationArg, RecordArgs, WebArgs};
+use crate::cli::{ExperimentArgs, RecordArgs, WebArgs};
 use neurogen::error::{InputError, Origin};
 use neurogen::log::{Sinks, WebServe};
 use neurogen::spec::{EnvironmentSource, Settings};
@@ -95,7 +95,7 @@ fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
         set(&mut flags, "environment", v.clone().into());
     }
     if let Some(m) = args.mode {
-        set(&mut flags, "mode", mode_name(m).into());
+        set(&mut flags, "mode", spelt(m));
     }
     if let Some(v) = &args.tables {
         let abs = std::fs::canonicalize(v).unwrap_or_else(|_| v.clone());
@@ -119,10 +119,10 @@ fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
         }
     }
     if let Some(c) = args.crossover {
-        set(&mut ga, "crossover", crossover_name(c).into());
+        set(&mut ga, "crossover", spelt(c));
     }
     if let Some(m) = args.mutation {
-        set(&mut ga, "mutation", mutation_name(m).into());
+        set(&mut ga, "mutation", spelt(m));
     }
     if let Some(p) = args.crossover_probability {
         set(&mut ga, "crossover_probability", toml::Value::Float(p));
@@ -147,26 +147,17 @@ fn flags_layer(args: &ExperimentArgs) -> Result<toml::Table, InputError> {
     Ok(flags)
 }
 
-fn mode_name(m: ModeArg) -> &'static str {
-    match m {
-        ModeArg::ObstacleAvoidance => "obstacle_avoidance",
-        ModeArg::Modular => "modular",
-    }
+/// A flag's value (one of the settings' own enums) as a settings file spells it
+/// (`obstacle_avoidance`).
+fn spelt(value: impl serde::Serialize) -> toml::Value {
+    // A unit variant serialises to its name; were it ever refused, the settings would refuse the
+    // text, naming the flag.
+    toml::Value::try_from(value).unwrap_or_else(|e| toml::Value::String(e.to_string()))
 }
 
-fn crossover_name(c: CrossoverArg) -> &'static str {
-    match c {
-        CrossoverArg::OnePoint => "one_point",
-        CrossoverArg::Eir => "eir",
-        CrossoverArg::IsoLine => "iso_line",
-    }
-}
-
-fn mutation_name(m: MutationArg) -> &'static str {
-    match m {
-        MutationArg::Reset => "reset",
-        MutationArg::Creep => "creep",
-    }
+/// A flag's value as the command line spells it (`one-point`), for a run's name.
+fn as_typed(value: impl clap::ValueEnum) -> Option<String> {
+    value.to_possible_value().map(|v| v.get_name().to_string())
 }
 
 /// The name of a run that neither `--name` nor its `--config` names: what it is, so that runs of
@@ -202,8 +193,8 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
     if let Some(list) = &args.sensors {
         parts.push(format!("sensors{}", list.iter().map(i64::to_string).collect::<Vec<_>>().join("")));
     }
-    parts.extend(args.crossover.map(|c| crossover_name(c).replace('_', "-")));
-    parts.extend(args.mutation.map(|m| mutation_name(m).to_string()));
+    parts.extend(args.crossover.and_then(as_typed));
+    parts.extend(args.mutation.and_then(as_typed));
     parts.extend(args.crossover_probability.map(|p| format!("pc{p}")));
     parts.extend(args.mutation_probability.map(|p| format!("pm{p}")));
     if let Some(dir) = &args.tables {
@@ -298,4 +289,30 @@ pub fn tally(kills: &[&str]) -> String {
         return "none".into();
     }
     causes.iter().map(|(k, n)| format!("{n} {k}")).collect::<Vec<_>>().join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+    use neurogen::spec::{CrossoverKind, Mode, MutationKind};
+
+    /// Every value a flag takes is the setting's own, spelt as the settings file spells it.
+    fn each_reads_back<T>()
+    where
+        T: ValueEnum + serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+    {
+        for v in T::value_variants() {
+            assert_eq!(&spelt(v.clone()).try_into::<T>().unwrap(), v);
+        }
+    }
+
+    #[test]
+    fn flags_take_the_settings_own_values() {
+        each_reads_back::<Mode>();
+        each_reads_back::<CrossoverKind>();
+        each_reads_back::<MutationKind>();
+        assert_eq!(spelt(Mode::ObstacleAvoidance), toml::Value::String("obstacle_avoidance".into()));
+        assert_eq!(as_typed(CrossoverKind::IsoLine).as_deref(), Some("iso-line"));
+    }
 }

@@ -7,20 +7,24 @@ use crate::error::{InputError, Origin};
 
 /// The recombination (`ga.crossover`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum CrossoverKind {
     /// One-point crossover (Table 1).
     OnePoint,
     /// Extended intermediate recombination (Figure 2), extending by `ga.eir_extension`.
     Eir,
-    /// Iso-line variation (Vassiliades and Mouret 2018), MAP-Elites' own: the first parent
-    /// moved by Gaussian noise of `ga.iso_sigma` and along the line to the second by a Gaussian
-    /// step of `ga.line_sigma` times their difference (`line_sigma = 0` is Gaussian variation).
+    /// Iso-line variation (Vassiliades and Mouret 2018), MAP-Elites' usual, any algorithm's.
+    ///
+    /// The first parent moved by Gaussian noise of `ga.iso_sigma` and along the line to the
+    /// second by a Gaussian step of `ga.line_sigma` times their difference (`line_sigma = 0` is
+    /// Gaussian variation).
     IsoLine,
 }
 
 /// The mutation (`ga.mutation`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum MutationKind {
     /// Random gene resetting in `[ga.reset_min, ga.reset_max)` (Table 1).

@@ -7,6 +7,7 @@ use crate::error::InputError;
 
 /// Which of the paper's two sets of experiments a run belongs to (`mode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Set 1: the net drives the whole life.
