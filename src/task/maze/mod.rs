@@ -101,7 +101,7 @@ fn maze_of(mut settings: Settings) -> Result<(Settings, MazeFile), InputError> {
 /// The target of `file`, which `task` needs.
 fn target_of(file: &MazeFile, task: &str) -> Result<Target, InputError> {
     Target::of(file).ok_or_else(|| InputError::Field {
-        file: format!("maze `{}`", file.name),
+        file: format!("maze `{}`", file.name).into(),
         field: "maze.target".into(),
         expected: format!(
             "a [maze.target] (position_mm, radius_mm) for task = \"{task}\": give a maze that has one (every \
