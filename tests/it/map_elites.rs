@@ -546,7 +546,10 @@ title = "MAP-Elites in the maze"
     let best: f64 = report["best_mean_g3"].parse().unwrap_or_else(|_| panic!("{report:?}"));
     assert!(best <= 0.0, "Kheperax's fitness is 0 or less: {best}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("maze is the maze task") && md.contains("steps it spent against a wall"), "{md}");
+    assert!(
+        md.contains("maze is Kheperax's maze task") && md.contains("steps it spent against a wall"),
+        "{md}"
+    );
     for figure in ["a-fitness", "c-after", "d-archive"] {
         assert!(out.join(format!("figures/maze-{figure}.png")).is_file(), "{figure}");
     }
