@@ -472,10 +472,10 @@ impl State {
                 self.worlds.retain(|w| w.0 != prefix);
                 self.worlds.push((prefix, environment, robot));
             }
-            LogMsg::MazeWalls { prefix, walls } => {
+            LogMsg::MazeWalls { prefix, walls, target } => {
                 let (_, env, _) =
                     self.worlds.iter().find(|w| w.0 == prefix).context("a maze was sent before its world")?;
-                scene::log_maze_walls(&self.rec, &prefix, env.arena.height_mm, &walls)?;
+                scene::log_maze_walls(&self.rec, &prefix, env.arena.height_mm, &walls, target)?;
             }
             LogMsg::Generation { series, stats, killed, genes, pareto, archive } => {
                 if let Some(frame) = archive {

@@ -23,6 +23,8 @@ pub enum LogMsg {
         prefix: String,
         /// Every wall, the arena's sides included, from one end to the other.
         walls: Vec<[[f32; 2]; 2]>,
+        /// The target a task steers to, its centre and radius in mm.
+        target: Option<([f32; 2], f32)>,
     },
     /// One generation's statistics and genes (with NSGA-II, its objectives too), on the
     /// `generation` timeline. `series` names the run when a recording holds several (e.g.

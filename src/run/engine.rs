@@ -446,7 +446,7 @@ pub fn send_world_at(logger: &Logger, task: &dyn Task, env: usize, prefix: Strin
     }
     let walls = task.walls_mm();
     if !walls.is_empty() {
-        logger.send(LogMsg::MazeWalls { prefix, walls });
+        logger.send(LogMsg::MazeWalls { prefix, walls, target: task.target_mm() });
     }
 }
 

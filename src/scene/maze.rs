@@ -12,7 +12,7 @@ use rerun::{
 use super::net;
 use super::paths::{self, life};
 use super::replay::{Replay, body_frames, series_name};
-use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TRAIL_COLOR, WALL_COLOR, series_color};
+use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TARGET_COLOR, TRAIL_COLOR, WALL_COLOR, series_color};
 use super::world::under;
 use crate::sim::Pose;
 use crate::task::MazeEpisode as MazeReplay;
@@ -20,14 +20,26 @@ use crate::task::MazeEpisode as MazeReplay;
 /// The part of a replay's subtree its wheel actions go to.
 pub const WHEELS: &str = "outputs/wheels";
 
-/// The maze's walls in the world `prefix` of an arena `height_mm` high, static.
+/// The maze's walls in the world `prefix` of an arena `height_mm` high, static; and the target a
+/// task steers to, a labelled disk of its radius.
 pub fn log_maze_walls(
     rec: &RecordingStream,
     prefix: &str,
     height_mm: f32,
     walls: &[[[f32; 2]; 2]],
+    target: Option<([f32; 2], f32)>,
 ) -> rerun::RecordingStreamResult<()> {
     let f = Flip { height_mm };
+    if let Some(([x, y], radius_mm)) = target {
+        rec.log_static(
+            under(prefix, "world/target"),
+            &Ellipses2D::from_centers_and_half_sizes([f.point(x, y)], [[radius_mm, radius_mm]])
+                .with_colors([TARGET_COLOR])
+                .with_line_radii([3.0])
+                .with_labels(["target"])
+                .with_show_labels(true),
+        )?;
+    }
     let strips: Vec<Vec<[f32; 2]>> =
         walls.iter().map(|[a, b]| vec![f.point(a[0], a[1]), f.point(b[0], b[1])]).collect();
     rec.log_static(

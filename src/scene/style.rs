@@ -18,6 +18,8 @@ pub const LAMP_COLOR: Color = Color(Rgba32(0xFFDC3CFF));
 /// Opaque (the cut charging area is drawn in overlapping strips, which must not show darker):
 /// the green at 35 % over the views' black.
 pub const CHARGER_COLOR: Color = Color(Rgba32(0x1C462AFF));
+/// A maze task's target.
+pub const TARGET_COLOR: Color = Color(Rgba32(0x3CB371FF));
 pub const ROBOT_COLOR: Color = Color(Rgba32(0x50A0FFFF));
 pub const TRAIL_COLOR: Color = Color(Rgba32(0xFF963CFF));
 pub const BEST_COLOR: Color = Color(Rgba32(0xE6503CFF));

@@ -52,6 +52,11 @@ pub trait Task: Send + Sync {
         Vec::new()
     }
 
+    /// The target the task steers to, its centre and radius in mm, for the pictures.
+    fn target_mm(&self) -> Option<([f32; 2], f32)> {
+        None
+    }
+
     /// Where a life in environment `env` starts: drawn from `rng` (the Khepera's random free
     /// pose), or the task's own start, drawing nothing (Kheperax's); None when no free pose was
     /// found.

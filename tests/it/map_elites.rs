@@ -575,3 +575,20 @@ title = "MAP-Elites in the maze"
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn the_target_task_runs_under_the_papers_ga_and_its_recording_draws_the_target() {
+    use crate::common::rrd::Rrd;
+    let dir = temp_dir("maze-target");
+    let rrd = dir.join("target.rrd");
+    let text = "name = \"target\"\ntask = \"maze_target\"\n[maze]\nmap = \"kheperax-snake\"\nepisode_steps = 60\n\
+                [ga]\npopulation = 16\ngenerations = 2\nfinal_test_lives = 2\n";
+    let run = evolve_with(&dir, ("target.toml", text), "run", "2", &["--save", rrd.to_str().unwrap()]);
+    // The paper's GA ranks by Kheperax's target reward: minus the distance to the target, summed.
+    let stats = rows(&run.join("stats.csv"));
+    let best: f64 = stats.last().unwrap()["best"].parse().unwrap();
+    assert!(best < 0.0 && best > -60.0 * 1.5, "{best}");
+    let paths = Rrd::read(&rrd).entity_paths();
+    assert!(paths.iter().any(|p| p == "/world/target"), "{paths:?}");
+    assert!(paths.iter().any(|p| p == "/world/maze"), "{paths:?}");
+}

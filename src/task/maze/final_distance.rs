@@ -22,4 +22,12 @@ impl Reward for FinalDistance {
             (-1.0, false)
         }
     }
+
+    fn target(&self) -> Option<Target> {
+        Some(self.0)
+    }
+
+    fn task_name(&self) -> &'static str {
+        "the final-distance task"
+    }
 }

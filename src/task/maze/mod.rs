@@ -175,6 +175,10 @@ impl<R: Reward + Send> Task for Maze<R> {
         self.stepper.file.all_walls_mm()
     }
 
+    fn target_mm(&self) -> Option<([f32; 2], f32)> {
+        self.reward.target().map(|t| (t.position_mm, t.radius_mm))
+    }
+
     fn body_radius_mm(&self) -> f32 {
         self.stepper.radius_mm()
     }
@@ -245,8 +249,9 @@ impl<R: Reward + Send> Task for Maze<R> {
     fn describe(&self) -> String {
         let s = &self.settings;
         format!(
-            "{}: the maze task in {}, seed {}, batch {}, {} generations, {}-step episodes, an MLP of {} inputs, {} ReLU and 2 tanh units",
+            "{}: {} in {}, seed {}, batch {}, {} generations, {}-step episodes, an MLP of {} inputs, {} ReLU and 2 tanh units",
             s.name,
+            self.reward.task_name(),
             self.stepper.file.name,
             s.seed,
             s.ga.population,

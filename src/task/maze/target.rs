@@ -42,4 +42,12 @@ impl Reward for ToTarget {
         let d = self.0.distance(after, unit_mm);
         (-d, d < self.0.radius_mm / unit_mm)
     }
+
+    fn target(&self) -> Option<Target> {
+        Some(self.0)
+    }
+
+    fn task_name(&self) -> &'static str {
+        "the target task"
+    }
 }
