@@ -21,9 +21,9 @@ import subprocess as _subprocess
 from importlib.metadata import version as _version
 from pathlib import Path as _Path
 
-from ._neurogen import KILL_CAUSES, Evaluation, InputError, Task, evolve
+from ._neurogen import KILL_CAUSES, Evaluation, Generation, InputError, Run, Task, evolve
 
-__all__ = ["KILL_CAUSES", "Evaluation", "InputError", "Task", "__version__", "evolve", "show"]
+__all__ = ["KILL_CAUSES", "Evaluation", "Generation", "InputError", "Run", "Task", "__version__", "evolve", "show"]
 __version__ = _version("neurogen")
 
 try:

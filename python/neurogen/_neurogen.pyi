@@ -6,7 +6,7 @@ from typing import Any, Callable, Self, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Evaluation", "InputError", "KILL_CAUSES", "Task", "VectorCore", "evolve"]
+__all__ = ["Evaluation", "Generation", "InputError", "KILL_CAUSES", "Run", "Task", "VectorCore", "evolve"]
 
 KILL_CAUSES: list[str]
 
@@ -88,6 +88,55 @@ class Task:
         """Records one life of ``genome`` to ``path`` (.rrd) as ``neurogen replay --seed SEED``
         does; returns its summary."""
 
+@final
+class Generation:
+    """A generation as :func:`evolve`'s callback sees it; ``generation["best"]`` reads an attribute
+    as the dict of earlier versions did."""
+
+    generation: int
+    """Its number, from 0."""
+    best: float
+    mean: float
+    worst: float
+    killed: int
+    """How many of its lives were killed."""
+    best_genome: npt.NDArray[np.float64]
+    """Its best individual's genes."""
+    qd_score: float | None
+    """MAP-Elites: the archive's QD-score (None under another algorithm)."""
+    coverage: float | None
+    """MAP-Elites: the share of the archive's cells filled."""
+    max_fitness: float | None
+    mean_fitness: float | None
+    elites: int | None
+    def __getitem__(self, key: str, /) -> Any: ...
+
+@final
+class Run:
+    """What :func:`evolve` returns; ``run["folder"]`` reads an attribute as the dict of earlier
+    versions did."""
+
+    folder: str
+    """The run folder."""
+    completed: bool
+    """False when the callback, an error or Ctrl-C stopped it (it can be resumed)."""
+    generations: int
+    """Generations evaluated."""
+    best: list[float]
+    mean: list[float]
+    summary: str | None
+    """The run in one line (None for a run stopped before its final best was chosen)."""
+    recording: str | None
+    test_fitness: float | None
+    """The final best's mean fitness over the final test lives."""
+    best_genome: npt.NDArray[np.float64] | None
+    qd_score: list[float] | None
+    """MAP-Elites: each generation's QD-score (None under another algorithm)."""
+    coverage: list[float] | None
+    archive: str | None
+    """MAP-Elites: the path of ``archive.npz``."""
+    def __getitem__(self, key: str, /) -> Any: ...
+
 def evolve(
     env: str | None = None,
     *,
@@ -98,10 +147,10 @@ def evolve(
     record: str | PathLike[str] | None = None,
     threads: int | None = None,
     replace: bool = False,
-    callback: Callable[[dict[str, Any]], bool | None] | None = None,
-) -> dict[str, Any]:
+    callback: Callable[[Generation], bool | None] | None = None,
+) -> Run:
     """Evolves one run into ``out`` (default ``runs/NAME``) as ``neurogen evolve`` does, or goes on
-    with the stopped run in ``resume``; calls ``callback(generation: dict)`` after each generation
+    with the stopped run in ``resume``; calls ``callback(generation: Generation)`` after each generation
     (return False to stop); returns the run's summary. Under MAP-Elites (``ga.algorithm =
     "map_elites"``) both add the archive's measures (``qd_score``, ``coverage``), and the summary
     the path of ``archive.npz``."""

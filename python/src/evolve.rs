@@ -22,35 +22,117 @@ const PYTHON_OPTIONS: run::Options<'static> = run::Options {
     resume: |dir| format!("neurogen.evolve(resume={:?})", dir.display().to_string()),
 };
 
-/// A generation as the callback sees it.
-fn generation_dict<'py>(py: Python<'py>, r: &GenerationReport<'_>) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let s = r.stats;
-    d.set_item("generation", s.generation)?;
-    d.set_item("best", s.best)?;
-    d.set_item("mean", s.mean)?;
-    d.set_item("worst", s.worst)?;
-    d.set_item("killed", r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count())?;
-    let genes: Vec<f64> = s.best_individual.genome.0.iter().map(|g| f64::from(*g)).collect();
-    d.set_item("best_genome", PyArray1::from_vec(py, genes))?;
-    if let Some(m) = &s.qd {
-        d.set_item("qd_score", m.qd_score)?;
-        d.set_item("coverage", m.coverage)?;
-        d.set_item("max_fitness", m.max_fitness)?;
-        d.set_item("mean_fitness", m.mean_fitness)?;
-        d.set_item("elites", m.elites)?;
+/// A generation as `evolve`'s callback sees it: its statistics, its best genome, and under
+/// MAP-Elites the archive's measures (None otherwise).
+#[pyclass(module = "neurogen", frozen, get_all)]
+pub struct Generation {
+    /// Its number, from 0.
+    generation: usize,
+    /// Its best, mean and worst fitness.
+    best: f64,
+    mean: f64,
+    worst: f64,
+    /// How many of its lives were killed.
+    killed: usize,
+    /// Its best individual's genes, float64.
+    best_genome: Py<PyArray1<f64>>,
+    /// MAP-Elites: the archive's QD-score, coverage (a fraction), max and mean fitness, elites.
+    qd_score: Option<f64>,
+    coverage: Option<f64>,
+    max_fitness: Option<f64>,
+    mean_fitness: Option<f64>,
+    elites: Option<usize>,
+}
+
+impl Generation {
+    fn of(py: Python<'_>, r: &GenerationReport<'_>) -> Generation {
+        let s = r.stats;
+        let genes: Vec<f64> = s.best_individual.genome.0.iter().map(|g| f64::from(*g)).collect();
+        Generation {
+            generation: s.generation,
+            best: s.best,
+            mean: s.mean,
+            worst: s.worst,
+            killed: r.ranked.iter().filter(|e| e.outcome.kill.is_some()).count(),
+            best_genome: PyArray1::from_vec(py, genes).unbind(),
+            qd_score: s.qd.map(|m| m.qd_score),
+            coverage: s.qd.map(|m| m.coverage),
+            max_fitness: s.qd.map(|m| m.max_fitness),
+            mean_fitness: s.qd.map(|m| m.mean_fitness),
+            elites: s.qd.map(|m| m.elites),
+        }
     }
-    Ok(d)
+}
+
+#[pymethods]
+impl Generation {
+    /// `generation["best"]`: an attribute by name, as the dict this class replaces gave it.
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        attribute(slf.as_any(), key)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Generation({}: best {:.4}, mean {:.4}, worst {:.4})",
+            self.generation, self.best, self.mean, self.worst
+        )
+    }
+}
+
+/// What `evolve` returns: the folder, whether the run completed, its curves, its summary and
+/// recording, its final best, and under MAP-Elites the archive's curves and file (None otherwise).
+#[pyclass(module = "neurogen", frozen, get_all)]
+pub struct Run {
+    /// The run folder.
+    folder: String,
+    /// False when the callback, an error or Ctrl-C stopped it (it can be resumed).
+    completed: bool,
+    /// Generations evaluated.
+    generations: usize,
+    /// Each generation's best and mean fitness.
+    best: Vec<f64>,
+    mean: Vec<f64>,
+    /// The run in one line (None for a run stopped before its final best was chosen).
+    summary: Option<String>,
+    /// The recording's path, when one was saved.
+    recording: Option<String>,
+    /// The final best's mean fitness over the final test lives, and its genes.
+    test_fitness: Option<f64>,
+    best_genome: Option<Py<PyArray1<f64>>>,
+    /// MAP-Elites: each generation's QD-score and coverage, and the path of archive.npz.
+    qd_score: Option<Vec<f64>>,
+    coverage: Option<Vec<f64>>,
+    archive: Option<String>,
+}
+
+#[pymethods]
+impl Run {
+    /// `run["folder"]`: an attribute by name, as the dict this class replaces gave it.
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        attribute(slf.as_any(), key)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Run({}: {} generations, completed {})", self.folder, self.generations, self.completed)
+    }
+}
+
+/// The attribute `key` of `object`, or the KeyError a dict raises for a key it does not hold.
+fn attribute<'py>(object: &Bound<'py, PyAny>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    if key.starts_with('_') {
+        return Err(pyo3::exceptions::PyKeyError::new_err(key.to_string()));
+    }
+    object.getattr(key).map_err(|_| pyo3::exceptions::PyKeyError::new_err(key.to_string()))
 }
 
 /// Evolves one run of the settings `env`, `settings`, `overrides` describe into `out` (default
 /// `runs/NAME`), as `neurogen evolve` does: settings.toml, stats.csv, population.csv, best.json,
 /// run.json; a recording at `record` (a `.rrd` path) if given. `resume=DIR` goes on with the
 /// stopped run in DIR from its checkpoint, as `neurogen evolve --resume DIR` does. `callback(generation)` is called
-/// after each generation with a dict (generation, best, mean, worst, killed, best_genome; under
-/// MAP-Elites also qd_score, coverage, max_fitness, mean_fitness, elites); it
+/// after each generation with a `Generation` (generation, best, mean, worst, killed, best_genome;
+/// under MAP-Elites also qd_score, coverage, max_fitness, mean_fitness, elites); it
 /// stops the run by returning False, and an exception it raises stops the run and is raised
-/// again. Ctrl-C stops it after the generation under way. Returns the run's summary.
+/// again. Ctrl-C stops it after the generation under way. Returns the run's summary, a `Run`.
 #[pyfunction]
 #[pyo3(signature = (env=None, *, settings=None, overrides=None, out=None, resume=None, record=None, threads=None, replace=false, callback=None))]
 #[allow(clippy::too_many_arguments)]
@@ -65,7 +147,7 @@ pub fn evolve(
     threads: Option<Bound<'_, PyAny>>,
     replace: bool,
     callback: Option<Py<PyAny>>,
-) -> PyResult<Py<PyDict>> {
+) -> PyResult<Run> {
     let threads = errors::threads(threads.as_ref())?;
     if let Some(f) = callback.as_ref().filter(|f| !f.bind(py).is_callable()) {
         return Err(errors::argument(
@@ -122,7 +204,7 @@ pub fn evolve(
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
     }
-    summary(py, &folder.dir, &outcome, saved)
+    Ok(summary(py, &folder.dir, &outcome, saved))
 }
 
 /// After each generation: Ctrl-C heard, then the callback's answer. None goes on; anything else
@@ -134,7 +216,7 @@ fn after_generation(
 ) -> ControlFlow<()> {
     Python::attach(|py| {
         let called = py.check_signals().and_then(|()| match callback {
-            Some(f) => f.call1(py, (generation_dict(py, r)?,)).and_then(|v| {
+            Some(f) => f.call1(py, (Generation::of(py, r),)).and_then(|v| {
                 let v = v.bind(py);
                 if v.is_none() { Ok(true) } else { v.is_truthy() }
             }),
@@ -153,33 +235,28 @@ fn after_generation(
     })
 }
 
-/// What `evolve` returns: the folder, whether the run completed, its curves, its summary and
-/// recording, and its final best.
-fn summary(
-    py: Python<'_>,
-    dir: &std::path::Path,
-    outcome: &run::RunOutcome,
-    saved: Option<String>,
-) -> PyResult<Py<PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("folder", dir.display().to_string())?;
-    d.set_item("completed", outcome.completed)?;
-    d.set_item("generations", outcome.history.len())?;
-    d.set_item("best", outcome.history.iter().map(|g| g.best).collect::<Vec<_>>())?;
-    d.set_item("mean", outcome.history.iter().map(|g| g.mean).collect::<Vec<_>>())?;
-    d.set_item("summary", outcome.summary.clone())?;
+/// What `evolve` returns, from the run's outcome.
+fn summary(py: Python<'_>, dir: &std::path::Path, outcome: &run::RunOutcome, saved: Option<String>) -> Run {
     // MAP-Elites: the archive's measures per generation, and its grid in archive.npz.
     let qd: Vec<_> = outcome.history.iter().filter_map(|g| g.qd).collect();
-    if qd.len() == outcome.history.len() && !qd.is_empty() {
-        d.set_item("qd_score", qd.iter().map(|m| m.qd_score).collect::<Vec<_>>())?;
-        d.set_item("coverage", qd.iter().map(|m| m.coverage).collect::<Vec<_>>())?;
-        d.set_item("archive", dir.join(run::ARCHIVE_NPZ_FILE).display().to_string())?;
+    let archived = qd.len() == outcome.history.len() && !qd.is_empty();
+    let curve = |f: fn(&neurogen::ga::QdMetrics) -> f64| archived.then(|| qd.iter().map(f).collect());
+    let champion = outcome.champion.as_ref();
+    Run {
+        folder: dir.display().to_string(),
+        completed: outcome.completed,
+        generations: outcome.history.len(),
+        best: outcome.history.iter().map(|g| g.best).collect(),
+        mean: outcome.history.iter().map(|g| g.mean).collect(),
+        summary: outcome.summary.clone(),
+        recording: saved,
+        test_fitness: champion.map(|c| c.test_mean_fitness),
+        best_genome: champion.map(|c| {
+            let genes: Vec<f64> = c.individual.genome.0.iter().map(|g| f64::from(*g)).collect();
+            PyArray1::from_vec(py, genes).unbind()
+        }),
+        qd_score: curve(|m| m.qd_score),
+        coverage: curve(|m| m.coverage),
+        archive: archived.then(|| dir.join(run::ARCHIVE_NPZ_FILE).display().to_string()),
     }
-    d.set_item("recording", saved)?;
-    if let Some(c) = &outcome.champion {
-        d.set_item("test_fitness", c.test_mean_fitness)?;
-        let genes: Vec<f64> = c.individual.genome.0.iter().map(|g| f64::from(*g)).collect();
-        d.set_item("best_genome", PyArray1::from_vec(py, genes))?;
-    }
-    Ok(d.unbind())
 }

@@ -19,6 +19,8 @@ fn _neurogen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<task::Task>()?;
     m.add_class::<task::Evaluation>()?;
     m.add_class::<vector::VectorCore>()?;
+    m.add_class::<evolve::Run>()?;
+    m.add_class::<evolve::Generation>()?;
     m.add_function(wrap_pyfunction!(evolve::evolve, m)?)?;
     m.add("KILL_CAUSES", task::kill_cause_names())?;
     Ok(())

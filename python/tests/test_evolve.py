@@ -21,17 +21,19 @@ def test_evolve_writes_the_run_folder_of_the_cli(tmp_path, neurogen_bin, algorit
     seen = []
     result = neurogen.evolve("env2", settings=settings, overrides={"seed": 9, "name": "small"}, out=tmp_path / "py",
                              record=tmp_path / "py.rrd", callback=seen.append)
-    assert result["completed"] and result["generations"] == 5
-    assert [g["generation"] for g in seen] == [0, 1, 2, 3, 4]
-    assert [g["best"] for g in seen] == result["best"]
-    assert seen[-1]["best_genome"].shape == (18,)
+    assert result.completed and result.generations == 5
+    assert isinstance(result, neurogen.Run) and result["generations"] == 5, "a dict's reading still works"
+    assert isinstance(seen[0], neurogen.Generation) and seen[0]["generation"] == 0
+    assert [g.generation for g in seen] == [0, 1, 2, 3, 4]
+    assert [g.best for g in seen] == result.best
+    assert seen[-1].best_genome.shape == (18,)
     assert (tmp_path / "py.rrd").read_bytes()[:4] == b"RRF2"
     run(neurogen_bin, "evolve", "--config", str(settings), "--env", "env2", "--seed", "9", "--name", "small",
         "--out", str(tmp_path / "cli"), "--no-recording", cwd=tmp_path)
     for name in ["settings.toml", "stats.csv", "population.csv", "best.json"]:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     best = json.loads((tmp_path / "py" / "best.json").read_text())
-    assert np.array_equal(np.float32(best["genes"]), np.float32(result["best_genome"]))
+    assert np.array_equal(np.float32(best["genes"]), np.float32(result.best_genome))
     # A Task of the run folder lives its best as `neurogen test --run` does.
     task = neurogen.Task(run=tmp_path / "py", lives=3)
     assert task.name == "small"
@@ -50,14 +52,14 @@ def test_a_map_elites_run_leaves_an_archive_numpy_reads(tmp_path):
     seen = []
     result = neurogen.evolve("env2", overrides={"controller": {"motors": "wheels"}, "ga": ga}, out=tmp_path / "qd",
                              callback=seen.append)
-    assert [g["qd_score"] for g in seen] == result["qd_score"]
-    a = np.load(result["archive"])
+    assert [g.qd_score for g in seen] == result.qd_score
+    a = np.load(result.archive)
     assert a["centroids"].shape == (24, 2) and a["descriptors"].shape == (24, 2)
     assert a["genomes"].shape == (24, 18) and list(a["shape"]) == [6, 4]
     assert list(a["descriptor_names"]) == ["final_x", "speed"] and float(a["qd_score_offset"]) == 0.25
     filled = np.isfinite(a["fitness"])
-    assert filled.sum() == seen[-1]["elites"] and result["coverage"][-1] == filled.mean()
-    assert np.isclose(result["qd_score"][-1], (a["fitness"][filled] - 0.25).sum())
+    assert filled.sum() == seen[-1].elites and result.coverage[-1] == filled.mean()
+    assert np.isclose(result.qd_score[-1], (a["fitness"][filled] - 0.25).sum())
     assert np.isnan(a["genomes"][~filled]).all() and np.isfinite(a["genomes"][filled]).all()
     # Each elite lies in its cell: its descriptors are within half a cell of the cell's centre.
     half = 0.5 / np.array([6, 4])
@@ -71,11 +73,11 @@ def test_the_maze_task_evolves_from_python_and_its_archive_is_kheperaxs_shape(tm
           "qd_score_offset": -0.1}
     result = neurogen.evolve(overrides={"task": "maze", "maze": {"episode_steps": 80}, "ga": ga},
                              out=tmp_path / "maze")
-    a = np.load(result["archive"])
+    a = np.load(result.archive)
     assert a["genomes"].shape == (100, 66), "Kheperax's MLP: 5 inputs, 8 ReLU, 2 tanh, with biases"
     filled = np.isfinite(a["fitness"])
     assert filled.sum() > 3 and (a["fitness"][filled] <= 0).all(), "Kheperax's fitness is 0 or less"
-    assert np.isclose(result["qd_score"][-1], (a["fitness"][filled] + 0.1).sum())
+    assert np.isclose(result.qd_score[-1], (a["fitness"][filled] + 0.1).sum())
     # The run's own task, from its folder, lives each elite's episode as evolution lived it: the
     # archive's fitness bit for bit, and its descriptor (the position, as a share of the 1 m maze;
     # the archive clamps it to the arena, which a robot's first touching move may overshoot).
@@ -107,8 +109,8 @@ def test_a_maze_task_is_named_as_a_task_and_draws_kheperaxs_policies(tmp_path):
 
 def test_a_callback_stops_the_run_and_its_errors_are_raised(tmp_path):
     stopped = neurogen.evolve("env2", overrides={"ga": {"population": 10, "generations": 6}},
-                              out=tmp_path / "stopped", callback=lambda g: g["generation"] < 1)
-    assert not stopped["completed"] and stopped["generations"] == 2
+                              out=tmp_path / "stopped", callback=lambda g: g.generation < 1)
+    assert not stopped.completed and stopped.generations == 2
     # Stopped early, the folder is as Ctrl-C leaves it: resumable by `neurogen evolve --resume`.
     assert (tmp_path / "stopped" / "checkpoint.json").is_file()
 
@@ -126,13 +128,13 @@ def test_a_folder_of_other_settings_is_refused(tmp_path):
     with pytest.raises(neurogen.InputError, match="replace=True"):
         neurogen.evolve("env3", overrides=small, out=tmp_path / "run")
     again = neurogen.evolve("env3", overrides=small, out=tmp_path / "run", replace=True)
-    assert again["completed"]
+    assert again.completed
 
 
 def test_a_false_like_answer_stops_and_a_bad_callback_or_out_is_refused_first(tmp_path):
     small = {"ga": {"population": 10, "generations": 4}}
     stopped = neurogen.evolve("env2", overrides=small, out=tmp_path / "a", callback=lambda g: np.False_)
-    assert not stopped["completed"] and stopped["generations"] == 1
+    assert not stopped.completed and stopped.generations == 1
     with pytest.raises(neurogen.InputError, match="argument `callback`"):
         neurogen.evolve("env2", overrides=small, out=tmp_path / "b", callback=5)
     assert not (tmp_path / "b").exists(), "nothing written when refused"
@@ -146,13 +148,13 @@ def test_a_false_like_answer_stops_and_a_bad_callback_or_out_is_refused_first(tm
 def test_a_stopped_run_resumes_to_the_files_of_an_uninterrupted_one(tmp_path):
     small = {"ga": {"population": 12, "generations": 5}, "name": "small"}
     whole = neurogen.evolve("env3", overrides=small, out=tmp_path / "whole")
-    stopped = neurogen.evolve("env3", overrides=small, out=tmp_path / "part", callback=lambda g: g["generation"] < 2)
-    assert not stopped["completed"] and stopped["generations"] == 3
+    stopped = neurogen.evolve("env3", overrides=small, out=tmp_path / "part", callback=lambda g: g.generation < 2)
+    assert not stopped.completed and stopped.generations == 3
     seen = []
-    resumed = neurogen.evolve(resume=tmp_path / "part", callback=lambda g: seen.append(g["generation"]))
+    resumed = neurogen.evolve(resume=tmp_path / "part", callback=lambda g: seen.append(g.generation))
     # The checkpoint is the last bred generation's (2, bred before the stop): it is evaluated again.
-    assert resumed["completed"] and seen == [2, 3, 4, 5]
-    assert resumed["best"] == whole["best"]
+    assert resumed.completed and seen == [2, 3, 4, 5]
+    assert resumed.best == whole.best
     for name in ["settings.toml", "stats.csv", "population.csv", "best.json"]:
         assert (tmp_path / "part" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
     with pytest.raises(neurogen.InputError, match="argument `resume`"):
@@ -166,5 +168,5 @@ def test_an_unnamed_run_is_named_by_what_it_changes(tmp_path, monkeypatch):
     small = {"ga": {"population": 10, "generations": 1}}
     first = neurogen.evolve("env2", overrides=small)
     other = neurogen.evolve("env2", overrides={"ga": {"population": 12, "generations": 1}})
-    assert first["folder"] == "runs/env2-generations1-population10"
-    assert other["folder"] == "runs/env2-generations1-population12"
+    assert first.folder == "runs/env2-generations1-population10"
+    assert other.folder == "runs/env2-generations1-population12"
