@@ -17,9 +17,8 @@ use crate::errors;
 use crate::settings::{Sources, resolve};
 use neurogen::ga::thread_pool;
 use neurogen::rng::{Stream, stream};
-use neurogen::sim::KillCause;
 use neurogen::spec::Action;
-use neurogen::task::{Agent, Drive, Task};
+use neurogen::task::{Agent, AgentStep, Drive, Task};
 
 /// One robot of the vector: its life, its episode's number.
 struct Slot<'a> {
@@ -39,18 +38,6 @@ self_cell::self_cell!(
         dependent: Slots,
     }
 );
-
-/// What one step of one robot gave.
-#[derive(Clone, Copy, Default)]
-struct Stepped {
-    reward: f64,
-    terminated: bool,
-    truncated: bool,
-    /// The episode's fitness, on its last step.
-    fitness: Option<f64>,
-    /// Why the episode was killed, on its last step.
-    kill: Option<KillCause>,
-}
 
 /// The vector environment's native core (the Python class `neurogen.gym.NeurogenVectorEnv`
 /// wraps it in Gymnasium's interface).
@@ -89,25 +76,19 @@ fn step_one<'a>(
     slot: &mut Slot<'a>,
     drive: Drive,
     obs: &mut [f32],
-) -> Stepped {
+) -> AgentStep {
     if slot.ended {
         if let Ok(next) = new_episode(task, seed, robot, slot.episode + 1) {
             // The task found a free pose when it was built: a miss keeps the old life ended.
             *slot = next;
         }
         slot.agent.observe(obs);
-        return Stepped::default();
+        return AgentStep::default();
     }
     let step = slot.agent.act(drive);
     slot.ended = step.terminated || step.truncated;
     slot.agent.observe(obs);
-    Stepped {
-        reward: step.reward,
-        terminated: step.terminated,
-        truncated: step.truncated,
-        fitness: step.fitness,
-        kill: step.kill,
-    }
+    step
 }
 
 /// The robots, or the refusal of a closed environment's call.
@@ -302,7 +283,7 @@ impl VectorCore {
         let drives = self.drives(actions, n)?;
         let (seed, d) = (self.seed, self.observation_size);
         let mut obs = vec![0.0f32; n * d];
-        let mut stepped = vec![Stepped::default(); n];
+        let mut stepped = vec![AgentStep::default(); n];
         let (robots, pool) = (open(&mut self.robots)?, &self.pool);
         py.detach(|| {
             robots.with_dependent_mut(|task, slots| {

@@ -15,7 +15,7 @@ use super::replay::{Replay, body_frames, series_name};
 use super::style::{Flip, KILL_COLOR, ROBOT_COLOR, TARGET_COLOR, TRAIL_COLOR, WALL_COLOR, series_color};
 use super::world::under;
 use crate::sim::Pose;
-use crate::task::MazeEpisode as MazeReplay;
+use crate::task::MazeEpisode;
 
 /// The part of a replay's subtree its wheel actions go to.
 pub const WHEELS: &str = "outputs/wheels";
@@ -54,7 +54,7 @@ pub fn log_maze_replay(
     rec: &RecordingStream,
     height_mm: f32,
     r: &Replay,
-    m: &MazeReplay,
+    m: &MazeEpisode,
 ) -> rerun::RecordingStreamResult<()> {
     net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, None)?;
     let f = Flip { height_mm };
@@ -122,7 +122,7 @@ pub fn log_maze_replay(
 fn log_lasers(
     rec: &RecordingStream,
     entity: &str,
-    m: &MazeReplay,
+    m: &MazeEpisode,
     poses: &[Pose],
     centers: &[[f32; 2]],
     steps: TimeColumn,
@@ -159,7 +159,7 @@ fn log_lasers(
 fn log_stuck(
     rec: &RecordingStream,
     entity: &str,
-    m: &MazeReplay,
+    m: &MazeEpisode,
     f: &Flip,
 ) -> rerun::RecordingStreamResult<()> {
     let Some((k, s)) = m.life.steps.iter().enumerate().find(|(_, s)| s.stuck) else { return Ok(()) };
@@ -180,11 +180,11 @@ fn log_events(
     rec: &RecordingStream,
     entity: &str,
     r: &Replay,
-    m: &MazeReplay,
+    m: &MazeEpisode,
 ) -> rerun::RecordingStreamResult<()> {
     let who = series_name(&r.label);
     let last = m.life.steps.len() as i64;
-    let [x, y] = m.life.described_mm;
+    let [x, y] = m.life.described_mm();
     let mut events = vec![(
         0,
         format!("{who}: start at ({:.0}, {:.0}) mm · {}", m.start.x_mm, m.start.y_mm, r.title),

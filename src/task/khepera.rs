@@ -51,10 +51,6 @@ impl Task for Sim {
         in_env(self, env).world.is_free(&pose.position(), self.settings.robot.radius_mm, 0.0)
     }
 
-    fn live(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> LifeOutcome {
-        in_env(self, env).live_to_end(genome, start, rng)
-    }
-
     fn live_described(
         &self,
         env: usize,

@@ -66,7 +66,9 @@ pub trait Task: Send + Sync {
     fn is_free(&self, env: usize, pose: &Pose) -> bool;
 
     /// One whole life of `genome` from `start` in environment `env`, its draws from `rng`.
-    fn live(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> LifeOutcome;
+    fn live(&self, env: usize, genome: &Genome, start: Pose, rng: &mut SimRng) -> LifeOutcome {
+        self.live_described(env, genome, start, rng).0
+    }
 
     /// [`Task::live`], and the pose its descriptor reads: where a Khepera's life ended; where the
     /// maze robot was before its last step (Kheperax's).
@@ -210,8 +212,8 @@ impl Episode {
                 start.x_mm,
                 start.y_mm,
                 o.fitness,
-                m.life.described_mm[0],
-                m.life.described_mm[1],
+                m.life.described_mm()[0],
+                m.life.described_mm()[1],
                 m.life.stuck_steps
             ),
         }
@@ -267,9 +269,7 @@ pub fn set_environment(
 /// (Kheperax's standard task in it), or else an environment's name or file for the Khepera.
 pub fn layer_named(name: &str) -> toml::Table {
     let mut layer = toml::Table::new();
-    let is_task =
-        |t: &str| t != "khepera" && toml::Value::try_from(t).is_ok_and(|v| v.try_into::<TaskKind>().is_ok());
-    if is_task(name) {
+    if name != "khepera" && toml::Value::from(name).try_into::<TaskKind>().is_ok() {
         layer.insert("task".into(), name.into());
     } else if crate::spec::BUILTIN_MAZES.iter().any(|(n, _)| *n == name) {
         layer.insert("task".into(), "maze".into());

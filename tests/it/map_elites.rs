@@ -442,7 +442,7 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
         assert_eq!(life.fitness, fitness, "cell {}", row["cell"]);
         assert!((lowest - 1e-9..=0.0).contains(&fitness), "{fitness}");
         let x: f32 = row["final_x"].parse().unwrap();
-        assert_eq!(x, life.described_mm[0] / 1000.0, "cell {}", row["cell"]);
+        assert_eq!(x, life.described_mm()[0] / 1000.0, "cell {}", row["cell"]);
         assert_eq!(row["start_x_mm"], "150", "every episode starts at the maze's start");
     }
     let best: serde_json::Value =

@@ -30,7 +30,7 @@ pub fn report_md(
         md_text(&repro.title),
         intro(study),
         spinning_start(study),
-        maze_note(study)
+        task_notes(study)
     );
     s.push_str(&table(reports));
     s.push_str(&transfer(reports));
@@ -85,7 +85,7 @@ fn intro(study: &Study) -> String {
 
 /// Once for each task that needs one: what its fitness and the Khepera's columns mean for it
 /// (`task::report_note`), naming its experiments.
-fn maze_note(study: &Study) -> String {
+fn task_notes(study: &Study) -> String {
     let mut notes: Vec<(String, Vec<&str>)> = Vec::new();
     for u in &study.units {
         let settings = study.runs_of(u.index).next().and_then(|spec| study.settings(spec, None).ok());

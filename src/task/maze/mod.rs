@@ -85,8 +85,8 @@ impl Maze<FinalDistance> {
     }
 }
 
-/// The settings with the maze's arena as their environment, and the maze.
-fn maze_of(mut settings: Settings) -> Result<(Settings, MazeFile), InputError> {
+/// The settings and the maze they hold.
+fn maze_of(settings: Settings) -> Result<(Settings, MazeFile), InputError> {
     let Some(file) = settings.maze.file().cloned() else {
         return Err(InputError::Field {
             file: "settings".into(),
@@ -94,7 +94,6 @@ fn maze_of(mut settings: Settings) -> Result<(Settings, MazeFile), InputError> {
             expected: "a maze read in (settings from Settings::from_layers hold it)".into(),
         });
     };
-    settings.environment = EnvironmentSource::Inline(arena_of(&file));
     Ok((settings, file))
 }
 
@@ -116,8 +115,11 @@ fn diagonal(file: &MazeFile) -> f32 {
 }
 
 impl<R: Reward> Maze<R> {
-    fn new(settings: Settings, file: &MazeFile, stepper: MazeTask, reward: R, lowest: f64) -> Maze<R> {
-        Maze { settings, arena: arena_of(file), stepper, reward, lowest }
+    /// The task of `settings` in `file`'s maze, its arena written into them as their environment.
+    fn new(mut settings: Settings, file: &MazeFile, stepper: MazeTask, reward: R, lowest: f64) -> Maze<R> {
+        let arena = arena_of(file);
+        settings.environment = EnvironmentSource::Inline(arena.clone());
+        Maze { settings, arena, stepper, reward, lowest }
     }
 
     /// The stepper: its walls, lasers and policy.
@@ -130,7 +132,7 @@ impl<R: Reward> Maze<R> {
     /// collisions.
     fn outcome(&self, life: &MazeLife) -> LifeOutcome {
         let arena = &self.arena.arena;
-        let [x, y] = life.described_mm;
+        let [x, y] = life.described_mm();
         LifeOutcome {
             fitness: life.fitness,
             steps_lived: life.lived,
@@ -189,10 +191,6 @@ impl<R: Reward + Send> Task for Maze<R> {
 
     fn is_free(&self, _env: usize, pose: &Pose) -> bool {
         !self.stepper.touches(pose)
-    }
-
-    fn live(&self, _env: usize, genome: &Genome, start: Pose, _rng: &mut SimRng) -> LifeOutcome {
-        self.outcome(&self.stepper.live_from(genome, start, &self.reward, false))
     }
 
     fn live_described(
@@ -343,9 +341,9 @@ mod tests {
         assert_eq!(life.lived, 3, "the episode ends at step index 2");
         assert!((life.fitness + 0.18).abs() < 1e-6, "Kheperax: -0.18000004, not {}", life.fitness);
         assert!(
-            (life.described_mm[0] - 90.0).abs() < 1e-3 && life.described_mm[1] == 900.0,
+            (life.described_mm()[0] - 90.0).abs() < 1e-3 && life.described_mm()[1] == 900.0,
             "{:?}",
-            life.described_mm
+            life.described_mm()
         );
         let life = maze.live_from(&full(), start, &FinalDistance(target), false);
         assert_eq!((life.fitness, life.lived), (-3.0, 3), "Kheperax: -3, -1 a step until in");
@@ -377,7 +375,7 @@ mod tests {
                 "{map}: target {} vs {target_fitness}",
                 life.fitness
             );
-            let [x, y] = life.described_mm.map(|v| f64::from(v) / 1000.0 - offset);
+            let [x, y] = life.described_mm().map(|v| f64::from(v) / 1000.0 - offset);
             assert!((x - dx).abs() < 1e-4 && (y - dy).abs() < 1e-4, "{map}: ({x}, {y}) vs ({dx}, {dy})");
             let life = maze.live_from(&sin(), maze.start, &FinalDistance(target), false);
             assert!(close(life.fitness, final_fitness), "{map}: final {} vs {final_fitness}", life.fitness);
