@@ -7,7 +7,7 @@ use neurogen::spec::{EnvironmentSource, Settings};
 fn main() -> anyhow::Result<()> {
     // The paper's settings (assets/experiments/default.toml), made smaller to run in a second.
     let mut settings = Settings::defaults()?;
-    settings.environment = EnvironmentSource::Named("env2".into());
+    neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "the example")?;
     settings.ga.population = 40;
     settings.ga.generations = 15;
     let task = neurogen::task::build(settings)?;

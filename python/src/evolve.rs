@@ -164,7 +164,7 @@ pub fn evolve(
         }),
         None => None,
     };
-    let (sim, folder, checkpoint) = match resume {
+    let request = match resume {
         Some(dir) => {
             if env.is_some() || settings.is_some() || overrides.is_some() || out.is_some() {
                 return Err(errors::argument(
@@ -172,18 +172,15 @@ pub fn evolve(
                     "a stopped run's folder alone: it goes on under its own settings, into itself (no env, settings, overrides or out)",
                 ));
             }
-            let (sim, folder, cp) = run::resume_folder(&dir).map_err(errors::any)?;
-            (sim, folder, Some(cp))
+            run::RunRequest::Resume(dir)
         }
         None => {
             let settings = resolve(&Sources { env, settings, run: None, overrides })?;
-            let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
-            neurogen::error::check_output_dir("out", &out).map_err(errors::input)?;
-            let sim = neurogen::task::build(settings).map_err(errors::input)?;
-            let folder = run::fresh_folder(&out, &*sim, replace, &PYTHON_OPTIONS).map_err(errors::any)?;
-            (sim, folder, None)
+            run::RunRequest::Fresh { settings: Box::new(settings), out, replace }
         }
     };
+    let run::OpenedRun { task: sim, folder, checkpoint } =
+        request.open("out", &PYTHON_OPTIONS, |_, _| Ok(())).map_err(errors::any)?;
     let pool = thread_pool(threads).map_err(errors::any)?;
     let logger = run::evolution_recording(&*sim, sinks.as_ref(), None).map_err(errors::any)?;
     let failure: Mutex<Option<PyErr>> = Mutex::new(None);

@@ -2,14 +2,14 @@
 //! then a run folder's settings or a settings file, then `overrides` (a dict of the same
 //! sections and keys), then `env`. The library checks the result and names the layer at fault.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use crate::errors;
 use neurogen::error::Origin;
-use neurogen::spec::{EnvironmentSource, Settings};
+use neurogen::spec::Settings;
 
 /// The layer a call's `overrides` make, as errors name it.
 const OVERRIDES: Origin = Origin::Argument("overrides");
@@ -76,13 +76,7 @@ fn derived_name(sources: &Sources<'_>, layers: &[(Origin, toml::Table)], setting
     let chose = |t: &toml::Table| t.contains_key("environment") || t.contains_key("mode");
     let overrides_chose = layers.iter().any(|(origin, t)| *origin == OVERRIDES && chose(t));
     if parts.is_empty() || sources.env.is_some() || overrides_chose {
-        let env = match &settings.environment {
-            EnvironmentSource::Named(e) => {
-                Path::new(e).file_stem().map_or_else(|| e.clone(), |s| s.to_string_lossy().into_owned())
-            }
-            EnvironmentSource::Inline(spec) => spec.name.clone(),
-        };
-        parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
+        parts.push(settings.task.world_word());
     }
     // What the overrides change, as the CLI's flags add theirs (`-pop20-gen5`): key and value.
     if let Some((_, overrides)) = layers.iter().find(|(origin, _)| *origin == OVERRIDES) {

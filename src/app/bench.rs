@@ -13,7 +13,7 @@ use neurogen::spec::{EnvironmentSource, Settings};
 /// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
 fn profile(lives: usize) -> anyhow::Result<ExitCode> {
     let mut settings = Settings::defaults()?;
-    settings.environment = EnvironmentSource::Named("env2".into());
+    neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
     let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let avoider = avoider.genome("<builtin avoider.json>")?;
@@ -108,7 +108,7 @@ fn maze_steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     let settings = Settings::from_layers(&[("bench".into(), Settings::parse_layer(&text, "bench")?)])?;
     let task = neurogen::task::build(settings)?;
     let genomes: Vec<_> = (0..BATCH).map(|i| ga::generation_zero(&*task, i)).collect();
-    let steps = task.settings().maze.episode_steps;
+    let steps = task.life_steps();
     let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
     // Robot-steps per second of whole batches on `pool`, for about `args.seconds` each time.
     let rate = |pool: &rayon::ThreadPool, part: &[neurogen::brain::Genome]| {
@@ -145,7 +145,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     let avoider = avoider.genome("<builtin avoider.json>")?;
     for env in ["env1", "env2", "env3"] {
         let mut settings = Settings::defaults()?;
-        settings.environment = EnvironmentSource::Named(env.into());
+        neurogen::task::set_environment(&mut settings, EnvironmentSource::Named(env.into()), "bench")?;
         let sim = Sim::from_settings(settings)?;
         // Robot-steps per second on one core: whole lives of the hand-made avoider, which lives all
         // 500 steps, so every stage of the step (kill check included) is timed.
@@ -198,7 +198,7 @@ fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let mut one_life = f64::NAN;
     for (lives, others) in [(1, &[][..]), (5, &[][..]), (2, &["env1"][..]), (5, &["env1", "env3"][..])] {
         let mut settings = Settings::defaults()?;
-        settings.environment = EnvironmentSource::Named("env2".into());
+        neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
         settings.evaluation.lives = lives;
         settings.evaluation.environments =
             others.iter().map(|e| EnvironmentSource::Named((*e).to_string())).collect();
@@ -236,7 +236,7 @@ fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
 fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
-    settings.environment = EnvironmentSource::Named("env2".into());
+    neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
     let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];

@@ -5,10 +5,9 @@ use std::process::ExitCode;
 
 use super::setup::{keep_serving, progress_bar, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
-use neurogen::error::check_output_dir;
 use neurogen::ga::thread_pool;
 use neurogen::log::Sinks;
-use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan};
+use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan, RunRequest};
 use neurogen::task::Task;
 
 /// Everything `evolve` runs with, checked before any work: the simulator, the run's folder (held
@@ -27,24 +26,28 @@ impl Config {
     /// A resumed run's folder is held before its checkpoint is read: no other process changes it
     /// between the check and the run.
     fn from_args(args: &EvolveArgs) -> anyhow::Result<Config> {
-        let (sim, folder, resume, sinks) = match &args.resume {
-            Some(dir) => {
-                let (sim, folder, cp) = run::resume_folder(dir)?;
-                let sinks = sinks(args, &recording_name(&sim.settings().name, dir))?;
-                (sim, folder, Some(cp), sinks)
-            }
-            None => {
-                let settings = settings_from(&args.experiment)?;
-                let out = args.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&settings.name));
-                check_output_dir("--out", &out)?;
-                let sim = neurogen::task::build(settings)?;
-                let sinks = sinks(args, &recording_name(&sim.settings().name, &out))?;
-                let folder = run::fresh_folder(&out, &*sim, args.replace, &run::CLI_OPTIONS)?;
-                (sim, folder, None, sinks)
-            }
+        let request = match &args.resume {
+            Some(dir) => RunRequest::Resume(dir.clone()),
+            None => RunRequest::Fresh {
+                settings: Box::new(settings_from(&args.experiment)?),
+                out: args.out.clone(),
+                replace: args.replace,
+            },
         };
+        let mut recording = None;
+        let opened = request.open("--out", &run::CLI_OPTIONS, |task, dir| {
+            recording = Some(sinks(args, &recording_name(&task.settings().name, dir))?);
+            Ok(())
+        })?;
         let replay_every = args.replay_every.map(|n| n as usize);
-        Ok(Config { sim, folder, resume, sinks, replay_every, threads: args.threads })
+        Ok(Config {
+            sim: opened.task,
+            folder: opened.folder,
+            resume: opened.checkpoint,
+            sinks: recording.flatten(),
+            replay_every,
+            threads: args.threads,
+        })
     }
 }
 

@@ -421,7 +421,8 @@ fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize,
     }
     let (env, life) = (k / e.lives, k % e.lives);
     if env > 0 {
-        settings.environment = settings.evaluation.environments[env - 1].clone();
+        let source = settings.evaluation.environments[env - 1].clone();
+        neurogen::task::set_environment(settings, source, "--life")?;
         settings.evaluation.environments.clear();
     }
     Ok((env, life))

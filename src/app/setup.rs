@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::cli::{ExperimentArgs, RecordArgs, WebArgs};
 use neurogen::error::{InputError, Origin};
 use neurogen::log::{Sinks, WebServe};
-use neurogen::spec::{EnvironmentSource, Settings};
+use neurogen::spec::Settings;
 
 /// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
 /// the flags do not name is named after what it is ([`derived_name`]).
@@ -173,11 +173,7 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
         parts.push(name);
     }
     if parts.is_empty() || args.env.is_some() || args.mode.is_some() {
-        let env = match &settings.environment {
-            EnvironmentSource::Named(e) => stem(Path::new(e)).unwrap_or_else(|| e.clone()),
-            EnvironmentSource::Inline(spec) => spec.name.clone(),
-        };
-        parts.push(if settings.is_modular() { format!("{env}-modular") } else { env });
+        parts.push(settings.task.world_word());
     }
     let number = |prefix: &str, v: Option<i64>| v.map(|v| format!("{prefix}{v}"));
     parts.extend(

@@ -191,15 +191,24 @@ impl Study {
     /// a free start pose) and is one the unit does not train in: the report's transfer table is of
     /// unseen environments.
     fn check_test_environments(&self, unit: &Unit, settings: &Settings) -> Result<(), InputError> {
+        if self.file.test_environments.is_empty() {
+            return Ok(());
+        }
         let mut trained = vec![settings.environment_spec()?];
         trained.extend(settings.training_environments(&self.origin)?);
         for (k, env) in self.file.test_environments.iter().enumerate() {
             let place = format!("test_environments[{k}]");
             let mut s = settings.clone();
-            s.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
+            let within =
+                |e: InputError| e.within(format!("{}: {place}, for experiment `{}`", self.origin, unit.name));
+            neurogen::task::set_environment(
+                &mut s,
+                neurogen::spec::EnvironmentSource::Named(env.clone()),
+                &place,
+            )
+            .map_err(within)?;
             s.evaluation.environments.clear();
-            let sim = neurogen::task::build(s)
-                .map_err(|e| e.within(format!("{}: {place}, for experiment `{}`", self.origin, unit.name)))?;
+            let sim = neurogen::task::build(s).map_err(within)?;
             if trained.contains(sim.home()) {
                 return Err(field(
                     &self.origin,
@@ -226,7 +235,7 @@ impl Study {
             self.check_test_environments(unit, &settings)?;
             if let Some(from) = unit.seed_from {
                 let source = self.settings(&self.runs[from * self.file.replications], None)?;
-                if !source.controller.same_structure(&settings.controller) {
+                if !source.task.genome_shape().same_structure(&settings.task.genome_shape()) {
                     return Err(field(
                         &self.origin,
                         &format!("experiment `{}` seed_from", unit.experiment.name),
@@ -599,7 +608,7 @@ mod tests {
         assert_eq!((run.unit, run.replication), (6, 1));
         let s = study.settings(&run, None).unwrap();
         assert_eq!(s.ga.mutation, neurogen::spec::MutationKind::Creep);
-        assert_eq!(s.sensors.used, vec![0, 1, 2]);
+        assert_eq!(s.khepera().unwrap().sensors.used, vec![0, 1, 2]);
         assert_eq!(s.seed, 6);
         assert_eq!(s.name, "b-g03");
     }

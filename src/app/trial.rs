@@ -18,7 +18,7 @@ use neurogen::run::{self, write_atomic};
 use neurogen::scene;
 use neurogen::sim::{KillCause, LifeOutcome, Pose};
 use neurogen::spec::{EnvironmentSource, EnvironmentSpec, Settings};
-use neurogen::task::Task;
+use neurogen::task::{OutcomeTerms, Task};
 
 /// A genome under test, the settings it lives under, and its simulator in each environment it is
 /// tested in (indices into [`Config::environments`]).
@@ -294,10 +294,12 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
     }
     std::fs::create_dir_all(&c.out)?;
     let described = format!("{} lives per genome and environment from the poses of seed {}", c.lives, c.seed);
-    write_atomic(&c.out.join("test.md"), markdown(&summaries, &described).as_bytes())?;
-    write_atomic(&c.out.join("test.csv"), summary_csv(&summaries).as_bytes())?;
-    write_atomic(&c.out.join("lives.csv"), lives_csv(&lived, &c).as_bytes())?;
-    print!("{}", table(&summaries));
+    let terms =
+        OutcomeTerms::of_all(c.candidates.iter().flat_map(|k| &k.sims).map(|(_, t)| t.outcome_terms()));
+    write_atomic(&c.out.join("test.md"), markdown(&summaries, &described, &terms).as_bytes())?;
+    write_atomic(&c.out.join("test.csv"), summary_csv(&summaries, &terms).as_bytes())?;
+    write_atomic(&c.out.join("lives.csv"), lives_csv(&lived, &c, &terms).as_bytes())?;
+    print!("{}", table(&summaries, &terms));
     eprintln!("{described}; {} in {}", ["test.md", "test.csv", "lives.csv"].join(", "), c.out.display());
     if let Some(sinks) = &c.sinks {
         record_lives(sinks, &c, &lived)?;
@@ -377,103 +379,117 @@ fn kills_text(kills: &[usize; 4]) -> String {
     kills.iter().map(usize::to_string).collect::<Vec<_>>().join(" / ")
 }
 
-/// The table as printed: one row per genome and environment.
-fn table(summaries: &[Summary]) -> String {
-    let mut s = format!(
-        "{:<20} {:<12} {:>6} {:>17} {:>26} {:>14} {:>10}\n",
-        "genome",
-        "environment",
-        "lives",
-        "fitness",
-        "killed (spin/stuck/osc/bat)",
-        "blocked/life",
-        "recharges"
-    );
+/// The table as printed: one row per genome and environment, the columns the tasks count.
+fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
+    let mut s = format!("{:<20} {:<12} {:>6} {:>17}", "genome", "environment", "lives", "fitness");
+    if terms.kills {
+        let _ = write!(s, " {:>26}", "killed (spin/stuck/osc/bat)");
+    }
+    let _ = write!(s, " {:>14}", terms.blocked.2);
+    if terms.recharges {
+        let _ = write!(s, " {:>10}", "recharges");
+    }
+    s.push('\n');
     for r in summaries {
-        let _ = writeln!(
-            s,
-            "{:<20} {:<12} {:>6} {:>17} {:>26} {:>14.2} {:>10}",
-            r.genome,
-            r.environment,
-            r.lives,
-            format!("{:.3} ± {:.3}", r.fitness.0, r.fitness.1),
-            kills_text(&r.kills),
-            r.blocked_per_life,
-            r.recharges
-        );
+        let fitness = format!("{:.3} ± {:.3}", r.fitness.0, r.fitness.1);
+        let _ = write!(s, "{:<20} {:<12} {:>6} {fitness:>17}", r.genome, r.environment, r.lives);
+        if terms.kills {
+            let _ = write!(s, " {:>26}", kills_text(&r.kills));
+        }
+        let _ = write!(s, " {:>14.2}", r.blocked_per_life);
+        if terms.recharges {
+            let _ = write!(s, " {:>10}", r.recharges);
+        }
+        s.push('\n');
     }
     s
 }
 
-fn markdown(summaries: &[Summary], described: &str) -> String {
-    let mut s = format!(
-        "# Test\n\n{described}. Fitness: mean ± sample standard deviation over the lives. Killed: \
-         lives ended by the kill rule (spinning / stuck / oscillating) or an empty battery.\n\n\
-         | genome | environment | lives | fitness | killed (spinning / stuck / oscillating / battery) | blocked moves per life | recharges | steps lived per life |\n\
-         |---|---|---|---|---|---|---|---|\n"
-    );
-    for r in summaries {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.3} ± {:.3} | {} | {:.2} | {} | {:.1} |",
-            r.genome,
-            r.environment,
-            r.lives,
-            r.fitness.0,
-            r.fitness.1,
-            kills_text(&r.kills),
-            r.blocked_per_life,
-            r.recharges,
-            r.steps_per_life
+fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> String {
+    let mut s = format!("# Test\n\n{described}. Fitness: mean ± sample standard deviation over the lives.");
+    let mut header = String::from("| genome | environment | lives | fitness |");
+    if terms.kills {
+        s.push_str(
+            " Killed: lives ended by the kill rule (spinning / stuck / oscillating) or an empty battery.",
         );
+        header.push_str(" killed (spinning / stuck / oscillating / battery) |");
+    }
+    let _ = write!(header, " {} per life |", terms.blocked.1);
+    if terms.recharges {
+        header.push_str(" recharges |");
+    }
+    header.push_str(" steps lived per life |");
+    let columns = header.matches('|').count() - 1;
+    let _ = write!(s, "\n\n{header}\n|{}\n", "---|".repeat(columns));
+    for r in summaries {
+        let _ = write!(
+            s,
+            "| {} | {} | {} | {:.3} ± {:.3} |",
+            r.genome, r.environment, r.lives, r.fitness.0, r.fitness.1
+        );
+        if terms.kills {
+            let _ = write!(s, " {} |", kills_text(&r.kills));
+        }
+        let _ = write!(s, " {:.2} |", r.blocked_per_life);
+        if terms.recharges {
+            let _ = write!(s, " {} |", r.recharges);
+        }
+        let _ = writeln!(s, " {:.1} |", r.steps_per_life);
     }
     s
 }
 
-fn summary_csv(summaries: &[Summary]) -> String {
-    let mut s = String::from(
-        "genome,environment,lives,fitness_mean,fitness_sd,killed_spinning,killed_stuck,killed_oscillating,\
-         killed_battery_empty,blocked_moves_per_life,recharges,steps_per_life\n",
-    );
+fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
+    let mut s = String::from("genome,environment,lives,fitness_mean,fitness_sd");
+    if terms.kills {
+        s.push_str(",killed_spinning,killed_stuck,killed_oscillating,killed_battery_empty");
+    }
+    let _ = write!(s, ",{}_per_life", terms.blocked.0);
+    if terms.recharges {
+        s.push_str(",recharges");
+    }
+    s.push_str(",steps_per_life\n");
     for r in summaries {
-        let [spin, stuck, osc, bat] = r.kills;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{spin},{stuck},{osc},{bat},{},{},{}",
-            r.genome,
-            r.environment,
-            r.lives,
-            r.fitness.0,
-            r.fitness.1,
-            r.blocked_per_life,
-            r.recharges,
-            r.steps_per_life
-        );
+        let _ = write!(s, "{},{},{},{},{}", r.genome, r.environment, r.lives, r.fitness.0, r.fitness.1);
+        if terms.kills {
+            let [spin, stuck, osc, bat] = r.kills;
+            let _ = write!(s, ",{spin},{stuck},{osc},{bat}");
+        }
+        let _ = write!(s, ",{}", r.blocked_per_life);
+        if terms.recharges {
+            let _ = write!(s, ",{}", r.recharges);
+        }
+        let _ = writeln!(s, ",{}", r.steps_per_life);
     }
     s
 }
 
-fn lives_csv(lived: &[Lived], c: &Config) -> String {
-    let mut s = String::from(
-        "genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps,kill,blocked_moves,recharges\n",
-    );
+fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
+    let mut s = String::from("genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps");
+    if terms.kills {
+        s.push_str(",kill");
+    }
+    let _ = write!(s, ",{}", terms.blocked.0);
+    if terms.recharges {
+        s.push_str(",recharges");
+    }
+    s.push('\n');
     for l in lived {
-        let o = &l.outcome;
-        let _ = writeln!(
+        let (o, p) = (&l.outcome, &l.start);
+        let (candidate, environment) = (&c.candidates[l.candidate].label, &c.environments[l.environment].0);
+        let _ = write!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            c.candidates[l.candidate].label,
-            c.environments[l.environment].0,
-            l.life,
-            l.start.x_mm,
-            l.start.y_mm,
-            l.start.heading_rad,
-            o.fitness,
-            o.steps_lived,
-            o.kill.map_or("", |k| k.name()),
-            o.collisions,
-            o.charges
+            "{candidate},{environment},{},{},{},{},{},{}",
+            l.life, p.x_mm, p.y_mm, p.heading_rad, o.fitness, o.steps_lived
         );
+        if terms.kills {
+            let _ = write!(s, ",{}", o.kill.map_or("", |k| k.name()));
+        }
+        let _ = write!(s, ",{}", o.collisions);
+        if terms.recharges {
+            let _ = write!(s, ",{}", o.charges);
+        }
+        s.push('\n');
     }
     s
 }

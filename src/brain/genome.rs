@@ -9,7 +9,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
-use crate::spec::{ControllerSettings, NUM_SENSORS, Settings};
+use crate::spec::{ControllerSettings, GenomeShape, NUM_SENSORS, Settings};
 
 /// The hand-made avoider (`assets/genomes/avoider.json`): a perceptron that lives its 500 steps in
 /// every built-in environment, the benchmark's workload and the tests' reference.
@@ -87,11 +87,12 @@ pub struct MazePolicy {
 }
 
 impl MazePolicy {
-    /// The policy the settings' maze task drives, if they are the maze task's.
+    /// The policy the settings' genome drives, if it is an MLP (Kheperax's).
     pub fn of(settings: &Settings) -> Option<MazePolicy> {
-        let file = settings.maze.file().filter(|_| settings.is_maze())?;
-        let inputs = crate::spec::maze_inputs(file.maze.robot.laser_angles_deg.len());
-        Some(MazePolicy { inputs, hidden_units: settings.maze.hidden_units })
+        match settings.task.genome_shape() {
+            GenomeShape::Mlp { inputs, hidden_units } => Some(MazePolicy { inputs, hidden_units }),
+            GenomeShape::Net(_) => None,
+        }
     }
 }
 
@@ -125,10 +126,13 @@ impl GenomeFile {
             field: name.into(),
             expected,
         };
-        let wanted = MazePolicy::of(settings);
+        let wanted = match settings.task.genome_shape() {
+            GenomeShape::Mlp { inputs, hidden_units } => Ok(MazePolicy { inputs, hidden_units }),
+            GenomeShape::Net(controller) => Err(controller),
+        };
         match (wanted, self.maze_policy) {
-            (None, None) => return self.genome_for_controller(origin, &settings.controller),
-            (None, Some(_)) => {
+            (Err(controller), None) => return self.genome_for_controller(origin, controller),
+            (Err(_), Some(_)) => {
                 return Err(field(
                     "maze_policy",
                     "a genome for the Khepera's controller, not a maze policy: give the settings it was evolved \
@@ -136,7 +140,7 @@ impl GenomeFile {
                         .into(),
                 ));
             }
-            (Some(w), own) if own.is_some_and(|o| o != w) || self.controller.is_some() => {
+            (Ok(w), own) if own.is_some_and(|o| o != w) || self.controller.is_some() => {
                 return Err(field(
                     "maze_policy",
                     format!(
@@ -146,7 +150,7 @@ impl GenomeFile {
                     ),
                 ));
             }
-            (Some(_), _) => {}
+            (Ok(_), _) => {}
         }
         let len = settings.genome_len();
         if self.genes.len() != len {

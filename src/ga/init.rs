@@ -3,7 +3,6 @@
 use rand::Rng;
 
 use crate::brain::Genome;
-use crate::spec::{Mode, Motors, Settings};
 
 /// A genome of `len` genes, each `random(levels) / divisor`.
 pub fn random_genome<R: Rng>(len: usize, levels: u32, divisor: f32, rng: &mut R) -> Genome {
@@ -23,48 +22,34 @@ pub fn lecun_uniform_mlp<R: Rng>(inputs: usize, hidden: usize, rng: &mut R) -> G
     Genome(genes)
 }
 
-/// Whether every genome of a random initial population turns right on the spot at every step
-/// whatever its sensors read: the paper's perceptron (fixed weights, four actions, obstacle
-/// avoidance) with genes that start at or above 0 and a threshold at or below 0, so that both
-/// sums of non-negative weights over readings in 0…1 reach the threshold. Then generation 0's best
-/// spins until the kill rule ends its life, in every run (panel (b) of the paper's figures).
-pub fn every_initial_genome_spins(s: &Settings) -> bool {
-    let c = &s.controller;
-    !s.is_maze()
-        && c.hidden_units == 0
-        && c.motors == Motors::Actions
-        && c.threshold <= 0.0
-        && s.mode == Mode::ObstacleAvoidance
-        && !s.ga.lifetime_learning
-        && s.ga.seed_genome.is_none()
-        && s.ga.init_divisor > 0.0
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::brain::Perceptron;
     use crate::rng::{Stream, stream};
     use crate::spec::Action;
+    use crate::spec::{Mode, Settings};
+    use crate::task::every_initial_genome_spins;
 
     #[test]
     fn under_the_papers_initial_genes_every_genome_spins_and_not_otherwise() {
         let s = Settings::defaults().unwrap();
         assert!(every_initial_genome_spins(&s));
         let mut rng = stream(3, &[Stream::Test as u64]);
+        let k = s.khepera().unwrap();
         for _ in 0..200 {
-            let g = random_genome(s.controller.genome_len(), s.ga.init_levels, s.ga.init_divisor, &mut rng);
-            let p = Perceptron::new(&g, &s.sensors.used, s.controller.threshold);
+            let g = random_genome(k.controller.genome_len(), s.ga.init_levels, s.ga.init_divisor, &mut rng);
+            let p = Perceptron::new(&g, &k.sensors.used, k.controller.threshold);
             for _ in 0..20 {
                 let x: [f32; 8] = std::array::from_fn(|_| rng.random::<f32>());
                 assert_eq!(p.decide(&x).action, Action::TurnRight, "{g:?} at {x:?}");
             }
         }
         let mut raised = s.clone();
-        raised.controller.threshold = 0.005;
+        raised.khepera_mut().unwrap().controller.threshold = 0.005;
         assert!(!every_initial_genome_spins(&raised));
         let mut modular = s;
-        modular.mode = Mode::Modular;
+        modular.khepera_mut().unwrap().mode = Mode::Modular;
         assert!(!every_initial_genome_spins(&modular));
     }
 

@@ -33,7 +33,7 @@ pub use genes::{GeneStats, gene_stats};
 pub use individual::{
     Champion, Evaluated, GenerationStats, Pareto, QdMetrics, by_fitness, mean_sd, quantile, statistics,
 };
-pub use init::{every_initial_genome_spins, lecun_uniform_mlp, random_genome};
+pub use init::{lecun_uniform_mlp, random_genome};
 pub use map_elites::MapElites;
 pub use mutation::{Creep, Mutation, Reset, mutation};
 pub use nsga2::{Nsga2, crowding, dominates, fronts};

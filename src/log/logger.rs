@@ -18,7 +18,7 @@ use super::web::WebServe;
 use crate::error::InputError;
 use crate::ga::GeneStats;
 use crate::scene::{self, FitnessFigure, GenomeHistory, paths};
-use crate::spec::{EnvironmentSpec, RobotSettings};
+use crate::spec::EnvironmentSpec;
 
 /// The viewer URL `--connect` goes to without one: Rerun's default.
 pub const DEFAULT_CONNECT_URL: &str = rerun::DEFAULT_CONNECT_URL;
@@ -322,7 +322,7 @@ fn report_viewers(viewers: &[ViewerStats]) {
 struct State {
     rec: RecordingStream,
     /// The worlds the replays happen in, by prefix, from `LogMsg::World`.
-    worlds: Vec<(String, EnvironmentSpec, RobotSettings)>,
+    worlds: Vec<(String, EnvironmentSpec)>,
     /// The series whose styles are logged.
     styled: Vec<String>,
     curves: FitnessFigure,
@@ -466,14 +466,14 @@ impl State {
 
     fn handle(&mut self, msg: LogMsg) -> anyhow::Result<()> {
         match msg {
-            LogMsg::World { prefix, environment, robot } => {
+            LogMsg::World { prefix, environment } => {
                 self.rec.reset_time();
                 scene::log_world(&self.rec, &prefix, &environment)?;
                 self.worlds.retain(|w| w.0 != prefix);
-                self.worlds.push((prefix, environment, robot));
+                self.worlds.push((prefix, environment));
             }
             LogMsg::MazeWalls { prefix, walls, target } => {
-                let (_, env, _) =
+                let (_, env) =
                     self.worlds.iter().find(|w| w.0 == prefix).context("a maze was sent before its world")?;
                 scene::log_maze_walls(&self.rec, &prefix, env.arena.height_mm, &walls, target)?;
             }
@@ -509,15 +509,15 @@ impl State {
                 self.rec.log(MEAN_OF_RUNS, &rerun::Scalars::new([best, mean]))?;
             }
             LogMsg::Replay(r) => {
-                let (_, env, robot) = self
+                let (_, env) = self
                     .worlds
                     .iter()
                     .find(|w| w.0 == r.world)
                     .context("a replay was sent before the world it happens in")?;
-                scene::log_replay(&self.rec, env, robot, &r)?;
+                scene::log_replay(&self.rec, env, &r)?;
             }
             LogMsg::FinalArchive { frame, elites } => {
-                let (_, env, _) = self
+                let (_, env) = self
                     .worlds
                     .iter()
                     .find(|w| w.0.is_empty())

@@ -2,20 +2,18 @@
 
 use crate::ga::{GeneStats, GenerationStats, Pareto};
 use crate::scene::{ArchiveFrame, ElitePath, Replay};
-use crate::spec::{EnvironmentSpec, RobotSettings};
+use crate::spec::EnvironmentSpec;
 
 /// A message to the logging thread: something to draw in the recording.
 #[derive(Debug, Clone)]
 pub enum LogMsg {
-    /// A static world and the robot the replays in it happen with, under `prefix` (`""`: the
-    /// recording's only world), once before its replays.
+    /// A static world under `prefix` (`""`: the recording's only world), once before its
+    /// replays.
     World {
         /// The entity path the world goes under.
         prefix: String,
         /// The environment to draw.
         environment: EnvironmentSpec,
-        /// The robot whose body and sensors the replays draw.
-        robot: RobotSettings,
     },
     /// A maze task's walls in the world `prefix`, sent after it.
     MazeWalls {

@@ -438,11 +438,7 @@ pub fn send_world(logger: &Logger, task: &dyn Task) {
 /// Training environment `env`'s world under `prefix`, as [`send_world`] sends the run's own.
 pub fn send_world_at(logger: &Logger, task: &dyn Task, env: usize, prefix: String) {
     if let Some(environment) = task.environment(env) {
-        logger.send(LogMsg::World {
-            prefix: prefix.clone(),
-            environment: environment.clone(),
-            robot: task.settings().robot.clone(),
-        });
+        logger.send(LogMsg::World { prefix: prefix.clone(), environment: environment.clone() });
     }
     let walls = task.walls_mm();
     if !walls.is_empty() {
@@ -467,7 +463,7 @@ pub fn evolution_recording(
                 .collect()
         })
         .unwrap_or_default();
-    let blueprint = crate::scene::evolution_blueprint(&extra, s, &task.home().arena, &[]);
+    let blueprint = crate::scene::evolution_blueprint(&extra, &task.panels(), s, task.home(), &[]);
     let logger = Logger::start(sinks, &s.name, blueprint)?;
     send_world(&logger, task);
     logger.send(LogMsg::Event { generation: None, text: task.describe() });
@@ -488,7 +484,7 @@ pub fn record_life(
     sinks: &Sinks,
     generation: Option<usize>,
 ) -> anyhow::Result<(String, Option<PathBuf>)> {
-    let blueprint = crate::scene::replay_blueprint("replay", title, task.settings());
+    let blueprint = crate::scene::replay_blueprint("replay", title, &task.panels());
     let logger = Logger::start(sinks, name, blueprint)?;
     send_world(&logger, task);
     let r = replay(task, 0, genome, start, rng, "replay", title.to_string(), generation);

@@ -273,10 +273,15 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
 
 /// `best.json`: the champion's genes, the controller (or maze policy) they are for, and how it did.
 pub fn best_json(champion: &Champion, settings: &Settings, generation: usize, experiment: &str) -> String {
-    let maze_policy = crate::brain::MazePolicy::of(settings);
+    let (controller, maze_policy) = match settings.task.genome_shape() {
+        crate::spec::GenomeShape::Net(c) => (Some(c.clone()), None),
+        crate::spec::GenomeShape::Mlp { inputs, hidden_units } => {
+            (None, Some(crate::brain::MazePolicy { inputs, hidden_units }))
+        }
+    };
     let file = GenomeFile {
         genes: champion.individual.genome.0.clone(),
-        controller: maze_policy.is_none().then(|| settings.controller.clone()),
+        controller,
         maze_policy,
         generation: Some(generation),
         fitness: Some(champion.individual.outcome.fitness),

@@ -236,3 +236,61 @@ pub fn resume_folder(dir: &Path) -> anyhow::Result<(Box<dyn crate::task::Task>, 
     let cp = checked_checkpoint(dir, task.settings())?;
     Ok((task, folder, cp))
 }
+
+/// What a front end asks of `evolve`: a fresh run of `settings` into `out` (`runs/NAME` when
+/// none), or the stopped run in a folder resumed. The program and Python's `neurogen.evolve` both
+/// open their runs through it.
+#[derive(Debug, Clone)]
+pub enum RunRequest {
+    /// A new run.
+    Fresh {
+        /// Its settings, checked.
+        settings: Box<Settings>,
+        /// Its folder; `runs/NAME` when None.
+        out: Option<PathBuf>,
+        /// Whether a folder holding a run of other settings is cleared for it.
+        replace: bool,
+    },
+    /// The stopped run in this folder, under its own settings.
+    Resume(PathBuf),
+}
+
+/// A run opened: its task, its folder (held by this process), and the checkpoint a resumed run
+/// goes on from.
+pub struct OpenedRun {
+    /// What is evolved.
+    pub task: Box<dyn crate::task::Task>,
+    /// The run's folder, held.
+    pub folder: RunFolder,
+    /// Where a resumed run goes on from.
+    pub checkpoint: Option<Checkpoint>,
+}
+
+impl RunRequest {
+    /// The run opened: its task built and its folder held, fresh or resumed. `out_origin` names
+    /// where `out` came from in errors (`--out`, `out`); `before_folder` checks what else the
+    /// front end needs (its recording's path) once the task and the folder's path are known and
+    /// before a fresh folder is made, so that a refusal leaves nothing behind.
+    pub fn open(
+        self,
+        out_origin: &str,
+        options: &Options<'_>,
+        before_folder: impl FnOnce(&dyn crate::task::Task, &Path) -> anyhow::Result<()>,
+    ) -> anyhow::Result<OpenedRun> {
+        match self {
+            RunRequest::Resume(dir) => {
+                let (task, folder, checkpoint) = resume_folder(&dir)?;
+                before_folder(&*task, &dir)?;
+                Ok(OpenedRun { task, folder, checkpoint: Some(checkpoint) })
+            }
+            RunRequest::Fresh { settings, out, replace } => {
+                let out = out.unwrap_or_else(|| Path::new("runs").join(&settings.name));
+                crate::error::check_output_dir(out_origin, &out)?;
+                let task = crate::task::build(*settings)?;
+                before_folder(&*task, &out)?;
+                let folder = fresh_folder(&out, &*task, replace, options)?;
+                Ok(OpenedRun { task, folder, checkpoint: None })
+            }
+        }
+    }
+}

@@ -25,7 +25,7 @@ pub use files::{
     read_population, settings_digest, stats_csv, write_atomic,
 };
 pub use folder::{
-    CLI_OPTIONS, FolderState, Options, RunFolder, checked_checkpoint, first_difference, fresh_folder,
-    resume_folder, seed_genome_in, settings_of,
+    CLI_OPTIONS, FolderState, OpenedRun, Options, RunFolder, RunRequest, checked_checkpoint,
+    first_difference, fresh_folder, resume_folder, seed_genome_in, settings_of,
 };
 pub use lock::{FolderLock, LOCK_FILE};

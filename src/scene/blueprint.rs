@@ -14,7 +14,8 @@ use rerun::blueprint::{
 use super::layout::{Layout, Properties};
 use super::paths::{self, life};
 use super::replay::BEHAVIOUR_STATES;
-use crate::spec::{ArenaSpec, Settings};
+use crate::spec::{EnvironmentSpec, Settings};
+use crate::task::Panels;
 
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
 fn with_panels(root: impl Into<ContainerLike>, properties: Properties) -> Layout {
@@ -142,7 +143,7 @@ fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> V
 
 /// The final best's other lives when it was evaluated over several (`[evaluation]`): each one's
 /// number, its world's prefix and its tab's title.
-fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
+fn evaluation_lives(settings: &Settings, home: &EnvironmentSpec) -> Vec<(usize, String, String)> {
     let name = |source: &crate::spec::EnvironmentSource| match source {
         crate::spec::EnvironmentSource::Named(n) => n.clone(),
         crate::spec::EnvironmentSource::Inline(spec) => spec.name.clone(),
@@ -153,7 +154,7 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
             let env = k / e.lives;
             let (world, env_name) = match env.checked_sub(1).and_then(|i| e.environments.get(i)) {
                 Some(source) => (paths::training_world(env), name(source)),
-                None => (String::new(), name(&settings.environment)),
+                None => (String::new(), home.name.clone()),
             };
             (k, world, format!("(c) life {k} ({env_name})"))
         })
@@ -167,27 +168,28 @@ fn evaluation_lives(settings: &Settings) -> Vec<(usize, String, String)> {
 /// the battery, the behaviour and the light.
 pub fn evolution_blueprint(
     extra: &[(String, String)],
+    panels: &Panels,
     settings: &Settings,
-    arena: &ArenaSpec,
+    home: &EnvironmentSpec,
     series: &[String],
 ) -> Layout {
     let mut p = Properties::default();
-    let (modular, pareto) = (settings.is_modular(), settings.ga.algorithm.is_multi_objective());
+    let arena = &home.arena;
+    let pareto = settings.ga.algorithm.is_multi_objective();
     // Panel (b) says why it shows a robot spinning on the spot, where every random genome does.
-    let before = if crate::ga::every_initial_genome_spins(settings) {
+    let before = if panels.first_best_spins {
         "(b) generation 0's best: every random genome spins"
     } else {
         "(b) best before evolution (generation 0)"
     };
-    let maze = settings.is_maze();
     let mut curve_tabs: Vec<ContainerLike> = vec![
         Spatial2DView::new("(a) fitness").with_origin(format!("/{}", paths::FIGURE)).into(),
         TimeSeriesView::new("series").with_origin(format!("/{}", paths::FITNESS)).into(),
         genome_tab(paths::GENOME),
     ];
-    if maze {
-        // Figure (a) is drawn on the paper's fitness, 0 to 1; the maze's is Kheperax's, 0 or less.
-        curve_tabs[0] = TimeSeriesView::new("(a) fitness (Kheperax's: 0 or less)")
+    if panels.wheel_plot {
+        // Figure (a) is drawn on the paper's fitness, 0 to 1: a wheeled task's is its own.
+        curve_tabs[0] = TimeSeriesView::new(format!("(a) fitness ({})", panels.fitness_words))
             .with_origin(format!("/{}", paths::FITNESS))
             .into();
         curve_tabs.remove(1);
@@ -216,7 +218,7 @@ pub fn evolution_blueprint(
             Range2D { x_range: Range1D([-0.1 * w, 1.18 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
         after_tabs.insert(0, p.set(elites, &VisualBounds2D::new(bounds)));
     }
-    for (k, world, title) in evaluation_lives(settings) {
+    for (k, world, title) in evaluation_lives(settings, home) {
         after_tabs.push(world_view(&world, &paths::evaluation_life(k), &title).into());
     }
     for (label, title) in extra {
@@ -224,13 +226,13 @@ pub fn evolution_blueprint(
     }
     let top =
         Horizontal::new([curves, world_view("", "before", before).into(), Tabs::new(after_tabs).into()]);
-    let fitness_per_step = if maze { "fitness so far per step" } else { "cumulative fitness per step" };
+    let fitness_per_step = format!("{} per step", panels.fitness_so_far);
     let mut bottom: Vec<ContainerLike> = vec![climbing(
         &mut p,
         TimeSeriesView::new(fitness_per_step)
             .with_contents(["before", "after"].map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
     )];
-    if maze {
+    if panels.wheel_plot {
         bottom.push(
             Tabs::new(["after", "before"].map(|l| -> ContainerLike {
                 let title = format!("({}) wheel actions, -1 to 1", if l == "after" { "c" } else { "b" });
@@ -240,8 +242,8 @@ pub fn evolution_blueprint(
             }))
             .into(),
         );
-    } else if modular {
-        bottom.push(battery_and_behaviour(&mut p, "after", " (c)", settings.modular.battery_steps).into());
+    } else if let Some(battery_steps) = panels.battery_steps {
+        bottom.push(battery_and_behaviour(&mut p, "after", " (c)", battery_steps).into());
         bottom.push(
             Tabs::new([
                 sensor_bars("after", life::LIGHT, "(c) light").into(),
@@ -265,18 +267,18 @@ pub fn evolution_blueprint(
     shares[bottom.len() - 1] = 1.5;
     let bottom = Horizontal::new(bottom).with_column_shares(shares);
     // The modular task's behaviour lanes need the height.
-    let bottom_share = if modular { 2.6 } else { 2.2 };
+    let bottom_share = if panels.battery_steps.is_some() { 2.6 } else { 2.2 };
     with_panels(Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, bottom_share]), p)
 }
 
 /// One replay: its world view, under it its fitness over the steps and its readings; beside it
 /// its controller, its net's sums, its outputs and action (and the modular task's behaviour) as
 /// state lanes, and its events.
-pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout {
-    if settings.is_maze() {
-        return maze_replay_blueprint(label, title);
+pub fn replay_blueprint(label: &str, title: &str, panels: &Panels) -> Layout {
+    if panels.wheel_plot {
+        return wheeled_replay_blueprint(label, title, panels);
     }
-    let modular = settings.is_modular();
+    let modular = panels.battery_steps.is_some();
     let mut p = Properties::default();
     // The action is the outputs' (the paper's table): their own lanes are in the tree.
     let mut lanes = vec![format!("+ {}", at(label, life::ACTION))];
@@ -296,7 +298,7 @@ pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout
     let (scores, bars): (ContainerLike, ContainerLike) = if modular {
         let light = sensor_bars(label, life::LIGHT, "ambient light L0…L7 (0 to 1)");
         (
-            Tabs::new([battery(&mut p, label, "", settings.modular.battery_steps), fitness]).into(),
+            Tabs::new([battery(&mut p, label, "", panels.battery_steps.unwrap_or_default()), fitness]).into(),
             Tabs::new([inputs.into(), light.into()]).into(),
         )
     } else {
@@ -319,13 +321,13 @@ pub fn replay_blueprint(label: &str, title: &str, settings: &Settings) -> Layout
     with_panels(Horizontal::new([left.into(), right.into()]).with_column_shares([1.3, 1.0]), p)
 }
 
-/// A maze episode: its world view (the lasers on the body), under it its fitness so far and its
-/// wheel actions; beside it its policy as a graph and its events.
-fn maze_replay_blueprint(label: &str, title: &str) -> Layout {
+/// A wheeled episode (the maze's): its world view (the lasers on the body), under it its fitness
+/// so far and its wheel actions; beside it its policy as a graph and its events.
+fn wheeled_replay_blueprint(label: &str, title: &str, panels: &Panels) -> Layout {
     let mut p = Properties::default();
     let fitness = named_in_title(
         &mut p,
-        TimeSeriesView::new("fitness so far (Kheperax's: minus the squared wheel moves)")
+        TimeSeriesView::new(format!("{} ({})", panels.fitness_so_far, panels.fitness_words))
             .with_contents([format!("+ {}", at(label, life::CUMULATIVE_FITNESS))]),
     );
     let wheels = TimeSeriesView::new("wheel actions, -1 to 1")

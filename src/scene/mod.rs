@@ -37,11 +37,10 @@ pub use world::{log_world, under};
 pub fn log_replay(
     rec: &rerun::RecordingStream,
     env: &crate::spec::EnvironmentSpec,
-    robot: &crate::spec::RobotSettings,
     r: &Replay,
 ) -> rerun::RecordingStreamResult<()> {
     match &r.episode {
-        crate::task::Episode::Khepera(life) => replay::log_khepera_life(rec, env, robot, r, life),
+        crate::task::Episode::Khepera(life) => replay::log_khepera_life(rec, env, &life.robot, r, life),
         crate::task::Episode::Maze(m) => log_maze_replay(rec, env.arena.height_mm, r, m),
     }
 }

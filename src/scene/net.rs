@@ -208,7 +208,7 @@ mod tests {
 
     /// The wiring of the default controller with `hidden_units` and `recurrent`, zero weights.
     fn wiring(hidden_units: usize, recurrent: Recurrence) -> Wiring {
-        let mut c = Settings::defaults().unwrap().controller;
+        let mut c = Settings::defaults().unwrap().khepera().unwrap().controller.clone();
         (c.hidden_units, c.recurrent) = (hidden_units, recurrent);
         if hidden_units > 0 {
             c.activation = crate::spec::Activation::Tanh;

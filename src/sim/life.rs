@@ -99,7 +99,7 @@ struct Tally {
 
 impl Tally {
     fn new(sim: &Sim) -> Tally {
-        let cell = sim.settings.kill.cell_size_mm;
+        let cell = sim.khepera.kill.cell_size_mm;
         let columns = (sim.world.width_mm / cell).ceil().max(1.0) as usize;
         let rows = (sim.world.height_mm / cell).ceil().max(1.0) as usize;
         let cells = columns * rows;
@@ -142,6 +142,8 @@ pub struct Trajectory {
     pub life_steps: usize,
     /// The net's weights after each step, when lifetime learning changes them; else empty.
     pub weights: Vec<Genome>,
+    /// The body and sensors the life had, as a replay draws them.
+    pub robot: crate::spec::RobotSettings,
 }
 
 impl Sim {
@@ -173,7 +175,15 @@ impl Sim {
                 weights.push(w);
             }
         }
-        Trajectory { start, steps, outcome: life.outcome(), life_steps: self.settings.ga.life_steps, weights }
+        let life_steps = self.settings.ga.life_steps;
+        Trajectory {
+            start,
+            steps,
+            outcome: life.outcome(),
+            life_steps,
+            weights,
+            robot: self.khepera.robot.clone(),
+        }
     }
 }
 
@@ -273,8 +283,8 @@ struct Scratch {
 impl<'a> Life<'a> {
     /// A life of `genome` under the settings' controller, from `start`.
     pub fn new(sim: &'a Sim, genome: &Genome, start: Pose) -> Life<'a> {
-        let s = &sim.settings;
-        Life::with_brain(sim, Controller::new(genome, &s.controller, &s.sensors.used), start)
+        let k = &sim.khepera;
+        Life::with_brain(sim, Controller::new(genome, &k.controller, &k.sensors.used), start)
     }
 }
 
@@ -287,8 +297,8 @@ impl Sim {
 
     /// [`Sim::live_to_end`], and the pose the life ended at (what a behaviour descriptor reads).
     pub fn live_to_end_at<R: Rng>(&self, genome: &Genome, start: Pose, rng: &mut R) -> (LifeOutcome, Pose) {
-        let s = &self.settings;
-        match Controller::new(genome, &s.controller, &s.sensors.used) {
+        let k = &self.khepera;
+        match Controller::new(genome, &k.controller, &k.sensors.used) {
             Controller::Perceptron(p) => {
                 let mut life = Life::with_brain(self, p, start);
                 life.run_to_end(rng);
@@ -306,9 +316,9 @@ impl Sim {
 impl<'a, B: Brain> Life<'a, B> {
     /// A life driven by `brain`, from `start`.
     pub fn with_brain(sim: &'a Sim, brain: B, start: Pose) -> Life<'a, B> {
-        let s = &sim.settings;
+        let (s, k) = (&sim.settings, &sim.khepera);
         let mut contacts = Vec::with_capacity(16);
-        sim.world.contacts(&start.position(), s.robot.radius_mm, &mut contacts);
+        sim.world.contacts(&start.position(), k.robot.radius_mm, &mut contacts);
         let tally = s.ga.algorithm.keeps_tally().then(|| Tally::new(sim));
         Life {
             sim,
@@ -316,14 +326,14 @@ impl<'a, B: Brain> Life<'a, B> {
                 && sim.world.movers.is_empty()
                 && tally.is_none()
                 && !s.is_modular()
-                && s.sensors.noise == Noise::None
+                && k.sensors.noise == Noise::None
                 && !s.ga.lifetime_learning
-                && s.fitness.activation_term == ActivationTerm::Sensed,
+                && k.fitness.activation_term == ActivationTerm::Sensed,
             brain,
             body: Body { pose: start, heading_sin_cos: start.heading_rad.sin_cos(), step: 0 },
             score: Score { sum: 0.0, collisions: 0, kill: None },
-            window: KillWindow::new(s.kill.window_steps),
-            battery: s.is_modular().then(|| Battery::new(&s.modular)),
+            window: KillWindow::new(k.kill.window_steps),
+            battery: s.is_modular().then(|| Battery::new(&k.modular)),
             movers: Movers { travelled: vec![0.0; sim.world.movers.len()], contacts: Vec::new() },
             tally,
             scratch: Scratch {
@@ -524,7 +534,7 @@ impl<'a, B: Brain> Life<'a, B> {
         let mut decision = self.brain.think(&reading.values, reading.nonzero, &mut self.scratch.thought);
         let mut followed_light = false;
         if let Some(battery) = self.battery.as_mut().filter(|_| !PLAIN) {
-            let m = &self.sim.settings.modular;
+            let m = &self.sim.khepera.modular;
             if battery.select() == Behaviour::Home
                 && battery.clear_of_obstacles(reading.highest(), m)
                 && light_contrast(light) > m.light_threshold
@@ -555,7 +565,7 @@ impl<'a, B: Brain> Life<'a, B> {
                 (target, matches!(decision.action, Action::TurnLeft | Action::TurnRight))
             }
             Some([left, right]) => {
-                let r = &self.sim.settings.robot;
+                let r = &self.sim.khepera.robot;
                 let v = r.v_max_mm_per_s;
                 let motion = Motion::arc(left * v, right * v, r.wheel_base_mm, r.step_secs);
                 (
@@ -571,7 +581,7 @@ impl<'a, B: Brain> Life<'a, B> {
     #[inline(always)]
     fn move_to<const PLAIN: bool>(&mut self, target: Pose) -> bool {
         let sim = self.sim;
-        let radius = sim.settings.robot.radius_mm;
+        let radius = sim.khepera.robot.radius_mm;
         let mut blocked = sim.world.contacts(&target.position(), radius, &mut self.scratch.candidate);
         if !PLAIN && self.movers.any() {
             let mut near = Vec::with_capacity(self.movers.travelled.len());
@@ -599,7 +609,7 @@ impl<'a, B: Brain> Life<'a, B> {
     fn move_obstacles(&mut self) {
         let sim = self.sim;
         let (p, radius, dt) =
-            (self.body.pose.position(), sim.settings.robot.radius_mm, sim.settings.robot.step_secs);
+            (self.body.pose.position(), sim.khepera.robot.radius_mm, sim.khepera.robot.step_secs);
         for (m, travelled) in sim.world.movers.iter().zip(self.movers.travelled.iter_mut()) {
             let next = *travelled + m.motion.speed_mm_per_s() * dt;
             if (m.center(next) - p).norm() >= m.radius_mm + radius {
@@ -612,7 +622,7 @@ impl<'a, B: Brain> Life<'a, B> {
     fn gather_movers(&mut self) {
         let Movers { travelled, contacts } = &mut self.movers;
         contacts.clone_from(&self.scratch.contacts);
-        let radius = self.sim.settings.robot.radius_mm;
+        let radius = self.sim.khepera.robot.radius_mm;
         self.sim.world.mover_contacts(&self.body.pose.position(), radius, travelled, contacts);
     }
 
@@ -625,7 +635,7 @@ impl<'a, B: Brain> Life<'a, B> {
         blocked: bool,
         rng: &mut R,
     ) -> f32 {
-        let settings = &self.sim.settings;
+        let settings = &self.sim.khepera;
         let heading = self.body.pose.heading_rad;
         let highest = match settings.fitness.activation_term {
             _ if PLAIN => reading.highest(),
@@ -681,7 +691,7 @@ impl<'a, B: Brain> Life<'a, B> {
     /// than the window) starts the window afresh.
     #[inline(always)]
     fn check_kill<const PLAIN: bool, const SSE41: bool>(&mut self, turned: bool, followed_light: bool) {
-        let k = &self.sim.settings.kill;
+        let k = &self.sim.khepera.kill;
         if !PLAIN && followed_light {
             self.window.clear();
         } else if k.enabled {
@@ -696,7 +706,7 @@ impl<'a, B: Brain> Life<'a, B> {
         let floor = !PLAIN && self.on_charger();
         let battery = match self.battery.as_mut().filter(|_| !PLAIN) {
             Some(b) => {
-                let charged = b.after_step(floor, self.sim.settings.modular.charge_while_avoiding);
+                let charged = b.after_step(floor, self.sim.khepera.modular.charge_while_avoiding);
                 if b.is_empty() && self.score.kill.is_none() {
                     self.score.kill = Some(KillCause::BatteryEmpty);
                 }
@@ -716,7 +726,7 @@ impl<'a, B: Brain> Life<'a, B> {
             let table = self.sim.tables.ir(c.table);
             any |= table.accumulate_with(c.gap_mm, || c.bearing_rad() - heading, &mut acc);
         }
-        let s = &self.sim.settings.sensors;
+        let s = &self.sim.khepera.sensors;
         if PLAIN || s.noise == Noise::None {
             if !any {
                 // Nothing in range: the clipped, masked sums would be +0 everywhere.
@@ -740,10 +750,10 @@ impl<'a, B: Brain> Life<'a, B> {
         let mut acc = [0.0f32; NUM_SENSORS];
         if let Some(lamp) = self.sim.environment.lamp_position() {
             let d = lamp - self.body.pose.position();
-            let gap = d.norm() - self.sim.settings.robot.radius_mm;
+            let gap = d.norm() - self.sim.khepera.robot.radius_mm;
             self.sim.tables.light.accumulate(gap, d.y.atan2(d.x) - self.body.pose.heading_rad, &mut acc);
         }
-        let s = &self.sim.settings.sensors;
+        let s = &self.sim.khepera.sensors;
         for v in &mut acc {
             *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng);
         }
@@ -813,11 +823,11 @@ mod tests {
             [("env2", false, Noise::None), ("env3", false, Noise::Gaussian), ("env1", true, Noise::None)];
         for ((env, modular, noise), kill) in cases.into_iter().flat_map(|c| [(c, true), (c, false)]) {
             let mut settings = Settings::defaults().unwrap();
-            settings.environment = EnvironmentSource::Named(env.into());
-            settings.sensors.noise = noise;
-            settings.kill.enabled = kill;
+            settings.khepera_mut().unwrap().environment = EnvironmentSource::Named(env.into());
+            settings.khepera_mut().unwrap().sensors.noise = noise;
+            settings.khepera_mut().unwrap().kill.enabled = kill;
             if modular {
-                settings.mode = Mode::Modular;
+                settings.khepera_mut().unwrap().mode = Mode::Modular;
             }
             let sim = Sim::from_settings(settings).unwrap();
             for i in 0..40u64 {
@@ -852,9 +862,10 @@ mod tests {
         let mut observed_steps = 0;
         for ((env, mode, noise, term), kill) in cases.into_iter().flat_map(|c| [(c, true), (c, false)]) {
             let mut settings = Settings::defaults().unwrap();
-            settings.environment = EnvironmentSource::Named(env.into());
-            (settings.mode, settings.sensors.noise, settings.fitness.activation_term) = (mode, noise, term);
-            settings.kill.enabled = kill;
+            settings.khepera_mut().unwrap().environment = EnvironmentSource::Named(env.into());
+            let k = settings.khepera_mut().unwrap();
+            (k.mode, k.sensors.noise, k.fitness.activation_term) = (mode, noise, term);
+            settings.khepera_mut().unwrap().kill.enabled = kill;
             let sim = Sim::from_settings(settings).unwrap();
             for i in 0..10u64 {
                 let genome = random_net(13, i);
@@ -884,13 +895,17 @@ mod tests {
         use crate::brain::{Brain, Pilot};
         for (env, mode) in [("env2", Mode::ObstacleAvoidance), ("env1", Mode::Modular)] {
             let mut settings = Settings::defaults().unwrap();
-            settings.environment = EnvironmentSource::Named(env.into());
-            settings.mode = mode;
+            settings.khepera_mut().unwrap().environment = EnvironmentSource::Named(env.into());
+            settings.khepera_mut().unwrap().mode = mode;
             let sim = Sim::from_settings(settings).unwrap();
             let s = &sim.settings;
             for i in 0..10u64 {
                 let genome = random_net(15, i);
-                let mut net = Controller::new(&genome, &s.controller, &s.sensors.used);
+                let mut net = Controller::new(
+                    &genome,
+                    &s.khepera().unwrap().controller,
+                    &s.khepera().unwrap().sensors.used,
+                );
                 let mut draws = stream(16, &[Stream::Test as u64, i]);
                 let Some(start) = sim.random_pose(&mut draws) else { continue };
                 let (mut rng_net, mut rng_pilot) = (draws.clone(), draws);

@@ -9,7 +9,8 @@ use super::world::World;
 use crate::error::InputError;
 use crate::sensors::SensorTables;
 use crate::spec::{
-    Action, EnvironmentSource, EnvironmentSpec, NUM_SENSORS, Settings, SpeedDifference, TablesSource,
+    Action, EnvironmentSource, EnvironmentSpec, KheperaSettings, NUM_SENSORS, Settings, SpeedDifference,
+    TablesSource,
 };
 
 /// What every life of an experiment shares, built once: its settings, the compiled world, the
@@ -17,6 +18,8 @@ use crate::spec::{
 pub struct Sim {
     /// The experiment's settings.
     pub settings: Settings,
+    /// The Khepera task's own part of them.
+    pub khepera: KheperaSettings,
     /// The environment, as its file describes it.
     pub environment: EnvironmentSpec,
     /// The environment compiled for collisions and sensing.
@@ -39,20 +42,15 @@ impl Sim {
     /// checked, a seed genome's file read in, the environment written inline into the settings so that they are a complete
     /// record of the experiment.
     pub fn from_settings(mut settings: Settings) -> Result<Sim, InputError> {
-        if settings.task != crate::spec::Task::Khepera {
-            return Err(InputError::refused(
-                format!("the settings of `{}`", settings.name),
-                "they are not the Khepera task's: build their task with neurogen::task::build",
-            ));
-        }
         crate::brain::resolve_seed_genome(&mut settings)?;
         let environment = settings.environment_spec()?;
-        let s = &settings.sensors;
-        let tables = match &settings.tables {
+        let k = Self::khepera_of(&mut settings)?;
+        let s = &k.sensors;
+        let tables = match &k.tables {
             TablesSource::Builtin => SensorTables::builtin(s.distance_lookup)?,
             TablesSource::Folder(dir) => SensorTables::from_dir(dir, s.angle_index, s.distance_lookup)?,
         };
-        settings.environment = EnvironmentSource::Inline(environment.clone());
+        k.environment = EnvironmentSource::Inline(environment.clone());
         let training = settings.training_environments("settings")?;
         settings.evaluation.environments = training.iter().cloned().map(EnvironmentSource::Inline).collect();
         let mut sim = Sim::new(settings, environment, tables)?;
@@ -60,7 +58,7 @@ impl Sim {
             .into_iter()
             .map(|spec| {
                 let mut s = sim.settings.clone();
-                s.environment = EnvironmentSource::Inline(spec.clone());
+                Self::khepera_of(&mut s)?.environment = EnvironmentSource::Inline(spec.clone());
                 s.evaluation.environments.clear();
                 Sim::new(s, spec, sim.tables.clone())
             })
@@ -68,9 +66,20 @@ impl Sim {
         Ok(sim)
     }
 
+    /// The Khepera task's settings of `settings`; refused for another task's.
+    fn khepera_of(settings: &mut Settings) -> Result<&mut KheperaSettings, InputError> {
+        let name = settings.name.clone();
+        settings.khepera_mut().ok_or_else(|| {
+            InputError::refused(
+                format!("the settings of `{name}`"),
+                "they are not the Khepera task's: build their task with neurogen::task::build",
+            )
+        })
+    }
+
     /// The genome's length: the Khepera's net's.
     pub fn genome_len(&self) -> usize {
-        self.settings.controller.genome_len()
+        self.khepera.controller.genome_len()
     }
 
     /// The simulator of training environment `k` of the evaluation: 0 this one, then
@@ -83,11 +92,12 @@ impl Sim {
     /// environment does not suit the settings (the modular mode needs a lamp and a charging area;
     /// the kill grid's cells are bounded) or has no free start pose.
     pub fn new(
-        settings: Settings,
+        mut settings: Settings,
         environment: EnvironmentSpec,
         tables: SensorTables,
     ) -> Result<Sim, InputError> {
-        let r = &settings.robot;
+        let khepera = Self::khepera_of(&mut settings)?.clone();
+        let r = &khepera.robot;
         // Every query is at the robot's own centre (its pose, or the pose a move would reach), so the
         // broad phase needs the objects within body radius plus sensor range (plus 1 mm for rounding).
         // Cells of a quarter of that list few objects a robot there cannot sense.
@@ -97,15 +107,15 @@ impl Sim {
         let speed_score = motions.map(|m| {
             let vmax2 = 2.0 * r.v_max_mm_per_s;
             let v = (m.v_left_mm_per_s.abs() + m.v_right_mm_per_s.abs()) / vmax2;
-            let dv: f32 = match settings.fitness.speed_difference {
+            let dv: f32 = match khepera.fitness.speed_difference {
                 SpeedDifference::SignedDifference => (m.v_left_mm_per_s - m.v_right_mm_per_s).abs() / vmax2,
                 SpeedDifference::PrintedSum => (m.v_left_mm_per_s + m.v_right_mm_per_s).abs() / vmax2,
             };
             v * (1.0 - dv.min(1.0)).sqrt()
         });
-        let sensor_directions_rad = settings.robot.sensor_angles_deg.map(f32::to_radians);
+        let sensor_directions_rad = khepera.robot.sensor_angles_deg.map(f32::to_radians);
         let mut input_mask = [0.0; NUM_SENSORS];
-        for &i in &settings.sensors.used {
+        for &i in &khepera.sensors.used {
             input_mask[i] = 1.0;
         }
         if settings.is_modular() && !environment.has_charger() {
@@ -119,6 +129,7 @@ impl Sim {
             .check_environment(&environment, &format!("settings with environment `{}`", environment.name))?;
         let sim = Sim {
             settings,
+            khepera,
             environment,
             world,
             tables,
@@ -141,7 +152,7 @@ impl Sim {
     /// the actions' scores are of theirs.
     pub fn wheel_score(&self, [left, right]: [f32; 2]) -> f32 {
         let v = (left.abs() + right.abs()) / 2.0;
-        let dv: f32 = match self.settings.fitness.speed_difference {
+        let dv: f32 = match self.khepera.fitness.speed_difference {
             SpeedDifference::SignedDifference => (left - right).abs() / 2.0,
             SpeedDifference::PrintedSum => (left + right).abs() / 2.0,
         };
@@ -150,7 +161,7 @@ impl Sim {
 
     /// A random collision-free start pose, by rejection.
     pub fn random_pose<R: Rng>(&self, rng: &mut R) -> Option<Pose> {
-        let r = self.settings.robot.radius_mm;
+        let r = self.khepera.robot.radius_mm;
         let clearance = self.settings.ga.start_clearance_mm;
         let (w, h) = (self.world.width_mm, self.world.height_mm);
         for _ in 0..self.settings.ga.start_pose_attempts {
@@ -175,7 +186,7 @@ impl Sim {
                 expected: format!(
                     "room for the robot (radius {} mm, clearance {} mm) somewhere in the arena: no free start pose \
                      was found in {} attempts; move or shrink obstacles, or lower ga.start_clearance_mm",
-                    self.settings.robot.radius_mm,
+                    self.khepera.robot.radius_mm,
                     self.settings.ga.start_clearance_mm,
                     self.settings.ga.start_pose_attempts
                 ),

@@ -16,10 +16,10 @@ pub use maze::{BUILTIN_MAZES, MAX_LASERS, MazeFile, MazeRobotSpec, MazeSpec, Maz
 pub use settings::{
     Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
     ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, Descriptor, DistanceLookup, EnvironmentSource,
-    EvaluationSettings, FitnessSettings, GaSettings, KillSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS,
-    MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED, MAX_TEST_LIVES, MapElitesSettings,
-    MazeSettings, MazeSource, Mode, ModularSettings, Motors, MutationKind, NUM_SENSORS, Noise, Nsga2Settings,
-    Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence, RobotSettings, SeedGenome,
-    SensorSettings, Settings, SpeedDifference, TablesSource, Task, file_name, is_valid_name, maze_genome_len,
-    maze_inputs, merge,
+    EvaluationSettings, FitnessSettings, GaSettings, GenomeShape, KheperaSettings, KillSettings,
+    MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED,
+    MAX_TEST_LIVES, MapElitesSettings, MazeSettings, MazeSource, Mode, ModularSettings, Motors, MutationKind,
+    NUM_SENSORS, Noise, Nsga2Settings, Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence,
+    RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference, TablesSource, Task, TaskSettings,
+    file_name, is_valid_name, maze_genome_len, maze_inputs, merge,
 };

@@ -2,11 +2,11 @@
 //! perceptron or a general net; obstacle avoidance (Set 1) or the modular mode (Set 2). Its
 //! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
 
-use super::{Agent, AgentStep, Drive, Episode, GenomeInit, Task};
+use super::{Agent, AgentStep, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
 use crate::brain::{Genome, Pilot, Wiring};
 use crate::rng::SimRng;
 use crate::sim::{Life, LifeOutcome, Pose, Sim};
-use crate::spec::{EnvironmentSpec, NUM_SENSORS, Settings};
+use crate::spec::{EnvironmentSpec, Mode, Motors, NUM_SENSORS, Settings};
 
 /// The Khepera task is its simulator: `Sim` holds its environment, each other training
 /// environment's simulator, its tables and settings.
@@ -16,7 +16,7 @@ impl Task for Sim {
     }
 
     fn genome_len(&self) -> usize {
-        self.settings.controller.genome_len()
+        self.khepera.controller.genome_len()
     }
 
     fn genome_init(&self) -> GenomeInit {
@@ -40,7 +40,7 @@ impl Task for Sim {
     }
 
     fn body_radius_mm(&self) -> f32 {
-        self.settings.robot.radius_mm
+        self.khepera.robot.radius_mm
     }
 
     fn start(&self, env: usize, rng: &mut SimRng) -> Option<Pose> {
@@ -48,7 +48,7 @@ impl Task for Sim {
     }
 
     fn is_free(&self, env: usize, pose: &Pose) -> bool {
-        in_env(self, env).world.is_free(&pose.position(), self.settings.robot.radius_mm, 0.0)
+        in_env(self, env).world.is_free(&pose.position(), self.khepera.robot.radius_mm, 0.0)
     }
 
     fn live_described(
@@ -70,8 +70,26 @@ impl Task for Sim {
     }
 
     fn wiring(&self, genome: &Genome) -> Wiring {
-        let s = &self.settings;
-        Wiring::new(genome, &s.controller, &s.sensors.used)
+        let k = &self.khepera;
+        Wiring::new(genome, &k.controller, &k.sensors.used)
+    }
+
+    fn panels(&self) -> Panels {
+        Panels {
+            wheel_plot: false,
+            battery_steps: self.settings.is_modular().then_some(self.khepera.modular.battery_steps),
+            first_best_spins: every_initial_genome_spins(&self.settings),
+            fitness_so_far: "cumulative fitness",
+            fitness_words: "the paper's, 0 to 1",
+        }
+    }
+
+    fn outcome_terms(&self) -> OutcomeTerms {
+        OutcomeTerms {
+            blocked: ("blocked_moves", "blocked moves", "blocked/life"),
+            kills: true,
+            recharges: true,
+        }
     }
 
     fn describe(&self) -> String {
@@ -85,7 +103,7 @@ impl Task for Sim {
             s.ga.population,
             s.ga.generations,
             s.ga.life_steps,
-            s.sensors.used
+            self.khepera.sensors.used
         )
     }
 
@@ -157,4 +175,21 @@ impl Agent for KheperaAgent<'_> {
             kill: rec.kill,
         }
     }
+}
+
+/// Whether every genome of a random initial population turns right on the spot at every step
+/// whatever its sensors read: the paper's perceptron (fixed weights, four actions, obstacle
+/// avoidance) with genes that start at or above 0 and a threshold at or below 0, so that both
+/// sums of non-negative weights over readings in 0…1 reach the threshold. Then generation 0's best
+/// spins until the kill rule ends its life, in every run (panel (b) of the paper's figures).
+pub fn every_initial_genome_spins(s: &Settings) -> bool {
+    let Some(k) = s.khepera() else { return false };
+    let c = &k.controller;
+    c.hidden_units == 0
+        && c.motors == Motors::Actions
+        && c.threshold <= 0.0
+        && k.mode == Mode::ObstacleAvoidance
+        && !s.ga.lifetime_learning
+        && s.ga.seed_genome.is_none()
+        && s.ga.init_divisor > 0.0
 }

@@ -15,7 +15,9 @@ use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
 use crate::sim::{LifeOutcome, Pose, Trajectory};
-use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind};
+use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind, TaskSettings};
+
+pub use khepera::every_initial_genome_spins;
 
 pub use maze::{Advanced, Maze, MazeEpisode, MazeLife, MazeRun, MazeStep, MazeTask};
 
@@ -111,6 +113,58 @@ pub trait Task: Send + Sync {
     fn draws_fitness_figure(&self) -> bool {
         false
     }
+
+    /// The panels a recording's layout gives this task's lives.
+    fn panels(&self) -> Panels;
+
+    /// What its lives count besides fitness and steps, as its tables name it.
+    fn outcome_terms(&self) -> OutcomeTerms;
+}
+
+/// What a task's lives count besides their fitness and steps, in its own words: the columns its
+/// `test` tables have.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutcomeTerms {
+    /// A life's moves that did not go through ([`LifeOutcome::collisions`]): as a file's column
+    /// (`blocked_moves`), in words (`blocked moves`), and as a printed table's short header
+    /// (`blocked/life`).
+    pub blocked: (&'static str, &'static str, &'static str),
+    /// Whether its lives can be killed (the Khepera's kill rule and battery).
+    pub kills: bool,
+    /// Whether its lives recharge a battery (the Khepera's modular mode).
+    pub recharges: bool,
+}
+
+impl OutcomeTerms {
+    /// The terms of a table of several tasks' lives: every column any of them has, and the
+    /// blocked moves named by all of them or else in general words.
+    pub fn of_all(terms: impl IntoIterator<Item = OutcomeTerms>) -> OutcomeTerms {
+        let general = ("blocked_moves", "blocked moves", "blocked/life");
+        terms
+            .into_iter()
+            .reduce(|a, b| OutcomeTerms {
+                blocked: if a.blocked == b.blocked { a.blocked } else { general },
+                kills: a.kills || b.kills,
+                recharges: a.recharges || b.recharges,
+            })
+            .unwrap_or(OutcomeTerms { blocked: general, kills: true, recharges: true })
+    }
+}
+
+/// What a task's lives show in a recording's layout besides their world, fitness and events.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panels {
+    /// A life's drive is two wheel speeds, plotted, and its world view draws its lasers (the
+    /// maze's); else the paper's actions and IR readings, in lanes and bars.
+    pub wheel_plot: bool,
+    /// The battery's capacity in steps, when a life has one (the modular mode).
+    pub battery_steps: Option<usize>,
+    /// Generation 0's best spins on the spot, as every random genome does (the paper's GA).
+    pub first_best_spins: bool,
+    /// A life's summed fitness as its plots name it ("cumulative fitness", "fitness so far").
+    pub fitness_so_far: &'static str,
+    /// What the fitness is, in words, as the plots' titles explain it.
+    pub fitness_words: &'static str,
 }
 
 /// What drives an agent's robot for one step.
@@ -251,16 +305,18 @@ pub fn set_environment(
     source: EnvironmentSource,
     what: &str,
 ) -> Result<(), InputError> {
-    match settings.task {
-        TaskKind::Khepera => {
-            settings.environment = source;
+    match &mut settings.task {
+        TaskSettings::Khepera(k) => {
+            k.environment = source;
             Ok(())
         }
-        TaskKind::Maze | TaskKind::MazeTarget | TaskKind::MazeFinalDistance => Err(InputError::flag(
-            what,
-            "no environment for the maze task: it lives in its maze (maze.map in the settings; a --config \
-             with another [maze] changes it)",
-        )),
+        TaskSettings::Maze(_) | TaskSettings::MazeTarget(_) | TaskSettings::MazeFinalDistance(_) => {
+            Err(InputError::flag(
+                what,
+                "no environment for the maze task: it lives in its maze (maze.map in the settings; a --config \
+                 with another [maze] changes it)",
+            ))
+        }
     }
 }
 
@@ -285,7 +341,7 @@ pub fn layer_named(name: &str) -> toml::Table {
 /// What a report says once of the experiments of a task whose fitness and columns are not the
 /// paper's: how to read them (None for the Khepera's).
 pub fn report_note(settings: &Settings) -> Option<String> {
-    let fitness = match settings.task {
+    let fitness = match settings.task.kind() {
         TaskKind::Khepera => return None,
         TaskKind::Maze => {
             "Kheperax's maze task (docs/model.md): its fitness is Kheperax's, 0 or less (minus the squared \
@@ -309,10 +365,10 @@ pub fn report_note(settings: &Settings) -> Option<String> {
 /// `settings` with a life of `steps` steps: the Khepera's `ga.life_steps`, a maze's
 /// `maze.episode_steps`.
 pub fn set_life_steps(settings: &mut Settings, steps: usize) {
-    match settings.task {
-        TaskKind::Khepera => settings.ga.life_steps = steps,
-        TaskKind::Maze | TaskKind::MazeTarget | TaskKind::MazeFinalDistance => {
-            settings.maze.episode_steps = steps
+    match &mut settings.task {
+        TaskSettings::Khepera(_) => settings.ga.life_steps = steps,
+        TaskSettings::Maze(m) | TaskSettings::MazeTarget(m) | TaskSettings::MazeFinalDistance(m) => {
+            m.episode_steps = steps
         }
     }
 }
@@ -321,7 +377,7 @@ pub fn set_life_steps(settings: &mut Settings, steps: usize) {
 /// complete record of the experiment (a seed genome's genes, environments and maze inline).
 pub fn build(mut settings: Settings) -> Result<Box<dyn Task>, InputError> {
     crate::brain::resolve_seed_genome(&mut settings)?;
-    match settings.task {
+    match settings.task.kind() {
         TaskKind::Khepera => Ok(Box::new(crate::sim::Sim::from_settings(settings)?)),
         TaskKind::Maze => Ok(Box::new(Maze::from_settings(settings)?)),
         TaskKind::MazeTarget => Ok(Box::new(Maze::target(settings)?)),

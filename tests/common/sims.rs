@@ -18,7 +18,7 @@ pub fn empty_arena(size_mm: f32) -> EnvironmentSpec {
 
 pub fn sim_in(env: EnvironmentSpec, edit: impl FnOnce(&mut Settings)) -> Sim {
     let mut s = Settings::defaults().unwrap();
-    s.environment = EnvironmentSource::Inline(env);
+    s.khepera_mut().unwrap().environment = EnvironmentSource::Inline(env);
     edit(&mut s);
     Sim::from_settings(s).unwrap()
 }

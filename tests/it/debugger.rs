@@ -124,7 +124,7 @@ fn a_replay_draws_its_controller_as_a_graph_with_each_steps_values() {
         rerun::Ellipses2D::descriptor_centers().component,
     );
     assert_eq!(anchors.len(), bodies.len(), "a label for every pose");
-    let robot = neurogen::spec::Settings::defaults().unwrap().robot;
+    let robot = neurogen::spec::Settings::defaults().unwrap().khepera().unwrap().robot.clone();
     let reach_mm = robot.radius_mm + robot.sensor_range_mm;
     for ((t, a), (_, b)) in anchors.iter().zip(&bodies) {
         let (a, b) = (a[0].0, b[0].0);

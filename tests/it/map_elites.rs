@@ -427,7 +427,7 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     let rrd = dir.join("maze.rrd");
     let run = evolve_maze(&dir, "run", "2", &["--save", rrd.to_str().unwrap()]);
     let settings = settings_of(&run);
-    assert!(settings.is_maze() && settings.genome_len() == 66, "Kheperax's 5-8-2 MLP");
+    assert!(settings.task.maze().is_some() && settings.genome_len() == 66, "Kheperax's 5-8-2 MLP");
     let maze = neurogen::task::Maze::from_settings(settings).unwrap();
     assert_eq!(neurogen::task::Task::home(&maze).name, "kheperax-standard");
     let maze = maze.stepper();
@@ -507,7 +507,17 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     assert_eq!(lives.len(), 3);
     for life in &lives {
         assert_eq!(life["fitness"].parse::<f64>().unwrap(), champion, "{life:?}");
+        // In the maze's own terms: its steps against a wall, and no kill or recharge to count.
+        assert!(life.contains_key("stuck_steps") && !life.contains_key("kill"), "{life:?}");
+        assert!(!life.contains_key("blocked_moves") && !life.contains_key("recharges"), "{life:?}");
     }
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("stuck/life") && !table.contains("killed") && !table.contains("recharges"),
+        "{table}"
+    );
+    let md = std::fs::read_to_string(out.join("test.md")).unwrap();
+    assert!(md.contains("| steps against a wall per life |") && !md.contains("Killed"), "{md}");
 }
 
 #[test]

@@ -565,7 +565,7 @@ fn sensor_cones_stop_where_they_meet_a_wall() {
     let dir = temp_dir("recording-cones");
     let rrd_path = dir.join("cones.rrd");
     // Facing the east wall, the body's front 12.5 mm from it.
-    let robot = neurogen::spec::Settings::defaults().unwrap().robot;
+    let robot = neurogen::spec::Settings::defaults().unwrap().khepera().unwrap().robot.clone();
     let x = 1000.0 - robot.radius_mm - 12.5;
     let o = neurogen()
         .args(["replay", "--genome"])

@@ -28,7 +28,7 @@ fn spinning_on_the_spot_scores_zero_and_dies_at_the_window() {
     let sim = sim_in(empty_arena(2000.0), |_| {});
     let mut rng = stream(2, &[Stream::Test as u64]);
     let mut life = Life::new(&sim, &constant_genome(1.0, 1.0), pose(1000.0, 1000.0, 0.0));
-    let window = sim.settings.kill.window_steps;
+    let window = sim.settings.khepera().unwrap().kill.window_steps;
     for step in 1..=window {
         let r = life.step(&mut rng);
         assert_eq!(r.decision.action, Action::TurnRight);
@@ -46,7 +46,7 @@ fn a_saturated_sensor_scores_zero() {
     // Touching the wall ahead: the front sensors saturate, the forward move is blocked.
     let sim = sim_in(empty_arena(1000.0), |_| {});
     let mut rng = stream(3, &[Stream::Test as u64]);
-    let x = 1000.0 - sim.settings.robot.radius_mm - 1.0;
+    let x = 1000.0 - sim.settings.khepera().unwrap().robot.radius_mm - 1.0;
     let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(x, 500.0, 0.0));
     let r = life.step(&mut rng);
     assert_eq!(r.inputs.iter().copied().fold(0.0, f32::max), 1.0, "{:?}", r.inputs);
@@ -58,9 +58,9 @@ fn a_saturated_sensor_scores_zero() {
 fn a_robot_pushing_a_wall_is_stuck_at_the_window() {
     let sim = sim_in(empty_arena(1000.0), |_| {});
     let mut rng = stream(4, &[Stream::Test as u64]);
-    let x = 1000.0 - sim.settings.robot.radius_mm - 3.0;
+    let x = 1000.0 - sim.settings.khepera().unwrap().robot.radius_mm - 3.0;
     let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), pose(x, 500.0, 0.0));
-    let window = sim.settings.kill.window_steps;
+    let window = sim.settings.khepera().unwrap().kill.window_steps;
     let mut kills = Vec::new();
     while !life.finished() {
         let r = life.step(&mut rng);
@@ -74,12 +74,12 @@ fn a_robot_pushing_a_wall_is_stuck_at_the_window() {
 #[test]
 fn an_oscillator_between_two_cells_dies_at_the_window() {
     let sim = sim_in(empty_arena(2000.0), |_| {});
-    let cell = sim.settings.kill.cell_size_mm;
+    let cell = sim.settings.khepera().unwrap().kill.cell_size_mm;
     let mut rng = stream(5, &[Stream::Test as u64]);
     // Just short of a cell boundary: forward crosses it, backward comes back.
     let mut life =
         Life::new(&sim, &constant_genome(-1.0, -1.0), pose(cell * 30.0 - 4.0, 1000.0 + cell / 2.0, 0.0));
-    let window = sim.settings.kill.window_steps;
+    let window = sim.settings.khepera().unwrap().kill.window_steps;
     for step in 1..=window {
         let a = if step % 2 == 1 { Action::Forward } else { Action::Backward };
         let r = life.step_with(&mut rng, |_, _| a);
@@ -136,8 +136,8 @@ fn fitness_is_normalised_by_the_maximum_life() {
 fn the_printed_speed_difference_rewards_spinning() {
     // The reading matters: with |vL + vR| a spin scores 1 per step and forward 0.
     let sim = sim_in(empty_arena(2000.0), |s| {
-        s.fitness.speed_difference = neurogen::spec::SpeedDifference::PrintedSum;
-        s.kill.enabled = false;
+        s.khepera_mut().unwrap().fitness.speed_difference = neurogen::spec::SpeedDifference::PrintedSum;
+        s.khepera_mut().unwrap().kill.enabled = false;
     });
     assert_eq!(sim.speed_score(Action::TurnLeft), 1.0);
     assert_eq!(sim.speed_score(Action::Forward), 0.0);
@@ -147,7 +147,7 @@ fn the_printed_speed_difference_rewards_spinning() {
 fn blocked_moves_keep_the_pose() {
     let sim = sim_in(empty_arena(1000.0), |_| {});
     let mut rng = stream(8, &[Stream::Test as u64]);
-    let start = pose(1000.0 - sim.settings.robot.radius_mm - 2.0, 500.0, 0.0);
+    let start = pose(1000.0 - sim.settings.khepera().unwrap().robot.radius_mm - 2.0, 500.0, 0.0);
     let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), start);
     let r = life.step(&mut rng);
     assert!(r.blocked);
@@ -161,7 +161,7 @@ fn random_start_poses_are_collision_free() {
     let mut rng = stream(9, &[Stream::Test as u64]);
     for _ in 0..500 {
         let p = sim.random_pose(&mut rng).unwrap();
-        assert!(sim.world.is_free(&p.position(), sim.settings.robot.radius_mm, 0.0));
+        assert!(sim.world.is_free(&p.position(), sim.settings.khepera().unwrap().robot.radius_mm, 0.0));
     }
 }
 
@@ -175,7 +175,7 @@ fn a_turn_and_go_manoeuvre_in_one_cell_is_killed_only_under_the_always_rule() {
     let cell = 27.5f32;
     let start = pose(cell * 41.0 - 2.0, cell * 41.0 - 2.0, 90.0);
     for (rule, expected) in [(OneCellRule::Pure, None), (OneCellRule::Always, Some(KillCause::Spinning))] {
-        let sim = sim_in(empty_arena(3000.0), |s| s.kill.one_cell = rule);
+        let sim = sim_in(empty_arena(3000.0), |s| s.khepera_mut().unwrap().kill.one_cell = rule);
         let mut rng = stream(10, &[Stream::Test as u64]);
         let mut life = Life::new(&sim, &constant_genome(-1.0, -1.0), start);
         let mut last = None;
@@ -202,8 +202,8 @@ fn unobserved_lives_are_the_observed_lives_to_the_bit() {
         [("env2", Mode::ObstacleAvoidance), ("env3", Mode::ObstacleAvoidance), ("env1", Mode::Modular)]
     {
         let mut s = Settings::defaults().unwrap();
-        s.environment = EnvironmentSource::Named(env.into());
-        s.mode = mode;
+        s.khepera_mut().unwrap().environment = EnvironmentSource::Named(env.into());
+        s.khepera_mut().unwrap().mode = mode;
         let sim = neurogen::sim::Sim::from_settings(s).unwrap();
         let genomes = neurogen::ga::initial_population(7, &sim.settings.ga, neurogen::brain::GENOME_LEN);
         let mut differing_lives = 0;

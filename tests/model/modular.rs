@@ -12,7 +12,7 @@ fn env1() -> EnvironmentSpec {
 
 fn modular(edit: impl FnOnce(&mut neurogen::spec::Settings)) -> neurogen::sim::Sim {
     sim_in(env1(), |s| {
-        s.mode = Mode::Modular;
+        s.khepera_mut().unwrap().mode = Mode::Modular;
         edit(s);
     })
 }
@@ -23,8 +23,8 @@ fn an_empty_battery_ends_the_life_at_its_last_step() {
     let mut env = crate::common::empty_arena(6000.0);
     env.lamp = env1().lamp;
     env.charging_area = env1().charging_area;
-    let sim = sim_in(env, |s| s.mode = Mode::Modular);
-    let capacity = sim.settings.modular.battery_steps;
+    let sim = sim_in(env, |s| s.khepera_mut().unwrap().mode = Mode::Modular);
+    let capacity = sim.settings.khepera().unwrap().modular.battery_steps;
     let mut rng = stream(1, &[Stream::Test as u64]);
     let mut life =
         Life::new(&sim, &constant_genome(-1.0, -1.0), Pose { x_mm: 3000.0, y_mm: 200.0, heading_rad: 0.0 });
@@ -54,8 +54,8 @@ fn passing_over_the_charging_area_refills_and_gains_exactly_the_extra_steps() {
         "test",
     )
     .unwrap();
-    let sim = sim_in(env, |s| s.mode = Mode::Modular);
-    let capacity = sim.settings.modular.battery_steps;
+    let sim = sim_in(env, |s| s.khepera_mut().unwrap().mode = Mode::Modular);
+    let capacity = sim.settings.khepera().unwrap().modular.battery_steps;
     let c = sim.environment.charging_area.clone().unwrap();
     // 50 steps forward (400 mm) east of the charging area, heading west: it enters the area
     // on the way, then turns around on the spot until the battery is empty.
@@ -96,7 +96,7 @@ fn passing_over_the_charging_area_refills_and_gains_exactly_the_extra_steps() {
 
 #[test]
 fn the_life_cap_holds_with_charging() {
-    let sim = modular(|s| s.modular.battery_steps = 400);
+    let sim = modular(|s| s.khepera_mut().unwrap().modular.battery_steps = 400);
     let c = sim.environment.charging_area.clone().unwrap();
     let mut rng = stream(3, &[Stream::Test as u64]);
     let start = Pose {
@@ -152,9 +152,9 @@ fn light_sensors_read_more_toward_the_lamp_than_away_from_it() {
 /// follower bring it to the charger within one battery?
 #[test]
 fn the_light_follower_reaches_the_charger_from_the_far_corner() {
-    let sim = modular(|s| s.modular.low_fraction = 0.999);
+    let sim = modular(|s| s.khepera_mut().unwrap().modular.low_fraction = 0.999);
     let w = sim.environment.arena.width_mm;
-    let capacity = sim.settings.modular.battery_steps;
+    let capacity = sim.settings.khepera().unwrap().modular.battery_steps;
     let mut reached = 0;
     let mut steps_needed = Vec::new();
     for i in 0..20u64 {
@@ -198,7 +198,7 @@ fn an_evolved_modular_best_recharges_and_outlives_one_battery() {
         let ga = &sim.settings.ga;
         let champion =
             neurogen::ga::select_champion(&sim, &evolution, ga.final_candidates, ga.final_test_lives);
-        let capacity = sim.settings.modular.battery_steps;
+        let capacity = sim.settings.khepera().unwrap().modular.battery_steps;
         let mut good = 0;
         for i in 0..10 {
             let mut rng = stream(77, &[Stream::Test as u64, i]);
@@ -215,7 +215,7 @@ fn an_evolved_modular_best_recharges_and_outlives_one_battery() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn the_real_light_table_loads_and_reads_more_toward_the_lamp() {
     let dir = std::env::var("NEUROGEN_REAL_TABLES").expect("NEUROGEN_REAL_TABLES");
-    let sim = modular(|s| s.tables = neurogen::spec::TablesSource::Folder(dir.into()));
+    let sim = modular(|s| s.khepera_mut().unwrap().tables = neurogen::spec::TablesSource::Folder(dir.into()));
     let lamp = sim.environment.lamp.clone().unwrap().position_mm;
     let (x, y) = (lamp[0] + 150.0, lamp[1] - 150.0);
     let toward = (lamp[1] - y).atan2(lamp[0] - x);

@@ -18,7 +18,7 @@ fn real_dir() -> PathBuf {
 
 /// The inputs of a robot at `gap_mm` from the east wall of a 1000 mm arena, heading `heading_deg`.
 fn reading(sim: &neurogen::sim::Sim, gap_mm: f32, heading_deg: f32) -> [f32; 8] {
-    let x = 1000.0 - sim.settings.robot.radius_mm - gap_mm;
+    let x = 1000.0 - sim.settings.khepera().unwrap().robot.radius_mm - gap_mm;
     let mut life = Life::new(
         sim,
         &constant_genome(-1.0, -1.0),
@@ -61,7 +61,7 @@ fn default_tables_see_with_the_sensor_on_the_side_of_the_wall() {
 
 #[test]
 fn fewer_sensors_freeze_the_rest_at_zero() {
-    let sim = sim_in(empty_arena(1000.0), |s| s.sensors.used = vec![0, 1, 4, 5]);
+    let sim = sim_in(empty_arena(1000.0), |s| s.khepera_mut().unwrap().sensors.used = vec![0, 1, 4, 5]);
     let r = reading(&sim, 5.0, 0.0);
     assert_eq!((r[2], r[3], r[6], r[7]), (0.0, 0.0, 0.0, 0.0));
     let all = sim_in(empty_arena(1000.0), |_| {});
@@ -73,7 +73,9 @@ fn fewer_sensors_freeze_the_rest_at_zero() {
 fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
     let dir = real_dir();
     let wall = SamTable::parse(&std::fs::read_to_string(dir.join("wall.sam")).unwrap(), "wall.sam").unwrap();
-    let sim = sim_in(empty_arena(1000.0), |s| s.tables = neurogen::spec::TablesSource::Folder(dir.clone()));
+    let sim = sim_in(empty_arena(1000.0), |s| {
+        s.khepera_mut().unwrap().tables = neurogen::spec::TablesSource::Folder(dir.clone())
+    });
     let r = reading(&sim, 10.0, 0.0);
     // 10 mm is bin 2.5 of 5..43 mm in 2 mm steps: the nearest lookup takes bin 3 (11 mm); angle 0
     // is the file's last row once mirrored (index nangles - 1 - 0).
@@ -88,7 +90,9 @@ fn facing_a_wall_at_10_mm_reads_the_real_wall_table() {
 #[ignore = "needs the real Khepera tables: set NEUROGEN_REAL_TABLES to a folder of wall.sam, round.sam, small.sam, light.sam"]
 fn real_tables_give_sensible_readings_on_each_side() {
     let dir = real_dir();
-    let sim = sim_in(empty_arena(1000.0), |s| s.tables = neurogen::spec::TablesSource::Folder(dir.clone()));
+    let sim = sim_in(empty_arena(1000.0), |s| {
+        s.khepera_mut().unwrap().tables = neurogen::spec::TablesSource::Folder(dir.clone())
+    });
     // The mirrored angle index puts a wall on the right into sensors 4-5, on the left into 0-1.
     let right = reading(&sim, 10.0, 90.0);
     assert!(right[4] + right[5] > 1.0 && right[0] + right[1] < 0.1, "{right:?}");

@@ -113,7 +113,7 @@ fn spinning_start(study: &Study) -> String {
         .filter_map(|u| {
             let spec = study.runs_of(u.index).next()?;
             let settings = study.settings(spec, None).ok()?;
-            neurogen::ga::every_initial_genome_spins(&settings).then_some((u.name.as_str(), settings))
+            neurogen::task::every_initial_genome_spins(&settings).then_some((u.name.as_str(), settings))
         })
         .collect();
     let Some((_, s)) = spins.first() else { return String::new() };
@@ -128,7 +128,7 @@ fn spinning_start(study: &Study) -> String {
          sums of a random perceptron reach θ whatever its sensors read (0 to 1), and every generation-0 \
          individual turns right on the spot and scores 0. Evolution starts from there.\n\n",
         (s.ga.init_levels.saturating_sub(1)) as f32 / s.ga.init_divisor,
-        s.controller.threshold
+        s.khepera().map_or(0.0, |k| k.controller.threshold)
     )
 }
 

@@ -18,7 +18,7 @@ use neurogen::task::Task;
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &dyn Task) -> anyhow::Result<Logger> {
     let s = sim.settings();
     let series: Vec<String> = (1..=runs).map(|k| format!("run_{k}")).collect();
-    let blueprint = neurogen::scene::evolution_blueprint(&[], s, &sim.home().arena, &series);
+    let blueprint = neurogen::scene::evolution_blueprint(&[], &sim.panels(), s, sim.home(), &series);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     run::send_world(&logger, sim);
     logger.send(LogMsg::Event {

@@ -308,10 +308,16 @@ fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputErro
         for run in runs {
             let Some(genome) = &run.champion else { continue };
             let mut settings = run.sim.settings().clone();
-            settings.environment = neurogen::spec::EnvironmentSource::Named(env.clone());
+            let within = |e: InputError| e.within(format!("{}: test_environments[{k}]", study.origin));
+            let place = format!("test_environments[{k}]");
+            neurogen::task::set_environment(
+                &mut settings,
+                neurogen::spec::EnvironmentSource::Named(env.clone()),
+                &place,
+            )
+            .map_err(within)?;
             settings.evaluation.environments.clear();
-            let sim = neurogen::task::build(settings)
-                .map_err(|e| e.within(format!("{}: test_environments[{k}]", study.origin)))?;
+            let sim = neurogen::task::build(settings).map_err(within)?;
             tested.push(
                 Tested::of(&*sim, genome, file.test_lives, |life| {
                     stream(file.seed, &[Stream::Report as u64, u64::MAX - k as u64, life as u64])

@@ -102,7 +102,8 @@ impl ControllerSettings {
 impl Settings {
     /// The net's structure, and what may go with it.
     pub(super) fn check_controller(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        let c = &self.controller;
+        let Some(k) = self.khepera() else { return Ok(()) };
+        let c = &k.controller;
         if !c.threshold.is_finite() {
             return Err(ck.field("controller.threshold", &format!("a finite number, not {}", c.threshold)));
         }

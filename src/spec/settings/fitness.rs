@@ -86,7 +86,8 @@ pub const MAX_COVERAGE_CELLS: f32 = 4_194_304.0;
 impl Settings {
     /// The kill rule's window and cells.
     pub(super) fn check_kill(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        let k = &self.kill;
+        let Some(k) = self.khepera() else { return Ok(()) };
+        let k = &k.kill;
         if !(1..=10_000).contains(&k.window_steps) {
             return Err(
                 ck.field("kill.window_steps", &format!("a number of steps 1..10000, not {}", k.window_steps))

@@ -1,37 +1,12 @@
-//! What is evolved (`task`), and the maze task's settings (`[maze]`): which maze, how long an
-//! episode, how large the policy, and what of the rest it runs with.
+//! The maze tasks' settings (`[maze]`): which maze, how long an episode, how large the policy,
+//! and what of the rest it runs with.
 
 use serde::{Deserialize, Serialize};
 
 use super::ga::{Algorithm, Descriptor};
-use super::modular::Mode;
 use super::{Check, Settings};
 use crate::error::{InputError, Origin};
 use crate::spec::maze::MazeFile;
-
-/// What is evolved (`task`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Task {
-    /// The paper's Khepera, its IR tables and its net, in `environment`.
-    #[default]
-    Khepera,
-    /// Kheperax's maze task: a disk robot with lasers and bumpers, driven by an MLP (`[maze]`).
-    Maze,
-    /// Kheperax's target task: the maze robot rewarded minus its distance to the maze's target
-    /// each step, its episode ending inside the target (`[maze]`, a map with a `[maze.target]`).
-    MazeTarget,
-    /// Kheperax's final-distance task: -1 a step until the target is reached, and minus 100
-    /// times the distance left at the end if it is not (`[maze]`, a map with a `[maze.target]`).
-    MazeFinalDistance,
-}
-
-impl Task {
-    /// The paper's task.
-    pub fn is_khepera(&self) -> bool {
-        *self == Task::Khepera
-    }
-}
 
 /// The maze task (`[maze]`): which maze, how long an episode, how large the policy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,11 +60,6 @@ impl<'de> Deserialize<'de> for MazeSource {
 }
 
 impl MazeSettings {
-    /// Whether these are the defaults, unread: what the Khepera's settings hold.
-    pub fn is_default(&self) -> bool {
-        *self == MazeSettings::default()
-    }
-
     /// The maze, once the settings are resolved (`Settings::from_layers` reads a named one in).
     pub fn file(&self) -> Option<&MazeFile> {
         match &self.map {
@@ -127,16 +97,7 @@ impl Settings {
     /// MAP-Elites over the final position (NSGA-II's objectives are the Khepera's IR and kill-grid
     /// sums), one life (an episode is deterministic), its own policy.
     pub(super) fn check_maze(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        if !self.is_maze() {
-            if !self.maze.is_default() {
-                return Err(ck.field(
-                    "maze",
-                    "no [maze] for the Khepera: it is the maze task's, with task = \"maze\"",
-                ));
-            }
-            return Ok(());
-        }
-        let m = &self.maze;
+        let Some(m) = self.task.maze() else { return Ok(()) };
         if !(1..=100_000).contains(&m.episode_steps) {
             return Err(ck.field(
                 "maze.episode_steps",
@@ -169,9 +130,6 @@ impl Settings {
                     d.name()
                 ),
             );
-        }
-        if self.mode != Mode::ObstacleAvoidance {
-            return refuse("mode", "\"obstacle_avoidance\"");
         }
         if self.evaluation.lives != 1 || !self.evaluation.environments.is_empty() {
             return refuse("evaluation", "one life in one maze (an episode is the same every time)");

@@ -11,6 +11,7 @@ mod modular;
 mod output;
 mod robot;
 mod sensors;
+mod task;
 
 pub use controller::{Activation, ControllerSettings, Motors, Recurrence};
 pub use evaluation::{Combine, EvaluationSettings};
@@ -23,11 +24,12 @@ pub use ga::{
     MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MapElitesSettings, MutationKind,
     Nsga2Settings, Objective, SeedGenome,
 };
-pub use maze_task::{MazeSettings, MazeSource, Task, maze_genome_len, maze_inputs};
+pub use maze_task::{MazeSettings, MazeSource, maze_genome_len, maze_inputs};
 pub use modular::{Mode, ModularSettings};
 pub use output::{OutputSettings, PopulationFile};
 pub use robot::{BlockedMove, RobotSettings};
 pub use sensors::{AngleIndex, DistanceLookup, NUM_SENSORS, Noise, SensorSettings};
+pub use task::{GenomeShape, KheperaSettings, Task, TaskSettings};
 
 use serde::{Deserialize, Serialize};
 
@@ -101,45 +103,58 @@ impl From<TablesSource> for String {
 }
 
 /// An experiment's settings: the defaults with a user's file and flags merged over them, checked.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// In a file, `task` names the task and the top-level keys it owns ([`TaskSettings`]); the rest
+/// are every task's.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     /// The run's name: its folder (`runs/NAME`) and its recording (`name`).
     pub name: String,
     /// The seed every random stream of the run is derived from (`seed`).
     pub seed: u64,
-    /// The environment (`environment`).
-    pub environment: EnvironmentSource,
-    /// The sensor tables (`tables`).
-    pub tables: TablesSource,
-    /// The body (`[robot]`).
-    pub robot: RobotSettings,
-    /// The sensors (`[sensors]`).
-    pub sensors: SensorSettings,
-    /// The controller (`[controller]`).
-    pub controller: ControllerSettings,
-    /// The fitness, where the paper can be read two ways (`[fitness]`).
-    pub fitness: FitnessSettings,
-    /// The kill rule (`[kill]`).
-    pub kill: KillSettings,
+    /// What is evolved and its own settings (`task`, and the sections it owns).
+    pub task: TaskSettings,
     /// The evolutionary algorithm (`[ga]`).
     pub ga: GaSettings,
-    /// Set 1 or Set 2 (`mode`).
-    pub mode: Mode,
-    /// The modular mode's battery and homing (`[modular]`).
-    pub modular: ModularSettings,
     /// What a run keeps on disk (`[output]`).
     pub output: OutputSettings,
     /// How an individual is scored: the paper's one life, or several lives in several
     /// environments, combined (`[evaluation]`).
     pub evaluation: EvaluationSettings,
-    /// What is evolved: the paper's Khepera in its arenas, or a maze task's robot (`task`). Not
-    /// written for the Khepera, so that its runs' `settings.toml` are as they were before the maze.
-    #[serde(default, skip_serializing_if = "Task::is_khepera")]
-    pub task: Task,
-    /// The maze task (`[maze]`), under `task = "maze"`; only its defaults otherwise (not written).
-    #[serde(default, skip_serializing_if = "MazeSettings::is_default")]
-    pub maze: MazeSettings,
+}
+
+/// What every task's settings hold besides the task's own.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Shared {
+    name: String,
+    seed: u64,
+    ga: GaSettings,
+    output: OutputSettings,
+    evaluation: EvaluationSettings,
+}
+
+impl Serialize for Settings {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let shared = Shared {
+            name: self.name.clone(),
+            seed: self.seed,
+            ga: self.ga.clone(),
+            output: self.output.clone(),
+            evaluation: self.evaluation.clone(),
+        };
+        let mut table = toml::Table::try_from(shared).map_err(S::Error::custom)?;
+        self.task.write_into(&mut table).map_err(S::Error::custom)?;
+        table.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Settings {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let table = toml::Table::deserialize(d)?;
+        Settings::from_table(table, &Origin::Text("settings".into())).map_err(D::Error::custom)
+    }
 }
 
 /// Deep merge: tables merge key by key, anything else in `over` replaces `base`.
@@ -182,9 +197,6 @@ pub fn file_name(text: &str) -> String {
     if out.is_empty() { "run".into() } else { out }
 }
 
-/// What the command-line flags may set for the Khepera only: under `task = "maze"` they are refused.
-const KHEPERA_ONLY: [&str; 6] = ["environment", "ga.life_steps", "sensors", "tables", "robot", "controller"];
-
 /// Whether `table` sets the dotted `path` (`ga.population`; an index such as `genomes[3]` ends it).
 fn sets(table: &toml::Table, path: &str) -> bool {
     let mut keys = path.split('.').map(|k| k.split('[').next().unwrap_or(k));
@@ -217,8 +229,9 @@ impl Settings {
         let overlays = overlays.as_slice();
         let defaults: toml::Table = toml::from_str(DEFAULT_SETTINGS)
             .map_err(|e| InputError::toml(Origin::Builtin(DEFAULTS.into()), &e))?;
+        // The defaults of the task the layers choose: another task's keys in a layer are refused.
         let merged = |layers: &[(Origin, toml::Table)]| {
-            let mut table = defaults.clone();
+            let mut table = Task::chosen_by(layers.iter().map(|(_, t)| t)).defaults_from(&defaults);
             for (_, layer) in layers {
                 merge(&mut table, layer.clone());
             }
@@ -250,47 +263,53 @@ impl Settings {
         let set_by = |path: &str| {
             overlays.iter().rposition(|(_, t)| sets(t, path)).map_or(origin_of(usize::MAX), origin_of)
         };
-        if settings.is_maze()
+        // The one key of [ga] that a maze does not read: its episode is maze.episode_steps.
+        if settings.task.maze().is_some()
             && let Some((_, flags)) = overlays.iter().find(|(origin, _)| *origin == Origin::Flags)
-            && let Some(key) = KHEPERA_ONLY.iter().find(|k| sets(flags, k))
+            && sets(flags, "ga.life_steps")
         {
             return Err(InputError::Field {
                 file: Origin::Flags,
-                field: (*key).into(),
-                expected: "no --env, --life-steps, --sensors or --tables under task = \"maze\": the maze's \
-                           world, episode and sensors are [maze]'s"
-                    .into(),
+                field: "ga.life_steps".into(),
+                expected: format!(
+                    "no life length under task = \"{}\": a maze's episode is maze.episode_steps (a --config \
+                     with [maze] episode_steps = N)",
+                    settings.task.kind().name()
+                ),
             });
         }
-        let environment = match &settings.environment {
-            EnvironmentSource::Inline(spec) => {
-                spec.validate(&format!("{} [environment]", set_by("environment")))?;
-                spec.clone()
-            }
-            EnvironmentSource::Named(name) => EnvironmentSpec::load(name)
-                .map_err(|e| e.within(format!("{}: environment", set_by("environment"))))?,
-        };
-        let cells_origin = ["kill.cell_size_mm", "environment", "ga.algorithm"]
-            .iter()
-            .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
-            .map_or(origin_of(usize::MAX), origin_of);
-        settings.check_environment(&environment, &cells_origin)?;
-        settings.training_environments(set_by("evaluation.environments"))?;
+        if let Some(k) = settings.task.khepera() {
+            let environment = match &k.environment {
+                EnvironmentSource::Inline(spec) => {
+                    spec.validate(&format!("{} [environment]", set_by("environment")))?;
+                    spec.clone()
+                }
+                EnvironmentSource::Named(name) => EnvironmentSpec::load(name)
+                    .map_err(|e| e.within(format!("{}: environment", set_by("environment"))))?,
+            };
+            let cells_origin = ["kill.cell_size_mm", "environment", "ga.algorithm"]
+                .iter()
+                .find_map(|p| overlays.iter().rposition(|(_, t)| sets(t, p)))
+                .map_or(origin_of(usize::MAX), origin_of);
+            settings.check_environment(&environment, &cells_origin)?;
+            settings.training_environments(set_by("evaluation.environments"))?;
+        }
         settings.check_paths(&set_by("tables"), &set_by("ga.seed_genome"))?;
         // A folder of tables is kept by its absolute path: the resolved settings a run writes
         // then name the same tables wherever the run is repeated or resumed from.
         let mut settings = settings;
-        if let TablesSource::Folder(dir) = &settings.tables
+        if let Some(k) = settings.task.khepera_mut()
+            && let TablesSource::Folder(dir) = &k.tables
             && let Ok(absolute) = std::fs::canonicalize(dir)
         {
-            settings.tables = TablesSource::Folder(absolute);
+            k.tables = TablesSource::Folder(absolute);
         }
         Ok(settings)
     }
 
     /// The tables folder and the seed genome file the settings name are there.
     fn check_paths(&self, tables_origin: &Origin, seed_origin: &Origin) -> Result<(), InputError> {
-        if let TablesSource::Folder(dir) = &self.tables
+        if let Some(TablesSource::Folder(dir)) = self.task.khepera().map(|k| &k.tables)
             && !dir.is_dir()
         {
             return Err(InputError::Field {
@@ -323,7 +342,8 @@ impl Settings {
         environment: &EnvironmentSpec,
         origin: &(impl Clone + Into<Origin>),
     ) -> Result<(), InputError> {
-        let cell = self.kill.cell_size_mm;
+        let Some(k) = self.task.khepera() else { return Ok(()) };
+        let cell = k.kill.cell_size_mm;
         let (w, h) = (environment.arena.width_mm / cell, environment.arena.height_mm / cell);
         let expected = if w.max(h) > MAX_CELLS_PER_SIDE {
             format!("a cell of at least 1/{MAX_CELLS_PER_SIDE} of the arena's side")
@@ -347,16 +367,25 @@ impl Settings {
     }
 
     fn resolve(table: toml::Table, origin: &Origin) -> Result<Settings, InputError> {
-        let mut settings = Settings::deserialize(table).map_err(|e| InputError::Syntax {
-            file: origin.clone(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let mut settings = Settings::from_table(table, origin)?;
         // The maze is read in before the checks: its lasers set the genome's length.
-        if settings.is_maze() {
-            settings.maze.map = MazeSource::Inline(Box::new(settings.maze.resolved(origin)?));
+        if let Some(maze) = settings.task.maze_mut() {
+            maze.map = MazeSource::Inline(Box::new(maze.resolved(origin)?));
         }
         settings.validate(origin)?;
         Ok(settings)
+    }
+
+    /// The settings a whole table (the defaults and every layer merged) holds, unchecked: the
+    /// task and what it owns, then what every task has; `origin` names the table in errors.
+    fn from_table(mut table: toml::Table, origin: &Origin) -> Result<Settings, InputError> {
+        let task = TaskSettings::take_from(&mut table, origin)?;
+        let shared = Shared::deserialize(toml::Value::Table(table)).map_err(|e| InputError::Syntax {
+            file: origin.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let Shared { name, seed, ga, output, evaluation } = shared;
+        Ok(Settings { name, seed, task, ga, output, evaluation })
     }
 
     /// The default settings alone, checked.
@@ -388,24 +417,27 @@ impl Settings {
         self.check_idle_sections(&ck)
     }
 
-    /// The genome's length: the Khepera's net's, or the maze policy's.
+    /// The genome's length: the Khepera's net's, or the maze policy's (0 before its maze is read).
     pub fn genome_len(&self) -> usize {
-        match (self.is_maze(), self.maze.file()) {
-            (true, Some(m)) => {
-                maze_genome_len(maze_inputs(m.maze.robot.laser_angles_deg.len()), self.maze.hidden_units)
-            }
-            _ => self.controller.genome_len(),
+        match self.task.genome_shape() {
+            GenomeShape::Net(controller) => controller.genome_len(),
+            GenomeShape::Mlp { inputs, hidden_units } => maze_genome_len(inputs, hidden_units),
         }
     }
 
-    /// Whether it evolves the maze task's robot.
-    pub fn is_maze(&self) -> bool {
-        matches!(self.task, Task::Maze | Task::MazeTarget | Task::MazeFinalDistance)
+    /// The Khepera task's settings, under it.
+    pub fn khepera(&self) -> Option<&KheperaSettings> {
+        self.task.khepera()
     }
 
-    /// Set 2: the modular mode.
+    /// The Khepera task's settings to change, under it.
+    pub fn khepera_mut(&mut self) -> Option<&mut KheperaSettings> {
+        self.task.khepera_mut()
+    }
+
+    /// Set 2: the Khepera's modular mode.
     pub fn is_modular(&self) -> bool {
-        self.mode == Mode::Modular
+        self.khepera().is_some_and(|k| k.mode == Mode::Modular)
     }
 
     /// The training environments besides `environment` (`evaluation.environments`), loaded and
@@ -449,7 +481,13 @@ impl Settings {
 
     /// The environment these settings name, loaded and checked.
     pub fn environment_spec(&self) -> Result<EnvironmentSpec, InputError> {
-        match &self.environment {
+        let Some(k) = self.khepera() else {
+            return Err(InputError::refused(
+                format!("the settings of `{}`", self.name),
+                format!("task = \"{}\" has no Khepera environment", self.task.kind().name()),
+            ));
+        };
+        match &k.environment {
             EnvironmentSource::Named(n) => EnvironmentSpec::load(n),
             EnvironmentSource::Inline(spec) => {
                 spec.validate("settings [environment]")?;
@@ -557,14 +595,14 @@ mod tests {
         assert_eq!(s.ga.truncation, 0.25);
         assert_eq!(s.ga.crossover, CrossoverKind::OnePoint);
         assert_eq!(s.ga.mutation, MutationKind::Reset);
-        assert_eq!(s.controller.threshold, 0.0);
-        assert_eq!(s.sensors.used.len(), 8);
+        assert_eq!(s.khepera().unwrap().controller.threshold, 0.0);
+        assert_eq!(s.khepera().unwrap().sensors.used.len(), 8);
     }
 
     #[test]
     fn resolved_settings_read_back_identically() {
         let mut s = Settings::defaults().unwrap();
-        s.environment = EnvironmentSource::Inline(s.environment_spec().unwrap());
+        s.khepera_mut().unwrap().environment = EnvironmentSource::Inline(s.environment_spec().unwrap());
         let text = s.to_toml();
         let back =
             Settings::from_layers(&[("x.toml".into(), Settings::parse_layer(&text, "x.toml").unwrap())])
@@ -577,7 +615,7 @@ mod tests {
         let text = "task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\n";
         let s = Settings::from_layers(&[("m.toml".into(), Settings::parse_layer(text, "m.toml").unwrap())])
             .unwrap();
-        let maze = s.maze.file().expect("the maze is read in");
+        let maze = s.task.maze().unwrap().file().expect("the maze is read in");
         assert_eq!((maze.name.as_str(), s.genome_len()), ("kheperax-standard", 66));
         let written = s.to_toml();
         let back =
@@ -585,6 +623,31 @@ mod tests {
                 .unwrap();
         assert_eq!(back, s, "a run's settings.toml, the maze inline, is the same experiment");
         assert_eq!(back.to_toml(), written);
+    }
+
+    #[test]
+    fn a_setting_of_another_task_is_an_unknown_field_of_the_chosen_one() {
+        let maze = "task = 'maze_target'\n[ga]\nalgorithm = 'map_elites'\n";
+        for (text, field) in [
+            (format!("{maze}[robot]\nradius_mm = 30.0"), "`robot`"),
+            (format!("environment = 'env1'\n{maze}"), "`environment`"),
+            ("[maze]\nepisode_steps = 10".to_string(), "`maze`"),
+        ] {
+            let e = layered(&text).unwrap_err().to_string();
+            assert!(
+                e.starts_with("c.toml: field ") && e.contains(field) && e.contains("unknown field"),
+                "{e}"
+            );
+        }
+        // The defaults of the Khepera's sections are not the maze's: a maze's settings hold none.
+        let s = layered(maze).unwrap();
+        assert_eq!(s.task.kind(), Task::MazeTarget);
+        assert!(s.khepera().is_none() && !s.to_toml().contains("[robot]"), "{}", s.to_toml());
+        assert!(s.to_toml().starts_with("name = ") && s.to_toml().contains("task = \"maze_target\""));
+        // The Khepera's settings do not name their task, as before there were tasks.
+        assert!(!Settings::defaults().unwrap().to_toml().contains("task ="));
+        let e = layered("task = 'mazes'").unwrap_err().to_string();
+        assert!(e.contains("`task`") && e.contains("\"maze_final_distance\""), "{e}");
     }
 
     fn layered(text: &str) -> Result<Settings, InputError> {

@@ -44,7 +44,8 @@ pub struct ModularSettings {
 impl Settings {
     /// The modular mode's battery and light follower.
     pub(super) fn check_modular(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        let m = &self.modular;
+        let Some(k) = self.khepera() else { return Ok(()) };
+        let m = &k.modular;
         if !(1..=1_000_000).contains(&m.battery_steps) {
             return Err(ck.field(
                 "modular.battery_steps",

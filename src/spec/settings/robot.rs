@@ -38,7 +38,8 @@ pub enum BlockedMove {
 impl Settings {
     /// The body, its speed and its sensors' directions.
     pub(super) fn check_robot(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        let r = &self.robot;
+        let Some(k) = self.khepera() else { return Ok(()) };
+        let r = &k.robot;
         ck.positive("robot.radius_mm", r.radius_mm, 1.0e4)?;
         ck.positive("robot.wheel_base_mm", r.wheel_base_mm, 1.0e4)?;
         ck.positive("robot.v_max_mm_per_s", r.v_max_mm_per_s, 1.0e5)?;

@@ -62,7 +62,8 @@ pub struct SensorSettings {
 impl Settings {
     /// The sensors that feed the net, and their noise.
     pub(super) fn check_sensors(&self, ck: &Check<'_>) -> Result<(), InputError> {
-        let s = &self.sensors;
+        let Some(k) = self.khepera() else { return Ok(()) };
+        let s = &k.sensors;
         if s.used.is_empty()
             || s.used.iter().any(|&i| i >= NUM_SENSORS)
             || (1..s.used.len()).any(|i| s.used[..i].contains(&s.used[i]))

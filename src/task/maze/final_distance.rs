@@ -30,4 +30,8 @@ impl Reward for FinalDistance {
     fn task_name(&self) -> &'static str {
         "the final-distance task"
     }
+
+    fn fitness_words(&self) -> &'static str {
+        "-1 a step until the target is reached, less 100 times the distance left if it is not"
+    }
 }

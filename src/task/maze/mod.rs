@@ -12,12 +12,12 @@ pub use final_distance::FinalDistance;
 pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, WheelCost, moved};
 pub use target::{Target, ToTarget};
 
-use super::{Agent, AgentStep, Drive, Episode, GenomeInit, Task};
+use super::{Agent, AgentStep, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
 use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
 use crate::sim::{LifeOutcome, LifeTally, Pose};
-use crate::spec::{EnvironmentSource, EnvironmentSpec, MazeFile, Settings};
+use crate::spec::{EnvironmentSpec, MazeFile, Settings};
 
 /// A maze task of an experiment: its settings, its arena as an environment, its stepper, its
 /// reward and the lowest fitness an episode can have.
@@ -55,8 +55,7 @@ impl Maze {
     /// arena written into them as their environment, for the recordings and the tally's share of
     /// the arena.
     pub fn from_settings(settings: Settings) -> Result<Maze, InputError> {
-        let (settings, file) = maze_of(settings)?;
-        let stepper = MazeTask::new(&file, &settings.maze);
+        let (settings, file, stepper) = maze_of(settings)?;
         let lowest = stepper.lowest_fitness();
         Ok(Maze::new(settings, &file, stepper, WheelCost, lowest))
     }
@@ -65,9 +64,8 @@ impl Maze {
 impl Maze<ToTarget> {
     /// Kheperax's target task of `settings`: their maze must have a target.
     pub fn target(settings: Settings) -> Result<Maze<ToTarget>, InputError> {
-        let (settings, file) = maze_of(settings)?;
+        let (settings, file, stepper) = maze_of(settings)?;
         let target = target_of(&file, "maze_target")?;
-        let stepper = MazeTask::new(&file, &settings.maze);
         // No point of the arena is farther from the target than its diagonal.
         let lowest = -f64::from(diagonal(&file)) * stepper.steps as f64;
         Ok(Maze::new(settings, &file, stepper, ToTarget(target), lowest))
@@ -77,24 +75,25 @@ impl Maze<ToTarget> {
 impl Maze<FinalDistance> {
     /// Kheperax's final-distance task of `settings`: their maze must have a target.
     pub fn final_distance(settings: Settings) -> Result<Maze<FinalDistance>, InputError> {
-        let (settings, file) = maze_of(settings)?;
+        let (settings, file, stepper) = maze_of(settings)?;
         let target = target_of(&file, "maze_final_distance")?;
-        let stepper = MazeTask::new(&file, &settings.maze);
         let lowest = -(stepper.steps as f64) - 100.0 * f64::from(diagonal(&file));
         Ok(Maze::new(settings, &file, stepper, FinalDistance(target), lowest))
     }
 }
 
-/// The settings and the maze they hold.
-fn maze_of(settings: Settings) -> Result<(Settings, MazeFile), InputError> {
-    let Some(file) = settings.maze.file().cloned() else {
+/// The settings, the maze they hold and its stepper.
+fn maze_of(settings: Settings) -> Result<(Settings, MazeFile, MazeTask), InputError> {
+    let Some((own, file)) = settings.task.maze().and_then(|m| Some((m, m.file()?.clone()))) else {
         return Err(InputError::Field {
-            file: "settings".into(),
+            file: format!("the settings of `{}`", settings.name).into(),
             field: "maze.map".into(),
-            expected: "a maze read in (settings from Settings::from_layers hold it)".into(),
+            expected: "a maze task's settings with their maze read in (as Settings::from_layers gives them)"
+                .into(),
         });
     };
-    Ok((settings, file))
+    let stepper = MazeTask::new(&file, own);
+    Ok((settings, file, stepper))
 }
 
 /// The target of `file`, which `task` needs.
@@ -116,9 +115,8 @@ fn diagonal(file: &MazeFile) -> f32 {
 
 impl<R: Reward> Maze<R> {
     /// The task of `settings` in `file`'s maze, its arena written into them as their environment.
-    fn new(mut settings: Settings, file: &MazeFile, stepper: MazeTask, reward: R, lowest: f64) -> Maze<R> {
+    fn new(settings: Settings, file: &MazeFile, stepper: MazeTask, reward: R, lowest: f64) -> Maze<R> {
         let arena = arena_of(file);
-        settings.environment = EnvironmentSource::Inline(arena.clone());
         Maze { settings, arena, stepper, reward, lowest }
     }
 
@@ -158,7 +156,7 @@ impl<R: Reward + Send> Task for Maze<R> {
     }
 
     fn genome_init(&self) -> GenomeInit {
-        GenomeInit::LecunUniform { inputs: self.stepper.inputs(), hidden: self.settings.maze.hidden_units }
+        GenomeInit::LecunUniform { inputs: self.stepper.inputs(), hidden: self.stepper.hidden_units() }
     }
 
     fn fitness_range(&self) -> [f32; 2] {
@@ -241,7 +239,25 @@ impl<R: Reward + Send> Task for Maze<R> {
 
     fn wiring(&self, genome: &Genome) -> Wiring {
         let robot = &self.stepper.file.maze.robot;
-        Wiring::maze(genome, &robot.laser_angles_deg, self.settings.maze.hidden_units)
+        Wiring::maze(genome, &robot.laser_angles_deg, self.stepper.hidden_units())
+    }
+
+    fn panels(&self) -> Panels {
+        Panels {
+            wheel_plot: true,
+            battery_steps: None,
+            first_best_spins: false,
+            fitness_so_far: "fitness so far",
+            fitness_words: self.reward.fitness_words(),
+        }
+    }
+
+    fn outcome_terms(&self) -> OutcomeTerms {
+        OutcomeTerms {
+            blocked: ("stuck_steps", "steps against a wall", "stuck/life"),
+            kills: false,
+            recharges: false,
+        }
     }
 
     fn describe(&self) -> String {
@@ -256,7 +272,7 @@ impl<R: Reward + Send> Task for Maze<R> {
             s.ga.generations,
             self.stepper.steps,
             self.stepper.inputs(),
-            s.maze.hidden_units
+            self.stepper.hidden_units()
         )
     }
 }
@@ -309,7 +325,7 @@ mod tests {
     //! Kheperax 0.2.0's own numbers (its `TargetKheperaxTask` and `FinalDistKheperaxTask`, scored by
     //! `create_kheperax_scoring_fn`), computed with jax 0.4.30 on this machine's CPU.
     use super::*;
-    use crate::spec::{BUILTIN_MAZES, MazeSettings};
+    use crate::spec::{BUILTIN_MAZES, MazeSettings, MazeSource, TaskSettings};
 
     fn stepper(map: &str, steps: usize) -> (MazeFile, MazeTask) {
         let text = BUILTIN_MAZES.iter().find(|(n, _)| *n == map).expect("a built-in maze").1;
@@ -386,14 +402,14 @@ mod tests {
     #[test]
     fn the_target_tasks_need_a_target_and_their_fitness_range_covers_every_episode() {
         let mut settings = Settings::defaults().unwrap();
-        settings.task = crate::spec::Task::MazeTarget;
         let (file, _) = stepper("kheperax-snake", 250);
         let mut no_target = file.clone();
         no_target.maze.target = None;
-        settings.maze.map = crate::spec::MazeSource::Inline(Box::new(no_target));
+        let maze = |file| MazeSettings { map: MazeSource::Inline(Box::new(file)), ..MazeSettings::default() };
+        settings.task = TaskSettings::MazeTarget(maze(no_target));
         let Err(e) = Maze::target(settings.clone()) else { panic!("a maze without a target") };
         assert!(e.to_string().contains("maze.target"), "{e}");
-        settings.maze.map = crate::spec::MazeSource::Inline(Box::new(file));
+        settings.task = TaskSettings::MazeTarget(maze(file));
         let task = Maze::target(settings.clone()).unwrap();
         let [low, high] = task.fitness_range();
         let life = task.live(0, &sin(), task.stepper.start, &mut crate::rng::stream(0, &[0]));

@@ -50,4 +50,8 @@ impl Reward for ToTarget {
     fn task_name(&self) -> &'static str {
         "the target task"
     }
+
+    fn fitness_words(&self) -> &'static str {
+        "minus the distance to the target, summed over the steps until it is reached"
+    }
 }
