@@ -51,7 +51,7 @@ pub fn genome_settings<'a>(
 }
 
 /// The settings each experiment flag sets, by its dotted path.
-const FLAG_OF_SETTING: [(&str, &str); 13] = [
+const FLAG_OF_SETTING: [(&str, &str); 14] = [
     ("name", "--name"),
     ("environment", "--env"),
     ("mode", "--mode"),
@@ -61,6 +61,7 @@ const FLAG_OF_SETTING: [(&str, &str); 13] = [
     ("ga.generations", "--generations"),
     ("ga.life_steps", "--life-steps"),
     ("sensors.used", "--sensors"),
+    ("sensors", "--sensors"),
     ("ga.crossover", "--crossover"),
     ("ga.mutation", "--mutation"),
     ("ga.crossover_probability", "--pc"),

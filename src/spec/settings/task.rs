@@ -190,12 +190,11 @@ impl TaskSettings {
                 file: origin.clone(),
                 field: key.clone(),
                 expected: format!(
-                    "no `{key}` under task = \"{}\": it is an unknown field of that task ({}'s own are {}); `{key}` \
-                     is the setting of task = \"{}\": remove it, or set that task",
-                    kind.name(),
-                    kind.name(),
-                    kind.keys().join(", "),
-                    owner.name()
+                    "no `{key}` under task = \"{kind}\", for which it is an unknown field (that task's own settings \
+                     are {own}): `{key}` belongs to task = \"{owner}\"; remove it, or set task = \"{owner}\"",
+                    kind = kind.name(),
+                    own = kind.keys().join(", "),
+                    owner = owner.name()
                 ),
             });
         }

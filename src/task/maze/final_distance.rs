@@ -32,6 +32,6 @@ impl Reward for FinalDistance {
     }
 
     fn fitness_words(&self) -> &'static str {
-        "-1 a step until the target is reached, less 100 times the distance left if it is not"
+        "-1 a step, less 100 x the distance left"
     }
 }

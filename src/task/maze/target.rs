@@ -52,6 +52,6 @@ impl Reward for ToTarget {
     }
 
     fn fitness_words(&self) -> &'static str {
-        "minus the distance to the target, summed over the steps until it is reached"
+        "minus the distance to the target"
     }
 }
