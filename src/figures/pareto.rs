@@ -9,7 +9,8 @@ use super::{BEST, FONT, both, draw_err, legend};
 use crate::ga::Pareto;
 
 /// (d), for NSGA-II: a generation in its first two objectives, the first front red, the axes
-/// from a little below the front to 1 (the individuals below are left out).
+/// from a little below the front to the top of each objective's range (the individuals below are
+/// left out).
 pub fn pareto(base: &Path, title: &str, p: &Pareto) -> anyhow::Result<[PathBuf; 2]> {
     fn draw<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
@@ -19,16 +20,20 @@ pub fn pareto(base: &Path, title: &str, p: &Pareto) -> anyhow::Result<[PathBuf; 
         root.fill(&WHITE).map_err(draw_err)?;
         let name = |i: usize| p.names.get(i).cloned().unwrap_or_default();
         let front = &p.points[..p.front.min(p.points.len())];
+        // Each axis from a little below the front to the top of its objective's range.
+        let range = |k: usize| p.ranges.get(k).map_or([0.0, 1.0], |r| r.map(f64::from));
+        let high = |k: usize| range(k)[1];
         let low = |k: usize| {
-            let least = front.iter().filter_map(|q| q.get(k)).fold(1.0f32, |m, v| m.min(*v));
-            (f64::from(least) - 0.15).clamp(0.0, 0.9)
+            let [lo, hi] = range(k);
+            let least = front.iter().filter_map(|q| q.get(k)).fold(hi as f32, |m, v| m.min(*v));
+            (f64::from(least) - 0.15 * (hi - lo)).clamp(lo, hi - 0.1 * (hi - lo))
         };
         let mut chart = ChartBuilder::on(root)
             .caption(title, (FONT, 20))
             .margin(16)
             .x_label_area_size(44)
             .y_label_area_size(56)
-            .build_cartesian_2d(low(0)..1.0, low(1)..1.0)
+            .build_cartesian_2d(low(0)..high(0), low(1)..high(1))
             .map_err(draw_err)?;
         chart
             .configure_mesh()

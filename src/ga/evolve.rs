@@ -245,7 +245,7 @@ pub struct Resumed {
 /// Continues from `from` (a fresh run starts at 0 with the random population).
 pub fn evolve_from(task: &dyn Task, from: Resumed, observer: &mut dyn Observer) -> Evolution {
     let (generations, seed) = (task.settings().ga.generations, task.settings().seed);
-    let algorithm = strategy(&task.settings().ga);
+    let algorithm = strategy(task);
     let Resumed { mut genomes, first, mut history, archive } = from;
     let mut archive = archive.or_else(|| algorithm.archive());
     let mut last = Vec::new();
@@ -320,7 +320,7 @@ pub fn final_test(task: &dyn Task, genome: &Genome, index: usize, lives: usize) 
 /// ranked). One life per individual makes the best of a generation partly luck; this keeps what is
 /// good from every start.
 pub fn select_champion(task: &dyn Task, evolution: &Evolution, candidates: usize, lives: usize) -> Champion {
-    let candidates = strategy(&task.settings().ga).final_candidates(&evolution.last, candidates);
+    let candidates = strategy(task).final_candidates(&evolution.last, candidates);
     let pool = evolution.final_pool();
     let mut tested: Vec<Champion> = pool
         .par_iter()

@@ -57,6 +57,8 @@ pub struct QdMetrics {
 pub struct Pareto {
     /// The objectives' names, in the points' order.
     pub names: Vec<String>,
+    /// Each objective's range, as the pictures scale it: 0 to 1, or the task's fitness range.
+    pub ranges: Vec<[f32; 2]>,
     /// Each individual's objectives, in NSGA-II's order: the first front first.
     pub points: Vec<Vec<f32>>,
     /// How many of `points` are the first front.

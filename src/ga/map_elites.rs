@@ -13,13 +13,15 @@ use crate::spec::GaSettings;
 /// MAP-Elites over the settings' descriptors and grid, a batch of `ga.population` a generation.
 pub struct MapElites {
     ga: GaSettings,
+    life_steps: usize,
     breeder: Breeder,
 }
 
 impl MapElites {
-    /// MAP-Elites with the settings' grid and batch, breeding with `breeder`.
-    pub fn new(ga: &GaSettings, breeder: Breeder) -> MapElites {
-        MapElites { ga: ga.clone(), breeder }
+    /// MAP-Elites with the settings' grid and batch over lives of at most `life_steps`, breeding
+    /// with `breeder`.
+    pub fn new(ga: &GaSettings, life_steps: usize, breeder: Breeder) -> MapElites {
+        MapElites { ga: ga.clone(), life_steps, breeder }
     }
 }
 
@@ -36,7 +38,7 @@ impl Strategy for MapElites {
     /// The batch offered best first, so that of a batch's equals in a cell the better ranked stays.
     fn keep(&self, archive: &mut Archive, generation: usize, ranked: &[Evaluated]) {
         for e in ranked {
-            archive.offer(e, generation, self.ga.life_steps);
+            archive.offer(e, generation, self.life_steps);
         }
     }
 

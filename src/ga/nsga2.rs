@@ -14,20 +14,18 @@ use crate::spec::{GaSettings, Objective};
 /// survivors and as many children, each parent the better (in NSGA-II's order) of two drawn.
 pub struct Nsga2 {
     objectives: Vec<Objective>,
+    fitness_range: [f32; 2],
     life_steps: usize,
     population: usize,
     breeder: Breeder,
 }
 
 impl Nsga2 {
-    /// NSGA-II with the settings' objectives and population size, breeding with `breeder`.
-    pub fn new(ga: &GaSettings, breeder: Breeder) -> Nsga2 {
-        Nsga2 {
-            objectives: ga.nsga2.objectives.clone(),
-            life_steps: ga.life_steps,
-            population: ga.population,
-            breeder,
-        }
+    /// NSGA-II with the settings' objectives and population size over lives of at most
+    /// `life_steps` whose fitness lies in `fitness_range`, breeding with `breeder`.
+    pub fn new(ga: &GaSettings, life_steps: usize, fitness_range: [f32; 2], breeder: Breeder) -> Nsga2 {
+        let objectives = ga.nsga2.objectives.clone();
+        Nsga2 { objectives, fitness_range, life_steps, population: ga.population, breeder }
     }
 
     fn points(&self, ranked: &[Evaluated]) -> Vec<Vec<f64>> {
@@ -75,6 +73,11 @@ impl Strategy for Nsga2 {
         let points = self.points(ranked);
         Some(Pareto {
             names: self.objectives.iter().map(|o| o.name().to_string()).collect(),
+            ranges: self
+                .objectives
+                .iter()
+                .map(|o| if *o == Objective::Fitness { self.fitness_range } else { [0.0, 1.0] })
+                .collect(),
             front: fronts(&points).first().map_or(0, Vec::len),
             points: points.into_iter().map(|p| p.into_iter().map(|v| v as f32).collect()).collect(),
         })

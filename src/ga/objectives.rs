@@ -15,6 +15,8 @@ pub struct Objectives {
     pub energy: f64,
     /// Path length, as the share of the kill grid's cells visited.
     pub coverage: f64,
+    /// The life's fitness, as its task scores it.
+    pub fitness: f64,
 }
 
 impl Objectives {
@@ -29,6 +31,7 @@ impl Objectives {
             clearance: per_step(t.clearance),
             energy: per_step(t.effort_saved),
             coverage: f64::from(t.cells_visited as f32 / t.cells.max(1) as f32),
+            fitness: f64::from(outcome.fitness as f32),
         }
     }
 
@@ -39,6 +42,7 @@ impl Objectives {
             Objective::Clearance => self.clearance,
             Objective::Energy => self.energy,
             Objective::Coverage => self.coverage,
+            Objective::Fitness => self.fitness,
         }
     }
 }

@@ -491,7 +491,7 @@ impl State {
                         .as_ref()
                         .map_or(paths::PARETO.to_string(), |s| format!("{}/{s}", paths::PARETO));
                     if !self.styled.contains(&prefix) {
-                        scene::log_pareto_axes(&self.rec, &prefix, &p.names)?;
+                        scene::log_pareto_axes(&self.rec, &prefix, &p.names, &p.ranges)?;
                         self.styled.push(prefix.clone());
                     }
                     scene::log_pareto(&self.rec, &prefix, stats.generation as i64, p)?;

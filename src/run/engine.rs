@@ -133,7 +133,7 @@ pub fn run_one(
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
     let (persist, start) = open_files(task, folder, resume)?;
-    let mut watcher = Watcher { task, plan, persist: &persist, algorithm: ga::strategy(&task.settings().ga) };
+    let mut watcher = Watcher { task, plan, persist: &persist, algorithm: ga::strategy(task) };
     let evolution = pool.install(|| match start {
         None => ga::evolve(task, &mut watcher),
         Some(from) => ga::evolve_from(task, from, &mut watcher),

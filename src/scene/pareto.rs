@@ -1,5 +1,6 @@
 //! NSGA-II's population each generation, on the `generation` timeline: a scatter of its first two
-//! objectives (each in 0..1), the first front in red, the rest grey, with axes drawn once.
+//! objectives (each over its range: 0..1, or the task's fitness range), the first front in red,
+//! the rest grey, with axes drawn once.
 
 use rerun::{Color, LineStrips2D, Points2D, RecordingStream, TimeColumn};
 
@@ -8,9 +9,20 @@ use crate::ga::Pareto;
 
 const SIZE: f32 = 600.0;
 
-fn at(p: &[f32]) -> [f32; 2] {
-    let v = |i: usize| p.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
-    [v(0) * SIZE, (1.0 - v(1)) * SIZE]
+/// Objective `i` of `p` as a share of its range (0 to 1 when none is given).
+fn share(p: &[f32], ranges: &[[f32; 2]], i: usize) -> f32 {
+    let [low, high] = ranges.get(i).copied().unwrap_or([0.0, 1.0]);
+    let v = p.get(i).copied().unwrap_or(low);
+    if high > low { ((v - low) / (high - low)).clamp(0.0, 1.0) } else { 0.0 }
+}
+
+fn at(p: &[f32], ranges: &[[f32; 2]]) -> [f32; 2] {
+    [share(p, ranges, 0) * SIZE, (1.0 - share(p, ranges, 1)) * SIZE]
+}
+
+/// A range's end as an axis names it: `0`, `1`, `-1132`.
+fn end(v: f32) -> String {
+    if v.fract() == 0.0 || v.abs() >= 10.0 { format!("{v:.0}") } else { format!("{v:.2}") }
 }
 
 /// The axes and their names, and the points' colours, static, under `prefix`.
@@ -18,8 +30,10 @@ pub fn log_pareto_axes(
     rec: &RecordingStream,
     prefix: &str,
     names: &[String],
+    ranges: &[[f32; 2]],
 ) -> rerun::RecordingStreamResult<()> {
     let name = |i: usize| names.get(i).cloned().unwrap_or_default();
+    let range = |i: usize| ranges.get(i).copied().unwrap_or([0.0, 1.0]);
     rec.log_static(format!("{prefix}/front"), &Points2D::update_fields().with_colors([BEST_COLOR]))?;
     rec.log_static(
         format!("{prefix}/population"),
@@ -38,14 +52,18 @@ pub fn log_pareto_axes(
                 [-40.0, SIZE / 2.0],
                 [0.0, SIZE + 10.0],
                 [SIZE, SIZE + 10.0],
+                [-25.0, SIZE - 15.0],
+                [-25.0, 15.0],
             ])
             .with_radii([0.5])
             .with_colors([WALL_COLOR])
             .with_labels([
                 format!("{} ->", name(0)),
                 format!("{} ->", name(1)),
-                "0".into(),
-                "1".into(),
+                end(range(0)[0]),
+                end(range(0)[1]),
+                end(range(1)[0]),
+                end(range(1)[1]),
             ]),
         ],
     )
@@ -61,18 +79,20 @@ pub fn log_pareto(
 ) -> rerun::RecordingStreamResult<()> {
     let time = || [TimeColumn::new_sequence(super::paths::GENERATION, [generation])];
     let (front, rest) = p.points.split_at(p.front.min(p.points.len()));
-    let radius = |q: &Vec<f32>| 3.0 + 6.0 * q.get(2).copied().unwrap_or(0.0).clamp(0.0, 1.0);
+    let radius = |q: &Vec<f32>| 3.0 + 6.0 * share(q, &p.ranges, 2);
     rec.send_columns(
         format!("{prefix}/front"),
         time(),
         Points2D::update_fields()
-            .with_positions(front.iter().map(|q| at(q)))
+            .with_positions(front.iter().map(|q| at(q, &p.ranges)))
             .with_radii(front.iter().map(radius))
             .columns([front.len()])?,
     )?;
     rec.send_columns(
         format!("{prefix}/population"),
         time(),
-        Points2D::update_fields().with_positions(rest.iter().map(|q| at(q))).columns([rest.len()])?,
+        Points2D::update_fields()
+            .with_positions(rest.iter().map(|q| at(q, &p.ranges)))
+            .columns([rest.len()])?,
     )
 }

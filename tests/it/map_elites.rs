@@ -520,6 +520,46 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     assert!(md.contains("| steps against a wall per life |") && !md.contains("Killed"), "{md}");
 }
 
+/// NSGA-II on the target task, over the objectives a maze life tallies: its fitness and the
+/// energy its wheels save.
+const MAZE_NSGA2: &str = r#"
+name = "maze-nsga2"
+task = "maze_target"
+[maze]
+episode_steps = 120
+[ga]
+algorithm = "nsga2"
+population = 24
+generations = 4
+final_candidates = 3
+final_test_lives = 1
+[ga.nsga2]
+objectives = ["fitness", "energy"]
+"#;
+
+#[test]
+fn nsga2_runs_the_maze_on_its_own_objectives_the_same_on_any_thread_count() {
+    let dir = temp_dir("maze-nsga2");
+    let two = evolve_with(&dir, ("n.toml", MAZE_NSGA2), "two", "2", &["--no-recording"]);
+    let one = evolve_with(&dir, ("n.toml", MAZE_NSGA2), "one", "1", &["--no-recording"]);
+    for f in ["stats.csv", "population.csv", "best.json"] {
+        assert!(std::fs::read(two.join(f)).unwrap() == std::fs::read(one.join(f)).unwrap(), "{f}");
+    }
+    // The champion is relived by the target task: its fitness, minus a distance summed, below 0.
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(two.join("best.json")).unwrap()).unwrap();
+    let fitness = best["fitness"].as_f64().unwrap();
+    let task = neurogen::task::build(settings_of(&two)).unwrap();
+    let genes: Vec<f32> =
+        best["genes"].as_array().unwrap().iter().map(|g| g.as_f64().unwrap() as f32).collect();
+    let start = task.start(0, &mut neurogen::rng::stream(0, &[0])).unwrap();
+    let life = task.live(0, &neurogen::brain::Genome(genes), start, &mut neurogen::rng::stream(0, &[0]));
+    assert!(fitness < 0.0 && life.fitness == fitness, "{fitness} vs {}", life.fitness);
+    // Its energy, the second objective, is a share of each step's effort saved, 0 to 1.
+    let t = life.tally.unwrap();
+    assert!(t.effort_saved > 0.0 && t.effort_saved <= 120.0 && t.speed >= 0.0, "{t:?}");
+}
+
 #[test]
 fn a_maze_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
     let dir = temp_dir("maze-resume");

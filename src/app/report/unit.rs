@@ -369,5 +369,5 @@ fn last_generation_pareto(r: &RunFiles, generation: usize) -> Result<Option<Pare
     let rows = run::population_rows(&text, &origin, |g, _| g == generation)?;
     let ranked: Vec<Evaluated> =
         rows.iter().map(|row| ga::evaluate_individual(&*r.sim, &row.genome, generation, row.index)).collect();
-    Ok(ga::strategy(&r.sim.settings().ga).pareto(&ranked))
+    Ok(ga::strategy(&*r.sim).pareto(&ranked))
 }

@@ -248,16 +248,19 @@ pub enum Objective {
     Energy,
     /// The area covered: the kill grid's cells visited, over the life's maximum steps.
     Coverage,
+    /// The life's fitness, as its task scores it (every task's).
+    Fitness,
 }
 
 impl Objective {
-    /// The objective's name in files: `navigation`, `clearance`, `energy`, `coverage`.
+    /// The objective's name in files: `navigation`, `clearance`, `energy`, `coverage`, `fitness`.
     pub fn name(self) -> &'static str {
         match self {
             Objective::Navigation => "navigation",
             Objective::Clearance => "clearance",
             Objective::Energy => "energy",
             Objective::Coverage => "coverage",
+            Objective::Fitness => "fitness",
         }
     }
 }
@@ -395,14 +398,19 @@ impl Settings {
                 ));
             }
         }
-        let objectives = &g.nsga2.objectives;
+        let (objectives, applies) = (&g.nsga2.objectives, self.task.objectives());
         if g.algorithm == Algorithm::Nsga2
             && (!(2..=4).contains(&objectives.len())
-                || (1..objectives.len()).any(|i| objectives[..i].contains(&objectives[i])))
+                || (1..objectives.len()).any(|i| objectives[..i].contains(&objectives[i]))
+                || objectives.iter().any(|o| !applies.contains(o)))
         {
             return Err(ck.field(
                 "ga.nsga2.objectives",
-                "2 to 4 distinct objectives for NSGA-II among navigation, clearance, energy, coverage",
+                &format!(
+                    "2 to 4 distinct objectives for NSGA-II among those of task = \"{}\": {}",
+                    self.task.kind().name(),
+                    applies.iter().map(|o| o.name()).collect::<Vec<_>>().join(", ")
+                ),
             ));
         }
         for (name, sigma) in [("ga.iso_sigma", g.iso_sigma), ("ga.line_sigma", g.line_sigma)] {

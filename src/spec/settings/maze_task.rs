@@ -93,9 +93,9 @@ pub fn maze_genome_len(inputs: usize, hidden: usize) -> usize {
 }
 
 impl Settings {
-    /// The maze task's own settings, and what of the rest it can run with: the paper's GA or
-    /// MAP-Elites over the final position (NSGA-II's objectives are the Khepera's IR and kill-grid
-    /// sums), one life (an episode is deterministic), its own policy.
+    /// The maze task's own settings, and what of the rest it can run with: MAP-Elites over the
+    /// final position, speed or energy (NSGA-II's objectives are checked as every task's are),
+    /// one life (an episode is deterministic), its own policy.
     pub(super) fn check_maze(&self, ck: &Check<'_>) -> Result<(), InputError> {
         let Some(m) = self.task.maze() else { return Ok(()) };
         if !(1..=100_000).contains(&m.episode_steps) {
@@ -113,20 +113,16 @@ impl Settings {
             Err(ck.field(field, &format!("{what} under task = \"maze\" (or task = \"khepera\" for this)")))
         };
         let g = &self.ga;
-        if g.algorithm == Algorithm::Nsga2 {
-            return refuse(
-                "ga.algorithm",
-                "\"paper\" or \"map_elites\": NSGA-II's objectives are the Khepera's (its IR readings and kill \
-                 grid), none of which a maze robot has",
-            );
-        }
-        if let Some(d) =
-            g.map_elites.descriptors.iter().find(|d| !matches!(d, Descriptor::FinalX | Descriptor::FinalY))
+        let maze_descriptor = |d: &Descriptor| {
+            matches!(d, Descriptor::FinalX | Descriptor::FinalY | Descriptor::Speed | Descriptor::Energy)
+        };
+        if g.algorithm == Algorithm::MapElites
+            && let Some(d) = g.map_elites.descriptors.iter().find(|d| !maze_descriptor(d))
         {
             return refuse(
                 "ga.map_elites.descriptors",
                 &format!(
-                    "final_x and final_y, not `{}` (a maze life keeps only its final position)",
+                    "final_x, final_y, speed or energy, not `{}` (a maze robot has no IR readings and no kill grid)",
                     d.name()
                 ),
             );

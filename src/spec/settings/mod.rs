@@ -646,6 +646,21 @@ mod tests {
         assert!(s.to_toml().starts_with("name = ") && s.to_toml().contains("task = \"maze_target\""));
         // The Khepera's settings do not name their task, as before there were tasks.
         assert!(!Settings::defaults().unwrap().to_toml().contains("task ="));
+        // NSGA-II takes the objectives a maze life tallies, and names them when given another.
+        let nsga2 = |objectives: &str| {
+            layered(&format!(
+                "task = 'maze'\n[ga]\nalgorithm = 'nsga2'\n[ga.nsga2]\nobjectives = {objectives}"
+            ))
+        };
+        assert!(nsga2("['fitness', 'energy']").is_ok() && nsga2("['navigation', 'fitness']").is_ok());
+        let e = nsga2("['fitness', 'clearance']").unwrap_err().to_string();
+        assert!(
+            e.contains("ga.nsga2.objectives") && e.contains("task = \"maze\": fitness, navigation, energy"),
+            "{e}"
+        );
+        assert!(
+            layered("[ga]\nalgorithm = 'nsga2'\n[ga.nsga2]\nobjectives = ['fitness', 'clearance']").is_ok()
+        );
         let e = layered("task = 'mazes'").unwrap_err().to_string();
         assert!(e.contains("`task`") && e.contains("\"maze_final_distance\""), "{e}");
     }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     ControllerSettings, EnvironmentSource, FitnessSettings, KillSettings, MazeSettings, Mode,
-    ModularSettings, RobotSettings, SensorSettings, TablesSource,
+    ModularSettings, Objective, RobotSettings, SensorSettings, TablesSource,
 };
 use crate::error::{InputError, Origin};
 
@@ -267,6 +267,23 @@ impl TaskSettings {
                     super::MazeSource::Named(name) => stem(name),
                     super::MazeSource::Inline(file) => file.name.clone(),
                 }
+            }
+        }
+    }
+
+    /// The objectives NSGA-II can maximise under this task: what its lives tally. A maze robot
+    /// has no IR readings and no kill grid, so neither clearance nor coverage.
+    pub fn objectives(&self) -> &'static [Objective] {
+        match self {
+            TaskSettings::Khepera(_) => &[
+                Objective::Navigation,
+                Objective::Clearance,
+                Objective::Energy,
+                Objective::Coverage,
+                Objective::Fitness,
+            ],
+            TaskSettings::Maze(_) | TaskSettings::MazeTarget(_) | TaskSettings::MazeFinalDistance(_) => {
+                &[Objective::Fitness, Objective::Navigation, Objective::Energy]
             }
         }
     }

@@ -138,6 +138,8 @@ impl<R: Reward> Maze<R> {
             collisions: life.stuck_steps,
             charges: 0,
             tally: Some(LifeTally {
+                speed: life.drive.speed,
+                effort_saved: life.drive.effort_saved,
                 final_x: (x / arena.width_mm).clamp(0.0, 1.0),
                 final_y: (y / arena.height_mm).clamp(0.0, 1.0),
                 ..LifeTally::default()
