@@ -379,27 +379,33 @@ fn kills_text(kills: &[usize; 4]) -> String {
     kills.iter().map(usize::to_string).collect::<Vec<_>>().join(" / ")
 }
 
+/// Of a row's counts (kills, blocked moves, recharges, in that order), those the tasks' lives
+/// have: what every table below adds after the fitness.
+fn counted<T>(terms: &OutcomeTerms, [kills, blocked, recharges]: [T; 3]) -> impl Iterator<Item = T> {
+    [(terms.kills, kills), (true, blocked), (terms.recharges, recharges)]
+        .into_iter()
+        .filter_map(|(has, v)| has.then_some(v))
+}
+
 /// The table as printed: one row per genome and environment, the columns the tasks count.
 fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = format!("{:<20} {:<12} {:>6} {:>17}", "genome", "environment", "lives", "fitness");
-    if terms.kills {
-        let _ = write!(s, " {:>26}", "killed (spin/stuck/osc/bat)");
-    }
-    let _ = write!(s, " {:>14}", terms.blocked.2);
-    if terms.recharges {
-        let _ = write!(s, " {:>10}", "recharges");
+    let headers = [("killed (spin/stuck/osc/bat)", 26), (terms.blocked.2, 14), ("recharges", 10)];
+    for (header, width) in counted(terms, headers) {
+        let _ = write!(s, " {header:>width$}");
     }
     s.push('\n');
     for r in summaries {
         let fitness = format!("{:.3} ± {:.3}", r.fitness.0, r.fitness.1);
         let _ = write!(s, "{:<20} {:<12} {:>6} {fitness:>17}", r.genome, r.environment, r.lives);
-        if terms.kills {
-            let _ = write!(s, " {:>26}", kills_text(&r.kills));
-        }
-        let _ = write!(s, " {:>14.2}", r.blocked_per_life);
-        if terms.recharges {
-            let _ = write!(s, " {:>10}", r.recharges);
-        }
+        let cells = [
+            format!("{:>26}", kills_text(&r.kills)),
+            format!("{:>14.2}", r.blocked_per_life),
+            format!("{:>10}", r.recharges),
+        ];
+        counted(terms, cells).for_each(|cell| {
+            let _ = write!(s, " {cell}");
+        });
         s.push('\n');
     }
     s
@@ -407,16 +413,15 @@ fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
 
 fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> String {
     let mut s = format!("# Test\n\n{described}. Fitness: mean ± sample standard deviation over the lives.");
-    let mut header = String::from("| genome | environment | lives | fitness |");
     if terms.kills {
         s.push_str(
             " Killed: lives ended by the kill rule (spinning / stuck / oscillating) or an empty battery.",
         );
-        header.push_str(" killed (spinning / stuck / oscillating / battery) |");
     }
-    let _ = write!(header, " {} per life |", terms.blocked.1);
-    if terms.recharges {
-        header.push_str(" recharges |");
+    let mut header = String::from("| genome | environment | lives | fitness |");
+    let blocked = format!("{} per life", terms.blocked.1);
+    for h in counted(terms, ["killed (spinning / stuck / oscillating / battery)", &blocked, "recharges"]) {
+        let _ = write!(header, " {h} |");
     }
     header.push_str(" steps lived per life |");
     let columns = header.matches('|').count() - 1;
@@ -427,13 +432,10 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
             "| {} | {} | {} | {:.3} ± {:.3} |",
             r.genome, r.environment, r.lives, r.fitness.0, r.fitness.1
         );
-        if terms.kills {
-            let _ = write!(s, " {} |", kills_text(&r.kills));
-        }
-        let _ = write!(s, " {:.2} |", r.blocked_per_life);
-        if terms.recharges {
-            let _ = write!(s, " {} |", r.recharges);
-        }
+        let cells = [kills_text(&r.kills), format!("{:.2}", r.blocked_per_life), r.recharges.to_string()];
+        counted(terms, cells).for_each(|cell| {
+            let _ = write!(s, " {cell} |");
+        });
         let _ = writeln!(s, " {:.1} |", r.steps_per_life);
     }
     s
@@ -441,24 +443,20 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
 
 fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,lives,fitness_mean,fitness_sd");
-    if terms.kills {
-        s.push_str(",killed_spinning,killed_stuck,killed_oscillating,killed_battery_empty");
-    }
-    let _ = write!(s, ",{}_per_life", terms.blocked.0);
-    if terms.recharges {
-        s.push_str(",recharges");
-    }
+    let blocked = format!("{}_per_life", terms.blocked.0);
+    let kills = "killed_spinning,killed_stuck,killed_oscillating,killed_battery_empty";
+    counted(terms, [kills, &blocked, "recharges"]).for_each(|h| {
+        let _ = write!(s, ",{h}");
+    });
     s.push_str(",steps_per_life\n");
     for r in summaries {
         let _ = write!(s, "{},{},{},{},{}", r.genome, r.environment, r.lives, r.fitness.0, r.fitness.1);
-        if terms.kills {
-            let [spin, stuck, osc, bat] = r.kills;
-            let _ = write!(s, ",{spin},{stuck},{osc},{bat}");
-        }
-        let _ = write!(s, ",{}", r.blocked_per_life);
-        if terms.recharges {
-            let _ = write!(s, ",{}", r.recharges);
-        }
+        let [spin, stuck, osc, bat] = r.kills;
+        let cells =
+            [format!("{spin},{stuck},{osc},{bat}"), r.blocked_per_life.to_string(), r.recharges.to_string()];
+        counted(terms, cells).for_each(|cell| {
+            let _ = write!(s, ",{cell}");
+        });
         let _ = writeln!(s, ",{}", r.steps_per_life);
     }
     s
@@ -466,13 +464,9 @@ fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
 
 fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps");
-    if terms.kills {
-        s.push_str(",kill");
-    }
-    let _ = write!(s, ",{}", terms.blocked.0);
-    if terms.recharges {
-        s.push_str(",recharges");
-    }
+    counted(terms, ["kill", terms.blocked.0, "recharges"]).for_each(|h| {
+        let _ = write!(s, ",{h}");
+    });
     s.push('\n');
     for l in lived {
         let (o, p) = (&l.outcome, &l.start);
@@ -482,13 +476,11 @@ fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
             "{candidate},{environment},{},{},{},{},{},{}",
             l.life, p.x_mm, p.y_mm, p.heading_rad, o.fitness, o.steps_lived
         );
-        if terms.kills {
-            let _ = write!(s, ",{}", o.kill.map_or("", |k| k.name()));
-        }
-        let _ = write!(s, ",{}", o.collisions);
-        if terms.recharges {
-            let _ = write!(s, ",{}", o.charges);
-        }
+        let cells =
+            [o.kill.map_or("", |k| k.name()).to_string(), o.collisions.to_string(), o.charges.to_string()];
+        counted(terms, cells).for_each(|cell| {
+            let _ = write!(s, ",{cell}");
+        });
         s.push('\n');
     }
     s
