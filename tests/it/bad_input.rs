@@ -247,19 +247,20 @@ fn every_bad_input_gets_a_clear_error_and_exit_code_2() {
             expect: &["c.toml", "field `ga.objectives`", "ga.nsga2.objectives", "not both"],
         },
         Case {
-            what: "maze under NSGA-II",
+            // The default objectives (navigation, clearance): a maze robot has no IR readings.
+            what: "maze under NSGA-II over an objective it does not tally",
             files: &[("c.toml", "task = 'maze'\n[ga]\nalgorithm = 'nsga2'\n")],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.algorithm", "NSGA-II's objectives are the Khepera's"],
+            expect: &["c.toml", "ga.nsga2.objectives", "task = \"maze\": fitness, navigation, energy"],
         },
         Case {
             what: "maze descriptor it does not keep",
             files: &[(
                 "c.toml",
-                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\ndescriptors = ['final_x', 'speed']\n",
+                "task = 'maze'\n[ga]\nalgorithm = 'map_elites'\n[ga.map_elites]\ndescriptors = ['final_x', 'clearance']\n",
             )],
             args: &["evolve", "--config", "{dir}/c.toml"],
-            expect: &["c.toml", "ga.map_elites.descriptors", "speed"],
+            expect: &["c.toml", "ga.map_elites.descriptors", "clearance", "no IR readings"],
         },
         Case {
             what: "maze file missing",
