@@ -13,9 +13,9 @@ use rayon::prelude::*;
 use crate::settings::{Sources, resolve};
 use crate::{arrays, errors};
 use neurogen::brain::Genome;
-use neurogen::ga::{combined, thread_pool, trial_rng};
+use neurogen::ga::{DrawnLife, combined, thread_pool, trial_rng};
 use neurogen::rng::{Stream, stream};
-use neurogen::sim::{KillCause, LifeOutcome, Pose};
+use neurogen::sim::{KillCause, Pose};
 use neurogen::spec::MAX_POPULATION_GENES;
 
 /// The most lives one call lives (each keeps its details for the arrays: about 200 bytes a life).
@@ -56,13 +56,6 @@ pub struct Task {
     pub(crate) sim: Box<dyn neurogen::task::Task>,
     pool: rayon::ThreadPool,
     lives: usize,
-}
-
-/// One life of a genome: its outcome, where it started and where it ended.
-struct Lived {
-    outcome: LifeOutcome,
-    start: Pose,
-    end: Pose,
 }
 
 /// Genomes evaluated by `Task.evaluate`: numpy arrays, one row per genome. `kill` is -1 for a
@@ -146,7 +139,7 @@ impl Task {
     }
 
     /// Every life of every genome, genome by genome, each environment's lives in turn.
-    fn live_all(&self, genomes: &[Genome], seed: u64) -> PyResult<Vec<Lived>> {
+    fn live_all(&self, genomes: &[Genome], seed: u64) -> PyResult<Vec<DrawnLife>> {
         let (sim, lives, envs) = (&*self.sim, self.lives, self.environment_count());
         let keys: Vec<u64> = (0..envs).map(|e| sim.environment(e).map_or(0, |spec| spec.key())).collect();
         let jobs: Vec<(usize, usize, usize)> = (0..genomes.len())
@@ -167,7 +160,7 @@ impl Task {
         seed: u64,
         keys: &[u64],
         batch: &[(usize, usize, usize)],
-    ) -> Vec<Lived> {
+    ) -> Vec<DrawnLife> {
         let sim = &*self.sim;
         batch
             .par_iter()
@@ -175,21 +168,18 @@ impl Task {
             .map(|&(g, e, l)| {
                 // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
                 let mut rng = trial_rng(seed, keys[e], l);
-                let Some(start) = sim.start(e, &mut rng) else {
-                    let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
-                    return Lived { outcome: LifeOutcome::default(), start: origin, end: origin };
-                };
-                let (outcome, end) = sim.live_described(e, &genomes[g], start, &mut rng);
-                Lived { outcome, start, end }
+                neurogen::ga::live_drawn(sim, e, &genomes[g], &mut rng)
             })
             .collect()
     }
 
-    fn evaluation(&self, py: Python<'_>, n: usize, lived: &[Lived]) -> PyResult<Evaluation> {
+    fn evaluation(&self, py: Python<'_>, n: usize, lived: &[DrawnLife]) -> PyResult<Evaluation> {
         let l = self.lives * self.environment_count();
-        let table = |f: &dyn Fn(&Lived) -> f64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
-        let ints = |f: &dyn Fn(&Lived) -> i64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
-        let poses = |f: &dyn Fn(&Lived) -> Pose| {
+        let table =
+            |f: &dyn Fn(&DrawnLife) -> f64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
+        let ints =
+            |f: &dyn Fn(&DrawnLife) -> i64| Array2::from_shape_fn((n, l), |(i, j)| f(&lived[i * l + j]));
+        let poses = |f: &dyn Fn(&DrawnLife) -> Pose| {
             Array3::from_shape_fn((n, l, 3), |(i, j, k)| {
                 let p = f(&lived[i * l + j]);
                 f64::from([p.x_mm, p.y_mm, p.heading_rad][k])

@@ -119,7 +119,7 @@ impl One {
                     env,
                     life,
                 );
-                (sim.start(env, &mut rng).unwrap_or(row.start), rng)
+                (neurogen::ga::redrawn_start(&*sim, env, &mut rng, row.start), rng)
             }
             None => start_of(&*sim, args)?,
         };

@@ -352,7 +352,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
         let mut rng = trial_rng(c.seed, c.environments[l.environment].1.key(), l.life);
-        let start = sim.start(0, &mut rng).unwrap_or(l.start);
+        let start = neurogen::ga::redrawn_start(&**sim, 0, &mut rng, l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(
             "{} in {env_name}, life {}: fitness {:.3}{}",

@@ -158,18 +158,38 @@ fn mean_tally(outcomes: &[&LifeOutcome]) -> Option<crate::sim::LifeTally> {
 /// Lives one life in training environment `env` from the start the task draws from `rng` (the
 /// Khepera's random free pose; the maze's own start, drawing nothing).
 pub fn evaluate(task: &dyn Task, env: usize, genome: &Genome, rng: &mut SimRng, index: usize) -> Evaluated {
-    // Building the task proved a free pose exists; a miss here is astronomically unlikely and scores 0.
-    let Some(start) = task.start(env, rng) else {
-        let outcome = LifeOutcome::default();
-        return Evaluated {
-            genome: genome.clone(),
-            start: Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
-            outcome,
-            index,
-        };
-    };
-    let outcome = task.live(env, genome, start, rng);
+    let DrawnLife { start, outcome, .. } = live_drawn(task, env, genome, rng);
     Evaluated { genome: genome.clone(), start, outcome, index }
+}
+
+/// A life from the start its task drew: where it started, how it went, and the pose its
+/// descriptor reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DrawnLife {
+    /// Where it started.
+    pub start: Pose,
+    /// How it went.
+    pub outcome: LifeOutcome,
+    /// The pose its descriptor reads ([`Task::live_described`]).
+    pub end: Pose,
+}
+
+/// One life in environment `env` of `genome` from the start `task` draws from `rng`, as every
+/// evaluation and test lives it. Building the task proved a free pose exists; a miss here is
+/// astronomically unlikely and is a life not lived: fitness 0, at the origin.
+pub fn live_drawn(task: &dyn Task, env: usize, genome: &Genome, rng: &mut SimRng) -> DrawnLife {
+    let Some(start) = task.start(env, rng) else {
+        let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
+        return DrawnLife { start: origin, outcome: LifeOutcome::default(), end: origin };
+    };
+    let (outcome, end) = task.live_described(env, genome, start, rng);
+    DrawnLife { start, outcome, end }
+}
+
+/// The start of a life relived from its own stream `rng`: drawn again as its evaluation drew it,
+/// so that the rest of the stream is the life's; `recorded` where the task finds none.
+pub fn redrawn_start(task: &dyn Task, env: usize, rng: &mut SimRng, recorded: Pose) -> Pose {
+    task.start(env, rng).unwrap_or(recorded)
 }
 
 /// Generation 0: random genes (Table 1), or, with `ga.seed_genome`, that genome once and copies of

@@ -584,8 +584,7 @@ pub fn replay_evaluated_life(
 ) -> Replay {
     let env = if env < task.environments() { env } else { 0 };
     let mut rng = ga::evaluation_life_rng(task.settings().seed, generation, e.index, env, life);
-    // The evaluation drew the start pose first; draw it again to stand at the same place in the stream.
-    let start = task.start(env, &mut rng).unwrap_or(e.start);
+    let start = ga::redrawn_start(task, env, &mut rng, e.start);
     replay(task, env, &e.genome, start, &mut rng, label, title, Some(generation))
 }
 
