@@ -390,7 +390,7 @@ fn counted<T>(terms: &OutcomeTerms, [kills, blocked, recharges]: [T; 3]) -> impl
 /// The table as printed: one row per genome and environment, the columns the tasks count.
 fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = format!("{:<20} {:<12} {:>6} {:>17}", "genome", "environment", "lives", "fitness");
-    let headers = [("killed (spin/stuck/osc/bat)", 26), (terms.blocked.2, 14), ("recharges", 10)];
+    let headers = [("killed (spin/stuck/osc/bat)", 26), (terms.blocked.short, 14), ("recharges", 10)];
     for (header, width) in counted(terms, headers) {
         let _ = write!(s, " {header:>width$}");
     }
@@ -419,7 +419,7 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
         );
     }
     let mut header = String::from("| genome | environment | lives | fitness |");
-    let blocked = format!("{} per life", terms.blocked.1);
+    let blocked = format!("{} per life", terms.blocked.words);
     for h in counted(terms, ["killed (spinning / stuck / oscillating / battery)", &blocked, "recharges"]) {
         let _ = write!(header, " {h} |");
     }
@@ -443,7 +443,7 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
 
 fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,lives,fitness_mean,fitness_sd");
-    let blocked = format!("{}_per_life", terms.blocked.0);
+    let blocked = format!("{}_per_life", terms.blocked.column);
     let kills = "killed_spinning,killed_stuck,killed_oscillating,killed_battery_empty";
     counted(terms, [kills, &blocked, "recharges"]).for_each(|h| {
         let _ = write!(s, ",{h}");
@@ -464,7 +464,7 @@ fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
 
 fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps");
-    counted(terms, ["kill", terms.blocked.0, "recharges"]).for_each(|h| {
+    counted(terms, ["kill", terms.blocked.column, "recharges"]).for_each(|h| {
         let _ = write!(s, ",{h}");
     });
     s.push('\n');

@@ -20,7 +20,7 @@ pub const ARCHIVE_NPZ_FILE: &str = "archive.npz";
 
 /// `archive.csv`: `cell`, the cell's centre and the elite's value of each descriptor, its
 /// fitness, the generation and index its life was lived as, then its life and genes.
-pub fn archive_csv(archive: &Archive, genome_len: usize) -> String {
+pub fn archive_csv(archive: &Archive, genome_len: usize, blocked: &str) -> String {
     let names: Vec<&str> = archive.descriptors().iter().map(|d| d.name()).collect();
     let mut s = String::from("cell");
     for n in &names {
@@ -29,7 +29,7 @@ pub fn archive_csv(archive: &Archive, genome_len: usize) -> String {
     for n in &names {
         let _ = write!(s, ",{n}");
     }
-    s.push_str(",fitness,generation,index,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad");
+    let _ = write!(s, ",fitness,generation,index,{}", super::files::life_header("", blocked));
     for i in 0..genome_len {
         let _ = write!(s, ",g{i}");
     }
@@ -82,8 +82,8 @@ pub fn archive_npz(archive: &Archive, genome_len: usize) -> Vec<u8> {
 }
 
 /// `archive.csv` and `archive.npz` of `archive` written into `dir`, each whole.
-pub fn write_archive(dir: &Path, archive: &Archive, genome_len: usize) -> anyhow::Result<()> {
-    write_atomic(&dir.join(ARCHIVE_FILE), archive_csv(archive, genome_len).as_bytes())?;
+pub fn write_archive(dir: &Path, archive: &Archive, genome_len: usize, blocked: &str) -> anyhow::Result<()> {
+    write_atomic(&dir.join(ARCHIVE_FILE), archive_csv(archive, genome_len, blocked).as_bytes())?;
     write_atomic(&dir.join(ARCHIVE_NPZ_FILE), &archive_npz(archive, genome_len))
 }
 

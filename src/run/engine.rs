@@ -183,7 +183,9 @@ fn open_files(
         None => {
             folder.clear()?;
             folder.write(files::SETTINGS_FILE, &settings_toml)?;
-            let population = PopulationWriter::create(&folder.dir, task.settings().genome_len(), kind)?;
+            let blocked = task.outcome_terms().blocked.run_column;
+            let population =
+                PopulationWriter::create(&folder.dir, task.settings().genome_len(), blocked, kind)?;
             (population, HistoryLog::create(&folder.dir)?, 0, None)
         }
         Some(cp) => {
@@ -200,11 +202,8 @@ fn open_files(
         }
     };
     let digest = files::settings_digest(&settings_toml);
-    let genome_len = task.settings().genome_len();
-    Ok((
-        Persister::start(folder.dir.clone(), population, history, (history_bytes, digest), genome_len)?,
-        start,
-    ))
+    let shape = (task.settings().genome_len(), task.outcome_terms().blocked.run_column);
+    Ok((Persister::start(folder.dir.clone(), population, history, (history_bytes, digest), shape)?, start))
 }
 
 /// How a run ended, for its recording's last lines.
@@ -254,7 +253,10 @@ fn write_last_files(
     champion: Option<&Champion>,
     started: Instant,
 ) -> anyhow::Result<()> {
-    folder.write(files::STATS_FILE, &files::stats_csv(&evolution.history))?;
+    folder.write(
+        files::STATS_FILE,
+        &files::stats_csv(&evolution.history, task.outcome_terms().blocked.run_column),
+    )?;
     let Some(champion) = champion else { return Ok(()) };
     let record = RunRecord {
         wall_secs: started.elapsed().as_secs_f64(),
@@ -364,7 +366,7 @@ impl Persister {
         mut population: PopulationWriter,
         mut history: HistoryLog,
         (mut history_bytes, settings_digest): (u64, String),
-        genome_len: usize,
+        (genome_len, blocked): (usize, &'static str),
     ) -> anyhow::Result<Persister> {
         let (tx, rx) = crossbeam_channel::bounded::<Persist>(4);
         let thread = std::thread::Builder::new().name("run-files".into()).spawn(move || {
@@ -392,7 +394,7 @@ impl Persister {
                     }
                     Persist::Finish { completed } => {
                         if let Some(a) = &archive {
-                            super::write_archive(&dir, a, genome_len)?;
+                            super::write_archive(&dir, a, genome_len, blocked)?;
                         }
                         if completed {
                             // The checkpoint and the log stay until stats.csv and best.json are

@@ -12,6 +12,7 @@ use crate::error::InputError;
 use crate::ga::{Archive, Champion, Evaluated, GenerationStats, QdMetrics};
 use crate::sim::{KillCause, LifeOutcome, Pose};
 use crate::spec::{PopulationFile, Settings};
+use crate::task::Blocked;
 
 /// A run's resolved settings, the environment inline: rerunning it with `--config` repeats the run.
 pub const SETTINGS_FILE: &str = "settings.toml";
@@ -31,17 +32,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// MAP-Elites' columns of `stats.csv`, after `worst`: the archive's measures.
 const QD_COLUMNS: [&str; 5] = ["qd_score", "coverage", "max_fitness", "mean_fitness", "elites"];
 
+/// The columns of a life in a run's files, each after `prefix`: its steps, its kill, its moves
+/// that did not go through under the task's name for them (`blocked`: the Khepera's `collisions`,
+/// a maze's `stuck_steps`), its start pose.
+pub(super) fn life_header(prefix: &str, blocked: &str) -> String {
+    ["steps", "kill", blocked, "start_x_mm", "start_y_mm", "start_heading_rad"]
+        .map(|n| format!("{prefix}{n}"))
+        .join(",")
+}
+
 /// `stats.csv`: a row per generation, its best, mean and worst fitness (under MAP-Elites, then
 /// the archive's QD-score, coverage, maximum and mean fitness and elites), then the best
-/// individual's life and genes.
-pub fn stats_csv(history: &[GenerationStats]) -> String {
+/// individual's life (its blocked moves named `blocked`, [`life_header`]) and genes.
+pub fn stats_csv(history: &[GenerationStats], blocked: &str) -> String {
     let mut s = String::from("generation,best,mean,worst,");
     let qd = history.first().is_some_and(|g| g.qd.is_some());
     if qd {
         s.push_str(&QD_COLUMNS.join(","));
         s.push(',');
     }
-    s.push_str("best_steps,best_kill,best_collisions,best_start_x_mm,best_start_y_mm,best_start_heading_rad");
+    s.push_str(&life_header("best_", blocked));
     for i in 0..history.first().map_or(GENOME_LEN, |g| g.best_individual.genome.0.len()) {
         let _ = write!(s, ",g{i}");
     }
@@ -57,8 +67,8 @@ pub fn stats_csv(history: &[GenerationStats]) -> String {
     s
 }
 
-/// `steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad,g0..g17` and a newline: the
-/// columns `stats.csv` and `population.csv` share.
+/// The life's values under [`life_header`], then `g0..g17`, and a newline: the columns
+/// `stats.csv`, `population.csv` and `archive.csv` share.
 pub(super) fn write_life(s: &mut String, e: &Evaluated) {
     let _ = write!(
         s,
@@ -79,9 +89,9 @@ pub(super) fn write_life(s: &mut String, e: &Evaluated) {
     s.push('\n');
 }
 
-/// Where a row's life lies, as [`write_life`] writes it: its columns `steps, kill, collisions,
-/// start_x_mm, start_y_mm, start_heading_rad` (each after `prefix`: `best_` in `stats.csv`), then
-/// its genes to the end of the row.
+/// Where a row's life lies, as [`write_life`] writes it: its [`life_header`] columns (each after
+/// `prefix`: `best_` in `stats.csv`; the blocked moves under any task's name for them), then its
+/// genes to the end of the row.
 pub(super) struct LifeColumns {
     names: [String; 6],
     at: [usize; 6],
@@ -90,7 +100,11 @@ pub(super) struct LifeColumns {
 impl LifeColumns {
     /// The life's columns in `csv`'s header, or the error naming the one it lacks.
     pub(super) fn find(csv: &Csv<'_>, prefix: &str) -> Result<LifeColumns, InputError> {
-        let names = ["steps", "kill", "collisions", "start_x_mm", "start_y_mm", "start_heading_rad"]
+        // The blocked moves' column is the task's: the first name of any task's the header has.
+        let named = |n: &str| csv.column(&format!("{prefix}{n}")).is_ok();
+        let blocked =
+            Blocked::RUN_COLUMNS.into_iter().find(|n| named(n)).unwrap_or(Blocked::MOVES.run_column);
+        let names = ["steps", "kill", blocked, "start_x_mm", "start_y_mm", "start_heading_rad"]
             .map(|n| format!("{prefix}{n}"));
         let mut at = [0; 6];
         for (slot, name) in at.iter_mut().zip(&names) {
@@ -297,9 +311,6 @@ pub const POPULATION_FILE: &str = "population.csv";
 /// `population.csv` gzipped (`output.population = "gzip"`).
 pub const POPULATION_GZ_FILE: &str = "population.csv.gz";
 
-const POPULATION_HEADER: &str =
-    "generation,rank,index,fitness,steps,kill,collisions,start_x_mm,start_y_mm,start_heading_rad";
-
 /// Every individual of every generation, ranked, appended generation by generation to a partial
 /// file that becomes `population.csv` (or `population.csv.gz`) when the run ends: what
 /// `replay --run DIR --generation G --rank R` reads back. With `output.population = "none"`
@@ -361,8 +372,14 @@ impl PopulationWriter {
         Ok(file.get_ref().metadata()?.len())
     }
 
-    /// A new `population.csv` (partial until the run ends) for genomes of `genome_len` genes.
-    pub fn create(dir: &Path, genome_len: usize, kind: PopulationFile) -> anyhow::Result<PopulationWriter> {
+    /// A new `population.csv` (partial until the run ends) for genomes of `genome_len` genes, its
+    /// blocked moves named `blocked` ([`life_header`]).
+    pub fn create(
+        dir: &Path,
+        genome_len: usize,
+        blocked: &str,
+        kind: PopulationFile,
+    ) -> anyhow::Result<PopulationWriter> {
         let partial = partial_population_path(dir);
         let file = match kind {
             PopulationFile::None => None,
@@ -372,7 +389,7 @@ impl PopulationWriter {
             )),
         };
         let mut w = PopulationWriter { file, partial, dir: dir.to_path_buf(), kind };
-        let mut header = String::from(POPULATION_HEADER);
+        let mut header = format!("generation,rank,index,fitness,{}", life_header("", blocked));
         for i in 0..genome_len {
             let _ = write!(header, ",g{i}");
         }

@@ -2,7 +2,7 @@
 //! perceptron or a general net; obstacle avoidance (Set 1) or the modular mode (Set 2). Its
 //! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
 
-use super::{Agent, AgentStep, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
+use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
 use crate::brain::{Genome, Pilot, Wiring};
 use crate::rng::SimRng;
 use crate::sim::{Life, LifeOutcome, Pose, Sim};
@@ -85,11 +85,7 @@ impl Task for Sim {
     }
 
     fn outcome_terms(&self) -> OutcomeTerms {
-        OutcomeTerms {
-            blocked: ("blocked_moves", "blocked moves", "blocked/life"),
-            kills: true,
-            recharges: true,
-        }
+        OutcomeTerms { blocked: Blocked::MOVES, kills: true, recharges: true }
     }
 
     fn describe(&self) -> String {

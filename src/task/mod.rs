@@ -121,14 +121,44 @@ pub trait Task: Send + Sync {
     fn outcome_terms(&self) -> OutcomeTerms;
 }
 
+/// How a task names a life's moves that did not go through, in each of its files and tables.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Blocked {
+    /// The column of a run's files (`stats.csv`, `population.csv`, `archive.csv`).
+    pub run_column: &'static str,
+    /// The column of `test`'s files (`lives.csv`; `test.csv` adds `_per_life`).
+    pub column: &'static str,
+    /// In words (`blocked moves`).
+    pub words: &'static str,
+    /// As a printed table's short header (`blocked/life`).
+    pub short: &'static str,
+}
+
+impl Blocked {
+    /// The Khepera's: moves that would overlap an object and are not made.
+    pub const MOVES: Blocked = Blocked {
+        run_column: "collisions",
+        column: "blocked_moves",
+        words: "blocked moves",
+        short: "blocked/life",
+    };
+    /// A maze robot's: steps it spends against a wall, unable to move.
+    pub const STUCK_STEPS: Blocked = Blocked {
+        run_column: "stuck_steps",
+        column: "stuck_steps",
+        words: "steps against a wall",
+        short: "stuck/life",
+    };
+    /// Every run-file column a task names them by, as the readers of run files accept them.
+    pub const RUN_COLUMNS: [&str; 2] = [Blocked::MOVES.run_column, Blocked::STUCK_STEPS.run_column];
+}
+
 /// What a task's lives count besides their fitness and steps, in its own words: the columns its
-/// `test` tables have.
+/// files and `test` tables have.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OutcomeTerms {
-    /// A life's moves that did not go through ([`LifeOutcome::collisions`]): as a file's column
-    /// (`blocked_moves`), in words (`blocked moves`), and as a printed table's short header
-    /// (`blocked/life`).
-    pub blocked: (&'static str, &'static str, &'static str),
+    /// A life's moves that did not go through ([`LifeOutcome::collisions`]), as it names them.
+    pub blocked: Blocked,
     /// Whether its lives can be killed (the Khepera's kill rule and battery).
     pub kills: bool,
     /// Whether its lives recharge a battery (the Khepera's modular mode).
@@ -139,7 +169,7 @@ impl OutcomeTerms {
     /// The terms of a table of several tasks' lives: every column any of them has, and the
     /// blocked moves named by all of them or else in general words.
     pub fn of_all(terms: impl IntoIterator<Item = OutcomeTerms>) -> OutcomeTerms {
-        let general = ("blocked_moves", "blocked moves", "blocked/life");
+        let general = Blocked::MOVES;
         terms
             .into_iter()
             .reduce(|a, b| OutcomeTerms {

@@ -434,6 +434,10 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     // Each elite's episode, lived again, is its row: fitness (Kheperax's, 0 or less) and position.
     let elites = rows(&run.join("archive.csv"));
     assert!(elites.len() > 5, "a spread of the maze is reached: {}", elites.len());
+    // Its run files count its steps against a wall under their own name, not the Khepera's.
+    assert!(elites[0].contains_key("stuck_steps") && !elites[0].contains_key("collisions"));
+    let stats = rows(&run.join("stats.csv"));
+    assert!(stats[0].contains_key("best_stuck_steps") && !stats[0].contains_key("best_collisions"));
     let lowest = -2.0 * 0.025f64.powi(2) * 120.0;
     for row in &elites {
         let genes: Vec<f32> = (0..66).map(|k| row[&format!("g{k}")].parse().unwrap()).collect();

@@ -12,7 +12,7 @@ pub use final_distance::FinalDistance;
 pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, WheelCost, moved};
 pub use target::{Target, ToTarget};
 
-use super::{Agent, AgentStep, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
+use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
 use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
@@ -255,11 +255,7 @@ impl<R: Reward + Send> Task for Maze<R> {
     }
 
     fn outcome_terms(&self) -> OutcomeTerms {
-        OutcomeTerms {
-            blocked: ("stuck_steps", "steps against a wall", "stuck/life"),
-            kills: false,
-            recharges: false,
-        }
+        OutcomeTerms { blocked: Blocked::STUCK_STEPS, kills: false, recharges: false }
     }
 
     fn describe(&self) -> String {
