@@ -409,15 +409,14 @@ fn print_summary(reports: &[ExperimentReport]) {
     for r in reports {
         let last = r.at.last();
         eprintln!(
-            "{}: best {} average {} at generation {}; tested best: {:.3} over {} lives, {} killed, {} blocked moves ({:.1} s of runs)",
+            "{}: best {} average {} at generation {}; tested best: {:.3} over {} lives, {} ({:.1} s of runs)",
             r.name,
             last.map_or("-".into(), |a| format!("{:.3}±{:.3}", a.1, a.2)),
             last.map_or("-".into(), |a| format!("{:.3}±{:.3}", a.3, a.4)),
             last.map_or(0, |a| a.0),
             r.test_mean_fitness,
             r.test_lives,
-            r.test_kills,
-            r.test_collisions,
+            r.terms.said(r.test_kills, Some(r.test_collisions)),
             r.wall_secs
         );
     }

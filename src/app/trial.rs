@@ -379,19 +379,11 @@ fn kills_text(kills: &[usize; 4]) -> String {
     kills.iter().map(usize::to_string).collect::<Vec<_>>().join(" / ")
 }
 
-/// Of a row's counts (kills, blocked moves, recharges, in that order), those the tasks' lives
-/// have: what every table below adds after the fitness.
-fn counted<T>(terms: &OutcomeTerms, [kills, blocked, recharges]: [T; 3]) -> impl Iterator<Item = T> {
-    [(terms.kills, kills), (true, blocked), (terms.recharges, recharges)]
-        .into_iter()
-        .filter_map(|(has, v)| has.then_some(v))
-}
-
 /// The table as printed: one row per genome and environment, the columns the tasks count.
 fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = format!("{:<20} {:<12} {:>6} {:>17}", "genome", "environment", "lives", "fitness");
     let headers = [("killed (spin/stuck/osc/bat)", 26), (terms.blocked.short, 14), ("recharges", 10)];
-    for (header, width) in counted(terms, headers) {
+    for (header, width) in terms.counted(headers) {
         let _ = write!(s, " {header:>width$}");
     }
     s.push('\n');
@@ -403,7 +395,7 @@ fn table(summaries: &[Summary], terms: &OutcomeTerms) -> String {
             format!("{:>14.2}", r.blocked_per_life),
             format!("{:>10}", r.recharges),
         ];
-        counted(terms, cells).for_each(|cell| {
+        terms.counted(cells).for_each(|cell| {
             let _ = write!(s, " {cell}");
         });
         s.push('\n');
@@ -420,7 +412,7 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
     }
     let mut header = String::from("| genome | environment | lives | fitness |");
     let blocked = format!("{} per life", terms.blocked.words);
-    for h in counted(terms, ["killed (spinning / stuck / oscillating / battery)", &blocked, "recharges"]) {
+    for h in terms.counted(["killed (spinning / stuck / oscillating / battery)", &blocked, "recharges"]) {
         let _ = write!(header, " {h} |");
     }
     header.push_str(" steps lived per life |");
@@ -433,7 +425,7 @@ fn markdown(summaries: &[Summary], described: &str, terms: &OutcomeTerms) -> Str
             r.genome, r.environment, r.lives, r.fitness.0, r.fitness.1
         );
         let cells = [kills_text(&r.kills), format!("{:.2}", r.blocked_per_life), r.recharges.to_string()];
-        counted(terms, cells).for_each(|cell| {
+        terms.counted(cells).for_each(|cell| {
             let _ = write!(s, " {cell} |");
         });
         let _ = writeln!(s, " {:.1} |", r.steps_per_life);
@@ -445,7 +437,7 @@ fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,lives,fitness_mean,fitness_sd");
     let blocked = format!("{}_per_life", terms.blocked.column);
     let kills = "killed_spinning,killed_stuck,killed_oscillating,killed_battery_empty";
-    counted(terms, [kills, &blocked, "recharges"]).for_each(|h| {
+    terms.counted([kills, &blocked, "recharges"]).for_each(|h| {
         let _ = write!(s, ",{h}");
     });
     s.push_str(",steps_per_life\n");
@@ -454,7 +446,7 @@ fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
         let [spin, stuck, osc, bat] = r.kills;
         let cells =
             [format!("{spin},{stuck},{osc},{bat}"), r.blocked_per_life.to_string(), r.recharges.to_string()];
-        counted(terms, cells).for_each(|cell| {
+        terms.counted(cells).for_each(|cell| {
             let _ = write!(s, ",{cell}");
         });
         let _ = writeln!(s, ",{}", r.steps_per_life);
@@ -464,7 +456,7 @@ fn summary_csv(summaries: &[Summary], terms: &OutcomeTerms) -> String {
 
 fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
     let mut s = String::from("genome,environment,life,start_x_mm,start_y_mm,start_heading_rad,fitness,steps");
-    counted(terms, ["kill", terms.blocked.column, "recharges"]).for_each(|h| {
+    terms.counted(["kill", terms.blocked.column, "recharges"]).for_each(|h| {
         let _ = write!(s, ",{h}");
     });
     s.push('\n');
@@ -478,7 +470,7 @@ fn lives_csv(lived: &[Lived], c: &Config, terms: &OutcomeTerms) -> String {
         );
         let cells =
             [o.kill.map_or("", |k| k.name()).to_string(), o.collisions.to_string(), o.charges.to_string()];
-        counted(terms, cells).for_each(|cell| {
+        terms.counted(cells).for_each(|cell| {
             let _ = write!(s, ",{cell}");
         });
         s.push('\n');

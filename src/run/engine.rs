@@ -652,13 +652,15 @@ fn before_replay(task: &dyn Task, best_of_generation_0: &Evaluated, title_prefix
 fn run_summary(task: &dyn Task, history: &[GenerationStats], champion: &Champion, secs: f64) -> String {
     let (generations, last) = (history.len(), history.last());
     format!(
-        "{}: {generations} generations in {secs:.1} s; last generation best {:.4}, mean {:.4}; final best (rank {}) {:.4} over {} test lives, {} killed",
+        "{}: {generations} generations in {secs:.1} s; last generation best {:.4}, mean {:.4}; final best (rank {}) {:.4} over {} test lives{}",
         task.settings().name,
         last.map_or(f64::NAN, |l| l.best),
         last.map_or(f64::NAN, |l| l.mean),
         champion.rank,
         champion.test_mean_fitness,
         task.settings().ga.final_test_lives,
-        champion.test_kills,
+        Some(task.outcome_terms().said(champion.test_kills, None))
+            .filter(|s| !s.is_empty())
+            .map_or(String::new(), |s| format!(", {s}")),
     )
 }

@@ -166,6 +166,22 @@ pub struct OutcomeTerms {
 }
 
 impl OutcomeTerms {
+    /// Of a row's counts (kills, blocked moves, recharges, in that order), those the task's lives
+    /// have: the columns a table adds after the fitness.
+    pub fn counted<T>(&self, [kills, blocked, recharges]: [T; 3]) -> impl Iterator<Item = T> {
+        [(self.kills, kills), (true, blocked), (self.recharges, recharges)]
+            .into_iter()
+            .filter_map(|(has, v)| has.then_some(v))
+    }
+
+    /// Tested lives' counts in words, as the summaries say them: `3 killed, 12 blocked moves`
+    /// (the kills only where lives can be killed; the blocked moves when `blocked` is given).
+    pub fn said(&self, kills: usize, blocked: Option<usize>) -> String {
+        let kills = self.kills.then(|| format!("{kills} killed"));
+        let blocked = blocked.map(|n| format!("{n} {}", self.blocked.words));
+        kills.into_iter().chain(blocked).collect::<Vec<_>>().join(", ")
+    }
+
     /// The terms of a table of several tasks' lives: every column any of them has, and the
     /// blocked moves named by all of them or else in general words.
     pub fn of_all(terms: impl IntoIterator<Item = OutcomeTerms>) -> OutcomeTerms {
@@ -387,8 +403,8 @@ pub fn report_note(settings: &Settings) -> Option<String> {
         }
     };
     Some(format!(
-        "{fitness}, and every test life of it is the same episode from the maze's start, never killed; its \
-         blocked moves are the steps it spent against a wall."
+        "{fitness}, and every test life of it is the same episode from the maze's start, never killed; the \
+         table counts the steps it spent against a wall."
     ))
 }
 

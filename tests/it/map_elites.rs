@@ -559,7 +559,7 @@ fn nsga2_runs_the_maze_on_its_own_objectives_the_same_on_any_thread_count() {
     let start = task.start(0, &mut neurogen::rng::stream(0, &[0])).unwrap();
     let life = task.live(0, &neurogen::brain::Genome(genes), start, &mut neurogen::rng::stream(0, &[0]));
     assert!(fitness < 0.0 && life.fitness == fitness, "{fitness} vs {}", life.fitness);
-    // Its energy, the second objective, is a share of each step's effort saved, 0 to 1.
+    // Its energy, the second objective, sums each step's effort saved: at most one a step.
     let t = life.tally.unwrap();
     assert!(t.effort_saved > 0.0 && t.effort_saved <= 120.0 && t.speed >= 0.0, "{t:?}");
 }
@@ -600,6 +600,8 @@ title = "MAP-Elites in the maze"
     let best: f64 = report["best_mean_g3"].parse().unwrap_or_else(|_| panic!("{report:?}"));
     assert!(best <= 0.0, "Kheperax's fitness is 0 or less: {best}");
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // Its table counts the maze's own: steps against a wall, and no kills or recharges.
+    assert!(md.contains("| tested: fitness ± sd | steps against a wall | run time |"), "{md}");
     assert!(
         md.contains("maze is Kheperax's maze task") && md.contains("steps it spent against a wall"),
         "{md}"

@@ -152,25 +152,32 @@ fn table(reports: &[ExperimentReport]) -> String {
         let _ = write!(header, " best @{g} | average @{g} |");
         rule.push_str("---|---|");
     }
-    header.push_str(" tested: fitness ± sd | killed | blocked moves | recharges | run time |");
-    rule.push_str("---|---|---|---|---|");
+    // The counts the units' tasks have: a maze's steps against a wall, and no kills or recharges.
+    let terms = neurogen::task::OutcomeTerms::of_all(reports.iter().map(|r| r.terms));
+    header.push_str(" tested: fitness ± sd |");
+    rule.push_str("---|");
+    for h in terms.counted(["killed", terms.blocked.words, "recharges"]) {
+        let _ = write!(header, " {h} |");
+        rule.push_str("---|");
+    }
+    header.push_str(" run time |");
+    rule.push_str("---|");
     let mut s = format!("{header}\n{rule}\n");
     for r in reports {
         let _ = write!(s, "| {} | {} |", r.name, r.runs);
         for a in &r.at {
             let _ = write!(s, " {:.3} ± {:.3} | {:.3} ± {:.3} |", a.1, a.2, a.3, a.4);
         }
-        let _ = writeln!(
-            s,
-            " {:.3} ± {:.3} | {} of {} | {} | {} | {:.1} s |",
-            r.test_mean_fitness,
-            r.test_sd_fitness,
-            r.test_kills,
-            r.test_lives,
-            r.test_collisions,
-            r.test_recharges,
-            r.wall_secs
-        );
+        let _ = write!(s, " {:.3} ± {:.3} |", r.test_mean_fitness, r.test_sd_fitness);
+        let cells = [
+            format!("{} of {}", r.test_kills, r.test_lives),
+            r.test_collisions.to_string(),
+            r.test_recharges.to_string(),
+        ];
+        for cell in terms.counted(cells) {
+            let _ = write!(s, " {cell} |");
+        }
+        let _ = writeln!(s, " {:.1} s |", r.wall_secs);
     }
     s
 }

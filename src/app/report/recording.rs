@@ -144,7 +144,11 @@ pub fn record(
 /// The event that ends a unit's recording.
 pub fn tested_text(r: &ExperimentReport) -> String {
     format!(
-        "{}: best individual from run {}; over {} test lives: mean fitness {:.4}, {} killed, {} blocked moves",
-        r.name, r.best_run, r.test_lives, r.test_mean_fitness, r.test_kills, r.test_collisions
+        "{}: best individual from run {}; over {} test lives: mean fitness {:.4}, {}",
+        r.name,
+        r.best_run,
+        r.test_lives,
+        r.test_mean_fitness,
+        r.terms.said(r.test_kills, Some(r.test_collisions))
     )
 }

@@ -13,7 +13,7 @@ use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
 use neurogen::rng::{Stream, stream};
 use neurogen::run;
 use neurogen::sim::{KillCause, LifeOutcome};
-use neurogen::task::Task;
+use neurogen::task::{OutcomeTerms, Task};
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -32,6 +32,8 @@ pub struct ExperimentReport {
     pub test_kills: usize,
     pub test_collisions: usize,
     pub test_recharges: usize,
+    /// What the unit's task counts in a life, as its table's columns say it.
+    pub terms: OutcomeTerms,
     /// The runs' own wall times, added up.
     pub wall_secs: f64,
     /// The best individual's genes (what a later experiment may seed from).
@@ -213,6 +215,7 @@ pub fn experiment_report(
         test_kills: 0,
         test_collisions: 0,
         test_recharges: 0,
+        terms: runs.first().map_or(OutcomeTerms::of_all([]), |r| r.sim.outcome_terms()),
         wall_secs: runs.iter().map(|r| r.record.wall_secs).sum(),
         best_genome: None,
         seeded_from: unit.seed_from.map(|u| study.units[u].experiment.name.clone()),
