@@ -179,13 +179,20 @@ impl Agent for KheperaAgent<'_> {
 /// sums of non-negative weights over readings in 0…1 reach the threshold. Then generation 0's best
 /// spins until the kill rule ends its life, in every run (panel (b) of the paper's figures).
 pub fn every_initial_genome_spins(s: &Settings) -> bool {
-    let Some(k) = s.khepera() else { return false };
+    spinning_threshold(s).is_some()
+}
+
+/// The perceptron's threshold, when [`every_initial_genome_spins`] holds: what the report's note
+/// on panel (b) names.
+pub fn spinning_threshold(s: &Settings) -> Option<f32> {
+    let k = s.khepera()?;
     let c = &k.controller;
-    c.hidden_units == 0
+    let spins = c.hidden_units == 0
         && c.motors == Motors::Actions
         && c.threshold <= 0.0
         && k.mode == Mode::ObstacleAvoidance
         && !s.ga.lifetime_learning
         && s.ga.seed_genome.is_none()
-        && s.ga.init_divisor > 0.0
+        && s.ga.init_divisor > 0.0;
+    spins.then_some(c.threshold)
 }

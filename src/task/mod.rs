@@ -17,7 +17,7 @@ use crate::rng::SimRng;
 use crate::sim::{LifeOutcome, Pose, Trajectory};
 use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind, TaskSettings};
 
-pub use khepera::every_initial_genome_spins;
+pub use khepera::{every_initial_genome_spins, spinning_threshold};
 
 pub use maze::{Advanced, Maze, MazeEpisode, MazeLife, MazeRun, MazeStep, MazeTask};
 

@@ -106,17 +106,18 @@ fn task_notes(study: &Study) -> String {
 
 /// Once, where it holds: why panel (b) shows a robot spinning on the spot.
 fn spinning_start(study: &Study) -> String {
-    let spins: Vec<(&str, neurogen::spec::Settings)> = study
+    let spins: Vec<(&str, neurogen::spec::Settings, f32)> = study
         .units
         .iter()
         .filter(|u| u.seed_from.is_none())
         .filter_map(|u| {
             let spec = study.runs_of(u.index).next()?;
             let settings = study.settings(spec, None).ok()?;
-            neurogen::task::every_initial_genome_spins(&settings).then_some((u.name.as_str(), settings))
+            let threshold = neurogen::task::spinning_threshold(&settings)?;
+            Some((u.name.as_str(), settings, threshold))
         })
         .collect();
-    let Some((_, s)) = spins.first() else { return String::new() };
+    let Some((_, s, threshold)) = spins.first() else { return String::new() };
     let which = if spins.len() == study.units.len() {
         "every experiment".to_string()
     } else {
@@ -128,7 +129,7 @@ fn spinning_start(study: &Study) -> String {
          sums of a random perceptron reach θ whatever its sensors read (0 to 1), and every generation-0 \
          individual turns right on the spot and scores 0. Evolution starts from there.\n\n",
         (s.ga.init_levels.saturating_sub(1)) as f32 / s.ga.init_divisor,
-        s.khepera().map_or(0.0, |k| k.controller.threshold)
+        threshold
     )
 }
 
