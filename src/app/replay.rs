@@ -504,8 +504,11 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
     let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
     let started = std::time::Instant::now();
     let labels: Vec<String> = c.rows.iter().map(|r| label(r.rank)).collect();
-    let logger =
-        Logger::start(&c.sinks, &c.name, neurogen::scene::generation_blueprint(&prefix, &c.title, &labels))?;
+    let logger = Logger::start(
+        &c.sinks,
+        &c.name,
+        neurogen::scene::generation_blueprint(&prefix, &c.title, &labels, &c.sim.panels()),
+    )?;
     run::send_world(&logger, sim);
     let mut kills: Vec<&str> = Vec::new();
     for row in &c.rows {

@@ -340,7 +340,12 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
     let whose: Vec<String> = (0..of)
         .filter_map(|k| scene::rank_color_name(k, of).map(|name| format!("{} {name}", c.candidates[k].label)))
         .collect();
-    let logger = Logger::start(sinks, "test", scene::trials_blueprint(&layout, &whose.join(", ")))?;
+    // The tasks' name for a life's summed fitness, or general words where they name it apart.
+    let mut names = c.candidates.iter().flat_map(|k| &k.sims).map(|(_, t)| t.panels().fitness_so_far);
+    let first = names.next().unwrap_or("fitness so far");
+    let fitness_so_far = if names.all(|n| n == first) { first } else { "fitness so far" };
+    let logger =
+        Logger::start(sinks, "test", scene::trials_blueprint(&layout, &whose.join(", "), fitness_so_far))?;
     for (e, (name, _)) in c.environments.iter().enumerate() {
         let Some(sim) = c.candidates.iter().flat_map(|k| &k.sims).find(|(i, _)| *i == e).map(|(_, s)| s)
         else {

@@ -346,24 +346,32 @@ fn wheeled_replay_blueprint(label: &str, title: &str, panels: &Panels) -> Layout
 
 /// Every individual of a generation (`labels`, best first): all robots in one world view with their
 /// trails, without the bodies' action labels (a hundred would hide the arena), and their whole
-/// paths in a second tab; beside it the cumulative fitness of the best, median and last ranks,
-/// the best's controller and inputs (any other's are one selection away in the tree), and the
-/// events (kills with their cause).
-pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Layout {
+/// paths in a second tab; beside it the summed fitness of the best, median and last ranks, the
+/// best's controller and its inputs (or, for a wheeled task, its wheel actions; any other's are
+/// one selection away in the tree), and the events (kills with their cause).
+pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String], panels: &Panels) -> Layout {
     let mut p = Properties::default();
     let best = labels.first().map_or(prefix, String::as_str);
     // Three curves whose legend hides little; every other individual's is in the recording's tree.
     let mut shown: Vec<&String> =
         [labels.first(), labels.get(labels.len() / 2), labels.last()].into_iter().flatten().collect();
     shown.dedup();
+    // What the best senses or does: the IR bars, or a wheeled task's wheel actions.
+    let readings: ContainerLike = if panels.wheel_plot {
+        let wheels = TimeSeriesView::new("wheel actions of the best, -1 to 1")
+            .with_contents([format!("+ {}", at(best, super::maze::WHEELS))]);
+        p.set(wheels, &ScalarAxis::new().with_range([-1.05, 1.05]).with_zoom_lock(true))
+    } else {
+        sensor_bars(best, life::INPUTS, "IR inputs S0…S7 of the best").into()
+    };
     let right = Vertical::new([
         climbing(
             &mut p,
-            TimeSeriesView::new("cumulative fitness: best, median and last rank")
+            TimeSeriesView::new(format!("{}: best, median and last rank", panels.fitness_so_far))
                 .with_contents(shown.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
         ),
         controller(best, "controller of the best").into(),
-        sensor_bars(best, life::INPUTS, "IR inputs S0…S7 of the best").into(),
+        readings,
         events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
     ])
     .with_row_shares([1.2, 1.6, 0.8, 1.0]);
@@ -378,15 +386,20 @@ pub fn generation_blueprint(prefix: &str, title: &str, labels: &[String]) -> Lay
 }
 
 /// A test's lives: a tab per environment (its name, and the labels of the lives recorded in it)
-/// with its world and every recorded life in it, their cumulative fitness and the events.
-/// `genomes` says which colour is whose (e.g. "best red, avoider blue"), or is empty.
-pub fn trials_blueprint(environments: &[(String, Vec<String>)], genomes: &str) -> Layout {
+/// with its world and every recorded life in it, their summed fitness (as the tasks name it,
+/// `fitness_so_far`) and the events. `genomes` says which colour is whose (e.g. "best red, avoider
+/// blue"), or is empty.
+pub fn trials_blueprint(
+    environments: &[(String, Vec<String>)],
+    genomes: &str,
+    fitness_so_far: &str,
+) -> Layout {
     let mut p = Properties::default();
     let whose = if genomes.is_empty() { String::new() } else { format!(": {genomes}") };
     let mut tab = |(env, lives): &(String, Vec<String>)| -> ContainerLike {
         // A line per life: a legend of twenty would hide them. Hovering one names it.
         let fitness = p.set(
-            TimeSeriesView::new(format!("{env}: cumulative fitness, a line per life"))
+            TimeSeriesView::new(format!("{env}: {fitness_so_far}, a line per life"))
                 .with_contents(lives.iter().map(|l| format!("+ {}", at(l, life::CUMULATIVE_FITNESS)))),
             &PlotLegend::new().with_visible(lives.len() <= 3),
         );
