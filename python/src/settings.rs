@@ -65,24 +65,15 @@ pub fn resolve(sources: &Sources<'_>) -> PyResult<Settings> {
 /// than the environment and mode, then the environment (and `-modular`) when the file does not
 /// name the run or the call chose the environment or mode.
 fn derived_name(sources: &Sources<'_>, layers: &[(Origin, toml::Table)], settings: &Settings) -> String {
-    let mut parts = Vec::new();
-    let sets_more = |t: &toml::Table| t.keys().any(|k| !matches!(k.as_str(), "environment" | "mode"));
-    if let (Some(path), Some((_, file))) = (&sources.settings, layers.first())
-        && sets_more(file)
-        && let Some(stem) = path.file_stem()
-    {
-        parts.push(stem.to_string_lossy().into_owned());
-    }
+    let file = sources.settings.as_deref().zip(layers.first().map(|(_, t)| t));
     let chose = |t: &toml::Table| t.contains_key("environment") || t.contains_key("mode");
     let overrides_chose = layers.iter().any(|(origin, t)| *origin == OVERRIDES && chose(t));
-    if parts.is_empty() || sources.env.is_some() || overrides_chose {
-        parts.push(settings.task.world_word());
-    }
     // What the overrides change, as the CLI's flags add theirs (`-pop20-gen5`): key and value.
+    let mut changes = Vec::new();
     if let Some((_, overrides)) = layers.iter().find(|(origin, _)| *origin == OVERRIDES) {
-        leaves(overrides, &mut parts);
+        leaves(overrides, &mut changes);
     }
-    neurogen::spec::file_name(&parts.join("-"))
+    neurogen::spec::derived_name(file, sources.env.is_some() || overrides_chose, settings, changes)
 }
 
 /// `population20`, `mutationcreep`... for every value `table` sets but the environment, the mode

@@ -167,15 +167,6 @@ fn as_typed(value: impl clap::ValueEnum) -> Option<String> {
 /// the run: `env3`, `env1-modular`, `hidden-env3`, `env2-seed5-pop50`, `env2-tables-khepera`.
 pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, settings: &Settings) -> String {
     let mut parts = Vec::new();
-    let config_sets_more =
-        config.is_some_and(|c| c.keys().any(|k| !matches!(k.as_str(), "environment" | "mode")));
-    let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
-    if config_sets_more && let Some(name) = args.config.as_deref().and_then(stem) {
-        parts.push(name);
-    }
-    if parts.is_empty() || args.env.is_some() || args.mode.is_some() {
-        parts.push(settings.task.world_word());
-    }
     let number = |prefix: &str, v: Option<i64>| v.map(|v| format!("{prefix}{v}"));
     parts.extend(
         [
@@ -198,7 +189,8 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
         let dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.clone());
         parts.push(format!("tables-{}", dir.file_name().map_or("dir".into(), |n| n.to_string_lossy())));
     }
-    file_name(&parts.join("-"))
+    let file = args.config.as_deref().zip(config);
+    neurogen::spec::derived_name(file, args.env.is_some() || args.mode.is_some(), settings, parts)
 }
 
 /// `text` as a name that can name a folder and a file ([`neurogen::spec::file_name`]).

@@ -21,5 +21,5 @@ pub use settings::{
     MAX_TEST_LIVES, MapElitesSettings, MazeSettings, MazeSource, Mode, ModularSettings, Motors, MutationKind,
     NUM_SENSORS, Noise, Nsga2Settings, Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence,
     RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference, TablesSource, Task, TaskSettings,
-    file_name, is_valid_name, maze_genome_len, maze_inputs, merge,
+    derived_name, file_name, is_valid_name, maze_genome_len, maze_inputs, merge,
 };

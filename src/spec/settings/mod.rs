@@ -197,6 +197,32 @@ pub fn file_name(text: &str) -> String {
     if out.is_empty() { "run".into() } else { out }
 }
 
+/// The name of a run its settings do not name, as every front end names one: what it is, so that
+/// runs of other settings get folders and recordings of their own. The settings file's stem when
+/// `file` sets more than where the lives happen (`environment`, `mode`); where they happen
+/// ([`TaskSettings::world_word`]: `env3`, `env1-modular`, a maze's name) when there is no such stem
+/// or the caller chose it (`chose_world`: a flag or argument); then a word for each other change
+/// the caller made (`seed5`, `pop50`).
+pub fn derived_name(
+    file: Option<(&std::path::Path, &toml::Table)>,
+    chose_world: bool,
+    settings: &Settings,
+    changes: impl IntoIterator<Item = String>,
+) -> String {
+    let sets_more = |t: &toml::Table| t.keys().any(|k| !matches!(k.as_str(), "environment" | "mode"));
+    let mut parts: Vec<String> = file
+        .filter(|(_, table)| sets_more(table))
+        .and_then(|(path, _)| path.file_stem())
+        .map(|stem| stem.to_string_lossy().into_owned())
+        .into_iter()
+        .collect();
+    if parts.is_empty() || chose_world {
+        parts.push(settings.task.world_word());
+    }
+    parts.extend(changes);
+    file_name(&parts.join("-"))
+}
+
 /// Whether `table` sets the dotted `path` (`ga.population`; an index such as `genomes[3]` ends it).
 fn sets(table: &toml::Table, path: &str) -> bool {
     let mut keys = path.split('.').map(|k| k.split('[').next().unwrap_or(k));
