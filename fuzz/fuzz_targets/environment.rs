@@ -15,8 +15,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(env) = EnvironmentSpec::parse(text, "fuzz.toml") else { return };
     let Ok(mut settings) = Settings::defaults() else { return };
     settings.ga.start_pose_attempts = settings.ga.start_pose_attempts.min(200);
-    let Ok(tables) = SensorTables::builtin(settings.sensors.distance_lookup) else { return };
-    let genome = Genome(vec![1.0; settings.controller.genome_len()]);
+    let Some(khepera) = settings.khepera() else { return };
+    let Ok(tables) = SensorTables::builtin(khepera.sensors.distance_lookup) else { return };
+    let genome = Genome(vec![1.0; khepera.controller.genome_len()]);
     let Ok(sim) = Sim::new(settings, env, tables) else { return };
     let mut rng = stream(1, &[Stream::Test as u64]);
     let Some(start) = sim.random_pose(&mut rng) else { return };
