@@ -58,9 +58,6 @@ pub struct ExperimentEntry {
 pub struct Unit {
     /// Its place among the units of this command (a selection of experiments has fewer).
     pub index: usize,
-    /// Its place among all the study file's units, whatever `--experiments` selects: the report's
-    /// test lives are drawn from it, so a report of some experiments tests as the whole one does.
-    pub key: usize,
     /// The experiment's name, with the cell's number when there is a grid (`set1-env2-g03`): it
     /// names the unit's folder and recording.
     pub name: String,
@@ -168,12 +165,11 @@ impl Study {
         }
         apply_overrides(&mut file, &overrides, &origin)?;
         Self::check(&file, &origin)?;
-        let order: Vec<String> = file.experiments.iter().map(|e| e.name.clone()).collect();
         if let Some(names) = &overrides.experiments {
             select_experiments(&mut file, names)?;
         }
         let cells = grid_cells(&file.grid, &overrides, &origin)?;
-        let units = units(&file, &cells, &order);
+        let units = units(&file, &cells);
         let runs = (0..units.len())
             .flat_map(|unit| (0..file.replications).map(move |replication| (unit, replication)))
             .enumerate()
@@ -548,8 +544,7 @@ fn grid_cells(
 }
 
 /// Every experiment in every cell, in the file's order, each cell in turn.
-/// `order`: the names of all the file's experiments, before any selection.
-fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>], order: &[String]) -> Vec<Unit> {
+fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>]) -> Vec<Unit> {
     let gridded = !file.grid.is_empty();
     let mut units: Vec<Unit> = Vec::new();
     for e in &file.experiments {
@@ -567,10 +562,8 @@ fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>], order: &[String
                 .seed_from
                 .as_ref()
                 .and_then(|from| units.iter().position(|u| &u.experiment.name == from && u.cell == *cell));
-            let position = order.iter().position(|n| *n == e.name).unwrap_or(0);
             units.push(Unit {
                 index: units.len(),
-                key: position * cells.len() + k,
                 name,
                 title,
                 experiment: e.clone(),

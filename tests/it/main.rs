@@ -12,6 +12,7 @@ mod docpaths;
 mod evolve;
 mod generalise;
 mod golden;
+mod honest;
 mod layers;
 mod map_elites;
 mod publish;

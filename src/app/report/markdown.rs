@@ -73,13 +73,16 @@ fn intro(study: &Study) -> String {
     format!(
         "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
          mean ± standard deviation over the replications (sample standard deviation). The best individual \
-         of each experiment (the best of its runs' final bests) is tested over {} lives from random poses: \
-         its mean fitness ± sample sd, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), \
-         its blocked moves in all of them, and its recharges.\n\n",
+         of each experiment (the best of its runs' final bests) is tested over {} lives from random poses, \
+         those `neurogen test --seed {}` draws in its environment (they depend on the environment and the seed \
+         only, so a champion scores the same in every report and in `neurogen test`): its mean fitness ± sample \
+         sd, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), its blocked moves \
+         in all of them, and its recharges.\n\n",
         repro.replications,
         repro.seed,
         repro.seed + repro.replications as u64 - 1,
-        repro.test_lives
+        repro.test_lives,
+        repro.seed
     )
 }
 

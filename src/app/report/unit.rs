@@ -10,7 +10,6 @@ use neurogen::brain::Genome;
 use neurogen::error::InputError;
 use neurogen::ga::mean_sd;
 use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
-use neurogen::rng::{Stream, stream};
 use neurogen::run;
 use neurogen::sim::{KillCause, LifeOutcome};
 use neurogen::task::{OutcomeTerms, Task};
@@ -225,7 +224,7 @@ pub fn experiment_report(
     };
     if let Some(best) = runs.get(best_run) {
         path_figures(best, best_run, name, figures)?;
-        test_best(&mut report, best, study, unit)?;
+        test_best(&mut report, best, study)?;
     }
     report.transfer = transfer(study, runs)?;
     if let Some(p) = &report.pareto {
@@ -279,19 +278,16 @@ fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) ->
     Ok(())
 }
 
-/// The best individual of the unit's runs over the study's test lives (the same poses for every
-/// unit's, from the study's seed), and with NSGA-II its run's last generation in objective space.
-fn test_best(
-    report: &mut ExperimentReport,
-    best: &RunFiles,
-    study: &Study,
-    unit: &Unit,
-) -> Result<(), InputError> {
+/// The best individual of the unit's runs over the study's test lives, and with NSGA-II its run's
+/// last generation in objective space. The lives are `neurogen test`'s in the unit's environment
+/// with the study's seed: they depend on where the lives happen and the seed, never on the unit's
+/// place in the study, so the same champion scores the same in every report and in `test`.
+fn test_best(report: &mut ExperimentReport, best: &RunFiles, study: &Study) -> Result<(), InputError> {
     let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) else { return Ok(()) };
     let file = &study.file;
-    let (tested, lives) = Tested::of(&*best.sim, genome, file.test_lives, |life| {
-        stream(file.seed, &[Stream::Report as u64, unit.key as u64, life as u64])
-    });
+    let home = best.sim.home().key();
+    let (tested, lives) =
+        Tested::of(&*best.sim, genome, file.test_lives, |life| ga::trial_rng(file.seed, home, life));
     (report.test_mean_fitness, report.test_sd_fitness) = (tested.mean, tested.sd);
     report.test_kills = tested.kills.len();
     report.test_collisions = lives.iter().map(|o| o.collisions).sum();
@@ -302,7 +298,8 @@ fn test_best(
 }
 
 /// Every run's final best tested in each of the study's unseen environments, over the study's
-/// test lives (the same poses for every run and unit, environment by environment).
+/// test lives: `neurogen test`'s in that environment with the study's seed, the same for every run
+/// and unit.
 fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputError> {
     let file = &study.file;
     let mut all = Vec::new();
@@ -321,11 +318,9 @@ fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputErro
             .map_err(within)?;
             settings.evaluation.environments.clear();
             let sim = neurogen::task::build(settings).map_err(within)?;
+            let key = sim.home().key();
             tested.push(
-                Tested::of(&*sim, genome, file.test_lives, |life| {
-                    stream(file.seed, &[Stream::Report as u64, u64::MAX - k as u64, life as u64])
-                })
-                .0,
+                Tested::of(&*sim, genome, file.test_lives, |life| ga::trial_rng(file.seed, key, life)).0,
             );
         }
         all.push(Transfer::of(env, &tested));
