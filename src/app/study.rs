@@ -37,6 +37,74 @@ pub struct StudyFile {
     #[serde(default)]
     pub grid: toml::Table,
     pub experiments: Vec<ExperimentEntry>,
+    /// Claims (a paper's) the report checks against what the runs measured, each in its words.
+    #[serde(default)]
+    pub claims: Vec<ClaimEntry>,
+}
+
+/// A claim the report checks: what it says (`paper`, quoted) and where (`source`), and how it is
+/// measured (`check`). A claim on experiments the report does not hold (`--experiments`) is listed
+/// as not checked.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "check", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ClaimEntry {
+    /// The best's and the average's fitness (means over the runs) higher at the report's last
+    /// generation than at its first, in each of `experiments` (all when empty).
+    FitnessImproves {
+        paper: String,
+        source: String,
+        #[serde(default)]
+        experiments: Vec<String>,
+    },
+    /// The population's average fitness (mean over the runs) higher at each report generation than
+    /// at the one before, in each of `experiments` (all when empty).
+    FitnessRisesThroughout {
+        paper: String,
+        source: String,
+        #[serde(default)]
+        experiments: Vec<String>,
+    },
+    /// At least `lives_share` of the experiment's champion's test lives cross the passage between
+    /// the two groups of obstacles of its environment.
+    Passage { paper: String, source: String, experiment: String, lives_share: f64 },
+    /// At least `lives_share` of the experiment's champion's test lives recharge at least
+    /// `recharges` times.
+    Recharges { paper: String, source: String, experiment: String, recharges: usize, lives_share: f64 },
+}
+
+impl ClaimEntry {
+    /// The paper's words and where they are.
+    pub fn quoted(&self) -> (&str, &str) {
+        match self {
+            ClaimEntry::FitnessImproves { paper, source, .. }
+            | ClaimEntry::FitnessRisesThroughout { paper, source, .. }
+            | ClaimEntry::Passage { paper, source, .. }
+            | ClaimEntry::Recharges { paper, source, .. } => (paper, source),
+        }
+    }
+
+    /// The experiments it is about (empty: every one).
+    pub fn experiments(&self) -> Vec<&str> {
+        match self {
+            ClaimEntry::FitnessImproves { experiments, .. }
+            | ClaimEntry::FitnessRisesThroughout { experiments, .. } => {
+                experiments.iter().map(String::as_str).collect()
+            }
+            ClaimEntry::Passage { experiment, .. } | ClaimEntry::Recharges { experiment, .. } => {
+                vec![experiment.as_str()]
+            }
+        }
+    }
+
+    /// The share of lives it asks for, when it asks for one.
+    fn lives_share(&self) -> Option<f64> {
+        match self {
+            ClaimEntry::Passage { lives_share, .. } | ClaimEntry::Recharges { lives_share, .. } => {
+                Some(*lives_share)
+            }
+            _ => None,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -142,6 +210,19 @@ pub fn show(value: &toml::Value) -> String {
         toml::Value::String(s) => s.clone(),
         other => other.to_string(),
     }
+}
+
+/// A grid cell's settings in words: `ga.mutation = creep, sensors.used = [3, 4]`, or with `short`
+/// each setting by its last name (`mutation = creep, used = [3, 4]`), as a figure's row has room.
+pub fn cell_words(cell: &[(String, toml::Value)], short: bool) -> String {
+    let words: Vec<String> = cell
+        .iter()
+        .map(|(key, v)| {
+            let key = if short { key.rsplit('.').next().unwrap_or(key) } else { key.as_str() };
+            format!("{key} = {}", show(v))
+        })
+        .collect();
+    words.join(", ")
 }
 
 /// Experiment names a study's output folder keeps for its report.
@@ -307,6 +388,9 @@ impl Study {
         for (i, e) in r.experiments.iter().enumerate() {
             check_experiment(r, i, e, origin)?;
         }
+        for (i, claim) in r.claims.iter().enumerate() {
+            check_claim(r, i, claim, origin)?;
+        }
         Ok(())
     }
 
@@ -462,6 +546,37 @@ fn check_experiment(r: &StudyFile, i: usize, e: &ExperimentEntry, origin: &Origi
     Ok(())
 }
 
+/// Claim `i`: its words given, about experiments of the study, a share of lives in (0, 1].
+fn check_claim(r: &StudyFile, i: usize, claim: &ClaimEntry, origin: &Origin) -> Result<(), InputError> {
+    let (paper, source) = claim.quoted();
+    if paper.trim().is_empty() || source.trim().is_empty() {
+        return Err(field(
+            origin,
+            &format!("claims[{i}]"),
+            "the claim's words in `paper` and where it says so in `source`",
+        ));
+    }
+    let known: Vec<&str> = r.experiments.iter().map(|e| e.name.as_str()).collect();
+    if let Some(name) = claim.experiments().into_iter().find(|n| !known.contains(n)) {
+        return Err(field(
+            origin,
+            &format!("claims[{i}]"),
+            &format!("experiments of this study ({}), not `{name}`", known.join(", ")),
+        ));
+    }
+    if let Some(share) = claim.lives_share().filter(|s| !(*s > 0.0 && *s <= 1.0)) {
+        return Err(field(
+            origin,
+            &format!("claims[{i}].lives_share"),
+            &format!("a share of the test lives above 0 and at most 1, not {share}"),
+        ));
+    }
+    if let ClaimEntry::Recharges { recharges: 0, .. } = claim {
+        return Err(field(origin, &format!("claims[{i}].recharges"), "at least 1 recharge per life"));
+    }
+    Ok(())
+}
+
 /// Only the experiments `names` lists, each of the study, with the experiments they are seeded from.
 fn select_experiments(file: &mut StudyFile, names: &[String]) -> Result<(), InputError> {
     if let Some(n) = names.iter().find(|n| !file.experiments.iter().any(|e| &e.name == *n)) {
@@ -551,13 +666,7 @@ fn units(file: &StudyFile, cells: &[Vec<(String, toml::Value)>]) -> Vec<Unit> {
         for (k, cell) in cells.iter().enumerate() {
             let name = if gridded { format!("{}-g{:02}", e.name, k + 1) } else { e.name.clone() };
             let base = if e.title.is_empty() { e.name.clone() } else { e.title.clone() };
-            let title = if gridded {
-                let values: Vec<String> =
-                    cell.iter().map(|(key, v)| format!("{key} = {}", show(v))).collect();
-                format!("{base} ({})", values.join(", "))
-            } else {
-                base
-            };
+            let title = if gridded { format!("{base} ({})", cell_words(cell, false)) } else { base };
             let seed_from = e
                 .seed_from
                 .as_ref()

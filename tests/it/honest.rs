@@ -71,3 +71,180 @@ fn a_champion_scores_the_same_wherever_it_stands_and_in_test() {
     let reported: f64 = score(&one, "b").parse().unwrap();
     assert!((mean - reported).abs() < 1e-9, "test {mean} against the report's {reported}");
 }
+
+/// The built-in study's report opens with the paper's claims, each checked against the runs: the
+/// verdicts follow what was measured, the counts are those of the champion's own test lives (as
+/// `neurogen test` lives them), and a claim whose experiment is not in the report is not checked.
+#[test]
+fn the_report_checks_the_papers_claims() {
+    let dir = temp_dir("honest-claims");
+    let out = dir.join("out");
+    run_ok(
+        neurogen()
+            .args(["reproduce", "--experiments", "set1-env3,set2-env1-modular", "--replications", "2"])
+            .args(["--generations", "10", "--population", "20", "--out"])
+            .arg(&out),
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let claims =
+        md.split("## The claims, checked").nth(1).expect("a claims section").split("\n\n").nth(2).unwrap();
+    let rows: Vec<&str> = claims.lines().skip(2).collect();
+    assert_eq!(rows.len(), 4, "{claims}");
+    assert!(
+        md.find("## The claims, checked").unwrap() < md.find("| experiment | runs |").unwrap(),
+        "claims first"
+    );
+    let verdict = |row: &str| row.rsplit('|').nth(1).unwrap().trim().to_string();
+    for row in &rows {
+        assert!(
+            ["**holds**", "**partly**", "**does not hold**"].contains(&verdict(row).as_str()),
+            "a verdict for {row}"
+        );
+    }
+    // Set 2's recharges: the report's count of lives recharging twice or more is test's.
+    let recharges = rows.iter().find(|r| r.contains("recharging area")).unwrap();
+    let csv = std::fs::read_to_string(out.join("report.csv")).unwrap();
+    let row = column(&csv, "experiment").iter().position(|n| n == "set2-env1-modular").unwrap();
+    let best_run = &column(&csv, "best_run")[row];
+    let run = out.join("set2-env1-modular").join(format!("run_{best_run}"));
+    run_ok(
+        neurogen()
+            .args(["test", "--lives", "200", "--seed", "1", "--out"])
+            .arg(dir.join("t"))
+            .arg("--run")
+            .arg(&run),
+    );
+    let lives = std::fs::read_to_string(dir.join("t/lives.csv")).unwrap();
+    let twice = column(&lives, "recharges").iter().filter(|c| c.parse::<usize>().unwrap() >= 2).count();
+    assert!(recharges.contains(&format!("; {twice} of 200 lives (")), "{twice} in {recharges}");
+    let share = twice as f64 / 200.0;
+    assert_eq!(
+        verdict(recharges),
+        if share >= 0.5 {
+            "**holds**"
+        } else if twice > 0 {
+            "**partly**"
+        } else {
+            "**does not hold**"
+        }
+    );
+    // The passage is measured on set1-env3's champion.
+    let passage = rows.iter().find(|r| r.contains("Env3")).unwrap();
+    assert!(
+        passage.contains("set1-env3: ") && passage.contains("of its champion's 200 test lives"),
+        "{passage}"
+    );
+
+    // Without set1-env3 in the report, its claim is listed, not checked.
+    let only = dir.join("only");
+    run_ok(
+        neurogen()
+            .args(["reproduce", "--experiments", "set1-env1", "--replications", "1", "--generations", "3"])
+            .args(["--population", "10", "--out"])
+            .arg(&only),
+    );
+    let md = std::fs::read_to_string(only.join("report.md")).unwrap();
+    assert!(md.contains("set1-env3 is not in this report | not checked |"), "{md}");
+}
+
+/// A claim about an experiment the study does not have is refused before anything runs.
+#[test]
+fn a_claim_names_an_experiment_of_its_study() {
+    let dir = temp_dir("honest-bad-claim");
+    let path = study(&dir, "claims.toml", &[("a", "env2")]);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.push_str("[[claims]]\ncheck = \"passage\"\nexperiment = \"b\"\npaper = \"it passes\"\nsource = \"p. 1\"\nlives_share = 0.5\n");
+    std::fs::write(&path, text).unwrap();
+    let o = neurogen()
+        .args(["reproduce", "--config"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("claims[0]") && err.contains("not `b`"), "{err}");
+    assert!(!dir.join("out").exists(), "nothing written");
+}
+
+/// The numbers an SVG figure writes as text (its axes' tick labels among them).
+fn numbers_in(svg: &str) -> Vec<f64> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| t.split('>').nth(1)?.split('<').next()?.trim().parse().ok())
+        .collect()
+}
+
+/// The comparison's axes cover their data: the maze's fitness is negative, and every run's final
+/// best and average lie within the ticks of their panel.
+#[test]
+fn the_comparison_axis_covers_negative_fitness() {
+    let dir = temp_dir("honest-axis");
+    let path = dir.join("maze.toml");
+    std::fs::write(
+        &path,
+        "seed = 2\nreplications = 2\ntest_lives = 2\nreport_generations = [0, 3]\n\
+         [[experiments]]\nname = \"m1\"\nsettings = { task = \"maze\" }\n\
+         [[experiments]]\nname = \"m2\"\nsettings = { task = \"maze\", ga = { mutation_probability = 0.2 } }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    run_ok(
+        neurogen()
+            .args(["reproduce", "--generations", "3", "--population", "12", "--config"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out),
+    );
+    let mut finals = Vec::new();
+    for run in ["m1/run_1", "m1/run_2", "m2/run_1", "m2/run_2"] {
+        let stats = std::fs::read_to_string(out.join(run).join("stats.csv")).unwrap();
+        for col in ["best", "mean"] {
+            finals.push(column(&stats, col).last().unwrap().parse::<f64>().unwrap());
+        }
+    }
+    assert!(
+        finals.iter().all(|f| *f <= 0.0) && finals.iter().any(|f| *f < -0.01),
+        "the maze's fitness is negative: {finals:?}"
+    );
+    let svg = std::fs::read_to_string(out.join("figures/comparison.svg")).unwrap();
+    let ticks = numbers_in(&svg);
+    let (lo, hi) = finals.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    let (tick_lo, tick_hi) =
+        ticks.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+    assert!(tick_lo <= lo && hi <= tick_hi, "ticks {ticks:?} around {finals:?}");
+}
+
+/// A grid study keys every cell to what it sets: the report says which settings each `gNN`
+/// stands for, and each figure names them beside the unit.
+#[test]
+fn a_grid_cell_is_keyed_to_its_settings_in_the_report_and_figures() {
+    let dir = temp_dir("honest-grid");
+    let path = dir.join("grid.toml");
+    std::fs::write(
+        &path,
+        "seed = 1\nreplications = 1\ntest_lives = 2\nreport_generations = [0, 2]\n\
+         [grid]\n\"ga.mutation\" = [\"reset\", \"creep\"]\n\
+         [[experiments]]\nname = \"a\"\nsettings = { environment = \"env2\" }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    run_ok(
+        neurogen()
+            .args(["reproduce", "--generations", "2", "--population", "10", "--config"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out),
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("`g01`: ga.mutation = reset; `g02`: ga.mutation = creep."), "{md}");
+    let comparison = std::fs::read_to_string(out.join("figures/comparison.svg")).unwrap();
+    assert!(comparison.contains("mutation = reset") && comparison.contains("mutation = creep"), "rows keyed");
+    for (cell, words) in [("g01", "reset"), ("g02", "creep")] {
+        for part in ["b-before", "c-after"] {
+            let svg = std::fs::read_to_string(out.join(format!("figures/a-{cell}-{part}.svg"))).unwrap();
+            assert!(svg.contains(&format!("a-{cell} (mutation = {words})")), "{cell} {part}'s title");
+        }
+    }
+}

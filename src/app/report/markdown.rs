@@ -26,12 +26,14 @@ pub fn report_md(
 ) -> String {
     let repro = &study.file;
     let mut s = format!(
-        "# {}\n\n{}{}{}",
+        "# {}\n\n{}{}{}{}",
         md_text(&repro.title),
+        claims_section(study, reports),
         intro(study),
         spinning_start(study),
         task_notes(study)
     );
+    s.push_str(&grid_key(study));
     s.push_str(&table(reports));
     s.push_str(&transfer(reports));
     if reports.len() > 1 {
@@ -49,6 +51,34 @@ pub fn report_md(
     for r in reports {
         s.push_str(&section(r, recordings));
     }
+    s
+}
+
+/// The report's opening section: each claim in its words, what was measured, the verdict.
+fn claims_section(study: &Study, reports: &[ExperimentReport]) -> String {
+    let checked = super::claims::check_all(study, reports);
+    if checked.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "## The claims, checked\n\nEach claim of the study file in its own words, beside what these runs measured \
+         and a verdict the report computes (`holds`: every measure meets the claim; `partly`: some do, or all go \
+         its way without meeting it; `does not hold`: none does). A rise of fitness meets the claim when it is \
+         larger than the spread over the runs; a champion's lives are its test lives below.\n\n\
+         | the claim | where | measured here | verdict |\n|---|---|---|---|\n",
+    );
+    for (claim, c) in checked {
+        let (paper, source) = claim.quoted();
+        let _ = writeln!(
+            s,
+            "| “{}” | {} | {} | {} |",
+            md_text(paper),
+            md_text(source),
+            md_text(&c.evidence),
+            c.verdict.words()
+        );
+    }
+    s.push('\n');
     s
 }
 
@@ -144,6 +174,26 @@ pub fn last_generation(reports: &[ExperimentReport]) -> String {
         [g] => format!("generation {g}"),
         _ => "each at its last generation".to_string(),
     }
+}
+
+/// With a grid: which settings each cell's number stands for, before the table that names them.
+fn grid_key(study: &Study) -> String {
+    let mut cells: Vec<(usize, String)> = study
+        .units
+        .iter()
+        .filter_map(|u| Some((u.cell_number?, crate::app::study::cell_words(&u.cell, false))))
+        .collect();
+    cells.sort();
+    cells.dedup();
+    if cells.is_empty() {
+        return String::new();
+    }
+    let keyed: Vec<String> =
+        cells.iter().map(|(k, words)| format!("`g{k:02}`: {}", md_text(words))).collect();
+    format!(
+        "Each experiment runs in every cell of the study's grid; a row's name ends in its cell's number: {}.\n\n",
+        keyed.join("; ")
+    )
 }
 
 /// A row per unit: fitness at the report's generations, the tested best, the run time.

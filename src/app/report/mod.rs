@@ -4,8 +4,10 @@
 //! run's folder must hold the finished, whole run the study gives it, or the report says which
 //! does not, before anything is written.
 
+mod claims;
 mod figure;
 mod markdown;
+mod passage;
 mod recording;
 mod runs;
 mod unit;

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::figure::Figure;
 use super::runs::{RunFiles, best_run};
-use crate::app::study::{Study, Unit};
+use crate::app::study::{ClaimEntry, Study, Unit};
 use neurogen::brain::Genome;
 use neurogen::error::InputError;
 use neurogen::ga::mean_sd;
@@ -17,6 +17,10 @@ use neurogen::task::{OutcomeTerms, Task};
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
     pub name: String,
+    /// The study's experiment it is (its name without the grid cell's number).
+    pub experiment: String,
+    /// In a grid study, what its cell sets, in short (`mutation = creep, used = [3, 4]`).
+    pub cell: Option<String>,
     pub title: String,
     pub runs: usize,
     /// (generation, best mean, best sd, average mean, average sd) over the runs.
@@ -31,6 +35,10 @@ pub struct ExperimentReport {
     pub test_kills: usize,
     pub test_collisions: usize,
     pub test_recharges: usize,
+    /// Each test life's recharges, in order.
+    pub test_charges: Vec<usize>,
+    /// With a claim about its passage: how many test lives crossed it.
+    pub passage: Option<super::passage::PassageCount>,
     /// What the unit's task counts in a life, as its table's columns say it.
     pub terms: OutcomeTerms,
     /// The runs' own wall times, added up.
@@ -203,6 +211,8 @@ pub fn experiment_report(
     });
     let mut report = ExperimentReport {
         name: name.clone(),
+        experiment: unit.experiment.name.clone(),
+        cell: unit.cell_number.map(|_| crate::app::study::cell_words(&unit.cell, true)),
         title: unit.title.clone(),
         runs: runs.len(),
         at,
@@ -214,6 +224,8 @@ pub fn experiment_report(
         test_kills: 0,
         test_collisions: 0,
         test_recharges: 0,
+        test_charges: Vec::new(),
+        passage: None,
         terms: runs.first().map_or(OutcomeTerms::of_all([]), |r| r.sim.outcome_terms()),
         wall_secs: runs.iter().map(|r| r.record.wall_secs).sum(),
         best_genome: None,
@@ -223,17 +235,17 @@ pub fn experiment_report(
         qd: None,
     };
     if let Some(best) = runs.get(best_run) {
-        path_figures(best, best_run, name, figures)?;
-        test_best(&mut report, best, study)?;
+        path_figures(best, best_run, &report, figures)?;
+        test_best(&mut report, best, study, unit)?;
     }
     report.transfer = transfer(study, runs)?;
     if let Some(p) = &report.pareto {
-        let title = format!("{name}: {}", Figure::Pareto.heading());
+        let title = format!("{}: {}", labelled(&report), Figure::Pareto.heading());
         neurogen::figures::pareto(&Figure::Pareto.base(figures, name), &title, p)?;
     }
     if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
         report.qd = QdReport::of(&best.sim.settings().ga, &histories, &generations);
-        let title = format!("{name}: {} of run {}", Figure::Archive.heading(), best_run + 1);
+        let title = format!("{}: {} of run {}", labelled(&report), Figure::Archive.heading(), best_run + 1);
         neurogen::figures::archive(
             &Figure::Archive.base(figures, name),
             &title,
@@ -242,6 +254,14 @@ pub fn experiment_report(
         )?;
     }
     Ok(report)
+}
+
+/// A unit's name in a figure's title, with what its grid cell sets: `a-g02 (mutation = creep)`.
+fn labelled(report: &ExperimentReport) -> String {
+    match &report.cell {
+        Some(cell) => format!("{} ({cell})", report.name),
+        None => report.name.clone(),
+    }
 }
 
 /// Figure (a)'s fitness axis: the task's fitness range, the paper's 0 to 1; or, for a fitness of
@@ -258,7 +278,13 @@ fn fitness_axis(runs: &[RunFiles], histories: &[Vec<GenerationStats>]) -> [f64; 
 
 /// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
 /// evaluated life.
-fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) -> anyhow::Result<()> {
+fn path_figures(
+    best: &RunFiles,
+    best_run: usize,
+    report: &ExperimentReport,
+    figures: &Path,
+) -> anyhow::Result<()> {
+    let name = &report.name;
     let sim = &*best.sim;
     let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
     let radius = sim.body_radius_mm();
@@ -268,7 +294,7 @@ fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) ->
             let drawn = neurogen::figures::DrawnLife::of(&r.episode, sim.walls_mm());
             neurogen::figures::path(
                 &base,
-                &format!("{name}: {}", figure.heading()),
+                &format!("{}: {}", labelled(report), figure.heading()),
                 sim.home(),
                 radius,
                 &drawn,
@@ -282,7 +308,12 @@ fn path_figures(best: &RunFiles, best_run: usize, name: &str, figures: &Path) ->
 /// last generation in objective space. The lives are `neurogen test`'s in the unit's environment
 /// with the study's seed: they depend on where the lives happen and the seed, never on the unit's
 /// place in the study, so the same champion scores the same in every report and in `test`.
-fn test_best(report: &mut ExperimentReport, best: &RunFiles, study: &Study) -> Result<(), InputError> {
+fn test_best(
+    report: &mut ExperimentReport,
+    best: &RunFiles,
+    study: &Study,
+    unit: &Unit,
+) -> Result<(), InputError> {
     let (Some(genome), Some(champion)) = (&best.champion, &best.record.champion) else { return Ok(()) };
     let file = &study.file;
     let home = best.sim.home().key();
@@ -292,6 +323,13 @@ fn test_best(report: &mut ExperimentReport, best: &RunFiles, study: &Study) -> R
     report.test_kills = tested.kills.len();
     report.test_collisions = lives.iter().map(|o| o.collisions).sum();
     report.test_recharges = lives.iter().map(|o| o.charges).sum();
+    report.test_charges = lives.iter().map(|o| o.charges).collect();
+    let about_passage = |c: &ClaimEntry| matches!(c, ClaimEntry::Passage { experiment, .. } if *experiment == unit.experiment.name);
+    if file.claims.iter().any(about_passage) {
+        report.passage = Some(super::passage::passage_count(&*best.sim, genome, file.test_lives, |life| {
+            ga::trial_rng(file.seed, home, life)
+        }));
+    }
     report.best_genome = Some(genome.clone());
     report.pareto = last_generation_pareto(best, champion.generation)?;
     Ok(())

@@ -57,8 +57,10 @@ pub fn write_report(
     )?;
     write_atomic(&out.join("report.csv"), markdown::report_csv(reports).as_bytes())?;
     if reports.len() > 1 {
-        let rows: Vec<Compared> =
-            reports.iter().map(|r| Compared { name: r.name.clone(), runs: r.last_by_run.clone() }).collect();
+        let rows: Vec<Compared> = reports
+            .iter()
+            .map(|r| Compared { name: r.name.clone(), runs: r.last_by_run.clone(), cell: r.cell.clone() })
+            .collect();
         neurogen::figures::comparison(
             &Figure::Comparison.base(&out.join("figures"), ""),
             &markdown::last_generation(reports),
