@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::setup::{keep_serving, progress_bar, settings_from, sinks_from};
+use super::setup::{Progress, keep_serving, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
 use neurogen::ga::thread_pool;
 use neurogen::log::Sinks;
@@ -59,13 +59,15 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let resume = config.resume.take();
     let (sim, folder) = (&*config.sim, &config.folder);
     let name = &sim.settings().name;
+    let progress = Progress::new(sim.settings().ga.generations, name);
+    let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
     let plan = RunPlan {
         kind: if resume.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
         replay_every: config.replay_every,
-        bar: progress_bar(sim.settings().ga.generations as u64 + 1, name),
+        bar: progress.bar.clone(),
         before_last_files: None,
-        on_generation: None,
+        on_generation: Some(&line),
     };
     if let Some(cp) = &resume {
         eprintln!("{name}: resuming at generation {} from {}", cp.next_generation, folder.dir.display());

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::report::{self, ExperimentReport};
-use super::setup::{keep_serving, progress_bar, web_server};
+use super::setup::{Progress, keep_serving, web_server};
 use super::study::{Overrides, RunSpec, Study, Unit};
 use crate::cli::{ReportArgs, ReproduceArgs};
 use neurogen::error::{InputError, check_output_dir};
@@ -268,13 +268,15 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
         if let Some(cp) = &resume {
             eprintln!("{name}: resuming at generation {}", cp.next_generation);
         }
+        let progress = Progress::new(sim.settings().ga.generations, &name);
+        let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
         let plan = RunPlan {
             kind: RunKind::Replication { run: spec.replication + 1, of: study.file.replications },
             logger: &logger,
             replay_every: None,
-            bar: progress_bar(sim.settings().ga.generations as u64 + 1, &name),
+            bar: progress.bar.clone(),
             before_last_files: None,
-            on_generation: None,
+            on_generation: Some(&line),
         };
         let outcome = run::run_one(&*sim, pool, &folder, &plan, resume)?;
         plan.bar.finish();
@@ -368,35 +370,43 @@ fn run_unit(
         .collect::<Result<Vec<_>, _>>()?;
     let logger = report::open_recording(sinks, unit, sims.len(), &*sims[0])?;
     let generations = sims[0].settings().ga.generations;
-    let bar = progress_bar((sims.len() * (generations + 1)) as u64, &unit.name);
     for (k, (spec, sim)) in specs.iter().zip(sims).enumerate() {
         let last = k + 1 == specs.len();
         let Some(Planned { folder, resume, .. }) = held.0[spec.index].take() else {
             let done = report::read_run(study, spec, &dirs, sim)?;
             let done = done.ok_or_else(|| anyhow::anyhow!("run {} is neither done nor held", spec.index))?;
             report::send_run(&logger, k, &done, last)?;
-            bar.inc(generations as u64 + 1);
             continue;
         };
+        let progress = Progress::new(generations, &format!("{} run {} of {}", unit.name, k + 1, specs.len()));
         if let Some(cp) = &resume {
-            eprintln!("{} run {}: resuming at generation {}", unit.name, k + 1, cp.next_generation);
+            progress.say(&format!(
+                "{} run {}: resuming at generation {}",
+                unit.name,
+                k + 1,
+                cp.next_generation
+            ));
+            progress.bar.set_position(cp.next_generation as u64);
         }
+        let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
         let plan = RunPlan {
             kind: RunKind::Replication { run: k + 1, of: specs.len() },
             logger: &logger,
             replay_every: None,
-            bar: bar.clone(),
+            bar: progress.bar.clone(),
             before_last_files: None,
-            on_generation: None,
+            on_generation: Some(&line),
         };
         let outcome = run::run_one(&*sim, pool, &folder, &plan, resume)?;
         if !outcome.completed {
-            bar.abandon();
+            progress.bar.abandon();
             logger.abandon()?;
             return Ok(None);
         }
+        if let Some(s) = outcome.history.last() {
+            progress.done(&format!("best {:.3} mean {:.3} at generation {}", s.best, s.mean, s.generation));
+        }
     }
-    bar.finish();
     // The report's numbers, figures and replays come from the runs' folders, as `report` reads them.
     let runs = report::read_unit(study, unit, &dirs, seed.as_ref(), true)?;
     let r = report::experiment_report(study, unit, &runs, &c.out.join("figures"))?;

@@ -256,6 +256,8 @@ pub fn serving() {
     neurogen::run::SERVING.store(true, std::sync::atomic::Ordering::SeqCst);
 }
 
+/// A run's progress bar over `len` generations, `prefix` naming the run. Off a terminal (a
+/// cluster's log, a pipe) it draws nothing: [`Progress`] writes lines there instead.
 pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     if let Ok(style) = ProgressStyle::with_template("{prefix} [{bar:30}] gen {pos}/{len} {msg} ({elapsed})") {
@@ -263,6 +265,70 @@ pub fn progress_bar(len: u64, prefix: &str) -> ProgressBar {
     }
     bar.set_prefix(prefix.to_string());
     bar
+}
+
+/// How one run shows life: its bar on a terminal; elsewhere, where a bar draws nothing, a line at
+/// each tenth of its generations (at least 10 apart) once `LINE_SECS` have passed since the last
+/// line (a run of a few seconds says nothing until it ends), then one when it ends.
+pub struct Progress {
+    pub bar: ProgressBar,
+    name: String,
+    /// The generations between two lines off a terminal; None on a terminal.
+    every: Option<usize>,
+    last: usize,
+    started: std::time::Instant,
+    /// When the last line was written.
+    said: std::sync::Mutex<std::time::Instant>,
+}
+
+/// The least time between two lines of a run's progress off a terminal.
+const LINE_SECS: f64 = 5.0;
+
+/// Whether generation `g` of `0..=last` gets a line, `every` generations apart, `since_secs`
+/// after the last line.
+fn line_due(g: usize, every: usize, last: usize, since_secs: f64) -> bool {
+    g > 0 && g.is_multiple_of(every) && g < last && since_secs >= LINE_SECS
+}
+
+impl Progress {
+    /// The progress of run `name` over generations 0..=`last`.
+    pub fn new(last: usize, name: &str) -> Progress {
+        use std::io::IsTerminal as _;
+        let every = (!std::io::stderr().is_terminal()).then(|| last.div_ceil(10).max(10));
+        let bar = if every.is_some() { ProgressBar::hidden() } else { progress_bar(last as u64 + 1, name) };
+        let now = std::time::Instant::now();
+        Progress { bar, name: name.to_string(), every, last, started: now, said: std::sync::Mutex::new(now) }
+    }
+
+    /// What the engine calls after each generation: off a terminal, a line every `every`.
+    pub fn line(&self, r: &neurogen::ga::GenerationReport<'_>) -> std::ops::ControlFlow<()> {
+        let g = r.stats.generation;
+        let Some(every) = self.every else { return std::ops::ControlFlow::Continue(()) };
+        let Ok(mut said) = self.said.lock() else { return std::ops::ControlFlow::Continue(()) };
+        if line_due(g, every, self.last, said.elapsed().as_secs_f64()) {
+            *said = std::time::Instant::now();
+            eprintln!(
+                "{}: generation {g} of {}, best {:.3} mean {:.3} ({:.1} s)",
+                self.name,
+                self.last,
+                r.stats.best,
+                r.stats.mean,
+                self.started.elapsed().as_secs_f64()
+            );
+        }
+        std::ops::ControlFlow::Continue(())
+    }
+
+    /// Says `line` above the bar on a terminal, or as a line of the log elsewhere.
+    pub fn say(&self, line: &str) {
+        if self.every.is_some() { eprintln!("{line}") } else { self.bar.println(line) }
+    }
+
+    /// The run's end: its bar gives way to its line.
+    pub fn done(&self, summary: &str) {
+        self.bar.finish_and_clear();
+        eprintln!("{}: done in {:.1} s: {summary}", self.name, self.started.elapsed().as_secs_f64());
+    }
 }
 
 /// `3 spinning, 1 stuck`, in the order the causes first came; `none` for none.
@@ -285,6 +351,15 @@ mod tests {
     use super::*;
     use clap::ValueEnum;
     use neurogen::spec::{CrossoverKind, Mode, MutationKind};
+
+    #[test]
+    fn a_long_run_says_a_line_at_each_tenth_once_time_has_passed() {
+        // 1000 generations: a line at 100, 200, …, 900, when 5 s have passed since the last.
+        assert!(line_due(100, 100, 1000, 6.0) && line_due(900, 100, 1000, 5.0));
+        assert!(!line_due(150, 100, 1000, 60.0), "between tenths");
+        assert!(!line_due(200, 100, 1000, 1.0), "too soon after the last line");
+        assert!(!line_due(1000, 100, 1000, 60.0) && !line_due(0, 100, 1000, 60.0), "the end says its own");
+    }
 
     /// Every value a flag takes is the setting's own, spelt as the settings file spells it.
     fn each_reads_back<T>()

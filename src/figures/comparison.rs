@@ -158,7 +158,9 @@ fn panel<DB: DrawingBackend>(
                 None => area.draw(&Text::new(row.name.clone(), (x, y), style)).map_err(draw_err)?,
                 Some(cell) => {
                     area.draw(&Text::new(row.name.clone(), (x, y - 8), style.clone())).map_err(draw_err)?;
-                    let small = TextStyle::from((FONT, 12).into_font().color(&RGBColor(90, 90, 90)))
+                    let small = (FONT, 12)
+                        .into_font()
+                        .color(&RGBColor(90, 90, 90))
                         .pos(Pos::new(HPos::Right, VPos::Center));
                     area.draw(&Text::new(cell.clone(), (x, y + 9), small)).map_err(draw_err)?;
                 }

@@ -248,3 +248,28 @@ fn a_grid_cell_is_keyed_to_its_settings_in_the_report_and_figures() {
         }
     }
 }
+
+/// Off a terminal (a cluster's log, this pipe), a study says a line as each run ends, in order,
+/// before the report: a log shows life while the study runs.
+#[test]
+fn off_a_terminal_each_finished_run_says_a_line() {
+    let dir = temp_dir("honest-progress");
+    let o = neurogen()
+        .args(["reproduce", "--experiments", "set1-env1,set1-env2", "--replications", "2"])
+        .args(["--generations", "3", "--population", "10", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let done: Vec<&str> = err.lines().filter(|l| l.contains(": done in ")).collect();
+    let names: Vec<&str> = done.iter().map(|l| l.split(": done in ").next().unwrap()).collect();
+    assert_eq!(
+        names,
+        ["set1-env1 run 1 of 2", "set1-env1 run 2 of 2", "set1-env2 run 1 of 2", "set1-env2 run 2 of 2"],
+        "{err}"
+    );
+    assert!(done.iter().all(|l| l.contains("at generation 3")), "{err}");
+    let report = err.find("reproduction in").unwrap();
+    assert!(err.rfind(": done in ").unwrap() < report, "each line before the study's end: {err}");
+}
