@@ -124,8 +124,10 @@ pub struct ExperimentArgs {
     /// The sensors that feed the net, e.g. 0,1,2,3,4,5 (the others are frozen).
     #[arg(long, value_delimiter = ',', value_name = "LIST", allow_negative_numbers = true)]
     pub sensors: Option<Vec<i64>>,
+    /// The crossover operator (Table 1: one-point).
     #[arg(long, value_enum)]
     pub crossover: Option<CrossoverKind>,
+    /// The mutation operator (Table 1: reset).
     #[arg(long, value_enum)]
     pub mutation: Option<MutationKind>,
     /// Crossover probability.

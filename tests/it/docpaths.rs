@@ -527,3 +527,36 @@ fn readme_starts_with_the_main_job_and_the_test_command() {
         ".ci/run no longer runs the README's test command, scripts/test"
     );
 }
+
+/// Every folder a command of the docs writes into the checkout (`--out DIR`, outside `assets/`)
+/// is ignored by git: following the docs leaves nothing untracked.
+#[test]
+fn the_docs_outputs_are_ignored_by_git() {
+    let top = checkout();
+    let ignored: Vec<String> = std::fs::read_to_string(top.join(".gitignore"))
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().trim_end_matches('/').to_string())
+        .collect();
+    let mut missing = BTreeSet::new();
+    for file in doc_files(&top) {
+        let text = std::fs::read_to_string(top.join(&file)).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            for out in line.split("--out ").skip(1).filter_map(|rest| rest.split_whitespace().next()) {
+                let out = out
+                    .trim_matches(|c: char| !(c.is_ascii_alphanumeric() || c == '/' || c == '_' || c == '-'));
+                let placeholder =
+                    out.is_empty() || out.chars().all(|c| c.is_ascii_uppercase()) || out.contains('$');
+                if placeholder || out.starts_with("assets/") || out.starts_with('/') || out.starts_with("..")
+                {
+                    continue;
+                }
+                let first = out.split('/').next().unwrap_or(out);
+                if !ignored.iter().any(|p| *p == format!("/{first}")) {
+                    missing.insert(format!("{}:{}: --out {out}", file.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(missing.is_empty(), "outputs of the docs' commands that git does not ignore: {missing:#?}");
+}

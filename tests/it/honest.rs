@@ -273,3 +273,59 @@ fn off_a_terminal_each_finished_run_says_a_line() {
     let report = err.find("reproduction in").unwrap();
     assert!(err.rfind(": done in ").unwrap() < report, "each line before the study's end: {err}");
 }
+
+/// Every flag of every command says what it does in `-h` (not only its possible values).
+#[test]
+fn every_flag_has_a_help_text() {
+    let top = run_ok(neurogen().arg("-h"));
+    let commands: Vec<&str> = top
+        .split("Commands:")
+        .nth(1)
+        .unwrap()
+        .split("Options:")
+        .next()
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    assert!(commands.contains(&"evolve") && commands.len() >= 8, "{commands:?}");
+    let mut bare = Vec::new();
+    for command in commands {
+        let help = run_ok(neurogen().args([command, "-h"]));
+        for line in help.lines().map(str::trim_start).filter(|l| l.starts_with("--") || l.starts_with('-')) {
+            // `--flag <VALUE>   What it does`: the text after two spaces or more.
+            let text = line.split("  ").skip(1).map(str::trim).find(|t| !t.is_empty()).unwrap_or("");
+            if text.is_empty() || text.starts_with("[possible values") {
+                bare.push(format!("{command}: {line}"));
+            }
+        }
+    }
+    assert!(bare.is_empty(), "flags without a help text: {bare:#?}");
+}
+
+/// Every file of `assets/experiments` reads as what it is: a study (`[[experiments]]`) lists its
+/// runs, a settings file runs an experiment (tiny here). `default.toml` is neither: it is the layer
+/// under every other, with every task's sections.
+#[test]
+fn every_built_in_experiment_file_reads() {
+    let dir = temp_dir("honest-assets");
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/experiments");
+    let mut files: Vec<_> = std::fs::read_dir(&assets).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    for file in files.into_iter().filter(|f| !f.ends_with("default.toml")) {
+        let text = std::fs::read_to_string(&file).unwrap();
+        if text.contains("[[experiments]]") {
+            run_ok(neurogen().args(["reproduce", "--list", "--config"]).arg(&file));
+        } else {
+            let out = dir.join(file.file_stem().unwrap());
+            run_ok(
+                neurogen()
+                    .args(["evolve", "--generations", "1", "--population", "4", "--no-recording", "--config"])
+                    .arg(&file)
+                    .arg("--out")
+                    .arg(&out),
+            );
+        }
+    }
+}
