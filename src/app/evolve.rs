@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use super::setup::{Progress, keep_serving, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
-use neurogen::ga::thread_pool;
+use neurogen::ga::{GenerationStats, thread_pool};
 use neurogen::log::Sinks;
 use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan, RunRequest};
 use neurogen::task::Task;
@@ -75,11 +75,25 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     }
     let outcome = run::run_one(sim, &pool, folder, &plan, resume)?;
     plan.bar.finish();
+    draw_fitness(sim, &folder.dir, &outcome.history)?;
     let saved = logger.saved_to().map(|p| p.display().to_string());
     logger.finish()?;
     let code = said(&outcome, &folder.dir, saved);
     keep_serving(config.sinks.as_ref().and_then(|s| s.web.as_ref()));
     Ok(code)
+}
+
+/// The run's fitness per generation as a figure in its folder (`fitness.svg`, `fitness.png`),
+/// drawn as the report's figure (a) draws an experiment's: what a run's page shows.
+fn draw_fitness(sim: &dyn Task, dir: &std::path::Path, history: &[GenerationStats]) -> anyhow::Result<()> {
+    if history.is_empty() {
+        return Ok(());
+    }
+    let runs = [history.to_vec()];
+    let range = neurogen::figures::fitness_axis(sim.fitness_range(), &runs);
+    let title = format!("{}: fitness per generation", sim.settings().name);
+    neurogen::figures::fitness(&dir.join(run::FITNESS_FIGURE), &title, &runs, range)?;
+    Ok(())
 }
 
 /// What the run says at its end, and its exit code (130 when it was stopped).

@@ -387,8 +387,18 @@ fn run_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
         }
     }
     let links: Vec<String> = files.iter().map(|(_, n)| format!("[{n}]({n})")).collect();
+    // `evolve`'s figure of the run's fitness, when the run has one: shown, and its SVG published.
+    let mut figure = String::new();
+    for name in run::FITNESS_FIGURE_FILES {
+        if let Some((file, _)) = gate_existing(gate, &dir.join(name))? {
+            files.push((Content::File(file), name.to_string()));
+        }
+    }
+    if files.iter().any(|(_, n)| n == run::FITNESS_FIGURE_FILES[1]) {
+        figure = format!("![fitness per generation]({})\n\n", run::FITNESS_FIGURE_FILES[1]);
+    }
     let mut markdown = format!(
-        "{} generations of {} (seed {}){}. Files: {}.\n\n| generation | best | mean | worst |\n|---|---|---|---|\n",
+        "{} generations of {} (seed {}){}. Files: {}.\n\n{figure}| generation | best | mean | worst |\n|---|---|---|---|\n",
         settings.ga.generations,
         settings.ga.population,
         settings.seed,

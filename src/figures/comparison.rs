@@ -47,7 +47,9 @@ pub fn axis_range(values: &[f64]) -> std::ops::Range<f64> {
     }
     let span = if hi > lo { hi - lo } else { (hi.abs() * 0.2).max(1e-6) };
     let step = round_step(span / 4.0);
+    // A measure that cannot be negative (a QD-score, a count) keeps its axis at 0 or above.
     let start = ((lo - step / 2.0) / step).floor() * step;
+    let start = if lo >= 0.0 { start.max(0.0) } else { start };
     let end = ((hi + step / 2.0) / step).ceil() * step;
     start..end
 }

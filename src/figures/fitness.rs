@@ -101,3 +101,15 @@ pub fn fitness(
     }
     both(base, FIGURE_PX, |root| draw(root, title, runs, (lo, hi)), |root| draw(root, title, runs, (lo, hi)))
 }
+
+/// A fitness axis for runs of a task whose fitness spans `range`: that range, the paper's 0 to 1;
+/// or, for a fitness of 0 or less (the maze's, whose lowest no policy comes near), from a little
+/// under the lowest mean fitness of any generation to its highest.
+pub fn fitness_axis(range: [f32; 2], runs: &[Vec<GenerationStats>]) -> [f64; 2] {
+    let [low, high] = range.map(f64::from);
+    if low >= 0.0 {
+        return [low, high];
+    }
+    let lowest = runs.iter().flatten().map(|g| g.mean).fold(high, f64::min);
+    [(lowest * 1.1).min(high - 1e-3), high]
+}

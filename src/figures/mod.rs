@@ -7,12 +7,14 @@
 mod archive;
 mod comparison;
 mod fitness;
+mod measures;
 mod pareto;
 mod path;
 
 pub use archive::archive;
 pub use comparison::{Compared, comparison, five_numbers};
-pub use fitness::fitness;
+pub use fitness::{fitness, fitness_axis};
+pub use measures::measures;
 pub use pareto::pareto;
 pub use path::{DrawnLife, path};
 

@@ -22,6 +22,10 @@ pub const RUN_FILE: &str = "run.json";
 pub const STATS_FILE: &str = "stats.csv";
 /// The final best genome: [`best_json`].
 pub const BEST_FILE: &str = "best.json";
+/// `evolve`'s figure of the run's fitness per generation, without its format.
+pub const FITNESS_FIGURE: &str = "fitness";
+/// That figure's files.
+pub const FITNESS_FIGURE_FILES: [&str; 2] = ["fitness.svg", "fitness.png"];
 
 /// Writes `bytes` to `path` atomically: a reader sees the old file or the new one, never a part.
 /// Never through a link, and a failed write leaves no temporary file (`crate::output`).

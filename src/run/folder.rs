@@ -6,15 +6,16 @@ use std::path::{Path, PathBuf};
 
 use super::archive::{ARCHIVE_FILE, ARCHIVE_NPZ_FILE};
 use super::files::{
-    BEST_FILE, CHECKPOINT_FILE, Checkpoint, HISTORY_FILE, POPULATION_FILE, POPULATION_GZ_FILE, RUN_FILE,
-    RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path, verify_resumable, write_atomic,
+    BEST_FILE, CHECKPOINT_FILE, Checkpoint, FITNESS_FIGURE_FILES, HISTORY_FILE, POPULATION_FILE,
+    POPULATION_GZ_FILE, RUN_FILE, RunRecord, SETTINGS_FILE, STATS_FILE, partial_population_path,
+    verify_resumable, write_atomic,
 };
 use super::lock::{FolderLock, LOCK_FILE};
 use crate::error::{InputError, read_text};
 use crate::spec::Settings;
 
 /// Every file a run writes into its folder (the lock file aside).
-const RUN_FILES: [&str; 10] = [
+const RUN_FILES: [&str; 12] = [
     SETTINGS_FILE,
     ARCHIVE_FILE,
     ARCHIVE_NPZ_FILE,
@@ -25,6 +26,8 @@ const RUN_FILES: [&str; 10] = [
     POPULATION_GZ_FILE,
     CHECKPOINT_FILE,
     HISTORY_FILE,
+    FITNESS_FIGURE_FILES[0],
+    FITNESS_FIGURE_FILES[1],
 ];
 
 /// A run's output folder, held by this process while it lives.

@@ -19,10 +19,10 @@ pub use engine::{
     replay_evaluated, replay_evaluated_life, run_one, send_other_lives, send_world, send_world_at,
 };
 pub use files::{
-    BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, HISTORY_FILE, HistoryLog, POPULATION_FILE,
-    POPULATION_GZ_FILE, PopulationRow, PopulationWriter, RUN_FILE, RunRecord, SETTINGS_FILE, STATS_FILE,
-    best_json, find_population_row, last_generation, parse_stats, partial_population_path, population_rows,
-    read_population, settings_digest, stats_csv, write_atomic,
+    BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, FITNESS_FIGURE, FITNESS_FIGURE_FILES,
+    HISTORY_FILE, HistoryLog, POPULATION_FILE, POPULATION_GZ_FILE, PopulationRow, PopulationWriter, RUN_FILE,
+    RunRecord, SETTINGS_FILE, STATS_FILE, best_json, find_population_row, last_generation, parse_stats,
+    partial_population_path, population_rows, read_population, settings_digest, stats_csv, write_atomic,
 };
 pub use folder::{
     CLI_OPTIONS, FolderState, OpenedRun, Options, RunFolder, RunRequest, checked_checkpoint,

@@ -329,3 +329,71 @@ fn every_built_in_experiment_file_reads() {
         }
     }
 }
+
+/// A quality-diversity report names batch and archive apart, draws the archive's measures over
+/// the generations, and says why a champion tests far below its score in evolution.
+#[test]
+fn a_qd_report_explains_its_numbers() {
+    let dir = temp_dir("honest-qd");
+    let out = dir.join("out");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/experiments/qd.toml");
+    run_ok(
+        neurogen()
+            .args([
+                "reproduce",
+                "--experiments",
+                "me-env2-position",
+                "--generations",
+                "30",
+                "--replications",
+                "2",
+            ])
+            .arg("--config")
+            .arg(&config)
+            .arg("--out")
+            .arg(&out),
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("of the generation's batch of children, not of the archive"), "{md}");
+    assert!(md.contains("| archive: max fitness | archive: mean fitness |"), "{md}");
+    assert!(md.contains("figures/me-env2-position-e-measures.png"), "{md}");
+    let svg = std::fs::read_to_string(out.join("figures/me-env2-position-e-measures.svg")).unwrap();
+    for axis in ["QD-score", "coverage (share of cells)", "max fitness of the archive", "generation"] {
+        assert!(svg.contains(axis), "(e) names its axis {axis}");
+    }
+    let csv = std::fs::read_to_string(out.join("report.csv")).unwrap();
+    let tested: f64 = column(&csv, "test_mean_fitness")[0].parse().unwrap();
+    let best: f64 = column(&csv, "best_mean_g30")[0].parse().unwrap();
+    let said = md.contains("Its champion scores") && md.contains("`[evaluation] lives = 1`");
+    assert_eq!(said, best - tested >= 0.25 * best, "tested {tested} against {best}: {md}");
+}
+
+/// `evolve` leaves a figure of its run's fitness in the run's folder, and the run's page shows it.
+#[test]
+fn an_evolve_run_has_its_fitness_figure_and_its_page_shows_it() {
+    let dir = temp_dir("honest-evolve-figure");
+    let run = dir.join("run");
+    run_ok(
+        neurogen()
+            .args(["evolve", "--env", "env2", "--generations", "5", "--population", "10", "--name", "fig"])
+            .arg("--save")
+            .arg(dir.join("fig.rrd"))
+            .arg("--out")
+            .arg(&run),
+    );
+    let svg = std::fs::read_to_string(run.join("fitness.svg")).unwrap();
+    assert!(
+        svg.contains("fig: fitness per generation") && svg.contains("generation"),
+        "the figure's title and axis"
+    );
+    assert!(svg.matches("<polyline").count() >= 2, "the best and the average");
+    assert!(run.join("fitness.png").is_file());
+    std::fs::copy(dir.join("fig.rrd"), run.join("fig.rrd")).unwrap();
+    run_ok(neurogen().arg("share").arg(&run).arg("--out").arg(dir.join("site")));
+    let page = std::fs::read_to_string(dir.join("site/index.html")).unwrap();
+    assert!(page.contains("<img src=\"fitness.png\" alt=\"fitness per generation\""), "{page}");
+    assert_eq!(
+        std::fs::read(dir.join("site/fitness.png")).unwrap(),
+        std::fs::read(run.join("fitness.png")).unwrap()
+    );
+}

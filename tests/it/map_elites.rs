@@ -379,7 +379,10 @@ title = "MAP-Elites"
         assert!((reported - mean).abs() < 1e-12, "{m}: {reported} against {mean}");
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| generation | QD-score | coverage | max fitness | mean fitness |"), "{md}");
+    assert!(
+        md.contains("| generation | QD-score | coverage | archive: max fitness | archive: mean fitness |"),
+        "{md}"
+    );
     assert!(md.contains("figures/me-d-archive.png") && out.join("figures/me-d-archive.png").is_file());
 
     // The study's recording: each run's archive and measures apart, each run's last archive

@@ -17,14 +17,16 @@ pub enum Figure {
     Pareto,
     /// (d) MAP-Elites' archive of the best run.
     Archive,
+    /// (e) MAP-Elites' archive measures over the generations, over the runs.
+    Measures,
     /// Every experiment's final best and average over its runs, side by side (one a report).
     Comparison,
 }
 
 impl Figure {
     /// The figures an experiment may have, in the report's order.
-    pub const OF_EXPERIMENT: [Figure; 5] =
-        [Figure::Fitness, Figure::Before, Figure::After, Figure::Pareto, Figure::Archive];
+    pub const OF_EXPERIMENT: [Figure; 6] =
+        [Figure::Fitness, Figure::Before, Figure::After, Figure::Pareto, Figure::Archive, Figure::Measures];
 
     /// The formats each figure is written in.
     pub const FORMATS: [&str; 2] = ["svg", "png"];
@@ -38,6 +40,7 @@ impl Figure {
             Figure::After => "c-after",
             Figure::Pareto => "d-pareto",
             Figure::Archive => "d-archive",
+            Figure::Measures => "e-measures",
             Figure::Comparison => return "comparison".into(),
         };
         format!("{experiment}-{part}")
@@ -62,6 +65,7 @@ impl Figure {
             Figure::After => "(c) after",
             Figure::Pareto => "(d) Pareto front",
             Figure::Archive => "(d) archive",
+            Figure::Measures => "(e) the archive's measures",
             Figure::Comparison => "every experiment's final best and average over its runs",
         }
     }
@@ -75,6 +79,9 @@ impl Figure {
             Figure::After => "(c) best after evolution",
             Figure::Pareto => "(d) the last generation",
             Figure::Archive => "(d) the archive",
+            Figure::Measures => {
+                "(e) the archive's measures over the generations (thin: one run, bold: their mean)"
+            }
             Figure::Comparison => "",
         }
     }

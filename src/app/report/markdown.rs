@@ -216,7 +216,16 @@ fn table(reports: &[ExperimentReport]) -> String {
     }
     header.push_str(" run time |");
     rule.push_str("---|");
-    let mut s = format!("{header}\n{rule}\n");
+    let batch = if reports.iter().any(|r| r.qd.is_some()) {
+        " (under MAP-Elites, of the generation's batch of children, not of the archive)"
+    } else {
+        ""
+    };
+    let mut s = format!(
+        "Columns: best @g and average @g, the best and the mean fitness of generation g's individuals{batch}, \
+         mean ± sd over the runs; tested, the experiment's best over the test lives (mean ± sd over the lives) and \
+         what it did in them; run time, the runs' wall times summed.\n\n{header}\n{rule}\n"
+    );
     for r in reports {
         let _ = write!(s, "| {} | {} |", r.name, r.runs);
         for a in &r.at {
@@ -309,6 +318,7 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
         md_text(&r.title),
         r.best_run
     );
+    s.push_str(&champion_falls(r));
     for figure in [Figure::Fitness, Figure::Before, Figure::After] {
         let _ = writeln!(s, "{}", figure.markdown(&r.name));
     }
@@ -322,19 +332,43 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
     s
 }
 
+/// When the tested champion scores far below its score in evolution, a sentence that says so,
+/// and why where the settings tell: a score from one life from its own start pose.
+fn champion_falls(r: &ExperimentReport) -> String {
+    let Some(final_best) = r.at.last().map(|a| a.1) else { return String::new() };
+    let drop = final_best - r.test_mean_fitness;
+    if r.test_lives == 0 || final_best <= 0.0 || drop < 0.25 * final_best {
+        return String::new();
+    }
+    let why = if r.lives_per_evaluation == 1 {
+        " Its score in evolution is one life from one start pose (`[evaluation] lives = 1`), which it may have \
+         met by luck or by a path that only works from there; the test's fresh poses do not repeat it (more \
+         lives per evaluation, `[evaluation] lives`, score what holds from any pose)."
+    } else {
+        ""
+    };
+    format!(
+        "Its champion scores {:.3} over the {} test lives against {final_best:.3} as evolved (the runs' mean final \
+         best), killed in {} of them.{why}\n\n",
+        r.test_mean_fitness, r.test_lives, r.test_kills
+    )
+}
+
 /// MAP-Elites' measures of the runs' archives at the report generations, and the best run's archive.
 fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
     let mut s = format!(
         "MAP-Elites over {}: the archive's measures (as QDax and pyribs name them), mean ± sd over the {runs} runs. \
          The QD-score is the sum over the elites of their fitness minus {}; the coverage the share of cells that \
-         hold an elite.\n\n| generation | QD-score | coverage | max fitness | mean fitness |\n|---|---|---|---|---|\n",
+         hold an elite; the archive's max and mean fitness are over its elites (the table above gives each \
+         generation's batch of children instead).\n\n| generation | QD-score | coverage | archive: max fitness | \
+         archive: mean fitness |\n|---|---|---|---|---|\n",
         qd.grid, qd.offset
     );
     for (g, m) in &qd.at {
         let cells: Vec<String> = m.iter().map(|(mean, sd)| format!("{mean:.3} ± {sd:.3}")).collect();
         let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
     }
-    let _ = writeln!(s, "\n{}\n", Figure::Archive.markdown(name));
+    let _ = writeln!(s, "\n{}\n{}\n", Figure::Archive.markdown(name), Figure::Measures.markdown(name));
     s
 }
 

@@ -37,6 +37,8 @@ pub struct ExperimentReport {
     pub test_recharges: usize,
     /// Each test life's recharges, in order.
     pub test_charges: Vec<usize>,
+    /// How many lives each evaluation of its runs lived (`[evaluation] lives`).
+    pub lives_per_evaluation: usize,
     /// With a claim about its passage: how many test lives crossed it.
     pub passage: Option<super::passage::PassageCount>,
     /// What the unit's task counts in a life, as its table's columns say it.
@@ -202,7 +204,8 @@ pub fn experiment_report(
     // The best individual of the runs (the paper tests it).
     let best_run = best_run(runs);
     let fitness_title = format!("{}: {}", unit.title, Figure::Fitness.heading());
-    let range = fitness_axis(runs, &histories);
+    let task_range = runs.first().map_or([0.0, 1.0], |r| r.sim.fitness_range());
+    let range = neurogen::figures::fitness_axis(task_range, &histories);
     neurogen::figures::fitness(&Figure::Fitness.base(figures, name), &fitness_title, &histories, range)?;
     let generations = reported_generations(&file.report_generations, &histories);
     let at = at_generations(&histories, &generations);
@@ -225,6 +228,7 @@ pub fn experiment_report(
         test_collisions: 0,
         test_recharges: 0,
         test_charges: Vec::new(),
+        lives_per_evaluation: runs.first().map_or(1, |r| r.sim.settings().evaluation.lives),
         passage: None,
         terms: runs.first().map_or(OutcomeTerms::of_all([]), |r| r.sim.outcome_terms()),
         wall_secs: runs.iter().map(|r| r.record.wall_secs).sum(),
@@ -252,6 +256,8 @@ pub fn experiment_report(
             archive,
             best.sim.fitness_range(),
         )?;
+        let title = format!("{}: {}", labelled(&report), Figure::Measures.heading());
+        neurogen::figures::measures(&Figure::Measures.base(figures, name), &title, &histories)?;
     }
     Ok(report)
 }
@@ -262,18 +268,6 @@ fn labelled(report: &ExperimentReport) -> String {
         Some(cell) => format!("{} ({cell})", report.name),
         None => report.name.clone(),
     }
-}
-
-/// Figure (a)'s fitness axis: the task's fitness range, the paper's 0 to 1; or, for a fitness of
-/// 0 or less (the maze's, whose lowest no policy comes near), from a little under the lowest mean
-/// fitness of any generation to its highest.
-fn fitness_axis(runs: &[RunFiles], histories: &[Vec<GenerationStats>]) -> [f64; 2] {
-    let [low, high] = runs.first().map_or([0.0, 1.0], |r| r.sim.fitness_range()).map(f64::from);
-    if low >= 0.0 {
-        return [low, high];
-    }
-    let lowest = histories.iter().flatten().map(|g| g.mean).fold(high, f64::min);
-    [(lowest * 1.1).min(high - 1e-3), high]
 }
 
 /// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
