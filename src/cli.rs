@@ -32,6 +32,9 @@ pub enum Command {
     /// Test genomes: each lives many lives in each environment from the same seeded random poses;
     /// a table of fitness, kills, blocked moves and recharges (printed, and as CSV and Markdown).
     Test(TestArgs),
+    /// Compare runs or studies side by side: fitness against generations or evaluations (each
+    /// group's mean and spread over its runs) and their champions tested on the same lives.
+    Compare(CompareArgs),
     /// Print robot-steps per second per core and evaluations per second for env1-3.
     Bench(BenchArgs),
     /// A web page of a study's output, a run folder or a folder of recordings: the report's table
@@ -215,6 +218,41 @@ pub struct ReplayArgs {
     pub life: Option<usize>,
     #[command(flatten)]
     pub record: RecordArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// Run folders (each with its settings.toml), folders of runs (a study's unit: run_1, run_2,
+    /// ...) or a study's output (a group per unit): each is a group, its runs its spread.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The figure's x axis: generations, or individuals evaluated (the population times the
+    /// generations so far).
+    #[arg(long, value_enum, default_value = "generations")]
+    pub against: Against,
+    /// Test lives per champion in its own environment, from the poses `neurogen test --seed`
+    /// draws (1 to 100000).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=100_000), allow_negative_numbers = true)]
+    pub lives: u64,
+    /// Seed of the test lives' start poses (and sensor noise): the same lives for every champion
+    /// of one environment.
+    #[arg(long, default_value_t = 1, value_parser = seed_value, allow_negative_numbers = true)]
+    pub seed: u64,
+    /// Where compare.md, compare.csv and compare-fitness.svg/png go.
+    #[arg(long, value_name = "DIR", default_value = "comparison")]
+    pub out: PathBuf,
+    /// Worker threads (0: one per core; at most 1024). Results do not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = threads_value, allow_negative_numbers = true)]
+    pub threads: usize,
+}
+
+/// What `compare`'s figure draws fitness against.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Against {
+    /// The generation.
+    Generations,
+    /// The individuals evaluated so far: the population times the generations lived.
+    Evaluations,
 }
 
 #[derive(Args, Debug)]

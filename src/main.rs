@@ -19,6 +19,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Report(args) => app::report(args),
         Command::Replay(args) => app::replay(args),
         Command::Test(args) => app::test(args),
+        Command::Compare(args) => app::compare(args),
         Command::Bench(args) => app::bench(args),
         Command::Share(args) => app::share(args),
         Command::Serve(args) => app::serve(args),

@@ -2,6 +2,7 @@
 //! share in `setup`.
 
 mod bench;
+mod compare;
 mod evolve;
 mod replay;
 mod report;
@@ -15,6 +16,7 @@ mod tables;
 mod trial;
 
 pub use bench::run as bench;
+pub use compare::run as compare;
 pub use evolve::run as evolve;
 pub use replay::run as replay;
 pub use reproduce::{report_command as report, run as reproduce};

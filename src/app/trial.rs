@@ -206,7 +206,7 @@ fn placed(
 
 /// A run folder's best genome and settings. A run that stopped early is said to have (its best is
 /// its last generation's); one with no best yet is refused with why.
-fn run_best(dir: &Path) -> Result<(Settings, Genome), InputError> {
+pub(super) fn run_best(dir: &Path) -> Result<(Settings, Genome), InputError> {
     let settings = run::settings_of(dir)?;
     let best = dir.join(run::BEST_FILE);
     if !best.is_file() {

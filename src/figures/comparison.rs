@@ -46,16 +46,17 @@ pub fn axis_range(values: &[f64]) -> std::ops::Range<f64> {
         return lo..hi.max(lo + 0.2);
     }
     let span = if hi > lo { hi - lo } else { (hi.abs() * 0.2).max(1e-6) };
-    let step = round_step(span / 4.0);
-    // A measure that cannot be negative (a QD-score, a count) keeps its axis at 0 or above.
-    let start = ((lo - step / 2.0) / step).floor() * step;
+    let step = round_step(span / 6.0);
+    // A margin of a twentieth of the span, out to the next round step; a measure that cannot be
+    // negative (a QD-score, a count) keeps its axis at 0 or above.
+    let start = ((lo - span / 20.0) / step).floor() * step;
     let start = if lo >= 0.0 { start.max(0.0) } else { start };
-    let end = ((hi + step / 2.0) / step).ceil() * step;
+    let end = ((hi + span / 20.0) / step).ceil() * step;
     start..end
 }
 
 /// A tick's value with as many decimals as the axis's ticks need to differ, and no "-0".
-fn tick_label(value: f64, axis: &std::ops::Range<f64>) -> String {
+pub(crate) fn tick_label(value: f64, axis: &std::ops::Range<f64>) -> String {
     let step = (axis.end - axis.start) / 5.0;
     let decimals = (-step.log10().floor()).clamp(0.0, 9.0) as usize;
     let text = format!("{value:.decimals$}");

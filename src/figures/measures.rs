@@ -54,12 +54,13 @@ fn panel<DB: DrawingBackend>(
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(70)
-        .build_cartesian_2d(0usize..last, range)
+        .build_cartesian_2d(0usize..last, range.clone())
         .map_err(draw_err)?;
     chart
         .configure_mesh()
         .x_desc("generation")
         .y_desc(name)
+        .y_label_formatter(&|v| super::comparison::tick_label(*v, &range))
         .label_style((FONT, 15))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()

@@ -10,6 +10,7 @@ mod fitness;
 mod measures;
 mod pareto;
 mod path;
+mod side_by_side;
 
 pub use archive::archive;
 pub use comparison::{Compared, comparison, five_numbers};
@@ -17,6 +18,7 @@ pub use fitness::{fitness, fitness_axis};
 pub use measures::measures;
 pub use pareto::pareto;
 pub use path::{DrawnLife, path};
+pub use side_by_side::{Group, side_by_side};
 
 use std::path::{Path, PathBuf};
 

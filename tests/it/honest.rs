@@ -397,3 +397,91 @@ fn an_evolve_run_has_its_fitness_figure_and_its_page_shows_it() {
         std::fs::read(run.join("fitness.png")).unwrap()
     );
 }
+
+/// `compare` draws runs and studies side by side without a study file, and tests their champions
+/// on `neurogen test`'s lives: a study's units, compared with its seed and lives, score as its report.
+#[test]
+fn compare_puts_runs_and_studies_side_by_side() {
+    let dir = temp_dir("honest-compare");
+    let study = dir.join("study");
+    run_ok(
+        neurogen()
+            .args(["reproduce", "--experiments", "set1-env1,set1-env2", "--replications", "2", "--seed", "4"])
+            .args(["--generations", "6", "--population", "10", "--out"])
+            .arg(&study),
+    );
+    let one = dir.join("one");
+    run_ok(
+        neurogen()
+            .args([
+                "evolve",
+                "--env",
+                "env3",
+                "--generations",
+                "4",
+                "--population",
+                "10",
+                "--no-recording",
+                "--out",
+            ])
+            .arg(&one),
+    );
+    let out = dir.join("cmp");
+    run_ok(
+        neurogen()
+            .args(["compare", "--lives", "200", "--seed", "4", "--against", "evaluations", "--out"])
+            .arg(&out)
+            .arg(&study)
+            .arg(&one),
+    );
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert_eq!(column(&csv, "group"), ["\"set1-env1\"", "\"set1-env2\"", "\"one\""]);
+    assert_eq!(column(&csv, "runs"), ["2", "2", "1"]);
+    let report = std::fs::read_to_string(study.join("report.csv")).unwrap();
+    for row in 0..2 {
+        let ours: f64 = column(&csv, "test_mean_fitness")[row].parse().unwrap();
+        let reported: f64 = column(&report, "test_mean_fitness")[row].parse().unwrap();
+        assert!((ours - reported).abs() < 1e-12, "row {row}: {ours} against the report's {reported}");
+    }
+    let svg = std::fs::read_to_string(out.join("compare-fitness.svg")).unwrap();
+    for label in
+        ["set1-env1 (mean of 2 runs, band ±1 sd)", "one (1 run)", "individuals evaluated", "best fitness"]
+    {
+        assert!(svg.contains(label), "the figure names {label}");
+    }
+    assert!(
+        std::fs::read_to_string(out.join("compare.md"))
+            .unwrap()
+            .contains("![fitness side by side](compare-fitness.png)")
+    );
+
+    // A folder without runs, and runs of two experiments as one group, are refused.
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = neurogen().args(["compare", "--out"]).arg(dir.join("x")).arg(&empty).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("holds no run"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mixed = dir.join("mixed");
+    for (name, from) in [("a", study.join("set1-env1/run_1")), ("b", study.join("set1-env2/run_1"))] {
+        let to = mixed.join(name);
+        std::fs::create_dir_all(&to).unwrap();
+        for f in std::fs::read_dir(&from).unwrap() {
+            let f = f.unwrap();
+            if f.path().is_file() {
+                std::fs::copy(f.path(), to.join(f.file_name())).unwrap();
+            }
+        }
+    }
+    let o = neurogen().args(["compare", "--out"]).arg(dir.join("y")).arg(&mixed).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("not a run of the same experiment"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(!dir.join("x").exists() && !dir.join("y").exists(), "nothing written");
+}
