@@ -6,7 +6,8 @@ const viewer = document.getElementById("viewer");
 const buttons = document.getElementById("recordings");
 function viewerUrl(path) {
   const absolute = new URL(path, window.location.href).href;
-  return "viewer/index.html?url=" + encodeURIComponent(absolute) + "&persist=0&hide_welcome_screen";
+  // The dark theme the recordings' colours are chosen for, whatever the browser's own.
+  return "viewer/index.html?url=" + encodeURIComponent(absolute) + "&persist=0&hide_welcome_screen&theme=dark";
 }
 function show(index) {
   const r = recordings[index];

@@ -49,8 +49,9 @@ impl WebServe {
             .map_err(|e| port_error("--grpc-port", grpc_port, &e.to_string()))?;
         let viewer = StaticServer::start(listener, Files::Viewer(Arc::new(data)), "viewer-http")
             .context("starting the web viewer's server")?;
+        // The dark theme the recordings' colours are chosen for, whatever the browser's own.
         let url = format!(
-            "http://localhost:{web_port}/?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A{grpc_port}%2Fproxy&persist=0"
+            "http://localhost:{web_port}/?url=rerun%2Bhttp%3A%2F%2Flocalhost%3A{grpc_port}%2Fproxy&persist=0&theme=dark"
         );
         Ok(WebServe(Arc::new(Servers { grpc: Arc::new(grpc), _viewer: viewer, url })))
     }

@@ -98,17 +98,39 @@ def test_a_shared_reproduction_renders_through_a_static_server(tmp_path, browser
             "document.images.length > 0 && [...document.images].every(i => i.complete && i.naturalWidth > 0)"), 120)
         page = browser.evaluate("""({
             title: document.querySelector("header h1").textContent,
-            rows: [...document.querySelectorAll("main table tbody tr td:first-child")].map(td => td.textContent),
+            rows: [...[...document.querySelectorAll("main table")].find(t => t.querySelector("th").textContent == "experiment")
+                   .querySelectorAll("tbody tr td:first-child")].map(td => td.textContent),
+            claims: document.querySelectorAll("main > ul > li").length,
             figures: [...document.images].filter(i => i.complete && i.naturalWidth > 0).length,
             buttons: [...document.querySelectorAll("#recordings button")].map(b => b.textContent),
             viewer: document.getElementById("viewer").src,
         })""")
         assert page["title"] == "Reproduction of Table 2"
         assert page["rows"] == ["set1-env1", "set1-env2", "set1-env3", "set2-env1-modular"]
+        assert page["claims"] == 4, page  # the paper's claims, checked, before the table
         assert page["figures"] == 13, page  # the comparison and (a), (b), (c) of each experiment
         assert page["buttons"] == [r.removesuffix(".rrd") for r in recordings]
-        # The viewer is handed the recording's absolute URL.
+        # The viewer is handed the recording's absolute URL, and the dark theme its colours are for.
         assert f"url=http%3A%2F%2F127.0.0.1%3A{port}%2Frecordings%2Fset1-env1.rrd" in page["viewer"]
+        assert "theme=dark" in page["viewer"]
+        # The page is dark too, and at 1280 px its table shows the tested champion's columns
+        # without a sideways scroll.
+        browser.send("Emulation.setDeviceMetricsOverride",
+                     {"width": 1280, "height": 800, "deviceScaleFactor": 1, "mobile": False}, session=browser.session)
+        fit = browser.evaluate("""(() => {
+            const table = [...document.querySelectorAll("main table")].find(t => t.querySelector("th").textContent == "experiment");
+            const box = table.getBoundingClientRect();
+            const heads = [...table.querySelectorAll("th")];
+            const right = name => heads.find(h => h.textContent.startsWith(name)).getBoundingClientRect().right;
+            return { table: box.right, tested: right("tested"), killed: right("killed"),
+                     scrolls: table.scrollWidth > table.clientWidth,
+                     background: getComputedStyle(document.body).backgroundColor };
+        })()""")
+        assert fit["tested"] <= fit["table"] and fit["killed"] <= fit["table"] and not fit["scrolls"], fit
+        channels = [int(c) for c in re.findall(r"\d+", fit["background"])[:3]]
+        assert max(channels) < 60, fit
+        browser.send("Emulation.setDeviceMetricsOverride",
+                     {"width": 1600, "height": 1000, "deviceScaleFactor": 1, "mobile": False}, session=browser.session)
         browser.wait_for("the recording loaded in the viewer",
                          lambda: any("set1-env1.rrd has finished" in line for line in browser.console), 180)
         browser.evaluate("document.getElementById('viewer').scrollIntoView()")

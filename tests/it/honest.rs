@@ -86,23 +86,28 @@ fn the_report_checks_the_papers_claims() {
             .arg(&out),
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let claims =
-        md.split("## The claims, checked").nth(1).expect("a claims section").split("\n\n").nth(2).unwrap();
-    let rows: Vec<&str> = claims.lines().skip(2).collect();
-    assert_eq!(rows.len(), 4, "{claims}");
+    let section = md.split("## The claims, checked").nth(1).expect("a claims section");
+    let section = section.split("\n\n").nth(2).unwrap();
+    // A claim a line (`- verdict: “words” (where)`), what was measured under it.
+    let claims: Vec<Vec<&str>> = section.split("\n- ").map(|c| c.lines().collect()).collect();
+    assert_eq!(claims.len(), 4, "{section}");
     assert!(
         md.find("## The claims, checked").unwrap() < md.find("| experiment | runs |").unwrap(),
         "claims first"
     );
-    let verdict = |row: &str| row.rsplit('|').nth(1).unwrap().trim().to_string();
-    for row in &rows {
+    let verdict = |claim: &[&str]| claim[0].trim_start_matches("- ").split(": ").next().unwrap().to_string();
+    for claim in &claims {
         assert!(
-            ["**holds**", "**partly**", "**does not hold**"].contains(&verdict(row).as_str()),
-            "a verdict for {row}"
+            ["**holds**", "**partly**", "**does not hold**"].contains(&verdict(claim).as_str()),
+            "a verdict for {claim:?}"
+        );
+        assert!(
+            claim.len() >= 2 && claim[1..].iter().all(|l| l.starts_with("  - ")),
+            "measures under {claim:?}"
         );
     }
     // Set 2's recharges: the report's count of lives recharging twice or more is test's.
-    let recharges = rows.iter().find(|r| r.contains("recharging area")).unwrap();
+    let recharges = claims.iter().find(|c| c[0].contains("recharging area")).unwrap();
     let csv = std::fs::read_to_string(out.join("report.csv")).unwrap();
     let row = column(&csv, "experiment").iter().position(|n| n == "set2-env1-modular").unwrap();
     let best_run = &column(&csv, "best_run")[row];
@@ -116,23 +121,21 @@ fn the_report_checks_the_papers_claims() {
     );
     let lives = std::fs::read_to_string(dir.join("t/lives.csv")).unwrap();
     let twice = column(&lives, "recharges").iter().filter(|c| c.parse::<usize>().unwrap() >= 2).count();
-    assert!(recharges.contains(&format!("; {twice} of 200 lives (")), "{twice} in {recharges}");
+    assert!(recharges[1].contains(&format!("; {twice} of 200 lives (")), "{twice} in {recharges:?}");
     let share = twice as f64 / 200.0;
-    assert_eq!(
-        verdict(recharges),
-        if share >= 0.5 {
-            "**holds**"
-        } else if twice > 0 {
-            "**partly**"
-        } else {
-            "**does not hold**"
-        }
-    );
+    let expected = if share >= 0.5 {
+        "**holds**"
+    } else if twice > 0 {
+        "**partly**"
+    } else {
+        "**does not hold**"
+    };
+    assert_eq!(verdict(recharges), expected);
     // The passage is measured on set1-env3's champion.
-    let passage = rows.iter().find(|r| r.contains("Env3")).unwrap();
+    let passage = claims.iter().find(|c| c[0].contains("Env3")).unwrap();
     assert!(
-        passage.contains("set1-env3: ") && passage.contains("of its champion's 200 test lives"),
-        "{passage}"
+        passage[1].contains("set1-env3: ") && passage[1].contains("of its champion's 200 test lives"),
+        "{passage:?}"
     );
 
     // Without set1-env3 in the report, its claim is listed, not checked.
@@ -144,7 +147,10 @@ fn the_report_checks_the_papers_claims() {
             .arg(&only),
     );
     let md = std::fs::read_to_string(only.join("report.md")).unwrap();
-    assert!(md.contains("set1-env3 is not in this report | not checked |"), "{md}");
+    assert!(
+        md.contains("- not checked: “Environment 3") && md.contains("  - set1-env3 is not in this report"),
+        "{md}"
+    );
 }
 
 /// A claim about an experiment the study does not have is refused before anything runs.

@@ -31,7 +31,8 @@ impl Verdict {
 
 /// A claim checked: the evidence in words and the verdict.
 pub struct Checked {
-    pub evidence: String,
+    /// What was measured, a line per experiment.
+    pub evidence: Vec<String>,
     pub verdict: Verdict,
 }
 
@@ -52,7 +53,7 @@ fn units_of<'r>(
 }
 
 fn not_checked(why: String) -> Checked {
-    Checked { evidence: why, verdict: Verdict::NotChecked }
+    Checked { evidence: vec![why], verdict: Verdict::NotChecked }
 }
 
 pub fn check(claim: &ClaimEntry, reports: &[ExperimentReport]) -> Checked {
@@ -99,7 +100,7 @@ fn improves(units: &[&ExperimentReport]) -> Checked {
         }
         lines.push(format!("{}: {} (generation {} → {})", r.name, said.join(", "), first.0, last.0));
     }
-    Checked { evidence: lines.join("; "), verdict: verdict_of(n, clear, rising) }
+    Checked { evidence: lines, verdict: verdict_of(n, clear, rising) }
 }
 
 /// The average from each report generation to the next: a step meets the claim when it rises.
@@ -128,7 +129,7 @@ fn rises_throughout(units: &[&ExperimentReport]) -> Checked {
     } else {
         Verdict::DoesNotHold
     };
-    Checked { evidence: lines.join("; "), verdict }
+    Checked { evidence: lines, verdict }
 }
 
 /// The share of the champion's test lives that cross the passage.
@@ -154,7 +155,7 @@ fn passage(units: &[&ExperimentReport], share: f64) -> Checked {
         }
     }
     let verdict = if n == 0 { Verdict::NotChecked } else { verdict_of(n, clear, usize::from(some == n) * n) };
-    Checked { evidence: lines.join("; "), verdict }
+    Checked { evidence: lines, verdict }
 }
 
 /// The share of the champion's test lives that recharge at least `times` times.
@@ -184,7 +185,7 @@ fn recharged(units: &[&ExperimentReport], times: usize, share: f64) -> Checked {
         ));
     }
     let verdict = if n == 0 { Verdict::NotChecked } else { verdict_of(n, clear, usize::from(some == n) * n) };
-    Checked { evidence: lines.join("; "), verdict }
+    Checked { evidence: lines, verdict }
 }
 
 #[cfg(test)]

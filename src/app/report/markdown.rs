@@ -61,22 +61,17 @@ fn claims_section(study: &Study, reports: &[ExperimentReport]) -> String {
         return String::new();
     }
     let mut s = String::from(
-        "## The claims, checked\n\nEach claim of the study file in its own words, beside what these runs measured \
-         and a verdict the report computes (`holds`: every measure meets the claim; `partly`: some do, or all go \
-         its way without meeting it; `does not hold`: none does). A rise of fitness meets the claim when it is \
-         larger than the spread over the runs; a champion's lives are its test lives below.\n\n\
-         | the claim | where | measured here | verdict |\n|---|---|---|---|\n",
+        "## The claims, checked\n\nEach claim of the study file in its own words, with a verdict the report computes \
+         from what these runs measured (**holds**: every measure meets the claim; **partly**: some do, or all go its \
+         way without meeting it; **does not hold**: none does). A rise of fitness meets the claim when it is larger \
+         than the spread over the runs; a champion's lives are its test lives below.\n\n",
     );
     for (claim, c) in checked {
         let (paper, source) = claim.quoted();
-        let _ = writeln!(
-            s,
-            "| “{}” | {} | {} | {} |",
-            md_text(paper),
-            md_text(source),
-            md_text(&c.evidence),
-            c.verdict.words()
-        );
+        let _ = writeln!(s, "- {}: “{}” ({})", c.verdict.words(), md_text(paper), md_text(source));
+        for line in &c.evidence {
+            let _ = writeln!(s, "  - {}", md_text(line));
+        }
     }
     s.push('\n');
     s
