@@ -48,6 +48,32 @@ pub fn log_maze_walls(
     )
 }
 
+/// A maze step as the policy's graph shows it: the lasers and bumpers it read, its ReLU units and
+/// its outputs' sums worked out again from the wiring's weights (for the labels), and the actions
+/// it took as the episode recorded them.
+fn maze_state(w: &crate::brain::Wiring, s: &crate::task::MazeStep) -> net::NetState {
+    let read: Vec<f32> = s.lasers.iter().chain(&s.bumpers).copied().collect();
+    let sums = |layer: &crate::brain::WiredLayer, below: &[f32]| -> Vec<f32> {
+        layer
+            .bias
+            .iter()
+            .zip(&layer.weights)
+            .map(|(b, ws)| b + ws.iter().zip(below).map(|(w, x)| w * x).sum::<f32>())
+            .collect()
+    };
+    let hidden: Vec<f32> =
+        w.layers.first().map_or_else(Vec::new, |l| sums(l, &read).into_iter().map(|v| v.max(0.0)).collect());
+    let net = w.layers.get(1).map_or_else(Vec::new, |l| sums(l, &hidden));
+    let [l, r] = s.actions;
+    net::NetState {
+        read,
+        hidden,
+        net,
+        outputs: net::Outputs::Wheels(vec![l, r]),
+        action: format!("wheels {l:+.2} {r:+.2}"),
+    }
+}
+
 /// Every step of a maze episode as columns under the replay's label: step 0 the start, then one
 /// row per step.
 pub fn log_maze_replay(
@@ -56,7 +82,8 @@ pub fn log_maze_replay(
     r: &Replay,
     m: &MazeEpisode,
 ) -> rerun::RecordingStreamResult<()> {
-    net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, None)?;
+    let states: Vec<net::NetState> = m.life.steps.iter().map(|s| maze_state(&r.wiring, s)).collect();
+    net::log_controller(rec, &paths::of(&r.label, life::CONTROLLER), &r.wiring, &states, &[])?;
     let f = Flip { height_mm };
     let e = |what: &str| paths::of(&r.label, what);
     let poses: Vec<Pose> = std::iter::once(m.start).chain(m.life.steps.iter().map(|s| s.pose)).collect();

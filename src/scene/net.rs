@@ -8,7 +8,7 @@ use rerun::{GraphEdges, GraphNodes, RecordingStream, TimeColumn};
 
 use super::style::{FROZEN_COLOR, ROBOT_COLOR, activation_color, weight_color};
 use crate::brain::Wiring;
-use crate::sim::{StepRecord, Trajectory};
+use crate::sim::StepRecord;
 
 /// Vertical distance between two inputs.
 const INPUT_ROW: f32 = 44.0;
@@ -90,10 +90,48 @@ fn layout(w: &Wiring) -> Layout {
 /// What a node looks like: its label and its colour.
 type Look = (String, rerun::Color);
 
+/// What a controller's graph shows at one step: what the net read (the inputs, then any
+/// context), its hidden units, its outputs' sums and values, and what it did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NetState {
+    /// What the first layer read: the inputs, then the context.
+    pub read: Vec<f32>,
+    /// The hidden units' activations (empty without a hidden layer).
+    pub hidden: Vec<f32>,
+    /// The outputs' sums.
+    pub net: Vec<f32>,
+    /// The outputs: each wheel's speed, or each binary output.
+    pub outputs: Outputs,
+    /// What the robot did, in words.
+    pub action: String,
+}
+
+/// A net's outputs at one step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outputs {
+    /// Wheel speeds, each in -1..1.
+    Wheels(Vec<f32>),
+    /// The perceptron's binary outputs.
+    Binary(Vec<bool>),
+}
+
+impl NetState {
+    /// The Khepera's step as its graph shows it.
+    pub fn of_step(s: &StepRecord) -> NetState {
+        let d = &s.decision;
+        let read = s.inputs.iter().chain(&s.thought.context).copied().collect();
+        let (outputs, action) = match d.wheels {
+            Some([l, r]) => (Outputs::Wheels(vec![l, r]), format!("wheels {l:+.2} {r:+.2}")),
+            None => (Outputs::Binary(d.outputs.to_vec()), d.action.name().to_string()),
+        };
+        NetState { read, hidden: s.thought.hidden.clone(), net: d.net.to_vec(), outputs, action }
+    }
+}
+
 /// Every node's look, in the layout's order, for a step's values (None: the start, before any
 /// step): the IR inputs and any context the net read, the hidden units' activations, the
 /// outputs' sums and values.
-fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
+fn appearance(w: &Wiring, step: Option<&NetState>) -> Vec<Look> {
     let mut looks = Vec::new();
     let max = w
         .layers
@@ -108,10 +146,7 @@ fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
         looks.push(if input.frozen {
             (format!("{} frozen", input.name), FROZEN_COLOR)
         } else {
-            let read = |s: &StepRecord| {
-                s.inputs.get(i).or_else(|| s.thought.context.get(i - s.inputs.len())).copied()
-            };
-            let x = step.and_then(read).unwrap_or(0.0);
+            let x = step.and_then(|s| s.read.get(i).copied()).unwrap_or(0.0);
             (format!("{} {x:.2}", input.name), activation_color(x.abs()))
         });
     }
@@ -120,22 +155,21 @@ fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
         for (u, name) in layer.names.iter().enumerate() {
             looks.push(match step {
                 Some(s) if last => {
-                    let d = &s.decision;
-                    let net = d.net.get(u).copied().unwrap_or(0.0);
-                    match d.wheels {
-                        Some(wheels) => {
+                    let net = s.net.get(u).copied().unwrap_or(0.0);
+                    match &s.outputs {
+                        Outputs::Wheels(wheels) => {
                             let v = wheels.get(u).copied().unwrap_or(0.0);
                             (format!("{name} = {v:+.2} (net {net:+.2})"), activation_color(v.abs()))
                         }
-                        None => {
-                            let on = d.outputs.get(u) == Some(&true);
+                        Outputs::Binary(outputs) => {
+                            let on = outputs.get(u) == Some(&true);
                             let y = f32::from(u8::from(on));
                             (format!("{name} = {} (net {net:+.2})", u8::from(on)), activation_color(y))
                         }
                     }
                 }
                 Some(s) => {
-                    let h = s.thought.hidden.get(u).copied().unwrap_or(0.0);
+                    let h = s.hidden.get(u).copied().unwrap_or(0.0);
                     (format!("{name} = {h:+.2}"), activation_color(h.abs()))
                 }
                 None => (name.clone(), activation_color(0.0)),
@@ -147,24 +181,20 @@ fn appearance(w: &Wiring, step: Option<&StepRecord>) -> Vec<Look> {
             }
         }
     }
-    let action = match step {
-        None => "start".to_string(),
-        Some(s) => match s.decision.wheels {
-            Some([l, r]) => format!("wheels {l:+.2} {r:+.2}"),
-            None => s.decision.action.name().to_string(),
-        },
-    };
+    let action = step.map_or_else(|| "start".to_string(), |s| s.action.clone());
     looks.push((action, ROBOT_COLOR));
     looks
 }
 
 /// The graph of `wiring` at `entity`: its structure static, and the nodes' appearance at each
-/// step where it changes (the viewer shows the latest row at or before the time cursor).
+/// step where it changes (the viewer shows the latest row at or before the time cursor): step
+/// k + 1 shows `states[k]`, with the weights `weights[k]` when lifetime learning changed them.
 pub fn log_controller(
     rec: &RecordingStream,
     entity: &str,
     wiring: &Wiring,
-    life: Option<&Trajectory>,
+    states: &[NetState],
+    weights: &[crate::brain::Genome],
 ) -> rerun::RecordingStreamResult<()> {
     let l = layout(wiring);
     rec.log_static(
@@ -176,9 +206,8 @@ pub fn log_controller(
     )?;
     let (mut times, mut looks) = (Vec::new(), Vec::new());
     let mut last: Option<Vec<Look>> = None;
-    let (steps, weights) = life.map_or((&[][..], &[][..]), |l| (&l.steps[..], &l.weights[..]));
-    for k in 0..=steps.len() {
-        let step = k.checked_sub(1).and_then(|i| steps.get(i));
+    for k in 0..=states.len() {
+        let step = k.checked_sub(1).and_then(|i| states.get(i));
         let now = match k.checked_sub(1).and_then(|i| weights.get(i)) {
             Some(learnt) => appearance(&wiring.with_genome(learnt), step),
             None => appearance(wiring, step),

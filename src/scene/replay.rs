@@ -156,7 +156,8 @@ pub fn log_khepera_life(
     d.trail()?;
     d.inputs()?;
     d.net()?;
-    net::log_controller(rec, &d.e(life::CONTROLLER), &r.wiring, Some(life))?;
+    let states: Vec<net::NetState> = life.steps.iter().map(net::NetState::of_step).collect();
+    net::log_controller(rec, &d.e(life::CONTROLLER), &r.wiring, &states, &life.weights)?;
     d.fitness()?;
     d.movers()?;
     let mut events = vec![d.start_event()];

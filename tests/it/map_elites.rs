@@ -491,6 +491,21 @@ fn a_maze_run_keeps_kheperaxs_fitness_and_its_elites_relive_in_the_maze() {
     keep_for_ci(&dir.join("cell.rrd"), "maze-replay");
     let lasers = Rrd::read(&dir.join("cell.rrd"));
     assert!(lasers.entity_paths().iter().any(|p| p == "/replay/robot/lasers"));
+    // The policy's graph follows the episode: after the start, each row's inputs are the lasers
+    // and bumpers the policy read, and its action node the wheels it turned.
+    let graph = lasers.rows::<rerun::components::Text>(
+        "/replay/controller",
+        "step",
+        rerun::GraphNodes::descriptor_labels().component,
+    );
+    assert!(graph.len() > 1, "the graph changes after the start: {} rows", graph.len());
+    let (_, first) = &graph[0];
+    assert_eq!(first.last().unwrap().0.to_string(), "start");
+    for (step, row) in &graph[1..] {
+        assert!(row.last().unwrap().0.starts_with("wheels "), "the action at step {step}: {:?}", row.last());
+        let bumper = row.iter().find(|l| l.0.starts_with("bumper left")).unwrap().0.to_string();
+        assert!(bumper.ends_with("-1.00") || bumper.ends_with("1.00"), "a bumper reads -1 or 1: {bumper}");
+    }
     // The maze through every door: a chosen start and a shorter episode relive the same genome
     // there; `--env` names no maze and is refused, naming itself.
     let o = replay(&["--pose", "100,100,0", "--steps", "10"]);
