@@ -19,10 +19,15 @@ use crate::task::Panels;
 
 /// The figure gets the window: side panels collapsed (one click opens them), the time panel on `step`.
 fn with_panels(root: impl Into<ContainerLike>, properties: Properties) -> Layout {
+    on_timeline(root, properties, paths::STEP)
+}
+
+/// [`with_panels`] with the time panel on `timeline`.
+fn on_timeline(root: impl Into<ContainerLike>, properties: Properties, timeline: &str) -> Layout {
     let b = Blueprint::new(root)
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_timeline(paths::STEP).with_state(PanelState::Collapsed))
+        .with_time_panel(TimePanel::new().with_timeline(timeline).with_state(PanelState::Collapsed))
         .with_auto_views(false);
     properties.layout(b)
 }
@@ -107,16 +112,20 @@ fn genome_tab(prefix: &str) -> ContainerLike {
 }
 
 /// MAP-Elites' archive, first where the paper's fitness figure is: the grid on the generation
-/// timeline (a tab per run of `series`, none: the lone run's), and a tab of the field's measures
-/// (the QD-score, which grows with the cells, apart from the shares on 0..1).
-fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> Vec<ContainerLike> {
+/// timeline (a tab per run of `series`, none: the lone run's); and the field's measures (the
+/// QD-score, which grows with the cells, apart from the shares on 0..1), a panel of their own.
+fn archive_tabs(
+    p: &mut Properties,
+    settings: &Settings,
+    series: &[String],
+) -> (Vec<ContainerLike>, ContainerLike) {
     let g = &settings.ga;
     let names: Vec<&str> = g.map_elites.descriptors.iter().map(|d| d.name()).collect();
     let cells: Vec<String> = g.map_elites.archive_cells.iter().map(usize::to_string).collect();
     let what = format!("{}, {} cells", names.join(" x "), cells.join(" x "));
     let runs: Vec<Option<&str>> =
         if series.is_empty() { vec![None] } else { series.iter().map(|s| Some(s.as_str())).collect() };
-    let mut tabs: Vec<ContainerLike> = runs
+    let tabs: Vec<ContainerLike> = runs
         .iter()
         .map(|s| {
             let title = match s {
@@ -134,11 +143,18 @@ fn archive_tabs(p: &mut Properties, settings: &Settings, series: &[String]) -> V
     let shares = TimeSeriesView::new("coverage, max and mean fitness of the archive")
         .with_contents(runs.iter().map(|s| format!("+ /{}", paths::qd_of(*s).1)));
     let legend = PlotLegend::new().with_corner(Corner2D::LeftTop);
+    // No fixed range: the coverage is a share of 0..1, and a fitness may be below 0 (the maze's).
     let shares = p.set(shares, &legend);
-    let shares = p.set(shares, &ScalarAxis::new().with_range([0.0, 1.05]).with_zoom_lock(true));
     let score = if series.is_empty() { named_in_title(p, score) } else { climbing(p, score) };
-    tabs.push(Vertical::new([score, shares]).with_name("QD measures").into());
-    tabs
+    (tabs, Vertical::new([score, shares]).with_name("QD measures").into())
+}
+
+/// A world view of the arena `arena` framed whole, with a margin: what autoscaling to the robots'
+/// paths and cones would crop.
+fn framed(p: &mut Properties, view: Spatial2DView, arena: &crate::spec::ArenaSpec) -> ContainerLike {
+    let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
+    let bounds = Range2D { x_range: Range1D([-0.04 * w, 1.04 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
+    p.set(view, &VisualBounds2D::new(bounds))
 }
 
 /// The final best's other lives when it was evaluated over several (`[evaluation]`): each one's
@@ -198,8 +214,11 @@ pub fn evolution_blueprint(
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
     let qd = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
+    let mut measures = None;
     if qd {
-        curve_tabs.splice(0..0, archive_tabs(&mut p, settings, series));
+        let (archives, qd_measures) = archive_tabs(&mut p, settings, series);
+        curve_tabs.splice(0..0, archives);
+        measures = Some(qd_measures);
     }
     // The controllers get a large panel beside the two lives they drive, rather than a corner
     // where a hidden layer's weights cannot be read.
@@ -208,24 +227,46 @@ pub fn evolution_blueprint(
     let curves: ContainerLike = Tabs::new(curve_tabs).into();
     // Beside other tabs, a title short enough to leave them room.
     let after = if extra.is_empty() { "(c) best after evolution" } else { "(c) final best" };
-    let mut after_tabs: Vec<ContainerLike> = vec![world_view("", "after", after).into()];
-    if qd {
-        let title = "(e) elites' paths: the best and a spread of cells";
-        let elites = world_view("", paths::ELITES, title);
-        // A margin round the arena, for the labels of paths that end at a wall.
-        let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
-        let bounds =
-            Range2D { x_range: Range1D([-0.1 * w, 1.18 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
-        after_tabs.insert(0, p.set(elites, &VisualBounds2D::new(bounds)));
-    }
+    let before_view = framed(&mut p, world_view("", "before", before), arena);
+    let mut after_tabs: Vec<ContainerLike> = vec![framed(&mut p, world_view("", "after", after), arena)];
     for (k, world, title) in evaluation_lives(settings, home) {
-        after_tabs.push(world_view(&world, &paths::evaluation_life(k), &title).into());
+        after_tabs.push(framed(&mut p, world_view(&world, &paths::evaluation_life(k), &title), arena));
     }
     for (label, title) in extra {
-        after_tabs.push(world_view("", label, title).into());
+        after_tabs.push(framed(&mut p, world_view("", label, title), arena));
     }
-    let top =
-        Horizontal::new([curves, world_view("", "before", before).into(), Tabs::new(after_tabs).into()]);
+    let quality_diversity = measures.is_some();
+    let top = match measures {
+        // Quality-diversity shows what its archive holds: the elites' paths across it first, the
+        // archive and its measures beside them; the best before and after (which, under a fitness
+        // that only costs motion, may never move) behind the paths.
+        Some(measures) => {
+            let title = "(e) elites' paths: the best and a spread of cells";
+            let elites = world_view("", paths::ELITES, title);
+            // A wider margin round the arena, for the labels of paths that end at a wall.
+            let (w, h) = (f64::from(arena.width_mm), f64::from(arena.height_mm));
+            let bounds =
+                Range2D { x_range: Range1D([-0.1 * w, 1.18 * w]), y_range: Range1D([-0.04 * h, 1.04 * h]) };
+            let mut middle = vec![p.set(elites, &VisualBounds2D::new(bounds)), before_view];
+            middle.extend(after_tabs);
+            Horizontal::new([curves, Tabs::new(middle).into(), measures])
+        }
+        None => Horizontal::new([curves, before_view, Tabs::new(after_tabs).into()]),
+    };
+    if quality_diversity {
+        // Quality-diversity's story is told generation by generation: the time panel on
+        // `generation`, where the archive fills, its measures climb and the fitness per
+        // generation runs (the lives before and after are on `step`, behind the elites' paths).
+        let fitness = TimeSeriesView::new(format!("(a) fitness per generation ({})", panels.fitness_words))
+            .with_origin(format!("/{}", paths::FITNESS));
+        let bottom: Vec<ContainerLike> = vec![
+            climbing(&mut p, fitness),
+            events(&mut p, TextLogView::new("events").with_contents(["+ /**"])),
+        ];
+        let bottom = Horizontal::new(bottom).with_column_shares([1.0, 1.5]);
+        let root = Vertical::new([top.into(), bottom.into()]).with_row_shares([3.0, 2.2]);
+        return on_timeline(root, p, paths::GENERATION);
+    }
     let fitness_per_step = format!("{} per step", panels.fitness_so_far);
     let mut bottom: Vec<ContainerLike> = vec![climbing(
         &mut p,
