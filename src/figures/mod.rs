@@ -17,7 +17,7 @@ pub use comparison::{Compared, comparison, five_numbers};
 pub use fitness::{fitness, fitness_axis};
 pub use measures::measures;
 pub use pareto::pareto;
-pub use path::{DrawnLife, path};
+pub use path::{DrawnLife, EliteLine, elites, path};
 pub use side_by_side::{Group, side_by_side};
 
 use std::path::{Path, PathBuf};

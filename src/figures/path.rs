@@ -193,3 +193,94 @@ fn draw_life<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+/// One elite's path for [`elites`]: its cell, its fitness, where it went (mm, from its start).
+pub struct EliteLine {
+    /// Its cell in the archive.
+    pub cell: usize,
+    /// Its fitness.
+    pub fitness: f64,
+    /// Its body's centre, step by step.
+    pub points: Vec<[f32; 2]>,
+}
+
+/// The elites' paths in the arena: each coloured by its fitness on `scale` as the archive's grid
+/// is, ending in a dot labelled with its cell and fitness.
+pub fn elites(
+    base: &Path,
+    title: &str,
+    env: &EnvironmentSpec,
+    walls: &[[[f32; 2]; 2]],
+    lines: &[EliteLine],
+    scale: [f32; 2],
+) -> anyhow::Result<[PathBuf; 2]> {
+    fn draw<DB: DrawingBackend>(
+        root: &DrawingArea<DB, Shift>,
+        title: &str,
+        env: &EnvironmentSpec,
+        walls: &[[[f32; 2]; 2]],
+        lines: &[EliteLine],
+        [lo, hi]: [f32; 2],
+    ) -> anyhow::Result<()> {
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 18))
+            .margin(14)
+            .margin_right(26)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..w, 0.0..h)
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (mm)")
+            .y_desc("y (mm)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style((FONT, 14))
+            .draw()
+            .map_err(draw_err)?;
+        let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+        let (x1, _) = chart.backend_coord(&(w, 0.0));
+        let px_per_mm = f64::from(x1 - x0) / w;
+        let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
+        draw_arena(&mut chart, env, &scale)?;
+        let at = |p: &[f32; 2]| (f64::from(p[0]), f64::from(p[1]));
+        chart
+            .draw_series(
+                walls.iter().map(|[a, b]| PathElement::new([at(a), at(b)], OBSTACLE.stroke_width(3))),
+            )
+            .map_err(draw_err)?;
+        // The maze's fitnesses are hundredths, near 0: a third decimal tells them apart.
+        let decimals = if lo < 0.0 { 3 } else { 2 };
+        for line in lines {
+            let t = ((line.fitness as f32 - lo) / (hi - lo).max(1e-9)).clamp(0.0, 1.0);
+            let [r, g, b] = crate::colormap::viridis(t);
+            let colour = RGBColor(r, g, b);
+            let path: Vec<(f64, f64)> = line.points.iter().map(at).collect();
+            chart.draw_series(LineSeries::new(path.clone(), colour.stroke_width(2))).map_err(draw_err)?;
+            if let Some(end) = path.last() {
+                chart.draw_series([Circle::new(*end, 4, colour.filled())]).map_err(draw_err)?;
+                let label = format!("cell {}: {:.*}", line.cell, decimals, line.fitness);
+                chart
+                    .draw_series([Text::new(label, (end.0 + 0.012 * w, end.1 + 0.012 * h), (FONT, 13))])
+                    .map_err(draw_err)?;
+            }
+        }
+        chart
+            .draw_series([PathElement::new(
+                [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+                BLACK.stroke_width(3),
+            )])
+            .map_err(draw_err)?;
+        Ok(())
+    }
+    both(
+        base,
+        (PATH_PX, PATH_PX),
+        |r| draw(r, title, env, walls, lines, scale),
+        |r| draw(r, title, env, walls, lines, scale),
+    )
+}

@@ -363,6 +363,14 @@ fn a_qd_report_explains_its_numbers() {
     assert!(md.contains("of the generation's batch of children, not of the archive"), "{md}");
     assert!(md.contains("| archive: max fitness | archive: mean fitness |"), "{md}");
     assert!(md.contains("figures/me-env2-position-e-measures.png"), "{md}");
+    // (f): where the elites went, each path labelled with its cell and fitness.
+    assert!(md.contains("figures/me-env2-position-f-elites.png"), "{md}");
+    let elites = std::fs::read_to_string(out.join("figures/me-env2-position-f-elites.svg")).unwrap();
+    let labels = elites.lines().filter(|l| l.trim_start().starts_with("cell ")).count();
+    assert!(
+        labels >= 2 && elites.contains("(f) elites&apos; paths"),
+        "(f) draws the elites: {labels} labels"
+    );
     let svg = std::fs::read_to_string(out.join("figures/me-env2-position-e-measures.svg")).unwrap();
     for axis in ["QD-score", "coverage (share of cells)", "max fitness of the archive", "generation"] {
         assert!(svg.contains(axis), "(e) names its axis {axis}");

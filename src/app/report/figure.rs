@@ -19,14 +19,23 @@ pub enum Figure {
     Archive,
     /// (e) MAP-Elites' archive measures over the generations, over the runs.
     Measures,
+    /// (f) the paths of the best run's elites: the best and a spread over the archive.
+    Elites,
     /// Every experiment's final best and average over its runs, side by side (one a report).
     Comparison,
 }
 
 impl Figure {
     /// The figures an experiment may have, in the report's order.
-    pub const OF_EXPERIMENT: [Figure; 6] =
-        [Figure::Fitness, Figure::Before, Figure::After, Figure::Pareto, Figure::Archive, Figure::Measures];
+    pub const OF_EXPERIMENT: [Figure; 7] = [
+        Figure::Fitness,
+        Figure::Before,
+        Figure::After,
+        Figure::Pareto,
+        Figure::Archive,
+        Figure::Measures,
+        Figure::Elites,
+    ];
 
     /// The formats each figure is written in.
     pub const FORMATS: [&str; 2] = ["svg", "png"];
@@ -41,6 +50,7 @@ impl Figure {
             Figure::Pareto => "d-pareto",
             Figure::Archive => "d-archive",
             Figure::Measures => "e-measures",
+            Figure::Elites => "f-elites",
             Figure::Comparison => return "comparison".into(),
         };
         format!("{experiment}-{part}")
@@ -66,6 +76,7 @@ impl Figure {
             Figure::Pareto => "(d) Pareto front",
             Figure::Archive => "(d) archive",
             Figure::Measures => "(e) the archive's measures",
+            Figure::Elites => "(f) the elites' paths",
             Figure::Comparison => "every experiment's final best and average over its runs",
         }
     }
@@ -82,6 +93,7 @@ impl Figure {
             Figure::Measures => {
                 "(e) the archive's measures over the generations (thin: one run, bold: their mean)"
             }
+            Figure::Elites => "(f) elites' paths: the best and a spread of cells",
             Figure::Comparison => "",
         }
     }

@@ -363,7 +363,14 @@ fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
         let cells: Vec<String> = m.iter().map(|(mean, sd)| format!("{mean:.3} ± {sd:.3}")).collect();
         let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
     }
-    let _ = writeln!(s, "\n{}\n{}\n", Figure::Archive.markdown(name), Figure::Measures.markdown(name));
+    let _ = writeln!(
+        s,
+        "\n{}\n{}\n{}\n\nFigure (f) draws where the best run's elites went, each coloured by its fitness on \
+         (d)'s scale: the best, then each the elite farthest in the archive's measures from those already drawn.\n",
+        Figure::Archive.markdown(name),
+        Figure::Measures.markdown(name),
+        Figure::Elites.markdown(name)
+    );
     s
 }
 

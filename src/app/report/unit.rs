@@ -258,6 +258,22 @@ pub fn experiment_report(
         )?;
         let title = format!("{}: {}", labelled(&report), Figure::Measures.heading());
         neurogen::figures::measures(&Figure::Measures.base(figures, name), &title, &histories)?;
+        // Where the archive's elites go: what (b) and (c), the best before and after, cannot show
+        // when the fitness only costs motion (Kheperax's: the best barely moves).
+        let lines: Vec<neurogen::figures::EliteLine> =
+            run::elite_paths(&*best.sim, archive, run::ELITE_PATHS)
+                .into_iter()
+                .map(|e| neurogen::figures::EliteLine { cell: e.cell, fitness: e.fitness, points: e.points })
+                .collect();
+        let title = format!("{}: {} of run {}", labelled(&report), Figure::Elites.heading(), best_run + 1);
+        neurogen::figures::elites(
+            &Figure::Elites.base(figures, name),
+            &title,
+            best.sim.home(),
+            &best.sim.walls_mm(),
+            &lines,
+            best.sim.fitness_range(),
+        )?;
     }
     Ok(report)
 }
