@@ -49,58 +49,77 @@ pub fn path(
         robot_radius_mm: f32,
         life: &DrawnLife,
     ) -> anyhow::Result<()> {
-        root.fill(&WHITE).map_err(draw_err)?;
-        let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 18))
-            .margin(14)
-            .margin_right(26)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..w, 0.0..h)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .label_style((FONT, 14))
-            .draw()
-            .map_err(draw_err)?;
-        // Coordinates are the model's own (y up): plotters' charts are y-up too.
-        // A radius in mm as pixels of this chart.
-        let (x0, _) = chart.backend_coord(&(0.0, 0.0));
-        let (x1, _) = chart.backend_coord(&(w, 0.0));
-        let px_per_mm = f64::from(x1 - x0) / w;
-        let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
-        draw_arena(&mut chart, env, &scale)?;
-        let at = |p: [f32; 2]| (f64::from(p[0]), f64::from(p[1]));
-        chart
-            .draw_series(
-                life.walls.iter().map(|[a, b]| PathElement::new([at(*a), at(*b)], OBSTACLE.stroke_width(3))),
-            )
-            .map_err(draw_err)?;
-        draw_life(&mut chart, life, scale(robot_radius_mm))?;
-        // The arena's walls.
-        chart
-            .draw_series([PathElement::new(
-                [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
-                BLACK.stroke_width(3),
-            )])
-            .map_err(draw_err)?;
+        let (mut chart, px_per_mm) = arena_chart(root, title, env, &life.walls)?;
+        draw_life(&mut chart, life, (f64::from(robot_radius_mm) * px_per_mm).round().max(1.0) as i32)?;
+        draw_border(&mut chart, env)?;
         legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
         Ok(())
     }
-    let aspect = env.arena.height_mm / env.arena.width_mm;
-    let size = (PATH_PX, ((PATH_PX as f32 - 60.0) * aspect + 100.0).round().clamp(200.0, 2000.0) as u32);
     both(
         base,
-        size,
+        arena_size(env),
         |root| draw(root, title, env, robot_radius_mm, life),
         |root| draw(root, title, env, robot_radius_mm, life),
     )
+}
+
+/// A path figure's size: `PATH_PX` wide, as high as the arena's aspect needs.
+fn arena_size(env: &EnvironmentSpec) -> (u32, u32) {
+    let aspect = env.arena.height_mm / env.arena.width_mm;
+    (PATH_PX, ((PATH_PX as f32 - 60.0) * aspect + 100.0).round().clamp(200.0, 2000.0) as u32)
+}
+
+/// A chart of `env`'s arena titled `title`, axes in mm in the model's own coordinates (y up, as
+/// plotters' charts are), its charger, obstacles, lamp and `walls` drawn; and the chart's pixels
+/// per millimetre.
+fn arena_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    env: &EnvironmentSpec,
+    walls: &[[[f32; 2]; 2]],
+) -> anyhow::Result<(Chart<'a, DB>, f64)> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FONT, 18))
+        .margin(14)
+        .margin_right(26)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..w, 0.0..h)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (mm)")
+        .y_desc("y (mm)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style((FONT, 14))
+        .draw()
+        .map_err(draw_err)?;
+    let (x0, _) = chart.backend_coord(&(0.0, 0.0));
+    let (x1, _) = chart.backend_coord(&(w, 0.0));
+    let px_per_mm = f64::from(x1 - x0) / w;
+    let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
+    draw_arena(&mut chart, env, &scale)?;
+    let at = |p: [f32; 2]| (f64::from(p[0]), f64::from(p[1]));
+    chart
+        .draw_series(walls.iter().map(|[a, b]| PathElement::new([at(*a), at(*b)], OBSTACLE.stroke_width(3))))
+        .map_err(draw_err)?;
+    Ok((chart, px_per_mm))
+}
+
+/// The arena's walls, over what was drawn inside.
+fn draw_border<DB: DrawingBackend>(chart: &mut Chart<'_, DB>, env: &EnvironmentSpec) -> anyhow::Result<()> {
+    let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
+    chart
+        .draw_series([PathElement::new(
+            [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
+            BLACK.stroke_width(3),
+        )])
+        .map_err(draw_err)?;
+    Ok(())
 }
 
 type Chart<'a, DB> = ChartContext<
@@ -222,37 +241,9 @@ pub fn elites(
         lines: &[EliteLine],
         [lo, hi]: [f32; 2],
     ) -> anyhow::Result<()> {
-        root.fill(&WHITE).map_err(draw_err)?;
+        let (mut chart, _) = arena_chart(root, title, env, walls)?;
         let (w, h) = (f64::from(env.arena.width_mm), f64::from(env.arena.height_mm));
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 18))
-            .margin(14)
-            .margin_right(26)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..w, 0.0..h)
-            .map_err(draw_err)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0}"))
-            .label_style((FONT, 14))
-            .draw()
-            .map_err(draw_err)?;
-        let (x0, _) = chart.backend_coord(&(0.0, 0.0));
-        let (x1, _) = chart.backend_coord(&(w, 0.0));
-        let px_per_mm = f64::from(x1 - x0) / w;
-        let scale = |r: f32| -> i32 { (f64::from(r) * px_per_mm).round().max(1.0) as i32 };
-        draw_arena(&mut chart, env, &scale)?;
         let at = |p: &[f32; 2]| (f64::from(p[0]), f64::from(p[1]));
-        chart
-            .draw_series(
-                walls.iter().map(|[a, b]| PathElement::new([at(a), at(b)], OBSTACLE.stroke_width(3))),
-            )
-            .map_err(draw_err)?;
         // The maze's fitnesses are hundredths, near 0: a third decimal tells them apart.
         let decimals = if lo < 0.0 { 3 } else { 2 };
         for line in lines {
@@ -269,17 +260,11 @@ pub fn elites(
                     .map_err(draw_err)?;
             }
         }
-        chart
-            .draw_series([PathElement::new(
-                [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h), (0.0, 0.0)],
-                BLACK.stroke_width(3),
-            )])
-            .map_err(draw_err)?;
-        Ok(())
+        draw_border(&mut chart, env)
     }
     both(
         base,
-        (PATH_PX, PATH_PX),
+        arena_size(env),
         |r| draw(r, title, env, walls, lines, scale),
         |r| draw(r, title, env, walls, lines, scale),
     )
