@@ -5,13 +5,7 @@
 use std::path::Path;
 
 use crate::common::rrd::{Rrd, keep_for_ci, tensor_f32};
-use crate::common::{neurogen, temp_dir};
-
-fn run_ok(cmd: &mut std::process::Command) -> String {
-    let o = cmd.output().expect("run neurogen");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use crate::common::{neurogen, run_ok, temp_dir};
 
 /// A short evolution into `dir/run`, recorded to `dir/evolve.rrd`.
 fn evolve(dir: &Path, generations: &str) {

@@ -3,21 +3,7 @@
 
 use std::path::Path;
 
-use crate::common::{neurogen, temp_dir};
-
-fn column(csv: &str, name: &str) -> Vec<String> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let i =
-        header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    lines.map(|l| l.split(',').nth(i).unwrap().to_string()).collect()
-}
-
-fn run_ok(cmd: &mut std::process::Command) -> String {
-    let o = cmd.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use crate::common::{column, neurogen, refused, run_ok, temp_dir};
 
 fn study(dir: &Path, file: &str, experiments: &[(&str, &str)]) -> std::path::PathBuf {
     let mut text = String::from("seed = 3\nreplications = 1\ntest_lives = 30\nreport_generations = [0, 4]\n");
@@ -161,15 +147,8 @@ fn a_claim_names_an_experiment_of_its_study() {
     let mut text = std::fs::read_to_string(&path).unwrap();
     text.push_str("[[claims]]\ncheck = \"passage\"\nexperiment = \"b\"\npaper = \"it passes\"\nsource = \"p. 1\"\nlives_share = 0.5\n");
     std::fs::write(&path, text).unwrap();
-    let o = neurogen()
-        .args(["reproduce", "--config"])
-        .arg(&path)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err =
+        refused(neurogen().args(["reproduce", "--config"]).arg(&path).arg("--out").arg(dir.join("out")));
     assert!(err.contains("claims[0]") && err.contains("not `b`"), "{err}");
     assert!(!dir.join("out").exists(), "nothing written");
 }
@@ -472,13 +451,8 @@ fn compare_puts_runs_and_studies_side_by_side() {
     // A folder without runs, and runs of two experiments as one group, are refused.
     let empty = dir.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
-    let o = neurogen().args(["compare", "--out"]).arg(dir.join("x")).arg(&empty).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("holds no run"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let err = refused(neurogen().args(["compare", "--out"]).arg(dir.join("x")).arg(&empty));
+    assert!(err.contains("holds no run"), "{err}");
     let mixed = dir.join("mixed");
     for (name, from) in [("a", study.join("set1-env1/run_1")), ("b", study.join("set1-env2/run_1"))] {
         let to = mixed.join(name);
@@ -490,12 +464,7 @@ fn compare_puts_runs_and_studies_side_by_side() {
             }
         }
     }
-    let o = neurogen().args(["compare", "--out"]).arg(dir.join("y")).arg(&mixed).output().unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("not a run of the same experiment"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let err = refused(neurogen().args(["compare", "--out"]).arg(dir.join("y")).arg(&mixed));
+    assert!(err.contains("not a run of the same experiment"), "{err}");
     assert!(!dir.join("x").exists() && !dir.join("y").exists(), "nothing written");
 }

@@ -3,15 +3,7 @@
 use std::path::Path;
 
 use crate::common::rrd::{Rrd, keep_for_ci};
-use crate::common::{neurogen, temp_dir};
-
-fn column(csv: &str, name: &str) -> Vec<String> {
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let i =
-        header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    lines.map(|l| l.split(',').nth(i).unwrap().to_string()).collect()
-}
+use crate::common::{column, neurogen, temp_dir};
 
 fn num(s: &str) -> f64 {
     s.parse().unwrap()

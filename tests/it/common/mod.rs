@@ -19,4 +19,28 @@ pub fn neurogen() -> std::process::Command {
     std::process::Command::new(bin)
 }
 
+/// Runs `cmd`, which must succeed (its stderr shown when it does not); its stdout.
+pub fn run_ok(cmd: &mut std::process::Command) -> String {
+    let o = cmd.output().expect("run neurogen");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Runs `cmd`, which must be refused as bad input (exit code 2); its stderr.
+pub fn refused(cmd: &mut std::process::Command) -> String {
+    let o = cmd.output().expect("run neurogen");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    err
+}
+
+/// The column `name` of a CSV file's text (no quoted commas), its header line first.
+pub fn column(csv: &str, name: &str) -> Vec<String> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i =
+        header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    lines.map(|l| l.split(',').nth(i).unwrap().to_string()).collect()
+}
+
 pub mod rrd;
