@@ -60,7 +60,7 @@ pub struct RecordArgs {
     #[arg(long)]
     pub spawn: bool,
     /// Stream to a running viewer (default URL rerun+http://127.0.0.1:9876/proxy).
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
     #[command(flatten)]
     pub web: WebArgs,
@@ -75,10 +75,10 @@ pub struct WebArgs {
     #[arg(long)]
     pub serve_web: bool,
     /// With --serve-web: the web viewer's port.
-    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = neurogen::log::DEFAULT_WEB_PORT, value_parser = port_value)]
+    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = crate::log::DEFAULT_WEB_PORT, value_parser = port_value)]
     pub web_port: u16,
     /// With --serve-web: the recording stream's port (gRPC).
-    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = neurogen::log::DEFAULT_GRPC_PORT, value_parser = port_value)]
+    #[arg(long, value_name = "PORT", requires = "serve_web", default_value_t = crate::log::DEFAULT_GRPC_PORT, value_parser = port_value)]
     pub grpc_port: u16,
 }
 
@@ -374,7 +374,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub spawn: bool,
     /// Also stream every experiment to a running viewer.
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = neurogen::log::DEFAULT_CONNECT_URL)]
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = crate::log::DEFAULT_CONNECT_URL)]
     pub connect: Option<String>,
     #[command(flatten)]
     pub web: WebArgs,
@@ -444,8 +444,8 @@ pub struct ReportArgs {
     pub recordings: Option<PathBuf>,
 }
 
-use neurogen::ga::MAX_THREADS;
-use neurogen::spec::{CrossoverKind, MAX_SEED, Mode, MutationKind};
+use crate::ga::MAX_THREADS;
+use crate::spec::{CrossoverKind, MAX_SEED, Mode, MutationKind};
 
 fn seed_value(text: &str) -> Result<u64, String> {
     match text.trim().parse::<u64>() {

@@ -24,7 +24,11 @@
 //! ```
 #![warn(missing_docs)]
 
+#[cfg(feature = "viewer")]
+mod app;
 pub mod brain;
+#[cfg(feature = "viewer")]
+mod cli;
 pub mod colormap;
 pub mod error;
 #[cfg(feature = "viewer")]
@@ -42,3 +46,6 @@ pub mod sensors;
 pub mod sim;
 pub mod spec;
 pub mod task;
+
+#[cfg(feature = "viewer")]
+pub use app::run_program;

@@ -21,9 +21,9 @@ import subprocess as _subprocess
 from importlib.metadata import version as _version
 from pathlib import Path as _Path
 
-from ._neurogen import KILL_CAUSES, Evaluation, Generation, InputError, Run, Task, evolve
+from ._neurogen import KILL_CAUSES, Evaluation, Generation, InputError, Run, Task, evolve, run_program
 
-__all__ = ["KILL_CAUSES", "Evaluation", "Generation", "InputError", "Run", "Task", "__version__", "evolve", "show"]
+__all__ = ["KILL_CAUSES", "Evaluation", "Generation", "InputError", "Run", "Task", "__version__", "evolve", "run_program", "show"]
 __version__ = _version("neurogen")
 
 try:

@@ -1,12 +1,13 @@
 """Type stubs of neurogen's native module (the Rust library through pyo3)."""
 
+from collections.abc import Sequence
 from os import PathLike
 from typing import Any, Callable, Self, final
 
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Evaluation", "Generation", "InputError", "KILL_CAUSES", "Run", "Task", "VectorCore", "evolve"]
+__all__ = ["Evaluation", "Generation", "InputError", "KILL_CAUSES", "Run", "Task", "VectorCore", "evolve", "run_program"]
 
 KILL_CAUSES: list[str]
 
@@ -194,3 +195,7 @@ class VectorCore:
         npt.NDArray[np.float64],
         npt.NDArray[np.int8],
     ]: ...
+
+def run_program(argv: Sequence[str]) -> int:
+    """Runs the ``neurogen`` program on ``argv`` (the program's name first) and returns its exit
+    status, as the ``neurogen`` command does."""

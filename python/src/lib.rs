@@ -23,5 +23,13 @@ fn _neurogen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<evolve::Generation>()?;
     m.add_function(wrap_pyfunction!(evolve::evolve, m)?)?;
     m.add("KILL_CAUSES", task::kill_cause_names())?;
+    m.add_function(wrap_pyfunction!(run_program, m)?)?;
     Ok(())
+}
+
+/// Runs the `neurogen` program on `argv` (the program's name first), the GIL released, and
+/// returns its exit status: the `neurogen` command that `pip install` puts on the PATH.
+#[pyfunction]
+fn run_program(py: Python<'_>, argv: Vec<std::ffi::OsString>) -> u8 {
+    py.detach(|| neurogen::run_program(argv))
 }

@@ -1,29 +1,29 @@
 //! `neurogen bench`: robot-steps per second per core and evaluations per second.
 
+use crate::app::Exit;
 use std::ops::ControlFlow;
-use std::process::ExitCode;
 use std::time::Instant;
 
+use crate::brain::{AVOIDER_GENOME, GenomeFile};
 use crate::cli::{BenchArgs, BenchPart};
-use neurogen::brain::{AVOIDER_GENOME, GenomeFile};
-use neurogen::ga::{self, GenerationReport, Observer, thread_pool};
-use neurogen::sim::Sim;
-use neurogen::spec::{EnvironmentSource, Settings};
+use crate::ga::{self, GenerationReport, Observer, thread_pool};
+use crate::sim::Sim;
+use crate::spec::{EnvironmentSource, Settings};
 
 /// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
-fn profile(lives: usize) -> anyhow::Result<ExitCode> {
+fn profile(lives: usize) -> anyhow::Result<Exit> {
     let mut settings = Settings::defaults()?;
-    neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
+    crate::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
     let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let avoider = avoider.genome("<builtin avoider.json>")?;
     let mut steps = 0;
     for i in 0..lives as u64 {
-        let mut rng = neurogen::rng::stream(0, &[neurogen::rng::Stream::Test as u64, i]);
+        let mut rng = crate::rng::stream(0, &[crate::rng::Stream::Test as u64, i]);
         steps += ga::evaluate(&sim, 0, &avoider, &mut rng, 0).outcome.steps_lived;
     }
     println!("{steps} robot-steps in {lives} lives");
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -71,7 +71,7 @@ impl Pairs {
     }
 }
 
-pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: BenchArgs) -> anyhow::Result<Exit> {
     if let Some(lives) = args.profile_lives {
         return profile(lives);
     }
@@ -96,7 +96,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if wanted(BenchPart::Maze) {
         maze_steps(&args, cores)?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// The maze task as Kheperax benchmarks it: a batch of 2048 random policies (Kheperax's own
@@ -106,12 +106,12 @@ fn maze_steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BATCH: usize = 2048;
     let text = format!("task = \"maze\"\n[ga]\nalgorithm = \"map_elites\"\npopulation = {BATCH}\n");
     let settings = Settings::from_layers(&[("bench".into(), Settings::parse_layer(&text, "bench")?)])?;
-    let task = neurogen::task::build(settings)?;
+    let task = crate::task::build(settings)?;
     let genomes: Vec<_> = (0..BATCH).map(|i| ga::generation_zero(&*task, i)).collect();
     let steps = task.life_steps();
     let (one, all) = (thread_pool(1)?, thread_pool(cores)?);
     // Robot-steps per second of whole batches on `pool`, for about `args.seconds` each time.
-    let rate = |pool: &rayon::ThreadPool, part: &[neurogen::brain::Genome]| {
+    let rate = |pool: &rayon::ThreadPool, part: &[crate::brain::Genome]| {
         let started = Instant::now();
         let mut lived = 0usize;
         while started.elapsed().as_secs_f64() < args.seconds {
@@ -145,7 +145,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     let avoider = avoider.genome("<builtin avoider.json>")?;
     for env in ["env1", "env2", "env3"] {
         let mut settings = Settings::defaults()?;
-        neurogen::task::set_environment(&mut settings, EnvironmentSource::Named(env.into()), "bench")?;
+        crate::task::set_environment(&mut settings, EnvironmentSource::Named(env.into()), "bench")?;
         let sim = Sim::from_settings(settings)?;
         // Robot-steps per second on one core: whole lives of the hand-made avoider, which lives all
         // 500 steps, so every stage of the step (kill check included) is timed.
@@ -155,7 +155,7 @@ fn steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
             let mut steps = 0usize;
             let mut i = 0u64;
             while started.elapsed().as_secs_f64() < args.seconds {
-                let mut rng = neurogen::rng::stream(rep as u64, &[neurogen::rng::Stream::Test as u64, i]);
+                let mut rng = crate::rng::stream(rep as u64, &[crate::rng::Stream::Test as u64, i]);
                 steps += ga::evaluate(&sim, 0, &avoider, &mut rng, 0).outcome.steps_lived;
                 i += 1;
             }
@@ -198,7 +198,7 @@ fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
     let mut one_life = f64::NAN;
     for (lives, others) in [(1, &[][..]), (5, &[][..]), (2, &["env1"][..]), (5, &["env1", "env3"][..])] {
         let mut settings = Settings::defaults()?;
-        neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
+        crate::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
         settings.evaluation.lives = lives;
         settings.evaluation.environments =
             others.iter().map(|e| EnvironmentSource::Named((*e).to_string())).collect();
@@ -236,7 +236,7 @@ fn evaluation_cost(args: &BenchArgs) -> anyhow::Result<()> {
 fn thread_scaling(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
     const BLOCK: usize = 10;
     let mut settings = Settings::defaults()?;
-    neurogen::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
+    crate::task::set_environment(&mut settings, EnvironmentSource::Named("env2".into()), "bench")?;
     let sim = Sim::from_settings(settings)?;
     let avoider: GenomeFile = serde_json::from_str(AVOIDER_GENOME)?;
     let genomes = vec![avoider.genome("<builtin avoider.json>")?; sim.settings.ga.population];
@@ -373,7 +373,7 @@ fn timed_evolve(out: &std::path::Path, extra: &[&std::ffi::OsStr]) -> anyhow::Re
 }
 
 /// The population after 10 generations of Table 1 evolution: a realistic mix of lives.
-fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<neurogen::brain::Genome> {
+fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<crate::brain::Genome> {
     struct Quiet;
     impl Observer for Quiet {
         fn generation(&mut self, _: &GenerationReport<'_>) -> ControlFlow<()> {
@@ -382,7 +382,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<neurogen::brai
     }
     let mut short = Sim::new(
         Settings {
-            ga: neurogen::spec::GaSettings { generations: 10, ..sim.settings.ga.clone() },
+            ga: crate::spec::GaSettings { generations: 10, ..sim.settings.ga.clone() },
             ..sim.settings.clone()
         },
         sim.environment.clone(),
@@ -391,7 +391,7 @@ fn evolved_population(sim: &Sim, pool: &rayon::ThreadPool) -> Vec<neurogen::brai
     let evolution = match &mut short {
         Ok(s) => pool.install(|| ga::evolve(s, &mut Quiet)),
         Err(_) => {
-            return ga::initial_population(sim.settings.seed, &sim.settings.ga, neurogen::brain::GENOME_LEN);
+            return ga::initial_population(sim.settings.seed, &sim.settings.ga, crate::brain::GENOME_LEN);
         }
     };
     evolution.last.into_iter().map(|e| e.genome).collect()

@@ -3,20 +3,20 @@
 //! and spread over its runs, in one figure, and its champion tested over the same lives as
 //! `neurogen test --seed` gives it, in one table.
 
+use crate::app::Exit;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use rayon::prelude::*;
 
 use super::report::md_text;
 use crate::cli::{Against, CompareArgs};
-use neurogen::error::{InputError, check_output_dir, check_output_file};
-use neurogen::ga::{self, GenerationStats, mean_sd, thread_pool, trial_rng};
-use neurogen::run::{self, write_atomic};
-use neurogen::sim::{KillCause, LifeOutcome};
-use neurogen::spec::Settings;
-use neurogen::task::OutcomeTerms;
+use crate::error::{InputError, check_output_dir, check_output_file};
+use crate::ga::{self, GenerationStats, mean_sd, thread_pool, trial_rng};
+use crate::run::{self, write_atomic};
+use crate::sim::{KillCause, LifeOutcome};
+use crate::spec::Settings;
+use crate::task::OutcomeTerms;
 
 /// One run of a group: its folder, settings and statistics.
 struct Run {
@@ -42,7 +42,7 @@ struct Tested {
 
 const FILES: [&str; 4] = ["compare.md", "compare.csv", "compare-fitness.svg", "compare-fitness.png"];
 
-pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: CompareArgs) -> anyhow::Result<Exit> {
     check_output_dir("--out", &args.out)?;
     for f in FILES {
         check_output_file("--out", &args.out.join(f))?;
@@ -53,23 +53,18 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let tested: Vec<Tested> =
         groups.iter().map(|g| test_champion(g, &args, &pool)).collect::<Result<Vec<_>, _>>()?;
     std::fs::create_dir_all(&args.out)?;
-    let drawn: Vec<neurogen::figures::Group> = groups.iter().map(|g| curves(g, args.against)).collect();
+    let drawn: Vec<crate::figures::Group> = groups.iter().map(|g| curves(g, args.against)).collect();
     let x_label = match args.against {
         Against::Generations => "generation",
         Against::Evaluations => "individuals evaluated",
     };
-    neurogen::figures::side_by_side(
-        &args.out.join("compare-fitness"),
-        "Fitness side by side",
-        x_label,
-        &drawn,
-    )?;
+    crate::figures::side_by_side(&args.out.join("compare-fitness"), "Fitness side by side", x_label, &drawn)?;
     let md = markdown(&groups, &tested, &args);
     write_atomic(&args.out.join("compare.md"), md.as_bytes())?;
     write_atomic(&args.out.join("compare.csv"), csv(&groups, &tested).as_bytes())?;
     print!("{}", md.split("\n\n").nth(2).unwrap_or_default());
     println!("\ncompare.md, compare.csv and compare-fitness.svg/png in {}", args.out.display());
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// The runs `dir` holds, as groups: a run folder is one group of one run; a folder of run folders
@@ -137,8 +132,7 @@ fn group(name: String, dirs: &[PathBuf]) -> Result<Group, InputError> {
 fn read_run(dir: &Path) -> Result<Run, InputError> {
     let settings = run::settings_of(dir)?;
     let stats_path = dir.join(run::STATS_FILE);
-    let stats =
-        run::parse_stats(&neurogen::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
+    let stats = run::parse_stats(&crate::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
     if stats.is_empty() {
         return Err(InputError::refused(stats_path.display().to_string(), "holds no generation yet"));
     }
@@ -169,7 +163,7 @@ fn test_champion(g: &Group, args: &CompareArgs, pool: &rayon::ThreadPool) -> any
     let (mut settings, genome) = super::trial::run_best(&best.dir)?;
     // A test life is one life, in the run's own environment.
     settings.evaluation.environments.clear();
-    let task = neurogen::task::build(settings)?;
+    let task = crate::task::build(settings)?;
     let key = task.home().key();
     let lives = pool.install(|| {
         (0..args.lives as usize)
@@ -181,7 +175,7 @@ fn test_champion(g: &Group, args: &CompareArgs, pool: &rayon::ThreadPool) -> any
 }
 
 /// A group's curves: per run, each generation's (x, best, average).
-fn curves(g: &Group, against: Against) -> neurogen::figures::Group {
+fn curves(g: &Group, against: Against) -> crate::figures::Group {
     let runs = g
         .runs
         .iter()
@@ -199,7 +193,7 @@ fn curves(g: &Group, against: Against) -> neurogen::figures::Group {
                 .collect()
         })
         .collect();
-    neurogen::figures::Group { name: g.name.clone(), runs }
+    crate::figures::Group { name: g.name.clone(), runs }
 }
 
 /// At the last generation every run of the group has: (generation, best mean, sd, average mean, sd).

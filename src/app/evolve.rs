@@ -1,14 +1,14 @@
 //! `neurogen evolve`: one experiment, its output folder and its recording.
 
+use crate::app::Exit;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use super::setup::{Progress, keep_serving, settings_from, sinks_from};
 use crate::cli::EvolveArgs;
-use neurogen::ga::{GenerationStats, thread_pool};
-use neurogen::log::Sinks;
-use neurogen::run::{self, Checkpoint, RunFolder, RunKind, RunPlan, RunRequest};
-use neurogen::task::Task;
+use crate::ga::{GenerationStats, thread_pool};
+use crate::log::Sinks;
+use crate::run::{self, Checkpoint, RunFolder, RunKind, RunPlan, RunRequest};
+use crate::task::Task;
 
 /// Everything `evolve` runs with, checked before any work: the simulator, the run's folder (held
 /// by this process), the checkpoint a resumed run goes on from, where the recording goes.
@@ -51,7 +51,7 @@ impl Config {
     }
 }
 
-pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: EvolveArgs) -> anyhow::Result<Exit> {
     let mut config = Config::from_args(&args)?;
     let pool = thread_pool(config.threads)?;
     let logger = run::evolution_recording(&*config.sim, config.sinks.as_ref(), config.replay_every)?;
@@ -60,7 +60,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let (sim, folder) = (&*config.sim, &config.folder);
     let name = &sim.settings().name;
     let progress = Progress::new(sim.settings().ga.generations, name);
-    let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
+    let line = |r: &crate::ga::GenerationReport<'_>| progress.line(r);
     let plan = RunPlan {
         kind: if resume.is_some() { RunKind::Resumed } else { RunKind::Single },
         logger: &logger,
@@ -90,21 +90,21 @@ fn draw_fitness(sim: &dyn Task, dir: &std::path::Path, history: &[GenerationStat
         return Ok(());
     }
     let runs = [history.to_vec()];
-    let range = neurogen::figures::fitness_axis(sim.fitness_range(), &runs);
+    let range = crate::figures::fitness_axis(sim.fitness_range(), &runs);
     let title = format!("{}: fitness per generation", sim.settings().name);
-    neurogen::figures::fitness(&dir.join(run::FITNESS_FIGURE), &title, &runs, range)?;
+    crate::figures::fitness(&dir.join(run::FITNESS_FIGURE), &title, &runs, range)?;
     Ok(())
 }
 
 /// What the run says at its end, and its exit code (130 when it was stopped).
-fn said(outcome: &run::RunOutcome, dir: &std::path::Path, saved: Option<String>) -> ExitCode {
+fn said(outcome: &run::RunOutcome, dir: &std::path::Path, saved: Option<String>) -> Exit {
     let (Some(last), Some(summary)) = (outcome.history.last(), outcome.summary.as_ref()) else {
-        return ExitCode::SUCCESS;
+        return Exit::SUCCESS;
     };
     eprintln!("{summary}");
     eprintln!("outputs in {}{}", dir.display(), saved.map_or(String::new(), |p| format!("; recording {p}")));
     if outcome.completed {
-        return ExitCode::SUCCESS;
+        return Exit::SUCCESS;
     }
     // A run stopped in generation 0 has bred nothing yet, so no checkpoint: it starts again.
     let next = if dir.join(run::CHECKPOINT_FILE).is_file() {
@@ -118,7 +118,7 @@ fn said(outcome: &run::RunOutcome, dir: &std::path::Path, saved: Option<String>)
         "neurogen: interrupted after generation {}: the outputs and the recording are complete up to it; {next}",
         last.generation,
     );
-    ExitCode::from(130)
+    Exit::INTERRUPTED
 }
 
 /// The default recording's name: the run's, and its folder's where that is another (two runs of

@@ -1,19 +1,19 @@
 //! `neurogen replay`: one individual's life, every step logged, to step through in the viewer; or
 //! a whole generation's (`--all`, `--ranks A..B`), all in one view.
 
+use crate::app::Exit;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use super::setup::{file_name, genome_settings, keep_serving, sinks_from, tally};
+use crate::brain::{Genome, GenomeFile};
 use crate::cli::ReplayArgs;
-use neurogen::brain::{Genome, GenomeFile};
-use neurogen::error::InputError;
-use neurogen::log::{LogMsg, Logger, Sinks};
-use neurogen::rng::{SimRng, Stream, stream};
-use neurogen::run::{self, PopulationRow};
-use neurogen::sim::Pose;
-use neurogen::spec::{EnvironmentSource, Settings};
-use neurogen::task::Task;
+use crate::error::InputError;
+use crate::log::{LogMsg, Logger, Sinks};
+use crate::rng::{SimRng, Stream, stream};
+use crate::run::{self, PopulationRow};
+use crate::sim::Pose;
+use crate::spec::{EnvironmentSource, Settings};
+use crate::task::Task;
 
 /// One life to replay, checked: under which settings, from where, with which generator, and
 /// where its recording goes.
@@ -39,7 +39,7 @@ struct Generation {
     sinks: Sinks,
 }
 
-pub fn run(args: ReplayArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: ReplayArgs) -> anyhow::Result<Exit> {
     match &args.run {
         Some(dir) if args.all || args.ranks.is_some() => {
             relive_generation(Generation::from_args(&args, dir)?)
@@ -81,12 +81,12 @@ impl One {
         let (env, life) = evaluation_life(&mut settings, args)?;
         let changed = args.env.is_some() || args.pose.is_some() || args.seed.is_some();
         if let Some(env) = &args.env {
-            neurogen::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
+            crate::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
         }
         if let Some(steps) = args.steps {
-            neurogen::task::set_life_steps(&mut settings, steps as usize);
+            crate::task::set_life_steps(&mut settings, steps as usize);
         }
-        let sim = neurogen::task::build(settings)?;
+        let sim = crate::task::build(settings)?;
         let title = match &own {
             Some((row, _)) => format!(
                 "{} {}{} in {}",
@@ -112,14 +112,9 @@ impl One {
         let own = own.map(|(row, _)| row).filter(|_| !changed);
         let (start, rng) = match &own {
             Some(row) => {
-                let mut rng = neurogen::ga::evaluation_life_rng(
-                    sim.settings().seed,
-                    row.generation,
-                    row.index,
-                    env,
-                    life,
-                );
-                (neurogen::ga::redrawn_start(&*sim, env, &mut rng, row.start), rng)
+                let mut rng =
+                    crate::ga::evaluation_life_rng(sim.settings().seed, row.generation, row.index, env, life);
+                (crate::ga::redrawn_start(&*sim, env, &mut rng, row.start), rng)
             }
             None => start_of(&*sim, args)?,
         };
@@ -169,7 +164,7 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
 /// The elite of archive cell `cell` of a MAP-Elites run, as a population row (its rank 0): from
 /// its archive.csv, checked against the run (`run::checked_archive`).
 fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRow, InputError> {
-    if settings.ga.algorithm != neurogen::spec::Algorithm::MapElites {
+    if settings.ga.algorithm != crate::spec::Algorithm::MapElites {
         return Err(InputError::flag(
             "--cell",
             "a MAP-Elites run's folder (ga.algorithm = \"map_elites\"); use --rank here",
@@ -193,7 +188,7 @@ fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRo
         return Err(InputError::flag("--cell", expected));
     }
     let history =
-        run::parse_stats(&neurogen::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
+        run::parse_stats(&crate::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
     let archive = run::checked_archive(dir, settings, history.last().and_then(|g| g.qd.as_ref()))?;
     let Some(e) = archive.get(cell) else {
         let expected = format!(
@@ -245,7 +240,7 @@ fn start_of(sim: &dyn Task, args: &ReplayArgs) -> Result<(Pose, SimRng), InputEr
 }
 
 /// One life, into its recording.
-fn relive(mut one: One) -> anyhow::Result<ExitCode> {
+fn relive(mut one: One) -> anyhow::Result<Exit> {
     let (summary, saved) = run::record_life(
         &*one.sim,
         &one.genome,
@@ -261,7 +256,7 @@ fn relive(mut one: One) -> anyhow::Result<ExitCode> {
         eprintln!("recording {}", p.display());
     }
     keep_serving(one.sinks.web.as_ref());
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// A run's population, however it was kept; a run that kept none, or has not written it yet,
@@ -388,8 +383,8 @@ fn reached(
 /// settings, scores what population.csv (or archive.csv) says it did: its lives are then the ones
 /// the run lived (`--life` and `--cell` trust them).
 fn check_evaluation(dir: &Path, settings: &Settings, row: &PopulationRow, what: &str) -> anyhow::Result<()> {
-    let sim = neurogen::task::build(settings.clone())?;
-    let again = neurogen::ga::evaluate_individual(&*sim, &row.genome, row.generation, row.index);
+    let sim = crate::task::build(settings.clone())?;
+    let again = crate::ga::evaluate_individual(&*sim, &row.genome, row.generation, row.index);
     if again.outcome.fitness.to_bits() != row.fitness.to_bits() {
         let expected = format!(
             "a run whose settings.toml gives the fitness its {} recorded: {what} scores {} under {}, not {} (were its \
@@ -422,7 +417,7 @@ fn evaluation_life(settings: &mut Settings, args: &ReplayArgs) -> Result<(usize,
     let (env, life) = (k / e.lives, k % e.lives);
     if env > 0 {
         let source = settings.evaluation.environments[env - 1].clone();
-        neurogen::task::set_environment(settings, source, "--life")?;
+        crate::task::set_environment(settings, source, "--life")?;
         settings.evaluation.environments.clear();
     }
     Ok((env, life))
@@ -480,7 +475,7 @@ impl Generation {
             }
             .into());
         };
-        let sim = neurogen::task::build(settings)?;
+        let sim = crate::task::build(settings)?;
         // Named after the ranks it holds, of those asked for.
         let which = if args.ranks.is_some() { format!("ranks{lo}-{hi}") } else { "all".into() };
         let name = file_name(&format!("replay-{}-g{g}-{which}", run_label(&sim.settings().name, dir)));
@@ -498,7 +493,7 @@ impl Generation {
 /// `replay --run DIR --generation G --all` (or `--ranks A..B`): every chosen individual of the
 /// generation relived exactly as evaluated, all on one `step` timeline and in one world view,
 /// each under `generation_G/rank_R` in the colour of its rank.
-fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
+fn relive_generation(c: Generation) -> anyhow::Result<Exit> {
     let (sim, g) = (&*c.sim, c.generation);
     let prefix = format!("generation_{g:03}");
     let label = |rank: usize| format!("{prefix}/rank_{rank:03}");
@@ -507,20 +502,20 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
     let logger = Logger::start(
         &c.sinks,
         &c.name,
-        neurogen::scene::generation_blueprint(&prefix, &c.title, &labels, &c.sim.panels()),
+        crate::scene::generation_blueprint(&prefix, &c.title, &labels, &c.sim.panels()),
     )?;
     run::send_world(&logger, sim);
     let mut kills: Vec<&str> = Vec::new();
     for row in &c.rows {
-        let e = neurogen::ga::Evaluated {
+        let e = crate::ga::Evaluated {
             genome: row.genome.clone(),
             start: row.start,
-            outcome: neurogen::sim::LifeOutcome { fitness: row.fitness, ..Default::default() },
+            outcome: crate::sim::LifeOutcome { fitness: row.fitness, ..Default::default() },
             index: row.index,
         };
         let mut r = run::replay_evaluated(sim, &e, g, &label(row.rank), format!("rank {}", row.rank));
-        r.tint = Some(neurogen::scene::rank_color(row.rank, sim.settings().ga.population));
-        r.trail_steps = neurogen::scene::TRAIL_STEPS / 2;
+        r.tint = Some(crate::scene::rank_color(row.rank, sim.settings().ga.population));
+        r.trail_steps = crate::scene::TRAIL_STEPS / 2;
         r.path_apart = true;
         kills.extend(r.outcome().kill.map(|k| k.name()));
         logger.send(LogMsg::Replay(Box::new(r)));
@@ -533,5 +528,5 @@ fn relive_generation(c: Generation) -> anyhow::Result<ExitCode> {
         eprintln!("recording {} ({mb:.1} MB)", p.display());
     }
     keep_serving(c.sinks.web.as_ref());
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }

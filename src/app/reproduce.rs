@@ -3,21 +3,21 @@
 //! a share of its runs (`--shard I/N`, `--run-index K`), each into its own folder, and the report
 //! afterwards from the folders (`neurogen report`, or `--report-only`).
 
+use crate::app::Exit;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use super::report::{self, ExperimentReport};
 use super::setup::{Progress, keep_serving, web_server};
 use super::study::{Overrides, RunSpec, Study, Unit};
 use crate::cli::{ReportArgs, ReproduceArgs};
-use neurogen::error::{InputError, check_output_dir};
-use neurogen::ga::{GenerationStats, thread_pool};
-use neurogen::log::{Logger, Sinks, WebServe};
-use neurogen::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
+use crate::error::{InputError, check_output_dir};
+use crate::ga::{GenerationStats, thread_pool};
+use crate::log::{Logger, Sinks, WebServe};
+use crate::run::{self, FolderLock, FolderState, RunFolder, RunKind, RunPlan};
 
 /// The study's runs, one a line: index, unit, replication, folder, title (with the grid cell). A
 /// reader that stops early (`| head`) is not an error.
-fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
+fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<Exit> {
     use std::io::Write;
     let mut stdout = std::io::stdout().lock();
     for run in &study.runs {
@@ -32,11 +32,11 @@ fn list(study: &Study, out: &std::path::Path) -> anyhow::Result<ExitCode> {
             unit.title
         );
         match line {
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(ExitCode::SUCCESS),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(Exit::SUCCESS),
             other => other?,
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// What a `reproduce` does.
@@ -119,7 +119,7 @@ impl Config {
     }
 }
 
-pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: ReproduceArgs) -> anyhow::Result<Exit> {
     let c = Config::from_args(&args)?;
     match &c.action {
         Action::List => list(&c.study, &c.out),
@@ -146,7 +146,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// `neurogen report`: the report of a study from its run folders, wherever they were run.
-pub fn report_command(args: ReportArgs) -> anyhow::Result<ExitCode> {
+pub fn report_command(args: ReportArgs) -> anyhow::Result<Exit> {
     let study = Study::load(args.study.config.as_deref(), Overrides::from(&args.study))?;
     let dirs = if args.dirs.is_empty() { vec![PathBuf::from("reproduction")] } else { args.dirs.clone() };
     if let Some(d) = dirs.iter().find(|d| !d.is_dir()) {
@@ -167,7 +167,7 @@ fn report_from(
     dirs: &[PathBuf],
     out: &std::path::Path,
     recordings: &std::path::Path,
-) -> anyhow::Result<ExitCode> {
+) -> anyhow::Result<Exit> {
     let _held = FolderLock::acquire(out)?;
     let reports = report::build(study, dirs, out, Some(recordings))?;
     print_summary(&reports);
@@ -178,7 +178,7 @@ fn report_from(
         out.join("figures").display(),
         recordings.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// Folders held for a study's runs, let go of last-held first: folders made for them and left
@@ -207,7 +207,7 @@ fn hold<'a>(
     study: &Study,
     spec: &'a RunSpec,
     out: &std::path::Path,
-    sim: &dyn neurogen::task::Task,
+    sim: &dyn crate::task::Task,
     replace: bool,
     keep_done: bool,
 ) -> Result<Option<Planned<'a>>, InputError> {
@@ -238,7 +238,7 @@ fn hold<'a>(
 /// folders. A seeded run reads the best of the runs it is seeded from, which must be done. A run
 /// already done is kept and one stopped early goes on, so a job run again (requeued after a time
 /// limit, or a second wave) redoes nothing.
-fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::Result<ExitCode> {
+fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::Result<Exit> {
     let (study, dirs) = (&c.study, [c.out.clone()]);
     // Every input is checked and every folder held before any run starts: a seeded run's source
     // must be there, and no folder of another study or of another process is in the way.
@@ -269,7 +269,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
             eprintln!("{name}: resuming at generation {}", cp.next_generation);
         }
         let progress = Progress::new(sim.settings().ga.generations, &name);
-        let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
+        let line = |r: &crate::ga::GenerationReport<'_>| progress.line(r);
         let plan = RunPlan {
             kind: RunKind::Replication { run: spec.replication + 1, of: study.file.replications },
             logger: &logger,
@@ -282,7 +282,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
         plan.bar.finish();
         if !outcome.completed {
             eprintln!("neurogen: interrupted during {name}: the same command goes on from where it stopped");
-            return Ok(ExitCode::from(130));
+            return Ok(Exit::INTERRUPTED);
         }
         if let Some(summary) = outcome.summary {
             eprintln!("{summary}");
@@ -292,7 +292,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
         "{ran} runs into {}; the report: `neurogen report` with the same --config and flags",
         c.out.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// Every run of the study, unit by unit, each unit's recording live as it runs; then the report,
@@ -300,7 +300,7 @@ fn run_share(c: &Config, runs: &[RunSpec], pool: &rayon::ThreadPool) -> anyhow::
 /// not to hold a run of other settings, before the first run starts; a run done already is kept
 /// (its series come from its files) and one stopped goes on from its checkpoint. Stopped, it
 /// writes no report (nor the stopped unit's recording): the same command goes on and writes them.
-fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool) -> anyhow::Result<ExitCode> {
+fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool) -> anyhow::Result<Exit> {
     let (study, out) = (&c.study, &c.out);
     let started = std::time::Instant::now();
     let _report_folder = FolderLock::acquire(out)?;
@@ -325,7 +325,7 @@ fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool)
                      the report",
                     study.runs.len()
                 );
-                return Ok(ExitCode::from(130));
+                return Ok(Exit::INTERRUPTED);
             }
         }
     }
@@ -339,7 +339,7 @@ fn run_all(c: &Config, sinks: &dyn Fn(&Unit) -> Sinks, pool: &rayon::ThreadPool)
         out.join("figures").display(),
         c.recordings.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 fn remove_if_there(path: &std::path::Path) -> anyhow::Result<()> {
@@ -388,7 +388,7 @@ fn run_unit(
             ));
             progress.bar.set_position(cp.next_generation as u64);
         }
-        let line = |r: &neurogen::ga::GenerationReport<'_>| progress.line(r);
+        let line = |r: &crate::ga::GenerationReport<'_>| progress.line(r);
         let plan = RunPlan {
             kind: RunKind::Replication { run: k + 1, of: specs.len() },
             logger: &logger,

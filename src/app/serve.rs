@@ -1,14 +1,14 @@
 //! `neurogen serve DIR`: a folder `share` wrote, served on localhost for a quick look, by the
-//! library's static server ([`neurogen::log::http`]: the types a browser needs, nothing outside
+//! library's static server ([`crate::log::http`]: the types a browser needs, nothing outside
 //! the folder, GET and HEAD from this machine only), until Ctrl-C.
 
-use std::process::ExitCode;
+use crate::app::Exit;
 
 use crate::cli::ServeArgs;
-use neurogen::error::InputError;
-use neurogen::log::http::{self, Files, StaticServer};
+use crate::error::InputError;
+use crate::log::http::{self, Files, StaticServer};
 
-pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: ServeArgs) -> anyhow::Result<Exit> {
     let root = args.dir.canonicalize().ok().filter(|d| d.join("index.html").is_file()).ok_or_else(|| {
         InputError::flag(
             "DIR",
@@ -29,5 +29,5 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     super::setup::serving();
     eprintln!("serving {} at http://localhost:{}/ : Ctrl-C to stop", args.dir.display(), args.port);
     super::setup::until_interrupted();
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::{ExperimentArgs, RecordArgs, WebArgs};
-use neurogen::error::{InputError, Origin};
-use neurogen::log::{Sinks, WebServe};
-use neurogen::spec::Settings;
+use crate::error::{InputError, Origin};
+use crate::log::{Sinks, WebServe};
+use crate::spec::Settings;
 
 /// The settings an experiment's flags describe: defaults, then `--config`, then the flags. A run
 /// the flags do not name is named after what it is ([`derived_name`]).
@@ -16,7 +16,7 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
     let mut layers = Vec::new();
     let mut config = None;
     if let Some(path) = &args.config {
-        let text = neurogen::error::read_text(path)?;
+        let text = crate::error::read_text(path)?;
         let origin = Origin::from(path.as_path());
         let layer = Settings::parse_layer(&text, &origin)?;
         config = Some(layer.clone());
@@ -40,9 +40,9 @@ pub fn genome_settings<'a>(
     path: &'a Path,
     config: Option<&Path>,
 ) -> Result<(Settings, Option<&'a Path>), InputError> {
-    let folder = path.parent().filter(|d| config.is_none() && d.join(neurogen::run::SETTINGS_FILE).is_file());
+    let folder = path.parent().filter(|d| config.is_none() && d.join(crate::run::SETTINGS_FILE).is_file());
     let settings = match folder {
-        Some(dir) => neurogen::run::settings_of(dir)?,
+        Some(dir) => crate::run::settings_of(dir)?,
         None => {
             settings_from(&ExperimentArgs { config: config.map(Path::to_path_buf), ..Default::default() })?
         }
@@ -190,12 +190,12 @@ pub fn derived_name(args: &ExperimentArgs, config: Option<&toml::Table>, setting
         parts.push(format!("tables-{}", dir.file_name().map_or("dir".into(), |n| n.to_string_lossy())));
     }
     let file = args.config.as_deref().zip(config);
-    neurogen::spec::derived_name(file, args.env.is_some() || args.mode.is_some(), settings, parts)
+    crate::spec::derived_name(file, args.env.is_some() || args.mode.is_some(), settings, parts)
 }
 
-/// `text` as a name that can name a folder and a file ([`neurogen::spec::file_name`]).
+/// `text` as a name that can name a folder and a file ([`crate::spec::file_name`]).
 pub fn file_name(text: &str) -> String {
-    neurogen::spec::file_name(text)
+    crate::spec::file_name(text)
 }
 
 /// The sinks the flags name; `default_save` when they name none (`--serve-web` alone saves too:
@@ -233,7 +233,7 @@ pub fn web_server(args: &WebArgs) -> anyhow::Result<Option<WebServe>> {
 pub fn keep_serving(web: Option<&WebServe>) {
     use std::sync::atomic::Ordering;
     let Some(web) = web else { return };
-    if neurogen::run::INTERRUPTED.load(Ordering::SeqCst) {
+    if crate::run::INTERRUPTED.load(Ordering::SeqCst) {
         return;
     }
     serving();
@@ -244,7 +244,7 @@ pub fn keep_serving(web: Option<&WebServe>) {
 /// Waits for Ctrl-C (or SIGTERM), looking every 100 ms: the servers serve from threads of their
 /// own, and stop when dropped after this returns.
 pub fn until_interrupted() {
-    while !neurogen::run::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+    while !crate::run::INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
 }
@@ -252,8 +252,8 @@ pub fn until_interrupted() {
 /// From here on the process only serves (`--serve-web` after its run, `serve`): Ctrl-C stops the
 /// serving, and says so.
 pub fn serving() {
-    neurogen::run::catch_interrupt();
-    neurogen::run::SERVING.store(true, std::sync::atomic::Ordering::SeqCst);
+    crate::run::catch_interrupt();
+    crate::run::SERVING.store(true, std::sync::atomic::Ordering::SeqCst);
 }
 
 /// A run's progress bar over `len` generations, `prefix` naming the run. Off a terminal (a
@@ -301,7 +301,7 @@ impl Progress {
     }
 
     /// What the engine calls after each generation: off a terminal, a line every `every`.
-    pub fn line(&self, r: &neurogen::ga::GenerationReport<'_>) -> std::ops::ControlFlow<()> {
+    pub fn line(&self, r: &crate::ga::GenerationReport<'_>) -> std::ops::ControlFlow<()> {
         let g = r.stats.generation;
         let Some(every) = self.every else { return std::ops::ControlFlow::Continue(()) };
         let Ok(mut said) = self.said.lock() else { return std::ops::ControlFlow::Continue(()) };
@@ -349,8 +349,8 @@ pub fn tally(kills: &[&str]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::spec::{CrossoverKind, Mode, MutationKind};
     use clap::ValueEnum;
-    use neurogen::spec::{CrossoverKind, Mode, MutationKind};
 
     #[test]
     fn a_long_run_says_a_line_at_each_tenth_once_time_has_passed() {

@@ -4,16 +4,16 @@
 //! Rerun's web viewer, which the program carries (the SDK's version: nothing is fetched at run
 //! time, no CDN). Every path in it is relative, so the folder works wherever it is put.
 
+use crate::app::Exit;
 use std::path::{Component, Path, PathBuf};
-use std::process::ExitCode;
 
 use anyhow::Context as _;
 use pulldown_cmark::{Event, Options, Parser, Tag};
 
 use crate::cli::ShareArgs;
-use neurogen::error::{InputError, check_output_dir};
-use neurogen::page::{PageText, Shown};
-use neurogen::run;
+use crate::error::{InputError, check_output_dir};
+use crate::page::{PageText, Shown};
+use crate::run;
 
 const PAGE: &str = include_str!("../../assets/web/page.html");
 /// The page's style and script, files of their own (its Content-Security-Policy runs no inline
@@ -56,7 +56,7 @@ struct Config {
     replace: bool,
 }
 
-pub fn run(args: ShareArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: ShareArgs) -> anyhow::Result<Exit> {
     let c = Config::from_args(&args)?;
     let bytes = write_site(&c)?;
     let n = c.site.recordings.len();
@@ -69,7 +69,7 @@ pub fn run(args: ShareArgs) -> anyhow::Result<ExitCode> {
         bytes as f64 / 1e6,
         c.out.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 impl Config {
@@ -132,7 +132,7 @@ impl Gate {
     /// published. `anywhere` lets it lie outside the shared folder (a file the user named). What
     /// is checked is the open file itself, so a path swapped for a link meanwhile is not published.
     fn open(&self, path: &Path, what: &str, anywhere: bool) -> Result<Result<Opened, String>, InputError> {
-        let (file, real) = match neurogen::output::open_regular(path) {
+        let (file, real) = match crate::output::open_regular(path) {
             Ok(opened) => opened,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 return Err(InputError::Read {
@@ -163,7 +163,7 @@ impl Gate {
             return Err(InputError::flag(what, format!("a .rrd recording, not `{}`", path.display())));
         }
         let Some((mut file, real)) = self.file(path, what, !inside)? else { return Ok(None) };
-        match neurogen::log::check_whole_recording_file(&mut file) {
+        match crate::log::check_whole_recording_file(&mut file) {
             Ok(()) => Ok(Some((file, real))),
             Err(why) => self.refuse(path, &why),
         }
@@ -369,10 +369,10 @@ fn stem(path: &str) -> String {
 fn run_site(dir: &Path, gate: &Gate) -> anyhow::Result<Site> {
     // Read through the gate: a run's file that leads out is never read, let alone published.
     let settings_path = dir.join(run::SETTINGS_FILE);
-    let origin = neurogen::error::Origin::from(settings_path.as_path());
+    let origin = crate::error::Origin::from(settings_path.as_path());
     let settings_text = gate.needed_text(&settings_path, "the run's settings", MAX_TEXT_BYTES)?;
-    let layer = neurogen::spec::Settings::parse_layer(&settings_text, &origin)?;
-    let settings = neurogen::spec::Settings::from_layers(&[(origin, layer)])?;
+    let layer = crate::spec::Settings::parse_layer(&settings_text, &origin)?;
+    let settings = crate::spec::Settings::from_layers(&[(origin, layer)])?;
     let stats_path = dir.join(run::STATS_FILE);
     let stats_text = gate.needed_text(&stats_path, "the run's statistics", u64::MAX)?;
     let stats = run::parse_stats(&stats_text, &stats_path.display().to_string())?;
@@ -578,12 +578,12 @@ fn write_new(part: &Path, rel: &str, from: &mut impl std::io::Read) -> anyhow::R
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
     }
     let mut file =
-        neurogen::output::create_new(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        crate::output::create_new(&path).with_context(|| format!("cannot write {}", path.display()))?;
     std::io::copy(from, &mut file).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The page: the template with the site's title, its Markdown as HTML and its recordings, each
-/// escaped (`neurogen::page`).
+/// escaped (`crate::page`).
 fn page(c: &Config) -> String {
     let text = PageText {
         title: c.site.title.clone(),
@@ -593,7 +593,7 @@ fn page(c: &Config) -> String {
         markdown: c.site.markdown.clone(),
         recordings: c.site.recordings.clone(),
     };
-    neurogen::page::render(PAGE, &text)
+    crate::page::render(PAGE, &text)
 }
 
 /// The shared folder's own name: a page for the public says nothing of this machine's paths.

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::brain::Genome;
 use crate::cli::StudyArgs;
-use neurogen::brain::Genome;
-use neurogen::error::{InputError, Origin};
-use neurogen::spec::{SeedGenome, Settings};
+use crate::error::{InputError, Origin};
+use crate::spec::{SeedGenome, Settings};
 
 pub const TABLE2: &str = include_str!("../../assets/experiments/table2.toml");
 /// The built-in study's name, as errors name it (`<builtin table2.toml>`).
@@ -234,7 +234,7 @@ impl Study {
     /// before any is run.
     pub fn load(path: Option<&Path>, overrides: Overrides) -> Result<Study, InputError> {
         let (text, origin) = match path {
-            Some(p) => (neurogen::error::read_text(p)?, Origin::from(p)),
+            Some(p) => (crate::error::read_text(p)?, Origin::from(p)),
             None => (TABLE2.to_string(), Origin::Builtin(TABLE2_NAME.into())),
         };
         let mut file: StudyFile = toml::from_str(&text).map_err(|e| InputError::toml(&origin, &e))?;
@@ -278,14 +278,10 @@ impl Study {
             let mut s = settings.clone();
             let within =
                 |e: InputError| e.within(format!("{}: {place}, for experiment `{}`", self.origin, unit.name));
-            neurogen::task::set_environment(
-                &mut s,
-                neurogen::spec::EnvironmentSource::Named(env.clone()),
-                &place,
-            )
-            .map_err(within)?;
+            crate::task::set_environment(&mut s, crate::spec::EnvironmentSource::Named(env.clone()), &place)
+                .map_err(within)?;
             s.evaluation.environments.clear();
-            let sim = neurogen::task::build(s).map_err(within)?;
+            let sim = crate::task::build(s).map_err(within)?;
             if trained.contains(sim.home()) {
                 return Err(field(
                     &self.origin,
@@ -308,7 +304,7 @@ impl Study {
             if run.replication > 0 {
                 continue;
             }
-            neurogen::task::build(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
+            crate::task::build(settings.clone()).map_err(|e| e.within(self.place(unit)))?;
             self.check_test_environments(unit, &settings)?;
             if let Some(from) = unit.seed_from {
                 let source = self.settings(&self.runs[from * self.file.replications], None)?;
@@ -354,7 +350,7 @@ impl Study {
                 &format!("a number of runs 1..1000, not {}", r.replications),
             ));
         }
-        let max_lives = neurogen::spec::MAX_TEST_LIVES;
+        let max_lives = crate::spec::MAX_TEST_LIVES;
         if !(1..=max_lives).contains(&r.test_lives) {
             return Err(field(
                 origin,
@@ -362,9 +358,9 @@ impl Study {
                 &format!("a number of lives 1..{max_lives}, not {}", r.test_lives),
             ));
         }
-        let mut tested: Vec<neurogen::spec::EnvironmentSpec> = Vec::new();
+        let mut tested: Vec<crate::spec::EnvironmentSpec> = Vec::new();
         for (i, env) in r.test_environments.iter().enumerate() {
-            let spec = neurogen::spec::EnvironmentSpec::load(env)
+            let spec = crate::spec::EnvironmentSpec::load(env)
                 .map_err(|e| e.within(format!("{origin}: test_environments[{i}]")))?;
             if let Some(j) = tested.iter().position(|t| *t == spec) {
                 return Err(field(
@@ -493,7 +489,7 @@ fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &Origin)
         file.seed = seed;
     }
     let last_seed =
-        file.seed.checked_add(file.replications.max(1) as u64 - 1).filter(|s| *s <= neurogen::spec::MAX_SEED);
+        file.seed.checked_add(file.replications.max(1) as u64 - 1).filter(|s| *s <= crate::spec::MAX_SEED);
     if last_seed.is_none() {
         let (file_name, key) =
             if overrides.seed.is_some() { (Origin::CommandLine, "--seed") } else { (origin.clone(), "seed") };
@@ -503,7 +499,7 @@ fn apply_overrides(file: &mut StudyFile, overrides: &Overrides, origin: &Origin)
             &format!(
                 "a seed whose {} replications' seeds (seed + r) stay at most {}: {} is too large",
                 file.replications,
-                neurogen::spec::MAX_SEED,
+                crate::spec::MAX_SEED,
                 file.seed
             ),
         ));
@@ -709,7 +705,7 @@ mod tests {
         let run = study.runs[13];
         assert_eq!((run.unit, run.replication), (6, 1));
         let s = study.settings(&run, None).unwrap();
-        assert_eq!(s.ga.mutation, neurogen::spec::MutationKind::Creep);
+        assert_eq!(s.ga.mutation, crate::spec::MutationKind::Creep);
         assert_eq!(s.khepera().unwrap().sensors.used, vec![0, 1, 2]);
         assert_eq!(s.seed, 6);
         assert_eq!(s.name, "b-g03");

@@ -1,27 +1,27 @@
 //! `neurogen tables`: fit the sensor model to real tables and write the default tables.
 
-use std::process::ExitCode;
+use crate::app::Exit;
 use std::time::Instant;
 
 use anyhow::Context as _;
 
 use crate::cli::TablesCommand;
-use neurogen::error::InputError;
-use neurogen::run;
-use neurogen::sensors::{KindModel, SamTable, SensorModel};
+use crate::error::InputError;
+use crate::run;
+use crate::sensors::{KindModel, SamTable, SensorModel};
 
-pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
+pub fn run(command: TablesCommand) -> anyhow::Result<Exit> {
     match command {
         TablesCommand::Fit { real, out } => {
-            neurogen::error::check_output_dir("--out", &out)?;
+            crate::error::check_output_dir("--out", &out)?;
             let load = |name: &str| -> Result<SamTable, InputError> {
                 let path = real.join(format!("{name}.sam"));
-                let text = neurogen::error::read_text(&path)?;
+                let text = crate::error::read_text(&path)?;
                 let t = SamTable::parse(&text, &path.display().to_string())?;
                 for w in &t.warnings {
                     eprintln!("neurogen: warning: {w}");
                 }
-                if t.nsensors != neurogen::spec::NUM_SENSORS {
+                if t.nsensors != crate::spec::NUM_SENSORS {
                     return Err(InputError::Line {
                         file: path.as_path().into(),
                         line: 1,
@@ -68,7 +68,7 @@ pub fn run(command: TablesCommand) -> anyhow::Result<ExitCode> {
                 names.map(|n| format!("{n}.sam")).join(", "),
                 out.display()
             );
-            Ok(ExitCode::SUCCESS)
+            Ok(Exit::SUCCESS)
         }
     }
 }

@@ -2,23 +2,23 @@
 //! random poses for every genome; the results as a table (printed, `test.md`, `test.csv`), every
 //! life in `lives.csv`, and with a recording the lives themselves (all, or the worst of each).
 
+use crate::app::Exit;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use rayon::prelude::*;
 
 use super::setup::{file_name, genome_settings};
+use crate::brain::{Genome, GenomeFile};
 use crate::cli::TestArgs;
-use neurogen::brain::{Genome, GenomeFile};
-use neurogen::error::InputError;
-use neurogen::ga::{evaluate, mean_sd, thread_pool, trial_rng};
-use neurogen::log::{LogMsg, Logger, Sinks};
-use neurogen::run::{self, write_atomic};
-use neurogen::scene;
-use neurogen::sim::{KillCause, LifeOutcome, Pose};
-use neurogen::spec::{EnvironmentSource, EnvironmentSpec, Settings};
-use neurogen::task::{OutcomeTerms, Task};
+use crate::error::InputError;
+use crate::ga::{evaluate, mean_sd, thread_pool, trial_rng};
+use crate::log::{LogMsg, Logger, Sinks};
+use crate::run::{self, write_atomic};
+use crate::scene;
+use crate::sim::{KillCause, LifeOutcome, Pose};
+use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings};
+use crate::task::{OutcomeTerms, Task};
 
 /// A genome under test, the settings it lives under, and its simulator in each environment it is
 /// tested in (indices into [`Config::environments`]).
@@ -60,7 +60,7 @@ fn unique(base: String, taken: &[String]) -> String {
 
 impl Config {
     fn from_args(args: &TestArgs) -> anyhow::Result<Config> {
-        neurogen::error::check_output_dir("--out", &args.out)?;
+        crate::error::check_output_dir("--out", &args.out)?;
         let record = &args.record;
         let sinks = Sinks {
             save: record.save.clone(),
@@ -182,11 +182,11 @@ fn placed(
         for name in named {
             let mut settings = settings.clone();
             if let Some(source) = name {
-                neurogen::task::set_environment(&mut settings, source, "--env")?;
+                crate::task::set_environment(&mut settings, source, "--env")?;
             }
             // A test life is one life: the training environments matter only as places to test in.
             settings.evaluation.environments.clear();
-            let sim = neurogen::task::build(settings)?;
+            let sim = crate::task::build(settings)?;
             let e = match environments.iter().position(|(_, spec)| spec == sim.home()) {
                 Some(e) => e,
                 None => {
@@ -264,7 +264,7 @@ fn summarise(genome: &str, environment: &str, lives: &[&Lived]) -> Summary {
     }
 }
 
-pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: TestArgs) -> anyhow::Result<Exit> {
     let c = Config::from_args(&args)?;
     let pool = thread_pool(c.threads)?;
     let keys: Vec<u64> = c.environments.iter().map(|(_, spec)| spec.key()).collect();
@@ -305,7 +305,7 @@ pub fn run(args: TestArgs) -> anyhow::Result<ExitCode> {
         record_lives(sinks, &c, &lived)?;
         super::setup::keep_serving(sinks.web.as_ref());
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::SUCCESS)
 }
 
 /// The lives in a recording, a world per environment: all of them, or each genome's `--worst K`.
@@ -357,7 +357,7 @@ fn record_lives(sinks: &Sinks, c: &Config, lived: &[Lived]) -> anyhow::Result<()
         let candidate = &c.candidates[l.candidate];
         let Some((_, sim)) = candidate.sims.iter().find(|(e, _)| *e == l.environment) else { continue };
         let mut rng = trial_rng(c.seed, c.environments[l.environment].1.key(), l.life);
-        let start = neurogen::ga::redrawn_start(&**sim, 0, &mut rng, l.start);
+        let start = crate::ga::redrawn_start(&**sim, 0, &mut rng, l.start);
         let env_name = &c.environments[l.environment].0;
         let title = format!(
             "{} in {env_name}, life {}: fitness {:.3}{}",

@@ -1,7 +1,7 @@
 //! The crate's imports point down only: a module uses modules of lower layers (the table below,
 //! drawn in `docs/architecture.md`), never one of its own layer or above, and inside a module the
 //! files' imports form no cycle. Read from the source text: `crate::x` and `super::x` paths (and
-//! `neurogen::x` in the program's files), comments left out. `cargo test --release layers` runs it.
+//! `neurogen::x` in `main.rs`, the binary), comments left out. `cargo test --release layers` runs it.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -23,8 +23,8 @@ const LAYERS: &[&[&str]] = &[
     &["main"],
 ];
 
-/// The modules of the binary; the library is every other one.
-const PROGRAM: [&str; 3] = ["main", "cli", "app"];
+/// The binary (`main.rs`, which runs the library's `run_program`); the library is every other file.
+const PROGRAM: [&str; 1] = ["main"];
 
 fn layer(module: &str) -> Option<usize> {
     LAYERS.iter().position(|l| l.contains(&module))
@@ -79,6 +79,16 @@ fn sources() -> Vec<Source> {
         .collect()
 }
 
+/// What `src/lib.rs` re-exports at the crate's root (`pub use app::run_program;`), each item
+/// with its module: `neurogen::run_program` imports `app`.
+fn root_reexports() -> BTreeMap<String, String> {
+    let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs")).unwrap();
+    lib.lines()
+        .filter_map(|l| l.trim().strip_prefix("pub use ")?.strip_suffix(';')?.split_once("::"))
+        .map(|(module, item)| (item.to_string(), module.to_string()))
+        .collect()
+}
+
 /// The first path segment after each `prefix` in `code`, with the segments of a `{...}` group.
 fn segments_after(code: &str, prefix: &str) -> Vec<String> {
     let ident = |s: &str| s.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect::<String>();
@@ -105,6 +115,7 @@ fn segments_after(code: &str, prefix: &str) -> Vec<String> {
 #[test]
 fn layers_only_point_down_and_no_module_imports_in_a_cycle() {
     let sources = sources();
+    let root_items = root_reexports();
     let mut wrong = Vec::new();
     // Between top-level modules.
     for s in &sources {
@@ -113,12 +124,11 @@ fn layers_only_point_down_and_no_module_imports_in_a_cycle() {
             wrong.push(format!("src/{}: module `{own}` has no layer in LAYERS", s.module.join("/")));
             continue;
         };
-        // The program (`main`, `cli`, `app`) is the binary crate: it reaches the library as
-        // `neurogen::` and its own modules as `crate::`.
+        // `main` is the binary crate: it reaches the library as `neurogen::`.
         let prefixes: &[&str] =
             if PROGRAM.contains(&own) { &["crate::", "neurogen::"] } else { &["crate::"] };
         let targets = prefixes.iter().flat_map(|p| segments_after(&s.code, p));
-        for target in targets {
+        for target in targets.map(|t| root_items.get(&t).cloned().unwrap_or(t)) {
             if target == own {
                 continue;
             }
@@ -190,4 +200,5 @@ fn the_layer_check_reads_imports() {
     assert_eq!(segments_after("use super::{kill::K, robot::Pose};", "super::"), ["kill", "robot"]);
     assert_eq!(segments_after("not_crate::x", "crate::"), Vec::<String>::new());
     assert!(layer("sim") < layer("ga") && layer("log") < layer("app"));
+    assert_eq!(root_reexports().get("run_program").map(String::as_str), Some("app"));
 }

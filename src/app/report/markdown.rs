@@ -117,7 +117,7 @@ fn task_notes(study: &Study) -> String {
     let mut notes: Vec<(String, Vec<&str>)> = Vec::new();
     for u in &study.units {
         let settings = study.runs_of(u.index).next().and_then(|spec| study.settings(spec, None).ok());
-        let Some(note) = settings.as_ref().and_then(neurogen::task::report_note) else { continue };
+        let Some(note) = settings.as_ref().and_then(crate::task::report_note) else { continue };
         match notes.iter_mut().find(|(n, _)| *n == note) {
             Some((_, names)) => names.push(u.name.as_str()),
             None => notes.push((note, vec![u.name.as_str()])),
@@ -134,14 +134,14 @@ fn task_notes(study: &Study) -> String {
 
 /// Once, where it holds: why panel (b) shows a robot spinning on the spot.
 fn spinning_start(study: &Study) -> String {
-    let spins: Vec<(&str, neurogen::spec::Settings, f32)> = study
+    let spins: Vec<(&str, crate::spec::Settings, f32)> = study
         .units
         .iter()
         .filter(|u| u.seed_from.is_none())
         .filter_map(|u| {
             let spec = study.runs_of(u.index).next()?;
             let settings = study.settings(spec, None).ok()?;
-            let threshold = neurogen::task::spinning_threshold(&settings)?;
+            let threshold = crate::task::spinning_threshold(&settings)?;
             Some((u.name.as_str(), settings, threshold))
         })
         .collect();
@@ -202,7 +202,7 @@ fn table(reports: &[ExperimentReport]) -> String {
         rule.push_str("---|---|");
     }
     // The counts the units' tasks have: a maze's steps against a wall, and no kills or recharges.
-    let terms = neurogen::task::OutcomeTerms::of_all(reports.iter().map(|r| r.terms));
+    let terms = crate::task::OutcomeTerms::of_all(reports.iter().map(|r| r.terms));
     header.push_str(" tested: fitness ± sd |");
     rule.push_str("---|");
     for h in terms.counted(["killed", terms.blocked.words, "recharges"]) {
@@ -375,7 +375,7 @@ fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
 }
 
 /// NSGA-II's last generation: the size of its first front, its extremes, the figure.
-fn pareto_section(p: &neurogen::ga::Pareto, name: &str) -> String {
+fn pareto_section(p: &crate::ga::Pareto, name: &str) -> String {
     let mut s = format!(
         "NSGA-II over {}: the best run's last generation has {} individuals in its first front \
          (the \"after\" individual is the one of them with the best mean fitness over the test lives). \

@@ -1,10 +1,10 @@
 //! The passage between two groups of obstacles, and whether a life's path goes through it: what
 //! a claim that a controller "finds the passage" is measured by.
 
-use neurogen::brain::Genome;
-use neurogen::rng::SimRng;
-use neurogen::spec::{EnvironmentSpec, ObstacleSpec};
-use neurogen::task::Task;
+use crate::brain::Genome;
+use crate::rng::SimRng;
+use crate::spec::{EnvironmentSpec, ObstacleSpec};
+use crate::task::Task;
 
 /// How many of a champion's test lives crossed the passage between its environment's two groups
 /// of obstacles, of how many; or why that cannot be measured there.

@@ -6,19 +6,19 @@ use super::runs::RunFiles;
 use super::unit::ExperimentReport;
 use super::unit::{at_generations, replays};
 use crate::app::study::Unit;
-use neurogen::error::InputError;
-use neurogen::ga::{self, Evaluated, GenerationStats};
-use neurogen::log::{LogMsg, Logger, Sinks};
-use neurogen::run;
-use neurogen::scene::ArchiveFrame;
-use neurogen::sim::LifeOutcome;
-use neurogen::task::Task;
+use crate::error::InputError;
+use crate::ga::{self, Evaluated, GenerationStats};
+use crate::log::{LogMsg, Logger, Sinks};
+use crate::run;
+use crate::scene::ArchiveFrame;
+use crate::sim::LifeOutcome;
+use crate::task::Task;
 
 /// A unit's recording, opened: its world, and what it is.
 pub fn open(sinks: &Sinks, unit: &Unit, runs: usize, sim: &dyn Task) -> anyhow::Result<Logger> {
     let s = sim.settings();
     let series: Vec<String> = (1..=runs).map(|k| format!("run_{k}")).collect();
-    let blueprint = neurogen::scene::evolution_blueprint(&[], &sim.panels(), s, sim.home(), &series);
+    let blueprint = crate::scene::evolution_blueprint(&[], &sim.panels(), s, sim.home(), &series);
     let logger = Logger::start(sinks, &unit.name, blueprint)?;
     run::send_world(&logger, sim);
     logger.send(LogMsg::Event {
@@ -113,7 +113,7 @@ pub fn close(
         if let (Some(genome), Some(c)) = (&best.champion, &best.record.champion) {
             let e = Evaluated {
                 genome: genome.clone(),
-                start: neurogen::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
+                start: crate::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 },
                 outcome: LifeOutcome::default(),
                 index: c.index,
             };

@@ -5,11 +5,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::app::study::{RunSpec, Study, Unit};
-use neurogen::brain::{Genome, GenomeFile};
-use neurogen::error::InputError;
-use neurogen::ga::{self, GenerationStats};
-use neurogen::run::{self, ChampionRecord, RunRecord};
-use neurogen::task::Task;
+use crate::brain::{Genome, GenomeFile};
+use crate::error::InputError;
+use crate::ga::{self, GenerationStats};
+use crate::run::{self, ChampionRecord, RunRecord};
+use crate::task::Task;
 
 /// One run read back from its folder.
 pub struct RunFiles {
@@ -28,7 +28,7 @@ pub fn expected_sim(
     spec: &RunSpec,
     seed: Option<&Genome>,
 ) -> Result<Box<dyn Task>, InputError> {
-    neurogen::task::build(study.settings(spec, seed)?)
+    crate::task::build(study.settings(spec, seed)?)
 }
 
 /// Run `spec`'s folder, found under the first of `dirs` that has it (a `run.json`), checked
@@ -63,7 +63,7 @@ pub fn read_run(
     };
     let history = check.history(&record)?;
     let genome = check.champion(champion, &record)?;
-    let archive = if expected.settings().ga.algorithm == neurogen::spec::Algorithm::MapElites {
+    let archive = if expected.settings().ga.algorithm == crate::spec::Algorithm::MapElites {
         let last = history.last().and_then(|g| g.qd.as_ref());
         Some(run::checked_archive(&dir, expected.settings(), last).map_err(|e| check.rerun_on(e))?)
     } else {
@@ -123,7 +123,7 @@ impl Check<'_> {
     /// The folder's settings are those the study gives the run.
     fn settings(&self) -> Result<(), InputError> {
         let settings_path = self.dir.join(run::SETTINGS_FILE);
-        let found = neurogen::error::read_text(&settings_path).map_err(|e| self.rerun_on(e))?;
+        let found = crate::error::read_text(&settings_path).map_err(|e| self.rerun_on(e))?;
         let want = self.sim.settings().toml_texts();
         if want.contains(&found) {
             return Ok(());
@@ -144,7 +144,7 @@ impl Check<'_> {
     /// `stats.csv`: every generation, plausible, its generation 0 the run's own.
     fn history(&self, record: &RunRecord) -> Result<Vec<GenerationStats>, InputError> {
         let stats_path = self.dir.join(run::STATS_FILE);
-        let text = neurogen::error::read_text(&stats_path).map_err(|e| self.rerun_on(e))?;
+        let text = crate::error::read_text(&stats_path).map_err(|e| self.rerun_on(e))?;
         let history =
             run::parse_stats(&text, &stats_path.display().to_string()).map_err(|e| self.rerun_on(e))?;
         check_history(&history, self.sim.settings().ga.generations, self.sim.fitness_range())
@@ -254,7 +254,7 @@ fn check_champion(
 ) -> Result<(), String> {
     let ga = &sim.settings().ga;
     let evaluated = ga.evaluated_len(c.generation);
-    let of_archive = ga.algorithm == neurogen::spec::Algorithm::MapElites;
+    let of_archive = ga.algorithm == crate::spec::Algorithm::MapElites;
     let generation_ok =
         if of_archive { c.generation <= ga.generations } else { c.generation == ga.generations };
     if !generation_ok || c.index >= evaluated || record.first_best_index >= ga.population {

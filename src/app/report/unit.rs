@@ -6,13 +6,13 @@ use std::path::Path;
 use super::figure::Figure;
 use super::runs::{RunFiles, best_run};
 use crate::app::study::{ClaimEntry, Study, Unit};
-use neurogen::brain::Genome;
-use neurogen::error::InputError;
-use neurogen::ga::mean_sd;
-use neurogen::ga::{self, Evaluated, GenerationStats, Pareto};
-use neurogen::run;
-use neurogen::sim::{KillCause, LifeOutcome};
-use neurogen::task::{OutcomeTerms, Task};
+use crate::brain::Genome;
+use crate::error::InputError;
+use crate::ga::mean_sd;
+use crate::ga::{self, Evaluated, GenerationStats, Pareto};
+use crate::run;
+use crate::sim::{KillCause, LifeOutcome};
+use crate::task::{OutcomeTerms, Task};
 
 /// What the report says of one unit (an experiment in one grid cell).
 pub struct ExperimentReport {
@@ -71,7 +71,7 @@ pub struct QdReport {
 impl QdReport {
     /// The measures of the runs' `histories` at `generations`, when they hold them.
     fn of(
-        settings: &neurogen::spec::GaSettings,
+        settings: &crate::spec::GaSettings,
         histories: &[Vec<GenerationStats>],
         generations: &[usize],
     ) -> Option<QdReport> {
@@ -137,7 +137,7 @@ impl Tested {
         sim: &dyn Task,
         genome: &Genome,
         lives: usize,
-        rng_of: impl Fn(usize) -> neurogen::rng::SimRng,
+        rng_of: impl Fn(usize) -> crate::rng::SimRng,
     ) -> (Tested, Vec<LifeOutcome>) {
         let outcomes: Vec<LifeOutcome> =
             (0..lives).map(|l| ga::evaluate(sim, 0, genome, &mut rng_of(l), 0).outcome).collect();
@@ -188,7 +188,7 @@ fn reported_generations(asked: &[usize], runs: &[Vec<GenerationStats>]) -> Vec<u
 
 /// Individual `index` of a generation with `genome`, to be relived as it was evaluated there.
 fn individual(genome: Genome, index: usize) -> Evaluated {
-    let start = neurogen::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
+    let start = crate::sim::Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
     Evaluated { genome, start, outcome: LifeOutcome::default(), index }
 }
 
@@ -205,8 +205,8 @@ pub fn experiment_report(
     let best_run = best_run(runs);
     let fitness_title = format!("{}: {}", unit.title, Figure::Fitness.heading());
     let task_range = runs.first().map_or([0.0, 1.0], |r| r.sim.fitness_range());
-    let range = neurogen::figures::fitness_axis(task_range, &histories);
-    neurogen::figures::fitness(&Figure::Fitness.base(figures, name), &fitness_title, &histories, range)?;
+    let range = crate::figures::fitness_axis(task_range, &histories);
+    crate::figures::fitness(&Figure::Fitness.base(figures, name), &fitness_title, &histories, range)?;
     let generations = reported_generations(&file.report_generations, &histories);
     let at = at_generations(&histories, &generations);
     let last_by_run = at.last().map_or_else(Vec::new, |(g, ..)| {
@@ -245,28 +245,27 @@ pub fn experiment_report(
     report.transfer = transfer(study, runs)?;
     if let Some(p) = &report.pareto {
         let title = format!("{}: {}", labelled(&report), Figure::Pareto.heading());
-        neurogen::figures::pareto(&Figure::Pareto.base(figures, name), &title, p)?;
+        crate::figures::pareto(&Figure::Pareto.base(figures, name), &title, p)?;
     }
     if let Some((best, archive)) = runs.get(best_run).and_then(|b| Some((b, b.archive.as_ref()?))) {
         report.qd = QdReport::of(&best.sim.settings().ga, &histories, &generations);
         let title = format!("{}: {} of run {}", labelled(&report), Figure::Archive.heading(), best_run + 1);
-        neurogen::figures::archive(
+        crate::figures::archive(
             &Figure::Archive.base(figures, name),
             &title,
             archive,
             best.sim.fitness_range(),
         )?;
         let title = format!("{}: {}", labelled(&report), Figure::Measures.heading());
-        neurogen::figures::measures(&Figure::Measures.base(figures, name), &title, &histories)?;
+        crate::figures::measures(&Figure::Measures.base(figures, name), &title, &histories)?;
         // Where the archive's elites go: what (b) and (c), the best before and after, cannot show
         // when the fitness only costs motion (Kheperax's: the best barely moves).
-        let lines: Vec<neurogen::figures::EliteLine> =
-            run::elite_paths(&*best.sim, archive, run::ELITE_PATHS)
-                .into_iter()
-                .map(|e| neurogen::figures::EliteLine { cell: e.cell, fitness: e.fitness, points: e.points })
-                .collect();
+        let lines: Vec<crate::figures::EliteLine> = run::elite_paths(&*best.sim, archive, run::ELITE_PATHS)
+            .into_iter()
+            .map(|e| crate::figures::EliteLine { cell: e.cell, fitness: e.fitness, points: e.points })
+            .collect();
         let title = format!("{}: {} of run {}", labelled(&report), Figure::Elites.heading(), best_run + 1);
-        neurogen::figures::elites(
+        crate::figures::elites(
             &Figure::Elites.base(figures, name),
             &title,
             best.sim.home(),
@@ -301,8 +300,8 @@ fn path_figures(
     for (replay, figure) in [(before, Figure::Before), (after, Figure::After)] {
         if let Some(r) = replay {
             let base = figure.base(figures, name);
-            let drawn = neurogen::figures::DrawnLife::of(&r.episode, sim.walls_mm());
-            neurogen::figures::path(
+            let drawn = crate::figures::DrawnLife::of(&r.episode, sim.walls_mm());
+            crate::figures::path(
                 &base,
                 &format!("{}: {}", labelled(report), figure.heading()),
                 sim.home(),
@@ -358,14 +357,14 @@ fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputErro
             let mut settings = run.sim.settings().clone();
             let within = |e: InputError| e.within(format!("{}: test_environments[{k}]", study.origin));
             let place = format!("test_environments[{k}]");
-            neurogen::task::set_environment(
+            crate::task::set_environment(
                 &mut settings,
-                neurogen::spec::EnvironmentSource::Named(env.clone()),
+                crate::spec::EnvironmentSource::Named(env.clone()),
                 &place,
             )
             .map_err(within)?;
             settings.evaluation.environments.clear();
-            let sim = neurogen::task::build(settings).map_err(within)?;
+            let sim = crate::task::build(settings).map_err(within)?;
             let key = sim.home().key();
             tested.push(
                 Tested::of(&*sim, genome, file.test_lives, |life| ga::trial_rng(file.seed, key, life)).0,
@@ -378,10 +377,7 @@ fn transfer(study: &Study, runs: &[RunFiles]) -> Result<Vec<Transfer>, InputErro
 
 /// The "before" and "after" replays of a run, from its files: the best of generation 0 and the
 /// final best, each its own life as evaluated.
-pub fn replays(
-    r: &RunFiles,
-    prefix: &str,
-) -> (Option<neurogen::scene::Replay>, Option<neurogen::scene::Replay>) {
+pub fn replays(r: &RunFiles, prefix: &str) -> (Option<crate::scene::Replay>, Option<crate::scene::Replay>) {
     let before = r.history.first().map(|first| {
         let e = individual(first.best_individual.genome.clone(), r.record.first_best_index);
         run::replay_evaluated(

@@ -9,9 +9,9 @@ use super::recording;
 use super::runs::{read_unit, seed_of};
 use super::unit::{ExperimentReport, experiment_report};
 use crate::app::study::Study;
-use neurogen::error::{InputError, check_output_dir, check_output_file};
-use neurogen::figures::Compared;
-use neurogen::run::write_atomic;
+use crate::error::{InputError, check_output_dir, check_output_file};
+use crate::figures::Compared;
+use crate::run::write_atomic;
 
 /// Every file a report of `study` writes into `out` (and `recordings`) can be written: checked
 /// before the first run or the first figure.
@@ -61,7 +61,7 @@ pub fn write_report(
             .iter()
             .map(|r| Compared { name: r.name.clone(), runs: r.last_by_run.clone(), cell: r.cell.clone() })
             .collect();
-        neurogen::figures::comparison(
+        crate::figures::comparison(
             &Figure::Comparison.base(&out.join("figures"), ""),
             &markdown::last_generation(reports),
             &rows,
