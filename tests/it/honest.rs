@@ -361,6 +361,38 @@ fn a_qd_report_explains_its_numbers() {
     assert_eq!(said, best - tested >= 0.25 * best, "tested {tested} against {best}: {md}");
 }
 
+/// On the maze, where the best of a MAP-Elites archive stands still (Kheperax's fitness only costs
+/// motion), the report draws no (b) and (c), two identical dots, and says why; (f) is there.
+#[test]
+fn a_maze_qd_report_draws_no_dots_for_paths() {
+    let dir = temp_dir("honest-maze-qd");
+    let out = dir.join("out");
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/experiments/qd.toml");
+    run_ok(
+        neurogen()
+            .args([
+                "reproduce",
+                "--experiments",
+                "me-maze-position",
+                "--generations",
+                "10",
+                "--replications",
+                "1",
+            ])
+            .arg("--config")
+            .arg(&config)
+            .arg("--out")
+            .arg(&out),
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("both stay within a body's radius of their start"), "{md}");
+    assert!(!md.contains("me-maze-position-b-before") && !md.contains("me-maze-position-c-after"), "{md}");
+    for part in ["b-before", "c-after"] {
+        assert!(!out.join(format!("figures/me-maze-position-{part}.png")).exists(), "{part} was drawn");
+    }
+    assert!(out.join("figures/me-maze-position-f-elites.png").is_file());
+}
+
 /// `evolve` leaves a figure of its run's fitness in the run's folder, and the run's page shows it.
 #[test]
 fn an_evolve_run_has_its_fitness_figure_and_its_page_shows_it() {

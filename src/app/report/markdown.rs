@@ -314,8 +314,19 @@ fn section(r: &ExperimentReport, recordings: Option<&Path>) -> String {
         r.best_run
     );
     s.push_str(&champion_falls(r));
-    for figure in [Figure::Fitness, Figure::Before, Figure::After] {
-        let _ = writeln!(s, "{}", figure.markdown(&r.name));
+    if r.bests_stand_still {
+        let _ = writeln!(
+            s,
+            "{}\n\nThe best of generation 0 and the final best of run {} both stay within a body's radius of \
+             their start, so their paths, (b) and (c), are not drawn: figure (f) below shows where the \
+             archive's elites go.",
+            Figure::Fitness.markdown(&r.name),
+            r.best_run
+        );
+    } else {
+        for figure in [Figure::Fitness, Figure::Before, Figure::After] {
+            let _ = writeln!(s, "{}", figure.markdown(&r.name));
+        }
     }
     s.push('\n');
     if let Some(p) = &r.pareto {

@@ -55,6 +55,9 @@ pub struct ExperimentReport {
     pub transfer: Vec<Transfer>,
     /// With MAP-Elites: the archives' measures over the runs.
     pub qd: Option<QdReport>,
+    /// (b) and (c) are not drawn: the best before and after both stay within a body's radius of
+    /// their start, two dots, where (f) shows what the archive holds.
+    pub bests_stand_still: bool,
 }
 
 /// MAP-Elites' measures of a unit's archives over its runs.
@@ -237,9 +240,10 @@ pub fn experiment_report(
         pareto: None,
         transfer: Vec::new(),
         qd: None,
+        bests_stand_still: false,
     };
     if let Some(best) = runs.get(best_run) {
-        path_figures(best, best_run, &report, figures)?;
+        report.bests_stand_still = !path_figures(best, best_run, &report, figures)?;
         test_best(&mut report, best, study, unit)?;
     }
     report.transfer = transfer(study, runs)?;
@@ -286,31 +290,39 @@ fn labelled(report: &ExperimentReport) -> String {
 }
 
 /// Figures (b) and (c): the best run's best of generation 0 and its final best, each its own
-/// evaluated life.
+/// evaluated life. With an archive, when both lives stay within a body's radius of their start
+/// (Kheperax's fitness only costs motion, so its best may stand still), neither is drawn and this
+/// returns false: two dots would say nothing, and (f) draws where the archive's elites go.
 fn path_figures(
     best: &RunFiles,
     best_run: usize,
     report: &ExperimentReport,
     figures: &Path,
-) -> anyhow::Result<()> {
-    let name = &report.name;
+) -> anyhow::Result<bool> {
     let sim = &*best.sim;
     let (before, after) = replays(best, &format!("run {}: ", best_run + 1));
     let radius = sim.body_radius_mm();
-    for (replay, figure) in [(before, Figure::Before), (after, Figure::After)] {
-        if let Some(r) = replay {
-            let base = figure.base(figures, name);
-            let drawn = crate::figures::DrawnLife::of(&r.episode, sim.walls_mm());
-            crate::figures::path(
-                &base,
-                &format!("{}: {}", labelled(report), figure.heading()),
-                sim.home(),
-                radius,
-                &drawn,
-            )?;
-        }
+    let lives: Vec<(crate::figures::DrawnLife, Figure)> = [(before, Figure::Before), (after, Figure::After)]
+        .into_iter()
+        .filter_map(|(replay, figure)| {
+            Some((crate::figures::DrawnLife::of(&replay?.episode, sim.walls_mm()), figure))
+        })
+        .collect();
+    if best.archive.is_some() && !lives.is_empty() && lives.iter().all(|(life, _)| stays_within(life, radius))
+    {
+        return Ok(false);
     }
-    Ok(())
+    for (drawn, figure) in &lives {
+        let title = format!("{}: {}", labelled(report), figure.heading());
+        crate::figures::path(&figure.base(figures, &report.name), &title, sim.home(), radius, drawn)?;
+    }
+    Ok(true)
+}
+
+/// Whether every point of the life is within `radius_mm` of its start.
+fn stays_within(life: &crate::figures::DrawnLife, radius_mm: f32) -> bool {
+    let Some(&[x0, y0]) = life.points.first() else { return true };
+    life.points.iter().all(|&[x, y]| (x - x0).hypot(y - y0) <= radius_mm)
 }
 
 /// The best individual of the unit's runs over the study's test lives, and with NSGA-II its run's
