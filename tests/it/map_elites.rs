@@ -333,6 +333,20 @@ fn a_map_elites_recording_holds_the_archive_its_measures_and_elites() {
         .map(|row| format!("/elites/cell_{}/path", row["cell"]))
         .collect();
     assert!(elites.iter().all(|e| cells.contains(e)), "each path is an elite's: {elites:?}");
+
+    // The layout it opens in shows what the archive holds, not a best that may never move: the
+    // elites' paths, the archive and its measures, the fitness per generation.
+    let names = r.blueprint_names();
+    for name in [
+        "(e) elites' paths: the best and a spread of cells",
+        "QD measures",
+        "coverage, max and mean fitness of the archive",
+    ] {
+        assert!(names.contains(name), "no view {name:?} in {names:?}");
+    }
+    for start in ["(d) archive: ", "QD-score (offset ", "(a) fitness per generation ("] {
+        assert!(names.iter().any(|n| n.starts_with(start)), "no view {start}… in {names:?}");
+    }
 }
 
 /// The study `text` reproduced from `dir/study.toml` into `dir/out`, which it returns.

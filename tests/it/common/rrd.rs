@@ -32,6 +32,22 @@ impl Rrd {
         Rrd { chunks, blueprint_chunks }
     }
 
+    /// The names of the blueprint's views and containers (the titles a user sees).
+    pub fn blueprint_names(&self) -> BTreeSet<String> {
+        use re_sdk_types::blueprint::archetypes::{ContainerBlueprint, ViewBlueprint};
+        let components =
+            [ViewBlueprint::descriptor_display_name(), ContainerBlueprint::descriptor_display_name()];
+        self.blueprint_chunks
+            .iter()
+            .flat_map(|chunk| {
+                components.iter().flat_map(move |d| {
+                    chunk.iter_component::<rerun::components::Name>(d.component).flat_map(|v| v.to_vec())
+                })
+            })
+            .map(|name| name.to_string())
+            .collect()
+    }
+
     pub fn entity_paths(&self) -> BTreeSet<String> {
         self.chunks.iter().map(|c| c.entity_path().to_string()).collect()
     }
