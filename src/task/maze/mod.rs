@@ -4,9 +4,11 @@
 //! task's (`target.rs`) and the final-distance task's (`final_distance.rs`). This is their face
 //! to the rest of the program.
 
+mod angle;
 mod final_distance;
 mod stepper;
 mod target;
+mod walls;
 
 pub use final_distance::FinalDistance;
 pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, WheelCost, moved};

@@ -1,0 +1,352 @@
+//! The maze's walls and the robot's queries of them: parry2d 0.25's `Segment::cast_local_ray`
+//! (a laser) and `Segment::project_local_point` (the touch test and the bumpers), written out
+//! over walls prepared once. Every query does parry's float operations on the same operands in
+//! the same order (nalgebra's 2-D dot product is `x1 * x2 + y1 * y2`, no fused multiply-add), so
+//! every result is parry's bit for bit; the tests check it against parry on many poses.
+
+use std::cmp::Ordering;
+use std::f32::consts::FRAC_PI_2;
+
+use crate::sim::Pose;
+
+/// parry's `DEFAULT_EPSILON` in f32.
+const EPS: f32 = f32::EPSILON;
+
+/// A wall with what parry recomputes at every query computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Wall {
+    a: [f32; 2],
+    b: [f32; 2],
+    /// `scaled_direction()`: b - a.
+    d: [f32; 2],
+    /// Its squared norm.
+    e: f32,
+    /// `normal()`: (d.y, -d.x) normalised, zero for a wall of no length.
+    n: [f32; 2],
+}
+
+impl Wall {
+    fn new([a, b]: [[f32; 2]; 2]) -> Wall {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let e = dot(d, d);
+        let scaled = [d[1], -d[0]];
+        // nalgebra's `Unit::try_new(v, eps)`: v / |v| when |v|^2 > eps^2.
+        let sq = dot(scaled, scaled);
+        let n = if sq > EPS * EPS {
+            let norm = sq.sqrt();
+            [scaled[0] / norm, scaled[1] / norm]
+        } else {
+            [0.0, 0.0]
+        };
+        Wall { a, b, d, e, n }
+    }
+
+    /// The time of impact of the ray from `o` along `v` (`vv` = v . v) within `max`, given
+    /// `r` = o - a and `f` = d . r (`closest_points_line_line_parameters_eps`, then parry's ray
+    /// test of the segment).
+    #[inline(always)]
+    fn cast(&self, o: [f32; 2], v: [f32; 2], vv: f32, r: [f32; 2], f: f32, max: f32) -> Option<f32> {
+        let e = self.e;
+        let (s, t, parallel) = if vv <= EPS && e <= EPS {
+            (0.0, 0.0, false)
+        } else if vv <= EPS {
+            (0.0, f / e, false)
+        } else {
+            let c = dot(v, r);
+            if e <= EPS {
+                (-c / vv, 0.0, false)
+            } else {
+                let b = dot(v, self.d);
+                let (ae, bb) = (vv * e, b * b);
+                let denom = ae - bb;
+                let parallel = denom <= EPS || ulps_eq(ae, bb);
+                let s = if parallel { 0.0 } else { (b * f - c * e) / denom };
+                (s, (b * s + f) / e, parallel)
+            }
+        };
+        if parallel {
+            self.cast_parallel(o, v, vv, max)
+        } else if (0.0..=max).contains(&s) && (0.0..=1.0).contains(&t) {
+            // parry's hit faces the ray (dot < 0) or away (dot > 0); a zero dot is no hit.
+            let facing = dot(self.n, v);
+            matches!(facing.partial_cmp(&0.0), Some(Ordering::Less | Ordering::Greater)).then_some(s)
+        } else {
+            None
+        }
+    }
+
+    /// parry's branch for a ray parallel to the wall: a hit only when they are collinear.
+    #[cold]
+    #[inline(never)]
+    fn cast_parallel(&self, o: [f32; 2], v: [f32; 2], vv: f32, max: f32) -> Option<f32> {
+        let dpos = [self.a[0] - o[0], self.a[1] - o[1]];
+        if dot(dpos, self.n).abs() >= EPS {
+            return None;
+        }
+        let dist1 = dot(dpos, v);
+        let dist2 = dist1 + dot(self.d, v);
+        match (dist1 >= 0.0, dist2 >= 0.0) {
+            (true, true) => {
+                let toi = dist1.min(dist2) / vv;
+                if toi > max {
+                    None
+                } else if dist1 <= dist2 {
+                    Some(toi)
+                } else {
+                    Some(dist2 / vv)
+                }
+            }
+            (true, false) | (false, true) => Some(0.0),
+            (false, false) => None,
+        }
+    }
+
+    /// The point of the wall nearest to `c`, given `f` = d . (c - a) (parry's `ab . ap`).
+    #[inline(always)]
+    fn nearest(&self, f: f32) -> [f32; 2] {
+        if f <= 0.0 {
+            self.a
+        } else if f >= self.e {
+            self.b
+        } else {
+            let u = f / self.e;
+            [self.a[0] + self.d[0] * u, self.a[1] + self.d[1] * u]
+        }
+    }
+}
+
+/// nalgebra's `dot` of two 2-vectors.
+#[inline(always)]
+fn dot(x: [f32; 2], y: [f32; 2]) -> f32 {
+    x[0] * y[0] + x[1] * y[1]
+}
+
+/// approx's `ulps_eq!(x, y)` for f32 as parry calls it: within `f32::EPSILON`, or of one sign and
+/// at most 4 units in the last place apart.
+fn ulps_eq(x: f32, y: f32) -> bool {
+    if (x - y).abs() <= EPS {
+        return true;
+    }
+    if x.signum() != y.signum() {
+        return false;
+    }
+    x.to_bits().abs_diff(y.to_bits()) <= 4
+}
+
+/// What the robot's body senses of the walls at a pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// The body touches a wall: a centre at most a radius from it.
+    pub touches: bool,
+    /// The left and right bumpers: 1 pressed, -1 not.
+    pub bumpers: [f32; 2],
+}
+
+/// Touch and bumpers summed over the walls, one wall's nearest point at a time.
+#[derive(Default)]
+struct Contacts {
+    touches: bool,
+    left: bool,
+    right: bool,
+}
+
+impl Contacts {
+    /// The wall point `q` nearest to the centre of the body at `p` of radius `radius_mm`:
+    /// parry's distance (`(q - c).norm()`) against the radius, and for a bumper the side of the
+    /// heading it lies on.
+    #[inline(always)]
+    fn add(&mut self, p: &Pose, q: [f32; 2], radius_mm: f32) {
+        let (ex, ey) = (q[0] - p.x_mm, q[1] - p.y_mm);
+        let distance = (ex * ex + ey * ey).sqrt();
+        self.touches |= distance <= radius_mm;
+        if distance < radius_mm {
+            let a = super::angle::normalise(ey.atan2(ex) - p.heading_rad);
+            self.left |= -FRAC_PI_2 < a && a <= 0.0;
+            self.right |= (0.0..FRAC_PI_2).contains(&a);
+        }
+    }
+
+    fn sensed(&self) -> Sensed {
+        let pressed = |b: bool| if b { 1.0 } else { -1.0 };
+        Sensed { touches: self.touches, bumpers: [pressed(self.left), pressed(self.right)] }
+    }
+}
+
+/// The walls of a maze, the arena's sides among them, in the maze file's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walls(Vec<Wall>);
+
+impl Walls {
+    /// The walls of `segments` (each two end points, in mm).
+    pub fn new(segments: &[[[f32; 2]; 2]]) -> Walls {
+        Walls(segments.iter().copied().map(Wall::new).collect())
+    }
+
+    /// The distance to the nearest wall along the ray from `p` at `angle_rad` within `range_mm`,
+    /// infinite when there is none: parry's casts folded with `min` in the walls' order.
+    pub fn nearest_hit(&self, p: &Pose, angle_rad: f32, range_mm: f32) -> f32 {
+        let o = [p.x_mm, p.y_mm];
+        let ray = LaserRay::at(angle_rad);
+        let mut nearest = f32::INFINITY;
+        for w in &self.0 {
+            let r = [o[0] - w.a[0], o[1] - w.a[1]];
+            if let Some(s) = w.cast(o, ray.v, ray.vv, r, dot(w.d, r), range_mm) {
+                nearest = nearest.min(s);
+            }
+        }
+        nearest
+    }
+
+    /// The touch test and the bumpers of a body of `radius_mm` at `p`.
+    pub fn contacts(&self, p: &Pose, radius_mm: f32) -> Sensed {
+        let mut contacts = Contacts::default();
+        for w in &self.0 {
+            let r = [p.x_mm - w.a[0], p.y_mm - w.a[1]];
+            contacts.add(p, w.nearest(dot(w.d, r)), radius_mm);
+        }
+        contacts.sensed()
+    }
+
+    /// [`Walls::contacts`] and the [`Walls::nearest_hit`] of each of `rays` (into `nearest`, as
+    /// long) from `p`, in one pass: each wall's `r` and `f` serve every ray and the nearest point,
+    /// and each ray's minimum is still taken in the walls' order.
+    pub fn sense(
+        &self,
+        p: &Pose,
+        rays: &[LaserRay],
+        range_mm: f32,
+        radius_mm: f32,
+        nearest: &mut [f32],
+    ) -> Sensed {
+        let o = [p.x_mm, p.y_mm];
+        let mut contacts = Contacts::default();
+        nearest.fill(f32::INFINITY);
+        for w in &self.0 {
+            let r = [o[0] - w.a[0], o[1] - w.a[1]];
+            let f = dot(w.d, r);
+            for (ray, best) in rays.iter().zip(nearest.iter_mut()) {
+                if let Some(s) = w.cast(o, ray.v, ray.vv, r, f, range_mm) {
+                    *best = best.min(s);
+                }
+            }
+            contacts.add(p, w.nearest(f), radius_mm);
+        }
+        contacts.sensed()
+    }
+}
+
+/// A laser's direction at a pose, and that direction's squared norm (parry's `a`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LaserRay {
+    v: [f32; 2],
+    vv: f32,
+}
+
+impl LaserRay {
+    /// The ray at `angle_rad` (the heading plus the laser's angle).
+    #[inline(always)]
+    pub fn at(angle_rad: f32) -> LaserRay {
+        let v = [angle_rad.cos(), angle_rad.sin()];
+        // nalgebra's `norm_squared`: 0 plus the dot product.
+        LaserRay { v, vv: 0.0 + dot(v, v) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Against parry itself: the casts, the nearest points and the bumpers of the code this
+    //! replaced, at many poses in every built-in maze, bit for bit.
+    use super::*;
+    use crate::spec::{BUILTIN_MAZES, MazeFile};
+    use nalgebra::{Point2, Vector2};
+    use parry2d::query::{PointQuery, Ray, RayCast};
+    use parry2d::shape::Segment;
+
+    fn parry_walls(segments: &[[[f32; 2]; 2]]) -> Vec<Segment> {
+        segments.iter().map(|&[a, b]| Segment::new(Point2::from(a), Point2::from(b))).collect()
+    }
+
+    fn parry_hit(walls: &[Segment], p: &Pose, angle: f32, range: f32) -> f32 {
+        let ray = Ray::new(p.position(), Vector2::new(angle.cos(), angle.sin()));
+        walls.iter().filter_map(|w| w.cast_local_ray(&ray, range, true)).fold(f32::INFINITY, f32::min)
+    }
+
+    fn parry_contacts(walls: &[Segment], p: &Pose, radius: f32) -> Sensed {
+        let c = p.position();
+        let touches = walls.iter().any(|w| w.distance_to_local_point(&c, true) <= radius);
+        let (mut left, mut right) = (false, false);
+        for w in walls {
+            let q = w.project_local_point(&c, true).point;
+            if (q - c).norm() < radius {
+                let a = (q.y - c.y).atan2(q.x - c.x) - p.heading_rad;
+                let a =
+                    (a + std::f32::consts::PI).rem_euclid(2.0 * std::f32::consts::PI) - std::f32::consts::PI;
+                left |= -FRAC_PI_2 < a && a <= 0.0;
+                right |= (0.0..FRAC_PI_2).contains(&a);
+            }
+        }
+        let pressed = |b: bool| if b { 1.0 } else { -1.0 };
+        Sensed { touches, bumpers: [pressed(left), pressed(right)] }
+    }
+
+    /// A small generator of poses (the tests need spread, not a stream of the program's).
+    fn poses(n: usize, size: [f32; 2]) -> impl Iterator<Item = Pose> {
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        (0..n).map(move |_| Pose {
+            x_mm: next() * size[0],
+            y_mm: next() * size[1],
+            heading_rad: (next() - 0.5) * 7.0,
+        })
+    }
+
+    #[test]
+    fn every_query_is_parrys_bit_for_bit() {
+        for (name, text) in BUILTIN_MAZES {
+            let file = MazeFile::parse(text, "builtin").unwrap();
+            let segments = file.all_walls_mm();
+            let (ours, theirs) = (Walls::new(&segments), parry_walls(&segments));
+            let size = [file.arena.width_mm, file.arena.height_mm];
+            let angles = [-45.0f32, 0.0, 45.0].map(f32::to_radians);
+            let mut touching = 0;
+            for p in poses(20_000, size) {
+                let expected = parry_contacts(&theirs, &p, 15.0);
+                assert_eq!(ours.contacts(&p, 15.0), expected, "{name} at {p:?}");
+                touching += usize::from(expected.touches);
+                let rays = angles.map(|a| LaserRay::at(p.heading_rad + a));
+                let mut hits = [0.0; 3];
+                let sensed = ours.sense(&p, &rays, 200.0, 15.0, &mut hits);
+                assert_eq!(sensed, expected, "{name} at {p:?}");
+                for (a, hit) in angles.iter().zip(hits) {
+                    let want = parry_hit(&theirs, &p, p.heading_rad + a, 200.0);
+                    assert_eq!(hit.to_bits(), want.to_bits(), "{name} at {p:?}, laser {a}");
+                    let alone = ours.nearest_hit(&p, p.heading_rad + a, 200.0);
+                    assert_eq!(alone.to_bits(), want.to_bits(), "{name} at {p:?}, laser {a}");
+                }
+            }
+            assert!(touching > 100, "{name}: the poses touch walls too ({touching})");
+        }
+    }
+
+    #[test]
+    fn rays_along_a_wall_take_parrys_collinear_branch() {
+        // Rays along the arena's bottom side and from its corner: parry's parallel branch.
+        let segments = [[[0.0, 0.0], [1000.0, 0.0]], [[500.0, 0.0], [500.0, 300.0]]];
+        let (ours, theirs) = (Walls::new(&segments), parry_walls(&segments));
+        for (x, y, h) in [
+            (100.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (1100.0, 0.0, std::f32::consts::PI),
+            (500.0, -50.0, FRAC_PI_2),
+        ] {
+            let p = Pose { x_mm: x, y_mm: y, heading_rad: h };
+            let want = parry_hit(&theirs, &p, h, 200.0);
+            assert_eq!(ours.nearest_hit(&p, h, 200.0).to_bits(), want.to_bits(), "{p:?}");
+        }
+    }
+}
