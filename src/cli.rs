@@ -172,7 +172,8 @@ pub struct EvolveArgs {
 
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
-    /// A run's output folder (from `evolve`): replays one of its individuals.
+    /// A run's output folder (from `evolve`): replays one of its individuals (by default the last
+    /// generation's best; of a MAP-Elites run, its champion's elite in the archive).
     #[arg(long, value_name = "DIR", conflicts_with = "genome", required_unless_present = "genome")]
     pub run: Option<PathBuf>,
     /// With --run: the generation (default: the last).

@@ -54,8 +54,8 @@ impl One {
         // something about it is changed.
         let (mut settings, genome, own, what) = match (&args.run, &args.genome) {
             (Some(dir), _) => {
-                let (settings, row, what) = individual_of(dir, args)?;
-                (settings, row.genome.clone(), Some((row, dir)), what)
+                let (settings, row, what, cell) = individual_of(dir, args)?;
+                (settings, row.genome.clone(), Some((row, dir, cell)), what)
             }
             (None, Some(path)) => {
                 // A run folder's best.json is relived under that run's settings (as `test` does).
@@ -70,8 +70,8 @@ impl One {
         };
         // An individual of the run is relived only when the run's files still give it the fitness
         // they recorded: settings.toml, population.csv or archive.csv edited since are refused.
-        if let Some((row, dir)) = &own {
-            let what = match args.cell {
+        if let Some((row, dir, cell)) = &own {
+            let what = match cell {
                 Some(cell) => format!("cell {cell}"),
                 None => format!("generation {} rank {}", row.generation, row.rank),
             };
@@ -88,10 +88,10 @@ impl One {
         }
         let sim = crate::task::build(settings)?;
         let title = match &own {
-            Some((row, _)) => format!(
+            Some((row, _, cell)) => format!(
                 "{} {}{} in {}",
                 sim.settings().name,
-                match args.cell {
+                match cell {
                     Some(cell) => format!("cell {cell} (its elite, of generation {})", row.generation),
                     None => format!("generation {} rank {}", row.generation, row.rank),
                 },
@@ -109,7 +109,7 @@ impl One {
                 sim.home().name
             ),
         };
-        let own = own.map(|(row, _)| row).filter(|_| !changed);
+        let own = own.map(|(row, ..)| row).filter(|_| !changed);
         let (start, rng) = match &own {
             Some(row) => {
                 let mut rng =
@@ -124,8 +124,6 @@ impl One {
     }
 }
 
-/// The row of `--generation` and `--rank` in a run folder's population, its settings, and what it
-/// is called (`env2-g50-r0`).
 /// A genome file as a view's title can hold it: its folder and its name, without the extension
 /// (`runs/env2/best.json` is `env2/best`).
 fn short_genome_name(path: &Path) -> String {
@@ -136,11 +134,26 @@ fn short_genome_name(path: &Path) -> String {
     }
 }
 
-fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationRow, String), InputError> {
+/// The individual of a run folder to replay, its settings, what it is called (`env2-g50-r0`) and,
+/// for an elite, its archive cell: the row of `--generation` and `--rank` in the population, the
+/// elite of `--cell`, or without them in a MAP-Elites run its result: the champion's elite (the
+/// archive's elite the run tested best, best.json's), not the last batch's best child.
+fn individual_of(
+    dir: &Path,
+    args: &ReplayArgs,
+) -> Result<(Settings, PopulationRow, String, Option<usize>), InputError> {
     let settings = run::settings_of(dir)?;
-    if let Some(cell) = args.cell {
+    let map_elites = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
+    let cell = match args.cell {
+        None if map_elites && args.generation.is_none() && args.rank.is_none() => {
+            champion_cell(dir, &settings)?
+        }
+        cell => cell,
+    };
+    if let Some(cell) = cell {
         let row = elite_of(dir, &settings, cell)?;
-        return Ok((settings.clone(), row, format!("{}-cell{cell}", run_label(&settings.name, dir))));
+        let what = format!("{}-cell{cell}", run_label(&settings.name, dir));
+        return Ok((settings, row, what, Some(cell)));
     }
     let text = population_of(dir, &settings)?;
     let generation = reached(dir, &settings, &text, args.generation)?;
@@ -158,7 +171,7 @@ fn individual_of(dir: &Path, args: &ReplayArgs) -> Result<(Settings, PopulationR
     let row =
         rows.pop().ok_or_else(|| InputError::flag("--rank", format!("a rank the run has, not {rank}")))?;
     let what = format!("{}-g{}-r{}", run_label(&settings.name, dir), row.generation, row.rank);
-    Ok((settings, row, what))
+    Ok((settings, row, what, None))
 }
 
 /// The elite of archive cell `cell` of a MAP-Elites run, as a population row (its rank 0): from
@@ -177,19 +190,7 @@ fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRo
             format!("a cell of the run's archive, 0 to {}, not {cell}", cells - 1),
         ));
     }
-    let stats_path = dir.join(run::STATS_FILE);
-    if !stats_path.is_file() || !dir.join(run::ARCHIVE_FILE).is_file() {
-        let expected = format!(
-            "a MAP-Elites run that ended or was stopped: {} has no stats.csv and archive.csv yet (a run killed \
-             before it could write them writes them when `neurogen evolve --resume {}` ends it)",
-            dir.display(),
-            dir.display()
-        );
-        return Err(InputError::flag("--cell", expected));
-    }
-    let history =
-        run::parse_stats(&crate::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
-    let archive = run::checked_archive(dir, settings, history.last().and_then(|g| g.qd.as_ref()))?;
+    let archive = archive_of(dir, settings, "--cell")?;
     let Some(e) = archive.get(cell) else {
         let expected = format!(
             "a cell that holds an elite: cell {cell} is empty ({} lists those that do)",
@@ -206,6 +207,40 @@ fn elite_of(dir: &Path, settings: &Settings, cell: usize) -> Result<PopulationRo
         kill: e.evaluated.outcome.kill,
         genome: e.evaluated.genome.clone(),
     })
+}
+
+/// The archive cell of a MAP-Elites run's champion (run.json's, which the run tested as its
+/// best), if the run has one yet.
+fn champion_cell(dir: &Path, settings: &Settings) -> Result<Option<usize>, InputError> {
+    let record_path = dir.join(run::RUN_FILE);
+    if !record_path.is_file() {
+        return Ok(None);
+    }
+    let Some(champion) = run::RunRecord::load(&record_path)?.champion else { return Ok(None) };
+    let archive = archive_of(dir, settings, "--run")?;
+    let elite = archive
+        .elites()
+        .find(|e| (e.generation, e.evaluated.index) == (champion.generation, champion.index))
+        .map(|e| e.cell);
+    Ok(elite)
+}
+
+/// A MAP-Elites run's archive, checked against the run (`run::checked_archive`); `flag` is what
+/// asked for it.
+fn archive_of(dir: &Path, settings: &Settings, flag: &str) -> Result<crate::ga::Archive, InputError> {
+    let stats_path = dir.join(run::STATS_FILE);
+    if !stats_path.is_file() || !dir.join(run::ARCHIVE_FILE).is_file() {
+        let expected = format!(
+            "a MAP-Elites run that ended or was stopped: {} has no stats.csv and archive.csv yet (a run killed \
+             before it could write them writes them when `neurogen evolve --resume {}` ends it)",
+            dir.display(),
+            dir.display()
+        );
+        return Err(InputError::flag(flag, expected));
+    }
+    let history =
+        run::parse_stats(&crate::error::read_text(&stats_path)?, &stats_path.display().to_string())?;
+    run::checked_archive(dir, settings, history.last().and_then(|g| g.qd.as_ref()))
 }
 
 /// A run's name for a file, with its folder's where that is another (two runs of one name in two

@@ -349,6 +349,38 @@ fn a_map_elites_recording_holds_the_archive_its_measures_and_elites() {
     }
 }
 
+/// `replay --run` of a MAP-Elites run relives its result, the champion's elite in the archive,
+/// not the last batch's best child.
+#[test]
+fn a_map_elites_replay_relives_the_champions_elite() {
+    let dir = temp_dir("map-elites-replay-default");
+    std::fs::write(dir.join("qd.toml"), QD).unwrap();
+    let run = dir.join("run");
+    crate::common::run_ok(
+        neurogen()
+            .args(["evolve", "--no-recording", "--config"])
+            .arg(dir.join("qd.toml"))
+            .arg("--out")
+            .arg(&run),
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let at = |key: &str| record["champion"][key].to_string();
+    let archive = rows(&run.join("archive.csv"));
+    let elite = archive
+        .iter()
+        .find(|r| r["generation"] == at("generation") && r["index"] == at("index"))
+        .expect("the champion is an elite of the archive");
+    let o =
+        neurogen().args(["replay", "--run"]).arg(&run).arg("--save").arg(dir.join("r.rrd")).output().unwrap();
+    assert!(o.status.success());
+    // The summary of the life is for people, on stderr.
+    let said = String::from_utf8_lossy(&o.stderr);
+    let fitness: f64 = elite["fitness"].parse().unwrap();
+    let title = format!("cell {} (its elite, of generation {})", elite["cell"], elite["generation"]);
+    assert!(said.contains(&title) && said.contains(&format!("fitness {fitness:.4}")), "{said}");
+}
+
 /// The study `text` reproduced from `dir/study.toml` into `dir/out`, which it returns.
 fn reproduced(dir: &Path, text: &str) -> std::path::PathBuf {
     std::fs::write(dir.join("study.toml"), text).unwrap();
