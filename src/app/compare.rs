@@ -217,7 +217,7 @@ fn markdown(groups: &[Group], tested: &[Tested], args: &CompareArgs) -> String {
     let terms = OutcomeTerms::of_all(tested.iter().map(|t| t.terms));
     let mut s = format!(
         "# Comparison\n\nColumns: each group's runs, its best and average fitness at the last generation all its runs \
-         have (mean ± sample sd over the runs), and its champion (the best of its runs' final bests, its `best.json`) \
+         have (mean ± sample sd over the runs, of several), and its champion (the best of its runs' final bests, its `best.json`) \
          tested over {} lives in its own environment from the poses `neurogen test --seed {}` draws, so that \
          champions of one environment are tested on the same lives: mean fitness ± sd over the lives, and what it \
          did in them.\n\n| group | runs | generation | best | average | tested: fitness ± sd |",
@@ -232,11 +232,17 @@ fn markdown(groups: &[Group], tested: &[Tested], args: &CompareArgs) -> String {
     for (g, t) in groups.iter().zip(tested) {
         let (generation, b, bs, a, asd) = last(g);
         let (mean, sd, killed, blocked, recharges) = counts(t);
+        // One run has no spread over runs: its value alone.
+        let over_runs = |v: f64, sd: f64| {
+            if g.runs.len() > 1 { format!("{v:.3} ± {sd:.3}") } else { format!("{v:.3}") }
+        };
         let _ = write!(
             s,
-            "| {} | {} | {generation} | {b:.3} ± {bs:.3} | {a:.3} ± {asd:.3} | {mean:.3} ± {sd:.3} |",
+            "| {} | {} | {generation} | {} | {} | {mean:.3} ± {sd:.3} |",
             md_text(&g.name),
-            g.runs.len()
+            g.runs.len(),
+            over_runs(b, bs),
+            over_runs(a, asd)
         );
         for cell in terms.counted([
             format!("{killed} of {}", t.lives.len()),

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{AVERAGE, BEST, FIGURE_PX, FONT, both, draw_err, legend};
+use super::{AVERAGE, BEST, FIGURE_PX, FONT, KeyEntry, both, draw_err, draw_key, key_height};
 use crate::ga::{GenerationStats, mean_sd};
 
 /// (a): best and average fitness per generation of every run (thin), their mean (bold) and, over
@@ -24,17 +24,35 @@ pub fn fitness(
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(draw_err)?;
         let generations = runs.iter().map(|r| r.len()).max().unwrap_or(1).saturating_sub(1).max(1);
-        let mut chart = ChartBuilder::on(root)
+        let many = runs.len() > 1;
+        let mut key: Vec<KeyEntry> = Vec::new();
+        if many {
+            key.push(("one run (thin lines)".into(), RGBColor(120, 120, 120).mix(0.6).stroke_width(1)));
+        }
+        for (color, what) in [(BEST, "best"), (AVERAGE, "average")] {
+            let label =
+                if many { format!("{what}: mean of {} runs, band ±1 sd", runs.len()) } else { what.into() };
+            key.push((label, color.stroke_width(3)));
+        }
+        // The key under the chart, where it covers no curve.
+        let (width_px, height_px) = root.dim_in_pixel();
+        let (plot, strip) = root.split_vertically(height_px - key_height(&key, width_px, 15));
+        // Room for the longest tick label (a negative fitness of hundreds is six characters).
+        let axis = lo..hi;
+        let label = |v: &f64| super::comparison::tick_label(*v, &axis);
+        let widest = [lo, hi].iter().map(|v| label(v).chars().count()).max().unwrap_or(4);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(title, (FONT, 24))
             .margin(16)
             .x_label_area_size(44)
-            .y_label_area_size(56)
+            .y_label_area_size(30 + 9 * widest as u32)
             .build_cartesian_2d(0usize..generations, lo..hi)
             .map_err(draw_err)?;
         chart
             .configure_mesh()
             .x_desc("generation")
             .y_desc("fitness")
+            .y_label_formatter(&label)
             .label_style((FONT, 16))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
@@ -63,15 +81,7 @@ pub fn fitness(
                 })
                 .collect()
         };
-        let many = runs.len() > 1;
-        if many {
-            chart
-                .draw_series(std::iter::empty::<PathElement<(usize, f64)>>())
-                .map_err(draw_err)?
-                .label("one run (thin lines)")
-                .legend(|(x, y)| PathElement::new([(x, y), (x + 24, y)], RGBColor(120, 120, 120).mix(0.6)));
-        }
-        for (color, pick, what) in [(BEST, 0, "best"), (AVERAGE, 1, "average")] {
+        for (color, pick) in [(BEST, 0), (AVERAGE, 1)] {
             let spread = spread_of(pick);
             if many {
                 let band: Vec<(usize, f64)> = spread
@@ -83,21 +93,11 @@ pub fn fitness(
                     .draw_series(std::iter::once(Polygon::new(band, color.mix(0.15).filled())))
                     .map_err(draw_err)?;
             }
-            let label = if many {
-                format!("{what}: mean of {} runs, band ±1 sd", runs.len())
-            } else {
-                what.to_string()
-            };
             chart
                 .draw_series(LineSeries::new(spread.iter().map(|(g, m, _)| (*g, *m)), color.stroke_width(3)))
-                .map_err(draw_err)?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], color.stroke_width(3)));
+                .map_err(draw_err)?;
         }
-        // Lower right: late in a run both curves have risen above it (at the upper left the best
-        // curve's first rise would run under it).
-        legend(&mut chart, SeriesLabelPosition::LowerRight, 16)?;
-        Ok(())
+        draw_key(&strip, &key, 15)
     }
     both(base, FIGURE_PX, |root| draw(root, title, runs, (lo, hi)), |root| draw(root, title, runs, (lo, hi)))
 }

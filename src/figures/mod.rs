@@ -65,6 +65,64 @@ pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .map_err(draw_err)
 }
 
+/// A figure's key: each entry a short line in its style and its label.
+pub(crate) type KeyEntry = (String, ShapeStyle);
+
+const KEY_LINE_PX: i32 = 28;
+const KEY_GAP_PX: i32 = 36;
+
+/// The rows of a key `width_px` wide: each entry's index and width, side by side while they fit.
+/// Widths are estimated (DejaVu Sans averages about 0.56 of its size a character), so that the
+/// strip's height is known before it is drawn.
+fn key_layout(entries: &[KeyEntry], width_px: u32, font_px: u32) -> Vec<Vec<(usize, i32)>> {
+    let available = width_px as i32 - 2 * KEY_GAP_PX;
+    let mut rows: Vec<Vec<(usize, i32)>> = vec![Vec::new()];
+    let mut used = 0;
+    for (i, (label, _)) in entries.iter().enumerate() {
+        let w = KEY_LINE_PX + 8 + (label.chars().count() as f64 * 0.56 * f64::from(font_px)).ceil() as i32;
+        if used > 0 && used + KEY_GAP_PX + w > available {
+            rows.push(Vec::new());
+            used = 0;
+        }
+        used += if used > 0 { KEY_GAP_PX + w } else { w };
+        if let Some(row) = rows.last_mut() {
+            row.push((i, w));
+        }
+    }
+    rows
+}
+
+/// The height of the strip [`draw_key`] fills with `entries` in a figure `width_px` wide.
+pub(crate) fn key_height(entries: &[KeyEntry], width_px: u32, font_px: u32) -> u32 {
+    12 + key_layout(entries, width_px, font_px).len() as u32 * (font_px + 10)
+}
+
+/// A key in a strip of its own under the charts, where it covers no curve: its entries side by
+/// side and centred, in as many rows as they need.
+pub(crate) fn draw_key<DB: DrawingBackend>(
+    strip: &DrawingArea<DB, Shift>,
+    entries: &[KeyEntry],
+    font_px: u32,
+) -> anyhow::Result<()> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let width_px = strip.dim_in_pixel().0;
+    let text = TextStyle::from((FONT, font_px).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, row) in key_layout(entries, width_px, font_px).iter().enumerate() {
+        let total: i32 = row.iter().map(|(_, w)| w).sum::<i32>() + KEY_GAP_PX * (row.len() as i32 - 1).max(0);
+        let mut x = (width_px as i32 - total) / 2;
+        let y = 6 + (font_px as i32 + 10) * r as i32 + font_px as i32 / 2 + 2;
+        for &(i, w) in row {
+            let (label, style) = &entries[i];
+            strip.draw(&PathElement::new([(x, y), (x + KEY_LINE_PX, y)], *style)).map_err(draw_err)?;
+            strip
+                .draw(&Text::new(label.clone(), (x + KEY_LINE_PX + 8, y), text.clone()))
+                .map_err(draw_err)?;
+            x += w + KEY_GAP_PX;
+        }
+    }
+    Ok(())
+}
+
 /// Draws a figure to `<base>.svg` and `<base>.png` (the same drawing code through both
 /// backends); returns both paths.
 pub(crate) fn both(

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{FONT, PATH_PX, both, draw_err, legend};
 use crate::spec::{EnvironmentSpec, ObstacleSpec};
@@ -20,16 +21,19 @@ pub struct DrawnLife {
     pub recharges: Vec<[f32; 2]>,
     /// A maze task's walls, the arena's sides included.
     pub walls: Vec<[[f32; 2]; 2]>,
+    /// A target task's target: its centre and radius.
+    pub target_mm: Option<([f32; 2], f32)>,
 }
 
 impl DrawnLife {
-    /// A relived life in a world of `walls` (its task's).
-    pub fn of(episode: &Episode, walls: Vec<[[f32; 2]; 2]>) -> DrawnLife {
+    /// A relived life in a world of `walls` with its task's target, if it has one.
+    pub fn of(episode: &Episode, walls: Vec<[[f32; 2]; 2]>, target_mm: Option<([f32; 2], f32)>) -> DrawnLife {
         DrawnLife {
             points: episode.positions(),
             end: episode.outcome().kill.map_or_else(|| "end".to_string(), |k| format!("end ({})", k.name())),
             recharges: episode.recharges(),
             walls,
+            target_mm,
         }
     }
 }
@@ -50,6 +54,14 @@ pub fn path(
         life: &DrawnLife,
     ) -> anyhow::Result<()> {
         let (mut chart, px_per_mm) = arena_chart(root, title, env, &life.walls)?;
+        if let Some(([x, y], radius_mm)) = life.target_mm {
+            let px = (f64::from(radius_mm) * px_per_mm).round().max(2.0) as i32;
+            chart
+                .draw_series([Circle::new((f64::from(x), f64::from(y)), px, TARGET.mix(0.35).filled())])
+                .map_err(draw_err)?
+                .label("target")
+                .legend(|(x, y)| Circle::new((x + 10, y), 6, TARGET.filled()));
+        }
         draw_life(&mut chart, life, (f64::from(robot_radius_mm) * px_per_mm).round().max(1.0) as i32)?;
         draw_border(&mut chart, env)?;
         legend(&mut chart, SeriesLabelPosition::UpperRight, 13)?;
@@ -132,6 +144,7 @@ const OBSTACLE: RGBColor = RGBColor(110, 110, 125);
 const CHARGER: RGBColor = RGBColor(120, 200, 140);
 const LAMP: RGBColor = RGBColor(250, 200, 30);
 const PATH: RGBColor = RGBColor(230, 110, 20);
+const TARGET: RGBColor = RGBColor(200, 40, 160);
 
 /// The charging area, the obstacles (a moving one where it starts, paler, over its track) and the
 /// lamp, to scale (`scale`: mm to pixels).
@@ -255,9 +268,15 @@ pub fn elites(
             if let Some(end) = path.last() {
                 chart.draw_series([Circle::new(*end, 4, colour.filled())]).map_err(draw_err)?;
                 let label = format!("cell {}: {:.*}", line.cell, decimals, line.fitness);
-                chart
-                    .draw_series([Text::new(label, (end.0 + 0.012 * w, end.1 + 0.012 * h), (FONT, 13))])
-                    .map_err(draw_err)?;
+                // Right of the dot, or left of it in the arena's right third, so it stays inside.
+                let right_third = end.0 > 0.66 * w;
+                let (x, anchor) = if right_third {
+                    (end.0 - 0.012 * w, HPos::Right)
+                } else {
+                    (end.0 + 0.012 * w, HPos::Left)
+                };
+                let style = TextStyle::from((FONT, 13).into_font()).pos(Pos::new(anchor, VPos::Bottom));
+                chart.draw_series([Text::new(label, (x, end.1 + 0.012 * h), style)]).map_err(draw_err)?;
             }
         }
         draw_border(&mut chart, env)

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{FONT, both, draw_err};
+use super::{FONT, KeyEntry, both, draw_err, draw_key, key_height};
 use crate::ga::mean_sd;
 
 /// One group of runs: its name and, per run, each generation's (x, best, average).
@@ -52,25 +52,24 @@ fn draw<DB: DrawingBackend>(
 ) -> anyhow::Result<()> {
     root.fill(&WHITE).map_err(draw_err)?;
     let root = root.titled(title, (FONT, 24)).map_err(draw_err)?;
-    // The key below the panels, where it hides no curve: two groups a line.
-    let key_px = 26 * groups.len().div_ceil(2) as u32 + 10;
-    let (plots, key) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(key_px));
+    // One key for both panels, below them, where it hides no curve.
+    let key: Vec<KeyEntry> = groups
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            let label = match g.runs.len() {
+                1 => format!("{} (1 run)", g.name),
+                n => format!("{} (mean of {n} runs, band ±1 sd)", g.name),
+            };
+            (label, COLOURS[k % COLOURS.len()].stroke_width(4))
+        })
+        .collect();
+    let (width_px, height_px) = root.dim_in_pixel();
+    let (plots, strip) = root.split_vertically(height_px.saturating_sub(key_height(&key, width_px, 16)));
     let (left, right) = plots.split_horizontally(plots.dim_in_pixel().0 / 2);
     panel(&left, x_label, "best fitness", groups, |p| p.1)?;
     panel(&right, x_label, "population average fitness", groups, |p| p.2)?;
-    let half = key.dim_in_pixel().0 as i32 / 2;
-    for (k, g) in groups.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
-        let (x, y) = (90 + half * (k % 2) as i32, 6 + 26 * (k / 2) as i32);
-        let label = match g.runs.len() {
-            1 => format!("{} (1 run)", g.name),
-            n => format!("{} (mean of {n} runs, band ±1 sd)", g.name),
-        };
-        key.draw(&PathElement::new([(x, y + 9), (x + 30, y + 9)], colour.stroke_width(4)))
-            .map_err(draw_err)?;
-        key.draw(&Text::new(label, (x + 40, y), (FONT, 16))).map_err(draw_err)?;
-    }
-    Ok(())
+    draw_key(&strip, &key, 16)
 }
 
 /// Each x that every run of `runs` has, with the mean and sd over them of `pick`.

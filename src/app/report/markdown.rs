@@ -95,18 +95,21 @@ fn intro(study: &Study) -> String {
     } else {
         format!("{base}, reduced for a quicker look ({}): not the paper's budget", reduced.join(", "))
     };
+    let seeds = match repro.replications {
+        1 => format!("1 replication per experiment (seed {})", repro.seed),
+        n => {
+            format!("{n} replications per experiment (seeds {} to {})", repro.seed, repro.seed + n as u64 - 1)
+        }
+    };
     format!(
-        "{} replications per experiment (seeds {} to {}), {settings}. Fitness at each generation: \
+        "{seeds}, {settings}. Fitness at each generation: \
          mean ± standard deviation over the replications (sample standard deviation). The best individual \
-         of each experiment (the best of its runs' final bests) is tested over {} lives from random poses, \
+         of each experiment (the best of its runs' final bests) is tested over {} from random poses, \
          those `neurogen test --seed {}` draws in its environment (they depend on the environment and the seed \
          only, so a champion scores the same in every report and in `neurogen test`): its mean fitness ± sample \
          sd, the lives it was killed in (spinning, stuck, oscillating; not an empty battery), its blocked moves \
          in all of them, and its recharges.\n\n",
-        repro.replications,
-        repro.seed,
-        repro.seed + repro.replications as u64 - 1,
-        repro.test_lives,
+        counted(repro.test_lives, "life", "lives"),
         repro.seed
     )
 }
@@ -360,15 +363,23 @@ fn champion_falls(r: &ExperimentReport) -> String {
     )
 }
 
+/// `n` and the word for it: `1 life`, `100 lives`.
+fn counted(n: usize, one: &str, many: &str) -> String {
+    if n == 1 { format!("1 {one}") } else { format!("{n} {many}") }
+}
+
 /// MAP-Elites' measures of the runs' archives at the report generations, and the best run's archive.
 fn qd_section(qd: &super::unit::QdReport, name: &str, runs: usize) -> String {
     let mut s = format!(
-        "MAP-Elites over {}: the archive's measures (as QDax and pyribs name them), mean ± sd over the {runs} runs. \
-         The QD-score is the sum over the elites of their fitness minus {}; the coverage the share of cells that \
+        "MAP-Elites over {}: the archive's measures (as QDax and pyribs name them), {}. \
+         The QD-score is the sum over the elites of their fitness less the offset, {}; the coverage the share of cells that \
          hold an elite; the archive's max and mean fitness are over its elites (the table above gives each \
          generation's batch of children instead).\n\n| generation | QD-score | coverage | archive: max fitness | \
          archive: mean fitness |\n|---|---|---|---|---|\n",
-        qd.grid, qd.offset
+        qd.grid,
+        if runs == 1 { "of its one run".to_string() } else { format!("mean ± sd over the {runs} runs") },
+        // The offset as its setting reads (an f32's digits: -1414.2135, not -1414.2135009765625).
+        qd.offset as f32
     );
     for (g, m) in &qd.at {
         let cells: Vec<String> = m.iter().map(|(mean, sd)| format!("{mean:.3} ± {sd:.3}")).collect();

@@ -305,7 +305,7 @@ fn path_figures(
     let lives: Vec<(crate::figures::DrawnLife, Figure)> = [(before, Figure::Before), (after, Figure::After)]
         .into_iter()
         .filter_map(|(replay, figure)| {
-            Some((crate::figures::DrawnLife::of(&replay?.episode, sim.walls_mm()), figure))
+            Some((crate::figures::DrawnLife::of(&replay?.episode, sim.walls_mm(), sim.target_mm()), figure))
         })
         .collect();
     if best.archive.is_some() && !lives.is_empty() && lives.iter().all(|(life, _)| stays_within(life, radius))
