@@ -23,6 +23,9 @@ struct Wall {
     e: f32,
     /// `normal()`: (d.y, -d.x) normalised, zero for a wall of no length.
     n: [f32; 2],
+    /// Its bounding box: the least and the greatest x and y of its ends.
+    low: [f32; 2],
+    high: [f32; 2],
 }
 
 impl Wall {
@@ -38,7 +41,17 @@ impl Wall {
         } else {
             [0.0, 0.0]
         };
-        Wall { a, b, d, e, n }
+        let low = [a[0].min(b[0]), a[1].min(b[1])];
+        let high = [a[0].max(b[0]), a[1].max(b[1])];
+        Wall { a, b, d, e, n, low, high }
+    }
+
+    /// The squared distance from `o` to the wall's bounding box: no farther than the wall itself.
+    #[inline(always)]
+    fn box_distance_sq(&self, o: [f32; 2]) -> f32 {
+        let gap = |k: usize| (self.low[k] - o[k]).max(o[k] - self.high[k]).max(0.0);
+        let (x, y) = (gap(0), gap(1));
+        x * x + y * y
     }
 
     /// The time of impact of the ray from `o` along `v` (`vv` = v . v) within `max`, given
@@ -173,13 +186,29 @@ impl Contacts {
 }
 
 /// The walls of a maze, the arena's sides among them, in the maze file's order.
+///
+/// A wall whose bounding box is farther from the robot than a laser's range, or than the body's
+/// radius, by more than `margin_mm`, is skipped for that query: parry's cast finds no hit within
+/// the range there, and its nearest point is beyond the radius, so the results are the same. The
+/// margin is far above the rounding of these sums (a millimetre and a ten-thousandth of the
+/// maze's extent, against errors of a millionth of it).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Walls(Vec<Wall>);
+pub struct Walls {
+    walls: Vec<Wall>,
+    margin_mm: f32,
+}
 
 impl Walls {
     /// The walls of `segments` (each two end points, in mm).
     pub fn new(segments: &[[[f32; 2]; 2]]) -> Walls {
-        Walls(segments.iter().copied().map(Wall::new).collect())
+        let extent = segments.iter().flatten().flatten().fold(0.0f32, |m, v| m.max(v.abs()));
+        Walls { walls: segments.iter().copied().map(Wall::new).collect(), margin_mm: 1.0 + 1e-4 * extent }
+    }
+
+    /// The square of `reach_mm` and the margin: a wall whose box is farther is out of reach.
+    fn reach_sq(&self, reach_mm: f32) -> f32 {
+        let reach = reach_mm.abs() + self.margin_mm;
+        reach * reach
     }
 
     /// The distance to the nearest wall along the ray from `p` at `angle_rad` within `range_mm`,
@@ -187,8 +216,9 @@ impl Walls {
     pub fn nearest_hit(&self, p: &Pose, angle_rad: f32, range_mm: f32) -> f32 {
         let o = [p.x_mm, p.y_mm];
         let ray = LaserRay::at(angle_rad);
+        let reach = self.reach_sq(range_mm);
         let mut nearest = f32::INFINITY;
-        for w in &self.0 {
+        for w in self.walls.iter().filter(|w| w.box_distance_sq(o) <= reach) {
             let r = [o[0] - w.a[0], o[1] - w.a[1]];
             if let Some(s) = w.cast(o, ray.v, ray.vv, r, dot(w.d, r), range_mm) {
                 nearest = nearest.min(s);
@@ -199,9 +229,11 @@ impl Walls {
 
     /// The touch test and the bumpers of a body of `radius_mm` at `p`.
     pub fn contacts(&self, p: &Pose, radius_mm: f32) -> Sensed {
+        let o = [p.x_mm, p.y_mm];
+        let reach = self.reach_sq(radius_mm);
         let mut contacts = Contacts::default();
-        for w in &self.0 {
-            let r = [p.x_mm - w.a[0], p.y_mm - w.a[1]];
+        for w in self.walls.iter().filter(|w| w.box_distance_sq(o) <= reach) {
+            let r = [o[0] - w.a[0], o[1] - w.a[1]];
             contacts.add(p, w.nearest(dot(w.d, r)), radius_mm);
         }
         contacts.sensed()
@@ -219,17 +251,26 @@ impl Walls {
         nearest: &mut [f32],
     ) -> Sensed {
         let o = [p.x_mm, p.y_mm];
+        let (seen, touched) = (self.reach_sq(range_mm), self.reach_sq(radius_mm));
         let mut contacts = Contacts::default();
         nearest.fill(f32::INFINITY);
-        for w in &self.0 {
+        for w in &self.walls {
+            let apart = w.box_distance_sq(o);
+            if apart > seen && apart > touched {
+                continue;
+            }
             let r = [o[0] - w.a[0], o[1] - w.a[1]];
             let f = dot(w.d, r);
-            for (ray, best) in rays.iter().zip(nearest.iter_mut()) {
-                if let Some(s) = w.cast(o, ray.v, ray.vv, r, f, range_mm) {
-                    *best = best.min(s);
+            if apart <= seen {
+                for (ray, best) in rays.iter().zip(nearest.iter_mut()) {
+                    if let Some(s) = w.cast(o, ray.v, ray.vv, r, f, range_mm) {
+                        *best = best.min(s);
+                    }
                 }
             }
-            contacts.add(p, w.nearest(f), radius_mm);
+            if apart <= touched {
+                contacts.add(p, w.nearest(f), radius_mm);
+            }
         }
         contacts.sensed()
     }
