@@ -11,6 +11,10 @@ use crate::sim::Pose;
 
 /// parry's `DEFAULT_EPSILON` in f32.
 const EPS: f32 = f32::EPSILON;
+/// 2^-100: see [`Wall::cast`].
+const SURELY_NEGATIVE: f32 = f32::from_bits(27 << 23);
+/// 1 + 2^-16: see [`Wall::cast`].
+const SURELY_ABOVE: f32 = 1.0 + 1.0 / 65536.0;
 
 /// A wall with what parry recomputes at every query computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,6 +30,9 @@ struct Wall {
     /// Its bounding box: the least and the greatest x and y of its ends.
     low: [f32; 2],
     high: [f32; 2],
+    /// The x for which parry's `t = x / e` passes `0 <= t <= 1`, exactly: [t_low, t_high].
+    t_low: f32,
+    t_high: f32,
 }
 
 impl Wall {
@@ -43,7 +50,8 @@ impl Wall {
         };
         let low = [a[0].min(b[0]), a[1].min(b[1])];
         let high = [a[0].max(b[0]), a[1].max(b[1])];
-        Wall { a, b, d, e, n, low, high }
+        let (t_low, t_high) = t_bounds(e);
+        Wall { a, b, d, e, n, low, high, t_low, t_high }
     }
 
     /// The squared distance from `o` to the wall's bounding box: no farther than the wall itself.
@@ -60,32 +68,64 @@ impl Wall {
     #[inline(always)]
     fn cast(&self, o: [f32; 2], v: [f32; 2], vv: f32, r: [f32; 2], f: f32, max: f32) -> Option<f32> {
         let e = self.e;
-        let (s, t, parallel) = if vv <= EPS && e <= EPS {
-            (0.0, 0.0, false)
-        } else if vv <= EPS {
-            (0.0, f / e, false)
-        } else {
-            let c = dot(v, r);
-            if e <= EPS {
-                (-c / vv, 0.0, false)
-            } else {
-                let b = dot(v, self.d);
-                let (ae, bb) = (vv * e, b * b);
-                let denom = ae - bb;
-                let parallel = denom <= EPS || ulps_eq(ae, bb);
-                let s = if parallel { 0.0 } else { (b * f - c * e) / denom };
-                (s, (b * s + f) / e, parallel)
-            }
-        };
-        if parallel {
-            self.cast_parallel(o, v, vv, max)
-        } else if (0.0..=max).contains(&s) && (0.0..=1.0).contains(&t) {
-            // parry's hit faces the ray (dot < 0) or away (dot > 0); a zero dot is no hit.
-            let facing = dot(self.n, v);
-            matches!(facing.partial_cmp(&0.0), Some(Ordering::Less | Ordering::Greater)).then_some(s)
+        if vv <= EPS || e <= EPS {
+            return self.cast_degenerate(o, v, vv, r, f, max);
+        }
+        let c = dot(v, r);
+        let b = dot(v, self.d);
+        let (ae, bb) = (vv * e, b * b);
+        let denom = ae - bb;
+        if denom <= EPS || ulps_eq(ae, bb) {
+            return self.cast_parallel(o, v, vv, max);
+        }
+        let num = b * f - c * e;
+        // parry's s = num / denom (denom > 0) is certainly below 0 (not -0) when num is below
+        // -denom * 2^-100 (a power of two's scaling, exact and above the subnormals), and certainly
+        // above `max` when num exceeds max * denom * (1 + 2^-16) (two roundings cannot close that
+        // gap): no division needed to say no hit.
+        if num < -(denom * SURELY_NEGATIVE) || (max >= 1.0 && num > max * denom * SURELY_ABOVE) {
+            return None;
+        }
+        let s = num / denom;
+        // parry's t = x / e lies in [0, 1] exactly when x lies in [t_low, t_high].
+        let x = b * s + f;
+        if (0.0..=max).contains(&s) && (self.t_low..=self.t_high).contains(&x) {
+            self.facing(v).then_some(s)
         } else {
             None
         }
+    }
+
+    /// parry's hit faces the ray (the normal's dot with it below 0) or away (above); a zero dot
+    /// (a wall of no length) is no hit.
+    #[inline(always)]
+    fn facing(&self, v: [f32; 2]) -> bool {
+        matches!(dot(self.n, v).partial_cmp(&0.0), Some(Ordering::Less | Ordering::Greater))
+    }
+
+    /// [`Wall::cast`] for a ray or a wall of (almost) no length: parry's other branches, as written.
+    #[cold]
+    #[inline(never)]
+    fn cast_degenerate(
+        &self,
+        o: [f32; 2],
+        v: [f32; 2],
+        vv: f32,
+        r: [f32; 2],
+        f: f32,
+        max: f32,
+    ) -> Option<f32> {
+        let e = self.e;
+        let (s, t) = if vv <= EPS && e <= EPS {
+            (0.0, 0.0)
+        } else if vv <= EPS {
+            (0.0, f / e)
+        } else if e <= EPS {
+            (-dot(v, r) / vv, 0.0)
+        } else {
+            return self.cast(o, v, vv, r, f, max);
+        };
+        ((0.0..=max).contains(&s) && (0.0..=1.0).contains(&t) && self.facing(v)).then_some(s)
     }
 
     /// parry's branch for a ray parallel to the wall: a hit only when they are collinear.
@@ -126,6 +166,29 @@ impl Wall {
             [self.a[0] + self.d[0] * u, self.a[1] + self.d[1] * u]
         }
     }
+}
+
+/// The floats x with `0 <= x / e <= 1` (e > 0) are those of one interval, division by e being
+/// monotone: its ends. Below 0 it reaches the x whose quotient rounds to -0, which passes.
+/// (For e of no length, which the casts do not test with it, an empty interval.)
+fn t_bounds(e: f32) -> (f32, f32) {
+    if !(e > EPS && e.is_finite()) {
+        return (f32::NAN, f32::NAN);
+    }
+    let mut high = e;
+    while high.next_up() / e <= 1.0 {
+        high = high.next_up();
+    }
+    while high / e > 1.0 {
+        high = high.next_down();
+    }
+    // Bisect on the bits of -x: -bits(passes) passes, -1 does not (-1 / e < 0).
+    let (mut passes, mut fails) = (0u32, 1.0f32.to_bits());
+    while fails - passes > 1 {
+        let mid = passes + (fails - passes) / 2;
+        if -f32::from_bits(mid) / e >= 0.0 { passes = mid } else { fails = mid }
+    }
+    (-f32::from_bits(passes), high)
 }
 
 /// nalgebra's `dot` of two 2-vectors.
@@ -371,6 +434,33 @@ mod tests {
                 }
             }
             assert!(touching > 100, "{name}: the poses touch walls too ({touching})");
+        }
+    }
+
+    #[test]
+    fn the_shortcuts_constants_are_the_powers_of_two_they_say() {
+        assert_eq!(f64::from(SURELY_NEGATIVE), 2f64.powi(-100));
+        assert_eq!(f64::from(SURELY_ABOVE), 1.0 + 2f64.powi(-16));
+    }
+
+    #[test]
+    fn the_t_bounds_are_the_division_exactly() {
+        for (_, text) in BUILTIN_MAZES {
+            let file = MazeFile::parse(text, "builtin").unwrap();
+            for segment in file.all_walls_mm() {
+                let w = Wall::new(segment);
+                for x in [w.t_low, w.t_high, 0.0, -0.0, w.e, 1e-40, -1e-40, -1e-38, -1e-30, w.e * 1.000_001] {
+                    for y in [x, x.next_up(), x.next_down()] {
+                        let t = y / w.e;
+                        assert_eq!(
+                            (0.0..=1.0).contains(&t),
+                            (w.t_low..=w.t_high).contains(&y),
+                            "{y} / {}",
+                            w.e
+                        );
+                    }
+                }
+            }
         }
     }
 
