@@ -764,7 +764,7 @@ impl<'a, B: Brain> Life<'a, B> {
 /// Whether this CPU has every feature [`Life::run_v3`] is compiled with (std caches the answer).
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn x86_64_v3() -> bool {
+pub(crate) fn x86_64_v3() -> bool {
     use std::arch::is_x86_feature_detected as has;
     has!("sse3")
         && has!("ssse3")

@@ -11,6 +11,8 @@ mod simulator;
 mod world;
 
 pub use kill::KillCause;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use life::x86_64_v3;
 pub use life::{Life, LifeOutcome, LifeTally, StepRecord, Trajectory};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 pub use robot::{Motion, Pose, wrap_angle};

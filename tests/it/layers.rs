@@ -142,7 +142,7 @@ fn layers_only_point_down_and_no_module_imports_in_a_cycle() {
     }
     // Between the files of one module: edges to siblings (`super::x`, `crate::m::x`) and to the
     // module's own file for anything else under `super::`. A module's own file only declares and
-    // re-exports its files (`mod`, `pub use`), which are not imports.
+    // re-exports its files (`mod`, `pub use`, `pub(crate) use`), which are not imports.
     let files: BTreeSet<Vec<String>> = sources.iter().map(|s| s.module.clone()).collect();
     let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
     for s in sources.iter().filter(|s| s.module.len() >= 2) {
@@ -165,7 +165,11 @@ fn layers_only_point_down_and_no_module_imports_in_a_cycle() {
             .code
             .lines()
             .map(str::trim)
-            .filter(|l| !(l.starts_with("mod ") || l.starts_with("pub mod ") || l.starts_with("pub use ")))
+            .filter(|l| {
+                let exported = l.strip_prefix("pub(crate) ").or_else(|| l.strip_prefix("pub "));
+                let declared = exported.unwrap_or(l).starts_with("mod ");
+                !(declared || exported.is_some_and(|e| e.starts_with("use ")))
+            })
             .collect::<Vec<_>>()
             .join("\n");
         for child in children {
