@@ -305,6 +305,7 @@ impl Walls {
     /// [`Walls::contacts`] and the [`Walls::nearest_hit`] of each of `rays` (into `nearest`, as
     /// long) from `p`, in one pass: each wall's `r` and `f` serve every ray and the nearest point,
     /// and each ray's minimum is still taken in the walls' order.
+    #[inline(always)]
     pub fn sense(
         &self,
         p: &Pose,
