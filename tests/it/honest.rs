@@ -1,11 +1,11 @@
 //! Reports a reader can take at their word: the same champion scores the same wherever it is
 //! tested, the paper's claims are checked, figures cover their data, every cell is keyed.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::common::{column, neurogen, refused, run_ok, temp_dir};
 
-fn study(dir: &Path, file: &str, experiments: &[(&str, &str)]) -> std::path::PathBuf {
+fn study(dir: &Path, file: &str, experiments: &[(&str, &str)]) -> PathBuf {
     let mut text = String::from("seed = 3\nreplications = 1\ntest_lives = 30\nreport_generations = [0, 4]\n");
     for (name, env) in experiments {
         text.push_str(&format!(
@@ -315,29 +315,31 @@ fn every_built_in_experiment_file_reads() {
     }
 }
 
-/// A quality-diversity report names batch and archive apart, draws the archive's measures over
-/// the generations, and says why a champion tests far below its score in evolution.
-#[test]
-fn a_qd_report_explains_its_numbers() {
-    let dir = temp_dir("honest-qd");
-    let out = dir.join("out");
+/// The report of `experiment` of assets/experiments/qd.toml, reduced to `generations` and
+/// `replications`, in a folder of the test's own (`name`): its output folder.
+fn qd_report(name: &str, experiment: &str, generations: usize, replications: usize) -> PathBuf {
+    let out = temp_dir(name).join("out");
     let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/experiments/qd.toml");
     run_ok(
         neurogen()
-            .args([
-                "reproduce",
-                "--experiments",
-                "me-env2-position",
-                "--generations",
-                "30",
-                "--replications",
-                "2",
-            ])
+            .args(["reproduce", "--experiments", experiment])
+            .arg("--generations")
+            .arg(generations.to_string())
+            .arg("--replications")
+            .arg(replications.to_string())
             .arg("--config")
             .arg(&config)
             .arg("--out")
             .arg(&out),
     );
+    out
+}
+
+/// A quality-diversity report names batch and archive apart, draws the archive's measures over
+/// the generations, and says why a champion tests far below its score in evolution.
+#[test]
+fn a_qd_report_explains_its_numbers() {
+    let out = qd_report("honest-qd", "me-env2-position", 30, 2);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("of the generation's batch of children, not of the archive"), "{md}");
     assert!(md.contains("| archive: max fitness | archive: mean fitness |"), "{md}");
@@ -365,25 +367,7 @@ fn a_qd_report_explains_its_numbers() {
 /// motion), the report draws no (b) and (c), two identical dots, and says why; (f) is there.
 #[test]
 fn a_maze_qd_report_draws_no_dots_for_paths() {
-    let dir = temp_dir("honest-maze-qd");
-    let out = dir.join("out");
-    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/experiments/qd.toml");
-    run_ok(
-        neurogen()
-            .args([
-                "reproduce",
-                "--experiments",
-                "me-maze-position",
-                "--generations",
-                "10",
-                "--replications",
-                "1",
-            ])
-            .arg("--config")
-            .arg(&config)
-            .arg("--out")
-            .arg(&out),
-    );
+    let out = qd_report("honest-maze-qd", "me-maze-position", 10, 1);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("both stay within a body's radius of their start"), "{md}");
     assert!(!md.contains("me-maze-position-b-before") && !md.contains("me-maze-position-c-after"), "{md}");
