@@ -153,7 +153,8 @@ impl Task {
         Ok(lived)
     }
 
-    /// One batch of lives `(genome, environment, life)`, in parallel.
+    /// One batch of lives `(genome, environment, life)`, in parallel, as many together as the
+    /// task lives best at once (the maze's vector lanes; one at a time for the Khepera).
     fn live_batch(
         &self,
         genomes: &[Genome],
@@ -163,12 +164,13 @@ impl Task {
     ) -> Vec<DrawnLife> {
         let sim = &*self.sim;
         batch
-            .par_iter()
+            .par_chunks(sim.lives_together().max(1))
             .with_max_len(1)
-            .map(|&(g, e, l)| {
-                // As `neurogen test` lives it (`ga::evaluate`): the start pose is the first draw.
-                let mut rng = trial_rng(seed, keys[e], l);
-                neurogen::ga::live_drawn(sim, e, &genomes[g], &mut rng)
+            .flat_map_iter(|part| {
+                // As `neurogen test` lives them (`ga::evaluate`): the start pose is the first draw.
+                let lives =
+                    part.iter().map(|&(g, e, l)| (e, &genomes[g], trial_rng(seed, keys[e], l))).collect();
+                neurogen::ga::live_drawn_many(sim, lives)
             })
             .collect()
     }

@@ -14,7 +14,7 @@ use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{LifeOutcome, Pose};
 use crate::spec::{Combine, EvaluationSettings, GaSettings, SeedGenome};
-use crate::task::{GenomeInit, Task};
+use crate::task::{GenomeInit, LifeToLive, Task};
 
 /// What the loop tells its observer after each generation: the statistics, the whole ranked
 /// population (best first) and, for an algorithm that keeps one, the archive after it.
@@ -95,16 +95,18 @@ pub fn evaluation_life_rng(seed: u64, generation: usize, index: usize, env: usiz
 /// Every life of individual `index`'s evaluation in `generation` (`[evaluation]`): `lives` lives
 /// in each training environment, environment by environment, each from its own stream.
 pub fn evaluation_lives(task: &dyn Task, genome: &Genome, generation: usize, index: usize) -> Vec<Evaluated> {
+    life_streams(task, generation, index)
+        .map(|(env, mut rng)| evaluate(task, env, genome, &mut rng, index))
+        .collect()
+}
+
+/// The environment and the stream of each life of [`evaluation_lives`], in its order.
+fn life_streams(task: &dyn Task, generation: usize, index: usize) -> impl Iterator<Item = (usize, SimRng)> {
     let settings = task.settings();
     let (seed, lives) = (settings.seed, settings.evaluation.lives);
-    let mut all = Vec::with_capacity(settings.evaluation.lives_per_individual());
-    for env in 0..task.environments() {
-        for life in 0..lives {
-            let mut rng = evaluation_life_rng(seed, generation, index, env, life);
-            all.push(evaluate(task, env, genome, &mut rng, index));
-        }
-    }
-    all
+    (0..task.environments()).flat_map(move |env| {
+        (0..lives).map(move |life| (env, evaluation_life_rng(seed, generation, index, env, life)))
+    })
 }
 
 /// Individual `index` of `generation` evaluated as the settings say: its one life (the paper's),
@@ -112,7 +114,11 @@ pub fn evaluation_lives(task: &dyn Task, genome: &Genome, generation: usize, ind
 /// did; it adds up the lives' steps, blocked moves and recharges, is killed as the first killed
 /// life was, and averages the lives' tallies.
 pub fn evaluate_individual(task: &dyn Task, genome: &Genome, generation: usize, index: usize) -> Evaluated {
-    let mut lives = evaluation_lives(task, genome, generation, index);
+    combine_lives(task, genome, index, evaluation_lives(task, genome, generation, index))
+}
+
+/// The `lives` of individual `index` (of [`evaluation_lives`]) as one evaluation.
+fn combine_lives(task: &dyn Task, genome: &Genome, index: usize, mut lives: Vec<Evaluated>) -> Evaluated {
     if lives.len() == 1 {
         return lives.swap_remove(0);
     }
@@ -126,7 +132,8 @@ pub fn evaluate_individual(task: &dyn Task, genome: &Genome, generation: usize, 
         charges: outcomes.iter().map(|o| o.charges).sum(),
         tally: mean_tally(&outcomes),
     };
-    Evaluated { genome: genome.clone(), start: lives[0].start, outcome, index }
+    let start = lives.first().map_or(Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 }, |l| l.start);
+    Evaluated { genome: genome.clone(), start, outcome, index }
 }
 
 /// The lives' `fitnesses` combined as `evaluation.combine` says (0 for no lives).
@@ -186,6 +193,28 @@ pub fn live_drawn(task: &dyn Task, env: usize, genome: &Genome, rng: &mut SimRng
     DrawnLife { start, outcome, end }
 }
 
+/// [`live_drawn`] of each of `lives` (environment, genome, stream), the lives lived together by
+/// [`Task::live_many`]: each result is its own life's, whatever else is in the batch.
+pub fn live_drawn_many(task: &dyn Task, lives: Vec<(usize, &Genome, SimRng)>) -> Vec<DrawnLife> {
+    let origin = Pose { x_mm: 0.0, y_mm: 0.0, heading_rad: 0.0 };
+    let mut drawn =
+        vec![DrawnLife { start: origin, outcome: LifeOutcome::default(), end: origin }; lives.len()];
+    let mut started = Vec::with_capacity(lives.len());
+    let mut to_live = Vec::with_capacity(lives.len());
+    for (k, (env, genome, mut rng)) in lives.into_iter().enumerate() {
+        // As `live_drawn`: a start not found is a life not lived.
+        if let Some(start) = task.start(env, &mut rng) {
+            started.push(k);
+            to_live.push(LifeToLive { env, genome, start, rng });
+        }
+    }
+    let lived = task.live_many(&mut to_live);
+    for ((k, life), (outcome, end)) in started.into_iter().zip(&to_live).zip(lived) {
+        drawn[k] = DrawnLife { start: life.start, outcome, end };
+    }
+    drawn
+}
+
 /// The start of a life relived from its own stream `rng`: drawn again as its evaluation drew it,
 /// so that the rest of the stream is the life's; `recorded` where the task finds none.
 pub fn redrawn_start(task: &dyn Task, env: usize, rng: &mut SimRng, recorded: Pose) -> Pose {
@@ -231,15 +260,59 @@ pub fn initial_genome(seed: u64, ga: &GaSettings, genome_len: usize, i: usize) -
 }
 
 /// Evaluates each of `genomes` as `generation` of the run ([`evaluate_individual`]: one life, or
-/// the evaluation's lives), in parallel, each from its own streams.
+/// the evaluation's lives), in parallel, each from its own streams; a task that lives many lives
+/// at once ([`Task::lives_together`]) is given them in batches of individuals.
 pub fn evaluate_population(task: &dyn Task, genomes: &[Genome], generation: usize) -> Vec<Evaluated> {
+    let per_batch = individuals_together(task, genomes.len());
     genomes
-        .par_iter()
+        .par_chunks(per_batch)
         .enumerate()
-        // Lives differ in length (a killed one is short): handed out one at a time, so that the
-        // threads share out the last of them and finish together.
+        // Lives differ in length (a killed one is short): handed out one batch at a time, so that
+        // the threads share out the last of them and finish together.
         .with_max_len(1)
-        .map(|(i, g)| evaluate_individual(task, g, generation, i))
+        .flat_map_iter(|(b, part)| evaluate_batch(task, part, generation, b * per_batch))
+        .collect()
+}
+
+/// The individuals a batch of [`evaluate_population`] holds: one for a task that lives its lives
+/// one at a time; else at least [`Task::lives_together`] lives' worth, and no more batches than
+/// about four for each thread (the threads change no result, only how the work is shared).
+fn individuals_together(task: &dyn Task, individuals: usize) -> usize {
+    let together = task.lives_together();
+    if together <= 1 {
+        return 1;
+    }
+    let lives_each = (task.environments() * task.settings().evaluation.lives).max(1);
+    let share = individuals.div_ceil(4 * rayon::current_num_threads());
+    together.div_ceil(lives_each).max(share).max(1)
+}
+
+/// Individuals `first..` of `generation` (`genomes`), each as [`evaluate_individual`] evaluates
+/// it, their lives lived together.
+fn evaluate_batch(task: &dyn Task, genomes: &[Genome], generation: usize, first: usize) -> Vec<Evaluated> {
+    let lives: Vec<(usize, &Genome, SimRng)> = genomes
+        .iter()
+        .enumerate()
+        .flat_map(|(i, g)| life_streams(task, generation, first + i).map(move |(env, rng)| (env, g, rng)))
+        .collect();
+    let mut drawn = live_drawn_many(task, lives).into_iter();
+    let lives_each = task.environments() * task.settings().evaluation.lives;
+    genomes
+        .iter()
+        .enumerate()
+        .map(|(i, genome)| {
+            let lives = drawn
+                .by_ref()
+                .take(lives_each)
+                .map(|d| Evaluated {
+                    genome: genome.clone(),
+                    start: d.start,
+                    outcome: d.outcome,
+                    index: first + i,
+                })
+                .collect();
+            combine_lives(task, genome, first + i, lives)
+        })
         .collect()
 }
 
@@ -388,5 +461,33 @@ mod tests {
         }
         assert_eq!(combined(&e, &[0.3]), 0.3, "one life is itself");
         assert_eq!(combined(&e, &[]), 0.0);
+    }
+
+    /// A maze task of `population` 250-step episodes (a maze individual lives one episode).
+    fn maze(population: usize) -> Box<dyn Task> {
+        let text = format!(
+            "task = \"maze\"\n[maze]\nepisode_steps = 250\n[ga]\nalgorithm = \"map_elites\"\npopulation = {population}\n"
+        );
+        let layer = Settings::parse_layer(&text, "test").unwrap();
+        crate::task::build(Settings::from_layers(&[("test".into(), layer)]).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn a_batched_population_is_each_individual_evaluated_alone_on_any_number_of_threads() {
+        let task = maze(300);
+        assert!(task.lives_together() > 1, "the maze lives its lives together");
+        let genomes: Vec<Genome> = (0..300).map(|i| generation_zero(&*task, i)).collect();
+        let alone: Vec<Evaluated> =
+            genomes.iter().enumerate().map(|(i, g)| evaluate_individual(&*task, g, 4, i)).collect();
+        for threads in [1, 2, 5] {
+            let pool = crate::ga::thread_pool(threads).unwrap();
+            let batched = pool.install(|| evaluate_population(&*task, &genomes, 4));
+            assert_eq!(batched.len(), alone.len());
+            for (a, b) in alone.iter().zip(&batched) {
+                assert_eq!((a.index, a.start), (b.index, b.start), "{threads} threads");
+                assert_eq!(a.outcome, b.outcome, "{threads} threads, individual {}", a.index);
+                assert_eq!(a.outcome.fitness.to_bits(), b.outcome.fitness.to_bits());
+            }
+        }
     }
 }

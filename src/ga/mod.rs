@@ -27,7 +27,7 @@ pub use evolve::{
     DrawnLife, Evolution, FinalTest, GenerationReport, Observer, Resumed, Unobserved, combined, evaluate,
     evaluate_individual, evaluate_population, evaluation_life_rng, evaluation_lives, evaluation_rng, evolve,
     evolve_from, final_test, generation_zero, generation_zero_from, initial_genome, initial_population,
-    live_drawn, redrawn_start, select_champion, test_rng, trial_rng,
+    live_drawn, live_drawn_many, redrawn_start, select_champion, test_rng, trial_rng,
 };
 pub use genes::{GeneStats, gene_stats};
 pub use individual::{

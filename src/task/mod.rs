@@ -19,7 +19,7 @@ use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind
 
 pub use khepera::{every_initial_genome_spins, spinning_threshold};
 
-pub use maze::{Advanced, Maze, MazeEpisode, MazeLife, MazeRun, MazeStep, MazeTask};
+pub use maze::{Advanced, LANES, Maze, MazeEpisode, MazeLife, MazeRun, MazeStep, MazeTask, VectorPath};
 
 /// What is evolved: every task implements it, and everything above `task` goes through it.
 pub trait Task: Send + Sync {
@@ -82,6 +82,18 @@ pub trait Task: Send + Sync {
         rng: &mut SimRng,
     ) -> (LifeOutcome, Pose);
 
+    /// Every one of `lives`, each as [`Task::live_described`] lives it: a task may live them
+    /// together (the maze in vector lanes) where that is faster; each result is its life's alone,
+    /// bit for bit, whatever else is in the batch.
+    fn live_many(&self, lives: &mut [LifeToLive<'_>]) -> Vec<(LifeOutcome, Pose)> {
+        lives.iter_mut().map(|l| self.live_described(l.env, l.genome, l.start, &mut l.rng)).collect()
+    }
+
+    /// How many lives [`Task::live_many`] is best given at once: 1, one at a time (a thread each).
+    fn lives_together(&self) -> usize {
+        1
+    }
+
     /// The maximum life, in steps.
     fn life_steps(&self) -> usize;
 
@@ -119,6 +131,19 @@ pub trait Task: Send + Sync {
 
     /// What its lives count besides fitness and steps, as its tables name it.
     fn outcome_terms(&self) -> OutcomeTerms;
+}
+
+/// A life to be lived ([`Task::live_many`]): in environment `env`, of `genome`, from `start`,
+/// its draws from `rng`.
+pub struct LifeToLive<'a> {
+    /// The training environment.
+    pub env: usize,
+    /// The genome living it.
+    pub genome: &'a Genome,
+    /// Where it starts.
+    pub start: Pose,
+    /// Its stream, the start already drawn from it.
+    pub rng: SimRng,
 }
 
 /// How a task names a life's moves that did not go through, in each of its files and tables.

@@ -11,15 +11,19 @@ mod target;
 mod walls;
 
 pub use final_distance::FinalDistance;
-pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, WheelCost, moved};
+pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, VectorPath, WheelCost, moved};
 pub use target::{Target, ToTarget};
+pub use walls::LANES;
 
-use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
+use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, LifeToLive, OutcomeTerms, Panels, Task};
 use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
 use crate::sim::{LifeOutcome, LifeTally, Pose};
 use crate::spec::{EnvironmentSpec, MazeFile, Settings};
+
+/// Lives a thread is best given at once: enough that 16 lanes stay full for most of them.
+const LIVES_TOGETHER: usize = 128;
 
 /// A maze task of an experiment: its settings, its arena as an environment, its stepper, its
 /// reward and the lowest fitness an episode can have.
@@ -204,6 +208,16 @@ impl<R: Reward + Send> Task for Maze<R> {
     ) -> (LifeOutcome, Pose) {
         let life = self.stepper.live_from(genome, start, &self.reward, false);
         (self.outcome(&life), life.described)
+    }
+
+    fn live_many(&self, lives: &mut [LifeToLive<'_>]) -> Vec<(LifeOutcome, Pose)> {
+        let jobs: Vec<(&Genome, Pose)> = lives.iter().map(|l| (l.genome, l.start)).collect();
+        let lived = self.stepper.live_many(&jobs, &self.reward);
+        lived.iter().map(|life| (self.outcome(life), life.described)).collect()
+    }
+
+    fn lives_together(&self) -> usize {
+        LIVES_TOGETHER
     }
 
     fn life_steps(&self) -> usize {

@@ -9,6 +9,10 @@ use std::f32::consts::FRAC_PI_2;
 
 use crate::sim::Pose;
 
+mod lanes;
+
+pub use lanes::{LANES, LanePoses, LaneSenses, Lanes};
+
 /// parry's `DEFAULT_EPSILON` in f32.
 const EPS: f32 = f32::EPSILON;
 /// 2^-100: see [`Wall::cast`].
@@ -210,7 +214,7 @@ fn ulps_eq(x: f32, y: f32) -> bool {
 }
 
 /// What the robot's body senses of the walls at a pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Sensed {
     /// The body touches a wall: a centre at most a radius from it.
     pub touches: bool,
@@ -219,7 +223,7 @@ pub struct Sensed {
 }
 
 /// Touch and bumpers summed over the walls, one wall's nearest point at a time.
-#[derive(Default)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Contacts {
     touches: bool,
     left: bool,
@@ -236,10 +240,17 @@ impl Contacts {
         let distance = (ex * ex + ey * ey).sqrt();
         self.touches |= distance <= radius_mm;
         if distance < radius_mm {
-            let a = super::angle::normalise(ey.atan2(ex) - p.heading_rad);
-            self.left |= -FRAC_PI_2 < a && a <= 0.0;
-            self.right |= (0.0..FRAC_PI_2).contains(&a);
+            self.press(ex, ey, p.heading_rad);
         }
+    }
+
+    /// A wall point nearer than the radius, `(ex, ey)` from the centre of a body heading
+    /// `heading_rad`: the bumper on its side of the heading is pressed.
+    #[inline(always)]
+    fn press(&mut self, ex: f32, ey: f32, heading_rad: f32) {
+        let a = super::angle::normalise(ey.atan2(ex) - heading_rad);
+        self.left |= -FRAC_PI_2 < a && a <= 0.0;
+        self.right |= (0.0..FRAC_PI_2).contains(&a);
     }
 
     fn sensed(&self) -> Sensed {
