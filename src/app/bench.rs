@@ -9,6 +9,7 @@ use crate::cli::{BenchArgs, BenchPart};
 use crate::ga::{self, GenerationReport, Observer, thread_pool};
 use crate::sim::Sim;
 use crate::spec::{EnvironmentSource, Settings};
+use crate::task::LANES;
 
 /// A fixed workload: `lives` lives of the avoider in env2 from seeded poses, on this thread.
 fn profile(lives: usize) -> anyhow::Result<Exit> {
@@ -129,14 +130,55 @@ fn maze_steps(args: &BenchArgs, cores: usize) -> anyhow::Result<()> {
         every.push(rate(&all, &genomes));
     }
     let (single, every) = (median(single), median(every));
+    let paths = maze_paths(args, &text, slice)?;
     println!(
         "maze: {:>6.3} M robot-steps/s per core on 1 thread; {:.3} M on {cores} threads ({:.3} M per core) \
-         (kheperax-standard, 3 lasers + 2 bumpers, MLP 5-8-2, {BATCH} random policies x {steps} steps)",
+         (kheperax-standard, 3 lasers + 2 bumpers, MLP 5-8-2, {BATCH} random policies x {steps} steps, \
+         {LANES} episodes at once in {} lanes)",
         single / 1e6,
         every / 1e6,
-        every / 1e6 / cores as f64
+        every / 1e6 / cores as f64,
+        crate::task::VectorPath::best().name()
     );
+    println!("maze, each way on 1 thread: {paths}");
     Ok(())
+}
+
+/// The maze stepper on one thread, M robot-steps/s, each vector path this CPU has and one episode
+/// at a time: the median of `args.repeats` passes over `genomes` in the task of `settings_text`.
+fn maze_paths(
+    args: &BenchArgs,
+    settings_text: &str,
+    genomes: &[crate::brain::Genome],
+) -> anyhow::Result<String> {
+    use crate::task::{Maze, VectorPath};
+    let layer = Settings::parse_layer(settings_text, "bench")?;
+    let maze = Maze::from_settings(Settings::from_layers(&[("bench".into(), layer)])?)?;
+    let stepper = maze.stepper();
+    let jobs: Vec<_> = genomes.iter().map(|g| (g, stepper.start)).collect();
+    let rate = |live: &dyn Fn() -> usize| {
+        let runs = (0..args.repeats.max(1)).map(|_| {
+            let started = Instant::now();
+            let mut lived = 0;
+            while started.elapsed().as_secs_f64() < args.seconds {
+                lived += live();
+            }
+            lived as f64 / started.elapsed().as_secs_f64() / 1e6
+        });
+        median(runs.collect())
+    };
+    let wheel_cost = crate::task::maze::WheelCost;
+    let mut ways: Vec<String> = VectorPath::ALL
+        .into_iter()
+        .filter(|p| p.available())
+        .map(|path| {
+            let live = || stepper.live_many_on(path, &jobs, &wheel_cost).iter().map(|l| l.lived).sum();
+            format!("{} lanes {:.3} M", path.name(), rate(&live))
+        })
+        .collect();
+    let alone = || jobs.iter().map(|&(g, s)| stepper.live_from(g, s, &wheel_cost, false).lived).sum();
+    ways.push(format!("one episode at a time {:.3} M", rate(&alone)));
+    Ok(ways.join(", "))
 }
 
 /// Robot-steps per second on one core and evaluations per second on every core, env1-3.
