@@ -31,6 +31,8 @@ pub enum Stream {
     Trial = 9,
     /// The episodes of a vector environment (Python's Gymnasium one): `(seed, episodes, env)`.
     Episodes = 10,
+    /// An evolution strategy's perturbations: `(seed, search, generation, sample)`.
+    Search = 11,
 }
 
 fn splitmix64(mut z: u64) -> u64 {

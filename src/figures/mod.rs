@@ -208,6 +208,7 @@ mod tests {
                 index: 0,
             },
             qd: None,
+            search: None,
         };
         let e = fitness(&dir.join("f-a-fitness"), "test", &[vec![stats]], [0.0, 1.0]).unwrap_err();
         let text = format!("{e:#}");

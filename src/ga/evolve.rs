@@ -10,6 +10,7 @@ use super::archive::Archive;
 use super::individual::{Champion, Evaluated, GenerationStats, quantile, statistics};
 use super::init::{lecun_uniform_mlp, random_genome};
 use super::mutation::mutation;
+use super::search::SearchState;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::sim::{LifeOutcome, Pose};
@@ -32,8 +33,14 @@ pub trait Observer {
     /// Called after each generation is evaluated and ranked; `Break` stops the run there.
     fn generation(&mut self, report: &GenerationReport<'_>) -> ControlFlow<()>;
 
-    /// The population bred for `next_generation`, before it is evaluated: what a checkpoint saves.
-    fn bred(&mut self, _next_generation: usize, _genomes: &[Genome]) -> ControlFlow<()> {
+    /// The population bred for `next_generation`, before it is evaluated, and an evolution
+    /// strategy's search distribution it was drawn from: what a checkpoint saves.
+    fn bred(
+        &mut self,
+        _next_generation: usize,
+        _genomes: &[Genome],
+        _search: Option<&SearchState>,
+    ) -> ControlFlow<()> {
         ControlFlow::Continue(())
     }
 }
@@ -319,8 +326,16 @@ fn evaluate_batch(task: &dyn Task, genomes: &[Genome], generation: usize, first:
 /// Runs generations `0..=ga.generations` (generation 0 is the random population; each later one is
 /// bred from the one before), reporting each to `observer`.
 pub fn evolve(task: &dyn Task, observer: &mut dyn Observer) -> Evolution {
-    let genomes: Vec<Genome> = (0..task.settings().ga.population).map(|i| generation_zero(task, i)).collect();
-    evolve_from(task, Resumed { genomes, first: 0, history: Vec::new(), archive: None }, observer)
+    let (genomes, search) = first_generation(task);
+    evolve_from(task, Resumed { genomes, first: 0, history: Vec::new(), archive: None, search }, observer)
+}
+
+/// Generation 0 as `task`'s algorithm draws it, and the search distribution it was drawn from:
+/// the task's own random genomes ([`generation_zero`]), or an evolution strategy's samples about
+/// the first of them.
+pub fn first_generation(task: &dyn Task) -> (Vec<Genome>, Option<SearchState>) {
+    let drawn: Vec<Genome> = (0..task.settings().ga.population).map(|i| generation_zero(task, i)).collect();
+    strategy(task).start(task.settings().seed, drawn)
 }
 
 /// Where an evolution goes on from: a fresh run's random population at 0, or a checkpoint's.
@@ -333,13 +348,15 @@ pub struct Resumed {
     pub history: Vec<GenerationStats>,
     /// The archive after the generation before it; None for a fresh one.
     pub archive: Option<Archive>,
+    /// An evolution strategy's search distribution the genomes were drawn from.
+    pub search: Option<SearchState>,
 }
 
 /// Continues from `from` (a fresh run starts at 0 with the random population).
 pub fn evolve_from(task: &dyn Task, from: Resumed, observer: &mut dyn Observer) -> Evolution {
     let (generations, seed) = (task.settings().ga.generations, task.settings().seed);
     let algorithm = strategy(task);
-    let Resumed { mut genomes, first, mut history, archive } = from;
+    let Resumed { mut genomes, first, mut history, archive, mut search } = from;
     let mut archive = archive.or_else(|| algorithm.archive());
     let mut last = Vec::new();
     for generation in first..=generations {
@@ -349,6 +366,7 @@ pub fn evolve_from(task: &dyn Task, from: Resumed, observer: &mut dyn Observer) 
         }
         let mut stats = statistics(generation, &ranked);
         stats.qd = archive.as_ref().map(Archive::metrics);
+        stats.search = search.as_ref().map(SearchState::metrics);
         let report = GenerationReport { stats: &stats, ranked: &ranked, archive: archive.as_ref() };
         let flow = observer.generation(&report);
         history.push(stats);
@@ -356,8 +374,8 @@ pub fn evolve_from(task: &dyn Task, from: Resumed, observer: &mut dyn Observer) 
             return Evolution { history, last: ranked, completed: generation == generations, archive };
         }
         if generation < generations {
-            genomes = algorithm.breed(seed, generation, &ranked, archive.as_ref());
-            if observer.bred(generation + 1, &genomes).is_break() {
+            genomes = algorithm.breed(seed, generation, &ranked, archive.as_ref(), search.as_mut());
+            if observer.bred(generation + 1, &genomes, search.as_ref()).is_break() {
                 return Evolution { history, last: ranked, completed: false, archive };
             }
         }

@@ -35,6 +35,21 @@ pub struct GenerationStats {
     /// MAP-Elites: the archive's measures after this generation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub qd: Option<QdMetrics>,
+    /// An evolution strategy: the search distribution this generation was sampled from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search: Option<SearchMetrics>,
+}
+
+/// A search distribution's measures: what an evolution strategy's recording and `stats.csv` show.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SearchMetrics {
+    /// Its spread, the perturbations' standard deviation.
+    pub sigma: f64,
+    /// Its centre's size: the mean of its genes' magnitudes.
+    pub centre_size: f64,
+    /// How far its last update moved the centre: the mean of the genes' moves' magnitudes (0
+    /// before any).
+    pub centre_moved: f64,
 }
 
 /// An archive's measures, named as QDax and pyribs name them.
@@ -133,5 +148,6 @@ pub fn statistics(generation: usize, ranked: &[Evaluated]) -> GenerationStats {
         worst,
         best_individual: best.clone(),
         qd: None,
+        search: None,
     }
 }

@@ -6,6 +6,7 @@ use rand::Rng;
 
 use super::archive::Archive;
 use super::individual::{Evaluated, by_fitness};
+use super::search::SearchState;
 use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
 use crate::spec::GaSettings;
@@ -48,6 +49,7 @@ impl Strategy for MapElites {
         generation: usize,
         ranked: &[Evaluated],
         archive: Option<&Archive>,
+        _: Option<&mut SearchState>,
     ) -> Vec<Genome> {
         let elites: Vec<&Genome> = match archive {
             Some(a) if !a.is_empty() => a.elites().map(|e| &e.evaluated.genome).collect(),

@@ -5,6 +5,7 @@
 use super::archive::Archive;
 use super::individual::{Evaluated, Pareto};
 use super::objectives::Objectives;
+use super::search::SearchState;
 use super::selection::{Selection, Tournament};
 use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
@@ -52,7 +53,14 @@ impl Strategy for Nsga2 {
         order.into_iter().filter_map(|i| slots[i].take()).collect()
     }
 
-    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated], _: Option<&Archive>) -> Vec<Genome> {
+    fn breed(
+        &self,
+        seed: u64,
+        generation: usize,
+        ranked: &[Evaluated],
+        _: Option<&Archive>,
+        _: Option<&mut SearchState>,
+    ) -> Vec<Genome> {
         let survivors = &ranked[..self.population.min(ranked.len())];
         let mut next: Vec<Genome> = survivors.iter().map(|e| e.genome.clone()).collect();
         for child in 0..self.population {

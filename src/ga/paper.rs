@@ -5,6 +5,7 @@
 use super::archive::Archive;
 use super::elitism::Elitism;
 use super::individual::{Evaluated, by_fitness};
+use super::search::SearchState;
 use super::selection::{Selection, Truncation};
 use super::strategy::{Breeder, Strategy};
 use crate::brain::Genome;
@@ -37,7 +38,14 @@ impl Strategy for PaperGa {
         by_fitness(pop)
     }
 
-    fn breed(&self, seed: u64, generation: usize, ranked: &[Evaluated], _: Option<&Archive>) -> Vec<Genome> {
+    fn breed(
+        &self,
+        seed: u64,
+        generation: usize,
+        ranked: &[Evaluated],
+        _: Option<&Archive>,
+        _: Option<&mut SearchState>,
+    ) -> Vec<Genome> {
         let mut next = self.elitism.elites(ranked);
         for child in next.len()..self.population {
             let z = self.breeder.child(seed, generation, child, |rng| {

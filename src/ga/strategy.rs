@@ -1,12 +1,14 @@
 //! One interface for an evolutionary algorithm: how it orders a generation, what it keeps of it
 //! across generations (an archive), how it breeds the next, and which are candidates for the final
-//! best. The paper's GA (`paper.rs`), NSGA-II (`nsga2.rs`) and MAP-Elites (`map_elites.rs`) are
-//! each one; another algorithm is one more module and one line in `algorithm.rs`.
+//! best; an evolution strategy also carries its search distribution. The paper's GA (`paper.rs`),
+//! NSGA-II (`nsga2.rs`), MAP-Elites (`map_elites.rs`) and OpenAI-ES (`openai_es.rs`) are each one;
+//! another algorithm is one more module and one line in `algorithm.rs`.
 
 use super::archive::Archive;
 use super::crossover::{Crossover, crossover};
 use super::individual::{Evaluated, Pareto};
 use super::mutation::{Mutation, mutation};
+use super::search::SearchState;
 use crate::brain::Genome;
 use crate::rng::{SimRng, Stream, stream};
 use crate::spec::{GaSettings, MAX_GENE};
@@ -24,15 +26,38 @@ pub trait Strategy: Send + Sync {
     /// Generation `generation`, ranked, offered to the archive.
     fn keep(&self, _archive: &mut Archive, _generation: usize, _ranked: &[Evaluated]) {}
 
+    /// Generation 0 and the search distribution it was drawn from, given the task's own first
+    /// genomes `drawn` (the paper's random genes, Kheperax's initial MLPs): `drawn` itself and no
+    /// distribution, but for an evolution strategy.
+    fn start(&self, _seed: u64, drawn: Vec<Genome>) -> (Vec<Genome>, Option<SearchState>) {
+        (drawn, None)
+    }
+
     /// The genomes of generation `generation + 1`, bred from generation `generation` ranked and,
-    /// for an algorithm that keeps one, the archive after it.
+    /// for an algorithm that keeps one, the archive after it; an evolution strategy updates its
+    /// `search` distribution by the generation and samples the next from it.
     fn breed(
         &self,
         seed: u64,
         generation: usize,
         ranked: &[Evaluated],
         archive: Option<&Archive>,
+        search: Option<&mut SearchState>,
     ) -> Vec<Genome>;
+
+    /// Refuses a checkpoint's search state (`search`) that this algorithm could not have left for
+    /// a genome of `genes` under `ga`, saying what it expected.
+    fn check_search(
+        &self,
+        search: Option<&SearchState>,
+        _ga: &GaSettings,
+        _genes: usize,
+    ) -> Result<(), String> {
+        match search {
+            None => Ok(()),
+            Some(_) => Err("no search state: the run's algorithm keeps none".into()),
+        }
+    }
 
     /// How many of the ranked last generation (best first) are candidates for the final best,
     /// when the settings ask for `wanted`.

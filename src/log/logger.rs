@@ -558,6 +558,16 @@ impl State {
             scene::log_series_styles(&self.rec, &prefix, series.as_deref())?;
             self.styled.push(prefix.clone());
         }
+        if let Some(m) = &stats.search {
+            let entity = paths::search_of(series.as_deref());
+            if !self.styled.contains(&entity) {
+                scene::log_search_styles(&self.rec, &entity, series.as_deref())?;
+                self.styled.push(entity.clone());
+            }
+            self.rec.reset_time();
+            self.rec.set_time_sequence(paths::GENERATION, stats.generation as i64);
+            self.rec.log(entity, &rerun::Scalars::new([m.sigma, m.centre_size, m.centre_moved]))?;
+        }
         let best = &stats.best_individual.outcome;
         let text = format!(
             "{}generation {}: best {:.4}, mean {:.4}, worst {:.4}; {killed} of the population killed; best lived {} steps{}",

@@ -197,6 +197,7 @@ fn open_files(
                 first: cp.next_generation,
                 history: so_far,
                 archive: cp.archive,
+                search: cp.search,
             };
             (population, history, cp.history_bytes, Some(from))
         }
@@ -291,8 +292,13 @@ struct Watcher<'a> {
 }
 
 impl Observer for Watcher<'_> {
-    fn bred(&mut self, next_generation: usize, genomes: &[Genome]) -> ControlFlow<()> {
-        self.persist.send(Persist::Bred(next_generation, genomes.to_vec()));
+    fn bred(
+        &mut self,
+        next_generation: usize,
+        genomes: &[Genome],
+        search: Option<&ga::SearchState>,
+    ) -> ControlFlow<()> {
+        self.persist.send(Persist::Bred(next_generation, genomes.to_vec(), search.cloned().map(Box::new)));
         ControlFlow::Continue(())
     }
 
@@ -348,7 +354,7 @@ impl Observer for Watcher<'_> {
 /// What the run-files thread is told, in order.
 enum Persist {
     Generation(Vec<Evaluated>, Box<GenerationStats>, Option<Box<ga::Archive>>),
-    Bred(usize, Vec<Genome>),
+    Bred(usize, Vec<Genome>, Option<Box<ga::SearchState>>),
     Finish { completed: bool },
 }
 
@@ -378,7 +384,7 @@ impl Persister {
                         history_bytes = history.append(&stats, after.as_deref())?;
                         archive = after;
                     }
-                    Persist::Bred(next_generation, genomes) => {
+                    Persist::Bred(next_generation, genomes, search) => {
                         let cp = Checkpoint {
                             next_generation,
                             genomes,
@@ -386,6 +392,7 @@ impl Persister {
                             history_bytes,
                             settings_digest: Some(settings_digest.clone()),
                             archive: archive.as_deref().cloned(),
+                            search: search.map(|s| *s),
                         };
                         files::write_atomic(
                             &dir.join(files::CHECKPOINT_FILE),

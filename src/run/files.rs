@@ -35,6 +35,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// MAP-Elites' columns of `stats.csv`, after `worst`: the archive's measures.
 const QD_COLUMNS: [&str; 5] = ["qd_score", "coverage", "max_fitness", "mean_fitness", "elites"];
+/// An evolution strategy's columns of `stats.csv`: its search distribution's measures.
+const SEARCH_COLUMNS: [&str; 3] = ["sigma", "centre_size", "centre_moved"];
 
 /// The columns of a life in a run's files, each after `prefix`: its steps, its kill, its moves
 /// that did not go through under the task's name for them (`blocked`: the Khepera's `collisions`,
@@ -46,13 +48,19 @@ pub(super) fn life_header(prefix: &str, blocked: &str) -> String {
 }
 
 /// `stats.csv`: a row per generation, its best, mean and worst fitness (under MAP-Elites, then
-/// the archive's QD-score, coverage, maximum and mean fitness and elites), then the best
+/// the archive's QD-score, coverage, maximum and mean fitness and elites; under an evolution
+/// strategy, its search distribution's sigma, centre size and centre's last move), then the best
 /// individual's life (its blocked moves named `blocked`, [`life_header`]) and genes.
 pub fn stats_csv(history: &[GenerationStats], blocked: &str) -> String {
     let mut s = String::from("generation,best,mean,worst,");
     let qd = history.first().is_some_and(|g| g.qd.is_some());
     if qd {
         s.push_str(&QD_COLUMNS.join(","));
+        s.push(',');
+    }
+    let search = history.first().is_some_and(|g| g.search.is_some());
+    if search {
+        s.push_str(&SEARCH_COLUMNS.join(","));
         s.push(',');
     }
     s.push_str(&life_header("best_", blocked));
@@ -65,6 +73,9 @@ pub fn stats_csv(history: &[GenerationStats], blocked: &str) -> String {
         if let (true, Some(m)) = (qd, &g.qd) {
             let _ =
                 write!(s, "{},{},{},{},{},", m.qd_score, m.coverage, m.max_fitness, m.mean_fitness, m.elites);
+        }
+        if let (true, Some(m)) = (search, &g.search) {
+            let _ = write!(s, "{},{},{},", m.sigma, m.centre_size, m.centre_moved);
         }
         write_life(&mut s, &g.best_individual);
     }
@@ -261,6 +272,7 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
     let [generation, best, mean, worst] = [generation?, best?, mean?, worst?];
     let life = LifeColumns::find(&csv, "best_")?;
     let qd: Option<Vec<usize>> = QD_COLUMNS.iter().map(|n| csv.column(n).ok()).collect();
+    let search: Option<Vec<usize>> = SEARCH_COLUMNS.iter().map(|n| csv.column(n).ok()).collect();
     let mut out = Vec::new();
     for row in csv.rows() {
         let (line, f) = row?;
@@ -279,6 +291,14 @@ pub fn parse_stats(text: &str, origin: &str) -> Result<Vec<GenerationStats>, Inp
                     max_fitness: float(c[2])?,
                     mean_fitness: float(c[3])?,
                     elites: whole(c[4])?,
+                }),
+                None => None,
+            },
+            search: match &search {
+                Some(c) => Some(crate::ga::SearchMetrics {
+                    sigma: float(c[0])?,
+                    centre_size: float(c[1])?,
+                    centre_moved: float(c[2])?,
                 }),
                 None => None,
             },
@@ -745,6 +765,9 @@ pub struct Checkpoint {
     /// MAP-Elites' archive after the generation before `next_generation`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub archive: Option<Archive>,
+    /// An evolution strategy's search distribution that `genomes` were drawn from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search: Option<crate::ga::SearchState>,
 }
 
 /// A digest of a run's resolved settings (`settings.toml`): 64-bit FNV-1a, in hex.
@@ -861,6 +884,7 @@ impl Checkpoint {
         if let Some(i) = self.genomes.iter().position(|g| g.0.iter().any(|v| !v.is_finite())) {
             return Err(field(&format!("genomes[{i}]"), "finite genes".into()));
         }
+        crate::ga::check_search(&settings.ga, len, self.search.as_ref()).map_err(|e| field("search", e))?;
         let map_elites = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
         match (&self.archive, map_elites) {
             (Some(a), true) => a.check(&settings.ga, len).map_err(|e| field("archive", e)),

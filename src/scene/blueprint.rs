@@ -213,6 +213,11 @@ pub fn evolution_blueprint(
     if pareto {
         curve_tabs.push(Spatial2DView::new("Pareto").with_origin(format!("/{}", paths::PARETO)).into());
     }
+    if settings.ga.algorithm.keeps_search() {
+        let title =
+            format!("{}'s search distribution, on the generation timeline", settings.ga.algorithm.title());
+        curve_tabs.insert(1, TimeSeriesView::new(title).with_origin(format!("/{}", paths::SEARCH)).into());
+    }
     let qd = settings.ga.algorithm == crate::spec::Algorithm::MapElites;
     let mut measures = None;
     if qd {

@@ -22,7 +22,9 @@ pub use archive::{
     ArchiveFrame, ElitePath, log_archive_axes, log_archives, log_elite_paths, log_final_archive,
 };
 pub use blueprint::{evolution_blueprint, generation_blueprint, replay_blueprint, trials_blueprint};
-pub use figure::{FITNESS_SERIES, FitnessFigure, log_mean_curve_styles, log_series_styles};
+pub use figure::{
+    FITNESS_SERIES, FitnessFigure, SEARCH_SERIES, log_mean_curve_styles, log_search_styles, log_series_styles,
+};
 pub use genome::GenomeHistory;
 pub use layout::{Layout, ViewProperty};
 pub use maze::{WHEELS, log_maze_replay, log_maze_walls};

@@ -31,6 +31,15 @@ pub fn qd_of(series: Option<&str>) -> (String, String) {
     let base = series.map_or(QD.to_string(), |s| format!("{QD}/{s}"));
     (format!("{base}/qd_score"), format!("{base}/measures"))
 }
+/// An evolution strategy's search distribution, per generation: its spread, its centre's size and
+/// its centre's last move (`search`, under `search/run_1` when a recording holds several runs).
+pub const SEARCH: &str = "search";
+
+/// Where the search distribution's measures of the run `series` go.
+pub fn search_of(series: Option<&str>) -> String {
+    series.map_or(SEARCH.to_string(), |s| format!("{SEARCH}/{s}"))
+}
+
 /// The paths of a few of the archive's elites, in the arena (`elites/cell_N`).
 pub const ELITES: &str = "elites";
 

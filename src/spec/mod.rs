@@ -19,7 +19,8 @@ pub use settings::{
     EvaluationSettings, FitnessSettings, GaSettings, GenomeShape, KheperaSettings, KillSettings,
     MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED,
     MAX_TEST_LIVES, MapElitesSettings, MazeSettings, MazeSource, Mode, ModularSettings, Motors, MutationKind,
-    NUM_SENSORS, Noise, Nsga2Settings, Objective, OneCellRule, OutputSettings, PopulationFile, Recurrence,
-    RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference, TablesSource, Task, TaskSettings,
-    derived_name, file_name, is_valid_name, maze_genome_len, maze_inputs, merge,
+    NUM_SENSORS, Noise, Nsga2Settings, Objective, OneCellRule, OpenAiEsSettings, OutputSettings,
+    PopulationFile, Recurrence, RobotSettings, SeedGenome, SensorSettings, Settings, SpeedDifference,
+    TablesSource, Task, TaskSettings, derived_name, file_name, is_valid_name, maze_genome_len, maze_inputs,
+    merge,
 };

@@ -193,6 +193,9 @@ pub fn spinning_threshold(s: &Settings) -> Option<f32> {
         && k.mode == Mode::ObstacleAvoidance
         && !s.ga.lifetime_learning
         && s.ga.seed_genome.is_none()
+        // An evolution strategy's generation 0 is sampled about one drawn genome, genes of
+        // either sign.
+        && !s.ga.algorithm.keeps_search()
         && s.ga.init_divisor > 0.0;
     spins.then_some(c.threshold)
 }

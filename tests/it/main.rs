@@ -20,6 +20,7 @@ mod recording;
 mod reproduce;
 mod resume;
 mod servers;
+mod strategies;
 mod studies;
 mod trust;
 mod web;

@@ -39,7 +39,7 @@ fn evolve(dir: &Path, out: &str, threads: &str) -> std::path::PathBuf {
 
 /// `neurogen evolve` of the settings `text`, written to `dir/file`, into `dir/out` on `threads`
 /// threads with `extra` flags; it must succeed.
-fn evolve_with(
+pub(crate) fn evolve_with(
     dir: &Path,
     (file, text): (&str, &str),
     out: &str,
@@ -190,7 +190,7 @@ fn the_archive_is_the_best_of_each_cell_and_its_measures_are_in_stats_csv() {
 
 /// The run of `whole`'s settings, into `stopped`, stopped after generation `last` as Ctrl-C stops
 /// it (on 2 threads, its checkpoint holding the archive), then resumed by `evolve --resume` on 1.
-fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::PathBuf {
+pub(crate) fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::PathBuf {
     stop_after(whole, stopped, last);
     let o = neurogen()
         .args(["evolve", "--resume"])
@@ -202,8 +202,9 @@ fn stopped_and_resumed(whole: &Path, stopped: &Path, last: usize) -> std::path::
     stopped.to_path_buf()
 }
 
-/// The run of `whole`'s settings, into `stopped`, stopped after generation `last`.
-fn stop_after(whole: &Path, stopped: &Path, last: usize) {
+/// The run of `whole`'s settings, into `stopped`, stopped after generation `last`, its checkpoint
+/// keeping what its algorithm carries (the archive, a search distribution).
+pub(crate) fn stop_after(whole: &Path, stopped: &Path, last: usize) {
     let task = neurogen::task::build(settings_of(whole)).unwrap();
     let logger = neurogen::log::Logger::disabled();
     let stop = |r: &neurogen::ga::GenerationReport<'_>| {
@@ -220,7 +221,8 @@ fn stop_after(whole: &Path, stopped: &Path, last: usize) {
     let pool = neurogen::ga::thread_pool(2).unwrap();
     assert!(!run_one(&*task, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
     let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
-    assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
+    let carried = if task.settings().ga.algorithm.keeps_search() { "\"search\"" } else { "\"archive\"" };
+    assert!(cp.contains(carried), "the checkpoint keeps {carried}");
 }
 
 #[test]

@@ -228,11 +228,11 @@ fn check_history(history: &[GenerationStats], generations: usize, [lo, hi]: [f32
     Ok(())
 }
 
-/// Generation 0's best is individual `index` of the population the run's seed draws, and lives its
-/// evaluation to the fitness the statistics say.
+/// Generation 0's best is individual `index` of the population the run's seed draws (as its
+/// algorithm draws it), and lives its evaluation to the fitness the statistics say.
 fn check_first_generation(sim: &dyn Task, first: &GenerationStats, index: usize) -> Result<(), String> {
     let s = sim.settings();
-    let genome = ga::generation_zero(sim, index);
+    let genome = ga::first_generation(sim).0.into_iter().nth(index).unwrap_or(Genome(Vec::new()));
     let lived = ga::evaluate_individual(sim, &genome, 0, index);
     if genome == first.best_individual.genome && lived.outcome.fitness.to_bits() == first.best.to_bits() {
         Ok(())

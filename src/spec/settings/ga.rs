@@ -104,6 +104,28 @@ pub struct GaSettings {
     pub nsga2: Nsga2Settings,
     /// MAP-Elites' own settings (`[ga.map_elites]`); written only under MAP-Elites.
     pub map_elites: MapElitesSettings,
+    /// OpenAI-ES's own settings (`[ga.openai_es]`); written only under OpenAI-ES.
+    pub openai_es: OpenAiEsSettings,
+}
+
+/// OpenAI-ES's own settings (`[ga.openai_es]`), read under `ga.algorithm = "openai_es"` only: the
+/// search distribution's spread and Adam's step on its centre (docs/model.md, "OpenAI-ES").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenAiEsSettings {
+    /// The perturbations' standard deviation, per gene (`ga.openai_es.sigma`).
+    pub sigma: f32,
+    /// Adam's step size (`ga.openai_es.step_size`).
+    pub step_size: f32,
+    /// What the centre times this adds to the gradient's descent (`ga.openai_es.weight_decay`): 0,
+    /// none.
+    pub weight_decay: f32,
+    /// Adam's decay of the gradient's mean (`ga.openai_es.adam_beta1`).
+    pub adam_beta1: f32,
+    /// Adam's decay of the gradient's square (`ga.openai_es.adam_beta2`).
+    pub adam_beta2: f32,
+    /// What Adam adds to the square root it divides by (`ga.openai_es.adam_epsilon`).
+    pub adam_epsilon: f32,
 }
 
 /// NSGA-II's own settings (`[ga.nsga2]`), read under `ga.algorithm = "nsga2"` only.
@@ -133,7 +155,7 @@ impl GaSettings {
     /// survivors and as many children.
     pub fn bred_len(&self) -> usize {
         match self.algorithm {
-            Algorithm::Paper | Algorithm::MapElites => self.population,
+            Algorithm::Paper | Algorithm::MapElites | Algorithm::OpenAiEs => self.population,
             Algorithm::Nsga2 => self.population.saturating_mul(2),
         }
     }
@@ -171,6 +193,10 @@ pub enum Algorithm {
     /// MAP-Elites (Mouret and Clune 2015): a grid archive over behaviour descriptors, the best
     /// of each cell kept, each batch bred from elites drawn at random from it.
     MapElites,
+    /// OpenAI-ES (Salimans et al. 2017), as evorobotpy runs it: a Gaussian search distribution
+    /// whose centre moves by Adam along the gradient that mirrored samples' centred ranks estimate.
+    #[serde(rename = "openai_es")]
+    OpenAiEs,
 }
 
 impl Algorithm {
@@ -191,15 +217,23 @@ impl Algorithm {
             Algorithm::Paper => "paper",
             Algorithm::Nsga2 => "nsga2",
             Algorithm::MapElites => "map_elites",
+            Algorithm::OpenAiEs => "openai_es",
         }
     }
 
+    /// Whether it carries a search distribution from one generation to the next
+    /// (`ga::SearchState`), which a checkpoint keeps.
+    pub fn keeps_search(self) -> bool {
+        matches!(self, Algorithm::OpenAiEs)
+    }
+
     /// Its name in words.
-    fn title(self) -> &'static str {
+    pub fn title(self) -> &'static str {
         match self {
             Algorithm::Paper => "the paper's GA",
             Algorithm::Nsga2 => "NSGA-II",
             Algorithm::MapElites => "MAP-Elites",
+            Algorithm::OpenAiEs => "OpenAI-ES",
         }
     }
 }
@@ -418,8 +452,57 @@ impl Settings {
                 return Err(ck.field(name, &format!("a standard deviation in 0..1000000, not {sigma}")));
             }
         }
-        check_archive(ck, g)
+        check_archive(ck, g)?;
+        check_openai_es(ck, g)
     }
+}
+
+/// OpenAI-ES's settings: a population of mirrored pairs, a spread, a step and Adam's constants
+/// where Adam is defined.
+fn check_openai_es(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
+    if g.algorithm != Algorithm::OpenAiEs {
+        return Ok(());
+    }
+    if g.population < 2 || !g.population.is_multiple_of(2) {
+        return Err(ck.field(
+            "ga.population",
+            &format!(
+                "an even number, 2 or more, under OpenAI-ES (each perturbation is evaluated added and                  subtracted), not {}",
+                g.population
+            ),
+        ));
+    }
+    let e = &g.openai_es;
+    let positive = |x: f32| x.is_finite() && x > 0.0 && x <= 1.0e6;
+    let checks = [
+        ("ga.openai_es.sigma", e.sigma, positive(e.sigma), "a standard deviation above 0, at most 1000000"),
+        ("ga.openai_es.step_size", e.step_size, positive(e.step_size), "a step above 0, at most 1000000"),
+        (
+            "ga.openai_es.weight_decay",
+            e.weight_decay,
+            e.weight_decay.is_finite() && (0.0..=1.0).contains(&e.weight_decay),
+            "a coefficient in 0..1",
+        ),
+        (
+            "ga.openai_es.adam_beta1",
+            e.adam_beta1,
+            (0.0..1.0).contains(&e.adam_beta1),
+            "a decay in 0..1, 1 excluded",
+        ),
+        (
+            "ga.openai_es.adam_beta2",
+            e.adam_beta2,
+            (0.0..1.0).contains(&e.adam_beta2),
+            "a decay in 0..1, 1 excluded",
+        ),
+        ("ga.openai_es.adam_epsilon", e.adam_epsilon, positive(e.adam_epsilon), "a small number above 0"),
+    ];
+    for (field, value, ok, expected) in checks {
+        if !ok {
+            return Err(ck.field(field, &format!("{expected}, not {value}")));
+        }
+    }
+    Ok(())
 }
 
 /// MAP-Elites' grid: one to four distinct descriptors, each with 1 or more cells, and not too
@@ -481,7 +564,7 @@ impl Settings {
 
 /// The algorithms with a section of their own in `[ga]`, named as the algorithm is
 /// (`[ga.nsga2]`, `[ga.map_elites]`).
-const SECTIONS: [Algorithm; 2] = [Algorithm::Nsga2, Algorithm::MapElites];
+const SECTIONS: [Algorithm; 3] = [Algorithm::Nsga2, Algorithm::MapElites, Algorithm::OpenAiEs];
 
 /// The settings that were spelt flat under `[ga]` before each algorithm had its own section, and
 /// whose section they are in now: older files and runs' `settings.toml` spell them so.
@@ -554,10 +637,13 @@ impl GaSettings {
     }
 
     /// `[ga]` (in `ga`, the settings as TOML, every section there) as neurogen wrote it before
-    /// each algorithm had its own section: every setting flat.
+    /// each algorithm had its own section: every setting flat, and no section of an algorithm
+    /// that came after.
     pub(super) fn flatten_sections(ga: &mut toml::Table) {
         for algorithm in SECTIONS {
-            if let Some(toml::Value::Table(section)) = ga.remove(algorithm.name()) {
+            if let Some(toml::Value::Table(section)) = ga.remove(algorithm.name())
+                && MOVED.iter().any(|(_, a)| *a == algorithm)
+            {
                 ga.extend(section);
             }
         }
@@ -568,6 +654,7 @@ impl GaSettings {
         let value = match algorithm {
             Algorithm::Nsga2 => toml::Value::try_from(&self.nsga2),
             Algorithm::MapElites => toml::Value::try_from(&self.map_elites),
+            Algorithm::OpenAiEs => toml::Value::try_from(&self.openai_es),
             Algorithm::Paper => return None,
         };
         match value {

@@ -22,7 +22,7 @@ pub use fitness::{
 pub use ga::{
     Algorithm, CrossoverKind, Descriptor, GaSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE,
     MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MapElitesSettings, MutationKind,
-    Nsga2Settings, Objective, SeedGenome,
+    Nsga2Settings, Objective, OpenAiEsSettings, SeedGenome,
 };
 pub use maze_task::{MazeSettings, MazeSource, maze_genome_len, maze_inputs};
 pub use modular::{Mode, ModularSettings};
@@ -713,6 +713,14 @@ mod tests {
         );
         let me = layered("[ga]\nalgorithm = 'map_elites'\nmap_elites = { archive_cells = [4, 8] }").unwrap();
         assert!(me.to_toml().contains("[ga.map_elites]") && !me.to_toml().contains("[ga.nsga2]"));
+        let es =
+            layered("[ga]\nalgorithm = 'openai_es'\npopulation = 10\n[ga.openai_es]\nsigma = 0.123456789")
+                .unwrap();
+        let text = es.to_toml();
+        assert!(text.contains("[ga.openai_es]") && !text.contains("[ga.map_elites]"), "{text}");
+        assert_eq!(layered(&text).unwrap(), es, "its settings.toml reads back as the run's settings");
+        let odd = layered("[ga]\nalgorithm = 'openai_es'\npopulation = 9").unwrap_err().to_string();
+        assert!(odd.contains("ga.population") && odd.contains("even"), "{odd}");
     }
 
     #[test]

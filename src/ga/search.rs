@@ -1,0 +1,95 @@
+//! What an evolution strategy carries from one generation to the next besides its population: its
+//! search distribution (a centre, a spread and whatever else it adapts), which a checkpoint keeps
+//! so that `--resume` goes on exactly as the uninterrupted run.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::individual::SearchMetrics;
+use crate::spec::{GaSettings, MAX_GENE};
+
+/// A Gaussian search distribution's state after a generation's update.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchState {
+    /// The algorithm it belongs to, as `ga.algorithm` names it.
+    pub algorithm: String,
+    /// The updates made: one a bred generation.
+    pub updates: u64,
+    /// The centre (mean), one value a gene.
+    pub center: Vec<f64>,
+    /// The spread (sigma) each perturbation is scaled by.
+    pub sigma: f64,
+    /// The vectors the algorithm adapts besides, by name (OpenAI-ES: Adam's `adam_m`, `adam_v`),
+    /// each one value a gene.
+    pub vectors: BTreeMap<String, Vec<f64>>,
+    /// How far the last update moved the centre: the mean of its genes' moves' magnitudes.
+    #[serde(default)]
+    pub centre_moved: f64,
+}
+
+impl SearchState {
+    /// A fresh distribution of `algorithm` (its `ga.algorithm` name) about `center`, its `vectors`
+    /// at 0.
+    pub fn new(algorithm: &str, center: Vec<f64>, sigma: f64, vectors: &[&str]) -> SearchState {
+        let zeros = vec![0.0; center.len()];
+        let vectors = vectors.iter().map(|name| (name.to_string(), zeros.clone())).collect();
+        SearchState { algorithm: algorithm.into(), updates: 0, center, sigma, vectors, centre_moved: 0.0 }
+    }
+
+    /// Its measures, as a generation sampled from it reports them.
+    pub fn metrics(&self) -> SearchMetrics {
+        let n = self.center.len().max(1) as f64;
+        SearchMetrics {
+            sigma: self.sigma,
+            centre_size: self.center.iter().map(|c| c.abs()).sum::<f64>() / n,
+            centre_moved: self.centre_moved,
+        }
+    }
+
+    /// The centre moved to `next`, the move's size kept.
+    pub fn move_centre(&mut self, next: Vec<f64>) {
+        let n = next.len().max(1) as f64;
+        self.centre_moved = next.iter().zip(&self.center).map(|(a, b)| (a - b).abs()).sum::<f64>() / n;
+        self.center = next;
+    }
+
+    /// Refuses a state that is not one the run's algorithm (`ga`) could have left for a genome of
+    /// `genes`: another algorithm's, other vectors, the wrong length, a value not finite. Says what
+    /// was expected.
+    pub fn check(&self, ga: &GaSettings, genes: usize, vectors: &[&str]) -> Result<(), String> {
+        let algorithm = ga.algorithm.name();
+        if self.algorithm != algorithm {
+            return Err(format!(
+                "the search state of ga.algorithm = \"{algorithm}\", not of \"{}\"",
+                self.algorithm
+            ));
+        }
+        let names: Vec<&str> = self.vectors.keys().map(String::as_str).collect();
+        let mut wanted = vectors.to_vec();
+        wanted.sort_unstable();
+        if names != wanted {
+            return Err(format!("the vectors {wanted:?}, not {names:?}"));
+        }
+        let finite =
+            |v: &[f64]| v.len() == genes && v.iter().all(|x| x.is_finite() && x.abs() <= f64::from(MAX_GENE));
+        if !finite(&self.center) || self.vectors.values().any(|v| !finite(v)) {
+            return Err(format!(
+                "a centre and vectors of {genes} finite values each (at most {MAX_GENE} across)"
+            ));
+        }
+        if !(self.centre_moved.is_finite() && self.centre_moved >= 0.0) {
+            return Err(format!("a centre's last move of 0 or more, not {}", self.centre_moved));
+        }
+        if !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return Err(format!("a spread above 0, not {}", self.sigma));
+        }
+        Ok(())
+    }
+
+    /// The vector named `name`, as [`SearchState::new`] made it.
+    pub fn vector_mut(&mut self, name: &str) -> &mut Vec<f64> {
+        self.vectors.entry(name.into()).or_insert_with(|| vec![0.0; self.center.len()])
+    }
+}

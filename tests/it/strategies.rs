@@ -1,0 +1,109 @@
+//! The evolution strategies end to end: an OpenAI-ES run gives the same bytes on any number of
+//! threads and after a stop and `--resume`, and a checkpoint whose search state is not the run's
+//! is refused.
+
+use crate::common::{neurogen, temp_dir};
+use crate::map_elites::{evolve_with, stop_after, stopped_and_resumed};
+
+const ES: &str = r#"
+name = "es-small"
+environment = "env2"
+[ga]
+algorithm = "openai_es"
+population = 20
+generations = 8
+life_steps = 200
+final_candidates = 4
+final_test_lives = 3
+[ga.openai_es]
+sigma = 0.1
+step_size = 0.03
+weight_decay = 0.005
+"#;
+
+const FILES: [&str; 4] = ["stats.csv", "best.json", "population.csv", "settings.toml"];
+
+#[test]
+fn an_openai_es_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
+    let dir = temp_dir("openai-es-resume");
+    let whole = evolve_with(&dir, ("es.toml", ES), "whole", "2", &["--no-recording"]);
+    let one = evolve_with(&dir, ("es.toml", ES), "one", "1", &["--no-recording"]);
+    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
+    for f in FILES {
+        let bytes = std::fs::read(whole.join(f)).unwrap();
+        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
+        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
+    }
+    // The search climbs: the last generation's samples score higher on average than the first's.
+    let text = std::fs::read_to_string(whole.join("stats.csv")).unwrap();
+    let (first, last) = (text.lines().nth(1).unwrap(), text.lines().last().unwrap());
+    let mean = |line: &str| line.split(',').nth(2).unwrap().parse::<f64>().unwrap();
+    assert!(mean(last) > mean(first), "the mean fitness rises: {first} -> {last}");
+}
+
+#[test]
+fn a_resumed_openai_es_run_refuses_a_search_state_that_is_not_the_runs() {
+    let dir = temp_dir("openai-es-edited");
+    let whole = evolve_with(&dir, ("es.toml", ES), "whole", "2", &["--no-recording"]);
+    let stopped = dir.join("stopped");
+    stop_after(&whole, &stopped, 2);
+    let path = stopped.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let resume =
+        || neurogen().args(["evolve", "--resume"]).arg(&stopped).arg("--no-recording").output().unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 4] = [
+        ("gone", |s| *s = serde_json::Value::Null),
+        ("short centre", |s| {
+            s["center"].as_array_mut().unwrap().pop();
+        }),
+        ("another algorithm's", |s| s["algorithm"] = serde_json::json!("cma_es")),
+        ("a moment lost", |s| {
+            s["vectors"].as_object_mut().unwrap().remove("adam_v");
+        }),
+    ];
+    for (what, edit) in edits {
+        let mut edited = cp.clone();
+        edit(&mut edited["search"]);
+        if edited["search"].is_null() {
+            edited.as_object_mut().unwrap().remove("search");
+        }
+        std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
+        let o = resume();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains("search") && err.contains("checkpoint.json"), "{what}: {err}");
+    }
+    std::fs::write(&path, &text).unwrap();
+    let o = resume();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn an_openai_es_recording_and_stats_show_its_search_distribution() {
+    use crate::common::rrd::Rrd;
+    let dir = temp_dir("openai-es-recording");
+    let rrd = dir.join("es.rrd");
+    let run = evolve_with(&dir, ("es.toml", ES), "run", "2", &["--save", rrd.to_str().unwrap()]);
+    let r = Rrd::read(&rrd);
+    assert!(r.blueprint_names().iter().any(|n| n.starts_with("OpenAI-ES's search distribution")));
+    let sigma = r.series("/search", "generation", 0);
+    let moved = r.series("/search", "generation", 2);
+    assert_eq!(sigma.len(), 9, "generations 0 to 8: {sigma:?}");
+    assert!(sigma.iter().all(|(_, s)| *s == f64::from(0.1f32)), "{sigma:?}");
+    assert_eq!(moved[0].1, 0.0, "no update before generation 0");
+    // Adam's steps are about the step size a gene.
+    assert!(moved[1..].iter().all(|(_, m)| *m > 0.0 && *m <= 0.031), "{moved:?}");
+    // stats.csv has the same measures, read back as the run's.
+    let text = std::fs::read_to_string(run.join("stats.csv")).unwrap();
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .starts_with("generation,best,mean,worst,sigma,centre_size,centre_moved,")
+    );
+    let stats = neurogen::run::parse_stats(&text, "stats.csv").unwrap();
+    let from_csv: Vec<f64> = stats.iter().map(|g| g.search.unwrap().centre_moved).collect();
+    assert_eq!(from_csv, moved.iter().map(|m| m.1).collect::<Vec<_>>());
+}
