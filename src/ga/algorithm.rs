@@ -5,6 +5,7 @@ use super::nsga2::Nsga2;
 use super::openai_es::OpenAiEs;
 use super::paper::PaperGa;
 use super::search::SearchState;
+use super::sss::Sss;
 use super::strategy::{Breeder, Strategy};
 use crate::spec::{Algorithm, GaSettings};
 use crate::task::Task;
@@ -23,6 +24,7 @@ fn strategy_of(ga: &GaSettings, life_steps: usize, fitness_range: [f32; 2]) -> B
         Algorithm::Nsga2 => Box::new(Nsga2::new(ga, life_steps, fitness_range, breeder)),
         Algorithm::MapElites => Box::new(MapElites::new(ga, life_steps, breeder)),
         Algorithm::OpenAiEs => Box::new(OpenAiEs::new(ga)),
+        Algorithm::Sss => Box::new(Sss::new(ga)),
     }
 }
 

@@ -18,6 +18,7 @@ mod openai_es;
 mod paper;
 mod search;
 mod selection;
+mod sss;
 mod strategy;
 mod threads;
 
@@ -45,5 +46,6 @@ pub use openai_es::OpenAiEs;
 pub use paper::PaperGa;
 pub use search::SearchState;
 pub use selection::{Selection, Tournament, Truncation};
+pub use sss::Sss;
 pub use strategy::{Breeder, Strategy};
 pub use threads::{MAX_THREADS, thread_pool};

@@ -221,8 +221,12 @@ pub(crate) fn stop_after(whole: &Path, stopped: &Path, last: usize) {
     let pool = neurogen::ga::thread_pool(2).unwrap();
     assert!(!run_one(&*task, &pool, &RunFolder::create(stopped).unwrap(), &plan, None).unwrap().completed);
     let cp = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
-    let carried = if task.settings().ga.algorithm.keeps_search() { "\"search\"" } else { "\"archive\"" };
-    assert!(cp.contains(carried), "the checkpoint keeps {carried}");
+    let algorithm = task.settings().ga.algorithm;
+    if algorithm.keeps_search() {
+        assert!(cp.contains("\"search\""), "the checkpoint keeps the search distribution");
+    } else if algorithm == neurogen::spec::Algorithm::MapElites {
+        assert!(cp.contains("\"archive\""), "the checkpoint keeps the archive");
+    }
 }
 
 #[test]

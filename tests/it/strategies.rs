@@ -107,3 +107,27 @@ fn an_openai_es_recording_and_stats_show_its_search_distribution() {
     let from_csv: Vec<f64> = stats.iter().map(|g| g.search.unwrap().centre_moved).collect();
     assert_eq!(from_csv, moved.iter().map(|m| m.1).collect::<Vec<_>>());
 }
+
+#[test]
+fn a_steady_state_ga_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
+    let sss = ES.replace("algorithm = \"openai_es\"", "algorithm = \"sss\"").replace(
+        "[ga.openai_es]\nsigma = 0.1\nstep_size = 0.03\nweight_decay = 0.005\n",
+        "[ga.sss]\nmutation = 0.1\n",
+    );
+    assert!(sss.contains("[ga.sss]") && !sss.contains("openai_es"), "{sss}");
+    let dir = temp_dir("sss-resume");
+    let whole = evolve_with(&dir, ("sss.toml", &sss), "whole", "2", &["--no-recording"]);
+    let one = evolve_with(&dir, ("sss.toml", &sss), "one", "1", &["--no-recording"]);
+    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
+    for f in FILES {
+        let bytes = std::fs::read(whole.join(f)).unwrap();
+        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
+        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
+    }
+    // Generation 0 is 20 copies of one genome, each living its own life.
+    let population = std::fs::read_to_string(whole.join("population.csv")).unwrap();
+    let genes = |line: &str| line.split(',').rev().take(18).map(str::to_owned).collect::<Vec<_>>();
+    let first: Vec<&str> = population.lines().skip(1).filter(|l| l.starts_with("0,")).collect();
+    assert_eq!(first.len(), 20);
+    assert!(first.iter().all(|l| genes(l) == genes(first[0])), "copies of one genome");
+}

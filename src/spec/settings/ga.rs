@@ -106,6 +106,17 @@ pub struct GaSettings {
     pub map_elites: MapElitesSettings,
     /// OpenAI-ES's own settings (`[ga.openai_es]`); written only under OpenAI-ES.
     pub openai_es: OpenAiEsSettings,
+    /// The steady-state GA's own settings (`[ga.sss]`); written only under it.
+    pub sss: SssSettings,
+}
+
+/// evorobotpy2's steady-state GA's own settings (`[ga.sss]`), read under `ga.algorithm = "sss"`
+/// only (docs/model.md, "The steady-state GA").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SssSettings {
+    /// The Gaussian noise added to every gene of a parent's copy (`ga.sss.mutation`).
+    pub mutation: f32,
 }
 
 /// OpenAI-ES's own settings (`[ga.openai_es]`), read under `ga.algorithm = "openai_es"` only: the
@@ -155,7 +166,7 @@ impl GaSettings {
     /// survivors and as many children.
     pub fn bred_len(&self) -> usize {
         match self.algorithm {
-            Algorithm::Paper | Algorithm::MapElites | Algorithm::OpenAiEs => self.population,
+            Algorithm::Paper | Algorithm::MapElites | Algorithm::OpenAiEs | Algorithm::Sss => self.population,
             Algorithm::Nsga2 => self.population.saturating_mul(2),
         }
     }
@@ -197,6 +208,9 @@ pub enum Algorithm {
     /// whose centre moves by Adam along the gradient that mirrored samples' centred ranks estimate.
     #[serde(rename = "openai_es")]
     OpenAiEs,
+    /// evorobotpy2's steady-state GA (`sss.py`): every generation the whole population is
+    /// evaluated, and its worse half replaced by Gaussian-mutated copies of its better half.
+    Sss,
 }
 
 impl Algorithm {
@@ -218,6 +232,7 @@ impl Algorithm {
             Algorithm::Nsga2 => "nsga2",
             Algorithm::MapElites => "map_elites",
             Algorithm::OpenAiEs => "openai_es",
+            Algorithm::Sss => "sss",
         }
     }
 
@@ -234,6 +249,7 @@ impl Algorithm {
             Algorithm::Nsga2 => "NSGA-II",
             Algorithm::MapElites => "MAP-Elites",
             Algorithm::OpenAiEs => "OpenAI-ES",
+            Algorithm::Sss => "the steady-state GA",
         }
     }
 }
@@ -457,20 +473,26 @@ impl Settings {
     }
 }
 
-/// OpenAI-ES's settings: a population of mirrored pairs, a spread, a step and Adam's constants
-/// where Adam is defined.
+/// OpenAI-ES's settings (a population of mirrored pairs, a spread, a step and Adam's constants
+/// where Adam is defined) and the steady-state GA's (a population of two halves, a mutation).
 fn check_openai_es(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
-    if g.algorithm != Algorithm::OpenAiEs {
-        return Ok(());
-    }
+    let halves = match g.algorithm {
+        Algorithm::OpenAiEs => "under OpenAI-ES (each perturbation is evaluated added and subtracted)",
+        Algorithm::Sss => "under the steady-state GA (its better half is copied over its worse half)",
+        _ => return Ok(()),
+    };
     if g.population < 2 || !g.population.is_multiple_of(2) {
-        return Err(ck.field(
-            "ga.population",
-            &format!(
-                "an even number, 2 or more, under OpenAI-ES (each perturbation is evaluated added and                  subtracted), not {}",
-                g.population
-            ),
-        ));
+        return Err(
+            ck.field("ga.population", &format!("an even number, 2 or more, {halves}, not {}", g.population))
+        );
+    }
+    if g.algorithm == Algorithm::Sss {
+        let m = g.sss.mutation;
+        if !(m.is_finite() && m > 0.0 && m <= 1.0e6) {
+            let expected = format!("a standard deviation above 0, at most 1000000, not {m}");
+            return Err(ck.field("ga.sss.mutation", &expected));
+        }
+        return Ok(());
     }
     let e = &g.openai_es;
     let positive = |x: f32| x.is_finite() && x > 0.0 && x <= 1.0e6;
@@ -564,7 +586,8 @@ impl Settings {
 
 /// The algorithms with a section of their own in `[ga]`, named as the algorithm is
 /// (`[ga.nsga2]`, `[ga.map_elites]`).
-const SECTIONS: [Algorithm; 3] = [Algorithm::Nsga2, Algorithm::MapElites, Algorithm::OpenAiEs];
+const SECTIONS: [Algorithm; 4] =
+    [Algorithm::Nsga2, Algorithm::MapElites, Algorithm::OpenAiEs, Algorithm::Sss];
 
 /// The settings that were spelt flat under `[ga]` before each algorithm had its own section, and
 /// whose section they are in now: older files and runs' `settings.toml` spell them so.
@@ -655,6 +678,7 @@ impl GaSettings {
             Algorithm::Nsga2 => toml::Value::try_from(&self.nsga2),
             Algorithm::MapElites => toml::Value::try_from(&self.map_elites),
             Algorithm::OpenAiEs => toml::Value::try_from(&self.openai_es),
+            Algorithm::Sss => toml::Value::try_from(&self.sss),
             Algorithm::Paper => return None,
         };
         match value {
