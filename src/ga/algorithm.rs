@@ -1,5 +1,6 @@
 //! The algorithm a run's settings name, as its [`Strategy`]: the one place that chooses.
 
+use super::cma_es::CmaEs;
 use super::map_elites::MapElites;
 use super::nsga2::Nsga2;
 use super::openai_es::OpenAiEs;
@@ -25,6 +26,7 @@ fn strategy_of(ga: &GaSettings, life_steps: usize, fitness_range: [f32; 2]) -> B
         Algorithm::MapElites => Box::new(MapElites::new(ga, life_steps, breeder)),
         Algorithm::OpenAiEs => Box::new(OpenAiEs::new(ga)),
         Algorithm::Sss => Box::new(Sss::new(ga)),
+        Algorithm::CmaEs => Box::new(CmaEs::new(ga)),
     }
 }
 

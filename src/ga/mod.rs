@@ -1,9 +1,11 @@
 //! Evolution: the generation loop, one interface for an algorithm ([`Strategy`]) with the paper's
-//! GA, NSGA-II, MAP-Elites (and its archive) and OpenAI-ES (and its search distribution) behind it, one module per operator (initial genes, elitism, selection,
+//! GA, NSGA-II, MAP-Elites (and its archive), OpenAI-ES and CMA-ES (and their search distributions)
+//! and the steady-state GA behind it, one module per operator (initial genes, elitism, selection,
 //! crossover, mutation), the population's gene statistics and the evaluation threads.
 
 mod algorithm;
 mod archive;
+mod cma_es;
 mod crossover;
 mod elitism;
 mod evolve;
@@ -24,6 +26,7 @@ mod threads;
 
 pub use algorithm::{check_search, strategy};
 pub use archive::{Archive, Elite, describe};
+pub use cma_es::CmaEs;
 pub use crossover::{Crossover, Eir, IsoLine, OnePoint, crossover};
 pub use elitism::Elitism;
 pub use evolve::{

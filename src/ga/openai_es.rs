@@ -15,6 +15,11 @@ use crate::spec::{Algorithm, GaSettings, MAX_GENE, OpenAiEsSettings};
 /// Adam's first and second moments, as the search state names them.
 const MOMENTS: [&str; 2] = ["adam_m", "adam_v"];
 
+/// The search state's vectors for a genome of `genes`: Adam's moments, one value a gene.
+fn moments(genes: usize) -> [(&'static str, usize); 2] {
+    MOMENTS.map(|name| (name, genes))
+}
+
 /// OpenAI-ES over `ga.population` samples a generation.
 pub struct OpenAiEs {
     settings: Constants,
@@ -138,8 +143,11 @@ impl Strategy for OpenAiEs {
     /// The centre starts at the task's own first genome (the paper's random genes, Kheperax's
     /// initial MLP); generation 0 is its samples.
     fn start(&self, seed: u64, drawn: Vec<Genome>) -> (Vec<Genome>, Option<SearchState>) {
-        let center = drawn.first().map(|g| g.0.iter().map(|&x| f64::from(x)).collect()).unwrap_or_default();
-        let search = SearchState::new(Algorithm::OpenAiEs.name(), center, self.settings.sigma, &MOMENTS);
+        let center: Vec<f64> =
+            drawn.first().map(|g| g.0.iter().map(|&x| f64::from(x)).collect()).unwrap_or_default();
+        let genes = center.len();
+        let search =
+            SearchState::new(Algorithm::OpenAiEs.name(), center, self.settings.sigma, &moments(genes));
         (self.samples(seed, 0, &search), Some(search))
     }
 
@@ -170,7 +178,7 @@ impl Strategy for OpenAiEs {
         genes: usize,
     ) -> Result<(), String> {
         match search {
-            Some(s) => s.check(ga, genes, &MOMENTS),
+            Some(s) => s.check(ga, genes, &moments(genes)),
             None => {
                 Err("OpenAI-ES's search state (its centre and Adam's moments), which its checkpoint keeps"
                     .into())

@@ -31,10 +31,9 @@ pub struct SearchState {
 
 impl SearchState {
     /// A fresh distribution of `algorithm` (its `ga.algorithm` name) about `center`, its `vectors`
-    /// at 0.
-    pub fn new(algorithm: &str, center: Vec<f64>, sigma: f64, vectors: &[&str]) -> SearchState {
-        let zeros = vec![0.0; center.len()];
-        let vectors = vectors.iter().map(|name| (name.to_string(), zeros.clone())).collect();
+    /// (each named with its length) at 0.
+    pub fn new(algorithm: &str, center: Vec<f64>, sigma: f64, vectors: &[(&str, usize)]) -> SearchState {
+        let vectors = vectors.iter().map(|(name, len)| (name.to_string(), vec![0.0; *len])).collect();
         SearchState { algorithm: algorithm.into(), updates: 0, center, sigma, vectors, centre_moved: 0.0 }
     }
 
@@ -56,9 +55,9 @@ impl SearchState {
     }
 
     /// Refuses a state that is not one the run's algorithm (`ga`) could have left for a genome of
-    /// `genes`: another algorithm's, other vectors, the wrong length, a value not finite. Says what
-    /// was expected.
-    pub fn check(&self, ga: &GaSettings, genes: usize, vectors: &[&str]) -> Result<(), String> {
+    /// `genes`: another algorithm's, other vectors (each named with its length), the wrong length,
+    /// a value not finite. Says what was expected.
+    pub fn check(&self, ga: &GaSettings, genes: usize, vectors: &[(&str, usize)]) -> Result<(), String> {
         let algorithm = ga.algorithm.name();
         if self.algorithm != algorithm {
             return Err(format!(
@@ -67,16 +66,20 @@ impl SearchState {
             ));
         }
         let names: Vec<&str> = self.vectors.keys().map(String::as_str).collect();
-        let mut wanted = vectors.to_vec();
+        let mut wanted: Vec<&str> = vectors.iter().map(|(name, _)| *name).collect();
         wanted.sort_unstable();
         if names != wanted {
             return Err(format!("the vectors {wanted:?}, not {names:?}"));
         }
-        let finite =
-            |v: &[f64]| v.len() == genes && v.iter().all(|x| x.is_finite() && x.abs() <= f64::from(MAX_GENE));
-        if !finite(&self.center) || self.vectors.values().any(|v| !finite(v)) {
+        let finite = |v: &[f64], len: usize| {
+            v.len() == len && v.iter().all(|x| x.is_finite() && x.abs() <= f64::from(MAX_GENE))
+        };
+        let lengths_ok =
+            vectors.iter().all(|(name, len)| self.vectors.get(*name).is_some_and(|v| finite(v, *len)));
+        if !finite(&self.center, genes) || !lengths_ok {
             return Err(format!(
-                "a centre and vectors of {genes} finite values each (at most {MAX_GENE} across)"
+                "a centre of {genes} finite values and vectors of their lengths ({vectors:?}), each value at most \
+                 {MAX_GENE} across"
             ));
         }
         if !(self.centre_moved.is_finite() && self.centre_moved >= 0.0) {

@@ -1,8 +1,8 @@
 //! One interface for an evolutionary algorithm: how it orders a generation, what it keeps of it
 //! across generations (an archive), how it breeds the next, and which are candidates for the final
 //! best; an evolution strategy also carries its search distribution. The paper's GA (`paper.rs`),
-//! NSGA-II (`nsga2.rs`), MAP-Elites (`map_elites.rs`), OpenAI-ES (`openai_es.rs`) and the
-//! steady-state GA (`sss.rs`) are each one;
+//! NSGA-II (`nsga2.rs`), MAP-Elites (`map_elites.rs`), OpenAI-ES (`openai_es.rs`), CMA-ES
+//! (`cma_es.rs`) and the steady-state GA (`sss.rs`) are each one;
 //! another algorithm is one more module and one line in `algorithm.rs`.
 
 use super::archive::Archive;

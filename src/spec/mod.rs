@@ -14,7 +14,7 @@ pub use environment::{
 };
 pub use maze::{BUILTIN_MAZES, MAX_LASERS, MazeFile, MazeRobotSpec, MazeSpec, MazeTargetSpec};
 pub use settings::{
-    Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, Combine,
+    Activation, ActivationTerm, Algorithm, AngleIndex, BlockedMove, BlockedSpeeds, CmaEsSettings, Combine,
     ControllerSettings, CrossoverKind, DEFAULT_SETTINGS, Descriptor, DistanceLookup, EnvironmentSource,
     EvaluationSettings, FitnessSettings, GaSettings, GenomeShape, KheperaSettings, KillSettings,
     MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_SEED,

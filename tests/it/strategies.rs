@@ -131,3 +131,28 @@ fn a_steady_state_ga_run_gives_the_same_bytes_on_any_thread_count_and_after_a_re
     assert_eq!(first.len(), 20);
     assert!(first.iter().all(|l| genes(l) == genes(first[0])), "copies of one genome");
 }
+
+#[test]
+fn a_cma_es_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
+    let cma = ES.replace("algorithm = \"openai_es\"", "algorithm = \"cma_es\"").replace(
+        "[ga.openai_es]\nsigma = 0.1\nstep_size = 0.03\nweight_decay = 0.005\n",
+        "[ga.cma_es]\nsigma = 0.2\n",
+    );
+    assert!(cma.contains("[ga.cma_es]") && !cma.contains("openai_es"), "{cma}");
+    let dir = temp_dir("cma-es-resume");
+    let whole = evolve_with(&dir, ("cma.toml", &cma), "whole", "2", &["--no-recording"]);
+    let one = evolve_with(&dir, ("cma.toml", &cma), "one", "1", &["--no-recording"]);
+    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
+    for f in FILES {
+        let bytes = std::fs::read(whole.join(f)).unwrap();
+        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
+        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
+    }
+    // Its step size adapts: stats.csv's sigma is not the initial one after the first update.
+    let stats =
+        neurogen::run::parse_stats(&std::fs::read_to_string(whole.join("stats.csv")).unwrap(), "stats.csv")
+            .unwrap();
+    let sigmas: Vec<f64> = stats.iter().map(|g| g.search.unwrap().sigma).collect();
+    assert_eq!(sigmas[0], f64::from(0.2f32));
+    assert!(sigmas[1..].iter().all(|s| *s != sigmas[0]), "{sigmas:?}");
+}

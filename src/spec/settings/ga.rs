@@ -108,6 +108,17 @@ pub struct GaSettings {
     pub openai_es: OpenAiEsSettings,
     /// The steady-state GA's own settings (`[ga.sss]`); written only under it.
     pub sss: SssSettings,
+    /// CMA-ES's own settings (`[ga.cma_es]`); written only under CMA-ES.
+    pub cma_es: CmaEsSettings,
+}
+
+/// CMA-ES's own settings (`[ga.cma_es]`), read under `ga.algorithm = "cma_es"` only
+/// (docs/model.md, "CMA-ES").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CmaEsSettings {
+    /// The initial step size (`ga.cma_es.sigma`).
+    pub sigma: f32,
 }
 
 /// evorobotpy2's steady-state GA's own settings (`[ga.sss]`), read under `ga.algorithm = "sss"`
@@ -166,7 +177,11 @@ impl GaSettings {
     /// survivors and as many children.
     pub fn bred_len(&self) -> usize {
         match self.algorithm {
-            Algorithm::Paper | Algorithm::MapElites | Algorithm::OpenAiEs | Algorithm::Sss => self.population,
+            Algorithm::Paper
+            | Algorithm::MapElites
+            | Algorithm::OpenAiEs
+            | Algorithm::Sss
+            | Algorithm::CmaEs => self.population,
             Algorithm::Nsga2 => self.population.saturating_mul(2),
         }
     }
@@ -211,6 +226,8 @@ pub enum Algorithm {
     /// evorobotpy2's steady-state GA (`sss.py`): every generation the whole population is
     /// evaluated, and its worse half replaced by Gaussian-mutated copies of its better half.
     Sss,
+    /// CMA-ES (Hansen and Ostermeier 2001) with the standard settings of Hansen's tutorial.
+    CmaEs,
 }
 
 impl Algorithm {
@@ -233,13 +250,14 @@ impl Algorithm {
             Algorithm::MapElites => "map_elites",
             Algorithm::OpenAiEs => "openai_es",
             Algorithm::Sss => "sss",
+            Algorithm::CmaEs => "cma_es",
         }
     }
 
     /// Whether it carries a search distribution from one generation to the next
     /// (`ga::SearchState`), which a checkpoint keeps.
     pub fn keeps_search(self) -> bool {
-        matches!(self, Algorithm::OpenAiEs)
+        matches!(self, Algorithm::OpenAiEs | Algorithm::CmaEs)
     }
 
     /// Its name in words.
@@ -250,6 +268,7 @@ impl Algorithm {
             Algorithm::MapElites => "MAP-Elites",
             Algorithm::OpenAiEs => "OpenAI-ES",
             Algorithm::Sss => "the steady-state GA",
+            Algorithm::CmaEs => "CMA-ES",
         }
     }
 }
@@ -479,6 +498,21 @@ fn check_openai_es(ck: &Check<'_>, g: &GaSettings) -> Result<(), InputError> {
     let halves = match g.algorithm {
         Algorithm::OpenAiEs => "under OpenAI-ES (each perturbation is evaluated added and subtracted)",
         Algorithm::Sss => "under the steady-state GA (its better half is copied over its worse half)",
+        Algorithm::CmaEs => {
+            let s = g.cma_es.sigma;
+            if g.population < 2 {
+                return Err(ck.field(
+                    "ga.population",
+                    "2 or more samples under CMA-ES (it recombines the better half)",
+                ));
+            }
+            if !(s.is_finite() && s > 0.0 && s <= 1.0e6) {
+                return Err(
+                    ck.field("ga.cma_es.sigma", &format!("a step size above 0, at most 1000000, not {s}"))
+                );
+            }
+            return Ok(());
+        }
         _ => return Ok(()),
     };
     if g.population < 2 || !g.population.is_multiple_of(2) {
@@ -586,8 +620,8 @@ impl Settings {
 
 /// The algorithms with a section of their own in `[ga]`, named as the algorithm is
 /// (`[ga.nsga2]`, `[ga.map_elites]`).
-const SECTIONS: [Algorithm; 4] =
-    [Algorithm::Nsga2, Algorithm::MapElites, Algorithm::OpenAiEs, Algorithm::Sss];
+const SECTIONS: [Algorithm; 5] =
+    [Algorithm::Nsga2, Algorithm::MapElites, Algorithm::OpenAiEs, Algorithm::Sss, Algorithm::CmaEs];
 
 /// The settings that were spelt flat under `[ga]` before each algorithm had its own section, and
 /// whose section they are in now: older files and runs' `settings.toml` spell them so.
@@ -679,6 +713,7 @@ impl GaSettings {
             Algorithm::MapElites => toml::Value::try_from(&self.map_elites),
             Algorithm::OpenAiEs => toml::Value::try_from(&self.openai_es),
             Algorithm::Sss => toml::Value::try_from(&self.sss),
+            Algorithm::CmaEs => toml::Value::try_from(&self.cma_es),
             Algorithm::Paper => return None,
         };
         match value {

@@ -20,8 +20,8 @@ pub use fitness::{
     OneCellRule, SpeedDifference,
 };
 pub use ga::{
-    Algorithm, CrossoverKind, Descriptor, GaSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS, MAX_GENE,
-    MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MapElitesSettings, MutationKind,
+    Algorithm, CmaEsSettings, CrossoverKind, Descriptor, GaSettings, MAX_ARCHIVE_CELLS, MAX_DESCRIPTORS,
+    MAX_GENE, MAX_NSGA2_POPULATION, MAX_POPULATION_GENES, MAX_TEST_LIVES, MapElitesSettings, MutationKind,
     Nsga2Settings, Objective, OpenAiEsSettings, SeedGenome, SssSettings,
 };
 pub use maze_task::{MazeSettings, MazeSource, maze_genome_len, maze_inputs};
