@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::archive::Archive;
 use super::individual::{Evaluated, by_fitness};
-use super::search::SearchState;
+use super::search::{SearchState, first_centre, fitness_by_index};
 use super::strategy::Strategy;
 use crate::brain::Genome;
 use crate::rng::{Stream, standard_normal, stream};
@@ -160,8 +160,7 @@ impl Strategy for CmaEs {
 
     /// The mean starts at the task's own first genome, the covariance at the identity.
     fn start(&self, seed: u64, drawn: Vec<Genome>) -> (Vec<Genome>, Option<SearchState>) {
-        let center: Vec<f64> =
-            drawn.first().map(|g| g.0.iter().map(|&x| f64::from(x)).collect()).unwrap_or_default();
+        let center = first_centre(&drawn);
         let n = center.len();
         let mut search = SearchState::new(Algorithm::CmaEs.name(), center, self.sigma, &vectors(n));
         store_decomposition(&mut search, &DMatrix::identity(n, n));
@@ -177,13 +176,7 @@ impl Strategy for CmaEs {
         search: Option<&mut SearchState>,
     ) -> Vec<Genome> {
         let Some(search) = search else { return ranked.iter().map(|e| e.genome.clone()).collect() };
-        let mut fitness = vec![f64::NEG_INFINITY; ranked.len()];
-        for e in ranked {
-            if let Some(f) = fitness.get_mut(e.index) {
-                *f = e.outcome.fitness;
-            }
-        }
-        self.update(seed, generation, &fitness, search);
+        self.update(seed, generation, &fitness_by_index(ranked), search);
         self.samples(seed, generation + 1, search)
     }
 

@@ -6,7 +6,7 @@
 
 use super::archive::Archive;
 use super::individual::{Evaluated, by_fitness};
-use super::search::SearchState;
+use super::search::{SearchState, first_centre, fitness_by_index};
 use super::strategy::Strategy;
 use crate::brain::Genome;
 use crate::rng::{Stream, standard_normal, stream};
@@ -143,8 +143,7 @@ impl Strategy for OpenAiEs {
     /// The centre starts at the task's own first genome (the paper's random genes, Kheperax's
     /// initial MLP); generation 0 is its samples.
     fn start(&self, seed: u64, drawn: Vec<Genome>) -> (Vec<Genome>, Option<SearchState>) {
-        let center: Vec<f64> =
-            drawn.first().map(|g| g.0.iter().map(|&x| f64::from(x)).collect()).unwrap_or_default();
+        let center = first_centre(&drawn);
         let genes = center.len();
         let search =
             SearchState::new(Algorithm::OpenAiEs.name(), center, self.settings.sigma, &moments(genes));
@@ -160,13 +159,7 @@ impl Strategy for OpenAiEs {
         search: Option<&mut SearchState>,
     ) -> Vec<Genome> {
         let Some(search) = search else { return ranked.iter().map(|e| e.genome.clone()).collect() };
-        let mut fitness = vec![0.0; ranked.len()];
-        for e in ranked {
-            if let Some(f) = fitness.get_mut(e.index) {
-                *f = e.outcome.fitness;
-            }
-        }
-        let g = self.gradient(seed, generation, &fitness, search.center.len());
+        let g = self.gradient(seed, generation, &fitness_by_index(ranked), search.center.len());
         self.adam_step(search, &g);
         self.samples(seed, generation + 1, search)
     }

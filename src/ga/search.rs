@@ -6,8 +6,27 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::individual::SearchMetrics;
+use super::individual::{Evaluated, SearchMetrics};
+use crate::brain::Genome;
 use crate::spec::{GaSettings, MAX_GENE};
+
+/// The centre a strategy starts from: the first of the task's own genomes `drawn` (the paper's
+/// random genes, Kheperax's initial MLP).
+pub fn first_centre(drawn: &[Genome]) -> Vec<f64> {
+    drawn.first().map(|g| g.0.iter().map(|&x| f64::from(x)).collect()).unwrap_or_default()
+}
+
+/// Each sample's fitness by its place in the population, from the generation `ranked` (an update
+/// reads a sample's fitness beside the perturbation it was drawn with).
+pub fn fitness_by_index(ranked: &[Evaluated]) -> Vec<f64> {
+    let mut fitness = vec![f64::NEG_INFINITY; ranked.len()];
+    for e in ranked {
+        if let Some(f) = fitness.get_mut(e.index) {
+            *f = e.outcome.fitness;
+        }
+    }
+    fitness
+}
 
 /// A Gaussian search distribution's state after a generation's update.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
