@@ -235,11 +235,8 @@ fn a_resumed_map_elites_run_refuses_an_archive_that_is_not_the_runs() {
     let whole = evolve(&dir, "whole", "2");
     let stopped = dir.join("stopped");
     stop_after(&whole, &stopped, 3);
-    let path = stopped.join("checkpoint.json");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let resume =
-        || neurogen().args(["evolve", "--resume"]).arg(&stopped).arg("--no-recording").output().unwrap();
     // An elite's fitness raised, an elite's gene changed (the measures kept), an elite dropped.
     type Edit = fn(&mut serde_json::Value);
     let edits: [(&str, Edit); 3] = [
@@ -247,18 +244,34 @@ fn a_resumed_map_elites_run_refuses_an_archive_that_is_not_the_runs() {
         ("gene", |e| e["evaluated"]["genome"][0] = serde_json::json!(0.123)),
         ("dropped", |e| *e = serde_json::Value::Null),
     ];
-    for (what, edit) in edits {
+    let edited = edits.map(|(what, edit)| {
         let mut edited = cp.clone();
         let elites = edited["archive"]["elites"].as_array_mut().unwrap();
         edit(&mut elites[0]);
         elites.retain(|e| !e.is_null());
-        std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
+        (what, edited)
+    });
+    resumes_only_as_written(&stopped, &edited, "archive");
+}
+
+/// Each of `edited` written over `stopped`'s checkpoint is refused by `evolve --resume` (exit 2,
+/// naming `what_is_checked` and checkpoint.json); the checkpoint as the run wrote it then resumes.
+pub(crate) fn resumes_only_as_written(
+    stopped: &Path,
+    edited: &[(&str, serde_json::Value)],
+    what_is_checked: &str,
+) {
+    let path = stopped.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let resume =
+        || neurogen().args(["evolve", "--resume"]).arg(stopped).arg("--no-recording").output().unwrap();
+    for (what, checkpoint) in edited {
+        std::fs::write(&path, serde_json::to_string(checkpoint).unwrap()).unwrap();
         let o = resume();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{what}: {err}");
-        assert!(err.contains("archive") && err.contains("checkpoint.json"), "{what}: {err}");
+        assert!(err.contains(what_is_checked) && err.contains("checkpoint.json"), "{what}: {err}");
     }
-    // The checkpoint as the run wrote it resumes.
     std::fs::write(&path, &text).unwrap();
     let o = resume();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

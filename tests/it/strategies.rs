@@ -2,8 +2,8 @@
 //! threads and after a stop and `--resume`, and a checkpoint whose search state is not the run's
 //! is refused.
 
-use crate::common::{neurogen, temp_dir};
-use crate::map_elites::{evolve_with, stop_after, stopped_and_resumed};
+use crate::common::temp_dir;
+use crate::map_elites::{evolve_with, resumes_only_as_written, stop_after, stopped_and_resumed};
 
 const ES: &str = r#"
 name = "es-small"
@@ -23,17 +23,24 @@ weight_decay = 0.005
 
 const FILES: [&str; 4] = ["stats.csv", "best.json", "population.csv", "settings.toml"];
 
-#[test]
-fn an_openai_es_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
-    let dir = temp_dir("openai-es-resume");
-    let whole = evolve_with(&dir, ("es.toml", ES), "whole", "2", &["--no-recording"]);
-    let one = evolve_with(&dir, ("es.toml", ES), "one", "1", &["--no-recording"]);
+/// The run of `text` (written to `dir/file`) on 2 threads, on 1, and stopped after generation 3
+/// and resumed: the three leave the same bytes in each of [`FILES`]. The 2-thread run's folder.
+fn the_same_bytes_everywhere(dir: &std::path::Path, (file, text): (&str, &str)) -> std::path::PathBuf {
+    let whole = evolve_with(dir, (file, text), "whole", "2", &["--no-recording"]);
+    let one = evolve_with(dir, (file, text), "one", "1", &["--no-recording"]);
     let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
     for f in FILES {
         let bytes = std::fs::read(whole.join(f)).unwrap();
         assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
         assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
     }
+    whole
+}
+
+#[test]
+fn an_openai_es_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
+    let dir = temp_dir("openai-es-resume");
+    let whole = the_same_bytes_everywhere(&dir, ("es.toml", ES));
     // The search climbs: the last generation's samples score higher on average than the first's.
     let text = std::fs::read_to_string(whole.join("stats.csv")).unwrap();
     let (first, last) = (text.lines().nth(1).unwrap(), text.lines().last().unwrap());
@@ -47,11 +54,8 @@ fn a_resumed_openai_es_run_refuses_a_search_state_that_is_not_the_runs() {
     let whole = evolve_with(&dir, ("es.toml", ES), "whole", "2", &["--no-recording"]);
     let stopped = dir.join("stopped");
     stop_after(&whole, &stopped, 2);
-    let path = stopped.join("checkpoint.json");
-    let text = std::fs::read_to_string(&path).unwrap();
+    let text = std::fs::read_to_string(stopped.join("checkpoint.json")).unwrap();
     let cp: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let resume =
-        || neurogen().args(["evolve", "--resume"]).arg(&stopped).arg("--no-recording").output().unwrap();
     type Edit = fn(&mut serde_json::Value);
     let edits: [(&str, Edit); 4] = [
         ("gone", |s| *s = serde_json::Value::Null),
@@ -63,21 +67,15 @@ fn a_resumed_openai_es_run_refuses_a_search_state_that_is_not_the_runs() {
             s["vectors"].as_object_mut().unwrap().remove("adam_v");
         }),
     ];
-    for (what, edit) in edits {
+    let edited = edits.map(|(what, edit)| {
         let mut edited = cp.clone();
         edit(&mut edited["search"]);
         if edited["search"].is_null() {
             edited.as_object_mut().unwrap().remove("search");
         }
-        std::fs::write(&path, serde_json::to_string(&edited).unwrap()).unwrap();
-        let o = resume();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
-        assert!(err.contains("search") && err.contains("checkpoint.json"), "{what}: {err}");
-    }
-    std::fs::write(&path, &text).unwrap();
-    let o = resume();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (what, edited)
+    });
+    resumes_only_as_written(&stopped, &edited, "search");
 }
 
 #[test]
@@ -116,14 +114,7 @@ fn a_steady_state_ga_run_gives_the_same_bytes_on_any_thread_count_and_after_a_re
     );
     assert!(sss.contains("[ga.sss]") && !sss.contains("openai_es"), "{sss}");
     let dir = temp_dir("sss-resume");
-    let whole = evolve_with(&dir, ("sss.toml", &sss), "whole", "2", &["--no-recording"]);
-    let one = evolve_with(&dir, ("sss.toml", &sss), "one", "1", &["--no-recording"]);
-    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
-    for f in FILES {
-        let bytes = std::fs::read(whole.join(f)).unwrap();
-        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
-        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
-    }
+    let whole = the_same_bytes_everywhere(&dir, ("sss.toml", &sss));
     // Generation 0 is 20 copies of one genome, each living its own life.
     let population = std::fs::read_to_string(whole.join("population.csv")).unwrap();
     let genes = |line: &str| line.split(',').rev().take(18).map(str::to_owned).collect::<Vec<_>>();
@@ -140,14 +131,7 @@ fn a_cma_es_run_gives_the_same_bytes_on_any_thread_count_and_after_a_resume() {
     );
     assert!(cma.contains("[ga.cma_es]") && !cma.contains("openai_es"), "{cma}");
     let dir = temp_dir("cma-es-resume");
-    let whole = evolve_with(&dir, ("cma.toml", &cma), "whole", "2", &["--no-recording"]);
-    let one = evolve_with(&dir, ("cma.toml", &cma), "one", "1", &["--no-recording"]);
-    let stopped = stopped_and_resumed(&whole, &dir.join("stopped"), 3);
-    for f in FILES {
-        let bytes = std::fs::read(whole.join(f)).unwrap();
-        assert!(bytes == std::fs::read(one.join(f)).unwrap(), "{f}: 1 thread vs 2");
-        assert!(bytes == std::fs::read(stopped.join(f)).unwrap(), "{f} after a resume");
-    }
+    let whole = the_same_bytes_everywhere(&dir, ("cma.toml", &cma));
     // Its step size adapts: stats.csv's sigma is not the initial one after the first update.
     let stats =
         neurogen::run::parse_stats(&std::fs::read_to_string(whole.join("stats.csv")).unwrap(), "stats.csv")
