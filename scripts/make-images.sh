@@ -3,7 +3,7 @@
 # modular set2-env1-modular) as the real Rerun viewer shows them, and the report's figure (a) of
 # set1-env2, the page `neurogen share` makes of the whole reproduction, and qd.toml's MAP-Elites
 # recordings in env2 and in the maze (one replication each, which the viewer loads before it is
-# photographed) and archive figure, all made small.
+# photographed) and archive figure, and the README's robot log replayed, all made small.
 #
 #   scripts/make-images.sh            # RRD_SHOT=path/to/rrd-shot to use another renderer
 #
@@ -36,6 +36,9 @@ cargo run --release -- reproduce --config assets/experiments/qd.toml --experimen
 cargo run --release -- reproduce --config assets/experiments/qd.toml --experiments me-maze-position \
   --replications 1 --out "$tmp/maze"
 "$shot" "$tmp/maze/recordings/me-maze-position.rrd" "$tmp/maze.png" 1600x1000
+cargo run --release -- replay --log assets/logs/noisy-avoider.csv --genome assets/genomes/avoider.json \
+  --save "$tmp/robot-log.rrd"
+"$shot" "$tmp/robot-log.rrd" "$tmp/robot-log.png" 1600x1000
 "$venv/bin/python" - "$tmp" <<'PY'
 import sys
 from PIL import Image
@@ -53,5 +56,6 @@ small(f"{tmp}/share.png", "docs/images/share-page.png", 1200, palette=False)
 small(f"{tmp}/qd.png", "docs/images/qd-recording.png", 1200)
 small(f"{tmp}/qd/figures/me-env2-speed-clearance-d-archive.png", "docs/images/qd-archive.png", 600, palette=False)
 small(f"{tmp}/maze.png", "docs/images/qd-maze-recording.png", 1200)
+small(f"{tmp}/robot-log.png", "docs/images/robot-log.png", 1200)
 PY
 ls -l docs/images

@@ -220,6 +220,11 @@ pub struct ReplayArgs {
     /// `evaluation.lives` per training environment, environment by environment; default 0)
     #[arg(long, value_name = "K", requires = "run", conflicts_with_all = ["all", "ranks", "genome", "pose", "seed", "env"], allow_negative_numbers = true)]
     pub life: Option<usize>,
+    /// A log of a run on a real robot (CSV: step, ir0..ir7 raw counts, optionally action and
+    /// x_mm, y_mm, heading_deg; docs/usage.md): relived through --genome's net step by step, each
+    /// step where the robot's action is not the net's marked in the events.
+    #[arg(long, value_name = "FILE.csv", requires = "genome", conflicts_with_all = ["run", "pose", "seed", "steps", "life"])]
+    pub log: Option<PathBuf>,
     #[command(flatten)]
     pub record: RecordArgs,
 }
@@ -236,7 +241,7 @@ pub struct ExportArgs {
     /// Settings for a --genome file (default: the built-in defaults); a --run uses its own.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Where neurogen_controller.c and neurogen_controller.h go.
+    /// Where neurogen_controller.h, .c and .onnx go.
     #[arg(long, value_name = "DIR", default_value = "export")]
     pub out: PathBuf,
 }

@@ -88,6 +88,16 @@ class Task:
     def record(self, genome: npt.ArrayLike, path: str | PathLike[str], seed: int | None = None) -> str:
         """Records one life of ``genome`` to ``path`` (.rrd) as ``neurogen replay --seed SEED``
         does; returns its summary."""
+    def relive(
+        self,
+        genome: npt.ArrayLike,
+        seed: int | None = None,
+        pose: tuple[float, float, float] | None = None,
+    ) -> dict[str, npt.NDArray[Any]]:
+        """One life of ``genome`` (as ``record`` lives it, or from ``pose``: x_mm, y_mm,
+        heading_deg) as its controller read and decided each step, a row a step: ``inputs``,
+        ``outputs`` (steps, 2), ``wheels`` (steps, 2), and for the Khepera ``sums`` (steps, 2)
+        and ``action`` (steps,): what an exported controller computes from the same inputs."""
 
 @final
 class Generation:

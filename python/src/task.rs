@@ -110,6 +110,20 @@ impl Task {
         self.sim.environments()
     }
 
+    /// `genome` as one genome of this task's genes, or an error naming it.
+    fn one_genome(&self, genome: &Bound<'_, PyAny>) -> PyResult<Genome> {
+        let size = self.genome_size();
+        let one = |n: usize| match n {
+            1 => Ok(()),
+            n => Err(errors::argument(
+                "genome",
+                format!("one genome of {size} genes (shape ({size},) or (1, {size})), not {n}"),
+            )),
+        };
+        let genome = arrays::genomes(genome, "genome", size, one)?.into_iter().next();
+        genome.ok_or_else(|| errors::argument("genome", format!("one genome of {size} genes")))
+    }
+
     /// The most genomes one `evaluate` takes, and the refusal of `n` more: the population's bound
     /// on genes in all, then the bound on lives a call.
     fn batch_ok(&self, n: usize) -> PyResult<()> {
@@ -361,17 +375,7 @@ impl Task {
     ) -> PyResult<String> {
         let seed = errors::seed_or(seed, 1)?;
         let path = errors::recording_path("path", path)?;
-        let size = self.genome_size();
-        let one = |n: usize| match n {
-            1 => Ok(()),
-            n => Err(errors::argument(
-                "genome",
-                format!("one genome of {size} genes (shape ({size},) or (1, {size})), not {n}"),
-            )),
-        };
-        let genome = arrays::genomes(genome, "genome", size, one)?.into_iter().next();
-        let genome =
-            genome.ok_or_else(|| errors::argument("genome", format!("one genome of {size} genes")))?;
+        let genome = self.one_genome(genome)?;
         let sinks = neurogen::log::Sinks { save: Some(path), spawn: false, connect: None, web: None };
         let sim = &*self.sim;
         let mut rng = stream(seed, &[Stream::Replay as u64]);
@@ -384,6 +388,59 @@ impl Task {
             .detach(|| neurogen::run::record_life(sim, &genome, start, &mut rng, &title, &name, &sinks, None))
             .map_err(errors::any)?;
         Ok(summary)
+    }
+
+    /// One life of `genome` relived step by step, as `record` (and `neurogen replay --seed
+    /// SEED`) lives it, or from `pose` (x_mm, y_mm, heading_deg), as the controller read and
+    /// decided each step: a dict of arrays, a row a step: `inputs` (steps, inputs), `outputs`
+    /// (steps, 2), `wheels` (steps, 2: mm/s, or the maze's mm a step), and for the Khepera `sums`
+    /// (steps, 2) and `action` (steps,). What an exported controller must compute from the same
+    /// inputs.
+    #[pyo3(signature = (genome, seed=None, pose=None))]
+    fn relive<'py>(
+        &self,
+        py: Python<'py>,
+        genome: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
+        pose: Option<(f32, f32, f32)>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let seed = errors::seed_or(seed, 1)?;
+        let genome = self.one_genome(genome)?;
+        let sim = &*self.sim;
+        let mut rng = stream(seed, &[Stream::Replay as u64]);
+        let start = match pose {
+            Some((x_mm, y_mm, heading_deg)) => {
+                let p = Pose { x_mm, y_mm, heading_rad: heading_deg.to_radians() };
+                let finite = x_mm.is_finite() && y_mm.is_finite() && heading_deg.is_finite();
+                if !(finite && sim.is_free(0, &p)) {
+                    return Err(errors::argument(
+                        "pose",
+                        "a free pose (x_mm, y_mm, heading_deg): the body clear of every wall and object",
+                    ));
+                }
+                p
+            }
+            None => sim
+                .start(0, &mut rng)
+                .ok_or_else(|| errors::argument("seed", "a seed that finds a free pose"))?,
+        };
+        let steps = py.detach(|| sim.relive(0, &genome, start, &mut rng).controller_steps());
+        let dict = PyDict::new(py);
+        let width = steps.inputs.first().map_or(0, Vec::len);
+        let inputs: Vec<f32> = steps.inputs.concat();
+        let rows = |v: &[[f32; 2]]| Array2::from_shape_vec((v.len(), 2), v.concat());
+        let table = |v: Vec<f32>, w: usize| Array2::from_shape_vec((v.len() / w.max(1), w), v);
+        dict.set_item("inputs", table(inputs, width).map_err(|e| errors::any(e.into()))?.into_pyarray(py))?;
+        dict.set_item("outputs", rows(&steps.outputs).map_err(|e| errors::any(e.into()))?.into_pyarray(py))?;
+        dict.set_item("wheels", rows(&steps.wheels).map_err(|e| errors::any(e.into()))?.into_pyarray(py))?;
+        if let Some(sums) = &steps.sums {
+            dict.set_item("sums", rows(sums).map_err(|e| errors::any(e.into()))?.into_pyarray(py))?;
+        }
+        if let Some(actions) = steps.actions {
+            let actions: Vec<i64> = actions.into_iter().map(|a| a as i64).collect();
+            dict.set_item("action", PyArray1::from_vec(py, actions))?;
+        }
+        Ok(dict)
     }
 
     fn __repr__(&self) -> String {

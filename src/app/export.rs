@@ -1,35 +1,31 @@
-//! `neurogen export`: a genome's controller as C for a robot (`brain::CExport`), from a genome file
-//! or a run's champion, under the settings it was evolved with.
+//! `neurogen export`: a genome's controller as C and ONNX for a robot (each task's
+//! [`crate::task::Task::export`]), from a genome file or a run's champion, under the settings it
+//! was evolved with.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::app::Exit;
-use crate::brain::{CExport, Genome, GenomeFile};
+use crate::brain::{Genome, GenomeFile};
 use crate::cli::ExportArgs;
 use crate::error::{InputError, check_output_dir, check_output_file};
 use crate::run::write_atomic;
 use crate::spec::Settings;
 
-const FILES: [&str; 2] = ["neurogen_controller.h", "neurogen_controller.c"];
+const FILES: [&str; 3] = ["neurogen_controller.h", "neurogen_controller.c", "neurogen_controller.onnx"];
 
 pub fn run(args: ExportArgs) -> anyhow::Result<Exit> {
     let (settings, genome, source) = chosen(&args)?;
-    let k = exportable(&settings)?;
+    let task = crate::task::build(settings)?;
+    let exported = task.export(&genome, &source)?;
     check_output_dir("--out", &args.out)?;
     for f in FILES {
         check_output_file("--out", &args.out.join(f))?;
     }
-    let export = CExport {
-        genome: &genome,
-        controller: &k.controller,
-        used: &k.sensors.used,
-        v_max_mm_per_s: k.robot.v_max_mm_per_s,
-        source: &source,
-    };
     std::fs::create_dir_all(&args.out)?;
-    write_atomic(&args.out.join(FILES[0]), export.header().as_bytes())?;
-    write_atomic(&args.out.join(FILES[1]), export.source().as_bytes())?;
-    println!("{} and {} in {}", FILES[0], FILES[1], args.out.display());
+    write_atomic(&args.out.join(FILES[0]), exported.header.as_bytes())?;
+    write_atomic(&args.out.join(FILES[1]), exported.source.as_bytes())?;
+    write_atomic(&args.out.join(FILES[2]), &exported.onnx)?;
+    println!("{} in {}", FILES.join(", "), args.out.display());
     Ok(Exit::SUCCESS)
 }
 
@@ -54,30 +50,4 @@ fn chosen(args: &ExportArgs) -> Result<(Settings, Genome, String), InputError> {
         }
         _ => Err(InputError::flag("--genome, --run", "one of them: the genome to export")),
     }
-}
-
-/// The Khepera's settings of a controller the C can compute exactly; what it cannot is refused,
-/// naming the setting.
-fn exportable(settings: &Settings) -> Result<&crate::spec::KheperaSettings, InputError> {
-    let refuse = |field: &str, why: &str| InputError::Field {
-        file: Path::new("the genome's settings").into(),
-        field: field.into(),
-        expected: why.into(),
-    };
-    let Some(k) = settings.task.khepera() else {
-        return Err(refuse("task", "the Khepera task: a maze policy's export is not written yet"));
-    };
-    if settings.is_modular() {
-        return Err(refuse(
-            "mode",
-            "the obstacle-avoidance mode: the modular mode's light follower and battery are not exported",
-        ));
-    }
-    if settings.ga.lifetime_learning {
-        return Err(refuse(
-            "ga.lifetime_learning",
-            "false: a net that learns in its life is not the genome's net",
-        ));
-    }
-    Ok(k)
 }

@@ -11,7 +11,7 @@ use crate::error::InputError;
 use crate::log::{LogMsg, Logger, Sinks};
 use crate::rng::{SimRng, Stream, stream};
 use crate::run::{self, PopulationRow};
-use crate::sim::Pose;
+use crate::sim::{Pose, RobotLog};
 use crate::spec::{EnvironmentSource, Settings};
 use crate::task::Task;
 
@@ -40,6 +40,9 @@ struct Generation {
 }
 
 pub fn run(args: ReplayArgs) -> anyhow::Result<Exit> {
+    if let (Some(log), Some(genome)) = (&args.log, &args.genome) {
+        return relive_robot_log(&args, log, genome);
+    }
     match &args.run {
         Some(dir) if args.all || args.ranks.is_some() => {
             relive_generation(Generation::from_args(&args, dir)?)
@@ -122,6 +125,59 @@ impl One {
         let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
         Ok(One { generation: own.map(|r| r.generation), sim, genome, start, rng, title, name, sinks })
     }
+}
+
+/// A real robot's run (`--log`) relived through `--genome`'s net, under its settings (`--config`,
+/// `--env`), into a recording in the replay layout, with the action the robot took beside the
+/// net's and each step where they differ an event.
+fn relive_robot_log(args: &ReplayArgs, log_path: &Path, genome_path: &Path) -> anyhow::Result<Exit> {
+    let (mut settings, _) = genome_settings(genome_path, args.config.as_deref())?;
+    let genome = GenomeFile::load(genome_path)?.genome_for(&genome_path.display().to_string(), &settings)?;
+    if let Some(env) = &args.env {
+        crate::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
+    }
+    let task = crate::task::build(settings)?;
+    let log = RobotLog::parse(&crate::error::read_text(log_path)?, &log_path.into())?;
+    let episode = task.relive_log(&genome, &log, &log_path.display().to_string())?;
+    let stem = log_path.file_stem().map_or("log".into(), |s| s.to_string_lossy().into_owned());
+    let name = file_name(&format!("{stem}-{}", short_genome_name(genome_path).replace('/', "-")));
+    let title = format!("robot log {} through genome {}", file_name(&stem), short_genome_name(genome_path));
+    let sinks = sinks_from(&args.record, PathBuf::from("recordings").join(format!("{name}.rrd")))?;
+    let taken: Option<Vec<_>> = log.has_actions.then(|| log.rows.iter().map(|r| r.action).collect());
+    let differ = log.differences(&episode.controller_steps().actions.unwrap_or_default());
+    let mut panels = task.panels();
+    panels.taken_lane = taken.is_some();
+    let summary = episode.summary(&title);
+    let r = crate::scene::Replay {
+        label: "replay".into(),
+        world: String::new(),
+        title,
+        generation: None,
+        wiring: task.wiring(&genome),
+        episode,
+        tint: None,
+        trail_steps: crate::scene::TRAIL_STEPS,
+        path_apart: false,
+        taken,
+    };
+    let saved = run::record_replay(&*task, r, &panels, &name, &sinks)?;
+    eprintln!("{summary}");
+    match (log.has_actions, differ.first()) {
+        (false, _) => eprintln!("the log has no action column: nothing to compare the net's decisions with"),
+        (true, None) => eprintln!("the robot took the net's action at every logged step"),
+        (true, Some(first)) => eprintln!(
+            "the robot's action is not the net's at {} of {} steps, first at step {} (line {})",
+            differ.len(),
+            log.rows.len(),
+            first + 1,
+            log.rows[*first].line
+        ),
+    }
+    if let Some(p) = saved {
+        eprintln!("recording {}", p.display());
+    }
+    keep_serving(sinks.web.as_ref());
+    Ok(Exit::SUCCESS)
 }
 
 /// A genome file as a view's title can hold it: its folder and its name, without the extension

@@ -6,12 +6,13 @@
 use std::fmt::Write as _;
 
 use super::genome::Genome;
+use super::onnx;
 use crate::spec::{Activation, ControllerSettings, Motors, NUM_SENSORS, Recurrence};
 
 /// What a controller's C needs besides its genes: its shape, the sensors it reads, and the body's
 /// top speed (the wheels' unit).
 #[derive(Debug, Clone)]
-pub struct CExport<'a> {
+pub struct NetExport<'a> {
     /// The genes, layer by layer as `best.json` holds them.
     pub genome: &'a Genome,
     /// The net they fill.
@@ -24,8 +25,28 @@ pub struct CExport<'a> {
     pub source: &'a str,
 }
 
+/// A dense layer: each unit's weights (unit-major), then the units' biases.
+struct Layer {
+    inputs: usize,
+    weights: Vec<f32>,
+    bias: Vec<f32>,
+}
+
+impl Layer {
+    /// The weights from each input to every unit, input by input.
+    fn by_input(&self) -> Vec<Vec<f32>> {
+        let units = self.bias.len();
+        (0..self.inputs).map(|i| (0..units).map(|j| self.weights[j * self.inputs + i]).collect()).collect()
+    }
+}
+
+struct Layers {
+    hidden: Option<Layer>,
+    output: Layer,
+}
+
 /// A float as a C literal that reads back to the same bits (Rust's shortest round-trip form).
-fn literal(v: f32) -> String {
+pub fn c_literal(v: f32) -> String {
     let text = format!("{v:?}");
     let text = if text.contains(['.', 'e', 'E']) || text.contains("inf") || text.contains("NaN") {
         text
@@ -35,8 +56,9 @@ fn literal(v: f32) -> String {
     format!("{text}f")
 }
 
-fn array(name: &str, values: &[f32]) -> String {
-    let body: Vec<String> = values.iter().map(|v| literal(*v)).collect();
+/// A float array as a C constant named `name`, six values a line.
+pub fn c_array(name: &str, values: &[f32]) -> String {
+    let body: Vec<String> = values.iter().map(|v| c_literal(*v)).collect();
     let mut s = format!("static const float {name}[{}] = {{", values.len().max(1));
     for (k, v) in body.iter().enumerate() {
         s.push_str(if k % 6 == 0 { "\n    " } else { " " });
@@ -50,7 +72,7 @@ fn array(name: &str, values: &[f32]) -> String {
     s
 }
 
-impl CExport<'_> {
+impl NetExport<'_> {
     fn context_units(&self) -> usize {
         self.controller.context_units()
     }
@@ -96,8 +118,7 @@ impl CExport<'_> {
     pub fn source(&self) -> String {
         let c = self.controller;
         let first_inputs = NUM_SENSORS + self.context_units();
-        let mut genes = self.genome.0.iter().copied();
-        let mut take = |n: usize| (0..n).map(|_| genes.next().unwrap_or(0.0)).collect::<Vec<f32>>();
+        let layers = self.layers();
         let mut s = format!(
             "/* neurogen_controller.c: an evolved Khepera controller, from {source}.\n \
              * Written by `neurogen export`. Inputs: each IR reading divided by 1023, at most 1, the\n \
@@ -129,24 +150,39 @@ impl CExport<'_> {
         );
         let mask: Vec<f32> =
             (0..NUM_SENSORS).map(|i| if self.used.contains(&i) { 1.0 } else { 0.0 }).collect();
-        s.push_str(&array("mask", &mask));
+        s.push_str(&c_array("mask", &mask));
         let steps = c.motors == Motors::Actions || (c.hidden_units > 0 && c.activation == Activation::Step);
         if steps {
-            let _ = writeln!(s, "static const float threshold = {};", literal(c.threshold));
+            let _ = writeln!(s, "static const float threshold = {};", c_literal(c.threshold));
         }
-        let _ = writeln!(s, "static const float v_max_mm_per_s = {};\n", literal(self.v_max_mm_per_s));
-        let (hidden, outputs_in) = match c.hidden_units {
-            0 => (None, first_inputs),
-            h => (Some((take(h * first_inputs), take(h))), h),
-        };
-        if let Some((w, b)) = &hidden {
-            s.push_str(&array("hidden_weights", w));
-            s.push_str(&array("hidden_bias", b));
+        let _ = writeln!(s, "static const float v_max_mm_per_s = {};\n", c_literal(self.v_max_mm_per_s));
+        if let Some(h) = &layers.hidden {
+            s.push_str(&c_array("hidden_weights", &h.weights));
+            s.push_str(&c_array("hidden_bias", &h.bias));
         }
-        s.push_str(&array("output_weights", &take(2 * outputs_in)));
-        s.push_str(&array("output_bias", &take(2)));
-        s.push_str(&self.step_body(first_inputs, outputs_in));
+        s.push_str(&c_array("output_weights", &layers.output.weights));
+        s.push_str(&c_array("output_bias", &layers.output.bias));
+        s.push_str(&self.step_body(first_inputs, layers.output.inputs));
         s
+    }
+
+    /// The genes as layers, as `best.json` holds them (missing genes read 0: the genome's length
+    /// is checked where it is read).
+    fn layers(&self) -> Layers {
+        let first_inputs = NUM_SENSORS + self.context_units();
+        let mut genes = self.genome.0.iter().copied();
+        let mut layer = |inputs: usize, units: usize| Layer {
+            inputs,
+            weights: (0..inputs * units).map(|_| genes.next().unwrap_or(0.0)).collect(),
+            bias: (0..units).map(|_| genes.next().unwrap_or(0.0)).collect(),
+        };
+        match self.controller.hidden_units {
+            0 => Layers { hidden: None, output: layer(first_inputs, 2) },
+            h => {
+                let hidden = layer(first_inputs, h);
+                Layers { hidden: Some(hidden), output: layer(h, 2) }
+            }
+        }
     }
 
     fn step_body(&self, first_inputs: usize, outputs_in: usize) -> String {
@@ -220,5 +256,116 @@ impl CExport<'_> {
              return neurogen_step(state, inputs);\n}\n",
         );
         s
+    }
+}
+
+impl NetExport<'_> {
+    /// The net as an ONNX model (opset [`onnx::OPSET`]): inputs `inputs` (`[batch, 8]`, the
+    /// readings scaled as `neurogen_step` takes them) and, for a recurrent net, `context`
+    /// (`[batch, K]`, zeros at a run's start); outputs `sums`, `outputs`, `action` (0 forward, 1
+    /// backward, 2 left, 3 right), `wheels_mm_per_s` and, for a recurrent net, `context_out`, the
+    /// next step's `context`. Each sum is computed in the simulator's order (see
+    /// [`onnx::ordered_sums`]).
+    pub fn onnx(&self) -> Vec<u8> {
+        use onnx::{Attr, Dim, Elem, Graph};
+        let c = self.controller;
+        let k = self.context_units();
+        let layers = self.layers();
+        let mut g = Graph::default();
+        let batch = Dim::Named("batch");
+        g.input("inputs", &[batch, Dim::Fixed(NUM_SENSORS)], "the IR readings, each count / 1023, at most 1");
+        let mask: Vec<f32> =
+            (0..NUM_SENSORS).map(|i| if self.used.contains(&i) { 1.0 } else { 0.0 }).collect();
+        let mask = g.constant(&[NUM_SENSORS], &mask);
+        let masked = g.op("Mul", &["inputs", &mask], &[]);
+        let mut x = onnx::columns(&mut g, &masked, NUM_SENSORS);
+        if k > 0 {
+            g.input("context", &[batch, Dim::Fixed(k)], "the last step's context_out; zeros at the start");
+            x.extend(onnx::columns(&mut g, "context", k));
+        }
+        let threshold = std::cell::OnceCell::new();
+        let step = |g: &mut Graph, sums: &str| {
+            let threshold = threshold.get_or_init(|| g.constant(&[], &[c.threshold])).clone();
+            let at_least = g.op("GreaterOrEqual", &[sums, &threshold], &[]);
+            g.op("Cast", &[&at_least], &[Attr::Int("to", Elem::Float as i64)])
+        };
+        let below = match &layers.hidden {
+            Some(h) => {
+                let sums = onnx::ordered_sums(&mut g, &x, &h.by_input(), &h.bias);
+                let hidden = match c.activation {
+                    Activation::Step => step(&mut g, &sums),
+                    Activation::Tanh => g.op("Tanh", &[&sums], &[]),
+                };
+                if c.recurrent == Recurrence::Hidden {
+                    g.node("Identity", &[&hidden], &["context_out"], &[]);
+                }
+                onnx::columns(&mut g, &hidden, h.bias.len())
+            }
+            None => x,
+        };
+        let sums = onnx::ordered_sums(&mut g, &below, &layers.output.by_input(), &layers.output.bias);
+        g.node("Identity", &[&sums], &["sums"], &[]);
+        let y = match c.motors {
+            Motors::Actions => step(&mut g, "sums"),
+            Motors::Wheels => g.op("Tanh", &["sums"], &[]),
+        };
+        g.node("Identity", &[&y], &["outputs"], &[]);
+        if c.recurrent == Recurrence::Output {
+            g.node("Identity", &[&y], &["context_out"], &[]);
+        }
+        let index = match c.motors {
+            // (y1, y2) read as y1 + 2 y2: the paper's numbering of the four actions.
+            Motors::Actions => {
+                let place = g.constant(&[2, 1], &[1.0, 2.0]);
+                g.op("MatMul", &["outputs", &place], &[])
+            }
+            // Which wheels turn backward, (l, r): (0, 0) forward, (1, 1) backward, (1, 0) left,
+            // (0, 1) right, read as 2 l + 3 r - 4 l r.
+            Motors::Wheels => {
+                let zero = g.constant(&[], &[0.0]);
+                let below_zero = g.op("Less", &["outputs", &zero], &[]);
+                let back = g.op("Cast", &[&below_zero], &[Attr::Int("to", Elem::Float as i64)]);
+                let place = g.constant(&[2, 1], &[2.0, 3.0]);
+                let placed = g.op("MatMul", &[&back, &place], &[]);
+                let both =
+                    g.op("ReduceProd", &[&back], &[Attr::Ints("axes", vec![1]), Attr::Int("keepdims", 1)]);
+                let four = g.constant(&[], &[4.0]);
+                let both4 = g.op("Mul", &[&both, &four], &[]);
+                g.op("Sub", &[&placed, &both4], &[])
+            }
+        };
+        let index = g.op("Cast", &[&index], &[Attr::Int("to", Elem::Int64 as i64)]);
+        let axis = g.constant_i64(&[1], &[1]);
+        g.node("Squeeze", &[&index, &axis], &["action"], &[]);
+        match c.motors {
+            Motors::Actions => {
+                let table: Vec<f32> = crate::spec::Action::ALL
+                    .iter()
+                    .flat_map(|a| {
+                        let (l, r) = a.wheel_factors();
+                        [l * self.v_max_mm_per_s, r * self.v_max_mm_per_s]
+                    })
+                    .collect();
+                let table = g.constant(&[4, 2], &table);
+                g.node("Gather", &[&table, "action"], &["wheels_mm_per_s"], &[Attr::Int("axis", 0)]);
+            }
+            Motors::Wheels => {
+                let v_max = g.constant(&[], &[self.v_max_mm_per_s]);
+                g.node("Mul", &["outputs", &v_max], &["wheels_mm_per_s"], &[]);
+            }
+        }
+        let two = [batch, Dim::Fixed(2)];
+        g.output("sums", Elem::Float, &two, "the two output units' sums");
+        g.output("outputs", Elem::Float, &two, "y1, y2: 0 or 1 (actions), or each wheel's -1..1 (wheels)");
+        g.output("action", Elem::Int64, &[batch], "0 forward, 1 backward, 2 turn left, 3 turn right");
+        g.output("wheels_mm_per_s", Elem::Float, &two, "the left and right wheels' speeds, mm/s");
+        if k > 0 {
+            g.output("context_out", Elem::Float, &[batch, Dim::Fixed(k)], "the next step's context");
+        }
+        let doc = format!(
+            "An evolved Khepera controller from {}, written by neurogen export; docs/model.md (\"Export\").",
+            self.source
+        );
+        g.model("neurogen_controller", &doc)
     }
 }

@@ -493,15 +493,28 @@ pub fn record_life(
     sinks: &Sinks,
     generation: Option<usize>,
 ) -> anyhow::Result<(String, Option<PathBuf>)> {
-    let blueprint = crate::scene::replay_blueprint("replay", title, &task.panels());
-    let logger = Logger::start(sinks, name, blueprint)?;
-    send_world(&logger, task);
     let r = replay(task, 0, genome, start, rng, "replay", title.to_string(), generation);
     let summary = r.episode.summary(title);
+    let saved = record_replay(task, r, &task.panels(), name, sinks)?;
+    Ok((summary, saved))
+}
+
+/// One replay (labelled `replay`) in its world, in the replay layout of `panels`, recorded as
+/// `name` to `sinks`; where it was saved.
+pub fn record_replay(
+    task: &dyn Task,
+    r: Replay,
+    panels: &crate::task::Panels,
+    name: &str,
+    sinks: &Sinks,
+) -> anyhow::Result<Option<PathBuf>> {
+    let blueprint = crate::scene::replay_blueprint(&r.label, &r.title, panels);
+    let logger = Logger::start(sinks, name, blueprint)?;
+    send_world(&logger, task);
     logger.send(LogMsg::Replay(Box::new(r)));
     let saved = logger.saved_to().map(std::path::Path::to_path_buf);
     logger.finish()?;
-    Ok((summary, saved))
+    Ok(saved)
 }
 
 /// A life lived again step by step, under `label` in a recording. The same genome, start and
@@ -527,6 +540,7 @@ pub fn replay(
         tint: None,
         trail_steps: TRAIL_STEPS,
         path_apart: false,
+        taken: None,
     }
 }
 

@@ -15,8 +15,9 @@ pub use archive::{
 #[cfg(feature = "viewer")]
 pub use engine::{
     ELITE_PATHS, GenerationHook, INTERRUPTED, RunKind, RunOutcome, RunPlan, SERVING, catch_interrupt,
-    elite_paths, every_nth_label, evolution_recording, record_life, replay, replay_after, replay_before,
-    replay_evaluated, replay_evaluated_life, run_one, send_other_lives, send_world, send_world_at,
+    elite_paths, every_nth_label, evolution_recording, record_life, record_replay, replay, replay_after,
+    replay_before, replay_evaluated, replay_evaluated_life, run_one, send_other_lives, send_world,
+    send_world_at,
 };
 pub use files::{
     BEST_FILE, CHECKPOINT_FILE, ChampionRecord, Checkpoint, FITNESS_FIGURE, FITNESS_FIGURE_FILES,

@@ -328,10 +328,17 @@ pub fn replay_blueprint(label: &str, title: &str, panels: &Panels) -> Layout {
     let mut p = Properties::default();
     // The action is the outputs' (the paper's table): their own lanes are in the tree.
     let mut lanes = vec![format!("+ {}", at(label, life::ACTION))];
+    if panels.taken_lane {
+        lanes.push(format!("+ {}", at(label, life::TAKEN)));
+    }
     if modular {
         lanes.extend(BEHAVIOUR_STATES.map(|(part, ..)| format!("+ {}", at(label, part))));
     }
-    let lanes_title = if modular { "action and behaviour" } else { "action (y1, y2 in the tree)" };
+    let lanes_title = match (modular, panels.taken_lane) {
+        (true, _) => "action and behaviour",
+        (false, true) => "the net's action, and the robot's (taken)",
+        (false, false) => "action (y1, y2 in the tree)",
+    };
     let sums = TimeSeriesView::new("net sums: y1 orange, y2 purple")
         .with_contents([format!("+ {}", at(label, life::NET))]);
     // The step's increments (in the recording's tree) would fill the plot up to 1 under the curve.
@@ -356,7 +363,13 @@ pub fn replay_blueprint(label: &str, title: &str, panels: &Panels) -> Layout {
         Horizontal::new([scores, bars]).with_column_shares([1.3, 1.0]).into(),
     ])
     .with_row_shares([3.0, 1.0]);
-    let lanes_share = if modular { 1.7 } else { 0.5 };
+    let lanes_share = if modular {
+        1.7
+    } else if panels.taken_lane {
+        0.8
+    } else {
+        0.5
+    };
     let right = Vertical::new([
         controller(label, "controller").into(),
         named_in_title(&mut p, sums),

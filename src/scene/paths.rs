@@ -53,6 +53,10 @@ pub mod life {
     pub const OUTPUTS: [&str; 2] = ["outputs/y1", "outputs/y2"];
     /// The action the outputs choose, a state at each change.
     pub const ACTION: &str = "outputs/action";
+    /// A robot's log: the action the robot took, a state at each change.
+    pub const TAKEN: &str = "outputs/taken";
+    /// A robot's log: where the action taken was not the net's, a mark from that step on.
+    pub const DIFFERENT: &str = "different";
     /// The score: each step's increment and the cumulative fitness.
     pub const FITNESS: &str = "fitness";
     /// The cumulative fitness over the maximum life (its last value is the life's fitness).

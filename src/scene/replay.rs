@@ -43,6 +43,9 @@ pub struct Replay {
     /// The whole path out of the life's subtree, under [`paths::whole_path_of`]: a view shows it
     /// only when asked (a generation's hundred paths would hide the arena).
     pub path_apart: bool,
+    /// A robot's log: the action it took each step (None where not logged), drawn beside the
+    /// net's, each step where they differ an event and a mark.
+    pub taken: Option<Vec<Option<Action>>>,
 }
 
 impl Replay {
@@ -162,6 +165,7 @@ pub fn log_khepera_life(
     d.movers()?;
     let mut events = vec![d.start_event()];
     events.extend(d.modular()?);
+    events.extend(d.taken()?);
     events.extend(d.end()?);
     d.events(&events)
 }
@@ -545,6 +549,55 @@ impl<'a> Drawn<'a> {
                     s.step, s.pose.x_mm, s.pose.y_mm, self.r.title
                 );
                 (s.step as i64, text, TextLogLevel::INFO)
+            })
+            .collect())
+    }
+
+    /// A robot's log: the action it took as a lane beside the net's, and each step where they
+    /// differ an event and a mark where it happened.
+    fn taken(&self) -> rerun::RecordingStreamResult<Vec<Event>> {
+        let Some(taken) = &self.r.taken else { return Ok(Vec::new()) };
+        let steps = &self.life.steps;
+        let mut names: Vec<&str> = Action::ALL.map(Action::name).to_vec();
+        names.push("not logged");
+        let config = StateConfiguration::new()
+            .with_values(names)
+            .with_colors([0x3CB371FF, 0xE6503CFF, 0x50A0FFFF, 0xB070E0FF, 0x3D4752FF]);
+        let per_step: Vec<&str> = taken.iter().map(|a| a.map_or("not logged", Action::name)).collect();
+        self.states(life::TAKEN, &config, &per_step)?;
+        let differing: Vec<(&crate::sim::StepRecord, Action)> = steps
+            .iter()
+            .zip(taken)
+            .filter_map(|(s, t)| t.filter(|a| *a != s.decision.action).map(|a| (s, a)))
+            .collect();
+        let marks: Vec<[f32; 2]> =
+            differing.iter().map(|(s, _)| self.f.point(s.pose_before.x_mm, s.pose_before.y_mm)).collect();
+        if !marks.is_empty() {
+            self.rec.log_static(
+                self.e(life::DIFFERENT),
+                &Points2D::update_fields().with_radii([3.0]).with_colors([KILL_COLOR]),
+            )?;
+            // Row k holds the first k marks: each stays from the step it was made.
+            let positions: Vec<[f32; 2]> =
+                (1..=marks.len()).flat_map(|k| marks[..k].iter().copied()).collect();
+            self.rec.send_columns(
+                self.e(life::DIFFERENT),
+                [TimeColumn::new_sequence(paths::STEP, differing.iter().map(|(s, _)| s.step as i64))],
+                Points2D::update_fields().with_positions(positions).columns(1..=marks.len())?,
+            )?;
+        }
+        Ok(differing
+            .iter()
+            .map(|(s, a)| {
+                let text = format!(
+                    "step {}: the robot took {}, the net decides {} (sums {:.3}, {:.3})",
+                    s.step,
+                    a.name(),
+                    s.decision.action.name(),
+                    s.decision.net[0],
+                    s.decision.net[1]
+                );
+                (s.step as i64, text, TextLogLevel::WARN)
             })
             .collect())
     }

@@ -23,6 +23,9 @@ pub struct StepRecord {
     pub pose: Pose,
     /// The net's inputs: used sensors' activations, frozen ones 0.
     pub inputs: [f32; NUM_SENSORS],
+    /// Every sensor's activation before noise and the mask (the tables' rows summed, clipped to
+    /// 1): what a noise-free robot reads, its count / 1023.
+    pub sensed: [f32; NUM_SENSORS],
     /// The net's decision, its action replaced by the light follower's (or `choose`'s) when
     /// another behaviour drove.
     pub decision: Decision,
@@ -193,6 +196,8 @@ impl Sim {
 struct Reading {
     values: [f32; NUM_SENSORS],
     nonzero: bool,
+    /// Each sensor's activation before the noise and the mask: what a noise-free robot reads.
+    sensed: [f32; NUM_SENSORS],
 }
 
 impl Reading {
@@ -205,6 +210,7 @@ impl Reading {
 /// What a step did beyond the life's own state.
 struct Stepped {
     inputs: [f32; NUM_SENSORS],
+    sensed: [f32; NUM_SENSORS],
     decision: Decision,
     blocked: bool,
     increment: f32,
@@ -420,6 +426,7 @@ impl<'a, B: Brain> Life<'a, B> {
             pose_before,
             pose: self.body.pose,
             inputs: s.inputs,
+            sensed: s.sensed,
             decision: s.decision,
             blocked: s.blocked,
             increment: s.increment,
@@ -498,7 +505,16 @@ impl<'a, B: Brain> Life<'a, B> {
         self.learn::<PLAIN>(&reading.values, &decision, increment);
         self.check_kill::<PLAIN, SSE41>(turned, followed_light);
         let (floor, battery) = self.drain_battery::<PLAIN>(followed_light);
-        Stepped { inputs: reading.values, decision, blocked, increment, light, floor, battery }
+        Stepped {
+            inputs: reading.values,
+            sensed: reading.sensed,
+            decision,
+            blocked,
+            increment,
+            light,
+            floor,
+            battery,
+        }
     }
 
     /// Sense: the IR inputs at the current pose (kept from the last step's scoring when it sensed
@@ -730,19 +746,23 @@ impl<'a, B: Brain> Life<'a, B> {
         if PLAIN || s.noise == Noise::None {
             if !any {
                 // Nothing in range: the clipped, masked sums would be +0 everywhere.
-                return Reading { values: acc, nonzero: false };
+                return Reading { values: acc, nonzero: false, sensed: acc };
             }
             // Sums of table rows are finite: a plain select clips as `min` would, without its NaN
             // handling, and vectorises.
-            for (v, m) in acc.iter_mut().zip(&self.scratch.mask) {
-                *v = if *v > 1.0 { 1.0 } else { *v } * m;
+            let mut sensed = acc;
+            for ((v, m), clean) in acc.iter_mut().zip(&self.scratch.mask).zip(&mut sensed) {
+                *clean = if *v > 1.0 { 1.0 } else { *v };
+                *v = *clean * m;
             }
-        } else {
-            for (v, m) in acc.iter_mut().zip(&self.scratch.mask) {
-                *v = add_noise(v.min(1.0), s.noise, s.noise_amplitude, rng) * m;
-            }
+            return Reading { values: acc, nonzero: true, sensed };
         }
-        Reading { values: acc, nonzero: true }
+        let mut sensed = acc;
+        for ((v, m), clean) in acc.iter_mut().zip(&self.scratch.mask).zip(&mut sensed) {
+            *clean = v.min(1.0);
+            *v = add_noise(*clean, s.noise, s.noise_amplitude, rng) * m;
+        }
+        Reading { values: acc, nonzero: true, sensed }
     }
 
     /// The ambient light sensors: the lamp through the light table, clipped, with the IR noise.

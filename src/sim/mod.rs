@@ -7,6 +7,7 @@ mod kill;
 mod life;
 mod modular;
 mod robot;
+mod robot_log;
 mod simulator;
 mod world;
 
@@ -16,5 +17,6 @@ pub(crate) use life::x86_64_v3;
 pub use life::{Life, LifeOutcome, LifeTally, StepRecord, Trajectory};
 pub use modular::{Battery, BatteryState, Behaviour, follow_light, light_contrast};
 pub use robot::{Motion, Pose, wrap_angle};
+pub use robot_log::{FULL_SCALE_COUNT, LogRow, MAX_LOG_STEPS, RobotLog, activation_of_count};
 pub use simulator::Sim;
 pub use world::{Contact, Geometry, Object, World};

@@ -3,9 +3,10 @@
 //! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
 
 use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
-use crate::brain::{Genome, Pilot, Wiring};
+use crate::brain::{Genome, NetExport, Pilot, Wiring};
+use crate::error::InputError;
 use crate::rng::SimRng;
-use crate::sim::{Life, LifeOutcome, Pose, Sim};
+use crate::sim::{Life, LifeOutcome, Pose, RobotLog, Sim};
 use crate::spec::{EnvironmentSpec, Mode, Motors, NUM_SENSORS, Settings};
 
 /// The Khepera task is its simulator: `Sim` holds its environment, each other training
@@ -81,6 +82,7 @@ impl Task for Sim {
             first_best_spins: every_initial_genome_spins(&self.settings),
             fitness_so_far: "cumulative fitness",
             fitness_words: "the paper's, 0 to 1",
+            taken_lane: false,
         }
     }
 
@@ -122,6 +124,45 @@ impl Task for Sim {
 
     fn draws_fitness_figure(&self) -> bool {
         true
+    }
+
+    fn relive_log(&self, genome: &Genome, log: &RobotLog, origin: &str) -> Result<Episode, InputError> {
+        if self.settings.is_modular() {
+            return Err(InputError::Refused {
+                file: origin.into(),
+                message: "a log of the obstacle-avoidance mode: the modular mode's light and floor sensors are not read from a log".into(),
+            });
+        }
+        Ok(Episode::Khepera(self.relive_log(genome, log)))
+    }
+
+    fn export(&self, genome: &Genome, source: &str) -> Result<super::Exported, InputError> {
+        let refuse = |field: &str, why: &str| InputError::Field {
+            file: std::path::Path::new("the genome's settings").into(),
+            field: field.into(),
+            expected: why.into(),
+        };
+        if self.settings.is_modular() {
+            return Err(refuse(
+                "mode",
+                "the obstacle-avoidance mode: the modular mode's light follower and battery are not exported",
+            ));
+        }
+        if self.settings.ga.lifetime_learning {
+            return Err(refuse(
+                "ga.lifetime_learning",
+                "false: a net that learns in its life is not the genome's net",
+            ));
+        }
+        let k = &self.khepera;
+        let e = NetExport {
+            genome,
+            controller: &k.controller,
+            used: &k.sensors.used,
+            v_max_mm_per_s: k.robot.v_max_mm_per_s,
+            source,
+        };
+        Ok(super::Exported { header: e.header(), source: e.source(), onnx: e.onnx() })
     }
 }
 

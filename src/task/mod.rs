@@ -14,7 +14,7 @@ pub mod maze;
 use crate::brain::{Genome, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
-use crate::sim::{LifeOutcome, Pose, Trajectory};
+use crate::sim::{LifeOutcome, Pose, RobotLog, Trajectory};
 use crate::spec::{EnvironmentSource, EnvironmentSpec, Settings, Task as TaskKind, TaskSettings};
 
 pub use khepera::{every_initial_genome_spins, spinning_threshold};
@@ -131,6 +131,32 @@ pub trait Task: Send + Sync {
 
     /// What its lives count besides fitness and steps, as its tables name it.
     fn outcome_terms(&self) -> OutcomeTerms;
+
+    /// The controller of `genome` (from `source`, in words) for a robot: C99 and ONNX computing
+    /// as this task does (`neurogen export`). What cannot be exported exactly is refused, naming
+    /// the setting.
+    fn export(&self, genome: &Genome, source: &str) -> Result<Exported, InputError>;
+
+    /// A real robot's run (`log`, read from `origin`) relived through `genome`'s net, step by
+    /// step from its logged readings (`neurogen replay --log`).
+    fn relive_log(&self, genome: &Genome, log: &RobotLog, origin: &str) -> Result<Episode, InputError> {
+        let _ = (genome, log);
+        Err(InputError::Refused {
+            file: origin.into(),
+            message: format!("{} reads no robot's log yet: a log replays a Khepera genome", self.describe()),
+        })
+    }
+}
+
+/// A controller exported for a robot: `neurogen_controller.h`, `.c` and `.onnx`.
+#[derive(Debug, Clone)]
+pub struct Exported {
+    /// `neurogen_controller.h`: the calls and their types.
+    pub header: String,
+    /// `neurogen_controller.c`: the weights and the step.
+    pub source: String,
+    /// `neurogen_controller.onnx`: the net as an ONNX model.
+    pub onnx: Vec<u8>,
 }
 
 /// A life to be lived ([`Task::live_many`]): in environment `env`, of `genome`, from `start`,
@@ -236,6 +262,8 @@ pub struct Panels {
     pub fitness_so_far: &'static str,
     /// What the fitness is, in words, as the plots' titles explain it.
     pub fitness_words: &'static str,
+    /// The life is a robot's log: the action it took has a lane beside the net's.
+    pub taken_lane: bool,
 }
 
 /// What drives an agent's robot for one step.
@@ -287,6 +315,22 @@ pub enum GenomeInit {
         /// Its ReLU units.
         hidden: usize,
     },
+}
+
+/// A life's steps as its controller read and decided them, a row a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSteps {
+    /// The inputs the net read (the Khepera's scaled IR readings, frozen sensors 0; the maze's
+    /// laser readings then its bumpers).
+    pub inputs: Vec<Vec<f32>>,
+    /// The output units' sums, where the task keeps them (the Khepera's).
+    pub sums: Option<Vec<[f32; 2]>>,
+    /// The outputs: y1, y2 (0 or 1), or the wheel outputs (-1..1).
+    pub outputs: Vec<[f32; 2]>,
+    /// The action chosen, for a task of the paper's four (0 forward, 1 backward, 2 left, 3 right).
+    pub actions: Option<Vec<usize>>,
+    /// The wheels: the Khepera's speeds in mm/s, the maze robot's displacements in mm a step.
+    pub wheels: Vec<[f32; 2]>,
 }
 
 /// A life relived step by step, as its task records it: what a recording draws.
@@ -354,6 +398,43 @@ impl Episode {
                 .map(|s| [s.pose.x_mm, s.pose.y_mm])
                 .collect(),
             Episode::Maze(_) => Vec::new(),
+        }
+    }
+
+    /// Each step as the controller read and decided it: what a robot's exported controller
+    /// must compute from the same inputs.
+    pub fn controller_steps(&self) -> ControllerSteps {
+        match self {
+            Episode::Khepera(t) => {
+                let v_max = t.robot.v_max_mm_per_s;
+                ControllerSteps {
+                    inputs: t.steps.iter().map(|s| s.inputs.to_vec()).collect(),
+                    sums: Some(t.steps.iter().map(|s| s.decision.net).collect()),
+                    outputs: t
+                        .steps
+                        .iter()
+                        .map(|s| {
+                            s.decision.wheels.unwrap_or(s.decision.outputs.map(|y| f32::from(u8::from(y))))
+                        })
+                        .collect(),
+                    actions: Some(t.steps.iter().map(|s| s.decision.action.index()).collect()),
+                    wheels: t
+                        .steps
+                        .iter()
+                        .map(|s| {
+                            let (l, r) = s.decision.action.wheel_factors();
+                            s.decision.wheels.unwrap_or([l, r]).map(|w| w * v_max)
+                        })
+                        .collect(),
+                }
+            }
+            Episode::Maze(m) => ControllerSteps {
+                inputs: m.life.steps.iter().map(|s| [&s.lasers[..], &s.bumpers[..]].concat()).collect(),
+                sums: None,
+                outputs: m.life.steps.iter().map(|s| s.actions).collect(),
+                actions: None,
+                wheels: m.life.steps.iter().map(|s| s.actions.map(|a| a * m.wheel_step_mm)).collect(),
+            },
         }
     }
 

@@ -35,7 +35,12 @@ int main(void) {
 "#;
 
 fn compile(dir: &Path) -> std::path::PathBuf {
-    std::fs::write(dir.join("harness.c"), HARNESS).unwrap();
+    compile_with(dir, HARNESS)
+}
+
+/// `harness` compiled with the exported C in `dir`, warnings as errors.
+fn compile_with(dir: &Path, harness: &str) -> std::path::PathBuf {
+    std::fs::write(dir.join("harness.c"), harness).unwrap();
     let exe = dir.join("harness");
     let o = Command::new("cc")
         .args(["-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2", "-ffp-contract=off", "-o"])
@@ -255,4 +260,136 @@ fn what_cannot_be_exported_exactly_is_refused_naming_the_setting() {
     let err = refused(neurogen().args(["export", "--out"]).arg(dir.join("out")));
     assert!(err.contains("--genome, --run"), "{err}");
     assert!(!dir.join("out").exists(), "nothing written");
+}
+
+/// A harness for a maze policy: lines of `s` and the observation (exact hex floats) print each
+/// step's two actions and wheel displacements; `w` and the raw readings (laser mm, bumpers 0/1)
+/// print the same from `neurogen_step_raw`.
+const MAZE_HARNESS: &str = r#"
+#include <stdio.h>
+#include "neurogen_controller.h"
+static void print(struct neurogen_output out) {
+    printf("%a %a %a %a\n", out.actions[0], out.actions[1], out.left_mm, out.right_mm);
+}
+int main(void) {
+    char tag[8];
+    while (scanf("%7s", tag) == 1) {
+        int i;
+        if (tag[0] == 's') {
+            float in[NEUROGEN_INPUTS];
+            for (i = 0; i < NEUROGEN_INPUTS; i++) {
+                if (scanf("%a", &in[i]) != 1) return 2;
+            }
+            print(neurogen_step(in));
+        } else {
+            float mm[NEUROGEN_LASERS];
+            int bumpers[2];
+            for (i = 0; i < NEUROGEN_LASERS; i++) {
+                if (scanf("%a", &mm[i]) != 1) return 2;
+            }
+            if (scanf("%d %d", &bumpers[0], &bumpers[1]) != 2) return 2;
+            print(neurogen_step_raw(mm, bumpers));
+        }
+    }
+    return 0;
+}
+"#;
+
+#[test]
+fn the_maze_policy_in_c_drives_the_wheels_as_the_stepper_from_the_robots_readings() {
+    let dir = temp_dir("export-maze");
+    let mut expected: Vec<[f32; 4]> = Vec::new();
+    for map in ["kheperax-standard", "kheperax-pointmaze", "kheperax-snake"] {
+        let config = dir.join(format!("{map}.toml"));
+        let text = format!("task = \"maze\"\n[maze]\nmap = \"{map}\"\nepisode_steps = 120\n");
+        std::fs::write(&config, &text).unwrap();
+        let layer = neurogen::spec::Settings::parse_layer(&text, config.as_path()).unwrap();
+        let settings = neurogen::spec::Settings::from_layers(&[(config.as_path().into(), layer)]).unwrap();
+        let task = neurogen::task::build(settings).unwrap();
+        let mut rng = neurogen::rng::stream(11, &[task.genome_len() as u64]);
+        let genes: Vec<f32> =
+            (0..task.genome_len()).map(|_| rand::Rng::random_range(&mut rng, -1.0f32..1.0)).collect();
+        let genome_path = dir.join(format!("{map}.json"));
+        std::fs::write(&genome_path, serde_json::json!({ "genes": genes }).to_string()).unwrap();
+        let out = dir.join(map);
+        run_ok(
+            neurogen()
+                .args(["export", "--genome"])
+                .arg(&genome_path)
+                .arg("--config")
+                .arg(&config)
+                .arg("--out")
+                .arg(&out),
+        );
+        // Every map's export is compiled; each feeds its own lives.
+        let exe = compile_with(&out, MAZE_HARNESS);
+        let genome = Genome(genes);
+        let arena = task.home().arena.clone();
+        let (mut lives, mut tries) = (0, 0);
+        let mut map_input = String::new();
+        let mut map_expected = Vec::new();
+        while lives < 10 {
+            tries += 1;
+            assert!(tries < 10_000, "{map}: free starts");
+            let start = neurogen::sim::Pose {
+                x_mm: rand::Rng::random_range(&mut rng, 0.0..arena.width_mm),
+                y_mm: rand::Rng::random_range(&mut rng, 0.0..arena.height_mm),
+                heading_rad: rand::Rng::random_range(&mut rng, -3.1f32..3.1),
+            };
+            if !task.is_free(0, &start) {
+                continue;
+            }
+            lives += 1;
+            let mut draws = neurogen::rng::stream(1, &[0]);
+            let Episode::Maze(m) = task.relive(0, &genome, start, &mut draws) else {
+                panic!("a maze episode")
+            };
+            for step in &m.life.steps {
+                let observation: Vec<f32> = step.lasers.iter().chain(&step.bumpers).copied().collect();
+                map_input.push_str("s ");
+                map_input.push_str(&observation.into_iter().map(hex).collect::<Vec<_>>().join(" "));
+                map_input.push('\n');
+                let d = step.actions.map(|a| a * m.wheel_step_mm);
+                map_expected.push([step.actions[0], step.actions[1], d[0], d[1]]);
+                // The same step from the robot's own readings: each laser's distance in mm (or
+                // past its range when it saw nothing), the bumpers touching or not.
+                map_input.push_str("w ");
+                for l in &step.lasers {
+                    let mm = if *l == m.no_hit { m.laser_range_mm * 2.0 } else { l * m.unit_mm };
+                    map_input.push_str(&hex(mm));
+                    map_input.push(' ');
+                }
+                let touching = step.bumpers.map(|b| u8::from(b > 0.0));
+                map_input.push_str(&format!("{} {}\n", touching[0], touching[1]));
+            }
+        }
+        let steps = out.join("steps.txt");
+        std::fs::write(&steps, &map_input).unwrap();
+        let o = Command::new(&exe).stdin(std::fs::File::open(&steps).unwrap()).output().unwrap();
+        assert!(o.status.success(), "{map}: the harness ran");
+        let lines: Vec<String> = String::from_utf8_lossy(&o.stdout).lines().map(str::to_owned).collect();
+        assert_eq!(lines.len(), 2 * map_expected.len(), "{map}: two lines a step");
+        for (k, want) in map_expected.iter().enumerate() {
+            for (line, entry) in [(&lines[2 * k], "the observation"), (&lines[2 * k + 1], "the raw readings")]
+            {
+                let got: Vec<f32> = line.split(' ').map(parse_hex).collect();
+                if entry == "the raw readings" {
+                    // A reading in mm divided by the unit is the stepper's only up to a rounding.
+                    for (g, w) in got.iter().zip(want) {
+                        assert!(
+                            (g - w).abs() <= 1e-4 * (1.0 + w.abs()),
+                            "{map} step {k} from {entry}: {line}"
+                        );
+                    }
+                } else {
+                    assert_eq!(got, want.to_vec(), "{map} step {k} from {entry}: {line}");
+                }
+            }
+        }
+        expected.extend(map_expected);
+    }
+    // The policies respond to what they sense: their actions vary from step to step.
+    let distinct: std::collections::BTreeSet<[i32; 2]> =
+        expected.iter().map(|e| [(e[0] * 100.0) as i32, (e[1] * 100.0) as i32]).collect();
+    assert!(distinct.len() >= 20, "actions vary: {} distinct", distinct.len());
 }

@@ -20,6 +20,7 @@ mod publish;
 mod recording;
 mod reproduce;
 mod resume;
+mod robot_log;
 mod servers;
 mod strategies;
 mod studies;

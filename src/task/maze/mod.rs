@@ -5,11 +5,13 @@
 //! to the rest of the program.
 
 mod angle;
+mod export;
 mod final_distance;
 mod stepper;
 mod target;
 mod walls;
 
+pub(crate) use export::MazeExport;
 pub use final_distance::FinalDistance;
 pub use stepper::{Advanced, MazeLife, MazeRun, MazeStep, MazeTask, Reward, VectorPath, WheelCost, moved};
 pub use target::{Target, ToTarget};
@@ -54,6 +56,8 @@ pub struct MazeEpisode {
     pub unit_mm: f32,
     /// What a laser that sees no wall reads.
     pub no_hit: f32,
+    /// A wheel's displacement in a step at action 1.
+    pub wheel_step_mm: f32,
 }
 
 impl Maze {
@@ -199,6 +203,11 @@ impl<R: Reward + Send> Task for Maze<R> {
         !self.stepper.touches(pose)
     }
 
+    fn export(&self, genome: &Genome, source: &str) -> Result<super::Exported, InputError> {
+        let e = MazeExport { task: &self.stepper, genome, source };
+        Ok(super::Exported { header: e.header(), source: e.source(), onnx: e.onnx() })
+    }
+
     fn live_described(
         &self,
         _env: usize,
@@ -237,6 +246,7 @@ impl<R: Reward + Send> Task for Maze<R> {
             laser_range_mm,
             unit_mm: self.stepper.file.maze.unit_mm,
             no_hit: robot.laser_no_hit,
+            wheel_step_mm: robot.wheel_step_mm,
         }))
     }
 
@@ -267,6 +277,7 @@ impl<R: Reward + Send> Task for Maze<R> {
             first_best_spins: false,
             fitness_so_far: "fitness so far",
             fitness_words: self.reward.fitness_words(),
+            taken_lane: false,
         }
     }
 
