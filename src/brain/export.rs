@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use super::genome::Genome;
 use super::onnx;
-use crate::spec::{Activation, ControllerSettings, Motors, NUM_SENSORS, Recurrence};
+use crate::spec::{Activation, ControllerSettings, ModularSettings, Motors, NUM_SENSORS, Recurrence};
 
 /// What a controller's C needs besides its genes: its shape, the sensors it reads, and the body's
 /// top speed (the wheels' unit).
@@ -23,6 +23,8 @@ pub struct NetExport<'a> {
     pub v_max_mm_per_s: f32,
     /// Where the genome came from, for the file's comment.
     pub source: &'a str,
+    /// The modular mode's battery and light follower, in that mode.
+    pub modular: Option<ModularExport>,
 }
 
 /// A dense layer: each unit's weights (unit-major), then the units' biases.
@@ -90,12 +92,12 @@ impl NetExport<'_> {
              enum neurogen_action {{\n    NEUROGEN_FORWARD = 0,  /* (0, 0) */\n    NEUROGEN_BACKWARD = 1, /* (1, 0) */\n    \
              NEUROGEN_TURN_LEFT = 2, /* (0, 1) */\n    NEUROGEN_TURN_RIGHT = 3 /* (1, 1) */\n}};\n\n\
              /* What a recurrent net carries from one step to the next; owned by the caller. */\n\
-             struct neurogen_state {{\n    float context[NEUROGEN_CONTEXT > 0 ? NEUROGEN_CONTEXT : 1];\n}};\n\n\
+             struct neurogen_state {{\n    float context[NEUROGEN_CONTEXT > 0 ? NEUROGEN_CONTEXT : 1];\n{state_extra}}};\n\n\
              /* One step's decision. */\n\
              struct neurogen_output {{\n    enum neurogen_action action; /* {action_words} */\n    \
              float net[2];                /* the two outputs' sums */\n    \
              float left_mm_per_s;         /* the left wheel's speed */\n    \
-             float right_mm_per_s;        /* the right wheel's speed */\n}};\n\n\
+             float right_mm_per_s;        /* the right wheel's speed */\n{output_extra}}};\n\n\
              /* Clears the context: call it before a run's first step. */\n\
              void neurogen_reset(struct neurogen_state *state);\n\n\
              /* One step from the IR sensors' raw readings as the Khepera gives them, 0 to 1023 each,\n \
@@ -103,10 +105,25 @@ impl NetExport<'_> {
              struct neurogen_output neurogen_step_raw(struct neurogen_state *state, const unsigned short ir[NEUROGEN_INPUTS]);\n\n\
              /* One step from readings already scaled as the simulator's inputs (0 to 1). */\n\
              struct neurogen_output neurogen_step(struct neurogen_state *state, const float inputs[NEUROGEN_INPUTS]);\n\n\
-             #endif\n",
+             {modular_calls}#endif\n",
             source = self.source.replace("*/", "* /"),
             hidden = c.hidden_units,
             context = self.context_units(),
+            state_extra = if self.modular.is_some() {
+                "    int battery;      /* steps of energy left */\n    int homing;       /* 1 while the battery is low */\n    \
+                 int on_charger;   /* the floor sensor at the last step */\n    int avoiding_for; /* steps the net keeps driving */\n    \
+                 int stepped;      /* a step was taken since the reset */\n"
+            } else {
+                ""
+            },
+            output_extra = if self.modular.is_some() {
+                "    int homing;                  /* 1 while homing to the charger */\n    \
+                 int followed_light;          /* 1 when the light follower chose the action */\n    \
+                 int battery_steps_left;      /* the battery before this step's energy */\n"
+            } else {
+                ""
+            },
+            modular_calls = self.modular.as_ref().map_or(String::new(), ModularExport::header),
             action_words = match c.motors {
                 Motors::Actions => "the action the outputs choose",
                 Motors::Wheels => "the action whose wheels turn the same ways (for display)",
@@ -162,7 +179,13 @@ impl NetExport<'_> {
         }
         s.push_str(&c_array("output_weights", &layers.output.weights));
         s.push_str(&c_array("output_bias", &layers.output.bias));
+        if let Some(m) = &self.modular {
+            s.push_str(&m.constants());
+        }
         s.push_str(&self.step_body(first_inputs, layers.output.inputs));
+        if let Some(m) = &self.modular {
+            s.push_str(&m.source());
+        }
         s
     }
 
@@ -190,12 +213,21 @@ impl NetExport<'_> {
         let k = self.context_units();
         let mut s = String::from(
             "\nvoid neurogen_reset(struct neurogen_state *state)\n{\n    int i;\n    \
-             for (i = 0; i < (NEUROGEN_CONTEXT > 0 ? NEUROGEN_CONTEXT : 1); i++) {\n        state->context[i] = 0.0f;\n    }\n}\n\n\
+             for (i = 0; i < (NEUROGEN_CONTEXT > 0 ? NEUROGEN_CONTEXT : 1); i++) {\n        state->context[i] = 0.0f;\n    }\n{reset_extra}}\n\n\
              /* net = b + w[0] x[0] + w[1] x[1] + ..., in order. */\n\
              static float sum(const float *w, float b, const float *x, int n)\n{\n    float net = b;\n    int i;\n    \
              for (i = 0; i < n; i++) {\n        net += w[i] * x[i];\n    }\n    return net;\n}\n\n\
              struct neurogen_output neurogen_step(struct neurogen_state *state, const float inputs[NEUROGEN_INPUTS])\n{\n    \
              struct neurogen_output out;\n",
+        )
+        .replace(
+            "{reset_extra}",
+            if self.modular.is_some() {
+                "    state->battery = battery_steps;\n    state->homing = 0;\n    state->on_charger = 0;\n    \
+                 state->avoiding_for = 0;\n    state->stepped = 0;\n"
+            } else {
+                ""
+            },
         );
         let _ = writeln!(s, "    float x[{}];", first_inputs.max(1));
         if c.hidden_units > 0 {
@@ -247,6 +279,10 @@ impl NetExport<'_> {
                 "    for (i = 0; i < NEUROGEN_CONTEXT; i++) {\n        state->context[i] = hidden[i];\n    }\n",
             ),
             Recurrence::Output => s.push_str("    state->context[0] = y[0];\n    state->context[1] = y[1];\n"),
+        }
+        if self.modular.is_some() {
+            // The net alone: its output says no behaviour took over.
+            s.push_str("    out.homing = 0;\n    out.followed_light = 0;\n    out.battery_steps_left = state->battery;\n");
         }
         s.push_str(
             "    return out;\n}\n\n\
@@ -367,5 +403,103 @@ impl NetExport<'_> {
             self.source
         );
         g.model("neurogen_controller", &doc)
+    }
+}
+
+/// The modular mode's fixed behaviours around the net, for its C: the battery and its charger,
+/// and the light follower that homes when the battery is low.
+#[derive(Debug, Clone)]
+pub struct ModularExport {
+    /// `[modular]`: the battery, the thresholds, the follower's dead zone.
+    pub settings: ModularSettings,
+    /// The ambient light sensors' directions from the heading (the IR sensors' own).
+    pub light_directions_rad: [f32; NUM_SENSORS],
+}
+
+impl ModularExport {
+    /// The header's additions: the battery in the state, the behaviour in the output, the calls.
+    fn header(&self) -> String {
+        "/* The modular mode: the battery, and homing to the charger by the light when it is low. The\n \
+         * light sensors are the same 8 positions as the IR; floor is 1 over the charging area. */\n\
+         struct neurogen_output neurogen_step_modular(struct neurogen_state *state, const float inputs[NEUROGEN_INPUTS],\n    \
+         const float light[NEUROGEN_INPUTS], int floor);\n\
+         struct neurogen_output neurogen_step_modular_raw(struct neurogen_state *state, const unsigned short ir[NEUROGEN_INPUTS],\n    \
+         const unsigned short light[NEUROGEN_INPUTS], int floor);\n\n"
+            .to_string()
+    }
+
+    /// The modular mode's settings as constants.
+    fn constants(&self) -> String {
+        let m = &self.settings;
+        let low = (m.battery_steps as f32 * m.low_fraction).floor() as usize;
+        let mut s = String::from("\n/* The modular mode (docs/model.md, \"Modular mode\"). */\n");
+        let _ = writeln!(s, "static const int battery_steps = {};", m.battery_steps);
+        let _ = writeln!(s, "static const int battery_low = {low};");
+        let _ = writeln!(s, "static const float obstacle_threshold = {};", c_literal(m.obstacle_threshold));
+        let _ = writeln!(s, "static const float light_threshold = {};", c_literal(m.light_threshold));
+        let _ = writeln!(
+            s,
+            "static const float dead_zone_rad = {};",
+            c_literal(m.follow_dead_zone_deg.to_radians())
+        );
+        let _ = writeln!(s, "static const int avoid_persistence_steps = {};", m.avoid_persistence_steps);
+        let _ =
+            writeln!(s, "static const int charge_while_avoiding = {};", u8::from(m.charge_while_avoiding));
+        s.push_str(&c_array("light_directions_rad", &self.light_directions_rad));
+        s
+    }
+
+    /// The battery and the follower around the net's step; computed as `sim::modular` does.
+    fn source(&self) -> String {
+        let mut s = String::new();
+        s.push_str(
+            "\n/* The fixed light follower: toward the mean direction of the light sensors weighted by what\n \
+             * each reads above the dimmest; forward once it is within the dead zone. */\n\
+             static enum neurogen_action follow_light(const float light[NEUROGEN_INPUTS])\n{\n    \
+             float lowest = light[0], x = 0.0f, y = 0.0f, bearing;\n    int i;\n    \
+             for (i = 1; i < NEUROGEN_INPUTS; i++) {\n        if (light[i] < lowest) lowest = light[i];\n    }\n    \
+             for (i = 0; i < NEUROGEN_INPUTS; i++) {\n        \
+             x += (light[i] - lowest) * cosf(light_directions_rad[i]);\n        \
+             y += (light[i] - lowest) * sinf(light_directions_rad[i]);\n    }\n    \
+             bearing = atan2f(y, x);\n    \
+             if (fabsf(bearing) <= dead_zone_rad) return NEUROGEN_FORWARD;\n    \
+             return bearing > 0.0f ? NEUROGEN_TURN_LEFT : NEUROGEN_TURN_RIGHT;\n}\n\n\
+             struct neurogen_output neurogen_step_modular(struct neurogen_state *state, const float inputs[NEUROGEN_INPUTS],\n    \
+             const float light[NEUROGEN_INPUTS], int floor)\n{\n    \
+             struct neurogen_output out;\n    float highest = 0.0f, brightest = light[0], dimmest = light[0];\n    int i;\n    \
+             if (state->stepped) {\n        \
+             /* The last step's energy, then the floor sensor after its move: entering the area fills\n         \
+             * the battery and the robot avoids again. */\n        \
+             int entered = floor && !state->on_charger;\n        \
+             if (state->battery > 0) state->battery -= 1;\n        \
+             state->on_charger = floor != 0;\n        \
+             if (entered && (charge_while_avoiding || state->homing)) {\n            \
+             state->battery = battery_steps;\n            state->homing = 0;\n        }\n    }\n    \
+             state->stepped = 1;\n    \
+             out = neurogen_step(state, inputs);\n    \
+             out.followed_light = 0;\n    \
+             if (!state->homing && state->battery <= battery_low) state->homing = 1;\n    \
+             out.homing = state->homing;\n    \
+             out.battery_steps_left = state->battery;\n    \
+             if (!state->homing) return out;\n    \
+             for (i = 0; i < NEUROGEN_INPUTS; i++) {\n        float v = inputs[i] * mask[i];\n        if (v > highest) highest = v;\n    }\n    \
+             if (highest > obstacle_threshold) {\n        state->avoiding_for = avoid_persistence_steps;\n        return out;\n    }\n    \
+             if (state->avoiding_for > 0) {\n        state->avoiding_for -= 1;\n        return out;\n    }\n    \
+             for (i = 1; i < NEUROGEN_INPUTS; i++) {\n        \
+             if (light[i] > brightest) brightest = light[i];\n        if (light[i] < dimmest) dimmest = light[i];\n    }\n    \
+             if (!(brightest - dimmest > light_threshold)) return out;\n    \
+             out.action = follow_light(light);\n    out.followed_light = 1;\n    \
+             out.left_mm_per_s = (out.action == NEUROGEN_FORWARD || out.action == NEUROGEN_TURN_RIGHT ? 1.0f : -1.0f) * v_max_mm_per_s;\n    \
+             out.right_mm_per_s = (out.action == NEUROGEN_FORWARD || out.action == NEUROGEN_TURN_LEFT ? 1.0f : -1.0f) * v_max_mm_per_s;\n    \
+             return out;\n}\n\n\
+             struct neurogen_output neurogen_step_modular_raw(struct neurogen_state *state, const unsigned short ir[NEUROGEN_INPUTS],\n    \
+             const unsigned short light[NEUROGEN_INPUTS], int floor)\n{\n    \
+             float inputs[NEUROGEN_INPUTS], ambient[NEUROGEN_INPUTS];\n    int i;\n    \
+             for (i = 0; i < NEUROGEN_INPUTS; i++) {\n        \
+             float v = (float)ir[i] / 1023.0f, a = (float)light[i] / 1023.0f;\n        \
+             inputs[i] = v < 1.0f ? v : 1.0f;\n        ambient[i] = a < 1.0f ? a : 1.0f;\n    }\n    \
+             return neurogen_step_modular(state, inputs, ambient, floor);\n}\n",
+        );
+        s
     }
 }

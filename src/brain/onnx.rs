@@ -63,35 +63,30 @@ impl Graph {
 
     /// A float constant of `dims` (row-major `values`), returned by name.
     pub fn constant(&mut self, dims: &[usize], values: &[f32]) -> String {
-        let name = format!("c{}", self.initializers.len());
-        let mut t = Vec::new();
-        for d in dims {
-            varint_field(&mut t, 1, *d as u64);
-        }
-        varint_field(&mut t, 2, Elem::Float as u64);
-        let mut packed = Vec::with_capacity(4 * values.len());
-        for v in values {
-            packed.extend_from_slice(&v.to_le_bytes());
-        }
-        bytes_field(&mut t, 4, &packed);
-        bytes_field(&mut t, 8, name.as_bytes());
-        self.initializers.push(t);
-        name
+        // TensorProto.float_data (4), packed little-endian floats.
+        let packed: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.tensor(dims, Elem::Float, 4, &packed)
     }
 
     /// An int64 constant of `dims`, returned by name.
     pub fn constant_i64(&mut self, dims: &[usize], values: &[i64]) -> String {
+        // TensorProto.int64_data (7), packed varints.
+        let mut packed = Vec::new();
+        for v in values {
+            varint(&mut packed, *v as u64);
+        }
+        self.tensor(dims, Elem::Int64, 7, &packed)
+    }
+
+    /// An initializer of `dims` and `elem`, its values packed in field `data_field`.
+    fn tensor(&mut self, dims: &[usize], elem: Elem, data_field: u32, packed: &[u8]) -> String {
         let name = format!("c{}", self.initializers.len());
         let mut t = Vec::new();
         for d in dims {
             varint_field(&mut t, 1, *d as u64);
         }
-        varint_field(&mut t, 2, Elem::Int64 as u64);
-        let mut packed = Vec::new();
-        for v in values {
-            varint(&mut packed, *v as u64);
-        }
-        bytes_field(&mut t, 7, &packed);
+        varint_field(&mut t, 2, elem as u64);
+        bytes_field(&mut t, data_field, packed);
         bytes_field(&mut t, 8, name.as_bytes());
         self.initializers.push(t);
         name

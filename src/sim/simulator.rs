@@ -143,6 +143,11 @@ impl Sim {
         Ok(sim)
     }
 
+    /// The sensors' directions from the heading (the IR and the ambient light sensors').
+    pub fn sensor_directions_rad(&self) -> &[f32; NUM_SENSORS] {
+        &self.sensor_directions_rad
+    }
+
     /// `V * sqrt(1 - dv)` of action `a`'s commanded wheel speeds: its speed score per step.
     pub fn speed_score(&self, a: Action) -> f32 {
         self.speed_score[a.index()]

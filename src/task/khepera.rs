@@ -3,7 +3,7 @@
 //! world, tables and stepper are `sim`'s; this is its face to the rest of the program.
 
 use super::{Agent, AgentStep, Blocked, Drive, Episode, GenomeInit, OutcomeTerms, Panels, Task};
-use crate::brain::{Genome, NetExport, Pilot, Wiring};
+use crate::brain::{Genome, ModularExport, NetExport, Pilot, Wiring};
 use crate::error::InputError;
 use crate::rng::SimRng;
 use crate::sim::{Life, LifeOutcome, Pose, RobotLog, Sim};
@@ -142,12 +142,6 @@ impl Task for Sim {
             field: field.into(),
             expected: why.into(),
         };
-        if self.settings.is_modular() {
-            return Err(refuse(
-                "mode",
-                "the obstacle-avoidance mode: the modular mode's light follower and battery are not exported",
-            ));
-        }
         if self.settings.ga.lifetime_learning {
             return Err(refuse(
                 "ga.lifetime_learning",
@@ -161,6 +155,10 @@ impl Task for Sim {
             used: &k.sensors.used,
             v_max_mm_per_s: k.robot.v_max_mm_per_s,
             source,
+            modular: self.settings.is_modular().then(|| ModularExport {
+                settings: k.modular.clone(),
+                light_directions_rad: *self.sensor_directions_rad(),
+            }),
         };
         Ok(super::Exported { header: e.header(), source: e.source(), onnx: e.onnx() })
     }

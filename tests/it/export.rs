@@ -3,6 +3,7 @@
 //! relived lives (10 in each of env1, env2, env3); it must choose the simulator's action at every
 //! step, with the same sums and wheel speeds.
 
+use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
@@ -55,6 +56,31 @@ fn compile_with(dir: &Path, harness: &str) -> std::path::PathBuf {
     exe
 }
 
+/// `len` genes drawn from `-spread..spread` (stream `seed`), written to `genome_path` and exported
+/// under `config` into `out`.
+fn exported_random_genes(
+    genome_path: &Path,
+    config: &Path,
+    out: &Path,
+    len: usize,
+    seed: u64,
+    spread: f32,
+) -> Genome {
+    let mut rng = neurogen::rng::stream(seed, &[len as u64]);
+    let genes: Vec<f32> = (0..len).map(|_| rand::Rng::random_range(&mut rng, -spread..spread)).collect();
+    std::fs::write(genome_path, serde_json::json!({ "genes": genes }).to_string()).unwrap();
+    run_ok(
+        neurogen()
+            .args(["export", "--genome"])
+            .arg(genome_path)
+            .arg("--config")
+            .arg(config)
+            .arg("--out")
+            .arg(out),
+    );
+    Genome(genes)
+}
+
 fn hex(v: f32) -> String {
     // C99's %a: a hex float that scanf reads back to the same bits.
     if v == 0.0 {
@@ -92,22 +118,9 @@ fn the_c_is_the_net(name: &str, settings_text: &str) {
     let layer = neurogen::spec::Settings::parse_layer(settings_text, config.as_path()).unwrap();
     let settings = neurogen::spec::Settings::from_layers(&[(config.as_path().into(), layer)]).unwrap();
     let len = settings.genome_len();
-    let mut rng = neurogen::rng::stream(7, &[len as u64]);
-    let genes: Vec<f32> = (0..len).map(|_| rand::Rng::random_range(&mut rng, -2.0f32..2.0)).collect();
-    let genome_path = dir.join("genome.json");
-    std::fs::write(&genome_path, serde_json::json!({ "genes": genes }).to_string()).unwrap();
     let out = dir.join("c");
-    run_ok(
-        neurogen()
-            .args(["export", "--genome"])
-            .arg(&genome_path)
-            .arg("--config")
-            .arg(&config)
-            .arg("--out")
-            .arg(&out),
-    );
+    let genome = exported_random_genes(&dir.join("genome.json"), &config, &out, len, 7, 2.0);
     let exe = compile(&out);
-    let genome = Genome(genes);
     let (mut input, mut expected) = (String::new(), Vec::new());
     for env in ["env1", "env2", "env3"] {
         let mut s = settings.clone();
@@ -306,24 +319,12 @@ fn the_maze_policy_in_c_drives_the_wheels_as_the_stepper_from_the_robots_reading
         let layer = neurogen::spec::Settings::parse_layer(&text, config.as_path()).unwrap();
         let settings = neurogen::spec::Settings::from_layers(&[(config.as_path().into(), layer)]).unwrap();
         let task = neurogen::task::build(settings).unwrap();
-        let mut rng = neurogen::rng::stream(11, &[task.genome_len() as u64]);
-        let genes: Vec<f32> =
-            (0..task.genome_len()).map(|_| rand::Rng::random_range(&mut rng, -1.0f32..1.0)).collect();
-        let genome_path = dir.join(format!("{map}.json"));
-        std::fs::write(&genome_path, serde_json::json!({ "genes": genes }).to_string()).unwrap();
         let out = dir.join(map);
-        run_ok(
-            neurogen()
-                .args(["export", "--genome"])
-                .arg(&genome_path)
-                .arg("--config")
-                .arg(&config)
-                .arg("--out")
-                .arg(&out),
-        );
+        let genome_path = dir.join(format!("{map}.json"));
+        let genome = exported_random_genes(&genome_path, &config, &out, task.genome_len(), 11, 1.0);
         // Every map's export is compiled; each feeds its own lives.
         let exe = compile_with(&out, MAZE_HARNESS);
-        let genome = Genome(genes);
+        let mut rng = neurogen::rng::stream(12, &[task.genome_len() as u64]);
         let arena = task.home().arena.clone();
         let (mut lives, mut tries) = (0, 0);
         let mut map_input = String::new();
@@ -392,4 +393,104 @@ fn the_maze_policy_in_c_drives_the_wheels_as_the_stepper_from_the_robots_reading
     let distinct: std::collections::BTreeSet<[i32; 2]> =
         expected.iter().map(|e| [(e[0] * 100.0) as i32, (e[1] * 100.0) as i32]).collect();
     assert!(distinct.len() >= 20, "actions vary: {} distinct", distinct.len());
+}
+
+/// A harness for the modular mode: `r` resets; `m`, the 8 inputs, the 8 light readings (exact hex
+/// floats) and the floor sensor print the step's action, whether the light follower chose it, and
+/// the battery before the step's energy.
+const MODULAR_HARNESS: &str = r#"
+#include <stdio.h>
+#include "neurogen_controller.h"
+int main(void) {
+    struct neurogen_state state;
+    char tag[8];
+    neurogen_reset(&state);
+    while (scanf("%7s", tag) == 1) {
+        float in[NEUROGEN_INPUTS], light[NEUROGEN_INPUTS];
+        int i, floor;
+        struct neurogen_output out;
+        if (tag[0] == 'r') { neurogen_reset(&state); continue; }
+        for (i = 0; i < NEUROGEN_INPUTS; i++) {
+            if (scanf("%a", &in[i]) != 1) return 2;
+        }
+        for (i = 0; i < NEUROGEN_INPUTS; i++) {
+            if (scanf("%a", &light[i]) != 1) return 2;
+        }
+        if (scanf("%d", &floor) != 1) return 2;
+        out = neurogen_step_modular(&state, in, light, floor);
+        printf("%d %d %d\n", (int)out.action, out.followed_light, out.battery_steps_left);
+    }
+    return 0;
+}
+"#;
+
+#[test]
+fn the_modular_mode_in_c_homes_and_recharges_as_the_simulator() {
+    let dir = temp_dir("export-modular");
+    let text = "mode = \"modular\"\nenvironment = \"env1\"\n[controller]\nhidden_units = 3\nrecurrent = \"hidden\"\n[kill]\nenabled = false\n";
+    let config = dir.join("modular.toml");
+    std::fs::write(&config, text).unwrap();
+    let layer = neurogen::spec::Settings::parse_layer(text, config.as_path()).unwrap();
+    let mut settings = neurogen::spec::Settings::from_layers(&[(config.as_path().into(), layer)]).unwrap();
+    neurogen::task::set_environment(
+        &mut settings,
+        neurogen::spec::EnvironmentSource::Named("env1".into()),
+        "--env",
+    )
+    .unwrap();
+    let task = neurogen::task::build(settings.clone()).unwrap();
+    // A net evolved for the mode (random ones spin where the lamp is too far to follow).
+    let run = dir.join("run");
+    run_ok(
+        neurogen()
+            .args(["evolve", "--generations", "30", "--no-recording", "--config"])
+            .arg(&config)
+            .arg("--out")
+            .arg(&run),
+    );
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("best.json")).unwrap()).unwrap();
+    let genes: Vec<f32> =
+        best["genes"].as_array().unwrap().iter().map(|g| g.as_f64().unwrap() as f32).collect();
+    let out = dir.join("c");
+    run_ok(neurogen().args(["export", "--run"]).arg(&run).arg("--out").arg(&out));
+    let exe = compile_with(&out, MODULAR_HARNESS);
+    let genome = Genome(genes);
+    let capacity = settings.task.khepera().unwrap().modular.battery_steps;
+    let (mut input, mut expected) = (String::new(), Vec::new());
+    let mut recharges = 0;
+    for life in 0..30 {
+        let mut rng = neurogen::ga::trial_rng(1, task.home().key(), life);
+        let start = task.start(0, &mut rng).unwrap();
+        let Episode::Khepera(t) = task.relive(0, &genome, start, &mut rng) else { panic!("a Khepera life") };
+        input.push_str("r\n");
+        recharges += t.outcome.charges;
+        for (j, step) in t.steps.iter().enumerate() {
+            let before = j.checked_sub(1).map(|i| &t.steps[i]);
+            let floor = before.map_or(0, |b| u8::from(b.floor > 0.5));
+            let _ = writeln!(
+                input,
+                "m {} {} {floor}",
+                step.inputs.map(hex).join(" "),
+                step.light.map(hex).join(" ")
+            );
+            let battery = step.battery.unwrap();
+            let left = before.map_or(capacity, |b| b.battery.unwrap().level);
+            expected.push((step.decision.action.index(), u8::from(battery.followed_light), left));
+        }
+    }
+    let steps = dir.join("steps.txt");
+    std::fs::write(&steps, &input).unwrap();
+    let o = Command::new(&exe).stdin(std::fs::File::open(&steps).unwrap()).output().unwrap();
+    assert!(o.status.success());
+    let lines: Vec<String> = String::from_utf8_lossy(&o.stdout).lines().map(str::to_owned).collect();
+    assert_eq!(lines.len(), expected.len(), "a line a step");
+    for (k, (line, (action, followed, left))) in lines.iter().zip(&expected).enumerate() {
+        assert_eq!(*line, format!("{action} {followed} {left}"), "step {k}");
+    }
+    let followed = expected.iter().filter(|e| e.1 == 1).count();
+    assert!(
+        followed > 0 && recharges > 0,
+        "the lives home ({followed} steps) and recharge ({recharges} times)"
+    );
 }
