@@ -227,7 +227,24 @@ pub fn check_output_dir(flag: &str, path: &Path) -> Result<(), InputError> {
     if path.exists() && !path.is_dir() {
         return Err(output_error(flag, path, "a folder (or a path to create one), not a file"));
     }
+    if let Some(link) = dangling_link(path) {
+        return Err(dangling_error(flag, path, link));
+    }
     check_parents(flag, path)
+}
+
+fn dangling_error(flag: &str, path: &Path, link: &Path) -> InputError {
+    let expected = format!(
+        "a path without a link to nothing: {} is a symbolic link to no file or folder",
+        link.display()
+    );
+    output_error(flag, path, &expected)
+}
+
+/// The first of `path` and its folders that is a symbolic link to nothing: a folder cannot be
+/// made there, and a link is never written through.
+fn dangling_link(path: &Path) -> Option<&Path> {
+    path.ancestors().find(|a| !a.as_os_str().is_empty() && a.symlink_metadata().is_ok() && !a.exists())
 }
 
 /// Checks, before any work, that `path` can be an output file: not a folder, and under no file.
@@ -241,6 +258,9 @@ pub fn check_output_file(flag: &str, path: &Path) -> Result<(), InputError> {
 /// The nearest folder of `path` that exists is a folder this process can write into (a file
 /// made there and removed at once says so).
 fn check_parents(flag: &str, path: &Path) -> Result<(), InputError> {
+    if let Some(link) = path.parent().and_then(dangling_link) {
+        return Err(dangling_error(flag, path, link));
+    }
     let existing = path.ancestors().skip(1).find(|a| a.as_os_str().is_empty() || a.exists());
     let dir = match existing {
         Some(a) if a.as_os_str().is_empty() => Path::new("."),

@@ -14,9 +14,15 @@ use crate::spec::Settings;
 const FILES: [&str; 3] = ["neurogen_controller.h", "neurogen_controller.c", "neurogen_controller.onnx"];
 
 pub fn run(args: ExportArgs) -> anyhow::Result<Exit> {
-    let (settings, genome, source) = chosen(&args)?;
+    let (settings, genome, source, settings_origin) = chosen(&args)?;
     let task = crate::task::build(settings)?;
-    let exported = task.export(&genome, &source)?;
+    // A setting the export refuses is named in the file it came from.
+    let exported = task.export(&genome, &source).map_err(|e| match e {
+        InputError::Field { field, expected, .. } => {
+            InputError::Field { file: settings_origin.as_str().into(), field, expected }
+        }
+        other => other,
+    })?;
     check_output_dir("--out", &args.out)?;
     for f in FILES {
         check_output_file("--out", &args.out.join(f))?;
@@ -29,13 +35,19 @@ pub fn run(args: ExportArgs) -> anyhow::Result<Exit> {
     Ok(Exit::SUCCESS)
 }
 
-/// The genome `--genome` or `--run` names, its settings, and where it came from in words.
-fn chosen(args: &ExportArgs) -> Result<(Settings, Genome, String), InputError> {
+/// The genome `--genome` or `--run` names, its settings, where it came from in words, and where
+/// its settings came from.
+fn chosen(args: &ExportArgs) -> Result<(Settings, Genome, String, String), InputError> {
     match (&args.genome, &args.run) {
         (Some(path), None) => {
-            let (settings, _) = super::setup::genome_settings(path, args.config.as_deref())?;
+            let (settings, folder) = super::setup::genome_settings(path, args.config.as_deref())?;
             let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
-            Ok((settings, genome, path.display().to_string()))
+            let settings_origin = match (folder, &args.config) {
+                (Some(dir), _) => dir.join(crate::run::SETTINGS_FILE).display().to_string(),
+                (None, Some(config)) => config.display().to_string(),
+                (None, None) => "the built-in settings".to_string(),
+            };
+            Ok((settings, genome, path.display().to_string(), settings_origin))
         }
         (None, Some(dir)) => {
             if args.config.is_some() {
@@ -46,7 +58,8 @@ fn chosen(args: &ExportArgs) -> Result<(Settings, Genome, String), InputError> {
             }
             let (settings, genome) = super::trial::run_best(dir)?;
             let best: PathBuf = dir.join(crate::run::BEST_FILE);
-            Ok((settings, genome, best.display().to_string()))
+            let settings_origin = dir.join(crate::run::SETTINGS_FILE).display().to_string();
+            Ok((settings, genome, best.display().to_string(), settings_origin))
         }
         _ => Err(InputError::flag("--genome, --run", "one of them: the genome to export")),
     }

@@ -137,7 +137,7 @@ fn relive_robot_log(args: &ReplayArgs, log_path: &Path, genome_path: &Path) -> a
         crate::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
     }
     let task = crate::task::build(settings)?;
-    let log = RobotLog::parse(&crate::error::read_text(log_path)?, &log_path.into())?;
+    let log = RobotLog::read(log_path)?;
     let episode = task.relive_log(&genome, &log, &log_path.display().to_string())?;
     let stem = log_path.file_stem().map_or("log".into(), |s| s.to_string_lossy().into_owned());
     let name = file_name(&format!("{stem}-{}", short_genome_name(genome_path).replace('/', "-")));

@@ -58,6 +58,14 @@ pub fn c_literal(v: f32) -> String {
     format!("{text}f")
 }
 
+/// `text` as it may stand inside a C comment whatever it holds: printable ASCII without `*`, `?`
+/// and `\` (no comment's end or start, no trigraph, no line splice), each other character `_`.
+pub fn c_comment_text(text: &str) -> String {
+    text.chars()
+        .map(|c| if (' '..='~').contains(&c) && !matches!(c, '*' | '?' | '\\') { c } else { '_' })
+        .collect()
+}
+
 /// A float array as a C constant named `name`, six values a line.
 pub fn c_array(name: &str, values: &[f32]) -> String {
     let body: Vec<String> = values.iter().map(|v| c_literal(*v)).collect();
@@ -106,7 +114,7 @@ impl NetExport<'_> {
              /* One step from readings already scaled as the simulator's inputs (0 to 1). */\n\
              struct neurogen_output neurogen_step(struct neurogen_state *state, const float inputs[NEUROGEN_INPUTS]);\n\n\
              {modular_calls}#endif\n",
-            source = self.source.replace("*/", "* /"),
+            source = c_comment_text(self.source),
             hidden = c.hidden_units,
             context = self.context_units(),
             state_extra = if self.modular.is_some() {
@@ -144,7 +152,7 @@ impl NetExport<'_> {
              * input, in input order, in float, without fused multiply-adds (compile as ISO C,\n \
              * -std=c99, or with -ffp-contract=off). */\n\
              #include <math.h>\n#include \"neurogen_controller.h\"\n\n",
-            source = self.source.replace("*/", "* /"),
+            source = c_comment_text(self.source),
             used = self.used,
             layers = match (c.hidden_units, c.recurrent) {
                 (0, Recurrence::None) => "no hidden layer".to_string(),
@@ -501,5 +509,19 @@ impl ModularExport {
              return neurogen_step_modular(state, inputs, ambient, floor);\n}\n",
         );
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_comment_holds_any_text_without_ending_or_splicing() {
+        let hostile = "a*??/\n/ extern int x; /*b*/ c\\\u{202e}é";
+        let said = c_comment_text(hostile);
+        assert_eq!(said, "a___/_/ extern int x; /_b_/ c___");
+        assert!(!said.contains("*/") && !said.contains("/*") && !said.contains("??"));
+        assert_eq!(c_comment_text("runs/env2/best.json"), "runs/env2/best.json");
     }
 }

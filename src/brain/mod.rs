@@ -13,7 +13,7 @@ mod pilot;
 mod wiring;
 
 pub use controller::{Brain, Controller};
-pub use export::{ModularExport, NetExport, c_array, c_literal};
+pub use export::{ModularExport, NetExport, c_array, c_comment_text, c_literal};
 pub use genome::{AVOIDER_GENOME, GENOME_LEN, Genome, GenomeFile, MazePolicy, resolve_seed_genome};
 pub use net::{Net, Thought};
 pub use perceptron::{Decision, NUM_OUTPUTS, Perceptron};

@@ -61,12 +61,44 @@ struct Columns {
     count: usize,
 }
 
+/// The largest log file read (a million steps of eight counts take about 60 MB).
+pub const MAX_LOG_BYTES: u64 = 256 << 20;
+
 impl RobotLog {
+    /// The log in the file at `path` (a regular file of at most [`MAX_LOG_BYTES`], UTF-8 text).
+    pub fn read(path: &std::path::Path) -> Result<RobotLog, InputError> {
+        let origin = Origin::from(path);
+        let size = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        if size > MAX_LOG_BYTES {
+            return Err(InputError::Refused {
+                file: origin,
+                message: format!(
+                    "a log of at most {} MB, not {} MB: split it",
+                    MAX_LOG_BYTES >> 20,
+                    size >> 20
+                ),
+            });
+        }
+        let bytes = crate::error::read_bytes(path)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let bytes = e.as_bytes();
+            let line = 1 + bytes[..e.utf8_error().valid_up_to()].iter().filter(|b| **b == b'\n').count();
+            InputError::Line {
+                file: origin.clone(),
+                line,
+                message: "not UTF-8 text: save the log as UTF-8".into(),
+            }
+        })?;
+        RobotLog::parse(&text, &origin)
+    }
+
     /// The log in `text`, read from `origin`: every line checked, the first fault refused naming
     /// its line and column.
     pub fn parse(text: &str, origin: &Origin) -> Result<RobotLog, InputError> {
         let line_error =
             |line: usize, message: String| InputError::Line { file: origin.clone(), line, message };
+        // A spreadsheet's UTF-8 byte-order mark is not part of the first column's name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()
@@ -122,10 +154,19 @@ pub fn activation_of_count(count: f64) -> f32 {
 
 /// A column's cell as a number, or what it should be.
 fn number(cell: &str, column: &str, k: usize) -> Result<f64, String> {
-    cell.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| format!("column `{column}` ({}): expected a number, not `{cell}`", k + 1))
+    cell.parse::<f64>().ok().filter(|v| v.is_finite() && (v.abs() as f32).is_finite()).ok_or_else(|| {
+        format!("column `{column}` ({}): expected a finite number, not `{}`", k + 1, shown(cell))
+    })
+}
+
+/// A cell or a name as an error quotes it: control and invisible characters escaped, at most 40
+/// characters (a log's text is the user's, not the terminal's).
+fn shown(text: &str) -> String {
+    let mut s: String = text.chars().take(40).flat_map(char::escape_debug).collect();
+    if text.chars().count() > 40 {
+        s.push_str("...");
+    }
+    s
 }
 
 impl Columns {
@@ -136,12 +177,13 @@ impl Columns {
         for (k, n) in names.iter().enumerate() {
             if !known.contains(n) {
                 return Err(format!(
-                    "column {} of the header: `{n}` is not a column of a robot log (step, ir0 to ir7, action, x_mm, y_mm, heading_deg)",
-                    k + 1
+                    "column {} of the header: `{}` is not a column of a robot log (step, ir0 to ir7, action, x_mm, y_mm, heading_deg)",
+                    k + 1,
+                    shown(n)
                 ));
             }
             if names[..k].contains(n) {
-                return Err(format!("column {}: `{n}` twice in the header", k + 1));
+                return Err(format!("column {}: `{}` twice in the header", k + 1, shown(n)));
             }
         }
         let required = |name: &str| {
@@ -190,7 +232,7 @@ impl Columns {
                 format!(
                     "column `action` ({}): expected forward, backward, turn_left, turn_right or 0 to 3, not `{}`",
                     k + 1,
-                    cells[k]
+                    shown(cells[k])
                 )
             })?),
             _ => None,
@@ -322,7 +364,7 @@ mod tests {
     #[test]
     fn a_log_is_read_by_its_header_in_any_order() {
         let log = parse(
-            "# a run\nir7,ir6,ir5,ir4,ir3,ir2,ir1,ir0,step,action\n0,0,0,0,0,0,0,1023,5,turn_left\n0,0,0,0,0,0,0,12.5,6,\n",
+            "\u{feff}# a run\r\nir7,ir6,ir5,ir4,ir3,ir2,ir1,ir0,step,action\n0,0,0,0,0,0,0,1023,5,turn_left\n0,0,0,0,0,0,0,12.5,6,\n",
         )
         .unwrap();
         assert_eq!(log.rows.len(), 2);
@@ -351,6 +393,12 @@ mod tests {
             (&format!("{header}1,0,0,0,0,0,0,0,0,left,,,\n"), "line 2", "column `action` (10)"),
             (&format!("{header}1,0,0,0,0,0,0,0,0,,1,,\n"), "line 2", "column `y_mm` (12)"),
             (&format!("{header}1,0,0,0,0,0,0,0,0\n"), "line 2", "9 fields, the header has 13"),
+            (
+                &format!("{header}1,0,0,0,0,0,0,0,0,,1e300,2,3\n"),
+                "line 2",
+                "column `x_mm` (11): expected a finite number",
+            ),
+            (&format!("{header}1,0,0,0,0,0,0,0,0,\u{1b}[2J,,,\n"), "line 2", "not `\\u{1b}[2J`"),
             (header, "line 1", "at least one step"),
             ("", "line 1", "a header"),
         ];

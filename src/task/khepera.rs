@@ -133,6 +133,12 @@ impl Task for Sim {
                 message: "a log of the obstacle-avoidance mode: the modular mode's light and floor sensors are not read from a log".into(),
             });
         }
+        if self.settings.ga.lifetime_learning {
+            return Err(InputError::Refused {
+                file: origin.into(),
+                message: "a genome without lifetime learning (ga.lifetime_learning = false): a log is relived through the genome's own net".into(),
+            });
+        }
         Ok(Episode::Khepera(self.relive_log(genome, log)))
     }
 

@@ -257,6 +257,28 @@ int main(void) {
 }
 
 #[test]
+fn a_hostile_genome_path_cannot_open_the_c_comment() {
+    // A trigraph, a comment's end and start, a newline and a bidi control in the genome's path:
+    // the files' comments quote it harmlessly, and the C compiles warning-free.
+    let dir = temp_dir("export-hostile-path");
+    let folder = dir.join("a*??/\n/ extern int injected; \u{202e}/*x");
+    std::fs::create_dir_all(&folder).unwrap();
+    let genome = folder.join("g*??.json");
+    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/genomes/avoider.json"), &genome).unwrap();
+    let out = dir.join("c");
+    run_ok(neurogen().args(["export", "--genome"]).arg(&genome).arg("--out").arg(&out));
+    let c = std::fs::read_to_string(out.join("neurogen_controller.c")).unwrap();
+    assert!(c.contains("extern int injected;"), "the path is quoted");
+    compile(&out);
+    let o = Command::new("cc")
+        .args(["-std=c99", "-E", "-P"])
+        .arg(out.join("neurogen_controller.c"))
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("injected"), "no code from the path");
+}
+
+#[test]
 fn what_cannot_be_exported_exactly_is_refused_naming_the_setting() {
     let dir = temp_dir("export-refused");
     let avoider = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/genomes/avoider.json");
@@ -269,7 +291,12 @@ fn what_cannot_be_exported_exactly_is_refused_naming_the_setting() {
             .arg("--out")
             .arg(dir.join("out")),
     );
-    assert!(err.contains("ga.lifetime_learning"), "{err}");
+    assert!(err.contains("ga.lifetime_learning") && err.contains("learning.toml"), "{err}");
+    // An output folder that is a link to nothing is refused before any work, naming it.
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
+    let err = refused(neurogen().args(["export", "--genome", avoider, "--out"]).arg(&dangling));
+    assert!(err.contains("--out") && err.contains("a symbolic link to no file or folder"), "{err}");
     let err = refused(neurogen().args(["export", "--out"]).arg(dir.join("out")));
     assert!(err.contains("--genome, --run"), "{err}");
     assert!(!dir.join("out").exists(), "nothing written");

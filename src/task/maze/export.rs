@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use super::stepper::MazeTask;
 use crate::brain::Genome;
 use crate::brain::onnx::{self, Dim, Elem, Graph};
-use crate::brain::{c_array, c_literal};
+use crate::brain::{c_array, c_comment_text, c_literal};
 use crate::spec::maze_genome_len;
 
 /// A maze policy to export: the task (its lasers, units and wheels) and the genes.
@@ -77,7 +77,7 @@ impl MazeExport<'_> {
              * maze's unit ({unit} mm), or {no_hit} for no wall; then the bumpers, 1 touching, -1 not. */\n\
              struct neurogen_output neurogen_step(const float observation[NEUROGEN_INPUTS]);\n\n\
              #endif\n",
-            source = self.source.replace("*/", "* /"),
+            source = c_comment_text(self.source),
             lasers = self.lasers(),
             inputs = self.inputs(),
             hidden = self.task.hidden_units(),
@@ -102,7 +102,7 @@ impl MazeExport<'_> {
              * float, without fused multiply-adds (compile as ISO C, -std=c99, or with\n \
              * -ffp-contract=off). */\n\
              #include <math.h>\n#include \"neurogen_controller.h\"\n\n",
-            source = self.source.replace("*/", "* /"),
+            source = c_comment_text(self.source),
             step = r.wheel_step_mm,
         );
         let _ = writeln!(s, "static const float unit_mm = {};", c_literal(self.task.file.maze.unit_mm));
