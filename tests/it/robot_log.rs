@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::common::rrd::Rrd;
+use crate::common::rrd::{Rrd, keep_for_ci};
 use crate::common::{neurogen, refused, temp_dir};
 use neurogen::brain::{Brain, Controller, Genome, Thought};
 use neurogen::task::Episode;
@@ -91,6 +91,7 @@ fn a_noisy_lifes_log_marks_the_steps_where_noise_changed_the_decision() {
     let out = dir.join("log.rrd");
     let said = replay_log(&log, &config, &out);
     assert!(said.contains(&format!("not the net's at {} of {steps} steps", changed.len())), "{said}");
+    keep_for_ci(&out, "robot-log");
     let rrd = Rrd::read(&out);
     let marked: Vec<i64> = rrd
         .texts("/replay/events", "step")
