@@ -250,9 +250,9 @@ impl Columns {
     }
 }
 
-/// An action as a log names it: its name with `_` or a space, or its number.
+/// An action as a log names it: its name with `_` or a space, in any case, or its number.
 fn action_of(cell: &str) -> Option<Action> {
-    let words = cell.replace('_', " ");
+    let words = cell.replace('_', " ").to_ascii_lowercase();
     Action::ALL.into_iter().find(|a| a.name() == words || a.index().to_string() == cell)
 }
 
@@ -364,7 +364,7 @@ mod tests {
     #[test]
     fn a_log_is_read_by_its_header_in_any_order() {
         let log = parse(
-            "\u{feff}# a run\r\nir7,ir6,ir5,ir4,ir3,ir2,ir1,ir0,step,action\n0,0,0,0,0,0,0,1023,5,turn_left\n0,0,0,0,0,0,0,12.5,6,\n",
+            "\u{feff}# a run\r\nir7,ir6,ir5,ir4,ir3,ir2,ir1,ir0,step,action\n0,0,0,0,0,0,0,1023,5,Turn_Left\n0,0,0,0,0,0,0,12.5,6,\n",
         )
         .unwrap();
         assert_eq!(log.rows.len(), 2);
