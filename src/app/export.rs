@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use crate::app::Exit;
-use crate::brain::{Genome, GenomeFile};
+use crate::brain::Genome;
 use crate::cli::ExportArgs;
 use crate::error::{InputError, check_output_dir, check_output_file};
 use crate::run::write_atomic;
@@ -40,8 +40,8 @@ pub fn run(args: ExportArgs) -> anyhow::Result<Exit> {
 fn chosen(args: &ExportArgs) -> Result<(Settings, Genome, String, String), InputError> {
     match (&args.genome, &args.run) {
         (Some(path), None) => {
-            let (settings, folder) = super::setup::genome_settings(path, args.config.as_deref())?;
-            let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
+            let (settings, genome, folder) =
+                super::setup::genome_with_settings(path, args.config.as_deref())?;
             let settings_origin = match (folder, &args.config) {
                 (Some(dir), _) => dir.join(crate::run::SETTINGS_FILE).display().to_string(),
                 (None, Some(config)) => config.display().to_string(),

@@ -4,8 +4,8 @@
 use crate::app::Exit;
 use std::path::{Path, PathBuf};
 
-use super::setup::{file_name, genome_settings, keep_serving, sinks_from, tally};
-use crate::brain::{Genome, GenomeFile};
+use super::setup::{file_name, genome_with_settings, keep_serving, sinks_from, tally};
+use crate::brain::Genome;
 use crate::cli::ReplayArgs;
 use crate::error::InputError;
 use crate::log::{LogMsg, Logger, Sinks};
@@ -62,8 +62,7 @@ impl One {
             }
             (None, Some(path)) => {
                 // A run folder's best.json is relived under that run's settings (as `test` does).
-                let (settings, _) = genome_settings(path, args.config.as_deref())?;
-                let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
+                let (settings, genome, _) = genome_with_settings(path, args.config.as_deref())?;
                 let stem = path.file_stem().map_or("genome".into(), |s| s.to_string_lossy().into_owned());
                 (settings, genome, None, stem)
             }
@@ -131,8 +130,7 @@ impl One {
 /// `--env`), into a recording in the replay layout, with the action the robot took beside the
 /// net's and each step where they differ an event.
 fn relive_robot_log(args: &ReplayArgs, log_path: &Path, genome_path: &Path) -> anyhow::Result<Exit> {
-    let (mut settings, _) = genome_settings(genome_path, args.config.as_deref())?;
-    let genome = GenomeFile::load(genome_path)?.genome_for(&genome_path.display().to_string(), &settings)?;
+    let (mut settings, genome, _) = genome_with_settings(genome_path, args.config.as_deref())?;
     if let Some(env) = &args.env {
         crate::task::set_environment(&mut settings, EnvironmentSource::Named(env.clone()), "--env")?;
     }

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::brain::{Genome, GenomeFile};
 use crate::cli::{ExperimentArgs, RecordArgs, WebArgs};
 use crate::error::{InputError, Origin};
 use crate::log::{Sinks, WebServe};
@@ -32,6 +33,17 @@ pub fn settings_from(args: &ExperimentArgs) -> Result<Settings, InputError> {
         settings.name = derived_name(args, config.as_ref(), &settings);
     }
     Ok(settings)
+}
+
+/// The genome file at `path`, checked against the settings it is relived under
+/// ([`genome_settings`]), those settings, and the run's folder it is in.
+pub fn genome_with_settings<'a>(
+    path: &'a Path,
+    config: Option<&Path>,
+) -> Result<(Settings, Genome, Option<&'a Path>), InputError> {
+    let (settings, folder) = genome_settings(path, config)?;
+    let genome = GenomeFile::load(path)?.genome_for(&path.display().to_string(), &settings)?;
+    Ok((settings, genome, folder))
 }
 
 /// The settings to relive the genome file at `path` under: its run's (a best.json in a run
