@@ -801,7 +801,7 @@ pub(crate) fn x86_64_v3() -> bool {
 
 /// The highest of the activations (all finite, 0 or more).
 #[inline]
-fn highest(x: &[f32; NUM_SENSORS]) -> f32 {
+pub(super) fn highest(x: &[f32; NUM_SENSORS]) -> f32 {
     let mut m = 0.0f32;
     for &v in x {
         if v > m {

@@ -10,7 +10,7 @@
 //! `heading_deg` (all three, or none; empty where the tracker lost it) are optional. Lines
 //! starting with `#` and empty lines are skipped.
 
-use super::life::{StepRecord, Trajectory};
+use super::life::{StepRecord, Trajectory, highest};
 use super::{LifeOutcome, Pose, Sim};
 use crate::brain::{Brain, Controller, Genome, Thought};
 use crate::error::{InputError, Origin};
@@ -294,12 +294,12 @@ impl Sim {
                 Some(p) => p,
                 None => self.dead_reckoned(&pose_before, &taken),
             };
-            let highest = inputs.iter().fold(0.0f32, |m, v| m.max(*v));
+            let nearest_reading = highest(&inputs);
             let speed = match taken.wheels {
                 Some(w) => self.wheel_score(w),
                 None => self.speed_score(taken.action),
             };
-            let increment = speed * (1.0 - highest);
+            let increment = speed * (1.0 - nearest_reading);
             sum += f64::from(increment);
             steps.push(StepRecord {
                 step: n + 1,
